@@ -1,0 +1,228 @@
+"""Immutable AST nodes of the shader language, with source spans.
+
+Nodes are frozen dataclasses with children as tuples.  Equality and hashing
+ignore spans (two ``x + 1.0`` at different places are equal) but include
+literal types (``1`` is not ``1.0``).  Hashes are cached so that large shared
+trees hash in time linear in their number of distinct nodes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+from clbl.lang.errors import Span
+
+NO_SPAN = Span("<generated>", 0, 0, 0, 0)
+
+
+def _cached_hash(self) -> int:
+    try:
+        return self.__dict__["_hash"]
+    except KeyError:
+        value = hash((type(self).__name__,) + tuple(
+            getattr(self, f.name) for f in dataclasses.fields(self) if f.compare))
+        object.__setattr__(self, "_hash", value)
+        return value
+
+
+def node(cls):
+    """Decorator: a frozen dataclass node with a cached structural hash."""
+    cls = dataclass(frozen=True)(cls)
+    cls.__hash__ = _cached_hash
+    return cls
+
+
+def span_field():
+    return field(default=NO_SPAN, compare=False, repr=False)
+
+
+class Node:
+    """Base of every source AST node."""
+
+    span: Span
+
+    def replace(self, **changes):
+        return dataclasses.replace(self, **changes)
+
+
+# --- expressions --------------------------------------------------------------
+
+class Expr(Node):
+    """An expression.  ``ty`` is filled in by the type checker (None before)."""
+
+    ty: str | None
+
+
+@node
+class Literal(Expr):
+    value: float | int | bool
+    kind: str  # "float" | "int" | "bool": part of identity, so 1 != 1.0
+    ty: str | None = None
+    span: Span = span_field()
+
+
+@node
+class Var(Expr):
+    name: str
+    ty: str | None = None
+    span: Span = span_field()
+
+
+@node
+class Unary(Expr):
+    op: str  # "-", "+", "!"
+    operand: Expr
+    ty: str | None = None
+    span: Span = span_field()
+
+
+@node
+class Binary(Expr):
+    op: str  # + - * / % < <= > >= == != && ||
+    left: Expr
+    right: Expr
+    ty: str | None = None
+    span: Span = span_field()
+    site: int | None = None  # candidate-node id when this is a square x*x
+
+
+@node
+class Conditional(Expr):
+    cond: Expr
+    then: Expr
+    otherwise: Expr
+    ty: str | None = None
+    span: Span = span_field()
+
+
+@node
+class Call(Expr):
+    """A call of a builtin or of a helper function."""
+
+    name: str
+    args: tuple[Expr, ...]
+    ty: str | None = None
+    span: Span = span_field()
+    site: int | None = None  # candidate-node id when band-limitable
+
+
+@node
+class Construct(Expr):
+    """A type constructor ``vec3(...)``, ``float(i)``; conversions are these too."""
+
+    type_name: str
+    args: tuple[Expr, ...]
+    ty: str | None = None
+    span: Span = span_field()
+
+
+@node
+class Swizzle(Expr):
+    base: Expr
+    fields: str  # as written: "xy", "rgb", "st"
+    ty: str | None = None
+    span: Span = span_field()
+
+
+# --- statements ---------------------------------------------------------------
+
+class Stmt(Node):
+    """A statement."""
+
+
+@node
+class Declare(Stmt):
+    type_name: str
+    name: str
+    init: Expr | None
+    const: bool = False
+    span: Span = span_field()
+
+
+@node
+class Assign(Stmt):
+    """``target op value``; ``op`` is one of = += -= *= /=, ``fields`` a swizzle or ''."""
+
+    name: str
+    fields: str
+    op: str
+    value: Expr
+    span: Span = span_field()
+
+
+@node
+class ExprStmt(Stmt):
+    expr: Expr
+    span: Span = span_field()
+
+
+@node
+class If(Stmt):
+    cond: Expr
+    then: Stmt
+    otherwise: Stmt | None
+    span: Span = span_field()
+
+
+@node
+class For(Stmt):
+    init: Stmt
+    cond: Expr
+    step: Stmt
+    body: Stmt
+    span: Span = span_field()
+    # The counter's value on each iteration, filled in by the type checker.
+    counter_values: tuple = field(default=(), compare=False, repr=False)
+
+
+@node
+class Return(Stmt):
+    value: Expr | None
+    span: Span = span_field()
+
+
+@node
+class Block(Stmt):
+    body: tuple[Stmt, ...]
+    span: Span = span_field()
+
+
+# --- top level ----------------------------------------------------------------
+
+@node
+class Param(Node):
+    type_name: str
+    name: str
+    span: Span = span_field()
+
+
+@node
+class Function(Node):
+    return_type: str
+    name: str
+    params: tuple[Param, ...]
+    body: Block
+    span: Span = span_field()
+
+
+@node
+class GlobalConst(Node):
+    decl: Declare
+    span: Span = span_field()
+
+
+@node
+class Program(Node):
+    items: tuple[Node, ...]
+    filename: str = "<string>"
+    source: str = field(default="", compare=False, repr=False)
+    span: Span = span_field()
+
+    @property
+    def functions(self) -> dict[str, Function]:
+        return {f.name: f for f in self.items if isinstance(f, Function)}
+
+    @property
+    def constants(self) -> tuple[Declare, ...]:
+        return tuple(g.decl for g in self.items if isinstance(g, GlobalConst))

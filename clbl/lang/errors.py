@@ -1,0 +1,80 @@
+"""Source spans and the shader error hierarchy.
+
+Every error raised for a shader, from any pass, is a :class:`ShaderError`
+whose text reads ``file:line:col: kind: message`` followed by the source line
+and a caret underline, so a user can find the problem without a traceback.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Span:
+    """A region of a source file: 1-based line and column, end exclusive."""
+
+    filename: str
+    line: int
+    column: int
+    end_line: int
+    end_column: int
+    source: str = ""
+
+    def source_line(self) -> str:
+        lines = self.source.splitlines()
+        return lines[self.line - 1] if 0 < self.line <= len(lines) else ""
+
+    def caret(self) -> str:
+        """The source line with a ``^~~~`` underline of this span."""
+        text = self.source_line()
+        if not text:
+            return ""
+        start = max(self.column - 1, 0)
+        end = self.end_column - 1 if self.end_line == self.line else len(text)
+        width = max(end - start, 1)
+        # Tabs keep their width in the underline so the caret lines up.
+        pad = "".join("\t" if c == "\t" else " " for c in text[:start])
+        return f"{text}\n{pad}^{'~' * (width - 1)}"
+
+    def __str__(self) -> str:
+        return f"{self.filename}:{self.line}:{self.column}"
+
+
+class ShaderError(Exception):
+    """An error in a shader's source, located at a span."""
+
+    kind = "error"
+
+    def __init__(self, message: str, span: Span | None = None, note: str | None = None):
+        super().__init__(message)
+        self.message = message
+        self.span = span
+        self.note = note
+
+    def __str__(self) -> str:
+        where = f"{self.span}: " if self.span else ""
+        text = f"{where}{self.kind}: {self.message}"
+        if self.span and self.span.caret():
+            text += "\n" + self.span.caret()
+        if self.note:
+            text += f"\nnote: {self.note}"
+        return text
+
+
+class ShaderSyntaxError(ShaderError):
+    kind = "syntax error"
+
+
+class ShaderTypeError(ShaderError):
+    kind = "type error"
+
+
+class ShaderNameError(ShaderError):
+    kind = "name error"
+
+
+class UnsupportedError(ShaderError):
+    """A construct outside clbl's GLSL subset."""
+
+    kind = "not supported"

@@ -1,0 +1,192 @@
+"""A numpy interpreter of the typed AST, vectorized over pixels: the test oracle.
+
+It runs the *source* AST directly (masked execution of if/return, loops over
+the type checker's counter values, helper calls interpreted), so it shares no
+code with the elaborator or the OpenCL lowering it checks.  Arithmetic is in
+float32 like the device.  Values: float (n,), vecK (n, K), int (n,) int32,
+bool (n,) bool.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from clbl import builtins as bi
+from clbl.lang import ast
+from clbl.lang import types as T
+from clbl.lang.typecheck import CheckedShader
+
+_DTYPES = {"float": np.float32, "int": np.int32, "bool": np.bool_}
+
+
+class _Frame:
+    def __init__(self, n: int, ty: str):
+        self.done = np.zeros(n, bool)
+        self.ret = _zeros(n, ty)
+
+
+def _zeros(n, ty):
+    if T.is_vector(ty):
+        return np.zeros((n, T.size(ty)), np.float32)
+    return np.zeros(n, _DTYPES[ty])
+
+
+def _col(a):
+    """Make a per-pixel scalar broadcast against (n, K) vectors."""
+    return a[:, None] if a.ndim == 1 else a
+
+
+def _where(mask, new, old):
+    return np.where(_col(mask) if np.ndim(new) == 2 or np.ndim(old) == 2 else mask, new, old)
+
+
+class Interpreter:
+    def __init__(self, shader: CheckedShader, n: int):
+        self.shader, self.n = shader, n
+        self.globals: dict[str, np.ndarray] = {}
+        for decl in shader.constants:
+            self.globals[decl.name] = self.expr(decl.init, [self.globals])
+
+    def run(self, inputs: dict[str, np.ndarray]) -> np.ndarray:
+        fn = self.shader.entry
+        args = [np.asarray(inputs[p.name], np.float32) for p in fn.params]
+        return self.call(fn, args)
+
+    def call(self, fn: ast.Function, args) -> np.ndarray:
+        frame = _Frame(self.n, fn.return_type)
+        env = [self.globals, {p.name: a for p, a in zip(fn.params, args)}]
+        self.stmt(fn.body, env, np.ones(self.n, bool), frame)
+        return frame.ret
+
+    # statements: ``mask`` is the set of pixels executing this statement
+    def stmt(self, s, env, mask, frame):
+        live = mask & ~frame.done
+        if not live.any():
+            return
+        getattr(self, "stmt_" + type(s).__name__)(s, env, live, frame)
+
+    def stmt_Block(self, s, env, mask, frame):
+        inner = env + [{}]
+        for x in s.body:
+            self.stmt(x, inner, mask, frame)
+
+    def stmt_Declare(self, s, env, mask, frame):
+        value = self.expr(s.init, env) if s.init is not None else _zeros(self.n, s.type_name)
+        env[-1][s.name] = np.broadcast_to(value, _zeros(self.n, s.type_name).shape).copy()
+
+    def stmt_Assign(self, s, env, mask, frame):
+        scope = next(d for d in reversed(env) if s.name in d)
+        old = scope[s.name]
+        value = self.expr(s.value, env)
+        target = old if not s.fields else _swizzle(old, s.fields)
+        if s.op != "=":
+            value = _arith(s.op[0], target, value)
+        if s.fields:
+            new = old.copy()
+            new[:, list(T.swizzle_indices(s.fields))] = _col(value) if value.ndim == 1 else value
+            value = new
+        scope[s.name] = _where(mask, value, old).astype(old.dtype)
+
+    def stmt_ExprStmt(self, s, env, mask, frame):
+        self.expr(s.expr, env)
+
+    def stmt_If(self, s, env, mask, frame):
+        cond = self.expr(s.cond, env)
+        self.stmt(s.then, env + [{}], mask & cond, frame)
+        if s.otherwise is not None:
+            self.stmt(s.otherwise, env + [{}], mask & ~cond, frame)
+
+    def stmt_For(self, s, env, mask, frame):
+        counter = s.init.body[0] if isinstance(s.init, ast.Block) else s.init
+        for value in s.counter_values:
+            scope = {counter.name: np.full(self.n, value, _DTYPES[counter.type_name])}
+            self.stmt(s.body, env + [scope], mask, frame)
+
+    def stmt_Return(self, s, env, mask, frame):
+        value = self.expr(s.value, env)
+        frame.ret = _where(mask, value, frame.ret).astype(frame.ret.dtype)
+        frame.done = frame.done | mask
+
+    # expressions
+    def expr(self, e, env):
+        return getattr(self, "expr_" + type(e).__name__)(e, env)
+
+    def expr_Literal(self, e, env):
+        return np.full(self.n, e.value, _DTYPES[e.kind])
+
+    def expr_Var(self, e, env):
+        return next(d[e.name] for d in reversed(env) if e.name in d)
+
+    def expr_Unary(self, e, env):
+        x = self.expr(e.operand, env)
+        return {"-": np.negative, "+": np.positive, "!": np.logical_not}[e.op](x)
+
+    def expr_Binary(self, e, env):
+        a, b = self.expr(e.left, env), self.expr(e.right, env)
+        if e.op in ("&&", "||"):
+            return (a & b) if e.op == "&&" else (a | b)
+        if e.op in ("<", "<=", ">", ">=", "==", "!="):
+            return {"<": np.less, "<=": np.less_equal, ">": np.greater, ">=": np.greater_equal,
+                    "==": np.equal, "!=": np.not_equal}[e.op](a, b)
+        return _arith(e.op, a, b)
+
+    def expr_Conditional(self, e, env):
+        return _where(self.expr(e.cond, env), self.expr(e.then, env), self.expr(e.otherwise, env))
+
+    def expr_Swizzle(self, e, env):
+        return _swizzle(self.expr(e.base, env), e.fields)
+
+    def expr_Construct(self, e, env):
+        args = [self.expr(a, env) for a in e.args]
+        if e.type_name in T.SCALARS:
+            return _convert(args[0], e.type_name)
+        n = T.size(e.type_name)
+        if len(args) == 1 and args[0].ndim == 1:
+            return np.repeat(args[0].astype(np.float32)[:, None], n, axis=1)
+        cols = [_col(a.astype(np.float32)) for a in args]
+        return np.concatenate(cols, axis=1)[:, :n]
+
+    def expr_Call(self, e, env):
+        args = [self.expr(a, env) for a in e.args]
+        if e.name in self.shader.functions:
+            return self.call(self.shader.functions[e.name], args)
+        b = bi.BUILTINS[e.name]
+        if b.geometric:
+            vecs = [a if a.ndim == 2 else a[:, None] for a in args]
+            out = b.numpy(*vecs)
+            return out[:, 0] if (out.ndim == 2 and e.ty == "float") else out
+        if T.is_vector(e.ty):
+            args = [_col(a) for a in args]
+        return np.asarray(b.numpy(*args)).astype(_DTYPES.get(e.ty, np.float32))
+
+
+def _swizzle(value, fields):
+    idx = list(T.swizzle_indices(fields))
+    return value[:, idx[0]] if len(idx) == 1 else value[:, idx]
+
+
+def _convert(x, ty):
+    if ty == "bool":
+        return x != 0
+    if ty == "int":
+        return np.trunc(x).astype(np.int32) if x.dtype != np.bool_ else x.astype(np.int32)
+    return x.astype(np.float32)
+
+
+def _arith(op, a, b):
+    if a.ndim != b.ndim:
+        a, b = _col(a), _col(b)
+    if a.dtype == np.int32 and b.dtype == np.int32:
+        if op == "/":
+            return (np.sign(a) * np.sign(b) * (np.abs(a) // np.maximum(np.abs(b), 1))).astype(
+                np.int32)
+        if op == "%":
+            return np.fmod(a, np.where(b == 0, 1, b)).astype(np.int32)
+    return {"+": np.add, "-": np.subtract, "*": np.multiply, "/": np.divide}[op](a, b)
+
+
+def evaluate(shader: CheckedShader, inputs: dict[str, np.ndarray]) -> np.ndarray:
+    """Evaluate the entry function on per-pixel inputs; returns (n,) or (n, 3) float32."""
+    n = len(next(iter(inputs.values()))) if inputs else 1
+    with np.errstate(all="ignore"):
+        return Interpreter(shader, n).run(inputs)

@@ -1,0 +1,524 @@
+"""Type checking: resolves names, fills in every expression's type, inserts
+implicit int→float conversions, and rejects what clbl cannot compile.
+
+The result, :class:`CheckedShader`, is what every later pass consumes: the
+typed AST, the entry function and its scene inputs, the output type, and the
+band-limiting candidate *sites* (call sites of candidate builtins and squares
+``x*x``) numbered in source order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from clbl import builtins as bi
+from clbl.lang import ast
+from clbl.lang import types as T
+from clbl.lang.errors import ShaderError, ShaderNameError, ShaderTypeError, Span, UnsupportedError
+from clbl.lang.loops import unroll_values
+
+# Scene inputs an entry function may take, by name.
+SCENE_INPUTS = {
+    "uv": "vec2", "position": "vec3", "normal": "vec3",
+    "light_dir": "vec3", "view_dir": "vec3", "time": "float",
+}
+OUTPUT_TYPES = ("float", "vec3")
+ARITH = {"+", "-", "*", "/"}
+COMPARE = {"<", "<=", ">", ">="}
+
+
+@dataclass(frozen=True)
+class Site:
+    """A candidate node for band-limiting: a builtin call or a square."""
+
+    id: int
+    builtin: str  # builtin name, or "sq" for x*x
+    span: Span
+
+
+@dataclass(frozen=True)
+class CheckedShader:
+    program: ast.Program
+    functions: dict[str, ast.Function]
+    constants: tuple[ast.Declare, ...]
+    entry: ast.Function
+    inputs: tuple[str, ...]
+    output: str
+    sites: dict[int, Site] = field(default_factory=dict)
+
+    @property
+    def filename(self) -> str:
+        return self.program.filename
+
+
+@dataclass
+class _Symbol:
+    ty: str
+    const: bool
+    counter: bool = False
+    init: ast.Expr | None = None  # a const's typed initializer
+
+
+class _Scope:
+    def __init__(self, parent: "_Scope | None" = None):
+        self.parent, self.names = parent, {}
+
+    def lookup(self, name: str) -> _Symbol | None:
+        scope = self
+        while scope is not None:
+            if name in scope.names:
+                return scope.names[name]
+            scope = scope.parent
+        return None
+
+
+def _check_identifier(name: str, span: Span):
+    if name.startswith("gl_") or "__" in name:
+        raise ShaderNameError(f"identifier {name!r} is reserved (names may not start with 'gl_' "
+                              "or contain '__')", span)
+    if bi.lookup(name) is not None:
+        raise ShaderNameError(f"{name!r} is a builtin function and cannot be redefined", span)
+
+
+def convert(expr: ast.Expr, target: str) -> ast.Expr:
+    """``expr`` converted to ``target`` (int→float or int→vecN); same object if already."""
+    if expr.ty == target:
+        return expr
+    return ast.Construct(target, (expr,), ty=target, span=expr.span)
+
+
+class TypeChecker:
+    """Walks the AST once, returning typed copies of every node."""
+
+    def __init__(self, program: ast.Program, entry: str = "shade"):
+        self.program, self.entry_name = program, entry
+        self.functions: dict[str, ast.Function] = {}
+        self.signatures: dict[str, ast.Function] = {}
+        self.sites: dict[int, Site] = {}
+        self.call_stack: list[str] = []
+        self.globals = _Scope()
+        self.return_type = "float"
+
+    # --- top level ---------------------------------------------------------
+    def check(self) -> CheckedShader:
+        constants = []
+        for item in self.program.items:
+            if isinstance(item, ast.Function):
+                if item.name in self.signatures:
+                    raise ShaderNameError(f"function {item.name!r} is defined twice "
+                                          "(overloading is not supported)", item.span)
+                _check_identifier(item.name, item.span)
+                self.signatures[item.name] = item
+        for item in self.program.items:
+            if isinstance(item, ast.GlobalConst):
+                constants.append(self.global_const(item.decl))
+        entry = self.signatures.get(self.entry_name)
+        if entry is None:
+            names = ", ".join(self.signatures) or "none"
+            raise ShaderNameError(f"no entry function {self.entry_name!r} (functions: {names})",
+                                  Span(self.program.filename, 1, 1, 1, 2, self.program.source))
+        inputs = self.entry_inputs(entry)
+        typed_entry = self.function(entry)
+        return CheckedShader(self.program, dict(self.functions), tuple(constants), typed_entry,
+                             inputs, entry.return_type, dict(sorted(self.sites.items())))
+
+    def entry_inputs(self, fn: ast.Function) -> tuple[str, ...]:
+        if fn.return_type not in OUTPUT_TYPES:
+            raise ShaderTypeError(f"entry function {fn.name!r} must return float (grey) or vec3 "
+                                  f"(RGB), not {fn.return_type}", fn.span)
+        for p in fn.params:
+            want = SCENE_INPUTS.get(p.name)
+            if want is None:
+                known = ", ".join(f"{t} {n}" for n, t in SCENE_INPUTS.items())
+                raise ShaderNameError(f"entry parameter {p.name!r} is not a scene input "
+                                      f"(known: {known})", p.span)
+            if p.type_name != want:
+                raise ShaderTypeError(f"scene input {p.name!r} has type {want}, not {p.type_name}",
+                                      p.span)
+        return tuple(p.name for p in fn.params)
+
+    def global_const(self, decl: ast.Declare) -> ast.Declare:
+        _check_identifier(decl.name, decl.span)
+        if decl.name in self.globals.names:
+            raise ShaderNameError(f"{decl.name!r} is already defined", decl.span)
+        if decl.init is None:
+            raise ShaderTypeError(f"const {decl.name!r} needs an initializer", decl.span)
+        init = self.assignable(self.expr(decl.init, self.globals), decl.type_name, decl.span)
+        self.require_constant(init, self.globals)
+        self.globals.names[decl.name] = _Symbol(decl.type_name, True, init=init)
+        return decl.replace(init=init)
+
+    def function(self, fn: ast.Function) -> ast.Function:
+        if fn.name in self.functions:
+            return self.functions[fn.name]
+        if fn.name in self.call_stack:
+            raise UnsupportedError(f"recursion is not supported ({' -> '.join(self.call_stack)}"
+                                   f" -> {fn.name})", fn.span)
+        if fn.return_type == "void":
+            raise UnsupportedError(f"function {fn.name!r} returns void; functions must return a "
+                                   "value (there are no out parameters)", fn.span)
+        self.call_stack.append(fn.name)
+        saved = self.return_type
+        self.return_type = fn.return_type
+        scope = _Scope(self.globals)
+        for p in fn.params:
+            _check_identifier(p.name, p.span)
+            if p.type_name == "void" or p.name in scope.names:
+                raise ShaderTypeError(f"bad parameter {p.name!r}", p.span)
+            scope.names[p.name] = _Symbol(p.type_name, False)
+        body = self.block(fn.body, scope)
+        if not _always_returns(body):
+            raise ShaderTypeError(f"function {fn.name!r} may end without returning a value",
+                                  fn.span)
+        self.return_type = saved
+        self.call_stack.pop()
+        typed = fn.replace(body=body)
+        self.functions[fn.name] = typed
+        return typed
+
+    # --- statements --------------------------------------------------------
+    def block(self, block: ast.Block, scope: _Scope) -> ast.Block:
+        inner = _Scope(scope)
+        return block.replace(body=tuple(self.stmt(s, inner) for s in block.body))
+
+    def stmt(self, s: ast.Stmt, scope: _Scope) -> ast.Stmt:
+        method = getattr(self, "stmt_" + type(s).__name__)
+        return method(s, scope)
+
+    def stmt_Block(self, s, scope):
+        return self.block(s, scope)
+
+    def stmt_Declare(self, s: ast.Declare, scope):
+        _check_identifier(s.name, s.span)
+        if s.type_name == "void":
+            raise ShaderTypeError("variables cannot be void", s.span)
+        if s.name in scope.names:
+            raise ShaderNameError(f"{s.name!r} is already declared in this scope", s.span)
+        init = None
+        if s.init is not None:
+            init = self.assignable(self.expr(s.init, scope), s.type_name, s.span)
+            if s.const:
+                self.require_constant(init, scope)
+        elif s.const:
+            raise ShaderTypeError(f"const {s.name!r} needs an initializer", s.span)
+        scope.names[s.name] = _Symbol(s.type_name, s.const, init=init if s.const else None)
+        return s.replace(init=init)
+
+    def stmt_Assign(self, s: ast.Assign, scope):
+        sym = scope.lookup(s.name)
+        if sym is None:
+            raise ShaderNameError(f"undeclared variable {s.name!r}", s.span)
+        if sym.const or sym.counter:
+            what = "loop counter" if sym.counter else "const"
+            raise ShaderTypeError(f"cannot assign to {what} {s.name!r}", s.span)
+        target = sym.ty
+        if s.fields:
+            idx = self.swizzle_index(sym.ty, s.fields, s.span)
+            if len(set(idx)) != len(idx):
+                raise ShaderTypeError(f"swizzle .{s.fields} repeats a component and cannot be "
+                                      "assigned", s.span)
+            target = T.vec_of(len(idx))
+        value = self.expr(s.value, scope)
+        if s.op == "=":
+            value = self.assignable(value, target, s.span)
+        else:
+            result = self.arith_type(s.op[0], target, value.ty, s.span)
+            if result != target:
+                raise ShaderTypeError(f"{target} {s.op} {value.ty} gives {result}, which cannot be "
+                                      f"stored in {s.name!r}", s.span)
+            if value.ty == "int" and target != "int":
+                value = convert(value, "float")
+        return s.replace(value=value)
+
+    def stmt_ExprStmt(self, s, scope):
+        return s.replace(expr=self.expr(s.expr, scope))
+
+    def stmt_If(self, s: ast.If, scope):
+        cond = self.condition(s.cond, scope)
+        then = self.stmt(s.then, _Scope(scope))
+        otherwise = self.stmt(s.otherwise, _Scope(scope)) if s.otherwise is not None else None
+        return s.replace(cond=cond, then=then, otherwise=otherwise)
+
+    def stmt_For(self, s: ast.For, scope):
+        inner = _Scope(scope)
+        # The counter lives in the loop's scope, not in a block of its own.
+        init = s.init.replace(body=tuple(self.stmt(x, inner) for x in s.init.body)) if isinstance(
+            s.init, ast.Block) else self.stmt(s.init, inner)
+        counter = _loop_counter(init)
+        if counter is None:
+            raise UnsupportedError("a for loop must declare one int or float counter with a "
+                                   "constant start, e.g. for (int i = 0; i < 4; i++)", s.init.span)
+        cond = self.condition(s.cond, inner)
+        step = self.stmt(s.step, inner)
+        values = unroll_values(counter, cond, step, lambda n: _const_init(scope, n), s.span)
+        inner.names[counter.name].counter = True
+        body = self.stmt(s.body, _Scope(inner))
+        return s.replace(init=init, cond=cond, step=step, body=body, counter_values=values)
+
+    def stmt_Return(self, s: ast.Return, scope):
+        if s.value is None:
+            raise ShaderTypeError(f"return needs a value of type {self.return_type}", s.span)
+        value = self.assignable(self.expr(s.value, scope), self.return_type, s.span)
+        return s.replace(value=value)
+
+    # --- expressions -------------------------------------------------------
+    def expr(self, e: ast.Expr, scope: _Scope) -> ast.Expr:
+        return getattr(self, "expr_" + type(e).__name__)(e, scope)
+
+    def expr_Literal(self, e, scope):
+        return e.replace(ty=e.kind)
+
+    def expr_Var(self, e, scope):
+        sym = scope.lookup(e.name)
+        if sym is None:
+            if e.name in self.signatures or bi.lookup(e.name):
+                raise ShaderNameError(f"{e.name!r} is a function; call it with ()", e.span)
+            raise ShaderNameError(f"undeclared variable {e.name!r}", e.span)
+        return e.replace(ty=sym.ty)
+
+    def expr_Unary(self, e, scope):
+        operand = self.expr(e.operand, scope)
+        if e.op == "!":
+            if operand.ty != "bool":
+                raise ShaderTypeError(f"'!' needs a bool, not {operand.ty}", e.span)
+        elif operand.ty == "bool":
+            raise ShaderTypeError(f"unary '{e.op}' needs a number, not bool", e.span)
+        return e.replace(operand=operand, ty=operand.ty)
+
+    def expr_Binary(self, e: ast.Binary, scope):
+        left, right = self.expr(e.left, scope), self.expr(e.right, scope)
+        op = e.op
+        if op in ("&&", "||"):
+            if left.ty != "bool" or right.ty != "bool":
+                raise ShaderTypeError(f"'{op}' needs bool operands, not {left.ty} and {right.ty}",
+                                      e.span)
+            return e.replace(left=left, right=right, ty="bool")
+        if op in ("==", "!="):
+            if T.is_vector(left.ty) or T.is_vector(right.ty):
+                raise UnsupportedError(f"'{op}' on vectors is not supported; compare components",
+                                       e.span)
+            left, right = self.unify_scalars(left, right, op, e.span)
+            return e.replace(left=left, right=right, ty="bool")
+        if op in COMPARE:
+            if left.ty not in ("int", "float") or right.ty not in ("int", "float"):
+                raise ShaderTypeError(f"'{op}' compares int or float scalars, not {left.ty} and "
+                                      f"{right.ty}", e.span)
+            left, right = self.unify_scalars(left, right, op, e.span)
+            return e.replace(left=left, right=right, ty="bool")
+        if op == "%":
+            if left.ty != "int" or right.ty != "int":
+                raise ShaderTypeError(f"'%' needs int operands, not {left.ty} and {right.ty}; "
+                                      "use mod() for floats", e.span)
+            return e.replace(left=left, right=right, ty="int")
+        ty = self.arith_type(op, left.ty, right.ty, e.span)
+        if ty != "int":
+            left = convert(left, "float" if T.size(left.ty) == 1 else left.ty)
+            right = convert(right, "float" if T.size(right.ty) == 1 else right.ty)
+        site = None
+        if op == "*" and T.is_float(ty) and left == right and not _is_constant_syntax(left):
+            site = self.new_site("sq", e.span)
+        return e.replace(left=left, right=right, ty=ty, site=site)
+
+    def expr_Conditional(self, e, scope):
+        cond = self.condition(e.cond, scope)
+        a, b = self.expr(e.then, scope), self.expr(e.otherwise, scope)
+        if a.ty != b.ty:
+            if {a.ty, b.ty} == {"int", "float"}:
+                a, b = convert(a, "float"), convert(b, "float")
+            else:
+                raise ShaderTypeError(f"the branches of ?: have types {a.ty} and {b.ty}", e.span)
+        return e.replace(cond=cond, then=a, otherwise=b, ty=a.ty)
+
+    def expr_Swizzle(self, e, scope):
+        base = self.expr(e.base, scope)
+        idx = self.swizzle_index(base.ty, e.fields, e.span)
+        return e.replace(base=base, ty=T.vec_of(len(idx)))
+
+    def expr_Construct(self, e: ast.Construct, scope):
+        args = tuple(self.expr(a, scope) for a in e.args)
+        if not args:
+            raise ShaderTypeError(f"{e.type_name}() needs arguments", e.span)
+        if any(a.ty == "bool" for a in args) and T.is_vector(e.type_name):
+            raise ShaderTypeError(f"{e.type_name}() takes numbers, not bool", e.span)
+        if e.type_name in T.SCALARS:
+            if len(args) != 1:
+                raise ShaderTypeError(f"{e.type_name}() takes one argument", e.span)
+            if args[0].ty == e.type_name:
+                return args[0]
+            if T.is_vector(args[0].ty):  # float(v) takes the first component
+                args = (ast.Swizzle(args[0], "x", ty="float", span=args[0].span),)
+            return e.replace(args=args, ty=e.type_name)
+        n = T.size(e.type_name)
+        total = sum(T.size(a.ty) for a in args)
+        single = len(args) == 1
+        if not (single and (T.size(args[0].ty) == 1 or total >= n)) and total != n:
+            raise ShaderTypeError(f"{e.type_name}() needs {n} components, got {total}", e.span)
+        if single and T.is_vector(args[0].ty) and total > n:
+            return ast.Swizzle(args[0], "xyzw"[:n], ty=e.type_name, span=e.span)
+        args = tuple(convert(a, "float") if a.ty == "int" else a for a in args)
+        return e.replace(args=args, ty=e.type_name)
+
+    def expr_Call(self, e: ast.Call, scope):
+        args = tuple(self.expr(a, scope) for a in e.args)
+        if e.name in self.signatures:
+            return self.user_call(e, args)
+        builtin = bi.lookup(e.name)
+        if builtin is None:
+            if e.name in ("texture", "texture2D", "textureLod", "texelFetch"):
+                raise UnsupportedError("samplers and textures are not supported", e.span)
+            if e.name in ("dFdx", "dFdy", "fwidth"):
+                raise UnsupportedError(f"{e.name}() is not supported in clbl's input language; "
+                                       "clbl computes the footprint itself", e.span)
+            raise ShaderNameError(f"unknown function {e.name!r}", e.span,
+                                  note="builtins: " + ", ".join(sorted(bi.BUILTINS)) +
+                                  " (aliases: " + ", ".join(sorted(bi.ALIASES)) + ")")
+        args, ty = self.builtin_signature(builtin, args, e.span)
+        site = None
+        if builtin.candidate and T.is_float(ty) and not all(map(_is_constant_syntax, args)):
+            site = self.new_site(builtin.name, e.span)
+        return e.replace(name=builtin.name, args=args, ty=ty, site=site)
+
+    # --- helpers -----------------------------------------------------------
+    def user_call(self, e: ast.Call, args):
+        fn = self.signatures[e.name]
+        if len(args) != len(fn.params):
+            raise ShaderTypeError(f"{e.name}() takes {len(fn.params)} arguments, got {len(args)}",
+                                  e.span)
+        args = tuple(self.assignable(a, p.type_name, a.span) for a, p in zip(args, fn.params))
+        if e.name in self.call_stack:
+            raise UnsupportedError(f"recursion is not supported ({' -> '.join(self.call_stack)}"
+                                   f" -> {e.name})", e.span)
+        self.function(fn)
+        return e.replace(args=args, ty=fn.return_type)
+
+    def builtin_signature(self, b: bi.Builtin, args, span):
+        types = [a.ty for a in args]
+        if b.ints and types and all(t == "int" for t in types) and len(b.signatures[0][0]) == len(
+                types):
+            return args, "int"
+        for params, result in b.signatures:
+            if len(params) != len(args):
+                continue
+            fargs = [convert(a, "float") if a.ty == "int" else a for a in args]
+            gen = [a.ty for a, p in zip(fargs, params) if p == "G"]
+            if not gen or not T.is_float(gen[0]) or any(t != gen[0] for t in gen):
+                continue
+            if all((p == "G") or (p == "F" and a.ty == "float") or (p == "V" and a.ty == "vec3")
+                   for a, p in zip(fargs, params)):
+                out = {"G": gen[0], "F": "float", "V": "vec3"}[result]
+                return tuple(fargs), out
+            if all(p == "V" and a.ty == "vec3" for a, p in zip(fargs, params)):
+                return tuple(fargs), "vec3"
+        if b.name == "cross" and all(t == "vec3" for t in types) and len(types) == 2:
+            return args, "vec3"
+        forms = " or ".join(f"{b.name}({', '.join(_letters(p))})" for p, _ in b.signatures)
+        raise ShaderTypeError(f"no form of {b.name}() takes ({', '.join(types)}); expected {forms}",
+                              span)
+
+    def condition(self, e, scope):
+        cond = self.expr(e, scope)
+        if cond.ty != "bool":
+            raise ShaderTypeError(f"condition must be bool, not {cond.ty}", e.span)
+        return cond
+
+    def assignable(self, value: ast.Expr, target: str, span: Span) -> ast.Expr:
+        if value.ty == target:
+            return value
+        if value.ty == "int" and T.is_float(target):
+            return convert(convert(value, "float"), target) if target != "float" else convert(
+                value, "float")
+        raise ShaderTypeError(f"cannot use a {value.ty} value as {target}", value.span or span)
+
+    def arith_type(self, op, a, b, span) -> str:
+        if "bool" in (a, b):
+            raise ShaderTypeError(f"'{op}' needs numbers, not {a} and {b}", span)
+        if a == b == "int":
+            return "int"
+        a = "float" if a == "int" else a
+        b = "float" if b == "int" else b
+        if a == b or b == "float":
+            return a
+        if a == "float":
+            return b
+        raise ShaderTypeError(f"'{op}' cannot combine {a} and {b}", span)
+
+    def unify_scalars(self, left, right, op, span):
+        if left.ty == right.ty:
+            return left, right
+        if {left.ty, right.ty} == {"int", "float"}:
+            return convert(left, "float"), convert(right, "float")
+        raise ShaderTypeError(f"'{op}' cannot compare {left.ty} and {right.ty}", span)
+
+    def swizzle_index(self, ty, fields, span):
+        if ty not in T.FLOAT_TYPES:
+            raise ShaderTypeError(f"cannot swizzle a {ty}", span)
+        idx = T.swizzle_indices(fields)
+        if idx is None or not 1 <= len(idx) <= 4:
+            raise ShaderTypeError(f"invalid swizzle .{fields}", span)
+        if max(idx) >= T.size(ty):
+            raise ShaderTypeError(f".{fields} is out of range for {ty}", span)
+        return idx
+
+    def new_site(self, name, span) -> int:
+        site = len(self.sites)
+        self.sites[site] = Site(site, name, span)
+        return site
+
+    def require_constant(self, e: ast.Expr, scope: _Scope):
+        if not _is_constant_syntax(e, scope):
+            raise UnsupportedError("a const initializer must be a constant expression", e.span)
+
+
+
+def _const_init(scope: _Scope, name: str) -> ast.Expr | None:
+    sym = scope.lookup(name)
+    return sym.init if sym is not None and sym.const else None
+
+
+def _loop_counter(init: ast.Stmt) -> ast.Declare | None:
+    decls = init.body if isinstance(init, ast.Block) else (init,)
+    if len(decls) == 1 and isinstance(decls[0], ast.Declare) and decls[0].type_name in (
+            "int", "float") and decls[0].init is not None:
+        return decls[0]
+    return None
+
+
+def _always_returns(s: ast.Stmt) -> bool:
+    if isinstance(s, ast.Return):
+        return True
+    if isinstance(s, ast.Block):
+        return any(_always_returns(x) for x in s.body)
+    if isinstance(s, ast.If):
+        return s.otherwise is not None and _always_returns(s.then) and _always_returns(s.otherwise)
+    return False
+
+
+def _is_constant_syntax(e: ast.Expr, scope: _Scope | None = None) -> bool:
+    """True for expressions built only from literals and consts."""
+    if isinstance(e, ast.Literal):
+        return True
+    if isinstance(e, ast.Var):
+        sym = scope.lookup(e.name) if scope is not None else None
+        return bool(sym and sym.const)
+    children = [getattr(e, n) for n in ("operand", "left", "right", "cond", "then", "otherwise",
+                                         "base") if hasattr(e, n)]
+    children += list(getattr(e, "args", ()))
+    if isinstance(e, ast.Call) and bi.lookup(e.name) is None:
+        return False
+    return all(_is_constant_syntax(c, scope) for c in children)
+
+
+def _letters(params: str) -> list[str]:
+    return [{"G": "genType", "F": "float", "V": "vec3"}[p] for p in params]
+
+
+def check(program: ast.Program, entry: str = "shade") -> CheckedShader:
+    """Type-check ``program``; raises :class:`ShaderError` subclasses only."""
+    try:
+        return TypeChecker(program, entry).check()
+    except RecursionError:
+        raise UnsupportedError("the shader is nested too deeply",
+                               Span(program.filename, 1, 1, 1, 2, program.source)) from None
+
+
+__all__ = ["CheckedShader", "SCENE_INPUTS", "ShaderError", "Site", "check", "convert"]

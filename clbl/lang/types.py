@@ -1,0 +1,36 @@
+"""The value types of the shader language and their shapes."""
+
+from __future__ import annotations
+
+FLOAT_TYPES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}
+SCALARS = ("float", "int", "bool")
+ALL_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4")
+
+SWIZZLE_SETS = ("xyzw", "rgba", "stpq")
+
+
+def size(ty: str) -> int:
+    """Number of components (1 for scalars)."""
+    return FLOAT_TYPES.get(ty, 1)
+
+
+def is_float(ty: str) -> bool:
+    """float or a float vector."""
+    return ty in FLOAT_TYPES
+
+
+def is_vector(ty: str) -> bool:
+    return ty in FLOAT_TYPES and ty != "float"
+
+
+def vec_of(n: int) -> str:
+    """The float type with ``n`` components."""
+    return "float" if n == 1 else f"vec{n}"
+
+
+def swizzle_indices(fields: str) -> tuple[int, ...] | None:
+    """Component indices of a swizzle, or None if it mixes sets or is invalid."""
+    for letters in SWIZZLE_SETS:
+        if all(c in letters for c in fields):
+            return tuple(letters.index(c) for c in fields)
+    return None
