@@ -1,0 +1,178 @@
+/* Scene on OpenCL lanes: ground plane z = 0 under a pinhole camera, the
+ * per-pixel texture footprint, and the per-pixel sample hash.
+ *
+ * Mirrors clbl/scene/camera.py and clbl/scene/sampling.py; the numpy code is
+ * the reference and the tests hold the two together. The including harness
+ * defines CLBL_LANES and the lane types lanef / lanei first; nothing here may
+ * name a fixed vector width, so the lane count can change.
+ *
+ * cam is camera_params(): see its docstring for the layout (CLBL_CAM_* below).
+ */
+#ifndef CLBL_SCENE_CL
+#define CLBL_SCENE_CL
+
+#define CLBL_CAM_POS 0
+#define CLBL_CAM_F 3
+#define CLBL_CAM_R 6
+#define CLBL_CAM_U 9
+#define CLBL_CAM_K 12
+#define CLBL_CAM_W 13
+#define CLBL_CAM_H 14
+#define CLBL_CAM_SCALE 15
+#define CLBL_CAM_COS 16
+#define CLBL_CAM_SIN 17
+#define CLBL_CAM_OFFSET 18
+#define CLBL_CAM_LIGHT 20
+#define CLBL_CAM_TIME 23
+#define CLBL_CAM_HORIZON 24
+#define CLBL_CAM_DZDY 25
+
+/* Smallest u1 fed to log in Box-Muller: 2^-24, the sample lattice spacing. */
+#define CLBL_U_TINY 5.9604644775390625e-08f
+
+/* Ray D = F + a R + b U through continuous pixel coordinates (x, y).
+ * D.z is formed as (y - y_horizon) dD.z/dy instead: F.z + b U.z cancels to
+ * nothing near the horizon, and float32 would lose most digits of 1/D.z. */
+void clbl_ray(__global const float *cam, lanef x, lanef y, lanef d[3])
+{
+    lanef a = (x - 0.5f * cam[CLBL_CAM_W]) * cam[CLBL_CAM_K];
+    lanef b = (0.5f * cam[CLBL_CAM_H] - y) * cam[CLBL_CAM_K];
+    for (int c = 0; c < 2; ++c)
+        d[c] = cam[CLBL_CAM_F + c] + a * cam[CLBL_CAM_R + c] + b * cam[CLBL_CAM_U + c];
+    d[2] = (y - cam[CLBL_CAM_HORIZON]) * cam[CLBL_CAM_DZDY];
+}
+
+/* Hit mask (-1 where D.z < 0) and a D.z safe to divide by (-1 on misses),
+ * so that misses flow through the arithmetic as finite values. */
+lanei clbl_hit(lanef dz, lanef *safe_dz)
+{
+    lanei hit = isless(dz, (lanef)(0.0f));
+    *safe_dz = select((lanef)(-1.0f), dz, hit);
+    return hit;
+}
+
+/* Plane offsets (world xy) to texture space: scale * Rot(rotation) * p. */
+void clbl_to_uv(__global const float *cam, lanef px, lanef py, lanef *s, lanef *t)
+{
+    float sc = cam[CLBL_CAM_SCALE];
+    float co = cam[CLBL_CAM_COS], si = cam[CLBL_CAM_SIN];
+    *s = sc * (co * px - si * py);
+    *t = sc * (si * px + co * py);
+}
+
+/* Shading inputs at (x, y). Misses get zeros for uv, position, normal and
+ * view; light and time are scene constants and are set everywhere. */
+void clbl_scene(__global const float *cam, lanef x, lanef y,
+                lanef *s, lanef *t, lanef *pos, lanef *nrm,
+                lanef *view, lanef *light, lanef *time, lanei *hit)
+{
+    lanef d[3], safe_dz;
+    clbl_ray(cam, x, y, d);
+    lanei h = clbl_hit(d[2], &safe_dz);
+    lanef zero = (lanef)(0.0f);
+    lanef tr = select(zero, -cam[CLBL_CAM_POS + 2] / safe_dz, h);
+    lanef px = select(zero, cam[CLBL_CAM_POS + 0] + tr * d[0], h);
+    lanef py = select(zero, cam[CLBL_CAM_POS + 1] + tr * d[1], h);
+    lanef su, tu;
+    clbl_to_uv(cam, px, py, &su, &tu);
+    *s = select(zero, su + cam[CLBL_CAM_OFFSET + 0], h);
+    *t = select(zero, tu + cam[CLBL_CAM_OFFSET + 1], h);
+    pos[0] = px;
+    pos[1] = py;
+    pos[2] = zero;  /* on the plane exactly, as in numpy */
+    nrm[0] = zero;
+    nrm[1] = zero;
+    nrm[2] = select(zero, (lanef)(1.0f), h);
+    /* P = C + tD with t > 0, so the direction back to the camera is -D/|D|. */
+    lanef inv_len = rsqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    for (int c = 0; c < 3; ++c) {
+        view[c] = select(zero, -d[c] * inv_len, h);
+        light[c] = (lanef)(cam[CLBL_CAM_LIGHT + c]);
+    }
+    *time = (lanef)(cam[CLBL_CAM_TIME]);
+    *hit = h;
+}
+
+/* Footprint (sigma_s, sigma_t): l1 == 0 gives method.md's diagonal
+ * sigma_px * |row of J|_2, l1 != 0 the paper's |row of J|_1 (no sigma_px).
+ * J is analytic: dD/dx = k R, dD/dy = -k U, dt/dq = h dD.z/dq / D.z^2,
+ * dP/dq = dt/dq D + t dD/dq. Misses give 0. */
+void clbl_footprint(__global const float *cam, lanef x, lanef y, float sigma_px, int l1,
+                    lanef *sig_s, lanef *sig_t)
+{
+    lanef d[3], safe_dz;
+    clbl_ray(cam, x, y, d);
+    lanei h = clbl_hit(d[2], &safe_dz);
+    float k = cam[CLBL_CAM_K], height = cam[CLBL_CAM_POS + 2];
+    lanef tr = -height / safe_dz;
+    lanef js[2], jt[2];
+    for (int q = 0; q < 2; ++q) {
+        /* dD/dx = k R (q = 0), dD/dy = -k U (q = 1) */
+        int base = q == 0 ? CLBL_CAM_R : CLBL_CAM_U;
+        float sgn = q == 0 ? k : -k;
+        float dd0 = sgn * cam[base], dd1 = sgn * cam[base + 1], dd2 = sgn * cam[base + 2];
+        lanef dtr = height * dd2 / (safe_dz * safe_dz);
+        clbl_to_uv(cam, dtr * d[0] + tr * dd0, dtr * d[1] + tr * dd1, &js[q], &jt[q]);
+    }
+    lanef ws, wt;
+    if (l1) {
+        ws = fabs(js[0]) + fabs(js[1]);
+        wt = fabs(jt[0]) + fabs(jt[1]);
+    } else {
+        ws = sigma_px * hypot(js[0], js[1]);
+        wt = sigma_px * hypot(jt[0], jt[1]);
+    }
+    *sig_s = select((lanef)(0.0f), ws, h);
+    *sig_t = select((lanef)(0.0f), wt, h);
+}
+
+/* PCG-RXS-M-XS 32-bit output permutation (same as sampling.pcg_u32). */
+uint clbl_pcg(uint v)
+{
+    uint state = v * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+/* Per-pixel hash, bit-exact with sampling.hash_u32. */
+uint clbl_hash(uint seed, uint pixel)
+{
+    return clbl_pcg(pixel + clbl_pcg(seed));
+}
+
+/* Toroidal pattern shift per lane's pixel index (sampling.pixel_shifts):
+ * the top 24 bits of hash and pcg(hash), exact in float. The hash is scalar
+ * uint, so lanes are visited one by one through their scalar elements. */
+void clbl_pixel_shift(uint seed, lanei pixel, lanef *sx, lanef *sy)
+{
+    const int *pix = (const int *)&pixel;
+    float *ox = (float *)sx, *oy = (float *)sy;
+    for (int l = 0; l < CLBL_LANES; ++l) {
+        uint h1 = clbl_hash(seed, (uint)pix[l]);
+        ox[l] = (float)(h1 >> 8) * 5.9604644775390625e-08f;
+        oy[l] = (float)(clbl_pcg(h1) >> 8) * 5.9604644775390625e-08f;
+    }
+}
+
+/* Box-Muller: uniforms to Gaussian offsets in pixels (sampling.gauss_offset). */
+void clbl_gauss_offset(lanef u1, lanef u2, float sigma_px, lanef *dx, lanef *dy)
+{
+    lanef radius = sigma_px * sqrt(-2.0f * log(fmax(u1, CLBL_U_TINY)));
+    lanef c;
+    lanef sn = sincos(6.283185307179586f * u2, &c);
+    *dx = radius * c;
+    *dy = radius * sn;
+}
+
+/* Offset of one pattern point p for every lane, given the lanes' shifts:
+ * wrap p + s once into [0,1) (exact, as in sampling.shifted_pattern), then
+ * Box-Muller. */
+void clbl_sample_offset(float2 p, lanef sx, lanef sy, float sigma_px, lanef *dx, lanef *dy)
+{
+    lanef u1 = p.x + sx, u2 = p.y + sy;
+    u1 = select(u1, u1 - 1.0f, isgreaterequal(u1, (lanef)(1.0f)));
+    u2 = select(u2, u2 - 1.0f, isgreaterequal(u2, (lanef)(1.0f)));
+    clbl_gauss_offset(u1, u2, sigma_px, dx, dy);
+}
+
+#endif /* CLBL_SCENE_CL */

@@ -1,0 +1,39 @@
+"""Scene: the textured ground plane under a pinhole camera, named views, sample patterns.
+
+Numpy reference implementations live here; ``clbl/kernels/scene.cl`` mirrors them
+on OpenCL lanes (``SCENE_CL`` is its path).
+"""
+
+from pathlib import Path
+
+from .camera import (
+    CAMERA_PARAMS_LEN,
+    FOOTPRINT_CONVENTIONS,
+    Camera,
+    camera_basis,
+    camera_params,
+    footprint,
+    jacobian,
+    pixel_centers,
+    scene_inputs,
+)
+from .sampling import (
+    SEEDS,
+    gauss_offset,
+    hash_u32,
+    pixel_sample_offsets,
+    pixel_shifts,
+    sample_pattern,
+    shifted_pattern,
+)
+from .views import VIEW_SETS, UnknownViewSetError, View, view_set
+
+SCENE_CL = Path(__file__).resolve().parent.parent / "kernels" / "scene.cl"
+
+__all__ = [
+    "CAMERA_PARAMS_LEN", "FOOTPRINT_CONVENTIONS", "Camera", "camera_basis", "camera_params",
+    "footprint", "jacobian", "pixel_centers", "scene_inputs",
+    "SEEDS", "gauss_offset", "hash_u32", "pixel_sample_offsets", "pixel_shifts",
+    "sample_pattern", "shifted_pattern",
+    "VIEW_SETS", "UnknownViewSetError", "View", "view_set", "SCENE_CL",
+]

@@ -1,0 +1,240 @@
+"""Pinhole camera over the infinite ground plane z = 0, and per-pixel shading inputs.
+
+This is the numpy reference of the scene; ``clbl/kernels/scene.cl`` mirrors it on
+OpenCL lanes from the float array that :func:`camera_params` packs.
+
+Conventions (method.md sections 2 and 6):
+
+- Image W x H, continuous pixel coordinates x right, y down; pixel (i, j) has
+  its centre at (i + 0.5, j + 0.5).
+- The camera sits at C = (0, 0, height) looking along +y, tilted down by
+  ``pitch_deg``. Its basis is F (forward), R = (1, 0, 0) (right) and U (up).
+  The ray through (x, y) is D = F + a R + b U with a = (x - W/2) k,
+  b = (H/2 - y) k, k = 2 tan(fov/2) / H.
+- A ray hits the plane iff D.z < 0, at t = -height / D.z, P = C + t D.
+- Texture coordinates: uv = texture_scale * Rot(rotation) * P.xy + offset.
+  Rotating the texture about the plane normal is the same picture as yawing
+  the camera, so the camera itself never yaws.
+
+The Jacobian d(s,t)/d(x,y) is analytic: dD/dx = k R and dD/dy = -k U give
+dt/dx = height * dD.z/dx / D.z**2 and dP/dx = dt/dx * D + t * dD/dx (same for y).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Length of the float array from :func:`camera_params`.
+CAMERA_PARAMS_LEN = 32
+#: Offsets into :func:`camera_params` (``scene.cl`` repeats them as ``CLBL_CAM_*``).
+CAM_POS, CAM_F, CAM_R, CAM_U = 0, 3, 6, 9
+CAM_K, CAM_W, CAM_H, CAM_SCALE, CAM_COS, CAM_SIN = 12, 13, 14, 15, 16, 17
+CAM_OFFSET, CAM_LIGHT, CAM_TIME, CAM_HORIZON, CAM_DZDY = 18, 20, 23, 24, 25
+
+FOOTPRINT_CONVENTIONS = ("diagonal", "l1")
+
+
+def _finite(name: str, value: float) -> None:
+    if not math.isfinite(value):
+        raise ValueError(f"Camera.{name} must be finite, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera above the ground plane, plus the texture mapping and lighting."""
+
+    height: float = 1.0
+    pitch_deg: float = 25.0
+    fov_deg: float = 60.0
+    rotation_deg: float = 0.0
+    texture_scale: float = 4.0
+    offset: tuple[float, float] = (0.0, 0.0)
+    light_dir: tuple[float, float, float] = (0.3, 0.4, 0.866)
+    time: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("height", "pitch_deg", "fov_deg", "rotation_deg", "texture_scale", "time"):
+            _finite(name, float(getattr(self, name)))
+        if self.height <= 0:
+            raise ValueError(f"Camera.height must be > 0 (above the plane), got {self.height}")
+        if not 0 < self.fov_deg < 180:
+            raise ValueError(f"Camera.fov_deg must be in (0, 180), got {self.fov_deg}")
+        if not -90 < self.pitch_deg < 90:
+            raise ValueError(f"Camera.pitch_deg must be in (-90, 90), got {self.pitch_deg}")
+        if self.pitch_deg <= -self.fov_deg / 2:
+            # Every ray would point at or above the horizon: an empty image.
+            raise ValueError(
+                f"Camera.pitch_deg={self.pitch_deg} with fov_deg={self.fov_deg} sees no ground;"
+                " need pitch_deg > -fov_deg/2"
+            )
+        if self.texture_scale <= 0:
+            raise ValueError(f"Camera.texture_scale must be > 0, got {self.texture_scale}")
+        self._check_vector("offset", self.offset, 2)
+        self._check_vector("light_dir", self.light_dir, 3)
+        # Tuples of floats keep the frozen camera hashable when given lists or arrays.
+        object.__setattr__(self, "offset", tuple(float(v) for v in self.offset))
+        object.__setattr__(self, "light_dir", tuple(float(v) for v in self.light_dir))
+        if math.hypot(*self.light_dir) == 0:
+            raise ValueError("Camera.light_dir must be non-zero")
+
+    @staticmethod
+    def _check_vector(name: str, value, n: int) -> None:
+        if len(value) != n or not all(math.isfinite(float(v)) for v in value):
+            raise ValueError(f"Camera.{name} must be {n} finite numbers, got {value!r}")
+
+    @property
+    def horizon_visible(self) -> bool:
+        """Whether the horizon line lies inside the vertical field of view."""
+        return abs(self.pitch_deg) < self.fov_deg / 2
+
+
+def camera_basis(camera: Camera) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Camera position C and the orthonormal basis F, R, U (float64, world space)."""
+    p = math.radians(camera.pitch_deg)
+    c = np.array([0.0, 0.0, camera.height])
+    f = np.array([0.0, math.cos(p), -math.sin(p)])
+    r = np.array([1.0, 0.0, 0.0])
+    u = np.array([0.0, math.sin(p), math.cos(p)])  # R x F, so up tilts with the pitch
+    return c, f, r, u
+
+
+def _pixel_step(camera: Camera, height: int) -> float:
+    return 2.0 * math.tan(math.radians(camera.fov_deg) / 2) / height
+
+
+def _light(camera: Camera) -> np.ndarray:
+    light = np.asarray(camera.light_dir, dtype=np.float64)
+    return light / np.linalg.norm(light)
+
+
+def pixel_centers(width: int, height: int, dtype=np.float32) -> tuple[np.ndarray, np.ndarray]:
+    """Continuous coordinates of all pixel centres, flattened row-major (y outer)."""
+    y, x = np.mgrid[0:height, 0:width]
+    return (x.ravel() + 0.5).astype(dtype), (y.ravel() + 0.5).astype(dtype)
+
+
+def _rays(camera: Camera, width: int, height: int, x, y) -> np.ndarray:
+    """Unnormalized ray directions D (n, 3) in float64."""
+    _, f, r, u = camera_basis(camera)
+    k = _pixel_step(camera, height)
+    a = (np.asarray(x, np.float64).ravel() - width / 2) * k
+    b = (height / 2 - np.asarray(y, np.float64).ravel()) * k
+    return f + a[:, None] * r + b[:, None] * u
+
+
+def _intersect(camera: Camera, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Hit mask and ray parameter t (0 for misses, so nothing downstream turns NaN)."""
+    hit = d[:, 2] < 0
+    safe_dz = np.where(hit, d[:, 2], -1.0)
+    return hit, np.where(hit, -camera.height / safe_dz, 0.0)
+
+
+def _to_uv(camera: Camera, pxy: np.ndarray) -> np.ndarray:
+    rot = math.radians(camera.rotation_deg)
+    c, s = math.cos(rot), math.sin(rot)
+    m = camera.texture_scale * np.array([[c, -s], [s, c]])
+    return pxy @ m.T
+
+
+def scene_inputs(camera: Camera, width: int, height: int, x, y, dtype=np.float32) -> dict:
+    """Shading inputs at continuous pixel coordinates (x, y), flattened to n points.
+
+    Keys: ``uv`` (n,2), ``position`` (n,3), ``normal`` (n,3), ``light_dir`` (n,3,
+    normalized), ``view_dir`` (n,3, unit, from P to the camera), ``time`` (n,),
+    ``hit`` (n,) bool. For misses uv, position, normal and view_dir are zeros;
+    light_dir and time are scene constants and keep their values everywhere.
+    """
+    d = _rays(camera, width, height, x, y)
+    n = len(d)
+    hit, t = _intersect(camera, d)
+    pos = np.array([0.0, 0.0, camera.height]) + t[:, None] * d
+    pos[:, 2] = 0.0  # on the plane exactly, not C.z + t D.z up to rounding
+    pos[~hit] = 0.0
+    uv = np.where(hit[:, None], _to_uv(camera, pos[:, :2]) + np.asarray(camera.offset), 0.0)
+    view = -d / np.linalg.norm(d, axis=1, keepdims=True)  # P = C + tD with t > 0
+    normal = np.broadcast_to([0.0, 0.0, 1.0], (n, 3))
+    return {
+        "uv": uv.astype(dtype),
+        "position": pos.astype(dtype),
+        "normal": np.where(hit[:, None], normal, 0.0).astype(dtype),
+        "light_dir": np.broadcast_to(_light(camera), (n, 3)).astype(dtype),
+        "view_dir": np.where(hit[:, None], view, 0.0).astype(dtype),
+        "time": np.full(n, camera.time, dtype=dtype),
+        "hit": hit,
+    }
+
+
+def jacobian(camera: Camera, width: int, height: int, x, y, dtype=np.float32) -> np.ndarray:
+    """Analytic d(s,t)/d(x,y) per point, shape (n, 2, 2): [[ds/dx, ds/dy], [dt/dx, dt/dy]].
+
+    Misses get a zero matrix.
+    """
+    _, _, r, u = camera_basis(camera)
+    k = _pixel_step(camera, height)
+    d = _rays(camera, width, height, x, y)
+    hit, t = _intersect(camera, d)
+    safe_dz = np.where(hit, d[:, 2], -1.0)
+    cols = []
+    for dd in (k * r, -k * u):  # dD/dx, dD/dy: constant over the image
+        dt = camera.height * dd[2] / safe_dz**2
+        dp = dt[:, None] * d + t[:, None] * dd
+        cols.append(_to_uv(camera, dp[:, :2]))
+    jac = np.stack(cols, axis=2)
+    jac[~hit] = 0.0
+    return jac.astype(dtype)
+
+
+def footprint(camera: Camera, width: int, height: int, x, y, sigma_px: float = 0.5,
+              convention: str = "diagonal", dtype=np.float32) -> np.ndarray:
+    """Texture-space footprint (σ_s, σ_t) per point, shape (n, 2); 0 for misses.
+
+    ``"diagonal"`` (clbl's default, method.md section 2): the marginal standard
+    deviations of the Gaussian σ_px² J Jᵀ, σ_s = σ_px·sqrt((∂s/∂x)² + (∂s/∂y)²).
+    ``"l1"`` (Dorn et al.'s fwidth): σ_s = |∂s/∂x| + |∂s/∂y|, independent of σ_px.
+    """
+    jac = jacobian(camera, width, height, x, y, dtype=np.float64)
+    if convention == "diagonal":
+        sig = sigma_px * np.sqrt(np.sum(jac**2, axis=2))
+    elif convention == "l1":
+        sig = np.sum(np.abs(jac), axis=2)
+    else:
+        raise ValueError(
+            f"unknown footprint convention {convention!r}; known: {', '.join(FOOTPRINT_CONVENTIONS)}"
+        )
+    return sig.astype(dtype)
+
+
+def camera_params(camera: Camera, width: int, height: int) -> np.ndarray:
+    """Pack the camera for ``scene.cl``: float32 array of length 32.
+
+    Layout (indices)::
+
+        0-2   camera position C        12  k = 2 tan(fov/2) / H
+        3-5   forward F                13  W (image width, pixels)
+        6-8   right R                  14  H (image height, pixels)
+        9-11  up U                     15  texture_scale
+        16    cos(rotation)            17  sin(rotation)
+        18-19 offset (added to uv)     20-22 light direction, normalized
+        23    time                     24  horizon row y_h = H/2 - tan(pitch)/k
+        25    dD.z/dy = -k U.z         26-31 reserved, 0
+
+    Slots 24-25 let the kernel form D.z = (y - y_h)·dD.z/dy without the
+    cancellation of F.z + b U.z near the horizon, where float32 would lose
+    most digits of t = -height/D.z (valid because R.z = 0: the camera never rolls).
+    """
+    c, f, r, u = camera_basis(camera)
+    rot = math.radians(camera.rotation_deg)
+    out = np.zeros(CAMERA_PARAMS_LEN, dtype=np.float64)
+    out[CAM_POS:CAM_POS + 3], out[CAM_F:CAM_F + 3] = c, f
+    out[CAM_R:CAM_R + 3], out[CAM_U:CAM_U + 3] = r, u
+    out[CAM_K], out[CAM_W], out[CAM_H] = _pixel_step(camera, height), width, height
+    out[CAM_SCALE], out[CAM_COS], out[CAM_SIN] = camera.texture_scale, math.cos(rot), math.sin(rot)
+    out[CAM_OFFSET:CAM_OFFSET + 2] = camera.offset
+    out[CAM_LIGHT:CAM_LIGHT + 3] = _light(camera)
+    out[CAM_TIME] = camera.time
+    out[CAM_HORIZON] = height / 2 + f[2] / (u[2] * out[CAM_K])
+    out[CAM_DZDY] = -out[CAM_K] * u[2]
+    return out.astype(np.float32)
