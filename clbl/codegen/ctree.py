@@ -1,0 +1,111 @@
+"""The C-family tree the lowering produces, and its printer.
+
+The printer only formats: precedence decides parentheses, nothing else is
+decided here.  OpenCL C and GLSL share it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+# C precedence, higher binds tighter.
+PREC = {"?:": 3, "||": 4, "&&": 5, "|": 6, "^": 7, "&": 8, "==": 9, "!=": 9, "<": 10, "<=": 10,
+        ">": 10, ">=": 10, "+": 12, "-": 12, "*": 13, "/": 13, "%": 13}
+UNARY_PREC = 14
+ATOM_PREC = 16
+
+
+class CExpr:
+    """Base of C expressions."""
+
+
+@dataclass(frozen=True)
+class CName(CExpr):
+    name: str
+
+
+@dataclass(frozen=True)
+class CLit(CExpr):
+    text: str
+
+
+@dataclass(frozen=True)
+class CBin(CExpr):
+    op: str
+    left: CExpr
+    right: CExpr
+
+
+@dataclass(frozen=True)
+class CUn(CExpr):
+    op: str
+    operand: CExpr
+
+
+@dataclass(frozen=True)
+class CCall(CExpr):
+    fn: str
+    args: tuple[CExpr, ...]
+
+
+@dataclass(frozen=True)
+class CCast(CExpr):
+    ty: str
+    operand: CExpr
+
+
+@dataclass(frozen=True)
+class CCond(CExpr):
+    cond: CExpr
+    then: CExpr
+    otherwise: CExpr
+
+
+@dataclass(frozen=True)
+class CDecl:
+    """``const TYPE NAME = VALUE;`` — every temporary is assigned once."""
+
+    ty: str
+    name: str
+    value: CExpr
+    comment: str = ""
+
+
+def precedence(e: CExpr) -> int:
+    if isinstance(e, CBin):
+        return PREC[e.op]
+    if isinstance(e, CCond):
+        return PREC["?:"]
+    if isinstance(e, (CUn, CCast)):
+        return UNARY_PREC
+    return ATOM_PREC
+
+
+def fmt(e: CExpr) -> str:
+    """Format an expression with the parentheses its precedence needs."""
+    if isinstance(e, (CName, CLit)):
+        return e.name if isinstance(e, CName) else e.text
+    if isinstance(e, CCall):
+        return f"{e.fn}({', '.join(fmt(a) for a in e.args)})"
+    if isinstance(e, CCast):
+        return f"({e.ty}){_wrap(e.operand, UNARY_PREC + 1)}"
+    if isinstance(e, CUn):
+        inner = _wrap(e.operand, UNARY_PREC)
+        # "- -x" must not print as "--x"
+        return f"{e.op} {inner}" if inner.startswith(e.op) else f"{e.op}{inner}"
+    if isinstance(e, CCond):
+        p = PREC["?:"]
+        return f"{_wrap(e.cond, p + 1)} ? {_wrap(e.then, p)} : {_wrap(e.otherwise, p)}"
+    p = PREC[e.op]
+    # left-associative: the right operand needs parentheses at equal precedence
+    return f"{_wrap(e.left, p)} {e.op} {_wrap(e.right, p + 1)}"
+
+
+def _wrap(e: CExpr, min_prec: int) -> str:
+    text = fmt(e)
+    return f"({text})" if precedence(e) < min_prec else text
+
+
+def fmt_decl(d: CDecl, indent: str = "    ") -> str:
+    comment = f"  /* {d.comment} */" if d.comment else ""
+    return f"{indent}const {d.ty} {d.name} = {fmt(d.value)};{comment}"

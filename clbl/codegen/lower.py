@@ -1,0 +1,142 @@
+"""Lowering: the IR DAG → straight-line C (a list of single-assignment
+temporaries and one C expression per output component).
+
+Vectors are scalarized: every vecN node becomes N component expressions, so
+the target only ever sees scalars, which on OpenCL are whole SIMD lanes
+(``lanef``).  A node used more than once, every call and select, and any
+expression that grew deep are hoisted into ``const`` temporaries; the rest is
+inlined.  The pass is iterative and memoized by node identity, so it is linear
+in the DAG size and has no recursion limit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from clbl.codegen.ctree import CBin, CCall, CDecl, CExpr, CLit, CName, CUn
+from clbl.ir import nodes as N
+from clbl.ir.mapper import use_counts, walk
+from clbl.lang import types as T
+
+_C_OPS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "mod": "%", "lt": "<", "le": "<=",
+          "gt": ">", "ge": ">=", "eq": "==", "ne": "!=", "and": "&", "or": "|"}
+MAX_INLINE_DEPTH = 8
+
+
+@dataclass
+class Lowered:
+    """Straight-line code: temporaries in order, then the output components."""
+
+    decls: list[CDecl]
+    outputs: list[CExpr]
+
+
+class Lowering:
+    """Scalarizes IR into C for a target (see :class:`clbl.codegen.opencl.OpenCLTarget`)."""
+
+    def __init__(self, target):
+        self.target = target
+        self.decls: list[CDecl] = []
+        self.depth: dict[int, int] = {}
+
+    def lower(self, root: N.Expr) -> Lowered:
+        counts = use_counts(root)
+        comps: dict[int, list[CExpr]] = {}
+        for e in walk(root):
+            parts = getattr(self, "map_" + type(e).__name__)(e, comps)
+            hoist = counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.Select))
+            comps[id(e)] = [self.hoist(p, e.ty) if hoist or self._deep(p) else p for p in parts]
+        return Lowered(self.decls, comps[id(root)])
+
+    # helpers
+    def hoist(self, expr: CExpr, ty: str) -> CExpr:
+        if isinstance(expr, (CName, CLit)):
+            return expr
+        name = f"t{len(self.decls)}"
+        self.decls.append(CDecl(self.target.scalar_type(ty), name, expr))
+        return CName(name)
+
+    def _deep(self, expr: CExpr) -> bool:
+        kids = [getattr(expr, a) for a in ("left", "right", "operand") if hasattr(expr, a)]
+        kids += list(getattr(expr, "args", ()))
+        d = 1 + max((self.depth.get(id(k), 0) for k in kids), default=-1)
+        self.depth[id(expr)] = d
+        return d > MAX_INLINE_DEPTH
+
+    @staticmethod
+    def _scalar_ty(ty: str) -> str:
+        return "float" if T.is_float(ty) else ty
+
+    # node kinds
+    def map_Const(self, e, comps):
+        return [self.target.literal(e.value, e.ty)]
+
+    def map_Input(self, e, comps):
+        return self.target.input(e.name, e.ty)
+
+    def map_Op(self, e, comps):
+        args = [comps[id(a)] for a in e.args]
+        if e.op == "neg":
+            return [CUn("-", x) for x in args[0]]
+        if e.op == "not":
+            return [CUn("!", x) for x in args[0]]
+        a, b = args
+        n = max(len(a), len(b))
+        return [CBin(_C_OPS[e.op], a[i % len(a)], b[i % len(b)]) for i in range(n)]
+
+    def map_Select(self, e, comps):
+        (cond,) = comps[id(e.cond)]
+        ty = self._scalar_ty(e.ty)
+        return [self.target.select(cond, a, b, ty)
+                for a, b in zip(comps[id(e.then)], comps[id(e.otherwise)])]
+
+    def map_Swizzle(self, e, comps):
+        base = comps[id(e.base)]
+        return [base[i] for i in e.indices]
+
+    def map_Construct(self, e, comps):
+        if not T.is_vector(e.ty):
+            (arg,) = e.args
+            (x,) = comps[id(arg)][:1]
+            return [self.target.convert(x, self._scalar_ty(arg.ty), e.ty)]
+        parts = [x for a in e.args for x in comps[id(a)]]
+        n = T.size(e.ty)
+        return parts * n if len(parts) == 1 else parts[:n]
+
+    def map_Call(self, e, comps):
+        args = [comps[id(a)] for a in e.args]
+        expand = getattr(self, "geo_" + e.fn, None)
+        if expand is not None:
+            return expand(*args)
+        ty = self._scalar_ty(e.ty)
+        n = max(len(a) for a in args)
+        return [self.target.call(e.fn, [a[i % len(a)] for a in args], ty) for i in range(n)]
+
+    # geometric builtins reduce over components
+    def geo_dot(self, a, b):
+        terms = [CBin("*", x, y) for x, y in zip(a, b)]
+        total = terms[0]
+        for t in terms[1:]:
+            total = CBin("+", total, t)
+        return [total]
+
+    def geo_length(self, a):
+        return [self.target.call("sqrt", self.geo_dot(a, a), "float")]
+
+    def geo_distance(self, a, b):
+        return self.geo_length([CBin("-", x, y) for x, y in zip(a, b)])
+
+    def geo_normalize(self, a):
+        a = [self.hoist(x, "float") for x in a]
+        (length,) = self.geo_length(a)
+        length = self.hoist(length, "float")
+        return [CBin("/", x, length) for x in a]
+
+    def geo_cross(self, a, b):
+        return [CBin("-", CBin("*", a[1], b[2]), CBin("*", b[1], a[2])),
+                CBin("-", CBin("*", a[2], b[0]), CBin("*", b[2], a[0])),
+                CBin("-", CBin("*", a[0], b[1]), CBin("*", b[0], a[1]))]
+
+
+def lower(root: N.Expr, target) -> Lowered:
+    return Lowering(target).lower(root)

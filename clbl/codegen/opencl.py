@@ -1,0 +1,163 @@
+"""The OpenCL C target: lane types, literals, the builtin name table, and the
+assembly of a complete program (lane header, prelude, scene, generated
+``clbl_shade``, render harness).
+
+Every scalar of the shader is a whole SIMD lane group (``lanef`` =
+``floatN``): PoCL vectorizes explicit vector code with math builtins but not
+scalar code across work-items (DEVELOPERS.md), so the generated code computes
+``CLBL_LANES`` pixels or samples per work-item.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from importlib import resources
+
+import numpy as np
+
+from clbl.builtins import BUILTINS
+from clbl.codegen.ctree import CCall, CCast, CExpr, CLit, CName, fmt, fmt_decl
+from clbl.codegen.lower import lower
+from clbl.ir import nodes as N
+from clbl.lang import types as T
+
+CODEGEN_VERSION = 1
+DEFAULT_LANES = 16
+LANE_CHOICES = (1, 2, 4, 8, 16)
+
+# Slot of each scene input in the ``in`` array the harness fills (render.cl).
+INPUT_LAYOUT = {"uv": 0, "position": 2, "normal": 5, "light_dir": 8, "view_dir": 11,
+                "time": 14, "sigma": 15}
+
+# Builtin -> OpenCL function.  None: expanded by the lowering (geometric).
+OPENCL_NAMES = {
+    "abs": "clbl_abs", "sign": "clbl_sign", "floor": "floor", "ceil": "ceil", "trunc": "trunc",
+    "fract": "clbl_fract", "mod": "clbl_mod", "min": "clbl_min", "max": "clbl_max",
+    "clamp": "clbl_clamp", "saturate": "clbl_saturate", "mix": "clbl_mix", "step": "clbl_step",
+    "smoothstep": "clbl_smoothstep", "sin": "sin", "cos": "cos", "tan": "tan", "asin": "asin",
+    "acos": "acos", "atan": "atan", "exp": "exp", "exp2": "exp2", "log": "log", "log2": "log2",
+    "pow": "pow", "sqrt": "sqrt", "inversesqrt": "clbl_inversesqrt", "radians": "clbl_radians",
+    "degrees": "clbl_degrees", "length": None, "distance": None, "dot": None,
+    "normalize": None, "cross": None,
+}
+assert set(OPENCL_NAMES) == set(BUILTINS)
+
+
+def float_literal(value: float) -> str:
+    """Shortest text that parses back to the same float32."""
+    v = np.float32(value)
+    if math.isnan(v):
+        return "NAN"
+    if math.isinf(v):
+        return "INFINITY" if v > 0 else "(-INFINITY)"
+    text = np.format_float_scientific(v, unique=True, trim="0") if v != 0 and not (
+        1e-4 <= abs(v) < 1e7) else np.format_float_positional(v, unique=True, trim="0")
+    if "." not in text and "e" not in text:
+        text += ".0"
+    return text.replace(".e", ".0e") + "f"
+
+
+class OpenCLTarget:
+    """Scalar (lane) target used by :mod:`clbl.codegen.lower`."""
+
+    def scalar_type(self, ty: str) -> str:
+        return "lanef" if T.is_float(ty) else "lanei"
+
+    def literal(self, value, ty: str) -> CExpr:
+        if ty == "float":
+            return CLit(float_literal(value))
+        if ty == "bool":
+            return CLit("(lanei)(-1)" if value else "(lanei)(0)")
+        return CLit(str(int(value)))
+
+    def input(self, name: str, ty: str) -> list[CExpr]:
+        base = INPUT_LAYOUT[name]
+        return [CName(f"in[{base + i}]") for i in range(T.size(ty))]
+
+    def _lane(self, x: CExpr, ty: str) -> CExpr:
+        # Literals are scalars in C; vector builtins and select need lane-typed operands.
+        return CCast(self.scalar_type(ty), x) if isinstance(x, CLit) else x
+
+    def select(self, cond, then, otherwise, ty: str) -> CExpr:
+        return CCall("select", (self._lane(otherwise, ty), self._lane(then, ty), cond))
+
+    def convert(self, x: CExpr, src: str, dst: str) -> CExpr:
+        if dst == "bool":
+            return CCall("CLBL_NONZERO", (x,))
+        if src == "bool":
+            one, zero = ("1.0f", "0.0f") if dst == "float" else ("1", "0")
+            return self.select(x, CLit(one), CLit(zero), dst)
+        return CCall("convert_lanef" if dst == "float" else "convert_lanei", (x,))
+
+    def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
+        name = OPENCL_NAMES.get(fn, fn)
+        if fn == "atan" and len(args) == 2:
+            name = "atan2"
+        return CCall(name, tuple(self._lane(a, ty if fn != "sqrt" else "float") for a in args))
+
+
+def lane_header(lanes: int, channels: int) -> str:
+    """Typedefs and macros that make the harness independent of the lane count."""
+    if lanes not in LANE_CHOICES:
+        raise ValueError(f"lanes must be one of {LANE_CHOICES}, not {lanes}")
+    v = "" if lanes == 1 else str(lanes)
+    ids = "0" if lanes == 1 else "(lanei)(" + ", ".join(map(str, range(lanes))) + ")"
+    comps = [f"(v).s{'0123456789abcdef'[i]}" for i in range(lanes)] if lanes > 1 else ["(v)"]
+    lines = [
+        "#pragma OPENCL FP_CONTRACT OFF",
+        f"#define CLBL_LANES {lanes}",
+        f"#define CLBL_CHANNELS {channels}",
+        f"typedef float{v} lanef;",
+        f"typedef int{v} lanei;",
+        f"#define CLBL_LANE_IDS {ids}",
+        f"#define convert_lanef convert_float{v}",
+        f"#define convert_lanei convert_int{v}",
+        f"#define CLBL_HSUM(v) ({' + '.join(comps)})",
+        # scalar comparisons give 1, vector ones -1; select needs the vector form
+        "#define CLBL_NONZERO(x) ((x) != 0)" if lanes > 1 else
+        "#define CLBL_NONZERO(x) ((x) != 0 ? -1 : 0)",
+    ]
+    if lanes == 1:
+        lines += ["#define CLBL_VLOAD(i, p) ((p)[i])", "#define CLBL_VSTORE(x, i, p) ((p)[i] = (x))"]
+    else:
+        lines += [f"#define CLBL_VLOAD(i, p) vload{lanes}(i, p)",
+                  f"#define CLBL_VSTORE(x, i, p) vstore{lanes}(x, i, p)"]
+    return "\n".join(lines) + "\n"
+
+
+def shade_function(root: N.Expr, name: str = "clbl_shade") -> str:
+    """The generated shader as an OpenCL function over lanes."""
+    code = lower(root, OpenCLTarget())
+    channels = T.size(root.ty)
+    body = [fmt_decl(d) for d in code.decls]
+    body += [f"    out[{i}] = {_as_float(fmt(x), root)};" for i, x in enumerate(code.outputs)]
+    assert len(code.outputs) == channels
+    return (f"inline void {name}(const lanef *in, __global const float *params, lanef *out)\n"
+            "{\n" + "\n".join(body) + "\n}\n")
+
+
+def _as_float(text: str, root: N.Expr) -> str:
+    return text if T.is_float(root.ty) else f"convert_lanef({text})"
+
+
+def kernel_file(name: str) -> str:
+    return resources.files("clbl.kernels").joinpath(name).read_text()
+
+
+def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
+    """A complete OpenCL program rendering the shader ``root``."""
+    parts = [
+        f"/* clbl codegen v{CODEGEN_VERSION} */",
+        lane_header(lanes, T.size(root.ty)),
+        kernel_file("prelude.cl"),
+        kernel_file("scene.cl"),
+        "/* ---- generated shader ---- */",
+        shade_function(root),
+        kernel_file("render.cl"),
+    ]
+    return "\n".join(parts)
+
+
+def source_key(source: str) -> str:
+    return hashlib.sha256(source.encode()).hexdigest()[:16]

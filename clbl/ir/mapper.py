@@ -1,0 +1,90 @@
+"""Traversal of the IR DAG: a memoized mapper dispatching on ``map_<Node>``.
+
+Every pass is a subclass.  Results are memoized by node *identity* so a DAG
+with shared subtrees is visited once per distinct node, which keeps passes
+linear in the DAG size (a test checks this on a 64-level shared DAG).  The
+identity mapper returns the same object when nothing below changed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from clbl.ir import nodes as N
+
+
+class Mapper:
+    """Memoized dispatch on the node class name."""
+
+    def __init__(self):
+        self._memo: dict[int, object] = {}
+        self._keep: list = []  # keep keys alive so ids are not reused
+
+    def __call__(self, expr: N.Expr):
+        key = id(expr)
+        if key in self._memo:
+            return self._memo[key]
+        result = getattr(self, "map_" + type(expr).__name__)(expr)
+        self._memo[key] = result
+        self._keep.append(expr)
+        return result
+
+
+class IdentityMapper(Mapper):
+    """Rebuilds nodes whose children changed; returns the same object otherwise."""
+
+    def map_Const(self, e):
+        return e
+
+    def map_Input(self, e):
+        return e
+
+    def _rebuild(self, e, **fields):
+        new = {k: v for k, v in fields.items() if getattr(e, k) is not v}
+        return dataclasses.replace(e, **new) if new else e
+
+    def map_Op(self, e):
+        return self._rebuild(e, args=self._tuple(e.args))
+
+    def map_Call(self, e):
+        return self._rebuild(e, args=self._tuple(e.args))
+
+    def map_Select(self, e):
+        return self._rebuild(e, cond=self(e.cond), then=self(e.then), otherwise=self(e.otherwise))
+
+    def map_Swizzle(self, e):
+        return self._rebuild(e, base=self(e.base))
+
+    def map_Construct(self, e):
+        return self._rebuild(e, args=self._tuple(e.args))
+
+    def _tuple(self, items):
+        mapped = tuple(self(x) for x in items)
+        return items if all(a is b for a, b in zip(mapped, items)) else mapped
+
+
+def walk(root: N.Expr):
+    """Every distinct node of the DAG once, children before parents (iterative)."""
+    seen: set[int] = set()
+    order = []
+    stack = [(root, False)]
+    while stack:
+        e, expanded = stack.pop()
+        if expanded:
+            order.append(e)
+            continue
+        if id(e) in seen:
+            continue
+        seen.add(id(e))
+        stack.append((e, True))
+        stack.extend((c, False) for c in reversed(e.children()) if id(c) not in seen)
+    return order
+
+
+def use_counts(root: N.Expr) -> dict[int, int]:
+    """How many parents reference each node (by identity)."""
+    counts: dict[int, int] = {}
+    for e in walk(root):
+        for c in e.children():
+            counts[id(c)] = counts.get(id(c), 0) + 1
+    return counts

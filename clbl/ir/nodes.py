@@ -1,0 +1,97 @@
+"""IR node types: immutable, hashable (cached), shared freely as a DAG.
+
+``site`` marks a band-limiting candidate (the source call site or square it
+came from); it is part of identity so two equal calls at different sites stay
+distinct nodes.
+"""
+
+from __future__ import annotations
+
+from clbl.lang.ast import node
+
+
+class Expr:
+    """Base of IR expressions; every node has a value type ``ty``."""
+
+    ty: str
+
+    def children(self) -> tuple["Expr", ...]:
+        return ()
+
+
+@node
+class Const(Expr):
+    value: float | int | bool
+    ty: str
+
+
+@node
+class Input(Expr):
+    """A scene input (uv, position, ...) or an input added by a pass (sigma)."""
+
+    name: str
+    ty: str
+
+
+@node
+class Op(Expr):
+    """Operators: add sub mul div mod neg lt le gt ge eq ne and or not."""
+
+    op: str
+    args: tuple[Expr, ...]
+    ty: str
+    site: int | None = None
+
+    def children(self):
+        return self.args
+
+
+@node
+class Call(Expr):
+    """A builtin call; ``fn`` is a key of :data:`clbl.builtins.BUILTINS`."""
+
+    fn: str
+    args: tuple[Expr, ...]
+    ty: str
+    site: int | None = None
+
+    def children(self):
+        return self.args
+
+
+@node
+class Select(Expr):
+    """``cond ? then : otherwise`` with a scalar bool condition."""
+
+    cond: Expr
+    then: Expr
+    otherwise: Expr
+    ty: str
+
+    def children(self):
+        return (self.cond, self.then, self.otherwise)
+
+
+@node
+class Swizzle(Expr):
+    base: Expr
+    indices: tuple[int, ...]
+    ty: str
+
+    def children(self):
+        return (self.base,)
+
+
+@node
+class Construct(Expr):
+    """A vector from parts, or a scalar conversion (one argument, scalar ``ty``)."""
+
+    ty: str
+    args: tuple[Expr, ...]
+
+    def children(self):
+        return self.args
+
+
+TRUE = Const(True, "bool")
+FALSE = Const(False, "bool")

@@ -1,0 +1,162 @@
+"""Running shaders on the OpenCL device: program cache, 1-spp, n-spp and
+input-driven evaluation, all through one generated program per shader.
+
+The same lowering produces every kernel (the render harness only varies how
+pixels and samples are laid over lanes), so 1 spp, 16 spp and the 2048-spp
+ground truth compare the same code.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+import pyopencl as cl
+
+from clbl.codegen.opencl import DEFAULT_LANES, INPUT_LAYOUT, program_source, source_key
+from clbl.device import Device, get_device
+from clbl.ir import nodes as N
+from clbl.lang import types as T
+from clbl.scene import CAMERA_PARAMS_LEN, camera_params, sample_pattern
+from clbl.scene.views import View
+
+NIN = 17
+BUILD_OPTIONS = ["-cl-std=CL1.2"]
+
+
+class KernelBuildError(RuntimeError):
+    """The OpenCL compiler rejected generated code; the message shows the line."""
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    sigma_px: float = 0.5
+    footprint: str = "diagonal"  # or "l1", the paper's convention
+
+
+def _build_error(source: str, log: str) -> KernelBuildError:
+    lines = source.splitlines()
+    shown = []
+    for m in re.finditer(r"^.*?:(\d+):(\d+): (error|warning): (.*)$", log, re.M):
+        line, col, kind, msg = int(m.group(1)), int(m.group(2)), m.group(3), m.group(4)
+        if kind != "error":
+            continue
+        text = lines[line - 1] if 0 < line <= len(lines) else ""
+        shown.append(f"generated source line {line}:{col}: {msg}\n{text}\n{' ' * (col - 1)}^")
+    detail = "\n".join(shown[:5]) or log.strip()[-2000:]
+    return KernelBuildError("OpenCL build of generated code failed:\n" + detail)
+
+
+class ShaderProgram:
+    """A built program for one elaborated shader, with its kernels created once."""
+
+    _cache: dict[tuple, cl.Program] = {}
+
+    def __init__(self, root: N.Expr, device: Device | None = None, lanes: int = DEFAULT_LANES):
+        self.root, self.lanes = root, lanes
+        self.device = device or get_device()
+        self.channels = T.size(root.ty)
+        self.source = program_source(root, lanes)
+        key = (id(self.device.context), source_key(self.source))
+        program = self._cache.get(key)
+        if program is None:
+            program = cl.Program(self.device.context, self.source)
+            try:
+                program.build(options=BUILD_OPTIONS)
+            except cl.RuntimeError as exc:
+                log = program.get_build_info(self.device.device, cl.program_build_info.LOG)
+                raise _build_error(self.source, log or str(exc)) from None
+            self._cache[key] = program
+        self.program = program
+        self.k_1spp = cl.Kernel(program, "clbl_render_1spp")
+        self.k_ss = cl.Kernel(program, "clbl_render_ss")
+        self.k_eval = cl.Kernel(program, "clbl_eval")
+        self._params = self._buffer(np.zeros(4, np.float32))
+
+    # buffers -------------------------------------------------------------
+    def _buffer(self, array: np.ndarray) -> cl.Buffer:
+        flags = cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR
+        return cl.Buffer(self.device.context, flags, hostbuf=np.ascontiguousarray(array))
+
+    def _out(self, nbytes: int) -> cl.Buffer:
+        return cl.Buffer(self.device.context, cl.mem_flags.WRITE_ONLY, nbytes)
+
+    def _pad(self, n: int) -> int:
+        return -(-n // self.lanes) * self.lanes
+
+    def _cams(self, views):
+        w, h = views[0].width, views[0].height
+        if any((v.width, v.height) != (w, h) for v in views):
+            raise ValueError("all views of one render must have the same size")
+        cams = np.concatenate([camera_params(v.camera, w, h) for v in views])
+        assert cams.size == CAMERA_PARAMS_LEN * len(views)
+        return w, h, self._buffer(cams)
+
+    def _read(self, out, views, npad, w, h, events):
+        host = np.empty(len(views) * self.channels * npad, np.float32)
+        cl.enqueue_copy(self.device.queue, host, out, wait_for=events)
+        planes = host.reshape(len(views), self.channels, npad)[:, :, : w * h]
+        return planes.reshape(len(views), self.channels, h, w).transpose(0, 2, 3, 1).copy()
+
+    # launches ------------------------------------------------------------
+    def launch_1spp(self, views, settings=RenderSettings()):
+        """Enqueue a 1-spp render; returns (event, reader) for timing or reading."""
+        w, h, cams = self._cams(views)
+        npad = self._pad(w * h)
+        out = self._out(len(views) * self.channels * npad * 4)
+        args = (cams, self._params, np.int32(w), np.int32(h), np.int32(npad),
+                np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"), out)
+
+        def launch():
+            return self.k_1spp(self.device.queue, (npad // self.lanes, len(views)), None, *args)
+
+        return launch, lambda ev: self._read(out, views, npad, w, h, [ev])
+
+    def launch_ss(self, views, spp: int, seed: int, settings=RenderSettings()):
+        """Enqueue an ``spp``-sample Gaussian-filtered render (deterministic pattern)."""
+        w, h, cams = self._cams(views)
+        npad = self._pad(w * h)
+        pattern = sample_pattern(spp, seed)
+        padded = np.zeros((2, self._pad(spp)), np.float32)
+        padded[:, :spp] = pattern.T
+        # the kernel reads u1 at [0, n) and u2 at [n, 2n): keep them contiguous
+        pat = self._buffer(np.concatenate([padded[0, :spp], padded[1, :spp],
+                                           np.zeros(self._pad(spp) * 2, np.float32)]))
+        out = self._out(len(views) * self.channels * npad * 4)
+        args = (cams, self._params, np.int32(w), np.int32(h), np.int32(npad),
+                np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"), pat,
+                np.int32(spp), np.uint32(seed), out)
+
+        def launch():
+            return self.k_ss(self.device.queue, (npad, len(views)), None, *args)
+
+        return launch, lambda ev: self._read(out, views, npad, w, h, [ev])
+
+    def render_1spp(self, views, settings=RenderSettings()) -> np.ndarray:
+        """Images (V, H, W, C) sampled once at each pixel centre."""
+        launch, read = self.launch_1spp(views, settings)
+        return read(launch())
+
+    def render_ss(self, views, spp: int, seed: int, settings=RenderSettings()) -> np.ndarray:
+        """Images (V, H, W, C) averaging ``spp`` Gaussian-distributed samples per pixel."""
+        launch, read = self.launch_ss(views, spp, seed, settings)
+        return read(launch())
+
+    def evaluate(self, inputs: dict[str, np.ndarray]) -> np.ndarray:
+        """The shader on explicit per-pixel inputs; (n,) or (n, C) like the interpreter."""
+        n = len(next(iter(inputs.values())))
+        npad = self._pad(n)
+        planes = np.zeros((NIN, npad), np.float32)
+        for name, value in inputs.items():
+            value = np.asarray(value, np.float32).reshape(n, -1)
+            base = INPUT_LAYOUT[name]
+            planes[base: base + value.shape[1], :n] = value.T
+        out = self._out(self.channels * npad * 4)
+        source = self._buffer(planes)  # held until the copy below: PoCL aborts on freed buffers
+        ev = self.k_eval(self.device.queue, (npad // self.lanes,), None, source,
+                         self._params, np.int32(npad), out)
+        host = np.empty(self.channels * npad, np.float32)
+        cl.enqueue_copy(self.device.queue, host, out, wait_for=[ev])
+        result = host.reshape(self.channels, npad)[:, :n].T
+        return result[:, 0] if self.channels == 1 else result.copy()
