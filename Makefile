@@ -1,0 +1,32 @@
+# clbl: `make demo` renders the example shaders into out/demo/index.html;
+# `make test` runs the test suite.  Both create or reuse .venv and install
+# the system packages they need (see scripts/system-deps.sh).
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.clbl-installed
+
+.PHONY: setup system-deps demo test bench clean
+
+setup: system-deps $(STAMP)
+
+system-deps:
+	@bash scripts/system-deps.sh
+
+$(STAMP): setup.cfg pyproject.toml
+	@test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[test]'
+	@touch $(STAMP)
+
+demo: setup
+	$(VENV)/bin/clbl demo -o out/demo
+
+test: setup
+	$(PY) -m pytest -q
+
+bench: setup
+	$(PY) bench/render.py
+	$(PY) bench/fuzz.py
+
+clean:
+	rm -rf out .pytest_cache .hypothesis

@@ -1,0 +1,164 @@
+"""The ``clbl`` command line: commands only parse options, build settings and
+call the library.  Shader errors print their located message, never a traceback."""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+from pathlib import Path
+
+import click
+
+from clbl.lang.errors import ShaderError
+
+EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD = 2, 3, 4
+
+
+def _guard(fn):
+    """Turn expected failures into a message and an exit code."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        from clbl.device import DeviceError
+        from clbl.render import KernelBuildError
+
+        try:
+            return fn(*args, **kwargs)
+        except ShaderError as exc:
+            click.echo(str(exc), err=True)
+            sys.exit(EXIT_SHADER)
+        except DeviceError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(EXIT_DEVICE)
+        except KernelBuildError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(EXIT_BUILD)
+
+    return wrapper
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise click.BadParameter(f"expected WxH such as 256x256, got {text!r}") from None
+    if w <= 0 or h <= 0:
+        raise click.BadParameter("width and height must be positive")
+    return w, h
+
+
+def _views(name: str, size: str):
+    from clbl.scene import view_set
+    from clbl.scene.views import UnknownViewSetError
+
+    w, h = _size(size)
+    try:
+        return list(view_set(name, w, h))
+    except UnknownViewSetError as exc:
+        raise click.BadParameter(str(exc), param_hint="--views") from None
+
+
+@click.group()
+@click.version_option(package_name="clbl")
+@click.option("--device", metavar="SPEC", help="OpenCL device, e.g. 'pocl' or 'nvidia:0' "
+              "(default: $CLBL_DEVICE, else the system PoCL)")
+def main(device):
+    """clbl: automatic band-limiting of procedural shaders."""
+    if device:
+        os.environ["CLBL_DEVICE"] = device
+
+
+@main.command()
+@click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--entry", default="shade", show_default=True, help="Entry function name.")
+@_guard
+def check(shader, entry):
+    """Parse and type-check SHADER; list its band-limiting candidate nodes."""
+    from clbl.shader import load
+
+    s = load(shader, entry)
+    click.echo(f"{shader}: ok — {s.checked.output} output, inputs: "
+               f"{', '.join(s.checked.inputs) or 'none'}; {len(s.candidates)} candidate node(s)")
+    if s.candidates:
+        click.echo(f"{'id':>4}  {'builtin':<11} {'line:col':<9} source")
+        for c in s.candidates:
+            text = c.span.source_line().strip()
+            where = f"{c.span.line}:{c.span.column}"
+            click.echo(f"{c.id:>4}  {c.builtin:<11} {where:<9} {text}")
+
+
+@main.command()
+@click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--spp", default=16, show_default=True, type=click.IntRange(1, 65536),
+              help="Samples per pixel of the supersampled baseline.")
+@click.option("--views", "view_name", default="paper", show_default=True,
+              help="View set: paper or heldout.")
+@click.option("--size", default="256x256", show_default=True, help="Image size WxH.")
+@click.option("--truth-spp", default=2048, show_default=True, type=click.IntRange(16, 1 << 20))
+@click.option("--sigma-px", default=0.5, show_default=True, type=click.FloatRange(min=0.01),
+              help="Std. dev. of the Gaussian pixel filter, in pixels.")
+@click.option("--footprint", type=click.Choice(["diagonal", "l1"]), default="diagonal",
+              show_default=True, help="Footprint width convention (l1: the paper's).")
+@click.option("--entry", default="shade", show_default=True)
+@click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
+@_guard
+def render(shader, spp, view_name, size, truth_spp, sigma_px, footprint, entry, out):
+    """Render SHADER at 1 spp, --spp and the ground truth; write images and metrics.json."""
+    from clbl.protocol import Protocol, evaluate
+    from clbl.report.outputs import write_images, write_json
+    from clbl.shader import load
+
+    s = load(shader, entry)
+    views = _views(view_name, size)
+    protocol = Protocol(spp_truth=truth_spp, spp_baseline=spp, sigma_px=sigma_px,
+                        footprint=footprint)
+    ev = evaluate(s, views, protocol)
+    write_images(ev, out)
+    metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name,
+                              "protocol": {"spp_truth": truth_spp, "spp_baseline": spp,
+                                           "sigma_px": sigma_px, "footprint": footprint}}
+    write_json(out / "metrics.json", metrics)
+    for k, v in ev.rmse.items():
+        click.echo(f"RMSE {k:>7}: {v:.5f}")
+    click.echo(f"wrote {out}/metrics.json")
+
+
+@main.command()
+@click.option("--shaders", "shader_dir", default="shaders", show_default=True,
+              type=click.Path(file_okay=False, path_type=Path))
+@click.option("--size", default="256x256", show_default=True)
+@click.option("-o", "--out", default="out/demo", show_default=True,
+              type=click.Path(file_okay=False, path_type=Path))
+@_guard
+def demo(shader_dir, size, out):
+    """Render every example shader and write OUT/index.html."""
+    from rich.progress import Progress
+
+    from clbl.protocol import evaluate
+    from clbl.report.html import write_report
+    from clbl.report.outputs import write_images, write_json
+    from clbl.shader import load
+
+    paths = sorted(shader_dir.glob("*.glsl"))
+    if not paths:
+        raise click.UsageError(f"no .glsl files in {shader_dir}")
+    views = _views("paper", size)
+    evals, images = [], {}
+    with Progress(transient=True) as progress:
+        task = progress.add_task("rendering", total=len(paths))
+        for path in paths:
+            progress.update(task, description=f"rendering {path.stem}")
+            ev = evaluate(load(path), views)
+            images[ev.shader] = write_images(ev, out / ev.shader)
+            write_json(out / ev.shader / "metrics.json", ev.metrics())
+            evals.append(ev)
+            progress.advance(task)
+    for ev in evals:
+        click.echo(f"{ev.shader:<10} RMSE 1spp {ev.rmse['1spp']:.4f}  16spp {ev.rmse['16spp']:.4f}")
+    report = write_report(evals, images, out, "clbl demo: ground truth, 1 spp and 16 spp")
+    click.echo(f"report: {report.resolve()}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Writing results a person can open: image files, metrics JSON, HTML report."""

@@ -1,0 +1,69 @@
+"""A self-contained HTML report (images embedded) of evaluations."""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+from clbl.protocol import Evaluation
+
+_STYLE = """
+body { font: 14px/1.4 system-ui, sans-serif; margin: 2em; color: #222; }
+table { border-collapse: collapse; margin: 1em 0; }
+td, th { border: 1px solid #ccc; padding: 4px 8px; text-align: right; }
+th { background: #f4f4f4; }
+figure { display: inline-block; margin: 4px; text-align: center; }
+figure img { width: 256px; height: 256px; image-rendering: pixelated; display: block; }
+figcaption { font-size: 12px; }
+"""
+
+
+def _img(path: Path, caption: str) -> str:
+    data = base64.b64encode(Path(path).read_bytes()).decode()
+    return (f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(caption)}">'
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+
+
+def summary_table(evals: list[Evaluation]) -> str:
+    methods = [k for k in evals[0].rmse]
+    head = "".join(f"<th>RMSE {html.escape(m)}</th>" for m in methods)
+    rows = []
+    for ev in evals:
+        cells = "".join(f"<td>{ev.rmse[m]:.4f}</td>" for m in methods)
+        ratio = ev.metrics()["time_ratio"]
+        t = "".join(f"<td>{v:.1f}×</td>" for v in ratio.values())
+        rows.append(f"<tr><th>{html.escape(ev.shader)}</th>{cells}{t}</tr>")
+    tname = "".join(f"<th>time {html.escape(k.replace('_', ' '))}</th>" for k in
+                    evals[0].metrics()["time_ratio"])
+    return f"<table><tr><th>shader</th>{head}{tname}</tr>{''.join(rows)}</table>"
+
+
+def write_report(evals: list[Evaluation], images: dict[str, dict], out: Path, title: str) -> Path:
+    """``images``: shader → (view → method → PNG path), as written by write_images."""
+    parts = [f"<!doctype html><meta charset='utf-8'><title>{html.escape(title)}</title>",
+             f"<style>{_STYLE}</style><h1>{html.escape(title)}</h1>",
+             "<p>RMSE over pixels, channels and views against the 2048-sample ground truth "
+             "(values clamped to [0, 1]). Heatmaps show per-pixel error (inferno, 0 to 0.5). "
+             "Times are OpenCL kernel times (profiling events, median of repeats) on "
+             f"{html.escape(evals[0].device if evals else '')}.</p>",
+             summary_table(evals) if evals else ""]
+    for ev in evals:
+        parts.append(f"<h2>{html.escape(ev.shader)}</h2>")
+        for view, paths in images[ev.shader].items():
+            figs = []
+            for method, path in paths.items():
+                err = "" if method == "truth" or method.endswith("_error") else (
+                    f" (RMSE {ev.rmse_per_view[method][ev.views.index(_view(ev, view))]:.4f})")
+                figs.append(_img(path, f"{view} {method}{err}"))
+            parts.append("<div>" + "".join(figs) + "</div>")
+    path = out / "index.html"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".html.tmp")
+    tmp.write_text("\n".join(parts))
+    tmp.replace(path)
+    return path
+
+
+def _view(ev: Evaluation, name: str):
+    return next(v for v in ev.views if v.name == name)

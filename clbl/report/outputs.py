@@ -1,0 +1,44 @@
+"""Image and metrics outputs of an evaluation, written atomically."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from clbl.io import write_image
+from clbl.metrics import error_heatmap
+from clbl.protocol import Evaluation
+
+
+def write_json(path: Path, data) -> None:
+    """Write JSON atomically: a crash never leaves a truncated file behind."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(data, f, indent=2, sort_keys=False)
+            f.write("\n")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_images(ev: Evaluation, out: Path) -> dict[str, dict[str, Path]]:
+    """EXR + PNG per view and method, plus error heatmaps; returns the PNG paths."""
+    truth = ev.images["truth"]
+    paths: dict[str, dict[str, Path]] = {}
+    for vi, view in enumerate(ev.views):
+        folder = out / view.name.replace("/", "_")
+        entry = paths.setdefault(view.name, {})
+        for method, images in ev.images.items():
+            for ext in ("exr", "png"):
+                write_image(folder / f"{method}.{ext}", images[vi])
+            entry[method] = folder / f"{method}.png"
+            if method != "truth":
+                heat = folder / f"{method}_error.png"
+                write_image(heat, error_heatmap(images[vi], truth[vi], vmax=0.5))
+                entry[f"{method}_error"] = heat
+    return paths
