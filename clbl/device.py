@@ -91,9 +91,13 @@ def select_device(spec: str | None = None) -> cl.Device:
     return devices[i]
 
 
-@functools.lru_cache(maxsize=None)
 def get_device(spec: str | None = None) -> Device:
-    """The process-wide context and profiling queue for ``spec`` (cached)."""
+    """The process-wide context and profiling queue for ``spec`` (or ``CLBL_DEVICE``)."""
+    return _device_for(spec if spec is not None else os.environ.get("CLBL_DEVICE") or "")
+
+
+@functools.lru_cache(maxsize=None)
+def _device_for(spec: str) -> Device:
     device = select_device(spec)
     context = cl.Context([device])
     queue = cl.CommandQueue(context, properties=cl.command_queue_properties.PROFILING_ENABLE)

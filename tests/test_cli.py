@@ -1,0 +1,83 @@
+"""End-to-end CLI tests: check, render (metrics.json and images), errors, device choice."""
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from clbl.cli import EXIT_DEVICE, EXIT_SHADER, main
+from clbl.device import DeviceError, select_device
+
+
+@pytest.fixture
+def runner():
+    return CliRunner()
+
+
+def test_check_lists_candidates(runner):
+    result = runner.invoke(main, ["check", "shaders/circles1.glsl"])
+    assert result.exit_code == 0, result.output
+    assert "5 candidate node(s)" in result.output
+    lines = [l for l in result.output.splitlines() if l.strip()[:1].isdigit()]
+    assert [l.split()[1] for l in lines] == ["fract", "fract", "sq", "sq", "step"]
+    assert "10:12" in result.output  # the step call's line:col
+
+
+def test_check_reports_located_error(runner, tmp_path):
+    bad = tmp_path / "bad.glsl"
+    bad.write_text("float shade(vec2 uv) {\n    return foo(uv.x);\n}\n")
+    result = runner.invoke(main, ["check", str(bad)])
+    assert result.exit_code == EXIT_SHADER
+    assert f"{bad}:2:12: name error: unknown function 'foo'" in result.output
+    assert "^~~" in result.output
+    assert "Traceback" not in result.output
+
+
+def test_render_writes_images_and_metrics(runner, tmp_path):
+    out = tmp_path / "out"
+    result = runner.invoke(main, ["render", "shaders/checker.glsl", "--spp", "16",
+                                  "--size", "64x64", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["shader"] == "shaders/checker.glsl"
+    assert metrics["views"] == [f"paper/{i}" for i in range(5)]
+    assert set(metrics["rmse"]) == {"1spp", "16spp"}
+    assert metrics["rmse"]["16spp"] < 0.5 * metrics["rmse"]["1spp"]
+    for view in range(5):
+        for method in ("truth", "1spp", "16spp"):
+            for ext in ("exr", "png"):
+                assert (out / f"paper_{view}" / f"{method}.{ext}").stat().st_size > 0
+    assert metrics["time_ratio"]["16spp_over_1spp"] > 1
+
+
+def test_render_heldout_views(runner, tmp_path):
+    result = runner.invoke(main, ["render", "shaders/ridges.glsl", "--views", "heldout",
+                                  "--size", "32x32", "--truth-spp", "256", "-o", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert all(v.startswith("heldout/") for v in metrics["views"])
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--views", "nope"], "nope"),
+    (["--size", "12"], "WxH"),
+])
+def test_render_bad_options(runner, tmp_path, args, message):
+    result = runner.invoke(main, ["render", "shaders/ridges.glsl", *args, "-o", str(tmp_path)])
+    assert result.exit_code == 2
+    assert message in result.output
+
+
+def test_unknown_device_is_a_clear_error(runner, monkeypatch):
+    with pytest.raises(DeviceError, match="no OpenCL platform matches"):
+        select_device("no-such-platform")
+    monkeypatch.setenv("CLBL_DEVICE", "no-such-platform")
+    result = runner.invoke(main, ["--device", "no-such-platform", "render",
+                                  "shaders/ridges.glsl", "-o", "unused"])
+    assert result.exit_code == EXIT_DEVICE
+    assert "available:" in result.output
+
+
+def test_default_device_is_system_pocl():
+    device = select_device()
+    assert "pocl" in device.platform.version.lower()
