@@ -38,10 +38,12 @@ class RenderSettings:
 def _build_error(source: str, log: str) -> KernelBuildError:
     lines = source.splitlines()
     shown = []
-    for m in re.finditer(r"^.*?:(\d+):(\d+): (error|warning): (.*)$", log, re.M):
-        line, col, kind, msg = int(m.group(1)), int(m.group(2)), m.group(3), m.group(4)
-        if kind != "error":
+    # Compilers differ: "file:L:C: error: msg" (clang) or "error: file:L:C: msg" (PoCL).
+    for entry in log.splitlines():
+        m = re.search(r":(\d+):(\d+): (?:error: )?(.*)$", entry)
+        if m is None or "error" not in entry or "warning:" in entry:
             continue
+        line, col, msg = int(m.group(1)), int(m.group(2)), m.group(3)
         text = lines[line - 1] if 0 < line <= len(lines) else ""
         shown.append(f"generated source line {line}:{col}: {msg}\n{text}\n{' ' * (col - 1)}^")
     detail = "\n".join(shown[:5]) or log.strip()[-2000:]

@@ -17,6 +17,7 @@ from clbl import builtins as bi
 from clbl.ir import nodes as N
 from clbl.lang import ast
 from clbl.lang import types as T
+from clbl.lang.types import to_int32
 from clbl.lang.typecheck import CheckedShader
 
 _BINOPS = {"+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod", "<": "lt", "<=": "le",
@@ -29,6 +30,8 @@ _NP = {"float": np.float32, "int": np.int32, "bool": np.bool_}
 
 def const(value, ty: str) -> N.Const:
     """A scalar constant, rounded to its type like the device would."""
+    if ty == "int":
+        return N.Const(to_int32(value), ty)
     return N.Const(_NP[ty](value).item(), ty)
 
 
@@ -90,8 +93,6 @@ def make_convert(arg: N.Expr, ty: str) -> N.Expr:
         return arg
     if is_const(arg):
         value = arg.value
-        if ty == "int":
-            value = int(np.trunc(np.float32(value)))
         return const(bool(value) if ty == "bool" else value, ty)
     return N.Construct(ty, (arg,))
 
@@ -284,7 +285,12 @@ def _merge_ret(cond, fr_a: _Frame, fr_b: _Frame):
 
 def elaborate(shader: CheckedShader, inputs: dict[str, N.Expr] | None = None) -> N.Expr:
     """The IR expression computing ``shader``'s output from its scene inputs."""
-    return Elaborator(shader, inputs).run()
+    from clbl.lang.parser import too_deep
+
+    try:
+        return Elaborator(shader, inputs).run()
+    except RecursionError:
+        raise too_deep(shader.filename, shader.program.source) from None
 
 
 def candidate_sites(root: N.Expr) -> set[int]:

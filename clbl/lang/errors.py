@@ -22,7 +22,8 @@ class Span:
     source: str = ""
 
     def source_line(self) -> str:
-        lines = self.source.splitlines()
+        # Lines are counted at "\n" only, like the lexer (not at \f, \v, U+2028...).
+        lines = [l.rstrip("\r") for l in self.source.split("\n")]
         return lines[self.line - 1] if 0 < self.line <= len(lines) else ""
 
     def caret(self) -> str:

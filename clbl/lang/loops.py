@@ -15,6 +15,7 @@ import numpy as np
 
 from clbl.lang import ast
 from clbl.lang.errors import Span, UnsupportedError
+from clbl.lang.types import to_int32
 
 MAX_ITERATIONS = 4096
 _CMP = {"<": np.less, "<=": np.less_equal, ">": np.greater, ">=": np.greater_equal,
@@ -35,14 +36,16 @@ def const_scalar(e: ast.Expr, resolve: Callable[[str], ast.Expr | None]):
         return -v if e.op == "-" else v
     if isinstance(e, ast.Construct) and e.type_name in ("int", "float") and len(e.args) == 1:
         v = const_scalar(e.args[0], resolve)
-        return np.int32(np.trunc(v)) if e.type_name == "int" else np.float32(v)
+        return np.int32(to_int32(v)) if e.type_name == "int" else np.float32(v)
     if isinstance(e, ast.Binary) and e.op in "+-*/":
         a, b = const_scalar(e.left, resolve), const_scalar(e.right, resolve)
         if e.op == "/" and isinstance(a, np.integer) and isinstance(b, np.integer):
             if b == 0:
                 raise UnsupportedError("division by zero in a loop bound", e.span)
-            return np.int32(int(a / b))
-        return {"+": np.add, "-": np.subtract, "*": np.multiply, "/": np.divide}[e.op](a, b)
+            return np.int32(to_int32(int(a / b)))
+        with np.errstate(all="ignore"):
+            value = {"+": np.add, "-": np.subtract, "*": np.multiply, "/": np.divide}[e.op](a, b)
+        return np.int32(to_int32(int(value))) if isinstance(value, np.integer) else value
     raise UnsupportedError("loop bounds must be constant (literals, consts and arithmetic of "
                            "them)", e.span)
 

@@ -60,7 +60,7 @@ UNEXPECTED_CHARS = {
 TOKEN_NAMES = {
     "SEMICOLON": "';'", "LPAR": "'('", "RPAR": "')'", "LBRACE": "'{'", "RBRACE": "'}'",
     "COMMA": "','", "DOT": "'.'", "COLON": "':'", "QMARK": "'?'", "NAME": "a name",
-    "TYPE": "a type", "FLOAT": "a number", "INT": "a number", "ASSIGN_OP": "'='",
+    "TYPE": "a type", "FLOAT": "a number", "INT": "a number", "ASSIGN_OP": "an assignment", "EQUALS": "'='",
     "MUL_OP": "an operator", "ADD_OP": "an operator", "REL_OP": "an operator",
     "EQ_OP": "an operator", "AND": "'&&'", "OR": "'||'", "$END": "end of file",
 }
@@ -68,7 +68,8 @@ TOKEN_NAMES = {
 
 @functools.lru_cache(maxsize=1)
 def _lark() -> Lark:
-    return Lark(GRAMMAR.read_text(), parser="lalr", propagate_positions=True,
+    # The basic lexer: keywords are never identifiers, whatever the parser state.
+    return Lark(GRAMMAR.read_text(), parser="lalr", lexer="basic", propagate_positions=True,
                 maybe_placeholders=True)
 
 
@@ -129,7 +130,7 @@ class _Build(Transformer):
         return [ast.Declare(type_name, n, e, const is not None, sp) for n, e, sp in inits]
 
     def var_init(self, meta, children):
-        name, init = children
+        name, _equals, init = children
         return (str(name), init, self._sp(meta))
 
     def assignment(self, meta, children):
@@ -200,7 +201,9 @@ class _Build(Transformer):
     def int_lit(self, meta, children):
         token = children[0]
         text = str(token).rstrip("uU")
-        value = int(text, 16) if text.lower().startswith("0x") else int(text)
+        digits = text[2:].lstrip("0") if text.lower().startswith("0x") else text.lstrip("0")
+        value = (int(text, 16) if text.lower().startswith("0x") else int(text)) if len(
+            digits) <= 12 else 2**63
         if value > 2**31 - 1:
             raise UnsupportedError(f"integer literal {text} does not fit in a 32-bit int",
                                    self._tok(token))
@@ -228,18 +231,22 @@ def _syntax_error(exc: lark.exceptions.LarkError, filename: str, source: str) ->
     if isinstance(exc, lark.exceptions.UnexpectedCharacters):
         span = Span(filename, exc.line, exc.column, exc.line, exc.column + 1, source)
         char = source[exc.pos_in_stream] if 0 <= exc.pos_in_stream < len(source) else "?"
+        if source.startswith("/*", exc.pos_in_stream):
+            return ShaderSyntaxError("unterminated /* block comment", span)
         if char in UNEXPECTED_CHARS:
             return UnsupportedError(UNEXPECTED_CHARS[char], span)
         return ShaderSyntaxError(f"unexpected character {char!r}", span)
     if isinstance(exc, lark.exceptions.UnexpectedToken):
         token = exc.token
         if token.type == "$END":
-            lines = source.splitlines() or [""]
+            lines = source.rstrip().split("\n")  # point after the last real text
             line = len(lines)
             col = len(lines[-1]) + 1
             span = Span(filename, line, max(col - 1, 1), line, col, source)
             return ShaderSyntaxError("unexpected end of file (missing '}' or ';'?)", span)
         span = _span_of(filename, source, token)
+        if source.startswith("/*", token.start_pos or 0):
+            return ShaderSyntaxError("unterminated /* block comment", span)
         expected = sorted({TOKEN_NAMES.get(e, f"'{e.lower()}'") for e in exc.expected})
         hint = ", ".join(expected[:6]) + (", ..." if len(expected) > 6 else "")
         return ShaderSyntaxError(f"unexpected {str(token)!r}; expected {hint}", span)
@@ -250,14 +257,15 @@ def parse(source: str, filename: str = "<string>") -> ast.Program:
     """Parse shader source; raises :class:`ShaderError` subclasses only."""
     parser = _lark()
     try:
-        tokens = _check_words(parser.lex(source), filename, source)
-        # LALR needs the whole token stream; lex first so unsupported words are
-        # reported at their own position rather than at the next token.
-        token_list = list(tokens)
-        del token_list
+        # Lex once up front so unsupported words are reported at their own
+        # position rather than as a confusing error at the next token.
+        for _ in _check_words(parser.lex(source), filename, source):
+            pass
         tree = parser.parse(source)
     except ShaderError:
         raise
+    except RecursionError:
+        raise too_deep(filename, source) from None
     except lark.exceptions.UnexpectedInput as exc:
         raise _syntax_error(exc, filename, source) from None
     except lark.exceptions.LarkError as exc:
@@ -267,8 +275,17 @@ def parse(source: str, filename: str = "<string>") -> ast.Program:
     except lark.exceptions.VisitError as exc:
         if isinstance(exc.orig_exc, ShaderError):
             raise exc.orig_exc from None
+        if isinstance(exc.orig_exc, RecursionError):
+            raise too_deep(filename, source) from None
         raise
+    except RecursionError:
+        raise too_deep(filename, source) from None
     return _flatten_globals(program)
+
+
+def too_deep(filename: str, source: str) -> UnsupportedError:
+    return UnsupportedError("the shader is nested too deeply for clbl",
+                            Span(filename, 1, 1, 1, 2, source))
 
 
 def _flatten_globals(program: ast.Program) -> ast.Program:

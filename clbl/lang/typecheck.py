@@ -119,6 +119,8 @@ class TypeChecker:
                                   Span(self.program.filename, 1, 1, 1, 2, self.program.source))
         inputs = self.entry_inputs(entry)
         typed_entry = self.function(entry)
+        for fn in self.signatures.values():  # unused helpers are checked too
+            self.function(fn)
         return CheckedShader(self.program, dict(self.functions), tuple(constants), typed_entry,
                              inputs, entry.return_type, dict(sorted(self.sites.items())))
 
@@ -139,7 +141,7 @@ class TypeChecker:
 
     def global_const(self, decl: ast.Declare) -> ast.Declare:
         _check_identifier(decl.name, decl.span)
-        if decl.name in self.globals.names:
+        if decl.name in self.globals.names or decl.name in self.signatures:
             raise ShaderNameError(f"{decl.name!r} is already defined", decl.span)
         if decl.init is None:
             raise ShaderTypeError(f"const {decl.name!r} needs an initializer", decl.span)
@@ -514,11 +516,12 @@ def _letters(params: str) -> list[str]:
 
 def check(program: ast.Program, entry: str = "shade") -> CheckedShader:
     """Type-check ``program``; raises :class:`ShaderError` subclasses only."""
+    from clbl.lang.parser import too_deep
+
     try:
         return TypeChecker(program, entry).check()
     except RecursionError:
-        raise UnsupportedError("the shader is nested too deeply",
-                               Span(program.filename, 1, 1, 1, 2, program.source)) from None
+        raise too_deep(program.filename, program.source) from None
 
 
 __all__ = ["CheckedShader", "SCENE_INPUTS", "ShaderError", "Site", "check", "convert"]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 FLOAT_TYPES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}
 SCALARS = ("float", "int", "bool")
 ALL_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4")
@@ -34,3 +36,13 @@ def swizzle_indices(fields: str) -> tuple[int, ...] | None:
         if all(c in letters for c in fields):
             return tuple(letters.index(c) for c in fields)
     return None
+
+
+def to_int32(value) -> int:
+    """Device int semantics: wrap to 32 bits; non-finite floats (undefined in GLSL) give 0."""
+    if isinstance(value, float) or hasattr(value, "dtype") and value.dtype.kind == "f":
+        value = float(value)
+        if not math.isfinite(value):
+            return 0
+        value = math.trunc(value)
+    return (int(value) + 2**31) % 2**32 - 2**31

@@ -1,0 +1,643 @@
+"""Front-end error reporting: every malformed or unsupported shader raises a located
+:class:`ShaderError` (``file:line:col: kind: message``, the source line, a caret line),
+never a bare Python exception; valid shaders load; user identifiers cannot leak into
+the generated OpenCL.
+
+Tests at the end marked "front-end bug" fail on the current front end; each one pins a
+reported defect (see the module's report in the session log) and passes once it is fixed.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from clbl.codegen.opencl import program_source
+from clbl.lang import ShaderError, parse
+from clbl.lang.errors import ShaderNameError, ShaderSyntaxError, ShaderTypeError, UnsupportedError
+from clbl.lang.typecheck import check
+from clbl.shader import from_source, load
+
+ROOT = Path(__file__).resolve().parents[1]
+SHADER_FILES = sorted((ROOT / "shaders").glob("*.glsl"))
+FILENAME = "bad.glsl"
+
+KINDS = {
+    "syntax": (ShaderSyntaxError, "syntax error"),
+    "type": (ShaderTypeError, "type error"),
+    "name": (ShaderNameError, "name error"),
+    "unsupported": (UnsupportedError, "not supported"),
+}
+
+
+def body(*lines: str, params: str = "vec2 uv", ret: str = "float",
+         final: str = "return 0.0;") -> str:
+    """An entry function around ``lines`` (each on a line of its own, from line 2)."""
+    inner = "".join(f"    {line}\n" for line in lines)
+    tail = f"    {final}\n" if final else ""
+    return f"{ret} shade({params})\n{{\n{inner}{tail}}}\n"
+
+
+@dataclass(frozen=True)
+class Bad:
+    """A shader that must be rejected.
+
+    ``at`` is a substring of the source where the error must point: the error's line
+    is the first line containing it (or ``line``) and its column that of ``at`` in that
+    line (or ``col``; ``col=0`` skips the column check).
+    """
+
+    id: str
+    source: str
+    kind: str
+    phrase: str
+    at: str | None = None
+    line: int | None = None
+    col: int | None = None
+
+
+def _t(id, source, kind, phrase, at=None, line=None, col=None):
+    return pytest.param(Bad(id, source, kind, phrase, at, line, col), id=id)
+
+
+INC = "float f(float x)\n{\n    return x * 2.0;\n}\n"
+
+BAD = [
+    # --- constructs outside the subset -----------------------------------------------------
+    _t("while", body("float x = 0.0;", "while (x < 1.0) { x += 0.5; }"), "unsupported",
+       "while loops are not supported", at="while"),
+    _t("do-while", body("float x = 0.0;", "do { x += 0.5; } while (x < 1.0);"), "unsupported",
+       "do-while loops are not supported", at="do {"),
+    _t("break", body("for (int i = 0; i < 4; i++) {", "    break;", "}"), "unsupported",
+       "'break' is not supported", at="break"),
+    _t("continue", body("for (int i = 0; i < 4; i++) {", "    continue;", "}"), "unsupported",
+       "'continue' is not supported", at="continue"),
+    _t("switch", body("int k = 1;", "switch (k) { case 1: k = 2; }"), "unsupported",
+       "switch statements are not supported", at="switch"),
+    _t("discard", body("discard;"), "unsupported", "'discard' is not supported", at="discard"),
+    _t("struct", "struct S { float a; };\n" + body(), "unsupported", "structs are not supported",
+       at="struct"),
+    _t("uniform", "uniform float gain;\n" + body(), "unsupported", "uniforms are not supported",
+       at="uniform"),
+    _t("sampler2D", "float shade(vec2 uv, sampler2D tex)\n{\n    return 1.0;\n}\n",
+       "unsupported", "samplers and textures are not supported", at="sampler2D"),
+    _t("texture-call", body("vec4 c = texture(uv, uv);"), "unsupported",
+       "samplers and textures are not supported", at="texture("),
+    _t("dFdx", body("float d = dFdx(uv.x);"), "unsupported", "dFdx() is not supported",
+       at="dFdx("),
+    _t("array-decl", body("float a[3];"), "unsupported", "arrays and indexing are not supported",
+       at="["),
+    _t("indexing", body("float a = uv[0];"), "unsupported", "arrays and indexing are not supported",
+       at="["),
+    _t("version", "#version 330\n" + body(), "unsupported", "preprocessor directives", line=1,
+       col=1),
+    _t("define-mid-file", body("float x = 1.0;", "#define TWO 2.0"), "unsupported",
+       "preprocessor directives", at="#define"),
+    _t("mat3", body("mat3 m;"), "unsupported", "type 'mat3' is not supported", at="mat3"),
+    _t("ivec2", body("ivec2 v;"), "unsupported", "type 'ivec2' is not supported", at="ivec2"),
+    _t("double", body("double d = 1.0;"), "unsupported", "double precision is not supported",
+       at="double"),
+    _t("uint", body("uint u = 1u;"), "unsupported", "unsigned integers are not supported",
+       at="uint"),
+    _t("precision", "precision mediump float;\n" + body(), "unsupported",
+       "precision qualifiers are not supported", line=1, col=1),
+    _t("out-param", "float f(out float x)\n{\n    return 1.0;\n}\n" + body(), "unsupported",
+       "'out' parameters are not supported", at="out"),
+    _t("inout-param", "float f(inout float x)\n{\n    return 1.0;\n}\n" + body(), "unsupported",
+       "'inout' parameters are not supported", at="inout"),
+    _t("void-function", "void f()\n{\n}\n" + body("float y = f();"), "unsupported",
+       "returns void", line=1, col=1),
+    _t("recursion-direct",
+       "float f(float x)\n{\n    return f(x - 1.0);\n}\n" + body("float y = f(uv.x);"),
+       "unsupported", "recursion is not supported (shade -> f -> f)", at="f(x - 1.0)"),
+    _t("recursion-mutual",
+       "float even(float n)\n{\n    return n < 0.5 ? 1.0 : odd(n - 1.0);\n}\n"
+       "float odd(float n)\n{\n    return n < 0.5 ? 0.0 : even(n - 1.0);\n}\n"
+       + body("float y = even(4.0);"),
+       "unsupported", "recursion is not supported (shade -> even -> odd -> even)",
+       at="even(n - 1.0)"),
+    _t("recursion-entry", body("float y = shade(uv);"), "unsupported",
+       "recursion is not supported", at="shade(uv)"),
+    _t("bitwise-xor", body("int k = 1 ^ 2;"), "unsupported", "bitwise operators", at="^"),
+    _t("string", body('float s = "a";'), "unsupported", "strings are not supported", at='"'),
+    _t("int-overflow", body("int k = 2147483648;"), "unsupported",
+       "integer literal 2147483648 does not fit in a 32-bit int", at="2147483648"),
+    _t("hex-overflow", body("int k = 0xFFFFFFFF;"), "unsupported", "does not fit in a 32-bit int",
+       at="0xFFFFFFFF"),
+    _t("vector-equality", body("bool same = uv == uv;"), "unsupported",
+       "'==' on vectors is not supported", at="uv == uv"),
+    _t("const-non-constant-local", body("const float K = uv.x;"), "unsupported",
+       "a const initializer must be a constant expression", at="uv.x;"),
+    _t("const-non-constant-global", INC + "const float K = f(1.0);\n" + body(), "unsupported",
+       "a const initializer must be a constant expression", at="f(1.0)"),
+    # --- loops --------------------------------------------------------------------------------
+    _t("loop-bound-non-constant", body("float n = uv.x * 4.0;", "for (int i = 0; i < n; i++) {}"),
+       "unsupported", "loop bounds must be constant", at="n; i++"),
+    _t("loop-counter-assigned", body("for (int i = 0; i < 4; i++) {", "    i = 2;", "}"), "type",
+       "cannot assign to loop counter 'i'", at="i = 2"),
+    _t("loop-counter-incremented", body("for (int i = 0; i < 4; i++) {", "    i++;", "}"), "type",
+       "cannot assign to loop counter 'i'", line=4, col=9),
+    _t("loop-too-many-iterations", body("for (int i = 0; i < 100000; i++) {}"), "unsupported",
+       "loop runs more than 4096 iterations", at="for"),
+    _t("loop-never-ends", body("for (int i = 0; i != 5; i += 2) {}"), "unsupported",
+       "more than 4096 iterations", at="for"),
+    _t("loop-zero-step", body("for (int i = 0; i < 4; i += 0) {}"), "unsupported",
+       "loop step must not be zero", at="i += 0"),
+    _t("loop-step-shape", body("for (int i = 0; i < 4; i = i + 1) {}"), "unsupported",
+       "loop step must be i++", at="i = i + 1"),
+    _t("loop-condition-shape", body("for (int i = 0; uv.x < 4.0; i++) {}"), "unsupported",
+       "loop condition must compare the counter 'i'", at="uv.x < 4.0"),
+    _t("loop-no-counter", body("int i = 0;", "for (i = 0; i < 4; i++) {}"), "unsupported",
+       "a for loop must declare one int or float counter", at="i = 0; i < 4"),
+    _t("loop-bool-counter", body("for (bool b = true; b; b = false) {}"), "unsupported",
+       "a for loop must declare one int or float counter", at="b = true"),
+    _t("loop-division-by-zero", body("for (int i = 0; i < 4 / 0; i++) {}"), "unsupported",
+       "division by zero in a loop bound", at="4 / 0"),
+    # --- names -----------------------------------------------------------------------------
+    _t("unknown-builtin", body("float y = fractal(uv.x);"), "name", "unknown function 'fractal'",
+       at="fractal("),
+    _t("undeclared-variable", body("float y = z * 2.0;"), "name", "undeclared variable 'z'",
+       at="z * 2.0"),
+    _t("undeclared-assignment", body("z = 2.0;"), "name", "undeclared variable 'z'", at="z = 2.0"),
+    _t("function-as-value", body("float y = sin;"), "name", "'sin' is a function; call it with ()",
+       at="sin;"),
+    _t("missing-entry", "float shine(vec2 uv)\n{\n    return 1.0;\n}\n", "name",
+       "no entry function 'shade' (functions: shine)", line=1, col=1),
+    _t("entry-param-name", "float shade(vec2 st)\n{\n    return 1.0;\n}\n", "name",
+       "entry parameter 'st' is not a scene input", at="vec2 st"),
+    _t("entry-param-type", "float shade(vec3 uv)\n{\n    return 1.0;\n}\n", "type",
+       "scene input 'uv' has type vec2, not vec3", at="vec3 uv"),
+    _t("entry-param-type-time", "float shade(vec2 time)\n{\n    return 1.0;\n}\n", "type",
+       "scene input 'time' has type float, not vec2", at="vec2 time"),
+    _t("entry-returns-vec2", "vec2 shade(vec2 uv)\n{\n    return uv;\n}\n", "type",
+       "must return float (grey) or vec3 (RGB), not vec2", line=1, col=1),
+    _t("entry-returns-void", "void shade(vec2 uv)\n{\n}\n", "type",
+       "must return float (grey) or vec3 (RGB), not void", line=1, col=1),
+    _t("reserved-gl", body("float gl_Foo = 1.0;"), "name", "identifier 'gl_Foo' is reserved",
+       at="gl_Foo"),
+    _t("reserved-double-underscore", body("float a__b = 1.0;"), "name",
+       "identifier 'a__b' is reserved", at="a__b"),
+    _t("reserved-function-name", "float gl_f()\n{\n    return 1.0;\n}\n" + body(), "name",
+       "identifier 'gl_f' is reserved", line=1, col=1),
+    _t("redefinition-local", body("float a = 1.0;", "float a = 2.0;"), "name",
+       "'a' is already declared in this scope", at="a = 2.0"),
+    _t("redefinition-function", INC + INC + body(), "name", "function 'f' is defined twice",
+       line=5, col=1),
+    _t("redefinition-const", "const float K = 1.0;\nconst float K = 2.0;\n" + body(), "name",
+       "'K' is already defined", line=2, col=13),
+    _t("redefinition-builtin", "float sin(float x)\n{\n    return x;\n}\n" + body(), "name",
+       "'sin' is a builtin function and cannot be redefined", line=1, col=1),
+    _t("redefinition-alias", body("float lerp = 1.0;"), "name",
+       "'lerp' is a builtin function and cannot be redefined", at="lerp"),
+    # --- types -----------------------------------------------------------------------------
+    _t("wrong-arg-count-builtin", body("float y = sin(uv.x, 2.0);"), "type",
+       "no form of sin() takes (float, float)", at="sin("),
+    _t("wrong-arg-count-user", INC + body("float y = f(1.0, 2.0);"), "type",
+       "f() takes 1 arguments, got 2", at="f(1.0, 2.0)"),
+    _t("vec2-plus-vec3", body("vec3 p = vec3(1.0);", "vec2 q = uv + p;"), "type",
+       "'+' cannot combine vec2 and vec3", at="uv + p"),
+    _t("float-to-int", body("int k = 1.5;"), "type", "cannot use a float value as int", at="1.5"),
+    _t("float-to-int-assign", body("int k = 1;", "k = uv.x;"), "type",
+       "cannot use a float value as int", at="uv.x;"),
+    _t("compound-float-into-int", body("int k = 1;", "k *= 0.5;"), "type",
+       "cannot be stored in 'k'", at="k *= 0.5"),
+    _t("bool-arithmetic", body("bool b = true;", "float c = b + 1.0;"), "type",
+       "'+' needs numbers, not bool and float", at="b + 1.0"),
+    _t("bool-increment", body("bool b = true;", "b++;"), "type", "needs numbers", at="b++"),
+    _t("not-on-float", body("bool b = !uv.x;"), "type", "'!' needs a bool, not float", at="!uv.x"),
+    _t("condition-not-bool", body("if (uv.x) { }"), "type", "condition must be bool, not float",
+       at="uv.x"),
+    _t("ternary-branches", body("vec2 w = uv.x > 0.5 ? uv : vec3(1.0);"), "type",
+       "the branches of ?: have types vec2 and vec3", at="uv.x > 0.5"),
+    _t("modulo-floats", body("float m = uv.x % 2.0;"), "type", "'%' needs int operands",
+       at="uv.x % 2.0"),
+    _t("constructor-components", body("vec4 v = vec4(uv, 1.0);"), "type",
+       "vec4() needs 4 components, got 3", at="vec4(uv"),
+    _t("constructor-empty", body("vec3 v = vec3();"), "type", "vec3() needs arguments",
+       at="vec3()"),
+    _t("cross-vec2", body("vec3 c = cross(uv, uv);"), "type", "no form of cross() takes (vec2, vec2)",
+       at="cross("),
+    _t("swizzle-bad-letter", body("vec2 w = uv.xq;"), "type", "invalid swizzle .xq", at="uv.xq"),
+    _t("swizzle-mixed-sets", body("vec2 w = uv.xg;"), "type", "invalid swizzle .xg", at="uv.xg"),
+    _t("swizzle-out-of-range", body("float z = uv.z;"), "type", ".z is out of range for vec2",
+       at="uv.z"),
+    _t("swizzle-too-long", body("vec4 w = uv.xyxyx;"), "type", "invalid swizzle .xyxyx",
+       at="uv.xyxyx"),
+    _t("swizzle-int", body("int k = 1;", "float a = k.x;"), "type", "cannot swizzle a int",
+       at="k.x"),
+    _t("swizzle-assign-repeated", body("vec2 w = uv;", "w.xx = vec2(1.0);"), "type",
+       "swizzle .xx repeats a component and cannot be assigned", at="w.xx"),
+    _t("missing-return", INC.replace("return x * 2.0;", "if (x > 0.0) return x;")
+       + body("float y = f(1.0);"), "type", "function 'f' may end without returning a value",
+       line=1, col=1),
+    _t("missing-return-entry", "float shade(vec2 uv)\n{\n    float a = uv.x;\n}\n", "type",
+       "function 'shade' may end without returning a value", line=1, col=1),
+    _t("return-without-value", body(final="return;"), "type", "return needs a value of type float",
+       at="return;"),
+    _t("return-wrong-type", body(final="return uv;"), "type", "cannot use a vec2 value as float",
+       at="uv;"),
+    _t("void-variable", body("void v;"), "type", "variables cannot be void", at="v;"),
+    _t("const-no-initializer-global", "const float K;\n" + body(), "type",
+       "const 'K' needs an initializer", at="K;"),
+    _t("const-no-initializer-local", body("const float K;"), "type", "const 'K' needs an initializer",
+       at="K;"),
+    _t("assign-to-const", "const float K = 1.0;\n" + body("K = 2.0;"), "type",
+       "cannot assign to const 'K'", at="K = 2.0"),
+    _t("duplicate-entry-param", "float shade(vec2 uv, vec2 uv)\n{\n    return 1.0;\n}\n", "type",
+       "bad parameter 'uv'", at="vec2 uv)"),
+    # --- syntax ----------------------------------------------------------------------------
+    _t("missing-semicolon", body("float a = 1.0 float b = 2.0;"), "syntax", "unexpected 'float'",
+       at="float b"),
+    _t("missing-semicolon-before-return", body("float a = 1.0"), "syntax", "unexpected 'return'",
+       at="return"),
+    _t("unexpected-eof", "float shade(vec2 uv)\n{\n    return 1.0;\n", "syntax",
+       "unexpected end of file", line=3),
+    _t("unexpected-eof-expression", "float shade(vec2 uv)\n{\n    return 1.0 +", "syntax",
+       "unexpected end of file", line=3),
+    _t("stray-at", body("float a = 1.0 @ 2.0;"), "syntax", "unexpected character '@'", at="@"),
+    _t("stray-backtick", body("float a = `1.0;"), "syntax", "unexpected character '`'", at="`"),
+    _t("stray-dollar", body("float $a = 1.0;"), "syntax", "unexpected character '$'", at="$"),
+    _t("stray-non-ascii", body("float a = 1.0;", "é"), "syntax", "unexpected character 'é'", at="é"),
+    _t("stray-close-comment", body("float a = 1.0; */"), "syntax", "unexpected '*'", at="*/"),
+    _t("extra-brace", body() + "}\n", "syntax", "unexpected '}'", line=5, col=1),
+    _t("char-literal", body("float a = 'a';"), "syntax", "unexpected character \"'\"", at="'"),
+    _t("bad-exponent", body("float a = 1.0e;"), "syntax", "unexpected 'e'", at="e;"),
+    _t("forward-declaration", "float f(float x);\n" + body(), "syntax", "unexpected ';'", at=";"),
+    _t("const-param", "float shade(const vec2 uv)\n{\n    return 1.0;\n}\n", "syntax",
+       "unexpected 'const'", at="const"),
+    _t("swizzle-chain-assign", body("vec3 v = vec3(1.0);", "v.xy.x = 1.0;"), "syntax",
+       "unexpected '.'", at=".x = 1.0"),
+]
+
+
+def _expected_position(case: Bad) -> tuple[int, int | None]:
+    lines = case.source.split("\n")
+    if case.line is not None:
+        line = case.line
+    else:
+        assert case.at is not None, case.id
+        line = next(i + 1 for i, text in enumerate(lines) if case.at in text)
+    if case.col is not None:
+        return line, case.col or None
+    if case.at is not None and case.at in lines[line - 1]:
+        return line, lines[line - 1].index(case.at) + 1
+    return line, None
+
+
+def test_enough_cases():
+    assert len(BAD) >= 35
+    assert len({p.values[0].id for p in BAD}) == len(BAD)
+
+
+@pytest.mark.parametrize("case", BAD)
+def test_bad_shader_is_located(case: Bad):
+    cls, kind = KINDS[case.kind]
+    with pytest.raises(ShaderError) as info:
+        from_source(case.source, FILENAME)
+    err = info.value
+    assert type(err) is cls, f"{type(err).__name__}: {err}"
+    assert err.kind == kind
+    line, col = _expected_position(case)
+    text = str(err)
+    first, *rest = text.split("\n")
+    # file:line:col: kind: message
+    m = re.match(r"^(?P<file>[^:]+):(?P<line>\d+):(?P<col>\d+): (?P<kind>[a-z ]+): (?P<msg>.*)$",
+                 first)
+    assert m, text
+    assert m["file"] == FILENAME
+    assert int(m["line"]) == line, text
+    if col is not None:
+        assert int(m["col"]) == col, text
+    assert m["kind"] == kind
+    assert case.phrase in m["msg"], text
+    assert err.span is not None
+    assert (err.span.filename, err.span.line, err.span.column) == (
+        FILENAME, int(m["line"]), int(m["col"]))
+    # the offending source line, then a caret under the error's column
+    source_line = case.source.split("\n")[line - 1]
+    assert len(rest) >= 2, text
+    assert rest[0] == source_line, text
+    caret = rest[1]
+    assert re.fullmatch(r"[ \t]*\^~*", caret), text
+    assert caret.index("^") == int(m["col"]) - 1, text
+    assert caret.index("^") < max(len(source_line), 1), text
+
+
+PARSE_TIME = [p for p in BAD if p.values[0].kind == "syntax"
+              or p.values[0].id in ("while", "int-overflow", "array-decl", "version", "mat3")]
+
+
+@pytest.mark.parametrize("case", PARSE_TIME)
+def test_parse_alone_raises_the_same(case: Bad):
+    """Syntax errors (and lexical unsupported words) come from parse() itself."""
+    with pytest.raises(ShaderError) as info:
+        parse(case.source, FILENAME)
+    assert type(info.value) is KINDS[case.kind][0]
+
+
+def test_error_has_note_for_unknown_function():
+    with pytest.raises(ShaderNameError) as info:
+        from_source(body("float y = fractal(uv.x);"), FILENAME)
+    assert "note: builtins:" in str(info.value)
+    assert "fract" in info.value.note and "lerp" in info.value.note
+
+
+def test_check_entry_argument():
+    program = parse("float main_image(vec2 uv)\n{\n    return uv.x;\n}\n", FILENAME)
+    assert check(program, entry="main_image").output == "float"
+    with pytest.raises(ShaderNameError, match="no entry function 'shade'"):
+        check(program)
+
+
+def test_tabs_keep_caret_aligned():
+    source = "float shade(vec2 uv)\n{\n\tfloat y = \tz;\n\treturn y;\n}\n"
+    with pytest.raises(ShaderNameError) as info:
+        from_source(source, FILENAME)
+    lines = str(info.value).split("\n")
+    assert lines[0].startswith(f"{FILENAME}:3:13: name error: undeclared variable 'z'")
+    assert lines[1] == "\tfloat y = \tz;"
+    assert lines[2] == "\t          \t^"
+
+
+def test_crlf_line_endings_are_located():
+    source = body("float y = z;").replace("\n", "\r\n")
+    with pytest.raises(ShaderNameError) as info:
+        from_source(source, FILENAME)
+    lines = str(info.value).split("\n")
+    assert lines[0].startswith(f"{FILENAME}:3:15:")
+    assert lines[1].rstrip("\r") == "    float y = z;"
+
+
+# --- valid shaders ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("path", SHADER_FILES, ids=[p.stem for p in SHADER_FILES])
+def test_example_shaders_load(path):
+    shader = load(path)
+    assert shader.name == path.stem
+    assert shader.checked.output in ("float", "vec3")
+    assert shader.candidates, "every example has band-limiting candidates"
+    assert "clbl_shade" in program_source(shader.root)
+
+
+def test_example_shaders_exist():
+    assert len(SHADER_FILES) >= 4
+
+
+RICH = """\
+// Every statement kind of the subset in one shader.
+/* block comment
+   over lines */
+const float SCALE = 4.0;
+const int N = 3, M = N + 1;
+const vec3 TINT = vec3(0.9, 0.7, 0.4);
+
+float band(float x, in float w)
+{
+    float f = frac(x * SCALE);
+    if (f < w) return 1.0;
+    else if (f > 1.0 - w) { return 0.5; }
+    return 0.0;
+}
+
+vec3 tint(vec3 c) { return c * TINT; }
+
+float nothing(void) { return 0.0; }
+
+vec3 shade(vec2 uv, vec3 normal, vec3 light_dir, float time)
+{
+    vec3 c = vec3(0.0);
+    float acc = 0.0, unused;
+    int k = 0;
+    ;
+    for (int i = 0; i < N; i++) {
+        for (float t = 0.0; t < 1.0; t += 0.5) {
+            acc += band(uv.x + float(i) * 0.25 + t, 0.1);
+            k++;
+        }
+    }
+    for (int j = M; j > 0; j -= 2) acc -= 0.01;
+    for (int j = 0; 4 > j; ++j) { acc *= 1.0; }
+    c.rg = vec2(acc, saturate(dot(normal, light_dir)));
+    c.b = lerp(0.2, 0.8, step(0.5, uv.y));
+    c.zx = c.xz;
+    c = tint(c);
+    --k;
+    k -= 1;
+    k %= 1 + 0 * k > 0 ? 1 : 1;
+    bool far = length(uv) > 2.0 && !(k == 0) || time < 0.0;
+    if (far) {
+        return c.bgr;
+    } else if (uv.x < 0.0) {
+        return vec3(1.0, 0.0, 0.0);
+    }
+    {
+        float inner = 2.0;
+        c /= inner;
+    }
+    c -= 0.1 + nothing();
+    c *= vec3(1.0).rgb;
+    c += abs(-1) + max(1, 2);
+    uv.s = uv.t;
+    float p = mix(0.0, 1.0, fract(uv.x)) + mod(uv.y, 2.0) + clamp(uv.x, 0.0, 1.0)
+            + smoothstep(0.0, 1.0, uv.y) + sin(time) * cos(time) + pow(2.0, 0.5)
+            + sqrt(4.0) + floor(1.5) + ceil(1.5) + sign(-2.0) + exp(0.0) + log(1.0)
+            + 1e-3 + .5 + 2. + 1.0f + 0x10 + 1u;
+    return far ? vec3(1.0) : clamp(c + p * 0.0, 0.0, 1.0);
+}
+"""
+
+
+def test_feature_rich_shader_loads():
+    # `k %= ...` is not an assignment operator of the subset: check it is rejected cleanly,
+    # then load the shader without it.
+    with pytest.raises(ShaderSyntaxError):
+        from_source(RICH, "rich.glsl")
+    source = RICH.replace("    k %= 1 + 0 * k > 0 ? 1 : 1;\n", "    k = k % 2 + (k > 0 ? 1 : 0);\n")
+    shader = from_source(source, "rich.glsl")
+    assert shader.name == "rich"
+    assert shader.checked.output == "vec3"
+    assert shader.checked.inputs == ("uv", "normal", "light_dir", "time")
+    assert shader.channels == 3
+    assert {"band", "tint", "nothing", "shade"} <= set(shader.checked.functions)
+    builtins = {s.builtin for s in shader.candidates}
+    assert {"fract", "saturate", "mix", "step"} <= builtins  # aliases resolved
+    assert "clbl_shade" in program_source(shader.root)
+
+
+@pytest.mark.parametrize("source", [
+    body("float y = 1.0.x;", final="return y;"),
+    body("vec3 v = vec3(1.0);", "v.rgb = v.bgr;", "v.st = uv;", final="return v.r;"),
+    body("float x = uv.x;", "x.x = 2.0;", final="return x;"),
+    body("vec2 w = uv;", "w++;", "--w.x;", final="return w.y;"),
+    body("int k = 0;", "k++; ++k; k--; --k;", final="return float(k);"),
+    body("if (true) float x = 1.0; else float y = 2.0;"),
+    body("for (int i = 0; i < 4; i++) float x = 1.0;"),
+    body("for (float f = 0; f < 4; f++) { }"),
+    body("for (int i = 0; i < 4.5; i++) { }"),
+    body("for (int i = 0; i < 4; i++) { for (int i = 0; i < 2; i++) { } }"),
+    body(final="return 1.0; return 2.0;"),
+    body(final="return uv.x > 0.5 ? 1 : 2.0;"),
+    body(final="return (((((uv.x)))));"),
+    body(final="return float(bool(1.5)) + float(int(true));"),
+    "float shade(void) { return 1.0; }",
+    "float shade(in vec2 uv) { return uv.x; }",
+    "float shade(vec3 position, vec3 normal, vec3 light_dir, vec3 view_dir, float time, vec2 uv)"
+    " { return time; }",
+    "vec3 shade(vec3 normal) { return normal; }",
+    "float shade() { return 1.0 /* a */ + /* b\n c */ 2.0; } // tail",
+], ids=lambda s: re.sub(r"\W+", "-", s.split("{", 1)[-1].strip())[:40])
+def test_valid_corner_cases_load(source):
+    shader = from_source(source, "ok.glsl")
+    assert shader.checked.output in ("float", "vec3")
+
+
+# --- identifiers cannot inject text into the generated code -----------------------------------
+
+# C / OpenCL C keywords, types, qualifiers, builtins and names used by clbl's own generated
+# code (lanes, harness arguments, macros).
+C_NAMES = [
+    "kernel", "__kernel", "select", "float16", "float4", "int8", "half", "global", "__global",
+    "local", "private", "constant", "restrict", "volatile", "register", "static", "extern",
+    "inline", "typedef", "sizeof", "unsigned", "signed", "long", "short", "char", "auto", "goto",
+    "union", "enum", "main", "printf", "barrier", "get_global_id", "image2d_t", "sampler_t",
+    "size_t", "convert_float", "as_int", "vload4", "native_sin", "M_PI", "NAN", "INFINITY",
+    "define", "include", "clbl_shade", "clbl_fract", "lanef", "lanei", "CLBL_LANES", "params",
+    "in", "out", "true", "false", "if", "return", "void", "const",
+]
+NEUTRAL = "zq_user_name"
+
+# Templates using the name as a local, a helper function, a parameter and a global const.
+TEMPLATES = {
+    "local": "float shade(vec2 uv)\n{\n    float @ = uv.x * 2.0;\n    return @ + sin(@);\n}\n",
+    "local-assigned": "float shade(vec2 uv)\n{\n    float @ = uv.x;\n    @ += 1.0;\n"
+                      "    return @;\n}\n",
+    "function": "float @(float a)\n{\n    return floor(a) * 3.0;\n}\n"
+                "float shade(vec2 uv)\n{\n    return @(uv.y);\n}\n",
+    "param": "float g(float @)\n{\n    return fract(@) + @;\n}\n"
+             "float shade(vec2 uv)\n{\n    return g(uv.x);\n}\n",
+    "global-const": "const float @ = 0.25;\nfloat shade(vec2 uv)\n{\n    return uv.x * @;\n}\n",
+}
+
+
+def _compile(template: str, name: str) -> str | None:
+    try:
+        shader = from_source(template.replace("@", name), "names.glsl")
+    except ShaderError:
+        return None
+    return program_source(shader.root)
+
+
+@pytest.mark.parametrize("where", sorted(TEMPLATES))
+@pytest.mark.parametrize("name", C_NAMES)
+def test_identifiers_do_not_reach_generated_code(name, where):
+    template = TEMPLATES[where]
+    reference = _compile(template, NEUTRAL)
+    assert reference is not None
+    assert NEUTRAL not in reference
+    generated = _compile(template, name)
+    if generated is None:
+        return  # rejected with a located ShaderError: fine
+    # Accepted: the generated program is exactly what a harmless name gives, so the name
+    # cannot have been spliced into it.
+    assert generated == reference
+
+
+# --- front-end bugs (each test fails until the reported defect is fixed) -----------------------
+
+def _no_internal_error(source: str):
+    """The front end either accepts ``source`` or raises a ShaderError; nothing else."""
+    try:
+        from_source(source, "edge.glsl")
+    except ShaderError as err:
+        assert err.span is not None, str(err)
+        return err
+    return None
+
+
+@pytest.mark.parametrize("expr", [
+    "int(1e30)", "int(1.0 / 0.0)", "int(0.0 / 0.0)", "int(3e9)", "int(-3e9)",
+    "(-2147483647 - 1) / -1", "(-2147483647 - 1) % -1",
+], ids=["int-of-1e30", "int-of-inf", "int-of-nan", "int-of-3e9", "int-of-minus-3e9",
+        "intmin-div-minus-one", "intmin-mod-minus-one"])
+def test_constant_folding_out_of_range_ints(expr):
+    """Front-end bug: constant folding of an out-of-range int raises OverflowError/ValueError
+    from elaborate.const()/make_convert()."""
+    _no_internal_error(body(f"int k = {expr};", final="return float(k);"))
+
+
+def test_huge_integer_literal():
+    """Front-end bug: a >4300-digit literal escapes as lark VisitError(ValueError)."""
+    err = _no_internal_error(body("int k = 1" + "0" * 5000 + ";"))
+    assert isinstance(err, UnsupportedError) and "does not fit in a 32-bit int" in err.message
+
+
+@pytest.mark.parametrize("source", [
+    body(final="return " + " + ".join(["uv.x"] * 1500) + ";"),
+    body(final="return " + "-" * 3000 + "uv.x;"),
+    body(final="return " + "sin(" * 600 + "uv.x" + ")" * 600 + ";"),
+    body("{" * 3000 + "}" * 3000),
+    body("if (uv.x > 0.0) " * 600 + "return 1.0;"),
+], ids=["long-sum", "many-unary-minus", "nested-calls", "nested-blocks", "nested-ifs"])
+def test_deep_nesting(source):
+    """Front-end bug: deep nesting raises RecursionError from lark's Transformer in parse()."""
+    _no_internal_error(source)
+
+
+@pytest.mark.parametrize("name", ["true_color", "trueness", "falsehood", "constant", "voidness",
+                                  "incase", "instruct", "indouble", "inside", "format"])
+def test_names_starting_with_keywords_are_ordinary(name):
+    """Front-end bug: true/false/const/void (priority-2 string terminals) match inside longer
+    names, and the unsupported-word pass lexes ``incase`` as ``in`` + ``case``."""
+    source = body(f"float {name} = uv.x;", f"{name} = {name} * 2.0;", final=f"return {name};")
+    assert from_source(source, "names.glsl").checked.output == "float"
+
+
+@pytest.mark.parametrize("name", ["true", "false", "if", "else", "for", "return", "in", "const",
+                                  "void"])
+def test_keywords_are_not_identifiers(name):
+    """Front-end bug: the contextual lexer lets keywords be declared as variables."""
+    with pytest.raises(ShaderError):
+        from_source(body(f"float {name} = 1.0;"), "kw.glsl")
+
+
+@pytest.mark.parametrize("helper", [
+    "float unused()\n{\n    return undeclared;\n}\n",
+    "float unused()\n{\n    float a = 1.0;\n}\n",
+    "void unused()\n{\n}\n",
+    "float unused(vec2 a)\n{\n    return a;\n}\n",
+], ids=["undeclared", "missing-return", "void", "wrong-return-type"])
+def test_unused_functions_are_checked(helper):
+    """Front-end bug: a helper the entry never calls is never type-checked."""
+    with pytest.raises(ShaderError):
+        from_source(helper + body(), "unused.glsl")
+
+
+def test_function_and_const_with_the_same_name():
+    """Front-end bug: a const and a function may share a name."""
+    with pytest.raises(ShaderNameError):
+        from_source("const float K = 1.0;\nfloat K()\n{\n    return 2.0;\n}\n" + body(
+            final="return K;"), "dup.glsl")
+
+
+def test_unterminated_block_comment_says_so():
+    """Front-end bug (unclear message): an unterminated /* reports "unexpected '/'"."""
+    source = body("float a = 1.0; /* never closed", "float b = 2.0;")
+    with pytest.raises(ShaderSyntaxError) as info:
+        from_source(source, FILENAME)
+    assert info.value.span.line == 3 and info.value.span.column == 20
+    assert "comment" in info.value.message
+
+
+@pytest.mark.parametrize("sep", ["\f", "\x0b", "\u2028", "\x1c", "\x85"],
+                         ids=["form-feed", "vtab", "u2028", "fs", "nel"])
+def test_unusual_line_separators_keep_the_right_source_line(sep):
+    """Front-end bug: Span.source_line() uses str.splitlines(), which also splits on \\f,
+    \\v, U+2028, ...; lark counts only \\n, so the caret shows the wrong line (or none)."""
+    source = f"float shade(vec2 uv)\n{{ // a{sep}b\n    return z;\n}}\n"
+    err = _no_internal_error(source)
+    assert err is not None and err.span.line == 3
+    lines = str(err).split("\n")
+    assert lines[1] == "    return z;", str(err)
