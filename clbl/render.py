@@ -19,7 +19,6 @@ from clbl.device import Device, get_device
 from clbl.ir import nodes as N
 from clbl.lang import types as T
 from clbl.scene import CAMERA_PARAMS_LEN, camera_params, sample_pattern
-from clbl.scene.views import View
 
 NIN = 17
 BUILD_OPTIONS = ["-cl-std=CL1.2"]

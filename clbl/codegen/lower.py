@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from clbl.codegen.ctree import CBin, CCall, CDecl, CExpr, CLit, CName, CUn
+from clbl.codegen.ctree import CBin, CDecl, CExpr, CLit, CName, CUn
 from clbl.ir import nodes as N
 from clbl.ir.mapper import use_counts, walk
 from clbl.lang import types as T

@@ -16,6 +16,7 @@ from clbl.lang import ast
 from clbl.lang import types as T
 from clbl.lang.errors import ShaderError, ShaderNameError, ShaderTypeError, Span, UnsupportedError
 from clbl.lang.loops import unroll_values
+from clbl.lang.signatures import convert, match_builtin
 
 # Scene inputs an entry function may take, by name.
 SCENE_INPUTS = {
@@ -78,13 +79,6 @@ def _check_identifier(name: str, span: Span):
                               "or contain '__')", span)
     if bi.lookup(name) is not None:
         raise ShaderNameError(f"{name!r} is a builtin function and cannot be redefined", span)
-
-
-def convert(expr: ast.Expr, target: str) -> ast.Expr:
-    """``expr`` converted to ``target`` (int→float or int→vecN); same object if already."""
-    if expr.ty == target:
-        return expr
-    return ast.Construct(target, (expr,), ty=target, span=expr.span)
 
 
 class TypeChecker:
@@ -374,7 +368,7 @@ class TypeChecker:
             raise ShaderNameError(f"unknown function {e.name!r}", e.span,
                                   note="builtins: " + ", ".join(sorted(bi.BUILTINS)) +
                                   " (aliases: " + ", ".join(sorted(bi.ALIASES)) + ")")
-        args, ty = self.builtin_signature(builtin, args, e.span)
+        args, ty = match_builtin(builtin, args, e.span)
         site = None
         if builtin.candidate and T.is_float(ty) and not all(map(_is_constant_syntax, args)):
             site = self.new_site(builtin.name, e.span)
@@ -392,30 +386,6 @@ class TypeChecker:
                                    f" -> {e.name})", e.span)
         self.function(fn)
         return e.replace(args=args, ty=fn.return_type)
-
-    def builtin_signature(self, b: bi.Builtin, args, span):
-        types = [a.ty for a in args]
-        if b.ints and types and all(t == "int" for t in types) and len(b.signatures[0][0]) == len(
-                types):
-            return args, "int"
-        for params, result in b.signatures:
-            if len(params) != len(args):
-                continue
-            fargs = [convert(a, "float") if a.ty == "int" else a for a in args]
-            gen = [a.ty for a, p in zip(fargs, params) if p == "G"]
-            if not gen or not T.is_float(gen[0]) or any(t != gen[0] for t in gen):
-                continue
-            if all((p == "G") or (p == "F" and a.ty == "float") or (p == "V" and a.ty == "vec3")
-                   for a, p in zip(fargs, params)):
-                out = {"G": gen[0], "F": "float", "V": "vec3"}[result]
-                return tuple(fargs), out
-            if all(p == "V" and a.ty == "vec3" for a, p in zip(fargs, params)):
-                return tuple(fargs), "vec3"
-        if b.name == "cross" and all(t == "vec3" for t in types) and len(types) == 2:
-            return args, "vec3"
-        forms = " or ".join(f"{b.name}({', '.join(_letters(p))})" for p, _ in b.signatures)
-        raise ShaderTypeError(f"no form of {b.name}() takes ({', '.join(types)}); expected {forms}",
-                              span)
 
     def condition(self, e, scope):
         cond = self.expr(e, scope)
@@ -508,10 +478,6 @@ def _is_constant_syntax(e: ast.Expr, scope: _Scope | None = None) -> bool:
     if isinstance(e, ast.Call) and bi.lookup(e.name) is None:
         return False
     return all(_is_constant_syntax(c, scope) for c in children)
-
-
-def _letters(params: str) -> list[str]:
-    return [{"G": "genType", "F": "float", "V": "vec3"}[p] for p in params]
 
 
 def check(program: ast.Program, entry: str = "shade") -> CheckedShader:

@@ -1,0 +1,46 @@
+"""Matching builtin calls against their declared signatures (clbl.builtins).
+
+GLSL rules: genType parameters must agree, a ``float`` parameter accepts a
+float where the declaration allows broadcasting (``min(vec3, float)``), ints
+convert implicitly to float, and the ``ints`` builtins also have an all-int
+form returning int.
+"""
+
+from __future__ import annotations
+
+from clbl import builtins as bi
+from clbl.lang import ast
+from clbl.lang import types as T
+from clbl.lang.errors import ShaderTypeError
+
+
+def convert(expr: ast.Expr, target: str) -> ast.Expr:
+    """``expr`` converted to ``target`` (int→float or int→vecN); same object if already."""
+    if expr.ty == target:
+        return expr
+    return ast.Construct(target, (expr,), ty=target, span=expr.span)
+
+
+def match_builtin(b: bi.Builtin, args, span):
+    """Converted arguments and result type of a builtin call, or a located type error."""
+    types = [a.ty for a in args]
+    if b.ints and types and all(t == "int" for t in types) and len(b.signatures[0][0]) == len(
+            types):
+        return args, "int"
+    letter_type = {"F": "float", "V": "vec3"}
+    for params, result in b.signatures:
+        if len(params) != len(args):
+            continue
+        fargs = [convert(a, "float") if a.ty == "int" else a for a in args]
+        gen = {a.ty for a, p in zip(fargs, params) if p == "G"}
+        if len(gen) > 1 or (gen and not T.is_float(next(iter(gen)))):
+            continue
+        if all(p == "G" or letter_type[p] == a.ty for a, p in zip(fargs, params)):
+            return tuple(fargs), letter_type.get(result) or next(iter(gen))
+    forms = " or ".join(f"{b.name}({', '.join(_letters(p))})" for p, _ in b.signatures)
+    raise ShaderTypeError(f"no form of {b.name}() takes ({', '.join(types)}); expected {forms}",
+                          span)
+
+
+def _letters(params: str) -> list[str]:
+    return [{"G": "genType", "F": "float", "V": "vec3"}[p] for p in params]
