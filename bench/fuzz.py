@@ -44,8 +44,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from clbl.lang import ShaderError  # noqa: E402
-from clbl.shader import from_source  # noqa: E402
+from clbl.lang import ShaderError
+from clbl.shader import from_source
 
 # --- corpus -------------------------------------------------------------------------------
 
@@ -154,7 +154,7 @@ VOCAB = KEYWORDS + UNSUPPORTED + NAMES + NUMBERS + OPERATORS + PUNCT
 ALL_TOKENS = VOCAB + JUNK
 
 TOKEN_RE = re.compile(r"\s+|//[^\n]*|/\*|\*/|[A-Za-z_]\w*|(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-                      r"[fFuU]?|\+\+|--|&&|\|\||[-+*/=!<>]=|.", re.S)
+                      r"[fFuU]?|\+\+|--|&&|\|\||[-+*/=!<>]=|.", re.DOTALL)
 NUMBER_RE = re.compile(r"^(?:\d+\.?\d*|\.\d+)")
 
 
@@ -283,7 +283,7 @@ class _Grammar:
             return rng.choice([self.lit(), rng.choice(self.names),
                                rng.choice(self.names) + "." + rng.choice(FIELDS)])
         k = rng.randrange(8)
-        e = lambda: self.expr(depth + 1)  # noqa: E731
+        e = lambda: self.expr(depth + 1)
         if k == 0:
             return f"({e()} {rng.choice(OPERATORS[:5] + OPERATORS[12:20])} {e()})"
         if k == 1:
@@ -328,7 +328,7 @@ class _Grammar:
         start, bound = rng.choice(NUMBERS[:26]), rng.choice(NUMBERS[:26] + ["N", "x", "i"])
         cmp = rng.choice(["<", "<=", ">", ">=", "!=", "=="])
         step = rng.choice([f"{counter}++", f"{counter}--", f"{counter} += {self.lit()}",
-                           f"{counter} -= 1", f"{counter} *= 2", f"x += 1.0"])
+                           f"{counter} -= 1", f"{counter} *= 2", "x += 1.0"])
         self.names.append(counter)
         body = self.block(depth + 1)
         self.names.remove(counter)
@@ -361,12 +361,12 @@ class _Typed:
     """Random programs that mostly type-check (so they reach the elaborator), with a
     small chance at every node of an expression of the wrong type."""
 
-    FLOAT_FNS = ["sin", "cos", "floor", "fract", "frac", "abs", "saturate", "sqrt", "exp",
+    FLOAT_FNS = ("sin", "cos", "floor", "fract", "frac", "abs", "saturate", "sqrt", "exp",
                  "log", "sign", "ceil", "trunc", "tan", "asin", "acos", "atan", "exp2", "log2",
-                 "inversesqrt", "radians", "degrees"]
-    FLOATS = ["0.0", "1.0", "0.5", ".25", "2.", "3.0", "10.0", "1e3", "1e30", "1e38", "3.4e38",
-              "1e39", "1e-45", "0.1", "1.0f"]
-    INTS = ["0", "1", "2", "3", "7", "16", "4096", "2147483647", "0x7FFFFFFF", "1u", "08"]
+                 "inversesqrt", "radians", "degrees")
+    FLOATS = ("0.0", "1.0", "0.5", ".25", "2.", "3.0", "10.0", "1e3", "1e30", "1e38", "3.4e38",
+              "1e39", "1e-45", "0.1", "1.0f")
+    INTS = ("0", "1", "2", "3", "7", "16", "4096", "2147483647", "0x7FFFFFFF", "1u", "08")
 
     def __init__(self, rng: random.Random, wrong: float = 0.02):
         self.rng, self.wrong = rng, wrong
@@ -384,7 +384,7 @@ class _Typed:
         if rng.random() < self.wrong:
             ty = rng.choice(TYPES)
         leaf = depth > 4 or rng.random() < 0.3
-        e = lambda t: self.expr(t, depth + 1)  # noqa: E731
+        e = lambda t: self.expr(t, depth + 1)
         if ty == "float":
             if leaf:
                 var = self.pick_var("float")
@@ -417,7 +417,7 @@ class _Typed:
             return f"-({e('float')})"
         if ty == "int":
             if leaf:
-                return rng.choice(self.INTS + [self.pick_var("int") or "1"])
+                return rng.choice([*self.INTS, self.pick_var("int") or "1"])
             k = rng.randrange(6)
             if k == 0:
                 return f"({e('int')} {rng.choice(['+', '-', '*', '/', '%'])} {e('int')})"
@@ -546,7 +546,8 @@ class _Typed:
             self.vars = {"N": "int"}
             parts.append(f"const {ty} K = {self.expr(ty, 3)};")
         if rng.random() < 0.5:
-            params = [rng.choice(["float", "vec2", "vec3", "int"]) for _ in range(rng.randint(0, 2))]
+            params = [rng.choice(["float", "vec2", "vec3", "int"])
+                      for _ in range(rng.randint(0, 2))]
             ret = rng.choice(["float", "float", "vec3", "int"])
             self.vars = {"N": "int", **{f"p{i}": t for i, t in enumerate(params)}}
             self.counters = {"N"}
@@ -605,7 +606,7 @@ def location_problem(err: ShaderError, source: str, filename: str) -> str | None
     span = err.span
     if span is None:
         return "no span"
-    lines = source.split("\n")
+    lines = source.replace("\r\n", "\n").replace("\r", "\n").split("\n")  # GLSL line ends
     if span.filename != filename or not (1 <= span.line <= len(lines)) or span.column < 1:
         return f"span {span} outside the file"
     text = str(err)

@@ -111,7 +111,7 @@ _DECLS = [
     _b("max", "GG->G GF->G", _max, candidate=True, ints=True),
     _b("clamp", "GGG->G GFF->G", _clamp, candidate=True, ints=True),
     _b("saturate", "G->G", lambda x: _clamp(x, f32(0), f32(1)), candidate=True),
-    _b("mix", "GGG->G GGF->G", _mix, candidate=True),
+    _b("mix", "GGG->G GGF->G", _mix),  # linear in its ends: no rule
     _b("step", "GG->G FG->G", _step, candidate=True),
     _b("smoothstep", "GGG->G FFG->G", _smoothstep, candidate=True),
     _b("sin", "G->G", np.sin, candidate=True),

@@ -3,8 +3,8 @@
 never a bare Python exception; valid shaders load; user identifiers cannot leak into
 the generated OpenCL.
 
-Tests at the end marked "front-end bug" fail on the current front end; each one pins a
-reported defect (see the module's report in the session log) and passes once it is fixed.
+The tests at the end pin front-end bugs these tests found (at 6afbbd1, most fixed in
+ca68f0d); each docstring names the defect.
 """
 
 from __future__ import annotations
@@ -17,7 +17,12 @@ import pytest
 
 from clbl.codegen.opencl import program_source
 from clbl.lang import ShaderError, parse
-from clbl.lang.errors import ShaderNameError, ShaderSyntaxError, ShaderTypeError, UnsupportedError
+from clbl.lang.errors import (
+    ShaderNameError,
+    ShaderSyntaxError,
+    ShaderTypeError,
+    UnsupportedError,
+)
 from clbl.lang.typecheck import check
 from clbl.shader import from_source, load
 
@@ -218,8 +223,8 @@ BAD = [
        "vec4() needs 4 components, got 3", at="vec4(uv"),
     _t("constructor-empty", body("vec3 v = vec3();"), "type", "vec3() needs arguments",
        at="vec3()"),
-    _t("cross-vec2", body("vec3 c = cross(uv, uv);"), "type", "no form of cross() takes (vec2, vec2)",
-       at="cross("),
+    _t("cross-vec2", body("vec3 c = cross(uv, uv);"), "type",
+       "no form of cross() takes (vec2, vec2)", at="cross("),
     _t("swizzle-bad-letter", body("vec2 w = uv.xq;"), "type", "invalid swizzle .xq", at="uv.xq"),
     _t("swizzle-mixed-sets", body("vec2 w = uv.xg;"), "type", "invalid swizzle .xg", at="uv.xg"),
     _t("swizzle-out-of-range", body("float z = uv.z;"), "type", ".z is out of range for vec2",
@@ -242,8 +247,8 @@ BAD = [
     _t("void-variable", body("void v;"), "type", "variables cannot be void", at="v;"),
     _t("const-no-initializer-global", "const float K;\n" + body(), "type",
        "const 'K' needs an initializer", at="K;"),
-    _t("const-no-initializer-local", body("const float K;"), "type", "const 'K' needs an initializer",
-       at="K;"),
+    _t("const-no-initializer-local", body("const float K;"), "type",
+       "const 'K' needs an initializer", at="K;"),
     _t("assign-to-const", "const float K = 1.0;\n" + body("K = 2.0;"), "type",
        "cannot assign to const 'K'", at="K = 2.0"),
     _t("duplicate-entry-param", "float shade(vec2 uv, vec2 uv)\n{\n    return 1.0;\n}\n", "type",
@@ -260,7 +265,8 @@ BAD = [
     _t("stray-at", body("float a = 1.0 @ 2.0;"), "syntax", "unexpected character '@'", at="@"),
     _t("stray-backtick", body("float a = `1.0;"), "syntax", "unexpected character '`'", at="`"),
     _t("stray-dollar", body("float $a = 1.0;"), "syntax", "unexpected character '$'", at="$"),
-    _t("stray-non-ascii", body("float a = 1.0;", "é"), "syntax", "unexpected character 'é'", at="é"),
+    _t("stray-non-ascii", body("float a = 1.0;", "é"), "syntax", "unexpected character 'é'",
+       at="é"),
     _t("stray-close-comment", body("float a = 1.0; */"), "syntax", "unexpected '*'", at="*/"),
     _t("extra-brace", body() + "}\n", "syntax", "unexpected '}'", line=5, col=1),
     _t("char-literal", body("float a = 'a';"), "syntax", "unexpected character \"'\"", at="'"),
@@ -463,7 +469,10 @@ def test_feature_rich_shader_loads():
     assert shader.channels == 3
     assert {"band", "tint", "nothing", "shade"} <= set(shader.checked.functions)
     builtins = {s.builtin for s in shader.candidates}
-    assert {"fract", "saturate", "mix", "step"} <= builtins  # aliases resolved
+    assert {"fract", "saturate", "step"} <= builtins  # aliases resolved
+    from clbl.ir.mapper import walk
+    from clbl.ir.nodes import Call
+    assert "mix" in {e.fn for e in walk(shader.root) if isinstance(e, Call)}  # lerp -> mix
     assert "clbl_shade" in program_source(shader.root)
 
 
@@ -484,8 +493,8 @@ def test_feature_rich_shader_loads():
     body(final="return float(bool(1.5)) + float(int(true));"),
     "float shade(void) { return 1.0; }",
     "float shade(in vec2 uv) { return uv.x; }",
-    "float shade(vec3 position, vec3 normal, vec3 light_dir, vec3 view_dir, float time, vec2 uv)"
-    " { return time; }",
+    ("float shade(vec3 position, vec3 normal, vec3 light_dir, vec3 view_dir, float time, vec2 uv)"
+     " { return time; }"),
     "vec3 shade(vec3 normal) { return normal; }",
     "float shade() { return 1.0 /* a */ + /* b\n c */ 2.0; } // tail",
 ], ids=lambda s: re.sub(r"\W+", "-", s.split("{", 1)[-1].strip())[:40])
@@ -545,7 +554,7 @@ def test_identifiers_do_not_reach_generated_code(name, where):
     assert generated == reference
 
 
-# --- front-end bugs (each test fails until the reported defect is fixed) -----------------------
+# --- regressions: front-end bugs found by these tests ------------------------------------------
 
 def _no_internal_error(source: str):
     """The front end either accepts ``source`` or raises a ShaderError; nothing else."""
@@ -563,13 +572,14 @@ def _no_internal_error(source: str):
 ], ids=["int-of-1e30", "int-of-inf", "int-of-nan", "int-of-3e9", "int-of-minus-3e9",
         "intmin-div-minus-one", "intmin-mod-minus-one"])
 def test_constant_folding_out_of_range_ints(expr):
-    """Front-end bug: constant folding of an out-of-range int raises OverflowError/ValueError
-    from elaborate.const()/make_convert()."""
+    """Constant folding of an out-of-range int used to raise OverflowError/ValueError from
+    elaborate.const()/make_convert()."""
     _no_internal_error(body(f"int k = {expr};", final="return float(k);"))
 
 
 def test_huge_integer_literal():
-    """Front-end bug: a >4300-digit literal escapes as lark VisitError(ValueError)."""
+    """A >4300-digit literal used to escape as lark VisitError(ValueError) (Python's int
+    string-conversion limit)."""
     err = _no_internal_error(body("int k = 1" + "0" * 5000 + ";"))
     assert isinstance(err, UnsupportedError) and "does not fit in a 32-bit int" in err.message
 
@@ -582,15 +592,16 @@ def test_huge_integer_literal():
     body("if (uv.x > 0.0) " * 600 + "return 1.0;"),
 ], ids=["long-sum", "many-unary-minus", "nested-calls", "nested-blocks", "nested-ifs"])
 def test_deep_nesting(source):
-    """Front-end bug: deep nesting raises RecursionError from lark's Transformer in parse()."""
+    """Deep nesting used to raise RecursionError from lark's Transformer in parse()."""
     _no_internal_error(source)
 
 
 @pytest.mark.parametrize("name", ["true_color", "trueness", "falsehood", "constant", "voidness",
                                   "incase", "instruct", "indouble", "inside", "format"])
 def test_names_starting_with_keywords_are_ordinary(name):
-    """Front-end bug: true/false/const/void (priority-2 string terminals) match inside longer
-    names, and the unsupported-word pass lexes ``incase`` as ``in`` + ``case``."""
+    """true/false/const/void/in (priority-2 string terminals) used to match inside longer
+    names (``true_color`` -> ``true`` ``_color``; ``incase`` -> ``in`` + unsupported
+    ``case``)."""
     source = body(f"float {name} = uv.x;", f"{name} = {name} * 2.0;", final=f"return {name};")
     assert from_source(source, "names.glsl").checked.output == "float"
 
@@ -598,7 +609,7 @@ def test_names_starting_with_keywords_are_ordinary(name):
 @pytest.mark.parametrize("name", ["true", "false", "if", "else", "for", "return", "in", "const",
                                   "void"])
 def test_keywords_are_not_identifiers(name):
-    """Front-end bug: the contextual lexer lets keywords be declared as variables."""
+    """The contextual lexer used to let keywords be declared as variables."""
     with pytest.raises(ShaderError):
         from_source(body(f"float {name} = 1.0;"), "kw.glsl")
 
@@ -610,34 +621,77 @@ def test_keywords_are_not_identifiers(name):
     "float unused(vec2 a)\n{\n    return a;\n}\n",
 ], ids=["undeclared", "missing-return", "void", "wrong-return-type"])
 def test_unused_functions_are_checked(helper):
-    """Front-end bug: a helper the entry never calls is never type-checked."""
+    """A helper the entry never calls used never to be type-checked."""
     with pytest.raises(ShaderError):
         from_source(helper + body(), "unused.glsl")
 
 
 def test_function_and_const_with_the_same_name():
-    """Front-end bug: a const and a function may share a name."""
+    """A const and a function used to be allowed to share a name."""
     with pytest.raises(ShaderNameError):
         from_source("const float K = 1.0;\nfloat K()\n{\n    return 2.0;\n}\n" + body(
             final="return K;"), "dup.glsl")
 
 
-def test_unterminated_block_comment_says_so():
-    """Front-end bug (unclear message): an unterminated /* reports "unexpected '/'"."""
-    source = body("float a = 1.0; /* never closed", "float b = 2.0;")
+@pytest.mark.parametrize("line", [
+    "float a = 1.0; /* never closed",  # '/' is the offending token
+    "float a = 1.0 /* never closed",  # '/' parses as division: '*' is the offending token
+    "float a = 1.0 + uv.x /* never closed",
+], ids=["after-statement", "after-expression", "after-operand"])
+def test_unterminated_block_comment_says_so(line):
+    """An unterminated /* used to report "unexpected '/'" (or "unexpected '*'")."""
+    source = body(line, "float b = 2.0;")
     with pytest.raises(ShaderSyntaxError) as info:
         from_source(source, FILENAME)
-    assert info.value.span.line == 3 and info.value.span.column == 20
-    assert "comment" in info.value.message
+    assert info.value.span.line == 3
+    assert info.value.span.column in (line.index("/*") + 5, line.index("/*") + 6)
+    assert "comment" in info.value.message, str(info.value)
 
 
 @pytest.mark.parametrize("sep", ["\f", "\x0b", "\u2028", "\x1c", "\x85"],
                          ids=["form-feed", "vtab", "u2028", "fs", "nel"])
 def test_unusual_line_separators_keep_the_right_source_line(sep):
-    """Front-end bug: Span.source_line() uses str.splitlines(), which also splits on \\f,
-    \\v, U+2028, ...; lark counts only \\n, so the caret shows the wrong line (or none)."""
+    """Span.source_line() used str.splitlines(), which also splits at \\f, \\v, U+2028, ...;
+    lark counts lines at \\n only, so the caret showed the wrong line (or none)."""
     source = f"float shade(vec2 uv)\n{{ // a{sep}b\n    return z;\n}}\n"
     err = _no_internal_error(source)
     assert err is not None and err.span.line == 3
     lines = str(err).split("\n")
     assert lines[1] == "    return z;", str(err)
+
+
+class _Slow(Exception):
+    pass
+
+
+def test_nested_loops_have_a_total_unroll_budget():
+    """Open bug: MAX_ITERATIONS bounds each loop, not their product, so three nested
+    4096-iteration loops (68.7e9 unrolled bodies) make the elaborator run for hours (and,
+    with a body that accumulates, exhaust memory) instead of raising a ShaderError."""
+    import signal
+
+    def alarm(signum, frame):
+        raise _Slow()
+
+    source = body("float x = 0.0;", "for (int i = 0; i < 4096; i++)",
+                  "    for (int j = 0; j < 4096; j++)", "        for (int k = 0; k < 4096; k++) {}")
+    old = signal.signal(signal.SIGALRM, alarm)
+    signal.setitimer(signal.ITIMER_REAL, 10.0)
+    try:
+        with pytest.raises(UnsupportedError, match="iterations"):
+            from_source(source, FILENAME)
+    except _Slow:
+        pytest.fail("from_source still running after 10 s: no bound on total unrolling")
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def test_cr_only_line_endings():
+    """Open bug (minor): with classic-Mac CR-only line endings a // comment runs to the
+    next \\n, i.e. swallows the rest of the file, and everything is "line 1"."""
+    source = "// comment\rfloat shade(vec2 uv)\r{\r    return y;\r}\r"
+    with pytest.raises(ShaderNameError) as info:
+        from_source(source, FILENAME)
+    assert "undeclared variable 'y'" in info.value.message
+    assert info.value.span.line == 4

@@ -5,7 +5,8 @@ Inputs: (a) valid shaders (``shaders/*.glsl`` plus inline ones) mutated at chara
 token and line level; (b) random streams of the language's tokens and junk; (c) random
 programs shaped like the grammar, with random types and extreme literals, so the type
 checker and the elaborator (constant folding, unrolling) see many well-formed inputs;
-(d) deep nesting.  Any exception other than ShaderError propagates and fails the test.
+(d) deep nesting (fixed depths).  Any exception other than ShaderError propagates and
+fails the test.
 
 ``bench/fuzz.py`` runs the same kinds of input, seeded and without hypothesis, at scale.
 """
@@ -117,7 +118,7 @@ VOCAB = KEYWORDS + UNSUPPORTED + NAMES + NUMBERS + OPERATORS + PUNCT
 ALL_TOKENS = VOCAB + JUNK
 
 TOKEN_RE = re.compile(r"\s+|//[^\n]*|/\*|\*/|[A-Za-z_]\w*|(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-                      r"[fFuU]?|\+\+|--|&&|\|\||[-+*/=!<>]=|.", re.S)
+                      r"[fFuU]?|\+\+|--|&&|\|\||[-+*/=!<>]=|.", re.DOTALL)
 NUMBER_RE = re.compile(r"^(?:\d+\.?\d*|\.\d+)")
 
 
@@ -137,7 +138,8 @@ def check_located(err: ShaderError, source: str) -> None:
     span = err.span
     assert span is not None, f"ShaderError without a location: {err!r}"
     assert span.filename == FILENAME
-    lines = source.split("\n")
+    # GLSL ends lines at LF, CRLF or a lone CR; the parser normalises to LF.
+    lines = source.replace("\r\n", "\n").replace("\r", "\n").split("\n")
     assert 1 <= span.line <= len(lines), (span, str(err))
     assert span.column >= 1, (span, str(err))
     text = str(err)
@@ -168,7 +170,7 @@ def mutated(draw) -> str:
         op = draw(st.sampled_from(["del-char", "ins-char", "dup-span", "swap-chars",
                                    "del-token", "ins-token", "dup-tokens", "swap-tokens",
                                    "replace-token", "extreme-number", "rename", "splice"]))
-        if op.endswith("char") or op.endswith("chars") or op == "dup-span":
+        if op.endswith(("char", "chars")) or op == "dup-span":
             s = list(src)
             i = _index(draw, len(s))
             if op == "del-char" and s:
@@ -302,7 +304,7 @@ class TypedProgram:
         c = self.c
         if c.chance(2):
             ty = c.choice(TYPES)
-        e = lambda t: self.expr(t, depth + 1)  # noqa: E731
+        e = lambda t: self.expr(t, depth + 1)
         leaf = depth >= 4 or c.chance(35)
         if ty == "float":
             if leaf:
@@ -402,7 +404,8 @@ class TypedProgram:
             if SIZE.get(ty, 1) > 1 and c.chance(50):
                 letters = "xyzw"[:SIZE[ty]]
                 fields = "".join(dict.fromkeys(c.choice(letters) for _ in range(c.below(3) + 1)))
-                return f"{name}.{fields} {c.choice(['=', '+=', '*='])} {self.expr(VEC[len(fields)])};"
+                value = self.expr(VEC[len(fields)])
+                return f"{name}.{fields} {c.choice(['=', '+=', '*='])} {value};"
             return f"{name} {c.choice(['=', '+=', '-=', '*=', '/='])} {self.expr(ty)};"
         if k == 3:
             return f"return {self.expr(ret)};"
@@ -486,7 +489,9 @@ NESTINGS = {
 }
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.sampled_from(sorted(NESTINGS)), st.integers(0, 2500))
+# Fixed depths rather than drawn ones: whether a RecursionError happens depends on the
+# interpreter's stack, so shrinking towards the threshold would only report flakiness.
+@pytest.mark.parametrize("depth", [1, 50, 300, 1000, 3000])
+@pytest.mark.parametrize("shape", sorted(NESTINGS))
 def test_deep_nesting_raises_only_shader_errors(shape, depth):
     front_end("float shade(vec2 uv)\n{\n    " + NESTINGS[shape](depth) + "\n}\n")

@@ -90,6 +90,16 @@ class OpenCLTarget:
             return self.select(x, CLit(one), CLit(zero), dst)
         return CCall("convert_lanef" if dst == "float" else "convert_lanei", (x,))
 
+    def param(self, index: int) -> CExpr:
+        return CCast("lanef", CName(f"params[{index}]"))
+
+    def call_prim(self, prim: str, args: list[CExpr]) -> CExpr:
+        from clbl.bandlimit.primitives import PRIMITIVES
+
+        p = PRIMITIVES[prim]
+        lanes = [self._lane(a, "float") for a in args[:2]]
+        return CCall(p.cl_name, tuple(lanes + list(args[2:])))
+
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
         name = OPENCL_NAMES.get(fn, fn)
         if fn == "atan" and len(args) == 2:
@@ -145,12 +155,30 @@ def kernel_file(name: str) -> str:
     return resources.files("clbl.kernels").joinpath(name).read_text()
 
 
+def primitive_files(root: N.Expr) -> list[str]:
+    """The band-limited primitive libraries ``root`` uses, shared helpers first."""
+    from clbl.ir.mapper import walk
+
+    used = {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
+    if not used:
+        return []
+    from clbl.bandlimit.primitives import PRIMITIVES
+
+    files = sorted({PRIMITIVES[p].cl_file for p in used})
+    common = "bl_common.cl"
+    if files and resources.files("clbl.kernels").joinpath(common).is_file():
+        files.insert(0, common)
+    return files
+
+
 def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
-    """A complete OpenCL program rendering the shader ``root``."""
+    """A complete OpenCL program rendering the shader ``root``; band-limited
+    primitive libraries are included only when used."""
     parts = [
         f"/* clbl codegen v{CODEGEN_VERSION} */",
         lane_header(lanes, T.size(root.ty)),
         kernel_file("prelude.cl"),
+        *[kernel_file(f) for f in primitive_files(root)],
         kernel_file("scene.cl"),
         "/* ---- generated shader ---- */",
         shade_function(root),

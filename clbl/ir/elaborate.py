@@ -18,6 +18,7 @@ from clbl.ir import nodes as N
 from clbl.lang import ast
 from clbl.lang import types as T
 from clbl.lang.types import to_int32
+from clbl.lang.errors import UnsupportedError
 from clbl.lang.typecheck import CheckedShader
 
 _BINOPS = {"+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod", "<": "lt", "<=": "le",
@@ -25,6 +26,7 @@ _BINOPS = {"+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod", "<": "lt"
 _FOLD = {"add": np.add, "sub": np.subtract, "mul": np.multiply, "lt": np.less,
          "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal, "eq": np.equal,
          "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or}
+MAX_STEPS = 1_000_000
 _NP = {"float": np.float32, "int": np.int32, "bool": np.bool_}
 
 
@@ -127,6 +129,7 @@ class _Frame:
 class Elaborator:
     def __init__(self, shader: CheckedShader, inputs: dict[str, N.Expr] | None = None):
         self.shader = shader
+        self.steps = 0
         self.globals: dict[str, N.Expr] = {}
         for decl in shader.constants:
             self.globals[decl.name] = self.expr(decl.init, [self.globals])
@@ -148,6 +151,10 @@ class Elaborator:
     def stmt(self, s, env, frame):
         if is_const(frame.done) and frame.done.value:
             return  # every path has returned: the rest is dead code
+        self.steps += 1
+        if self.steps > MAX_STEPS:
+            raise UnsupportedError(f"the shader runs more than {MAX_STEPS} statements once loops "
+                                   "are unrolled and functions inlined", s.span)
         getattr(self, "stmt_" + type(s).__name__)(s, env, frame)
 
     def stmt_Block(self, s, env, frame):

@@ -245,8 +245,12 @@ def _syntax_error(exc: lark.exceptions.LarkError, filename: str, source: str) ->
             span = Span(filename, line, max(col - 1, 1), line, col, source)
             return ShaderSyntaxError("unexpected end of file (missing '}' or ';'?)", span)
         span = _span_of(filename, source, token)
-        if source.startswith("/*", token.start_pos or 0):
-            return ShaderSyntaxError("unterminated /* block comment", span)
+        start = token.start_pos or 0
+        for at in (start, start - 1):  # "x /* ..." lexes as '/' then '*'
+            if at >= 0 and source.startswith("/*", at):
+                span = Span(filename, token.line, token.column - (start - at), token.line,
+                            token.column - (start - at) + 2, source)
+                return ShaderSyntaxError("unterminated /* block comment", span)
         expected = sorted({TOKEN_NAMES.get(e, f"'{e.lower()}'") for e in exc.expected})
         hint = ", ".join(expected[:6]) + (", ..." if len(expected) > 6 else "")
         return ShaderSyntaxError(f"unexpected {str(token)!r}; expected {hint}", span)
@@ -255,6 +259,8 @@ def _syntax_error(exc: lark.exceptions.LarkError, filename: str, source: str) ->
 
 def parse(source: str, filename: str = "<string>") -> ast.Program:
     """Parse shader source; raises :class:`ShaderError` subclasses only."""
+    # A lone CR ends a line in GLSL; lark and spans count "\n" only.
+    source = source.replace("\r\n", "\n").replace("\r", "\n")
     parser = _lark()
     try:
         # Lex once up front so unsupported words are reported at their own

@@ -25,6 +25,7 @@ SCENE_INPUTS = {
 }
 OUTPUT_TYPES = ("float", "vec3")
 ARITH = {"+", "-", "*", "/"}
+MAX_UNROLLED = 65536  # total iterations of nested loops (each loop: loops.MAX_ITERATIONS)
 COMPARE = {"<", "<=", ">", ">="}
 
 
@@ -92,6 +93,7 @@ class TypeChecker:
         self.call_stack: list[str] = []
         self.globals = _Scope()
         self.return_type = "float"
+        self.unrolled = 1  # product of the trip counts of the enclosing loops
 
     # --- top level ---------------------------------------------------------
     def check(self) -> CheckedShader:
@@ -248,7 +250,13 @@ class TypeChecker:
         step = self.stmt(s.step, inner)
         values = unroll_values(counter, cond, step, lambda n: _const_init(scope, n), s.span)
         inner.names[counter.name].counter = True
+        outer = self.unrolled
+        self.unrolled *= max(len(values), 1)
+        if self.unrolled > MAX_UNROLLED:
+            raise UnsupportedError(f"nested loops unroll to {self.unrolled} iterations of this body "
+                                   f"(the limit is {MAX_UNROLLED})", s.span)
         body = self.stmt(s.body, _Scope(inner))
+        self.unrolled = outer
         return s.replace(init=init, cond=cond, step=step, body=body, counter_values=values)
 
     def stmt_Return(self, s: ast.Return, scope):
