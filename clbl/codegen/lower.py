@@ -44,7 +44,7 @@ class Lowering:
         comps: dict[int, list[CExpr]] = {}
         for e in walk(root):
             parts = getattr(self, "map_" + type(e).__name__)(e, comps)
-            hoist = counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.Select))
+            hoist = counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.Select, N.BLCall))
             comps[id(e)] = [self.hoist(p, e.ty) if hoist or self._deep(p) else p for p in parts]
         return Lowered(self.decls, comps[id(root)])
 
@@ -73,6 +73,14 @@ class Lowering:
 
     def map_Input(self, e, comps):
         return self.target.input(e.name, e.ty)
+
+    def map_Param(self, e, comps):
+        return [self.target.param(e.index)]
+
+    def map_BLCall(self, e, comps):
+        args = [comps[id(a)] for a in e.args]
+        n = max(len(a) for a in args)
+        return [self.target.call_prim(e.prim, [a[i % len(a)] for a in args]) for i in range(n)]
 
     def map_Op(self, e, comps):
         args = [comps[id(a)] for a in e.args]

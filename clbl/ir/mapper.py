@@ -39,6 +39,12 @@ class IdentityMapper(Mapper):
     def map_Input(self, e):
         return e
 
+    def map_Param(self, e):
+        return e
+
+    def map_BLCall(self, e):
+        return self._rebuild(e, args=self._tuple(e.args))
+
     def _rebuild(self, e, **fields):
         new = {k: v for k, v in fields.items() if getattr(e, k) is not v}
         return dataclasses.replace(e, **new) if new else e

@@ -93,5 +93,27 @@ class Construct(Expr):
         return self.args
 
 
+@node
+class BLCall(Expr):
+    """A band-limited primitive (key of clbl.bandlimit.primitives.PRIMITIVES),
+    componentwise over its arguments ``(x, w[, n])``."""
+
+    prim: str
+    args: tuple[Expr, ...]
+    ty: str
+
+    def children(self):
+        return self.args
+
+
+@node
+class Param(Expr):
+    """A float kernel argument (``params[index]``): fitted coefficients change
+    without recompiling the kernel."""
+
+    index: int
+    ty: str = "float"
+
+
 TRUE = Const(True, "bool")
 FALSE = Const(False, "bool")
