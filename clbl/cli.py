@@ -124,6 +124,62 @@ def render(shader, spp, view_name, size, truth_spp, sigma_px, footprint, entry, 
     click.echo(f"wrote {out}/metrics.json")
 
 
+def _replace_option(text: str):
+    if text in ("all", "none"):
+        return text
+    try:
+        return sorted({int(x) for x in text.split(",") if x.strip()})
+    except ValueError:
+        raise click.BadParameter(f"expected all, none or ids like 0,2,3; got {text!r}") from None
+
+
+@main.command()
+@click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--replace", default="all", show_default=True,
+              help="Candidate nodes to band-limit: all, none or ids (see clbl check).")
+@click.option("--kernel", type=click.Choice(["gauss", "gaussian", "box", "tent"]),
+              default="gauss", show_default=True, help="Band-limiting kernel (variance-matched).")
+@click.option("--widths", type=click.Choice(["dataflow", "gradient"]), default="dataflow",
+              show_default=True, help="How each replaced node's footprint width is estimated.")
+@click.option("--views", "view_name", default="paper", show_default=True)
+@click.option("--size", default="256x256", show_default=True)
+@click.option("--footprint", type=click.Choice(["diagonal", "l1"]), default="diagonal",
+              show_default=True)
+@click.option("--entry", default="shade", show_default=True)
+@click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
+@_guard
+def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry, out):
+    """Band-limit SHADER; write its source, OpenCL C, images and metrics.json."""
+    from clbl.bandlimit.transform import bandlimit as transform
+    from clbl.codegen.opencl import program_source
+    from clbl.ir.pretty import pretty
+    from clbl.protocol import Protocol, evaluate
+    from clbl.render import ShaderProgram
+    from clbl.report.outputs import write_images, write_json, write_text
+    from clbl.shader import load
+
+    kernel = "gauss" if kernel == "gaussian" else kernel
+    s = load(shader, entry)
+    try:
+        bl = transform(s.root, _replace_option(replace), kernel, widths)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--replace") from None
+    header = (f"{shader} band-limited by clbl: kernel={kernel} widths={widths} "
+              f"replaced={list(bl.replaced)}")
+    write_text(out / "bandlimited.glsl", pretty(bl.root, header=header))
+    write_text(out / "bandlimited.cl", program_source(bl.root))
+    protocol = Protocol(footprint=footprint)
+    ev = evaluate(s, _views(view_name, size), protocol, variants={"bl": ShaderProgram(bl.root)})
+    write_images(ev, out)
+    metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name, "kernel": kernel,
+                              "widths": widths, "replaced": list(bl.replaced)}
+    write_json(out / "metrics.json", metrics)
+    for k, v in ev.rmse.items():
+        click.echo(f"RMSE {k:>7}: {v:.5f}")
+    click.echo(f"time 16spp / bl: {metrics['time_ratio']['ss16_over_bl']:.1f}x")
+    click.echo(f"wrote {out}/metrics.json, bandlimited.glsl, bandlimited.cl")
+
+
 @main.command()
 @click.option("--shaders", "shader_dir", default="shaders", show_default=True,
               type=click.Path(file_okay=False, path_type=Path))

@@ -45,6 +45,14 @@ class Evaluation:
 
     def metrics(self) -> dict:
         base = next(k for k in self.rmse if k.endswith("spp") and k != "1spp")
+        ss = f"ss{base[:-3]}"
+        ratios = {}
+        if self.times:
+            ratios[f"{ss}_over_1spp"] = self.times[base] / self.times["1spp"]
+            for name in self.times:
+                if name not in ("1spp", base):
+                    ratios[f"{ss}_over_{name}"] = self.times[base] / self.times[name]
+                    ratios[f"{name}_over_1spp"] = self.times[name] / self.times["1spp"]
         return {
             "shader": self.shader,
             "views": [v.name for v in self.views],
@@ -52,14 +60,18 @@ class Evaluation:
             "rmse_per_view": self.rmse_per_view,
             "psnr": {k: psnr(v) for k, v in self.rmse.items()},
             "time_s": self.times,
-            "time_ratio": {f"{base[:-3]}spp_over_1spp": self.times[base] / self.times["1spp"]},
+            "time_ratio": ratios,
             "device": self.device,
         }
 
 
 def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: bool = True,
-             program: ShaderProgram | None = None) -> Evaluation:
-    """Render ``shader`` on ``views`` (a list of View or a view-set name) and score it."""
+             program: ShaderProgram | None = None,
+             variants: dict[str, ShaderProgram] | None = None) -> Evaluation:
+    """Render ``shader`` on ``views`` (a list of View or a view-set name) and score it.
+
+    ``variants`` are other programs of the same shader (band-limited ones) rendered
+    at one sample per pixel, scored and timed in the same run."""
     if isinstance(views, str):
         views = list(view_set(views))
     program = program or ShaderProgram(shader.root)
@@ -70,13 +82,16 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
         base: program.launch_ss(views, protocol.spp_baseline, protocol.seeds["baseline"], s),
         "truth": program.launch_ss(views, protocol.spp_truth, protocol.seeds["ground_truth"], s),
     }
+    for name, variant in (variants or {}).items():
+        launches[name] = variant.launch_1spp(views, s)
     images = {name: read(launch()) for name, (launch, read) in launches.items()}
     truth = images["truth"]
-    errors = {k: rmse(images[k], truth) for k in ("1spp", base)}
-    per_view = {k: rmse_per_view(images[k], truth) for k in ("1spp", base)}
+    scored = [k for k in launches if k != "truth"]
+    errors = {k: rmse(images[k], truth) for k in scored}
+    per_view = {k: rmse_per_view(images[k], truth) for k in scored}
     times = {}
     if timing:
-        for name in ("1spp", base):
+        for name in scored:
             times[name] = time_kernel(launches[name][0], warmup=1,
                                       repeats=protocol.timing_repeats).median_s
     return Evaluation(shader.name, views, images, errors, per_view, times,

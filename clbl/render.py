@@ -54,7 +54,8 @@ class ShaderProgram:
 
     _cache: dict[tuple, cl.Program] = {}
 
-    def __init__(self, root: N.Expr, device: Device | None = None, lanes: int = DEFAULT_LANES):
+    def __init__(self, root: N.Expr, device: Device | None = None, lanes: int = DEFAULT_LANES,
+                 params=None):
         self.root, self.lanes = root, lanes
         self.device = device or get_device()
         self.channels = T.size(root.ty)
@@ -73,7 +74,13 @@ class ShaderProgram:
         self.k_1spp = cl.Kernel(program, "clbl_render_1spp")
         self.k_ss = cl.Kernel(program, "clbl_render_ss")
         self.k_eval = cl.Kernel(program, "clbl_eval")
-        self._params = self._buffer(np.zeros(4, np.float32))
+        self.set_params(params)
+
+    def set_params(self, values) -> None:
+        """Kernel parameters (fitted width coefficients); no recompilation."""
+        values = np.zeros(0, np.float32) if values is None else np.asarray(values, np.float32)
+        # at least one float: OpenCL buffers cannot be empty
+        self._params = self._buffer(np.concatenate([values.ravel(), np.zeros(1, np.float32)]))
 
     # buffers -------------------------------------------------------------
     def _buffer(self, array: np.ndarray) -> cl.Buffer:

@@ -47,7 +47,7 @@ def test_render_writes_images_and_metrics(runner, tmp_path):
         for method in ("truth", "1spp", "16spp"):
             for ext in ("exr", "png"):
                 assert (out / f"paper_{view}" / f"{method}.{ext}").stat().st_size > 0
-    assert metrics["time_ratio"]["16spp_over_1spp"] > 1
+    assert metrics["time_ratio"]["ss16_over_1spp"] > 1
 
 
 def test_render_heldout_views(runner, tmp_path):

@@ -232,7 +232,7 @@ class TypeChecker:
         return s.replace(expr=self.expr(s.expr, scope))
 
     def stmt_If(self, s: ast.If, scope):
-        cond = self.condition(s.cond, scope)
+        cond = self.condition(s.cond, scope, branch=True)
         then = self.stmt(s.then, _Scope(scope))
         otherwise = self.stmt(s.otherwise, _Scope(scope)) if s.otherwise is not None else None
         return s.replace(cond=cond, then=then, otherwise=otherwise)
@@ -324,7 +324,7 @@ class TypeChecker:
         return e.replace(left=left, right=right, ty=ty, site=site)
 
     def expr_Conditional(self, e, scope):
-        cond = self.condition(e.cond, scope)
+        cond = self.condition(e.cond, scope, branch=True)
         a, b = self.expr(e.then, scope), self.expr(e.otherwise, scope)
         if a.ty != b.ty:
             if {a.ty, b.ty} == {"int", "float"}:
@@ -395,10 +395,14 @@ class TypeChecker:
         self.function(fn)
         return e.replace(args=args, ty=fn.return_type)
 
-    def condition(self, e, scope):
+    def condition(self, e, scope, branch: bool = False):
         cond = self.expr(e, scope)
         if cond.ty != "bool":
             raise ShaderTypeError(f"condition must be bool, not {cond.ty}", e.span)
+        if branch and isinstance(cond, ast.Binary) and cond.op in COMPARE and \
+                cond.left.ty == "float" and not _is_constant_syntax(cond, scope):
+            # a branch on a float comparison can become a step-merged blend
+            cond = cond.replace(site=self.new_site("cmp", cond.span))
         return cond
 
     def assignable(self, value: ast.Expr, target: str, span: Span) -> ast.Expr:

@@ -12,18 +12,21 @@ from clbl.metrics import error_heatmap
 from clbl.protocol import Evaluation
 
 
-def write_json(path: Path, data) -> None:
-    """Write JSON atomically: a crash never leaves a truncated file behind."""
+def write_text(path: Path, text: str) -> None:
+    """Write a file atomically: a crash never leaves a truncated file behind."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=2, sort_keys=False)
-            f.write("\n")
+            f.write(text)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_json(path: Path, data) -> None:
+    write_text(path, json.dumps(data, indent=2) + "\n")
 
 
 def write_images(ev: Evaluation, out: Path) -> dict[str, dict[str, Path]]:

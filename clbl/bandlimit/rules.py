@@ -1,0 +1,183 @@
+"""The rule table: how each candidate node is replaced by its band-limited form.
+
+One entry per candidate builtin (plus ``sq``, the square x*x), keyed by the
+builtin declarations.  A rule has two small pure parts:
+
+- ``argument(args)``: the expression g whose footprint width the rule needs
+  (the width model measures it on the *original* shader);
+- ``apply(args, w, options)``: the band-limited replacement built from the
+  (already transformed) arguments, the width w of g, and the kernel named in
+  ``options`` — never a module global.
+
+``mix`` has no rule and is not a candidate: it is linear in its ends, and its
+interpolant is band-limited through its own nodes (method.md section 3).
+
+The primitives themselves (``abs_gauss``, ``fract_box``, ...) live in
+:mod:`clbl.bandlimit.primitives` (numpy) and ``clbl/kernels/bl_*.cl``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from clbl.bandlimit.primitives import KERNELS, PRIMITIVES
+from clbl.ir import build as B
+from clbl.ir import nodes as N
+
+
+@dataclass(frozen=True)
+class Options:
+    kernel: str = "gauss"
+
+    def __post_init__(self):
+        if self.kernel not in KERNELS:
+            raise ValueError(f"unknown kernel {self.kernel!r}; known: {', '.join(KERNELS)}")
+
+
+@dataclass(frozen=True)
+class Rule:
+    argument: Callable[[tuple], N.Expr]
+    apply: Callable[[tuple, N.Expr, Options], N.Expr]
+    doc: str
+
+
+def prim(fn: str, x: N.Expr, w: N.Expr, options: Options, *extra) -> N.Expr:
+    """The band-limited primitive ``fn`` for the options' kernel, componentwise."""
+    name = f"{fn}_{options.kernel}"
+    if name not in PRIMITIVES:
+        raise KeyError(f"no band-limited primitive {name!r}")
+    return N.BLCall(name, (x, B.broadcast(w, x.ty), *extra), x.ty)
+
+
+def first(args):
+    return args[0]
+
+
+RULES: dict[str, Rule] = {}
+
+
+def rule(name: str, argument=first):
+    """Register ``fn(args, w, options)`` as the rule of builtin ``name``."""
+
+    def register(fn):
+        RULES[name] = Rule(argument, fn, (fn.__doc__ or "").strip())
+        return fn
+
+    return register
+
+
+def _is_const(e) -> bool:
+    return isinstance(e, N.Const)
+
+
+@rule("abs")
+def _abs(a, w, o):
+    """|x| ↦ abs_K(x, w)"""
+    return prim("abs", a[0], w, o)
+
+
+@rule("sign")
+def _sign(a, w, o):
+    """sign x ↦ sign_K(x, w)  (Gaussian: erf(x / w√2))"""
+    return prim("sign", a[0], w, o)
+
+
+@rule("fract")
+def _fract(a, w, o):
+    """fract x ↦ fract_K(x, w)"""
+    return prim("fract", a[0], w, o)
+
+
+@rule("floor")
+def _floor(a, w, o):
+    """floor x = x − fract x ↦ x − fract_K(x, w)  (linearity)"""
+    return B.sub(a[0], prim("fract", a[0], w, o))
+
+
+@rule("ceil")
+def _ceil(a, w, o):
+    """ceil x = floor x + 1 almost everywhere ↦ x − fract_K(x, w) + 1"""
+    return B.add(_floor(a, w, o), B.ONE)
+
+
+@rule("trunc")
+def _trunc(a, w, o):
+    """trunc x = floor x − H(x) + 1 (H the unit step) ↦ floor_K − step0_K + 1"""
+    return B.add(B.sub(_floor(a, w, o), prim("step0", a[0], w, o)), B.ONE)
+
+
+@rule("mod", argument=lambda a: B.div(a[0], a[1]))
+def _mod(a, w, o):
+    """mod(x, c) = c·fract(x / c) ↦ c·fract_K(x / c, w_{x/c})  (exact for constant c)"""
+    return B.mul(a[1], prim("fract", B.div(a[0], a[1]), w, o))
+
+
+@rule("min", argument=lambda a: B.sub(a[0], a[1]))
+def _min(a, w, o):
+    """min(a, b) = (a + b − |a − b|) / 2 ↦ (a + b − abs_K(a − b, w)) / 2"""
+    s = B.add(a[0], a[1])
+    return B.mul(B.sub(s, prim("abs", B.sub(a[0], a[1]), w, o)), B.f(0.5))
+
+
+@rule("max", argument=lambda a: B.sub(a[0], a[1]))
+def _max(a, w, o):
+    """max(a, b) = (a + b + |a − b|) / 2 ↦ (a + b + abs_K(a − b, w)) / 2"""
+    s = B.add(a[0], a[1])
+    return B.mul(B.add(s, prim("abs", B.sub(a[0], a[1]), w, o)), B.f(0.5))
+
+
+@rule("saturate")
+def _saturate(a, w, o):
+    """clamp(x, 0, 1) ↦ sat_K(x, w)"""
+    return prim("sat", a[0], w, o)
+
+
+@rule("clamp")
+def _clamp(a, w, o):
+    """clamp(x, lo, hi) = lo + (hi − lo)·sat((x − lo)/(hi − lo)) ↦ sat_K with w/(hi − lo);
+    non-constant bounds: min(max(x, lo), hi) through the abs rule twice"""
+    x, lo, hi = a
+    if _is_const(lo) and _is_const(hi) and hi.value > lo.value:
+        span = B.sub(hi, lo)
+        t = B.div(B.sub(x, lo), span)
+        return B.add(lo, B.mul(span, prim("sat", t, B.div(w, span), o)))
+    return _min((_max((x, lo), w, o), hi), w, o)
+
+
+@rule("step", argument=lambda a: B.sub(a[1], a[0]))
+def _step(a, w, o):
+    """step(e, x) = H(x − e) ↦ step0_K(x − e, w)"""
+    return prim("step0", B.sub(a[1], a[0]), w, o)
+
+
+@rule("smoothstep", argument=lambda a: B.div(B.sub(a[2], a[0]), B.sub(a[1], a[0])))
+def _smoothstep(a, w, o):
+    """smoothstep(e0, e1, x) = s((x − e0)/(e1 − e0)), s(t) = 3t² − 2t³ on [0, 1]
+    ↦ smooth_K(t, w_t)"""
+    e0, e1, x = a
+    return prim("smooth", B.div(B.sub(x, e0), B.sub(e1, e0)), w, o)
+
+
+@rule("sin")
+def _sin(a, w, o):
+    """sin x ↦ sin x · ĝ(1)  (Gaussian: e^(−w²/2))"""
+    return prim("sin", a[0], w, o)
+
+
+@rule("cos")
+def _cos(a, w, o):
+    """cos x ↦ cos x · ĝ(1)"""
+    return prim("cos", a[0], w, o)
+
+
+@rule("exp")
+def _exp(a, w, o):
+    """exp x ↦ exp x · M(1), the kernel's moment generating function (Gaussian e^(w²/2))"""
+    return prim("exp", a[0], w, o)
+
+
+@rule("sq")
+def _sq(a, w, o):
+    """x·x ↦ x² + w² (every variance-matched kernel)"""
+    return prim("pown", a[0], w, o, N.Const(2, "int"))

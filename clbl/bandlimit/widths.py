@@ -1,0 +1,139 @@
+"""Width models: how wide the footprint of a replaced node's argument is.
+
+Each model maps (site, argument g) to an IR expression w with g's shape,
+in terms of the pixel footprint ``sigma`` = (σ_s, σ_t):
+
+- :class:`Dataflow`, the paper's static rule: sums add widths, products and
+  quotients by uv-independent values scale them, other operations average the
+  non-zero widths of their inputs;
+- :class:`Linear`, w = |c0 + c1·σ_s + c2·σ_t| per replaced node and component,
+  with the coefficients as kernel arguments (``params``) so that fitting them
+  never recompiles;
+- :class:`Gradient`, w = sqrt((∂g/∂s·σ_s)² + (∂g/∂t·σ_t)²) by forward-mode
+  differentiation (:mod:`clbl.bandlimit.derivatives`).  Piecewise-constant
+  primitives (floor, step, sign...) contribute a zero derivative: their jumps
+  are what band-limiting smooths, not a stretch of the footprint.
+
+Widths are always computed on the *original* shader's expressions.
+"""
+
+from __future__ import annotations
+
+from clbl.bandlimit.derivatives import Derivative
+from clbl.ir import build as B
+from clbl.ir import nodes as N
+from clbl.ir.mapper import Mapper
+from clbl.lang import types as T
+
+
+class Dataflow(Mapper):
+    """The paper's width propagation; ``B.ZERO`` marks a statically zero width."""
+
+    def width(self, site: int, arg: N.Expr) -> N.Expr:
+        return self(arg)
+
+    def map_Const(self, e):
+        return B.ZERO
+
+    def map_Param(self, e):
+        return B.ZERO
+
+    def map_Input(self, e):
+        return N.Input("sigma", "vec2") if e.name == "uv" else B.ZERO
+
+    def _average(self, widths, ty):
+        live = [w for w in widths if not B.is_zero(w)]
+        if not live:
+            return B.ZERO
+        total = live[0]
+        for w in live[1:]:
+            total = B.add(total, w)
+        mean = total if len(live) == 1 else B.mul(total, B.f(1.0 / len(live)))
+        if T.size(mean.ty) > T.size(ty):  # reductions (dot, length): mean of components
+            parts = [B.component(mean, i) for i in range(T.size(mean.ty))]
+            return self._average(parts, ty)
+        return mean
+
+    def map_Op(self, e):
+        if e.ty in ("bool", "int"):
+            return B.ZERO
+        w = [self(a) for a in e.args]
+        if e.op in ("add", "sub"):
+            return B.add(*w)
+        if e.op == "neg":
+            return w[0]
+        a, b = e.args
+        if e.op == "mul" and B.is_zero(w[0]):
+            return B.mul(B.call("abs", a), w[1])
+        if e.op in ("mul", "div") and B.is_zero(w[1]):
+            scaled = B.call("abs", b)
+            return B.mul(scaled, w[0]) if e.op == "mul" else B.div(w[0], scaled)
+        return self._average(w, e.ty)
+
+    def map_Call(self, e):
+        return self._average([self(a) for a in e.args], e.ty)
+
+    map_BLCall = map_Call
+
+    def map_Select(self, e):
+        return self._average([self(e.then), self(e.otherwise)], e.ty)
+
+    def map_Swizzle(self, e):
+        w = self(e.base)
+        return w if B.is_zero(w) else B.component(w, e.indices[0]) if len(
+            e.indices) == 1 else N.Swizzle(w, e.indices, e.ty)
+
+    def map_Construct(self, e):
+        parts = [self(a) for a in e.args]
+        if all(map(B.is_zero, parts)) or not T.is_vector(e.ty):
+            return parts[0] if not T.is_vector(e.ty) and T.is_float(e.ty) else B.ZERO
+        parts = [B.broadcast(p, a.ty) if T.is_float(a.ty) else B.broadcast(B.ZERO, a.ty)
+                 for p, a in zip(parts, e.args)]
+        return N.Construct(e.ty, tuple(parts))
+
+
+class Gradient:
+    """w = sqrt((∂g/∂s σ_s)² + (∂g/∂t σ_t)²), componentwise."""
+
+    def __init__(self):
+        self.derivative = Derivative()
+
+    def width(self, site: int, arg: N.Expr) -> N.Expr:
+        ds, dt = self.derivative(arg)
+        ss, st = B.sigma()
+        terms = [B.mul(B.mul(d, d), B.mul(s, s)) for d, s in ((ds, ss), (dt, st))
+                 if not B.is_zero(d)]
+        if not terms:
+            return B.ZERO
+        return B.call("sqrt", terms[0] if len(terms) == 1 else B.add(*terms))
+
+
+class Linear:
+    """w = |c0 + c1·σ_s + c2·σ_t| with coefficients in ``params`` (3 per component)."""
+
+    def __init__(self):
+        self.slots: dict[int, int] = {}
+        self.count = 0
+
+    def width(self, site: int, arg: N.Expr) -> N.Expr:
+        n = T.size(arg.ty)
+        if site not in self.slots:
+            self.slots[site] = self.count
+            self.count += 3 * n
+        base = self.slots[site]
+        ss, st = B.sigma()
+        parts = []
+        for i in range(n):
+            c0, c1, c2 = (N.Param(base + 3 * i + k) for k in range(3))
+            parts.append(B.call("abs", B.add(c0, B.add(B.mul(c1, ss), B.mul(c2, st)))))
+        return parts[0] if n == 1 else N.Construct(arg.ty, tuple(parts))
+
+
+MODELS = {"dataflow": Dataflow, "gradient": Gradient, "linear": Linear}
+
+
+def width_model(name: str):
+    try:
+        return MODELS[name]()
+    except KeyError:
+        raise ValueError(f"unknown width model {name!r}; known: {', '.join(MODELS)}") from None

@@ -1,0 +1,72 @@
+"""Readable GLSL-subset text of an IR DAG (vector types kept), for people:
+``clbl bandlimit`` writes the band-limited shader this way.  Shared nodes and
+calls become temporaries; formatting goes through the C-family printer."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from clbl.codegen.ctree import CBin, CCall, CCond, CLit, CName, CUn, fmt
+from clbl.ir import nodes as N
+from clbl.ir.mapper import use_counts, walk
+
+_OPS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "mod": "%", "lt": "<", "le": "<=",
+        "gt": ">", "ge": ">=", "eq": "==", "ne": "!=", "and": "&&", "or": "||"}
+_INPUT_TYPES = {"uv": "vec2", "position": "vec3", "normal": "vec3", "light_dir": "vec3",
+                "view_dir": "vec3", "time": "float", "sigma": "vec2"}
+
+
+def _literal(e: N.Const) -> str:
+    if e.ty == "bool":
+        return "true" if e.value else "false"
+    if e.ty == "int":
+        return str(e.value)
+    text = np.format_float_positional(np.float32(e.value), unique=True, trim="0")
+    return text + "0" if text.endswith(".") else text
+
+
+def pretty(root: N.Expr, name: str = "shade_bl", header: str = "") -> str:
+    counts = use_counts(root)
+    lines, text = [], {}
+    inputs = sorted({e.name for e in walk(root) if isinstance(e, N.Input)},
+                    key=list(_INPUT_TYPES).index)
+    uses_params = any(isinstance(e, N.Param) for e in walk(root))
+    for e in walk(root):
+        expr = _node(e, [text[id(c)] for c in e.children()])
+        if not isinstance(expr, (CName, CLit)) and (
+                counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.BLCall, N.Select))):
+            tmp = f"t{len(lines)}"
+            lines.append(f"    {e.ty} {tmp} = {fmt(expr)};")
+            expr = CName(tmp)
+        text[id(e)] = expr
+    params = [f"{_INPUT_TYPES[i]} {i}" for i in inputs]
+    if uses_params:
+        params.append("float params[]")
+    head = "".join(f"// {line}\n" for line in header.splitlines())
+    body = "\n".join(lines + [f"    return {fmt(text[id(root)])};"])
+    return f"{head}{root.ty} {name}({', '.join(params)})\n{{\n{body}\n}}\n"
+
+
+def _node(e, kids):
+    if isinstance(e, N.Const):
+        return CLit(_literal(e))
+    if isinstance(e, N.Input):
+        return CName(e.name)
+    if isinstance(e, N.Param):
+        return CName(f"params[{e.index}]")
+    if isinstance(e, N.Op):
+        if e.op == "neg":
+            return CUn("-", kids[0])
+        if e.op == "not":
+            return CUn("!", kids[0])
+        return CBin(_OPS[e.op], kids[0], kids[1])
+    if isinstance(e, N.Select):
+        return CCond(*kids)
+    if isinstance(e, N.Swizzle):
+        base = fmt(kids[0]) if isinstance(kids[0], CName) else f"({fmt(kids[0])})"
+        return CName(base + "." + "".join("xyzw"[i] for i in e.indices))
+    if isinstance(e, N.Construct):
+        return CCall(e.ty, tuple(kids))
+    if isinstance(e, N.BLCall):
+        return CCall(e.prim, tuple(kids))
+    return CCall(e.fn, tuple(kids))
