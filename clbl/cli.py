@@ -13,6 +13,7 @@ import click
 from clbl.lang.errors import ShaderError
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD = 2, 3, 4
+DEMO_KERNEL, DEMO_WIDTHS = "gauss", "dataflow"
 
 
 def _guard(fn):
@@ -184,14 +185,21 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
 @click.option("--shaders", "shader_dir", default="shaders", show_default=True,
               type=click.Path(file_okay=False, path_type=Path))
 @click.option("--size", default="256x256", show_default=True)
+@click.option("--kernel", type=click.Choice(["gauss", "box", "tent"]), default=DEMO_KERNEL,
+              show_default=True, help="Kernel of the band-limited shaders shown.")
+@click.option("--widths", type=click.Choice(["dataflow", "gradient"]), default=DEMO_WIDTHS,
+              show_default=True)
 @click.option("-o", "--out", default="out/demo", show_default=True,
               type=click.Path(file_okay=False, path_type=Path))
 @_guard
-def demo(shader_dir, size, out):
-    """Render every example shader and write OUT/index.html."""
+def demo(shader_dir, size, kernel, widths, out):
+    """Render every example shader (ground truth, 1 spp, 16 spp, band-limited with
+    every candidate replaced) and write OUT/index.html."""
     from rich.progress import Progress
 
+    from clbl.bandlimit.transform import bandlimit as transform
     from clbl.protocol import evaluate
+    from clbl.render import ShaderProgram
     from clbl.report.html import write_report
     from clbl.report.outputs import write_images, write_json
     from clbl.shader import load
@@ -205,14 +213,18 @@ def demo(shader_dir, size, out):
         task = progress.add_task("rendering", total=len(paths))
         for path in paths:
             progress.update(task, description=f"rendering {path.stem}")
-            ev = evaluate(load(path), views)
+            shader = load(path)
+            bl = ShaderProgram(transform(shader.root, "all", kernel, widths).root)
+            ev = evaluate(shader, views, variants={"bl": bl})
             images[ev.shader] = write_images(ev, out / ev.shader)
             write_json(out / ev.shader / "metrics.json", ev.metrics())
             evals.append(ev)
             progress.advance(task)
     for ev in evals:
-        click.echo(f"{ev.shader:<10} RMSE 1spp {ev.rmse['1spp']:.4f}  16spp {ev.rmse['16spp']:.4f}")
-    report = write_report(evals, images, out, "clbl demo: ground truth, 1 spp and 16 spp")
+        click.echo(f"{ev.shader:<10} RMSE 1spp {ev.rmse['1spp']:.4f}  16spp {ev.rmse['16spp']:.4f}"
+                   f"  bl {ev.rmse['bl']:.4f}")
+    report = write_report(evals, images, out, "clbl demo: ground truth, 1 spp, 16 spp and "
+                          f"band-limited ({kernel} kernel, {widths} widths, all nodes replaced)")
     click.echo(f"report: {report.resolve()}")
 
 

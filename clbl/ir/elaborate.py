@@ -78,6 +78,14 @@ def make_select(cond: N.Expr, then: N.Expr, otherwise: N.Expr) -> N.Expr:
         return then if cond.value else otherwise
     if then is otherwise or then == otherwise:
         return then
+    if then.ty == "bool" and (is_const(then) or is_const(otherwise)):
+        # keep conditions as plain boolean algebra (early-return "done" flags):
+        # c ? true : x == c || x, c ? x : false == c && x, ...
+        if is_const(then):
+            return make_op("or", (cond, otherwise), "bool") if then.value else make_op(
+                "and", (make_op("not", (cond,), "bool"), otherwise), "bool")
+        return make_op("and", (cond, then), "bool") if not otherwise.value else make_op(
+            "or", (make_op("not", (cond,), "bool"), then), "bool")
     return N.Select(cond, then, otherwise, then.ty)
 
 

@@ -19,13 +19,29 @@ class Mapper:
     def __init__(self):
         self._memo: dict[int, object] = {}
         self._keep: list = []  # keep keys alive so ids are not reused
+        self._filling = False
 
     def __call__(self, expr: N.Expr):
         key = id(expr)
         if key in self._memo:
             return self._memo[key]
+        if not self._filling:
+            # Outermost call: map the DAG bottom-up, so the recursive calls the
+            # map_ methods make find their children memoized and the Python
+            # stack stays shallow however deep the DAG is.
+            self._filling = True
+            try:
+                for node in walk(expr):
+                    if id(node) not in self._memo:
+                        self._dispatch(node)
+            finally:
+                self._filling = False
+            return self._memo[key]
+        return self._dispatch(expr)
+
+    def _dispatch(self, expr):
         result = getattr(self, "map_" + type(expr).__name__)(expr)
-        self._memo[key] = result
+        self._memo[id(expr)] = result
         self._keep.append(expr)
         return result
 

@@ -1,0 +1,7 @@
+"""Band-limiting: the primitive library (f̂ = f convolved with a variance-matched kernel of
+standard deviation w, for the Gaussian, box and tent kernels), the rule table that maps each
+builtin to its band-limited form, the width models and the AST transform.
+
+:mod:`clbl.bandlimit.primitives` holds the numpy references and the registry of the OpenCL
+twins in ``clbl/kernels/bl_*.cl``.
+"""

@@ -1,0 +1,206 @@
+"""The band-limiting rule table and the whole-shader transform.
+
+Rule-level quadrature: every entry of ``RULES`` (parametrized over the table
+itself, with a case required per entry) is applied to an input x with width w
+and compared against brute-force convolution of the builtin's numpy reference
+with the variance-matched kernel.  Transform-level: structure, width models,
+OpenCL against the IR evaluator, the w → 0 limit, and linear cost on a deep
+shared DAG.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+
+import numpy as np
+import pytest
+
+from clbl import builtins as bi
+from clbl.bandlimit.primitives import KERNELS
+from clbl.bandlimit.rules import RULES, Options
+from clbl.bandlimit.transform import bandlimit, candidates
+from clbl.bandlimit.widths import Dataflow
+from clbl.codegen.opencl import shade_function
+from clbl.ir import nodes as N
+from clbl.ir.evaluate import evaluate_ir
+from clbl.ir.mapper import walk
+from clbl.render import ShaderProgram
+from clbl.shader import from_source, load
+
+# Rule -> (constant arguments around x, reference f(x)); x is always the varying one.
+CASES = {
+    "abs": ((), np.abs), "sign": ((), np.sign), "floor": ((), np.floor),
+    "ceil": ((), np.ceil), "trunc": ((), np.trunc), "fract": ((), lambda x: x - np.floor(x)),
+    "mod": (("x", 0.7), lambda x: x - 0.7 * np.floor(x / 0.7)),
+    "min": (("x", 0.3), lambda x: np.minimum(x, 0.3)),
+    "max": (("x", -0.4), lambda x: np.maximum(x, -0.4)),
+    "clamp": (("x", -0.2, 0.7), lambda x: np.clip(x, -0.2, 0.7)),
+    "saturate": ((), lambda x: np.clip(x, 0, 1)),
+    "step": ((0.25, "x"), lambda x: (x >= 0.25).astype(float)),
+    "smoothstep": ((-0.3, 0.8, "x"), lambda x: bi._smoothstep(-0.3, 0.8, x)),
+    "sin": ((), np.sin), "cos": ((), np.cos), "exp": ((), np.exp),
+    "sq": ((), lambda x: x * x),
+}
+WIDTHS = (1e-3, 0.01, 0.05, 0.2, 0.6, 2.0)
+
+
+def test_every_rule_has_a_quadrature_case():
+    assert set(CASES) == set(RULES)
+
+
+def test_rules_cover_the_candidate_builtins():
+    candidates_declared = {b.name for b in bi.BUILTINS.values() if b.candidate}
+    assert set(RULES) == candidates_declared | {"sq"}
+
+
+def _kernel_samples(kernel: str, n: int = 20000):
+    """Midpoint-rule nodes and weights of the unit-variance kernel on its support."""
+    half = {"gauss": 8.0, "box": np.sqrt(3), "tent": np.sqrt(6)}[kernel]
+    h = 2 * half / n
+    e = -half + (np.arange(n) + 0.5) * h
+    k = {"gauss": np.exp(-e * e / 2), "box": np.ones(n), "tent": 1 - np.abs(e) / half}[kernel]
+    return e, k / k.sum()
+
+
+def _brute(f, x, w, kernel):
+    e, wts = _kernel_samples(kernel)
+    return (f(x[:, None] - w * e[None, :]) * wts[None, :]).sum(axis=1)
+
+
+def _rule_ir(name, kernel):
+    consts, _ = CASES[name]
+    x, w = N.Input("x", "float"), N.Input("w", "float")
+    args = tuple(x if c == "x" else N.Const(float(c), "float") for c in consts) or (x,)
+    rule = RULES[name]
+    g = rule.argument(args)
+    # the width the rule receives is that of its argument g, affine in x
+    slope = float(evaluate_ir(g, {"x": np.array([1.0]), "w": np.zeros(1)})[0] -
+                  evaluate_ir(g, {"x": np.array([0.0]), "w": np.zeros(1)})[0]) if not (
+        isinstance(g, N.Input)) else 1.0
+    return rule.apply(args, N.Op("mul", (w, N.Const(abs(slope), "float")), "float"), Options(kernel))
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("name", sorted(RULES))
+def test_rule_matches_brute_force_convolution(name, kernel):
+    _, f = CASES[name]
+    root = _rule_ir(name, kernel)
+    x = np.linspace(-2.3, 2.3, 173)
+    worst = 0.0
+    for w in WIDTHS:
+        got = evaluate_ir(root, {"x": x.astype(np.float32), "w": np.full(x.size, w, np.float32)})
+        want = _brute(f, x, w, kernel)
+        # a jump of f is resolved to 1/20000 of the kernel support (< 2e-4 of the jump)
+        scale = np.maximum(1.0, np.abs(want)) if name in ("exp", "sq") else 1.0
+        worst = max(worst, float(np.max(np.abs(got - want) / scale)))
+    assert worst <= 1e-3, worst
+
+
+def test_zero_width_recovers_the_function():
+    shader = load("shaders/circles1.glsl")
+    bl = bandlimit(shader.root, "all", "box")
+    uv = (np.random.default_rng(1).uniform(-3, 3, (2000, 2))).astype(np.float32)
+    got = evaluate_ir(bl.root, {"uv": uv, "sigma": np.zeros((2000, 2), np.float32)})
+    want = evaluate_ir(shader.root, {"uv": uv})
+    assert np.mean(np.abs(got - want) < 1e-5) > 0.999
+
+
+def test_large_width_tends_to_the_mean():
+    shader = load("shaders/checker.glsl")
+    bl = bandlimit(shader.root, "all", "gauss")
+    uv = np.random.default_rng(2).uniform(-3, 3, (500, 2)).astype(np.float32)
+    got = evaluate_ir(bl.root, {"uv": uv, "sigma": np.full((500, 2), 10.0, np.float32)})
+    np.testing.assert_allclose(got, 0.5, atol=1e-3)
+
+
+def test_replace_none_is_the_identity_and_unknown_ids_are_errors():
+    shader = load("shaders/checker.glsl")
+    assert bandlimit(shader.root, "none").root is shader.root
+    with pytest.raises(ValueError, match="candidates: 0 .floor."):
+        bandlimit(shader.root, [7])
+
+
+def test_kernel_and_replaced_sites_reach_the_primitives():
+    shader = load("shaders/checker.glsl")
+    bl = bandlimit(shader.root, [0, 2], "tent")
+    prims = [e.prim for e in walk(bl.root) if isinstance(e, N.BLCall)]
+    assert prims == ["fract_tent", "fract_tent"]
+    assert bl.replaced == (0, 2)
+
+
+def test_candidates_include_squares_and_branch_comparisons():
+    shader = from_source("""
+        float shade(vec2 uv) {
+            float r = uv.x * uv.x;
+            if (r > 0.25) return 1.0;
+            return uv.y > 0.5 ? 0.2 : 0.8;
+        }""")
+    kinds = sorted(candidates(shader.root).values())
+    assert kinds == ["cmp", "cmp", "sq"]
+    bl = bandlimit(shader.root, "all")
+    assert not any(isinstance(e, N.Select) for e in walk(bl.root))  # blends, not branches
+
+
+def test_linear_widths_are_kernel_parameters():
+    shader = load("shaders/circles1.glsl")
+    bl = bandlimit(shader.root, "all", widths="linear")
+    assert bl.param_count == 3 * 5
+    params = {e.index for e in walk(bl.root) if isinstance(e, N.Param)}
+    assert params == set(range(15))
+
+
+def test_dataflow_widths_follow_the_paper():
+    shader = from_source("float shade(vec2 uv) { return fract(10.0 * uv.s + uv.t); }")
+    call = next(e for e in walk(shader.root) if isinstance(e, N.Call))
+    w = Dataflow().width(0, call.args[0])
+    sigma = np.array([[0.01, 0.02]], np.float32)
+    got = evaluate_ir(w, {"sigma": sigma, "uv": np.zeros((1, 2), np.float32)})
+    np.testing.assert_allclose(got, [10 * 0.01 + 0.02], rtol=1e-6)  # sums add, constants scale
+
+
+@functools.lru_cache(maxsize=None)
+def _bl_program(name, kernel, widths):
+    shader = load(f"shaders/{name}.glsl")
+    bl = bandlimit(shader.root, "all", kernel, widths)
+    return bl, ShaderProgram(bl.root)
+
+
+@pytest.mark.parametrize("widths", ["dataflow", "gradient"])
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("name", ["checker", "circles1", "pulse", "ridges"])
+def test_opencl_matches_ir_evaluator(name, kernel, widths):
+    bl, program = _bl_program(name, kernel, widths)
+    rng = np.random.default_rng(3)
+    n = 4096
+    inputs = {"uv": rng.uniform(-5, 5, (n, 2)).astype(np.float32),
+              "sigma": rng.uniform(0, 0.3, (n, 2)).astype(np.float32) ** 2}
+    got = program.evaluate(inputs)
+    want = evaluate_ir(bl.root, inputs)
+    np.testing.assert_allclose(got, want, atol=2e-4, rtol=1e-4)
+
+
+def _deep(levels: int) -> str:
+    return f"""
+        float shade(vec2 uv) {{
+            float a = 0.5 + 0.1 * fract(uv.x * 3.0);
+            float b = 0.5 - 0.1 * abs(uv.y);
+            float x = uv.x;
+            for (int i = 0; i < {levels}; i++) {{ x = a * fract(x) + b * x; }}
+            return fract(x);
+        }}"""
+
+
+@pytest.mark.parametrize("widths", ["dataflow", "gradient"])
+def test_deep_shared_dag_stays_linear(widths):
+    sizes, seconds = [], []
+    for levels in (32, 64):
+        shader = from_source(_deep(levels))
+        start = time.perf_counter()
+        bl = bandlimit(shader.root, "all", "box", widths)
+        text = shade_function(bl.root)
+        seconds.append(time.perf_counter() - start)
+        sizes.append(len(text))
+        hash(bl.root)
+    assert 1.6 < sizes[1] / sizes[0] < 2.4, sizes
+    assert seconds[1] < 10, seconds
