@@ -13,7 +13,7 @@ import click
 from clbl.lang.errors import ShaderError
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD = 2, 3, 4
-DEMO_KERNEL, DEMO_WIDTHS = "gauss", "dataflow"
+DEMO_KERNEL, DEMO_WIDTHS = "tent", "dataflow"  # accurate and ~12x cheaper than 16 spp (bench/bandlimit.py)
 
 
 def _guard(fn):

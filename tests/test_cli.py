@@ -81,3 +81,27 @@ def test_unknown_device_is_a_clear_error(runner, monkeypatch):
 def test_default_device_is_system_pocl():
     device = select_device()
     assert "pocl" in device.platform.version.lower()
+
+
+def test_bandlimit_writes_source_opencl_and_metrics(runner, tmp_path):
+    out = tmp_path / "bl"
+    result = runner.invoke(main, ["bandlimit", "shaders/pulse.glsl", "--replace", "all",
+                                  "--kernel", "box", "--widths", "gradient", "--size", "64x64",
+                                  "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert set(metrics["rmse"]) == {"1spp", "16spp", "bl"}
+    assert metrics["rmse"]["bl"] < metrics["rmse"]["1spp"]
+    assert {"ss16_over_bl", "bl_over_1spp", "ss16_over_1spp"} <= set(metrics["time_ratio"])
+    assert metrics["replaced"] == [0, 1]
+    source = (out / "bandlimited.glsl").read_text()
+    assert "fract_box" in source and "vec2 sigma" in source
+    assert "clbl_bl_fract_box" in (out / "bandlimited.cl").read_text()
+    assert (out / "paper_0" / "bl.png").stat().st_size > 0
+
+
+def test_bandlimit_rejects_unknown_node_ids(runner, tmp_path):
+    result = runner.invoke(main, ["bandlimit", "shaders/pulse.glsl", "--replace", "0,9",
+                                  "-o", str(tmp_path)])
+    assert result.exit_code == 2
+    assert "no candidate node(s) [9]" in result.output
