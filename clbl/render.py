@@ -74,6 +74,7 @@ class ShaderProgram:
         self.k_1spp = cl.Kernel(program, "clbl_render_1spp")
         self.k_ss = cl.Kernel(program, "clbl_render_ss")
         self.k_eval = cl.Kernel(program, "clbl_eval")
+        self.k_pop = cl.Kernel(program, "clbl_render_population")
         self.set_params(params)
 
     def set_params(self, values) -> None:
@@ -140,6 +141,30 @@ class ShaderProgram:
             return self.k_ss(self.device.queue, (npad, len(views)), None, *args)
 
         return launch, lambda ev: self._read(out, views, npad, w, h, [ev])
+
+    def launch_population(self, views, params: np.ndarray, settings=RenderSettings()):
+        """Enqueue 1-spp renders of P parameter vectors (rows of ``params``) at once;
+        the reader returns images (P, V, H, W, C)."""
+        params = np.ascontiguousarray(params, np.float32)
+        count, stride = params.shape
+        w, h, cams = self._cams(views)
+        npad = self._pad(w * h)
+        buf = self._buffer(np.concatenate([params.ravel(), np.zeros(1, np.float32)]))
+        out = self._out(count * len(views) * self.channels * npad * 4)
+        args = (cams, buf, np.int32(stride), np.int32(w), np.int32(h), np.int32(npad),
+                np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"), out)
+
+        def launch():
+            return self.k_pop(self.device.queue, (npad // self.lanes, len(views), count), None,
+                              *args)
+
+        def read(event):
+            host = np.empty(count * len(views) * self.channels * npad, np.float32)
+            cl.enqueue_copy(self.device.queue, host, out, wait_for=[event])
+            planes = host.reshape(count, len(views), self.channels, npad)[..., : w * h]
+            return planes.reshape(count, len(views), self.channels, h, w).transpose(0, 1, 3, 4, 2)
+
+        return launch, read
 
     def render_1spp(self, views, settings=RenderSettings()) -> np.ndarray:
         """Images (V, H, W, C) sampled once at each pixel centre."""

@@ -43,10 +43,21 @@ def candidates(root: N.Expr) -> dict[int, str]:
 
 
 class BandLimit(IdentityMapper):
-    def __init__(self, replace: set[int], widths, options: Options):
+    """Replaces the nodes of ``replace``.  With ``switches`` (site → params index) every
+    replaced node instead becomes ``params[i] > 0.5 ? band-limited : original``, so one
+    kernel serves a whole population of node subsets (clbl.ga)."""
+
+    def __init__(self, replace: set[int], widths, options: Options, switches=None):
         super().__init__()
         self.replace, self.widths, self.options = replace, widths, options
+        self.switches = switches or {}
         self.steps: dict[int, N.Expr] = {}  # one band-limited step per replaced condition
+
+    def _switched(self, site, replaced, original):
+        index = self.switches.get(site)
+        if index is None:
+            return replaced
+        return B.select(B.cmp("gt", N.Param(index), B.f(0.5)), replaced, original)
 
     def map_Call(self, e):
         args = self._tuple(e.args)
@@ -54,13 +65,15 @@ class BandLimit(IdentityMapper):
             return self._rebuild(e, args=args)
         rule = RULES[e.fn]
         w = self.widths.width(e.site, rule.argument(e.args))
-        return rule.apply(args, w, self.options)
+        return self._switched(e.site, rule.apply(args, w, self.options),
+                              self._rebuild(e, args=args))
 
     def map_Op(self, e):
         args = self._tuple(e.args)
         if e.site in self.replace and e.op == "mul":
             w = self.widths.width(e.site, e.args[0])
-            return RULES["sq"].apply(args, w, self.options)
+            return self._switched(e.site, RULES["sq"].apply(args, w, self.options),
+                                  self._rebuild(e, args=args))
         return self._rebuild(e, args=args)
 
     def map_Select(self, e):
@@ -77,7 +90,9 @@ class BandLimit(IdentityMapper):
                      self.options)
             self.steps[id(c)] = s
         then, other = self(e.then), self(e.otherwise)
-        return B.add(B.mul(then, s), B.mul(other, B.sub(B.ONE, s)))
+        blend = B.add(B.mul(then, s), B.mul(other, B.sub(B.ONE, s)))
+        return self._switched(c.site, blend, self._rebuild(e, cond=self(c), then=then,
+                                                           otherwise=other))
 
 
 @dataclass(frozen=True)
@@ -105,3 +120,95 @@ def bandlimit(root: N.Expr, replace="all", kernel: str = "gauss",
     out = BandLimit(chosen, model, Options(kernel))(root)
     count = model.count if isinstance(model, Linear) else 0
     return Transformed(out, tuple(sorted(chosen)), count)
+
+
+@dataclass(frozen=True)
+class Switchable:
+    """Every candidate replaced behind a switch: ``params`` = [masks..., coefficients...]."""
+
+    root: N.Expr
+    sites: tuple[int, ...]
+    slots: dict[int, int]  # site -> first coefficient index (3 per component)
+    param_count: int
+
+    def params(self, genome, coefficients) -> list[float]:
+        return [float(bit) for bit in genome] + list(coefficients)
+
+
+def switchable(root: N.Expr, kernel: str = "gauss") -> Switchable:
+    """One shader holding every subset of replaced nodes, with linear widths."""
+    sites = tuple(candidates(root))
+    switches = {site: i for i, site in enumerate(sites)}
+    model = Linear(offset=len(sites))
+    out = BandLimit(set(sites), model, Options(kernel), switches)(root)
+    slots = {site: model.offset + slot for site, slot in model.slots.items()}
+    return Switchable(out, sites, slots, model.offset + model.count)
+
+
+class _Specialize(IdentityMapper):
+    def __init__(self, values):
+        super().__init__()
+        self.values = values
+
+    def map_Param(self, e):
+        return N.Const(float(self.values[e.index]), "float")
+
+
+def specialize(root: N.Expr, genome, sw: Switchable, params, kernel: str) -> Transformed:
+    """The final shader of a search: only the chosen nodes replaced (no switches,
+    no dead branches), their fitted width coefficients baked in as constants."""
+    chosen = [site for site, bit in zip(sw.sites, genome) if bit]
+    final = bandlimit(root, chosen, kernel, "linear")
+    model_slots = _linear_slots(root, chosen, kernel)
+    values = [0.0] * final.param_count
+    for site, base in model_slots.items():
+        n = _components(root, site)
+        values[base: base + 3 * n] = params[sw.slots[site]: sw.slots[site] + 3 * n]
+    return Transformed(_Specialize(values)(final.root), final.replaced, 0)
+
+
+def _linear_slots(root, chosen, kernel):
+    model = Linear()
+    BandLimit(set(chosen), model, Options(kernel))(root)
+    return dict(model.slots)
+
+
+def _components(root: N.Expr, site: int) -> int:
+    """Width components of a site: those of the argument its rule measures."""
+    from clbl.lang import types as T
+
+    for e in walk(root):
+        if getattr(e, "site", None) == site:
+            if isinstance(e, N.Call):
+                return T.size(RULES[e.fn].argument(e.args).ty)
+            return T.size(e.args[0].ty)
+    raise KeyError(site)
+
+
+def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
+    """Linear-width coefficients (c0, c1, c2 per component) that reproduce the
+    paper's dataflow widths, read off by evaluating them at σ = 0, (1, 0), (0, 1)."""
+    import numpy as np
+
+    from clbl.bandlimit.widths import Dataflow
+    from clbl.ir.evaluate import evaluate_ir
+
+    values = [0.0] * sw.param_count
+    model = Dataflow()
+    inputs = {"uv": np.zeros((3, 2), np.float32), "position": np.zeros((3, 3), np.float32),
+              "normal": np.zeros((3, 3), np.float32), "light_dir": np.zeros((3, 3), np.float32),
+              "view_dir": np.zeros((3, 3), np.float32), "time": np.zeros(3, np.float32),
+              "sigma": np.array([[0, 0], [1, 0], [0, 1]], np.float32)}
+    for e in walk(root):
+        site = getattr(e, "site", None)
+        if site not in sw.slots:
+            continue
+        arg = RULES[e.fn].argument(e.args) if isinstance(e, N.Call) else (
+            e.args[0] if e.op == "mul" else B.sub(*e.args))
+        w = np.asarray(evaluate_ir(model.width(site, arg), inputs), np.float64).reshape(3, -1)
+        if w.shape[1] == 1 and _components(root, site) > 1:
+            w = np.repeat(w, _components(root, site), axis=1)
+        for i in range(w.shape[1]):
+            base = sw.slots[site] + 3 * i
+            values[base: base + 3] = [w[0, i], w[1, i] - w[0, i], w[2, i] - w[0, i]]
+    return values

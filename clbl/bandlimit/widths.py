@@ -111,8 +111,9 @@ class Gradient:
 class Linear:
     """w = |c0 + c1·σ_s + c2·σ_t| with coefficients in ``params`` (3 per component)."""
 
-    def __init__(self):
+    def __init__(self, offset: int = 0):
         self.slots: dict[int, int] = {}
+        self.offset = offset  # first params index used (the search keeps node masks before)
         self.count = 0
 
     def width(self, site: int, arg: N.Expr) -> N.Expr:
@@ -120,7 +121,7 @@ class Linear:
         if site not in self.slots:
             self.slots[site] = self.count
             self.count += 3 * n
-        base = self.slots[site]
+        base = self.offset + self.slots[site]
         ss, st = B.sigma()
         parts = []
         for i in range(n):

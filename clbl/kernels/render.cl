@@ -90,3 +90,25 @@ __kernel void clbl_eval(__global const float *inputs, __global const float *para
     for (int c = 0; c < CLBL_CHANNELS; ++c)
         CLBL_VSTORE(o[c], group, out + c * npad);
 }
+
+/* A population of variants of one shader, one sample per pixel centre: the
+ * third launch dimension is the individual, whose parameters (node mask and
+ * width coefficients) start at params + individual * stride.  Output:
+ * out[((individual * views + view) * CLBL_CHANNELS + c) * npad + pixel]. */
+__kernel void clbl_render_population(__global const float *cams, __global const float *params,
+                                     int stride, int width, int height, int npad,
+                                     float sigma_px, int l1, __global float *out)
+{
+    int group = get_global_id(0), view = get_global_id(1), ind = get_global_id(2);
+    int views = get_global_size(1);
+    lanei pix = (lanei)(group * CLBL_LANES) + CLBL_LANE_IDS;
+    lanef x = convert_lanef(pix % width) + 0.5f;
+    lanef y = convert_lanef(pix / width) + 0.5f;
+    lanef in[CLBL_NIN], o[CLBL_CHANNELS];
+    lanei hit;
+    clbl_inputs(cams + view * CLBL_CAM_STRIDE, x, y, sigma_px, l1, in, &hit);
+    clbl_shade(in, params + ind * stride, o);
+    for (int c = 0; c < CLBL_CHANNELS; ++c)
+        CLBL_VSTORE(select((lanef)(CLBL_BACKGROUND), o[c], hit), group,
+                    out + ((ind * views + view) * CLBL_CHANNELS + c) * npad);
+}

@@ -1,0 +1,59 @@
+"""Batched evaluation: one kernel holds every node subset behind switches
+(:func:`clbl.bandlimit.transform.switchable`); a whole population is one
+launch whose third dimension is the individual, its node mask and width
+coefficients read from a parameter buffer.  Errors are RMSE against the
+16-spp *fitting* reference on the training views (never the ground truth)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from clbl.bandlimit.transform import Switchable, dataflow_coefficients, switchable
+from clbl.render import RenderSettings, ShaderProgram
+from clbl.scene import SEEDS
+
+MAX_BATCH_BYTES = 96 << 20  # device output per launch
+
+
+class PopulationEvaluator:
+    def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16):
+        self.views, self.settings = views, settings
+        self.sw: Switchable = switchable(shader.root, kernel)
+        start = time.perf_counter()
+        self.program = ShaderProgram(self.sw.root)
+        self.compile_s = time.perf_counter() - start
+        reference = ShaderProgram(shader.root).render_ss(views, spp_fit, SEEDS["fitting"],
+                                                         settings)
+        self.reference = np.clip(reference, 0, 1)
+        self.default_coefficients = dataflow_coefficients(shader.root, self.sw)
+        self.evaluations = 0
+        self.device_s = 0.0
+
+    @property
+    def size(self) -> int:
+        return len(self.sw.sites)
+
+    def errors(self, rows: np.ndarray) -> np.ndarray:
+        """RMSE of each parameter row against the fitting reference."""
+        rows = np.atleast_2d(np.asarray(rows, np.float32))
+        per = self.reference.size * 4
+        batch = max(1, MAX_BATCH_BYTES // per)
+        out = []
+        for start in range(0, len(rows), batch):
+            launch, read = self.program.launch_population(self.views, rows[start:start + batch],
+                                                          self.settings)
+            event = launch()
+            images = read(event)
+            self.device_s += (event.profile.end - event.profile.start) * 1e-9
+            diff = np.clip(images, 0, 1) - self.reference[None]
+            out.append(np.sqrt(np.mean(diff.reshape(len(images), -1) ** 2, axis=1)))
+        self.evaluations += len(rows)
+        return np.concatenate(out)
+
+    def genome_errors(self, genomes, coefficients=None) -> np.ndarray:
+        coefficients = self.default_coefficients if coefficients is None else coefficients
+        rows = np.array([self.sw.params(g, coefficients[self.size:]) for g in genomes],
+                        np.float32)
+        return self.errors(rows)

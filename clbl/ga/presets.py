@@ -1,0 +1,38 @@
+"""Search budgets.  ``paper`` is Dorn et al.'s: population 200, 20 generations,
+10 restarts, 100 Nelder–Mead restarts; ``quick`` is for tests and the demo."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Preset:
+    population: int
+    generations: int
+    restarts: int
+    fit_restarts: int
+    fit_evals: int  # Nelder–Mead evaluations per restart
+    tournament: int = 3
+    crossover: float = 0.9
+    elite: int = 2
+    train_size: int = 128  # training views are rendered at this size for the search
+
+    @property
+    def budget(self) -> int:
+        """Evaluations the GA may spend: below it, enumerate every subset instead."""
+        return self.population * self.generations * self.restarts
+
+
+PRESETS = {
+    "paper": Preset(population=200, generations=20, restarts=10, fit_restarts=100, fit_evals=200),
+    "quick": Preset(population=24, generations=6, restarts=2, fit_restarts=4, fit_evals=80,
+                    train_size=96),
+}
+
+
+def preset(name: str) -> Preset:
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}") from None
