@@ -182,6 +182,57 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
 
 
 @main.command()
+@click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--preset", "preset_name", type=click.Choice(["quick", "paper"]), default="quick",
+              show_default=True, help="Search budget (paper: Dorn et al.'s).")
+@click.option("--seed", default=0, show_default=True, type=int)
+@click.option("--kernel", type=click.Choice(["gauss", "box", "tent"]), default="tent",
+              show_default=True)
+@click.option("--objectives", type=click.Choice(["error", "error,cost"]), default="error",
+              show_default=True, help="error,cost also reports the error x cost Pareto front.")
+@click.option("--size", default=256, show_default=True, type=click.IntRange(16, 4096),
+              help="Size of the evaluation views (the search trains smaller, see presets).")
+@click.option("--entry", default="shade", show_default=True)
+@click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
+@_guard
+def search(shader, preset_name, seed, kernel, objectives, size, entry, out):
+    """Search which nodes of SHADER to band-limit and fit their widths."""
+    from clbl.codegen.opencl import program_source
+    from clbl.ga.presets import preset
+    from clbl.ga.search import run_search
+    from clbl.ir.pretty import pretty
+    from clbl.report.outputs import write_images, write_json, write_text
+    from clbl.shader import load
+
+    s = load(shader, entry)
+    out.mkdir(parents=True, exist_ok=True)
+    r = run_search(s, preset(preset_name), seed, kernel, tuple(objectives.split(",")),
+                   log_path=out / "log.jsonl", size=size)
+    header = (f"{shader} searched by clbl: preset={preset_name} seed={seed} kernel={kernel} "
+              f"replaced={r.chosen}")
+    write_text(out / "bandlimited.glsl", pretty(r.final_root, header=header))
+    write_text(out / "bandlimited.cl", program_source(r.final_root))
+    write_images(r.training, out / "training")
+    write_images(r.heldout, out / "heldout")
+    metrics = r.training.metrics() | {
+        "shader": str(shader), "preset": preset_name, "seed": seed, "kernel": kernel,
+        "rmse_heldout": r.heldout.rmse, "rmse_heldout_per_view": r.heldout.rmse_per_view,
+        "chosen": r.chosen, "genome": "".join("1" if b else "0" for b in r.genome),
+        "coefficients": {str(k): v for k, v in r.coefficients.items()},
+        "fit": r.train_error, "search": r.stats, "interrupted": r.interrupted}
+    if r.pareto:
+        metrics["pareto"] = r.pareto
+    write_json(out / "metrics.json", metrics)
+    if r.interrupted:
+        click.echo("interrupted: kept the best result found so far")
+    for k, v in r.training.rmse.items():
+        click.echo(f"RMSE {k:>11}: train {v:.5f}  held-out {r.heldout.rmse[k]:.5f}")
+    click.echo(f"chosen nodes {r.chosen}; search {r.stats['wall_s']:.1f} s; "
+               f"time 16spp / bl: {metrics['time_ratio']['ss16_over_bl']:.1f}x")
+    click.echo(f"wrote {out}/metrics.json, log.jsonl, bandlimited.glsl")
+
+
+@main.command()
 @click.option("--shaders", "shader_dir", default="shaders", show_default=True,
               type=click.Path(file_okay=False, path_type=Path))
 @click.option("--size", default="256x256", show_default=True)

@@ -1,0 +1,151 @@
+"""The search: pure seeded operators, the GA loop (exhaustive and genetic),
+batched population evaluation against one-at-a-time renders, Nelder–Mead with a
+tracked best and a NaN penalty, determinism, and the end-to-end result."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from clbl.bandlimit.transform import specialize
+from clbl.ga import operators as op
+from clbl.ga.algorithm import genetic_search
+from clbl.ga.fit import PENALTY, fit_widths
+from clbl.ga.population import PopulationEvaluator
+from clbl.ga.presets import PRESETS, preset
+from clbl.ga.search import run_search
+from clbl.metrics import rmse
+from clbl.render import ShaderProgram
+from clbl.scene import view_set
+from clbl.shader import from_source, load
+
+
+def test_operators_are_pure_and_seeded():
+    a, b = (True,) * 8, (False,) * 8
+    c1 = op.uniform_crossover(a, b, np.random.default_rng(1))
+    assert c1 == op.uniform_crossover(a, b, np.random.default_rng(1))
+    x, y = c1
+    assert all(p != q for p, q in zip(x, y))  # complementary children
+    assert a == (True,) * 8  # inputs untouched (tuples)
+    m = op.mutate(a, 1.0, np.random.default_rng(0))
+    assert m == b and op.mutate(a, 0.0, np.random.default_rng(0)) == a
+
+
+def test_tournament_and_elite_prefer_low_error():
+    pop = [(False, False), (True, False), (False, True), (True, True)]
+    fitness = {g: float(i) for i, g in enumerate(pop)}
+    assert op.tournament(pop, fitness, 50, np.random.default_rng(0)) == pop[0]
+    assert op.elite(pop + pop, fitness, 2) == pop[:2]
+
+
+def test_exhaustive_when_the_space_fits_the_budget():
+    calls = []
+
+    def evaluate(genomes):
+        calls.append(list(genomes))
+        return np.array([sum(g) for g in genomes], float)
+
+    state = genetic_search(4, evaluate, PRESETS["quick"], seed=0)
+    assert len(state.fitness) == 16 and len(calls) == 1
+    assert state.best == ((False,) * 4, 0.0)
+    assert state.log[0]["mode"] == "exhaustive"
+
+
+def _target_error(genomes, target=(True, False) * 7):
+    # a separable landscape with one optimum; Hamming distance to the target
+    return np.array([sum(a != b for a, b in zip(g, target)) for g in genomes], float)
+
+
+def test_genetic_search_finds_the_optimum_and_caches():
+    seen = []
+
+    def evaluate(genomes):
+        seen.extend(genomes)
+        return _target_error(genomes)
+
+    state = genetic_search(14, evaluate, PRESETS["quick"], seed=3)
+    assert state.log[0]["mode"] == "genetic"
+    assert len(seen) == len(set(seen))  # each genome evaluated once
+    assert state.best[1] <= 1.0
+    assert len(state.log) == PRESETS["quick"].restarts * PRESETS["quick"].generations
+
+
+def test_same_seed_same_log_different_seed_differs():
+    logs = [genetic_search(14, _target_error, PRESETS["quick"], seed=s).log for s in (5, 5, 6)]
+    assert logs[0] == logs[1]
+    assert logs[0] != logs[2]
+
+
+def test_interrupt_keeps_the_best_so_far():
+    count = {"n": 0}
+
+    def evaluate(genomes):
+        count["n"] += 1
+        if count["n"] == 3:
+            raise KeyboardInterrupt
+        return _target_error(genomes)
+
+    state = genetic_search(14, evaluate, PRESETS["quick"], seed=0)
+    assert state.interrupted and state.fitness
+    assert state.best[1] == min(state.fitness.values())
+
+
+def test_nelder_mead_tracks_the_best_and_penalizes_nan():
+    def objective(x):
+        if x[1] > 3.0:
+            return math.nan  # nlopt must never see a NaN
+        return (x[0] - 1.5) ** 2 + (x[1] - 0.5) ** 2 + 0.1
+
+    fit = fit_widths(objective, np.array([0.2, 0.2, 9.0]), np.array([0, 1]), restarts=3,
+                     max_evals=300, seed=0)
+    assert fit.error == pytest.approx(0.1, abs=1e-6)
+    np.testing.assert_allclose(fit.coefficients[:2], [1.5, 0.5], atol=1e-2)
+    assert fit.coefficients[2] == 9.0  # fixed coordinates untouched
+    assert fit.start_error > fit.error and PENALTY > 1
+
+
+@pytest.fixture(scope="module")
+def circles():
+    shader = load("shaders/circles1.glsl")
+    views = list(view_set("paper", 48, 48))
+    return shader, views, PopulationEvaluator(shader, views, "box")
+
+
+def test_population_launch_matches_single_renders(circles):
+    shader, views, ev = circles
+    genomes = [(True, True, False, False, True), (False,) * 5, (True,) * 5]
+    coefficients = np.array(ev.default_coefficients)
+    coefficients[ev.size:] *= 1.3
+    batched = ev.genome_errors(genomes, coefficients)
+    for genome, error in zip(genomes, batched):
+        final = specialize(shader.root, genome, ev.sw, coefficients, "box")
+        image = ShaderProgram(final.root).render_1spp(views)
+        assert rmse(image, ev.reference) == pytest.approx(error, rel=1e-4, abs=1e-6)
+
+
+def test_search_is_deterministic_and_beats_replace_all(tmp_path):
+    quick = dataclasses.replace(preset("quick"), train_size=48, fit_restarts=2, fit_evals=40)
+    shader = load("shaders/circles1.glsl")
+    runs = [run_search(shader, quick, seed=1, kernel="box", log_path=tmp_path / f"{i}.jsonl",
+                       show_progress=False, size=64) for i in range(2)]
+    a, b = runs
+    assert (tmp_path / "0.jsonl").read_text() == (tmp_path / "1.jsonl").read_text()
+    assert a.chosen == b.chosen and a.coefficients == b.coefficients
+    for ev in (a.training, a.heldout):
+        assert ev.rmse["bl"] < ev.rmse["replace_all"]
+        assert ev.rmse["bl"] <= ev.rmse["searched"] + 1e-3
+    assert a.train_error["fitted"] <= a.train_error["start_of_fit"]
+    assert set(a.training.metrics()["time_ratio"]) >= {"ss16_over_bl", "bl_over_1spp"}
+
+
+def test_error_cost_objective_gives_a_pareto_front():
+    shader = from_source("float shade(vec2 uv) { return fract(uv.s) * step(0.5, fract(uv.t)); }")
+    quick = dataclasses.replace(preset("quick"), train_size=32, fit_restarts=1, fit_evals=10)
+    r = run_search(shader, quick, seed=0, kernel="box", objectives=("error", "cost"),
+                   show_progress=False, size=32)
+    costs = [p["cost"] for p in r.pareto]
+    errors = [p["error"] for p in r.pareto]
+    assert costs == sorted(costs) and errors == sorted(errors, reverse=True)
