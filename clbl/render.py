@@ -142,16 +142,21 @@ class ShaderProgram:
 
         return launch, lambda ev: self._read(out, views, npad, w, h, [ev])
 
-    def launch_population(self, views, params: np.ndarray, settings=RenderSettings()):
-        """Enqueue 1-spp renders of P parameter vectors (rows of ``params``) at once;
-        the reader returns images (P, V, H, W, C)."""
+    def launch_population(self, views, params: np.ndarray, pixels: np.ndarray | None = None,
+                          settings=RenderSettings()):
+        """Enqueue 1-spp renders of P parameter vectors (rows of ``params``) at once, on
+        the flat pixel indices ``pixels`` (default all); the reader returns (P, V, n, C)."""
         params = np.ascontiguousarray(params, np.float32)
         count, stride = params.shape
         w, h, cams = self._cams(views)
-        npad = self._pad(w * h)
+        pixels = np.arange(w * h, dtype=np.int32) if pixels is None else np.asarray(pixels,
+                                                                                     np.int32)
+        n = len(pixels)
+        npad = self._pad(n)
+        index = self._buffer(np.concatenate([pixels, np.zeros(npad - n, np.int32)]))
         buf = self._buffer(np.concatenate([params.ravel(), np.zeros(1, np.float32)]))
         out = self._out(count * len(views) * self.channels * npad * 4)
-        args = (cams, buf, np.int32(stride), np.int32(w), np.int32(h), np.int32(npad),
+        args = (cams, buf, np.int32(stride), np.int32(w), index, np.int32(npad),
                 np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"), out)
 
         def launch():
@@ -161,8 +166,8 @@ class ShaderProgram:
         def read(event):
             host = np.empty(count * len(views) * self.channels * npad, np.float32)
             cl.enqueue_copy(self.device.queue, host, out, wait_for=[event])
-            planes = host.reshape(count, len(views), self.channels, npad)[..., : w * h]
-            return planes.reshape(count, len(views), self.channels, h, w).transpose(0, 1, 3, 4, 2)
+            planes = host.reshape(count, len(views), self.channels, npad)[..., :n]
+            return planes.transpose(0, 1, 3, 2)
 
         return launch, read
 

@@ -111,7 +111,7 @@ def test_nelder_mead_tracks_the_best_and_penalizes_nan():
 def circles():
     shader = load("shaders/circles1.glsl")
     views = list(view_set("paper", 48, 48))
-    return shader, views, PopulationEvaluator(shader, views, "box")
+    return shader, views, PopulationEvaluator(shader, views, "box", stride=2)
 
 
 def test_population_launch_matches_single_renders(circles):
@@ -123,11 +123,12 @@ def test_population_launch_matches_single_renders(circles):
     for genome, error in zip(genomes, batched):
         final = specialize(shader.root, genome, ev.sw, coefficients, "box")
         image = ShaderProgram(final.root).render_1spp(views)
-        assert rmse(image, ev.reference) == pytest.approx(error, rel=1e-4, abs=1e-6)
+        sub = image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels]
+        assert rmse(sub, ev.reference) == pytest.approx(error, rel=1e-4, abs=1e-6)
 
 
 def test_search_is_deterministic_and_beats_replace_all(tmp_path):
-    quick = dataclasses.replace(preset("quick"), train_size=48, fit_restarts=2, fit_evals=40)
+    quick = dataclasses.replace(preset("quick"), fit_restarts=2, fit_evals=40)
     shader = load("shaders/circles1.glsl")
     runs = [run_search(shader, quick, seed=1, kernel="box", log_path=tmp_path / f"{i}.jsonl",
                        show_progress=False, size=64) for i in range(2)]
@@ -143,7 +144,7 @@ def test_search_is_deterministic_and_beats_replace_all(tmp_path):
 
 def test_error_cost_objective_gives_a_pareto_front():
     shader = from_source("float shade(vec2 uv) { return fract(uv.s) * step(0.5, fract(uv.t)); }")
-    quick = dataclasses.replace(preset("quick"), train_size=32, fit_restarts=1, fit_evals=10)
+    quick = dataclasses.replace(preset("quick"), fit_restarts=1, fit_evals=10)
     r = run_search(shader, quick, seed=0, kernel="box", objectives=("error", "cost"),
                    show_progress=False, size=32)
     costs = [p["cost"] for p in r.pareto]

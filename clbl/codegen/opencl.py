@@ -129,9 +129,11 @@ def lane_header(lanes: int, channels: int) -> str:
         "#define CLBL_NONZERO(x) ((x) != 0 ? -1 : 0)",
     ]
     if lanes == 1:
-        lines += ["#define CLBL_VLOAD(i, p) ((p)[i])", "#define CLBL_VSTORE(x, i, p) ((p)[i] = (x))"]
+        lines += ["#define CLBL_VLOAD(i, p) ((p)[i])", "#define CLBL_VLOADI(i, p) ((p)[i])",
+                  "#define CLBL_VSTORE(x, i, p) ((p)[i] = (x))"]
     else:
         lines += [f"#define CLBL_VLOAD(i, p) vload{lanes}(i, p)",
+                  f"#define CLBL_VLOADI(i, p) vload{lanes}(i, p)",
                   f"#define CLBL_VSTORE(x, i, p) vstore{lanes}(x, i, p)"]
     return "\n".join(lines) + "\n"
 

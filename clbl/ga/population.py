@@ -17,16 +17,26 @@ from clbl.scene import SEEDS
 MAX_BATCH_BYTES = 96 << 20  # device output per launch
 
 
+def training_pixels(width: int, height: int, stride: int) -> np.ndarray:
+    """Every ``stride``-th pixel in x and y: the search trains at the evaluation
+    resolution (widths depend on it) on 1/stride² of the pixels."""
+    ys, xs = np.mgrid[0:height:stride, 0:width:stride]
+    return (ys * width + xs).ravel().astype(np.int32)
+
+
 class PopulationEvaluator:
-    def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16):
+    def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16,
+                 stride: int = 1):
         self.views, self.settings = views, settings
+        self.pixels = training_pixels(views[0].width, views[0].height, stride)
         self.sw: Switchable = switchable(shader.root, kernel)
         start = time.perf_counter()
         self.program = ShaderProgram(self.sw.root)
         self.compile_s = time.perf_counter() - start
         reference = ShaderProgram(shader.root).render_ss(views, spp_fit, SEEDS["fitting"],
                                                          settings)
-        self.reference = np.clip(reference, 0, 1)
+        v, h, w, c = reference.shape
+        self.reference = np.clip(reference.reshape(v, h * w, c)[:, self.pixels], 0, 1)
         self.default_coefficients = dataflow_coefficients(shader.root, self.sw)
         self.evaluations = 0
         self.device_s = 0.0
@@ -43,7 +53,7 @@ class PopulationEvaluator:
         out = []
         for start in range(0, len(rows), batch):
             launch, read = self.program.launch_population(self.views, rows[start:start + batch],
-                                                          self.settings)
+                                                          self.pixels, self.settings)
             event = launch()
             images = read(event)
             self.device_s += (event.profile.end - event.profile.start) * 1e-9

@@ -16,7 +16,7 @@ class Preset:
     tournament: int = 3
     crossover: float = 0.9
     elite: int = 2
-    train_size: int = 128  # training views are rendered at this size for the search
+    train_stride: int = 2  # the search trains on every train_stride-th pixel in x and y
 
     @property
     def budget(self) -> int:
@@ -27,7 +27,7 @@ class Preset:
 PRESETS = {
     "paper": Preset(population=200, generations=20, restarts=10, fit_restarts=100, fit_evals=200),
     "quick": Preset(population=24, generations=6, restarts=2, fit_restarts=4, fit_evals=80,
-                    train_size=96),
+                    train_stride=3),
 }
 
 

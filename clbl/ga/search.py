@@ -65,8 +65,9 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
                objectives=("error",), log_path: Path | None = None, show_progress: bool = True,
                protocol: Protocol = Protocol(), size: int = 256) -> SearchResult:
     t0 = time.perf_counter()
-    train = list(view_set("paper", preset.train_size, preset.train_size))
-    ev = PopulationEvaluator(shader, train, kernel, protocol.settings, protocol.spp_baseline)
+    train = list(view_set("paper", size, size))
+    ev = PopulationEvaluator(shader, train, kernel, protocol.settings, protocol.spp_baseline,
+                             preset.train_stride)
     n = ev.size
     log_file = open(log_path, "w") if log_path else None
     progress = Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
@@ -114,7 +115,7 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
         "searched": ShaderProgram(bandlimit(shader.root, chosen, kernel).root),
         "bl": ShaderProgram(final.root),
     }
-    training = evaluate(shader, list(view_set("paper", size, size)), protocol, variants=variants)
+    training = evaluate(shader, train, protocol, variants=variants)
     heldout = evaluate(shader, list(view_set("heldout", size, size)), protocol,
                        variants=variants)
     pareto = []
@@ -128,7 +129,7 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
              "evaluations_per_s": ev.evaluations / max(ga_s + fit_s, 1e-9),
              "distinct_genomes": len(state.fitness), "candidates": n,
              "mode": state.log[0]["mode"] if state.log else "none",
-             "train_size": preset.train_size}
+             "train_pixels_per_view": int(ev.pixels.size)}
     return SearchResult(genome, chosen, coefficients,
                         {"searched": state.fitness[genome], "fitted": error,
                          "start_of_fit": fit.start_error},

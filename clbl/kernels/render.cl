@@ -91,17 +91,19 @@ __kernel void clbl_eval(__global const float *inputs, __global const float *para
         CLBL_VSTORE(o[c], group, out + c * npad);
 }
 
-/* A population of variants of one shader, one sample per pixel centre: the
- * third launch dimension is the individual, whose parameters (node mask and
- * width coefficients) start at params + individual * stride.  Output:
- * out[((individual * views + view) * CLBL_CHANNELS + c) * npad + pixel]. */
+/* A population of variants of one shader, one sample per pixel centre, on a
+ * subset of the pixels (``pixels``, padded to a multiple of CLBL_LANES): the
+ * search trains at the full resolution on a fraction of the pixels.  The third
+ * launch dimension is the individual, whose parameters (node mask and width
+ * coefficients) start at params + individual * stride.  Output:
+ * out[((individual * views + view) * CLBL_CHANNELS + c) * npad + k]. */
 __kernel void clbl_render_population(__global const float *cams, __global const float *params,
-                                     int stride, int width, int height, int npad,
-                                     float sigma_px, int l1, __global float *out)
+                                     int stride, int width, __global const int *pixels,
+                                     int npad, float sigma_px, int l1, __global float *out)
 {
     int group = get_global_id(0), view = get_global_id(1), ind = get_global_id(2);
     int views = get_global_size(1);
-    lanei pix = (lanei)(group * CLBL_LANES) + CLBL_LANE_IDS;
+    lanei pix = CLBL_VLOADI(group, pixels);
     lanef x = convert_lanef(pix % width) + 0.5f;
     lanef y = convert_lanef(pix / width) + 0.5f;
     lanef in[CLBL_NIN], o[CLBL_CHANNELS];

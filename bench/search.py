@@ -1,0 +1,166 @@
+"""The search at the paper's budget, and the two batched-evaluation designs.
+
+    python bench/search.py [--preset paper] [--shaders checker,...] [--json PATH]
+    python bench/search.py --designs-only
+
+1. Per example shader: wall time of the full search (GA + Nelder–Mead + final
+   evaluation on training and held-out views), individuals evaluated per second,
+   and the share of the wall time spent compiling OpenCL; with the errors of
+   1 spp, 16 spp, replace-all, searched and searched + fitted.
+2. Designs, on a small shader (circles1) and a large one (a 4-layer circle
+   pattern, 20 candidates): (a) one kernel whose launch has a population
+   dimension, masks and widths in a buffer (what clbl uses); (b) one program
+   holding a specialized kernel per individual.  Each: compile time, and time
+   per generation of 24 individuals at 256x256x5 views (first and warm).
+
+Prints tables and writes JSON (default ``out/bench/search.json``).  Times are
+on this machine's OpenCL device (PoCL on 2 cores by default).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pyopencl as cl
+
+from clbl.bandlimit.transform import specialize
+from clbl.codegen.opencl import (DEFAULT_LANES, kernel_file, lane_header, primitive_files,
+                                 shade_function)
+from clbl.device import get_device
+from clbl.ga import operators as op
+from clbl.ga.population import PopulationEvaluator
+from clbl.ga.presets import preset
+from clbl.ga.search import run_search
+from clbl.scene import camera_params, view_set
+from clbl.shader import from_source, load
+
+ROOT = Path(__file__).resolve().parent.parent
+LARGE = """
+float layer(vec2 p, float f) {
+    float ss = fract(f * p.s) - 0.5;
+    float tt = fract(f * p.t) - 0.5;
+    return step(ss * ss + tt * tt, 0.2);
+}
+float shade(vec2 uv) {
+    return 0.4 * layer(uv, 1.0) + 0.3 * layer(uv, 2.3) + 0.2 * layer(uv, 5.1)
+         + 0.1 * layer(uv, 9.7);
+}
+"""
+POPULATION = 24
+
+
+def _per_individual_program(shader, genomes, sw, coefficients, kernel):
+    """Design (b): one program, one specialized shade function and kernel per individual."""
+    harness = kernel_file("render.cl")
+    one = harness[harness.index("/* One sample at every pixel centre"):
+                  harness.index("/* n samples of the Gaussian")]
+    roots = [specialize(shader.root, g, sw, coefficients, kernel).root for g in genomes]
+    files = sorted({f for r in roots for f in primitive_files(r)},
+                   key=lambda f: (f != "bl_common.cl", f))
+    parts = [lane_header(DEFAULT_LANES, shader.channels), kernel_file("prelude.cl"),
+             *[kernel_file(f) for f in files], kernel_file("scene.cl"),
+             harness[: harness.index("/* One sample at every pixel centre")]]
+    for k, root in enumerate(roots):
+        parts.append(shade_function(root, name=f"clbl_shade_{k}"))
+        parts.append(re.sub(r"clbl_render_1spp", f"clbl_render_{k}",
+                            one.replace("clbl_shade(", f"clbl_shade_{k}(")))
+    return "\n".join(parts)
+
+
+def designs(size: int = 256) -> list[dict]:
+    dev = get_device()
+    views = list(view_set("paper", size, size))
+    rows = []
+    for label, shader in (("circles1 (small)", load(ROOT / "shaders/circles1.glsl")),
+                          ("4-layer circles (large)", from_source(LARGE, "large.glsl"))):
+        t = time.perf_counter()
+        ev = PopulationEvaluator(shader, views, "tent")
+        compile_a = ev.compile_s
+        rng = np.random.default_rng(0)
+        genomes = [op.random_genome(ev.size, rng) for _ in range(POPULATION)]
+        times_a = []
+        for _ in range(3):
+            t = time.perf_counter()
+            ev.genome_errors(genomes)
+            times_a.append(time.perf_counter() - t)
+        # design (b)
+        source = _per_individual_program(shader, genomes, ev.sw, ev.default_coefficients, "tent")
+        t = time.perf_counter()
+        program = cl.Program(dev.context, source).build(options=["-cl-std=CL1.2"])
+        kernels = [cl.Kernel(program, f"clbl_render_{k}") for k in range(POPULATION)]
+        build_b = time.perf_counter() - t
+        w = h = size
+        npad = -(-w * h // DEFAULT_LANES) * DEFAULT_LANES
+        cams = cl.Buffer(dev.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR,
+                         hostbuf=np.concatenate([camera_params(v.camera, w, h) for v in views]))
+        params = cl.Buffer(dev.context, cl.mem_flags.READ_ONLY, 4)
+        out = cl.Buffer(dev.context, cl.mem_flags.WRITE_ONLY, len(views) * npad * 4)
+        times_b = []
+        for _ in range(3):
+            t = time.perf_counter()
+            for k in kernels:  # first round includes PoCL's per-kernel compile
+                k(dev.queue, (npad // DEFAULT_LANES, len(views)), None, cams, params,
+                  np.int32(w), np.int32(h), np.int32(npad), np.float32(0.5), np.int32(0), out)
+            dev.queue.finish()
+            times_b.append(time.perf_counter() - t)
+        rows.append({"shader": label, "candidates": ev.size,
+                     "a_compile_s": compile_a, "a_first_s": times_a[0],
+                     "a_warm_s": min(times_a[1:]),
+                     "b_compile_s": build_b, "b_first_s": times_b[0],
+                     "b_warm_s": min(times_b[1:])})
+    return rows
+
+
+def searches(names, preset_name) -> list[dict]:
+    rows = []
+    for name in names:
+        shader = load(ROOT / "shaders" / f"{name}.glsl")
+        r = run_search(shader, preset(preset_name), seed=0, show_progress=False)
+        m = r.training.metrics()
+        rows.append({"shader": name, **{f"rmse_{k}": v for k, v in r.training.rmse.items()},
+                     **{f"heldout_{k}": v for k, v in r.heldout.rmse.items()},
+                     "chosen": r.chosen, "time_ss16_over_bl": m["time_ratio"]["ss16_over_bl"],
+                     **r.stats})
+        print(f"# {name}: {r.stats['wall_s']:.1f} s", file=sys.stderr)
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--preset", default="paper")
+    ap.add_argument("--shaders", default="checker,pulse,ridges,circles1")
+    ap.add_argument("--designs-only", action="store_true")
+    ap.add_argument("--json", type=Path, default=ROOT / "out/bench/search.json")
+    args = ap.parse_args(argv)
+    result = {"designs": designs()}
+    print("| design check | candidates | (a) compile s | (a) gen first s | (a) gen warm s "
+          "| (b) compile s | (b) gen first s | (b) gen warm s |\n|" + "---|" * 8)
+    for d in result["designs"]:
+        print(f"| {d['shader']} | {d['candidates']} | {d['a_compile_s']:.2f} | "
+              f"{d['a_first_s']:.3f} | {d['a_warm_s']:.3f} | {d['b_compile_s']:.2f} | "
+              f"{d['b_first_s']:.3f} | {d['b_warm_s']:.3f} |")
+    if not args.designs_only:
+        result["searches"] = searches(args.shaders.split(","), args.preset)
+        print("\n| shader | 1spp | 16spp | replace-all | searched | searched+fitted | held-out "
+              "fitted | held-out 16spp | 16spp/bl time | search wall s | evals/s | compile "
+              "share |\n|" + "---|" * 12)
+        for r in result["searches"]:
+            print(f"| {r['shader']} | {r['rmse_1spp']:.4f} | {r['rmse_16spp']:.4f} | "
+                  f"{r['rmse_replace_all']:.4f} | {r['rmse_searched']:.4f} | {r['rmse_bl']:.4f} | "
+                  f"{r['heldout_bl']:.4f} | {r['heldout_16spp']:.4f} | "
+                  f"{r['time_ss16_over_bl']:.1f}x | {r['wall_s']:.1f} | "
+                  f"{r['evaluations_per_s']:.0f} | {r['compile_share']:.1%} |")
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"wrote {args.json}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
