@@ -11,7 +11,10 @@
    pattern, 20 candidates): (a) one kernel whose launch has a population
    dimension, masks and widths in a buffer (what clbl uses); (b) one program
    holding a specialized kernel per individual.  Each: compile time, and time
-   per generation of 24 individuals at 256x256x5 views (first and warm).
+   per generation of 24 individuals at 256x256x5 views (first launch, which
+   includes PoCL's per-kernel compile, and warm).  A new generation brings new
+   individuals, so design (b) pays compile + first launch every generation,
+   design (a) only once per search.
 
 Prints tables and writes JSON (default ``out/bench/search.json``).  Times are
 on this machine's OpenCL device (PoCL on 2 cores by default).
@@ -21,8 +24,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -41,15 +46,15 @@ from clbl.scene import camera_params, view_set
 from clbl.shader import from_source, load
 
 ROOT = Path(__file__).resolve().parent.parent
+# Written out (no helper) so that each layer's nodes are their own candidates: 20.
 LARGE = """
-float layer(vec2 p, float f) {
-    float ss = fract(f * p.s) - 0.5;
-    float tt = fract(f * p.t) - 0.5;
-    return step(ss * ss + tt * tt, 0.2);
-}
 float shade(vec2 uv) {
-    return 0.4 * layer(uv, 1.0) + 0.3 * layer(uv, 2.3) + 0.2 * layer(uv, 5.1)
-         + 0.1 * layer(uv, 9.7);
+    float s1 = fract(1.0 * uv.s) - 0.5; float t1 = fract(1.0 * uv.t) - 0.5;
+    float s2 = fract(2.3 * uv.s) - 0.5; float t2 = fract(2.3 * uv.t) - 0.5;
+    float s3 = fract(5.1 * uv.s) - 0.5; float t3 = fract(5.1 * uv.t) - 0.5;
+    float s4 = fract(9.7 * uv.s) - 0.5; float t4 = fract(9.7 * uv.t) - 0.5;
+    return 0.4 * step(s1 * s1 + t1 * t1, 0.2) + 0.3 * step(s2 * s2 + t2 * t2, 0.2)
+         + 0.2 * step(s3 * s3 + t3 * t3, 0.2) + 0.1 * step(s4 * s4 + t4 * t4, 0.2);
 }
 """
 POPULATION = 24
@@ -138,6 +143,9 @@ def main(argv=None) -> int:
     ap.add_argument("--designs-only", action="store_true")
     ap.add_argument("--json", type=Path, default=ROOT / "out/bench/search.json")
     args = ap.parse_args(argv)
+    # A cold PoCL kernel cache, as in a real search where every generation brings
+    # new individuals (design b would otherwise reuse binaries from earlier runs).
+    os.environ["POCL_CACHE_DIR"] = tempfile.mkdtemp(prefix="clbl-bench-pocl-")
     result = {"designs": designs()}
     print("| design check | candidates | (a) compile s | (a) gen first s | (a) gen warm s "
           "| (b) compile s | (b) gen first s | (b) gen warm s |\n|" + "---|" * 8)
