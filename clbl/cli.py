@@ -232,6 +232,64 @@ def search(shader, preset_name, seed, kernel, objectives, size, entry, out):
     click.echo(f"wrote {out}/metrics.json, log.jsonl, bandlimited.glsl")
 
 
+def _result_shader(source: Path, replace, kernel, widths, entry):
+    """The band-limited IR of a result directory (search or bandlimit) or a shader file."""
+    import json
+
+    from clbl.bandlimit.transform import bandlimit as transform
+    from clbl.bandlimit.transform import fitted
+    from clbl.shader import load
+
+    if source.is_dir():
+        try:
+            metrics = json.loads((source / "metrics.json").read_text())
+        except (OSError, ValueError) as exc:
+            raise click.BadParameter(f"{source} is not a clbl result directory: {exc}") from None
+        s = load(metrics["shader"], entry)
+        if "coefficients" in metrics:  # a search result
+            coefficients = {int(k): v for k, v in metrics["coefficients"].items()}
+            return s, fitted(s.root, metrics["chosen"], metrics["kernel"], coefficients).root
+        return s, transform(s.root, metrics["replaced"], metrics["kernel"],
+                            metrics["widths"]).root
+    s = load(source, entry)
+    try:
+        return s, transform(s.root, _replace_option(replace), kernel, widths).root
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--replace") from None
+
+
+@main.command()
+@click.argument("source", type=click.Path(exists=True, path_type=Path))
+@click.option("--replace", default="all", show_default=True,
+              help="For a shader file: candidate nodes to band-limit.")
+@click.option("--kernel", type=click.Choice(["gauss", "box", "tent"]), default="tent",
+              show_default=True)
+@click.option("--widths", type=click.Choice(["dataflow", "gradient"]), default="dataflow",
+              show_default=True)
+@click.option("--entry", default="shade", show_default=True)
+@click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
+@_guard
+def export(source, replace, kernel, widths, entry, out):
+    """Export GLSL from a result directory (clbl search/bandlimit) or SHADER.glsl:
+    a library with shade_bl(uv, sigma), fragment shaders for GLSL 330 core and
+    GLSL ES 300 (WebGL2), and a Shadertoy mainImage; all validated first."""
+    from clbl.export.forms import export_all
+    from clbl.export.validate import ExportError, check_all
+    from clbl.report.outputs import write_text
+
+    s, root = _result_shader(source, replace, kernel, widths, entry)
+    files = export_all(root, header=f"{s.checked.filename}: band-limited by clbl")
+    try:
+        checked = check_all(files)
+    except ExportError as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(EXIT_BUILD)
+    for name, text in files.items():
+        write_text(out / name, text)
+    click.echo(f"validated with glslangValidator: {', '.join(checked)}")
+    click.echo(f"wrote {', '.join(str(out / n) for n in files)}")
+
+
 @main.command()
 @click.option("--shaders", "shader_dir", default="shaders", show_default=True,
               type=click.Path(file_okay=False, path_type=Path))

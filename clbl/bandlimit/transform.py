@@ -158,12 +158,19 @@ def specialize(root: N.Expr, genome, sw: Switchable, params, kernel: str) -> Tra
     """The final shader of a search: only the chosen nodes replaced (no switches,
     no dead branches), their fitted width coefficients baked in as constants."""
     chosen = [site for site, bit in zip(sw.sites, genome) if bit]
+    coefficients = {site: list(params[sw.slots[site]: sw.slots[site] +
+                                      3 * _components(root, site)]) for site in chosen}
+    return fitted(root, chosen, kernel, coefficients)
+
+
+def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float]]) -> Transformed:
+    """``root`` with ``chosen`` replaced, widths w = |c0 + c1·σ_s + c2·σ_t| from
+    ``coefficients`` (site → 3 per component) as constants."""
     final = bandlimit(root, chosen, kernel, "linear")
-    model_slots = _linear_slots(root, chosen, kernel)
     values = [0.0] * final.param_count
-    for site, base in model_slots.items():
-        n = _components(root, site)
-        values[base: base + 3 * n] = params[sw.slots[site]: sw.slots[site] + 3 * n]
+    for site, base in _linear_slots(root, chosen, kernel).items():
+        block = [float(v) for v in coefficients[site]]
+        values[base: base + len(block)] = block
     return Transformed(_Specialize(values)(final.root), final.replaced, 0)
 
 

@@ -106,6 +106,6 @@ def _wrap(e: CExpr, min_prec: int) -> str:
     return f"({text})" if precedence(e) < min_prec else text
 
 
-def fmt_decl(d: CDecl, indent: str = "    ") -> str:
+def fmt_decl(d: CDecl, indent: str = "    ", qualifier: str = "const ") -> str:
     comment = f"  /* {d.comment} */" if d.comment else ""
-    return f"{indent}const {d.ty} {d.name} = {fmt(d.value)};{comment}"
+    return f"{indent}{qualifier}{d.ty} {d.name} = {fmt(d.value)};{comment}"

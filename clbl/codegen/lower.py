@@ -90,7 +90,8 @@ class Lowering:
             return [CUn("!", x) for x in args[0]]
         a, b = args
         n = max(len(a), len(b))
-        return [CBin(_C_OPS[e.op], a[i % len(a)], b[i % len(b)]) for i in range(n)]
+        ops = getattr(self.target, "ops", _C_OPS)
+        return [CBin(ops[e.op], a[i % len(a)], b[i % len(b)]) for i in range(n)]
 
     def map_Select(self, e, comps):
         (cond,) = comps[id(e.cond)]
