@@ -307,6 +307,8 @@ def demo(shader_dir, size, kernel, widths, out):
     from rich.progress import Progress
 
     from clbl.bandlimit.transform import bandlimit as transform
+    from clbl.export.gl import GLRenderer
+    from clbl.metrics import rmse, rmse_per_view
     from clbl.protocol import evaluate
     from clbl.render import ShaderProgram
     from clbl.report.html import write_report
@@ -317,14 +319,20 @@ def demo(shader_dir, size, kernel, widths, out):
     if not paths:
         raise click.UsageError(f"no .glsl files in {shader_dir}")
     views = _views("paper", size)
+    gl = GLRenderer()
     evals, images = [], {}
     with Progress(transient=True) as progress:
         task = progress.add_task("rendering", total=len(paths))
         for path in paths:
             progress.update(task, description=f"rendering {path.stem}")
             shader = load(path)
-            bl = ShaderProgram(transform(shader.root, "all", kernel, widths).root)
-            ev = evaluate(shader, views, variants={"bl": bl})
+            root = transform(shader.root, "all", kernel, widths).root
+            ev = evaluate(shader, views, variants={"bl": ShaderProgram(root)})
+            # the exported GLSL of the same shader, rendered by OpenGL (Mesa, EGL)
+            gl_images = gl.render(root, views, "analytic")
+            ev.images["bl_gl"] = gl_images
+            ev.rmse["bl_gl"] = rmse(gl_images, ev.images["truth"])
+            ev.rmse_per_view["bl_gl"] = rmse_per_view(gl_images, ev.images["truth"])
             images[ev.shader] = write_images(ev, out / ev.shader)
             write_json(out / ev.shader / "metrics.json", ev.metrics())
             evals.append(ev)
@@ -333,7 +341,8 @@ def demo(shader_dir, size, kernel, widths, out):
         click.echo(f"{ev.shader:<10} RMSE 1spp {ev.rmse['1spp']:.4f}  16spp {ev.rmse['16spp']:.4f}"
                    f"  bl {ev.rmse['bl']:.4f}")
     report = write_report(evals, images, out, "clbl demo: ground truth, 1 spp, 16 spp and "
-                          f"band-limited ({kernel} kernel, {widths} widths, all nodes replaced)")
+                          f"band-limited ({kernel} kernel, {widths} widths, all nodes replaced; "
+                          "bl_gl: its GLSL export rendered by OpenGL)")
     click.echo(f"report: {report.resolve()}")
 
 

@@ -110,11 +110,11 @@ def glsl_function(root: N.Expr, name: str = "shade_bl", inputs: list[str] | None
 
 def library(root: N.Expr, name: str = "shade_bl") -> str:
     """The function plus the band-limited primitives it uses (and nothing else)."""
-    from clbl.bandlimit.glsl_primitives import glsl_source
-
     prims = sorted({e.prim for e in walk(root) if isinstance(e, N.BLCall)})
     parts = [PRELUDE]
     if prims:
+        from clbl.bandlimit.glsl_primitives import glsl_source
+
         parts.append(glsl_source(prims))
     parts.append(glsl_function(root, name))
     return "\n".join(parts)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from clbl.codegen.glsl import INPUT_TYPES, inputs_of, library
+from clbl.codegen.glsl import INPUT_TYPES, float_literal, inputs_of, library
 from clbl.ir import nodes as N
 from clbl.lang import types as T
 from clbl.scene import Camera, camera_basis
@@ -64,7 +64,11 @@ def shadertoy(root: N.Expr, camera: Camera = Camera(), header: str = "") -> str:
     c, f, r, u = (tuple(float(x) for x in v) for v in camera_basis(camera))
     k = 2.0 * math.tan(math.radians(camera.fov_deg) / 2.0)
     co, si = math.cos(math.radians(camera.rotation_deg)), math.sin(math.radians(camera.rotation_deg))
-    vec = lambda v: f"vec3({v[0]:.9g}, {v[1]:.9g}, {v[2]:.9g})"  # noqa: E731
+    g = float_literal  # always a float literal: GLSL ES has no implicit int -> float
+
+    def vec(v):
+        return f"vec3({g(v[0])}, {g(v[1])}, {g(v[2])})"
+
     names = {"position": "position", "normal": "vec3(0.0, 0.0, 1.0)",
              "view_dir": "normalize(-d)", "light_dir": "normalize(" + vec(camera.light_dir) + ")",
              "time": "iTime"}
@@ -72,15 +76,14 @@ def shadertoy(root: N.Expr, camera: Camera = Camera(), header: str = "") -> str:
 void mainImage(out vec4 fragColor, in vec2 fragCoord)
 {{
     // clbl's scene: a pinhole camera over the plane z = 0 (y up on screen here).
-    vec2 p = (fragCoord - 0.5 * iResolution.xy) * ({k:.9g} / iResolution.y);
+    vec2 p = (fragCoord - 0.5 * iResolution.xy) * ({g(k)} / iResolution.y);
     vec3 d = {vec(f)} + p.x * {vec(r)} + p.y * {vec(u)};
     if (d.z >= 0.0) {{ fragColor = vec4(0.0, 0.0, 0.0, 1.0); return; }}  // sky
-    vec3 position = {vec(c)} - ({c[2]:.9g} / d.z) * d;
+    vec3 position = {vec(c)} - ({g(c[2])} / d.z) * d;
     position.z = 0.0;
     vec2 q = position.xy;
-    vec2 uv = {camera.texture_scale:.9g} * vec2({co:.9g} * q.x - {si:.9g} * q.y,
-                                                {si:.9g} * q.x + {co:.9g} * q.y)
-              + vec2({camera.offset[0]:.9g}, {camera.offset[1]:.9g});
+    vec2 uv = {g(camera.texture_scale)} * vec2({g(co)} * q.x - {g(si)} * q.y,
+                        {g(si)} * q.x + {g(co)} * q.y) + vec2({g(camera.offset[0])}, {g(camera.offset[1])});
 {_sigma_from_derivatives("uv")}    fragColor = {_call(root, "uv", "sigma", names)};
 }}
 """

@@ -80,7 +80,8 @@ class GLRenderer:
             prog["clbl_sigma_px"].value = sigma_px
         images = []
         for view in views:
-            prog["clbl_cam"].value = tuple(float(x) for x in camera_params(view.camera, w, h))
+            cam = prog["clbl_cam"]  # the driver trims the array to the elements used
+            cam.write(camera_params(view.camera, w, h)[: cam.array_length].tobytes())
             fbo.clear(0.0, 0.0, 0.0, 1.0)
             vao.render(self.moderngl.TRIANGLES)
             data = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)

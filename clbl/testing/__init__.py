@@ -5,6 +5,8 @@ test-runner dependencies) so that a suite or script outside the repository can u
 them too:
 
 * :mod:`clbl.testing.fuzz` -- seeded fuzz inputs for the shader front end (corpus,
-  token vocabularies, mutations, random programs) and the check that a
-  :class:`~clbl.lang.ShaderError` is properly located.
+  token vocabularies, mutations, token streams) and the check that a
+  :class:`~clbl.lang.ShaderError` is properly located;
+* :mod:`clbl.testing.programs` -- random programs shaped like the grammar, for the type
+  checker and the elaborator.
 """

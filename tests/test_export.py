@@ -1,0 +1,107 @@
+"""GLSL export: every form validates with glslangValidator (330 core, ES 300, linked),
+renders headless in OpenGL (moderngl on Mesa via EGL) to match the OpenCL render of the
+same band-limited shader, and errors in the source are located like everywhere else.
+
+glslangValidator and Mesa's EGL are required dependencies (the Makefile installs
+glslang-tools): these tests fail, never skip, when they are missing.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from clbl.bandlimit.transform import bandlimit
+from clbl.cli import EXIT_SHADER, main
+from clbl.export.forms import export_all
+from clbl.export.gl import GLRenderer
+from clbl.export.validate import ExportError, check, check_all
+from clbl.metrics import rmse
+from clbl.render import ShaderProgram
+from clbl.scene import view_set
+from clbl.shader import load
+
+ROOT = Path(__file__).resolve().parent.parent
+SHADERS = sorted(p.stem for p in (ROOT / "shaders").glob("*.glsl"))
+# dFdx/dFdy on a 2x2 quad are one-sided differences of uv at pixel spacing: they
+# differ from the analytic Jacobian by the second derivative of the perspective map
+# (largest towards the horizon) and are constant across each quad.  bench/export.py
+# measured 0.0012-0.0059 RMSE against the OpenCL render at 256x256 (worst: pulse with
+# the box kernel, whose sharp edges are most sensitive to the width); the bound leaves
+# headroom for the coarser 128x128 views used here.
+DERIVATIVE_BOUND = 0.015
+
+
+def test_validator_is_installed():
+    assert shutil.which("glslangValidator"), "install glslang-tools (make setup does)"
+
+
+@functools.lru_cache(maxsize=None)
+def _bandlimited(name: str, kernel: str = "tent"):
+    shader = load(ROOT / "shaders" / f"{name}.glsl")
+    return shader, bandlimit(shader.root, "all", kernel).root
+
+
+@pytest.mark.parametrize("kernel", ["gauss", "box", "tent"])
+@pytest.mark.parametrize("name", SHADERS)
+def test_every_form_validates(name, kernel):
+    shader, root = _bandlimited(name, kernel)
+    checked = check_all(export_all(root, header=name))
+    assert len(checked) == 6  # library and shadertoy twice (330, 300 es), two fragments
+
+
+def test_invalid_glsl_is_caught():
+    with pytest.raises(ExportError, match="failed validation"):
+        check("broken.glsl", "float f() { return 1; }", "300 es")  # int -> float in ES
+
+
+@pytest.fixture(scope="module")
+def gl():
+    return GLRenderer()
+
+
+@pytest.fixture(scope="module")
+def views():
+    return list(view_set("paper", 128, 128))
+
+
+@pytest.mark.parametrize("name", SHADERS)
+def test_gl_render_matches_opencl(gl, views, name):
+    shader, root = _bandlimited(name)
+    opencl = ShaderProgram(root).render_1spp(views)
+    analytic = gl.render(root, views, "analytic")
+    assert rmse(analytic, opencl) <= 1e-3
+    derived = gl.render(root, views, "derivatives")
+    assert rmse(derived, opencl) <= DERIVATIVE_BOUND
+
+
+def test_export_cli_from_shader_and_result(tmp_path):
+    runner = CliRunner()
+    out = tmp_path / "checker"
+    result = runner.invoke(main, ["export", "shaders/checker.glsl", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert {p.name for p in out.iterdir()} == {"shade_bl.glsl", "shade_bl.330.frag",
+                                               "shade_bl.300es.frag", "shadertoy.glsl"}
+    assert "clbl_bl_fract_tent" in (out / "shade_bl.glsl").read_text()
+    assert "clbl_bl_exp_" not in (out / "shade_bl.glsl").read_text()  # only families used
+    bl = tmp_path / "bl"
+    assert runner.invoke(main, ["bandlimit", "shaders/pulse.glsl", "--kernel", "box",
+                                "--size", "32x32", "-o", str(bl)]).exit_code == 0
+    result = runner.invoke(main, ["export", str(bl), "-o", str(tmp_path / "pulse")])
+    assert result.exit_code == 0, result.output
+    assert "clbl_bl_fract_box" in (tmp_path / "pulse" / "shade_bl.glsl").read_text()
+
+
+def test_export_of_a_bad_shader_is_a_located_error(tmp_path):
+    bad = tmp_path / "bad.glsl"
+    bad.write_text("float shade(vec2 uv) {\n    while (uv.x > 0.0) {}\n    return 1.0;\n}\n")
+    result = CliRunner().invoke(main, ["export", str(bad), "-o", str(tmp_path / "out")])
+    assert result.exit_code == EXIT_SHADER
+    assert f"{bad}:2:5: not supported: while loops" in result.output
+    assert not (tmp_path / "out").exists()  # nothing written
