@@ -1,4 +1,5 @@
-# clbl: `make demo` renders the example shaders into out/demo/index.html;
+# clbl: `make demo` runs configs/demo.yaml (search the example shaders, quick budget)
+# and writes out/demo/index.html;
 # `make test` runs the test suite.  Both create or reuse .venv and install
 # the system packages they need (see scripts/system-deps.sh).
 VENV ?= .venv
@@ -19,7 +20,7 @@ $(STAMP): setup.cfg pyproject.toml
 	@touch $(STAMP)
 
 demo: setup
-	$(VENV)/bin/clbl demo -o out/demo
+	$(VENV)/bin/clbl run configs/demo.yaml -o out/demo
 
 test: setup
 	$(PY) -m pytest -q

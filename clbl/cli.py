@@ -12,7 +12,7 @@ import click
 
 from clbl.lang.errors import ShaderError
 
-EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD = 2, 3, 4
+EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG = 2, 3, 4, 5
 DEMO_KERNEL, DEMO_WIDTHS = "tent", "dataflow"  # accurate and ~12x cheaper than 16 spp (bench/bandlimit.py)
 
 
@@ -288,6 +288,81 @@ def export(source, replace, kernel, widths, entry, out):
         write_text(out / name, text)
     click.echo(f"validated with glslangValidator: {', '.join(checked)}")
     click.echo(f"wrote {', '.join(str(out / n) for n in files)}")
+
+
+def _load_config(path: Path):
+    """An experiment or a sweep config; a ConfigError prints FILE:LINE: KEY: message."""
+    import yaml
+
+    from clbl.experiments.config import ConfigError, load_experiment, load_sweep
+
+    try:
+        data = yaml.safe_load(path.read_text()) if path.exists() else None
+        is_sweep = isinstance(data, dict) and bool({"experiments", "grid", "base"} & set(data))
+        return ("sweep", load_sweep(path)) if is_sweep else ("experiment", load_experiment(path))
+    except ConfigError as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(EXIT_CONFIG)
+    except yaml.YAMLError:
+        try:
+            load_experiment(path)  # re-raise as a located ConfigError
+        except ConfigError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(EXIT_CONFIG)
+        raise
+
+
+def _sweep(config, out: Path, scheduler, workers):
+    from clbl.experiments.config import expand
+    from clbl.experiments.sweep import collect, run_sweep
+    from clbl.report.suite import write_suite_report
+
+    jobs = expand(config)
+    summary = run_sweep(jobs, out, workers=workers or config.workers, scheduler=scheduler)
+    report = write_suite_report(collect(out), out, f"clbl sweep: {config.name}")
+    click.echo(f"jobs: {summary.done} done, {summary.skipped} already finished, "
+               f"{summary.failed} failed")
+    click.echo(f"report: {report.resolve()}")
+    if summary.failed:
+        sys.exit(1)
+
+
+@main.command()
+@click.argument("config", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path),
+              help="Output directory (default: out/<name>).")
+@_guard
+def run(config, out):
+    """Run an experiment (or a sweep) described by a YAML file, end to end."""
+    from clbl.experiments.run import run_experiment
+
+    kind, cfg = _load_config(config)
+    if kind == "sweep":
+        _sweep(cfg, out or Path("out") / cfg.name, None, None)
+        return
+    name = cfg.name or Path(cfg.shader).stem
+    out = out or Path("out") / name
+    data = run_experiment(cfg, out)
+    for k, v in data["rmse"].items():
+        held = data["rmse_heldout"].get(k)
+        click.echo(f"RMSE {k:>11}: train {v:.5f}" + (f"  held-out {held:.5f}" if held else ""))
+    click.echo(f"report: {(out / 'index.html').resolve()}")
+
+
+@main.command()
+@click.argument("config", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--scheduler", metavar="ADDRESS",
+              help="Run on a Dask distributed cluster, e.g. tcp://127.0.0.1:8786 (clbl[dist]).")
+@click.option("--workers", type=click.IntRange(1, 256), help="Local worker processes.")
+@click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path),
+              help="Output directory (default: out/<sweep name>).")
+@_guard
+def sweep(config, scheduler, workers, out):
+    """Run a sweep (shaders x options x seeds) resumably; finished jobs are skipped."""
+    kind, cfg = _load_config(config)
+    if kind != "sweep":
+        raise click.UsageError(f"{config} is an experiment, not a sweep; use clbl run")
+    _sweep(cfg, out or Path("out") / cfg.name, scheduler, workers)
 
 
 @main.command()

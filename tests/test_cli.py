@@ -105,3 +105,48 @@ def test_bandlimit_rejects_unknown_node_ids(runner, tmp_path):
                                   "-o", str(tmp_path)])
     assert result.exit_code == 2
     assert "no candidate node(s) [9]" in result.output
+
+
+def _tiny_experiment(tmp_path, name="pulse"):
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(f"shader: {ROOT}/shaders/{name}.glsl\nscene:\n  size: 32\n"
+                    "protocol:\n  spp_truth: 256\nsearch:\n  preset: quick\n  kernel: box\n")
+    return path
+
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parent.parent
+
+
+def test_run_experiment_writes_report_metrics_and_glsl(runner, tmp_path):
+    out = tmp_path / "run"
+    result = runner.invoke(main, ["run", str(_tiny_experiment(tmp_path)), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert {"1spp", "16spp", "replace_all", "searched", "bl", "bl_gl"} <= set(metrics["rmse"])
+    assert metrics["gl_vs_opencl_rmse"] < 1e-3
+    assert "bl" in metrics["rmse_heldout"] and metrics["chosen"]
+    assert (out / "index.html").stat().st_size > 0
+    assert (out / "glsl" / "shade_bl.300es.frag").exists()
+    assert (out / "log.jsonl").read_text().strip()
+
+
+def test_run_reports_config_errors_with_key_and_line(runner, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"shader: {ROOT}/shaders/pulse.glsl\nsearch:\n  kernel: gausian\n")
+    result = runner.invoke(main, ["run", str(bad), "-o", str(tmp_path / "o")])
+    assert result.exit_code == 5
+    assert f"{bad}:3: search.kernel" in result.output and "gauss, box, tent" in result.output
+
+
+def test_sweep_runs_and_resumes(runner, tmp_path):
+    a, b = _tiny_experiment(tmp_path, "pulse"), _tiny_experiment(tmp_path, "ridges")
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"name: tiny\nexperiments: [{a}, {b}]\nworkers: 1\n")
+    out = tmp_path / "sweep"
+    result = runner.invoke(main, ["sweep", str(sweep), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "2 done" in result.output
+    table = (out / "summary.csv").read_text()
+    assert "pulse" in table and "ridges" in table and "0.24" in table  # the paper's pulse ratio
+    again = runner.invoke(main, ["sweep", str(sweep), "-o", str(out)])
+    assert "2 already finished" in again.output

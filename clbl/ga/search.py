@@ -63,9 +63,12 @@ def _pareto(points: list[dict]) -> list[dict]:
 
 def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
                objectives=("error",), log_path: Path | None = None, show_progress: bool = True,
-               protocol: Protocol = Protocol(), size: int = 256) -> SearchResult:
+               protocol: Protocol = Protocol(), size: int = 256, train_views=None,
+               heldout_views=None) -> SearchResult:
+    """Search, fit and evaluate; views default to the ``paper`` and ``heldout`` sets."""
     t0 = time.perf_counter()
-    train = list(view_set("paper", size, size))
+    train = list(train_views or view_set("paper", size, size))
+    heldout_views = list(heldout_views or view_set("heldout", size, size))
     ev = PopulationEvaluator(shader, train, kernel, protocol.settings, protocol.spp_baseline,
                              preset.train_stride)
     n = ev.size
@@ -116,8 +119,7 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
         "bl": ShaderProgram(final.root),
     }
     training = evaluate(shader, train, protocol, variants=variants)
-    heldout = evaluate(shader, list(view_set("heldout", size, size)), protocol,
-                       variants=variants)
+    heldout = evaluate(shader, heldout_views, protocol, variants=variants)
     pareto = []
     if "cost" in objectives:
         pareto = _pareto([{"genome": "".join("1" if b else "0" for b in g), "error": e,

@@ -1,0 +1,84 @@
+"""The report of one experiment (``clbl run``): errors on training and held-out
+views, time ratios, the images with heatmaps, and the search's convergence and
+Pareto plots — one self-contained HTML file."""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+from clbl.report import plots
+from clbl.report.outputs import write_text
+
+STYLE = """
+body { font: 14px/1.4 system-ui, sans-serif; margin: 2em; color: #222; }
+table { border-collapse: collapse; margin: 1em 0; }
+td, th { border: 1px solid #ccc; padding: 4px 8px; text-align: right; }
+th { background: #f4f4f4; }
+figure { display: inline-block; margin: 4px; text-align: center; }
+figure img.px { width: 176px; height: 176px; image-rendering: pixelated; display: block; }
+figcaption { font-size: 12px; }
+"""
+METHODS = ("truth", "1spp", "16spp", "replace_all", "searched", "bl", "bl_gl")
+
+
+def img_tag(data: bytes, caption: str, pixelated: bool = True) -> str:
+    src = base64.b64encode(data).decode()
+    cls = ' class="px"' if pixelated else ""
+    return (f'<figure><img{cls} src="data:image/png;base64,{src}" alt="{html.escape(caption)}">'
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+
+
+def error_table(data: dict) -> str:
+    names = [k for k in data["rmse"]]
+    head = "".join(f"<th>{html.escape(n)}</th>" for n in names)
+    rows = "".join(
+        f"<tr><th>{label}</th>" + "".join(
+            f"<td>{values[n]:.4f}</td>" if n in values else "<td>–</td>" for n in names) + "</tr>"
+        for label, values in (("training views", data["rmse"]),
+                              ("held-out views", data["rmse_heldout"])))
+    ratios = "".join(f"<tr><th>{html.escape(k.replace('_', ' '))}</th><td>{v:.2f}×</td></tr>"
+                     for k, v in data["time_ratio"].items())
+    return (f"<table><tr><th>RMSE</th>{head}</tr>{rows}</table>"
+            f"<table><tr><th>kernel time ratio</th><th></th></tr>{ratios}</table>")
+
+
+def write_experiment_report(data: dict, result, out: Path) -> Path:
+    parts = [f"<!doctype html><meta charset='utf-8'><title>clbl: {html.escape(data['name'])}"
+             f"</title><style>{STYLE}</style><h1>{html.escape(data['name'])}</h1>",
+             f"<p>{html.escape(data['shader'])}: preset {data['preset']}, seed {data['seed']}, "
+             f"kernel {data['kernel']}; replaced nodes {data['chosen']}. "
+             "RMSE against the 2048-sample ground truth; replace_all = every candidate with "
+             "dataflow widths, searched = the chosen nodes with dataflow widths, bl = searched "
+             f"with fitted widths. Device: {html.escape(data['device'])}.</p>",
+             error_table(data)]
+    mode = result.stats.get("mode")
+    title = (f"exhaustive: all {result.stats.get('distinct_genomes')} subsets"
+             if mode == "exhaustive" else "genetic search convergence")
+    parts.append(img_tag(plots.convergence(result.log, title), "convergence", pixelated=False))
+    if result.pareto:
+        parts.append(img_tag(plots.pareto([], result.pareto, "error x cost"), "Pareto front",
+                             pixelated=False))
+    from clbl.io import write_image  # noqa: F401  (images were written by run_experiment)
+
+    for label, ev, folder in (("training", result.training, "training"),
+                              ("held-out", result.heldout, "heldout")):
+        parts.append(f"<h2>{label} views</h2>")
+        for view in ev.views:
+            d = out / folder / view.name.replace("/", "_")
+            figs = []
+            for m in METHODS:
+                path = d / f"{m}.png"
+                if path.exists():
+                    per_view = ev.rmse_per_view.get(m)
+                    err = f" {per_view[ev.views.index(view)]:.4f}" if per_view else (
+                        " (exported GLSL, OpenGL)" if m == "bl_gl" else "")
+                    figs.append(img_tag(path.read_bytes(), f"{view.name} {m}{err}"))
+            heat = d / "bl_error.png"
+            if heat.exists():
+                figs.append(img_tag(heat.read_bytes(), f"{view.name} bl error"))
+            parts.append("<div>" + "".join(figs) + "</div>")
+    path = out / "index.html"
+    write_text(path, "\n".join(parts))
+    return path

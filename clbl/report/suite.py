@@ -1,0 +1,117 @@
+"""The report of a sweep: every job's result beside the paper's Table 2
+(Dorn et al. 2015), as HTML (self-contained), CSV and Markdown."""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+from importlib import resources
+from pathlib import Path
+
+from clbl.report import plots
+from clbl.report.experiment import STYLE, img_tag
+from clbl.report.outputs import write_text
+
+COLUMNS = ["job", "shader", "kernel", "seed", "rmse_1spp", "rmse_16spp", "rmse_bl",
+           "ratio_ours", "ratio_paper", "heldout_ratio_ours", "speedup_ours", "speedup_paper",
+           "chosen", "search_s"]
+
+
+def paper_table() -> dict[str, dict]:
+    """The paper's Table 2 by shader name (comment lines skipped)."""
+    text = resources.files("clbl.report").joinpath("dorn2015_table2.csv").read_text()
+    rows = csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))
+    return {r["shader"]: r for r in rows}
+
+
+def _float(text):
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return None
+
+
+def rows(results: dict[str, dict]) -> list[dict]:
+    paper = paper_table()
+    out = []
+    for job, r in sorted(results.items()):
+        p = paper.get(r["name"], {})
+        out.append({
+            "job": job, "shader": r["name"], "kernel": r["kernel"], "seed": r["seed"],
+            "rmse_1spp": r["rmse"]["1spp"], "rmse_16spp": r["rmse"]["16spp"],
+            "rmse_bl": r["rmse"]["bl"], "ratio_ours": r["rmse"]["bl"] / r["rmse"]["16spp"],
+            "ratio_paper": _float(p.get("l2_ratio_bl_over_ss16")),
+            "heldout_ratio_ours": r["rmse_heldout"]["bl"] / r["rmse_heldout"]["16spp"],
+            "speedup_ours": r["time_ratio"]["ss16_over_bl"],
+            "speedup_paper": _float(p.get("speedup_vs_ss16")),
+            "chosen": " ".join(map(str, r["chosen"])), "search_s": r["search"]["wall_s"],
+        })
+    return out
+
+
+def _cell(v) -> str:
+    if v is None:
+        return "–"
+    return f"{v:.3f}" if isinstance(v, float) else str(v)
+
+
+def markdown(table: list[dict]) -> str:
+    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    lines += ["| " + " | ".join(_cell(r[c]) for c in COLUMNS) + " |" for r in table]
+    return "\n".join(lines) + "\n"
+
+
+def csv_text(table: list[dict]) -> str:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, COLUMNS)
+    writer.writeheader()
+    writer.writerows(table)
+    return buf.getvalue()
+
+
+def _first_views(out: Path, table: list[dict]) -> list[str]:
+    """Each job's first training view: ground truth, 1 spp, 16 spp, clbl, error."""
+    parts = []
+    for r in table:
+        views = sorted((out / "jobs" / r["job"] / "training").glob("*"))
+        if not views:
+            continue
+        figs = [img_tag((views[0] / f"{m}.png").read_bytes(), f"{r['job']} {label}")
+                for m, label in (("truth", "ground truth"), ("1spp", "1 spp"),
+                                 ("16spp", "16 spp"), ("bl", "clbl"),
+                                 ("bl_gl", "clbl GLSL in OpenGL"), ("bl_error", "clbl error"),
+                                 ("16spp_error", "16 spp error"))
+                if (views[0] / f"{m}.png").exists()]
+        parts.append(f"<h3>{html.escape(r['job'])} ({html.escape(views[0].name)})</h3>"
+                     "<div>" + "".join(figs) + "</div>")
+    return parts
+
+
+def write_suite_report(results: dict[str, dict], out: Path, title: str) -> Path:
+    """``results``: job id → experiment summary (as run_experiment returns)."""
+    table = rows(results)
+    write_text(out / "summary.csv", csv_text(table))
+    write_text(out / "summary.md", markdown(table))
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in COLUMNS)
+    body = "".join(
+        "<tr>" + "".join(
+            f"<td><a href='jobs/{html.escape(r['job'])}/index.html'>{html.escape(r['job'])}</a>"
+            f"</td>" if c == "job" else f"<td>{html.escape(_cell(r[c]))}</td>" for c in COLUMNS)
+        + "</tr>" for r in table)
+    parts = [f"<!doctype html><meta charset='utf-8'><title>{html.escape(title)}</title>"
+             f"<style>{STYLE}</style><h1>{html.escape(title)}</h1>",
+             "<p>ratio = RMSE of the band-limited shader / RMSE of 16 spp, against the "
+             "2048-sample ground truth (ours: RMSE over pixels, channels and the 5 training "
+             "views; the paper: mean per-pixel RGB L2). speedup = kernel time of 16 spp / "
+             "band-limited, measured in the same run (ours: OpenCL profiling on the CPU; the "
+             "paper: an NVIDIA GPU). held-out: the same ratio on views the search never saw. "
+             "Also as <a href='summary.csv'>CSV</a> and <a href='summary.md'>Markdown</a>.</p>",
+             f"<table><tr>{head}</tr>{body}</table>"]
+    if table:
+        parts.append(img_tag(plots.ratios(table, "L2 ratio against 16 spp"), "ratios",
+                             pixelated=False))
+    parts += _first_views(out, table)
+    path = out / "index.html"
+    write_text(path, "\n".join(parts))
+    return path

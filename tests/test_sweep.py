@@ -1,0 +1,289 @@
+"""Sweep runner: skip, retry, crash safety under SIGKILL and Ctrl-C, and the Dask backends.
+
+Every run must leave job directories byte-identical to one uninterrupted local run. Processes
+started here are stopped here; the network is 127.0.0.1 only, and every wait is bounded.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import sweep_jobs
+
+from clbl.experiments.sweep import collect, run_sweep
+
+TESTS = Path(__file__).resolve().parent
+JOB = sweep_jobs.JOB_FN
+ALL_IDS = [job_id for job_id, _ in sweep_jobs.jobs()]
+
+
+def _require_distributed():
+    if os.environ.get("CI", "").lower() == "true":
+        import distributed  # part of the test extra: in CI its absence is a failure, not a skip
+
+        return distributed
+    return pytest.importorskip("distributed")
+
+
+def _tree(out: Path) -> dict[str, bytes]:
+    """Every file under OUT/jobs (debris included), by relative path."""
+    jobs = out / "jobs"
+    return {str(p.relative_to(jobs)): p.read_bytes() for p in sorted(jobs.rglob("*")) if p.is_file()}
+
+
+def _wait(predicate, timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(0.02)
+
+
+def _done_ids(out: Path) -> set[str]:
+    return {p.parent.name for p in (out / "jobs").glob("*/DONE")}
+
+
+def _group_alive(pgid: int) -> bool:
+    """Whether any non-zombie process is left in the group (PID 1 here may not reap)."""
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            return True
+    return False
+
+
+@pytest.fixture
+def job_env(tmp_path, monkeypatch):
+    """Children import sweep_jobs and count executions in a file; returns the counts."""
+    counter = tmp_path / "counter.txt"
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")]))
+    monkeypatch.setenv(sweep_jobs.COUNTER_ENV, str(counter))
+    return lambda: sorted(int(x) for x in counter.read_text().split()) if counter.exists() else []
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> dict[str, bytes]:
+    out = tmp_path_factory.mktemp("reference")
+    summary = run_sweep(sweep_jobs.jobs(), out, JOB, progress=False)
+    assert summary.done == 8
+    return _tree(out)
+
+
+def test_local_sweep_then_rerun_skips_everything(tmp_path, job_env, reference):
+    summary = run_sweep(sweep_jobs.jobs(), tmp_path, JOB, progress=True)
+    assert (summary.done, summary.skipped, summary.failed) == (8, 0, 0)
+    assert _tree(tmp_path) == reference
+    assert collect(tmp_path) == summary.results
+    assert collect(tmp_path)["j003"] == {"x": 3, "sum": 704, "mean": 704 / 12, "max": 154}
+    mtimes = {p: p.stat().st_mtime_ns for p in (tmp_path / "jobs").rglob("*")}
+
+    again = run_sweep(sweep_jobs.jobs(), tmp_path, JOB, progress=False)
+    assert (again.done, again.skipped) == (0, 8)
+    assert again.results == summary.results
+    assert job_env() == list(range(8))  # nothing ran twice
+    assert {p: p.stat().st_mtime_ns for p in (tmp_path / "jobs").rglob("*")} == mtimes
+    saved = json.loads((tmp_path / "sweep.json").read_text())
+    assert saved["counts"]["skipped"] == 8 and [j["job_id"] for j in saved["jobs"]] == ALL_IDS
+
+
+def test_failed_job_is_recorded_and_retried(tmp_path, job_env, monkeypatch):
+    monkeypatch.setenv(sweep_jobs.BREAK_ENV, "1")
+    jobs = sweep_jobs.jobs(fail=(3,))
+    summary = run_sweep(jobs, tmp_path, JOB, progress=False)
+    assert (summary.done, summary.failed) == (7, 1)
+    failed = json.loads((tmp_path / "jobs/j003/FAILED.json").read_text())
+    assert failed["type"] == "builtins.ValueError" and failed["message"] == "job x=3 broke on purpose"
+    assert "fast_job" in failed["traceback"] and summary.jobs["j003"].error == {
+        k: failed[k] for k in ("type", "message", "traceback")}
+    assert not (tmp_path / "jobs/j003/DONE").exists()
+    assert (tmp_path / "jobs/j003/values.txt").exists()  # partial outputs kept for inspection
+    assert sorted(collect(tmp_path)) == [i for i in ALL_IDS if i != "j003"]
+
+    kept = run_sweep(jobs, tmp_path, JOB, progress=False, retry_failed=False)
+    assert (kept.skipped, kept.failed, kept.done) == (7, 1, 0)
+    assert kept.jobs["j003"].error["message"] == "job x=3 broke on purpose"
+
+    monkeypatch.delenv(sweep_jobs.BREAK_ENV)
+    retried = run_sweep(jobs, tmp_path, JOB, progress=False)
+    assert (retried.done, retried.skipped, retried.failed) == (1, 7, 0)
+    assert not (tmp_path / "jobs/j003/FAILED.json").exists()
+    assert job_env() == sorted([*range(8), 3])
+
+
+def test_lost_worker_is_recorded_and_retried(tmp_path, job_env, monkeypatch):
+    monkeypatch.setenv(sweep_jobs.BREAK_ENV, "crash")
+    jobs = sweep_jobs.jobs(4, fail=(1,))
+    summary = run_sweep(jobs, tmp_path, JOB, progress=False)
+    assert summary.failed >= 1 and summary.done + summary.failed == 4
+    failed = json.loads((tmp_path / "jobs/j001/FAILED.json").read_text())
+    assert failed["type"].endswith("BrokenProcessPool")
+    monkeypatch.delenv(sweep_jobs.BREAK_ENV)
+    retried = run_sweep(jobs, tmp_path, JOB, progress=False)
+    assert (retried.done, retried.skipped) == (summary.failed, summary.done)
+    assert sorted(collect(tmp_path)) == ALL_IDS[:4]
+
+
+def test_uncommitted_dirs_are_not_finished_and_are_replaced(tmp_path, reference):
+    (tmp_path / "jobs/j001").mkdir(parents=True)  # killed between commit and the DONE marker
+    (tmp_path / "jobs/j001/result.json").write_text('{"bogus": true}\n')
+    (tmp_path / "jobs/.j002.tmp-abc").mkdir()  # killed mid-job
+    assert collect(tmp_path) == {}
+    run_sweep(sweep_jobs.jobs(), tmp_path, JOB, progress=False)
+    assert _tree(tmp_path) == reference
+
+
+def test_bad_input_is_refused(tmp_path):
+    run_sweep(sweep_jobs.jobs(1), tmp_path, JOB, progress=False)
+    with pytest.raises(ValueError, match="different config"):
+        run_sweep([("j000", {"x": 5, "n": 12})], tmp_path, JOB, progress=False)
+    for jobs in ([("../up", {})], [(".hidden", {})], [("a", {}), ("a", {})], [("a", {"f": len})]):
+        with pytest.raises(ValueError):
+            run_sweep(jobs, tmp_path, JOB, progress=False)
+    with pytest.raises(ValueError, match="module:function"):
+        run_sweep(sweep_jobs.jobs(1), tmp_path, "sweep_jobs.fast_job", progress=False)
+
+
+def _start_sweep(out: Path, sleep: float) -> subprocess.Popen:
+    code = ("import sys, sweep_jobs; from clbl.experiments.sweep import run_sweep; "
+            "run_sweep(sweep_jobs.jobs(), sys.argv[1], sweep_jobs.JOB_FN, workers=2, progress=False)")
+    env = {**os.environ, sweep_jobs.SLEEP_ENV: str(sleep)}
+    env.pop(sweep_jobs.COUNTER_ENV)
+    return subprocess.Popen([sys.executable, "-c", code, str(out)], env=env,
+                            start_new_session=True, stderr=subprocess.PIPE)
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=10)
+    _wait(lambda: not _group_alive(proc.pid), 10, "killed processes to exit")
+
+
+def _interrupt(out: Path, sig: int) -> tuple[set[str], int, bytes]:
+    """Run the sweep in its own process group, send ``sig`` to the group partway."""
+    proc = _start_sweep(out, sleep=0.4)
+    try:
+        _wait(lambda: len(_done_ids(out)) >= 2, 60, "two finished jobs")
+        assert proc.poll() is None
+        os.killpg(proc.pid, sig)
+        _, stderr = proc.communicate(timeout=30)
+        _wait(lambda: not _group_alive(proc.pid), 30, "the sweep's processes to exit")
+    finally:
+        if proc.poll() is None or _group_alive(proc.pid):
+            _kill_group(proc)
+        proc.stderr.close()
+    done = _done_ids(out)
+    assert 2 <= len(done) < 8
+    assert set(collect(out)) == done
+    return done, proc.returncode, stderr
+
+
+def _resume_matches(out: Path, done: set[str], counts, reference) -> None:
+    summary = run_sweep(sweep_jobs.jobs(), out, JOB, progress=False)
+    assert (summary.skipped, summary.done) == (len(done), 8 - len(done))
+    assert not [p for p in (out / "jobs").iterdir() if p.name.startswith(".")]
+    assert _tree(out) == reference  # each job once, byte for byte as uninterrupted
+    assert counts() == sorted(int(i[1:]) for i in set(ALL_IDS) - done)
+
+
+def test_sigkill_mid_sweep_then_resume(tmp_path, job_env, reference):
+    done, returncode, _ = _interrupt(tmp_path, signal.SIGKILL)
+    assert returncode == -signal.SIGKILL
+    todo = sorted(set(ALL_IDS) - done)
+    (tmp_path / "jobs" / todo[0]).mkdir(exist_ok=True)  # as if killed before DONE was written
+    (tmp_path / "jobs" / todo[0] / "result.json").write_text('{"bogus": true}\n')
+    assert set(collect(tmp_path)) == done
+    _resume_matches(tmp_path, done, job_env, reference)
+
+
+def test_ctrl_c_cancels_pending_and_keeps_finished(tmp_path, job_env, reference):
+    done, returncode, stderr = _interrupt(tmp_path, signal.SIGINT)
+    assert returncode == -signal.SIGINT and stderr.rstrip().endswith(b"KeyboardInterrupt")
+    saved = {j["job_id"]: j["status"] for j in json.loads((tmp_path / "sweep.json").read_text())["jobs"]}
+    assert {i for i, s in saved.items() if s == "done"} == done
+    assert {i for i, s in saved.items() if s == "cancelled"} == set(ALL_IDS) - done
+    _resume_matches(tmp_path, done, job_env, reference)
+
+
+def test_dask_local_cluster_matches_local_run(tmp_path, job_env, reference):
+    distributed = _require_distributed()
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        summary = run_sweep(sweep_jobs.jobs(), tmp_path / "a", JOB, scheduler=cluster, progress=False)
+        with distributed.Client(cluster, set_as_default=False) as client:
+            run_sweep(sweep_jobs.jobs(), tmp_path / "b", JOB, scheduler=client, progress=False)
+            assert client.status == "running"  # a client we were given stays open
+    assert summary.done == 8
+    assert _tree(tmp_path / "a") == _tree(tmp_path / "b") == reference
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _port_open(port: int) -> bool:
+    with socket.socket() as s:
+        s.settimeout(0.5)
+        return s.connect_ex(("127.0.0.1", port)) == 0
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    """SIGTERM for a clean shutdown; SIGKILL for whatever of its group is left after 15 s."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGTERM)
+    try:
+        proc.wait(timeout=15)
+        _wait(lambda: not _group_alive(proc.pid), 15, "the group to exit")
+    except (subprocess.TimeoutExpired, TimeoutError):
+        _kill_group(proc)
+
+
+@pytest.fixture
+def dask_cli(tmp_path, job_env):
+    """A ``dask scheduler`` and a one-process ``dask worker`` on 127.0.0.1; yields the address."""
+    distributed = _require_distributed()
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    dask = [str(Path(sys.executable).with_name("dask"))]
+    if not Path(dask[0]).exists():
+        dask = [sys.executable, "-m", "dask"]
+    commands = [
+        [*dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+        [*dask, "worker", address, "--nworkers", "1", "--nthreads", "1", "--host", "127.0.0.1",
+         "--no-dashboard", "--death-timeout", "60"],
+    ]
+    procs = []
+    try:
+        for command in commands:
+            with open(tmp_path / f"{command[len(dask)]}.log", "wb") as log:
+                procs.append(subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
+                                              start_new_session=True))
+            if len(procs) == 1:
+                _wait(lambda: _port_open(port) or procs[0].poll() is not None, 60, "the scheduler")
+                assert procs[0].poll() is None, (tmp_path / "scheduler.log").read_text()
+        with distributed.Client(address, timeout=30, set_as_default=False) as client:
+            client.wait_for_workers(1, timeout=60)
+        yield address
+    finally:
+        for proc in reversed(procs):
+            _stop(proc)
+
+
+def test_dask_cli_cluster_matches_local_run(tmp_path, dask_cli, reference):
+    summary = run_sweep(sweep_jobs.jobs(), tmp_path / "out", JOB, scheduler=dask_cli, progress=False)
+    assert (summary.done, summary.failed) == (8, 0)
+    assert _tree(tmp_path / "out") == reference
