@@ -9,11 +9,9 @@ glslang-tools): these tests fail, never skip, when they are missing.
 from __future__ import annotations
 
 import functools
-import json
 import shutil
 from pathlib import Path
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
 
