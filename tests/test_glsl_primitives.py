@@ -27,13 +27,8 @@ ALL = list(PRIMITIVES.values())
 IDS = list(PRIMITIVES)
 
 # the grids of tests/test_primitives.py (X, WIDTHS + SWITCHES, w = 0; fract out to |x| = 200)
-SQRT3, SQRT6 = math.sqrt(3.0), math.sqrt(6.0)
-POWERS = range(9)
-WIDTHS = [1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0]
-SWITCHES = [0.2499, 0.2501, 1 / SQRT6 - 1e-4, 1 / SQRT6 + 1e-4, 1 / SQRT3 - 1e-4,
-            1 / SQRT3 + 1e-4, 0.9999, 1.0001]
-X = np.unique(np.concatenate([np.linspace(-3.7, 3.7, 149), np.arange(-3.5, 3.6, 0.5),
-                              [-1e-3, -1e-5, 1e-5, 1e-3, 0.999, 1.001]]))
+from test_primitives import POWERS, SWITCHES, WIDTHS, X  # noqa: E402
+
 X_FRACT = np.concatenate([X, np.linspace(-200, 200, 2001), np.arange(-200.0, 201.0, 0.5)])
 W_GRID = np.array([0.0] + WIDTHS + SWITCHES)
 

@@ -15,6 +15,19 @@ UNARY_PREC = 14
 ATOM_PREC = 16
 
 
+def float_text(value: float) -> str:
+    """The shortest decimal text that reads back as the same float32 (finite values);
+    each target adds its suffix and spells infinities and NaN its own way."""
+    import numpy as np
+
+    v = np.float32(value)
+    text = np.format_float_scientific(v, unique=True, trim="0") if v != 0 and not (
+        1e-4 <= abs(v) < 1e7) else np.format_float_positional(v, unique=True, trim="0")
+    if "." not in text and "e" not in text:
+        text += ".0"
+    return text.replace(".e", ".0e")
+
+
 class CExpr:
     """Base of C expressions."""
 

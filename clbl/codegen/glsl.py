@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import CCall, CCond, CExpr, CLit, CName, fmt, fmt_decl
+from clbl.codegen.ctree import CCall, CCond, CExpr, CLit, CName, float_text, fmt, fmt_decl
 from clbl.codegen.lower import _C_OPS, lower
 from clbl.ir import nodes as N
 from clbl.ir.mapper import walk
@@ -40,16 +40,13 @@ INPUT_TYPES = {"uv": "vec2", "sigma": "vec2", "position": "vec3", "normal": "vec
 
 
 def float_literal(value: float) -> str:
+    """A float literal in GLSL (330 and ES 300: no suffix, no INFINITY macro)."""
     v = np.float32(value)
     if math.isnan(v):
         return "uintBitsToFloat(0x7fc00000u)"
     if math.isinf(v):
         return "uintBitsToFloat(0x7f800000u)" if v > 0 else "uintBitsToFloat(0xff800000u)"
-    text = np.format_float_scientific(v, unique=True, trim="0") if v != 0 and not (
-        1e-4 <= abs(v) < 1e7) else np.format_float_positional(v, unique=True, trim="0")
-    if "." not in text and "e" not in text:
-        text += ".0"
-    return text.replace(".e", ".0e")
+    return float_text(v)
 
 
 class GLSLTarget:

@@ -17,7 +17,7 @@ from importlib import resources
 import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import CCall, CCast, CExpr, CLit, CName, fmt, fmt_decl
+from clbl.codegen.ctree import CCall, CCast, CExpr, CLit, CName, float_text, fmt, fmt_decl
 from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
 from clbl.lang import types as T
@@ -45,17 +45,13 @@ assert set(OPENCL_NAMES) == set(BUILTINS)
 
 
 def float_literal(value: float) -> str:
-    """Shortest text that parses back to the same float32."""
+    """A float32 literal in OpenCL C."""
     v = np.float32(value)
     if math.isnan(v):
         return "NAN"
     if math.isinf(v):
         return "INFINITY" if v > 0 else "(-INFINITY)"
-    text = np.format_float_scientific(v, unique=True, trim="0") if v != 0 and not (
-        1e-4 <= abs(v) < 1e7) else np.format_float_positional(v, unique=True, trim="0")
-    if "." not in text and "e" not in text:
-        text += ".0"
-    return text.replace(".e", ".0e") + "f"
+    return float_text(v) + "f"
 
 
 class OpenCLTarget:

@@ -4,30 +4,14 @@ Pareto plots — one self-contained HTML file."""
 
 from __future__ import annotations
 
-import base64
 import html
 from pathlib import Path
 
 from clbl.report import plots
+from clbl.report.html import STYLE, img_tag
 from clbl.report.outputs import write_text
 
-STYLE = """
-body { font: 14px/1.4 system-ui, sans-serif; margin: 2em; color: #222; }
-table { border-collapse: collapse; margin: 1em 0; }
-td, th { border: 1px solid #ccc; padding: 4px 8px; text-align: right; }
-th { background: #f4f4f4; }
-figure { display: inline-block; margin: 4px; text-align: center; }
-figure img.px { width: 176px; height: 176px; image-rendering: pixelated; display: block; }
-figcaption { font-size: 12px; }
-"""
 METHODS = ("truth", "1spp", "16spp", "replace_all", "searched", "bl", "bl_gl")
-
-
-def img_tag(data: bytes, caption: str, pixelated: bool = True) -> str:
-    src = base64.b64encode(data).decode()
-    cls = ' class="px"' if pixelated else ""
-    return (f'<figure><img{cls} src="data:image/png;base64,{src}" alt="{html.escape(caption)}">'
-            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
 
 def error_table(data: dict) -> str:

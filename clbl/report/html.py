@@ -8,21 +8,27 @@ from pathlib import Path
 
 from clbl.protocol import Evaluation
 
-_STYLE = """
+STYLE = """
 body { font: 14px/1.4 system-ui, sans-serif; margin: 2em; color: #222; }
 table { border-collapse: collapse; margin: 1em 0; }
 td, th { border: 1px solid #ccc; padding: 4px 8px; text-align: right; }
 th { background: #f4f4f4; }
 figure { display: inline-block; margin: 4px; text-align: center; }
-figure img { width: 256px; height: 256px; image-rendering: pixelated; display: block; }
+figure img.px { width: 176px; height: 176px; image-rendering: pixelated; display: block; }
 figcaption { font-size: 12px; }
 """
 
 
-def _img(path: Path, caption: str) -> str:
-    data = base64.b64encode(Path(path).read_bytes()).decode()
-    return (f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(caption)}">'
+def img_tag(data: bytes, caption: str, pixelated: bool = True) -> str:
+    """An embedded PNG with a caption (reports open from disk, self-contained)."""
+    src = base64.b64encode(data).decode()
+    cls = ' class="px"' if pixelated else ""
+    return (f'<figure><img{cls} src="data:image/png;base64,{src}" alt="{html.escape(caption)}">'
             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+
+
+def _img(path: Path, caption: str) -> str:
+    return img_tag(Path(path).read_bytes(), caption)
 
 
 def summary_table(evals: list[Evaluation]) -> str:
@@ -42,7 +48,7 @@ def summary_table(evals: list[Evaluation]) -> str:
 def write_report(evals: list[Evaluation], images: dict[str, dict], out: Path, title: str) -> Path:
     """``images``: shader → (view → method → PNG path), as written by write_images."""
     parts = [f"<!doctype html><meta charset='utf-8'><title>{html.escape(title)}</title>",
-             f"<style>{_STYLE}</style><h1>{html.escape(title)}</h1>",
+             f"<style>{STYLE}</style><h1>{html.escape(title)}</h1>",
              "<p>RMSE over pixels, channels and views against the 2048-sample ground truth "
              "(values clamped to [0, 1]). Heatmaps show per-pixel error (inferno, 0 to 0.5). "
              "Times are OpenCL kernel times (profiling events, median of repeats) on "

@@ -10,7 +10,7 @@ from importlib import resources
 from pathlib import Path
 
 from clbl.report import plots
-from clbl.report.experiment import STYLE, img_tag
+from clbl.report.html import STYLE, img_tag
 from clbl.report.outputs import write_text
 
 COLUMNS = ["job", "shader", "kernel", "seed", "rmse_1spp", "rmse_16spp", "rmse_bl",
