@@ -150,3 +150,21 @@ def test_error_cost_objective_gives_a_pareto_front():
     costs = [p["cost"] for p in r.pareto]
     errors = [p["error"] for p in r.pareto]
     assert costs == sorted(costs) and errors == sorted(errors, reverse=True)
+
+
+def test_interrupt_during_the_ga_still_gives_a_result(monkeypatch):
+    from clbl.ga import search as search_module
+
+    real = search_module.genetic_search
+
+    def interrupted(*args, **kwargs):
+        state = real(*args, **kwargs)
+        state.interrupted = True  # as if Ctrl-C arrived after the first batch
+        return state
+
+    monkeypatch.setattr(search_module, "genetic_search", interrupted)
+    quick = dataclasses.replace(preset("quick"), fit_restarts=1, fit_evals=5)
+    r = run_search(load("shaders/pulse.glsl"), quick, seed=0, kernel="box",
+                   show_progress=False, size=32)
+    assert r.interrupted and r.chosen is not None
+    assert r.training.rmse["bl"] == pytest.approx(r.training.rmse["searched"], rel=1e-3)

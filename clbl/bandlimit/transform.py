@@ -159,7 +159,7 @@ def specialize(root: N.Expr, genome, sw: Switchable, params, kernel: str) -> Tra
     no dead branches), their fitted width coefficients baked in as constants."""
     chosen = [site for site, bit in zip(sw.sites, genome) if bit]
     coefficients = {site: list(params[sw.slots[site]: sw.slots[site] +
-                                      3 * _components(root, site)]) for site in chosen}
+                                      3 * components(root, site)]) for site in chosen}
     return fitted(root, chosen, kernel, coefficients)
 
 
@@ -180,7 +180,7 @@ def _linear_slots(root, chosen, kernel):
     return dict(model.slots)
 
 
-def _components(root: N.Expr, site: int) -> int:
+def components(root: N.Expr, site: int) -> int:
     """Width components of a site: those of the argument its rule measures."""
     from clbl.lang import types as T
 
@@ -213,8 +213,8 @@ def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
         arg = RULES[e.fn].argument(e.args) if isinstance(e, N.Call) else (
             e.args[0] if e.op == "mul" else B.sub(*e.args))
         w = np.asarray(evaluate_ir(model.width(site, arg), inputs), np.float64).reshape(3, -1)
-        if w.shape[1] == 1 and _components(root, site) > 1:
-            w = np.repeat(w, _components(root, site), axis=1)
+        if w.shape[1] == 1 and components(root, site) > 1:
+            w = np.repeat(w, components(root, site), axis=1)
         for i in range(w.shape[1]):
             base = sw.slots[site] + 3 * i
             values[base: base + 3] = [w[0, i], w[1, i] - w[0, i], w[2, i] - w[0, i]]

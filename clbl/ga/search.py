@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from clbl.bandlimit.transform import bandlimit, specialize
+from clbl.bandlimit.transform import bandlimit, components, specialize
 from clbl.codegen.opencl import shade_function
 from clbl.ga.algorithm import genetic_search
-from clbl.ga.fit import fit_widths
+from clbl.ga.fit import FitResult, fit_widths
 from clbl.ga.population import PopulationEvaluator
 from clbl.ga.presets import Preset
 from clbl.protocol import Evaluation, Protocol, evaluate
@@ -107,12 +107,19 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
         fits.append((fit.error, genome, fit))
         interrupted = fit.interrupted
     fit_s = time.perf_counter() - started - ga_s
+    if not fits:  # interrupted before fitting: the best genome with dataflow widths
+        genome = ranked[0]
+        x0 = np.array(ev.default_coefficients, np.float64)
+        e = state.fitness[genome]
+        fits.append((e, genome, FitResult(x0, e, e, 0, True)))
     error, genome, fit = min(fits, key=lambda t: (t[0], t[1]))
     final = specialize(shader.root, genome, ev.sw, fit.coefficients, kernel)
     chosen = [s for s, b in zip(ev.sw.sites, genome) if b]
-    coefficients = {s: [float(v) for v in fit.coefficients[ev.sw.slots[s]:
-                                                           ev.sw.slots[s] + 3 * _n(shader, s)]]
-                    for s in chosen}
+    coefficients = {}
+    for s in chosen:
+        base = ev.sw.slots[s]
+        block = fit.coefficients[base: base + 3 * components(shader.root, s)]
+        coefficients[s] = [float(v) for v in block]
     variants = {
         "replace_all": ShaderProgram(bandlimit(shader.root, "all", kernel).root),
         "searched": ShaderProgram(bandlimit(shader.root, chosen, kernel).root),
@@ -138,19 +145,11 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
                         training, heldout, final.root, state.log, stats, pareto, interrupted)
 
 
-def _n(shader, site) -> int:
-    from clbl.bandlimit.transform import _components
-
-    return _components(shader.root, site)
-
-
 def _free(ev: PopulationEvaluator, genome, root) -> np.ndarray:
     """Indices of the coefficients that matter for ``genome`` (its replaced nodes)."""
-    from clbl.bandlimit.transform import _components
-
     idx = []
     for site, bit in zip(ev.sw.sites, genome):
         if bit:
             base = ev.sw.slots[site]
-            idx += range(base, base + 3 * _components(root, site))
+            idx += range(base, base + 3 * components(root, site))
     return np.array(idx, dtype=int)
