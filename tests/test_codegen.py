@@ -580,8 +580,10 @@ def test_1spp_render_of_example_shaders_matches_interpreter_on_device_uv():
         for v, view in enumerate(RENDER_VIEWS):
             _, hit = _interp_at_pixel_centres(UV_PROBE, view)
             expected = evaluate(_shader(source).checked, {"uv": device_uv[v][hit]})
-            np.testing.assert_allclose(image[v][hit][:, 0], expected, rtol=RTOL, atol=ATOL,
-                                       err_msg=f"{path.stem} {view.name}")
+            got = image[v][hit]  # (n, C): grey shaders have one channel, RGB ones three
+            np.testing.assert_allclose(got.reshape(len(got), -1),
+                                       np.asarray(expected).reshape(len(got), -1), rtol=RTOL,
+                                       atol=ATOL, err_msg=f"{path.stem} {view.name}")
             assert (image[v][~hit] == 0).all()
 
 

@@ -16,7 +16,8 @@ from clbl.ga.presets import PRESETS
 from clbl.scene import FOOTPRINT_CONVENTIONS, VIEW_SETS
 
 ROOT = Path(__file__).resolve().parents[1]
-PAPER = ["checker", "pulse", "ridges", "circles1"]
+PAPER = ["step", "checker", "pulse", "ridges", "circles1", "circles2"]  # configs/paper.yaml
+DEMO = ["checker", "pulse", "ridges", "circles1"]  # configs/demo.yaml
 
 
 # ---------------------------------------------------------------- shipped configs
@@ -30,10 +31,11 @@ def test_paper_experiment_loads(name):
     assert config.scene == ExperimentConfig(shader=config.shader).scene  # defaults
 
 
-@pytest.mark.parametrize("sweep, preset", [("paper", "paper"), ("demo", "quick")])
-def test_shipped_sweeps_expand(sweep, preset):
+@pytest.mark.parametrize("sweep, preset, names", [("paper", "paper", PAPER),
+                                                  ("demo", "quick", DEMO)])
+def test_shipped_sweeps_expand(sweep, preset, names):
     jobs = expand(load_sweep(ROOT / "configs" / f"{sweep}.yaml"))
-    assert [job_id for job_id, _ in jobs] == PAPER
+    assert [job_id for job_id, _ in jobs] == names
     for job_id, data in jobs:
         assert json.loads(json.dumps(data)) == data  # plain JSON
         assert Path(data["shader"]).is_absolute() and Path(data["shader"]).is_file()

@@ -12,6 +12,7 @@ import functools
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -22,18 +23,21 @@ from clbl.export.gl import GLRenderer
 from clbl.export.validate import ExportError, check, check_all
 from clbl.metrics import rmse
 from clbl.render import ShaderProgram
-from clbl.scene import view_set
+from clbl.scene import camera_params, pixel_centers, scene_inputs, view_set
 from clbl.shader import load
 
 ROOT = Path(__file__).resolve().parent.parent
 SHADERS = sorted(p.stem for p in (ROOT / "shaders").glob("*.glsl"))
 # dFdx/dFdy on a 2x2 quad are one-sided differences of uv at pixel spacing: they
 # differ from the analytic Jacobian by the second derivative of the perspective map
-# (largest towards the horizon) and are constant across each quad.  bench/export.py
+# (largest towards the horizon) and are constant across each quad.  Quads that straddle
+# the horizon differentiate against the sky's placeholder uv and are left out (in an
+# engine the same happens at any silhouette edge).  bench/export.py
 # measured 0.0012-0.0059 RMSE against the OpenCL render at 256x256 (worst: pulse with
 # the box kernel, whose sharp edges are most sensitive to the width); the bound leaves
 # headroom for the coarser 128x128 views used here.
 DERIVATIVE_BOUND = 0.015
+HORIZON_ROWS = 3
 
 
 def test_validator_is_installed():
@@ -76,7 +80,24 @@ def test_gl_render_matches_opencl(gl, views, name):
     analytic = gl.render(root, views, "analytic")
     assert rmse(analytic, opencl) <= 1e-3
     derived = gl.render(root, views, "derivatives")
-    assert rmse(derived, opencl) <= DERIVATIVE_BOUND
+    quads = _full_quads(views)  # a quad straddling the horizon differentiates the sky's uv
+    assert rmse(derived[quads], opencl[quads]) <= DERIVATIVE_BOUND
+
+
+def _full_quads(views) -> np.ndarray:
+    """(V, H, W) mask of the pixels whose 2x2 derivative quad lies wholly on the plane, at
+    least HORIZON_ROWS below the horizon: there uv ~ 1/(y - y_horizon), and a difference over
+    one pixel is no longer close to the derivative (the whole first rows differ for a shader
+    like step, whose edge runs to the horizon)."""
+    masks = []
+    for view in views:
+        x, y = pixel_centers(view.width, view.height)
+        hit = scene_inputs(view.camera, view.width, view.height, x, y)["hit"]
+        y_horizon = camera_params(view.camera, view.width, view.height)[24]
+        hit = (hit & (y >= y_horizon + HORIZON_ROWS)).reshape(view.height, view.width)
+        quad = hit.reshape(view.height // 2, 2, view.width // 2, 2).all(axis=(1, 3))
+        masks.append(np.repeat(np.repeat(quad, 2, axis=0), 2, axis=1))
+    return np.stack(masks)
 
 
 def test_export_cli_from_shader_and_result(tmp_path):

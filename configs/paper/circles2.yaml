@@ -1,0 +1,9 @@
+# circles2: overlapping coloured discs, the top-most of the 3x3 neighbouring cells (10 candidates).
+# One of Dorn et al. 2015's shaders, searched with the paper's budget; every key
+# not given here takes clbl's default (scene size 256, the paper and heldout
+# view sets, sigma_px 0.5, 2048 spp ground truth).
+shader: ../../shaders/circles2.glsl  # relative to this file
+search:
+  preset: paper   # population 200, 20 generations, 10 restarts (clbl.ga.presets)
+  kernel: tent    # gauss, box or tent (clbl.bandlimit.primitives.KERNELS)
+  seed: 0
