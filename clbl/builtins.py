@@ -2,13 +2,14 @@
 
 A :class:`Builtin` gives the name, the accepted signatures, the numpy
 reference (float32, elementwise with broadcasting; the geometric functions
-take arrays whose last axis is the vector component) and whether the builtin
+and the ``vector_args`` noise functions take arrays whose last axis is the vector
+component) and whether the builtin
 is a *candidate* for band-limiting.  The OpenCL name table
 (:mod:`clbl.codegen.opencl`), and later the rule table and the GLSL table, are
 keyed by :data:`BUILTINS`; tests assert the key sets agree.
 
 Signature letters: ``G`` genType (float, vec2..4), ``F`` float, ``g`` genType
-or float (a float is broadcast), ``V`` vec3, ``I`` int is also accepted where
+or float (a float is broadcast), ``V`` vec3, ``P`` vec2 (a point), ``I`` int is also accepted where
 the entry says so (abs, sign, min, max, clamp on int scalars).
 """
 
@@ -18,6 +19,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+
+from clbl import noise
 
 f32 = np.float32
 
@@ -91,6 +94,7 @@ class Builtin:
     candidate: bool = False  # has a band-limited rule (non-linear, data-dependent)
     ints: bool = False  # also defined on int scalars, returning int
     geometric: bool = False  # reduces over vector components (length, dot, ...)
+    vector_args: bool = False  # one scalar call on all components (noise), not componentwise
     doc: str = ""
 
 
@@ -134,6 +138,10 @@ _DECLS = [
     _b("dot", "GG->F", _dot, geometric=True),
     _b("normalize", "G->G", _normalize, geometric=True),
     _b("cross", "VV->V", _cross, geometric=True),
+    _b("pnoise", "P->F", noise.pnoise, candidate=True, vector_args=True,
+       doc="improved Perlin noise (2002) in 2-D, about [-1, 1], mean 0"),
+    _b("gabor", "PFF->F", noise.gabor, candidate=True, vector_args=True,
+       doc="Gabor noise gabor(p, frequency, orientation), unit variance"),
 ]
 
 BUILTINS: dict[str, Builtin] = {b.name: b for b in _DECLS}

@@ -43,10 +43,14 @@ CASES = {
     "sq": ((), lambda x: x * x),
 }
 WIDTHS = (1e-3, 0.01, 0.05, 0.2, 0.6, 2.0)
+# Rules whose width argument is a vec2 (noise): their quadrature tests are 2-D convolutions
+# and live in tests/test_noise.py (test_gabor_rule_matches_brute_force, test_pnoise_rule_*).
+NOISE_RULES = {"pnoise", "gabor"}
 
 
 def test_every_rule_has_a_quadrature_case():
-    assert set(CASES) == set(RULES)
+    assert set(CASES) | NOISE_RULES == set(RULES)
+    assert not set(CASES) & NOISE_RULES
 
 
 def test_rules_cover_the_candidate_builtins():
@@ -82,7 +86,7 @@ def _rule_ir(name, kernel):
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
-@pytest.mark.parametrize("name", sorted(RULES))
+@pytest.mark.parametrize("name", sorted(set(RULES) - NOISE_RULES))
 def test_rule_matches_brute_force_convolution(name, kernel):
     _, f = CASES[name]
     root = _rule_ir(name, kernel)

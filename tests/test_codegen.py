@@ -252,10 +252,12 @@ vec3 shade(vec2 uv, vec3 position, vec3 normal, vec3 light_dir, vec3 view_dir, f
         float spec = pow(max(dot(normal, h3), 0.0), 8.0);
         return vec3(diff, spec, time * 0.1) + position * 0.01;
     }
+    if (k == 29) return vec3(pnoise(uv * 3.0 + vec2(x, 0.5)), gabor(uv * 2.0, 1.0 + ft, y),
+                             gabor(vec2(x, y), 3.0, 0.25) * pnoise(position.xy));
     return vec3(-1.0, time, 0.0);
 }
 """
-SINK_CASES = 30  # cases 0..28 plus the fall-through return
+SINK_CASES = 31  # cases 0..29 plus the fall-through return
 SINK_PER_CASE = 2048
 
 

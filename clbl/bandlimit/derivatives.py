@@ -90,7 +90,40 @@ def _d_smoothstep(a, d):
     return B.mul(slope, d[2])
 
 
+FD_STEP = 1e-3
+
+
+def _d_noise(fn):
+    """Noise: central finite differences in IR, (f(.. + h ..) − f(.. − h ..)) / 2h per argument
+    component (h = 1e-3), chained with that component's derivative.  Good enough for a
+    footprint width (only its magnitude matters) and far cheaper than mirroring the hash
+    lookups in a derivative; the features of both noises are ~0.15 units, ≫ h."""
+
+    def rule(a, d):
+        total = None
+        for i, (arg, da) in enumerate(zip(a, d)):
+            for c in range(T.size(arg.ty)):
+                dc = B.component(da, c) if T.size(da.ty) > 1 else da
+                if B.is_zero(dc):
+                    continue
+                shifted = [_shift(arg, c, sign * FD_STEP) for sign in (1.0, -1.0)]
+                ends = [B.call(fn, *a[:i], x, *a[i + 1:], ty="float") for x in shifted]
+                term = B.mul(B.mul(B.sub(*ends), B.f(0.5 / FD_STEP)), dc)
+                total = term if total is None else B.add(total, term)
+        return B.ZERO if total is None else total
+
+    return rule
+
+
+def _shift(e, c, h):
+    if T.size(e.ty) == 1:
+        return B.add(e, B.f(h))
+    step = [B.f(h if j == c else 0.0) for j in range(T.size(e.ty))]
+    return B.add(e, N.Construct(e.ty, tuple(step)))
+
+
 DERIVATIVES = {
+    "pnoise": _d_noise("pnoise"), "gabor": _d_noise("gabor"),
     "abs": _chain(lambda x: B.call("sign", x)),
     "sign": _zero, "floor": _zero, "ceil": _zero, "trunc": _zero, "step": _zero,
     "fract": lambda a, d: d[0],

@@ -23,15 +23,19 @@ COMMON_GLSL = "bl_common.glsl"
 def _prim(p: str | Primitive) -> Primitive:
     if isinstance(p, Primitive):
         return p
+    from clbl.bandlimit.noise import NOISE_PRIMITIVES
+
     try:
-        return PRIMITIVES[p]
+        return PRIMITIVES[p] if p in PRIMITIVES else NOISE_PRIMITIVES[p]
     except KeyError:
         raise ValueError(f"no band-limited primitive {p!r}; known: {', '.join(PRIMITIVES)}") from None
 
 
 def glsl_name(prim_name: str | Primitive) -> str:
-    """The GLSL function of a primitive: ``"fract_box"`` → ``"clbl_bl_fract_box"``."""
-    return f"clbl_bl_{_prim(prim_name).name}"
+    """The GLSL function of a primitive: ``"fract_box"`` → ``"clbl_bl_fract_box"``
+    (noise primitives: one function for every kernel, ``clbl_bl_gabor``, in noise.glsl)."""
+    p = _prim(prim_name)
+    return p.cl_name if p.vector_args else f"clbl_bl_{p.name}"
 
 
 def glsl_file(prim_name: str | Primitive) -> str:

@@ -69,6 +69,7 @@ class Primitive:
     tolerance: float = 1e-4
     note: str = ""
     relative: bool = False  # tolerance is relative to max(1, |f̂|) (exp, pown)
+    vector_args: bool = False  # scalar (x, w); the noise primitives (bandlimit/noise.py) take vec2s
 
 
 def half_width(w, kernel: str):

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
+from clbl.bandlimit.noise import NOISE_PRIMITIVES
 from clbl.bandlimit.primitives import KERNELS, PRIMITIVES
 from clbl.ir import build as B
 from clbl.ir import nodes as N
@@ -181,3 +182,25 @@ def _exp(a, w, o):
 def _sq(a, w, o):
     """x·x ↦ x² + w² (every variance-matched kernel)"""
     return prim("pown", a[0], w, o, N.Const(2, "int"))
+
+
+def noise_prim(fn: str, args: tuple, w: N.Expr, options: Options) -> N.Expr:
+    """The band-limited noise ``fn`` on (p, w_vec2, scalars...): one scalar call, not componentwise."""
+    name = f"{fn}_{options.kernel}"
+    if name not in NOISE_PRIMITIVES:
+        raise KeyError(f"no band-limited primitive {name!r}")
+    p, *rest = args
+    return N.BLCall(name, (p, B.broadcast(w, p.ty), *rest), "float")
+
+
+@rule("pnoise")
+def _pnoise(a, w, o):
+    """pnoise(p) ↦ pnoise(p)·(1 − smoothstep(0.02, 0.65, max(w_s, w_t)))  (approximate: a fade)"""
+    return noise_prim("pnoise", a, w, o)
+
+
+@rule("gabor")
+def _gabor(a, w, o):
+    """gabor(p, F, ω) ↦ Σ of the impulses' Gabor kernels convolved with N(0, diag(w²)), again
+    Gabor kernels (exact; box/tent use that Gaussian form, primitives FALLBACKS)"""
+    return noise_prim("gabor", a, w, o)

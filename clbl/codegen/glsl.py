@@ -29,6 +29,7 @@ GLSL_NAMES = {
     "exp": "exp", "exp2": "exp2", "log": "log", "log2": "log2", "pow": "pow", "sqrt": "sqrt",
     "inversesqrt": "inversesqrt", "radians": "radians", "degrees": "degrees",
     "length": None, "distance": None, "dot": None, "normalize": None, "cross": None,
+    "pnoise": "clbl_pnoise", "gabor": "clbl_gabor",
 }
 assert set(GLSL_NAMES) == set(BUILTINS)
 
@@ -105,10 +106,26 @@ def glsl_function(root: N.Expr, name: str = "shade_bl", inputs: list[str] | None
     return f"{ret} {name}({params})\n{{\n" + "\n".join(body + [f"    return {result};"]) + "\n}\n"
 
 
+def noise_source() -> str:
+    """The permutation table (from clbl.noise) and kernels/glsl/noise.glsl."""
+    from importlib import resources
+
+    from clbl.noise import glsl_table
+
+    text = resources.files("clbl.kernels").joinpath("glsl/noise.glsl").read_text()
+    return glsl_table() + text
+
+
 def library(root: N.Expr, name: str = "shade_bl") -> str:
     """The function plus the band-limited primitives it uses (and nothing else)."""
-    prims = sorted({e.prim for e in walk(root) if isinstance(e, N.BLCall)})
+    from clbl.bandlimit.noise import NOISE_PRIMITIVES
+    from clbl.codegen.opencl import uses_noise
+
+    every = {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
+    prims = sorted(every - set(NOISE_PRIMITIVES))
     parts = [PRELUDE]
+    if uses_noise(root):
+        parts.append(noise_source())
     if prims:
         from clbl.bandlimit.glsl_primitives import glsl_source
 

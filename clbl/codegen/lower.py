@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from clbl.builtins import BUILTINS
 from clbl.codegen.ctree import CBin, CDecl, CExpr, CLit, CName, CUn
 from clbl.ir import nodes as N
 from clbl.ir.mapper import use_counts, walk
@@ -78,7 +79,11 @@ class Lowering:
         return [self.target.param(e.index)]
 
     def map_BLCall(self, e, comps):
+        from clbl.bandlimit.noise import NOISE_PRIMITIVES
+
         args = [comps[id(a)] for a in e.args]
+        if e.prim in NOISE_PRIMITIVES:  # vector arguments: one call on all components
+            return [self.target.call_prim(e.prim, [x for a in args for x in a])]
         n = max(len(a) for a in args)
         return [self.target.call_prim(e.prim, [a[i % len(a)] for a in args]) for i in range(n)]
 
@@ -118,6 +123,8 @@ class Lowering:
         if expand is not None:
             return expand(*args)
         ty = self._scalar_ty(e.ty)
+        if BUILTINS[e.fn].vector_args:  # clbl_pnoise(x, y): all components, one scalar
+            return [self.target.call(e.fn, [x for a in args for x in a], ty)]
         n = max(len(a) for a in args)
         return [self.target.call(e.fn, [a[i % len(a)] for a in args], ty) for i in range(n)]
 

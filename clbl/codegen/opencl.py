@@ -39,7 +39,7 @@ OPENCL_NAMES = {
     "acos": "acos", "atan": "atan", "exp": "exp", "exp2": "exp2", "log": "log", "log2": "log2",
     "pow": "pow", "sqrt": "sqrt", "inversesqrt": "clbl_inversesqrt", "radians": "clbl_radians",
     "degrees": "clbl_degrees", "length": None, "distance": None, "dot": None,
-    "normalize": None, "cross": None,
+    "normalize": None, "cross": None, "pnoise": "clbl_pnoise", "gabor": "clbl_gabor",
 }
 assert set(OPENCL_NAMES) == set(BUILTINS)
 
@@ -90,8 +90,11 @@ class OpenCLTarget:
         return CCast("lanef", CName(f"params[{index}]"))
 
     def call_prim(self, prim: str, args: list[CExpr]) -> CExpr:
+        from clbl.bandlimit.noise import NOISE_PRIMITIVES
         from clbl.bandlimit.primitives import PRIMITIVES
 
+        if prim in NOISE_PRIMITIVES:  # all-float vector arguments
+            return CCall(NOISE_PRIMITIVES[prim].cl_name, tuple(self._lane(a, "float") for a in args))
         p = PRIMITIVES[prim]
         lanes = [self._lane(a, "float") for a in args[:2]]
         return CCall(p.cl_name, tuple(lanes + list(args[2:])))
@@ -155,9 +158,10 @@ def kernel_file(name: str) -> str:
 
 def primitive_files(root: N.Expr) -> list[str]:
     """The band-limited primitive libraries ``root`` uses, shared helpers first."""
+    from clbl.bandlimit.noise import NOISE_PRIMITIVES
     from clbl.ir.mapper import walk
 
-    used = {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
+    used = {e.prim for e in walk(root) if isinstance(e, N.BLCall)} - set(NOISE_PRIMITIVES)
     if not used:
         return []
     from clbl.bandlimit.primitives import PRIMITIVES
@@ -169,6 +173,22 @@ def primitive_files(root: N.Expr) -> list[str]:
     return files
 
 
+def uses_noise(root: N.Expr) -> bool:
+    """Whether ``root`` calls a noise builtin or a band-limited noise primitive."""
+    from clbl.bandlimit.noise import NOISE_PRIMITIVES
+    from clbl.ir.mapper import walk
+
+    return any((isinstance(e, N.Call) and BUILTINS[e.fn].vector_args) or
+               (isinstance(e, N.BLCall) and e.prim in NOISE_PRIMITIVES) for e in walk(root))
+
+
+def noise_source() -> str:
+    """The permutation table (from clbl.noise, its one definition) and noise.cl."""
+    from clbl.noise import opencl_table
+
+    return opencl_table() + kernel_file("noise.cl")
+
+
 def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
     """A complete OpenCL program rendering the shader ``root``; band-limited
     primitive libraries are included only when used."""
@@ -176,6 +196,7 @@ def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
         f"/* clbl codegen v{CODEGEN_VERSION} */",
         lane_header(lanes, T.size(root.ty)),
         kernel_file("prelude.cl"),
+        *([noise_source()] if uses_noise(root) else []),
         *[kernel_file(f) for f in primitive_files(root)],
         kernel_file("scene.cl"),
         "/* ---- generated shader ---- */",

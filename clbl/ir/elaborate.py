@@ -91,7 +91,8 @@ def make_select(cond: N.Expr, then: N.Expr, otherwise: N.Expr) -> N.Expr:
 
 def make_call(fn: str, args: tuple, ty: str, site=None) -> N.Expr:
     builtin = bi.BUILTINS[fn]
-    if all(map(is_const, args)) and not builtin.geometric and ty in ("float", "int"):
+    folds = not (builtin.geometric or builtin.vector_args) and ty in ("float", "int")
+    if folds and all(map(is_const, args)):
         with np.errstate(all="ignore"):
             value = builtin.numpy(*[_NP[a.ty](a.value) for a in args])
         return const(value, ty)

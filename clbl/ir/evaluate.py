@@ -54,8 +54,11 @@ def _eval(e, args, inputs, params, n):
     if isinstance(e, N.Construct):
         return _construct(e, args, n)
     if isinstance(e, N.BLCall):
+        from clbl.bandlimit.noise import NOISE_PRIMITIVES
         from clbl.bandlimit.primitives import PRIMITIVES
 
+        if e.prim in NOISE_PRIMITIVES:  # (p, w, scalars...), vectors whole
+            return np.asarray(NOISE_PRIMITIVES[e.prim].numpy(*args), np.float32)
         x, w = args[0], args[1]
         if x.ndim != w.ndim:
             x, w = _col(x), _col(w)
@@ -94,6 +97,8 @@ def _construct(e, args, n):
 
 def _call(e, args):
     b = bi.BUILTINS[e.fn]
+    if b.vector_args:  # vectors whole (component axis last), scalars as they are
+        return np.asarray(b.numpy(*args), np.float32)
     if b.geometric:
         out = b.numpy(*[_col(a) for a in args])
         return out[:, 0] if out.ndim == 2 and e.ty == "float" else out

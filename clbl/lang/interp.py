@@ -151,6 +151,8 @@ class Interpreter:
         if e.name in self.shader.functions:
             return self.call(self.shader.functions[e.name], args)
         b = bi.BUILTINS[e.name]
+        if b.vector_args:  # vectors whole (component axis last), scalars as they are
+            return np.asarray(b.numpy(*args), np.float32)
         if b.geometric:
             vecs = [a if a.ndim == 2 else a[:, None] for a in args]
             out = b.numpy(*vecs)

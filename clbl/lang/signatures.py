@@ -27,7 +27,7 @@ def match_builtin(b: bi.Builtin, args, span):
     if b.ints and types and all(t == "int" for t in types) and len(b.signatures[0][0]) == len(
             types):
         return args, "int"
-    letter_type = {"F": "float", "V": "vec3"}
+    letter_type = {"F": "float", "V": "vec3", "P": "vec2"}
     for params, result in b.signatures:
         if len(params) != len(args):
             continue
@@ -43,4 +43,4 @@ def match_builtin(b: bi.Builtin, args, span):
 
 
 def _letters(params: str) -> list[str]:
-    return [{"G": "genType", "F": "float", "V": "vec3"}[p] for p in params]
+    return [{"G": "genType", "F": "float", "V": "vec3", "P": "vec2"}[p] for p in params]

@@ -1,0 +1,314 @@
+"""The noise builtins pnoise and gabor: numpy vs OpenCL vs GLSL (OpenGL), statistics,
+determinism, vector-argument lowering, and the band-limited rules against brute-force 2-D
+Gaussian convolution (the CASES table of test_bandlimit.py is 1-D; these are its noise rows).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+import pytest
+
+from clbl import noise as Z
+from clbl.bandlimit import noise as BN
+from clbl.bandlimit.derivatives import Derivative
+from clbl.bandlimit.primitives import KERNELS
+from clbl.bandlimit.rules import RULES, Options
+from clbl.bandlimit.transform import bandlimit
+from clbl.builtins import BUILTINS
+from clbl.codegen.glsl import library
+from clbl.codegen.opencl import shade_function
+from clbl.ir import nodes as N
+from clbl.ir.evaluate import evaluate_ir
+from clbl.render import ShaderProgram
+from clbl.shader import from_source
+
+NOISE = """vec3 shade(vec2 uv) {
+    return vec3(pnoise(uv), gabor(uv * 0.5, 1.3, 0.6), gabor(uv.yx, 3.0, 2.2) + pnoise(uv * 7.0));
+}"""
+
+
+def _points(n=8192, span=40.0, seed=0):
+    return np.random.default_rng(seed).uniform(-span, span, (n, 2)).astype(np.float32)
+
+
+def _expected(uv):
+    return np.stack([Z.pnoise(uv), Z.gabor(uv * np.float32(0.5), 1.3, 0.6),
+                     Z.gabor(uv[:, ::-1], 3.0, 2.2) + Z.pnoise(uv * np.float32(7.0))], axis=1)
+
+
+@functools.lru_cache(maxsize=1)
+def _shader():
+    return from_source(NOISE)
+
+
+def test_permutation_table_is_one_shuffle_emitted_everywhere():
+    assert sorted(Z.PERM) == list(range(256)) and Z.PERM != list(range(256))
+    numbers = Z.PERM + Z.PERM
+    for text in (Z.opencl_table(), Z.glsl_table()):
+        body = text[text.index("{") + 1:text.rindex("}")] if "{" in text else \
+            text[text.index("(", text.index("int[512]")) + 1:text.rindex(")")]
+        assert [int(v) for v in body.split(",")] == numbers
+    from importlib import resources
+    kernels = resources.files("clbl.kernels")
+    for f in ("noise.cl", "glsl/noise.glsl"):  # the table lives only in clbl/noise.py
+        assert "clbl_perm[512] =" not in kernels.joinpath(f).read_text()
+
+
+def test_declarations():
+    for name in ("pnoise", "gabor"):
+        b = BUILTINS[name]
+        assert b.vector_args and b.candidate and not b.geometric
+    assert BUILTINS["gabor"].signatures == (("PFF", "F"),)
+
+
+def test_lowering_passes_vectors_whole():
+    text = shade_function(_shader().root)
+    assert text.count("clbl_pnoise(") == 2 and text.count("clbl_gabor(") == 2
+    bl = shade_function(bandlimit(_shader().root, "all").root)
+    assert bl.count("clbl_bl_gabor(") == 2 and bl.count("clbl_bl_pnoise(") == 2
+    call = bl[bl.index("clbl_bl_gabor("):]
+    assert call[:call.index(";")].count(",") == 5  # (x, y, w_s, w_t, frequency, orientation)
+
+
+@pytest.mark.parametrize("lanes", [16, 1])
+def test_opencl_matches_numpy(lanes):
+    uv = _points()
+    got = ShaderProgram(_shader().root, lanes=lanes).evaluate({"uv": uv})
+    assert np.abs(got - _expected(uv)).max() <= 1e-5
+
+
+def test_interpreter_and_ir_match_numpy():
+    from clbl.lang.interp import evaluate
+
+    uv = _points(2048)
+    assert np.array_equal(evaluate(_shader().checked, {"uv": uv}), _expected(uv))
+    assert np.array_equal(evaluate_ir(_shader().root, {"uv": uv}), _expected(uv))
+
+
+def test_statistics_and_determinism():
+    uv = _points(200000, 200.0, 5)
+    n = Z.pnoise(uv)
+    assert abs(n.mean()) < 0.01 and 0.2 < n.std() < 0.35 and np.abs(n).max() <= 1.0
+    assert np.array_equal(n, Z.pnoise(uv.copy()))
+    lattice = np.floor(uv)  # zero at every lattice point
+    assert np.all(Z.pnoise(lattice) == 0)
+    for f, om in ((0.5, 0.0), (1.5, 1.0), (4.0, 2.5)):
+        g = Z.gabor(uv[:60000], f, om)
+        assert abs(g.mean()) < 0.05 and 0.85 < g.var() < 1.15, (f, g.mean(), g.var())
+        assert np.array_equal(g, Z.gabor(uv[:60000], f, om))
+
+
+def test_gabor_is_oriented():
+    # the spectrum concentrates at ±F(cos ω, sin ω): along the orientation it oscillates
+    # with period 1/F, across it it is smooth (varies at the envelope scale only)
+    t = np.linspace(0, 20, 4001, dtype=np.float32)
+    om = 0.7
+    along = np.stack([t * np.cos(om), t * np.sin(om)], 1).astype(np.float32) + 0.3
+    across = np.stack([-t * np.sin(om), t * np.cos(om)], 1).astype(np.float32) + 0.3
+    rough = [np.mean(np.diff(Z.gabor(p, 4.0, om)) ** 2) for p in (along, across)]
+    assert rough[0] > 5 * rough[1]
+
+
+# ---- GLSL through OpenGL: pixel centres map exactly to points ----------------------------
+
+_FRAG = """#version 330 core
+out vec4 frag_color;
+{lib}
+void main()
+{{
+    vec2 uv = (gl_FragCoord.xy - 0.5) * 0.125 - 8.0;
+    vec2 sigma = (gl_FragCoord.xy - 0.5) * 0.0078125;  // 0 .. 1, exact
+    frag_color = vec4(shade_bl(uv, sigma), 1.0);
+}}
+"""
+
+
+def _gl_render(root, size=128):
+    import moderngl
+
+    from clbl.export.gl import _VERTEX
+
+    ctx = moderngl.create_standalone_context(backend="egl")
+    prog = ctx.program(vertex_shader=_VERTEX, fragment_shader=_FRAG.format(lib=library(root)))
+    tri = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
+    vao = ctx.vertex_array(prog, [(tri, "2f", "in_pos")])
+    fbo = ctx.framebuffer(color_attachments=[ctx.texture((size, size), 4, dtype="f4")])
+    fbo.use()
+    vao.render(moderngl.TRIANGLES)
+    img = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(size, size, 4)
+    ctx.release()
+    iy, ix = np.mgrid[0:size, 0:size]
+    uv = np.stack([ix, iy], -1).reshape(-1, 2).astype(np.float32) * np.float32(0.125) - 8
+    return img[..., :3].reshape(-1, 3), uv
+
+
+def test_glsl_matches_numpy():
+    got, uv = _gl_render(_shader().root)
+    assert np.abs(got - _expected(uv)).max() <= 1e-4
+
+
+def test_glsl_band_limited_matches_opencl():
+    src = """vec3 shade(vec2 uv) { vec2 q = uv * vec2(0.1, 0.3);
+        return vec3(pnoise(q * 20.0), gabor(q, 1.3, 0.6), gabor(q * 4.0, 2.0, 1.1)); }"""
+    root = bandlimit(from_source(src).root, "all").root
+    got, uv = _gl_render(root)  # footprint σ = pixel index / 128, from 0 to 1 per axis
+    sigma = (uv + np.float32(8)) * np.float32(0.0625)
+    ref = ShaderProgram(root).evaluate({"uv": uv, "sigma": sigma})
+    assert np.abs(got - ref).max() <= 1e-4
+
+
+# ---- band-limited rules ------------------------------------------------------------------
+
+def _gauss_nodes(sig, h_abs):
+    h = min(0.25, h_abs / sig)  # spacing in units of σ; the trapezoid rule is spectral here
+    e = np.arange(-7.0, 7.0 + 1e-9, h)
+    w = np.exp(-e * e / 2)
+    return e, w / w.sum()
+
+
+def _brute(f, p, ss, st, h_abs):
+    """∫∫ f(p + (x, y)) N(x; σ_s²) N(y; σ_t²), on a grid finer than f's features."""
+    es, ws = _gauss_nodes(ss, h_abs)
+    et, wt = _gauss_nodes(st, h_abs)
+    x = p[:, 0, None, None] + ss * es[None, :, None] + 0 * et[None, None, :]
+    y = p[:, 1, None, None] + st * et[None, None, :] + 0 * es[None, :, None]
+    v = f(np.stack([x, y], -1)).astype(np.float64)
+    return (v * ws[None, :, None] * wt[None, None, :]).sum((1, 2))
+
+
+def _rule(name, kernel, *scalars):
+    """The rule applied to p = Input('p') with width Input('w'), as an evaluable IR root."""
+    p, w = N.Input("p", "vec2"), N.Input("w", "vec2")
+    args = (p,) + tuple(N.Const(float(c), "float") for c in scalars)
+    assert RULES[name].argument(args) is p
+    return RULES[name].apply(args, w, Options(kernel))
+
+
+GABOR_WIDTHS = [(1e-3, 1e-3), (0.01, 0.2), (0.05, 0.05), (0.1, 0.5), (0.3, 0.3), (1.0, 0.1),
+                (1.0, 1.0)]
+
+
+@pytest.mark.parametrize("f, om", [(1.0, 0.4), (3.0, 2.0)])
+def test_gabor_rule_matches_brute_force(f, om):
+    pts = np.random.default_rng(1).uniform(-4, 4, (6, 2))
+    root = _rule("gabor", "gauss", f, om)
+    s0 = math.sqrt(BN.S0_SQ)
+    for ss, st in GABOR_WIDTHS:
+        exact = _brute(lambda q: Z.gabor(q.astype(np.float32), f, om), pts, ss, st, s0 / 3)
+        w = np.tile(np.float32([ss, st]), (len(pts), 1))
+        got = evaluate_ir(root, {"p": pts.astype(np.float32), "w": w})
+        assert np.abs(got - exact).max() <= 1e-3, (ss, st)
+        assert np.abs(BN.gabor_bl(pts, w, f, om) - exact).max() <= 1e-5  # measured 2e-6
+
+
+def test_gabor_rule_limits_and_fallbacks():
+    pts = _points(512, 10.0, 2)
+    tiny = np.full_like(pts, 1e-7)
+    assert np.abs(BN.gabor_bl(pts, tiny, 2.0, 0.3) - Z.gabor(pts, 2.0, 0.3)).max() <= 1e-5
+    wide = BN.gabor_bl(pts, np.full_like(pts, 1.4), 2.0, 0.3)
+    assert np.abs(wide).max() < 0.5 * np.abs(Z.gabor(pts, 2.0, 0.3)).max()
+    for kernel in ("box", "tent"):
+        assert ("gabor", kernel) in BN.FALLBACKS
+        assert "Gaussian" in BN.NOISE_PRIMITIVES[f"gabor_{kernel}"].note
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_band_limited_noise_opencl_matches_numpy(kernel):
+    uv = _points(4096, 30.0, 3)
+    sigma = np.exp(np.random.default_rng(4).uniform(np.log(1e-3), np.log(1.5), uv.shape))
+    src = "vec3 shade(vec2 uv) { return vec3(pnoise(uv), gabor(uv, 1.7, 0.9), 0.0); }"
+    root = bandlimit(from_source(src).root, "all", kernel).root
+    inputs = {"uv": uv, "sigma": sigma.astype(np.float32)}
+    got = ShaderProgram(root).evaluate(inputs)
+    assert np.abs(got - evaluate_ir(root, inputs)).max() <= 1e-4
+
+
+PNOISE_WIDTHS = (1e-3, 0.01, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
+
+
+def _rms(d):
+    return float(np.sqrt(np.mean(d ** 2)))
+
+
+@functools.lru_cache(maxsize=1)
+def _pnoise_measure():
+    """w → (RMSE faded vs exact, RMSE raw vs exact), isotropic footprints, 150 points."""
+    pts = np.random.default_rng(3).uniform(-20, 20, (150, 2))
+    raw = Z.pnoise(pts).astype(np.float64)
+    root = _rule("pnoise", "gauss")
+    out = {}
+    for w in PNOISE_WIDTHS:
+        exact = _brute(Z.pnoise, pts, w, w, 0.05)  # 2e-6 from a 0.02 grid
+        faded = evaluate_ir(root, {"p": pts.astype(np.float32),
+                                   "w": np.full((len(pts), 2), w, np.float32)})
+        out[w] = (_rms(faded - exact), _rms(raw - exact))
+    return out
+
+
+def test_pnoise_rule_is_closer_to_the_blur_than_the_noise():
+    measured = _pnoise_measure()
+    for w, (faded, raw) in measured.items():
+        if w >= 0.2:
+            assert faded < 0.6 * raw, (w, faded, raw)
+        assert faded <= raw + 1e-9
+    assert max(f for f, _ in measured.values()) < 0.07  # measured ≤ 0.062 (w = 0.5)
+
+
+def test_pnoise_rule_is_pnoise_for_small_footprints():
+    pts = _points(4096, 50.0, 6)
+    for kernel in KERNELS:
+        root = _rule("pnoise", kernel)
+        for w in (0.0, 1e-4, 1e-3):
+            got = evaluate_ir(root, {"p": pts, "w": np.full_like(pts, w)})
+            assert np.abs(got - Z.pnoise(pts)).max() <= 1e-6
+    aniso = BN.pnoise_bl(pts, np.tile([1e-3, 0.9], (len(pts), 1)))
+    assert np.abs(aniso).max() < 0.01  # the wider axis decides
+
+
+def test_noise_derivatives_are_finite_differences():
+    src = "float shade(vec2 uv) { return pnoise(uv * 3.0) + gabor(uv, 1.5, uv.x); }"
+    root = from_source(src).root
+    ds, dt = Derivative()(root)
+    uv = _points(512, 5.0, 7)
+    h = np.float32(1e-2)
+
+    def f(q):
+        return evaluate_ir(root, {"uv": q})
+
+    for d, e in ((ds, [h, 0]), (dt, [0, h])):
+        e = np.float32(e)
+        numeric = (f(uv + e).astype(np.float64) - f(uv - e)) / (2 * h)
+        got = evaluate_ir(d, {"uv": uv})
+        assert np.median(np.abs(got - numeric) / (1 + np.abs(numeric))) < 0.05
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_exported_noise_validates_as_330_and_es_300(kernel):
+    from clbl.export.forms import export_all
+    from clbl.export.validate import check_all
+
+    root = bandlimit(_shader().root, "all", kernel).root
+    assert len(check_all(export_all(root, header="noise"))) == 6
+    assert len(check_all(export_all(_shader().root, header="noise"))) == 6
+
+
+def test_search_path_handles_vec2_widths():
+    from clbl.bandlimit.transform import dataflow_coefficients, specialize, switchable
+
+    root = _shader().root
+    sw = switchable(root)
+    assert len(sw.sites) == 4 and sw.param_count == 4 + 4 * 6  # 3 coefficients × 2 axes
+    coefficients = dataflow_coefficients(root, sw)
+    uv = _points(1024, 20.0, 8)
+    inputs = {"uv": uv, "sigma": np.full_like(uv, 0.07)}
+    genome = [1, 0, 1, 1]
+    want = evaluate_ir(bandlimit(root, [s for s, g in zip(sw.sites, genome) if g]).root, inputs)
+    switched = evaluate_ir(sw.root, inputs, sw.params(genome, coefficients[len(sw.sites):]))
+    assert np.abs(switched - want).max() <= 1e-5
+    final = specialize(root, genome, sw, coefficients, "gauss")
+    assert np.abs(evaluate_ir(final.root, inputs) - want).max() <= 1e-5
+    program = ShaderProgram(final.root, lanes=1)
+    assert np.abs(program.evaluate(inputs) - want).max() <= 1e-4
