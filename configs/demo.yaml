@@ -7,6 +7,7 @@ experiments:        # relative to this file
   - paper/pulse.yaml
   - paper/ridges.yaml
   - paper/circles1.yaml
+  - paper/perlin.yaml
 base:
   search:
     preset: quick   # population 24, 6 generations, 2 restarts

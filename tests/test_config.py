@@ -18,7 +18,7 @@ from clbl.scene import FOOTPRINT_CONVENTIONS, VIEW_SETS
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ["step", "ridges", "pulse", "noise1", "checker", "circles1", "wood", "brick", "noise2",
          "circles2", "perlin"]  # configs/paper.yaml: the paper's Table 2
-DEMO = ["checker", "pulse", "ridges", "circles1"]  # configs/demo.yaml
+DEMO = ["checker", "pulse", "ridges", "circles1", "perlin"]  # configs/demo.yaml
 
 
 # ---------------------------------------------------------------- shipped configs
