@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import html
 import io
+import json
 from importlib import resources
 from pathlib import Path
 
@@ -83,7 +84,14 @@ def _first_views(out: Path, table: list[dict]) -> list[str]:
                                  ("bl_gl", "clbl GLSL in OpenGL"), ("bl_error", "clbl error"),
                                  ("16spp_error", "16 spp error"))
                 if (views[0] / f"{m}.png").exists()]
-        parts.append(f"<h3>{html.escape(r['job'])} ({html.escape(views[0].name)})</h3>"
+        log = out / "jobs" / r["job"] / "log.jsonl"
+        if log.exists():
+            entries = [json.loads(line) for line in log.read_text().splitlines() if line]
+            if entries:
+                figs.append(img_tag(plots.convergence(entries, f"{r['job']}: search"),
+                                    "search convergence", pixelated=False))
+        parts.append(f"<h3>{html.escape(r['job'])} ({html.escape(views[0].name)}; all views "
+                     f"in <a href='jobs/{html.escape(r['job'])}/index.html'>its report</a>)</h3>"
                      "<div>" + "".join(figs) + "</div>")
     return parts
 
