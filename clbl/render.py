@@ -22,6 +22,10 @@ from clbl.scene import CAMERA_PARAMS_LEN, camera_params, sample_pattern
 
 NIN = 17
 BUILD_OPTIONS = ["-cl-std=CL1.2"]
+# One fixed work-group shape for every launch: PoCL recompiles per local size, and
+# left to choose it picks 2-D groups when several views are launched together, whose
+# private state for a large shader overflowed the worker thread's stack (segfault).
+GROUP = 16
 
 
 class KernelBuildError(RuntimeError):
@@ -92,7 +96,13 @@ class ShaderProgram:
         return cl.Buffer(self.device.context, cl.mem_flags.WRITE_ONLY, nbytes)
 
     def _pad(self, n: int) -> int:
-        return -(-n // self.lanes) * self.lanes
+        """Pixel counts padded so every launch's first dimension is a multiple of GROUP."""
+        step = self.lanes * GROUP
+        return -(-n // step) * step
+
+    @staticmethod
+    def _local(dims: int):
+        return (GROUP,) + (1,) * (dims - 1)
 
     def _cams(self, views):
         w, h = views[0].width, views[0].height
@@ -118,7 +128,8 @@ class ShaderProgram:
                 np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"), out)
 
         def launch():
-            return self.k_1spp(self.device.queue, (npad // self.lanes, len(views)), None, *args)
+            return self.k_1spp(self.device.queue, (npad // self.lanes, len(views)),
+                               self._local(2), *args)
 
         return launch, lambda ev: self._read(out, views, npad, w, h, [ev])
 
@@ -138,7 +149,7 @@ class ShaderProgram:
                 np.int32(spp), np.uint32(seed), out)
 
         def launch():
-            return self.k_ss(self.device.queue, (npad, len(views)), None, *args)
+            return self.k_ss(self.device.queue, (npad, len(views)), self._local(2), *args)
 
         return launch, lambda ev: self._read(out, views, npad, w, h, [ev])
 
@@ -160,8 +171,8 @@ class ShaderProgram:
                 np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"), out)
 
         def launch():
-            return self.k_pop(self.device.queue, (npad // self.lanes, len(views), count), None,
-                              *args)
+            return self.k_pop(self.device.queue, (npad // self.lanes, len(views), count),
+                              self._local(3), *args)
 
         def read(event):
             host = np.empty(count * len(views) * self.channels * npad, np.float32)
@@ -192,7 +203,7 @@ class ShaderProgram:
             planes[base: base + value.shape[1], :n] = value.T
         out = self._out(self.channels * npad * 4)
         source = self._buffer(planes)  # held until the copy below: PoCL aborts on freed buffers
-        ev = self.k_eval(self.device.queue, (npad // self.lanes,), None, source,
+        ev = self.k_eval(self.device.queue, (npad // self.lanes,), self._local(1), source,
                          self._params, np.int32(npad), out)
         host = np.empty(self.channels * npad, np.float32)
         cl.enqueue_copy(self.device.queue, host, out, wait_for=[ev])

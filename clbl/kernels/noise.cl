@@ -26,11 +26,21 @@ float clbl_grad1(int h, float dx, float dy)
     return clbl_grad_x[h] * dx + clbl_grad_y[h] * dy;
 }
 
+/* float -> int for lattice indices: converting a NaN, an infinity or a value
+ * beyond int's range is undefined in C (LLVM may treat it as poison and index
+ * anywhere), so such values are clamped first; noise there is meaningless
+ * anyway (uv that large only occurs at the horizon). */
+int clbl_lattice(float f)
+{
+    f = isnan(f) ? 0.0f : clamp(f, -1073741824.0f, 1073741824.0f);
+    return (int)f;
+}
+
 float clbl_pnoise1(float x, float y)
 {
     float fx0 = floor(x), fy0 = floor(y);
     float dx = x - fx0, dy = y - fy0;
-    int ix = ((int)fx0) & 255, iy = ((int)fy0) & 255;
+    int ix = clbl_lattice(fx0) & 255, iy = clbl_lattice(fy0) & 255;
     int a = clbl_perm[ix] + iy, b = clbl_perm[ix + 1] + iy;
     float u = clbl_fade1(dx), v = clbl_fade1(dy);
     float n00 = clbl_grad1(clbl_perm[a], dx, dy);
@@ -64,7 +74,7 @@ float clbl_gabor_sum(float x, float y, float ks, float kt, float es, float et, i
 {
     float cx = floor(x), cy = floor(y);
     float fx = x - cx, fy = y - cy;
-    int ix = (int)cx, iy = (int)cy;
+    int ix = clbl_lattice(cx), iy = clbl_lattice(cy);
     float acc = 0.0f;
     for (int dj = -rt; dj <= rt; ++dj)
         for (int di = -rs; di <= rs; ++di) {
