@@ -23,12 +23,20 @@ class Protocol:
     spp_baseline: int = 16
     sigma_px: float = 0.5
     footprint: str = "diagonal"
+    # band-limited renders antialias the horizon by the plane's analytic coverage
+    # (the point-sampled 1-spp baseline never does; n-spp renders sample it)
+    coverage: bool = True
     seeds: dict = field(default_factory=lambda: dict(SEEDS))
     timing_repeats: int = 5
 
     @property
     def settings(self) -> RenderSettings:
         return RenderSettings(self.sigma_px, self.footprint)
+
+    @property
+    def bl_settings(self) -> RenderSettings:
+        """Settings of band-limited (one shading sample, footprint-aware) renders."""
+        return RenderSettings(self.sigma_px, self.footprint, self.coverage)
 
 
 @dataclass
@@ -83,7 +91,7 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
         "truth": program.launch_ss(views, protocol.spp_truth, protocol.seeds["ground_truth"], s),
     }
     for name, variant in (variants or {}).items():
-        launches[name] = variant.launch_1spp(views, s)
+        launches[name] = variant.launch_1spp(views, protocol.bl_settings)
     images = {name: read(launch()) for name, (launch, read) in launches.items()}
     truth = images["truth"]
     scored = [k for k in launches if k != "truth"]

@@ -36,6 +36,9 @@ class KernelBuildError(RuntimeError):
 class RenderSettings:
     sigma_px: float = 0.5
     footprint: str = "diagonal"  # or "l1", the paper's convention
+    # 1-spp and population renders: blend with the background by the plane's analytic
+    # coverage of the pixel filter (scene.cl's clbl_coverage); for band-limited shaders
+    coverage: bool = False
 
 
 def _build_error(source: str, log: str) -> KernelBuildError:
@@ -125,7 +128,8 @@ class ShaderProgram:
         npad = self._pad(w * h)
         out = self._out(len(views) * self.channels * npad * 4)
         args = (cams, self._params, np.int32(w), np.int32(h), np.int32(npad),
-                np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"), out)
+                np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"),
+                np.int32(settings.coverage), out)
 
         def launch():
             return self.k_1spp(self.device.queue, (npad // self.lanes, len(views)),
@@ -168,7 +172,8 @@ class ShaderProgram:
         buf = self._buffer(np.concatenate([params.ravel(), np.zeros(1, np.float32)]))
         out = self._out(count * len(views) * self.channels * npad * 4)
         args = (cams, buf, np.int32(stride), np.int32(w), index, np.int32(npad),
-                np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"), out)
+                np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"),
+                np.int32(settings.coverage), out)
 
         def launch():
             return self.k_pop(self.device.queue, (npad // self.lanes, len(views), count),

@@ -22,7 +22,7 @@ from clbl.export.forms import export_all
 from clbl.export.gl import GLRenderer
 from clbl.export.validate import ExportError, check, check_all
 from clbl.metrics import rmse
-from clbl.render import ShaderProgram
+from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import camera_params, pixel_centers, scene_inputs, view_set
 from clbl.shader import load
 
@@ -79,6 +79,9 @@ def test_gl_render_matches_opencl(gl, views, name):
     opencl = ShaderProgram(root).render_1spp(views)
     analytic = gl.render(root, views, "analytic")
     assert rmse(analytic, opencl) <= 1e-3
+    # the horizon strata of band-limited renders, in GL as in OpenCL
+    covered = ShaderProgram(root).render_1spp(views, RenderSettings(coverage=True))
+    assert rmse(gl.render(root, views, "analytic", coverage=True), covered) <= 1e-3
     derived = gl.render(root, views, "derivatives")
     quads = _full_quads(views)  # a quad straddling the horizon differentiates the sky's uv
     assert rmse(derived[quads], opencl[quads]) <= DERIVATIVE_BOUND

@@ -118,6 +118,8 @@ class SceneConfig(_Frozen):
     sigma_px: Positive = 0.5
     footprint: Annotated[str, _one_of("footprint convention", FOOTPRINT_CONVENTIONS)] = "diagonal"
     texture_scale: Positive | None = None  # overrides every view's camera texture_scale
+    # band-limited renders blend with the sky by the plane's analytic pixel coverage
+    horizon_coverage: bool = True
 
 
 class ProtocolConfig(_Frozen):

@@ -48,7 +48,8 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
     shader = load(config.shader, config.entry)
     protocol = Protocol(spp_truth=config.protocol.spp_truth,
                         spp_baseline=config.protocol.spp_baseline,
-                        sigma_px=config.scene.sigma_px, footprint=config.scene.footprint)
+                        sigma_px=config.scene.sigma_px, footprint=config.scene.footprint,
+                        coverage=config.scene.horizon_coverage)
     result = run_search(shader, preset(config.search.preset), config.search.seed,
                         config.search.kernel, tuple(config.search.objectives),
                         log_path=out / "log.jsonl", show_progress=show_progress,
@@ -71,7 +72,7 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
         check_all(files)  # never write GLSL that fails validation
         for name, text in files.items():
             write_text(out / "glsl" / name, text)
-        _render_gl(result, out, data, config.output.images, config.scene.sigma_px)
+        _render_gl(result, out, data, config.output.images, protocol)
     if config.output.report:
         from clbl.report.experiment import write_experiment_report
 
@@ -81,7 +82,7 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
 
 
 def _render_gl(result: SearchResult, out: Path, data: dict, images: bool,
-               sigma_px: float) -> None:
+               protocol: Protocol) -> None:
     """The exported GLSL rendered by OpenGL (Mesa, EGL) on the training views, scored
     like the OpenCL render it should reproduce."""
     from clbl.export.gl import GLRenderer
@@ -89,7 +90,8 @@ def _render_gl(result: SearchResult, out: Path, data: dict, images: bool,
     from clbl.metrics import rmse
 
     ev = result.training
-    gl = GLRenderer().render(result.final_root, ev.views, "analytic", sigma_px)
+    gl = GLRenderer().render(result.final_root, ev.views, "analytic", protocol.sigma_px,
+                             coverage=protocol.coverage)
     data["rmse"]["bl_gl"] = rmse(gl, ev.images["truth"])
     data["gl_vs_opencl_rmse"] = rmse(gl, ev.images["bl"])
     if images:

@@ -27,11 +27,21 @@ _INPUTS = {"uv": "uv", "sigma": "sigma", "position": "position",
            "light_dir": "vec3(clbl_cam[20], clbl_cam[21], clbl_cam[22])", "time": "clbl_cam[23]"}
 
 
-def fragment_source(root: N.Expr, sigma: str) -> str:
-    scene = resources.files("clbl.kernels").joinpath("glsl/scene.glsl").read_text()
+def _kernel_file(name: str) -> str:
+    return resources.files("clbl.kernels").joinpath(f"glsl/{name}").read_text()
+
+
+def fragment_source(root: N.Expr, sigma: str, coverage: bool = False) -> str:
+    """``coverage``: integrate the horizon band over depth strata, blending with the
+    background by the plane's coverage, as the OpenCL render of band-limited shaders
+    does (kernels/glsl/coverage.glsl); needs ``sigma="analytic"``."""
+    scene = _kernel_file("scene.glsl")
     if sigma == "analytic":
-        sig = "vec2 sigma = clbl_footprint(p, CLBL_SIGMA_PX);"
+        sig = "vec2 sigma = clbl_footprint_y(p, CLBL_SIGMA_PX, ky);"
     elif sigma == "derivatives":
+        if coverage:
+            raise ValueError("horizon coverage needs sigma='analytic' (derivatives of uv "
+                             "are undefined inside the strata loop)")
         sig = ("vec2 dx = dFdx(uv), dy = dFdy(uv);\n"
                "    vec2 sigma = CLBL_SIGMA_PX * sqrt(dx * dx + dy * dy);")
     else:
@@ -39,23 +49,45 @@ def fragment_source(root: N.Expr, sigma: str) -> str:
     args = ", ".join(_INPUTS[i] for i in ["uv", "sigma"] + [
         i for i in inputs_of(root) if i not in ("uv", "sigma")])
     value = f"shade_bl({args})"
-    color = f"vec4(vec3({value}), 1.0)" if T.size(root.ty) == 1 else f"vec4({value}, 1.0)"
+    color = f"vec3({value})" if T.size(root.ty) == 1 else f"{value}"
+    extra = _kernel_file("bl_common.glsl") + _kernel_file("coverage.glsl") if coverage else ""
     return f"""#version 330 core
 out vec4 frag_color;
 uniform float clbl_sigma_px;
 #define CLBL_SIGMA_PX clbl_sigma_px
 {scene}
 {library(root)}
+{extra}
+vec3 clbl_sample(vec2 p, float ky, out bool hit)
+{{
+    vec2 uv;
+    vec3 position;
+    hit = clbl_scene(p, uv, position);
+    {sig}
+    return hit ? {color} : vec3(0.0);
+}}
+
 void main()
 {{
     vec2 p = vec2(gl_FragCoord.x, clbl_cam[14] - gl_FragCoord.y);  // clbl pixels: y down
-    vec2 uv;
-    vec3 position;
-    bool hit = clbl_scene(p, uv, position);
-    {sig}
-    frag_color = hit ? {color} : vec4(0.0, 0.0, 0.0, 1.0);
+    bool hit;
+    vec3 color = clbl_sample(p, 1.0, hit);
+{_COVERAGE_MAIN if coverage else ""}
+    frag_color = vec4(color, 1.0);  // the background is black
 }}
 """
+
+
+_COVERAGE_MAIN = """    float u = clbl_horizon_depth(p.y, CLBL_SIGMA_PX);
+    if (clbl_in_band(u)) {
+        color = vec3(0.0);
+        for (int k = 0; k < CLBL_STRATA; ++k) {
+            float yk, sdk;
+            float m = clbl_stratum(u, CLBL_SIGMA_PX, k, yk, sdk);
+            vec3 ck = clbl_sample(vec2(p.x, yk), sdk, hit);
+            color += hit ? m * ck : vec3(0.0);
+        }
+    }"""
 
 
 class GLRenderer:
@@ -67,10 +99,11 @@ class GLRenderer:
         self.moderngl = moderngl
         self.ctx = moderngl.create_standalone_context(backend="egl")
 
-    def render(self, root: N.Expr, views, sigma: str = "analytic", sigma_px: float = 0.5):
+    def render(self, root: N.Expr, views, sigma: str = "analytic", sigma_px: float = 0.5,
+               coverage: bool = False):
         """Images (V, H, W, C) like ShaderProgram.render_1spp."""
         prog = self.ctx.program(vertex_shader=_VERTEX,
-                                fragment_shader=fragment_source(root, sigma))
+                                fragment_shader=fragment_source(root, sigma, coverage))
         tri = self.ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
         vao = self.ctx.vertex_array(prog, [(tri, "2f", "in_pos")])
         w, h = views[0].width, views[0].height

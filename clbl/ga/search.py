@@ -69,7 +69,7 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
     t0 = time.perf_counter()
     train = list(train_views or view_set("paper", size, size))
     heldout_views = list(heldout_views or view_set("heldout", size, size))
-    ev = PopulationEvaluator(shader, train, kernel, protocol.settings, protocol.spp_baseline,
+    ev = PopulationEvaluator(shader, train, kernel, protocol.bl_settings, protocol.spp_baseline,
                              preset.train_stride)
     n = ev.size
     log_file = open(log_path, "w") if log_path else None

@@ -11,32 +11,77 @@
 #define CLBL_CAM_STRIDE 32
 #define CLBL_BACKGROUND 0.0f
 
-/* Scene inputs and footprint for one lane group of continuous pixel positions. */
-void clbl_inputs(__global const float *cam, lanef x, lanef y, float sigma_px, int l1,
-                 lanef *in, lanei *hit)
+/* Scene inputs and footprint for one lane group of continuous pixel positions;
+ * ky scales the pixel filter's extent in y for the footprint. */
+void clbl_inputs_y(__global const float *cam, lanef x, lanef y, float sigma_px, lanef ky,
+                   int l1, lanef *in, lanei *hit)
 {
     lanef time;
     clbl_scene(cam, x, y, &in[0], &in[1], &in[2], &in[5], &in[11], &in[8], &time, hit);
     in[14] = time;
-    clbl_footprint(cam, x, y, sigma_px, l1, &in[15], &in[16]);
+    clbl_footprint_y(cam, x, y, sigma_px, ky, l1, &in[15], &in[16]);
 }
 
-/* One sample at every pixel centre; lanes are consecutive pixels. */
+void clbl_inputs(__global const float *cam, lanef x, lanef y, float sigma_px, int l1,
+                 lanef *in, lanei *hit)
+{
+    clbl_inputs_y(cam, x, y, sigma_px, (lanef)(1.0f), l1, in, hit);
+}
+
+/* Whether any lane's row lies in the horizon band. */
+int clbl_in_band(lanef u)
+{
+    /* (any() would test sign bits, which scalar comparisons do not set) */
+    lanef in = select((lanef)(0.0f), (lanef)(1.0f),
+                      isless(u, (lanef)(CLBL_BAND_BELOW)) & isgreater(u, (lanef)(-CLBL_BAND_ABOVE)));
+    return CLBL_HSUM(in) != 0.0f;
+}
+
+/* One shading sample at pixel centres (x, y) into o, background where the
+ * centre misses the plane.  With coverage, rows in the horizon band are
+ * integrated over depth strata instead (scene.cl explains): for band-limited
+ * shaders, whose one sample is meant to stand for the whole pixel filter. */
+void clbl_pixel(__global const float *cam, __global const float *params, lanef x, lanef y,
+                float sigma_px, int l1, int coverage, lanef *o)
+{
+    lanef in[CLBL_NIN];
+    lanei hit;
+    lanef u = clbl_horizon_depth(cam, y, sigma_px);
+    if (!coverage || !clbl_in_band(u)) {
+        clbl_inputs(cam, x, y, sigma_px, l1, in, &hit);
+        clbl_shade(in, params, o);
+        for (int c = 0; c < CLBL_CHANNELS; ++c)
+            o[c] = select((lanef)(CLBL_BACKGROUND), o[c], hit);
+        return;
+    }
+    lanef mass = (lanef)(0.0f), ok[CLBL_CHANNELS];
+    for (int c = 0; c < CLBL_CHANNELS; ++c)
+        o[c] = (lanef)(0.0f);
+    for (int k = 0; k < CLBL_STRATA; ++k) {
+        lanef yk, sdk;
+        lanef m = clbl_stratum(cam, u, sigma_px, k, &yk, &sdk);
+        clbl_inputs_y(cam, x, yk, sigma_px, sdk, l1, in, &hit);
+        clbl_shade(in, params, ok);
+        for (int c = 0; c < CLBL_CHANNELS; ++c)
+            o[c] += select((lanef)(0.0f), m * ok[c], hit);
+        mass += select((lanef)(0.0f), m, hit);
+    }
+    for (int c = 0; c < CLBL_CHANNELS; ++c)
+        o[c] += (1.0f - mass) * CLBL_BACKGROUND;
+}
+
 __kernel void clbl_render_1spp(__global const float *cams, __global const float *params,
                                int width, int height, int npad, float sigma_px, int l1,
-                               __global float *out)
+                               int coverage, __global float *out)
 {
     int group = get_global_id(0), view = get_global_id(1);
     lanei pix = (lanei)(group * CLBL_LANES) + CLBL_LANE_IDS;
     lanef x = convert_lanef(pix % width) + 0.5f;
     lanef y = convert_lanef(pix / width) + 0.5f;
-    lanef in[CLBL_NIN], o[CLBL_CHANNELS];
-    lanei hit;
-    clbl_inputs(cams + view * CLBL_CAM_STRIDE, x, y, sigma_px, l1, in, &hit);
-    clbl_shade(in, params, o);
+    lanef o[CLBL_CHANNELS];
+    clbl_pixel(cams + view * CLBL_CAM_STRIDE, params, x, y, sigma_px, l1, coverage, o);
     for (int c = 0; c < CLBL_CHANNELS; ++c)
-        CLBL_VSTORE(select((lanef)(CLBL_BACKGROUND), o[c], hit), group,
-                    out + (view * CLBL_CHANNELS + c) * npad);
+        CLBL_VSTORE(o[c], group, out + (view * CLBL_CHANNELS + c) * npad);
 }
 
 /* n samples of the Gaussian pixel filter per pixel; lanes are samples of one
@@ -99,18 +144,17 @@ __kernel void clbl_eval(__global const float *inputs, __global const float *para
  * out[((individual * views + view) * CLBL_CHANNELS + c) * npad + k]. */
 __kernel void clbl_render_population(__global const float *cams, __global const float *params,
                                      int stride, int width, __global const int *pixels,
-                                     int npad, float sigma_px, int l1, __global float *out)
+                                     int npad, float sigma_px, int l1, int coverage,
+                                     __global float *out)
 {
     int group = get_global_id(0), view = get_global_id(1), ind = get_global_id(2);
     int views = get_global_size(1);
     lanei pix = CLBL_VLOADI(group, pixels);
     lanef x = convert_lanef(pix % width) + 0.5f;
     lanef y = convert_lanef(pix / width) + 0.5f;
-    lanef in[CLBL_NIN], o[CLBL_CHANNELS];
-    lanei hit;
-    clbl_inputs(cams + view * CLBL_CAM_STRIDE, x, y, sigma_px, l1, in, &hit);
-    clbl_shade(in, params + ind * stride, o);
+    lanef o[CLBL_CHANNELS];
+    clbl_pixel(cams + view * CLBL_CAM_STRIDE, params + ind * stride, x, y, sigma_px, l1,
+               coverage, o);
     for (int c = 0; c < CLBL_CHANNELS; ++c)
-        CLBL_VSTORE(select((lanef)(CLBL_BACKGROUND), o[c], hit), group,
-                    out + ((ind * views + view) * CLBL_CHANNELS + c) * npad);
+        CLBL_VSTORE(o[c], group, out + ((ind * views + view) * CLBL_CHANNELS + c) * npad);
 }

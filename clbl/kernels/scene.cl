@@ -96,9 +96,10 @@ void clbl_scene(__global const float *cam, lanef x, lanef y,
 /* Footprint (sigma_s, sigma_t): l1 == 0 gives method.md's diagonal
  * sigma_px * |row of J|_2, l1 != 0 the paper's |row of J|_1 (no sigma_px).
  * J is analytic: dD/dx = k R, dD/dy = -k U, dt/dq = h dD.z/dq / D.z^2,
- * dP/dq = dt/dq D + t dD/dq. Misses give 0. */
-void clbl_footprint(__global const float *cam, lanef x, lanef y, float sigma_px, int l1,
-                    lanef *sig_s, lanef *sig_t)
+ * dP/dq = dt/dq D + t dD/dq. Misses give 0.  clbl_footprint_y scales the
+ * filter's y extent by ky (the horizon strata's narrower rows). */
+void clbl_footprint_y(__global const float *cam, lanef x, lanef y, float sigma_px, lanef ky,
+                      int l1, lanef *sig_s, lanef *sig_t)
 {
     lanef d[3], safe_dz;
     clbl_ray(cam, x, y, d);
@@ -116,14 +117,70 @@ void clbl_footprint(__global const float *cam, lanef x, lanef y, float sigma_px,
     }
     lanef ws, wt;
     if (l1) {
-        ws = fabs(js[0]) + fabs(js[1]);
-        wt = fabs(jt[0]) + fabs(jt[1]);
+        ws = fabs(js[0]) + ky * fabs(js[1]);
+        wt = fabs(jt[0]) + ky * fabs(jt[1]);
     } else {
-        ws = sigma_px * hypot(js[0], js[1]);
-        wt = sigma_px * hypot(jt[0], jt[1]);
+        ws = sigma_px * hypot(js[0], ky * js[1]);
+        wt = sigma_px * hypot(jt[0], ky * jt[1]);
     }
     *sig_s = select((lanef)(0.0f), ws, h);
     *sig_t = select((lanef)(0.0f), wt, h);
+}
+
+void clbl_footprint(__global const float *cam, lanef x, lanef y, float sigma_px, int l1,
+                    lanef *sig_s, lanef *sig_t)
+{
+    clbl_footprint_y(cam, x, y, sigma_px, (lanef)(1.0f), l1, sig_s, sig_t);
+}
+
+/* The horizon, for band-limited renders (one shading sample, footprint-aware).
+ *
+ * The camera never rolls, so the horizon is the row y_h and the plane lies on
+ * the side where D.z < 0; D = side (Y - y_h) is a row's depth into the plane in
+ * pixels.  Under the Gaussian pixel filter at row y the depth is normal with
+ * mean d = side (y - y_h) and sd sigma_px, and the plane's coverage is
+ * Phi(d / sigma_px).  Near the horizon the footprint's linearization fails
+ * (texture coordinates grow like 1 / D), so pixels within the band below are
+ * integrated over depth strata instead of shaded once: CLBL_STRATA intervals of
+ * D with geometric bounds towards the horizon, each shaded at its conditional
+ * mean row with the footprint of its conditional sd in y (a truncated normal),
+ * weighted by its mass.  The masses sum to the coverage; the rest of the
+ * filter sees the background.  Farther than CLBL_BAND_BELOW filter widths into
+ * the plane a pixel is one sample at its centre, as without coverage; beyond
+ * CLBL_BAND_ABOVE widths above the horizon it is background. */
+#define CLBL_STRATA 6
+#define CLBL_BAND_BELOW 3.0f
+#define CLBL_BAND_ABOVE 4.5f
+/* strata bounds on D / sigma_px; the last is "infinity" for Phi and phi */
+__constant float CLBL_STRATUM_BOUNDS[CLBL_STRATA + 1] = {0.0f, 0.125f, 0.25f, 0.5f, 1.0f, 2.0f,
+                                                          40.0f};
+
+/* u = d / sigma_px per lane (d: signed depth of the row centre into the plane). */
+lanef clbl_horizon_depth(__global const float *cam, lanef y, float sigma_px)
+{
+    float side = cam[CLBL_CAM_DZDY] < 0.0f ? 1.0f : -1.0f;
+    return side * (y - cam[CLBL_CAM_HORIZON]) / sigma_px;
+}
+
+/* Stratum k at depths u (in filter widths): mass, row to shade at, and the sd of
+ * its rows as a fraction of sigma_px. */
+lanef clbl_stratum(__global const float *cam, lanef u, float sigma_px, int k,
+                   lanef *yk, lanef *sdk)
+{
+    float side = cam[CLBL_CAM_DZDY] < 0.0f ? 1.0f : -1.0f;
+    lanef a = CLBL_STRATUM_BOUNDS[k] - u, b = CLBL_STRATUM_BOUNDS[k + 1] - u;
+    lanef pa = 0.3989422804014327f * exp(-0.5f * a * a);
+    lanef pb = 0.3989422804014327f * exp(-0.5f * b * b);
+    lanef m = 0.5f * (erfc(a * 0.7071067811865476f) - erfc(b * 0.7071067811865476f));
+    lanei live = isgreater(m, (lanef)(1e-12f));
+    lanef mm = select((lanef)(1.0f), m, live);
+    /* truncated-normal mean and variance on [a, b], clamped against cancellation */
+    lanef mean = clamp((pa - pb) / mm, a, b);
+    lanef var = 1.0f + (a * pa - b * pb) / mm - mean * mean;
+    *sdk = sqrt(clamp(var, 0.0f, 1.0f));
+    lanef depth = fmax(sigma_px * (u + mean), 1e-3f);  /* strictly on the plane */
+    *yk = cam[CLBL_CAM_HORIZON] + side * depth;
+    return select((lanef)(0.0f), m, live);
 }
 
 /* PCG-RXS-M-XS 32-bit output permutation (same as sampling.pcg_u32). */

@@ -39,8 +39,9 @@ bool clbl_scene(vec2 p, out vec2 uv, out vec3 position)
     return hit;
 }
 
-/* (sigma_s, sigma_t) = sigma_px * |rows of the analytic Jacobian d(s,t)/d(x,y)|. */
-vec2 clbl_footprint(vec2 p, float sigma_px)
+/* (sigma_s, sigma_t) = sigma_px * |rows of the analytic Jacobian d(s,t)/d(x,y)|, the
+ * filter's y extent scaled by ky. */
+vec2 clbl_footprint_y(vec2 p, float sigma_px, float ky)
 {
     vec3 d = clbl_ray(p);
     bool hit = d.z < 0.0;
@@ -56,8 +57,14 @@ vec2 clbl_footprint(vec2 p, float sigma_px)
         vec2 j = clbl_to_uv(vec2(dt * d.x + t * dd.x, dt * d.y + t * dd.y));
         js[q] = j.x;
         jt[q] = j.y;
+        if (q == 1) {
+            js[q] *= ky;
+            jt[q] *= ky;
+        }
     }
     return hit ? sigma_px * vec2(length(js), length(jt)) : vec2(0.0);
 }
+
+vec2 clbl_footprint(vec2 p, float sigma_px) { return clbl_footprint_y(p, sigma_px, 1.0); }
 
 #endif /* CLBL_SCENE_GLSL */
