@@ -226,6 +226,51 @@ def test_band_limited_noise_opencl_matches_numpy(kernel):
     assert np.abs(got - evaluate_ir(root, inputs)).max() <= 1e-4
 
 
+
+GABOR_LANES = """vec3 shade(vec2 uv) {
+    return vec3(gabor(uv, 1.7, 0.9), gabor(uv * 3.0, 0.6, 2.4), gabor(uv, 4.0, uv.x));
+}"""
+
+
+@functools.lru_cache(maxsize=1)
+def _gabor_lanes_case():
+    """Points near the origin and far out (negative lattice indices, uint32 wrap-around in the
+    cell hash), with per-point footprints cycling through 7 widths per axis, so consecutive
+    points -- the lanes of one vector -- reach between 1 and 6 (the cap) cells, differently
+    per axis and per lane."""
+    rng = np.random.default_rng(11)
+    n = 2048
+    uv = np.concatenate([rng.uniform(-40, 40, (n // 2, 2)),
+                         rng.uniform(-3e4, 3e4, (n // 2, 2))]).astype(np.float32)
+    widths = np.float32([1e-3, 0.2, 0.5, 0.9, 1.2, 1.5, 3.0])
+    i = np.arange(n)
+    sigma = np.stack([widths[i % 7], widths[(i * 3 + 2) % 7][::-1]], 1)
+    return uv, sigma
+
+
+@pytest.mark.parametrize("lanes", [1, 4, 16])
+def test_gabor_on_lanes_matches_numpy(lanes):
+    """clbl_gabor and clbl_bl_gabor run on whole lanes; every lane count gives the numpy result,
+    including vectors whose lanes visit different numbers of cells (bl_gabor)."""
+    uv, sigma = _gabor_lanes_case()
+    reach = np.minimum(np.ceil(4 * np.sqrt(BN.S0_SQ + sigma.astype(np.float64) ** 2)),
+                       BN.GABOR_MAX_CELLS).reshape(-1, 16, 2)
+    assert np.all((reach.max(1) != reach.min(1)).all(1))  # every 16-lane group mixes reaches
+    assert reach.min() == 1 and reach.max() == BN.GABOR_MAX_CELLS
+    root = from_source(GABOR_LANES).root
+    got = ShaderProgram(root, lanes=lanes).evaluate({"uv": uv})
+    assert np.abs(got - evaluate_ir(root, {"uv": uv})).max() <= 1e-5  # measured 1.3e-6
+    bl = bandlimit(root, "all").root
+    inputs = {"uv": uv, "sigma": sigma}
+    got_bl = ShaderProgram(bl, lanes=lanes).evaluate(inputs)
+    assert np.abs(got_bl - evaluate_ir(bl, inputs)).max() <= 1e-5  # measured 6e-7
+    direct = BN.gabor_bl(uv, sigma, 1.7, 0.9)  # the float64 reference itself
+    assert np.abs(got_bl[:, 0] - direct).max() <= 1e-5
+    if lanes != 1:  # the same terms in the same order as one lane at a time
+        one = ShaderProgram(bl, lanes=1).evaluate(inputs)
+        assert np.abs(got_bl - one).max() <= 1e-6  # measured 6e-8 (builtins' rounding)
+
+
 PNOISE_WIDTHS = (1e-3, 0.01, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
 
 

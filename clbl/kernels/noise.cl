@@ -1,8 +1,10 @@
 /* clbl noise: improved Perlin noise and sparse-convolution Gabor noise, and their
  * band-limited forms (clbl/noise.py and clbl/bandlimit/noise.py are the references and
  * document the math).  Needs clbl_perm[512], emitted before this file from Python.
- * Table lookups do not vectorize, so each lane runs the scalar code in a loop over the
- * lanes through scalar pointers (as clbl_pixel_shift in scene.cl). */
+ * Perlin's table lookups do not vectorize, so each lane runs the scalar code in a loop over
+ * the lanes through scalar pointers (as clbl_pixel_shift in scene.cl); Gabor noise needs no
+ * table and runs on whole lanes (PoCL vectorizes explicit vector code with math builtins, not
+ * a scalar loop over the lanes: about 15x faster at 16 lanes, bench/noise.py). */
 #ifndef CLBL_NOISE_CL
 #define CLBL_NOISE_CL
 
@@ -30,7 +32,7 @@ float clbl_grad1(int h, float dx, float dy)
  * beyond int's range is undefined in C (LLVM may treat it as poison and index
  * anywhere), so such values are clamped first; noise there is meaningless
  * anyway (uv that large only occurs at the horizon). */
-int clbl_lattice(float f)
+int clbl_lattice1(float f)
 {
     f = isnan(f) ? 0.0f : clamp(f, -1073741824.0f, 1073741824.0f);
     return (int)f;
@@ -40,7 +42,7 @@ float clbl_pnoise1(float x, float y)
 {
     float fx0 = floor(x), fy0 = floor(y);
     float dx = x - fx0, dy = y - fy0;
-    int ix = clbl_lattice(fx0) & 255, iy = clbl_lattice(fy0) & 255;
+    int ix = clbl_lattice1(fx0) & 255, iy = clbl_lattice1(fy0) & 255;
     int a = clbl_perm[ix] + iy, b = clbl_perm[ix + 1] + iy;
     float u = clbl_fade1(dx), v = clbl_fade1(dy);
     float n00 = clbl_grad1(clbl_perm[a], dx, dy);
@@ -50,70 +52,118 @@ float clbl_pnoise1(float x, float y)
     return clbl_lerp1(clbl_lerp1(n00, n10, u), clbl_lerp1(n01, n11, u), v);
 }
 
-uint clbl_cell_hash(int ci, int cj)
+/* ---- Gabor, on whole lanes -------------------------------------------------------------
+ * Everything is lane arithmetic: the cell hash and the LCG on an unsigned lane type (uint32
+ * wrap-around, bit-exact with clbl/noise.py), exp and cos on lanef.  The band-limited form
+ * visits a per-lane number of cells; the loops run to the maximum over the lanes and mask the
+ * cells beyond a lane's own reach, so every lane adds the same terms in the same order as a
+ * lane-by-lane loop would (a masked cell adds +0).
+ * laneu is the unsigned lane type (uint, or uintN for N = CLBL_LANES > 1), as_laneu its
+ * reinterpretation of lanei bits, convert_lanef_u its conversion to lanef. */
+#if CLBL_LANES == 1
+typedef uint laneu;
+#define as_laneu as_uint
+#define convert_lanef_u convert_float
+#define CLBL_ANY(m) ((m) != 0)
+#else
+#define CLBL_PASTE2(a, b) a##b
+#define CLBL_PASTE(a, b) CLBL_PASTE2(a, b)
+typedef CLBL_PASTE(uint, CLBL_LANES) laneu;
+#define as_laneu CLBL_PASTE(as_uint, CLBL_LANES)
+#define convert_lanef_u CLBL_PASTE(convert_float, CLBL_LANES)
+#define CLBL_ANY(m) any(m)
+#endif
+
+/* clbl_lattice1 on lanes (same clamping, truncating conversion as the (int) cast) */
+lanei clbl_lattice(lanef f)
 {
-    uint h = ((uint)ci * 73856093u) ^ ((uint)cj * 19349663u);
+    f = select(clamp(f, -1073741824.0f, 1073741824.0f), (lanef)(0.0f), isnan(f));
+    return convert_lanei(f);
+}
+
+laneu clbl_cell_hash(lanei ci, lanei cj)
+{
+    laneu h = (as_laneu(ci) * 73856093u) ^ (as_laneu(cj) * 19349663u);
     h ^= h >> 16;
     h *= 0x7feb352du;
     h ^= h >> 15;
     h *= 0x846ca68bu;
     return h ^ (h >> 16);
 }
-uint clbl_lcg(uint s) { return s * 1664525u + 1013904223u; }
-float clbl_unit(uint s) { return (float)(s >> 8) * 5.9604644775390625e-08f; }
+laneu clbl_lcg(laneu s) { return s * 1664525u + 1013904223u; }
+lanef clbl_unit(laneu s) { return convert_lanef_u(s >> 8) * 5.9604644775390625e-08f; }
 
-float clbl_gabor_norm(float f)
+lanef clbl_gabor_norm(lanef f)
 {
-    float e = exp(-CLBL_TWO_PI * f * f / CLBL_A2);
+    lanef e = exp(-CLBL_TWO_PI * f * f / CLBL_A2);
     return 1.0f / sqrt((float)CLBL_GABOR_IMPULSES * (1.0f + e) / (4.0f * CLBL_A2));
 }
 
-/* Sum over the cells within (rs, rt) of the impulses' kernels
- * env(dx, dy) * cos(ks dx + kt dy), env = exp(-(es dx^2 + et dy^2)). */
-float clbl_gabor_sum(float x, float y, float ks, float kt, float es, float et, int rs, int rt)
+int clbl_lane_max(lanei v)
 {
-    float cx = floor(x), cy = floor(y);
-    float fx = x - cx, fy = y - cy;
-    int ix = clbl_lattice(cx), iy = clbl_lattice(cy);
-    float acc = 0.0f;
-    for (int dj = -rt; dj <= rt; ++dj)
-        for (int di = -rs; di <= rs; ++di) {
-            uint s = clbl_cell_hash(ix + di, iy + dj);
+    const int *c = (const int *)&v;
+    int m = c[0];
+    for (int l = 1; l < CLBL_LANES; ++l)
+        m = max(m, c[l]);
+    return m;
+}
+
+/* Sum over the cells within (rs, rt) (per lane, 0 <= rs, rt <= CLBL_GABOR_MAX_CELLS) of the
+ * impulses' kernels env(dx, dy) * cos(ks dx + kt dy), env = exp(-(es dx^2 + et dy^2)). */
+lanef clbl_gabor_sum(lanef x, lanef y, lanef ks, lanef kt, lanef es, lanef et, lanei rs,
+                     lanei rt)
+{
+    lanef cx = floor(x), cy = floor(y);
+    lanef fx = x - cx, fy = y - cy;
+    lanei ix = clbl_lattice(cx), iy = clbl_lattice(cy);
+    int ms = clbl_lane_max(rs), mt = clbl_lane_max(rt);
+    lanef acc = (lanef)(0.0f);
+    for (int dj = -mt; dj <= mt; ++dj) {
+        lanei row = (lanei)(abs(dj)) <= rt;
+        for (int di = -ms; di <= ms; ++di) {
+            lanei live = row & ((lanei)(abs(di)) <= rs);
+            if (!CLBL_ANY(live))
+                continue;
+            laneu s = clbl_cell_hash(ix + di, iy + dj);
             for (int n = 0; n < CLBL_GABOR_IMPULSES; ++n) {
                 s = clbl_lcg(s);
-                float ux = clbl_unit(s);
+                lanef ux = clbl_unit(s);
                 s = clbl_lcg(s);
-                float uy = clbl_unit(s);
+                lanef uy = clbl_unit(s);
                 s = clbl_lcg(s);
-                float wt = (s >> 31) != 0u ? 1.0f : -1.0f;
-                float dx = fx - ((float)di + ux), dy = fy - ((float)dj + uy);
-                float env = exp(-(es * (dx * dx) + et * (dy * dy)));
-                acc = acc + wt * env * cos(ks * dx + kt * dy);
+                lanef wt = convert_lanef_u(s >> 31) * 2.0f - 1.0f; /* +1 if the top bit is set */
+                lanef dx = fx - ((float)di + ux), dy = fy - ((float)dj + uy);
+                lanef env = exp(-(es * (dx * dx) + et * (dy * dy)));
+                acc = acc + select((lanef)(0.0f), wt * env * cos(ks * dx + kt * dy), live);
             }
         }
+    }
     return acc;
 }
 
-float clbl_gabor1(float x, float y, float f, float om)
+lanef clbl_gabor(lanef x, lanef y, lanef f, lanef om)
 {
-    float k = CLBL_TWO_PI * f;
-    float acc = clbl_gabor_sum(x, y, k * cos(om), k * sin(om), CLBL_PI_A2, CLBL_PI_A2, 1, 1);
+    lanef k = CLBL_TWO_PI * f;
+    lanef acc = clbl_gabor_sum(x, y, k * cos(om), k * sin(om), (lanef)(CLBL_PI_A2),
+                               (lanef)(CLBL_PI_A2), (lanei)(1), (lanei)(1));
     return acc * clbl_gabor_norm(f);
 }
 
 /* Gaussian footprint (ws, wt): envelope variance s0^2 + w^2 per axis, frequency scaled by
- * s0^2 / s^2, magnitude s0^2 / (s_s s_t) times the damping (clbl/bandlimit/noise.py). */
-float clbl_bl_gabor1(float x, float y, float ws, float wt, float f, float om)
+ * s0^2 / s^2, magnitude s0^2 / (s_s s_t) times the damping (clbl/bandlimit/noise.py).  The
+ * reach is capped before the int conversion, so a non-finite width gets the cap (not an
+ * undefined conversion). */
+lanef clbl_bl_gabor(lanef x, lanef y, lanef ws, lanef wt, lanef f, lanef om)
 {
-    float vs = CLBL_S0_SQ + ws * ws, vt = CLBL_S0_SQ + wt * wt;
-    float k = CLBL_TWO_PI * f;
-    float ks = k * cos(om), kt = k * sin(om);
-    float amp = CLBL_S0_SQ / sqrt(vs * vt) *
+    lanef vs = CLBL_S0_SQ + ws * ws, vt = CLBL_S0_SQ + wt * wt;
+    lanef k = CLBL_TWO_PI * f;
+    lanef ks = k * cos(om), kt = k * sin(om);
+    lanef amp = CLBL_S0_SQ / sqrt(vs * vt) *
                 exp(-0.5f * CLBL_S0_SQ * (ks * ks * (ws * ws) / vs + kt * kt * (wt * wt) / vt));
-    int rs = min((int)ceil(4.0f * sqrt(vs)), CLBL_GABOR_MAX_CELLS);
-    int rt = min((int)ceil(4.0f * sqrt(vt)), CLBL_GABOR_MAX_CELLS);
-    float acc = clbl_gabor_sum(x, y, ks * CLBL_S0_SQ / vs, kt * CLBL_S0_SQ / vt,
-                               0.5f / vs, 0.5f / vt, rs, rt);
+    lanei rs = convert_lanei(fmin(ceil(4.0f * sqrt(vs)), (float)CLBL_GABOR_MAX_CELLS));
+    lanei rt = convert_lanei(fmin(ceil(4.0f * sqrt(vt)), (float)CLBL_GABOR_MAX_CELLS));
+    lanef acc = clbl_gabor_sum(x, y, ks * CLBL_S0_SQ / vs, kt * CLBL_S0_SQ / vt, 0.5f / vs,
+                               0.5f / vt, rs, rt);
     return acc * amp * clbl_gabor_norm(f);
 }
 
@@ -133,16 +183,6 @@ lanef clbl_pnoise(lanef x, lanef y)
     return out;
 }
 
-lanef clbl_gabor(lanef x, lanef y, lanef f, lanef om)
-{
-    lanef out;
-    float *o = (float *)&out;
-    for (int l = 0; l < CLBL_LANES; ++l)
-        o[l] = clbl_gabor1(CLBL_LANE_PTR(x)[l], CLBL_LANE_PTR(y)[l], CLBL_LANE_PTR(f)[l],
-                           CLBL_LANE_PTR(om)[l]);
-    return out;
-}
-
 lanef clbl_bl_pnoise(lanef x, lanef y, lanef ws, lanef wt)
 {
     lanef out;
@@ -150,16 +190,6 @@ lanef clbl_bl_pnoise(lanef x, lanef y, lanef ws, lanef wt)
     for (int l = 0; l < CLBL_LANES; ++l)
         o[l] = clbl_bl_pnoise1(CLBL_LANE_PTR(x)[l], CLBL_LANE_PTR(y)[l], CLBL_LANE_PTR(ws)[l],
                                CLBL_LANE_PTR(wt)[l]);
-    return out;
-}
-
-lanef clbl_bl_gabor(lanef x, lanef y, lanef ws, lanef wt, lanef f, lanef om)
-{
-    lanef out;
-    float *o = (float *)&out;
-    for (int l = 0; l < CLBL_LANES; ++l)
-        o[l] = clbl_bl_gabor1(CLBL_LANE_PTR(x)[l], CLBL_LANE_PTR(y)[l], CLBL_LANE_PTR(ws)[l],
-                              CLBL_LANE_PTR(wt)[l], CLBL_LANE_PTR(f)[l], CLBL_LANE_PTR(om)[l]);
     return out;
 }
 
