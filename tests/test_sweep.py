@@ -1,4 +1,4 @@
-"""Sweep runner: skip, retry, crash safety under SIGKILL and Ctrl-C, and the Dask backends.
+"""Sweep runner: skip, retry, crash safety under SIGKILL and Ctrl-C, dead workers, and Dask.
 
 Every run must leave job directories byte-identical to one uninterrupted local run. Processes
 started here are stopped here; the network is 127.0.0.1 only, and every wait is bounded.
@@ -19,7 +19,8 @@ from pathlib import Path
 import pytest
 import sweep_jobs
 
-from clbl.experiments.sweep import collect, run_sweep
+from clbl.experiments.sweep import MAX_WORKER_CRASHES, collect, run_sweep
+from clbl.experiments.sweep_pool import blame
 
 TESTS = Path(__file__).resolve().parent
 JOB = sweep_jobs.JOB_FN
@@ -122,17 +123,80 @@ def test_failed_job_is_recorded_and_retried(tmp_path, job_env, monkeypatch):
     assert job_env() == sorted([*range(8), 3])
 
 
-def test_lost_worker_is_recorded_and_retried(tmp_path, job_env, monkeypatch):
-    monkeypatch.setenv(sweep_jobs.BREAK_ENV, "crash")
-    jobs = sweep_jobs.jobs(4, fail=(1,))
-    summary = run_sweep(jobs, tmp_path, JOB, progress=False)
-    assert summary.failed >= 1 and summary.done + summary.failed == 4
-    failed = json.loads((tmp_path / "jobs/j001/FAILED.json").read_text())
-    assert failed["type"].endswith("BrokenProcessPool")
+def _reference_for(reference: dict[str, bytes], job_ids) -> dict[str, bytes]:
+    return {k: v for k, v in reference.items() if k.split("/")[0] in job_ids}
+
+
+DEATHS = {"segv": ("killed by SIGSEGV", -signal.SIGSEGV), "crash": ("exit code 3", 3),
+          "sigterm": ("exit status unknown", None)}
+
+
+@pytest.mark.parametrize("workers, how", [(1, "segv"), (2, "segv"), (2, "crash"), (1, "sigterm")])
+def test_dead_worker_fails_only_its_job(tmp_path, job_env, monkeypatch, reference, workers, how):
+    """A job that kills its worker fails after two pool crashes; the others are not charged."""
+    monkeypatch.setenv(sweep_jobs.BREAK_ENV, how)
+    jobs = sweep_jobs.jobs(5, fail=(2,))
+    summary = run_sweep(jobs, tmp_path, JOB, workers=workers, progress=True)
+    assert (summary.done, summary.failed) == (4, 1)
+    failed = json.loads((tmp_path / "jobs/j002/FAILED.json").read_text())
+    assert failed["type"] == "clbl.experiments.sweep_pool.WorkerDied"
+    words, code = DEATHS[how]
+    assert failed["message"].startswith("worker process died while running job j002")
+    assert failed["message"].count(words) == 2
+    assert (failed["crashes"], failed["exitcodes"]) == (MAX_WORKER_CRASHES, [code, code])
+    assert summary.jobs["j002"].error == {k: v for k, v in failed.items() if k != "job_id"}
+    assert (tmp_path / "jobs/j002/values.txt").exists()  # partial outputs kept for inspection
+    assert not (tmp_path / "jobs/j002/DONE").exists()
+    others = [i for i in ALL_IDS[:5] if i != "j002"]
+    assert {k: v for k, v in _tree(tmp_path).items() if not k.startswith("j002/")} == \
+        _reference_for(reference, others)  # no debris, and byte for byte as without the crash
+    counts = job_env()
+    assert counts.count(2) == MAX_WORKER_CRASHES and set(counts) == set(range(5))
+    if workers == 1:  # queued jobs never started in a pool that broke: nothing else ran twice
+        assert counts == [0, 1, 2, 2, 3, 4]
+    saved = json.loads((tmp_path / "sweep.json").read_text())
+    assert saved["counts"] == {"done": 4, "skipped": 0, "failed": 1, "cancelled": 0, "pending": 0}
+    assert {j["job_id"]: j["status"] for j in saved["jobs"]} == {
+        i: "failed" if i == "j002" else "done" for i in ALL_IDS[:5]}
+
     monkeypatch.delenv(sweep_jobs.BREAK_ENV)
-    retried = run_sweep(jobs, tmp_path, JOB, progress=False)
-    assert (retried.done, retried.skipped) == (summary.failed, summary.done)
-    assert sorted(collect(tmp_path)) == ALL_IDS[:4]
+    retried = run_sweep(jobs, tmp_path, JOB, workers=workers, progress=False)
+    assert (retried.done, retried.skipped, retried.failed) == (1, 4, 0)
+    assert not (tmp_path / "jobs/j002/FAILED.json").exists()
+    assert sorted(collect(tmp_path)) == ALL_IDS[:5]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_job_that_crashes_once_is_run_again(tmp_path, job_env, monkeypatch, reference, workers):
+    monkeypatch.setenv(sweep_jobs.BREAK_ENV, "crash-once")
+    monkeypatch.setenv(sweep_jobs.ONCE_ENV, str(tmp_path / "crashed"))
+    out = tmp_path / "out"
+    summary = run_sweep(sweep_jobs.jobs(5, fail=(2,)), out, JOB, workers=workers, progress=False)
+    assert (summary.done, summary.failed) == (5, 0)
+    assert (tmp_path / "crashed").exists()
+    assert job_env().count(2) == 2
+    assert collect(out) == {i: json.loads(reference[f"{i}/result.json"]) for i in ALL_IDS[:5]}
+    tree = {k: v for k, v in _tree(out).items() if k != "j002/config.json"}  # it says "fail"
+    assert tree == {k: v for k, v in _reference_for(reference, ALL_IDS[:5]).items()
+                    if k != "j002/config.json"}
+    assert json.loads((out / "sweep.json").read_text())["counts"]["done"] == 5
+
+
+def test_done_job_whose_worker_died_is_not_run_again(tmp_path, job_env, monkeypatch, reference):
+    monkeypatch.setenv(sweep_jobs.BREAK_ENV, "die-after-done")
+    summary = run_sweep(sweep_jobs.jobs(5, fail=(2,)), tmp_path, JOB, workers=1, progress=False)
+    assert (summary.done, summary.failed) == (5, 0)
+    assert job_env() == [0, 1, 2, 3, 4]  # j002 committed DONE: its lost result is read from disk
+    expected = {i: json.loads(reference[f"{i}/result.json"]) for i in ALL_IDS[:5]}
+    assert summary.results == collect(tmp_path) == expected
+
+
+def test_blame_charges_the_worker_that_died_else_every_running_job():
+    term = -signal.SIGTERM  # how the pool stops the other workers of a broken pool
+    running, lost = {"a": {10}, "b": {11}}, ["a", "b", "c"]
+    assert blame(running, {10: -signal.SIGSEGV, 11: term}, lost) == {"a"}
+    assert blame(running, {10: term, 11: term, 12: -9}, lost) == {"a", "b"}  # 12 was idle
+    assert blame({}, {10: term, 11: 0}, ["a", "b"]) == {"a", "b"}  # died between jobs
 
 
 def test_uncommitted_dirs_are_not_finished_and_are_replaced(tmp_path, reference):

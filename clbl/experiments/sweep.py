@@ -9,8 +9,8 @@ builds its own context the first time a job needs one.
 The on-disk protocol under ``OUT/jobs/``, carried out by the worker so that a crash at any
 instant leaves either a committed job or debris that the next start removes:
 
-1. the job runs in a fresh ``.<job_id>.tmp-<random>/``, which receives ``config.json``, then
-   the job's outputs, then ``result.json``; everything is fsynced;
+1. the job runs in a fresh ``.<job_id>.tmp-<worker pid>-<random>/``, which receives
+   ``config.json``, then the job's outputs, then ``result.json``; everything is fsynced;
 2. commit: a stale ``<job_id>/`` (one without ``DONE``) is moved aside, then the temporary
    directory is ``os.replace``-d onto ``<job_id>/``;
 3. completion is marked last by atomically creating ``<job_id>/DONE``.
@@ -20,196 +20,84 @@ partial outputs, but receives ``FAILED.json`` (error type, message, traceback) i
 ``DONE``; running the sweep again retries it. ``OUT/sweep.json`` summarizes every job and is
 rewritten atomically after each completion. One sweep at a time may run in an ``OUT``; Dask
 workers must see ``OUT`` at the same path (a shared filesystem).
+
+A worker that dies abruptly (a segfault in an OpenCL kernel, the OOM killer, ``os._exit``)
+costs only the job it was running. Dask reschedules a lost worker's tasks itself. The local
+pool breaks as a whole, so it is replaced by a fresh one, and every job it lost is submitted
+again unless it had committed DONE (then it counts as done). Each crash is charged to the job
+whose worker died, told apart by its exit code (the pool SIGTERMs the others) and by the
+worker pid in its temporary dir's name; failing that, to every job that was running. A job
+charged with ``MAX_WORKER_CRASHES`` (2) crashes is committed failed, with its partial outputs
+and a FAILED.json of type ``WorkerDied`` giving its workers' exit codes or signals, and the
+sweep goes on. Every crash charges some job, so a sweep of n jobs restarts its pool at most
+2n times.
+
+The protocol and the worker side live in ``sweep_store``, the backends in ``sweep_pool``;
+this module plans, drives and summarizes, and re-exports the public names of both.
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import contextlib
 import dataclasses
-import importlib
 import json
-import multiprocessing
-import os
 import re
-import shutil
-import signal
-import tempfile
-import traceback
-import uuid
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
-from functools import cache
 from pathlib import Path
 from typing import Any
+
+from clbl.experiments.sweep_pool import (
+    CONNECT_TIMEOUT_S,
+    MAX_WORKER_CRASHES,
+    WorkerDied,
+    _DaskBackend,
+    _LocalBackend,
+)
+from clbl.experiments.sweep_store import (
+    CANCELLED,
+    CONFIG_FILE,
+    DONE,
+    DONE_FILE,
+    FAILED,
+    FAILED_FILE,
+    JOBS_DIR,
+    LOCK_FILE,
+    PENDING,
+    RESULT_FILE,
+    SKIPPED,
+    SUMMARY_FILE,
+    TMP_TAG,
+    _json_bytes,
+    _read_json,
+    _remove_debris,
+    _split_job_fn,
+    atomic_write,
+    collect,
+    commit_failure,
+    error_record,
+    execute_job,
+    resolve_job_fn,
+)
 
 try:
     import fcntl
 except ImportError:  # pragma: no cover - non-POSIX: no lock, the protocol still holds
     fcntl = None
 
+__all__ = [
+    "CANCELLED", "CONFIG_FILE", "CONNECT_TIMEOUT_S", "DEFAULT_JOB_FN", "DONE", "DONE_FILE",
+    "FAILED", "FAILED_FILE", "JOBS_DIR", "LOCK_FILE", "MAX_WORKER_CRASHES", "PENDING",
+    "RESULT_FILE", "SKIPPED", "SUMMARY_FILE", "SUMMARY_VERSION", "TMP_TAG", "JobStatus",
+    "SweepSummary", "WorkerDied", "atomic_write", "collect", "error_record", "execute_job",
+    "resolve_job_fn", "run_sweep",
+]
+
 DEFAULT_JOB_FN = "clbl.experiments.run:run_job"
-
-JOBS_DIR = "jobs"
-CONFIG_FILE = "config.json"
-RESULT_FILE = "result.json"
-DONE_FILE = "DONE"
-FAILED_FILE = "FAILED.json"
-SUMMARY_FILE = "sweep.json"
-LOCK_FILE = ".sweep.lock"
-TMP_TAG = ".tmp-"
 SUMMARY_VERSION = 1
-CONNECT_TIMEOUT_S = 30.0
-
-DONE, SKIPPED, FAILED, CANCELLED, PENDING = "done", "skipped", "failed", "cancelled", "pending"
 
 # Job ids name directories: no separators, and never a leading dot, which marks debris.
 _JOB_ID = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+=-]{0,199}")
-
-
-# --- files ----------------------------------------------------------------------------------
-
-def _json_bytes(obj: Any) -> bytes:
-    # Sorted keys and a fixed layout make a job's files byte-identical across runs and backends.
-    return (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode()
-
-
-def _read_json(path: Path) -> Any:
-    return json.loads(path.read_bytes())
-
-
-def _fsync_path(path: str | Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _fsync_tree(root: Path) -> None:
-    """Make a job's files durable before the rename that publishes them."""
-    for dirpath, _, filenames in os.walk(root):
-        for name in filenames:
-            _fsync_path(os.path.join(dirpath, name))
-        _fsync_path(dirpath)
-
-
-def atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` so that readers see the old file or the new one, never half."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}{TMP_TAG}", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            os.fchmod(f.fileno(), 0o644)  # mkstemp's 0600 would hide results from other users
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-    _fsync_path(path.parent)  # the rename itself must survive a power cut too
-
-
-def _is_debris(path: Path) -> bool:
-    return path.name.startswith(".") and TMP_TAG in path.name
-
-
-def _remove_debris(out: Path) -> None:
-    """Remove what interrupted jobs and writes left: temporary job dirs and temporary files."""
-    for parent in (out, out / JOBS_DIR):
-        for entry in parent.iterdir():
-            if not _is_debris(entry):
-                continue
-            if entry.is_dir() and not entry.is_symlink():
-                shutil.rmtree(entry)
-            else:
-                entry.unlink()
-
-
-# --- the worker side ------------------------------------------------------------------------
-
-def _split_job_fn(job_fn: str) -> tuple[str, str]:
-    module, sep, name = job_fn.partition(":")
-    if not (sep and module and name):
-        raise ValueError(f"job function must be given as 'module:function', got {job_fn!r}")
-    return module, name
-
-
-@cache
-def resolve_job_fn(job_fn: str) -> Callable[[dict, Path], dict]:
-    """Import the job function once per worker process."""
-    module, name = _split_job_fn(job_fn)
-    fn = getattr(importlib.import_module(module), name)
-    if not callable(fn):
-        raise TypeError(f"job function {job_fn!r} is not callable")
-    return fn
-
-
-def error_record(exc: BaseException) -> dict:
-    """What FAILED.json and sweep.json say about an exception."""
-    kind = type(exc)
-    return {
-        "type": f"{kind.__module__}.{kind.__qualname__}",
-        "message": str(exc),
-        "traceback": "".join(traceback.format_exception(exc)),
-    }
-
-
-def _commit(tmp: Path, final: Path) -> bool:
-    """Publish ``tmp`` as ``final``; False (and ``tmp`` dropped) if ``final`` is already done."""
-    _fsync_tree(tmp)
-    if (final / DONE_FILE).exists():  # a duplicate run finished first (Dask may rerun a task)
-        shutil.rmtree(tmp, ignore_errors=True)
-        return False
-    if final.exists():
-        # Moved aside under a debris name rather than deleted in place, so a crash here leaves
-        # nothing that looks like a job directory.
-        aside = final.with_name(f".{final.name}{TMP_TAG}stale-{uuid.uuid4().hex[:8]}")
-        os.replace(final, aside)
-        shutil.rmtree(aside, ignore_errors=True)
-    os.replace(tmp, final)
-    _fsync_path(final.parent)
-    return True
-
-
-def _finished_record(job_id: str, final: Path) -> dict:
-    return {"job_id": job_id, "status": DONE, "result": _read_json(final / RESULT_FILE)}
-
-
-def _run_in(tmp: Path, config: dict, job_fn: str) -> dict:
-    (tmp / CONFIG_FILE).write_bytes(_json_bytes(config))
-    result = resolve_job_fn(job_fn)(config, tmp)
-    if not isinstance(result, Mapping):
-        raise TypeError(f"job function {job_fn!r} returned {type(result).__name__}, not a dict")
-    result = dict(result)
-    (tmp / RESULT_FILE).write_bytes(_json_bytes(result))
-    return result
-
-
-def execute_job(job_id: str, config: dict, out: str, job_fn: str) -> dict:
-    """Run one job in this worker process with the tmp-dir/commit protocol; return its record.
-
-    A job's own exception is recorded (FAILED.json) and returned as data, so one bad job never
-    stops a sweep; only a lost worker reaches the caller as an exception.
-    """
-    final = Path(out) / JOBS_DIR / job_id
-    if (final / DONE_FILE).exists():
-        return _finished_record(job_id, final)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{job_id}{TMP_TAG}", dir=final.parent))
-    tmp.chmod(0o755)  # mkdtemp's 0700 would become the committed job directory's mode
-    try:
-        result = _run_in(tmp, config, job_fn)
-    except Exception as exc:  # noqa: BLE001 - any job error is recorded, and the sweep goes on
-        error = error_record(exc)
-        if not _commit(tmp, final):
-            return _finished_record(job_id, final)
-        atomic_write(final / FAILED_FILE, _json_bytes({"job_id": job_id, **error}))
-        return {"job_id": job_id, "status": FAILED, "error": error}
-    if not _commit(tmp, final):
-        return _finished_record(job_id, final)
-    atomic_write(final / DONE_FILE, b"")
-    return {"job_id": job_id, "status": DONE, "result": result}
 
 
 # --- summary --------------------------------------------------------------------------------
@@ -272,18 +160,6 @@ class SweepSummary:
         atomic_write(self.out / SUMMARY_FILE, _json_bytes(self.to_json()))
 
 
-def collect(out: str | Path) -> dict[str, dict]:
-    """The results of the finished jobs under ``out`` (those with a DONE marker), by job id."""
-    jobs_dir = Path(out) / JOBS_DIR
-    if not jobs_dir.is_dir():
-        return {}
-    return {
-        d.name: _read_json(d / RESULT_FILE)
-        for d in sorted(jobs_dir.iterdir())
-        if not d.name.startswith(".") and (d / DONE_FILE).is_file()
-    }
-
-
 # --- planning -------------------------------------------------------------------------------
 
 def _normalize_jobs(jobs: Iterable[tuple[str, Mapping]] | Mapping[str, Mapping]) -> dict[str, dict]:
@@ -329,81 +205,7 @@ def _sweep_lock(out: Path) -> Iterator[None]:
         yield
 
 
-# --- backends -------------------------------------------------------------------------------
-
-def _ignore_sigint() -> None:
-    # Ctrl-C reaches the whole process group; the parent alone decides what stops.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-class _LocalBackend:
-    """A spawn-context process pool: fork would copy the parent's OpenCL/ICD state."""
-
-    def __init__(self, workers: int):
-        if workers < 1:
-            raise ValueError(f"workers must be at least 1, got {workers}")
-        self.slots = workers
-        self._pool = cf.ProcessPoolExecutor(
-            max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-            initializer=_ignore_sigint)
-
-    def submit(self, fn: Callable, *args: Any) -> cf.Future:
-        return self._pool.submit(fn, *args)
-
-    def as_completed(self, futures: list) -> Iterator:
-        return cf.as_completed(futures)
-
-    def abort(self, futures: list) -> None:
-        for future in futures:
-            future.cancel()
-        # Running jobs are stopped, not awaited: they leave only temporary dirs.
-        terminate = getattr(self._pool, "terminate_workers", None)  # Python >= 3.14
-        if terminate is not None:
-            terminate()
-            return
-        for process in list(getattr(self._pool, "_processes", {}).values()):
-            process.terminate()
-
-    def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
-
-
-class _DaskBackend:
-    """A Dask distributed cluster, given by address, Client, or cluster object."""
-
-    def __init__(self, scheduler: Any):
-        import distributed
-
-        self._as_completed = distributed.as_completed
-        self._owned = True  # a client made here is closed here; one given to us stays open
-        if isinstance(scheduler, str):
-            self.client = distributed.Client(
-                scheduler, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
-        elif hasattr(scheduler, "submit"):
-            self.client, self._owned = scheduler, False
-        elif hasattr(scheduler, "scheduler_address"):
-            self.client = distributed.Client(scheduler, set_as_default=False)
-        else:
-            raise TypeError("scheduler must be an address, a distributed.Client or a cluster, "
-                            f"got {type(scheduler).__name__}")
-        self.slots = max(1, sum(self.client.nthreads().values()))
-
-    def submit(self, fn: Callable, *args: Any) -> Any:
-        key = f"clbl-sweep-{args[0]}-{uuid.uuid4().hex[:8]}"
-        return self.client.submit(fn, *args, key=key, pure=False)
-
-    def as_completed(self, futures: list) -> Iterator:
-        # Without an explicit loop, as_completed looks for a default client we never set.
-        return iter(self._as_completed(futures, loop=self.client.loop))
-
-    def abort(self, futures: list) -> None:
-        # Tasks already running on Dask workers cannot be interrupted; they commit or not.
-        self.client.cancel(futures)
-
-    def close(self) -> None:
-        if self._owned:
-            self.client.close()
-
+# --- backends (in sweep_pool) ------------------------------------------------------------
 
 @contextlib.contextmanager
 def _backend(scheduler: Any, workers: int) -> Iterator[_LocalBackend | _DaskBackend]:
@@ -448,21 +250,17 @@ def _progress(enabled: bool, summary: SweepSummary) -> Iterator[Callable[[int], 
 # --- the driver -----------------------------------------------------------------------------
 
 def _status_after_loss(status: JobStatus, out: Path, exc: BaseException) -> JobStatus:
-    """The job's worker was lost (pool broken, Dask KilledWorker): record it as failed."""
+    """The job's worker was lost for good (Dask KilledWorker, ...): record it as failed."""
     final = out / JOBS_DIR / status.job_id
-    if (final / DONE_FILE).exists():  # it committed before its worker went
-        return dataclasses.replace(status, status=DONE, result=_read_json(final / RESULT_FILE))
     error = error_record(exc)
-    final.mkdir(exist_ok=True)
-    atomic_write(final / FAILED_FILE, _json_bytes({"job_id": status.job_id, **error}))
+    if not commit_failure(out, status.job_id, error):  # it committed before its worker went
+        return dataclasses.replace(status, status=DONE, result=_read_json(final / RESULT_FILE))
     return dataclasses.replace(status, status=FAILED, error=error)
 
 
-def _outcome(future: Any, status: JobStatus, out: Path) -> JobStatus:
-    try:
-        record = future.result()
-    except Exception as exc:  # noqa: BLE001 - whatever lost the worker, the job is failed
-        return _status_after_loss(status, out, exc)
+def _outcome(record: dict | BaseException, status: JobStatus, out: Path) -> JobStatus:
+    if isinstance(record, BaseException):
+        return _status_after_loss(status, out, record)
     return dataclasses.replace(status, status=record["status"], result=record.get("result"),
                                error=record.get("error"))
 
@@ -477,19 +275,15 @@ def _cancelled(status: JobStatus, out: Path) -> JobStatus:
 def _drive(backend: Any, summary: SweepSummary, pending: list[str],
            progress: Callable[[int], None]) -> None:
     out, jobs = summary.out, summary.jobs
-    futures: dict[Any, str] = {}
+    configs = {job_id: jobs[job_id].config for job_id in pending}
     try:
-        for job_id in pending:
-            config = jobs[job_id].config
-            futures[backend.submit(execute_job, job_id, config, str(out), summary.job_fn)] = job_id
-        progress(min(backend.slots, len(futures)))
-        for future in backend.as_completed(list(futures)):
-            job_id = futures.pop(future)
-            jobs[job_id] = _outcome(future, jobs[job_id], out)
+        for job_id, record in backend.run(configs, out, summary.job_fn,
+                                          lambda: progress(backend.running)):
+            jobs[job_id] = _outcome(record, jobs[job_id], out)
             summary.write()
-            progress(min(backend.slots, len(futures)))
+            progress(backend.running)
     except KeyboardInterrupt:
-        backend.abort(list(futures))
+        backend.abort()
         for job_id in pending:
             if jobs[job_id].status == PENDING:
                 jobs[job_id] = _cancelled(jobs[job_id], out)
@@ -513,7 +307,8 @@ def run_sweep(
     address (``"tcp://127.0.0.1:8786"``), ``distributed.Client`` or cluster object, whose
     workers then set the parallelism. Failed jobs run again unless ``retry_failed`` is false.
     Ctrl-C cancels pending jobs, stops running local ones, writes sweep.json and re-raises;
-    finished jobs stay.
+    finished jobs stay. A local worker's death fails only the job it was running, and that
+    after ``MAX_WORKER_CRASHES`` tries (see the module docstring).
     """
     normalized = _normalize_jobs(jobs)
     _split_job_fn(job_fn)
