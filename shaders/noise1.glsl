@@ -1,14 +1,13 @@
-// noise1: superimposed noise.  Three Perlin noises of rising frequency, each
-// rotated and shifted against the others, summed with halving amplitudes and
-// mapped to grey.  Candidates: the three pnoise calls (each fades towards its
-// mean as its footprint approaches its wavelength) and the final saturate.
-// (Gabor noise, the builtin gabor(), would suit too, but its OpenCL version is
-// still lane-serial and too slow for 2048-sample ground truths.)
+// noise1: superimposed noise.  Three Gabor noises (Lagae et al. 2009: sparse
+// convolution of Gabor kernels at random impulses, unit variance), each with
+// its own frequency, orientation and shift, summed with falling amplitudes
+// and mapped to grey.  Candidates: the three gabor calls (whose band-limited
+// rule is the exact Gaussian filter: a Gabor kernel again) and the saturate.
 float shade(vec2 uv)
 {
     vec2 p = 2.0 * uv;
-    float n = pnoise(p)
-            + 0.5 * pnoise(vec2(1.6 * p.x - 1.2 * p.y, 1.2 * p.x + 1.6 * p.y) + 5.3)
-            + 0.25 * pnoise(vec2(-2.4 * p.x + 3.2 * p.y, 3.2 * p.x + 2.4 * p.y) + 11.7);
-    return saturate(0.5 + 0.6 * n);
+    float n = gabor(p, 1.5, 0.4)
+            + 0.6 * gabor(1.7 * p + 3.1, 2.0, 2.1)
+            + 0.4 * gabor(2.9 * p + 7.3, 2.5, -0.9);
+    return saturate(0.5 + 0.15 * n);
 }

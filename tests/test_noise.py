@@ -187,8 +187,12 @@ def _rule(name, kernel, *scalars):
     return RULES[name].apply(args, w, Options(kernel))
 
 
-GABOR_WIDTHS = [(1e-3, 1e-3), (0.01, 0.2), (0.05, 0.05), (0.1, 0.5), (0.3, 0.3), (1.0, 0.1),
+GABOR_WIDTHS = [(1e-3, 1e-3), (0.01, 0.2), (0.05, 0.05), (0.1, 0.45), (0.3, 0.3), (1.0, 0.1),
                 (1.0, 1.0)]
+
+
+def _within_cap(ss, st) -> bool:
+    return max(ss, st) ** 2 + BN.S0_SQ <= BN.GABOR_VAR_CAP
 
 
 @pytest.mark.parametrize("f, om", [(1.0, 0.4), (3.0, 2.0)])
@@ -199,9 +203,27 @@ def test_gabor_rule_matches_brute_force(f, om):
     for ss, st in GABOR_WIDTHS:
         exact = _brute(lambda q: Z.gabor(q.astype(np.float32), f, om), pts, ss, st, s0 / 3)
         w = np.tile(np.float32([ss, st]), (len(pts), 1))
-        got = evaluate_ir(root, {"p": pts.astype(np.float32), "w": w})
-        assert np.abs(got - exact).max() <= 1e-3, (ss, st)
-        assert np.abs(BN.gabor_bl(pts, w, f, om) - exact).max() <= 1e-5  # measured 2e-6
+        # the closed form, summed as far as the envelope reaches: exact at every width
+        assert np.abs(BN.gabor_bl(pts, w, f, om, max_cells=8) - exact).max() <= 1e-5  # 2e-6
+        if _within_cap(ss, st):  # the rule as used: exact up to the cap
+            got = evaluate_ir(root, {"p": pts.astype(np.float32), "w": w})
+            assert np.abs(got - exact).max() <= 1e-3, (ss, st)
+            assert np.abs(BN.gabor_bl(pts, w, f, om) - exact).max() <= 1e-5
+
+
+@pytest.mark.parametrize("f, om", [(1.0, 0.4), (2.5, -0.9)])
+def test_gabor_rule_beyond_the_cap_keeps_the_variance(f, om):
+    # Beyond GABOR_VAR_CAP the rule sums the widest exact envelope, rescaled to the exact
+    # filtered noise's std: the variance stays right while the pattern drifts (measured
+    # RMSE / std 0.22-0.31 at sigma 0.6 and 0.66-0.79 at 1.0; zero would give 1.0).
+    pts = np.random.default_rng(5).uniform(-40, 40, (8000, 2))
+    for sigma, bound in [(0.6, 0.35), (1.0, 0.85)]:
+        assert not _within_cap(sigma, sigma)
+        w = np.full_like(pts, sigma)
+        exact = BN.gabor_bl(pts, w, f, om, max_cells=10)
+        capped = BN.gabor_bl(pts, w, f, om)
+        assert abs(capped.std() / exact.std() - 1) < 0.05
+        assert np.sqrt(np.mean((capped - exact) ** 2)) / exact.std() < bound
 
 
 def test_gabor_rule_limits_and_fallbacks():

@@ -9,7 +9,9 @@
 #define CLBL_NOISE_CL
 
 #define CLBL_GABOR_IMPULSES 4
-#define CLBL_GABOR_MAX_CELLS 6
+#define CLBL_GABOR_MAX_CELLS 2
+/* (CLBL_GABOR_MAX_CELLS / 4)^2: the widest envelope variance summed exactly */
+#define CLBL_GABOR_VAR_CAP 0.25f
 #define CLBL_TWO_PI 6.2831854820251465f
 #define CLBL_PI_A2 19.63495445251465f      /* pi a^2, a = 2.5 */
 #define CLBL_A2 6.25f
@@ -150,21 +152,33 @@ lanef clbl_gabor(lanef x, lanef y, lanef f, lanef om)
 }
 
 /* Gaussian footprint (ws, wt): envelope variance s0^2 + w^2 per axis, frequency scaled by
- * s0^2 / s^2, magnitude s0^2 / (s_s s_t) times the damping (clbl/bandlimit/noise.py).  The
- * reach is capped before the int conversion, so a non-finite width gets the cap (not an
- * undefined conversion). */
+ * s0^2 / s^2, magnitude s0^2 / (s_s s_t) times the damping (clbl/bandlimit/noise.py).
+ * Exact while the envelope's reach 4 s stays within CLBL_GABOR_MAX_CELLS cells; a wider
+ * footprint sums the kernels of the widest exact one (s capped per axis) and rescales
+ * them to the exact filtered noise's standard deviation. */
+lanef clbl_gabor_var(lanef vs, lanef vt, lanef ks, lanef kt)
+{
+    /* variance of the filtered noise up to a constant: s_s s_t (1 + e^(-(k'_s^2 s_s^2 + ...))) */
+    lanef kps = ks * CLBL_S0_SQ / vs, kpt = kt * CLBL_S0_SQ / vt;
+    return sqrt(vs * vt) * (1.0f + exp(-(kps * kps * vs + kpt * kpt * vt)));
+}
+
 lanef clbl_bl_gabor(lanef x, lanef y, lanef ws, lanef wt, lanef f, lanef om)
 {
+    const float cap = CLBL_GABOR_VAR_CAP;
     lanef vs = CLBL_S0_SQ + ws * ws, vt = CLBL_S0_SQ + wt * wt;
     lanef k = CLBL_TWO_PI * f;
     lanef ks = k * cos(om), kt = k * sin(om);
     lanef amp = CLBL_S0_SQ / sqrt(vs * vt) *
                 exp(-0.5f * CLBL_S0_SQ * (ks * ks * (ws * ws) / vs + kt * kt * (wt * wt) / vt));
-    lanei rs = convert_lanei(fmin(ceil(4.0f * sqrt(vs)), (float)CLBL_GABOR_MAX_CELLS));
-    lanei rt = convert_lanei(fmin(ceil(4.0f * sqrt(vt)), (float)CLBL_GABOR_MAX_CELLS));
-    lanef acc = clbl_gabor_sum(x, y, ks * CLBL_S0_SQ / vs, kt * CLBL_S0_SQ / vt, 0.5f / vs,
-                               0.5f / vt, rs, rt);
-    return acc * amp * clbl_gabor_norm(f);
+    /* fmin also maps a NaN width to the cap */
+    lanef cs = fmin(vs, (lanef)(cap)), ct = fmin(vt, (lanef)(cap));
+    lanef scale = amp * sqrt(clbl_gabor_var(vs, vt, ks, kt) / clbl_gabor_var(cs, ct, ks, kt));
+    lanei rs = convert_lanei(ceil(4.0f * sqrt(cs)));
+    lanei rt = convert_lanei(ceil(4.0f * sqrt(ct)));
+    lanef acc = clbl_gabor_sum(x, y, ks * CLBL_S0_SQ / cs, kt * CLBL_S0_SQ / ct, 0.5f / cs,
+                               0.5f / ct, rs, rt);
+    return acc * scale * clbl_gabor_norm(f);
 }
 
 float clbl_bl_pnoise1(float x, float y, float ws, float wt)

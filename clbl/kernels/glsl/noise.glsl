@@ -6,7 +6,8 @@ const float CLBL_TWO_PI = 6.2831854820251465;
 const float CLBL_PI_A2 = 19.63495445251465;
 const float CLBL_A2 = 6.25;
 const float CLBL_S0_SQ = 0.025464790894703253;
-const int CLBL_GABOR_MAX_CELLS = 6;
+const int CLBL_GABOR_MAX_CELLS = 2;
+const float CLBL_GABOR_VAR_CAP = 0.25;  // (CLBL_GABOR_MAX_CELLS / 4)^2
 
 float clbl_fade1(float t) { return t * t * t * (t * (t * 6.0 - 15.0) + 10.0); }
 float clbl_lerp1(float a, float b, float t) { return a + t * (b - a); }
@@ -79,6 +80,13 @@ float clbl_gabor(float x, float y, float f, float om)
     return acc * clbl_gabor_norm(f);
 }
 
+float clbl_gabor_var(float vs, float vt, float ks, float kt)
+{
+    float kps = ks * CLBL_S0_SQ / vs, kpt = kt * CLBL_S0_SQ / vt;
+    return sqrt(vs * vt) * (1.0 + exp(-(kps * kps * vs + kpt * kpt * vt)));
+}
+
+/* noise.cl's clbl_bl_gabor: exact up to the envelope cap, rescaled beyond it. */
 float clbl_bl_gabor(float x, float y, float ws, float wt, float f, float om)
 {
     float vs = CLBL_S0_SQ + ws * ws, vt = CLBL_S0_SQ + wt * wt;
@@ -86,11 +94,13 @@ float clbl_bl_gabor(float x, float y, float ws, float wt, float f, float om)
     float ks = k * cos(om), kt = k * sin(om);
     float amp = CLBL_S0_SQ / sqrt(vs * vt) *
                 exp(-0.5 * CLBL_S0_SQ * (ks * ks * (ws * ws) / vs + kt * kt * (wt * wt) / vt));
-    int rs = min(int(ceil(4.0 * sqrt(vs))), CLBL_GABOR_MAX_CELLS);
-    int rt = min(int(ceil(4.0 * sqrt(vt))), CLBL_GABOR_MAX_CELLS);
-    float acc = clbl_gabor_sum(x, y, ks * CLBL_S0_SQ / vs, kt * CLBL_S0_SQ / vt,
-                               0.5 / vs, 0.5 / vt, rs, rt);
-    return acc * amp * clbl_gabor_norm(f);
+    float cs = min(vs, CLBL_GABOR_VAR_CAP), ct = min(vt, CLBL_GABOR_VAR_CAP);
+    float scale = amp * sqrt(clbl_gabor_var(vs, vt, ks, kt) / clbl_gabor_var(cs, ct, ks, kt));
+    int rs = int(ceil(4.0 * sqrt(cs)));
+    int rt = int(ceil(4.0 * sqrt(ct)));
+    float acc = clbl_gabor_sum(x, y, ks * CLBL_S0_SQ / cs, kt * CLBL_S0_SQ / ct,
+                               0.5 / cs, 0.5 / ct, rs, rt);
+    return acc * scale * clbl_gabor_norm(f);
 }
 
 float clbl_bl_pnoise(float x, float y, float ws, float wt)
