@@ -107,6 +107,31 @@ def test_nelder_mead_tracks_the_best_and_penalizes_nan():
     assert fit.start_error > fit.error and PENALTY > 1
 
 
+def test_restarts_stop_after_patience_and_coarse_fits_are_polished():
+    calls = {"fine": 0, "coarse": 0}
+
+    def fine(x):
+        calls["fine"] += 1
+        return (x[0] - 1.5) ** 2 + (x[1] - 0.5) ** 2 + 0.1
+
+    def coarse(x):  # a cheaper, slightly wrong objective: its optimum is off by 0.05
+        calls["coarse"] += 1
+        return (x[0] - 1.55) ** 2 + (x[1] - 0.45) ** 2
+
+    x0, free = np.array([0.2, 0.2]), np.array([0, 1])
+    full = fit_widths(fine, x0, free, restarts=40, max_evals=200, seed=0)
+    early = fit_widths(fine, x0, free, restarts=40, max_evals=200, seed=0, patience=3)
+    assert early.evaluations < full.evaluations / 4  # a converged fit stops restarting
+    assert early.error == pytest.approx(full.error, abs=1e-6)
+    calls.update(fine=0, coarse=0)
+    fit = fit_widths(fine, x0, free, restarts=5, max_evals=200, seed=0, coarse=coarse)
+    # the restarts ran on the coarse objective, the polish on the fine one, which is reported
+    assert calls["coarse"] > 3 * calls["fine"] > 0
+    assert fit.error == pytest.approx(fine(fit.coefficients), abs=1e-12)
+    assert fit.error == pytest.approx(0.1, abs=1e-6)
+    assert fit.evaluations == calls["fine"] + calls["coarse"] - 1  # the check above
+
+
 @pytest.fixture(scope="module")
 def circles():
     shader = load("shaders/circles1.glsl")
@@ -125,6 +150,23 @@ def test_population_launch_matches_single_renders(circles):
         image = ShaderProgram(final.root).render_1spp(views)
         sub = image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels]
         assert rmse(sub, ev.reference) == pytest.approx(error, rel=1e-4, abs=1e-6)
+
+
+def test_thinned_evaluator_scores_its_pixel_subset(circles):
+    shader, views, ev = circles
+    thin = ev.thinned(2)
+    assert thin.pixels.size < ev.pixels.size / 3 and np.isin(thin.pixels, ev.pixels).all()
+    assert thin.program is ev.program and ev.thinned(1) is ev
+    genome = (True, False, True, False, True)
+    coefficients = np.array(ev.default_coefficients)
+    final = specialize(shader.root, genome, ev.sw, coefficients, "box")
+    image = ShaderProgram(final.root).render_1spp(views, ev.settings)
+    flat = image.reshape(len(views), -1, image.shape[-1])
+    reference = ev.reference[:, np.isin(ev.pixels, thin.pixels)]
+    before = ev.evaluations
+    error = thin.genome_errors([genome], coefficients)[0]
+    assert rmse(flat[:, thin.pixels], reference) == pytest.approx(error, rel=1e-4, abs=1e-6)
+    assert ev.evaluations == before + 1  # counted in the parent
 
 
 def test_search_is_deterministic_and_beats_replace_all(tmp_path):

@@ -27,7 +27,8 @@ def training_pixels(width: int, height: int, stride: int) -> np.ndarray:
 class PopulationEvaluator:
     def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16,
                  stride: int = 1):
-        self.views, self.settings = views, settings
+        self.views, self.settings, self.stride = views, settings, stride
+        self._parent = None
         self.pixels = training_pixels(views[0].width, views[0].height, stride)
         self.sw: Switchable = switchable(shader.root, kernel)
         start = time.perf_counter()
@@ -41,6 +42,21 @@ class PopulationEvaluator:
         self.evaluations = 0
         self.device_s = 0.0
 
+    def thinned(self, factor: int) -> "PopulationEvaluator":
+        """The same evaluator on every ``factor``-th training pixel in x and y (sharing the
+        program; its evaluations count here too)."""
+        if factor <= 1:
+            return self
+        view = self.views[0]
+        width = view.width
+        xs, ys = self.pixels % width, self.pixels // width
+        keep = (xs % (self.stride * factor) == 0) & (ys % (self.stride * factor) == 0)
+        other = object.__new__(PopulationEvaluator)
+        other.__dict__.update(self.__dict__)
+        other.pixels, other.reference = self.pixels[keep], self.reference[:, keep]
+        other._parent = self
+        return other
+
     @property
     def size(self) -> int:
         return len(self.sw.sites)
@@ -48,6 +64,7 @@ class PopulationEvaluator:
     def errors(self, rows: np.ndarray) -> np.ndarray:
         """RMSE of each parameter row against the fitting reference."""
         rows = np.atleast_2d(np.asarray(rows, np.float32))
+        counts = self._parent or self  # a thinned evaluator counts in its parent
         per = self.reference.size * 4
         batch = max(1, MAX_BATCH_BYTES // per)
         out = []
@@ -56,10 +73,10 @@ class PopulationEvaluator:
                                                           self.pixels, self.settings)
             event = launch()
             images = read(event)
-            self.device_s += (event.profile.end - event.profile.start) * 1e-9
+            counts.device_s += (event.profile.end - event.profile.start) * 1e-9
             diff = np.clip(images, 0, 1) - self.reference[None]
             out.append(np.sqrt(np.mean(diff.reshape(len(images), -1) ** 2, axis=1)))
-        self.evaluations += len(rows)
+        counts.evaluations += len(rows)
         return np.concatenate(out)
 
     def genome_errors(self, genomes, coefficients=None) -> np.ndarray:

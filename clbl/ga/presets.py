@@ -17,6 +17,10 @@ class Preset:
     crossover: float = 0.9
     elite: int = 2
     train_stride: int = 2  # the search trains on every train_stride-th pixel in x and y
+    # Nelder–Mead restarts explore on every fit_coarse-th training pixel in x and y, then the
+    # best is polished on all of them; restarts stop after fit_patience without improvement
+    fit_coarse: int = 2
+    fit_patience: int | None = 30
 
     @property
     def budget(self) -> int:

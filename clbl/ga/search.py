@@ -97,13 +97,16 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
     ranked = sorted(state.fitness, key=lambda g: (state.fitness[g], g))[:FIT_TOP]
     fits = []
     interrupted = state.interrupted
+    thin = ev.thinned(preset.fit_coarse)
     for i, genome in enumerate(ranked):
         if interrupted:
             break
         x0 = np.array(ev.default_coefficients, np.float64)
         free = _free(ev, genome, shader.root)
         objective = lambda x, g=genome: ev.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
-        fit = fit_widths(objective, x0, free, preset.fit_restarts, preset.fit_evals, seed + i)
+        coarse = lambda x, g=genome: thin.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
+        fit = fit_widths(objective, x0, free, preset.fit_restarts, preset.fit_evals, seed + i,
+                         coarse if thin is not ev else None, preset.fit_patience)
         fits.append((fit.error, genome, fit))
         interrupted = fit.interrupted
     fit_s = time.perf_counter() - started - ga_s
