@@ -62,6 +62,8 @@ from clbl.render import GROUP, ShaderProgram  # noqa: E402
 from clbl.scene import SEEDS, view_set  # noqa: E402
 from clbl.shader import from_source  # noqa: E402
 
+from _table import table  # noqa: E402  (bench/, beside this script)
+
 # The lane-serial Gabor builtins as they were before the vector rewrite (commit f344b61),
 # renamed; they use noise.cl's constants.
 SERIAL_SOURCE = r"""
@@ -287,13 +289,6 @@ def ground_truth(device, size: int, spp: int, calls_per_s: dict, rounds: int) ->
     out["speedup"] = out["serial"]["measured_s"] / out["vector"]["measured_s"]
     out["max_abs_diff"] = float(np.abs(images["vector"] - images["serial"]).max())
     return out
-
-
-def table(headers: list[str], rows: list[list[str]]) -> str:
-    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(headers)]
-    line = lambda cells: "  ".join(c.rjust(w) if i else c.ljust(w)  # noqa: E731
-                                   for i, (c, w) in enumerate(zip(cells, widths)))
-    return "\n".join([line(headers), line(["-" * w for w in widths])] + [line(r) for r in rows])
 
 
 def main(argv=None) -> int:

@@ -52,6 +52,8 @@ from clbl.scene import (  # noqa: E402
 )
 from clbl.shader import load  # noqa: E402
 
+from _table import table  # noqa: E402  (bench/, beside this script)
+
 SEED = SEEDS["baseline"]
 SIGMA_PX = 0.5  # RenderSettings' default
 
@@ -110,13 +112,6 @@ def numpy_pipeline_rate(shader, view, spp: int) -> dict:
     samples = view.width * view.height * spp
     best = _best_of(run)
     return {"samples": samples, "best_s": best, "msamples_per_s": samples / best / 1e6}
-
-
-def table(headers: list[str], rows: list[list[str]]) -> str:
-    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(headers)]
-    line = lambda cells: "  ".join(c.rjust(w) if i else c.ljust(w)  # noqa: E731
-                                   for i, (c, w) in enumerate(zip(cells, widths)))
-    return "\n".join([line(headers), line(["-" * w for w in widths])] + [line(r) for r in rows])
 
 
 def main(argv=None) -> int:
