@@ -68,7 +68,7 @@ def test_lowering_passes_vectors_whole():
     text = shade_function(_shader().root)
     assert text.count("clbl_pnoise(") == 2 and text.count("clbl_gabor(") == 2
     bl = shade_function(bandlimit(_shader().root, "all").root)
-    assert bl.count("clbl_bl_gabor(") == 2 and bl.count("clbl_bl_pnoise(") == 2
+    assert bl.count("clbl_bl_gabor(") == 2 and bl.count("clbl_bl_pnoise_gauss(") == 2
     call = bl[bl.index("clbl_bl_gabor("):]
     assert call[:call.index(";")].count(",") == 5  # (x, y, w_s, w_t, frequency, orientation)
 
@@ -293,7 +293,132 @@ def test_gabor_on_lanes_matches_numpy(lanes):
         assert np.abs(got_bl - one).max() <= 1e-6  # measured 6e-8 (builtins' rounding)
 
 
-PNOISE_WIDTHS = (1e-3, 0.01, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
+# ---- pnoise: exact convolution with the separable kernel (bandlimit/noise.py) ----------
+
+_GL6 = np.polynomial.legendre.leggauss(6)
+
+
+def _kernel_nodes(x, s, kernel, pieces=32):
+    """Nodes and weights (n, m) of ∫ f(x + e) K(e) de for each x (n,): the support (Gaussian:
+    ±8σ) split at every lattice line, at the kernel's kink and into ``pieces`` equal parts,
+    6-point Gauss–Legendre on each part (exact for box and tent: between lattice lines pnoise
+    is a polynomial of degree 5 per axis)."""
+    h = {"box": math.sqrt(3) * s, "tent": math.sqrt(6) * s, "gauss": 8.0 * s}[kernel]
+    lattice = np.floor(x - h)[:, None] + np.arange(1, int(math.ceil(2 * h)) + 2)[None, :]
+    cuts = np.sort(np.concatenate([np.clip(lattice, (x - h)[:, None], (x + h)[:, None]),
+                                   x[:, None] + h * np.linspace(-1, 1, pieces + 1)], 1), 1)
+    lo, hi = cuts[:, :-1, None], cuts[:, 1:, None]
+    e = 0.5 * (hi - lo) * _GL6[0] + 0.5 * (hi + lo)
+    d = e - x[:, None, None]
+    k = {"box": np.full_like(d, 0.5 / h), "tent": np.maximum(0.0, 1.0 - np.abs(d) / h) / h,
+         "gauss": np.exp(-0.5 * (d / s) ** 2) / (s * math.sqrt(2 * math.pi))}[kernel]
+    return e.reshape(len(x), -1), (0.5 * (hi - lo) * _GL6[1] * k).reshape(len(x), -1)
+
+
+def _brute_kernel(p, ss, st, kernel):
+    """∫∫ pnoise(p + (x, y)) K_σs(x) K_σt(y) dx dy for each point (numpy pnoise, float32)."""
+    ex, wx = _kernel_nodes(p[:, 0], ss, kernel)
+    ey, wy = _kernel_nodes(p[:, 1], st, kernel)
+    out = np.empty(len(p))
+    for i in range(len(p)):
+        q = np.stack(np.meshgrid(ex[i], ey[i], indexing="ij"), -1)
+        out[i] = wx[i] @ Z.pnoise(q.astype(np.float32)).astype(np.float64) @ wy[i]
+    return out
+
+
+def _psi(t):
+    """ψ0 = 1 − F(|t|), ψ1 = tψ0 on |t| < 1, F the quintic fade."""
+    a = np.minimum(np.abs(t), 1.0)
+    p0 = 1.0 - a * a * a * (a * (6.0 * a - 15.0) + 10.0)
+    return p0, t * p0
+
+
+def _pnoise_points(n, seed):
+    return np.random.default_rng(seed).uniform(-30, 30, (n, 2)).astype(np.float32).astype(np.float64)
+
+
+def test_pnoise_is_a_sum_of_separable_corner_terms():
+    """n = Σ_ij g.x ψ1(x − i) ψ0(y − j) + g.y ψ0(x − i) ψ1(y − j) over the 2×2 corners, with
+    pnoise's own hash P[P[i] + j] & 7 and gradient set, and no scaling (the rule's premise)."""
+    pts = _pnoise_points(20000, 12)
+    perm, gx, gy = np.array(Z.PERM * 2), np.array(Z.GRAD_X), np.array(Z.GRAD_Y)
+    i0, j0 = np.floor(pts[:, 0]).astype(int), np.floor(pts[:, 1]).astype(int)
+    total = 0.0
+    for di in (0, 1):
+        for dj in (0, 1):
+            h = perm[perm[(i0 + di) & 255] + ((j0 + dj) & 255)] & 7
+            (a0, a1), (b0, b1) = _psi(pts[:, 0] - i0 - di), _psi(pts[:, 1] - j0 - dj)
+            total = total + gx[h] * a1 * b0 + gy[h] * a0 * b1
+    assert np.abs(total - Z.pnoise(pts)).max() <= 2e-6  # measured 1e-6: pnoise's float32
+    t = np.linspace(-2.5, 2.5, 1001)
+    for kernel in KERNELS:  # no blur: ψ itself
+        got = BN.pnoise_psi(t, 0.0, kernel)
+        assert all(np.abs(g - e).max() <= 1e-12 for g, e in zip(got, _psi(t)))
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_pnoise_psi_matches_1d_quadrature(kernel):
+    """ψ̂k = ψk ∗ K in closed form, every |t| < 2.5, widths up to twice the cap."""
+    t = np.linspace(-2.5, 2.5, 301)
+    cap = BN.PNOISE_CAP[kernel]
+    for s in (1e-3, 0.01, 0.1, 0.2, cap / 2, cap, 2 * cap):
+        e, wq = _kernel_nodes(t, s, kernel)
+        want = [(wq * f).sum(1) for f in _psi(e)]
+        got = BN.pnoise_psi(t, s, kernel)
+        assert max(np.abs(g - w).max() for g, w in zip(got, want)) <= 1e-10, s
+
+
+def _pnoise_width_cases(kernel):
+    cap = BN.PNOISE_CAP[kernel]
+    return [(1e-3, 1e-3), (0.01, 0.05), (0.1, 0.1), (0.2, 0.02), (1e-3, cap), (cap, 0.05),
+            (cap / 2, cap), (cap, cap)]
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_pnoise_rule_matches_brute_force(kernel):
+    """Up to the cap, anisotropic included: the float64 reference within float32 rounding of
+    the brute force's pnoise (Gaussian: + the dropped corners, ≤ 9e-6 at σ = 0.3), the rule
+    (float32 result) within 1e-4."""
+    pts = _pnoise_points(40, 13)
+    root = _rule("pnoise", kernel)
+    bound = 2e-5 if kernel == "gauss" else 1e-6  # measured 9e-6 (Gaussian at the cap), 2e-7
+    for ss, st in _pnoise_width_cases(kernel):
+        exact = _brute_kernel(pts, ss, st, kernel)
+        w = np.tile([ss, st], (len(pts), 1))
+        assert np.abs(BN.pnoise_bl(pts, w, kernel) - exact).max() <= bound, (ss, st)
+        got = evaluate_ir(root, {"p": pts.astype(np.float32), "w": w.astype(np.float32)})
+        assert np.abs(got - exact).max() <= 1e-4, (ss, st)
+
+
+def test_pnoise_rule_limits():
+    """w → 0: pnoise itself; w → ∞: the mean 0; continuous at the cap."""
+    pts = _points(4096, 50.0, 6)
+    for kernel in KERNELS:
+        root = _rule("pnoise", kernel)
+        got = evaluate_ir(root, {"p": pts, "w": np.zeros_like(pts)})
+        assert np.array_equal(got, Z.pnoise(pts))
+        for w in (1e-6, 1e-4):
+            got = evaluate_ir(root, {"p": pts, "w": np.full_like(pts, w)})
+            assert np.abs(got - Z.pnoise(pts)).max() <= 2e-6, (kernel, w)
+        for w in ([1e3, 1e3], [np.inf, 0.1], [0.1, np.inf]):
+            assert np.abs(BN.pnoise_bl(pts, np.tile(w, (len(pts), 1)), kernel)).max() <= 1e-6
+        cap = BN.PNOISE_CAP[kernel]
+        at = BN.pnoise_bl(pts, np.full(pts.shape, cap), kernel)
+        above = BN.pnoise_bl(pts, np.full(pts.shape, cap * (1 + 1e-6)), kernel)
+        assert np.abs(at - above).max() <= 1e-5
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_pnoise_beyond_the_cap_is_closer_than_the_mean(kernel):
+    """Beyond the cap (σ clamped, attenuated per axis) the rule is approximate; measured RMSE
+    against the exact blur (module docstring): it stays below the filtered noise's own
+    deviation from the mean 0, by far where one axis exceeds the cap."""
+    pts = _pnoise_points(150, 14)
+    cap = BN.PNOISE_CAP[kernel]
+    for ss, st, ratio in ((1.25 * cap, 1.25 * cap, 0.7), (2 * cap, 0.1 * cap, 0.8)):
+        exact = _brute_kernel(pts, ss, st, kernel)
+        got = BN.pnoise_bl(pts, np.tile([ss, st], (len(pts), 1)), kernel)
+        assert _rms(got - exact) < ratio * _rms(exact), (ss, st, _rms(got - exact), _rms(exact))
 
 
 def _rms(d):
@@ -301,38 +426,61 @@ def _rms(d):
 
 
 @functools.lru_cache(maxsize=1)
-def _pnoise_measure():
-    """w → (RMSE faded vs exact, RMSE raw vs exact), isotropic footprints, 150 points."""
-    pts = np.random.default_rng(3).uniform(-20, 20, (150, 2))
-    raw = Z.pnoise(pts).astype(np.float64)
-    root = _rule("pnoise", "gauss")
-    out = {}
-    for w in PNOISE_WIDTHS:
-        exact = _brute(Z.pnoise, pts, w, w, 0.05)  # 2e-6 from a 0.02 grid
-        faded = evaluate_ir(root, {"p": pts.astype(np.float32),
-                                   "w": np.full((len(pts), 2), w, np.float32)})
-        out[w] = (_rms(faded - exact), _rms(raw - exact))
-    return out
+def _pnoise_lanes_case():
+    """Points near the origin and far out; widths log-uniform from 1e-4 to 3 caps per axis
+    (independently per point and axis, so the lanes of one vector mix branches), then rows
+    with no blur, no blur on one axis, sub-threshold, infinite and huge widths."""
+    rng = np.random.default_rng(15)
+    n = 4096
+    uv = np.concatenate([rng.uniform(-40, 40, (n // 2, 2)),
+                         rng.uniform(-3e4, 3e4, (n // 2, 2))]).astype(np.float32)
+    sigma = np.exp(rng.uniform(np.log(1e-4), np.log(1.8), uv.shape)).astype(np.float32)
+    sigma[:32] = 0.0
+    sigma[32:64, 0] = 0.0
+    sigma[64:96] = 5e-8
+    sigma[96:112, 1] = np.inf
+    sigma[112:128] = 1e6
+    return uv, sigma
 
 
-def test_pnoise_rule_is_closer_to_the_blur_than_the_noise():
-    measured = _pnoise_measure()
-    for w, (faded, raw) in measured.items():
-        if w >= 0.2:
-            assert faded < 0.6 * raw, (w, faded, raw)
-        assert faded <= raw + 1e-9
-    assert max(f for f, _ in measured.values()) < 0.07  # measured ≤ 0.062 (w = 0.5)
-
-
-def test_pnoise_rule_is_pnoise_for_small_footprints():
-    pts = _points(4096, 50.0, 6)
+@pytest.mark.parametrize("lanes", [1, 16])
+def test_pnoise_rule_opencl_matches_numpy(lanes):
+    uv, sigma = _pnoise_lanes_case()
+    root = from_source("float shade(vec2 uv) { return pnoise(uv); }").root
     for kernel in KERNELS:
-        root = _rule("pnoise", kernel)
-        for w in (0.0, 1e-4, 1e-3):
-            got = evaluate_ir(root, {"p": pts, "w": np.full_like(pts, w)})
-            assert np.abs(got - Z.pnoise(pts)).max() <= 1e-6
-    aniso = BN.pnoise_bl(pts, np.tile([1e-3, 0.9], (len(pts), 1)))
-    assert np.abs(aniso).max() < 0.01  # the wider axis decides
+        bl = bandlimit(root, "all", kernel).root
+        got = ShaderProgram(bl, lanes=lanes).evaluate({"uv": uv, "sigma": sigma}).reshape(-1)
+        assert np.abs(got - BN.pnoise_bl(uv, sigma, kernel)).max() <= 1e-5, kernel  # measured 2e-6
+        plain = ShaderProgram(root, lanes=lanes).evaluate({"uv": uv[:32]}).reshape(-1)
+        assert np.array_equal(got[:32], plain)  # no blur: clbl_pnoise's own operations
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_glsl_pnoise_rule_matches_numpy(kernel):
+    src = "vec3 shade(vec2 uv) { return vec3(pnoise(uv), pnoise(uv.yx), 0.0); }"
+    root = bandlimit(from_source(src).root, "all", kernel).root
+    got, uv = _gl_render(root)  # footprint σ = pixel index / 128 per axis, from 0 to 1
+    sigma = (uv + np.float32(8)) * np.float32(0.0625)
+    assert np.abs(got[:, 0] - BN.pnoise_bl(uv, sigma, kernel)).max() <= 1e-5  # measured 1.2e-6
+    assert np.abs(got[:, 1] - BN.pnoise_bl(uv[:, ::-1], sigma[:, ::-1], kernel)).max() <= 1e-5
+
+
+def test_pnoise_rule_sources_are_included_only_when_used():
+    from clbl.codegen.glsl import noise_glsl_files
+    from clbl.codegen.opencl import noise_files, program_source
+
+    plain = from_source("vec3 shade(vec2 uv) { return vec3(pnoise(uv), fract(uv.x), 0.0); }").root
+    gabor = from_source("float shade(vec2 uv) { return gabor(uv, 1.0, 0.5); }").root
+    bl = bandlimit(plain, "all", "tent").root
+    assert noise_files(plain) == noise_files(bandlimit(gabor, "all").root) == ["noise.cl"]
+    assert noise_files(bl) == ["noise.cl", "bl_pnoise.cl"]
+    assert "CLBL_BL_PNOISE_CL" not in program_source(plain, lanes=1)
+    assert program_source(bl, lanes=1).count("#define CLBL_BL_PNOISE_CL") == 1
+    assert noise_glsl_files(bl) == ["noise.glsl", "bl_common.glsl", "bl_pnoise.glsl"]
+    assert "CLBL_BL_PNOISE_GLSL" not in library(plain)
+    text = library(bl)  # fract_tent also needs bl_common.glsl: included once, before bl_pnoise
+    assert text.count("#define CLBL_BL_COMMON_GLSL") == 1 and text.count("clbl_bl_fract_tent(") >= 1
+    assert text.index("#define CLBL_BL_COMMON_GLSL") < text.index("#define CLBL_BL_PNOISE_GLSL")
 
 
 def test_noise_derivatives_are_finite_differences():

@@ -1,8 +1,10 @@
 """Band-limited noise primitives: vector-argument twins of :mod:`clbl.bandlimit.primitives`.
 
 ``BLCall(prim, (p, w, ...))`` with p a vec2 and w its vec2 width (σ_s, σ_t) is lowered as one
-call on all components (``vector_args``), not componentwise.  numpy float64 references here,
-OpenCL in ``clbl/kernels/noise.cl``, GLSL in ``clbl/kernels/glsl/noise.glsl``.
+call on all components (``vector_args``), not componentwise.  numpy float64 references here;
+OpenCL in ``clbl/kernels/noise.cl`` (Gabor) and ``clbl/kernels/bl_pnoise.cl`` (Perlin), GLSL in
+``clbl/kernels/glsl/noise.glsl`` and ``glsl/bl_pnoise.glsl`` (:attr:`NoisePrimitive.cl_file`,
+:attr:`NoisePrimitive.glsl_files`: included only where a shader uses them).
 
 Gabor (exact for the Gaussian footprint).  Per axis the kernel is a Gaussian envelope of
 variance s0² = 1/(2πa²) times e^(ik x); convolving with N(0, σ²) multiplies its spectrum by
@@ -22,14 +24,62 @@ Measured against brute-force 2-D convolution: ≤ 2e-6 for σ ∈ [1e-3, 1] (tes
 asserts 1e-3 through the rule, 1e-5 here); the cap truncates beyond σ ≈ 1.45 (6e-4 at σ = 2,
 where the filtered noise's std is 0.03).
 
-Perlin: no exact rule.  pnoise_bl(p, w) = pnoise(p) · (1 − smoothstep(FADE_LO, FADE_HI,
-max(σ_s, σ_t))).  Chosen by measurement against brute-force convolution (isotropic σ, RMSE over
-points): the best per-σ scale of pnoise is ≈ exp(−(0.8πσ)²), and the best smoothstep ends
-(0.02, 0.65) come within 5% of that Gaussian (total RMSE 0.039 vs 0.037) while returning pnoise
-exactly for σ ≤ 0.02.  RMSE faded / unfiltered at σ = 0.1, 0.2, 0.3, 0.5, 0.7, 1:
-0.017/0.027, 0.044/0.086, 0.059/0.150, 0.062/0.233, 0.049/0.268, 0.025/0.285.  The residual is
-what no rescaling of pnoise(p) can remove (blurring changes the pattern, not only its
-amplitude), so the rule is approximate by design; the same fade serves every kernel.
+Perlin (exact for every kernel up to a cap).  With the quintic fade F(t) = 6t⁵ − 15t⁴ + 10t³,
+ψ0(t) = 1 − F(|t|) and ψ1(t) = t·ψ0(t) on |t| < 1 (0 outside), the improved Perlin noise of
+clbl/noise.py is exactly (no scaling; g_ij = GRAD[h & 7] of corner (i, j), h = P[P[i] + j])
+
+    n(x, y) = Σ_ij g_ij.x · ψ1(x − i) ψ0(y − j) + g_ij.y · ψ0(x − i) ψ1(y − j)
+
+(its lerps weight corner (i, j) by ψ0(x − i) ψ0(y − j), as F(1 − t) = 1 − F(t)).  Every term is
+separable, so the separable footprint K_σs(x) K_σt(y) gives the same sum with each ψk replaced
+by its 1-D blur ψ̂k = ψk ∗ K (:func:`pnoise_psi`; support |t| < 1 + h, h the kernel's
+half-width).  ψ̂ is evaluated at u = −|t| ≤ 0 (ψ0 is even, ψ1 odd) in the truncated-power basis
+of clbl/bandlimit/primitives.py, through the kernel's ramps R_j(u) = E[(u − e)₊^j], j = 3..6
+(box, tent: local piecewise polynomials, the moments right of the support; Gaussian: partial
+moments of N(u, σ²), R_j = u R_(j−1) + (j − 1) σ² R_(j−2) from Φ and φ):
+
+    u ≤ −½:  ψ̂ = Σ A_j R_j(u + 1)          + Σ Z_j R_j(u) + Σ C_j R_j(u − 1)
+    u > −½:  ψ̂ = L̂(u) + Σ B_j R_j(−1 − u) + Σ Z_j R_j(u) + Σ C_j R_j(u − 1)
+
+A_j expand the piece F(u + 1) of [−1, 0] from its breakpoint −1; L is the same piece as a
+polynomial in u, L̂ = Σ_k m_k L⁽ᵏ⁾/k! its blur by the kernel's moments and B_j its removal left
+of −1; Z_j is the jump of the pieces at 0 and C_j the removal right of +1 (ψ0: A = 10, −15, 6;
+Z = −20u₊³ − 12u₊⁵; C = 10, 15, 6).  Both branches are exact for every σ; the split keeps every
+ramp argument ≤ ½ and every term small where ψ̂ is, so float32 does not cancel as w → 0 (there
+R_j(u) → u₊^j and the moments vanish: ψ̂ → ψ).  Where w ≤ 1e-7 on both axes the rule returns
+pnoise(p) itself.
+
+The lattice sum runs over the 4×4 corners at offsets −1..2 from floor(p) (|t| < 2 per axis):
+exact while h ≤ 1 cell, so :data:`PNOISE_CAP`, the largest σ per axis, is 1/√3 for the box and
+1/√6 for the tent; for the Gaussian the corners at |t| ≥ 2 are dropped, which costs 3e-7 at
+σ = 0.25, 9e-6 at its cap 0.3 and would cost 8e-5 at 0.35.  Three corners per axis would cap
+at h = ½ and, attenuated beyond, miss the exact blur by RMSE up to 0.058 (box) between the two
+caps; 16 corners cost 1.9–3.3x plain pnoise per call (bl_pnoise.cl).  Beyond the cap σ is
+clamped to it and the result multiplied per axis by a(σ) = 1/(1 + κ(σ − cap)),
+κ = :data:`PNOISE_KAPPA` = 2.1, which tends to the mean 0 (κ minimizes the squared error
+against the exact blur over footprints up to 6 caps per axis; per-kernel optima 2.0–2.2).
+
+Measured against brute-force 2-D convolution of numpy pnoise (Gauss–Legendre quadrature split
+at the lattice lines and the kernel's kinks, exact for box and tent; tests/test_noise.py), max
+|error| for σ ∈ [1e-3, cap] per axis, anisotropic included: box, tent ≤ 1.4e-7 (pnoise's own
+float32 rounding), Gaussian ≤ 2.3e-7 up to σ = 0.21 and 6.5e-6 at the cap.  Beyond the cap the
+rule is approximate (blurring changes the pattern, not only its amplitude).  RMSE against the
+exact blur, this rule / the former fade pnoise·(1 − smoothstep(0.02, 0.65, max σ)) / the
+mean 0 (= the blurred noise's RMS), over 3000 points:
+
+    σ (s, t) in caps   Gaussian               box                    tent
+    (1, 1)             0      / .057 / .153   0      / .061 / .063   0      / .064 / .106
+    (1.25, 1.25)       .020   / .060 / .122   .024   / .046 / .046   .019   / .060 / .077
+    (1.5, 1.5)         .029   / .060 / .098   .030   / .035 / .035   .026   / .057 / .058
+    (2, 2)             .035   / .062 / .065   .025   / .022 / .022   .025   / .035 / .035
+    (4, 4)             .020   / .019 / .019   .008   / .008 / .008   .010   / .009 / .009
+    (2, 0.1)           .059   / .144 / .148   .070   / .102 / .102   .059   / .122 / .122
+    (4, 0.1)           .073   / .102 / .102   .061   / .071 / .071   .063   / .085 / .085
+    (1, 3)             .052   / .082 / .082   .029   / .029 / .029   .036   / .050 / .050
+
+(the former fade's RMSE inside the caps: 0.017 at σ = 0.1, 0.044 at 0.2, 0.059 at 0.3.)
+The OpenCL (clbl/kernels/bl_pnoise.cl) and GLSL (glsl/bl_pnoise.glsl) twins agree with this
+reference to ≤ 2.4e-6.
 """
 
 from __future__ import annotations
@@ -41,10 +91,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from clbl import noise as Z
+from clbl.bandlimit.primitives import SQRT3, SQRT6, TINY_W
 
 KERNELS = ("gauss", "box", "tent")
 GABOR_MAX_CELLS = 6
-FADE_LO, FADE_HI = 0.02, 0.65
 S0_SQ = 1.0 / (2.0 * math.pi * Z.BANDWIDTH ** 2)
 
 #: (fn, kernel) → why a Gaussian form stands in for that kernel.
@@ -53,22 +103,120 @@ FALLBACKS = {
     ("gabor", "tent"): "no closed form for tent ∗ Gabor; the variance-matched Gaussian filter is used",
 }
 
+# ---- Perlin: pnoise convolved with the separable footprint --------------------------------
 
-def _smoothstep(lo, hi, x):
-    t = np.clip((x - lo) / (hi - lo), 0.0, 1.0)
-    return t * t * (3.0 - 2.0 * t)
+#: Largest σ per axis of the exact 4×4-corner sum (box, tent: half-width 1 cell).
+PNOISE_CAP = {"box": 1.0 / SQRT3, "tent": 1.0 / SQRT6, "gauss": 0.3}
+#: Beyond the cap: a(σ) = 1 / (1 + κ (σ − cap)) per axis.
+PNOISE_KAPPA = 2.1
+PNOISE_OFFSETS = (-1, 0, 1, 2)  # corner offsets per axis from floor(p)
+PNOISE_SPLIT = -0.5
+#: m4/σ⁴ and m6/σ⁶ of the variance-matched kernels (m2 = σ²).
+_MOMENTS = {"gauss": (3.0, 15.0), "box": (9.0 / 5.0, 27.0 / 7.0), "tent": (12.0 / 5.0, 54.0 / 7.0)}
+# ψ0, ψ1 in the truncated-power basis on u ≤ 0, coefficients of R_3..R_6 (module docstring)
+_FAR = ((10.0, -15.0, 6.0, 0.0), (-10.0, 25.0, -21.0, 6.0))  # A_j: F(s), (s − 1)F(s), s = u + 1
+_LEFT = ((10.0, 15.0, 6.0, 0.0), (-10.0, -25.0, -21.0, -6.0))  # B_j: −L left of −1
+_ZERO = ((-20.0, 0.0, -12.0, 0.0), (0.0, -20.0, 0.0, -12.0))  # Z_j: jump of the pieces at 0
+_RIGHT = ((10.0, 15.0, 6.0, 0.0), (10.0, 25.0, 21.0, 6.0))  # C_j: removal right of +1
+_erfc = np.vectorize(math.erfc, otypes=[np.float64])
 
 
-def pnoise_fade(w):
-    """Perlin attenuation for the footprint width max(σ_s, σ_t)."""
-    return 1.0 - _smoothstep(FADE_LO, FADE_HI, w)
+def pnoise_moments(w, kernel: str):
+    """(m2, m4, m6) of the kernel with standard deviation w."""
+    c4, c6 = _MOMENTS[kernel]
+    w2 = w * w
+    return w2, c4 * w2 * w2, c6 * w2 * w2 * w2
 
 
-def pnoise_bl(p, w):
-    """pnoise(p) faded towards its mean 0 as the footprint nears the wavelength (approximate)."""
-    p, w = np.asarray(p, np.float64), np.asarray(w, np.float64)
-    n = Z.pnoise(p.astype(np.float32)).astype(np.float64)
-    return n * pnoise_fade(np.maximum(w[..., 0], w[..., 1]))
+def pnoise_ramps(u, w, kernel: str):
+    """[R_3, R_4, R_5, R_6](u), R_j(u) = E[(u − e)₊^j], for w > 0 (any u)."""
+    if kernel == "gauss":
+        z = u / w
+        r = [0.5 * _erfc(-z / math.sqrt(2.0))]
+        r.append(u * r[0] + w * np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi))
+        for j in range(2, 7):
+            r.append(u * r[j - 1] + (j - 1) * w * w * r[j - 2])
+        return r[3:]
+    h = (SQRT3 if kernel == "box" else SQRT6) * w
+    m2, m4, m6 = pnoise_moments(w, kernel)
+    u2 = u * u
+    beyond = (u2 * u + 3.0 * u * m2, u2 * u2 + 6.0 * u2 * m2 + m4,
+              u2 * u2 * u + 10.0 * u2 * u * m2 + 5.0 * u * m4,
+              u2 * u2 * u2 + 15.0 * u2 * u2 * m2 + 15.0 * u2 * m4 + m6)  # E[(u − e)^j]
+    out = []
+    for j, poly in zip(range(3, 7), beyond):
+        if kernel == "box":
+            inside = (u + h) ** (j + 1) / (2.0 * (j + 1) * h)
+        else:
+            inside = ((u + h) ** (j + 2) - 2.0 * np.maximum(u, 0.0) ** (j + 2)) / ((j + 1) * (j + 2) * h * h)
+        out.append(np.where(u <= -h, 0.0, np.where(u < h, inside, poly)))
+    return out
+
+
+def _near_poly(u, m2, m4, m6):
+    """L̂0, L̂1: the pieces L0 = 1 + 10u³ + 15u⁴ + 6u⁵ and L1 = u·L0 blurred by the moments."""
+    u2 = u * u
+    l0 = (1.0 + u2 * u * (10.0 + u * (15.0 + 6.0 * u)) + m2 * u * (30.0 + u * (90.0 + 60.0 * u))
+          + m4 * (15.0 + 30.0 * u))
+    l1 = (u + u2 * u2 * (10.0 + u * (15.0 + 6.0 * u)) + m2 * u2 * (60.0 + u * (150.0 + 90.0 * u))
+          + m4 * (10.0 + u * (75.0 + 90.0 * u)) + 6.0 * m6)
+    return l0, l1
+
+
+def pnoise_psi(t, w, kernel: str):
+    """(ψ̂0(t), ψ̂1(t)) for |t| < 2 and w ≤ the cap: ψ0 = 1 − F(|t|), ψ1 = tψ0 blurred by the
+    kernel (the two branches of the module docstring); ψ itself where w ≤ 1e-7."""
+    t, w = np.broadcast_arrays(np.asarray(t, np.float64), np.asarray(w, np.float64))
+    tiny = w <= TINY_W
+    s = np.where(tiny, 1.0, w)
+    u = -np.abs(t)
+    near = u > PNOISE_SPLIT
+    q = np.where(near, -(u + 1.0), u + 1.0)
+    rq, ru, rr = (pnoise_ramps(v, s, kernel) for v in (q, u, u - 1.0))
+    rq = [np.where(tiny, np.maximum(q, 0.0) ** j, r) for j, r in zip(range(3, 7), rq)]
+    ru = [np.where(tiny, np.maximum(u, 0.0) ** j, r) for j, r in zip(range(3, 7), ru)]
+    rr = [np.where(tiny, 0.0, r) for r in rr]
+    lhat = _near_poly(u, *pnoise_moments(np.where(tiny, 0.0, s), kernel))
+    psi = []
+    for k in (0, 1):
+        far = sum(c * r for c, r in zip(_FAR[k], rq))
+        left = lhat[k] + sum(c * r for c, r in zip(_LEFT[k], rq))
+        psi.append(np.where(near, left, far) + sum(c * r for c, r in zip(_ZERO[k], ru))
+                   + sum(c * r for c, r in zip(_RIGHT[k], rr)))
+    return psi[0], np.where(t > 0.0, -psi[1], psi[1])  # ψ̂0 even, ψ̂1 odd
+
+
+def pnoise_attenuation(w, kernel: str):
+    """a(σ) = 1/(1 + κ(σ − cap)) beyond the cap, 1 below it."""
+    return 1.0 / (1.0 + PNOISE_KAPPA * np.fmax(w - PNOISE_CAP[kernel], 0.0))
+
+
+def _lattice(c):
+    """floor(p) as lattice ints, clamped like the device's clbl_lattice (NaN → 0)."""
+    return np.where(np.isnan(c), 0.0, np.clip(c, -1073741824.0, 1073741824.0)).astype(np.int64)
+
+
+def pnoise_bl(p, w, kernel: str = "gauss"):
+    """pnoise(p) convolved with the separable footprint of widths w = (σ_s, σ_t), p and w (..., 2):
+    exact up to :data:`PNOISE_CAP` per axis, attenuated beyond it; pnoise(p) where both w ≤ 1e-7."""
+    p, w = np.broadcast_arrays(np.asarray(p, np.float64), np.asarray(w, np.float64))
+    x, y = p[..., 0].astype(np.float32), p[..., 1].astype(np.float32)
+    cx, cy = np.floor(x), np.floor(y)
+    fx, fy = (x - cx).astype(np.float64), (y - cy).astype(np.float64)
+    ix, iy = _lattice(cx), _lattice(cy)
+    cap = PNOISE_CAP[kernel]
+    ws, wt = w[..., 0], w[..., 1]
+    a = [pnoise_psi(fx - d, np.fmin(ws, cap), kernel) for d in PNOISE_OFFSETS]
+    b = [pnoise_psi(fy - d, np.fmin(wt, cap), kernel) for d in PNOISE_OFFSETS]
+    acc = np.zeros(fx.shape)
+    for (a0, a1), di in zip(a, PNOISE_OFFSETS):
+        row = Z._P[(ix + di) & 255]
+        for (b0, b1), dj in zip(b, PNOISE_OFFSETS):
+            h = Z._P[row + ((iy + dj) & 255)] & 7
+            acc = acc + Z._GX[h] * a1 * b0 + Z._GY[h] * a0 * b1
+    out = acc * pnoise_attenuation(ws, kernel) * pnoise_attenuation(wt, kernel)
+    exact = (ws <= TINY_W) & (wt <= TINY_W)
+    return np.where(exact, Z.pnoise(np.stack([x, y], -1)).astype(np.float64), out)
 
 
 def gabor_bl(p, w, frequency, orientation):
@@ -104,7 +252,10 @@ def gabor_bl(p, w, frequency, orientation):
 
 @dataclass(frozen=True)
 class NoisePrimitive:
-    """A band-limited noise primitive: ``numpy(p, w, *scalars)``, p and w (..., 2)."""
+    """A band-limited noise primitive: ``numpy(p, w, *scalars)``, p and w (..., 2).
+
+    ``cl_file`` (OpenCL) and ``glsl_files`` (GLSL, in order) define ``cl_name``; noise.cl and
+    noise.glsl (with the permutation table) always come first when a shader uses noise."""
 
     name: str
     fn: str
@@ -112,6 +263,7 @@ class NoisePrimitive:
     numpy: Callable
     cl_name: str
     cl_file: str = "noise.cl"
+    glsl_files: tuple[str, ...] = ()
     extra_int_arg: bool = False
     vector_args: bool = True
     tolerance: float = 1e-3
@@ -120,18 +272,28 @@ class NoisePrimitive:
 
 
 _NOTES = {
-    "pnoise": "approximate by design: pnoise·(1 − smoothstep(0.02, 0.65, max σ)); RMSE against "
-              "the brute-force blur ≤ 0.062 (unfiltered: up to 0.29); exactly pnoise for σ ≤ 0.02",
+    "pnoise": "exact convolution with the separable kernel (≤ 2e-7 measured; Gaussian 4e-5 at the "
+              "cap) up to σ = PNOISE_CAP per axis (box 1/√3, tent 1/√6, Gaussian 0.3); beyond it "
+              "σ is clamped and the result attenuated by 1/(1 + 2.1(σ − cap)) per axis (approximate)",
     "gabor": "exact Gaussian filter (≤ 2e-6 measured for σ ≤ 1); truncated beyond σ ≈ 1.45",
 }
-_NUMPY = {"pnoise": pnoise_bl, "gabor": gabor_bl}
+
+
+def _pnoise_numpy(kernel: str) -> Callable:
+    def numpy(p, w):
+        return pnoise_bl(p, w, kernel)
+    return numpy
 
 
 def _make(fn: str, kernel: str) -> NoisePrimitive:
-    # the Gaussian form serves every kernel: pnoise's fade is kernel-agnostic by design,
-    # gabor's box/tent are the FALLBACKS above (variance-matched, so the blur is the same)
+    # gabor: the Gaussian form serves box and tent too (FALLBACKS: variance-matched, the same
+    # blur); pnoise: one exact form per kernel, in bl_pnoise.cl / bl_pnoise.glsl
     note = _NOTES[fn] + (f"; {FALLBACKS[(fn, kernel)]}" if (fn, kernel) in FALLBACKS else "")
-    return NoisePrimitive(f"{fn}_{kernel}", fn, kernel, _NUMPY[fn], f"clbl_bl_{fn}", note=note)
+    if fn == "pnoise":
+        return NoisePrimitive(f"{fn}_{kernel}", fn, kernel, _pnoise_numpy(kernel),
+                              f"clbl_bl_pnoise_{kernel}", cl_file="bl_pnoise.cl",
+                              glsl_files=("bl_common.glsl", "bl_pnoise.glsl"), note=note)
+    return NoisePrimitive(f"{fn}_{kernel}", fn, kernel, gabor_bl, f"clbl_bl_{fn}", note=note)
 
 
 NOISE_PRIMITIVES = {f"{fn}_{k}": _make(fn, k) for fn in ("pnoise", "gabor") for k in KERNELS}

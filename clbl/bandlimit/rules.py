@@ -195,7 +195,8 @@ def noise_prim(fn: str, args: tuple, w: N.Expr, options: Options) -> N.Expr:
 
 @rule("pnoise")
 def _pnoise(a, w, o):
-    """pnoise(p) ↦ pnoise(p)·(1 − smoothstep(0.02, 0.65, max(w_s, w_t)))  (approximate: a fade)"""
+    """pnoise(p) ↦ Σ_corners g.x ψ̂1 ψ̂0 + g.y ψ̂0 ψ̂1, ψ̂ = ψ ∗ K per axis (exact up to a cap
+    per kernel, attenuated beyond it: bandlimit/noise.py)"""
     return noise_prim("pnoise", a, w, o)
 
 

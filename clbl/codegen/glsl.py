@@ -106,14 +106,25 @@ def glsl_function(root: N.Expr, name: str = "shade_bl", inputs: list[str] | None
     return f"{ret} {name}({params})\n{{\n" + "\n".join(body + [f"    return {result};"]) + "\n}\n"
 
 
-def noise_source() -> str:
-    """The permutation table (from clbl.noise) and kernels/glsl/noise.glsl."""
-    from importlib import resources
+def noise_glsl_files(root: N.Expr | None = None) -> list[str]:
+    """glsl/noise.glsl, then the GLSL files (under kernels/glsl) of the band-limited noise
+    primitives ``root`` uses, each once (pnoise: bl_common.glsl, bl_pnoise.glsl)."""
+    from clbl.bandlimit.noise import NOISE_PRIMITIVES
 
+    files = ["noise.glsl"]
+    used = set() if root is None else {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
+    for prim in sorted(used & set(NOISE_PRIMITIVES)):
+        files += [f for f in NOISE_PRIMITIVES[prim].glsl_files if f not in files]
+    return files
+
+
+def noise_source(root: N.Expr | None = None) -> str:
+    """The permutation table (from clbl.noise), kernels/glsl/noise.glsl and the noise
+    primitive files ``root`` needs."""
+    from clbl.bandlimit.glsl_primitives import GLSL_DIR
     from clbl.noise import glsl_table
 
-    text = resources.files("clbl.kernels").joinpath("glsl/noise.glsl").read_text()
-    return glsl_table() + text
+    return glsl_table() + "\n".join((GLSL_DIR / f).read_text() for f in noise_glsl_files(root))
 
 
 def library(root: N.Expr, name: str = "shade_bl") -> str:
@@ -124,11 +135,13 @@ def library(root: N.Expr, name: str = "shade_bl") -> str:
     every = {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
     prims = sorted(every - set(NOISE_PRIMITIVES))
     parts = [PRELUDE]
+    included = []
     if uses_noise(root):
-        parts.append(noise_source())
+        parts.append(noise_source(root))
+        included = noise_glsl_files(root)
     if prims:
-        from clbl.bandlimit.glsl_primitives import glsl_source
+        from clbl.bandlimit.glsl_primitives import GLSL_DIR, glsl_files
 
-        parts.append(glsl_source(prims))
+        parts += [(GLSL_DIR / f).read_text() for f in glsl_files(prims) if f not in included]
     parts.append(glsl_function(root, name))
     return "\n".join(parts)

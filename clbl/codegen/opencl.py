@@ -182,11 +182,26 @@ def uses_noise(root: N.Expr) -> bool:
                (isinstance(e, N.BLCall) and e.prim in NOISE_PRIMITIVES) for e in walk(root))
 
 
-def noise_source() -> str:
-    """The permutation table (from clbl.noise, its one definition) and noise.cl."""
+def noise_files(root: N.Expr | None = None) -> list[str]:
+    """noise.cl, then the files of the band-limited noise primitives ``root`` uses (each once;
+    e.g. bl_pnoise.cl only where the pnoise rule was applied)."""
+    from clbl.bandlimit.noise import NOISE_PRIMITIVES
+    from clbl.ir.mapper import walk
+
+    files = ["noise.cl"]
+    used = set() if root is None else {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
+    for prim in sorted(used & set(NOISE_PRIMITIVES)):
+        if NOISE_PRIMITIVES[prim].cl_file not in files:
+            files.append(NOISE_PRIMITIVES[prim].cl_file)
+    return files
+
+
+def noise_source(root: N.Expr | None = None) -> str:
+    """The permutation table (from clbl.noise, its one definition), noise.cl and the noise
+    primitive files ``root`` needs."""
     from clbl.noise import opencl_table
 
-    return opencl_table() + kernel_file("noise.cl")
+    return opencl_table() + "\n".join(kernel_file(f) for f in noise_files(root))
 
 
 def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
@@ -196,7 +211,7 @@ def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
         f"/* clbl codegen v{CODEGEN_VERSION} */",
         lane_header(lanes, T.size(root.ty)),
         kernel_file("prelude.cl"),
-        *([noise_source()] if uses_noise(root) else []),
+        *([noise_source(root)] if uses_noise(root) else []),
         *[kernel_file(f) for f in primitive_files(root)],
         kernel_file("scene.cl"),
         "/* ---- generated shader ---- */",
