@@ -101,6 +101,31 @@ def test_rule_matches_brute_force_convolution(name, kernel):
     assert worst <= 1e-3, worst
 
 
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("edge_first", [True, False])
+def test_step_of_fract_is_exact(kernel, edge_first):
+    # step(c, fract u) = floor(u + 1 - c) - floor(u): the rule band-limits the periodic pulse
+    # train exactly (and its mirror step(fract u, c)), whether or not fract was replaced
+    x, w = N.Input("x", "float"), N.Input("w", "float")
+    c = N.Const(0.1, "float")
+    fr = N.Call("fract", (x,), "float")
+    fr_bl = RULES["fract"].apply((x,), w, Options(kernel))
+    xs = np.linspace(-2.3, 2.3, 173)
+
+    def f(v):
+        frac = v - np.floor(v)
+        return ((frac >= 0.1) if edge_first else (frac <= 0.1)).astype(float)
+
+    for inner in (fr, fr_bl):
+        args = (c, inner) if edge_first else (inner, c)
+        root = RULES["step"].apply(args, w, Options(kernel))
+        assert not any(isinstance(e, N.BLCall) and e.prim.startswith("step0") for e in walk(root))
+        for width in WIDTHS:
+            got = evaluate_ir(root, {"x": xs.astype(np.float32),
+                                     "w": np.full(xs.size, width, np.float32)})
+            assert np.abs(got - _brute(f, xs, width, kernel)).max() <= 1e-3, width
+
+
 def test_zero_width_recovers_the_function():
     shader = load("shaders/circles1.glsl")
     bl = bandlimit(shader.root, "all", "box")

@@ -146,10 +146,39 @@ def _clamp(a, w, o):
     return _min((_max((x, lo), w, o), hi), w, o)
 
 
+def fract_argument(x: N.Expr) -> N.Expr | None:
+    """u where x is fract(u) as the transform may have left it: the call, its band-limited
+    primitive, or the search's switch between the two."""
+    if isinstance(x, N.Call) and x.fn == "fract":
+        return x.args[0]
+    if isinstance(x, N.BLCall) and x.prim.startswith("fract_"):
+        return x.args[0]
+    if isinstance(x, N.Select):
+        u, v = fract_argument(x.then), fract_argument(x.otherwise)
+        if u is not None and u == v:
+            return u
+    return None
+
+
+def _edge_in_period(e: N.Expr) -> float | None:
+    return float(e.value) if _is_const(e) and 0.0 < float(e.value) < 1.0 else None
+
+
 @rule("step", argument=lambda a: B.sub(a[1], a[0]))
 def _step(a, w, o):
-    """step(e, x) = H(x − e) ↦ step0_K(x − e, w)"""
-    return prim("step0", B.sub(a[1], a[0]), w, o)
+    """step(e, x) = H(x − e) ↦ step0_K(x − e, w); of a fract, exactly (floor identity):
+    step(c, fract u) = floor(u + 1 − c) − floor(u) ↦ 1 − c − fract_K(u + 1 − c) + fract_K(u),
+    step(fract u, c) = 1 − step(c, fract u) a.e., for constant 0 < c < 1 (w is u's width)"""
+    e, x = a
+    c, u = _edge_in_period(e), fract_argument(x)
+    if c is not None and u is not None:
+        shifted = prim("fract", B.add(u, B.f(1.0 - c)), w, o)
+        return B.add(B.sub(B.f(1.0 - c), shifted), prim("fract", u, w, o))
+    c, u = _edge_in_period(x), fract_argument(e)
+    if c is not None and u is not None:
+        shifted = prim("fract", B.add(u, B.f(1.0 - c)), w, o)
+        return B.sub(B.add(B.f(c), shifted), prim("fract", u, w, o))
+    return prim("step0", B.sub(x, e), w, o)
 
 
 @rule("smoothstep", argument=lambda a: B.div(B.sub(a[2], a[0]), B.sub(a[1], a[0])))
