@@ -19,10 +19,15 @@ The footprint is separable, so the 2-D result is the product over s and t, whose
 
 (For σ ≫ s0 the damping tends to exp(−2π²F²s0²), not to exp(−2π²F²σ²): a Gabor kernel has a
 non-zero mean, and the blur then decays through the 1/s² magnitude.)  The envelope widens, so
-the sum runs over cells up to ceil(4 s_i) away per axis, at most :data:`GABOR_MAX_CELLS`.
-Measured against brute-force 2-D convolution: ≤ 2e-6 for σ ∈ [1e-3, 1] (tests/test_noise.py
-asserts 1e-3 through the rule, 1e-5 here); the cap truncates beyond σ ≈ 1.45 (6e-4 at σ = 2,
-where the filtered noise's std is 0.03).
+the sum runs over cells up to ceil(4 s_i) away per axis.  Measured against brute-force 2-D
+convolution: ≤ 2e-6 for σ ∈ [1e-3, 1] (tests/test_noise.py).
+
+Cost cap: the cells summed grow like s², and rows far from the camera would pay 13×13 cells
+for noise of small amplitude.  So the rule sums at most :data:`GABOR_MAX_CELLS` cells away
+(envelope variance capped at :data:`GABOR_VAR_CAP`, exact for σ ≤ 0.47) and beyond it rescales
+the capped sum to the exact filtered noise's standard deviation (∝ a·√(s_s s_t (1 + e^(−Σk'²s²))),
+:func:`_gabor_var`).  The variance stays right (within 3%), the pattern drifts: RMSE / std
+0.2–0.3 at σ = 0.6, 0.7–0.8 at σ = 1 (0 would give 1).  ``max_cells`` lifts the cap.
 
 Perlin (exact for every kernel up to a cap).  With the quintic fade F(t) = 6t⁵ − 15t⁴ + 10t³,
 ψ0(t) = 1 − F(|t|) and ψ1(t) = t·ψ0(t) on |t| < 1 (0 outside), the improved Perlin noise of
@@ -94,7 +99,8 @@ from clbl import noise as Z
 from clbl.bandlimit.primitives import SQRT3, SQRT6, TINY_W
 
 KERNELS = ("gauss", "box", "tent")
-GABOR_MAX_CELLS = 6
+GABOR_MAX_CELLS = 2
+GABOR_VAR_CAP = (GABOR_MAX_CELLS / 4.0) ** 2  # the widest envelope variance summed exactly
 S0_SQ = 1.0 / (2.0 * math.pi * Z.BANDWIDTH ** 2)
 
 #: (fn, kernel) → why a Gaussian form stands in for that kernel.
@@ -219,8 +225,16 @@ def pnoise_bl(p, w, kernel: str = "gauss"):
     return np.where(exact, Z.pnoise(np.stack([x, y], -1)).astype(np.float64), out)
 
 
-def gabor_bl(p, w, frequency, orientation):
-    """Gabor noise convolved with the separable Gaussian footprint σ = w (exact up to truncation)."""
+def _gabor_var(var_s, var_t, ks, kt):
+    """Variance of Gabor noise filtered to envelope variances (var_s, var_t), up to a constant:
+    ∫ env² cos²(k'·x) ∝ s_s s_t (1 + exp(−(k'_s² s_s² + k'_t² s_t²))), k' = k s0²/s²."""
+    kps, kpt = ks * S0_SQ / var_s, kt * S0_SQ / var_t
+    return np.sqrt(var_s * var_t) * (1.0 + np.exp(-(kps * kps * var_s + kpt * kpt * var_t)))
+
+
+def gabor_bl(p, w, frequency, orientation, max_cells: int = GABOR_MAX_CELLS):
+    """Gabor noise convolved with the separable Gaussian footprint σ = w: exact while the
+    envelope's reach fits ``max_cells``, variance-matched beyond (see the module docstring)."""
     p, w = np.broadcast_arrays(np.asarray(p, np.float64), np.asarray(w, np.float64))
     frequency = np.asarray(frequency, np.float64)
     orientation = np.asarray(orientation, np.float64)
@@ -229,9 +243,14 @@ def gabor_bl(p, w, frequency, orientation):
     ks, kt = k * np.cos(orientation), k * np.sin(orientation)
     amp = S0_SQ / np.sqrt(var_s * var_t) * np.exp(
         -0.5 * S0_SQ * (ks * ks * w[..., 0] ** 2 / var_s + kt * kt * w[..., 1] ** 2 / var_t))
+    # beyond the cap: the kernels of the widest exact envelope, rescaled to the exact std
+    cap = (max_cells / 4.0) ** 2
+    cap_s, cap_t = np.minimum(var_s, cap), np.minimum(var_t, cap)
+    amp = amp * np.sqrt(_gabor_var(var_s, var_t, ks, kt) / _gabor_var(cap_s, cap_t, ks, kt))
+    var_s, var_t = cap_s, cap_t
     ks2, kt2 = ks * S0_SQ / var_s, kt * S0_SQ / var_t
-    reach_s = np.minimum(np.ceil(4.0 * np.sqrt(var_s)), GABOR_MAX_CELLS)
-    reach_t = np.minimum(np.ceil(4.0 * np.sqrt(var_t)), GABOR_MAX_CELLS)
+    reach_s = np.ceil(4.0 * np.sqrt(var_s))
+    reach_t = np.ceil(4.0 * np.sqrt(var_t))
     x, y = p[..., 0].astype(np.float32), p[..., 1].astype(np.float32)
     cx, cy = np.floor(x), np.floor(y)
     fx, fy = (x - cx).astype(np.float64), (y - cy).astype(np.float64)
@@ -275,7 +294,8 @@ _NOTES = {
     "pnoise": "exact convolution with the separable kernel (≤ 2e-7 measured; Gaussian 4e-5 at the "
               "cap) up to σ = PNOISE_CAP per axis (box 1/√3, tent 1/√6, Gaussian 0.3); beyond it "
               "σ is clamped and the result attenuated by 1/(1 + 2.1(σ − cap)) per axis (approximate)",
-    "gabor": "exact Gaussian filter (≤ 2e-6 measured for σ ≤ 1); truncated beyond σ ≈ 1.45",
+    "gabor": "exact Gaussian filter (≤ 2e-6 measured) for σ ≤ 0.47; wider, the capped sum "
+             "rescaled to the exact std (RMSE / std 0.2–0.3 at σ = 0.6, 0.7–0.8 at σ = 1)",
 }
 
 
