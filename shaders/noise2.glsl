@@ -1,8 +1,8 @@
 // noise2: colour-mapped noise.  Three octaves of Perlin noise (an fBm loop:
 // each octave doubles the frequency and halves the amplitude) give t in
 // [0, 1], mapped through a blue-yellow-red colour ramp made of two
-// smoothsteps.  Candidates: the pnoise call (one source site, faded per octave
-// with that octave's width), the saturate and the two smoothsteps.
+// smoothsteps.  Candidates: the pnoise call (one source site, blurred per
+// octave with that octave's width), the saturate and the two smoothsteps.
 vec3 shade(vec2 uv)
 {
     vec2 p = 1.5 * uv;

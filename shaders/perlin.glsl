@@ -1,8 +1,8 @@
 // perlin: improved Perlin noise (Perlin 2002: permutation-table hashing,
 // gradient lattice, quintic fade), 4 octaves of fBm, mapped to grey.  The
-// pnoise call is one source site; band-limiting it fades each octave towards
-// the noise's mean (0) as that octave's footprint approaches its wavelength,
-// so the fBm loop loses its finest octaves first.  Candidates: pnoise and the
+// pnoise call is one source site; band-limiting it convolves each octave with
+// that octave's footprint (exactly, bandlimit/noise.py), so the fBm loop
+// fades towards the noise's mean (0) finest octave first.  Candidates: pnoise and the
 // final saturate.
 float shade(vec2 uv)
 {

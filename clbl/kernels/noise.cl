@@ -16,8 +16,6 @@
 #define CLBL_PI_A2 19.63495445251465f      /* pi a^2, a = 2.5 */
 #define CLBL_A2 6.25f
 #define CLBL_S0_SQ 0.025464790894703253f   /* 1 / (2 pi a^2) */
-#define CLBL_FADE_LO 0.02f
-#define CLBL_FADE_HI 0.65f
 
 __constant float clbl_grad_x[8] = {1.0f, -1.0f, 1.0f, -1.0f, 1.0f, -1.0f, 0.0f, 0.0f};
 __constant float clbl_grad_y[8] = {1.0f, 1.0f, -1.0f, -1.0f, 0.0f, 0.0f, 1.0f, -1.0f};
@@ -181,12 +179,6 @@ lanef clbl_bl_gabor(lanef x, lanef y, lanef ws, lanef wt, lanef f, lanef om)
     return acc * scale * clbl_gabor_norm(f);
 }
 
-float clbl_bl_pnoise1(float x, float y, float ws, float wt)
-{
-    float t = clamp((fmax(ws, wt) - CLBL_FADE_LO) / (CLBL_FADE_HI - CLBL_FADE_LO), 0.0f, 1.0f);
-    return clbl_pnoise1(x, y) * (1.0f - t * t * (3.0f - 2.0f * t));
-}
-
 #define CLBL_LANE_PTR(v) ((const float *)&(v))
 lanef clbl_pnoise(lanef x, lanef y)
 {
@@ -194,16 +186,6 @@ lanef clbl_pnoise(lanef x, lanef y)
     float *o = (float *)&out;
     for (int l = 0; l < CLBL_LANES; ++l)
         o[l] = clbl_pnoise1(CLBL_LANE_PTR(x)[l], CLBL_LANE_PTR(y)[l]);
-    return out;
-}
-
-lanef clbl_bl_pnoise(lanef x, lanef y, lanef ws, lanef wt)
-{
-    lanef out;
-    float *o = (float *)&out;
-    for (int l = 0; l < CLBL_LANES; ++l)
-        o[l] = clbl_bl_pnoise1(CLBL_LANE_PTR(x)[l], CLBL_LANE_PTR(y)[l], CLBL_LANE_PTR(ws)[l],
-                               CLBL_LANE_PTR(wt)[l]);
     return out;
 }
 

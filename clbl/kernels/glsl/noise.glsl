@@ -102,9 +102,3 @@ float clbl_bl_gabor(float x, float y, float ws, float wt, float f, float om)
                                0.5 / cs, 0.5 / ct, rs, rt);
     return acc * scale * clbl_gabor_norm(f);
 }
-
-float clbl_bl_pnoise(float x, float y, float ws, float wt)
-{
-    float t = clamp((max(ws, wt) - 0.02) / (0.65 - 0.02), 0.0, 1.0);
-    return clbl_pnoise(x, y) * (1.0 - t * t * (3.0 - 2.0 * t));
-}
