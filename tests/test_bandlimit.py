@@ -126,6 +126,37 @@ def test_step_of_fract_is_exact(kernel, edge_first):
             assert np.abs(got - _brute(f, xs, width, kernel)).max() <= 1e-3, width
 
 
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("edges", [(0.0, 0.35), (0.65, 1.0), (0.2, 0.7)])
+def test_smoothstep_of_fract_is_exact_up_to_the_cap(kernel, edges):
+    from clbl.bandlimit.rules import PERIODIC_CAP
+
+    a, b = edges
+    x, w = N.Input("x", "float"), N.Input("w", "float")
+    inner = N.Call("fract", (x,), "float")
+    args = (N.Const(a, "float"), N.Const(b, "float"), inner)
+    # the rule receives the width of its argument (fract x - a) / (b - a)
+    root = RULES["smoothstep"].apply(args, N.Op("div", (w, N.Const(b - a, "float")), "float"),
+                                     Options(kernel))
+    assert not any(isinstance(e, N.BLCall) and e.prim.startswith("smooth_") and
+                   isinstance(e.args[0], N.Op) and e.args[0].args[0] is inner for e in walk(root))
+    xs = np.linspace(-2.3, 2.3, 173)
+
+    def f(v):
+        return bi._smoothstep(a, b, v - np.floor(v))
+
+    mean = 1 - (a + b) / 2
+    for width in (1e-3, 0.01, 0.05, 0.2, PERIODIC_CAP[kernel], 0.6, 2.0):
+        got = evaluate_ir(root, {"x": xs.astype(np.float32),
+                                 "w": np.full(xs.size, width, np.float32)})
+        want = _brute(f, xs, width, kernel)
+        if width <= PERIODIC_CAP[kernel]:
+            assert np.abs(got - want).max() <= 1e-3, width
+        else:  # beyond the cap: close to the mean, as the blur is
+            assert np.abs(got - want).max() <= 0.05, width
+            assert np.abs(got - mean).max() <= np.abs(want - mean).max() + 0.05
+
+
 def test_zero_width_recovers_the_function():
     shader = load("shaders/circles1.glsl")
     bl = bandlimit(shader.root, "all", "box")
