@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from clbl.bandlimit.transform import specialize
+from clbl.bandlimit.transform import bandlimit, specialize
 from clbl.ga import operators as op
 from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import PENALTY, fit_widths
@@ -150,6 +150,24 @@ def test_population_launch_matches_single_renders(circles):
         image = ShaderProgram(final.root).render_1spp(views)
         sub = image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels]
         assert rmse(sub, ev.reference) == pytest.approx(error, rel=1e-4, abs=1e-6)
+
+
+def test_unrolled_copies_of_a_site_get_their_own_widths():
+    # perlin's pnoise is one source site repeated by a 4-octave loop; each octave's width
+    # doubles, so one shared width would misfit three of them: the population kernel at the
+    # dataflow coefficients must render exactly the dataflow band-limited shader.
+    shader = load("shaders/perlin.glsl")
+    views = list(view_set("paper", 48, 48))
+    ev = PopulationEvaluator(shader, views, "tent", stride=2)
+    assert ev.sw.sizes[ev.sw.sites[0]] == 4 * 2 * 3  # 4 copies x vec2 x (c0, c1, c2)
+    for genome in [(True, False), (True, True)]:
+        chosen = [s for s, b in zip(ev.sw.sites, genome) if b]
+        image = ShaderProgram(bandlimit(shader.root, chosen, "tent").root).render_1spp(views)
+        sub = np.clip(image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels], 0, 1)
+        assert ev.genome_errors([genome])[0] == pytest.approx(rmse(sub, ev.reference), rel=1e-5)
+        final = specialize(shader.root, genome, ev.sw, ev.default_coefficients, "tent")
+        np.testing.assert_allclose(ShaderProgram(final.root).render_1spp(views), image,
+                                   atol=1e-5)
 
 
 def test_thinned_evaluator_scores_its_pixel_subset(circles):

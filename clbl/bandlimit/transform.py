@@ -22,6 +22,7 @@ from clbl.bandlimit.widths import Linear, width_model
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.mapper import IdentityMapper, walk
+from clbl.lang import types as T
 
 COMPARISONS = {"lt", "le", "gt", "ge"}
 
@@ -40,6 +41,44 @@ def candidates(root: N.Expr) -> dict[int, str]:
         elif isinstance(e, N.Op) and e.op in COMPARISONS:
             found[site] = "cmp"
     return dict(sorted(found.items()))
+
+
+def width_argument(e: N.Expr) -> N.Expr:
+    """The expression whose width a candidate node's rule needs (on the original shader)."""
+    if isinstance(e, N.Call):
+        return RULES[e.fn].argument(e.args)
+    if e.op == "mul":
+        return e.args[0]
+    a, b = e.args  # a comparison: the step is taken of g, true where g >= 0
+    return B.sub(a, b) if e.op in ("gt", "ge") else B.sub(b, a)
+
+
+def linear_layout(root: N.Expr, sites) -> dict[tuple, int]:
+    """(site, width argument) → first coefficient index: each site's copies (unrolled loops)
+    in one contiguous block, sites in order, copies in walk order."""
+    sites = sorted(set(sites))
+    copies: dict[int, list] = {s: [] for s in sites}
+    for e in walk(root):
+        site = getattr(e, "site", None)
+        if site in copies:
+            g = width_argument(e)
+            if g not in copies[site]:
+                copies[site].append(g)
+    layout, base = {}, 0
+    for site in sites:
+        for g in copies[site]:
+            layout[(site, g)] = base
+            base += 3 * T.size(g.ty)
+    return layout
+
+
+def _site_spans(layout: dict[tuple, int]) -> dict[int, tuple[int, int]]:
+    """site → (first index, coefficient count) of its block in ``layout``."""
+    spans: dict[int, tuple[int, int]] = {}
+    for (site, g), base in layout.items():
+        first, count = spans.get(site, (base, 0))
+        spans[site] = (min(first, base), count + 3 * T.size(g.ty))
+    return spans
 
 
 class BandLimit(IdentityMapper):
@@ -64,14 +103,14 @@ class BandLimit(IdentityMapper):
         if e.site not in self.replace or e.fn not in RULES:
             return self._rebuild(e, args=args)
         rule = RULES[e.fn]
-        w = self.widths.width(e.site, rule.argument(e.args))
+        w = self.widths.width(e.site, width_argument(e))
         return self._switched(e.site, rule.apply(args, w, self.options),
                               self._rebuild(e, args=args))
 
     def map_Op(self, e):
         args = self._tuple(e.args)
         if e.site in self.replace and e.op == "mul":
-            w = self.widths.width(e.site, e.args[0])
+            w = self.widths.width(e.site, width_argument(e))
             return self._switched(e.site, RULES["sq"].apply(args, w, self.options),
                                   self._rebuild(e, args=args))
         return self._rebuild(e, args=args)
@@ -83,8 +122,7 @@ class BandLimit(IdentityMapper):
         s = self.steps.get(id(c))
         if s is None:
             a, b = c.args
-            g = B.sub(a, b) if c.op in ("gt", "ge") else B.sub(b, a)  # true where g >= 0
-            w = self.widths.width(c.site, g)
+            w = self.widths.width(c.site, width_argument(c))  # g, true where g >= 0
             ta, tb = self(a), self(b)
             s = prim("step0", B.sub(ta, tb) if c.op in ("gt", "ge") else B.sub(tb, ta), w,
                      self.options)
@@ -128,7 +166,8 @@ class Switchable:
 
     root: N.Expr
     sites: tuple[int, ...]
-    slots: dict[int, int]  # site -> first coefficient index (3 per component)
+    slots: dict[int, int]  # site -> first coefficient index of its block
+    sizes: dict[int, int]  # site -> coefficients in its block (3 per component and copy)
     param_count: int
 
     def params(self, genome, coefficients) -> list[float]:
@@ -139,10 +178,13 @@ def switchable(root: N.Expr, kernel: str = "gauss") -> Switchable:
     """One shader holding every subset of replaced nodes, with linear widths."""
     sites = tuple(candidates(root))
     switches = {site: i for i, site in enumerate(sites)}
-    model = Linear(offset=len(sites))
+    layout = linear_layout(root, sites)
+    model = Linear(offset=len(sites), layout=layout)
     out = BandLimit(set(sites), model, Options(kernel), switches)(root)
-    slots = {site: model.offset + slot for site, slot in model.slots.items()}
-    return Switchable(out, sites, slots, model.offset + model.count)
+    spans = _site_spans(layout)
+    slots = {site: model.offset + first for site, (first, _) in spans.items()}
+    sizes = {site: count for site, (_, count) in spans.items()}
+    return Switchable(out, sites, slots, sizes, model.offset + model.count)
 
 
 class _Specialize(IdentityMapper):
@@ -158,38 +200,34 @@ def specialize(root: N.Expr, genome, sw: Switchable, params, kernel: str) -> Tra
     """The final shader of a search: only the chosen nodes replaced (no switches,
     no dead branches), their fitted width coefficients baked in as constants."""
     chosen = [site for site, bit in zip(sw.sites, genome) if bit]
-    coefficients = {site: list(params[sw.slots[site]: sw.slots[site] +
-                                      3 * components(root, site)]) for site in chosen}
+    coefficients = {site: list(params[sw.slots[site]: sw.slots[site] + sw.sizes[site]])
+                    for site in chosen}
     return fitted(root, chosen, kernel, coefficients)
 
 
 def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float]]) -> Transformed:
     """``root`` with ``chosen`` replaced, widths w = |c0 + c1·σ_s + c2·σ_t| from
-    ``coefficients`` (site → 3 per component) as constants."""
-    final = bandlimit(root, chosen, kernel, "linear")
-    values = [0.0] * final.param_count
-    for site, base in _linear_slots(root, chosen, kernel).items():
+    ``coefficients`` (site → its block: 3 per component of each copy, linear_layout's order)
+    as constants."""
+    chosen = sorted(set(chosen))
+    layout = linear_layout(root, chosen)
+    model = Linear(layout=layout)
+    out = BandLimit(set(chosen), model, Options(kernel))(root)
+    values = [0.0] * model.count
+    for site, (first, count) in _site_spans(layout).items():
         block = [float(v) for v in coefficients[site]]
-        values[base: base + len(block)] = block
-    return Transformed(_Specialize(values)(final.root), final.replaced, 0)
+        if len(block) != count:
+            raise ValueError(f"site {site} takes {count} width coefficients, not {len(block)}")
+        values[first: first + count] = block
+    return Transformed(_Specialize(values)(out), tuple(chosen), 0)
 
 
-def _linear_slots(root, chosen, kernel):
-    model = Linear()
-    BandLimit(set(chosen), model, Options(kernel))(root)
-    return dict(model.slots)
-
-
-def components(root: N.Expr, site: int) -> int:
-    """Width components of a site: those of the argument its rule measures."""
-    from clbl.lang import types as T
-
-    for e in walk(root):
-        if getattr(e, "site", None) == site:
-            if isinstance(e, N.Call):
-                return T.size(RULES[e.fn].argument(e.args).ty)
-            return T.size(e.args[0].ty)
-    raise KeyError(site)
+def coefficient_count(root: N.Expr, site: int) -> int:
+    """Width coefficients of a site: 3 per component of each of its copies."""
+    layout = linear_layout(root, [site])
+    if not layout:
+        raise KeyError(site)
+    return _site_spans(layout)[site][1]
 
 
 def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
@@ -206,16 +244,14 @@ def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
               "normal": np.zeros((3, 3), np.float32), "light_dir": np.zeros((3, 3), np.float32),
               "view_dir": np.zeros((3, 3), np.float32), "time": np.zeros(3, np.float32),
               "sigma": np.array([[0, 0], [1, 0], [0, 1]], np.float32)}
-    for e in walk(root):
-        site = getattr(e, "site", None)
-        if site not in sw.slots:
-            continue
-        arg = RULES[e.fn].argument(e.args) if isinstance(e, N.Call) else (
-            e.args[0] if e.op == "mul" else B.sub(*e.args))
+    layout = linear_layout(root, sw.sites)
+    offset = len(sw.sites)
+    for (site, arg), base in layout.items():
         w = np.asarray(evaluate_ir(model.width(site, arg), inputs), np.float64).reshape(3, -1)
-        if w.shape[1] == 1 and components(root, site) > 1:
-            w = np.repeat(w, components(root, site), axis=1)
+        n = T.size(arg.ty)
+        if w.shape[1] == 1 and n > 1:
+            w = np.repeat(w, n, axis=1)
         for i in range(w.shape[1]):
-            base = sw.slots[site] + 3 * i
-            values[base: base + 3] = [w[0, i], w[1, i] - w[0, i], w[2, i] - w[0, i]]
+            at = offset + base + 3 * i
+            values[at: at + 3] = [w[0, i], w[1, i] - w[0, i], w[2, i] - w[0, i]]
     return values

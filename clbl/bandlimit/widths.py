@@ -109,19 +109,28 @@ class Gradient:
 
 
 class Linear:
-    """w = |c0 + c1·σ_s + c2·σ_t| with coefficients in ``params`` (3 per component)."""
+    """w = |c0 + c1·σ_s + c2·σ_t| with coefficients in ``params``: 3 per component of every
+    *copy* of a site (an unrolled loop repeats a source site on other arguments, such as the
+    octaves of an fBm, and each copy gets its own width).  ``layout`` fixes where each
+    (site, argument) lives (:func:`clbl.bandlimit.transform.linear_layout`); without one,
+    slots are handed out in the order widths are asked for."""
 
-    def __init__(self, offset: int = 0):
-        self.slots: dict[int, int] = {}
+    def __init__(self, offset: int = 0, layout: dict | None = None):
+        self.layout = layout
+        self.slots: dict[tuple, int] = {} if layout is None else dict(layout)
         self.offset = offset  # first params index used (the search keeps node masks before)
-        self.count = 0
+        self.count = 0 if layout is None else sum(
+            3 * T.size(arg.ty) for _, arg in layout)
 
     def width(self, site: int, arg: N.Expr) -> N.Expr:
         n = T.size(arg.ty)
-        if site not in self.slots:
-            self.slots[site] = self.count
+        key = (site, arg)
+        if key not in self.slots:
+            if self.layout is not None:
+                raise KeyError(f"site {site} has no width slot for this argument")
+            self.slots[key] = self.count
             self.count += 3 * n
-        base = self.offset + self.slots[site]
+        base = self.offset + self.slots[key]
         ss, st = B.sigma()
         parts = []
         for i in range(n):

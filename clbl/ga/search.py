@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from clbl.bandlimit.transform import bandlimit, components, specialize
+from clbl.bandlimit.transform import bandlimit, specialize
 from clbl.codegen.opencl import shade_function
 from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import FitResult, fit_widths
@@ -121,7 +121,7 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
     coefficients = {}
     for s in chosen:
         base = ev.sw.slots[s]
-        block = fit.coefficients[base: base + 3 * components(shader.root, s)]
+        block = fit.coefficients[base: base + ev.sw.sizes[s]]
         coefficients[s] = [float(v) for v in block]
     variants = {
         "replace_all": ShaderProgram(bandlimit(shader.root, "all", kernel).root),
@@ -154,5 +154,5 @@ def _free(ev: PopulationEvaluator, genome, root) -> np.ndarray:
     for site, bit in zip(ev.sw.sites, genome):
         if bit:
             base = ev.sw.slots[site]
-            idx += range(base, base + 3 * components(root, site))
+            idx += range(base, base + ev.sw.sizes[site])
     return np.array(idx, dtype=int)
