@@ -312,13 +312,14 @@ def _load_config(path: Path):
         raise
 
 
-def _sweep(config, out: Path, scheduler, workers):
+def _sweep(config, out: Path, scheduler, workers, rerun_changed: bool = False):
     from clbl.experiments.config import expand
     from clbl.experiments.sweep import collect, run_sweep
     from clbl.report.suite import write_suite_report
 
     jobs = expand(config)
-    summary = run_sweep(jobs, out, workers=workers or config.workers, scheduler=scheduler)
+    summary = run_sweep(jobs, out, workers=workers or config.workers, scheduler=scheduler,
+                        rerun_changed=rerun_changed)
     report = write_suite_report(collect(out), out, f"clbl sweep: {config.name}")
     click.echo(f"jobs: {summary.done} done, {summary.skipped} already finished, "
                f"{summary.failed} failed")
@@ -333,12 +334,13 @@ def _sweep(config, out: Path, scheduler, workers):
               help="Output directory (default: out/<name>).")
 @_guard
 def run(config, out):
-    """Run an experiment (or a sweep) described by a YAML file, end to end."""
+    """Run an experiment (or a sweep) described by a YAML file, end to end.  A sweep's
+    finished jobs are kept, and rerun where their config has changed."""
     from clbl.experiments.run import run_experiment
 
     kind, cfg = _load_config(config)
     if kind == "sweep":
-        _sweep(cfg, out or Path("out") / cfg.name, None, None)
+        _sweep(cfg, out or Path("out") / cfg.name, None, None, rerun_changed=True)
         return
     name = cfg.name or Path(cfg.shader).stem
     out = out or Path("out") / name
@@ -356,13 +358,15 @@ def run(config, out):
 @click.option("--workers", type=click.IntRange(1, 256), help="Local worker processes.")
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path),
               help="Output directory (default: out/<sweep name>).")
+@click.option("--rerun-changed", is_flag=True,
+              help="Rerun finished jobs whose config has changed (else that is an error).")
 @_guard
-def sweep(config, scheduler, workers, out):
+def sweep(config, scheduler, workers, out, rerun_changed):
     """Run a sweep (shaders x options x seeds) resumably; finished jobs are skipped."""
     kind, cfg = _load_config(config)
     if kind != "sweep":
         raise click.UsageError(f"{config} is an experiment, not a sweep; use clbl run")
-    _sweep(cfg, out or Path("out") / cfg.name, scheduler, workers)
+    _sweep(cfg, out or Path("out") / cfg.name, scheduler, workers, rerun_changed)
 
 
 @main.command()

@@ -208,6 +208,24 @@ def test_uncommitted_dirs_are_not_finished_and_are_replaced(tmp_path, reference)
     assert _tree(tmp_path) == reference
 
 
+def test_changed_configs_are_rerun_only_when_asked(tmp_path):
+    run_sweep(sweep_jobs.jobs(3), tmp_path, JOB, progress=False)
+    before = _tree(tmp_path)
+    changed = dict(sweep_jobs.jobs(3))
+    changed["j001"] = {**changed["j001"], "x": changed["j001"]["x"] + 1}
+    with pytest.raises(ValueError, match="rerun-changed"):
+        run_sweep(changed, tmp_path, JOB, progress=False)
+    assert _tree(tmp_path) == before  # the refusal touched nothing
+    summary = run_sweep(changed, tmp_path, JOB, progress=False, rerun_changed=True)
+    assert (summary.done, summary.skipped) == (1, 2)
+    results = collect(tmp_path)
+    assert set(results) == {"j000", "j001", "j002"}
+    assert json.loads((tmp_path / "jobs/j001/config.json").read_text()) == changed["j001"]
+    after = _tree(tmp_path)
+    assert {k: v for k, v in after.items() if "j001" not in k} == {
+        k: v for k, v in before.items() if "j001" not in k}
+
+
 def test_bad_input_is_refused(tmp_path):
     run_sweep(sweep_jobs.jobs(1), tmp_path, JOB, progress=False)
     with pytest.raises(ValueError, match="different config"):

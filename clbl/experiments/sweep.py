@@ -68,6 +68,7 @@ from clbl.experiments.sweep_store import (
     SKIPPED,
     SUMMARY_FILE,
     TMP_TAG,
+    _fsync_path,
     _json_bytes,
     _read_json,
     _remove_debris,
@@ -180,13 +181,21 @@ def _normalize_jobs(jobs: Iterable[tuple[str, Mapping]] | Mapping[str, Mapping])
     return normalized
 
 
-def _initial_status(out: Path, job_id: str, config: dict, retry_failed: bool) -> JobStatus:
+def _initial_status(out: Path, job_id: str, config: dict, retry_failed: bool,
+                    rerun_changed: bool = False) -> JobStatus:
     final = out / JOBS_DIR / job_id
     if (final / DONE_FILE).exists():
         if _read_json(final / CONFIG_FILE) != config:
             # Reusing the old result would silently answer a different question.
-            raise ValueError(f"job {job_id!r} finished in {out} with a different config; "
-                             f"give it a new id or delete {final}")
+            if not rerun_changed:
+                raise ValueError(f"job {job_id!r} finished in {out} with a different config; "
+                                 f"rerun it (--rerun-changed), give it a new id or delete "
+                                 f"{final}")
+            # Unmarked first: until the new run commits, the old directory is a stale one,
+            # which the commit moves aside (a crash in between reruns the job again).
+            (final / DONE_FILE).unlink()
+            _fsync_path(final)
+            return JobStatus(job_id, PENDING, config)
         return JobStatus(job_id, SKIPPED, config, result=_read_json(final / RESULT_FILE))
     if not retry_failed and (final / FAILED_FILE).exists():
         return JobStatus(job_id, FAILED, config, error=_read_json(final / FAILED_FILE))
@@ -300,12 +309,14 @@ def run_sweep(
     progress: bool = True,
     *,
     retry_failed: bool = True,
+    rerun_changed: bool = False,
 ) -> SweepSummary:
     """Run the jobs not yet finished under ``out``; return every job's status.
 
     ``scheduler`` is None for a local pool of ``workers`` processes, or a Dask scheduler
     address (``"tcp://127.0.0.1:8786"``), ``distributed.Client`` or cluster object, whose
-    workers then set the parallelism. Failed jobs run again unless ``retry_failed`` is false.
+    workers then set the parallelism. Failed jobs run again unless ``retry_failed`` is false;
+    a finished job whose config has changed is an error, or with ``rerun_changed`` run again.
     Ctrl-C cancels pending jobs, stops running local ones, writes sweep.json and re-raises;
     finished jobs stay. A local worker's death fails only the job it was running, and that
     after ``MAX_WORKER_CRASHES`` tries (see the module docstring).
@@ -316,7 +327,7 @@ def run_sweep(
     (out / JOBS_DIR).mkdir(parents=True, exist_ok=True)
     with _sweep_lock(out):
         _remove_debris(out)
-        statuses = {job_id: _initial_status(out, job_id, config, retry_failed)
+        statuses = {job_id: _initial_status(out, job_id, config, retry_failed, rerun_changed)
                     for job_id, config in normalized.items()}
         summary = SweepSummary(out, job_fn, statuses)
         summary.write()
