@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from clbl.metrics import psnr, rmse, rmse_per_view
-from clbl.metrics.timing import time_kernel
+from clbl.metrics.timing import time_kernels
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import SEEDS, view_set
 from clbl.shader import Shader
@@ -27,7 +27,7 @@ class Protocol:
     # (the point-sampled 1-spp baseline never does; n-spp renders sample it)
     coverage: bool = True
     seeds: dict = field(default_factory=lambda: dict(SEEDS))
-    timing_repeats: int = 5
+    timing_rounds: int = 9  # interleaved rounds; each method's fastest is reported
 
     @property
     def settings(self) -> RenderSettings:
@@ -99,8 +99,8 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
     per_view = {k: rmse_per_view(images[k], truth) for k in scored}
     times = {}
     if timing:
-        for name in scored:
-            times[name] = time_kernel(launches[name][0], warmup=1,
-                                      repeats=protocol.timing_repeats).median_s
+        timed = time_kernels({name: launches[name][0] for name in scored}, warmup=1,
+                             rounds=protocol.timing_rounds)
+        times = {name: t.min_s for name, t in timed.items()}
     return Evaluation(shader.name, views, images, errors, per_view, times,
                       program.device.description)

@@ -7,7 +7,8 @@ import pyopencl as cl
 import pytest
 
 from clbl.device import get_device
-from clbl.metrics import Timing, error_heatmap, psnr, rmse, rmse_per_view, time_kernel
+from clbl.metrics import (Timing, error_heatmap, psnr, rmse, rmse_per_view, time_kernel,
+                          time_kernels)
 
 # ---------------------------------------------------------------------------------------- rmse
 
@@ -216,6 +217,24 @@ def test_time_kernel_real_opencl(tiny_kernel):
     assert timing.median_s >= timing.min_s > 0.0
     assert timing.min_s == min(timing.samples)
     assert timing.median_s < 10.0  # seconds, not nanoseconds
+
+
+def test_time_kernels_interleaves_rounds(tiny_kernel):
+    order = []
+
+    def launch(name):
+        def run():
+            order.append(name)
+            return tiny_kernel()
+        return run
+
+    timings = time_kernels({"a": launch("a"), "b": launch("b")}, warmup=1, rounds=3)
+    # warm-up of each, then rounds that alternate: a slow spell hits both alike
+    assert order == ["a", "b"] + ["a", "b"] * 3
+    for t in timings.values():
+        assert len(t.samples) == 3 and t.min_s == min(t.samples) > 0.0
+    with pytest.raises(ValueError):
+        time_kernels({"a": launch("a")}, rounds=0)
 
 
 def test_time_kernel_sums_list_of_events(tiny_kernel):

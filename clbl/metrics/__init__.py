@@ -1,6 +1,7 @@
 """Error metrics against a ground truth and device timing of kernels."""
 
 from clbl.metrics.error import error_heatmap, psnr, rmse, rmse_per_view
-from clbl.metrics.timing import Timing, time_kernel
+from clbl.metrics.timing import Timing, time_kernel, time_kernels
 
-__all__ = ["Timing", "error_heatmap", "psnr", "rmse", "rmse_per_view", "time_kernel"]
+__all__ = ["Timing", "error_heatmap", "psnr", "rmse", "rmse_per_view", "time_kernel",
+           "time_kernels"]

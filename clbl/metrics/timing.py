@@ -5,6 +5,11 @@ Python overhead and queue latency do not blur the comparison between shaders. Th
 median of several repeats after discarded warm-up runs (which absorb program build, first-touch
 allocation and cache warm-up); results are meant to be compared as ratios within one run on one
 device (docs/method.md section 6).
+
+:func:`time_kernels` times several launches *interleaved* (one run of each per round), so a
+transient load on the machine (another process, a core's frequency change) slows every method
+of a round alike instead of one method's whole block of repeats; the protocol reports each
+launch's fastest round, since such interference only ever adds time.
 """
 
 from __future__ import annotations
@@ -73,3 +78,20 @@ def time_kernel(launch: Launch, warmup: int = 2, repeats: int = 7) -> Timing:
         cl.wait_for_events(_events(launch()))
     samples = tuple(_device_seconds(_events(launch())) for _ in range(repeats))
     return Timing(median_s=statistics.median(samples), min_s=min(samples), samples=samples)
+
+
+def time_kernels(launches: dict[str, Launch], warmup: int = 1, rounds: int = 9) -> dict[str, Timing]:
+    """Time every launch in ``launches`` round-robin: ``warmup`` discarded runs of each, then
+    ``rounds`` rounds of one run of each.  Returns a Timing per name (median and minimum over
+    the rounds)."""
+    _check_count("warmup", warmup, 0)
+    _check_count("rounds", rounds, 1)
+    for launch in launches.values():
+        for _ in range(warmup):
+            cl.wait_for_events(_events(launch()))
+    samples: dict[str, list[float]] = {name: [] for name in launches}
+    for _ in range(rounds):
+        for name, launch in launches.items():
+            samples[name].append(_device_seconds(_events(launch())))
+    return {name: Timing(median_s=statistics.median(v), min_s=min(v), samples=tuple(v))
+            for name, v in samples.items()}
