@@ -21,6 +21,9 @@ class Preset:
     # best is polished on all of them; restarts stop after fit_patience without improvement
     fit_coarse: int = 2
     fit_patience: int | None = 30
+    # the fit_screen best genomes at dataflow widths are re-ranked by one cheap Nelder–Mead
+    # run each before the best three get full fits
+    fit_screen: int = 8
 
     @property
     def budget(self) -> int:
@@ -31,7 +34,7 @@ class Preset:
 PRESETS = {
     "paper": Preset(population=200, generations=20, restarts=10, fit_restarts=100, fit_evals=200),
     "quick": Preset(population=24, generations=6, restarts=2, fit_restarts=4, fit_evals=80,
-                    train_stride=3),
+                    train_stride=3, fit_screen=4),
 }
 
 

@@ -94,11 +94,13 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
         log_file.close()
     ga_s = time.perf_counter() - started
 
-    ranked = sorted(state.fitness, key=lambda g: (state.fitness[g], g))[:FIT_TOP]
-    fits = []
-    interrupted = state.interrupted
     thin = ev.thinned(preset.fit_coarse)
-    for i, genome in enumerate(ranked):
+    interrupted = state.interrupted
+    ranked = sorted(state.fitness, key=lambda g: (state.fitness[g], g))
+    ranked, screen = _screen(ev, thin, ranked[:max(preset.fit_screen, FIT_TOP)], shader.root,
+                             preset, seed, interrupted)
+    fits = []
+    for i, genome in enumerate(ranked[:FIT_TOP]):
         if interrupted:
             break
         x0 = np.array(ev.default_coefficients, np.float64)
@@ -141,11 +143,32 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
              "evaluations_per_s": ev.evaluations / max(ga_s + fit_s, 1e-9),
              "distinct_genomes": len(state.fitness), "candidates": n,
              "mode": state.log[0]["mode"] if state.log else "none",
+             "screened": {"".join("1" if b else "0" for b in g): e for g, e in screen.items()},
              "train_pixels_per_view": int(ev.pixels.size)}
     return SearchResult(genome, chosen, coefficients,
                         {"searched": state.fitness[genome], "fitted": error,
                          "start_of_fit": fit.start_error},
                         training, heldout, final.root, state.log, stats, pareto, interrupted)
+
+
+def _screen(ev, thin, genomes, root, preset: Preset, seed: int, interrupted: bool):
+    """Re-rank ``genomes`` (ranked by their error at the dataflow widths) by a cheap fit: one
+    Nelder–Mead run on the thinned pixels each.  A genome whose dataflow widths are poor can
+    fit well (noise2: pnoise with the colour-ramp smoothsteps ranks 4th unfitted, 1st fitted),
+    so the full fits go to the best after screening.  Returns (genomes, screened errors)."""
+    if interrupted or len(genomes) <= FIT_TOP:
+        return genomes, {}
+    n = ev.size
+    screened = {}
+    try:
+        for i, genome in enumerate(genomes):
+            x0 = np.array(ev.default_coefficients, np.float64)
+            coarse = lambda x, g=genome: thin.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
+            screened[genome] = fit_widths(coarse, x0, _free(ev, genome, root), 1,
+                                          preset.fit_evals, seed + 1000 + i).error
+    except KeyboardInterrupt:
+        return genomes, screened
+    return sorted(genomes, key=lambda g: (screened[g], g)), screened
 
 
 def _free(ev: PopulationEvaluator, genome, root) -> np.ndarray:
