@@ -34,9 +34,12 @@ def _float(text):
 
 
 def rows(results: dict[str, dict]) -> list[dict]:
+    """One row per job, in the paper's Table 2 order of shaders (others after), then by id."""
     paper = paper_table()
+    rank = {name: i for i, name in enumerate(paper)}
     out = []
-    for job, r in sorted(results.items()):
+    for job, r in sorted(results.items(), key=lambda item: (rank.get(item[1]["name"], len(rank)),
+                                                            item[0])):
         p = paper.get(r["name"], {})
         out.append({
             "job": job, "shader": r["name"], "kernel": r["kernel"], "seed": r["seed"],
@@ -54,13 +57,26 @@ def rows(results: dict[str, dict]) -> list[dict]:
 def _cell(v) -> str:
     if v is None:
         return "–"
-    return f"{v:.3f}" if isinstance(v, float) else str(v)
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def goals(table: list[dict]) -> str:
+    """The suite's goals, counted: L2 at or below 16 spp, and at least 8x faster."""
+    if not table:
+        return ""
+    n = len(table)
+    below = sum(r["ratio_ours"] <= 1.0 for r in table)
+    fast = sum(r["speedup_ours"] >= 8.0 for r in table)
+    paper = [r for r in table if r["ratio_paper"] is not None]
+    paper_below = sum(r["ratio_paper"] <= 1.0 for r in paper)
+    return (f"{below} of {n} at or below the 16-spp error (the paper: {paper_below} of "
+            f"{len(paper)} with a ratio); {fast} of {n} at least 8x faster than 16 spp.")
 
 
 def markdown(table: list[dict]) -> str:
     lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     lines += ["| " + " | ".join(_cell(r[c]) for c in COLUMNS) + " |" for r in table]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n" + (f"\n{goals(table)}\n" if table else "")
 
 
 def csv_text(table: list[dict]) -> str:
@@ -115,7 +131,7 @@ def write_suite_report(results: dict[str, dict], out: Path, title: str) -> Path:
              "band-limited, measured in the same run (ours: OpenCL profiling on the CPU; the "
              "paper: an NVIDIA GPU). held-out: the same ratio on views the search never saw. "
              "Also as <a href='summary.csv'>CSV</a> and <a href='summary.md'>Markdown</a>.</p>",
-             f"<table><tr>{head}</tr>{body}</table>"]
+             f"<table><tr>{head}</tr>{body}</table>", f"<p>{html.escape(goals(table))}</p>"]
     if table:
         parts.append(img_tag(plots.ratios(table, "L2 ratio against 16 spp"), "ratios",
                              pixelated=False))
