@@ -7,8 +7,8 @@ import pyopencl as cl
 import pytest
 
 from clbl.device import get_device
-from clbl.metrics import (Timing, error_heatmap, psnr, rmse, rmse_per_view, time_kernel,
-                          time_kernels)
+from clbl.metrics import (Timing, count_nonfinite, error_heatmap, psnr, rmse, rmse_per_view,
+                          time_kernel, time_kernels)
 
 # ---------------------------------------------------------------------------------------- rmse
 
@@ -77,7 +77,29 @@ def test_rmse_rejects_bad_dimensions():
 
 
 def test_rmse_nan_is_not_hidden():
-    assert math.isnan(rmse(np.array([[np.nan, 0.0]]), np.zeros((1, 2))))
+    # a non-finite value counts as the largest error, 1, in its channel: one of two pixels
+    assert rmse(np.array([[np.nan, 0.0]]), np.zeros((1, 2))) == pytest.approx(math.sqrt(0.5))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_rmse_counts_nonfinite_as_error_one_in_either_image(bad):
+    image, reference = np.full((1, 4), 0.25), np.full((1, 4), 0.25)
+    image[0, 1] = bad  # +inf would clamp to 1 and -inf to 0; neither is a colour
+    assert rmse(image, reference) == pytest.approx(math.sqrt(1 / 4))
+    assert rmse(reference, image) == pytest.approx(math.sqrt(1 / 4))
+    assert rmse_per_view(image[None], reference[None]) == pytest.approx([math.sqrt(1 / 4)])
+    assert np.isfinite(psnr(rmse(image, reference)))
+
+
+def test_count_nonfinite_names_the_first_pixel():
+    images = np.zeros((2, 3, 4, 3), np.float32)
+    images[1, 2, 1, 0] = np.inf  # view 1, row y=2, column x=1
+    images[1, 2, 3] = np.nan
+    count = count_nonfinite(images)
+    assert (count.pixels, count.nan, count.first) == (2, 1, (1, 1, 2))
+    as_dict = count.as_dict(["a", "b"])
+    assert as_dict == {"pixels": 2, "nan": 1, "inf": 1, "first": {"view": "b", "x": 1, "y": 2}}
+    assert count_nonfinite(np.zeros((1, 2, 2, 1))).pixels == 0
 
 
 def test_rmse_per_view_hand_computed():

@@ -24,6 +24,19 @@ def training_pixels(width: int, height: int, stride: int) -> np.ndarray:
     return (ys * width + xs).ravel().astype(np.int32)
 
 
+def _row_errors(images: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """RMSE of each individual's (V, n, C) values against the (clamped) reference, scored
+    like :mod:`clbl.metrics` (a non-finite reference value is an error of 1 for everyone);
+    NaN for an individual with a non-finite value where the reference is finite, which
+    the search penalizes as it does any non-finite fitness."""
+    ref_ok = np.isfinite(reference)[None]
+    ok = np.isfinite(images)
+    diff = np.where(ok & ref_ok, np.clip(images, 0, 1) - reference[None], np.float32(1))
+    errors = np.sqrt(np.mean(diff.reshape(len(images), -1) ** 2, axis=1))
+    errors[~(ok | ~ref_ok).reshape(len(images), -1).all(axis=1)] = np.nan
+    return errors
+
+
 class PopulationEvaluator:
     def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16,
                  stride: int = 1):
@@ -74,8 +87,7 @@ class PopulationEvaluator:
             event = launch()
             images = read(event)
             counts.device_s += (event.profile.end - event.profile.start) * 1e-9
-            diff = np.clip(images, 0, 1) - self.reference[None]
-            out.append(np.sqrt(np.mean(diff.reshape(len(images), -1) ** 2, axis=1)))
+            out.append(_row_errors(images, self.reference))
         counts.evaluations += len(rows)
         return np.concatenate(out)
 

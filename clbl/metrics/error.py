@@ -3,7 +3,12 @@
 The protocol (docs/method.md section 6) scores a shader by RMSE over pixels, channels and views
 with both images clamped to [0, 1] first, so that out-of-range values a display could never show
 neither earn nor cost anything. Per-view figures use the same definition on one view at a time.
-NaN pixels are not hidden: they make the RMSE NaN so a broken shader cannot look good.
+
+A non-finite value (NaN, +Inf or -Inf, in either image) is not a colour: it counts as the largest
+error the clamped scale allows, 1, in its channel.  So a broken pixel is neither hidden (as
+excluding it would) nor allowed to turn the whole figure into NaN (one NaN pixel among a million
+would otherwise erase every other difference); the heatmap shows it as the worst error, and
+:func:`clbl.metrics.nonfinite.count_nonfinite` counts such pixels for the report.
 """
 
 from __future__ import annotations
@@ -31,34 +36,55 @@ def _check_pair(image: np.ndarray, reference: np.ndarray) -> None:
 
 
 def _prepare(image, reference, grey_ndim: int, allowed_ndim: tuple[int, ...]):
-    """Validate shapes and return float64 arrays clamped to [0, 1], both with a channel axis."""
+    """Validate shapes and return both arrays with a channel axis (dtype kept: float32 images
+    of a whole view set would double in float64 all at once)."""
     pair = []
     for name, value in (("image", image), ("reference", reference)):
-        a = np.asarray(value, dtype=np.float64)
+        a = np.asarray(value)
+        if a.dtype.kind != "f":
+            a = a.astype(np.float64)
         if a.ndim not in allowed_ndim:
             dims = " or ".join(map(str, allowed_ndim))
             raise ValueError(f"{name} must have {dims} dimensions, got shape {a.shape}")
         if a.size == 0:
             raise ValueError(f"{name} is empty: {a.shape}")
-        pair.append(np.clip(_with_channels(a, grey_ndim), 0.0, 1.0))
+        pair.append(_with_channels(a, grey_ndim))
     _check_pair(*pair)
     return pair
 
 
+def _errors(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per-value error |clamp(a) - clamp(b)| in float64, 1 where either value is non-finite."""
+    a, b = a.astype(np.float64), b.astype(np.float64)
+    broken = ~(np.isfinite(a) & np.isfinite(b))
+    error = np.abs(np.clip(a, 0.0, 1.0) - np.clip(b, 0.0, 1.0))
+    error[broken] = 1.0
+    return error
+
+
+def _view_sums(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Sum of squared errors of each view of (V, H, W, C) stacks, one view at a time so the
+    float64 temporaries stay the size of one view."""
+    return np.array([np.sum(_errors(x, y) ** 2) for x, y in zip(a, b)])
+
+
 def rmse(image, reference) -> float:
-    """Root-mean-square error over all pixels, channels and views, after clamping to [0, 1].
+    """Root-mean-square error over all pixels, channels and views, after clamping to [0, 1];
+    a non-finite value counts as an error of 1 (see the module docstring).
 
     Accepts (H, W), (H, W, C) or (V, H, W, C); both arguments must have the same shape, except
     that an (H, W) grey image equals an (H, W, 1) one.
     """
     a, b = _prepare(image, reference, grey_ndim=2, allowed_ndim=(2, 3, 4))
-    return float(np.sqrt(np.mean((a - b) ** 2)))
+    if a.ndim == 3:
+        a, b = a[np.newaxis], b[np.newaxis]
+    return float(np.sqrt(np.sum(_view_sums(a, b)) / a.size))
 
 
 def rmse_per_view(images, references) -> list[float]:
     """RMSE of each view of a (V, H, W) or (V, H, W, C) stack, clamped as in :func:`rmse`."""
     a, b = _prepare(images, references, grey_ndim=3, allowed_ndim=(3, 4))
-    per_view = np.sqrt(np.mean((a - b) ** 2, axis=(1, 2, 3)))
+    per_view = np.sqrt(_view_sums(a, b) / a[0].size)
     return [float(v) for v in per_view]
 
 
@@ -80,14 +106,13 @@ def error_heatmap(image, reference, vmax: float | None = None) -> np.ndarray:
     range) and saturate above it. Pass the same ``vmax`` to compare several heatmaps.
     """
     a, b = _prepare(image, reference, grey_ndim=2, allowed_ndim=(2, 3))
-    error = np.sqrt(np.mean((a - b) ** 2, axis=-1))
+    error = np.sqrt(np.mean(_errors(a, b) ** 2, axis=-1))
     if vmax is None:
         # A perfect match would divide by zero; any tiny positive scale maps it to black.
-        vmax = float(np.nanmax(error)) if np.any(np.isfinite(error)) else 0.0
+        vmax = float(np.max(error))
         vmax = vmax if vmax > 0.0 else 1e-6
-    elif not vmax > 0.0:
-        raise ValueError(f"vmax must be > 0, got {vmax}")
-    # A NaN pixel is shown as the worst error rather than silently as black.
-    scaled = np.clip(np.nan_to_num(error / vmax, nan=1.0), 0.0, 1.0)
+    elif not 0.0 < vmax < math.inf:
+        raise ValueError(f"vmax must be finite and > 0, got {vmax}")
+    scaled = np.clip(error / vmax, 0.0, 1.0)
     colours = matplotlib.colormaps["inferno"](scaled)[..., :3]
     return np.ascontiguousarray(colours, dtype=np.float32)
