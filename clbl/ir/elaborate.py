@@ -65,7 +65,10 @@ def _fold_op(op, values, types, ty):
         if op in ("div", "mod") and ty == "int":
             a, b = int(vals[0]), int(vals[1])
             if b == 0:
-                return None  # undefined; leave it to the device, like GLSL
+                # undefined in GLSL, and a constant 1 / 0 left in the OpenCL C fails its build;
+                # fold to what the IR's numpy reference computes (ir/evaluate.py): x / 0 = 0,
+                # x % 0 = x
+                return const(0 if op == "div" else a, ty)
             q = abs(a) // abs(b) * (1 if (a >= 0) == (b >= 0) else -1)
             return const(q if op == "div" else a - q * b, ty)
         if op == "div":

@@ -47,14 +47,17 @@ class ShaderError(Exception):
 
     kind = "error"
 
-    def __init__(self, message: str, span: Span | None = None, note: str | None = None):
+    def __init__(self, message: str, span: Span | None = None, note: str | None = None,
+                 filename: str | None = None):
         super().__init__(message)
         self.message = message
         self.span = span
         self.note = note
+        # where no line is to blame (the file is unreadable or too large), the file still is
+        self.filename = filename
 
     def __str__(self) -> str:
-        where = f"{self.span}: " if self.span else ""
+        where = f"{self.span}: " if self.span else (f"{self.filename}: " if self.filename else "")
         text = f"{where}{self.kind}: {self.message}"
         if self.span and self.span.caret():
             text += "\n" + self.span.caret()

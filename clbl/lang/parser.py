@@ -16,6 +16,9 @@ from clbl.lang import ast
 from clbl.lang.errors import ShaderError, ShaderSyntaxError, Span, UnsupportedError
 
 GRAMMAR = Path(__file__).with_name("shader.lark")
+# The front end takes about 1 s per 100 KiB of statements (and the OpenCL compiler more):
+# a larger file is not a shader someone wrote, and would cost minutes and gigabytes.
+MAX_SOURCE_BYTES = 256 << 10
 
 # Words of GLSL (and common neighbours) that clbl's subset deliberately lacks,
 # with the reason shown to the user.
@@ -201,9 +204,17 @@ class _Build(Transformer):
     def int_lit(self, meta, children):
         token = children[0]
         text = str(token).rstrip("uU")
-        digits = text[2:].lstrip("0") if text.lower().startswith("0x") else text.lstrip("0")
-        value = (int(text, 16) if text.lower().startswith("0x") else int(text)) if len(
-            digits) <= 12 else 2**63
+        # GLSL's integer literals: 0x hexadecimal, a leading 0 octal (017 is 15), else decimal
+        hexadecimal = text.lower().startswith("0x")
+        base = 16 if hexadecimal else 8 if len(text) > 1 and text[0] == "0" else 10
+        digits = (text[2:] if hexadecimal else text).lstrip("0")
+        if base == 8 and any(c in "89" for c in digits):
+            raise ShaderSyntaxError(
+                f"invalid octal literal {text}: a leading 0 makes an integer octal in GLSL "
+                f"(digits 0-7); write {digits} for decimal", self._tok(token))
+        # a long digit string is out of range whatever its value (and int() of thousands
+        # of digits is refused by Python itself)
+        value = int(text, base) if len(digits) <= 12 else 2**63
         if value > 2**31 - 1:
             raise UnsupportedError(f"integer literal {text} does not fit in a 32-bit int",
                                    self._tok(token))
@@ -259,8 +270,11 @@ def _syntax_error(exc: lark.exceptions.LarkError, filename: str, source: str) ->
 
 def parse(source: str, filename: str = "<string>") -> ast.Program:
     """Parse shader source; raises :class:`ShaderError` subclasses only."""
+    if len(source) > MAX_SOURCE_BYTES:
+        raise too_large(filename, len(source.encode("utf-8", "replace")))
     # A lone CR ends a line in GLSL; lark and spans count "\n" only.
     source = source.replace("\r\n", "\n").replace("\r", "\n")
+    source = source.removeprefix("\ufeff")  # a byte-order mark some editors write
     parser = _lark()
     try:
         # Lex once up front so unsupported words are reported at their own
@@ -301,10 +315,37 @@ def _flatten_globals(program: ast.Program) -> ast.Program:
     return program.replace(items=tuple(items))
 
 
+def too_large(filename: str, size: int | None = None) -> UnsupportedError:
+    """The file is too large to be a shader (``size`` in bytes, where known)."""
+    known = f" ({size / 1024:.0f} KiB)" if size else ""
+    return UnsupportedError(f"the shader is larger than {MAX_SOURCE_BYTES >> 10} KiB{known}, "
+                            "the most clbl reads", filename=filename)
+
+
 def parse_file(path: str | Path) -> ast.Program:
     path = Path(path)
     try:
-        source = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ShaderError(f"cannot read shader {path}: {exc}") from None
-    return parse(source, str(path))
+        with open(path, "rb") as f:
+            data = f.read(MAX_SOURCE_BYTES + 1)  # bounded: the path may be /dev/zero
+            if len(data) > MAX_SOURCE_BYTES:
+                size = path.stat().st_size  # 0 for a device or a pipe: unknown
+                raise too_large(str(path), size)
+    except OSError as exc:
+        raise ShaderError(f"cannot read shader: {exc.strerror or exc}",
+                          filename=str(path)) from None
+    return parse(decode(data, str(path)), str(path))
+
+
+def decode(data: bytes, filename: str) -> str:
+    """UTF-8 source text; an invalid byte is a syntax error at its line and column."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        text = data.decode("utf-8", "replace").replace("\r\n", "\n").replace("\r", "\n")
+        before = data[:exc.start].decode("utf-8", "replace")
+        before = before.replace("\r\n", "\n").replace("\r", "\n")
+        line = before.count("\n") + 1
+        column = len(before) - (before.rfind("\n") + 1) + 1
+        span = Span(filename, line, column, line, column + 1, text)
+        raise ShaderSyntaxError(f"invalid UTF-8 byte 0x{data[exc.start]:02x}: shaders are "
+                                "UTF-8 text", span) from None
