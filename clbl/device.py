@@ -62,6 +62,16 @@ def _platforms() -> list[cl.Platform]:
         ) from exc
 
 
+def parse_spec(spec: str) -> tuple[str, int]:
+    """``"PLATFORM_SUBSTRING[:DEVICE_INDEX]"`` → (lower-cased substring, index); checks the
+    form only, so a command can refuse a malformed spec before opening OpenCL."""
+    text, colon, index = spec.partition(":")
+    if colon and not index.strip().isdigit():
+        raise DeviceError(f"device spec {spec!r}: the part after ':' must be a device index "
+                          "(0, 1, ...), e.g. 'pocl:0'")
+    return text.lower(), int(index) if colon else 0
+
+
 def select_device(spec: str | None = None) -> cl.Device:
     """Resolve a device spec (or ``CLBL_DEVICE``, or the system PoCL) to a device."""
     spec = spec if spec is not None else os.environ.get("CLBL_DEVICE")
@@ -75,8 +85,7 @@ def select_device(spec: str | None = None) -> cl.Device:
                 " or choose a device with CLBL_DEVICE"
             )
         return ranked[-1].get_devices()[0]
-    text, _, index = spec.partition(":")
-    text = text.lower()
+    text, i = parse_spec(spec)
     matches = [
         p for p in platforms
         if text in f"{p.name} {p.vendor} {p.version}".lower()
@@ -85,7 +94,6 @@ def select_device(spec: str | None = None) -> cl.Device:
         known = "; ".join(f"{p.name} [{p.version}]" for p in platforms)
         raise DeviceError(f"no OpenCL platform matches {spec!r}; available: {known}")
     devices = sorted(matches, key=_pocl_rank)[-1].get_devices()
-    i = int(index) if index else 0
     if not 0 <= i < len(devices):
         raise DeviceError(f"device index {i} out of range for {spec!r} ({len(devices)} devices)")
     return devices[i]

@@ -32,6 +32,10 @@ class KernelBuildError(RuntimeError):
     """The OpenCL compiler rejected generated code; the message shows the line."""
 
 
+class DeviceMemoryError(RuntimeError):
+    """A launch needs a buffer larger than the device allocates."""
+
+
 @dataclass(frozen=True)
 class RenderSettings:
     sigma_px: float = 0.5
@@ -96,6 +100,13 @@ class ShaderProgram:
         return cl.Buffer(self.device.context, flags, hostbuf=np.ascontiguousarray(array))
 
     def _out(self, nbytes: int) -> cl.Buffer:
+        # checked here: OpenCL's own answer is an INVALID_BUFFER_SIZE with no sizes in it
+        limit = self.device.device.max_mem_alloc_size
+        if nbytes > limit:
+            raise DeviceMemoryError(
+                f"a render needs a {nbytes / 2**30:.1f} GiB output buffer; the device "
+                f"{self.device.description} allocates at most {limit / 2**30:.1f} GiB at once "
+                "(render fewer or smaller views)")
         return cl.Buffer(self.device.context, cl.mem_flags.WRITE_ONLY, nbytes)
 
     def _pad(self, n: int) -> int:
