@@ -1,18 +1,86 @@
 """The evaluation protocol (method.md section 6): render a shader at 1 spp,
 n spp and the 2048-spp ground truth on a view set, measure errors and
-kernel times in the same run."""
+kernel times in the same run.
+
+The baseline's sample count n is a setting (16 by default): its method is named
+``f"{n}spp"`` and its time ratios ``f"ss{n}_over_..."``, through :func:`baseline_name`
+and :func:`speedup_name`, so results of any baseline read the same way and those of
+the default keep their ``16spp`` / ``ss16_over_bl`` keys."""
 
 from __future__ import annotations
 
+import math
+import os
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from clbl.metrics import psnr, rmse, rmse_per_view
+from clbl.metrics import count_nonfinite, psnr, rmse, rmse_per_view
 from clbl.metrics.timing import time_kernels
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import SEEDS, view_set
 from clbl.shader import Shader
+
+
+MIN_SPP_BASELINE = 2  # one sample is the 1spp method itself
+GIB = 1 << 30
+
+
+def baseline_name(spp: int) -> str:
+    """The method name of the ``spp``-sample supersampled baseline: ``16spp``."""
+    return f"{spp}spp"
+
+
+def speedup_name(spp: int, method: str) -> str:
+    """The time-ratio key of the ``spp``-sample baseline over ``method``: ``ss16_over_bl``."""
+    return f"ss{spp}_over_{method}"
+
+
+def baseline_spp(methods) -> int:
+    """The baseline's sample count among method names (``rmse`` keys of a result)."""
+    counts = [int(m.group(1)) for m in map(re.compile(r"(\d+)spp").fullmatch, methods)
+              if m and m.group(1) != "1"]
+    if len(counts) != 1:
+        raise ValueError(f"expected one n-spp baseline among {sorted(methods)}")
+    return counts[0]
+
+
+class ProtocolError(ValueError):
+    """Settings an evaluation cannot run with; the message names the setting."""
+
+
+def memory_limit() -> int:
+    """Bytes an evaluation may plan to hold: half this machine's memory, at most 8 GiB
+    (beyond that the OOM killer, not an error message, would end the run)."""
+    try:
+        physical = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError):
+        physical = 16 * GIB
+    return min(8 * GIB, physical // 2)
+
+
+def evaluation_bytes(views, channels: int, methods: int) -> int:
+    """About the memory an evaluation of ``methods`` renders of ``views`` holds at its peak:
+    each method's float32 image on the device, on the host and once more while it is read,
+    plus the metric's float64 temporaries of one view."""
+    values = len(views) * views[0].width * views[0].height * channels
+    return 12 * values * methods + 32 * values // max(len(views), 1)
+
+
+def check_memory(views, channels: int, methods: int) -> None:
+    """Refuse an evaluation whose images would not fit :func:`memory_limit`."""
+    need, limit = evaluation_bytes(views, channels, methods), memory_limit()
+    if need > limit:
+        v = views[0]
+        raise ProtocolError(
+            f"{len(views)} view(s) of {v.width}x{v.height} px, {channels} channel(s) "
+            f"and {methods} methods would need about {_gib(need)} for the images; "
+            f"the limit is {_gib(limit)} (half this machine's memory, at most 8 GiB)")
+
+
+def _gib(n: int) -> str:
+    return f"{n / GIB:.1f} GiB" if n < 1024 * GIB else f"{n / (1024 * GIB):.1f} TiB"
 
 
 @dataclass(frozen=True)
@@ -28,6 +96,19 @@ class Protocol:
     coverage: bool = True
     seeds: dict = field(default_factory=lambda: dict(SEEDS))
     timing_rounds: int = 9  # interleaved rounds; each method's fastest is reported
+
+    def __post_init__(self):
+        if not isinstance(self.spp_baseline, int) or self.spp_baseline < MIN_SPP_BASELINE:
+            raise ProtocolError(f"spp_baseline must be an integer >= {MIN_SPP_BASELINE} "
+                                f"(1 sample is the 1spp method), got {self.spp_baseline!r}")
+        if not isinstance(self.spp_truth, int) or self.spp_truth < 1:
+            raise ProtocolError(f"spp_truth must be a positive integer, got {self.spp_truth!r}")
+        if not (isinstance(self.sigma_px, (int, float)) and 0 < self.sigma_px < math.inf):
+            raise ProtocolError(f"sigma_px must be a finite number > 0, got {self.sigma_px!r}")
+
+    @property
+    def baseline(self) -> str:
+        return baseline_name(self.spp_baseline)
 
     @property
     def settings(self) -> RenderSettings:
@@ -50,16 +131,23 @@ class Evaluation:
     rmse_per_view: dict[str, list[float]]
     times: dict[str, float]
     device: str
+    spp_baseline: int = 16
+    # method -> non-finite pixel counts (NonFinite.as_dict), for methods that have any
+    nonfinite: dict[str, dict] = field(default_factory=dict)
+
+    @property
+    def baseline(self) -> str:
+        """The supersampled baseline's method name (``16spp``)."""
+        return baseline_name(self.spp_baseline)
 
     def metrics(self) -> dict:
-        base = next(k for k in self.rmse if k.endswith("spp") and k != "1spp")
-        ss = f"ss{base[:-3]}"
+        base, n = self.baseline, self.spp_baseline
         ratios = {}
         if self.times:
-            ratios[f"{ss}_over_1spp"] = self.times[base] / self.times["1spp"]
+            ratios[speedup_name(n, "1spp")] = self.times[base] / self.times["1spp"]
             for name in self.times:
                 if name not in ("1spp", base):
-                    ratios[f"{ss}_over_{name}"] = self.times[base] / self.times[name]
+                    ratios[speedup_name(n, name)] = self.times[base] / self.times[name]
                     ratios[f"{name}_over_1spp"] = self.times[name] / self.times["1spp"]
         return {
             "shader": self.shader,
@@ -70,6 +158,10 @@ class Evaluation:
             "time_s": self.times,
             "time_ratio": ratios,
             "device": self.device,
+            "spp_baseline": n,
+            # pixels with a NaN or infinite channel, per method (the metrics count each such
+            # value as an error of 1); empty when every pixel is finite
+            "nonfinite": self.nonfinite,
         }
 
 
@@ -82,9 +174,10 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
     at one sample per pixel, scored and timed in the same run."""
     if isinstance(views, str):
         views = list(view_set(views))
+    check_memory(views, shader.channels, 3 + len(variants or {}))
     program = program or ShaderProgram(shader.root)
     s = protocol.settings
-    base = f"{protocol.spp_baseline}spp"
+    base = protocol.baseline
     launches = {
         "1spp": program.launch_1spp(views, s),
         base: program.launch_ss(views, protocol.spp_baseline, protocol.seeds["baseline"], s),
@@ -93,6 +186,10 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
     for name, variant in (variants or {}).items():
         launches[name] = variant.launch_1spp(views, protocol.bl_settings)
     images = {name: read(launch()) for name, (launch, read) in launches.items()}
+    names = [v.name for v in views]
+    nonfinite = {name: count.as_dict(names) for name, count in
+                 ((name, count_nonfinite(image)) for name, image in images.items())
+                 if count.pixels}
     truth = images["truth"]
     scored = [k for k in launches if k != "truth"]
     errors = {k: rmse(images[k], truth) for k in scored}
@@ -103,4 +200,4 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
                              rounds=protocol.timing_rounds)
         times = {name: t.min_s for name, t in timed.items()}
     return Evaluation(shader.name, views, images, errors, per_view, times,
-                      program.device.description)
+                      program.device.description, protocol.spp_baseline, nonfinite)

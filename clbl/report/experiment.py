@@ -11,7 +11,9 @@ from clbl.report import plots
 from clbl.report.html import STYLE, img_tag
 from clbl.report.outputs import write_text
 
-METHODS = ("truth", "1spp", "16spp", "replace_all", "searched", "bl", "bl_gl")
+def _methods(ev) -> tuple[str, ...]:
+    """The images shown per view, in order (the baseline named by its sample count)."""
+    return ("truth", "1spp", ev.baseline, "replace_all", "searched", "bl", "bl_gl")
 
 
 def error_table(data: dict) -> str:
@@ -52,7 +54,7 @@ def write_experiment_report(data: dict, result, out: Path) -> Path:
         for view in ev.views:
             d = out / folder / view.name.replace("/", "_")
             figs = []
-            for m in METHODS:
+            for m in _methods(ev):
                 path = d / f"{m}.png"
                 if path.exists():
                     per_view = ev.rmse_per_view.get(m)

@@ -6,6 +6,7 @@ import base64
 import html
 from pathlib import Path
 
+from clbl.metrics.nonfinite import describe
 from clbl.protocol import Evaluation
 
 STYLE = """
@@ -50,12 +51,15 @@ def write_report(evals: list[Evaluation], images: dict[str, dict], out: Path, ti
     parts = [f"<!doctype html><meta charset='utf-8'><title>{html.escape(title)}</title>",
              f"<style>{STYLE}</style><h1>{html.escape(title)}</h1>",
              "<p>RMSE over pixels, channels and views against the 2048-sample ground truth "
-             "(values clamped to [0, 1]). Heatmaps show per-pixel error (inferno, 0 to 0.5). "
-             "Times are OpenCL kernel times (profiling events, median of repeats) on "
-             f"{html.escape(evals[0].device if evals else '')}.</p>",
+             "(values clamped to [0, 1]; a NaN or infinite value counts as an error of 1). "
+             "Heatmaps show per-pixel error (inferno, 0 to 0.5). "
+             "Times are OpenCL kernel times (profiling events, each method's fastest of "
+             f"interleaved rounds) on {html.escape(evals[0].device if evals else '')}.</p>",
              summary_table(evals) if evals else ""]
     for ev in evals:
         parts.append(f"<h2>{html.escape(ev.shader)}</h2>")
+        parts += [f"<p><b>{html.escape(describe(m, c).removeprefix('warning: '))}</b></p>"
+                  for m, c in ev.nonfinite.items()]
         for view, paths in images[ev.shader].items():
             figs = []
             for method, path in paths.items():

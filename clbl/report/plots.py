@@ -52,7 +52,7 @@ def pareto(points: list[dict], front: list[dict], title: str) -> bytes:
 
 
 def ratios(rows: list[dict], title: str) -> bytes:
-    """Ours vs the paper: L2 ratio against 16 spp per shader."""
+    """Ours vs the paper: L2 ratio against the supersampled baseline per shader."""
     fig, ax = plt.subplots(figsize=(6, 3.2))
     names = [r["shader"] for r in rows]
     x = range(len(rows))
@@ -60,7 +60,7 @@ def ratios(rows: list[dict], title: str) -> bytes:
     ax.bar([i + 0.2 for i in x], [r["ratio_paper"] or 0 for r in rows], 0.4, label="paper")
     ax.axhline(1.0, color="k", lw=0.8)
     ax.set_xticks(list(x), names, rotation=30)
-    ax.set_ylabel("L2 / L2 of 16 spp")
+    ax.set_ylabel("L2 / L2 of baseline")
     ax.set_title(title)
     ax.legend(fontsize=7)
     return _png(fig)

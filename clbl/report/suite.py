@@ -1,5 +1,10 @@
 """The report of a sweep: every job's result beside the paper's Table 2
-(Dorn et al. 2015), as HTML (self-contained), CSV and Markdown."""
+(Dorn et al. 2015), as HTML (self-contained), CSV and Markdown.
+
+Each job is compared with its own supersampled baseline (``protocol.spp_baseline``,
+16 by default): its RMSE goes in the column named for it (``rmse_16spp``, ``rmse_4spp``,
+one column per baseline the sweep uses), and the ratios divide by it.  The paper's
+ratios are against 16 spp, so they are shown only beside 16-spp jobs."""
 
 from __future__ import annotations
 
@@ -10,13 +15,23 @@ import json
 from importlib import resources
 from pathlib import Path
 
+from clbl.protocol import baseline_name, baseline_spp, speedup_name
 from clbl.report import plots
 from clbl.report.html import STYLE, img_tag
 from clbl.report.outputs import write_text
 
-COLUMNS = ["job", "shader", "kernel", "seed", "rmse_1spp", "rmse_16spp", "rmse_bl",
-           "ratio_ours", "ratio_paper", "heldout_ratio_ours", "speedup_ours", "speedup_paper",
-           "chosen", "search_s"]
+PAPER_SPP = 16  # the paper's Table 2 compares with 16 spp
+# the baseline's RMSE columns go after rmse_1spp, one per baseline spp in the table
+_HEAD = ["job", "shader", "kernel", "seed", "rmse_1spp"]
+_TAIL = ["rmse_bl", "ratio_ours", "ratio_paper", "heldout_ratio_ours", "speedup_ours",
+         "speedup_paper", "chosen", "search_s"]
+COLUMNS = _HEAD + [f"rmse_{baseline_name(PAPER_SPP)}"] + _TAIL  # a sweep of 16-spp jobs
+
+
+def columns(table: list[dict]) -> list[str]:
+    """The table's columns: one baseline RMSE column per baseline its jobs use."""
+    spps = sorted({r["spp_baseline"] for r in table}) or [PAPER_SPP]
+    return _HEAD + [f"rmse_{baseline_name(n)}" for n in spps] + _TAIL
 
 
 def paper_table() -> dict[str, dict]:
@@ -40,22 +55,38 @@ def rows(results: dict[str, dict]) -> list[dict]:
     out = []
     for job, r in sorted(results.items(), key=lambda item: (rank.get(item[1]["name"], len(rank)),
                                                             item[0])):
-        p = paper.get(r["name"], {})
+        n = baseline_spp(r["rmse"])
+        base = baseline_name(n)
+        p = paper.get(r["name"], {}) if n == PAPER_SPP else {}
         out.append({
             "job": job, "shader": r["name"], "kernel": r["kernel"], "seed": r["seed"],
-            "rmse_1spp": r["rmse"]["1spp"], "rmse_16spp": r["rmse"]["16spp"],
-            "rmse_bl": r["rmse"]["bl"], "ratio_ours": r["rmse"]["bl"] / r["rmse"]["16spp"],
+            "spp_baseline": n, "rmse_1spp": r["rmse"]["1spp"], f"rmse_{base}": r["rmse"][base],
+            "rmse_bl": r["rmse"]["bl"], "ratio_ours": _ratio(r["rmse"]["bl"], r["rmse"][base]),
             "ratio_paper": _float(p.get("l2_ratio_bl_over_ss16")),
-            "heldout_ratio_ours": r["rmse_heldout"]["bl"] / r["rmse_heldout"]["16spp"],
-            "speedup_ours": r["time_ratio"]["ss16_over_bl"],
+            "heldout_ratio_ours": _ratio(r["rmse_heldout"]["bl"], r["rmse_heldout"][base]),
+            "speedup_ours": r["time_ratio"][speedup_name(n, "bl")],
             "speedup_paper": _float(p.get("speedup_vs_ss16")),
             "chosen": " ".join(map(str, r["chosen"])), "search_s": r["search"]["wall_s"],
         })
     return out
 
 
+def _ratio(a: float, b: float) -> float:
+    """a / b; a zero baseline error (a shader every method renders exactly) gives 1 when
+    ours is zero too, else infinity."""
+    return a / b if b else (1.0 if a == 0 else float("inf"))
+
+
+def _baseline_label(table: list[dict]) -> str:
+    """What the ratios divide by: "16 spp", or "the baseline (4, 16 spp)" in a mixed sweep."""
+    spps = sorted({r["spp_baseline"] for r in table}) or [PAPER_SPP]
+    if len(spps) == 1:
+        return f"{spps[0]} spp"
+    return f"the baseline ({', '.join(map(str, spps))} spp)"
+
+
 def _cell(v) -> str:
-    if v is None:
+    if v is None or v == "":
         return "–"
     return f"{v:.4g}" if isinstance(v, float) else str(v)
 
@@ -69,36 +100,40 @@ def goals(table: list[dict]) -> str:
     fast = sum(r["speedup_ours"] >= 8.0 for r in table)
     paper = [r for r in table if r["ratio_paper"] is not None]
     paper_below = sum(r["ratio_paper"] <= 1.0 for r in paper)
-    return (f"{below} of {n} at or below the 16-spp error (the paper: {paper_below} of "
-            f"{len(paper)} with a ratio); {fast} of {n} at least 8x faster than 16 spp.")
+    label = _baseline_label(table)
+    error = f"the {label.replace(' ', '-')} error" if label[0].isdigit() else f"the error of {label}"
+    return (f"{below} of {n} at or below {error} (the paper: {paper_below} of "
+            f"{len(paper)} with a ratio); {fast} of {n} at least 8x faster than {label}.")
 
 
 def markdown(table: list[dict]) -> str:
-    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    lines += ["| " + " | ".join(_cell(r[c]) for c in COLUMNS) + " |" for r in table]
+    cols = columns(table)
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(_cell(r.get(c)) for c in cols) + " |" for r in table]
     return "\n".join(lines) + "\n" + (f"\n{goals(table)}\n" if table else "")
 
 
 def csv_text(table: list[dict]) -> str:
     buf = io.StringIO()
-    writer = csv.DictWriter(buf, COLUMNS)
+    writer = csv.DictWriter(buf, columns(table), extrasaction="ignore")
     writer.writeheader()
     writer.writerows(table)
     return buf.getvalue()
 
 
 def _first_views(out: Path, table: list[dict]) -> list[str]:
-    """Each job's first training view: ground truth, 1 spp, 16 spp, clbl, error."""
+    """Each job's first training view: ground truth, 1 spp, its baseline, clbl, errors."""
     parts = []
     for r in table:
         views = sorted((out / "jobs" / r["job"] / "training").glob("*"))
         if not views:
             continue
+        base, n = baseline_name(r["spp_baseline"]), r["spp_baseline"]
         figs = [img_tag((views[0] / f"{m}.png").read_bytes(), f"{r['job']} {label}")
                 for m, label in (("truth", "ground truth"), ("1spp", "1 spp"),
-                                 ("16spp", "16 spp"), ("bl", "clbl"),
+                                 (base, f"{n} spp"), ("bl", "clbl"),
                                  ("bl_gl", "clbl GLSL in OpenGL"), ("bl_error", "clbl error"),
-                                 ("16spp_error", "16 spp error"))
+                                 (f"{base}_error", f"{n} spp error"))
                 if (views[0] / f"{m}.png").exists()]
         log = out / "jobs" / r["job"] / "log.jsonl"
         if log.exists():
@@ -117,23 +152,27 @@ def write_suite_report(results: dict[str, dict], out: Path, title: str) -> Path:
     table = rows(results)
     write_text(out / "summary.csv", csv_text(table))
     write_text(out / "summary.md", markdown(table))
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in COLUMNS)
+    cols = columns(table)
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     body = "".join(
         "<tr>" + "".join(
             f"<td><a href='jobs/{html.escape(r['job'])}/index.html'>{html.escape(r['job'])}</a>"
-            f"</td>" if c == "job" else f"<td>{html.escape(_cell(r[c]))}</td>" for c in COLUMNS)
+            f"</td>" if c == "job" else f"<td>{html.escape(_cell(r.get(c)))}</td>" for c in cols)
         + "</tr>" for r in table)
+    label = html.escape(_baseline_label(table))
     parts = [f"<!doctype html><meta charset='utf-8'><title>{html.escape(title)}</title>"
              f"<style>{STYLE}</style><h1>{html.escape(title)}</h1>",
-             "<p>ratio = RMSE of the band-limited shader / RMSE of 16 spp, against the "
-             "2048-sample ground truth (ours: RMSE over pixels, channels and the 5 training "
-             "views; the paper: mean per-pixel RGB L2). speedup = kernel time of 16 spp / "
+             f"<p>ratio = RMSE of the band-limited shader / RMSE of {label}, against the "
+             "ground truth (ours: RMSE over pixels, channels and the training "
+             f"views; the paper: mean per-pixel RGB L2, against 16 spp, shown beside 16-spp "
+             f"jobs only). speedup = kernel time of {label} / "
              "band-limited, measured in the same run (ours: OpenCL profiling on the CPU; the "
              "paper: an NVIDIA GPU). held-out: the same ratio on views the search never saw. "
              "Also as <a href='summary.csv'>CSV</a> and <a href='summary.md'>Markdown</a>.</p>",
              f"<table><tr>{head}</tr>{body}</table>", f"<p>{html.escape(goals(table))}</p>"]
     if table:
-        parts.append(img_tag(plots.ratios(table, "L2 ratio against 16 spp"), "ratios",
+        parts.append(img_tag(plots.ratios(table, f"L2 ratio against {_baseline_label(table)}"),
+                             "ratios",
                              pixelated=False))
     parts += _first_views(out, table)
     path = out / "index.html"
