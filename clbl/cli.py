@@ -4,6 +4,7 @@ call the library.  Shader errors print their located message, never a traceback.
 from __future__ import annotations
 
 import functools
+import math
 import os
 import sys
 from pathlib import Path
@@ -12,7 +13,7 @@ import click
 
 from clbl.lang.errors import ShaderError
 
-EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG = 2, 3, 4, 5
+EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
 DEMO_KERNEL, DEMO_WIDTHS = "tent", "dataflow"  # accurate and ~12x cheaper than 16 spp (bench/bandlimit.py)
 
 
@@ -22,42 +23,100 @@ def _guard(fn):
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         from clbl.device import DeviceError
-        from clbl.render import KernelBuildError
+        from clbl.io import ImageError
+        from clbl.protocol import ProtocolError
+        from clbl.render import DeviceMemoryError, KernelBuildError
 
         try:
             return fn(*args, **kwargs)
         except ShaderError as exc:
             click.echo(str(exc), err=True)
             sys.exit(EXIT_SHADER)
-        except DeviceError as exc:
+        except (DeviceError, DeviceMemoryError) as exc:
             click.echo(f"error: {exc}", err=True)
             sys.exit(EXIT_DEVICE)
         except KernelBuildError as exc:
             click.echo(f"error: {exc}", err=True)
             sys.exit(EXIT_BUILD)
+        except ProtocolError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(EXIT_CONFIG)
+        except (ImageError, OSError) as exc:
+            # the output folder is checked first (prepare_output); this is the disk filling
+            # up or the folder vanishing meanwhile
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(EXIT_OUTPUT)
 
     return wrapper
 
 
 def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(x) for x in text.lower().split("x"))
-    except ValueError:
-        raise click.BadParameter(f"expected WxH such as 256x256, got {text!r}") from None
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        raise click.BadParameter(f"expected WxH such as 256x256, got {text!r}",
+                                 param_hint="--size")
+    w, h = (int(p) for p in parts)
     if w <= 0 or h <= 0:
-        raise click.BadParameter("width and height must be positive")
+        raise click.BadParameter(f"width and height must be positive, got {text!r}",
+                                 param_hint="--size")
     return w, h
 
 
-def _views(name: str, size: str):
+def _views(name: str, size: str, channels: int = 3, methods: int = 3):
+    """The views of ``name`` at ``size``, refused (before any work) when ``methods`` renders
+    of ``channels`` channels would not fit in memory."""
+    from clbl.protocol import ProtocolError, check_memory
     from clbl.scene import view_set
     from clbl.scene.views import UnknownViewSetError
 
     w, h = _size(size)
     try:
-        return list(view_set(name, w, h))
+        views = list(view_set(name, w, h))
     except UnknownViewSetError as exc:
         raise click.BadParameter(str(exc), param_hint="--views") from None
+    try:
+        check_memory(views, channels, methods)
+    except ProtocolError as exc:
+        raise click.BadParameter(str(exc), param_hint="--size") from None
+    return views
+
+
+def _output(out: Path) -> Path:
+    """``-o OUT`` created and known writable before the work whose results go there."""
+    from clbl.io import OutputError, prepare_output
+
+    try:
+        return prepare_output(out)
+    except OutputError as exc:
+        raise click.BadParameter(str(exc).removeprefix("-o "), param_hint="-o") from None
+
+
+def _warn_nonfinite(ev, prefix: str = "") -> None:
+    """A warning line per method with NaN or infinite pixels (also in metrics.json)."""
+    from clbl.metrics.nonfinite import describe
+
+    for method, counts in ev.nonfinite.items():
+        click.echo(describe(f"{prefix}{method}", counts), err=True)
+
+
+class _Finite(click.FloatRange):
+    """A float range that also refuses NaN and infinity (which compare false to any bound,
+    so a plain FloatRange lets them through)."""
+
+    def convert(self, value, param, ctx):
+        rv = super().convert(value, param, ctx)
+        if not math.isfinite(rv):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return rv
+
+
+def _baseline_spp(ctx, param, value):
+    from clbl.protocol import MIN_SPP_BASELINE
+
+    if value is not None and value < MIN_SPP_BASELINE:
+        raise click.BadParameter(f"{value}: the supersampled baseline needs at least "
+                                 f"{MIN_SPP_BASELINE} samples (one is the 1spp render itself)")
+    return value
 
 
 @click.group()
@@ -66,7 +125,13 @@ def _views(name: str, size: str):
               "(default: $CLBL_DEVICE, else the system PoCL)")
 def main(device):
     """clbl: automatic band-limiting of procedural shaders."""
-    if device:
+    if device is not None:
+        from clbl.device import DeviceError, parse_spec
+
+        try:
+            parse_spec(device)
+        except DeviceError as exc:
+            raise click.BadParameter(str(exc), param_hint="--device") from None
         os.environ["CLBL_DEVICE"] = device
 
 
@@ -91,13 +156,14 @@ def check(shader, entry):
 
 @main.command()
 @click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--spp", default=16, show_default=True, type=click.IntRange(1, 65536),
-              help="Samples per pixel of the supersampled baseline.")
+@click.option("--spp", default=16, show_default=True, type=click.IntRange(max=65536),
+              callback=_baseline_spp,
+              help="Samples per pixel of the supersampled baseline (at least 2).")
 @click.option("--views", "view_name", default="paper", show_default=True,
               help="View set: paper or heldout.")
 @click.option("--size", default="256x256", show_default=True, help="Image size WxH.")
 @click.option("--truth-spp", default=2048, show_default=True, type=click.IntRange(16, 1 << 20))
-@click.option("--sigma-px", default=0.5, show_default=True, type=click.FloatRange(min=0.01),
+@click.option("--sigma-px", default=0.5, show_default=True, type=_Finite(0.01, 100.0),
               help="Std. dev. of the Gaussian pixel filter, in pixels.")
 @click.option("--footprint", type=click.Choice(["diagonal", "l1"]), default="diagonal",
               show_default=True, help="Footprint width convention (l1: the paper's).")
@@ -106,15 +172,17 @@ def check(shader, entry):
 @_guard
 def render(shader, spp, view_name, size, truth_spp, sigma_px, footprint, entry, out):
     """Render SHADER at 1 spp, --spp and the ground truth; write images and metrics.json."""
-    from clbl.protocol import Protocol, evaluate
+    from clbl.protocol import Protocol, evaluate, image_channels
     from clbl.report.outputs import write_images, write_json
     from clbl.shader import load
 
     s = load(shader, entry)
-    views = _views(view_name, size)
+    views = _views(view_name, size, image_channels(s))
     protocol = Protocol(spp_truth=truth_spp, spp_baseline=spp, sigma_px=sigma_px,
                         footprint=footprint)
+    _output(out)
     ev = evaluate(s, views, protocol)
+    _warn_nonfinite(ev)
     write_images(ev, out)
     metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name,
                               "protocol": {"spp_truth": truth_spp, "spp_baseline": spp,
@@ -128,10 +196,12 @@ def render(shader, spp, view_name, size, truth_spp, sigma_px, footprint, entry, 
 def _replace_option(text: str):
     if text in ("all", "none"):
         return text
-    try:
-        return sorted({int(x) for x in text.split(",") if x.strip()})
-    except ValueError:
-        raise click.BadParameter(f"expected all, none or ids like 0,2,3; got {text!r}") from None
+    ids = [x.strip() for x in text.split(",")]
+    if not all(x.isdigit() for x in ids):
+        # an empty list too: it would silently replace nothing, which 'none' says on purpose
+        raise click.BadParameter(f"expected all, none or ids like 0,2,3 (see clbl check); "
+                                 f"got {text!r}", param_hint="--replace")
+    return sorted({int(x) for x in ids})
 
 
 @main.command()
@@ -154,7 +224,7 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
     from clbl.bandlimit.transform import bandlimit as transform
     from clbl.codegen.opencl import program_source
     from clbl.ir.pretty import pretty
-    from clbl.protocol import Protocol, evaluate
+    from clbl.protocol import Protocol, evaluate, image_channels, speedup_name
     from clbl.render import ShaderProgram
     from clbl.report.outputs import write_images, write_json, write_text
     from clbl.shader import load
@@ -165,19 +235,23 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
         bl = transform(s.root, _replace_option(replace), kernel, widths)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--replace") from None
+    views = _views(view_name, size, image_channels(s), methods=4)
+    _output(out)
     header = (f"{shader} band-limited by clbl: kernel={kernel} widths={widths} "
               f"replaced={list(bl.replaced)}")
     write_text(out / "bandlimited.glsl", pretty(bl.root, header=header))
     write_text(out / "bandlimited.cl", program_source(bl.root))
     protocol = Protocol(footprint=footprint)
-    ev = evaluate(s, _views(view_name, size), protocol, variants={"bl": ShaderProgram(bl.root)})
+    ev = evaluate(s, views, protocol, variants={"bl": ShaderProgram(bl.root)})
+    _warn_nonfinite(ev)
     write_images(ev, out)
     metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name, "kernel": kernel,
                               "widths": widths, "replaced": list(bl.replaced)}
     write_json(out / "metrics.json", metrics)
     for k, v in ev.rmse.items():
         click.echo(f"RMSE {k:>7}: {v:.5f}")
-    click.echo(f"time 16spp / bl: {metrics['time_ratio']['ss16_over_bl']:.1f}x")
+    speedup = metrics["time_ratio"][speedup_name(ev.spp_baseline, "bl")]
+    click.echo(f"time {ev.baseline} / bl: {speedup:.1f}x")
     click.echo(f"wrote {out}/metrics.json, bandlimited.glsl, bandlimited.cl")
 
 
@@ -185,7 +259,7 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
 @click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--preset", "preset_name", type=click.Choice(["quick", "paper"]), default="quick",
               show_default=True, help="Search budget (paper: Dorn et al.'s).")
-@click.option("--seed", default=0, show_default=True, type=int)
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
 @click.option("--kernel", type=click.Choice(["gauss", "box", "tent"]), default="tent",
               show_default=True)
 @click.option("--objectives", type=click.Choice(["error", "error,cost"]), default="error",
@@ -201,11 +275,13 @@ def search(shader, preset_name, seed, kernel, objectives, size, entry, out):
     from clbl.ga.presets import preset
     from clbl.ga.search import run_search
     from clbl.ir.pretty import pretty
+    from clbl.protocol import image_channels, speedup_name
     from clbl.report.outputs import write_images, write_json, write_text
     from clbl.shader import load
 
     s = load(shader, entry)
-    out.mkdir(parents=True, exist_ok=True)
+    _views("paper", f"{size}x{size}", image_channels(s), methods=6)  # the final evaluation's
+    _output(out)
     r = run_search(s, preset(preset_name), seed, kernel, tuple(objectives.split(",")),
                    log_path=out / "log.jsonl", size=size)
     header = (f"{shader} searched by clbl: preset={preset_name} seed={seed} kernel={kernel} "
@@ -223,12 +299,15 @@ def search(shader, preset_name, seed, kernel, objectives, size, entry, out):
     if r.pareto:
         metrics["pareto"] = r.pareto
     write_json(out / "metrics.json", metrics)
+    _warn_nonfinite(r.training, "training ")
+    _warn_nonfinite(r.heldout, "held-out ")
     if r.interrupted:
         click.echo("interrupted: kept the best result found so far")
     for k, v in r.training.rmse.items():
         click.echo(f"RMSE {k:>11}: train {v:.5f}  held-out {r.heldout.rmse[k]:.5f}")
+    speedup = metrics["time_ratio"][speedup_name(r.training.spp_baseline, "bl")]
     click.echo(f"chosen nodes {r.chosen}; search {r.stats['wall_s']:.1f} s; "
-               f"time 16spp / bl: {metrics['time_ratio']['ss16_over_bl']:.1f}x")
+               f"time {r.training.baseline} / bl: {speedup:.1f}x")
     click.echo(f"wrote {out}/metrics.json, log.jsonl, bandlimited.glsl")
 
 
@@ -278,6 +357,7 @@ def export(source, replace, kernel, widths, entry, out):
     from clbl.report.outputs import write_text
 
     s, root = _result_shader(source, replace, kernel, widths, entry)
+    _output(out)
     files = export_all(root, header=f"{s.checked.filename}: band-limited by clbl")
     try:
         checked = check_all(files)
@@ -318,6 +398,7 @@ def _sweep(config, out: Path, scheduler, workers, rerun_changed: bool = False):
     from clbl.report.suite import write_suite_report
 
     jobs = expand(config)
+    _output(out)
     summary = run_sweep(jobs, out, workers=workers or config.workers, scheduler=scheduler,
                         rerun_changed=rerun_changed)
     report = write_suite_report(collect(out), out, f"clbl sweep: {config.name}")
@@ -343,7 +424,7 @@ def run(config, out):
         _sweep(cfg, out or Path("out") / cfg.name, None, None, rerun_changed=True)
         return
     name = cfg.name or Path(cfg.shader).stem
-    out = out or Path("out") / name
+    out = _output(out or Path("out") / name)
     data = run_experiment(cfg, out)
     for k, v in data["rmse"].items():
         held = data["rmse_heldout"].get(k)
@@ -387,7 +468,7 @@ def demo(shader_dir, size, kernel, widths, out):
 
     from clbl.bandlimit.transform import bandlimit as transform
     from clbl.export.gl import GLRenderer
-    from clbl.metrics import rmse, rmse_per_view
+    from clbl.metrics import count_nonfinite, rmse, rmse_per_view
     from clbl.protocol import evaluate
     from clbl.render import ShaderProgram
     from clbl.report.html import write_report
@@ -397,14 +478,15 @@ def demo(shader_dir, size, kernel, widths, out):
     paths = sorted(shader_dir.glob("*.glsl"))
     if not paths:
         raise click.UsageError(f"no .glsl files in {shader_dir}")
-    views = _views("paper", size)
+    views = _views("paper", size, methods=5)
+    shaders = [load(path) for path in paths]  # a bad shader stops the demo before any render
+    _output(out)
     gl = GLRenderer()
     evals, images = [], {}
     with Progress(transient=True) as progress:
         task = progress.add_task("rendering", total=len(paths))
-        for path in paths:
-            progress.update(task, description=f"rendering {path.stem}")
-            shader = load(path)
+        for shader in shaders:
+            progress.update(task, description=f"rendering {shader.name}")
             root = transform(shader.root, "all", kernel, widths).root
             ev = evaluate(shader, views, variants={"bl": ShaderProgram(root)})
             # the exported GLSL of the same shader, rendered by OpenGL (Mesa, EGL)
@@ -412,13 +494,17 @@ def demo(shader_dir, size, kernel, widths, out):
             ev.images["bl_gl"] = gl_images
             ev.rmse["bl_gl"] = rmse(gl_images, ev.images["truth"])
             ev.rmse_per_view["bl_gl"] = rmse_per_view(gl_images, ev.images["truth"])
+            gl_nonfinite = count_nonfinite(gl_images)
+            if gl_nonfinite.pixels:
+                ev.nonfinite["bl_gl"] = gl_nonfinite.as_dict([v.name for v in views])
+            _warn_nonfinite(ev, f"{ev.shader}: ")
             images[ev.shader] = write_images(ev, out / ev.shader)
             write_json(out / ev.shader / "metrics.json", ev.metrics())
             evals.append(ev)
             progress.advance(task)
     for ev in evals:
-        click.echo(f"{ev.shader:<10} RMSE 1spp {ev.rmse['1spp']:.4f}  16spp {ev.rmse['16spp']:.4f}"
-                   f"  bl {ev.rmse['bl']:.4f}")
+        click.echo(f"{ev.shader:<10} RMSE 1spp {ev.rmse['1spp']:.4f}  {ev.baseline} "
+                   f"{ev.rmse[ev.baseline]:.4f}  bl {ev.rmse['bl']:.4f}")
     report = write_report(evals, images, out, "clbl demo: ground truth, 1 spp, 16 spp and "
                           f"band-limited ({kernel} kernel, {widths} widths, all nodes replaced; "
                           "bl_gl: its GLSL export rendered by OpenGL)")

@@ -99,7 +99,7 @@ def _with_error(names: list[str]) -> list[str]:
 
 
 File = Annotated[Path, Strict(False), AfterValidator(_existing_file)]
-Positive = Annotated[float, Field(gt=0)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]  # .inf passes gt=0
 Objectives = Annotated[list[Annotated[str, _one_of("objective", OBJECTIVES)]],
                        AfterValidator(_with_error)]
 
@@ -124,7 +124,7 @@ class SceneConfig(_Frozen):
 
 class ProtocolConfig(_Frozen):
     spp_truth: Annotated[int, Field(ge=16)] = 2048
-    spp_baseline: Annotated[int, Field(ge=1)] = 16
+    spp_baseline: Annotated[int, Field(ge=2)] = 16  # one sample is the 1spp method
 
 
 class SearchConfig(_Frozen):
@@ -298,11 +298,21 @@ class _Source:
     def read(cls, path) -> _Source:
         path = Path(path)
         try:
-            text = path.read_bytes().decode("utf-8")
-        except (OSError, UnicodeDecodeError) as e:
-            raise ConfigError(path, "", None, f"cannot read config: {e}") from None
+            data = path.read_bytes()
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as e:
+            line = data.count(b"\n", 0, e.start) + 1
+            raise ConfigError(path, "", line, f"cannot read config: invalid UTF-8 byte "
+                              f"0x{data[e.start]:02x} (configs are UTF-8 text)") from None
+        except OSError as e:
+            raise ConfigError(path, "", None, f"cannot read config: {e.strerror or e}") from None
         src = cls(path, text)
-        loader = _LineLoader(text)
+        try:
+            loader = _LineLoader(text)
+        except yaml.reader.ReaderError as e:  # a control character, refused before parsing
+            line = text.count("\n", 0, e.position) + 1
+            raise ConfigError(path, "", line, f"invalid YAML: character {chr(e.character)!r} "
+                              "is not allowed") from None
         try:
             src.data = loader.load_located()
             src.positions = loader.positions
