@@ -372,24 +372,14 @@ def export(source, replace, kernel, widths, entry, out):
 
 def _load_config(path: Path):
     """An experiment or a sweep config; a ConfigError prints FILE:LINE: KEY: message."""
-    import yaml
-
-    from clbl.experiments.config import ConfigError, load_experiment, load_sweep
+    from clbl.experiments.config import ConfigError, SweepConfig, load_config
 
     try:
-        data = yaml.safe_load(path.read_text()) if path.exists() else None
-        is_sweep = isinstance(data, dict) and bool({"experiments", "grid", "base"} & set(data))
-        return ("sweep", load_sweep(path)) if is_sweep else ("experiment", load_experiment(path))
+        config = load_config(path)
     except ConfigError as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(EXIT_CONFIG)
-    except yaml.YAMLError:
-        try:
-            load_experiment(path)  # re-raise as a located ConfigError
-        except ConfigError as exc:
-            click.echo(f"error: {exc}", err=True)
-            sys.exit(EXIT_CONFIG)
-        raise
+    return ("sweep" if isinstance(config, SweepConfig) else "experiment"), config
 
 
 def _sweep(config, out: Path, scheduler, workers, rerun_changed: bool = False):

@@ -11,6 +11,7 @@ dotted keys; :func:`expand` gives JSON-able job dicts for :func:`experiment_from
 from __future__ import annotations
 
 import itertools
+import math
 import re
 from pathlib import Path
 from typing import Annotated, Any
@@ -25,10 +26,16 @@ from clbl.scene import FOOTPRINT_CONVENTIONS, VIEW_SETS
 
 # The search's objectives; clbl.ga.search reads them as a tuple of these names.
 OBJECTIVES = ("error", "cost")
+# Jobs a sweep may have: each takes minutes, so more is a slip in the grid, and its
+# planning alone (validated configs, statuses) would take minutes and gigabytes.
+MAX_JOBS = 10_000
 
 __all__ = ["ConfigError", "ExperimentConfig", "OBJECTIVES", "OutputConfig", "ProtocolConfig",
            "SceneConfig", "SearchConfig", "SweepConfig", "expand", "experiment_from_dict",
-           "load_experiment", "load_sweep"]
+           "job_count", "load_config", "load_experiment", "load_sweep", "MAX_JOBS"]
+
+
+SHOWN_COLUMNS = 100  # of a long source line, around the error
 
 
 class ConfigError(ValueError):
@@ -46,7 +53,11 @@ class ConfigError(ValueError):
         if self.source is None:
             return head
         # Tabs would throw the caret off; show each as one space, as the column counts them.
-        return f"{head}\n    {self.source.replace(chr(9), ' ')}\n    {' ' * (self.column or 0)}^"
+        line, column = self.source.replace(chr(9), " "), self.column or 0
+        if len(line) > SHOWN_COLUMNS:  # a window around the caret, not a screenful
+            start = max(0, min(column - SHOWN_COLUMNS // 2, len(line) - SHOWN_COLUMNS))
+            line, column = line[start:start + SHOWN_COLUMNS], column - start
+        return f"{head}\n    {line}\n    {' ' * column}^"
 
     def __reduce__(self):  # jobs run in other processes and send errors back
         return (type(self), (self.path, self.key, self.line, self.message),
@@ -84,6 +95,14 @@ def _existing_file(value: Path, info: ValidationInfo) -> Path:
     raise ValueError(f"file not found: '{value}'{looked}")
 
 
+def _inside(name: str) -> str:
+    """A name that becomes a directory under the output directory must stay inside it."""
+    if "\0" in name or Path(name).is_absolute() or ".." in Path(name).parts:
+        raise ValueError(f"name must be a relative name without '..' (it names a directory "
+                         f"under the output directory); got {name!r}")
+    return name
+
+
 def _identifier(name: str) -> str:
     if not name.isidentifier():
         raise ValueError(f"entry must be a function name; got {name!r}")
@@ -99,6 +118,7 @@ def _with_error(names: list[str]) -> list[str]:
 
 
 File = Annotated[Path, Strict(False), AfterValidator(_existing_file)]
+Name = Annotated[str, Field(min_length=1), AfterValidator(_inside)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]  # .inf passes gt=0
 Objectives = Annotated[list[Annotated[str, _one_of("objective", OBJECTIVES)]],
                        AfterValidator(_with_error)]
@@ -141,7 +161,7 @@ class OutputConfig(_Frozen):
 
 
 class ExperimentConfig(_Frozen):
-    name: Annotated[str, Field(min_length=1)] | None = None  # default: the shader's stem
+    name: Name | None = None  # default: the shader's stem
     shader: File
     entry: Annotated[str, AfterValidator(_identifier)] = "shade"
     scene: SceneConfig = Field(default_factory=SceneConfig)
@@ -159,7 +179,7 @@ class ExperimentConfig(_Frozen):
 
 
 class SweepConfig(_Frozen):
-    name: Annotated[str, Field(min_length=1)]
+    name: Name
     experiments: list[File] = []
     base: dict[str, Any] = {}  # experiment fields laid over each experiment file
     grid: dict[str, list] = {}  # dotted experiment key -> the values it takes
@@ -189,6 +209,22 @@ class SweepConfig(_Frozen):
             raise _Nested(("experiments",), "no experiment files, and neither base nor grid "
                           "gives a shader")
         return self
+
+    @model_validator(mode="after")
+    def _not_absurd(self) -> SweepConfig:
+        count = job_count(self)
+        if count > MAX_JOBS:
+            factors = [f"{len(self.experiments)} experiment files"] if self.experiments else []
+            factors += [f"{len(values)} {key}" for key, values in self.grid.items()]
+            raise _Nested(("grid",) if self.grid else ("experiments",),
+                          f"the sweep has {count} jobs ({' x '.join(factors)}); at most "
+                          f"{MAX_JOBS} are allowed: split it into smaller sweeps", at_key=True)
+        return self
+
+
+def job_count(sweep: SweepConfig) -> int:
+    """How many jobs :func:`expand` gives, without expanding."""
+    return max(1, len(sweep.experiments)) * math.prod(len(v) for v in sweep.grid.values())
 
 
 def _submodel(field) -> type[BaseModel] | None:
@@ -240,15 +276,87 @@ def _check_partial(model: type[BaseModel], data: dict, where: tuple, context) ->
 
 # ---------------------------------------------------------------- YAML with positions
 
+# Values a config may expand to through aliases and merge keys: real configs have hundreds;
+# a "billion laughs" file of ten lines has 10^9, and walking it would never end.
+MAX_VALUES = 100_000
+_MERGE = "tag:yaml.org,2002:merge"
+
+
 class _LineLoader(yaml.SafeLoader):
     """A SafeLoader that builds plain data from composed nodes and remembers where
     each mapping key and sequence item starts: ``positions`` maps a key path to
-    (line, key column, value column), the line 1-based and the columns 0-based."""
+    (line, key column, value column), the line 1-based and the columns 0-based.
+
+    An alias is walked again wherever it is used (so each use gets its positions); the
+    size of the whole walk is counted first, once per node, and refused past MAX_VALUES."""
 
     def load_located(self):
         self.positions: dict[tuple, tuple[int, int, int]] = {}
+        self._sizes: dict[int, int] = {}
+        self._pairs_of: dict[int, list] = {}
         node = self.get_single_node()
-        return None if node is None else self._build(node, (), node)
+        if node is None:
+            return None
+        self._place((), node)
+        if self._size(node, set()) > MAX_VALUES:
+            self._refuse_bomb(node, ())
+        return self._build(node, (), node)
+
+    def _pairs(self, node) -> list[tuple[Any, Any, bool]]:
+        """A mapping's (key node, value node, own) pairs, merge keys (<<) flattened the way
+        SafeLoader does, merged pairs first; the nodes are never changed, as an anchored
+        mapping is met again at every alias of it."""
+        if id(node) in self._pairs_of:
+            return self._pairs_of[id(node)]
+        merged, own = [], []
+        for knode, vnode in node.value:
+            if knode.tag != _MERGE:
+                own.append((knode, vnode, True))
+                continue
+            sources = vnode.value if isinstance(vnode, yaml.SequenceNode) else [vnode]
+            for source in reversed(sources):  # earlier mappings in a list win
+                if not isinstance(source, yaml.MappingNode):
+                    raise yaml.constructor.ConstructorError(
+                        "while constructing a mapping", node.start_mark,
+                        f"expected a mapping for merging, but found {source.id}",
+                        source.start_mark)
+                merged += [(k, v, False) for k, v, _ in self._pairs(source)]
+        self._pairs_of[id(node)] = merged + own
+        return merged + own
+
+    def _size(self, node, active: set[int]) -> int:
+        """How many values building ``node`` visits, aliases walked again; each node's size
+        is computed once, so a bomb costs its own length, not its expansion."""
+        if id(node) in self._sizes:
+            return self._sizes[id(node)]
+        if id(node) in active:
+            raise _Recursive(node)
+        active.add(id(node))
+        size = 1
+        if isinstance(node, yaml.SequenceNode):
+            size += sum(self._size(item, active) for item in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            for knode, vnode in node.value:
+                if knode.tag != _MERGE:
+                    size += self._size(knode, active) + self._size(vnode, active)
+                else:  # a merge adds the pairs of the mappings it names
+                    sources = vnode.value if isinstance(vnode, yaml.SequenceNode) else [vnode]
+                    size += sum(self._size(s, active) - 1 for s in sources)
+        active.discard(id(node))
+        self._sizes[id(node)] = size
+        return size
+
+    def _refuse_bomb(self, node, path: tuple):
+        """Fail at the deepest key whose value alone is too large."""
+        while isinstance(node, yaml.MappingNode):
+            big = next(((k, v) for k, v in node.value
+                        if k.tag != _MERGE and self._sizes[id(v)] > MAX_VALUES), None)
+            if big is None or not isinstance(big[0], yaml.ScalarNode):
+                break
+            path, node = path + (str(big[0].value),), big[1]
+            self._place(path, big[0])
+        raise _Nested(path, f"YAML aliases here expand to more than {MAX_VALUES} values "
+                      "(an alias bomb?); write the values out", at_key=True)
 
     def _build(self, node, path: tuple, key_node):
         k, v = key_node.start_mark, node.start_mark
@@ -257,11 +365,9 @@ class _LineLoader(yaml.SafeLoader):
             return [self._build(item, path + (i,), item) for i, item in enumerate(node.value)]
         if not isinstance(node, yaml.MappingNode):
             return self.construct_object(node, deep=True)
-        own = {id(k) for k, _ in node.value}
-        self.flatten_mapping(node)  # YAML merge keys (<<): merged pairs first, then own keys
         out: dict[str, Any] = {}
         merged: set[str] = set()  # keys so far only from a merge, which own keys may override
-        for knode, vnode in node.value:
+        for knode, vnode, own in self._pairs(node):
             key = self.construct_object(knode, deep=True)
             here = path + (str(key),)
             if not isinstance(key, str):
@@ -269,14 +375,25 @@ class _LineLoader(yaml.SafeLoader):
             if key in out and key not in merged:
                 self._fail(here, knode, f"duplicate key {key!r} "
                            f"(first at line {self.positions[here][0]})")
-            (merged.discard if id(knode) in own else merged.add)(key)
+            (merged.discard if own else merged.add)(key)
             out[key] = self._build(vnode, here, knode)
         return out
 
-    def _fail(self, path: tuple, key_node, message: str):
+    def _place(self, path: tuple, key_node) -> None:
         mark = key_node.start_mark
         self.positions[path] = (mark.line + 1, mark.column, mark.column)
+
+    def _fail(self, path: tuple, key_node, message: str):
+        self._place(path, key_node)
         raise _Nested(path, message, at_key=True)
+
+
+class _Recursive(Exception):
+    """An anchor whose value contains an alias of itself: its data would be infinite."""
+
+    def __init__(self, node):
+        super().__init__("recursive alias")
+        self.node = node
 
 
 def _dotted(loc) -> str:
@@ -325,6 +442,15 @@ class _Source:
                 message += f" ({e.context} at line {e.context_mark.line + 1})"
             src.positions = {(): (mark.line + 1, mark.column, mark.column)} if mark else {}
             raise src.error((), message) from None
+        except _Recursive as e:
+            mark = e.node.start_mark
+            src.positions = {(): (mark.line + 1, mark.column, mark.column)}
+            raise src.error((), "invalid YAML: this anchor's value contains an alias of "
+                            "itself (its data would be infinite)") from None
+        except RecursionError:
+            mark = loader.get_mark()
+            src.positions = {(): (mark.line + 1, mark.column, mark.column)}
+            raise src.error((), "invalid YAML: nested too deeply") from None
         except yaml.YAMLError as e:
             raise ConfigError(path, "", None, f"invalid YAML: {e}") from None
         finally:
@@ -407,10 +533,22 @@ def load_experiment(path) -> ExperimentConfig:
 
 def load_sweep(path) -> SweepConfig:
     """Read and validate a sweep YAML file and every experiment file it lists."""
-    sweep = _Source.read(path).validate(SweepConfig, {"base_dir": Path(path).parent})
+    return _sweep(_Source.read(path), path)
+
+
+def _sweep(src: _Source, path) -> SweepConfig:
+    sweep = src.validate(SweepConfig, {"base_dir": Path(path).parent})
     for experiment in sweep.experiments:
         load_experiment(experiment)  # its errors point into that file
     return sweep
+
+
+def load_config(path) -> ExperimentConfig | SweepConfig:
+    """An experiment or a sweep file, told apart by the sweep's own keys."""
+    src = _Source.read(path)
+    if isinstance(src.data, dict) and {"experiments", "grid", "base"} & set(src.data):
+        return _sweep(src, path)
+    return src.validate(ExperimentConfig, {"base_dir": Path(path).parent})
 
 
 def experiment_from_dict(data: Any, origin_path=None) -> ExperimentConfig:
