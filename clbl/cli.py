@@ -384,13 +384,21 @@ def _load_config(path: Path):
 
 def _sweep(config, out: Path, scheduler, workers, rerun_changed: bool = False):
     from clbl.experiments.config import expand
-    from clbl.experiments.sweep import collect, run_sweep
+    from clbl.experiments.sweep import SweepError, collect, interrupted_message, run_sweep
+    from clbl.interrupt import EXIT_INTERRUPTED
     from clbl.report.suite import write_suite_report
 
-    jobs = expand(config)
-    _output(out)
-    summary = run_sweep(jobs, out, workers=workers or config.workers, scheduler=scheduler,
-                        rerun_changed=rerun_changed)
+    try:
+        jobs = expand(config)
+        _output(out)
+        summary = run_sweep(jobs, out, workers=workers or config.workers, scheduler=scheduler,
+                            rerun_changed=rerun_changed)
+    except SweepError as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(EXIT_CONFIG)
+    except KeyboardInterrupt:
+        click.echo(interrupted_message(out), err=True)
+        sys.exit(EXIT_INTERRUPTED)
     report = write_suite_report(collect(out), out, f"clbl sweep: {config.name}")
     click.echo(f"jobs: {summary.done} done, {summary.skipped} already finished, "
                f"{summary.failed} failed")

@@ -155,7 +155,8 @@ def test_dead_worker_fails_only_its_job(tmp_path, job_env, monkeypatch, referenc
     if workers == 1:  # queued jobs never started in a pool that broke: nothing else ran twice
         assert counts == [0, 1, 2, 2, 3, 4]
     saved = json.loads((tmp_path / "sweep.json").read_text())
-    assert saved["counts"] == {"done": 4, "skipped": 0, "failed": 1, "cancelled": 0, "pending": 0}
+    assert saved["counts"] == {"done": 4, "skipped": 0, "failed": 1, "interrupted": 0,
+                               "cancelled": 0, "pending": 0}
     assert {j["job_id"]: j["status"] for j in saved["jobs"]} == {
         i: "failed" if i == "j002" else "done" for i in ALL_IDS[:5]}
 
@@ -295,7 +296,8 @@ def test_ctrl_c_cancels_pending_and_keeps_finished(tmp_path, job_env, reference)
     assert returncode == -signal.SIGINT and stderr.rstrip().endswith(b"KeyboardInterrupt")
     saved = {j["job_id"]: j["status"] for j in json.loads((tmp_path / "sweep.json").read_text())["jobs"]}
     assert {i for i, s in saved.items() if s == "done"} == done
-    assert {i for i, s in saved.items() if s == "cancelled"} == set(ALL_IDS) - done
+    stopped = {i for i, s in saved.items() if s in ("interrupted", "cancelled")}
+    assert stopped == set(ALL_IDS) - done and "interrupted" in saved.values()
     _resume_matches(tmp_path, done, job_env, reference)
 
 

@@ -17,9 +17,15 @@ instant leaves either a committed job or debris that the next start removes:
 
 A job is finished iff ``DONE`` exists. A failing job is committed the same way, with its
 partial outputs, but receives ``FAILED.json`` (error type, message, traceback) instead of
-``DONE``; running the sweep again retries it. ``OUT/sweep.json`` summarizes every job and is
-rewritten atomically after each completion. One sweep at a time may run in an ``OUT``; Dask
-workers must see ``OUT`` at the same path (a shared filesystem).
+``DONE``; running the sweep again retries it. ``OUT/sweep.json`` summarizes every job; it is
+written atomically when the sweep starts and when it ends (or is interrupted), never per job,
+which would cost a sweep of n jobs n² of writing: meanwhile each outcome is appended as one
+line to ``OUT/events.jsonl``. One sweep at a time may run in an ``OUT``; Dask workers must see
+``OUT`` at the same path (a shared filesystem).
+
+Ctrl-C stops the running jobs (their status is ``interrupted``) and cancels the others; the
+finished ones stay. Local workers die with the sweep process, even by SIGKILL (see
+``sweep_pool``), so nothing is left running on a dead sweep's behalf.
 
 A worker that dies abruptly (a segfault in an OpenCL kernel, the OOM killer, ``os._exit``)
 costs only the job it was running. Dask reschedules a lost worker's tasks itself. The local
@@ -59,8 +65,10 @@ from clbl.experiments.sweep_store import (
     CONFIG_FILE,
     DONE,
     DONE_FILE,
+    EVENTS_FILE,
     FAILED,
     FAILED_FILE,
+    INTERRUPTED,
     JOBS_DIR,
     LOCK_FILE,
     PENDING,
@@ -79,7 +87,9 @@ from clbl.experiments.sweep_store import (
     error_record,
     execute_job,
     resolve_job_fn,
+    uncommitted_runs,
 )
+from clbl.interrupt import sigint_ignored
 
 try:
     import fcntl
@@ -88,10 +98,10 @@ except ImportError:  # pragma: no cover - non-POSIX: no lock, the protocol still
 
 __all__ = [
     "CANCELLED", "CONFIG_FILE", "CONNECT_TIMEOUT_S", "DEFAULT_JOB_FN", "DONE", "DONE_FILE",
-    "FAILED", "FAILED_FILE", "JOBS_DIR", "LOCK_FILE", "MAX_WORKER_CRASHES", "PENDING",
-    "RESULT_FILE", "SKIPPED", "SUMMARY_FILE", "SUMMARY_VERSION", "TMP_TAG", "JobStatus",
-    "SweepSummary", "WorkerDied", "atomic_write", "collect", "error_record", "execute_job",
-    "resolve_job_fn", "run_sweep",
+    "EVENTS_FILE", "FAILED", "FAILED_FILE", "INTERRUPTED", "JOBS_DIR", "LOCK_FILE",
+    "MAX_WORKER_CRASHES", "PENDING", "RESULT_FILE", "SKIPPED", "SUMMARY_FILE", "SUMMARY_VERSION",
+    "TMP_TAG", "JobStatus", "SweepError", "SweepSummary", "WorkerDied", "atomic_write", "collect",
+    "error_record", "execute_job", "interrupted_message", "resolve_job_fn", "run_sweep",
 ]
 
 DEFAULT_JOB_FN = "clbl.experiments.run:run_job"
@@ -101,11 +111,17 @@ SUMMARY_VERSION = 1
 _JOB_ID = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+=-]{0,199}")
 
 
+class SweepError(ValueError):
+    """A sweep that cannot run as asked (a finished job's config changed, another sweep
+    holds OUT); the message is one line that says what to do."""
+
+
 # --- summary --------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class JobStatus:
-    """One job's standing: done (this run), skipped (finished before), failed, cancelled, pending."""
+    """One job's standing: done (this run), skipped (finished before), failed, interrupted
+    (running at Ctrl-C), cancelled (not started), pending."""
 
     job_id: str
     status: str
@@ -144,12 +160,16 @@ class SweepSummary:
         return self.count(CANCELLED)
 
     @property
+    def interrupted(self) -> int:
+        return self.count(INTERRUPTED)
+
+    @property
     def results(self) -> dict[str, dict]:
         """Results of the finished jobs, whether computed now or before."""
         return {job.job_id: job.result for job in self.jobs.values() if job.status in (DONE, SKIPPED)}
 
     def to_json(self) -> dict:
-        statuses = (DONE, SKIPPED, FAILED, CANCELLED, PENDING)
+        statuses = (DONE, SKIPPED, FAILED, INTERRUPTED, CANCELLED, PENDING)
         return {
             "version": SUMMARY_VERSION,
             "job_fn": self.job_fn,
@@ -159,6 +179,13 @@ class SweepSummary:
 
     def write(self) -> None:
         atomic_write(self.out / SUMMARY_FILE, _json_bytes(self.to_json()))
+
+    def record(self, status: JobStatus) -> None:
+        """Note one job's outcome: in memory, and a line appended to events.jsonl."""
+        self.jobs[status.job_id] = status
+        line = json.dumps({"job_id": status.job_id, "status": status.status}) + "\n"
+        with open(self.out / EVENTS_FILE, "a") as f:  # one write: lines never interleave
+            f.write(line)
 
 
 # --- planning -------------------------------------------------------------------------------
@@ -188,7 +215,7 @@ def _initial_status(out: Path, job_id: str, config: dict, retry_failed: bool,
         if _read_json(final / CONFIG_FILE) != config:
             # Reusing the old result would silently answer a different question.
             if not rerun_changed:
-                raise ValueError(f"job {job_id!r} finished in {out} with a different config; "
+                raise SweepError(f"job {job_id!r} finished in {out} with a different config; "
                                  f"rerun it (--rerun-changed), give it a new id or delete "
                                  f"{final}")
             # Unmarked first: until the new run commits, the old directory is a stale one,
@@ -210,7 +237,8 @@ def _sweep_lock(out: Path) -> Iterator[None]:
             try:
                 fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                raise RuntimeError(f"another sweep is running in {out}") from None
+                raise SweepError(f"another sweep is running in {out} (it holds {LOCK_FILE}); "
+                                 "wait for it or give another output directory") from None
         yield
 
 
@@ -274,11 +302,12 @@ def _outcome(record: dict | BaseException, status: JobStatus, out: Path) -> JobS
                                error=record.get("error"))
 
 
-def _cancelled(status: JobStatus, out: Path) -> JobStatus:
+def _stopped(status: JobStatus, out: Path, began: set[str]) -> JobStatus:
+    """A job not finished when Ctrl-C came: interrupted if it had begun, else cancelled."""
     final = out / JOBS_DIR / status.job_id
     if (final / DONE_FILE).exists():  # finished, but its report was still on the way
         return dataclasses.replace(status, status=DONE, result=_read_json(final / RESULT_FILE))
-    return dataclasses.replace(status, status=CANCELLED)
+    return dataclasses.replace(status, status=INTERRUPTED if status.job_id in began else CANCELLED)
 
 
 def _drive(backend: Any, summary: SweepSummary, pending: list[str],
@@ -288,16 +317,33 @@ def _drive(backend: Any, summary: SweepSummary, pending: list[str],
     try:
         for job_id, record in backend.run(configs, out, summary.job_fn,
                                           lambda: progress(backend.running)):
-            jobs[job_id] = _outcome(record, jobs[job_id], out)
-            summary.write()
+            summary.record(_outcome(record, jobs[job_id], out))
             progress(backend.running)
     except KeyboardInterrupt:
-        backend.abort()
-        for job_id in pending:
-            if jobs[job_id].status == PENDING:
-                jobs[job_id] = _cancelled(jobs[job_id], out)
-        summary.write()
+        with sigint_ignored():  # a second Ctrl-C must not cut the record of the first
+            backend.abort()
+            began = set(uncommitted_runs(out / JOBS_DIR))  # their temporary dirs remain
+            for job_id in pending:
+                if jobs[job_id].status == PENDING:
+                    summary.record(_stopped(jobs[job_id], out, began))
+            summary.write()
         raise
+    summary.write()
+
+
+def interrupted_message(out: str | Path) -> str:
+    """What an interrupted sweep left, from its sweep.json, in a line."""
+    try:
+        saved = _read_json(Path(out) / SUMMARY_FILE)
+        counts, jobs = saved["counts"], saved["jobs"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return "interrupted before any job started"
+    stopped = [job["job_id"] for job in jobs if job.get("status") == INTERRUPTED]
+    finished = counts.get(DONE, 0) + counts.get(SKIPPED, 0)
+    return (f"interrupted: {finished} job(s) finished and kept, "
+            f"{len(stopped)} stopped while running ({', '.join(stopped) or 'none'}), "
+            f"{counts.get(CANCELLED, 0)} not started; run the sweep again to go on "
+            f"(see {Path(out) / SUMMARY_FILE})")
 
 
 def run_sweep(
@@ -316,10 +362,10 @@ def run_sweep(
     ``scheduler`` is None for a local pool of ``workers`` processes, or a Dask scheduler
     address (``"tcp://127.0.0.1:8786"``), ``distributed.Client`` or cluster object, whose
     workers then set the parallelism. Failed jobs run again unless ``retry_failed`` is false;
-    a finished job whose config has changed is an error, or with ``rerun_changed`` run again.
-    Ctrl-C cancels pending jobs, stops running local ones, writes sweep.json and re-raises;
-    finished jobs stay. A local worker's death fails only the job it was running, and that
-    after ``MAX_WORKER_CRASHES`` tries (see the module docstring).
+    a finished job whose config has changed is a :class:`SweepError`, or with ``rerun_changed``
+    run again. Ctrl-C cancels pending jobs, stops running local ones (``interrupted``), writes
+    sweep.json and re-raises; finished jobs stay. A local worker's death fails only the job
+    it was running, and that after ``MAX_WORKER_CRASHES`` tries (see the module docstring).
     """
     normalized = _normalize_jobs(jobs)
     _split_job_fn(job_fn)

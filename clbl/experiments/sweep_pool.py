@@ -10,9 +10,14 @@ number of jobs in flight (``running``) has grown.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import ctypes
 import multiprocessing
+import os
 import shutil
 import signal
+import sys
+import threading
+import time
 import uuid
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures.process import BrokenProcessPool
@@ -42,9 +47,38 @@ class WorkerDied(RuntimeError):
     """A job's worker process died abruptly (segfault, OOM kill, ``os._exit``), too often."""
 
 
-def _ignore_sigint() -> None:
+_PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
+_ORPHAN_POLL_S = 0.5
+
+
+def _worker_init(parent: int) -> None:
+    """A local worker's start: Ctrl-C is the parent's to handle, and the worker dies
+    with the parent, which could otherwise be killed (SIGKILL) leaving the worker
+    waiting forever on its queue, and the resource tracker on the worker."""
     # Ctrl-C reaches the whole process group; the parent alone decides what stops.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if not _die_with_parent():
+        threading.Thread(target=_watch_parent, args=(parent,), daemon=True,
+                         name="clbl-parent-watch").start()
+    if os.getppid() != parent:  # the parent died before the line above took effect
+        os._exit(1)
+
+
+def _die_with_parent() -> bool:
+    """Ask Linux to SIGKILL this process when its parent dies; False where it cannot."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(_ORPHAN_POLL_S)
+    os._exit(1)
 
 
 def describe_exit(code: int | None) -> str:
@@ -118,7 +152,7 @@ class _LocalBackend:
         """A fresh pool with ``todo`` submitted; returns the jobs a broken pool refused."""
         self._pool = cf.ProcessPoolExecutor(
             max_workers=self.slots, mp_context=multiprocessing.get_context("spawn"),
-            initializer=_ignore_sigint)
+            initializer=_worker_init, initargs=(os.getpid(),))
         self._futures = {}
         for i, job_id in enumerate(todo):
             try:
@@ -188,17 +222,21 @@ class _LocalBackend:
         return again
 
     def abort(self) -> None:
-        for future in self._futures:
-            future.cancel()
+        """Stop every job now: running ones leave only temporary dirs, and the pool,
+        broken by it, fails the queued ones."""
         if self._pool is None:
             return
-        # Running jobs are stopped, not awaited: they leave only temporary dirs.
+        # No future.cancel() here: the pool's own thread then sets the broken pool's error
+        # on a cancelled future, and dies with InvalidStateError (Python 3.11).
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
         terminate = getattr(self._pool, "terminate_workers", None)  # Python >= 3.14
         if terminate is not None:
             terminate()
-            return
-        for process in list((getattr(self._pool, "_processes", None) or {}).values()):
-            process.terminate()
+        else:
+            for process in processes:
+                process.terminate()
+        for process in processes:  # so that no job is still starting once this returns
+            process.join(timeout=10)
 
     def close(self) -> None:
         if self._pool is not None:

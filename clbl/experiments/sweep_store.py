@@ -26,10 +26,12 @@ RESULT_FILE = "result.json"
 DONE_FILE = "DONE"
 FAILED_FILE = "FAILED.json"
 SUMMARY_FILE = "sweep.json"
+EVENTS_FILE = "events.jsonl"
 LOCK_FILE = ".sweep.lock"
 TMP_TAG = ".tmp-"
 
 DONE, SKIPPED, FAILED, CANCELLED, PENDING = "done", "skipped", "failed", "cancelled", "pending"
+INTERRUPTED = "interrupted"
 
 # A run's temporary dir: ".<job_id>.tmp-<worker pid>-<mkdtemp's letters>". The suffix holds no
 # dot, so the last ".tmp-" is the tag even in a job id that contains one.
