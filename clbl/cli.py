@@ -223,6 +223,7 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
     """Band-limit SHADER; write its source, OpenCL C, images and metrics.json."""
     from clbl.bandlimit.transform import bandlimit as transform
     from clbl.codegen.opencl import program_source
+    from clbl.experiments.results import record_source
     from clbl.ir.pretty import pretty
     from clbl.protocol import Protocol, evaluate, image_channels, speedup_name
     from clbl.render import ShaderProgram
@@ -246,7 +247,8 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
     _warn_nonfinite(ev)
     write_images(ev, out)
     metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name, "kernel": kernel,
-                              "widths": widths, "replaced": list(bl.replaced)}
+                              "widths": widths, "replaced": list(bl.replaced), "entry": entry}
+    metrics |= record_source(out, shader)  # so that clbl export reloads this very shader
     write_json(out / "metrics.json", metrics)
     for k, v in ev.rmse.items():
         click.echo(f"RMSE {k:>7}: {v:.5f}")
@@ -270,66 +272,67 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
 def search(shader, preset_name, seed, kernel, objectives, size, entry, out):
-    """Search which nodes of SHADER to band-limit and fit their widths."""
-    from clbl.codegen.opencl import program_source
-    from clbl.ga.presets import preset
-    from clbl.ga.search import run_search
-    from clbl.ir.pretty import pretty
-    from clbl.protocol import image_channels, speedup_name
-    from clbl.report.outputs import write_images, write_json, write_text
+    """Search which nodes of SHADER to band-limit and fit their widths.  Ctrl-C keeps
+    the best found so far (metrics.json says "interrupted": true; exit status 130)."""
+    from clbl.experiments.run import search_config
+    from clbl.protocol import image_channels
     from clbl.shader import load
 
     s = load(shader, entry)
     _views("paper", f"{size}x{size}", image_channels(s), methods=6)  # the final evaluation's
     _output(out)
-    r = run_search(s, preset(preset_name), seed, kernel, tuple(objectives.split(",")),
-                   log_path=out / "log.jsonl", size=size)
-    header = (f"{shader} searched by clbl: preset={preset_name} seed={seed} kernel={kernel} "
-              f"replaced={r.chosen}")
-    write_text(out / "bandlimited.glsl", pretty(r.final_root, header=header))
-    write_text(out / "bandlimited.cl", program_source(r.final_root))
-    write_images(r.training, out / "training")
-    write_images(r.heldout, out / "heldout")
-    metrics = r.training.metrics() | {
-        "shader": str(shader), "preset": preset_name, "seed": seed, "kernel": kernel,
-        "rmse_heldout": r.heldout.rmse, "rmse_heldout_per_view": r.heldout.rmse_per_view,
-        "chosen": r.chosen, "genome": "".join("1" if b else "0" for b in r.genome),
-        "coefficients": {str(k): v for k, v in r.coefficients.items()},
-        "fit": r.train_error, "search": r.stats, "interrupted": r.interrupted}
-    if r.pareto:
-        metrics["pareto"] = r.pareto
-    write_json(out / "metrics.json", metrics)
-    _warn_nonfinite(r.training, "training ")
-    _warn_nonfinite(r.heldout, "held-out ")
-    if r.interrupted:
-        click.echo("interrupted: kept the best result found so far")
-    for k, v in r.training.rmse.items():
-        click.echo(f"RMSE {k:>11}: train {v:.5f}  held-out {r.heldout.rmse[k]:.5f}")
-    speedup = metrics["time_ratio"][speedup_name(r.training.spp_baseline, "bl")]
-    click.echo(f"chosen nodes {r.chosen}; search {r.stats['wall_s']:.1f} s; "
-               f"time {r.training.baseline} / bl: {speedup:.1f}x")
-    click.echo(f"wrote {out}/metrics.json, log.jsonl, bandlimited.glsl")
+    _run_experiment(search_config(shader, entry, preset_name, seed, kernel,
+                                  objectives.split(","), size), out)
+
+
+def _run_experiment(config, out: Path) -> None:
+    """Run an experiment into OUT and say how it went; interrupted, exit EXIT_INTERRUPTED."""
+    from clbl.experiments.run import describe_interrupted, run_experiment
+    from clbl.interrupt import EXIT_INTERRUPTED
+    from clbl.metrics.nonfinite import describe
+    from clbl.protocol import baseline_name, speedup_name
+
+    try:
+        data = run_experiment(config, out)
+    except KeyboardInterrupt:  # before its output folder existed: nothing to keep
+        click.echo("interrupted before the run started; nothing written", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+    for key, where in (("nonfinite", "training "), ("nonfinite_heldout", "held-out ")):
+        for method, counts in data.get(key, {}).items():
+            click.echo(describe(f"{where}{method}", counts), err=True)
+    held = data.get("rmse_heldout", {})
+    for k, v in data.get("rmse", {}).items():
+        click.echo(f"RMSE {k:>11}: train {v:.5f}" + (f"  held-out {held[k]:.5f}" if k in held
+                                                     else ""))
+    spp = data.get("spp_baseline")
+    speedup = data.get("time_ratio", {}).get(speedup_name(spp, "bl")) if spp else None
+    if speedup:
+        click.echo(f"chosen nodes {data['chosen']}; search {data['search']['wall_s']:.1f} s; "
+                   f"time {baseline_name(spp)} / bl: {speedup:.1f}x")
+    if data.get("interrupted"):
+        click.echo(f"{describe_interrupted(data)}; wrote {out / 'metrics.json'} marked "
+                   '"interrupted": true', err=True)
+        sys.exit(EXIT_INTERRUPTED)
+    report = out / "index.html"
+    click.echo(f"report: {report.resolve()}" if report.exists() else f"wrote {out}/metrics.json")
 
 
 def _result_shader(source: Path, replace, kernel, widths, entry):
-    """The band-limited IR of a result directory (search or bandlimit) or a shader file."""
-    import json
-
+    """The band-limited IR of a result directory (see clbl.experiments.results) or of a
+    shader file band-limited by the options."""
     from clbl.bandlimit.transform import bandlimit as transform
-    from clbl.bandlimit.transform import fitted
+    from clbl.experiments.results import ResultError, load_result
     from clbl.shader import load
 
     if source.is_dir():
         try:
-            metrics = json.loads((source / "metrics.json").read_text())
-        except (OSError, ValueError) as exc:
-            raise click.BadParameter(f"{source} is not a clbl result directory: {exc}") from None
-        s = load(metrics["shader"], entry)
-        if "coefficients" in metrics:  # a search result
-            coefficients = {int(k): v for k, v in metrics["coefficients"].items()}
-            return s, fitted(s.root, metrics["chosen"], metrics["kernel"], coefficients).root
-        return s, transform(s.root, metrics["replaced"], metrics["kernel"],
-                            metrics["widths"]).root
+            loaded = load_result(source)
+        except ResultError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(EXIT_CONFIG)
+        for note in loaded.notes:
+            click.echo(note, err=True)
+        return loaded.shader, loaded.root
     s = load(source, entry)
     try:
         return s, transform(s.root, _replace_option(replace), kernel, widths).root
@@ -349,7 +352,7 @@ def _result_shader(source: Path, replace, kernel, widths, entry):
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
 def export(source, replace, kernel, widths, entry, out):
-    """Export GLSL from a result directory (clbl search/bandlimit) or SHADER.glsl:
+    """Export GLSL from a result directory (clbl search/run/bandlimit) or SHADER.glsl:
     a library with shade_bl(uv, sigma), fragment shaders for GLSL 330 core and
     GLSL ES 300 (WebGL2), and a Shadertoy mainImage; all validated first."""
     from clbl.export.forms import export_all
@@ -415,19 +418,11 @@ def _sweep(config, out: Path, scheduler, workers, rerun_changed: bool = False):
 def run(config, out):
     """Run an experiment (or a sweep) described by a YAML file, end to end.  A sweep's
     finished jobs are kept, and rerun where their config has changed."""
-    from clbl.experiments.run import run_experiment
-
     kind, cfg = _load_config(config)
     if kind == "sweep":
         _sweep(cfg, out or Path("out") / cfg.name, None, None, rerun_changed=True)
         return
-    name = cfg.name or Path(cfg.shader).stem
-    out = _output(out or Path("out") / name)
-    data = run_experiment(cfg, out)
-    for k, v in data["rmse"].items():
-        held = data["rmse_heldout"].get(k)
-        click.echo(f"RMSE {k:>11}: train {v:.5f}" + (f"  held-out {held:.5f}" if held else ""))
-    click.echo(f"report: {(out / 'index.html').resolve()}")
+    _run_experiment(cfg, _output(out or Path("out") / cfg.name))
 
 
 @main.command()

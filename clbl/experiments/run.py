@@ -1,6 +1,6 @@
-"""``clbl run``: one experiment end to end — search, fit, evaluate on training
-and held-out views with kernel times from the same run, and write images,
-metrics, the exported GLSL and a report."""
+"""``clbl run`` and ``clbl search``: one experiment end to end — search, fit, evaluate
+on training and held-out views with kernel times from the same run, and write images,
+metrics, the exported GLSL and a report; interrupted, whatever it has, marked."""
 
 from __future__ import annotations
 
@@ -8,8 +8,10 @@ import dataclasses
 from pathlib import Path
 
 from clbl.codegen.opencl import program_source
+from clbl.experiments.results import record_source
 from clbl.ga.presets import preset
 from clbl.ga.search import SearchResult, run_search
+from clbl.interrupt import PHASES, checkpoint, sigint_ignored
 from clbl.ir.pretty import pretty
 from clbl.protocol import Protocol
 from clbl.report.outputs import write_images, write_json, write_text
@@ -26,45 +28,101 @@ def _views(name: str, scene) -> list:
 
 
 def summary(config, result: SearchResult) -> dict:
-    """The JSON-able metrics of one experiment (what a sweep collects)."""
-    m = result.training.metrics()
-    return {
+    """The JSON-able metrics of one experiment (what a sweep collects); after Ctrl-C,
+    what was known (no ``rmse`` without the final evaluation)."""
+    data = {}
+    if result.training is not None:
+        data |= result.training.metrics()
+    data |= {
         "name": config.name or Path(config.shader).stem, "shader": str(config.shader),
-        "kernel": config.search.kernel, "preset": config.search.preset,
-        "seed": config.search.seed, "rmse": result.training.rmse,
-        "rmse_per_view": result.training.rmse_per_view, "rmse_heldout": result.heldout.rmse,
-        "time_ratio": m["time_ratio"], "time_s": m["time_s"], "chosen": result.chosen,
-        "genome": "".join("1" if b else "0" for b in result.genome),
+        "entry": config.entry, "kernel": config.search.kernel, "preset": config.search.preset,
+        "seed": config.search.seed, "chosen": result.chosen,
+        "genome": None if result.genome is None else "".join("1" if b else "0"
+                                                            for b in result.genome),
         "coefficients": {str(k): v for k, v in result.coefficients.items()},
         "fit": result.train_error, "search": result.stats, "pareto": result.pareto,
-        "interrupted": result.interrupted, "device": result.training.device,
+        "interrupted": result.interrupted, "interrupted_in": result.interrupted_in,
     }
+    if result.heldout is not None:
+        data |= {"rmse_heldout": result.heldout.rmse,
+                 "rmse_heldout_per_view": result.heldout.rmse_per_view,
+                 "nonfinite_heldout": result.heldout.nonfinite}
+    return data
+
+
+def search_config(shader, entry: str, preset_name: str, seed: int, kernel: str, objectives,
+                  size: int):
+    """The experiment ``clbl search`` runs: its options on clbl's protocol, with the images
+    but without the GLSL export and the report."""
+    from clbl.experiments.config import experiment_from_dict
+
+    return experiment_from_dict({
+        "shader": str(shader), "entry": entry, "scene": {"size": size},
+        "search": {"preset": preset_name, "seed": seed, "kernel": kernel,
+                   "objectives": list(objectives)},
+        "output": {"images": True, "export_glsl": False, "report": False}})
 
 
 def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
-    """Run ``config`` (an ExperimentConfig) into ``out``; returns its summary."""
+    """Run ``config`` (an ExperimentConfig) into ``out``; returns its summary, also written
+    as metrics.json.  The shader is copied into ``out`` (see :mod:`.results`).
+
+    Ctrl-C at any moment still writes metrics.json, marked ``"interrupted": true`` with
+    the phases it stopped (``interrupted_in``) and whatever was known by then; after an
+    incomplete final evaluation, the GLSL export and the report are left out."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    shader = load(config.shader, config.entry)
-    protocol = Protocol(spp_truth=config.protocol.spp_truth,
-                        spp_baseline=config.protocol.spp_baseline,
-                        sigma_px=config.scene.sigma_px, footprint=config.scene.footprint,
-                        coverage=config.scene.horizon_coverage)
-    result = run_search(shader, preset(config.search.preset), config.search.seed,
-                        config.search.kernel, tuple(config.search.objectives),
-                        log_path=out / "log.jsonl", show_progress=show_progress,
-                        protocol=protocol, size=config.scene.size,
-                        train_views=_views(config.scene.train_views, config.scene),
-                        heldout_views=_views(config.scene.heldout_views, config.scene))
+    data = {"name": config.name or Path(config.shader).stem, "shader": str(config.shader),
+            "interrupted": True, "interrupted_in": []}
+    phase = "start"
+    try:
+        shader = load(config.shader, config.entry)
+        source = record_source(out, config.shader)
+        data |= source
+        protocol = Protocol(spp_truth=config.protocol.spp_truth,
+                            spp_baseline=config.protocol.spp_baseline,
+                            sigma_px=config.scene.sigma_px, footprint=config.scene.footprint,
+                            coverage=config.scene.horizon_coverage)
+        phase = "search"  # run_search handles Ctrl-C in its own phases
+        result = run_search(shader, preset(config.search.preset), config.search.seed,
+                            config.search.kernel, tuple(config.search.objectives),
+                            log_path=out / "log.jsonl", show_progress=show_progress,
+                            protocol=protocol, size=config.scene.size,
+                            train_views=_views(config.scene.train_views, config.scene),
+                            heldout_views=_views(config.scene.heldout_views, config.scene))
+        data = summary(config, result) | source
+        phase = "export"
+        complete = _write_outputs(config, result, out, data, protocol)
+        if config.output.report and complete:
+            from clbl.report.experiment import write_experiment_report
+
+            phase = "report"
+            checkpoint("report")
+            write_experiment_report(data, result, out)
+    except KeyboardInterrupt:  # (run_search returns on Ctrl-C: "search" is the glue around it)
+        data["interrupted"] = True
+        data["interrupted_in"] = [*data.get("interrupted_in", []), phase]
+    with sigint_ignored():
+        write_json(out / "metrics.json", data)
+    return data
+
+
+def _write_outputs(config, result: SearchResult, out: Path, data: dict,
+                   protocol: Protocol) -> bool:
+    """The shader sources, images and GLSL export of what ``result`` holds; whether its
+    evaluation was complete."""
+    if result.final_root is None:
+        return False
     header = (f"{config.shader} searched by clbl: preset={config.search.preset} "
               f"seed={config.search.seed} kernel={config.search.kernel} replaced={result.chosen}")
     write_text(out / "bandlimited.glsl", pretty(result.final_root, header=header))
     write_text(out / "bandlimited.cl", program_source(result.final_root))
-    data = summary(config, result)
-    if config.output.images:
-        write_images(result.training, out / "training")
-        write_images(result.heldout, out / "heldout")
-    if config.output.export_glsl:
+    checkpoint("export")
+    for ev, folder in ((result.training, "training"), (result.heldout, "heldout")):
+        if config.output.images and ev is not None:
+            write_images(ev, out / folder)
+    complete = result.training is not None and result.heldout is not None
+    if config.output.export_glsl and complete:
         from clbl.export.forms import export_all
         from clbl.export.validate import check_all
 
@@ -73,12 +131,21 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
         for name, text in files.items():
             write_text(out / "glsl" / name, text)
         _render_gl(result, out, data, config.output.images, protocol)
-    if config.output.report:
-        from clbl.report.experiment import write_experiment_report
+    return complete
 
-        write_experiment_report(data, result, out)
-    write_json(out / "metrics.json", data)
-    return data
+
+def describe_interrupted(data: dict) -> str:
+    """What an interrupted run's metrics.json holds, in a line."""
+    where = " then ".join(PHASES.get(p, p) for p in data.get("interrupted_in", [])) or "starting"
+    if data.get("genome") is None:
+        kept = "nothing found yet"
+    elif "rmse_heldout" in data:
+        kept = "the best found so far, evaluated"
+    elif "rmse" in data:
+        kept = "the best found so far, evaluated on the training views only"
+    else:
+        kept = "the best genome and widths found so far, not evaluated"
+    return f"interrupted during {where}: kept {kept}"
 
 
 def _render_gl(result: SearchResult, out: Path, data: dict, images: bool,
@@ -103,4 +170,8 @@ def run_job(config: dict, workdir: Path) -> dict:
     """Sweep job entry point: a plain-dict experiment config, run in ``workdir``."""
     from clbl.experiments.config import experiment_from_dict
 
-    return run_experiment(experiment_from_dict(config), Path(workdir), show_progress=False)
+    data = run_experiment(experiment_from_dict(config), Path(workdir), show_progress=False)
+    if data["interrupted"]:  # (local workers ignore Ctrl-C; a Dask worker may not)
+        # never committed as done: the job fails, keeps its partial outputs, and reruns
+        raise RuntimeError(f"job interrupted: {describe_interrupted(data)}")
+    return data

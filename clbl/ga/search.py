@@ -5,12 +5,15 @@ kernel times measured in the same run.
 
 Progress shows generation, best error and evaluations per second; a JSON-lines
 log gets one deterministic line per generation (no timings, so the same seed
-gives the same log); Ctrl-C stops the search and keeps the best found so far.
+gives the same log); Ctrl-C stops the search and keeps the best found so far
+(see :func:`run_search`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,6 +27,7 @@ from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import FitResult, fit_widths
 from clbl.ga.population import PopulationEvaluator
 from clbl.ga.presets import Preset
+from clbl.interrupt import checkpoint
 from clbl.protocol import Evaluation, Protocol, evaluate
 from clbl.render import ShaderProgram
 from clbl.scene import view_set
@@ -33,17 +37,22 @@ FIT_TOP = 3  # genomes whose widths are fitted
 
 @dataclass
 class SearchResult:
-    genome: tuple[bool, ...]
+    """What a search found.  After Ctrl-C (``interrupted``) some of it may be missing:
+    ``genome``/``final_root`` are None when no genome was evaluated yet, ``training`` and
+    ``heldout`` when the final evaluation did not finish."""
+
+    genome: tuple[bool, ...] | None
     chosen: list[int]
     coefficients: dict[int, list[float]]
     train_error: dict[str, float]  # against the fitting reference
-    training: Evaluation
-    heldout: Evaluation
+    training: Evaluation | None
+    heldout: Evaluation | None
     final_root: object
     log: list[dict]
     stats: dict = field(default_factory=dict)
     pareto: list[dict] = field(default_factory=list)
     interrupted: bool = False
+    interrupted_in: list[str] = field(default_factory=list)  # the phases Ctrl-C stopped
 
 
 def _cost(root, genome, sites, kernel) -> int:
@@ -61,114 +70,215 @@ def _pareto(points: list[dict]) -> list[dict]:
     return front
 
 
+def _bits(genome) -> str:
+    return "".join("1" if b else "0" for b in genome)
+
+
 def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
                objectives=("error",), log_path: Path | None = None, show_progress: bool = True,
                protocol: Protocol = Protocol(), size: int = 256, train_views=None,
                heldout_views=None) -> SearchResult:
-    """Search, fit and evaluate; views default to the ``paper`` and ``heldout`` sets."""
-    t0 = time.perf_counter()
-    train = list(train_views or view_set("paper", size, size))
-    heldout_views = list(heldout_views or view_set("heldout", size, size))
-    ev = PopulationEvaluator(shader, train, kernel, protocol.bl_settings, protocol.spp_baseline,
-                             preset.train_stride)
-    n = ev.size
-    log_file = open(log_path, "w") if log_path else None
-    progress = Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
-                        disable=not show_progress, transient=True)
-    total = 1 if 2 ** n <= preset.budget else preset.restarts * preset.generations
-    task = progress.add_task(f"search {shader.name}", total=total)
-    started = time.perf_counter()
+    """Search, fit and evaluate; views default to the ``paper`` and ``heldout`` sets.
 
-    def record(entry):
-        if log_file:
-            log_file.write(json.dumps(entry) + "\n")
-            log_file.flush()
-        rate = ev.evaluations / max(time.perf_counter() - started, 1e-9)
-        progress.update(task, advance=1, description=(
-            f"{shader.name} restart {entry['restart']} gen {entry['generation']} "
-            f"best {entry['best_error']:.4f} ({rate:.0f} evals/s)"))
-
-    with progress:
-        state = genetic_search(n, ev.genome_errors, preset, seed, record)
-    if log_file:
-        log_file.close()
-    ga_s = time.perf_counter() - started
-
-    thin = ev.thinned(preset.fit_coarse)
-    interrupted = state.interrupted
-    ranked = sorted(state.fitness, key=lambda g: (state.fitness[g], g))
-    ranked, screen = _screen(ev, thin, ranked[:max(preset.fit_screen, FIT_TOP)], shader.root,
-                             preset, seed, interrupted)
-    fits = []
-    for i, genome in enumerate(ranked[:FIT_TOP]):
-        if interrupted:
-            break
-        x0 = np.array(ev.default_coefficients, np.float64)
-        free = _free(ev, genome, shader.root)
-        objective = lambda x, g=genome: ev.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
-        coarse = lambda x, g=genome: thin.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
-        fit = fit_widths(objective, x0, free, preset.fit_restarts, preset.fit_evals, seed + i,
-                         coarse if thin is not ev else None, preset.fit_patience)
-        fits.append((fit.error, genome, fit))
-        interrupted = fit.interrupted
-    fit_s = time.perf_counter() - started - ga_s
-    if not fits:  # interrupted before fitting: the best genome with dataflow widths
-        genome = ranked[0]
-        x0 = np.array(ev.default_coefficients, np.float64)
-        e = state.fitness[genome]
-        fits.append((e, genome, FitResult(x0, e, e, 0, True)))
-    error, genome, fit = min(fits, key=lambda t: (t[0], t[1]))
-    final = specialize(shader.root, genome, ev.sw, fit.coefficients, kernel)
-    chosen = [s for s, b in zip(ev.sw.sites, genome) if b]
-    coefficients = {}
-    for s in chosen:
-        base = ev.sw.slots[s]
-        block = fit.coefficients[base: base + ev.sw.sizes[s]]
-        coefficients[s] = [float(v) for v in block]
-    variants = {
-        "replace_all": ShaderProgram(bandlimit(shader.root, "all", kernel).root),
-        "searched": ShaderProgram(bandlimit(shader.root, chosen, kernel).root),
-        "bl": ShaderProgram(final.root),
-    }
-    training = evaluate(shader, train, protocol, variants=variants)
-    heldout = evaluate(shader, heldout_views, protocol, variants=variants)
-    pareto = []
-    if "cost" in objectives:
-        pareto = _pareto([{"genome": "".join("1" if b else "0" for b in g), "error": e,
-                           "cost": _cost(shader.root, g, ev.sw.sites, kernel)}
-                          for g, e in state.fitness.items()])
-    wall = time.perf_counter() - t0
-    stats = {"wall_s": wall, "ga_s": ga_s, "fit_s": fit_s, "compile_s": ev.compile_s,
-             "compile_share": ev.compile_s / wall, "evaluations": ev.evaluations,
-             "evaluations_per_s": ev.evaluations / max(ga_s + fit_s, 1e-9),
-             "distinct_genomes": len(state.fitness), "candidates": n,
-             "mode": state.log[0]["mode"] if state.log else "none",
-             "screened": {"".join("1" if b else "0" for b in g): e for g, e in screen.items()},
-             "train_pixels_per_view": int(ev.pixels.size)}
-    return SearchResult(genome, chosen, coefficients,
-                        {"searched": state.fitness[genome], "fitted": error,
-                         "start_of_fit": fit.start_error},
-                        training, heldout, final.root, state.log, stats, pareto, interrupted)
+    Ctrl-C in the genetic search, screening or fitting keeps the best found so far and
+    goes on to its final evaluation; Ctrl-C there (or while the fitting reference is
+    rendered) returns at once.  Either way the result says ``interrupted``."""
+    run = _Search(shader, preset, seed, kernel, objectives, protocol,
+                  list(train_views or view_set("paper", size, size)),
+                  list(heldout_views or view_set("heldout", size, size)))
+    return run.run(log_path, show_progress)
 
 
-def _screen(ev, thin, genomes, root, preset: Preset, seed: int, interrupted: bool):
-    """Re-rank ``genomes`` (ranked by their error at the dataflow widths) by a cheap fit: one
-    Nelder–Mead run on the thinned pixels each.  A genome whose dataflow widths are poor can
-    fit well (noise2: pnoise with the colour-ramp smoothsteps ranks 4th unfitted, 1st fitted),
-    so the full fits go to the best after screening.  Returns (genomes, screened errors)."""
-    if interrupted or len(genomes) <= FIT_TOP:
-        return genomes, {}
-    n = ev.size
-    screened = {}
-    try:
+class _Search:
+    """One search's steps and what they found so far, so that Ctrl-C in any step
+    leaves the rest known."""
+
+    # Steps of the search proper; after Ctrl-C in one of them the rest are skipped and
+    # the best so far is evaluated.  A Ctrl-C in any other step ends the run.
+    SEARCHING = ("ga", "screen", "fit")
+
+    def __init__(self, shader, preset, seed, kernel, objectives, protocol, train, heldout):
+        self.shader, self.preset, self.seed, self.kernel = shader, preset, seed, kernel
+        self.objectives, self.protocol, self.train, self.heldout_views = (
+            objectives, protocol, train, heldout)
+        self.t0 = time.perf_counter()
+        self.ev = self.state = self.fit = self.final = None
+        self.training = self.heldout = None
+        self.ranked, self.screened, self.fits, self.pareto = [], {}, [], []
+        self.stopped: list[str] = []
+        self.times: dict[str, float] = {}
+
+    def run(self, log_path, show_progress: bool) -> SearchResult:
+        self.show_progress = show_progress
+        steps = [("reference", self._reference), ("ga", lambda: self._ga(log_path, show_progress)),
+                 ("screen", self._screen), ("fit", self._fit), ("evaluate", self._choose),
+                 ("evaluate", self._evaluate), ("evaluate", self._pareto)]
+        for phase, step in steps:
+            if self.stopped and phase in self.SEARCHING:
+                continue
+            started = time.perf_counter()
+            try:
+                done = step()
+            except KeyboardInterrupt:
+                done = False
+            self.times[phase] = self.times.get(phase, 0.0) + time.perf_counter() - started
+            if not done:
+                self.stopped.append(phase)
+                if phase not in self.SEARCHING:
+                    break
+        return self._result()
+
+    # ---- the steps: each returns False when Ctrl-C cut it short (or raises it); their
+    # checkpoints (clbl.interrupt) sit where a step has done some of its work
+
+    def _reference(self) -> bool:
+        checkpoint("reference")
+        self.ev = PopulationEvaluator(self.shader, self.train, self.kernel,
+                                      self.protocol.bl_settings, self.protocol.spp_baseline,
+                                      self.preset.train_stride)
+        return True
+
+    def _ga(self, log_path, show_progress: bool) -> bool:
+        ev, shader, preset = self.ev, self.shader, self.preset
+        progress = Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
+                            disable=not show_progress, transient=True)
+        total = 1 if 2 ** ev.size <= preset.budget else preset.restarts * preset.generations
+        task = progress.add_task(f"search {shader.name}", total=total)
+        started = time.perf_counter()
+        with contextlib.ExitStack() as stack:
+            log_file = stack.enter_context(open(log_path, "w")) if log_path else None
+
+            def record(entry):
+                if log_file:
+                    log_file.write(json.dumps(entry) + "\n")
+                    log_file.flush()
+                rate = ev.evaluations / max(time.perf_counter() - started, 1e-9)
+                progress.update(task, advance=1, description=(
+                    f"{shader.name} restart {entry['restart']} gen {entry['generation']} "
+                    f"best {entry['best_error']:.4f} ({rate:.0f} evals/s)"))
+                checkpoint("ga")
+
+            with progress:
+                self.state = genetic_search(ev.size, ev.genome_errors, preset, self.seed, record)
+        ranked = sorted(self.state.fitness, key=lambda g: (self.state.fitness[g], g))
+        self.ranked = ranked[:max(preset.fit_screen, FIT_TOP)]
+        return not self.state.interrupted
+
+    def _screen(self) -> bool:
+        """Re-rank the best genomes at dataflow widths by a cheap fit: one Nelder–Mead run on
+        the thinned pixels each.  A genome whose dataflow widths are poor can fit well
+        (noise2: pnoise with the colour-ramp smoothsteps ranks 4th unfitted, 1st fitted), so
+        the full fits go to the best after screening."""
+        ev, genomes = self.ev, self.ranked
+        if len(genomes) <= FIT_TOP:
+            return True
+        thin, n = ev.thinned(self.preset.fit_coarse), ev.size
         for i, genome in enumerate(genomes):
             x0 = np.array(ev.default_coefficients, np.float64)
             coarse = lambda x, g=genome: thin.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
-            screened[genome] = fit_widths(coarse, x0, _free(ev, genome, root), 1,
-                                          preset.fit_evals, seed + 1000 + i).error
-    except KeyboardInterrupt:
-        return genomes, screened
-    return sorted(genomes, key=lambda g: (screened[g], g)), screened
+            fit = fit_widths(coarse, x0, _free(ev, genome, self.shader.root), 1,
+                             self.preset.fit_evals, self.seed + 1000 + i)
+            if fit.interrupted:
+                return False  # a partial screening ranks nothing: keep the dataflow order
+            self.screened[genome] = fit.error
+            checkpoint("screen")
+        self.ranked = sorted(genomes, key=lambda g: (self.screened[g], g))
+        return True
+
+    def _fit(self) -> bool:
+        ev, preset, n = self.ev, self.preset, self.ev.size
+        thin = ev.thinned(preset.fit_coarse)
+        for i, genome in enumerate(self.ranked[:FIT_TOP]):
+            x0 = np.array(ev.default_coefficients, np.float64)
+            free = _free(ev, genome, self.shader.root)
+            objective = lambda x, g=genome: ev.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
+            coarse = lambda x, g=genome: thin.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
+            fit = fit_widths(objective, x0, free, preset.fit_restarts, preset.fit_evals,
+                             self.seed + i, coarse if thin is not ev else None,
+                             preset.fit_patience)
+            self.fits.append((fit.error, genome, fit))
+            if fit.interrupted:
+                return False
+            checkpoint("fit")
+        return True
+
+    def _choose(self) -> bool:
+        """The best fit (or, with none, the best genome at dataflow widths) as a shader."""
+        ev, state = self.ev, self.state
+        if state is None or not state.fitness:
+            return True  # stopped before the first genome was scored: nothing to evaluate
+        if self.stopped and self.show_progress:
+            print("interrupted: evaluating the best found so far (Ctrl-C again to stop now)",
+                  file=sys.stderr, flush=True)
+        self.ranked = self.ranked or sorted(state.fitness, key=lambda g: (state.fitness[g], g))
+        if not self.fits:
+            genome = self.ranked[0]
+            x0 = np.array(ev.default_coefficients, np.float64)
+            e = self.state.fitness[genome]
+            self.fits.append((e, genome, FitResult(x0, e, e, 0, True)))
+        self.fit = min(self.fits, key=lambda t: (t[0], t[1]))
+        self.final = specialize(self.shader.root, self.fit[1], ev.sw, self.fit[2].coefficients,
+                                self.kernel)
+        return True
+
+    def _evaluate(self) -> bool:
+        if self.final is None:
+            return True
+        checkpoint("evaluate")
+        root, kernel, chosen = self.shader.root, self.kernel, self._chosen()
+        variants = {
+            "replace_all": ShaderProgram(bandlimit(root, "all", kernel).root),
+            "searched": ShaderProgram(bandlimit(root, chosen, kernel).root),
+            "bl": ShaderProgram(self.final.root),
+        }
+        self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
+        self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
+                                variants=variants)
+        return True
+
+    def _pareto(self) -> bool:
+        if "cost" in self.objectives and self.final is not None:
+            sites = self.ev.sw.sites
+            self.pareto = _pareto([{"genome": _bits(g), "error": e,
+                                    "cost": _cost(self.shader.root, g, sites, self.kernel)}
+                                   for g, e in self.state.fitness.items()])
+        return True
+
+    # ---- the result
+
+    def _chosen(self) -> list[int]:
+        genome = self.fit[1]
+        return [s for s, b in zip(self.ev.sw.sites, genome) if b]
+
+    def _result(self) -> SearchResult:
+        ev, state = self.ev, self.state
+        wall = time.perf_counter() - self.t0
+        stats = {"wall_s": wall, "ga_s": self.times.get("ga", 0.0),
+                 "fit_s": self.times.get("screen", 0.0) + self.times.get("fit", 0.0)}
+        if ev is not None:
+            stats |= {"compile_s": ev.compile_s, "compile_share": ev.compile_s / wall,
+                      "evaluations": ev.evaluations,
+                      "evaluations_per_s": ev.evaluations / max(stats["ga_s"] + stats["fit_s"],
+                                                                1e-9),
+                      "candidates": ev.size, "train_pixels_per_view": int(ev.pixels.size)}
+        if state is not None:
+            stats |= {"distinct_genomes": len(state.fitness),
+                      "mode": state.log[0]["mode"] if state.log else "none",
+                      "screened": {_bits(g): e for g, e in self.screened.items()}}
+        if self.final is None:  # nothing to show but how far it got
+            return SearchResult(None, [], {}, {}, None, None, None, state.log if state else [],
+                                stats, [], True, self.stopped)
+        error, genome, fit = self.fit
+        coefficients = {}
+        for s in self._chosen():
+            base = ev.sw.slots[s]
+            block = fit.coefficients[base: base + ev.sw.sizes[s]]
+            coefficients[s] = [float(v) for v in block]
+        train_error = {"searched": state.fitness[genome], "fitted": error,
+                       "start_of_fit": fit.start_error}
+        return SearchResult(genome, self._chosen(), coefficients, train_error, self.training,
+                            self.heldout, self.final.root, state.log, stats, self.pareto,
+                            bool(self.stopped), self.stopped)
 
 
 def _free(ev: PopulationEvaluator, genome, root) -> np.ndarray:

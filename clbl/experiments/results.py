@@ -1,0 +1,208 @@
+"""Result directories are self-contained: the shader a result was made from is copied
+into it (``source/<file name>``), its sha256 recorded in metrics.json, and a result is
+reloaded from that copy — never from the path the shader had where the run started,
+which from elsewhere names nothing or another file.
+
+:func:`record_source` makes the copy when a run starts; :func:`load_result` turns a
+result directory (``clbl search``, ``clbl run``, a sweep job, ``clbl bandlimit``) back
+into its band-limited shader, refusing with a one-line :class:`ResultError` a copy that
+does not match its hash or a metrics.json whose chosen nodes, coefficients, kernel or
+widths are not what that shader takes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from clbl.bandlimit.primitives import KERNELS
+from clbl.bandlimit.transform import bandlimit, candidates, coefficient_count, fitted
+from clbl.bandlimit.widths import MODELS
+from clbl.report.outputs import write_bytes
+from clbl.shader import Shader, load
+
+SOURCE_DIR = "source"
+METRICS_FILE = "metrics.json"
+# Width models a bandlimit result may name; linear widths come with fitted coefficients.
+NAMED_WIDTHS = tuple(m for m in MODELS if m != "linear")
+
+
+class ResultError(ValueError):
+    """A result directory that cannot be reloaded; the message is one line naming the file."""
+
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def record_source(out: Path, shader_path: Path) -> dict:
+    """Copy the shader file into ``out/source/``; the metrics.json fields that record it."""
+    shader_path = Path(shader_path)
+    data = shader_path.read_bytes()
+    copy = Path(SOURCE_DIR) / shader_path.name
+    write_bytes(Path(out) / copy, data)
+    return {"shader_copy": copy.as_posix(), "shader_sha256": sha256(data)}
+
+
+@dataclass
+class LoadedResult:
+    shader: Shader
+    root: Any  # the band-limited IR
+    notes: list[str] = field(default_factory=list)  # what the user should know (old results)
+
+
+def load_result(directory: Path) -> LoadedResult:
+    """The band-limited shader of a result directory, checked against what it records."""
+    directory = Path(directory)
+    metrics = _metrics(directory)
+    check = _Checker(directory / METRICS_FILE, metrics)
+    if metrics.get("interrupted") and metrics.get("genome") is None and "replaced" not in metrics:
+        raise ResultError(f"{check.path}: the run was interrupted before any result was found "
+                          "(\"interrupted\": true, no genome); nothing to export")
+    shader, notes = _shader(directory, check)
+    kernel = check.one_of("kernel", KERNELS)
+    if "coefficients" in metrics:  # search, run or sweep job: fitted linear widths
+        chosen = check.sites("chosen", shader)
+        coefficients = check.coefficients(chosen, shader)
+        return LoadedResult(shader, fitted(shader.root, chosen, kernel, coefficients).root, notes)
+    if "replaced" in metrics:  # clbl bandlimit
+        replaced = check.sites("replaced", shader)
+        widths = check.one_of("widths", NAMED_WIDTHS)
+        return LoadedResult(shader, bandlimit(shader.root, replaced, kernel, widths).root, notes)
+    raise ResultError(f"{check.path}: neither 'coefficients' (clbl search, run) nor 'replaced' "
+                      "(clbl bandlimit): not a clbl result")
+
+
+def _metrics(directory: Path) -> dict:
+    path = directory / METRICS_FILE
+    try:
+        metrics = json.loads(path.read_bytes())
+    except FileNotFoundError:
+        raise ResultError(f"{directory} is not a clbl result directory: it has no "
+                          f"{METRICS_FILE}") from None
+    except OSError as exc:
+        raise ResultError(f"{path}: cannot read it: {exc.strerror or exc}") from None
+    except ValueError as exc:  # bad UTF-8 or JSON
+        raise ResultError(f"{path}: not valid JSON: {exc}") from None
+    if not isinstance(metrics, dict):
+        raise ResultError(f"{path}: expected a JSON object, got {type(metrics).__name__}")
+    return metrics
+
+
+def _shader(directory: Path, check: _Checker) -> tuple[Shader, list[str]]:
+    """The shader from the result's own copy (hash checked), or for a result from before
+    copies were kept, from its recorded path when that still exists."""
+    entry = check.string("entry", default="shade")
+    if "shader_copy" not in check.metrics:
+        return _recorded_shader(directory, check, entry)
+    name = check.string("shader_copy")
+    copy = directory / name
+    if Path(name).is_absolute() or ".." in Path(name).parts or not copy.is_file():
+        raise ResultError(f"{check.path}: shader_copy: {name!r} is not a file inside "
+                          f"{directory}")
+    want = check.string("shader_sha256")
+    got = sha256(copy.read_bytes())
+    if got != want:
+        raise ResultError(f"{copy}: sha256 {got[:12]}... does not match {want[:12]}... "
+                          f"recorded in {check.path}: the copy was changed after the run")
+    return load(copy, entry), []
+
+
+def _recorded_shader(directory: Path, check: _Checker, entry: str) -> tuple[Shader, list[str]]:
+    recorded = check.string("shader")
+    path = Path(recorded)
+    if not path.is_file():
+        where = "" if path.is_absolute() else " (relative to where the run started)"
+        raise ResultError(f"{directory} has no copy of its shader (made by an older clbl) and "
+                          f"its recorded shader {recorded!r}{where} is not a file from here; "
+                          "run clbl export from where the run started")
+    note = (f"note: {directory} has no copy of its shader (made by an older clbl); loaded "
+            f"{recorded} as recorded, unchecked: it may have changed since the run")
+    return load(path, entry), [note]
+
+
+class _Checker:
+    """Typed reads of metrics.json fields, each failure one line naming file and key."""
+
+    def __init__(self, path: Path, metrics: dict):
+        self.path, self.metrics = path, metrics
+
+    def fail(self, key: str, message: str):
+        raise ResultError(f"{self.path}: {key}: {message}")
+
+    def get(self, key: str, default=None):
+        if key not in self.metrics:
+            if default is not None:
+                return default
+            self.fail(key, "missing")
+        return self.metrics[key]
+
+    def string(self, key: str, default: str | None = None) -> str:
+        value = self.get(key, default)
+        if not isinstance(value, str) or not value:
+            self.fail(key, f"expected a non-empty string, got {value!r}")
+        return value
+
+    def one_of(self, key: str, known) -> str:
+        value = self.get(key)
+        if value not in known:
+            self.fail(key, f"unknown {value!r}; known: {', '.join(known)}")
+        return value
+
+    def sites(self, key: str, shader: Shader) -> list[int]:
+        """Candidate node ids of ``shader``, each once."""
+        value = self.get(key)
+        if not isinstance(value, list) or not all(_is_int(v) for v in value):
+            self.fail(key, f"expected a list of node ids, got {_short(value)}")
+        known = candidates(shader.root)
+        unknown = sorted(set(value) - set(known))
+        if unknown:
+            self.fail(key, f"no candidate node(s) {unknown} in {shader.checked.filename}; "
+                      f"candidates: {', '.join(map(str, known)) or 'none'}")
+        if len(set(value)) != len(value):
+            self.fail(key, f"repeats a node id: {value}")
+        return sorted(value)
+
+    def coefficients(self, chosen: list[int], shader: Shader) -> dict[int, list[float]]:
+        """One finite width coefficient block per chosen node, of the length it takes."""
+        value = self.get("coefficients")
+        key = "coefficients"
+        if not isinstance(value, dict):
+            self.fail(key, f"expected an object of node id -> list of numbers, got "
+                      f"{_short(value)}")
+        ids = {}
+        for k in value:
+            if not (isinstance(k, str) and k.isdigit()):
+                self.fail(key, f"key {k!r} is not a node id")
+            ids[int(k)] = value[k]
+        if set(ids) != set(chosen):
+            self.fail(key, f"given for nodes {sorted(ids)}, but the chosen nodes are {chosen}")
+        out = {}
+        for site in chosen:
+            block, here = ids[site], f"{key}.{site}"
+            if not isinstance(block, list) or not all(_is_number(v) for v in block):
+                self.fail(here, f"expected a list of numbers, got {_short(block)}")
+            if not all(math.isfinite(v) for v in block):
+                self.fail(here, f"not finite: {block}")
+            want = coefficient_count(shader.root, site)
+            if len(block) != want:
+                self.fail(here, f"node {site} takes {want} width coefficients, got {len(block)}")
+            out[site] = [float(v) for v in block]
+        return out
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _short(value) -> str:
+    text = json.dumps(value)
+    return text if len(text) <= 60 else text[:57] + "..."
