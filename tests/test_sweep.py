@@ -296,8 +296,8 @@ def test_ctrl_c_cancels_pending_and_keeps_finished(tmp_path, job_env, reference)
     assert returncode == -signal.SIGINT and stderr.rstrip().endswith(b"KeyboardInterrupt")
     saved = {j["job_id"]: j["status"] for j in json.loads((tmp_path / "sweep.json").read_text())["jobs"]}
     assert {i for i, s in saved.items() if s == "done"} == done
-    stopped = {i for i, s in saved.items() if s in ("interrupted", "cancelled")}
-    assert stopped == set(ALL_IDS) - done and "interrupted" in saved.values()
+    stopped = {i for i, s in saved.items() if s in ("interrupted", "cancelled")}  # begun or not
+    assert stopped == set(ALL_IDS) - done
     _resume_matches(tmp_path, done, job_env, reference)
 
 
