@@ -10,12 +10,14 @@ the default keep their ``16spp`` / ``ss16_over_bl`` keys."""
 from __future__ import annotations
 
 import math
+import numbers
 import os
 import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from clbl.lang import types as T
 from clbl.metrics import count_nonfinite, psnr, rmse, rmse_per_view
 from clbl.metrics.timing import time_kernels
 from clbl.render import RenderSettings, ShaderProgram
@@ -68,6 +70,11 @@ def evaluation_bytes(views, channels: int, methods: int) -> int:
     return 12 * values * methods + 32 * values // max(len(views), 1)
 
 
+def image_channels(shader: Shader) -> int:
+    """Channels of the shader's images: 1 (grey) or 3 (RGB)."""
+    return T.size(shader.root.ty)
+
+
 def check_memory(views, channels: int, methods: int) -> None:
     """Refuse an evaluation whose images would not fit :func:`memory_limit`."""
     need, limit = evaluation_bytes(views, channels, methods), memory_limit()
@@ -81,6 +88,10 @@ def check_memory(views, channels: int, methods: int) -> None:
 
 def _gib(n: int) -> str:
     return f"{n / GIB:.1f} GiB" if n < 1024 * GIB else f"{n / (1024 * GIB):.1f} TiB"
+
+
+def _integer(x) -> bool:
+    return isinstance(x, numbers.Integral) and not isinstance(x, bool)
 
 
 @dataclass(frozen=True)
@@ -98,12 +109,14 @@ class Protocol:
     timing_rounds: int = 9  # interleaved rounds; each method's fastest is reported
 
     def __post_init__(self):
-        if not isinstance(self.spp_baseline, int) or self.spp_baseline < MIN_SPP_BASELINE:
+        # numbers.*: numpy scalars are fine, bools and strings are slips
+        if not _integer(self.spp_baseline) or self.spp_baseline < MIN_SPP_BASELINE:
             raise ProtocolError(f"spp_baseline must be an integer >= {MIN_SPP_BASELINE} "
                                 f"(1 sample is the 1spp method), got {self.spp_baseline!r}")
-        if not isinstance(self.spp_truth, int) or self.spp_truth < 1:
+        if not _integer(self.spp_truth) or self.spp_truth < 1:
             raise ProtocolError(f"spp_truth must be a positive integer, got {self.spp_truth!r}")
-        if not (isinstance(self.sigma_px, (int, float)) and 0 < self.sigma_px < math.inf):
+        if not (isinstance(self.sigma_px, numbers.Real) and not isinstance(self.sigma_px, bool)
+                and 0 < self.sigma_px < math.inf):
             raise ProtocolError(f"sigma_px must be a finite number > 0, got {self.sigma_px!r}")
 
     @property
@@ -174,7 +187,7 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
     at one sample per pixel, scored and timed in the same run."""
     if isinstance(views, str):
         views = list(view_set(views))
-    check_memory(views, shader.channels, 3 + len(variants or {}))
+    check_memory(views, image_channels(shader), 3 + len(variants or {}))
     program = program or ShaderProgram(shader.root)
     s = protocol.settings
     base = protocol.baseline
