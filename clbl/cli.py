@@ -402,7 +402,12 @@ def _sweep(config, out: Path, scheduler, workers, rerun_changed: bool = False):
     except KeyboardInterrupt:
         click.echo(interrupted_message(out), err=True)
         sys.exit(EXIT_INTERRUPTED)
-    report = write_suite_report(collect(out), out, f"clbl sweep: {config.name}")
+    try:
+        report = write_suite_report(collect(out), out, f"clbl sweep: {config.name}")
+    except KeyboardInterrupt:
+        click.echo(f"interrupted while writing the report: all {len(summary.jobs)} jobs are "
+                   f"kept (see {out / 'sweep.json'}); run the sweep again to write it", err=True)
+        sys.exit(EXIT_INTERRUPTED)
     click.echo(f"jobs: {summary.done} done, {summary.skipped} already finished, "
                f"{summary.failed} failed")
     click.echo(f"report: {report.resolve()}")
