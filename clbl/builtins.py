@@ -95,6 +95,7 @@ class Builtin:
     ints: bool = False  # also defined on int scalars, returning int
     geometric: bool = False  # reduces over vector components (length, dot, ...)
     vector_args: bool = False  # one scalar call on all components (noise), not componentwise
+    becomes_candidate: bool = False  # canonical forms may make it one (pow(x, 2) is a square)
     doc: str = ""
 
 
@@ -128,7 +129,7 @@ _DECLS = [
     _b("exp2", "G->G", np.exp2),
     _b("log", "G->G", np.log),
     _b("log2", "G->G", np.log2),
-    _b("pow", "GG->G", np.power),
+    _b("pow", "GG->G", np.power, becomes_candidate=True),
     _b("sqrt", "G->G", np.sqrt),
     _b("inversesqrt", "G->G", lambda x: f32(1) / np.sqrt(x)),
     _b("radians", "G->G", lambda x: x * f32(np.pi / 180)),
@@ -146,8 +147,8 @@ _DECLS = [
 
 BUILTINS: dict[str, Builtin] = {b.name: b for b in _DECLS}
 
-# HLSL spellings accepted as aliases of GLSL builtins.
-ALIASES = {"frac": "fract", "lerp": "mix"}
+# HLSL spellings accepted as aliases of GLSL builtins (saturate is a builtin of its own).
+ALIASES = {"frac": "fract", "lerp": "mix", "rsqrt": "inversesqrt", "atan2": "atan"}
 
 
 def lookup(name: str) -> Builtin | None:

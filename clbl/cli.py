@@ -151,7 +151,9 @@ def check(shader, entry):
         for c in s.candidates:
             text = c.span.source_line().strip()
             where = f"{c.span.line}:{c.span.column}"
-            click.echo(f"{c.id:>4}  {c.builtin:<11} {where:<9} {text}")
+            covers = f"  (piecewise: replaces {', '.join(map(str, c.covers))} at once)" \
+                if c.covers else ""
+            click.echo(f"{c.id:>4}  {c.builtin:<11} {where:<9} {text}{covers}")
 
 
 @main.command()

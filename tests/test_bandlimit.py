@@ -101,60 +101,34 @@ def test_rule_matches_brute_force_convolution(name, kernel):
     assert worst <= 1e-3, worst
 
 
-@pytest.mark.parametrize("kernel", KERNELS)
-@pytest.mark.parametrize("edge_first", [True, False])
-def test_step_of_fract_is_exact(kernel, edge_first):
-    # step(c, fract u) = floor(u + 1 - c) - floor(u): the rule band-limits the periodic pulse
-    # train exactly (and its mirror step(fract u, c)), whether or not fract was replaced
-    x, w = N.Input("x", "float"), N.Input("w", "float")
-    c = N.Const(0.1, "float")
-    fr = N.Call("fract", (x,), "float")
-    fr_bl = RULES["fract"].apply((x,), w, Options(kernel))
-    xs = np.linspace(-2.3, 2.3, 173)
-
-    def f(v):
-        frac = v - np.floor(v)
-        return ((frac >= 0.1) if edge_first else (frac <= 0.1)).astype(float)
-
-    for inner in (fr, fr_bl):
-        args = (c, inner) if edge_first else (inner, c)
-        root = RULES["step"].apply(args, w, Options(kernel))
-        assert not any(isinstance(e, N.BLCall) and e.prim.startswith("step0") for e in walk(root))
-        for width in WIDTHS:
-            got = evaluate_ir(root, {"x": xs.astype(np.float32),
-                                     "w": np.full(xs.size, width, np.float32)})
-            assert np.abs(got - _brute(f, xs, width, kernel)).max() <= 1e-3, width
+PERIODIC = {  # spellings of periodic patterns, and the function of s each computes
+    "step(c, fract s)": ("step(0.1, fract(uv.s))", lambda v: (v - np.floor(v) >= 0.1) * 1.0),
+    "step(fract s, c)": ("step(fract(uv.s), 0.1)", lambda v: (v - np.floor(v) <= 0.1) * 1.0),
+    "fract(2s) < 0.3": ("fract(2.0 * uv.s) < 0.3 ? 1.0 : 0.0",
+                        lambda v: (2 * v - np.floor(2 * v) < 0.3) * 1.0),
+    "smoothstep of fract": ("smoothstep(0.2, 0.7, fract(uv.s))",
+                            lambda v: bi._smoothstep(0.2, 0.7, v - np.floor(v))),
+    "ring band": ("smoothstep(0.0, 0.35, fract(uv.s)) * (1.0 - smoothstep(0.65, 1.0, fract(uv.s)))",
+                  lambda v: bi._smoothstep(0.0, 0.35, v - np.floor(v)) *
+                  (1 - bi._smoothstep(0.65, 1.0, v - np.floor(v)))),
+}
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
-@pytest.mark.parametrize("edges", [(0.0, 0.35), (0.65, 1.0), (0.2, 0.7)])
-def test_smoothstep_of_fract_is_exact_up_to_the_cap(kernel, edges):
-    from clbl.bandlimit.rules import PERIODIC_CAP
-
-    a, b = edges
-    x, w = N.Input("x", "float"), N.Input("w", "float")
-    inner = N.Call("fract", (x,), "float")
-    args = (N.Const(a, "float"), N.Const(b, "float"), inner)
-    # the rule receives the width of its argument (fract x - a) / (b - a)
-    root = RULES["smoothstep"].apply(args, N.Op("div", (w, N.Const(b - a, "float")), "float"),
-                                     Options(kernel))
-    assert not any(isinstance(e, N.BLCall) and e.prim.startswith("smooth_") and
-                   isinstance(e.args[0], N.Op) and e.args[0].args[0] is inner for e in walk(root))
+@pytest.mark.parametrize("name", PERIODIC)
+def test_periodic_patterns_are_exact_through_the_transform(name, kernel):
+    # the whole pattern is one piecewise subprogram of uv.s, replaced by its exact blur at
+    # every footprint (no cap): the transform of a shader against quadrature of the shader
+    body, f = PERIODIC[name]
+    shader = from_source(f"float shade(vec2 uv) {{ return {body}; }}")
+    bl = bandlimit(shader.root, "all", kernel)
+    assert [k for k in candidates(shader.root).values() if k == "piecewise"] == ["piecewise"]
     xs = np.linspace(-2.3, 2.3, 173)
-
-    def f(v):
-        return bi._smoothstep(a, b, v - np.floor(v))
-
-    mean = 1 - (a + b) / 2
-    for width in (1e-3, 0.01, 0.05, 0.2, PERIODIC_CAP[kernel], 0.6, 2.0):
-        got = evaluate_ir(root, {"x": xs.astype(np.float32),
-                                 "w": np.full(xs.size, width, np.float32)})
-        want = _brute(f, xs, width, kernel)
-        if width <= PERIODIC_CAP[kernel]:
-            assert np.abs(got - want).max() <= 1e-3, width
-        else:  # beyond the cap: close to the mean, as the blur is
-            assert np.abs(got - want).max() <= 0.05, width
-            assert np.abs(got - mean).max() <= np.abs(want - mean).max() + 0.05
+    uv = np.stack([xs, np.zeros_like(xs)], 1).astype(np.float32)
+    for width in (1e-3, 0.01, 0.05, 0.2, 0.41, 0.6, 2.0):
+        sigma = np.stack([np.full(xs.size, width), np.zeros(xs.size)], 1).astype(np.float32)
+        got = evaluate_ir(bl.root, {"uv": uv, "sigma": sigma})
+        assert np.abs(got - _brute(f, xs, width, kernel)).max() <= 1e-3, width
 
 
 def test_zero_width_recovers_the_function():
@@ -197,17 +171,26 @@ def test_candidates_include_squares_and_branch_comparisons():
             return uv.y > 0.5 ? 0.2 : 0.8;
         }""")
     kinds = sorted(candidates(shader.root).values())
-    assert kinds == ["cmp", "cmp", "sq"]
+    # both branches are steps of x and y: the whole shader is also one piecewise subprogram
+    assert kinds == ["cmp", "cmp", "piecewise", "sq"]
     bl = bandlimit(shader.root, "all")
-    assert not any(isinstance(e, N.Select) for e in walk(bl.root))  # blends, not branches
+    # blends, not branches: no select on one of the shader's comparisons is left (the exact
+    # blur's own selects pick pieces by constant breakpoints)
+    assert not any(isinstance(e, N.Select) and getattr(e.cond, "site", None) is not None
+                   for e in walk(bl.root))
 
 
 def test_linear_widths_are_kernel_parameters():
     shader = load("shaders/circles1.glsl")
     bl = bandlimit(shader.root, "all", widths="linear")
-    assert bl.param_count == 3 * 5
+    # 5 source sites of one argument each, and ss² + tt² as a piecewise subprogram of the
+    # two atoms uv.s and uv.t: 3 coefficients per width
+    assert candidates(shader.root) == {0: "fract", 1: "fract", 2: "sq", 3: "sq", 4: "cmp",
+                                       5: "piecewise"}
+    assert bl.param_count == 3 * 7
     params = {e.index for e in walk(bl.root) if isinstance(e, N.Param)}
-    assert params == set(range(15))
+    # the piecewise node replaces the fracts and squares below it: their widths go unused
+    assert params == set(range(12, 21))
 
 
 def test_dataflow_widths_follow_the_paper():
@@ -254,7 +237,7 @@ def _deep(levels: int) -> str:
 @pytest.mark.parametrize("widths", ["dataflow", "gradient"])
 def test_deep_shared_dag_stays_linear(widths):
     sizes, seconds = [], []
-    for levels in (32, 64):
+    for levels in (32, 64, 96):
         shader = from_source(_deep(levels))
         start = time.perf_counter()
         bl = bandlimit(shader.root, "all", "box", widths)
@@ -262,5 +245,6 @@ def test_deep_shared_dag_stays_linear(widths):
         seconds.append(time.perf_counter() - start)
         sizes.append(len(text))
         hash(bl.root)
-    assert 1.6 < sizes[1] / sizes[0] < 2.4, sizes
-    assert seconds[1] < 10, seconds
+    # each 32 more levels add the same amount of code (a fixed part aside)
+    assert 0.8 < (sizes[2] - sizes[1]) / (sizes[1] - sizes[0]) < 1.25, sizes
+    assert seconds[2] < 15, seconds

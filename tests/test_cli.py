@@ -17,10 +17,12 @@ def runner():
 def test_check_lists_candidates(runner):
     result = runner.invoke(main, ["check", "shaders/circles1.glsl"])
     assert result.exit_code == 0, result.output
-    assert "5 candidate node(s)" in result.output
+    assert "6 candidate node(s)" in result.output
     lines = [l for l in result.output.splitlines() if l.strip()[:1].isdigit()]
-    assert [l.split()[1] for l in lines] == ["fract", "fract", "sq", "sq", "step"]
+    assert [l.split()[1] for l in lines] == ["fract", "fract", "sq", "sq", "step", "piecewise"]
     assert "10:12" in result.output  # the step call's line:col
+    # ss² + tt², recognized as one subprogram, shown at the first source site it covers
+    assert lines[-1].split()[2] == "8:16" and "replaces 0, 1, 2, 3 at once" in lines[-1]
 
 
 def test_check_reports_located_error(runner, tmp_path):
@@ -93,10 +95,10 @@ def test_bandlimit_writes_source_opencl_and_metrics(runner, tmp_path):
     assert set(metrics["rmse"]) == {"1spp", "16spp", "bl"}
     assert metrics["rmse"]["bl"] < metrics["rmse"]["1spp"]
     assert {"ss16_over_bl", "bl_over_1spp", "ss16_over_1spp"} <= set(metrics["time_ratio"])
-    assert metrics["replaced"] == [0, 1]
+    assert metrics["replaced"] == [0, 1, 2]  # the two floors, and the pulse as one piecewise
     source = (out / "bandlimited.glsl").read_text()
-    assert "fract_box" in source and "vec2 sigma" in source
-    assert "clbl_bl_fract_box" in (out / "bandlimited.cl").read_text()
+    assert "vec2 sigma" in source and "floor" not in source  # the floors' exact blur replaced them
+    assert "clbl_shade" in (out / "bandlimited.cl").read_text()
     assert (out / "paper_0" / "bl.png").stat().st_size > 0
 
 

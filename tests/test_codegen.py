@@ -278,9 +278,14 @@ def _sink_expected() -> np.ndarray:
 
 
 def test_kitchen_sink_calls_every_builtin_and_alias():
+    from clbl.ir.canonical import REWRITTEN
+    from clbl.ir.elaborate import elaborate
+
     shader = _shader(KITCHEN_SINK)
-    called = {e.fn for e in walk(shader.root) if isinstance(e, N.Call)}
+    called = {e.fn for e in walk(elaborate(shader.checked)) if isinstance(e, N.Call)}
     assert called == set(BUILTINS), set(BUILTINS) ^ called  # none folded away
+    canonical = {e.fn for e in walk(shader.root) if isinstance(e, N.Call)}
+    assert canonical == set(BUILTINS) - REWRITTEN, (set(BUILTINS) - REWRITTEN) ^ canonical
     assert set(shader.checked.inputs) == set(SCENE_NAMES)
     for alias in ("frac(", "lerp("):
         assert alias in KITCHEN_SINK

@@ -110,14 +110,15 @@ def test_export_cli_from_shader_and_result(tmp_path):
     assert result.exit_code == 0, result.output
     assert {p.name for p in out.iterdir()} == {"shade_bl.glsl", "shade_bl.330.frag",
                                                "shade_bl.300es.frag", "shadertoy.glsl"}
-    assert "clbl_bl_fract_tent" in (out / "shade_bl.glsl").read_text()
-    assert "clbl_bl_exp_" not in (out / "shade_bl.glsl").read_text()  # only families used
+    library = (out / "shade_bl.glsl").read_text()
+    # the checker is one piecewise subprogram, its exact blur inline: no primitive family used
+    assert "clbl_bl_" not in library and "float shade_bl(vec2 uv, vec2 sigma" in library
     bl = tmp_path / "bl"
     assert runner.invoke(main, ["bandlimit", "shaders/pulse.glsl", "--kernel", "box",
                                 "--size", "32x32", "-o", str(bl)]).exit_code == 0
     result = runner.invoke(main, ["export", str(bl), "-o", str(tmp_path / "pulse")])
     assert result.exit_code == 0, result.output
-    assert "clbl_bl_fract_box" in (tmp_path / "pulse" / "shade_bl.glsl").read_text()
+    assert "clbl_bl_" not in (tmp_path / "pulse" / "shade_bl.glsl").read_text()
 
 
 def test_export_of_a_bad_shader_is_a_located_error(tmp_path):

@@ -141,7 +141,9 @@ def circles():
 
 def test_population_launch_matches_single_renders(circles):
     shader, views, ev = circles
-    genomes = [(True, True, False, False, True), (False,) * 5, (True,) * 5]
+    assert ev.size == 6  # 2 fracts, 2 squares, the step and ss² + tt² (piecewise)
+    genomes = [(True, True, False, False, True, False), (False,) * 6, (True,) * 6,
+               (False, False, False, False, True, True)]
     coefficients = np.array(ev.default_coefficients)
     coefficients[ev.size:] *= 1.3
     batched = ev.genome_errors(genomes, coefficients)
@@ -175,7 +177,7 @@ def test_thinned_evaluator_scores_its_pixel_subset(circles):
     thin = ev.thinned(2)
     assert thin.pixels.size < ev.pixels.size / 3 and np.isin(thin.pixels, ev.pixels).all()
     assert thin.program is ev.program and ev.thinned(1) is ev
-    genome = (True, False, True, False, True)
+    genome = (True, False, True, False, True, False)
     coefficients = np.array(ev.default_coefficients)
     final = specialize(shader.root, genome, ev.sw, coefficients, "box")
     image = ShaderProgram(final.root).render_1spp(views, ev.settings)

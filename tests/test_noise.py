@@ -469,7 +469,8 @@ def test_pnoise_rule_sources_are_included_only_when_used():
     from clbl.codegen.glsl import noise_glsl_files
     from clbl.codegen.opencl import noise_files, program_source
 
-    plain = from_source("vec3 shade(vec2 uv) { return vec3(pnoise(uv), fract(uv.x), 0.0); }").root
+    # fract of a sum of two atoms is no piecewise subprogram: it keeps the fract primitive
+    plain = from_source("vec3 shade(vec2 uv) { return vec3(pnoise(uv), fract(uv.x + uv.y), 0.0); }").root
     gabor = from_source("float shade(vec2 uv) { return gabor(uv, 1.0, 0.5); }").root
     bl = bandlimit(plain, "all", "tent").root
     assert noise_files(plain) == noise_files(bandlimit(gabor, "all").root) == ["noise.cl"]

@@ -202,6 +202,9 @@ class Derivative(Mapper):
         return tuple(B.ZERO if B.is_zero(a) and B.is_zero(b) else B.select(
             e.cond, B.broadcast(a, e.ty), B.broadcast(b, e.ty)) for a, b in ((ts, os_), (tt, ot)))
 
+    def map_Piecewise(self, e):
+        return self(e.body)
+
     def map_Swizzle(self, e):
         return tuple(B.ZERO if B.is_zero(d) else make_swizzle(B.broadcast(d, e.base.ty), e.indices)
                      for d in self(e.base))

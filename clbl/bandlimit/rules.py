@@ -18,7 +18,6 @@ The primitives themselves (``abs_gauss``, ``fract_box``, ...) live in
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -147,85 +146,19 @@ def _clamp(a, w, o):
     return _min((_max((x, lo), w, o), hi), w, o)
 
 
-def fract_argument(x: N.Expr) -> N.Expr | None:
-    """u where x is fract(u) as the transform may have left it: the call, its band-limited
-    primitive, or the search's switch between the two."""
-    if isinstance(x, N.Call) and x.fn == "fract":
-        return x.args[0]
-    if isinstance(x, N.BLCall) and x.prim.startswith("fract_"):
-        return x.args[0]
-    if isinstance(x, N.Select):
-        u, v = fract_argument(x.then), fract_argument(x.otherwise)
-        if u is not None and u == v:
-            return u
-    return None
-
-
-def _edge_in_period(e: N.Expr) -> float | None:
-    return float(e.value) if _is_const(e) and 0.0 < float(e.value) < 1.0 else None
-
-
 @rule("step", argument=lambda a: B.sub(a[1], a[0]))
 def _step(a, w, o):
-    """step(e, x) = H(x − e) ↦ step0_K(x − e, w); of a fract, exactly (floor identity):
-    step(c, fract u) = floor(u + 1 − c) − floor(u) ↦ 1 − c − fract_K(u + 1 − c) + fract_K(u),
-    step(fract u, c) = 1 − step(c, fract u) a.e., for constant 0 < c < 1 (w is u's width)"""
+    """step(e, x) = H(x − e) ↦ step0_K(x − e, w)  (a step of one atom, such as a step of a
+    fract, is a piecewise subprogram instead, band-limited exactly: bandlimit/recognize.py)"""
     e, x = a
-    c, u = _edge_in_period(e), fract_argument(x)
-    if c is not None and u is not None:
-        shifted = prim("fract", B.add(u, B.f(1.0 - c)), w, o)
-        return B.add(B.sub(B.f(1.0 - c), shifted), prim("fract", u, w, o))
-    c, u = _edge_in_period(x), fract_argument(e)
-    if c is not None and u is not None:
-        shifted = prim("fract", B.add(u, B.f(1.0 - c)), w, o)
-        return B.sub(B.add(B.f(c), shifted), prim("fract", u, w, o))
     return prim("step0", B.sub(x, e), w, o)
-
-
-# Periodic smoothstep: the footprint in periods (u's units) up to which three terms are exact
-# (kernel half-support ≤ 1 period; the Gaussian's 4σ), and the Gaussian's first-harmonic decay
-# that carries the deviation from the mean beyond it.
-PERIODIC_CAP = {"box": 1.0 / math.sqrt(3.0), "tent": 1.0 / math.sqrt(6.0), "gauss": 0.25}
-
-
-def _periodic_smoothstep(a: float, b: float, u: N.Expr, w: N.Expr, o: Options) -> N.Expr:
-    """smoothstep(a, b, fract u) for constants 0 ≤ a < b ≤ 1, exactly.  With s the clamped
-    smoothstep and H the unit step, for every u
-
-        smoothstep(a, b, fract u) = Σ_n [ s((u − n − a)/(b − a)) − H(u − n − 1) ]
-
-    (on [k, k+1) the terms n < k are 1 − 1 and those n > k are 0 − 0), so its blur is the sum
-    of smooth_K and step0_K terms.  A term is non-zero only for u − n ∈ (a − h, 1 + h), h the
-    kernel's half-support, so with h ≤ 1 period the three n = ⌊u⌋ − 1, ⌊u⌋, ⌊u⌋ + 1 are the
-    whole sum (and the dropped and added terms vanish where ⌊u⌋ steps: it stays continuous).
-    Wider footprints: the cap's value, its deviation from the mean 1 − (a + b)/2 decayed by
-    exp(−2π²(σ² − cap²)) (the first harmonic under the variance-matched Gaussian)."""
-    cap = B.f(PERIODIC_CAP[o.kernel])
-    wc = B.call("min", w, cap)
-    v = B.call("fract", u)
-    total = None
-    for k in (-1, 0, 1):
-        vk = B.sub(v, B.f(float(k)))
-        term = B.sub(prim("smooth", B.div(B.sub(vk, B.f(a)), B.f(b - a)), B.div(wc, B.f(b - a)), o),
-                     prim("step0", B.sub(vk, B.ONE), wc, o))
-        total = term if total is None else B.add(total, term)
-    mean = B.f(1.0 - 0.5 * (a + b))
-    excess = B.sub(B.mul(w, w), B.mul(wc, wc))
-    decay = B.call("exp", B.mul(B.f(-2.0 * math.pi ** 2), excess))
-    return B.add(mean, B.mul(B.sub(total, mean), decay))
 
 
 @rule("smoothstep", argument=lambda a: B.div(B.sub(a[2], a[0]), B.sub(a[1], a[0])))
 def _smoothstep(a, w, o):
     """smoothstep(e0, e1, x) = s((x − e0)/(e1 − e0)), s(t) = 3t² − 2t³ on [0, 1]
-    ↦ smooth_K(t, w_t); of a fract with constant edges in [0, 1], the periodic form
-    (_periodic_smoothstep, exact up to a footprint of PERIODIC_CAP periods)"""
+    ↦ smooth_K(t, w_t)"""
     e0, e1, x = a
-    u = fract_argument(x)
-    if (u is not None and x.ty == "float" and _is_const(e0) and _is_const(e1)
-            and 0.0 <= float(e0.value) < float(e1.value) <= 1.0):
-        span = float(e1.value) - float(e0.value)
-        return _periodic_smoothstep(float(e0.value), float(e1.value), u, B.mul(w, B.f(span)), o)
     return prim("smooth", B.div(B.sub(x, e0), B.sub(e1, e0)), w, o)
 
 

@@ -5,6 +5,9 @@ band-limited versions (method.md section 4).
   of their argument from a width model, measured on the original shader.
 - A select whose condition is a replaced comparison becomes a step-merged
   blend ``then·s + otherwise·(1 − s)`` with s the band-limited step.
+- A recognized piecewise subprogram (:class:`clbl.ir.nodes.Piecewise`, from
+  clbl.bandlimit.recognize) becomes the exact blur of its form, each atom with
+  its own width.
 - Linear combinations stay linear and separable products are products of
   band-limited factors: nothing to do, since each factor's own nodes are
   replaced with their own widths.  Loops were unrolled by elaboration.
@@ -17,10 +20,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from clbl.bandlimit.recognize import emit
 from clbl.bandlimit.rules import RULES, Options, prim
 from clbl.bandlimit.widths import Linear, width_model
 from clbl.ir import build as B
 from clbl.ir import nodes as N
+from clbl.ir.canonical import intern
 from clbl.ir.mapper import IdentityMapper, walk
 from clbl.lang import types as T
 
@@ -28,42 +33,71 @@ COMPARISONS = {"lt", "le", "gt", "ge"}
 
 
 def candidates(root: N.Expr) -> dict[int, str]:
-    """Replaceable sites in ``root``: site → builtin name ('sq' squares, 'cmp' comparisons)."""
+    """Replaceable sites in ``root``: site → builtin name ('sq' squares, 'cmp' comparisons,
+    'piecewise' recognized subprograms)."""
     found = {}
     for e in walk(root):
         site = getattr(e, "site", None)
         if site is None:
             continue
-        if isinstance(e, N.Call) and e.fn in RULES:
+        if isinstance(e, N.Piecewise):
+            found[site] = "piecewise"
+        elif isinstance(e, N.Call) and e.fn in RULES:
             found[site] = e.fn
         elif isinstance(e, N.Op) and e.op == "mul":
             found[site] = "sq"
-        elif isinstance(e, N.Op) and e.op in COMPARISONS:
-            found[site] = "cmp"
+    for e in walk(root):  # a comparison is replaceable where it decides a float select
+        c = getattr(e, "cond", None)
+        if (isinstance(e, N.Select) and T.is_float(e.ty) and isinstance(c, N.Op)
+                and c.op in COMPARISONS and c.site is not None):
+            found[c.site] = "cmp"
     return dict(sorted(found.items()))
 
 
-def width_argument(e: N.Expr) -> N.Expr:
-    """The expression whose width a candidate node's rule needs (on the original shader)."""
+def live_sites(root: N.Expr, chosen) -> list[int]:
+    """The sites of ``chosen`` whose replacement shows in the band-limited shader: a site whose
+    nodes all lie inside the bodies of chosen piecewise subprograms is subsumed by them."""
+    chosen = set(chosen)
+    reached, stack, seen = set(), [root], set()
+    while stack:
+        e = stack.pop()
+        if id(e) in seen:
+            continue
+        seen.add(id(e))
+        site = getattr(e, "site", None)
+        if site is not None:
+            reached.add(site)
+        if isinstance(e, N.Piecewise) and e.site in chosen:
+            stack.extend(e.atoms)  # its body is replaced as a whole
+        else:
+            stack.extend(e.children())
+    return sorted(chosen & reached)
+
+
+def width_arguments(e: N.Expr) -> tuple[N.Expr, ...]:
+    """The expressions whose widths a candidate node's replacement needs (measured on the
+    original shader): a rule's argument, or every atom of a piecewise subprogram."""
+    if isinstance(e, N.Piecewise):
+        return e.atoms
     if isinstance(e, N.Call):
-        return RULES[e.fn].argument(e.args)
+        return (RULES[e.fn].argument(e.args),)
     if e.op == "mul":
-        return e.args[0]
+        return (e.args[0],)
     a, b = e.args  # a comparison: the step is taken of g, true where g >= 0
-    return B.sub(a, b) if e.op in ("gt", "ge") else B.sub(b, a)
+    return (B.sub(a, b) if e.op in ("gt", "ge") else B.sub(b, a),)
 
 
 def linear_layout(root: N.Expr, sites) -> dict[tuple, int]:
     """(site, width argument) → first coefficient index: each site's copies (unrolled loops)
-    in one contiguous block, sites in order, copies in walk order."""
+    and atoms in one contiguous block, sites in order, copies in walk order."""
     sites = sorted(set(sites))
     copies: dict[int, list] = {s: [] for s in sites}
     for e in walk(root):
         site = getattr(e, "site", None)
         if site in copies:
-            g = width_argument(e)
-            if g not in copies[site]:
-                copies[site].append(g)
+            for g in width_arguments(e):
+                if g not in copies[site]:
+                    copies[site].append(g)
     layout, base = {}, 0
     for site in sites:
         for g in copies[site]:
@@ -103,14 +137,15 @@ class BandLimit(IdentityMapper):
         if e.site not in self.replace or e.fn not in RULES:
             return self._rebuild(e, args=args)
         rule = RULES[e.fn]
-        w = self.widths.width(e.site, width_argument(e))
+        (g,) = width_arguments(e)
+        w = self.widths.width(e.site, g)
         return self._switched(e.site, rule.apply(args, w, self.options),
                               self._rebuild(e, args=args))
 
     def map_Op(self, e):
         args = self._tuple(e.args)
         if e.site in self.replace and e.op == "mul":
-            w = self.widths.width(e.site, width_argument(e))
+            w = self.widths.width(e.site, e.args[0])
             return self._switched(e.site, RULES["sq"].apply(args, w, self.options),
                                   self._rebuild(e, args=args))
         return self._rebuild(e, args=args)
@@ -122,7 +157,8 @@ class BandLimit(IdentityMapper):
         s = self.steps.get(id(c))
         if s is None:
             a, b = c.args
-            w = self.widths.width(c.site, width_argument(c))  # g, true where g >= 0
+            (g,) = width_arguments(c)  # g, true where g >= 0
+            w = self.widths.width(c.site, g)
             ta, tb = self(a), self(b)
             s = prim("step0", B.sub(ta, tb) if c.op in ("gt", "ge") else B.sub(tb, ta), w,
                      self.options)
@@ -131,6 +167,15 @@ class BandLimit(IdentityMapper):
         blend = B.add(B.mul(then, s), B.mul(other, B.sub(B.ONE, s)))
         return self._switched(c.site, blend, self._rebuild(e, cond=self(c), then=then,
                                                            otherwise=other))
+
+
+    def map_Piecewise(self, e):
+        atoms, body = self._tuple(e.atoms), self(e.body)
+        kept = self._rebuild(e, atoms=atoms, body=body)
+        if e.site not in self.replace:
+            return kept
+        widths = [self.widths.width(e.site, a) for a in e.atoms]
+        return self._switched(e.site, emit(e.form, atoms, widths, self.options.kernel), kept)
 
 
 @dataclass(frozen=True)
@@ -155,7 +200,7 @@ def bandlimit(root: N.Expr, replace="all", kernel: str = "gauss",
             raise ValueError(f"no candidate node(s) {sorted(unknown)}; candidates: "
                              + ", ".join(f"{i} ({n})" for i, n in sites.items()))
     model = width_model(widths)
-    out = BandLimit(chosen, model, Options(kernel))(root)
+    out = intern(BandLimit(chosen, model, Options(kernel))(root))
     count = model.count if isinstance(model, Linear) else 0
     return Transformed(out, tuple(sorted(chosen)), count)
 
@@ -171,6 +216,9 @@ class Switchable:
     param_count: int
 
     def params(self, genome, coefficients) -> list[float]:
+        if len(genome) != len(self.sites):
+            raise ValueError(f"a genome has one bit per candidate ({len(self.sites)}), "
+                             f"not {len(genome)}")
         return [float(bit) for bit in genome] + list(coefficients)
 
 
@@ -180,7 +228,7 @@ def switchable(root: N.Expr, kernel: str = "gauss") -> Switchable:
     switches = {site: i for i, site in enumerate(sites)}
     layout = linear_layout(root, sites)
     model = Linear(offset=len(sites), layout=layout)
-    out = BandLimit(set(sites), model, Options(kernel), switches)(root)
+    out = intern(BandLimit(set(sites), model, Options(kernel), switches)(root))
     spans = _site_spans(layout)
     slots = {site: model.offset + first for site, (first, _) in spans.items()}
     sizes = {site: count for site, (_, count) in spans.items()}
@@ -219,7 +267,7 @@ def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float
         if len(block) != count:
             raise ValueError(f"site {site} takes {count} width coefficients, not {len(block)}")
         values[first: first + count] = block
-    return Transformed(_Specialize(values)(out), tuple(chosen), 0)
+    return Transformed(intern(_Specialize(values)(out)), tuple(chosen), 0)
 
 
 def coefficient_count(root: N.Expr, site: int) -> int:

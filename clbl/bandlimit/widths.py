@@ -75,6 +75,9 @@ class Dataflow(Mapper):
 
     map_BLCall = map_Call
 
+    def map_Piecewise(self, e):
+        return self(e.body)
+
     def map_Select(self, e):
         return self._average([self(e.then), self(e.otherwise)], e.ty)
 

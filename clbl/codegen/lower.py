@@ -104,6 +104,9 @@ class Lowering:
         return [self.target.select(cond, a, b, ty)
                 for a, b in zip(comps[id(e.then)], comps[id(e.otherwise)])]
 
+    def map_Piecewise(self, e, comps):
+        return comps[id(e.body)]
+
     def map_Swizzle(self, e, comps):
         base = comps[id(e.base)]
         return [base[i] for i in e.indices]

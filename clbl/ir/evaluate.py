@@ -53,6 +53,8 @@ def _eval(e, args, inputs, params, n):
         return out[:, 0] if len(e.indices) == 1 else out
     if isinstance(e, N.Construct):
         return _construct(e, args, n)
+    if isinstance(e, N.Piecewise):  # computes its body (the last child)
+        return args[-1]
     if isinstance(e, N.BLCall):
         from clbl.bandlimit.noise import NOISE_PRIMITIVES
         from clbl.bandlimit.primitives import PRIMITIVES

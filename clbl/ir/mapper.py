@@ -80,6 +80,9 @@ class IdentityMapper(Mapper):
     def map_Construct(self, e):
         return self._rebuild(e, args=self._tuple(e.args))
 
+    def map_Piecewise(self, e):
+        return self._rebuild(e, atoms=self._tuple(e.atoms), body=self(e.body))
+
     def _tuple(self, items):
         mapped = tuple(self(x) for x in items)
         return items if all(a is b for a, b in zip(mapped, items)) else mapped

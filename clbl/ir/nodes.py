@@ -107,6 +107,23 @@ class BLCall(Expr):
 
 
 @node
+class Piecewise(Expr):
+    """A recognized piecewise-polynomial subprogram (clbl.bandlimit.forms): it computes
+    ``body``; band-limiting replaces it as one unit by the exact blur of ``form``, a sum of
+    products of univariate piecewise polynomials of the ``atoms`` (scalar subexpressions of
+    ``body``).  ``form`` is opaque to the IR (hashable, owned by the band-limiting layer)."""
+
+    body: Expr
+    atoms: tuple[Expr, ...]
+    form: object
+    ty: str
+    site: int
+
+    def children(self):
+        return self.atoms + (self.body,)
+
+
+@node
 class Param(Expr):
     """A float kernel argument (``params[index]``): fitted coefficients change
     without recompiling the kernel."""

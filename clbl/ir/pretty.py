@@ -62,6 +62,8 @@ def _node(e, kids):
         return CBin(_OPS[e.op], kids[0], kids[1])
     if isinstance(e, N.Select):
         return CCond(*kids)
+    if isinstance(e, N.Piecewise):  # computes its body
+        return kids[-1]
     if isinstance(e, N.Swizzle):
         base = fmt(kids[0]) if isinstance(kids[0], CName) else f"({fmt(kids[0])})"
         return CName(base + "." + "".join("xyzw"[i] for i in e.indices))

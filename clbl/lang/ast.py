@@ -84,7 +84,7 @@ class Binary(Expr):
     right: Expr
     ty: str | None = None
     span: Span = span_field()
-    site: int | None = None  # candidate-node id when this is a square x*x
+    site: int | None = None  # candidate-node id: a square x*x or a float comparison
 
 
 @node

@@ -34,8 +34,9 @@ class Site:
     """A candidate node for band-limiting: a builtin call or a square."""
 
     id: int
-    builtin: str  # builtin name, or "sq" for x*x
+    builtin: str  # builtin name, "sq" for x*x, "cmp" for a float comparison, "piecewise"
     span: Span
+    covers: tuple[int, ...] = ()  # a piecewise subprogram: the source sites inside it
 
 
 @dataclass(frozen=True)
@@ -232,7 +233,7 @@ class TypeChecker:
         return s.replace(expr=self.expr(s.expr, scope))
 
     def stmt_If(self, s: ast.If, scope):
-        cond = self.condition(s.cond, scope, branch=True)
+        cond = self.condition(s.cond, scope)
         then = self.stmt(s.then, _Scope(scope))
         otherwise = self.stmt(s.otherwise, _Scope(scope)) if s.otherwise is not None else None
         return s.replace(cond=cond, then=then, otherwise=otherwise)
@@ -308,7 +309,11 @@ class TypeChecker:
                 raise ShaderTypeError(f"'{op}' compares int or float scalars, not {left.ty} and "
                                       f"{right.ty}", e.span)
             left, right = self.unify_scalars(left, right, op, e.span)
-            return e.replace(left=left, right=right, ty="bool")
+            site = None
+            if left.ty == "float" and not _is_constant_syntax(e, scope):
+                # a float comparison is a step of a difference: a band-limiting candidate
+                site = self.new_site("cmp", e.span)
+            return e.replace(left=left, right=right, ty="bool", site=site)
         if op == "%":
             if left.ty != "int" or right.ty != "int":
                 raise ShaderTypeError(f"'%' needs int operands, not {left.ty} and {right.ty}; "
@@ -324,7 +329,7 @@ class TypeChecker:
         return e.replace(left=left, right=right, ty=ty, site=site)
 
     def expr_Conditional(self, e, scope):
-        cond = self.condition(e.cond, scope, branch=True)
+        cond = self.condition(e.cond, scope)
         a, b = self.expr(e.then, scope), self.expr(e.otherwise, scope)
         if a.ty != b.ty:
             if {a.ty, b.ty} == {"int", "float"}:
@@ -378,7 +383,8 @@ class TypeChecker:
                                   " (aliases: " + ", ".join(sorted(bi.ALIASES)) + ")")
         args, ty = match_builtin(builtin, args, e.span)
         site = None
-        if builtin.candidate and T.is_float(ty) and not all(map(_is_constant_syntax, args)):
+        if (builtin.candidate or builtin.becomes_candidate) and T.is_float(ty) and not all(
+                map(_is_constant_syntax, args)):
             site = self.new_site(builtin.name, e.span)
         return e.replace(name=builtin.name, args=args, ty=ty, site=site)
 
@@ -395,14 +401,10 @@ class TypeChecker:
         self.function(fn)
         return e.replace(args=args, ty=fn.return_type)
 
-    def condition(self, e, scope, branch: bool = False):
+    def condition(self, e, scope):
         cond = self.expr(e, scope)
         if cond.ty != "bool":
             raise ShaderTypeError(f"condition must be bool, not {cond.ty}", e.span)
-        if branch and isinstance(cond, ast.Binary) and cond.op in COMPARE and \
-                cond.left.ty == "float" and not _is_constant_syntax(cond, scope):
-            # a branch on a float comparison can become a step-merged blend
-            cond = cond.replace(site=self.new_site("cmp", cond.span))
         return cond
 
     def assignable(self, value: ast.Expr, target: str, span: Span) -> ast.Expr:

@@ -1,0 +1,516 @@
+"""Univariate piecewise polynomials: the exact form of a subprogram f(g) of one scalar g that is
+built from polynomials, steps, abs, clamps, min/max with constants and the periodic fract/floor
+(docs/piecewise.md).
+
+A :class:`Uni` is f = A + P with A *aperiodic* (finitely many breakpoints, polynomial tails)
+and P *periodic* of period T with zero mean (or absent).  floor(g) = g − fract(g) is the
+linear trend g plus the periodic −fract(g) + ½, so the class holds staircases too.
+
+Every part is a :class:`Pieces`: breakpoints and one polynomial per piece, right-continuous
+(piece k covers [b_k, b_{k+1})), each polynomial in the *local* coordinate t = x − (piece
+origin), which keeps coefficients small however far from 0 the piece is: the origin of piece
+k ≥ 1 is b_k, of the aperiodic piece 0 its right end b_1 (0 without breakpoints); periodic
+parts start with b_0 = 0.
+
+Everything is float64 at compile time and normalized after every operation (adjacent equal
+pieces merged, the periodic mean moved into A, the shortest period found, coefficients rounded
+to 13 significant digits), so equivalent spellings of a pattern reach the same value, which
+emits the same code.  An operation that leaves the class (a product of a ramp and a periodic
+function, fract of a parabola, more than MAX_PIECES pieces...) raises :class:`Unsupported`;
+the recognizer then treats the node as opaque.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Callable
+
+import numpy as np
+from numpy.polynomial import polynomial as npoly
+
+Poly = tuple[float, ...]
+MAX_DEGREE = 8
+MAX_PIECES = 64  # per period, or in all for an aperiodic part
+MAX_PERIOD_RATIO = 64  # common periods n1·T1 = n2·T2 with n ≤ this
+SNAP = 1e-9  # values this close (relative to max(1, |b|)) to a breakpoint b are on it
+INF = math.inf
+
+
+class Unsupported(Exception):
+    """The operation's result is not a univariate piecewise polynomial of this class."""
+
+
+# ---- polynomials (tuples of coefficients, lowest first) -------------------------------------
+
+def _round(c: float) -> float:
+    if c == 0.0 or not math.isfinite(c):
+        return 0.0 if c == 0.0 else c
+    return float(f"{c:.13g}")
+
+
+def clean(c) -> Poly:
+    """Coefficients rounded to 13 significant digits, negligible ones dropped, trailing zeros
+    trimmed: tiny float noise must not make two spellings of one function differ."""
+    c = [float(x) for x in c]
+    scale = max((abs(x) for x in c), default=0.0)
+    out = [_round(x) if abs(x) > 1e-13 * max(scale, 1.0) else 0.0 for x in c]
+    while len(out) > 1 and out[-1] == 0.0:
+        out.pop()
+    if any(not math.isfinite(x) for x in out):
+        raise Unsupported("non-finite coefficient")
+    return tuple(out) or (0.0,)
+
+
+def degree(p: Poly) -> int:
+    return len(p) - 1
+
+
+def padd(a: Poly, b: Poly) -> Poly:
+    return clean(npoly.polyadd(a, b))
+
+
+def pmul(a: Poly, b: Poly) -> Poly:
+    out = clean(npoly.polymul(a, b))
+    if degree(out) > MAX_DEGREE:
+        raise Unsupported(f"degree {degree(out)} > {MAX_DEGREE}")
+    return out
+
+
+def pscale(a: Poly, k: float) -> Poly:
+    return clean([k * x for x in a])
+
+
+def pshift(p: Poly, s: float) -> Poly:
+    """q(t) = p(t + s)."""
+    out = np.zeros(1)
+    for c in reversed(p):  # Horner in (t + s)
+        out = npoly.polyadd(npoly.polymul(out, (s, 1.0)), (c,))
+    return clean(out)
+
+
+def pcompose(outer: Poly, inner: Poly) -> Poly:
+    """outer(inner(t))."""
+    out = np.zeros(1)
+    for c in reversed(outer):
+        out = npoly.polyadd(npoly.polymul(out, inner), (c,))
+        if len(out) - 1 > MAX_DEGREE:
+            raise Unsupported(f"degree > {MAX_DEGREE}")
+    return clean(out)
+
+
+def peval(p: Poly, t):
+    return npoly.polyval(t, p)
+
+
+def pequal(a: Poly, b: Poly) -> bool:
+    n = max(len(a), len(b))
+    a, b = list(a) + [0.0] * (n - len(a)), list(b) + [0.0] * (n - len(b))
+    scale = max(1.0, *map(abs, a), *map(abs, b))
+    return all(abs(x - y) <= 1e-11 * scale for x, y in zip(a, b))
+
+
+def pintegral(p: Poly, lo: float, hi: float) -> float:
+    q = npoly.polyint(p)
+    return float(npoly.polyval(hi, q) - npoly.polyval(lo, q))
+
+
+def roots_in(p: Poly, lo: float, hi: float) -> list[float]:
+    """Real roots of p strictly inside (lo, hi), sorted (polished by Newton steps)."""
+    if degree(p) < 1:
+        return []
+    if degree(p) == 1:
+        cand = [-p[0] / p[1]]
+    else:
+        cand = [r.real for r in npoly.polyroots(p) if abs(r.imag) <= 1e-7 * max(1.0, abs(r))]
+    d = npoly.polyder(p)
+    out = []
+    for r in cand:
+        for _ in range(3):
+            slope = npoly.polyval(r, d)
+            if slope == 0:
+                break
+            r -= npoly.polyval(r, p) / slope
+        if lo < r < hi and not any(abs(r - o) <= 1e-12 * max(1.0, abs(r)) for o in out):
+            out.append(float(r))
+    return sorted(out)
+
+
+def prange(p: Poly, lo: float, hi: float) -> tuple[float, float]:
+    """min and max of p over [lo, hi] (infinite ends only for constant p)."""
+    if degree(p) < 1:
+        return p[0], p[0]
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise Unsupported("unbounded range")
+    pts = [lo, hi] + roots_in(clean(npoly.polyder(p)), lo, hi)
+    vals = [float(npoly.polyval(t, p)) for t in pts]
+    return min(vals), max(vals)
+
+
+# ---- pieces --------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Seg:
+    """One piece: [lo, hi) with its polynomial in t = x − origin."""
+
+    lo: float
+    hi: float
+    origin: float
+    poly: Poly
+
+    def at(self, origin: float) -> Poly:
+        """The polynomial in t = x − ``origin``."""
+        return self.poly if origin == self.origin else pshift(self.poly, origin - self.origin)
+
+
+@dataclass(frozen=True)
+class Pieces:
+    """Breakpoints and local polynomials; ``period`` None: aperiodic on the whole line
+    (len(polys) = len(breaks) + 1), else on [0, period) with breaks[0] = 0."""
+
+    breaks: tuple[float, ...]
+    polys: tuple[Poly, ...]
+    period: float | None = None
+
+    def segs(self) -> list[Seg]:
+        b = self.breaks
+        if self.period is None:
+            edges = (-INF,) + b + (INF,)
+            origins = [b[0] if b else 0.0] + list(b)
+        else:
+            edges = b + (self.period,)
+            origins = list(b)
+        return [Seg(edges[k], edges[k + 1], origins[k], p) for k, p in enumerate(self.polys)]
+
+    @property
+    def degree(self) -> int:
+        return max(degree(p) for p in self.polys)
+
+    def is_const(self) -> bool:
+        return len(self.polys) == 1 and degree(self.polys[0]) == 0
+
+    def __call__(self, x):
+        """Exact values (numpy, float64), right-continuous."""
+        x = np.asarray(x, np.float64)
+        if self.period is not None:
+            x = x - self.period * np.floor(x / self.period)
+        idx = np.searchsorted(np.asarray(self.breaks), x, side="right")
+        if self.period is None:
+            origins = np.asarray([self.breaks[0] if self.breaks else 0.0] + list(self.breaks))
+        else:
+            idx = idx - 1
+            origins = np.asarray(self.breaks)
+        out = np.zeros_like(x)
+        for k, p in enumerate(self.polys):
+            sel = idx == k
+            out = np.where(sel, npoly.polyval(x - origins[k], p), out)
+        return out
+
+
+def from_segs(segs: list[Seg], period: float | None) -> Pieces:
+    """Pieces from consecutive segments, adjacent equal polynomials merged."""
+    merged: list[Seg] = []
+    for s in segs:
+        if s.hi <= s.lo:
+            continue
+        if merged and pequal(merged[-1].at(s.origin), s.poly):
+            m = merged[-1]
+            merged[-1] = Seg(m.lo, s.hi, m.origin, m.poly)
+        else:
+            merged.append(s)
+    if len(merged) > MAX_PIECES:
+        raise Unsupported(f"more than {MAX_PIECES} pieces")
+    if period is None:
+        breaks = tuple(_round(s.lo) for s in merged[1:])
+        origins = [breaks[0] if breaks else 0.0] + list(breaks)
+    else:
+        breaks = origins = tuple(_round(s.lo) for s in merged)
+    polys = tuple(s.at(o) for s, o in zip(merged, origins))
+    return Pieces(breaks, polys, period)
+
+
+def const_pieces(c: float) -> Pieces:
+    return Pieces((), (clean([c]),))
+
+
+def refine(a: Pieces, cuts: list[float]) -> list[Seg]:
+    """a's segments split at ``cuts`` (inside them)."""
+    out = []
+    for s in a.segs():
+        inner = sorted(c for c in cuts if s.lo < c < s.hi)
+        edges = [s.lo] + inner + [s.hi]
+        out += [Seg(lo, hi, s.origin, s.poly) for lo, hi in zip(edges[:-1], edges[1:])]
+    return out
+
+
+def _origin(lo: float, hi: float) -> float:
+    """The local origin of a piece [lo, hi): its left end, else its right end, else 0."""
+    return lo if math.isfinite(lo) else hi if math.isfinite(hi) else 0.0
+
+
+def combine(a: Pieces, b: Pieces, op: Callable[[Poly, Poly], Poly]) -> Pieces:
+    """Pointwise op of two parts of the same kind (same period)."""
+    cuts_b = list(b.breaks) if b.period is None else list(b.breaks[1:])
+    segs_b = b.segs()
+    segs = []
+    for sa in refine(a, cuts_b):
+        sb = next(s for s in segs_b if s.lo <= sa.lo < s.hi)
+        origin = _origin(sa.lo, sa.hi)
+        segs.append(Seg(sa.lo, sa.hi, origin, op(sa.at(origin), sb.at(origin))))
+    return from_segs(segs, a.period)
+
+
+def psub(a: Poly, b: Poly) -> Poly:
+    return padd(a, pscale(b, -1.0))
+
+
+def repeat(p: Pieces, n: int) -> Pieces:
+    """A periodic part written over n of its periods (period n·T)."""
+    if n == 1:
+        return p
+    segs = [Seg(s.lo + k * p.period, s.hi + k * p.period, s.origin + k * p.period, s.poly)
+            for k in range(n) for s in p.segs()]
+    out = Pieces(tuple(s.lo for s in segs), tuple(s.poly for s in segs), n * p.period)
+    if len(out.polys) > MAX_PIECES:
+        raise Unsupported(f"more than {MAX_PIECES} pieces")
+    return out
+
+
+def common_period(t1: float, t2: float) -> tuple[int, int]:
+    """The smallest n1, n2 with n1·t1 = n2·t2 (relative 1e-9), n ≤ MAX_PERIOD_RATIO."""
+    ratio = Fraction(t2 / t1).limit_denominator(MAX_PERIOD_RATIO)
+    n1, n2 = ratio.numerator, ratio.denominator
+    if n1 == 0 or n1 > MAX_PERIOD_RATIO or abs(n1 * t1 - n2 * t2) > 1e-9 * n1 * t1:
+        raise Unsupported(f"incommensurate periods {t1} and {t2}")
+    return n1, n2
+
+
+def mean(p: Pieces) -> float:
+    return sum(pintegral(s.poly, s.lo - s.origin, s.hi - s.origin) for s in p.segs()) / p.period
+
+
+def rotate(p: Pieces, shift: float) -> Pieces:
+    """The periodic part x ↦ p(x + shift)."""
+    t = p.period
+    shift = shift - t * math.floor(shift / t)
+    segs = []
+    for s in p.segs():
+        for k in (0, 1):  # a piece moved left by shift, wrapped once into [0, t)
+            lo, hi = s.lo - shift + k * t, s.hi - shift + k * t
+            lo, hi = max(lo, 0.0), min(hi, t)
+            if hi > lo:
+                segs.append(Seg(lo, hi, s.origin - shift + k * t, s.poly))
+    segs.sort(key=lambda g: g.lo)
+    return from_segs([Seg(g.lo, g.hi, g.lo, g.at(g.lo)) for g in segs], t)
+
+
+def restrict(p: Pieces, period: float) -> Pieces:
+    """p, known to repeat every ``period``, written over its first ``period``."""
+    segs = [Seg(g.lo, min(g.hi, period), g.origin, g.poly) for g in refine(p, [period])
+            if g.lo < period]
+    return from_segs(segs, _round(period))
+
+
+def shortest_period(p: Pieces) -> Pieces:
+    """p over its shortest period T/k (k ≤ 16)."""
+    for k in range(16, 1, -1):
+        diff = combine(p, rotate(p, p.period / k), psub)
+        if all(pequal(q, (0.0,)) for q in diff.polys):
+            return restrict(p, p.period / k)
+    return p
+
+
+# ---- f = A + P --------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Uni:
+    """f = aper + per (per: periodic, zero mean, or None)."""
+
+    aper: Pieces
+    per: Pieces | None = None
+
+    def __call__(self, x):
+        x = np.asarray(x, np.float64)
+        return self.aper(x) + (self.per(x) if self.per is not None else 0.0)
+
+    @property
+    def trivial(self) -> bool:
+        """Linear: band-limiting changes nothing."""
+        return self.per is None and not self.aper.breaks and self.aper.degree <= 1
+
+    def const_value(self) -> float | None:
+        return self.aper.polys[0][0] if self.per is None and self.aper.is_const() else None
+
+    @property
+    def discrete(self) -> bool:
+        """Piecewise constant with finitely many values: aperiodic with no ramps, or periodic
+        part and a constant (a staircase such as floor is not)."""
+        parts = [self.aper] + ([self.per] if self.per is not None else [])
+        return all(p.degree == 0 for p in parts) and (self.per is None or self.aper.is_const())
+
+
+def normalize(aper: Pieces, per: Pieces | None) -> Uni:
+    """The periodic part over its shortest period with zero mean (its mean moved into A)."""
+    if per is not None:
+        per = shortest_period(per)
+        m = mean(per)
+        if abs(m) > 1e-13:
+            per = combine(per, Pieces((0.0,), ((m,),), per.period), psub)
+            aper = combine(aper, const_pieces(m), padd)
+        if all(pequal(q, (0.0,)) for q in per.polys):
+            per = None
+    return Uni(aper, per)
+
+
+def constant(c: float) -> Uni:
+    return Uni(const_pieces(c))
+
+
+VARIABLE = Uni(Pieces((), ((0.0, 1.0),)))
+
+
+def _per_add(a: Pieces | None, b: Pieces | None) -> Pieces | None:
+    if a is None or b is None:
+        return b if a is None else a
+    n1, n2 = common_period(a.period, b.period)
+    return combine(repeat(a, n1), repeat(b, n2), padd)
+
+
+def _per_scaled(p: Pieces | None, k: float) -> Pieces | None:
+    return None if p is None else Pieces(p.breaks, tuple(pscale(q, k) for q in p.polys), p.period)
+
+
+def add(f: Uni, g: Uni) -> Uni:
+    return normalize(combine(f.aper, g.aper, padd), _per_add(f.per, g.per))
+
+
+def scale(f: Uni, k: float) -> Uni:
+    aper = Pieces(f.aper.breaks, tuple(pscale(q, k) for q in f.aper.polys))
+    return normalize(aper, _per_scaled(f.per, k))
+
+
+def mul(f: Uni, g: Uni) -> Uni:
+    """f·g where it stays in the class: A·A, P·P, and A·P with a constant A."""
+    if (f.per is not None and not g.aper.is_const()) or (g.per is not None and not f.aper.is_const()):
+        raise Unsupported("product of an aperiodic ramp or step and a periodic function")
+    aper = combine(f.aper, g.aper, pmul)
+    per = None
+    if f.per is not None:
+        per = _per_scaled(f.per, g.aper.polys[0][0])
+    if g.per is not None:
+        per = _per_add(per, _per_scaled(g.per, f.aper.polys[0][0]))
+    if f.per is not None and g.per is not None:
+        n1, n2 = common_period(f.per.period, g.per.period)
+        per = _per_add(per, combine(repeat(f.per, n1), repeat(g.per, n2), pmul))
+    return normalize(aper, per)
+
+
+# ---- composition with an outer piecewise function ----------------------------------------------
+
+@dataclass(frozen=True)
+class Outer:
+    """An outer function φ(y): its pieces (aperiodic, or periodic of ``pieces.period``) for
+    non-constant inner pieces, and ``point`` for the exact value at a constant (a constant
+    inner piece may sit exactly on a breakpoint: step(1, mod(floor(s), 2)))."""
+
+    name: str
+    pieces: Pieces
+    point: Callable[[float], float]
+
+
+def snap(v: float, points) -> float:
+    """v moved onto the nearest of ``points`` within SNAP (float noise of compile-time math)."""
+    for b in points:
+        if abs(v - b) <= SNAP * max(1.0, abs(b)):
+            return b
+    return v
+
+
+def _outer_breaks(phi: Outer, lo: float, hi: float) -> list[float]:
+    """φ's breakpoints within [lo, hi] (all of them for aperiodic φ)."""
+    p = phi.pieces
+    if p.period is None:
+        return list(p.breaks)
+    k0, k1 = math.floor(lo / p.period) - 1, math.ceil(hi / p.period) + 1
+    if k1 - k0 > 4 * MAX_PIECES:
+        raise Unsupported("too many crossings")
+    return [b + k * p.period for k in range(k0, k1 + 1) for b in p.breaks]
+
+
+def _outer_at(phi: Outer, y: float) -> tuple[float, Poly]:
+    """(origin, polynomial in y − origin) of φ's piece containing y."""
+    p = phi.pieces
+    shift = 0.0 if p.period is None else p.period * math.floor(y / p.period)
+    seg = next(s for s in p.segs() if s.lo <= y - shift < s.hi)
+    return seg.origin + shift, seg.poly
+
+
+def _inside(a: float, b: float) -> float:
+    """A point inside the local interval (a, b), which may be infinite."""
+    if math.isfinite(a) and math.isfinite(b):
+        return (a + b) / 2
+    if math.isfinite(b):
+        return b - 1.0 - abs(b)
+    return a + 1.0 + abs(a) if math.isfinite(a) else 0.0
+
+
+def _compose_seg(s: Seg, phi: Outer) -> list[Seg]:
+    """φ on one inner piece: split where it crosses φ's breakpoints, compose the polynomials."""
+    inner = s.poly
+    tlo, thi = s.lo - s.origin, s.hi - s.origin
+    if degree(inner) == 0:
+        value = snap(inner[0], _outer_breaks(phi, inner[0], inner[0]))
+        return [Seg(s.lo, s.hi, s.origin, clean([phi.point(value)]))]
+    if phi.pieces.period is None:
+        levels = _outer_breaks(phi, -INF, INF)
+    else:
+        ylo, yhi = prange(inner, tlo, thi)
+        levels = [b for b in _outer_breaks(phi, ylo, yhi) if ylo <= b <= yhi]
+    cuts = sorted({r for b in levels for r in roots_in(padd(inner, (-b,)), tlo, thi)})
+    if len(cuts) > 4 * MAX_PIECES:
+        raise Unsupported("too many crossings")
+    edges = [tlo] + cuts + [thi]
+    out = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        origin_y, outer = _outer_at(phi, float(peval(inner, _inside(a, b))))
+        origin = s.origin + _origin(a, b)
+        local = padd(pshift(inner, origin - s.origin), (-origin_y,))
+        out.append(Seg(s.origin + a, s.origin + b, origin, pcompose(outer, local)))
+    return out
+
+
+def _trend_period(slope: float, per: Pieces | None, outer_period: float) -> float:
+    """The period of φ(a·x + P(x)) for φ of ``outer_period``: n·T_P with a·n·T_P/Q integral."""
+    if per is None:
+        return outer_period / abs(slope)
+    for n in range(1, MAX_PERIOD_RATIO + 1):
+        k = slope * n * per.period / outer_period
+        if round(k) != 0 and abs(k - round(k)) <= 1e-9 * max(1.0, abs(k)):
+            return n * per.period
+    raise Unsupported("trend and period incommensurate")
+
+
+def compose(phi: Outer, f: Uni) -> Uni:
+    """φ(f(x)) as a Uni, or Unsupported."""
+    periodic_outer = phi.pieces.period is not None
+    ramp = not f.aper.breaks and f.aper.degree == 1
+    if periodic_outer and ramp:  # fract(a·x + b + P(x)): periodic
+        period = _trend_period(f.aper.polys[0][1], f.per, phi.pieces.period)
+        lin = f.aper.polys[0]
+        if f.per is None:
+            base = [Seg(0.0, period, 0.0, lin)]
+        else:
+            base = [Seg(g.lo, g.hi, g.origin, padd(g.poly, pshift(lin, g.origin)))
+                    for g in repeat(f.per, round(period / f.per.period)).segs()]
+        segs = [x for g in base for x in _compose_seg(g, phi)]
+        return normalize(const_pieces(0.0), from_segs(segs, _round(period)))
+    if f.per is None:  # aperiodic: finitely many roots (a periodic φ needs bounded tails)
+        segs = [x for g in f.aper.segs() for x in _compose_seg(g, phi)]
+        return normalize(from_segs(segs, None), None)
+    if f.aper.is_const():
+        c = f.aper.polys[0][0]
+        base = [Seg(g.lo, g.hi, g.origin, padd(g.poly, (c,))) for g in f.per.segs()]
+        segs = [x for g in base for x in _compose_seg(g, phi)]
+        return normalize(const_pieces(0.0), from_segs(segs, f.per.period))
+    raise Unsupported(f"{phi.name} of a sum of an aperiodic and a periodic function")

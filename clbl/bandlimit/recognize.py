@@ -1,0 +1,266 @@
+"""The recognition pass: forms of the canonical IR's nodes (clbl.bandlimit.forms), maximal
+piecewise subprograms wrapped in :class:`clbl.ir.nodes.Piecewise` candidates, and the exact
+blur a wrapped node is replaced by.
+
+One table maps each IR operation to its rule on forms (``RULES``, keyed by builtin or
+operator name); a node without a rule, or whose rule leaves the class, is an atom.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Callable
+
+from clbl.bandlimit import forms as F
+from clbl.bandlimit import piecewise as pw
+from clbl.bandlimit import pwblur
+from clbl.ir import build as B
+from clbl.ir import nodes as N
+from clbl.ir.canonical import Keys
+from clbl.ir.mapper import walk
+
+
+def _const(f: F.Form) -> float:
+    v = f.const_value()
+    if v is None:
+        raise pw.Unsupported("needs a constant")
+    return v
+
+
+def _divide(a, b):
+    c = _const(b)
+    if c == 0.0:
+        raise pw.Unsupported("division by zero")
+    return F.scale(a, 1.0 / c)
+
+
+def _max(a, b):  # max(a, b) = b + max(a − b, 0)
+    return F.add(b, F.apply(F.RAMP, F.sub(a, b)))
+
+
+def _min(a, b):  # min(a, b) = a − max(a − b, 0)
+    return F.sub(a, F.apply(F.RAMP, F.sub(a, b)))
+
+
+def _clamp(x, lo, hi):
+    lo_v, hi_v = lo.const_value(), hi.const_value()
+    if lo_v is not None and hi_v is not None and lo_v <= hi_v:
+        return F.apply(F.clamp_outer(lo_v, hi_v), x)
+    return _min(_max(x, lo), hi)
+
+
+def _smoothstep(e0, e1, x):
+    a, b = _const(e0), _const(e1)
+    if a == b:
+        raise pw.Unsupported("smoothstep with equal edges")
+    t = F.apply(F.clamp_outer(0.0, 1.0), F.scale(F.add(x, F.constant(-a)), 1.0 / (b - a)))
+    return F.mul(F.mul(t, t), F.add(F.constant(3.0), F.scale(t, -2.0)))
+
+
+def _select(c, a, b):  # b + (a − b)·[c]
+    return F.add(b, F.mul(F.sub(a, b), c))
+
+
+# node kind (operator or builtin) -> rule on the forms of its arguments
+RULES: dict[str, Callable[..., F.Form]] = {
+    "add": F.add, "sub": F.sub, "neg": lambda a: F.scale(a, -1.0), "mul": F.mul, "div": _divide,
+    "gt": lambda g, z: F.apply(F.STEP_GT, F.sub(g, z)),
+    "ge": lambda g, z: F.apply(F.STEP_GE, F.sub(g, z)),
+    "lt": lambda a, b: F.apply(F.STEP_GT, F.sub(b, a)),
+    "le": lambda a, b: F.apply(F.STEP_GE, F.sub(b, a)),
+    "eq": lambda a, b: F.apply(F.IS_ZERO, F.sub(a, b)),
+    "ne": lambda a, b: F.sub(F.constant(1.0), F.apply(F.IS_ZERO, F.sub(a, b))),
+    "and": F.mul, "or": lambda a, b: F.sub(F.add(a, b), F.mul(a, b)),
+    "not": lambda a: F.sub(F.constant(1.0), a),
+    "abs": lambda x: F.apply(F.ABS, x), "sign": lambda x: F.apply(F.SIGN, x),
+    "fract": lambda x: F.apply(F.FRACT, x), "floor": F.floor,
+    "ceil": lambda x: F.scale(F.floor(F.scale(x, -1.0)), -1.0),
+    "mod": lambda x, c: F.mod(x, _const(c)) if _const(c) != 0.0 else _divide(x, c),
+    "min": _min, "max": _max, "clamp": _clamp,
+    "saturate": lambda x: F.apply(F.clamp_outer(0.0, 1.0), x),
+    "smoothstep": _smoothstep,
+    "mix": lambda a, b, t: F.add(a, F.mul(F.sub(b, a), t)),
+    "select": _select,
+}
+
+
+@dataclass
+class _Info:
+    form: F.Form | None  # None: not a number the algebra handles (an opaque bool, an int...)
+    derived: bool  # computed by a rule from its children's forms (constants too)
+
+
+class Forms:
+    """Forms of every node of a DAG, atoms numbered in a fixed order (structural keys)."""
+
+    def __init__(self, root: N.Expr):
+        self.keys = Keys()
+        self.atoms: dict[str, int] = {}
+        self.atom_nodes: list[N.Expr] = []
+        self.info: dict[int, _Info] = {}
+        for e in walk(root):
+            self.info[id(e)] = self._info(e)
+
+    def _atom(self, e: N.Expr) -> _Info:
+        if e.ty != "float":
+            return _Info(None, False)
+        key = self.keys(e)
+        if key not in self.atoms:
+            self.atoms[key] = len(self.atom_nodes)
+            self.atom_nodes.append(e)
+        return _Info(F.make_form([(1.0, ((self.atoms[key], pw.VARIABLE),))]), False)
+
+    def _info(self, e: N.Expr) -> _Info:
+        if isinstance(e, N.Const):
+            if e.ty in ("float", "bool"):
+                return _Info(F.constant(float(e.value)), True)
+            return _Info(None, False)
+        kind = e.op if isinstance(e, N.Op) else e.fn if isinstance(e, N.Call) else (
+            "select" if isinstance(e, N.Select) else None)
+        if isinstance(e, N.Construct) and e.ty == "float" and e.args[0].ty == "bool":
+            kind = "bool"
+        rule = RULES.get(kind) if kind != "bool" else (lambda x: x)
+        if rule is None or e.ty not in ("float", "bool"):
+            return self._atom(e)
+        args = e.args if not isinstance(e, N.Select) else (e.cond, e.then, e.otherwise)
+        forms = [self.info[id(a)].form for a in args]
+        if any(f is None for f in forms):
+            return self._atom(e)
+        try:
+            return _Info(rule(*forms), True)
+        except pw.Unsupported:
+            return self._atom(e)
+
+
+def covered_sites(node: N.Expr, info: Forms) -> tuple[int, ...]:
+    """Candidate sites inside a recognized node's derived region (not inside its atoms)."""
+    sites, stack, seen = set(), [node], set()
+    while stack:
+        e = stack.pop()
+        if id(e) in seen:
+            continue
+        seen.add(id(e))
+        if info.info[id(e)].derived:
+            if getattr(e, "site", None) is not None:
+                sites.add(e.site)
+            stack.extend(e.children())
+    return tuple(sorted(sites))
+
+
+def _maximal(root: N.Expr, info: Forms) -> list[N.Expr]:
+    """Derived, non-linear float nodes that are the output or feed a node the algebra does
+    not absorb."""
+    feeds_opaque = {id(root)}
+    for e in walk(root):
+        if not info.info[id(e)].derived:
+            feeds_opaque.update(id(c) for c in e.children())
+    out = []
+    for e in walk(root):
+        i = info.info[id(e)]
+        if (e.ty == "float" and i.derived and i.form is not None and not i.form.trivial
+                and id(e) in feeds_opaque):
+            out.append(e)
+    return out
+
+
+def recognize(root: N.Expr, first_site: int) -> tuple[N.Expr, dict[int, tuple[int, ...]]]:
+    """``root`` with its maximal piecewise subprograms wrapped; also new site → the source
+    sites it covers (ids from ``first_site`` on, in source order of the covered sites; the
+    copies of one subprogram made by loops and helper calls share one site)."""
+    info = Forms(root)
+    chosen = {}
+    for e in _maximal(root, info):
+        covered = covered_sites(e, info)
+        if covered:
+            chosen[id(e)] = covered
+    groups = sorted(set(chosen.values()), key=lambda c: (c[0], c))
+    site_of = {c: first_site + k for k, c in enumerate(groups)}
+    return _Wrap(info, chosen, site_of).run(root), {v: k for k, v in site_of.items()}
+
+
+class _Wrap:
+    """Rebuilds the DAG: a parent the algebra absorbs keeps a maximal child as it is (its own
+    wrapper holds it), any other parent gets the child's Piecewise."""
+
+    def __init__(self, info: Forms, chosen, site_of):
+        self.info, self.chosen, self.site_of = info, chosen, site_of
+        self.inner: dict[int, N.Expr] = {}
+        self.outer: dict[int, N.Expr] = {}
+
+    def run(self, root):
+        for e in walk(root):
+            derived = self.info.info[id(e)].derived
+            kids = [self.inner[id(c)] if derived else self.outer[id(c)] for c in e.children()]
+            rebuilt = _replace_children(e, kids)
+            self.inner[id(e)] = rebuilt
+            self.outer[id(e)] = self._wrap(e, rebuilt) if id(e) in self.chosen else rebuilt
+        return self.outer[id(root)]
+
+    def _wrap(self, e, body):
+        form = self.info.info[id(e)].form
+        used = form.atoms
+        renumber = {a: k for k, a in enumerate(used)}
+        local = F.Form(tuple((c, tuple((renumber[a], u) for a, u in fs)) for c, fs in form.terms))
+        atoms = tuple(self.inner[id(self.info.atom_nodes[a])] for a in used)
+        return N.Piecewise(body, atoms, local, "float", self.site_of[self.chosen[id(e)]])
+
+
+def _replace_children(e: N.Expr, kids: list) -> N.Expr:
+    old = e.children()
+    if all(a is b for a, b in zip(old, kids)):
+        return e
+    if isinstance(e, N.Select):
+        return dataclasses.replace(e, cond=kids[0], then=kids[1], otherwise=kids[2])
+    if isinstance(e, N.Swizzle):
+        return dataclasses.replace(e, base=kids[0])
+    if isinstance(e, N.Piecewise):
+        return dataclasses.replace(e, atoms=tuple(kids[:-1]), body=kids[-1])
+    return dataclasses.replace(e, args=tuple(kids))
+
+
+# ---- the band-limited form ----------------------------------------------------------------------
+
+def emit(form: F.Form, atoms, widths, kernel: str) -> N.Expr:
+    """Σ coef · Π blur(U)(atom, w_atom): the exact blur of each factor (separable)."""
+    ops = pwblur.IROps()
+    cache: dict = {}
+
+    def factor(a, u):
+        key = (a, u)
+        if key not in cache:
+            cache[key] = pwblur.blur(u, atoms[a], widths[a], kernel, ops)
+        return cache[key]
+
+    total = None
+    for c, fs in form.terms:
+        term = B.f(c)
+        for a, u in fs:
+            term = B.mul(term, factor(a, u))
+        total = term if total is None else B.add(total, term)
+    return total if total is not None else B.ZERO
+
+
+def evaluate(form: F.Form, atom_values) -> "object":
+    """The form's exact value (numpy float64) at the atoms' values (tests' reference)."""
+    import numpy as np
+
+    total = 0.0
+    for c, fs in form.terms:
+        term = np.float64(c)
+        for a, u in fs:
+            term = term * u(np.asarray(atom_values[a], np.float64))
+        total = total + term
+    return total
+
+
+def blur_reference(form: F.Form, atom_values, widths, kernel: str):
+    """The exact separable blur in float64 numpy (tests' reference for :func:`emit`)."""
+    total = 0.0
+    for c, fs in form.terms:
+        term = c
+        for a, u in fs:
+            term = term * pwblur.blur(u, atom_values[a], widths[a], kernel)
+        total = total + term
+    return total
+

@@ -1,0 +1,118 @@
+"""Canonical forms (clbl/ir/canonical.py): each rule's normal form, candidate sites kept at the
+user's source, and the rewritten program computing what the shader computes.
+
+Two spellings are compared with their site numbers erased (sites number source positions,
+which differ between spellings by construction)."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+import pytest
+
+from clbl.ir import nodes as N
+from clbl.ir.canonical import REWRITTEN, canonicalize
+from clbl.ir.elaborate import elaborate
+from clbl.ir.evaluate import evaluate_ir
+from clbl.ir.mapper import IdentityMapper, walk
+from clbl.shader import from_source
+
+
+class _NoSites(IdentityMapper):
+    def _dispatch(self, expr):
+        out = super()._dispatch(expr)
+        if getattr(out, "site", None) is not None:
+            out = dataclasses.replace(out, site=None)
+            self._memo[id(expr)] = out
+        return out
+
+
+def canon(body: str, ret: str = "float") -> N.Expr:
+    shader = from_source(f"{ret} shade(vec2 uv) {{ {body} }}")
+    return _NoSites()(canonicalize(elaborate(shader.checked)))
+
+
+SAME = {  # rule: spellings whose canonical IR is one
+    "comparison as a difference": ["return fract(uv.s) < 0.5 ? 1.0 : 0.0;",
+                                   "return 0.5 > fract(uv.s) ? 1.0 : 0.0;",
+                                   "return 2.0 * fract(uv.s) < 1.0 ? 1.0 : 0.0;",
+                                   "return !(fract(uv.s) >= 0.5) ? 1.0 : 0.0;",
+                                   "if (fract(uv.s) >= 0.5) return 0.0; return 1.0;",
+                                   "return float(fract(uv.s) < 0.5);",
+                                   "return 1.0 - step(0.5, fract(uv.s));"],
+    "step as a select": ["return step(fract(uv.s), 0.5);",
+                         "return fract(uv.s) <= 0.5 ? 1.0 : 0.0;",
+                         "return 1.0 - (fract(uv.s) > 0.5 ? 1.0 : 0.0);"],
+    "1 - step": ["return 1.0 - step(uv.s, uv.t);", "return uv.s > uv.t ? 1.0 : 0.0;"],
+    "conditions as nested selects": [
+        "return fract(uv.s) < 0.5 && fract(uv.t) < 0.5 ? 1.0 : 0.0;",
+        "if (fract(uv.s) < 0.5) { if (fract(uv.t) < 0.5) return 1.0; } return 0.0;"],
+    "square": ["return pow(fract(uv.s) - 0.5, 2.0);",
+               "float d = fract(uv.s) - 0.5; return d * d;"],
+    "abs": ["return max(uv.s, -uv.s);", "return max(-1.0 * uv.s, uv.s);", "return abs(uv.s);"],
+    "negation": ["return -(-uv.s) + (0.0 - uv.t);", "return uv.s - uv.t;"],
+    "saturate": ["return clamp(uv.s, 0.0, 1.0);", "return saturate(uv.s);"],
+    "vectors scalarized": ["vec2 q = step(0.5, fract(uv * 0.5)); return q.x + q.y;",
+                           "return step(0.5, fract(uv.x * 0.5)) + step(0.5, fract(uv.y * 0.5));"],
+}
+
+
+@pytest.mark.parametrize("rule", SAME)
+def test_spellings_reach_one_canonical_ir(rule):
+    roots = [canon(body) for body in SAME[rule]]
+    for body, root in zip(SAME[rule][1:], roots[1:]):
+        assert root == roots[0], (rule, body)
+
+
+def test_rewritten_builtins_never_survive():
+    root = canon("return step(uv.s, uv.t) + step(0.3, fract(uv.s)) * step(uv.t, 0.2);")
+    assert not {e.fn for e in walk(root) if isinstance(e, N.Call)} & REWRITTEN
+
+
+def test_exact_values_are_kept_where_they_matter():
+    # sign(0) = 0 and mod's value on constant pieces matter on whole intervals: not rewritten
+    root = canon("return sign(mod(floor(uv.s), 2.0)) + mod(floor(uv.t), 3.0);")
+    assert {"sign", "mod"} <= {e.fn for e in walk(root) if isinstance(e, N.Call)}
+
+
+def test_sites_stay_at_the_source():
+    shader = from_source("float shade(vec2 uv) {\n  float a = pow(uv.s, 2.0);\n"
+                         "  return max(a, -a) + (uv.t > 0.5 ? 1.0 : 0.0);\n}")
+    sites = {s.id: s for s in shader.candidates}
+    kinds = {sites[i].builtin: sites[i].span.line for i in sites}
+    assert kinds["pow"] == 2 and kinds["max"] == 3 and kinds["cmp"] == 3
+    rewritten = {e.site: e for e in walk(shader.root) if getattr(e, "site", None) is not None}
+    pow_site = next(i for i, s in sites.items() if s.builtin == "pow")
+    square = rewritten[pow_site]  # pow(x, 2) is the square candidate x·x at the pow's site
+    assert isinstance(square, N.Op) and square.op == "mul" and square.args[0] is square.args[1]
+
+
+CORPUS = [
+    "return fract(uv.s) < 0.5 ? sin(uv.t) : cos(uv.t);",
+    "vec2 p = uv * 3.0; if (length(p) < 1.0 || p.x > p.y) return p.x; return -p.y;",
+    "float x = 0.0; for (int i = 0; i < 4; i++) { x += step(0.25 * float(i), fract(uv.s)); }"
+    " return x;",
+    "bool a = fract(uv.s) < 0.5; bool b = fract(uv.t) < 0.5; return a != b ? 1.0 : 0.0;",
+    "return pow(abs(uv.s), 3.0) + min(uv.t, -uv.t) + clamp(uv.s, 0.0, 1.0);",
+    "return 1.0 - step(uv.s, 0.3) * 2.0 + float(uv.t >= uv.s);",
+]
+
+
+@pytest.mark.parametrize("body", CORPUS)
+def test_canonical_ir_computes_the_shader(body):
+    shader = from_source(f"float shade(vec2 uv) {{ {body} }}")
+    rng = np.random.default_rng(2)
+    uv = rng.uniform(-4, 4, (4096, 2)).astype(np.float32)
+    original = evaluate_ir(elaborate(shader.checked), {"uv": uv})
+    canonical = evaluate_ir(canonicalize(elaborate(shader.checked)), {"uv": uv})
+    np.testing.assert_allclose(canonical, original, atol=1e-5, rtol=1e-5)
+
+
+def test_nested_exclusive_ors_stay_polynomial():
+    terms = " != ".join(f"(fract(uv.s * {k}.0) < 0.5)" for k in range(1, 13))
+    start = time.perf_counter()
+    root = canon(f"return ({terms}) ? 1.0 : 0.0;")
+    assert time.perf_counter() - start < 10
+    assert len(walk(root)) < 5000
