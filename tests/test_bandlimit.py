@@ -19,7 +19,7 @@ import pytest
 from clbl import builtins as bi
 from clbl.bandlimit.primitives import KERNELS
 from clbl.bandlimit.rules import RULES, Options
-from clbl.bandlimit.transform import bandlimit, candidates
+from clbl.bandlimit.transform import bandlimit, candidates, live_sites
 from clbl.bandlimit.widths import Dataflow
 from clbl.codegen.opencl import shade_function
 from clbl.ir import nodes as N
@@ -248,3 +248,13 @@ def test_deep_shared_dag_stays_linear(widths):
     # each 32 more levels add the same amount of code (a fixed part aside)
     assert 0.8 < (sizes[2] - sizes[1]) / (sizes[1] - sizes[0]) < 1.25, sizes
     assert seconds[2] < 15, seconds
+
+
+def test_sites_inside_a_replaced_piecewise_subprogram_are_subsumed():
+    # checker's floors (0-3) lie inside the piecewise subprogram 4: with it replaced they do
+    # nothing, and the band-limited shader is the same without them
+    shader = load("shaders/checker.glsl")
+    assert candidates(shader.root)[4] == "piecewise"
+    assert live_sites(shader.root, [0, 2, 4]) == [4]
+    assert live_sites(shader.root, [0, 2]) == [0, 2]
+    assert bandlimit(shader.root, [0, 2, 4]).root == bandlimit(shader.root, [4]).root

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from clbl.bandlimit.transform import bandlimit, specialize
+from clbl.bandlimit.transform import bandlimit, live_sites, specialize
 from clbl.codegen.opencl import shade_function
 from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import FitResult, fit_widths
@@ -247,8 +247,10 @@ class _Search:
     # ---- the result
 
     def _chosen(self) -> list[int]:
+        """The genome's replaced sites that show in the shader (a site inside a chosen
+        piecewise subprogram is subsumed by it: its bit does nothing)."""
         genome = self.fit[1]
-        return [s for s, b in zip(self.ev.sw.sites, genome) if b]
+        return live_sites(self.shader.root, [s for s, b in zip(self.ev.sw.sites, genome) if b])
 
     def _result(self) -> SearchResult:
         ev, state = self.ev, self.state
@@ -282,10 +284,10 @@ class _Search:
 
 
 def _free(ev: PopulationEvaluator, genome, root) -> np.ndarray:
-    """Indices of the coefficients that matter for ``genome`` (its replaced nodes)."""
+    """Indices of the coefficients that matter for ``genome``: those of its replaced nodes
+    that show in the shader (not those subsumed by a replaced piecewise subprogram)."""
     idx = []
-    for site, bit in zip(ev.sw.sites, genome):
-        if bit:
-            base = ev.sw.slots[site]
-            idx += range(base, base + ev.sw.sizes[site])
+    for site in live_sites(root, [s for s, bit in zip(ev.sw.sites, genome) if bit]):
+        base = ev.sw.slots[site]
+        idx += range(base, base + ev.sw.sizes[site])
     return np.array(idx, dtype=int)
