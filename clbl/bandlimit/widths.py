@@ -83,8 +83,10 @@ class Dataflow(Mapper):
 
     def map_Swizzle(self, e):
         w = self(e.base)
-        return w if B.is_zero(w) else B.component(w, e.indices[0]) if len(
-            e.indices) == 1 else N.Swizzle(w, e.indices, e.ty)
+        if B.is_zero(w) or T.size(w.ty) == 1:  # a scalar width is every component's
+            return w if len(e.indices) == 1 or B.is_zero(w) else N.Construct(e.ty, (w,))
+        return B.component(w, e.indices[0]) if len(e.indices) == 1 else N.Swizzle(
+            w, e.indices, e.ty)
 
     def map_Construct(self, e):
         parts = [self(a) for a in e.args]
