@@ -1,6 +1,7 @@
-"""Fuzz the shader front end (parse + type check + elaborate).
+"""Fuzz the shader front end (parse + type check + elaborate), and the whole pipeline.
 
     python bench/fuzz.py [--cases N] [--seed S] [--json PATH]
+    python bench/fuzz.py --pipeline N [--workers W] [--seed S]   # bandlimit, search, export
 
 Feeds ``clbl.shader.from_source`` the three kinds of generated input of
 :mod:`clbl.testing.fuzz`, in turn, drawn with a seeded :class:`random.Random`
@@ -16,7 +17,13 @@ Feeds ``clbl.shader.from_source`` the three kinds of generated input of
   operators, builtins, loops, swizzles and extreme literals) that reach the
   type checker and the elaborator.
 
-Every outcome is counted: accepted, :class:`ShaderError` by kind, and any
+``--pipeline N`` instead takes N generated programs that pass the front end through
+band-limiting, ``search --preset quick`` at 32x32 and the validated GLSL export
+(:mod:`clbl.testing.pipeline`) in W worker processes; any exception there is a bug.  It prints
+the outcome per stage, the first failures with their traceback, writes
+``out/bench/fuzz_pipeline.json`` and exits 1 when any case failed.
+
+Every outcome of the front-end fuzz is counted: accepted, :class:`ShaderError` by kind, and any
 other exception (a front-end bug: the contract is ShaderError only).  A case
 running longer than ``--case-timeout`` seconds is counted as a ``timeout``
 failure.  ShaderErrors that are not properly located (no span, a span outside
@@ -172,6 +179,80 @@ def json_report(r: dict, totals: collections.Counter, cases: int, seed: int) -> 
     }
 
 
+def _pipeline_case(args):
+    """One pipeline case in a worker, under an alarm (a hang is a failure too)."""
+    from clbl.testing.pipeline import Outcome, run_pipeline
+
+    source, timeout_s = args
+    signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_REAL, timeout_s)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return run_pipeline(source)
+    except CaseTimeout:
+        return Outcome(source, failed_stage="timeout", error=f"over {timeout_s:.0f} s")
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+
+
+def fuzz_pipeline(cases: int, seed: int, workers: int, timeout_s: float) -> dict:
+    """Run ``cases`` valid generated shaders through the pipeline; tallies and failures."""
+    import multiprocessing
+
+    from clbl.testing.pipeline import STAGES, valid_shaders
+
+    gen = valid_shaders(seed)
+    sources, tries = [], 0
+    for tries, src in gen:
+        sources.append(src)
+        if len(sources) == cases:
+            break
+    t0 = time.perf_counter()
+    r = {"cases": cases, "generated": tries, "failed": collections.Counter(), "failures": [],
+         "seconds": collections.defaultdict(float), "with_piecewise": 0, "candidates": 0,
+         "nonfinite_cases": 0}
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(workers, maxtasksperchild=50) as pool:
+        for k, out in enumerate(pool.imap_unordered(_pipeline_case,
+                                                    [(s, timeout_s) for s in sources])):
+            for stage, sec in out.seconds.items():
+                r["seconds"][stage] += sec
+            r["candidates"] += out.candidates
+            r["with_piecewise"] += out.piecewise > 0
+            r["nonfinite_cases"] += out.nonfinite_pixels > 0
+            if out.failed_stage:
+                r["failed"][out.failed_stage] += 1
+                r["failures"].append({"stage": out.failed_stage, "error": out.error,
+                                      "source": out.source[:2000],
+                                      "traceback": out.traceback})
+            if (k + 1) % 50 == 0:
+                print(f"  {k + 1}/{cases} cases, {sum(r['failed'].values())} failed, "
+                      f"{time.perf_counter() - t0:.0f} s", flush=True)
+    r["elapsed"] = time.perf_counter() - t0
+    r["stages"] = list(STAGES)
+    return r
+
+
+def print_pipeline(r: dict, show: int) -> None:
+    from bench._table import table
+
+    n = r["cases"]
+    print(f"clbl pipeline fuzz: {n} valid shaders (from {r['generated']} generated), "
+          f"{r['elapsed']:.0f} s; {r['with_piecewise']} with a piecewise candidate, "
+          f"{r['candidates'] / max(n, 1):.1f} candidates on average, "
+          f"{r['nonfinite_cases']} with NaN/Inf pixels")
+    rows = [[stage, n - sum(r["failed"][s] for s in r["stages"][:i]) - r["failed"][stage],
+             r["failed"][stage], f"{r['seconds'][stage] / max(n, 1):.2f}"]
+            for i, stage in enumerate(r["stages"])]
+    rows.append(["timeout", "", r["failed"]["timeout"], ""])
+    print(table(["stage", "passed", "failed (exception)", "s/case"],
+                [[str(c) for c in row] for row in rows]))
+    for f in r["failures"][:show]:
+        print(f"\n--- {f['stage']}: {f['error'][:300]}\nsource:\n{f['source'][:800]}")
+        print("\n".join(f["traceback"].rstrip().split("\n")[-12:]))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--cases", type=int, default=10000)
@@ -180,8 +261,19 @@ def main(argv=None) -> int:
     ap.add_argument("--case-timeout", type=float, default=10.0,
                     help="seconds before a case counts as a timeout failure (0: none)")
     ap.add_argument("--show", type=int, default=5, help="failures to print in full")
+    ap.add_argument("--pipeline", type=int, metavar="N",
+                    help="fuzz the whole pipeline on N valid generated shaders instead")
+    ap.add_argument("--workers", type=int, default=2, help="processes for --pipeline")
     args = ap.parse_args(argv)
 
+    if args.pipeline:
+        r = fuzz_pipeline(args.pipeline, args.seed, args.workers, args.case_timeout * 30)
+        print_pipeline(r, args.show)
+        path = Path(args.json).with_name("fuzz_pipeline.json")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps({k: v for k, v in r.items()}, indent=2, default=str))
+        print(f"wrote {path}")
+        return 1 if r["failures"] else 0
     r = fuzz(args.cases, args.seed, args.case_timeout)
     totals = print_table(r, args.cases, args.seed, args.show)
     path = Path(args.json)

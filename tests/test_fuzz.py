@@ -95,3 +95,15 @@ NESTINGS = {
 @pytest.mark.parametrize("shape", sorted(NESTINGS))
 def test_deep_nesting_raises_only_shader_errors(shape, depth):
     front_end("float shade(vec2 uv)\n{\n    " + NESTINGS[shape](depth) + "\n}\n")
+
+
+def test_generated_valid_shaders_go_through_the_whole_pipeline():
+    # bench/fuzz.py --pipeline runs thousands; a few here keep every stage exercised
+    from clbl.testing.pipeline import run_pipeline, valid_shaders
+
+    gen = valid_shaders(seed=11)
+    for _ in range(3):
+        _, source = next(gen)
+        out = run_pipeline(source, size=16, spp_truth=64)
+        assert out.failed_stage is None, f"{out.failed_stage}: {out.error}\n{out.traceback}"
+        assert set(out.seconds) == {"load", "bandlimit", "search", "export"}
