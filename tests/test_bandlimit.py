@@ -258,3 +258,24 @@ def test_sites_inside_a_replaced_piecewise_subprogram_are_subsumed():
     assert live_sites(shader.root, [0, 2, 4]) == [4]
     assert live_sites(shader.root, [0, 2]) == [0, 2]
     assert bandlimit(shader.root, [0, 2, 4]).root == bandlimit(shader.root, [4]).root
+
+
+ATOMIZED = {  # spellings of one univariate function of a sum of two noises (no single atom)
+    "smoothstep": ["return smoothstep(0.2, 0.6, n);",
+                   "float t = clamp((n - 0.2) / 0.4, 0.0, 1.0); return t * t * (3.0 - 2.0 * t);"],
+    "saturate": ["return saturate(n);", "return min(max(n, 0.0), 1.0);",
+                 "return n < 0.0 ? 0.0 : n > 1.0 ? 1.0 : n;"],
+}
+
+
+@pytest.mark.parametrize("name", ATOMIZED)
+def test_a_function_of_a_sum_of_atoms_takes_the_sum_as_its_atom(name):
+    noise = "float n = 0.5 + 0.5 * pnoise(uv * 3.0) + 0.25 * pnoise(uv * 7.0);"
+    roots = [bandlimit(from_source(f"float shade(vec2 uv) {{ {noise} {body} }}").root, "all",
+                       "tent").root for body in ATOMIZED[name]]
+    rng = np.random.default_rng(4)
+    inputs = {"uv": rng.uniform(-3, 3, (2048, 2)).astype(np.float32),
+              "sigma": rng.uniform(0, 0.3, (2048, 2)).astype(np.float32) ** 2}
+    want = evaluate_ir(roots[0], inputs)
+    for root in roots[1:]:
+        np.testing.assert_allclose(evaluate_ir(root, inputs), want, atol=2e-6)

@@ -89,18 +89,81 @@ RULES: dict[str, Callable[..., F.Form]] = {
 class _Info:
     form: F.Form | None  # None: not a number the algebra handles (an opaque bool, an int...)
     derived: bool  # computed by a rule from its children's forms (constants too)
+    atomized: tuple[int, ...] = ()  # children the rule took as atoms (see Forms._info)
+
+
+def _unary_position(forms) -> int | None:
+    """The one argument a rule is a univariate function of, the others constant (or None)."""
+    live = [k for k, f in enumerate(forms) if f.const_value() is None]
+    return live[0] if len(live) == 1 else None
+
+
+def linear_part(f: F.Form) -> tuple[dict[int, float], float] | None:
+    """(coefficient of each atom, constant) of a form linear in its atoms, else None."""
+    vector, constant = {}, 0.0
+    for c, fs in f.terms:
+        if not fs:
+            constant += c
+            continue
+        if len(fs) > 1:
+            return None
+        atom, u = fs[0]
+        if u.per is not None or u.aper.breaks or u.aper.degree > 1:
+            return None
+        p = u.aper.polys[0]  # in x itself (no breakpoints: origin 0)
+        constant += c * p[0]
+        vector[atom] = vector.get(atom, 0.0) + c * (p[1] if len(p) > 1 else 0.0)
+    return {a: v for a, v in vector.items() if v != 0.0}, constant
+
+
+def _direction(vector: dict[int, float]) -> tuple[tuple, float]:
+    """(key of the line through ``vector``, its first coefficient): proportional linear
+    combinations of the same atoms share the key."""
+    first = vector[min(vector)]
+    return tuple((a, pw._round(v / first)) for a, v in sorted(vector.items())), first
 
 
 class Forms:
-    """Forms of every node of a DAG, atoms numbered in a fixed order (structural keys)."""
+    """Forms of every node of a DAG, atoms numbered in a fixed order (structural keys).
+
+    A node taken as an atom because its form is linear in several atoms (a sum of noises,
+    1 − length(p)) is registered by its direction: a proportional combination of the same atoms
+    elsewhere (−n, n − 1, the branch n of a hand-written clamp) is that atom's linear function,
+    so a clamp, abs or max written out reaches the same function of one atom as the builtin."""
 
     def __init__(self, root: N.Expr):
         self.keys = Keys()
         self.atoms: dict[str, int] = {}
         self.atom_nodes: list[N.Expr] = []
+        self.lines: dict[tuple, tuple[int, float, float]] = {}  # key -> (atom, slope, offset)
         self.info: dict[int, _Info] = {}
         for e in walk(root):
             self.info[id(e)] = self._info(e)
+
+    def _on_line(self, f: F.Form) -> F.Form:
+        """f as a linear function of a registered atom where its atoms lie on that atom's line."""
+        lin = linear_part(f)
+        if lin is None or len(lin[0]) < 2:
+            return f
+        key, first = _direction(lin[0])
+        if key not in self.lines:
+            return f
+        atom, slope, offset = self.lines[key]  # atom = slope·U + offset on the unit line U
+        k = first / slope  # f = first·U + c = k·(atom − offset) + c
+        u = pw.Uni(pw.Pieces((), (pw.clean([0.0, k]),)))
+        return F.make_form([(lin[1] - k * offset, ()), (1.0, ((atom, u),))])
+
+    def _as_atom(self, node: N.Expr, f: F.Form) -> F.Form:
+        """The argument ``node`` (form f) taken as an atom, registered by its line."""
+        on_line = self._on_line(f)
+        if on_line is not f:
+            return on_line
+        form = self._atom(node).form
+        lin = linear_part(f)
+        if lin is not None and len(lin[0]) >= 2:
+            key, first = _direction(lin[0])
+            self.lines[key] = (self.atoms[self.keys(node)], first, lin[1])
+        return form
 
     def _atom(self, e: N.Expr) -> _Info:
         if e.ty != "float":
@@ -127,8 +190,20 @@ class Forms:
         forms = [self.info[id(a)].form for a in args]
         if any(f is None for f in forms):
             return self._atom(e)
+        forms = [self._on_line(f) for f in forms]
         try:
             return _Info(rule(*forms), True)
+        except pw.Unsupported:
+            pass
+        # a univariate function of a form the algebra cannot take apart (several continuous
+        # atoms: fract(s + t), saturate of a sum of noises): the argument itself is the atom,
+        # so smoothstep(a, b, x) and its polynomial written out still reach one function
+        k = _unary_position(forms) if kind not in ("select", "bool") else None
+        if k is None or args[k].ty != "float" or not self.info[id(args[k])].derived:
+            return self._atom(e)
+        forms[k] = self._as_atom(args[k], forms[k])
+        try:
+            return _Info(rule(*forms), True, (k,))
         except pw.Unsupported:
             return self._atom(e)
 
@@ -141,10 +216,11 @@ def covered_sites(node: N.Expr, info: Forms) -> tuple[int, ...]:
         if id(e) in seen:
             continue
         seen.add(id(e))
-        if info.info[id(e)].derived:
+        i = info.info[id(e)]
+        if i.derived:
             if getattr(e, "site", None) is not None:
                 sites.add(e.site)
-            stack.extend(e.children())
+            stack.extend(c for k, c in enumerate(_operands(e)) if k not in i.atomized)
     return tuple(sorted(sites))
 
 
@@ -153,8 +229,10 @@ def _maximal(root: N.Expr, info: Forms) -> list[N.Expr]:
     not absorb."""
     feeds_opaque = {id(root)}
     for e in walk(root):
-        if not info.info[id(e)].derived:
-            feeds_opaque.update(id(c) for c in e.children())
+        i = info.info[id(e)]
+        for k, c in enumerate(_operands(e)):
+            if not i.derived or k in i.atomized:
+                feeds_opaque.add(id(c))
     out = []
     for e in walk(root):
         i = info.info[id(e)]
@@ -172,7 +250,8 @@ def recognize(root: N.Expr, first_site: int) -> tuple[N.Expr, dict[int, tuple[in
     chosen = {}
     for e in _maximal(root, info):
         covered = covered_sites(e, info)
-        if covered:
+        # one site: its own rule already blurs exactly this univariate function
+        if len(covered) >= 2:
             chosen[id(e)] = covered
     groups = sorted(set(chosen.values()), key=lambda c: (c[0], c))
     site_of = {c: first_site + k for k, c in enumerate(groups)}
@@ -190,8 +269,9 @@ class _Wrap:
 
     def run(self, root):
         for e in walk(root):
-            derived = self.info.info[id(e)].derived
-            kids = [self.inner[id(c)] if derived else self.outer[id(c)] for c in e.children()]
+            i = self.info.info[id(e)]
+            kids = [self.inner[id(c)] if i.derived and k not in i.atomized else self.outer[id(c)]
+                    for k, c in enumerate(_operands(e))]
             rebuilt = _replace_children(e, kids)
             self.inner[id(e)] = rebuilt
             self.outer[id(e)] = self._wrap(e, rebuilt) if id(e) in self.chosen else rebuilt
@@ -202,8 +282,18 @@ class _Wrap:
         used = form.atoms
         renumber = {a: k for k, a in enumerate(used)}
         local = F.Form(tuple((c, tuple((renumber[a], u) for a, u in fs)) for c, fs in form.terms))
-        atoms = tuple(self.inner[id(self.info.atom_nodes[a])] for a in used)
+        atoms = tuple(self._atom_node(self.info.atom_nodes[a]) for a in used)
         return N.Piecewise(body, atoms, local, "float", self.site_of[self.chosen[id(e)]])
+
+
+    def _atom_node(self, node):
+        """An atom as the body uses it: a derived node taken as an atom keeps its wrapper."""
+        return (self.outer if self.info.info[id(node)].derived else self.inner)[id(node)]
+
+
+def _operands(e: N.Expr) -> tuple:
+    """A node's children in the order of its rule's arguments (a select: cond, then, else)."""
+    return (e.cond, e.then, e.otherwise) if isinstance(e, N.Select) else e.children()
 
 
 def _replace_children(e: N.Expr, kids: list) -> N.Expr:
