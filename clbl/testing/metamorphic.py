@@ -62,26 +62,23 @@ KNOWN_FAILING: frozenset[tuple[str, str]] = frozenset({
     # replace-all, tent kernel, dataflow widths
     ("brick", "replace_all"),  # b_if_mortar 6.5 (an if on || of comparisons)
     ("checker", "replace_all"),  # h_int_parity 10 (int() of blurred floors), g_sign_sin 1.6
-    ("checkerboard", "replace_all"),  # g_int_parity 8.4, e_sign_sin 1.5
-    ("circles1", "replace_all"),  # h_hlsl_sign 2.3, f_cell_centre 1.5, a_suite 1.45, e_pow 1.45
-    ("circles2", "replace_all"),  # b_disc_helper 2.7, f_scalar 1.9, e_length 1.2, a_suite 1.2
+    ("checkerboard", "replace_all"),  # g_int_parity 8.3, e_sign_sin 1.5
+    ("circles1", "replace_all"),  # f_cell_centre 1.5, h_hlsl_sign 1.45, a_suite 1.45, e_pow 1.45
+    ("circles2", "replace_all"),  # b_disc_helper 2.7, f_scalar 1.8, e_length 1.2
     ("diagonal", "replace_all"),  # b_dot_ternary 1.6 (dot averages widths), f_sign_sin 1.2
     ("dots", "replace_all"),  # a_length 3.1, d_mod_cell 3.1, f_helper_if 3.1 (g_pow best)
     ("grid", "replace_all"),  # a_min_distance 26, e_min_fract 26 (min of two distances)
-    ("noise1", "replace_all"),  # e_accumulate 17 (min(max()) for saturate), g_hlsl_lerp 1.25
-    ("perlin", "replace_all"),  # e_scalar 10 (min(max()) for saturate)
+    ("noise1", "replace_all"),  # g_hlsl_lerp 1.25 (saturate of a lerp)
     ("plaid", "replace_all"),  # e_mod 5.4 (mod by 1/3 against 0.4/3)
     ("pulse", "replace_all"),  # f_sign_sin 4.6 (sign of a sine)
     ("rings", "replace_all"),  # g_scalar_sign 5.2; the step-of-fract spellings 1.4
     ("step", "replace_all"),  # g_saturate_ceil 4.5
     ("tiles", "replace_all"),  # f_int_parity 8.5, e_edge_distance 4.2, c_abs_window 3.3
     ("triangle", "replace_all"),  # g_sqrt_square 7.5 (sqrt(x * x) for abs)
-    ("wood", "replace_all"),  # e_sqrt_reversed (reversed smoothstep edges) is best, the
-                              # other six 1.28 -- the suite spelling among them
-    ("zigzag", "replace_all"),  # h_vec2_hlsl 1.9, e_floor_difference 1.1, g_sign_sin 1.07
+    ("zigzag", "replace_all"),  # h_vec2_hlsl 2.1, e_floor_difference 1.2, g_sign_sin 1.15
     # the quick search: deterministic per seed, but it explores each spelling's own
     # candidates, so spellings that replace-all alike can still fit differently
-    # (passing: noise1, perlin, softstripe, wood; pulse misses by a hair: 1.0500)
+    # (passing: noise1, perlin, softstripe, wood; diagonal and pulse miss by 6%)
     ("brick", "search"), ("bricks", "search"), ("checker", "search"),
     ("checkerboard", "search"), ("circles1", "search"), ("circles2", "search"),
     ("diagonal", "search"), ("dots", "search"), ("grid", "search"),
