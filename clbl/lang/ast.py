@@ -26,10 +26,40 @@ def _cached_hash(self) -> int:
         return value
 
 
+_EQUAL: set | None = None  # pairs proven equal during the outermost comparison
+
+
+def _structural_eq(self, other) -> bool:
+    """Equality by structure: cached hashes first (unequal trees differ at once), then the
+    fields, with pairs already proven equal remembered, so comparing two equal but distinct
+    DAGs is linear in their size (dataclass equality re-walked every path: exponential)."""
+    global _EQUAL
+    if self is other:
+        return True
+    if type(self) is not type(other) or hash(self) != hash(other):
+        return False
+    outer = _EQUAL is None
+    if outer:
+        _EQUAL = set()
+    try:
+        key = (id(self), id(other))
+        if key in _EQUAL:
+            return True
+        fields = [f.name for f in dataclasses.fields(self) if f.compare]
+        same = all(getattr(self, n) == getattr(other, n) for n in fields)
+        if same:
+            _EQUAL.add(key)
+        return same
+    finally:
+        if outer:
+            _EQUAL = None
+
+
 def node(cls):
-    """Decorator: a frozen dataclass node with a cached structural hash."""
-    cls = dataclass(frozen=True)(cls)
+    """Decorator: a frozen dataclass node with a cached structural hash and equality."""
+    cls = dataclass(frozen=True, eq=False)(cls)
     cls.__hash__ = _cached_hash
+    cls.__eq__ = _structural_eq
     return cls
 
 
