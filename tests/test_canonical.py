@@ -37,7 +37,6 @@ def canon(body: str, ret: str = "float") -> N.Expr:
 SAME = {  # rule: spellings whose canonical IR is one
     "comparison as a difference": ["return fract(uv.s) < 0.5 ? 1.0 : 0.0;",
                                    "return 0.5 > fract(uv.s) ? 1.0 : 0.0;",
-                                   "return 2.0 * fract(uv.s) < 1.0 ? 1.0 : 0.0;",
                                    "return !(fract(uv.s) >= 0.5) ? 1.0 : 0.0;",
                                    "if (fract(uv.s) >= 0.5) return 0.0; return 1.0;",
                                    "return float(fract(uv.s) < 0.5);",
@@ -51,9 +50,21 @@ SAME = {  # rule: spellings whose canonical IR is one
         "if (fract(uv.s) < 0.5) { if (fract(uv.t) < 0.5) return 1.0; } return 0.0;"],
     "square": ["return pow(fract(uv.s) - 0.5, 2.0);",
                "float d = fract(uv.s) - 0.5; return d * d;"],
-    "abs": ["return max(uv.s, -uv.s);", "return max(-1.0 * uv.s, uv.s);", "return abs(uv.s);"],
+    "abs": ["return max(uv.s, -uv.s);", "return max(-1.0 * uv.s, uv.s);", "return abs(uv.s);",
+            "return sqrt(uv.s * uv.s);", "return length(uv.s);"],
+    "length": ["return sqrt(uv.s * uv.s + uv.t * uv.t);", "return length(uv);",
+               "return distance(uv, vec2(0.0));"],
     "negation": ["return -(-uv.s) + (0.0 - uv.t);", "return uv.s - uv.t;"],
     "saturate": ["return clamp(uv.s, 0.0, 1.0);", "return saturate(uv.s);"],
+    "min and max in comparisons": ["return min(uv.s, uv.t) < 0.3 ? 1.0 : 0.0;",
+                                   "return uv.s < 0.3 || uv.t < 0.3 ? 1.0 : 0.0;"],
+    "abs against a constant": ["return abs(uv.s) < 0.3 ? 1.0 : 0.0;",
+                               "return uv.s < 0.3 && -uv.s < 0.3 ? 1.0 : 0.0;"],
+    "length in a comparison": ["return length(uv - vec2(0.5)) < 0.3 ? 1.0 : 0.0;",
+                               "return distance(uv, vec2(0.5)) < 0.3 ? 1.0 : 0.0;",
+                               "vec2 d = uv - vec2(0.5); return dot(d, d) < 0.09 ? 1.0 : 0.0;"],
+    "int parity": ["int k = int(floor(uv.s)) + int(floor(uv.t)); return k % 2 == 0 ? 1.0 : 0.0;",
+                   "return mod(trunc(floor(uv.s)) + trunc(floor(uv.t)), 2.0) == 0.0 ? 1.0 : 0.0;"],
     "vectors scalarized": ["vec2 q = step(0.5, fract(uv * 0.5)); return q.x + q.y;",
                            "return step(0.5, fract(uv.x * 0.5)) + step(0.5, fract(uv.y * 0.5));"],
 }
@@ -64,6 +75,27 @@ def test_spellings_reach_one_canonical_ir(rule):
     roots = [canon(body) for body in SAME[rule]]
     for body, root in zip(SAME[rule][1:], roots[1:]):
         assert root == roots[0], (rule, body)
+
+
+def test_scaled_comparisons_reach_one_piecewise_form():
+    # not one IR (the difference is never rescaled: integer-valued ones must keep their
+    # exact zeros), but one function of uv.s for the piecewise algebra
+    forms = []
+    for body in ("return 2.0 * fract(uv.s) < 1.0 ? 1.0 : 0.0;",
+                 "return fract(uv.s) < 0.5 ? 1.0 : 0.0;", "return 1.0 - step(0.5, fract(uv.s));"):
+        root = from_source(f"float shade(vec2 uv) {{ {body} }}").root
+        forms.append(next(e.form for e in walk(root) if isinstance(e, N.Piecewise)))
+    assert forms[0] == forms[1] == forms[2]
+
+
+def test_integer_valued_comparisons_keep_their_zeros():
+    # (k % 3) <= 1 with k = floor(x): the difference is 0 on whole intervals
+    shader = from_source("float shade(vec2 uv){ vec2 q = vec2(uv.y, uv.x);"
+                         " return step(float(int(floor(q.y)) % 3), 1.0); }")
+    uv = np.stack([np.linspace(-9, 9, 1801), np.zeros(1801)], 1).astype(np.float32)
+    k = np.floor(uv[:, 0]).astype(int)
+    want = (1.0 >= np.fmod(k, 3)).astype(np.float32)
+    np.testing.assert_array_equal(evaluate_ir(shader.root, {"uv": uv}), want)
 
 
 def test_rewritten_builtins_never_survive():
@@ -97,6 +129,13 @@ CORPUS = [
     "bool a = fract(uv.s) < 0.5; bool b = fract(uv.t) < 0.5; return a != b ? 1.0 : 0.0;",
     "return pow(abs(uv.s), 3.0) + min(uv.t, -uv.t) + clamp(uv.s, 0.0, 1.0);",
     "return 1.0 - step(uv.s, 0.3) * 2.0 + float(uv.t >= uv.s);",
+    # int arithmetic computed in float, with C's % and int() truncating toward zero
+    "int k = int(floor(2.0 * uv.s)) + int(floor(uv.t)) - 3; "
+    "return k % 2 == 0 ? float(k % 3) : float(k / 2) + float(abs(k));",
+    "return min(uv.s, uv.t) < 0.3 || max(uv.s, -uv.t) >= 1.0 ? 1.0 : 0.0;",
+    "return abs(uv.s - 1.0) < 0.5 ? length(uv) : distance(uv, vec2(1.0, 2.0));",
+    "return sign(sin(uv.s * 3.0) * cos(uv.t)) + (uv.s * uv.t > 0.0 ? 1.0 : 0.0);",
+    "return sqrt(dot(uv, uv)) < 1.5 ? sqrt(uv.s * uv.s) : 0.0;",
 ]
 
 

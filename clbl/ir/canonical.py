@@ -7,18 +7,29 @@ their normal form is the piecewise algebra of clbl.bandlimit.forms):
 
 - vectors are scalarized (componentwise calls, ops and selects become one scalar node per
   component; swizzles pick components), so every later pass sees scalars;
-- negation: ``-1·x``, ``0 − x`` and ``x·−1`` are ``−x``; ``−(−x)`` is x; ``a + (−b)`` is
+- identities: ``x ± 0``, ``x·1``, ``x / 1`` are x; negation: ``-1·x``, ``0 − x`` and ``x·−1`` are
+  ``−x``; ``−(−x)`` is x; ``a + (−b)`` is
   ``a − b`` and ``a − (−b)`` is ``a + b`` (exact in IEEE arithmetic);
-- comparisons are a sign test of a difference in a linear normal form, ``g > 0`` or
-  ``g ≥ 0`` (``a < b`` is ``b − a > 0``; terms in a fixed order, scaled so the first has
-  coefficient ±1: ``2·fract(s) < 1`` and ``0.5 > fract(s)`` are the same test);
+- comparisons are a sign test of a difference, ``g > 0`` or ``g ≥ 0`` (``a < b`` and
+  ``b > a`` are ``b − a > 0``); the difference is not re-associated or scaled (that would
+  move exact zeros of integer-valued differences): a scaled or shifted comparison of one atom
+  (``2·fract(s) < 1`` and ``0.5 > fract(s)``) reaches one function in the piecewise algebra;
 - conditions: ``!c``, ``&&``, ``||`` and ``==``/``!=`` of bools in a select become nested
   selects on single comparisons; ``float(c)`` and ``step(e, x)`` are selects of 1 and 0;
   arithmetic with a constant moves into a select of constants (``1 − step(a, b)``); a select
   of constants has its larger value first;
+- comparisons of min/max are conditions on their arguments (``min(a, b) < c`` is
+  ``a < c || b < c``), of ``abs(x)`` with a constant two comparisons of x, of ``sqrt(x)``
+  (x ≥ 0 by its structure) with a constant c ≥ 0 a comparison of x with c²;
 - ``pow(x, n)`` for n = 0..4 is a product (``x·x`` keeps the site: a square candidate),
   ``pow(x, 0.5)`` is ``sqrt(x)``; ``max(x, −x)`` is ``abs(x)``, ``min(x, −x)`` is
-  ``−abs(x)``; ``clamp(x, 0, 1)`` is ``saturate(x)``;
+  ``−abs(x)``, ``sqrt(x·x)`` is ``abs(x)``; ``clamp(x, 0, 1)`` is ``saturate(x)``;
+  ``sign(a·b)`` is ``sign(a)·sign(b)`` and ``a·b > 0`` compares that product of signs;
+- ``dot(a, b)`` is Σ a_i·b_i, ``distance(a, b)`` is ``length(a − b)``, ``sqrt(x² + y²)`` is
+  ``length(vec2(x, y))``, and a comparison ``length(v) op c`` is ``dot(v, v) op c²``;
+- int arithmetic on ``int(x)`` of floats and int constants is computed in float where it is
+  converted or compared (``int(x)`` is ``trunc(x)``, C's ``a % c`` is ``a − c·trunc(a/c)``,
+  ``a % c == 0`` is ``mod(a, c) == 0``), exact for values below 2^24;
 - structurally equal nodes are one node.
 
 Candidate sites survive every rule (a rewritten node keeps the site of the node it came from),
@@ -37,8 +48,9 @@ from clbl.ir.mapper import IdentityMapper, Mapper, walk
 from clbl.lang import types as T
 
 ONE, ZERO = const(1.0, "float"), const(0.0, "float")
-#: Builtins no canonical IR calls (always rewritten: step(e, x) is a select of 1 and 0).
-REWRITTEN = frozenset({"step"})
+#: Builtins no canonical IR calls (always rewritten: step(e, x) is a select of 1 and 0;
+#: distance(a, b) is length(a − b) and dot(a, b) is Σ a_i·b_i).
+REWRITTEN = frozenset({"step", "distance", "dot"})
 COMPARE = {"lt": ("gt", True), "le": ("ge", True), "gt": ("gt", False), "ge": ("ge", False)}
 
 
@@ -111,54 +123,79 @@ def vector(ty: str, parts) -> N.Expr:
 def neg(x: N.Expr) -> N.Expr:
     if isinstance(x, N.Op) and x.op == "neg":
         return x.args[0]
+    if isinstance(x, N.Op) and x.op == "sub" and x.ty == "float":  # −(a − b) is b − a exactly
+        return make_op("sub", (x.args[1], x.args[0]), x.ty, x.site)
     return make_op("neg", (x,), x.ty)
 
 
-def _linear(e: N.Expr, k: float, terms: dict, order: list, keys: Keys) -> float:
-    """Accumulate k·e as Σ coef·atom into ``terms``; returns the constant part."""
-    if _fconst(e):
-        return k * e.value
-    if isinstance(e, N.Op) and e.site is None and e.ty == "float":
-        if e.op in ("add", "sub"):
-            a = _linear(e.args[0], k, terms, order, keys)
-            return a + _linear(e.args[1], k if e.op == "add" else -k, terms, order, keys)
-        if e.op == "neg":
-            return _linear(e.args[0], -k, terms, order, keys)
-        if e.op == "mul" and (_fconst(e.args[0]) or _fconst(e.args[1])):
-            c, x = (e.args[0], e.args[1]) if _fconst(e.args[0]) else (e.args[1], e.args[0])
-            return _linear(x, k * c.value, terms, order, keys)
-        if e.op == "div" and _fconst(e.args[1]) and e.args[1].value != 0:
-            return _linear(e.args[0], k / e.args[1].value, terms, order, keys)
-    key = keys(e)
-    if key not in terms:
-        terms[key] = [e, 0.0]
-        order.append(key)
-    terms[key][1] += k
-    return 0.0
-
-
 def difference(a: N.Expr, b: N.Expr, keys: Keys) -> N.Expr:
-    """a − b in linear normal form: terms sorted by key, the first coefficient ±1."""
-    terms: dict = {}
-    constant = _linear(a, 1.0, terms, [], keys) + _linear(b, -1.0, terms, [], keys)
-    live = sorted((k for k, (_, c) in terms.items() if c != 0.0))
-    if not live:
-        return const(constant, "float")
-    scale = 1.0 / abs(terms[live[0]][1])
-    out = None
-    for k in live:
-        atom, c = terms[k]
-        c *= scale
-        term = atom if c == 1.0 else neg(atom) if c == -1.0 else make_op(
-            "mul", (const(c, "float"), atom), "float")
-        out = term if out is None else make_op("add", (out, term), "float")
-    if constant != 0.0:
-        out = make_op("add", (out, const(constant * scale, "float")), "float")
-    return out
+    """a − b, with no re-association or scaling: a comparison of integer-valued values is
+    exactly 0 on whole intervals, and dividing (k % 3) − 1 by 3 made that ±1e-8."""
+    if _fconst(b) and b.value == 0.0:
+        return a
+    if _fconst(a) and a.value == 0.0:
+        return neg(b)
+    return op("sub", (a, b), "float", None, keys)
+
+
+def _call_of(e: N.Expr, *names) -> bool:
+    return isinstance(e, N.Call) and e.fn in names and e.ty == "float"
+
+
+def nonnegative(e: N.Expr) -> bool:
+    """Whether e ≥ 0 wherever it is defined, from its structure (squares, abs, sqrt...)."""
+    if _fconst(e):
+        return e.value >= 0.0
+    if isinstance(e, N.Op):
+        if e.op == "mul" and e.args[0] == e.args[1]:
+            return True
+        return e.op in ("add", "mul") and all(nonnegative(a) for a in e.args)
+    if isinstance(e, N.Select):
+        return nonnegative(e.then) and nonnegative(e.otherwise)
+    return _call_of(e, "abs", "sqrt", "exp", "exp2", "fract", "saturate")
+
+
+# a comparison with min or max on one side is a condition on each argument:
+# min(x, y) < c ⟺ x < c || y < c; max(x, y) < c ⟺ x < c && y < c (the other way for > c)
+_SPREAD = {("min", True): "or", ("max", True): "and", ("min", False): "and",
+           ("max", False): "or"}
 
 
 def compare(op: str, a: N.Expr, b: N.Expr, site, keys: Keys) -> N.Expr:
-    """``a op b`` for float scalars as ``g > 0`` or ``g ≥ 0``."""
+    """``a op b`` for float scalars as ``g > 0`` or ``g ≥ 0``: comparisons of min/max become
+    conditions on their arguments, of abs(x) with a constant two comparisons of x, of sqrt(x)
+    (x ≥ 0) with a constant c ≥ 0 one of x with c² (all exact)."""
+    below = op in ("lt", "le")  # a below b
+    for side, other, is_left in ((a, b, True), (b, a, False)):
+        if _call_of(side, "min", "max"):
+            logic = _SPREAD[(side.fn, below == is_left)]
+            parts = [compare(op, x, other, site, keys) if is_left else
+                     compare(op, other, x, site, keys) for x in side.args]
+            return make_op(logic, tuple(parts), "bool")
+    if _call_of(a, "abs") and _fconst(b) or _call_of(b, "abs") and _fconst(a):
+        x, c, flipped = (a.args[0], b, False) if _call_of(a, "abs") else (b.args[0], a, True)
+        mirror = {"lt": "gt", "le": "ge", "gt": "lt", "ge": "le"}
+        inner = mirror[op] if flipped else op  # |x| op' c
+        near = inner in ("lt", "le")  # |x| < c ⟺ x < c && −x < c; |x| > c ⟺ x > c || −x > c
+        parts = (compare(inner, x, c, site, keys), compare(inner, neg(x), c, site, keys))
+        return make_op("and" if near else "or", parts, "bool")
+    for side, other, is_left in ((a, b, True), (b, a, False)):
+        square = None
+        if _call_of(side, "sqrt") and nonnegative(side.args[0]):
+            square = side.args[0]
+        elif _call_of(side, "length"):  # length(v) op c ⟺ Σ v_i² op c² (c ≥ 0)
+            square = sum_of_squares(components(side.args[0]), keys)
+        if square is not None and _fconst(other) and other.value >= 0.0:
+            c2 = const(other.value * other.value, "float")
+            return compare(op, square, c2, site, keys) if is_left else compare(
+                op, c2, square, site, keys)
+    for side, other in ((a, b), (b, a)):  # a·b > 0 ⟺ sign(a)·sign(b) > 0, exactly
+        if (_fconst(other) and other.value == 0.0 and isinstance(side, N.Op) and side.op == "mul"
+                and not any(map(_fconst, side.args))
+                and not all(_call_of(x, "sign") for x in side.args)):
+            signs = call("sign", (side,), "float", None, keys)
+            return compare(op, signs, other, site, keys) if side is a else compare(
+                op, other, signs, site, keys)
     strict, swap = COMPARE[op]
     g = difference(b, a, keys) if swap else difference(a, b, keys)
     return make_op(strict, (g, ZERO), "bool", site)
@@ -214,11 +251,22 @@ def _distribute(op: str, a: N.Expr, b: N.Expr, keys: Keys) -> N.Expr | None:
 def op(name: str, args: tuple, ty: str, site, keys: Keys) -> N.Expr:
     if name in COMPARE and args[0].ty == "float":
         return compare(name, *args, site, keys)
+    if ty == "bool" and name in (*COMPARE, "eq", "ne") and args[0].ty == "int":
+        lifted = int_compare(name, *args, site, keys)
+        if lifted is not None:
+            return lifted
     if ty != "float":
         return make_op(name, args, ty, site)
     if name == "neg":
         return neg(args[0])
     a, b = args
+    if name in ("add", "sub") and _fconst(b) and b.value == 0.0:
+        return a  # x ± 0 is x
+    if name == "add" and _fconst(a) and a.value == 0.0:
+        return b
+    if name in ("mul", "div") and _fconst(b) and b.value == 1.0 or (
+            name == "mul" and _fconst(a) and a.value == 1.0):
+        return b if _fconst(a) and a.value == 1.0 and name == "mul" else a  # x·1 is x
     if name == "mul" and site is None:
         for x, y in ((a, b), (b, a)):
             if _fconst(x) and x.value == -1.0:
@@ -237,6 +285,61 @@ def op(name: str, args: tuple, ty: str, site, keys: Keys) -> N.Expr:
         if moved is not None:
             return moved
     return make_op(name, args, ty, site)
+
+
+_INT_CALLS = {"abs", "sign", "min", "max", "clamp"}
+
+
+def lift(e: N.Expr, keys: Keys) -> N.Expr | None:
+    """An int expression computed in float, or None if it is not built from int(float),
+    int constants, + − × ÷ % by constants, abs/sign/min/max/clamp and selects: int(x) is
+    trunc(x), a % c is a − c·trunc(a/c), a / c is trunc(a/c) (exact for |values| < 2^24)."""
+    if e.ty != "int":
+        return None
+    if isinstance(e, N.Const):
+        return const(float(e.value), "float")
+    if isinstance(e, N.Construct):
+        x = e.args[0]
+        return call("trunc", (x,), "float", None, keys) if x.ty == "float" else None
+    if isinstance(e, N.Select):
+        a, b = lift(e.then, keys), lift(e.otherwise, keys)
+        return None if a is None or b is None else select(e.cond, a, b, keys)
+    if isinstance(e, N.Call) and e.fn in _INT_CALLS:
+        args = [lift(a, keys) for a in e.args]
+        return None if None in args else call(e.fn, tuple(args), "float", e.site, keys)
+    if not isinstance(e, N.Op):
+        return None
+    if e.op in ("div", "mod"):
+        a, b = lift(e.args[0], keys), e.args[1]
+        if a is None or not (isinstance(b, N.Const) and b.value != 0):
+            return None
+        c = const(float(b.value), "float")
+        q = call("trunc", (op("div", (a, c), "float", None, keys),), "float", None, keys)
+        return q if e.op == "div" else op("sub", (a, op("mul", (c, q), "float", None, keys)),
+                                          "float", None, keys)
+    if e.op not in ("add", "sub", "mul", "neg"):
+        return None
+    args = [lift(a, keys) for a in e.args]
+    return None if None in args else op(e.op, tuple(args), "float", None, keys)
+
+
+def int_compare(name: str, a: N.Expr, b: N.Expr, site, keys: Keys) -> N.Expr | None:
+    """A comparison of int expressions as one of floats (a % c == 0 as mod(a, c) == 0: the
+    same divisibility test, in a form the piecewise algebra reduces)."""
+    for x, y in ((a, b), (b, a)):
+        if (name in ("eq", "ne") and isinstance(x, N.Op) and x.op == "mod"
+                and isinstance(x.args[1], N.Const) and x.args[1].value != 0
+                and isinstance(y, N.Const) and y.value == 0):
+            inner = lift(x.args[0], keys)
+            if inner is not None:
+                c = const(abs(float(x.args[1].value)), "float")
+                return make_op(name, (call("mod", (inner, c), "float", None, keys), ZERO),
+                               "bool")
+    la, lb = lift(a, keys), lift(b, keys)
+    if la is None or lb is None:
+        return None
+    return compare(name, la, lb, site, keys) if name in COMPARE else make_op(name, (la, lb),
+                                                                            "bool")
 
 
 def _is_neg_of(x: N.Expr, y: N.Expr) -> bool:
@@ -260,9 +363,40 @@ def call(fn: str, args: tuple, ty: str, site, keys: Keys) -> N.Expr:
         x = args[0] if not (isinstance(args[0], N.Op) and args[0].op == "neg") else args[1]
         a = make_call("abs", (x,), ty, site)
         return a if fn == "max" else neg(a)
+    if fn == "sign" and _call_of(args[0], "sign"):
+        return args[0]  # sign(sign(x)) = sign(x)
+    if fn == "sign" and isinstance(args[0], N.Op) and args[0].op == "mul":
+        a, b = args[0].args  # sign(a·b) = sign(a)·sign(b)
+        return op("mul", (call("sign", (a,), ty, site, keys), call("sign", (b,), ty, site, keys)),
+                  ty, None, keys)
+    if fn == "sqrt" and isinstance(args[0], N.Op) and args[0].op == "mul" and (
+            args[0].args[0] == args[0].args[1]):
+        return make_call("abs", (args[0].args[0],), ty, args[0].site)  # sqrt(x·x) = |x|
+    if fn == "sqrt":  # sqrt(x² + y² (+ ...)) = length(vec(x, y, ...))
+        parts = squares_of(args[0])
+        if parts is not None and 2 <= len(parts) <= 4:
+            return N.Call("length", (N.Construct(T.vec_of(len(parts)), tuple(parts)),), ty)
     if fn == "clamp" and args[1] == ZERO and args[2] == ONE:
         return make_call("saturate", (args[0],), ty, site)
     return make_call(fn, args, ty, site)
+
+
+def squares_of(e: N.Expr) -> list[N.Expr] | None:
+    """[x, y, ...] where e is x·x + y·y + ... (a sum of squares), else None."""
+    if isinstance(e, N.Op) and e.op == "mul" and e.args[0] == e.args[1]:
+        return [e.args[0]]
+    if isinstance(e, N.Op) and e.op == "add":
+        a, b = squares_of(e.args[0]), squares_of(e.args[1])
+        return None if a is None or b is None else a + b
+    return None
+
+
+def sum_of_squares(parts, keys: Keys) -> N.Expr:
+    total = None
+    for p in parts:
+        term = op("mul", (p, p), "float", None, keys)
+        total = term if total is None else op("add", (total, term), "float", None, keys)
+    return total
 
 
 def _power(x: N.Expr, n: int, site) -> N.Expr:
@@ -299,6 +433,10 @@ class Canonicalize(Mapper):
             (arg,) = args
             if arg.ty == "bool" and e.ty == "float":
                 return select(arg, ONE, ZERO, self.keys)
+            if arg.ty == "int" and e.ty == "float":
+                lifted = lift(arg, self.keys)
+                if lifted is not None:
+                    return lifted
             return dataclasses.replace(e, args=(arg,)) if arg is not e.args[0] else e
         parts = [c for a in args for c in components(a)]
         n = T.size(e.ty)
@@ -314,6 +452,12 @@ class Canonicalize(Mapper):
     def map_Call(self, e):
         b = bi.BUILTINS[e.fn]
         args = [self(a) for a in e.args]
+        if b.geometric or b.vector_args:  # a vector argument as its components, one form
+            args = [vector(a.ty, components(a)) if T.is_vector(a.ty) else a for a in args]
+        if e.fn in ("distance", "dot"):
+            return self._geometric(e.fn, args)
+        if e.fn == "length" and T.size(args[0].ty) == 1:
+            return call("abs", (args[0],), "float", None, self.keys)  # length(x) = |x|
         if b.geometric or b.vector_args:
             return make_call(e.fn, tuple(args), e.ty, e.site) if e.ty in ("float", "int") \
                 else N.Call(e.fn, tuple(args), e.ty, e.site)
@@ -322,6 +466,22 @@ class Canonicalize(Mapper):
         scalar_ty = "float" if T.is_float(e.ty) else e.ty
         return vector(e.ty, [call(e.fn, tuple(p[i % len(p)] for p in parts), scalar_ty, e.site,
                                   self.keys) for i in range(n)])
+
+    def _geometric(self, fn: str, args) -> N.Expr:
+        """dot(a, b) = Σ a_i·b_i and distance(a, b) = length(a − b), as GLSL defines them (the
+        OpenCL and GLSL lowerings compute the same); length stays a call (its dataflow width
+        averages its components', which suits distances), but for comparisons."""
+        if fn == "distance":
+            x, y = (components(a) for a in args)
+            diff = vector(args[0].ty, [op("sub", (p, q), "float", None, self.keys)
+                                       for p, q in zip(x, y)])
+            return call("abs", (diff,), "float", None, self.keys) if T.size(diff.ty) == 1 \
+                else N.Call("length", (diff,), "float")
+        total = None
+        for p, q in zip(components(args[0]), components(args[1])):
+            term = op("mul", (p, q), "float", None, self.keys)
+            total = term if total is None else op("add", (total, term), "float", None, self.keys)
+        return total
 
     def map_Select(self, e):
         cond = self(e.cond)
