@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from clbl.bandlimit import piecewise as pw
 from clbl.ir import nodes as N
 
-MAX_TERMS = 16
+MAX_TERMS = 32
 MAX_STATES = 16  # values of one discrete atom
 MAX_COMBOS = 64
 Factors = tuple[tuple[int, pw.Uni], ...]
@@ -89,6 +89,11 @@ def make_form(terms) -> Form:
         else:
             key = tuple(sorted(kept, key=lambda x: x[0]))
             multi[key] = multi.get(key, 0.0) + c
+    multi = _factor(multi)
+    for fs in [fs for fs in multi if len(fs) == 1]:  # a product that lost its other factors
+        atom, u = fs[0]
+        u = pw.scale(u, multi.pop(fs))
+        singles[atom] = u if atom not in singles else pw.add(singles[atom], u)
     out = []
     if len(singles) == 1 and not multi:  # one atom: constants belong to its function
         (atom, u), = singles.items()
@@ -103,6 +108,40 @@ def make_form(terms) -> Form:
     if len(out) > MAX_TERMS:
         raise pw.Unsupported(f"more than {MAX_TERMS} terms")
     return Form(tuple(out))
+
+
+def _factor(multi: dict) -> dict:
+    """Products that differ in one factor merged: c1·U1(a)·V(b) + c2·U2(a)·V(b) is
+    (c1·U1 + c2·U2)(a)·V(b), so nested selects and exclusive-ors stay a few products."""
+    changed = True
+    while changed and len(multi) > 1:
+        changed = False
+        for atom in sorted({a for fs in multi for a, _ in fs}):
+            groups: dict = {}
+            for fs in multi:
+                if any(a == atom for a, _ in fs):
+                    groups.setdefault(tuple(x for x in fs if x[0] != atom), []).append(fs)
+            for rest, members in groups.items():
+                if len(members) < 2:
+                    continue
+                total = pw.constant(0.0)
+                for fs in members:
+                    u = next(u for a, u in fs if a == atom)
+                    total = pw.add(total, pw.scale(u, multi.pop(fs)))
+                v = total.const_value()
+                if v is None:
+                    key = tuple(sorted(rest + ((atom, total),), key=lambda x: x[0]))
+                    multi[key] = multi.get(key, 0.0) + 1.0
+                elif v != 0.0 and rest:
+                    multi[rest] = multi.get(rest, 0.0) + v
+                changed = True
+            if changed:
+                break
+    return multi
+
+
+def is_discrete(f: "Form") -> bool:
+    return all(u.discrete for _, fs in f.terms for _, u in fs)
 
 
 def constant(c: float) -> Form:
@@ -173,8 +212,9 @@ def floor(x: Form) -> Form:
 
 
 def mod(x: Form, c: float) -> Form:
-    """mod(x, c) = x − c·floor(x / c)."""
-    return sub(x, scale(floor(scale(x, 1.0 / c)), c))
+    """mod(x, c) = x − c·floor(x / c) = c·fract(x / c), the latter with nothing to cancel
+    (x − c·(x/c) leaves a slope of 1e-13 when c is a float32 constant such as 1/3)."""
+    return scale(apply(FRACT, scale(x, 1.0 / c)), c)
 
 
 # ---- discrete atoms ------------------------------------------------------------------------------

@@ -22,6 +22,7 @@ the recognizer then treats the node as opaque.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -45,9 +46,10 @@ class Unsupported(Exception):
 # ---- polynomials (tuples of coefficients, lowest first) -------------------------------------
 
 def _round(c: float) -> float:
+    """c to 13 significant digits."""
     if c == 0.0 or not math.isfinite(c):
         return 0.0 if c == 0.0 else c
-    return float(f"{c:.13g}")
+    return round(c, 12 - math.floor(math.log10(abs(c))))
 
 
 def clean(c) -> Poly:
@@ -55,7 +57,7 @@ def clean(c) -> Poly:
     trimmed: tiny float noise must not make two spellings of one function differ."""
     c = [float(x) for x in c]
     scale = max((abs(x) for x in c), default=0.0)
-    out = [_round(x) if abs(x) > 1e-13 * max(scale, 1.0) else 0.0 for x in c]
+    out = [_round(x) if abs(x) > 1e-12 * max(scale, 1.0) else 0.0 for x in c]
     while len(out) > 1 and out[-1] == 0.0:
         out.pop()
     if any(not math.isfinite(x) for x in out):
@@ -82,12 +84,19 @@ def pscale(a: Poly, k: float) -> Poly:
     return clean([k * x for x in a])
 
 
+_BINOMIAL = [[math.comb(j, k) for k in range(MAX_DEGREE + 2)] for j in range(MAX_DEGREE + 2)]
+
+
 def pshift(p: Poly, s: float) -> Poly:
-    """q(t) = p(t + s)."""
-    out = np.zeros(1)
-    for c in reversed(p):  # Horner in (t + s)
-        out = npoly.polyadd(npoly.polymul(out, (s, 1.0)), (c,))
-    return clean(out)
+    """q(t) = p(t + s): q_k = Σ_{j ≥ k} p_j C(j, k) s^(j − k)."""
+    if s == 0.0:
+        return p
+    n = len(p)
+    powers = [1.0] * n
+    for i in range(1, n):
+        powers[i] = powers[i - 1] * s
+    return clean([sum(p[j] * _BINOMIAL[j][k] * powers[j - k] for j in range(k, n))
+                  for k in range(n)])
 
 
 def pcompose(outer: Poly, inner: Poly) -> Poly:
@@ -221,6 +230,9 @@ def from_segs(segs: list[Seg], period: float | None) -> Pieces:
             merged.append(s)
     if len(merged) > MAX_PIECES:
         raise Unsupported(f"more than {MAX_PIECES} pieces")
+    if period is not None:  # a break rounded onto the period's end is no break
+        while len(merged) > 1 and _round(merged[-1].lo) >= period:
+            merged.pop()
     if period is None:
         breaks = tuple(_round(s.lo) for s in merged[1:])
         origins = [breaks[0] if breaks else 0.0] + list(breaks)
@@ -253,9 +265,10 @@ def combine(a: Pieces, b: Pieces, op: Callable[[Poly, Poly], Poly]) -> Pieces:
     """Pointwise op of two parts of the same kind (same period)."""
     cuts_b = list(b.breaks) if b.period is None else list(b.breaks[1:])
     segs_b = b.segs()
+    starts = [g.lo for g in segs_b]
     segs = []
     for sa in refine(a, cuts_b):
-        sb = next(s for s in segs_b if s.lo <= sa.lo < s.hi)
+        sb = segs_b[max(bisect.bisect_right(starts, sa.lo) - 1, 0)]  # the piece at sa.lo
         origin = _origin(sa.lo, sa.hi)
         segs.append(Seg(sa.lo, sa.hi, origin, op(sa.at(origin), sb.at(origin))))
     return from_segs(segs, a.period)
@@ -312,9 +325,29 @@ def restrict(p: Pieces, period: float) -> Pieces:
     return from_segs(segs, _round(period))
 
 
+def _genuine_breaks(p: Pieces) -> list[float]:
+    """The breakpoints where a periodic part changes polynomial (0 only if it does there)."""
+    segs = p.segs()
+    at_zero = len(segs) > 1 or not pequal(segs[-1].at(p.period), segs[0].poly)
+    return ([0.0] if at_zero else []) + list(p.breaks[1:])
+
+
+def _shift_invariant(points: list[float], shift: float, period: float) -> bool:
+    tol = 1e-9 * period
+    for b in points:
+        c = (b + shift) % period
+        if not any(min(abs(c - q), period - abs(c - q)) <= tol for q in points):
+            return False
+    return True
+
+
 def shortest_period(p: Pieces) -> Pieces:
-    """p over its shortest period T/k (k ≤ 16)."""
+    """p over its shortest period T/k (k ≤ 16): the genuine breakpoints must repeat every T/k
+    (a cheap test) before the pieces are compared."""
+    breaks = _genuine_breaks(p)
     for k in range(16, 1, -1):
+        if len(breaks) % k or not _shift_invariant(breaks, p.period / k, p.period):
+            continue
         diff = combine(p, rotate(p, p.period / k), psub)
         if all(pequal(q, (0.0,)) for q in diff.polys):
             return restrict(p, p.period / k)
@@ -491,6 +524,29 @@ def _trend_period(slope: float, per: Pieces | None, outer_period: float) -> floa
     raise Unsupported("trend and period incommensurate")
 
 
+def _bounded_crossings(phi: Outer, f: Uni) -> Uni:
+    """φ(a·x + b + P(x)) for an aperiodic φ with constant outer pieces (a step, a clamp, sign
+    of a staircase such as floor(x)): f crosses φ's breakpoints only over a bounded range of x,
+    whole periods of which are composed piece by piece; beyond it φ sits on a tail."""
+    lin, per, t = f.aper.polys[0], f.per, f.per.period
+    a, b = lin[1], lin[0]
+    lows, highs = zip(*(prange(g.poly, g.lo - g.origin, g.hi - g.origin) for g in per.segs()))
+    lo_y, hi_y = phi.pieces.breaks[0], phi.pieces.breaks[-1]
+    ends = sorted([(lo_y - b - max(highs)) / a, (hi_y - b - min(lows)) / a])
+    n0, n1 = math.floor(ends[0] / t) - 1, math.ceil(ends[1] / t) + 1
+    if (n1 - n0) * len(per.polys) > 4 * MAX_PIECES:
+        raise Unsupported("too many crossings")
+    base = [Seg(g.lo + k * t, g.hi + k * t, g.origin + k * t,
+                padd(g.poly, pshift(lin, g.origin + k * t))) for k in range(n0, n1)
+            for g in per.segs()]
+    left, right = phi.pieces.polys[0], phi.pieces.polys[-1]
+    tails = (left, right) if a > 0 else (right, left)
+    segs = [Seg(-INF, n0 * t, n0 * t, tails[0])]
+    segs += [x for g in base for x in _compose_seg(g, phi)]
+    segs.append(Seg(n1 * t, INF, n1 * t, tails[1]))
+    return normalize(from_segs(segs, None), None)
+
+
 def compose(phi: Outer, f: Uni) -> Uni:
     """φ(f(x)) as a Uni, or Unsupported."""
     periodic_outer = phi.pieces.period is not None
@@ -513,4 +569,7 @@ def compose(phi: Outer, f: Uni) -> Uni:
         base = [Seg(g.lo, g.hi, g.origin, padd(g.poly, (c,))) for g in f.per.segs()]
         segs = [x for g in base for x in _compose_seg(g, phi)]
         return normalize(const_pieces(0.0), from_segs(segs, f.per.period))
+    if ramp and phi.pieces.breaks and all(degree(q) == 0 for q in (phi.pieces.polys[0],
+                                                                    phi.pieces.polys[-1])):
+        return _bounded_crossings(phi, f)
     raise Unsupported(f"{phi.name} of a sum of an aperiodic and a periodic function")

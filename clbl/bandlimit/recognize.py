@@ -9,6 +9,7 @@ operator name); a node without a rule, or whose rule leaves the class, is an ato
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -58,6 +59,23 @@ def _smoothstep(e0, e1, x):
     return F.mul(F.mul(t, t), F.add(F.constant(3.0), F.scale(t, -2.0)))
 
 
+def _equal(d: F.Form) -> F.Form:
+    """[d == 0] where d is piecewise constant; of anything else it would claim 0 almost
+    everywhere, wrong for an atom that is discrete in disguise (float(k % 2) == 0.0)."""
+    if not F.is_discrete(d):
+        raise pw.Unsupported("== of a continuous value")
+    return F.apply(F.IS_ZERO, d)
+
+
+def _trunc(x: F.Form) -> F.Form:
+    """trunc(x) = floor(x) + [x < 0]·[fract(x) > 0]: floor where x is integral or ≥ 0."""
+    part = F.apply(F.FRACT, x)
+    if part.const_value() == 0.0:  # integer-valued (int(floor(s)))
+        return F.floor(x)
+    correction = F.mul(F.apply(F.STEP_GT, F.scale(x, -1.0)), F.apply(F.STEP_GT, part))
+    return F.add(F.floor(x), correction)
+
+
 def _select(c, a, b):  # b + (a − b)·[c]
     return F.add(b, F.mul(F.sub(a, b), c))
 
@@ -69,13 +87,13 @@ RULES: dict[str, Callable[..., F.Form]] = {
     "ge": lambda g, z: F.apply(F.STEP_GE, F.sub(g, z)),
     "lt": lambda a, b: F.apply(F.STEP_GT, F.sub(b, a)),
     "le": lambda a, b: F.apply(F.STEP_GE, F.sub(b, a)),
-    "eq": lambda a, b: F.apply(F.IS_ZERO, F.sub(a, b)),
-    "ne": lambda a, b: F.sub(F.constant(1.0), F.apply(F.IS_ZERO, F.sub(a, b))),
+    "eq": lambda a, b: _equal(F.sub(a, b)),
+    "ne": lambda a, b: F.sub(F.constant(1.0), _equal(F.sub(a, b))),
     "and": F.mul, "or": lambda a, b: F.sub(F.add(a, b), F.mul(a, b)),
     "not": lambda a: F.sub(F.constant(1.0), a),
     "abs": lambda x: F.apply(F.ABS, x), "sign": lambda x: F.apply(F.SIGN, x),
     "fract": lambda x: F.apply(F.FRACT, x), "floor": F.floor,
-    "ceil": lambda x: F.scale(F.floor(F.scale(x, -1.0)), -1.0),
+    "ceil": lambda x: F.scale(F.floor(F.scale(x, -1.0)), -1.0), "trunc": _trunc,
     "mod": lambda x, c: F.mod(x, _const(c)) if _const(c) != 0.0 else _divide(x, c),
     "min": _min, "max": _max, "clamp": _clamp,
     "saturate": lambda x: F.apply(F.clamp_outer(0.0, 1.0), x),
@@ -136,6 +154,7 @@ class Forms:
         self.atoms: dict[str, int] = {}
         self.atom_nodes: list[N.Expr] = []
         self.lines: dict[tuple, tuple[int, float, float]] = {}  # key -> (atom, slope, offset)
+        self.trig: dict[int, tuple[int, float, float]] = {}  # atom = sin(a·x + b): (x, a, b)
         self.info: dict[int, _Info] = {}
         for e in walk(root):
             self.info[id(e)] = self._info(e)
@@ -174,7 +193,49 @@ class Forms:
             self.atom_nodes.append(e)
         return _Info(F.make_form([(1.0, ((self.atoms[key], pw.VARIABLE),))]), False)
 
+    def _trig_atom(self, e: N.Expr) -> _Info:
+        """sin or cos of a linear function of one atom: an atom, remembered with its phase
+        (an argument of several atoms, such as s + t, is taken as one atom first)."""
+        info = self._atom(e)
+        arg = e.args[0]
+        form = self.info[id(arg)].form
+        lin = linear_part(form) if form is not None else None
+        if (lin is None or len(lin[0]) != 1) and form is not None and self.info[id(arg)].derived:
+            lin = linear_part(self._as_atom(arg, form))
+        if lin is not None and len(lin[0]) == 1:
+            (x, a), = lin[0].items()
+            b = lin[1] + (math.pi / 2 if e.fn == "cos" else 0.0)  # cos θ = sin(θ + π/2)
+            self.trig[self.atoms[self.keys(e)]] = (x, a, b)
+        return info
+
+    def _untrig(self, f: F.Form) -> F.Form:
+        """Discrete functions of sin(a·x + b) as the periodic step functions of x they are."""
+        if not self.trig or not any(a in self.trig and u.discrete and u.const_value() is None
+                                    for _, fs in f.terms for a, u in fs):
+            return f
+        terms = []
+        for c, fs in f.terms:
+            factors: dict[int, pw.Uni] = {}
+            for a, u in fs:
+                if a in self.trig and u.discrete:
+                    x, slope, phase = self.trig[a]
+                    a, u = x, of_sine(u, slope, phase)
+                factors[a] = pw.mul(factors[a], u) if a in factors else u
+            terms.append((c, tuple(sorted(factors.items(), key=lambda t: t[0]))))
+        return F.make_form(terms)
+
     def _info(self, e: N.Expr) -> _Info:
+        out = self._rule_info(e)
+        if out.derived and out.form is not None:
+            try:
+                out.form = self._untrig(out.form)
+            except pw.Unsupported:
+                return self._atom(e)
+        return out
+
+    def _rule_info(self, e: N.Expr) -> _Info:
+        if isinstance(e, N.Call) and e.fn in ("sin", "cos") and e.ty == "float":
+            return self._trig_atom(e)
         if isinstance(e, N.Const):
             if e.ty in ("float", "bool"):
                 return _Info(F.constant(float(e.value)), True)
@@ -208,20 +269,59 @@ class Forms:
             return self._atom(e)
 
 
-def covered_sites(node: N.Expr, info: Forms) -> tuple[int, ...]:
-    """Candidate sites inside a recognized node's derived region (not inside its atoms)."""
-    sites, stack, seen = set(), [node], set()
+_LINEAR = {"add", "sub", "neg"}
+
+
+def _nonlinear(e: N.Expr, info: Forms) -> bool:
+    """Whether a derived node is a non-linear step of its region (not a sum or a scaling)."""
+    if isinstance(e, N.Const) or (isinstance(e, N.Op) and e.op in _LINEAR):
+        return False
+    if isinstance(e, N.Op) and e.op in ("mul", "div"):
+        return all(info.info[id(a)].form.const_value() is None for a in e.args)
+    # a select's blend then·s + else·(1 − s) is its comparison's own rule: one step for both
+    return not isinstance(e, (N.Construct, N.Select))
+
+
+def region(node: N.Expr, info: Forms) -> tuple[tuple[int, ...], int]:
+    """(candidate sites, non-linear operations) inside a recognized node's derived region
+    (not inside its atoms)."""
+    sites, count, stack, seen = set(), 0, [node], set()
+    used = set(info.info[id(node)].form.atoms)
     while stack:
         e = stack.pop()
         if id(e) in seen:
             continue
         seen.add(id(e))
         i = info.info[id(e)]
-        if i.derived:
+        trig = info.atoms.get(info.keys(e)) if isinstance(e, N.Call) else None
+        if trig in info.trig and trig not in used:  # a sine absorbed into a step function
+            sites.update([e.site] if e.site is not None else [])
+            count += 1
+        elif i.derived:
             if getattr(e, "site", None) is not None:
                 sites.add(e.site)
+            count += _nonlinear(e, info)
             stack.extend(c for k, c in enumerate(_operands(e)) if k not in i.atomized)
-    return tuple(sorted(sites))
+    return tuple(sorted(sites)), count
+
+
+def of_sine(u: pw.Uni, a: float, b: float) -> pw.Uni:
+    """u(sin(a·x + b)) for a piecewise constant u: periodic in x of period 2π/|a|, with
+    breakpoints where sin(a·x + b) crosses u's (θ = asin β and π − asin β)."""
+    period = 2.0 * math.pi / abs(a)
+    cuts = {0.0}
+    for beta in u.aper.breaks:
+        if -1.0 < beta < 1.0:
+            for theta in (math.asin(beta), math.pi - math.asin(beta)):
+                cuts.add(((theta - b) / a) % period)
+    edges = sorted(cuts) + [period]
+    segs = [pw.Seg(lo, hi, lo, pw.clean([float(u(math.sin(a * (lo + hi) / 2 + b)))]))
+            for lo, hi in zip(edges[:-1], edges[1:]) if hi > lo]
+    return pw.normalize(pw.const_pieces(0.0), pw.from_segs(segs, pw._round(period)))
+
+
+def covered_sites(node: N.Expr, info: Forms) -> tuple[int, ...]:
+    return region(node, info)[0]
 
 
 def _maximal(root: N.Expr, info: Forms) -> list[N.Expr]:
@@ -249,9 +349,9 @@ def recognize(root: N.Expr, first_site: int) -> tuple[N.Expr, dict[int, tuple[in
     info = Forms(root)
     chosen = {}
     for e in _maximal(root, info):
-        covered = covered_sites(e, info)
-        # one site: its own rule already blurs exactly this univariate function
-        if len(covered) >= 2:
+        covered, steps = region(e, info)
+        # one non-linear step: that node's own rule already blurs exactly this function
+        if covered and steps >= 2:
             chosen[id(e)] = covered
     groups = sorted(set(chosen.values()), key=lambda c: (c[0], c))
     site_of = {c: first_site + k for k, c in enumerate(groups)}
