@@ -72,9 +72,11 @@ def main(argv=None) -> int:
     ap.add_argument("--search", action="store_true", help="also run the quick search")
     ap.add_argument("--search-size", type=int, default=64)
     ap.add_argument("--spp-truth", type=int, default=2048)
+    ap.add_argument("--widths", default="dataflow", choices=["dataflow", "gradient"],
+                    help="width model of the replace-all shaders")
     ap.add_argument("--json", type=Path, default=ROOT / "out/bench/metamorphic.json")
     args = ap.parse_args(argv)
-    settings = M.Settings(size=args.size, spp_truth=args.spp_truth,
+    settings = M.Settings(size=args.size, spp_truth=args.spp_truth, widths=args.widths,
                           search_size=args.search_size)
     rows, summaries = [], []
     for idiom in args.idioms.split(","):

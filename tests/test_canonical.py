@@ -155,3 +155,16 @@ def test_nested_exclusive_ors_stay_polynomial():
     root = canon(f"return ({terms}) ? 1.0 : 0.0;")
     assert time.perf_counter() - start < 10
     assert len(walk(root)) < 5000
+
+
+def test_fract_and_mix_spellings_share_dataflow_widths():
+    from clbl.bandlimit.widths import Dataflow
+
+    sigma = {"uv": np.zeros((1, 2), np.float32), "sigma": np.array([[0.01, 0.03]], np.float32)}
+    widths = []
+    for body in ("return step(0.5, fract(3.0 * uv.s) + uv.t);",
+                 "float p = 3.0 * uv.s; return step(0.5, p - floor(p) + uv.t);",
+                 "float p = 3.0 * uv.s; return step(0.5, (p - (floor(p) + 0.5)) + 0.5 + uv.t);"):
+        root = canon(body)
+        widths.append(float(evaluate_ir(Dataflow()(root.cond.args[0]), sigma)[0]))
+    np.testing.assert_allclose(widths, widths[0], rtol=1e-6)

@@ -68,6 +68,8 @@ class Dataflow(Mapper):
         if e.op in ("mul", "div") and B.is_zero(w[1]):
             scaled = B.call("abs", b)
             return B.mul(scaled, w[0]) if e.op == "mul" else B.div(w[0], scaled)
+        if e.op == "mul":  # |a|·w_b + |b|·w_a: scales as the product does (x ↦ cx: x² by c²)
+            return B.add(B.mul(B.call("abs", a), w[1]), B.mul(B.call("abs", b), w[0]))
         return self._average(w, e.ty)
 
     def map_Call(self, e):

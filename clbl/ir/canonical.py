@@ -7,6 +7,9 @@ their normal form is the piecewise algebra of clbl.bandlimit.forms):
 
 - vectors are scalarized (componentwise calls, ops and selects become one scalar node per
   component; swizzles pick components), so every later pass sees scalars;
+- ``x − floor(x)`` (and ``x − (floor(x) + c)``) is ``fract(x)`` (``− c``), as GLSL defines
+  fract; ``mix(a, b, t)`` with constant ends is ``a + (b − a)·t``: both keep dataflow widths
+  from depending on the spelling (a sum adds its terms' widths);
 - identities: ``x ± 0``, ``x·1``, ``x / 1`` are x; negation: ``-1·x``, ``0 − x`` and ``x·−1`` are
   ``−x``; ``−(−x)`` is x; ``a + (−b)`` is
   ``a − b`` and ``a − (−b)`` is ``a + b`` (exact in IEEE arithmetic);
@@ -40,6 +43,9 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import math
+
+import numpy as np
 
 from clbl import builtins as bi
 from clbl.ir import nodes as N
@@ -142,17 +148,48 @@ def _call_of(e: N.Expr, *names) -> bool:
     return isinstance(e, N.Call) and e.fn in names and e.ty == "float"
 
 
-def nonnegative(e: N.Expr) -> bool:
-    """Whether e ≥ 0 wherever it is defined, from its structure (squares, abs, sqrt...)."""
+_RANGES = {"sin": (-1.0, 1.0), "cos": (-1.0, 1.0), "fract": (0.0, 1.0), "saturate": (0.0, 1.0),
+           "smoothstep": (0.0, 1.0), "abs": (0.0, math.inf), "sqrt": (0.0, math.inf),
+           "exp": (0.0, math.inf), "exp2": (0.0, math.inf), "length": (0.0, math.inf)}
+
+
+def bounds(e: N.Expr, depth: int = 0) -> tuple[float, float]:
+    """An interval holding every value of e (interval arithmetic on its structure)."""
+    inf = (-math.inf, math.inf)
+    if depth > 32:
+        return inf
     if _fconst(e):
-        return e.value >= 0.0
-    if isinstance(e, N.Op):
-        if e.op == "mul" and e.args[0] == e.args[1]:
-            return True
-        return e.op in ("add", "mul") and all(nonnegative(a) for a in e.args)
+        return e.value, e.value
+    if isinstance(e, N.Call) and e.fn in _RANGES:
+        return _RANGES[e.fn]
     if isinstance(e, N.Select):
-        return nonnegative(e.then) and nonnegative(e.otherwise)
-    return _call_of(e, "abs", "sqrt", "exp", "exp2", "fract", "saturate")
+        (a, b), (c, d) = bounds(e.then, depth + 1), bounds(e.otherwise, depth + 1)
+        return min(a, c), max(b, d)
+    if not isinstance(e, N.Op) or e.ty != "float":
+        return inf
+    if e.op == "neg":
+        lo, hi = bounds(e.args[0], depth + 1)
+        return -hi, -lo
+    if e.op == "mul" and e.args[0] == e.args[1]:
+        lo, hi = bounds(e.args[0], depth + 1)
+        return (0.0 if lo <= 0.0 <= hi else min(lo * lo, hi * hi)), max(lo * lo, hi * hi)
+    if e.op in ("add", "sub", "mul"):
+        (a, b), (c, d) = (bounds(x, depth + 1) for x in e.args)
+        if e.op == "add":
+            return a + c, b + d
+        if e.op == "sub":
+            return a - d, b - c
+        with np.errstate(invalid="ignore"):
+            products = [x * y for x in (a, b) for y in (c, d)]
+        if any(math.isnan(p) for p in products):
+            return inf
+        return min(products), max(products)
+    return inf
+
+
+def nonnegative(e: N.Expr) -> bool:
+    """Whether e ≥ 0 wherever it is defined (squares, abs, 0.6 + 0.25·sin(x)...)."""
+    return bounds(e)[0] >= 0.0
 
 
 # a comparison with min or max on one side is a condition on each argument:
@@ -185,8 +222,9 @@ def compare(op: str, a: N.Expr, b: N.Expr, site, keys: Keys) -> N.Expr:
             square = side.args[0]
         elif _call_of(side, "length"):  # length(v) op c ⟺ Σ v_i² op c² (c ≥ 0)
             square = sum_of_squares(components(side.args[0]), keys)
-        if square is not None and _fconst(other) and other.value >= 0.0:
-            c2 = const(other.value * other.value, "float")
+        if square is not None and nonnegative(other):  # both sides ≥ 0: square them
+            c2 = const(other.value * other.value, "float") if _fconst(other) else make_op(
+                "mul", (other, other), "float")
             return compare(op, square, c2, site, keys) if is_left else compare(
                 op, c2, square, site, keys)
     for side, other in ((a, b), (b, a)):  # a·b > 0 ⟺ sign(a)·sign(b) > 0, exactly
@@ -280,11 +318,31 @@ def op(name: str, args: tuple, ty: str, site, keys: Keys) -> N.Expr:
             return op("sub", (b, a.args[0]), ty, None, keys)
     if name == "sub" and isinstance(b, N.Op) and b.op == "neg":  # a − (−b) is a + b
         return op("add", (a, b.args[0]), ty, None, keys)
+    if name == "sub":
+        rest = _minus_floor(a, b)
+        if rest is not None:
+            fr, c = rest  # x − floor(x) is fract(x), exactly as GLSL defines fract
+            return fr if c is None else op("sub", (fr, c), ty, None, keys)
     if name in ("add", "sub", "mul", "div"):
         moved = _distribute(name, a, b, keys)
         if moved is not None:
             return moved
     return make_op(name, args, ty, site)
+
+
+def _minus_floor(a: N.Expr, b: N.Expr):
+    """(fract(a), c) where b is floor(a) + c (c None for b = floor(a)), else None: the
+    difference's dataflow width would add those of a and floor(a), twice fract's."""
+    def floor_of(e):
+        return isinstance(e, N.Call) and e.fn == "floor" and e.args[0] == a
+
+    if floor_of(b):
+        return make_call("fract", (a,), "float", b.site), None
+    if isinstance(b, N.Op) and b.op == "add":
+        for f, c in (b.args, b.args[::-1]):
+            if floor_of(f) and _fconst(c):
+                return make_call("fract", (a,), "float", f.site), c
+    return None
 
 
 _INT_CALLS = {"abs", "sign", "min", "max", "clamp"}
@@ -376,6 +434,9 @@ def call(fn: str, args: tuple, ty: str, site, keys: Keys) -> N.Expr:
         parts = squares_of(args[0])
         if parts is not None and 2 <= len(parts) <= 4:
             return N.Call("length", (N.Construct(T.vec_of(len(parts)), tuple(parts)),), ty)
+    if fn == "mix" and _fconst(args[0]) and _fconst(args[1]):  # a + (b − a)·t
+        span = const(args[1].value - args[0].value, "float")
+        return op("add", (args[0], op("mul", (span, args[2]), ty, None, keys)), ty, None, keys)
     if fn == "clamp" and args[1] == ZERO and args[2] == ONE:
         return make_call("saturate", (args[0],), ty, site)
     return make_call(fn, args, ty, site)
