@@ -151,8 +151,9 @@ def test_large_width_tends_to_the_mean():
 def test_replace_none_is_the_identity_and_unknown_ids_are_errors():
     shader = load("shaders/checker.glsl")
     assert bandlimit(shader.root, "none").root is shader.root
-    with pytest.raises(ValueError, match="candidates: 0 .floor."):
+    with pytest.raises(ValueError, match="candidates: 4 .piecewise."):
         bandlimit(shader.root, [7])
+    assert bandlimit(shader.root, [0, 2]).replaced == (0, 2)  # inner nodes, by explicit ids
 
 
 def test_kernel_and_replaced_sites_reach_the_primitives():
@@ -170,9 +171,11 @@ def test_candidates_include_squares_and_branch_comparisons():
             if (r > 0.25) return 1.0;
             return uv.y > 0.5 ? 0.2 : 0.8;
         }""")
-    kinds = sorted(candidates(shader.root).values())
-    # both branches are steps of x and y: the whole shader is also one piecewise subprogram
-    assert kinds == ["cmp", "cmp", "piecewise", "sq"]
+    # both branches are steps of x and y: the whole shader is one exact piecewise subprogram
+    # (of atoms without candidates), the one candidate; its inner nodes stay replaceable by id
+    assert list(candidates(shader.root).values()) == ["piecewise"]
+    assert sorted(candidates(shader.root, inner=True).values()) == ["cmp", "cmp", "piecewise",
+                                                                    "sq"]
     bl = bandlimit(shader.root, "all")
     # blends, not branches: no select on one of the shader's comparisons is left (the exact
     # blur's own selects pick pieces by constant breakpoints)
@@ -183,14 +186,12 @@ def test_candidates_include_squares_and_branch_comparisons():
 def test_linear_widths_are_kernel_parameters():
     shader = load("shaders/circles1.glsl")
     bl = bandlimit(shader.root, "all", widths="linear")
-    # 5 source sites of one argument each, and ss² + tt² as a piecewise subprogram of the
-    # two atoms uv.s and uv.t: 3 coefficients per width
-    assert candidates(shader.root) == {0: "fract", 1: "fract", 2: "sq", 3: "sq", 4: "cmp",
-                                       5: "piecewise"}
-    assert bl.param_count == 3 * 7
+    # ss² + tt², a piecewise subprogram of the two atoms uv.s and uv.t (its fracts and squares
+    # are inside it), and the step: 3 coefficients per width
+    assert candidates(shader.root) == {4: "cmp", 5: "piecewise"}
+    assert bl.param_count == 3 * 3
     params = {e.index for e in walk(bl.root) if isinstance(e, N.Param)}
-    # the piecewise node replaces the fracts and squares below it: their widths go unused
-    assert params == set(range(12, 21))
+    assert params == set(range(9))
 
 
 def test_dataflow_widths_follow_the_paper():

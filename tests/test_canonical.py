@@ -112,7 +112,7 @@ def test_exact_values_are_kept_where_they_matter():
 def test_sites_stay_at_the_source():
     shader = from_source("float shade(vec2 uv) {\n  float a = pow(uv.s, 2.0);\n"
                          "  return max(a, -a) + (uv.t > 0.5 ? 1.0 : 0.0);\n}")
-    sites = {s.id: s for s in shader.candidates}
+    sites = dict(shader.sites)
     kinds = {sites[i].builtin: sites[i].span.line for i in sites}
     assert kinds["pow"] == 2 and kinds["max"] == 3 and kinds["cmp"] == 3
     rewritten = {e.site: e for e in walk(shader.root) if getattr(e, "site", None) is not None}

@@ -17,11 +17,12 @@ def runner():
 def test_check_lists_candidates(runner):
     result = runner.invoke(main, ["check", "shaders/circles1.glsl"])
     assert result.exit_code == 0, result.output
-    assert "6 candidate node(s)" in result.output
+    # the step, and ss² + tt² recognized as one subprogram (its fracts and squares inside it),
+    # shown at the first source site it covers
+    assert "2 candidate node(s)" in result.output
     lines = [l for l in result.output.splitlines() if l.strip()[:1].isdigit()]
-    assert [l.split()[1] for l in lines] == ["fract", "fract", "sq", "sq", "step", "piecewise"]
+    assert [l.split()[1] for l in lines] == ["step", "piecewise"]
     assert "10:12" in result.output  # the step call's line:col
-    # ss² + tt², recognized as one subprogram, shown at the first source site it covers
     assert lines[-1].split()[2] == "8:16" and "replaces 0, 1, 2, 3 at once" in lines[-1]
 
 
@@ -95,7 +96,7 @@ def test_bandlimit_writes_source_opencl_and_metrics(runner, tmp_path):
     assert set(metrics["rmse"]) == {"1spp", "16spp", "bl"}
     assert metrics["rmse"]["bl"] < metrics["rmse"]["1spp"]
     assert {"ss16_over_bl", "bl_over_1spp", "ss16_over_1spp"} <= set(metrics["time_ratio"])
-    assert metrics["replaced"] == [0, 1, 2]  # the two floors, and the pulse as one piecewise
+    assert metrics["replaced"] == [2]  # the pulse, one piecewise subprogram of its floors
     source = (out / "bandlimited.glsl").read_text()
     assert "vec2 sigma" in source and "floor" not in source  # the floors' exact blur replaced them
     assert "clbl_shade" in (out / "bandlimited.cl").read_text()

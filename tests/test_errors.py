@@ -468,11 +468,14 @@ def test_feature_rich_shader_loads():
     assert shader.checked.inputs == ("uv", "normal", "light_dir", "time")
     assert shader.channels == 3
     assert {"band", "tint", "nothing", "shade"} <= set(shader.checked.functions)
-    builtins = {s.builtin for s in shader.candidates}
+    builtins = {s.builtin for s in shader.sites.values()}
     assert {"fract", "saturate", "step"} <= builtins  # aliases resolved
     from clbl.ir.mapper import walk
     from clbl.ir.nodes import Call
-    assert "mix" in {e.fn for e in walk(shader.root) if isinstance(e, Call)}  # lerp -> mix
+    from clbl.ir.elaborate import elaborate
+
+    # lerp -> mix (before canonical forms, which write a mix of constant ends as a + (b - a)t)
+    assert "mix" in {e.fn for e in walk(elaborate(shader.checked)) if isinstance(e, Call)}
     assert "clbl_shade" in program_source(shader.root)
 
 

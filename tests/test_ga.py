@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from clbl.bandlimit.transform import bandlimit, specialize
+from clbl.bandlimit.transform import candidates, bandlimit, specialize
 from clbl.ga import operators as op
 from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import PENALTY, fit_widths
@@ -141,9 +141,8 @@ def circles():
 
 def test_population_launch_matches_single_renders(circles):
     shader, views, ev = circles
-    assert ev.size == 6  # 2 fracts, 2 squares, the step and ss² + tt² (piecewise)
-    genomes = [(True, True, False, False, True, False), (False,) * 6, (True,) * 6,
-               (False, False, False, False, True, True)]
+    assert ev.size == 2  # the step and ss² + tt² (one piecewise of its fracts and squares)
+    genomes = [(True, False), (False, False), (True, True), (False, True)]
     coefficients = np.array(ev.default_coefficients)
     coefficients[ev.size:] *= 1.3
     batched = ev.genome_errors(genomes, coefficients)
@@ -161,8 +160,10 @@ def test_unrolled_copies_of_a_site_get_their_own_widths():
     shader = load("shaders/perlin.glsl")
     views = list(view_set("paper", 48, 48))
     ev = PopulationEvaluator(shader, views, "tent", stride=2)
-    assert ev.sw.sizes[ev.sw.sites[0]] == 4 * 2 * 3  # 4 copies x vec2 x (c0, c1, c2)
-    for genome in [(True, False), (True, True)]:
+    kinds = candidates(shader.root)
+    noise = next(s for s in ev.sw.sites if kinds[s] == "pnoise")
+    assert ev.sw.sizes[noise] == 4 * 2 * 3  # 4 copies x vec2 x (c0, c1, c2)
+    for genome in [tuple(s == noise for s in ev.sw.sites), (True, True)]:
         chosen = [s for s, b in zip(ev.sw.sites, genome) if b]
         image = ShaderProgram(bandlimit(shader.root, chosen, "tent").root).render_1spp(views)
         sub = np.clip(image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels], 0, 1)
@@ -177,7 +178,7 @@ def test_thinned_evaluator_scores_its_pixel_subset(circles):
     thin = ev.thinned(2)
     assert thin.pixels.size < ev.pixels.size / 3 and np.isin(thin.pixels, ev.pixels).all()
     assert thin.program is ev.program and ev.thinned(1) is ev
-    genome = (True, False, True, False, True, False)
+    genome = (True, True)
     coefficients = np.array(ev.default_coefficients)
     final = specialize(shader.root, genome, ev.sw, coefficients, "box")
     image = ShaderProgram(final.root).render_1spp(views, ev.settings)

@@ -111,8 +111,9 @@ SEARCH_PHASES = {
 @pytest.mark.parametrize("phase", SEARCH_PHASES)
 def test_ctrl_c_in_any_phase_of_search_writes_a_marked_result(clbl, tmp_path, phase):
     out = tmp_path / "out"
+    # circles1: two candidates, four genomes, so the search screens before it fits
     code, stderr, metrics = _interrupt_at(
-        clbl, [phase], ["search", "shaders/pulse.glsl", "--size", "32", "-o", out], tmp_path)
+        clbl, [phase], ["search", "shaders/circles1.glsl", "--size", "32", "-o", out], tmp_path)
     assert code == EXIT_INTERRUPTED, stderr
     assert "Traceback" not in stderr and "interrupted during" in stderr
     assert metrics["interrupted"] is True and metrics["interrupted_in"] == [phase]
@@ -122,7 +123,7 @@ def test_ctrl_c_in_any_phase_of_search_writes_a_marked_result(clbl, tmp_path, ph
     if genome:
         assert set(metrics["coefficients"]) == {str(i) for i in metrics["chosen"]}
         assert (out / "bandlimited.glsl").exists()
-    assert (out / "source" / "pulse.glsl").exists()
+    assert (out / "source" / "circles1.glsl").exists()
 
 
 def test_second_ctrl_c_stops_the_evaluation_of_the_best_so_far(clbl, tmp_path):

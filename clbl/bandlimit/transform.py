@@ -25,18 +25,43 @@ from clbl.bandlimit.rules import RULES, Options, prim
 from clbl.bandlimit.widths import Linear, width_model
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.canonical import intern
+from clbl.ir.canonical import Keys, intern
 from clbl.ir.mapper import IdentityMapper, walk
 from clbl.lang import types as T
 
 COMPARISONS = {"lt", "le", "gt", "ge"}
 
 
-def candidates(root: N.Expr) -> dict[int, str]:
-    """Replaceable sites in ``root``: site → builtin name ('sq' squares, 'cmp' comparisons,
-    'piecewise' recognized subprograms)."""
+def _has_sites(nodes) -> bool:
+    return any(getattr(e, "site", None) is not None for n in nodes for e in walk(n))
+
+
+def outside_bodies(root: N.Expr) -> list[N.Expr]:
+    """The nodes of ``root`` reachable without entering the body of an exact piecewise
+    subprogram: one whose atoms hold no candidates (uv.s, length(uv)), so that its blur is
+    the exact one.  A subprogram of atoms that are themselves band-limited (a colour ramp of
+    an fBm) is an approximation, and its inner nodes stay alternatives to it."""
+    out, stack, seen = [], [root], set()
+    while stack:
+        e = stack.pop()
+        if id(e) in seen:
+            continue
+        seen.add(id(e))
+        out.append(e)
+        exact = isinstance(e, N.Piecewise) and not _has_sites(e.atoms)
+        stack.extend(e.atoms if exact else e.children())
+    return out
+
+
+def candidates(root: N.Expr, inner: bool = False) -> dict[int, str]:
+    """The candidates of ``root``: site → builtin name ('sq' squares, 'cmp' comparisons,
+    'piecewise' recognized subprograms).  An exact recognized subprogram is the one candidate
+    of its region (``outside_bodies``): the nodes inside it are one spelling's decomposition of
+    the same function, and offering them would make the search's space, and its result,
+    depend on the spelling.  ``inner`` also lists those (replaceable by explicit ids)."""
+    nodes = walk(root) if inner else outside_bodies(root)
     found = {}
-    for e in walk(root):
+    for e in nodes:
         site = getattr(e, "site", None)
         if site is None:
             continue
@@ -46,7 +71,7 @@ def candidates(root: N.Expr) -> dict[int, str]:
             found[site] = e.fn
         elif isinstance(e, N.Op) and e.op == "mul":
             found[site] = "sq"
-    for e in walk(root):  # a comparison is replaceable where it decides a float select
+    for e in nodes:  # a comparison is replaceable where it decides a float select
         c = getattr(e, "cond", None)
         if (isinstance(e, N.Select) and T.is_float(e.ty) and isinstance(c, N.Op)
                 and c.op in COMPARISONS and c.site is not None):
@@ -89,8 +114,8 @@ def width_arguments(e: N.Expr) -> tuple[N.Expr, ...]:
 
 def linear_layout(root: N.Expr, sites) -> dict[tuple, int]:
     """(site, width argument) → first coefficient index: each site's copies (unrolled loops)
-    and atoms in one contiguous block, sites in order, copies in walk order."""
-    sites = sorted(set(sites))
+    and atoms in one contiguous block, sites in search_order, copies in walk order."""
+    sites = search_order(root, set(sites))
     copies: dict[int, list] = {s: [] for s in sites}
     for e in walk(root):
         site = getattr(e, "site", None)
@@ -195,7 +220,7 @@ def bandlimit(root: N.Expr, replace="all", kernel: str = "gauss",
         chosen = set()
     else:
         chosen = set(replace)
-        unknown = chosen - set(sites)
+        unknown = chosen - set(candidates(root, inner=True))
         if unknown:
             raise ValueError(f"no candidate node(s) {sorted(unknown)}; candidates: "
                              + ", ".join(f"{i} ({n})" for i, n in sites.items()))
@@ -222,9 +247,22 @@ class Switchable:
         return [float(bit) for bit in genome] + list(coefficients)
 
 
+def search_order(root: N.Expr, sites) -> tuple[int, ...]:
+    """Candidate sites in an order of their nodes' structure, site numbers left out (then by
+    site): source positions differ between spellings, and the genome's bits and the fitted
+    coefficients follow this order, so one shader spelled two ways searches alike."""
+    keys = Keys(sites=False)
+    first = {}
+    for e in walk(root):
+        site = getattr(e, "site", None)
+        if site in sites and site not in first:
+            first[site] = keys(e)
+    return tuple(sorted(sites, key=lambda s: (first.get(s, ""), s)))
+
+
 def switchable(root: N.Expr, kernel: str = "gauss") -> Switchable:
     """One shader holding every subset of replaced nodes, with linear widths."""
-    sites = tuple(candidates(root))
+    sites = search_order(root, candidates(root))
     switches = {site: i for i, site in enumerate(sites)}
     layout = linear_layout(root, sites)
     model = Linear(offset=len(sites), layout=layout)

@@ -158,7 +158,7 @@ class _Checker:
         value = self.get(key)
         if not isinstance(value, list) or not all(_is_int(v) for v in value):
             self.fail(key, f"expected a list of node ids, got {_short(value)}")
-        known = candidates(shader.root)
+        known = candidates(shader.root, inner=True)  # explicit ids may name inner nodes
         unknown = sorted(set(value) - set(known))
         if unknown:
             self.fail(key, f"no candidate node(s) {unknown} in {shader.checked.filename}; "

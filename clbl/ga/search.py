@@ -160,9 +160,23 @@ class _Search:
 
             with progress:
                 self.state = genetic_search(ev.size, ev.genome_errors, preset, self.seed, record)
-        ranked = sorted(self.state.fitness, key=lambda g: (self.state.fitness[g], g))
+        ranked = self._distinct(sorted(self.state.fitness,
+                                       key=lambda g: (self.state.fitness[g], sum(g), g)))
         self.ranked = ranked[:max(preset.fit_screen, FIT_TOP)]
         return not self.state.interrupted
+
+    def _distinct(self, genomes: list) -> list:
+        """The genomes that give distinct shaders, in order: bits of sites subsumed by a
+        replaced piecewise subprogram change nothing, and three genomes of one shader took
+        three of the four screening places (circles1 spelled saturate(sign(...)))."""
+        seen, out = set(), []
+        for g in genomes:
+            key = tuple(live_sites(self.shader.root,
+                                   [s for s, b in zip(self.ev.sw.sites, g) if b]))
+            if key not in seen:
+                seen.add(key)
+                out.append(g)
+        return out
 
     def _screen(self) -> bool:
         """Re-rank the best genomes at dataflow widths by a cheap fit: one Nelder–Mead run on
@@ -210,7 +224,8 @@ class _Search:
         if self.stopped and self.show_progress:
             print("interrupted: evaluating the best found so far (Ctrl-C again to stop now)",
                   file=sys.stderr, flush=True)
-        self.ranked = self.ranked or sorted(state.fitness, key=lambda g: (state.fitness[g], g))
+        self.ranked = self.ranked or self._distinct(
+            sorted(state.fitness, key=lambda g: (state.fitness[g], sum(g), g)))
         if not self.fits:
             genome = self.ranked[0]
             x0 = np.array(ev.default_coefficients, np.float64)

@@ -68,8 +68,9 @@ class Keys(Mapper):
     """A deterministic structural key per node (a digest; Python's hash is salted per run),
     to order the terms of a normal form the same way in every run."""
 
-    def __init__(self):
+    def __init__(self, sites: bool = True):
         super().__init__()
+        self.sites = sites  # False: nodes equal but for their site numbers share a key
         self.selects: dict = {}  # canonical selects built so far (see select)
 
     def _key(self, e, *parts):
@@ -86,10 +87,10 @@ class Keys(Mapper):
         return self._key(e, e.index)
 
     def map_Op(self, e):
-        return self._key(e, e.op, e.ty, e.site)
+        return self._key(e, e.op, e.ty, e.site if self.sites else None)
 
     def map_Call(self, e):
-        return self._key(e, e.fn, e.ty, e.site)
+        return self._key(e, e.fn, e.ty, e.site if self.sites else None)
 
     def map_BLCall(self, e):
         return self._key(e, e.prim, e.ty)
@@ -104,7 +105,7 @@ class Keys(Mapper):
         return self._key(e, e.ty)
 
     def map_Piecewise(self, e):
-        return self._key(e, e.ty, e.site, repr(e.form))
+        return self._key(e, e.ty, e.site if self.sites else None, repr(e.form))
 
 
 def components(e: N.Expr) -> list[N.Expr]:

@@ -59,33 +59,19 @@ PIXEL_FRACTION = 2e-3
 # Measured at the test's settings (48x48, paper views); the comments name the spellings
 # furthest from the best one, as ratios of their RMSE to the best.
 KNOWN_FAILING: frozenset[tuple[str, str]] = frozenset({
-    # replace-all, tent kernel, dataflow widths
-    ("brick", "replace_all"),  # b_if_mortar 6.5 (an if on || of comparisons)
-    ("checker", "replace_all"),  # h_int_parity 10 (int() of blurred floors), g_sign_sin 1.6
-    ("checkerboard", "replace_all"),  # g_int_parity 8.3, e_sign_sin 1.5
-    ("circles1", "replace_all"),  # f_cell_centre 1.5, h_hlsl_sign 1.45, a_suite 1.45, e_pow 1.45
-    ("circles2", "replace_all"),  # b_disc_helper 2.7, f_scalar 1.8, e_length 1.2
-    ("diagonal", "replace_all"),  # b_dot_ternary 1.6 (dot averages widths), f_sign_sin 1.2
-    ("dots", "replace_all"),  # a_length 3.1, d_mod_cell 3.1, f_helper_if 3.1 (g_pow best)
-    ("grid", "replace_all"),  # a_min_distance 26, e_min_fract 26 (min of two distances)
-    ("noise1", "replace_all"),  # g_hlsl_lerp 1.25 (saturate of a lerp)
-    ("plaid", "replace_all"),  # e_mod 5.4 (mod by 1/3 against 0.4/3)
-    ("pulse", "replace_all"),  # f_sign_sin 4.6 (sign of a sine)
-    ("rings", "replace_all"),  # g_scalar_sign 5.2; the step-of-fract spellings 1.4
-    ("step", "replace_all"),  # g_saturate_ceil 4.5
-    ("tiles", "replace_all"),  # f_int_parity 8.5, e_edge_distance 4.2, c_abs_window 3.3
-    ("triangle", "replace_all"),  # g_sqrt_square 7.5 (sqrt(x * x) for abs)
-    ("zigzag", "replace_all"),  # h_vec2_hlsl 2.1, e_floor_difference 1.2, g_sign_sin 1.15
-    # the quick search: deterministic per seed, but it explores each spelling's own
-    # candidates, so spellings that replace-all alike can still fit differently
-    # (passing: noise1, perlin, softstripe, wood; diagonal and pulse miss by 6%)
-    ("brick", "search"), ("bricks", "search"), ("checker", "search"),
-    ("checkerboard", "search"), ("circles1", "search"), ("circles2", "search"),
-    ("diagonal", "search"), ("dots", "search"), ("grid", "search"),
-    ("noise2", "search"), ("plaid", "search"), ("pulse", "search"),
-    ("ridges", "search"), ("rings", "search"), ("step", "search"),
-    ("stripes", "search"), ("tiles", "search"), ("triangle", "search"),
-    ("zigzag", "search"),
+    # replace-all, tent kernel, dataflow widths: the spellings differ in control flow (a
+    # disc test nested in a height test against a sentinel height compared once), which the
+    # node-wise blends of comparisons band-limit differently; only a normal form of control
+    # flow would make them agree (b_disc_helper 1.84x the best at 128x128, the rest within 0.6%)
+    ("circles2", "replace_all"),
+    # the quick search at 32x32: every idiom whose spellings reach one candidate set searches
+    # alike; these still offer different candidate sets (each outlier's RMSE / the best's)
+    ("brick", "search"),  # the mortar steps of f_floor_parity/g_band_helper fit 1.25x better
+    ("bricks", "search"),  # g_helper 1.14 (nested ifs in a helper: one more inner candidate)
+    ("circles2", "search"),  # control flow, as for replace-all
+    ("diagonal", "search"),  # f_sign_sin 1.07 (a sine's square wave: another atom, s + t)
+    ("noise2", "search"),  # 1.08-1.13 (a ramp of an fBm: inexact, its inner nodes offered)
+    ("zigzag", "search"),  # e_floor_difference 1.83, h_vec2_hlsl 1.23, g_sign_sin 1.12
 })
 
 
