@@ -2,7 +2,9 @@
 // each octave doubles the frequency and halves the amplitude) give t in
 // [0, 1], mapped through a blue-yellow-red colour ramp made of two
 // smoothsteps.  Candidates: the pnoise call (one source site, blurred per
-// octave with that octave's width), the saturate and the two smoothsteps.
+// octave with that octave's width), the saturate and the two smoothsteps, and
+// the colour ramp as one piecewise function of the noise (beside them: the
+// noise is itself band-limited, so the ramp's exact blur is an approximation).
 vec3 shade(vec2 uv)
 {
     vec2 p = 1.5 * uv;

@@ -2,7 +2,9 @@
 // half a brick every other row (mod); fract gives the position inside a brick,
 // steps cut the mortar lines, and the brick colour varies per brick (Perlin
 // noise of the brick index) and within it (fine noise).  Candidates: floor,
-// mod, fracts, the four steps, the noises and their mixes.
+// mod, fracts, the four steps, the noises, and two piecewise subprograms: the
+// staggered mortar pattern (exact: the row parity is discrete) and the whole
+// colour (of the noises, so its inner nodes stay candidates too).
 const float BW = 1.0;
 const float BH = 0.5;
 const float MORTAR = 0.05;

@@ -1,7 +1,8 @@
 // wood: wood grain.  Rings of distance from a far-away log axis, perturbed by
 // Perlin noise so the rings wander, then coloured light to dark across each
 // ring with two smoothsteps, and modulated by fine noise along the grain.
-// Candidates: the noises, the fract of the ring coordinate, the smoothsteps.
+// Candidates: the noises, the fract of the ring coordinate, the smoothsteps,
+// and the ring band as one periodic piecewise function of the ring coordinate.
 vec3 shade(vec2 uv)
 {
     vec2 p = 0.5 * uv;
