@@ -7,6 +7,7 @@ import functools
 import math
 import os
 import sys
+import time
 from pathlib import Path
 
 import click
@@ -27,8 +28,11 @@ def _guard(fn):
         from clbl.protocol import ProtocolError
         from clbl.render import DeviceMemoryError, KernelBuildError
 
+        started = time.time()
         try:
             return fn(*args, **kwargs)
+        except KeyboardInterrupt:
+            _interrupted(fn.__name__, kwargs.get("out"), started)
         except ShaderError as exc:
             click.echo(str(exc), err=True)
             sys.exit(EXIT_SHADER)
@@ -48,6 +52,33 @@ def _guard(fn):
             sys.exit(EXIT_OUTPUT)
 
     return wrapper
+
+
+def _interrupted(command: str, out, started: float) -> None:
+    """Ctrl-C in a command that does not mark its own result (search, run and sweep do): its
+    metrics.json marked "interrupted" (the one it wrote in this run, or a new one saying what
+    stopped), one line, exit 130."""
+    import json
+
+    from clbl.interrupt import EXIT_INTERRUPTED, sigint_ignored
+
+    where = ""
+    if isinstance(out, Path) and out.is_dir():
+        path = out / "metrics.json"
+        with sigint_ignored():
+            try:
+                data = json.loads(path.read_text()) if path.exists() and \
+                    path.stat().st_mtime >= started else {"command": command}
+            except (OSError, ValueError):
+                data = {"command": command}
+            data["interrupted"] = True
+            try:
+                path.write_text(json.dumps(data, indent=2))
+                where = f"; {path} is marked interrupted"
+            except OSError:
+                pass
+    click.echo(f"interrupted: clbl {command} stopped{where}", err=True)
+    sys.exit(EXIT_INTERRUPTED)
 
 
 def _size(text: str) -> tuple[int, int]:

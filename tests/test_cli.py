@@ -22,8 +22,13 @@ def test_check_lists_candidates(runner):
     assert "2 candidate node(s)" in result.output
     lines = [l for l in result.output.splitlines() if l.strip()[:1].isdigit()]
     assert [l.split()[1] for l in lines] == ["step", "piecewise"]
-    assert "10:12" in result.output  # the step call's line:col
-    assert lines[-1].split()[2] == "8:16" and "replaces 0, 1, 2, 3 at once" in lines[-1]
+    # positions derived from the source, so that editing the shader's comments cannot break this
+    source = open("shaders/circles1.glsl").read().splitlines()
+    step_line = next(i for i, l in enumerate(source, 1) if "return step(" in l)
+    ss_line = next(i for i, l in enumerate(source, 1) if "float ss" in l)
+    assert lines[0].split()[2] == f"{step_line}:{source[step_line - 1].index('step(') + 1}"
+    assert lines[-1].split()[2] == f"{ss_line}:{source[ss_line - 1].index('fract') + 1}"
+    assert "replaces 0, 1, 2, 3 at once" in lines[-1]
 
 
 def test_check_reports_located_error(runner, tmp_path):

@@ -434,3 +434,23 @@ def test_names_cannot_leave_the_output_directory(tmp_path, kind, name):
     result = CliRunner().invoke(main, ["run", str(path)])
     assert result.exit_code == EXIT_CONFIG, result.output
     assert result.output.startswith(f"error: {path}:{line}: name: name must be a relative name")
+
+
+@pytest.mark.parametrize("command", ["render", "bandlimit"])
+def test_ctrl_c_in_render_and_bandlimit_marks_the_result(tmp_path, monkeypatch, command):
+    # these commands write their result at the end: a Ctrl-C before then leaves a
+    # metrics.json marked interrupted, one line, exit 130 (it was click's "Aborted!", exit 1)
+    import clbl.protocol
+
+    def stop(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(clbl.protocol, "evaluate", stop)
+    out = tmp_path / "out"
+    result = CliRunner().invoke(
+        main, [command, "shaders/pulse.glsl", "--size", "16x16", "-o", str(out)])
+    assert result.exit_code == 130, result.output
+    assert "Traceback" not in result.stderr and "Aborted" not in result.stderr
+    assert result.stderr.strip().startswith("interrupted: clbl " + command)
+    marked = json.loads((out / "metrics.json").read_text())
+    assert marked["interrupted"] is True and marked["command"] == command
