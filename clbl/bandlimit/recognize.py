@@ -18,7 +18,7 @@ from clbl.bandlimit import piecewise as pw
 from clbl.bandlimit import pwblur
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.canonical import Keys
+from clbl.ir.normal_forms import Keys
 from clbl.ir.mapper import walk
 
 

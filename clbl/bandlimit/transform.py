@@ -25,7 +25,8 @@ from clbl.bandlimit.rules import RULES, Options, prim
 from clbl.bandlimit.widths import Linear, width_model
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.canonical import Keys, intern
+from clbl.ir.canonical import intern
+from clbl.ir.normal_forms import Keys
 from clbl.ir.mapper import IdentityMapper, walk
 from clbl.lang import types as T
 
