@@ -18,10 +18,11 @@ Feeds ``clbl.shader.from_source`` the three kinds of generated input of
   type checker and the elaborator.
 
 ``--pipeline N`` instead takes N generated programs that pass the front end through
-band-limiting, ``search --preset quick`` at 32x32 and the validated GLSL export
-(:mod:`clbl.testing.pipeline`) in W worker processes; any exception there is a bug.  It prints
-the outcome per stage, the first failures with their traceback, writes
-``out/bench/fuzz_pipeline.json`` and exits 1 when any case failed.
+band-limiting (replace-all, dataflow widths on even cases and gradient widths on odd ones),
+``search --preset quick`` at 32x32 and the validated GLSL export (:mod:`clbl.testing.pipeline`)
+in W worker processes; any exception there is a bug.  It prints the outcome per stage, the
+first failures with their traceback, writes ``out/bench/fuzz_pipeline.json`` (every 50 cases
+too, marked ``partial``) and exits 1 when any case failed.
 
 Every outcome of the front-end fuzz is counted: accepted, :class:`ShaderError` by kind, and any
 other exception (a front-end bug: the contract is ShaderError only).  A case
@@ -179,25 +180,33 @@ def json_report(r: dict, totals: collections.Counter, cases: int, seed: int) -> 
     }
 
 
+WIDTHS = (("dataflow",), ("gradient",))
+
+
 def _pipeline_case(args):
     """One pipeline case in a worker, under an alarm (a hang is a failure too)."""
     from clbl.testing.pipeline import Outcome, run_pipeline
 
-    source, timeout_s = args
+    source, widths, timeout_s = args
     signal.signal(signal.SIGALRM, _alarm)
     signal.setitimer(signal.ITIMER_REAL, timeout_s)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return run_pipeline(source)
+            return run_pipeline(source, widths=widths)
     except CaseTimeout:
         return Outcome(source, failed_stage="timeout", error=f"over {timeout_s:.0f} s")
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
 
 
-def fuzz_pipeline(cases: int, seed: int, workers: int, timeout_s: float) -> dict:
-    """Run ``cases`` valid generated shaders through the pipeline; tallies and failures."""
+def fuzz_pipeline(cases: int, seed: int, workers: int, timeout_s: float,
+                  save=None) -> dict:
+    """Run ``cases`` valid generated shaders through the pipeline; tallies and failures.
+    Replace-all alternates between the dataflow and gradient width models (each compiles its
+    own variant, the slowest step; the search fits dataflow widths on every case).  ``save``
+    (a callable taking the tallies so far) runs every 50 cases, so a long run that is stopped
+    keeps what it found."""
     import multiprocessing
 
     from clbl.testing.pipeline import STAGES, valid_shaders
@@ -215,7 +224,8 @@ def fuzz_pipeline(cases: int, seed: int, workers: int, timeout_s: float) -> dict
     ctx = multiprocessing.get_context("spawn")
     with ctx.Pool(workers, maxtasksperchild=50) as pool:
         for k, out in enumerate(pool.imap_unordered(_pipeline_case,
-                                                    [(s, timeout_s) for s in sources])):
+                                                    [(s, WIDTHS[i % 2], timeout_s)
+                                                     for i, s in enumerate(sources)])):
             for stage, sec in out.seconds.items():
                 r["seconds"][stage] += sec
             r["candidates"] += out.candidates
@@ -227,6 +237,9 @@ def fuzz_pipeline(cases: int, seed: int, workers: int, timeout_s: float) -> dict
                                       "source": out.source[:2000],
                                       "traceback": out.traceback})
             if (k + 1) % 50 == 0:
+                if save is not None:
+                    save(dict(r, done=k + 1, elapsed=time.perf_counter() - t0,
+                              stages=list(STAGES)))
                 print(f"  {k + 1}/{cases} cases, {sum(r['failed'].values())} failed, "
                       f"{time.perf_counter() - t0:.0f} s", flush=True)
     r["elapsed"] = time.perf_counter() - t0
@@ -267,11 +280,22 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     if args.pipeline:
-        r = fuzz_pipeline(args.pipeline, args.seed, args.workers, args.case_timeout * 30)
-        print_pipeline(r, args.show)
         path = Path(args.json).with_name("fuzz_pipeline.json")
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps({k: v for k, v in r.items()}, indent=2, default=str))
+
+        def save(r, partial=True):
+            tmp = path.with_suffix(".tmp")  # replaced whole: a stop never leaves half a file
+            tmp.write_text(json.dumps(dict(r, partial=partial), indent=2, default=str))
+            tmp.replace(path)
+
+        try:
+            r = fuzz_pipeline(args.pipeline, args.seed, args.workers, args.case_timeout * 30,
+                              save=save)
+        except KeyboardInterrupt:
+            print(f"interrupted; {path} holds the cases done before the last save (partial)")
+            return 130
+        print_pipeline(r, args.show)
+        save(r, partial=False)
         print(f"wrote {path}")
         return 1 if r["failures"] else 0
     r = fuzz(args.cases, args.seed, args.case_timeout)

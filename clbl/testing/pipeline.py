@@ -59,8 +59,10 @@ def _nonfinite(evaluation) -> int:
     return int(sum(np.size(img) - np.isfinite(img).sum() for img in evaluation.images.values()))
 
 
-def run_pipeline(source: str, size: int = 32, spp_truth: int = 256) -> Outcome:
-    """Every stage on one valid shader; the first exception is recorded as the failure."""
+def run_pipeline(source: str, size: int = 32, spp_truth: int = 256,
+                 widths: tuple[str, ...] = ("dataflow", "gradient")) -> Outcome:
+    """Every stage on one valid shader; the first exception is recorded as the failure.
+    ``widths``: the width models of the replace-all stage (the search fits dataflow widths)."""
     from clbl.bandlimit.transform import bandlimit, candidates
     from clbl.export.forms import export_all
     from clbl.export.validate import check_all
@@ -84,7 +86,7 @@ def run_pipeline(source: str, size: int = 32, spp_truth: int = 256) -> Outcome:
         shader = state["shader"]
         views = list(view_set("paper", size, size))[:2]
         variants = {f"bl_{w}": ShaderProgram(bandlimit(shader.root, "all", "tent", w).root)
-                    for w in ("dataflow", "gradient")}
+                    for w in widths}
         out.nonfinite_pixels += _nonfinite(evaluate(shader, views, protocol, variants=variants))
 
     def search():
