@@ -200,10 +200,14 @@ def check(shader, entry):
               help="Std. dev. of the Gaussian pixel filter, in pixels.")
 @click.option("--footprint", type=click.Choice(["diagonal", "l1"]), default="diagonal",
               show_default=True, help="Footprint width convention (l1: the paper's).")
+@click.option("--baseline", type=click.Choice(["stratified", "random"]), default="stratified",
+              show_default=True, help="The --spp supersampler: fixed stratified offsets "
+              "rotated per pixel, or independent random samples (the paper's); the other is "
+              "rendered beside it.")
 @click.option("--entry", default="shade", show_default=True)
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def render(shader, spp, view_name, size, truth_spp, sigma_px, footprint, entry, out):
+def render(shader, spp, view_name, size, truth_spp, sigma_px, footprint, baseline, entry, out):
     """Render SHADER at 1 spp, --spp and the ground truth; write images and metrics.json."""
     from clbl.protocol import Protocol, evaluate, image_channels
     from clbl.report.outputs import write_images, write_json
@@ -212,17 +216,18 @@ def render(shader, spp, view_name, size, truth_spp, sigma_px, footprint, entry, 
     s = load(shader, entry)
     views = _views(view_name, size, image_channels(s))
     protocol = Protocol(spp_truth=truth_spp, spp_baseline=spp, sigma_px=sigma_px,
-                        footprint=footprint)
+                        footprint=footprint, baseline_kind=baseline)
     _output(out)
     ev = evaluate(s, views, protocol)
     _warn_nonfinite(ev)
     write_images(ev, out)
     metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name,
                               "protocol": {"spp_truth": truth_spp, "spp_baseline": spp,
-                                           "sigma_px": sigma_px, "footprint": footprint}}
+                                           "sigma_px": sigma_px, "footprint": footprint,
+                                           "baseline": baseline}}
     write_json(out / "metrics.json", metrics)
     for k, v in ev.rmse.items():
-        click.echo(f"RMSE {k:>7}: {v:.5f}")
+        click.echo(f"RMSE {k:>12}: {v:.5f}")
     click.echo(f"wrote {out}/metrics.json")
 
 
@@ -284,7 +289,7 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
     metrics |= record_source(out, shader)  # so that clbl export reloads this very shader
     write_json(out / "metrics.json", metrics)
     for k, v in ev.rmse.items():
-        click.echo(f"RMSE {k:>7}: {v:.5f}")
+        click.echo(f"RMSE {k:>12}: {v:.5f}")
     speedup = metrics["time_ratio"][speedup_name(ev.spp_baseline, "bl")]
     click.echo(f"time {ev.baseline} / bl: {speedup:.1f}x")
     click.echo(f"wrote {out}/metrics.json, bandlimited.glsl, bandlimited.cl")

@@ -5,7 +5,15 @@ kernel times in the same run.
 The baseline's sample count n is a setting (16 by default): its method is named
 ``f"{n}spp"`` and its time ratios ``f"ss{n}_over_..."``, through :func:`baseline_name`
 and :func:`speedup_name`, so results of any baseline read the same way and those of
-the default keep their ``16spp`` / ``ss16_over_bl`` keys."""
+the default keep their ``16spp`` / ``ss16_over_bl`` keys.
+
+The baseline is a supersampler as a user would write it (docs/sampling.md): ``stratified``
+(the default) is a fixed stratified set of Gaussian offsets computed once, rotated per pixel,
+so a sample costs about one one-sample shade; ``random`` is the paper's kind, independent
+Gaussian samples per pixel.  The other kind is rendered in the same run as ``16spp_random``
+(or ``16spp_stratified``), so a result carries the ratio against both; every time ratio over
+the baseline is cross-checked by ``16x1spp_over_...``, n times the 1-spp time over the
+method's."""
 
 from __future__ import annotations
 
@@ -26,6 +34,9 @@ from clbl.shader import Shader
 
 
 MIN_SPP_BASELINE = 2  # one sample is the 1spp method itself
+#: Kinds of n-spp baseline (``protocol.baseline``) and the sampling mode each renders with
+#: (clbl.scene.sampling.MODES); the ground truth keeps the shifted pattern.
+BASELINES = {"stratified": "rotate", "random": "random"}
 GIB = 1 << 30
 
 
@@ -37,6 +48,18 @@ def baseline_name(spp: int) -> str:
 def speedup_name(spp: int, method: str) -> str:
     """The time-ratio key of the ``spp``-sample baseline over ``method``: ``ss16_over_bl``."""
     return f"ss{spp}_over_{method}"
+
+
+def shades_name(spp: int, method: str) -> str:
+    """The key of n one-sample shades' time over ``method``'s: ``16x1spp_over_bl``."""
+    return f"{spp}x1spp_over_{method}"
+
+
+def other_baseline(spp: int, kind: str) -> str:
+    """The method name of the kind of baseline not chosen, rendered beside it:
+    ``16spp_random`` when the baseline is stratified."""
+    (other,) = set(BASELINES) - {kind}
+    return f"{baseline_name(spp)}_{other}"
 
 
 def baseline_spp(methods) -> int:
@@ -107,8 +130,13 @@ class Protocol:
     coverage: bool = True
     seeds: dict = field(default_factory=lambda: dict(SEEDS))
     timing_rounds: int = 9  # interleaved rounds; each method's fastest is reported
+    baseline_kind: str = "stratified"  # BASELINES; the other kind is rendered beside it
+    compare_baselines: bool = True
 
     def __post_init__(self):
+        if self.baseline_kind not in BASELINES:
+            raise ProtocolError(f"baseline must be one of {', '.join(BASELINES)}, "
+                                f"got {self.baseline_kind!r}")
         # numbers.*: numpy scalars are fine, bools and strings are slips
         if not _integer(self.spp_baseline) or self.spp_baseline < MIN_SPP_BASELINE:
             raise ProtocolError(f"spp_baseline must be an integer >= {MIN_SPP_BASELINE} "
@@ -147,6 +175,7 @@ class Evaluation:
     spp_baseline: int = 16
     # method -> non-finite pixel counts (NonFinite.as_dict), for methods that have any
     nonfinite: dict[str, dict] = field(default_factory=dict)
+    baseline_kind: str = "stratified"
 
     @property
     def baseline(self) -> str:
@@ -157,11 +186,13 @@ class Evaluation:
         base, n = self.baseline, self.spp_baseline
         ratios = {}
         if self.times:
-            ratios[speedup_name(n, "1spp")] = self.times[base] / self.times["1spp"]
+            one = self.times["1spp"]
+            ratios[speedup_name(n, "1spp")] = self.times[base] / one
             for name in self.times:
                 if name not in ("1spp", base):
                     ratios[speedup_name(n, name)] = self.times[base] / self.times[name]
-                    ratios[f"{name}_over_1spp"] = self.times[name] / self.times["1spp"]
+                    ratios[shades_name(n, name)] = n * one / self.times[name]
+                    ratios[f"{name}_over_1spp"] = self.times[name] / one
         return {
             "shader": self.shader,
             "views": [v.name for v in self.views],
@@ -172,6 +203,7 @@ class Evaluation:
             "time_ratio": ratios,
             "device": self.device,
             "spp_baseline": n,
+            "baseline": self.baseline_kind,
             # pixels with a NaN or infinite channel, per method (the metrics count each such
             # value as an error of 1); empty when every pixel is finite
             "nonfinite": self.nonfinite,
@@ -187,15 +219,21 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
     at one sample per pixel, scored and timed in the same run."""
     if isinstance(views, str):
         views = list(view_set(views))
-    check_memory(views, image_channels(shader), 3 + len(variants or {}))
+    check_memory(views, image_channels(shader),
+                 3 + protocol.compare_baselines + len(variants or {}))
     program = program or ShaderProgram(shader.root)
     s = protocol.settings
     base = protocol.baseline
+    n, kind = protocol.spp_baseline, protocol.baseline_kind
     launches = {
         "1spp": program.launch_1spp(views, s),
-        base: program.launch_ss(views, protocol.spp_baseline, protocol.seeds["baseline"], s),
+        base: program.launch_ss(views, n, protocol.seeds["baseline"], s, BASELINES[kind]),
         "truth": program.launch_ss(views, protocol.spp_truth, protocol.seeds["ground_truth"], s),
     }
+    if protocol.compare_baselines:
+        other = other_baseline(n, kind)
+        launches[other] = program.launch_ss(views, n, protocol.seeds["baseline"], s,
+                                            BASELINES[other.rsplit("_", 1)[1]])
     for name, variant in (variants or {}).items():
         launches[name] = variant.launch_1spp(views, protocol.bl_settings)
     images = {name: read(launch()) for name, (launch, read) in launches.items()}
@@ -213,4 +251,4 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
                              rounds=protocol.timing_rounds)
         times = {name: t.min_s for name, t in timed.items()}
     return Evaluation(shader.name, views, images, errors, per_view, times,
-                      program.device.description, protocol.spp_baseline, nonfinite)
+                      program.device.description, protocol.spp_baseline, nonfinite, kind)

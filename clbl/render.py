@@ -18,7 +18,8 @@ from clbl.codegen.opencl import DEFAULT_LANES, INPUT_LAYOUT, program_source, sou
 from clbl.device import Device, get_device
 from clbl.ir import nodes as N
 from clbl.lang import types as T
-from clbl.scene import CAMERA_PARAMS_LEN, camera_params, sample_pattern
+from clbl.scene import CAMERA_PARAMS_LEN, MODES, camera_params, host_offsets, sample_pattern
+from clbl.scene.sampling import HOST_OFFSETS
 
 NIN = 17
 BUILD_OPTIONS = ["-cl-std=CL1.2"]
@@ -148,23 +149,27 @@ class ShaderProgram:
 
         return launch, lambda ev: self._read(out, views, npad, w, h, [ev])
 
-    def launch_ss(self, views, spp: int, seed: int, settings=RenderSettings()):
-        """Enqueue an ``spp``-sample Gaussian-filtered render (deterministic pattern)."""
+    def launch_ss(self, views, spp: int, seed: int, settings=RenderSettings(),
+                  mode: str = "shift"):
+        """Enqueue an ``spp``-sample Gaussian-filtered render (deterministic pattern; ``mode``
+        is how each pixel's samples are drawn, clbl.scene.sampling.MODES)."""
+        if mode not in MODES:
+            raise ValueError(f"unknown sampling mode {mode!r}; known: {', '.join(MODES)}")
         w, h, cams = self._cams(views)
         npad = self._pad(w * h)
         pattern = sample_pattern(spp, seed)
-        padded = np.zeros((2, self._pad(spp)), np.float32)
-        padded[:, :spp] = pattern.T
-        # the kernel reads u1 at [0, n) and u2 at [n, 2n): keep them contiguous
-        pat = self._buffer(np.concatenate([padded[0, :spp], padded[1, :spp],
-                                           np.zeros(self._pad(spp) * 2, np.float32)]))
+        if mode in HOST_OFFSETS:
+            pattern = host_offsets(pattern, settings.sigma_px)
+        # the kernel reads a at [0, n) and b at [n, 2n)
+        pat = self._buffer(np.concatenate([pattern[:, 0], pattern[:, 1]]).astype(np.float32))
         out = self._out(len(views) * self.channels * npad * 4)
         args = (cams, self._params, np.int32(w), np.int32(h), np.int32(npad),
                 np.float32(settings.sigma_px), np.int32(settings.footprint == "l1"), pat,
-                np.int32(spp), np.uint32(seed), out)
+                np.int32(spp), np.uint32(seed), np.int32(MODES[mode]), out)
 
         def launch():
-            return self.k_ss(self.device.queue, (npad, len(views)), self._local(2), *args)
+            return self.k_ss(self.device.queue, (npad // self.lanes, len(views)),
+                             self._local(2), *args)
 
         return launch, lambda ev: self._read(out, views, npad, w, h, [ev])
 
@@ -203,9 +208,10 @@ class ShaderProgram:
         launch, read = self.launch_1spp(views, settings)
         return read(launch())
 
-    def render_ss(self, views, spp: int, seed: int, settings=RenderSettings()) -> np.ndarray:
+    def render_ss(self, views, spp: int, seed: int, settings=RenderSettings(),
+                  mode: str = "shift") -> np.ndarray:
         """Images (V, H, W, C) averaging ``spp`` Gaussian-distributed samples per pixel."""
-        launch, read = self.launch_ss(views, spp, seed, settings)
+        launch, read = self.launch_ss(views, spp, seed, settings, mode)
         return read(launch())
 
     def evaluate(self, inputs: dict[str, np.ndarray]) -> np.ndarray:

@@ -49,8 +49,11 @@ def test_render_writes_images_and_metrics(runner, tmp_path):
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["shader"] == "shaders/checker.glsl"
     assert metrics["views"] == [f"paper/{i}" for i in range(5)]
-    assert set(metrics["rmse"]) == {"1spp", "16spp"}
+    # the stratified baseline, and the paper's random kind beside it
+    assert set(metrics["rmse"]) == {"1spp", "16spp", "16spp_random"}
     assert metrics["rmse"]["16spp"] < 0.5 * metrics["rmse"]["1spp"]
+    assert metrics["rmse"]["16spp"] < metrics["rmse"]["16spp_random"]
+    assert metrics["baseline"] == "stratified"
     for view in range(5):
         for method in ("truth", "1spp", "16spp"):
             for ext in ("exr", "png"):
@@ -98,9 +101,12 @@ def test_bandlimit_writes_source_opencl_and_metrics(runner, tmp_path):
                                   "-o", str(out)])
     assert result.exit_code == 0, result.output
     metrics = json.loads((out / "metrics.json").read_text())
-    assert set(metrics["rmse"]) == {"1spp", "16spp", "bl"}
+    assert set(metrics["rmse"]) == {"1spp", "16spp", "16spp_random", "bl"}
     assert metrics["rmse"]["bl"] < metrics["rmse"]["1spp"]
-    assert {"ss16_over_bl", "bl_over_1spp", "ss16_over_1spp"} <= set(metrics["time_ratio"])
+    assert {"ss16_over_bl", "bl_over_1spp", "ss16_over_1spp",
+            "16x1spp_over_bl"} <= set(metrics["time_ratio"])
+    ratios = metrics["time_ratio"]  # the cross-check is n one-sample shades over bl's time
+    assert ratios["16x1spp_over_bl"] == pytest.approx(16 / ratios["bl_over_1spp"])
     assert metrics["replaced"] == [2]  # the pulse, one piecewise subprogram of its floors
     source = (out / "bandlimited.glsl").read_text()
     assert "vec2 sigma" in source and "floor" not in source  # the floors' exact blur replaced them

@@ -39,7 +39,7 @@ from clbl.lang.interp import evaluate
 from clbl.metrics import rmse
 from clbl.render import KernelBuildError, ShaderProgram
 from clbl.scene import (
-    SEEDS, Camera, View, pixel_centers, pixel_sample_offsets, sample_pattern, scene_inputs,
+    MODES, SEEDS, Camera, View, pixel_centers, pixel_sample_offsets, sample_pattern, scene_inputs,
     view_set,
 )
 from clbl.shader import from_source, load
@@ -600,13 +600,18 @@ def test_1spp_render_of_example_shaders_matches_interpreter_on_device_uv():
 SS_VIEW = View(Camera(height=1.3, pitch_deg=40.0, rotation_deg=17.0, offset=(0.3, -0.2)), 32, 32)
 
 
-def test_nspp_render_matches_numpy_average_over_the_exact_samples():
+@pytest.mark.parametrize("mode", list(MODES))
+def test_nspp_render_matches_numpy_average_over_the_exact_samples(mode):
     spp, seed, sigma = 16, 1234, 0.5
     assert not SS_VIEW.camera.horizon_visible
-    image = _program(SMOOTH_UV).render_ss([SS_VIEW], spp, seed)[0, :, :, 0]
+    image = _program(SMOOTH_UV).render_ss([SS_VIEW], spp, seed, mode=mode)[0, :, :, 0]
     w, h = SS_VIEW.width, SS_VIEW.height
     pixels = np.arange(w * h)
-    offsets = pixel_sample_offsets(sample_pattern(spp, seed), seed, pixels, sigma)
+    offsets = pixel_sample_offsets(sample_pattern(spp, seed), seed, pixels, sigma, mode)
+    if mode == "fixed":  # every pixel the same offsets
+        assert (offsets == offsets[:1]).all()
+    else:  # decorrelated between neighbours
+        assert not np.allclose(offsets[0], offsets[1])
     cx, cy = pixel_centers(w, h)
     x = (cx[:, None] + offsets[..., 0]).ravel()
     y = (cy[:, None] + offsets[..., 1]).ravel()

@@ -47,13 +47,19 @@ def _no_traceback(result):
 
 
 def _forbid_rendering(monkeypatch):
-    """Fail the test if the command gets as far as rendering."""
+    """Fail the test if the command gets as far as rendering.  Modules that import
+    ``evaluate`` by name are imported first and patched too: one first imported while the
+    patch is on would keep the fake after it is undone (and fail every later search)."""
+    import importlib
+
     import clbl.protocol
 
     def evaluate(*args, **kwargs):
         raise AssertionError("rendered before refusing a bad option")
 
-    monkeypatch.setattr(clbl.protocol, "evaluate", evaluate)
+    users = [importlib.import_module(n) for n in ("clbl.ga.search", "clbl.testing.metamorphic")]
+    for module in (clbl.protocol, *users):
+        monkeypatch.setattr(module, "evaluate", evaluate)
 
 
 # ---------------------------------------------------------------- case 2: NaN and Inf pixels
@@ -128,8 +134,9 @@ def test_render_with_a_4spp_baseline_names_it(runner, tmp_path):
                                   "-o", str(out)])
     assert result.exit_code == 0, result.output
     metrics = json.loads((out / "metrics.json").read_text())
-    assert set(metrics["rmse"]) == {"1spp", "4spp"} and metrics["spp_baseline"] == 4
-    assert set(metrics["time_ratio"]) == {"ss4_over_1spp"}
+    assert set(metrics["rmse"]) == {"1spp", "4spp", "4spp_random"}
+    assert metrics["spp_baseline"] == 4
+    assert {"ss4_over_1spp", "ss4_over_4spp_random"} <= set(metrics["time_ratio"])
     assert (out / "paper_0" / "4spp.png").exists()
 
 

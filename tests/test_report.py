@@ -28,3 +28,16 @@ def test_rows_follow_table_2_and_count_the_goals():
     assert "3 of 4 at least 8x faster" in text
     assert "the paper: 1 of 2 with a ratio" in text  # checker 0.58, perlin 2.15
     assert text in markdown(table)
+
+
+def test_rows_carry_the_other_baseline_and_the_shades_cross_check():
+    r = _result("checker", 0.05, 0.04, 9.0)
+    r["rmse"]["16spp_random"] = 0.1
+    r["baseline"] = "stratified"
+    r["time_ratio"] |= {"16x1spp_over_bl": 7.5, "bl_over_1spp": 16 / 7.5}
+    (row,) = rows({"checker": r})
+    assert row["ratio_ours"] == pytest.approx(1.25) and row["ratio_other"] == pytest.approx(0.5)
+    assert row["speedup_shades"] == 7.5 and row["bl_over_1spp"] == pytest.approx(16 / 7.5)
+    assert "| 0.5 |" in markdown([row])
+    (old,) = rows({"old": _result("checker", 0.05, 0.04, 9.0)})  # results from before both
+    assert old["ratio_other"] is None and old["speedup_shades"] is None

@@ -357,3 +357,24 @@ def test_opencl_pixel_samples_match_numpy(program):
     ref = pixel_sample_offsets(pattern, seed, np.arange(pixels), 0.5)
     np.testing.assert_allclose(out.transpose(2, 0, 1), ref, atol=1e-5)
     assert pixel_shifts(seed, np.arange(pixels)).max() < 1
+
+
+def test_sampling_modes_keep_the_pattern_radii_and_decorrelate_pixels():
+    from clbl.scene.sampling import MODES, host_offsets, pixel_rotations
+
+    n, seed, sigma, pixels = 16, SEEDS["baseline"], 0.5, np.arange(4096)
+    pattern = sample_pattern(n, seed)
+    base = np.hypot(*host_offsets(pattern, sigma).T)
+    for mode in ("rotate", "fixed"):  # a rotation keeps every sample's distance
+        off = pixel_sample_offsets(pattern, seed, pixels, sigma, mode)
+        np.testing.assert_allclose(np.hypot(off[..., 0], off[..., 1]), base[None].repeat(
+            len(pixels), 0), rtol=1e-5, atol=1e-6)
+    c, s = pixel_rotations(seed, pixels)
+    np.testing.assert_allclose(c * c + s * s, 1.0, atol=1e-12)
+    assert np.unique(np.round(np.arctan2(s, c), 3)).size > 1000  # pixels differ
+    for mode in MODES:  # every mode draws the Gaussian filter: mean 0, variance sigma^2
+        off = pixel_sample_offsets(pattern, seed, pixels, sigma, mode).reshape(-1, 2)
+        assert np.abs(off.mean(axis=0)).max() < 0.02, mode
+        np.testing.assert_allclose(off.var(axis=0), sigma**2, rtol=0.06)
+    with pytest.raises(ValueError, match="unknown sampling mode 'msaa'"):
+        pixel_sample_offsets(pattern, seed, pixels, sigma, "msaa")

@@ -204,12 +204,21 @@ def noise_source(root: N.Expr | None = None) -> str:
     return opencl_table() + "\n".join(kernel_file(f) for f in noise_files(root))
 
 
+def uses_footprint(root: N.Expr) -> bool:
+    """Whether ``root`` reads the footprint (the ``sigma`` input band-limiting adds)."""
+    from clbl.ir.mapper import walk
+
+    return any(isinstance(e, N.Input) and e.name == "sigma" for e in walk(root))
+
+
 def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
     """A complete OpenCL program rendering the shader ``root``; band-limited
     primitive libraries are included only when used."""
     parts = [
         f"/* clbl codegen v{CODEGEN_VERSION} */",
         lane_header(lanes, T.size(root.ty)),
+        # the footprint is computed only for shaders that read it (render.cl)
+        f"#define CLBL_USES_FOOTPRINT {int(uses_footprint(root))}",
         kernel_file("prelude.cl"),
         *([noise_source(root)] if uses_noise(root) else []),
         *[kernel_file(f) for f in primitive_files(root)],

@@ -22,6 +22,7 @@ from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, Strict, Type
 
 from clbl.bandlimit.primitives import KERNELS
 from clbl.ga.presets import PRESETS
+from clbl.protocol import BASELINES
 from clbl.scene import FOOTPRINT_CONVENTIONS, VIEW_SETS
 
 # The search's objectives; clbl.ga.search reads them as a tuple of these names.
@@ -145,6 +146,8 @@ class SceneConfig(_Frozen):
 class ProtocolConfig(_Frozen):
     spp_truth: Annotated[int, Field(ge=16)] = 2048
     spp_baseline: Annotated[int, Field(ge=2)] = 16  # one sample is the 1spp method
+    # stratified: fixed offsets rotated per pixel; random: the paper's independent samples
+    baseline: Annotated[str, _one_of("baseline", BASELINES)] = "stratified"
 
 
 class SearchConfig(_Frozen):

@@ -81,6 +81,7 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
         data |= source
         protocol = Protocol(spp_truth=config.protocol.spp_truth,
                             spp_baseline=config.protocol.spp_baseline,
+                            baseline_kind=config.protocol.baseline,
                             sigma_px=config.scene.sigma_px, footprint=config.scene.footprint,
                             coverage=config.scene.horizon_coverage)
         phase = "search"  # run_search handles Ctrl-C in its own phases

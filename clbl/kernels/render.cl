@@ -19,7 +19,11 @@ void clbl_inputs_y(__global const float *cam, lanef x, lanef y, float sigma_px, 
     lanef time;
     clbl_scene(cam, x, y, &in[0], &in[1], &in[2], &in[5], &in[11], &in[8], &time, hit);
     in[14] = time;
+#if CLBL_USES_FOOTPRINT
     clbl_footprint_y(cam, x, y, sigma_px, ky, l1, &in[15], &in[16]);
+#else
+    in[15] = in[16] = (lanef)(0.0f);  /* a shader that never reads it: no Jacobian */
+#endif
 }
 
 void clbl_inputs(__global const float *cam, lanef x, lanef y, float sigma_px, int l1,
@@ -46,7 +50,7 @@ void clbl_pixel(__global const float *cam, __global const float *params, lanef x
 {
     lanef in[CLBL_NIN];
     lanei hit;
-    lanef u = clbl_horizon_depth(cam, y, sigma_px);
+    lanef u = coverage ? clbl_horizon_depth(cam, y, sigma_px) : (lanef)(0.0f);
     if (!coverage || !clbl_in_band(u)) {
         clbl_inputs(cam, x, y, sigma_px, l1, in, &hit);
         clbl_shade(in, params, o);
@@ -70,56 +74,119 @@ void clbl_pixel(__global const float *cam, __global const float *params, lanef x
         o[c] += (1.0f - mass) * CLBL_BACKGROUND;
 }
 
+/* Pixel centres of the lane group ``group`` (consecutive pixels, row-major). */
+void clbl_group_centres(int group, int width, lanef *x, lanef *y)
+{
+    int base = group * CLBL_LANES;
+    if (width >= CLBL_LANES) {  /* one scalar division per lane group; a row ends once */
+        lanei col = (lanei)(base % width) + CLBL_LANE_IDS;
+        lanei wrap = col >= (lanei)(width);
+        *x = convert_lanef(select(col, col - width, wrap)) + 0.5f;
+        *y = convert_lanef(select((lanei)(base / width), (lanei)(base / width + 1), wrap)) + 0.5f;
+    } else {
+        lanei pix = (lanei)(base) + CLBL_LANE_IDS;
+        *x = convert_lanef(pix % width) + 0.5f;
+        *y = convert_lanef(pix / width) + 0.5f;
+    }
+}
+
 __kernel void clbl_render_1spp(__global const float *cams, __global const float *params,
                                int width, int height, int npad, float sigma_px, int l1,
                                int coverage, __global float *out)
 {
     int group = get_global_id(0), view = get_global_id(1);
-    lanei pix = (lanei)(group * CLBL_LANES) + CLBL_LANE_IDS;
-    lanef x = convert_lanef(pix % width) + 0.5f;
-    lanef y = convert_lanef(pix / width) + 0.5f;
+    lanef x, y;
+    clbl_group_centres(group, width, &x, &y);
     lanef o[CLBL_CHANNELS];
     clbl_pixel(cams + view * CLBL_CAM_STRIDE, params, x, y, sigma_px, l1, coverage, o);
     for (int c = 0; c < CLBL_CHANNELS; ++c)
         CLBL_VSTORE(o[c], group, out + (view * CLBL_CHANNELS + c) * npad);
 }
 
-/* n samples of the Gaussian pixel filter per pixel; lanes are samples of one
- * pixel.  pattern holds n u1 values then n u2 values (sampling.sample_pattern),
- * shifted per pixel by clbl_hash(seed, pixel) as in sampling.pixel_shifts. */
+/* Sampling modes: the codes of clbl.scene.sampling.MODES. */
+#define CLBL_SS_SHIFT 0
+#define CLBL_SS_ROTATE 1
+#define CLBL_SS_FIXED 2
+#define CLBL_SS_RANDOM 3
+
+/* The random mode's uniforms of sample k of the lanes' pixels, whose hashes
+ * are h (sampling.random_uniforms); the hash is scalar uint, so lanes are
+ * visited one by one through their scalar elements. */
+void clbl_random_uniforms(const uint *h, int k, lanef *u1, lanef *u2)
+{
+    float *a = (float *)u1, *b = (float *)u2;
+    for (int l = 0; l < CLBL_LANES; ++l) {
+        uint h1 = clbl_pcg(h[l] + (uint)k);
+        a[l] = (float)(h1 >> 8) * 5.9604644775390625e-08f;
+        b[l] = (float)(clbl_pcg(h1) >> 8) * 5.9604644775390625e-08f;
+    }
+}
+
+/* n samples of the Gaussian pixel filter per pixel; lanes are pixels, as in
+ * clbl_render_1spp, and the loop runs over samples, so a sample costs what a
+ * one-sample pixel does plus its offset.  pattern holds n values a then n
+ * values b: uniforms u1, u2 (sampling.sample_pattern) in the shift mode,
+ * shifted per pixel by (sx, sy) from clbl_hash(seed, pixel) as in
+ * sampling.pixel_shifts, then Box-Muller; offsets dx, dy in pixels
+ * (sampling.host_offsets) in the rotate mode, rotated per pixel by the
+ * direction of (sx, sy) - 1/2 (sampling.pixel_rotations), and in the fixed
+ * mode as they are.  The random mode ignores the pattern. */
 __kernel void clbl_render_ss(__global const float *cams, __global const float *params,
                              int width, int height, int npad, float sigma_px, int l1,
-                             __global const float *pattern, int n, uint seed,
+                             __global const float *pattern, int n, uint seed, int mode,
                              __global float *out)
 {
-    int pix = get_global_id(0), view = get_global_id(1);
-    if (pix >= width * height)
-        return;
+    int group = get_global_id(0), view = get_global_id(1);
     __global const float *cam = cams + view * CLBL_CAM_STRIDE;
-    uint h = clbl_hash(seed, (uint)pix);
-    float sx = (float)(h >> 8) * 5.9604644775390625e-08f;
-    float sy = (float)(clbl_pcg(h) >> 8) * 5.9604644775390625e-08f;
-    float cx = (float)(pix % width) + 0.5f, cy = (float)(pix / width) + 0.5f;
+    lanef cx, cy;
+    clbl_group_centres(group, width, &cx, &cy);
+    uint h[CLBL_LANES];
+    lanef sx, sy, co = (lanef)(1.0f), si = (lanef)(0.0f);
+    {
+        float *px = (float *)&sx, *py = (float *)&sy;
+        for (int l = 0; l < CLBL_LANES; ++l) {
+            h[l] = clbl_hash(seed, (uint)(group * CLBL_LANES + l));
+            px[l] = (float)(h[l] >> 8) * 5.9604644775390625e-08f;
+            py[l] = (float)(clbl_pcg(h[l]) >> 8) * 5.9604644775390625e-08f;
+        }
+    }
+    if (mode == CLBL_SS_ROTATE) {  /* no trigonometry per pixel */
+        lanef vx = sx - 0.5f, vy = sy - 0.5f, r2 = vx * vx + vy * vy;
+        lanei ok = isgreater(r2, (lanef)(1e-12f));
+        lanef inv = 1.0f / sqrt(select((lanef)(1.0f), r2, ok));
+        co = select((lanef)(1.0f), vx * inv, ok);
+        si = select((lanef)(0.0f), vy * inv, ok);
+    }
     lanef acc[CLBL_CHANNELS];
     for (int c = 0; c < CLBL_CHANNELS; ++c)
         acc[c] = (lanef)(0.0f);
-    for (int k = 0; k < n; k += CLBL_LANES) {
-        lanei valid = (lanei)(k) + CLBL_LANE_IDS < (lanei)(n);
-        int g = k / CLBL_LANES;
-        lanef u1 = CLBL_VLOAD(g, pattern) + sx, u2 = CLBL_VLOAD(g, pattern + n) + sy;
-        u1 = select(u1, u1 - 1.0f, isgreaterequal(u1, (lanef)(1.0f)));
-        u2 = select(u2, u2 - 1.0f, isgreaterequal(u2, (lanef)(1.0f)));
+    for (int k = 0; k < n; ++k) {
+        float a = pattern[k], b = pattern[n + k];
         lanef dx, dy;
-        clbl_gauss_offset(u1, u2, sigma_px, &dx, &dy);
+        if (mode == CLBL_SS_ROTATE || mode == CLBL_SS_FIXED) {
+            dx = co * a - si * b;
+            dy = si * a + co * b;
+        } else {
+            lanef u1, u2;
+            if (mode == CLBL_SS_RANDOM) {
+                clbl_random_uniforms(h, k, &u1, &u2);
+            } else {
+                u1 = a + sx;
+                u2 = b + sy;
+                u1 = select(u1, u1 - 1.0f, isgreaterequal(u1, (lanef)(1.0f)));
+                u2 = select(u2, u2 - 1.0f, isgreaterequal(u2, (lanef)(1.0f)));
+            }
+            clbl_gauss_offset(u1, u2, sigma_px, &dx, &dy);
+        }
         lanef in[CLBL_NIN], o[CLBL_CHANNELS];
         lanei hit;
         clbl_inputs(cam, cx + dx, cy + dy, sigma_px, l1, in, &hit);
         clbl_shade(in, params, o);
         for (int c = 0; c < CLBL_CHANNELS; ++c)
-            acc[c] += select((lanef)(0.0f), select((lanef)(CLBL_BACKGROUND), o[c], hit), valid);
+            acc[c] += select((lanef)(CLBL_BACKGROUND), o[c], hit);
     }
     for (int c = 0; c < CLBL_CHANNELS; ++c)
-        out[(view * CLBL_CHANNELS + c) * npad + pix] = CLBL_HSUM(acc[c]) / (float)n;
+        CLBL_VSTORE(acc[c] / (float)n, group, out + (view * CLBL_CHANNELS + c) * npad);
 }
 
 /* The shader on given inputs (planar, CLBL_NIN planes of npad floats): the

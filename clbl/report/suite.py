@@ -15,7 +15,7 @@ import json
 from importlib import resources
 from pathlib import Path
 
-from clbl.protocol import baseline_name, baseline_spp, speedup_name
+from clbl.protocol import baseline_name, baseline_spp, other_baseline, shades_name, speedup_name
 from clbl.report import plots
 from clbl.report.html import STYLE, img_tag
 from clbl.report.outputs import write_text
@@ -23,8 +23,11 @@ from clbl.report.outputs import write_text
 PAPER_SPP = 16  # the paper's Table 2 compares with 16 spp
 # the baseline's RMSE columns go after rmse_1spp, one per baseline spp in the table
 _HEAD = ["job", "shader", "kernel", "seed", "rmse_1spp"]
-_TAIL = ["rmse_bl", "ratio_ours", "ratio_paper", "heldout_ratio_ours", "speedup_ours",
-         "speedup_paper", "chosen", "search_s"]
+# ratio_other: against the kind of baseline not chosen (the paper's random one by default);
+# speedup_shades: n one-sample shades' time over clbl's, the cross-check of speedup_ours
+_TAIL = ["rmse_bl", "ratio_ours", "ratio_other", "ratio_paper", "heldout_ratio_ours",
+         "speedup_ours", "speedup_shades", "bl_over_1spp", "speedup_paper", "chosen",
+         "search_s"]
 COLUMNS = _HEAD + [f"rmse_{baseline_name(PAPER_SPP)}"] + _TAIL  # a sweep of 16-spp jobs
 
 
@@ -65,10 +68,19 @@ def rows(results: dict[str, dict]) -> list[dict]:
             "ratio_paper": _float(p.get("l2_ratio_bl_over_ss16")),
             "heldout_ratio_ours": _ratio(r["rmse_heldout"]["bl"], r["rmse_heldout"][base]),
             "speedup_ours": r["time_ratio"][speedup_name(n, "bl")],
+            # results from before the other baseline and the cross-check have neither
+            "ratio_other": _maybe_ratio(r["rmse"]["bl"], r["rmse"].get(
+                other_baseline(n, r.get("baseline", "stratified")))),
+            "speedup_shades": r["time_ratio"].get(shades_name(n, "bl")),
+            "bl_over_1spp": r["time_ratio"].get("bl_over_1spp"),
             "speedup_paper": _float(p.get("speedup_vs_ss16")),
             "chosen": " ".join(map(str, r["chosen"])), "search_s": r["search"]["wall_s"],
         })
     return out
+
+
+def _maybe_ratio(a: float, b: float | None) -> float | None:
+    return None if b is None else _ratio(a, b)
 
 
 def _ratio(a: float, b: float) -> float:

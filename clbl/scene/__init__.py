@@ -18,8 +18,10 @@ from .camera import (
     scene_inputs,
 )
 from .sampling import (
+    MODES,
     SEEDS,
     gauss_offset,
+    host_offsets,
     hash_u32,
     pixel_sample_offsets,
     pixel_shifts,
@@ -33,7 +35,7 @@ SCENE_CL = Path(__file__).resolve().parent.parent / "kernels" / "scene.cl"
 __all__ = [
     "CAMERA_PARAMS_LEN", "FOOTPRINT_CONVENTIONS", "Camera", "camera_basis", "camera_params",
     "footprint", "jacobian", "pixel_centers", "scene_inputs",
-    "SEEDS", "gauss_offset", "hash_u32", "pixel_sample_offsets", "pixel_shifts",
+    "MODES", "SEEDS", "gauss_offset", "host_offsets", "hash_u32", "pixel_sample_offsets", "pixel_shifts",
     "sample_pattern", "shifted_pattern",
     "VIEW_SETS", "UnknownViewSetError", "View", "view_set", "SCENE_CL",
 ]

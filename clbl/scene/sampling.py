@@ -15,6 +15,17 @@ bit. Box–Muller then maps (u1, u2) to Gaussian offsets in pixels:
 differs between numpy and OpenCL, by float32 rounding of log/sin/cos.
 
 All points are multiples of 2⁻²⁴, hence exact in float32 and strictly below 1.
+
+How a pixel's samples are drawn is the sampling *mode* (``MODES``; docs/sampling.md):
+
+- ``shift``: the toroidal shift above, then Box–Muller per sample on the device (the
+  ground truth and the fitting reference);
+- ``rotate``: Gaussian offsets computed once on the host (float64 Box–Muller of the pattern),
+  rotated per pixel (``pixel_rotations``, a few flops per pixel): an isotropic Gaussian is
+  rotation invariant, so each pixel still integrates the filter without bias;
+- ``fixed``: the same host offsets for every pixel, as MSAA does;
+- ``random``: independent uniforms per sample from the hash (no stratification: the
+  paper's 16-spp protocol), Box–Muller per sample.
 """
 
 from __future__ import annotations
@@ -27,6 +38,11 @@ SEEDS = {
     "baseline": 0xBB67AE85,
     "fitting": 0x3C6EF372,
 }
+
+#: Sampling modes, with their codes in render.cl (CLBL_SS_*).
+MODES = {"shift": 0, "rotate": 1, "fixed": 2, "random": 3}
+#: Modes whose pattern buffer holds host-computed offsets (pixels) rather than uniforms.
+HOST_OFFSETS = ("rotate", "fixed")
 
 #: Smallest u1 fed to the logarithm: the lattice spacing 2⁻²⁴ (radius ≤ 5.77 σ_px).
 U_TINY = np.float32(2.0**-24)
@@ -103,11 +119,65 @@ def gauss_offset(u1, u2, sigma_px: float) -> np.ndarray:
     return np.stack([radius * np.cos(angle), radius * np.sin(angle)], axis=-1).astype(np.float32)
 
 
-def pixel_sample_offsets(pattern: np.ndarray, seed: int, pixel_index, sigma_px: float) -> np.ndarray:
+def host_offsets(pattern: np.ndarray, sigma_px: float) -> np.ndarray:
+    """The pattern's Gaussian offsets in pixels, shape (n, 2) float32: what the ``rotate`` and
+    ``fixed`` modes read instead of uniforms.
+
+    Box–Muller in float64, then moment-matched: the n points are centred and whitened to the
+    filter's covariance σ²·I exactly.  A shifted pattern averages to the filter over pixels,
+    but one fixed point set does not: the 16-point baseline pattern's mean squared radius was
+    1.25 × 2σ² (the stratum next to u1 = 0 draws a long radius), a filter 12% wider than the
+    ground truth's on every pixel.  A set too small to whiten (collinear points) is only
+    centred and scaled to the mean squared radius 2σ²."""
+    d = gauss_offset(pattern[:, 0], pattern[:, 1], 1.0).astype(np.float64)
+    d = d - d.mean(axis=0)
+    cov = d.T @ d / len(d)
+    eigval, eigvec = np.linalg.eigh(cov)
+    if eigval.min() > 1e-6 * max(eigval.max(), 1e-300):
+        d = d @ (eigvec @ np.diag(eigval**-0.5) @ eigvec.T)
+    else:
+        d = d * np.sqrt(2.0 / max((d * d).sum(axis=1).mean(), 1e-300))
+    return (sigma_px * d).astype(np.float32)
+
+
+def pixel_rotations(seed: int, pixel_index) -> tuple[np.ndarray, np.ndarray]:
+    """The ``rotate`` mode's (cos, sin) per pixel: the direction of the pixel's shift minus ½
+    (no trigonometry on the device; any rotation keeps an isotropic Gaussian unbiased, so the
+    angles need not be uniform, only different between neighbours)."""
+    shift = pixel_shifts(seed, np.atleast_1d(pixel_index)).astype(np.float64) - 0.5
+    r = np.hypot(shift[:, 0], shift[:, 1])
+    ok = r * r > 1e-12
+    r = np.where(ok, r, 1.0)
+    return np.where(ok, shift[:, 0] / r, 1.0), np.where(ok, shift[:, 1] / r, 0.0)
+
+
+def random_uniforms(seed: int, pixel_index, n: int) -> np.ndarray:
+    """The ``random`` mode's independent uniforms, shape (m, n, 2) float32: sample k of pixel
+    p takes the top 24 bits of h_k = pcg(hash(seed, p) + k) and of pcg(h_k)."""
+    h = hash_u32(seed, pixel_index)[:, None].astype(np.int64) + np.arange(n)[None]
+    h1 = pcg_u32(h.ravel()).reshape(h.shape)
+    return np.stack([_unit(h1), _unit(pcg_u32(h1.ravel()).reshape(h.shape))], axis=-1)
+
+
+def pixel_sample_offsets(pattern: np.ndarray, seed: int, pixel_index, sigma_px: float,
+                         mode: str = "shift") -> np.ndarray:
     """Gaussian sample offsets in pixels for each pixel index, shape (m, n, 2) float32.
 
-    These are the exact samples a kernel draws with ``clbl_pixel_shift`` and
-    ``clbl_sample_offset`` from the same pattern and seed (up to float32 libm).
-    """
-    u = shifted_pattern(pattern, seed, pixel_index)
-    return gauss_offset(u[..., 0], u[..., 1], sigma_px)
+    These are the samples ``clbl_render_ss`` draws in ``mode`` from the same pattern and seed
+    (up to float32 libm)."""
+    if mode not in MODES:
+        raise ValueError(f"unknown sampling mode {mode!r}; known: {', '.join(MODES)}")
+    pixel_index = np.atleast_1d(pixel_index)
+    if mode == "shift":
+        u = shifted_pattern(pattern, seed, pixel_index)
+        return gauss_offset(u[..., 0], u[..., 1], sigma_px)
+    if mode == "random":
+        u = random_uniforms(seed, pixel_index, len(pattern))
+        return gauss_offset(u[..., 0], u[..., 1], sigma_px)
+    base = host_offsets(pattern, sigma_px).astype(np.float64)
+    if mode == "fixed":
+        return np.broadcast_to(base, (len(pixel_index), *base.shape)).astype(np.float32)
+    c, s = pixel_rotations(seed, pixel_index)
+    c, s = c[:, None], s[:, None]
+    dx, dy = base[None, :, 0], base[None, :, 1]
+    return np.stack([c * dx - s * dy, s * dx + c * dy], axis=-1).astype(np.float32)

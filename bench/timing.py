@@ -1,0 +1,109 @@
+"""Where a supersampler's time goes: n-spp over 1-spp kernel time, per sampling mode.
+
+    python bench/timing.py [--size 256] [--spp 16] [--rounds 9] [--json PATH]
+
+For a trivial shader (``return uv.s;``, so the time is the harness's) and every shader in
+``shaders/``, on the five ``paper`` views, each kernel is timed in one interleaved run
+(:func:`clbl.metrics.timing.time_kernels`, each launch's fastest round of ``--rounds``):
+
+* ``1spp`` -- one sample at each pixel centre (the unit of every other column);
+* ``rotate`` -- the stratified baseline (host offsets rotated per pixel, docs/sampling.md);
+* ``fixed`` -- the same offsets at every pixel (MSAA), so ``rotate - fixed`` is the rotation;
+* ``shift`` -- the ground truth's sampler: Box–Muller per sample, so ``shift - fixed`` is
+  Box–Muller's cost;
+* ``random`` -- the paper's kind of baseline: two hashes per sample and Box–Muller;
+* ``+footprint`` -- the 1-spp and rotate kernels compiled as if the shader read the footprint
+  (``CLBL_USES_FOOTPRINT 1``): what computing the Jacobian per sample costs a shader that
+  never reads it.
+
+The table gives each kernel's time over the 1-spp time; an efficient n-spp supersampler is
+about n (the brief's goal for the trivial shader: 14 to 17 at 16 spp).  Times are device times
+on the selected OpenCL device (PoCL by default), compared as ratios within one run.  Writes
+JSON (default ``out/bench/timing.json``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import clbl.render as render  # noqa: E402
+from clbl.device import get_device  # noqa: E402
+from clbl.metrics.timing import time_kernels  # noqa: E402
+from clbl.render import ShaderProgram  # noqa: E402
+from clbl.scene import SEEDS, view_set  # noqa: E402
+from clbl.shader import from_source, load  # noqa: E402
+
+from _table import table  # noqa: E402  (bench/, beside this script)
+
+TRIVIAL = "float shade(vec2 uv) { return uv.s; }"
+MODES = ("rotate", "fixed", "shift", "random")
+
+
+def _with_footprint(root) -> ShaderProgram:
+    """The program of ``root`` compiled as if it read the footprint."""
+    original = render.program_source
+
+    def forced(r, lanes):
+        return original(r, lanes).replace("#define CLBL_USES_FOOTPRINT 0",
+                                          "#define CLBL_USES_FOOTPRINT 1")
+    render.program_source = forced
+    try:
+        return ShaderProgram(root)
+    finally:
+        render.program_source = original
+
+
+def measure(shader, views, spp: int, rounds: int) -> dict:
+    program = ShaderProgram(shader.root)
+    launches = {"1spp": program.launch_1spp(views)[0]}
+    for mode in MODES:
+        launches[mode] = program.launch_ss(views, spp, SEEDS["baseline"], mode=mode)[0]
+    if "CLBL_USES_FOOTPRINT 0" in program.source:
+        forced = _with_footprint(shader.root)
+        launches["1spp+footprint"] = forced.launch_1spp(views)[0]
+        launches["rotate+footprint"] = forced.launch_ss(views, spp, SEEDS["baseline"],
+                                                        mode="rotate")[0]
+    times = {k: t.min_s for k, t in time_kernels(launches, warmup=1, rounds=rounds).items()}
+    return {"seconds": times, "over_1spp": {k: v / times["1spp"] for k, v in times.items()}}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--size", type=int, default=256)
+    ap.add_argument("--spp", type=int, default=16)
+    ap.add_argument("--rounds", type=int, default=9)
+    ap.add_argument("--json", default=str(ROOT / "out" / "bench" / "timing.json"))
+    args = ap.parse_args(argv)
+    views = list(view_set("paper", args.size, args.size))
+    shaders = {"trivial": from_source(TRIVIAL, "trivial.glsl")}
+    shaders |= {p.stem: load(str(p)) for p in sorted((ROOT / "shaders").glob("*.glsl"))}
+    results = {}
+    for name, shader in shaders.items():
+        results[name] = measure(shader, views, args.spp, args.rounds)
+        print(f"  {name}", flush=True, file=sys.stderr)
+    cols = ["1spp", *MODES, "1spp+footprint", "rotate+footprint"]
+    rows = [[name, f"{r['seconds']['1spp'] * 1e3:.2f}",
+             *[f"{r['over_1spp'][c]:.2f}" if c in r["over_1spp"] else "–" for c in cols[1:]]]
+            for name, r in results.items()]
+    print(f"clbl n-spp kernel time over 1-spp time, {args.spp} spp, {len(views)} views of "
+          f"{args.size}x{args.size}, {get_device().description}")
+    print(table(["shader", "1spp ms", *cols[1:]], rows))
+    path = Path(args.json)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"spp": args.spp, "size": args.size, "rounds": args.rounds,
+                                "device": get_device().description,
+                                "machine": platform.platform(), "shaders": results}, indent=2))
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
