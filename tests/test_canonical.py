@@ -168,3 +168,19 @@ def test_fract_and_mix_spellings_share_dataflow_widths():
         root = canon(body)
         widths.append(float(evaluate_ir(Dataflow()(root.cond.args[0]), sigma)[0]))
     np.testing.assert_allclose(widths, widths[0], rtol=1e-6)
+
+
+def test_long_chains_of_early_returns_do_not_recurse():
+    """A loop with an early return unrolls to a chain of ||, one per iteration: select() took
+    it apart recursively and a 1200-iteration loop hit Python's recursion limit (the pipeline
+    fuzz found a 4095-iteration one); the chain is now flattened iteratively."""
+    from clbl.shader import from_source
+
+    source = ("float shade(vec2 uv) {\n"
+              "    for (int i = 0; i < 1200; i++) {\n"
+              "        if (uv.x > 0.5 && uv.y > float(i) * 0.001) return 1.0;\n"
+              "    }\n"
+              "    return 0.0;\n}\n")
+    shader = from_source(source, "deep.glsl")
+    uv = np.array([[0.7, 0.3], [0.3, 0.9], [0.9, -0.5]])
+    np.testing.assert_array_equal(evaluate_ir(shader.root, {"uv": uv}), [1.0, 0.0, 0.0])

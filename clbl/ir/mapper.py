@@ -31,7 +31,9 @@ class Mapper:
             # stack stays shallow however deep the DAG is.
             self._filling = True
             try:
-                for node in walk(expr):
+                # (the memoized part is not walked again: a mapper called on many nodes
+                # of one large DAG, such as Keys, would be quadratic)
+                for node in walk(expr, self._memo):
                     if id(node) not in self._memo:
                         self._dispatch(node)
             finally:
@@ -88,8 +90,9 @@ class IdentityMapper(Mapper):
         return items if all(a is b for a, b in zip(mapped, items)) else mapped
 
 
-def walk(root: N.Expr):
-    """Every distinct node of the DAG once, children before parents (iterative)."""
+def walk(root: N.Expr, done=()):
+    """Every distinct node of the DAG once, children before parents (iterative); nodes whose
+    id is in ``done`` (a mapper's memo) are neither listed nor entered."""
     seen: set[int] = set()
     order = []
     stack = [(root, False)]
@@ -102,7 +105,8 @@ def walk(root: N.Expr):
             continue
         seen.add(id(e))
         stack.append((e, True))
-        stack.extend((c, False) for c in reversed(e.children()) if id(c) not in seen)
+        stack.extend((c, False) for c in reversed(e.children())
+                     if id(c) not in seen and id(c) not in done)
     return order
 
 

@@ -223,16 +223,33 @@ def select(cond: N.Expr, a: N.Expr, b: N.Expr, keys: Keys) -> N.Expr:
     return memo[key][0]
 
 
+def _chain(cond: N.Expr, op: str) -> list[N.Expr]:
+    """The terms of a chain of one boolean operator, in order, found without recursion: a
+    loop unrolled 4095 times with an early return is a chain of thousands of ||."""
+    terms, stack = [], [cond]
+    while stack:
+        c = stack.pop()
+        if isinstance(c, N.Op) and c.op == op:
+            stack.extend(reversed(c.args))
+        else:
+            terms.append(c)
+    return terms
+
+
 def _select(cond: N.Expr, a: N.Expr, b: N.Expr, keys: Keys) -> N.Expr:
     if a.ty == "bool":
         return make_select(cond, a, b)
     if isinstance(cond, N.Op):
         if cond.op == "not":
             return select(cond.args[0], b, a, keys)
-        if cond.op == "and":
-            return select(cond.args[0], select(cond.args[1], a, b, keys), b, keys)
-        if cond.op == "or":
-            return select(cond.args[0], a, select(cond.args[1], a, b, keys), keys)
+        if cond.op == "and":  # c1 && c2 && ...: select(c1, select(c2, ..., b), b)
+            for c in reversed(_chain(cond, "and")):
+                a = select(c, a, b, keys)
+            return a
+        if cond.op == "or":  # c1 || c2 || ...: select(c1, a, select(c2, a, ...))
+            for c in reversed(_chain(cond, "or")):
+                b = select(c, a, b, keys)
+            return b
         if cond.op in ("eq", "ne") and cond.args[0].ty == "bool":
             x, y = cond.args
             same, other = (a, b) if cond.op == "eq" else (b, a)

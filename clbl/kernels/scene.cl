@@ -105,14 +105,15 @@ void clbl_footprint_y(__global const float *cam, lanef x, lanef y, float sigma_p
     clbl_ray(cam, x, y, d);
     lanei h = clbl_hit(d[2], &safe_dz);
     float k = cam[CLBL_CAM_K], height = cam[CLBL_CAM_POS + 2];
-    lanef tr = -height / safe_dz;
+    lanef inv_dz = 1.0f / safe_dz;  /* the one division: dt/dq = -t dD.z/dq / D.z */
+    lanef tr = -height * inv_dz;
     lanef js[2], jt[2];
     for (int q = 0; q < 2; ++q) {
         /* dD/dx = k R (q = 0), dD/dy = -k U (q = 1) */
         int base = q == 0 ? CLBL_CAM_R : CLBL_CAM_U;
         float sgn = q == 0 ? k : -k;
         float dd0 = sgn * cam[base], dd1 = sgn * cam[base + 1], dd2 = sgn * cam[base + 2];
-        lanef dtr = height * dd2 / (safe_dz * safe_dz);
+        lanef dtr = -tr * dd2 * inv_dz;
         clbl_to_uv(cam, dtr * d[0] + tr * dd0, dtr * d[1] + tr * dd1, &js[q], &jt[q]);
     }
     lanef ws, wt;

@@ -50,6 +50,8 @@ def valid_shaders(seed: int):
             from_source(source, "fuzz.glsl")
         except ShaderError:
             continue
+        except Exception:  # noqa: BLE001 -- a front-end bug: the load stage records it
+            pass
         yield tries, source
 
 
