@@ -49,9 +49,11 @@ class RenderSettings:
 def _build_error(source: str, log: str) -> KernelBuildError:
     lines = source.splitlines()
     shown = []
-    # Compilers differ: "file:L:C: error: msg" (clang) or "error: file:L:C: msg" (PoCL).
+    # Compilers differ: "file:L:C: error: msg" (clang) or "error: file:L:C: msg" (PoCL),
+    # which may name where a macro was spelled: "error: file:L:C <Spelling=...>: msg".
     for entry in log.splitlines():
-        m = re.search(r":(\d+):(\d+): (?:error: )?(.*)$", entry)
+        m = re.search(r"\.cl:(\d+):(\d+)(?: <[^>]*>)?: (?:error: )?(.*)$", entry) or \
+            re.search(r":(\d+):(\d+): (?:error: )?(.*)$", entry)
         if m is None or "error" not in entry or "warning:" in entry:
             continue
         line, col, msg = int(m.group(1)), int(m.group(2)), m.group(3)

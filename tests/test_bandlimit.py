@@ -280,3 +280,21 @@ def test_a_function_of_a_sum_of_atoms_takes_the_sum_as_its_atom(name):
     want = evaluate_ir(roots[0], inputs)
     for root in roots[1:]:
         np.testing.assert_allclose(evaluate_ir(root, inputs), want, atol=2e-6)
+
+
+def test_gradient_widths_of_a_cross_with_a_constant_vector_build():
+    """The derivative of cross(v, c) with c constant was cross(dv, 0) with a scalar 0, which
+    lowering cannot index (found by the pipeline fuzz); zero terms are now dropped and
+    scalar arguments of geometric builtins broadcast."""
+    from clbl.render import ShaderProgram
+    from clbl.shader import from_source
+
+    src = ("float shade(vec2 uv) { vec3 c = cross(vec3(uv, 1.0), vec3(0.0, 0.0, 1.0));\n"
+           "    return step(0.5, fract(c.x * 4.0 + c.y)); }\n")
+    shader = from_source(src, "cross.glsl")
+    program = ShaderProgram(bandlimit(shader.root, "all", "tent", "gradient").root)
+    uv = np.array([[0.1, 0.2], [0.3, 0.05]], np.float32)
+    sigma = np.zeros((2, 2), np.float32)  # zero footprint: the shader itself
+    # cross((s, t, 1), (0, 0, 1)) = (t, -s, 0): step(0.5, fract(4t - s))
+    want = (np.mod(4 * uv[:, 1] - uv[:, 0], 1.0) >= 0.5).astype(np.float32)
+    np.testing.assert_allclose(program.evaluate({"uv": uv, "sigma": sigma}), want)

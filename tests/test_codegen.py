@@ -703,3 +703,31 @@ def test_golden_checker_opencl():
     assert text == GOLDEN.read_text(), (
         f"generated code for checker.glsl changed; if intended, regenerate {GOLDEN.name} with"
         " CLBL_UPDATE_GOLDEN=1 and review the diff")
+
+
+def test_a_conversion_of_a_constant_to_bool_is_a_lane_condition():
+    """bool(0.98) as a select's condition was CLBL_NONZERO(0.98f), a scalar int beside lane
+    values: PoCL refused select() as ambiguous (found by the pipeline fuzz, in a band-limited
+    shader whose gradient widths left the conversion unfolded)."""
+    uv_s = N.Swizzle(N.Input("uv", "vec2"), (0,), "float")
+    cond = N.Construct("bool", (N.Const(0.98, "float"),))
+    root = N.Select(cond, uv_s, N.Const(2.0, "float"), "float")
+    program = ShaderProgram(root)
+    uv = np.array([[0.25, 0.5], [0.75, 0.5]], np.float32)
+    np.testing.assert_allclose(program.evaluate({"uv": uv}), [0.25, 0.75])
+    # and int(2.5) of a literal: convert_int16(2.5f) was ambiguous the same way
+    as_int = N.Construct("float", (N.Construct("int", (N.Const(2.5, "float"),)),))
+    root = N.Op("add", (uv_s, as_int), "float")
+    np.testing.assert_allclose(ShaderProgram(root).evaluate({"uv": uv}), [2.25, 2.75])
+
+
+def test_build_errors_show_the_generated_line_for_every_log_format():
+    from clbl.render import _build_error
+
+    source = "a\nb\nconst lanef t = select(in[14], t1, CLBL_NONZERO(0.98f));\n"
+    for log in ("error: /root/.cache/pocl/kcache/tempfile_x.cl:3:24 <Spelling=/usr/share/pocl/"
+                "include/_builtin_renames.h:177:24>: call to '_cl_select' is ambiguous",
+                "/tmp/x.cl:3:24: error: call to '_cl_select' is ambiguous"):
+        text = str(_build_error(source, log))
+        assert "generated source line 3:24: call to '_cl_select' is ambiguous" in text, text
+        assert "select(in[14]" in text and "\n" + " " * 23 + "^" in text

@@ -47,7 +47,9 @@ def _d_normalize(a, d):
 
 
 def _d_cross(a, d):
-    return B.add(B.call("cross", d[0], a[1]), B.call("cross", a[0], d[1]))
+    terms = [B.call("cross", d[0], a[1]) if not B.is_zero(d[0]) else B.ZERO,
+             B.call("cross", a[0], d[1]) if not B.is_zero(d[1]) else B.ZERO]
+    return B.add(*terms)
 
 
 def _d_pow(a, d):

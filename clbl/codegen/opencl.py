@@ -79,12 +79,12 @@ class OpenCLTarget:
         return CCall("select", (self._lane(otherwise, ty), self._lane(then, ty), cond))
 
     def convert(self, x: CExpr, src: str, dst: str) -> CExpr:
-        if dst == "bool":
-            return CCall("CLBL_NONZERO", (x,))
+        if dst == "bool":  # of a lane value: a literal's comparison would be a scalar int
+            return CCall("CLBL_NONZERO", (self._lane(x, src),))
         if src == "bool":
             one, zero = ("1.0f", "0.0f") if dst == "float" else ("1", "0")
             return self.select(x, CLit(one), CLit(zero), dst)
-        return CCall("convert_lanef" if dst == "float" else "convert_lanei", (x,))
+        return CCall("convert_lanef" if dst == "float" else "convert_lanei", (self._lane(x, src),))
 
     def param(self, index: int) -> CExpr:
         return CCast("lanef", CName(f"params[{index}]"))

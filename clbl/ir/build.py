@@ -58,8 +58,14 @@ def neg(a):
 
 
 def call(fn: str, *args, ty: str | None = None):
-    ty = ty or max((a.ty for a in args), key=T.size)
-    return make_call(fn, tuple(args), ty)
+    """``fn(*args)``; a scalar argument of a geometric builtin (a statically zero derivative,
+    ``B.ZERO``) is broadcast to the vector arguments' type: cross(v, 0) is no GLSL."""
+    from clbl.builtins import BUILTINS
+
+    widest = max((a.ty for a in args), key=T.size)
+    if fn in BUILTINS and BUILTINS[fn].geometric:
+        args = tuple(broadcast(a, widest) for a in args)
+    return make_call(fn, tuple(args), ty or widest)
 
 
 def cmp(op: str, a, b):
