@@ -731,3 +731,17 @@ def test_build_errors_show_the_generated_line_for_every_log_format():
         text = str(_build_error(source, log))
         assert "generated source line 3:24: call to '_cl_select' is ambiguous" in text, text
         assert "select(in[14]" in text and "\n" + " " * 23 + "^" in text
+
+
+def test_the_smallest_int_is_a_literal_of_int_type():
+    """-2147483648 printed as such is -(2147483648), a long in OpenCL C beside int lanes
+    (found by the pipeline fuzz) and out of range in GLSL."""
+    from clbl.codegen.ctree import int_text
+
+    assert int_text(-2**31) == "(-2147483647 - 1)" and int_text(-5) == "-5"
+    uv_s = N.Swizzle(N.Input("uv", "vec2"), (0,), "float")
+    k = N.Construct("int", (N.Op("mul", (uv_s, N.Const(8.0, "float")), "float"),))
+    total = N.Op("add", (N.Const(-2**31, "int"), k), "int")
+    root = N.Construct("float", (N.Op("ne", (total, N.Const(0, "int")), "bool"),))
+    uv = np.array([[0.1, 0.5], [0.9, 0.5]], np.float32)
+    np.testing.assert_allclose(ShaderProgram(root).evaluate({"uv": uv}), [1.0, 1.0])

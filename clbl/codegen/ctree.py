@@ -15,6 +15,13 @@ UNARY_PREC = 14
 ATOM_PREC = 16
 
 
+def int_text(value: int) -> str:
+    """An int32 literal in C and GLSL: -2147483648 is spelled (-2147483647 - 1), since the
+    literal 2147483648 is no int (a long in OpenCL C, out of range in GLSL)."""
+    value = int(value)
+    return "(-2147483647 - 1)" if value == -2**31 else str(value)
+
+
 def float_text(value: float) -> str:
     """The shortest decimal text that reads back as the same float32 (finite values);
     each target adds its suffix and spells infinities and NaN its own way."""

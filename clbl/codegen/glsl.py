@@ -14,7 +14,8 @@ import math
 import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import CCall, CCond, CExpr, CLit, CName, float_text, fmt, fmt_decl
+from clbl.codegen.ctree import (CCall, CCond, CExpr, CLit, CName, float_text, fmt, fmt_decl,
+                                 int_text)
 from clbl.codegen.lower import _C_OPS, lower
 from clbl.ir import nodes as N
 from clbl.ir.mapper import walk
@@ -61,7 +62,7 @@ class GLSLTarget:
             return CLit(float_literal(value))
         if ty == "bool":
             return CLit("true" if value else "false")
-        return CLit(str(int(value)))
+        return CLit(int_text(value))
 
     def input(self, name: str, ty: str) -> list[CExpr]:
         if T.size(ty) == 1:

@@ -17,7 +17,8 @@ from importlib import resources
 import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import CCall, CCast, CExpr, CLit, CName, float_text, fmt, fmt_decl
+from clbl.codegen.ctree import (CCall, CCast, CExpr, CLit, CName, float_text, fmt, fmt_decl,
+                                 int_text)
 from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
 from clbl.lang import types as T
@@ -65,7 +66,7 @@ class OpenCLTarget:
             return CLit(float_literal(value))
         if ty == "bool":
             return CLit("(lanei)(-1)" if value else "(lanei)(0)")
-        return CLit(str(int(value)))
+        return CLit(int_text(value))
 
     def input(self, name: str, ty: str) -> list[CExpr]:
         base = INPUT_LAYOUT[name]
