@@ -67,11 +67,11 @@ def test_corpus_has_every_suite_shader_and_enough_spellings():
 
 @pytest.mark.parametrize("idiom", M.SUITE)
 def test_suite_spelling_is_the_suite_shader(idiom):
-    """``a_suite.glsl`` is ``shaders/<idiom>.glsl`` up to comments and layout (the same
-    syntax tree), so the rewrites stay equivalent to the shader the suite measures."""
-    copy = M.CORPUS / idiom / f"{M.SUITE_SPELLING}.glsl"
-    assert IDIOMS[idiom][0] == copy
-    assert parse_file(copy).items == parse_file(M.SUITE_SHADERS / f"{idiom}.glsl").items
+    """The first spelling of a suite idiom is ``shaders/<idiom>.glsl`` itself, so the
+    rewrites are compared with the shader the suite measures."""
+    assert IDIOMS[idiom][0] == M.SUITE_SHADERS / f"{idiom}.glsl"
+    assert M.spelling(IDIOMS[idiom][0]) == M.SUITE_SPELLING
+    assert not (M.CORPUS / idiom / f"{M.SUITE_SPELLING}.glsl").exists()  # no copy to drift
 
 
 def test_known_failing_names_real_idioms_and_methods():

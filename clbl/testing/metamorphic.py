@@ -5,7 +5,8 @@ pulse train, each of the suite shaders...), several spellings that compute the s
 function of ``uv`` as different shader authors would write it: ternaries, early
 returns, ``step`` or comparisons either way round, ``mod``/``fract``/``floor``
 arithmetic, helpers, loops, vec2 code, HLSL names.  The suite idioms' first spelling,
-``a_suite.glsl``, is the suite shader itself (``shaders/<idiom>.glsl``).
+named ``a_suite``, is the suite shader itself, read from ``shaders/<idiom>.glsl`` (not a
+copy that could drift from it).
 
 Two measurements keep the corpus and clbl honest:
 
@@ -76,17 +77,21 @@ KNOWN_FAILING: frozenset[tuple[str, str]] = frozenset({
 
 
 def idioms(root: Path = CORPUS) -> dict[str, tuple[Path, ...]]:
-    """Idiom name -> its spelling files, both sorted (the first spelling is the reference)."""
+    """Idiom name -> its spelling files, both sorted (the first spelling is the reference:
+    for a suite idiom, the suite shader)."""
     found = {}
     for folder in sorted(p for p in Path(root).iterdir() if p.is_dir()):
         files = tuple(sorted(folder.glob("*.glsl")))
+        if folder.name in SUITE:
+            files = (SUITE_SHADERS / f"{folder.name}.glsl", *files)
         if files:
             found[folder.name] = files
     return found
 
 
 def spelling(path: Path) -> str:
-    return Path(path).stem
+    path = Path(path)
+    return SUITE_SPELLING if path.parent == SUITE_SHADERS else path.stem
 
 
 def load_spelling(path: Path) -> Shader:
