@@ -27,6 +27,9 @@ _FOLD = {"add": np.add, "sub": np.subtract, "mul": np.multiply, "lt": np.less,
          "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal, "eq": np.equal,
          "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or}
 MAX_STEPS = 1_000_000
+# Nodes of the elaborated IR: the suite's largest shader has ~560; a loop of 4096 cross
+# products unrolled to 49k nodes, and compiling and searching that took over ten minutes.
+MAX_NODES = 20_000
 _NP = {"float": np.float32, "int": np.int32, "bool": np.bool_}
 
 
@@ -142,6 +145,7 @@ class Elaborator:
     def __init__(self, shader: CheckedShader, inputs: dict[str, N.Expr] | None = None):
         self.shader = shader
         self.steps = 0
+        self.loops: dict = {}  # id(for) -> (for, iterations unrolled over every call)
         self.globals: dict[str, N.Expr] = {}
         for decl in shader.constants:
             self.globals[decl.name] = self.expr(decl.init, [self.globals])
@@ -216,6 +220,8 @@ class Elaborator:
 
     def stmt_For(self, s, env, frame):
         counter = s.init.body[0] if isinstance(s.init, ast.Block) else s.init
+        stmt, done = self.loops.get(id(s), (s, 0))  # by identity: equal loops are distinct
+        self.loops[id(s)] = (stmt, done + len(s.counter_values))
         for value in s.counter_values:
             env.append({counter.name: const(value, counter.type_name)})
             self.stmt(s.body, env, frame)
@@ -306,10 +312,22 @@ def elaborate(shader: CheckedShader, inputs: dict[str, N.Expr] | None = None) ->
     """The IR expression computing ``shader``'s output from its scene inputs."""
     from clbl.lang.parser import too_deep
 
+    from clbl.ir.mapper import walk
+
+    elaborator = Elaborator(shader, inputs)
     try:
-        return Elaborator(shader, inputs).run()
+        root = elaborator.run()
     except RecursionError:
         raise too_deep(shader.filename, shader.program.source) from None
+    nodes = len(walk(root))
+    if nodes > MAX_NODES:
+        loops = sorted(elaborator.loops.values(), key=lambda loop: -loop[1])
+        where = f"; this loop runs {loops[0][1]} iterations" if loops else ""
+        raise UnsupportedError(
+            f"the shader is {nodes} IR nodes once loops are unrolled and functions inlined "
+            f"(at most {MAX_NODES}: compiling and searching more takes minutes){where}",
+            loops[0][0].span if loops else shader.entry.span)
+    return root
 
 
 def candidate_sites(root: N.Expr) -> set[int]:
