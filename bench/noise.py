@@ -53,7 +53,8 @@ if str(ROOT) not in sys.path:
 
 import clbl.render  # noqa: E402
 from clbl.codegen.opencl import (  # noqa: E402
-    DEFAULT_LANES, LANE_CHOICES, kernel_file, lane_header, noise_source, program_source,
+    DEFAULT_LANES, LANE_CHOICES, kernel_file, lane_header, noise_source, prelude_source,
+    program_source,
 )
 from clbl.device import get_device  # noqa: E402
 from clbl.metrics.timing import time_kernel  # noqa: E402
@@ -189,7 +190,7 @@ GT_CALLS = 3
 
 
 def bench_source(lanes: int) -> str:
-    return "\n".join([lane_header(lanes, 1), kernel_file("prelude.cl"), noise_source(),
+    return "\n".join([lane_header(lanes, 1), prelude_source(), noise_source(),
                       SERIAL_SOURCE, BENCH_KERNELS])
 
 

@@ -35,7 +35,8 @@ import numpy as np
 import pyopencl as cl
 
 from clbl.bandlimit.transform import specialize
-from clbl.codegen.opencl import (DEFAULT_LANES, kernel_file, lane_header, primitive_files,
+from clbl.codegen.opencl import (DEFAULT_LANES, kernel_file, lane_header, prelude_source,
+                                 primitive_files,
                                  shade_function)
 from clbl.device import get_device
 from clbl.ga import operators as op
@@ -68,7 +69,7 @@ def _per_individual_program(shader, genomes, sw, coefficients, kernel):
     roots = [specialize(shader.root, g, sw, coefficients, kernel).root for g in genomes]
     files = sorted({f for r in roots for f in primitive_files(r)},
                    key=lambda f: (f != "bl_common.cl", f))
-    parts = [lane_header(DEFAULT_LANES, shader.channels), kernel_file("prelude.cl"),
+    parts = [lane_header(DEFAULT_LANES, shader.channels), prelude_source(),
              *[kernel_file(f) for f in files], kernel_file("scene.cl"),
              harness[: harness.index("/* One sample at every pixel centre")]]
     for k, root in enumerate(roots):

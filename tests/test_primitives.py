@@ -261,3 +261,32 @@ def test_opencl_scalar_build_matches_numpy():
         got, x32, w32 = scalar(p, xg, wg, *(3,) * p.extra_int_arg)
         ref = p.numpy(x32.astype(np.float64), w32.astype(np.float64), *(3,) * p.extra_int_arg)
         assert error(p, got, ref) <= p.tolerance, p.name
+
+
+def test_lane_erfc_accuracy(device16):
+    """erfc.cl's erfc (one division, nine multiply-adds, one exp) against math.erfc: the issue's
+    bound is 1e-6 absolute; relative accuracy holds into the tails (the pnoise ramps need it),
+    up to the rounding of y² in exp(-y²); Phi from the shared exp agrees with it."""
+    cl = device16.cl
+    src = (_program_source(16) +
+           "__kernel void lane_erfc(__global const float *x, __global float *out)\n{\n"
+           "    size_t i = get_global_id(0);\n    lanef v = CLBL_VLOAD(i, x);\n"
+           "    CLBL_VSTORE(clbl_erfc_lanes(v), i, out);\n"
+           "    CLBL_VSTORE(clbl_phi_lanes(v, exp(-0.5f * v * v)), i + get_global_size(0), out);\n}\n")
+    kernel = cl.Program(device16.dev.context, src).build(["-cl-std=CL1.2"]).lane_erfc
+    x = np.linspace(-9.0, 9.0, 16 * 8192).astype(np.float32)
+    out = np.empty(2 * x.size, np.float32)
+    mf, ctx, q = cl.mem_flags, device16.dev.context, device16.dev.queue
+    bx = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=x)
+    bo = cl.Buffer(ctx, mf.WRITE_ONLY, out.nbytes)
+    kernel(q, (x.size // 16,), None, bx, bo)
+    cl.enqueue_copy(q, out, bo)
+    xd = x.astype(np.float64)
+    ref = np.array([math.erfc(v) for v in xd])
+    got, phi = out[: x.size].astype(np.float64), out[x.size:].astype(np.float64)
+    assert np.abs(got - ref).max() <= 1e-6
+    pos = (xd >= 0) & (xd <= 4)
+    assert np.abs(got[pos] / ref[pos] - 1).max() <= 3e-6
+    assert np.abs(got[xd >= 0] / ref[xd >= 0] - 1).max() <= 3e-5  # to erfc(9) = 4e-37
+    ref_phi = np.array([0.5 * math.erfc(-v / math.sqrt(2.0)) for v in xd])
+    assert np.abs(phi - ref_phi).max() <= 1e-6

@@ -267,7 +267,7 @@ __kernel void samples_test(__global const float *pattern, int n, uint seed, floa
 def program():
     dev = get_device()
     header = f"#define CLBL_LANES {LANES}\ntypedef float{LANES} lanef;\ntypedef int{LANES} lanei;\n"
-    src = header + SCENE_CL.read_text() + TEST_KERNELS
+    src = header + SCENE_CL.with_name("erfc.cl").read_text() + SCENE_CL.read_text() + TEST_KERNELS
     prg = cl.Program(dev.context, src).build()
     return dev, {k.function_name: k for k in prg.all_kernels()}
 

@@ -205,6 +205,12 @@ def noise_source(root: N.Expr | None = None) -> str:
     return opencl_table() + "\n".join(kernel_file(f) for f in noise_files(root))
 
 
+def prelude_source() -> str:
+    """The lane runtime every program starts with: GLSL builtins (prelude.cl) and the lane
+    erfc / Gaussian CDF (erfc.cl) that the Gaussian primitives and the coverage strata share."""
+    return "\n".join(kernel_file(f) for f in ("prelude.cl", "erfc.cl"))
+
+
 def uses_footprint(root: N.Expr) -> bool:
     """Whether ``root`` reads the footprint (the ``sigma`` input band-limiting adds)."""
     from clbl.ir.mapper import walk
@@ -220,7 +226,7 @@ def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
         lane_header(lanes, T.size(root.ty)),
         # the footprint is computed only for shaders that read it (render.cl)
         f"#define CLBL_USES_FOOTPRINT {int(uses_footprint(root))}",
-        kernel_file("prelude.cl"),
+        prelude_source(),
         *([noise_source(root)] if uses_noise(root) else []),
         *[kernel_file(f) for f in primitive_files(root)],
         kernel_file("scene.cl"),

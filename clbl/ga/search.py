@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+from clbl.bandlimit.cost import shader_cost
 from clbl.bandlimit.transform import bandlimit, live_sites, specialize
-from clbl.codegen.opencl import shade_function
 from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import FitResult, fit_widths
 from clbl.ga.population import PopulationEvaluator
@@ -55,10 +55,11 @@ class SearchResult:
     interrupted_in: list[str] = field(default_factory=list)  # the phases Ctrl-C stopped
 
 
-def _cost(root, genome, sites, kernel) -> int:
-    """Operation-count cost model: temporaries of the lowered band-limited shader."""
+def _cost(root, genome, sites, kernel) -> float:
+    """Modelled device cost of the genome's band-limited shader, in multiply-adds, from the
+    per-call costs bench/primitives.py measured (clbl.bandlimit.cost)."""
     chosen = [s for s, b in zip(sites, genome) if b]
-    return shade_function(bandlimit(root, chosen, kernel).root).count("const lanef")
+    return round(shader_cost(bandlimit(root, chosen, kernel).root), 1)
 
 
 def _pareto(points: list[dict]) -> list[dict]:

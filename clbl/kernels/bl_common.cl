@@ -1,6 +1,6 @@
 /* clbl band-limited primitive library: shared helpers.
  *
- * Include after the lane header (lanef/lanei typedefs) and before any bl_<fn>.cl.
+ * Include after the lane header (lanef/lanei typedefs) and erfc.cl, before any bl_<fn>.cl.
  * Kernels are variance-matched to w: Gaussian sigma = w, box half-width sqrt(3) w,
  * tent half-width sqrt(6) w.  Every primitive returns f(x) exactly where w <= 1e-7 and
  * evaluates its blurred branch on a safe w there, so no lane divides by zero.
@@ -53,8 +53,9 @@ inline lanef clbl_bl_ramp_poly(lanef u, lanef w, int j)
 inline lanef clbl_bl_ramp_gauss(lanef u, lanef w, int j)
 {
     lanef z = u / w;
-    lanef P = 0.5f * erfc(-z * M_SQRT1_2_F);
-    lanef p = CLBL_BL_INV_SQRT_2PI * exp(-0.5f * z * z);
+    lanef e = exp(-0.5f * z * z);
+    lanef P = clbl_phi_lanes(z, e);  /* erfc.cl: one exp for the CDF and the density */
+    lanef p = CLBL_BL_INV_SQRT_2PI * e;
     lanef w2 = w * w;
     if (j == 0) return P;
     if (j == 1) return u * P + w * p;

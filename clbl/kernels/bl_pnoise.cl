@@ -33,32 +33,12 @@ inline float clbl_blp_c6(int k)
     return k == CLBL_BLP_GAUSS ? 15.0f : k == CLBL_BLP_BOX ? 3.857142857142857f : 7.714285714285714f;
 }
 
-/* erfc(x) for x >= 0: Numerical Recipes' erfcc (Chebyshev fit, t = 1 / (1 + x/2), relative
- * error < 1.2e-7 in exact arithmetic; in float32 measured absolute error < 4e-7, relative
- * < 8e-6 out to x = 9, from the rounding of x^2).  PoCL's erfc costs about 7 exp on float16
- * lanes; this, one. */
-inline lanef clbl_blp_erfc(lanef x)
-{
-    lanef t = 1.0f / (1.0f + 0.5f * x);
-    lanef p = 0.17087277f;
-    p = p * t - 0.82215223f;
-    p = p * t + 1.48851587f;
-    p = p * t - 1.13520398f;
-    p = p * t + 0.27886807f;
-    p = p * t - 0.18628806f;
-    p = p * t + 0.09678418f;
-    p = p * t + 0.37409196f;
-    p = p * t + 1.00002368f;
-    p = p * t - 1.26551223f;
-    return t * exp(p - x * x);
-}
-
 /* Gaussian tail at a >= 0, width s: *P = Phi(-a/s), *E = exp(-(a/s)^2 / 2) */
 inline void clbl_blp_tail(lanef a, lanef s, lanef *P, lanef *E)
 {
     lanef z = a / s;
-    *P = 0.5f * clbl_blp_erfc(z * M_SQRT1_2_F);
     *E = exp(-0.5f * z * z);
+    *P = clbl_phi_lanes(-z, *E);  /* erfc.cl */
 }
 
 /* r[0..3] = R_3..R_6 at u for N(0, s^2), given P = Phi(u/s) and E = exp(-(u/s)^2 / 2):

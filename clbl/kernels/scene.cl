@@ -3,8 +3,9 @@
  *
  * Mirrors clbl/scene/camera.py and clbl/scene/sampling.py; the numpy code is
  * the reference and the tests hold the two together. The including harness
- * defines CLBL_LANES and the lane types lanef / lanei first; nothing here may
- * name a fixed vector width, so the lane count can change.
+ * defines CLBL_LANES and the lane types lanef / lanei first, and includes erfc.cl
+ * (the coverage strata's Gaussian CDF); nothing here may name a fixed vector width,
+ * so the lane count can change.
  *
  * cam is camera_params(): see its docstring for the layout (CLBL_CAM_* below).
  */
@@ -170,9 +171,11 @@ lanef clbl_stratum(__global const float *cam, lanef u, float sigma_px, int k,
 {
     float side = cam[CLBL_CAM_DZDY] < 0.0f ? 1.0f : -1.0f;
     lanef a = CLBL_STRATUM_BOUNDS[k] - u, b = CLBL_STRATUM_BOUNDS[k + 1] - u;
-    lanef pa = 0.3989422804014327f * exp(-0.5f * a * a);
-    lanef pb = 0.3989422804014327f * exp(-0.5f * b * b);
-    lanef m = 0.5f * (erfc(a * 0.7071067811865476f) - erfc(b * 0.7071067811865476f));
+    lanef ea = exp(-0.5f * a * a), eb = exp(-0.5f * b * b);
+    lanef pa = 0.3989422804014327f * ea, pb = 0.3989422804014327f * eb;
+    /* Phi(b) - Phi(a) (erfc.cl: absolute error <= 3e-7, so a far stratum's mass is noise
+     * of that size, which the clamps below keep harmless) */
+    lanef m = clbl_phi_lanes(b, eb) - clbl_phi_lanes(a, ea);
     lanei live = isgreater(m, (lanef)(1e-12f));
     lanef mm = select((lanef)(1.0f), m, live);
     /* truncated-normal mean and variance on [a, b], clamped against cancellation */
