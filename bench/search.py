@@ -2,6 +2,7 @@
 
     python bench/search.py [--preset paper] [--shaders checker,...] [--json PATH]
     python bench/search.py --designs-only
+    python bench/search.py --shaders noise1 --parallel 1,8
 
 1. Per example shader: wall time of the full search (GA + Nelder–Mead + final
    evaluation on training and held-out views), individuals evaluated per second,
@@ -23,6 +24,7 @@ on this machine's OpenCL device (PoCL on 2 cores by default).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import re
@@ -123,18 +125,24 @@ def designs(size: int = 256) -> list[dict]:
     return rows
 
 
-def searches(names, preset_name) -> list[dict]:
+def searches(names, preset_name, parallels=(8,)) -> list[dict]:
     rows = []
     for name in names:
         shader = load(ROOT / "shaders" / f"{name}.glsl")
-        r = run_search(shader, preset(preset_name), seed=0, show_progress=False)
-        m = r.training.metrics()
-        rows.append({"shader": name, **{f"rmse_{k}": v for k, v in r.training.rmse.items()},
-                     **{f"heldout_{k}": v for k, v in r.heldout.rmse.items()},
-                     "chosen": r.chosen, "time_ss16_over_bl": m["time_ratio"]["ss16_over_bl"],
-                     **r.stats})
-        print(f"# {name}: {r.stats['wall_s']:.1f} s", file=sys.stderr)
+        for parallel in parallels:
+            budget = dataclasses.replace(preset(preset_name), fit_parallel=parallel)
+            r = run_search(shader, budget, seed=0, show_progress=False)
+            m = r.training.metrics()
+            rows.append({"shader": name, "fit_parallel": parallel,
+                         **{f"rmse_{k}": v for k, v in r.training.rmse.items()},
+                         **{f"heldout_{k}": v for k, v in r.heldout.rmse.items()},
+                         "chosen": r.chosen,
+                         "time_16x1spp_over_bl": m["time_ratio"]["16x1spp_over_bl"], **r.stats})
+            print(f"# {name} (parallel {parallel}): {r.stats['wall_s']:.1f} s", file=sys.stderr)
     return rows
+
+
+PHASES = ("reference", "ga", "screen", "fit", "evaluate")
 
 
 def main(argv=None) -> int:
@@ -142,6 +150,8 @@ def main(argv=None) -> int:
     ap.add_argument("--preset", default="paper")
     ap.add_argument("--shaders", default="checker,pulse,ridges,circles1")
     ap.add_argument("--designs-only", action="store_true")
+    ap.add_argument("--parallel", default="8",
+                    help="Nelder–Mead simplices per lockstep wave, comma-separated to compare")
     ap.add_argument("--json", type=Path, default=ROOT / "out/bench/search.json")
     args = ap.parse_args(argv)
     # A cold PoCL kernel cache, as in a real search where every generation brings
@@ -155,16 +165,25 @@ def main(argv=None) -> int:
               f"{d['a_first_s']:.3f} | {d['a_warm_s']:.3f} | {d['b_compile_s']:.2f} | "
               f"{d['b_first_s']:.3f} | {d['b_warm_s']:.3f} |")
     if not args.designs_only:
-        result["searches"] = searches(args.shaders.split(","), args.preset)
-        print("\n| shader | 1spp | 16spp | replace-all | searched | searched+fitted | held-out "
-              "fitted | held-out 16spp | 16spp/bl time | search wall s | evals/s | compile "
-              "share |\n|" + "---|" * 12)
+        parallels = tuple(int(p) for p in args.parallel.split(","))
+        result["searches"] = searches(args.shaders.split(","), args.preset, parallels)
+        print("\n| shader | fit parallel | 1spp | 16spp | replace-all | searched | "
+              "searched+fitted | held-out fitted | held-out 16spp | 16x1spp/bl time | "
+              "search wall s | evals/s | compile share |\n|" + "---|" * 13)
         for r in result["searches"]:
-            print(f"| {r['shader']} | {r['rmse_1spp']:.4f} | {r['rmse_16spp']:.4f} | "
-                  f"{r['rmse_replace_all']:.4f} | {r['rmse_searched']:.4f} | {r['rmse_bl']:.4f} | "
+            print(f"| {r['shader']} | {r['fit_parallel']} | {r['rmse_1spp']:.4f} | "
+                  f"{r['rmse_16spp']:.4f} | {r['rmse_replace_all']:.4f} | "
+                  f"{r['rmse_searched']:.4f} | {r['rmse_bl']:.4f} | "
                   f"{r['heldout_bl']:.4f} | {r['heldout_16spp']:.4f} | "
-                  f"{r['time_ss16_over_bl']:.1f}x | {r['wall_s']:.1f} | "
+                  f"{r['time_16x1spp_over_bl']:.1f}x | {r['wall_s']:.1f} | "
                   f"{r['evaluations_per_s']:.0f} | {r['compile_share']:.1%} |")
+        print("\nwhere the wall time goes (s):\n\n| shader | fit parallel | "
+              + " | ".join(PHASES) + " | evaluations | device s in evaluations |\n|"
+              + "---|" * (len(PHASES) + 4))
+        for r in result["searches"]:
+            print(f"| {r['shader']} | {r['fit_parallel']} | "
+                  + " | ".join(f"{r['phase_s'].get(p, 0.0):.1f}" for p in PHASES)
+                  + f" | {r['evaluations']} | {r['device_s']:.1f} |")
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.json}", file=sys.stderr)

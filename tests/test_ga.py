@@ -231,3 +231,46 @@ def test_interrupt_during_the_ga_still_gives_a_result(monkeypatch):
                    show_progress=False, size=32)
     assert r.interrupted and r.chosen is not None
     assert r.training.rmse["bl"] == pytest.approx(r.training.rmse["searched"], rel=1e-3)
+
+
+def _bowl(x):
+    return (x[0] - 1.5) ** 2 + (x[1] - 0.5) ** 2 + 0.1
+
+
+def test_batched_restarts_run_in_lockstep_and_are_deterministic():
+    """parallel > 1: each round of the wave is one call of ``rows`` with every live simplex's
+    point, the fit converges like the sequential one, and thread timing changes nothing."""
+    sizes = []
+
+    def rows(X):
+        sizes.append(len(X))
+        return np.array([_bowl(x) for x in X])
+
+    x0, free = np.array([0.2, 0.2, 9.0]), np.array([0, 1])
+    runs = [fit_widths(_bowl, x0, free, restarts=8, max_evals=150, seed=3, rows=rows,
+                       parallel=4, patience=None) for _ in range(2)]
+    assert runs[0].error == pytest.approx(0.1, abs=1e-6) and runs[0].coefficients[2] == 9.0
+    np.testing.assert_array_equal(runs[0].coefficients, runs[1].coefficients)
+    assert max(sizes) == 4 and np.mean(sizes) > 2  # most launches carry several simplices
+    assert sum(sizes) == 2 * (runs[0].evaluations - 1)  # every point went through rows (x0 not)
+    sequential = fit_widths(_bowl, x0, free, restarts=8, max_evals=150, seed=3)
+    assert runs[0].error == pytest.approx(sequential.error, abs=1e-6)
+
+
+def test_batched_restarts_keep_the_best_on_ctrl_c():
+    import threading
+
+    before = threading.active_count()
+    seen = []
+
+    def rows(X):
+        if len(seen) == 12:
+            raise KeyboardInterrupt
+        seen.append(min(_bowl(x) for x in X))
+        return np.array([_bowl(x) for x in X])
+
+    x0, free = np.array([0.2, 0.2]), np.array([0, 1])
+    fit = fit_widths(_bowl, x0, free, restarts=8, max_evals=150, seed=0, rows=rows, parallel=4)
+    assert fit.interrupted and threading.active_count() == before  # no thread left behind
+    assert fit.error <= min(seen) + 1e-12 and fit.error < _bowl(x0)
+    assert fit.error == pytest.approx(_bowl(fit.coefficients), abs=1e-12)

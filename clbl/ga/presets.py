@@ -24,6 +24,9 @@ class Preset:
     # the fit_screen best genomes at dataflow widths are re-ranked by one cheap Nelder–Mead
     # run each before the best three get full fits
     fit_screen: int = 8
+    # Nelder–Mead restarts run in lockstep waves of fit_parallel simplices, each round one
+    # population launch (clbl/ga/fit.py); 1 runs them one after another
+    fit_parallel: int = 8
 
     @property
     def budget(self) -> int:

@@ -208,9 +208,12 @@ class _Search:
             free = _free(ev, genome, self.shader.root)
             objective = lambda x, g=genome: ev.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
             coarse = lambda x, g=genome: thin.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
+            # the restarts' simplices share population launches (fit.py, lockstep waves)
+            rows = lambda X, g=genome: thin.errors(  # noqa: E731
+                [ev.sw.params(g, x[n:]) for x in X])
             fit = fit_widths(objective, x0, free, preset.fit_restarts, preset.fit_evals,
                              self.seed + i, coarse if thin is not ev else None,
-                             preset.fit_patience)
+                             preset.fit_patience, rows=rows, parallel=preset.fit_parallel)
             self.fits.append((fit.error, genome, fit))
             if fit.interrupted:
                 return False
@@ -272,9 +275,13 @@ class _Search:
         ev, state = self.ev, self.state
         wall = time.perf_counter() - self.t0
         stats = {"wall_s": wall, "ga_s": self.times.get("ga", 0.0),
-                 "fit_s": self.times.get("screen", 0.0) + self.times.get("fit", 0.0)}
+                 "fit_s": self.times.get("screen", 0.0) + self.times.get("fit", 0.0),
+                 # where the wall time went: reference (16-spp fitting reference and the
+                 # program's build), ga, screen, fit, evaluate (ground truth, baselines,
+                 # timing rounds on training and held-out views)
+                 "phase_s": dict(self.times)}
         if ev is not None:
-            stats |= {"compile_s": ev.compile_s, "compile_share": ev.compile_s / wall,
+            stats |= {"device_s": ev.device_s, "compile_s": ev.compile_s, "compile_share": ev.compile_s / wall,
                       "evaluations": ev.evaluations,
                       "evaluations_per_s": ev.evaluations / max(stats["ga_s"] + stats["fit_s"],
                                                                 1e-9),

@@ -122,8 +122,12 @@ void clbl_footprint_y(__global const float *cam, lanef x, lanef y, float sigma_p
         ws = fabs(js[0]) + ky * fabs(js[1]);
         wt = fabs(jt[0]) + ky * fabs(jt[1]);
     } else {
-        ws = sigma_px * hypot(js[0], ky * js[1]);
-        wt = sigma_px * hypot(jt[0], ky * jt[1]);
+        /* sqrt of the sum of squares, not hypot: PoCL's hypot on float16 lanes costs five
+         * times as much (2.1 vs 0.4 ns a call, the footprint's largest cost); an overflowing
+         * square (|J| > 1.8e19, at the horizon) caps at FLT_MAX, a finite, huge width */
+        lanef ys = ky * js[1], yt = ky * jt[1];
+        ws = sigma_px * sqrt(fmin(js[0] * js[0] + ys * ys, FLT_MAX));
+        wt = sigma_px * sqrt(fmin(jt[0] * jt[0] + yt * yt, FLT_MAX));
     }
     *sig_s = select((lanef)(0.0f), ws, h);
     *sig_t = select((lanef)(0.0f), wt, h);
