@@ -1,4 +1,4 @@
-"""Fit the polynomial of the lane erfc in clbl/kernels/erfc.cl and print its error.
+"""Fit the polynomial of the lane erfc in clbl/kernels/lanemath.cl and print its error.
 
     python bench/erfc_fit.py [--degree 9]
 

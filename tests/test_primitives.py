@@ -264,7 +264,7 @@ def test_opencl_scalar_build_matches_numpy():
 
 
 def test_lane_erfc_accuracy(device16):
-    """erfc.cl's erfc (one division, nine multiply-adds, one exp) against math.erfc: the issue's
+    """lanemath.cl's erfc (one division, nine multiply-adds, one exp) against math.erfc: the issue's
     bound is 1e-6 absolute; relative accuracy holds into the tails (the pnoise ramps need it),
     up to the rounding of y² in exp(-y²); Phi from the shared exp agrees with it."""
     cl = device16.cl
@@ -290,3 +290,36 @@ def test_lane_erfc_accuracy(device16):
     assert np.abs(got[xd >= 0] / ref[xd >= 0] - 1).max() <= 3e-5  # to erfc(9) = 4e-37
     ref_phi = np.array([0.5 * math.erfc(-v / math.sqrt(2.0)) for v in xd])
     assert np.abs(phi - ref_phi).max() <= 1e-6
+
+
+def _lane_map(device, call: str, x: np.ndarray) -> np.ndarray:
+    """``call`` (an expression in lanef v) on every element of x, on 16 lanes."""
+    cl = device.cl
+    src = (_program_source(16) +
+           "__kernel void lane_map(__global const float *x, __global float *out)\n{\n"
+           "    size_t i = get_global_id(0);\n    lanef v = CLBL_VLOAD(i, x);\n"
+           f"    CLBL_VSTORE({call}, i, out);\n}}\n")
+    kernel = cl.Program(device.dev.context, src).build(["-cl-std=CL1.2"]).lane_map
+    x = np.ascontiguousarray(x, np.float32)
+    out = np.empty_like(x)
+    mf, ctx, q = cl.mem_flags, device.dev.context, device.dev.queue
+    bx = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=x)
+    bo = cl.Buffer(ctx, mf.WRITE_ONLY, out.nbytes)
+    kernel(q, (x.size // 16,), None, bx, bo)
+    cl.enqueue_copy(q, out, bo)
+    return out.astype(np.float64)
+
+
+def test_lane_exp_and_cos_accuracy(device16):
+    """lanemath.cl's inline exp (x <= 0) and cos, which the Gabor impulse loop uses."""
+    x = np.linspace(-90.0, 0.0, 16 * 8192).astype(np.float32)
+    got, ref = _lane_map(device16, "clbl_exp_neg(v)", x), np.exp(x.astype(np.float64))
+    live = x >= -87.0
+    assert np.abs(got[live] / ref[live] - 1).max() <= 3e-7
+    assert np.all(got[~live] == got[~live][0]) and 0 < got[~live][0] < 2e-38  # held, finite
+    assert _lane_map(device16, "clbl_exp_neg(v)", np.full(16, 3.0))[0] == 1.0  # x > 0 clamps
+    a = np.concatenate([np.linspace(-200.0, 200.0, 16 * 8192),
+                        np.arange(-64, 64) * (np.pi / 4)]).astype(np.float32)
+    a = a[: a.size // 16 * 16]
+    got = _lane_map(device16, "clbl_cos_lanes(v)", a)
+    assert np.abs(got - np.cos(a.astype(np.float64))).max() <= 4e-7

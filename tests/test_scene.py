@@ -266,8 +266,9 @@ __kernel void samples_test(__global const float *pattern, int n, uint seed, floa
 @pytest.fixture(scope="module")
 def program():
     dev = get_device()
-    header = f"#define CLBL_LANES {LANES}\ntypedef float{LANES} lanef;\ntypedef int{LANES} lanei;\n"
-    src = header + SCENE_CL.with_name("erfc.cl").read_text() + SCENE_CL.read_text() + TEST_KERNELS
+    header = (f"#define CLBL_LANES {LANES}\ntypedef float{LANES} lanef;\ntypedef int{LANES} lanei;\n"
+              f"#define convert_lanei convert_int{LANES}\n")
+    src = header + SCENE_CL.with_name("lanemath.cl").read_text() + SCENE_CL.read_text() + TEST_KERNELS
     prg = cl.Program(dev.context, src).build()
     return dev, {k.function_name: k for k in prg.all_kernels()}
 

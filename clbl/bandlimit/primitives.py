@@ -405,13 +405,13 @@ def primitive(fn: str, kernel: str) -> Primitive:
 
 
 COMMON_CL = "bl_common.cl"
-ERFC_CL = "erfc.cl"  # part of every program's prelude too (include-guarded)
+LANEMATH_CL = "lanemath.cl"  # part of every program's prelude too (include-guarded)
 
 
 def cl_files(prims) -> list[str]:
-    """The .cl files defining ``prims`` (Primitives or names), erfc.cl and bl_common.cl first,
+    """The .cl files defining ``prims`` (Primitives or names), lanemath.cl and bl_common.cl first,
     each once."""
-    files = [ERFC_CL, COMMON_CL]
+    files = [LANEMATH_CL, COMMON_CL]
     for p in prims:
         p = PRIMITIVES[p] if isinstance(p, str) else p
         if p.cl_file not in files:

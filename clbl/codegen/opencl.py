@@ -207,8 +207,8 @@ def noise_source(root: N.Expr | None = None) -> str:
 
 def prelude_source() -> str:
     """The lane runtime every program starts with: GLSL builtins (prelude.cl) and the lane
-    erfc / Gaussian CDF (erfc.cl) that the Gaussian primitives and the coverage strata share."""
-    return "\n".join(kernel_file(f) for f in ("prelude.cl", "erfc.cl"))
+    erfc / Gaussian CDF (lanemath.cl) that the Gaussian primitives and the coverage strata share."""
+    return "\n".join(kernel_file(f) for f in ("prelude.cl", "lanemath.cl"))
 
 
 def uses_footprint(root: N.Expr) -> bool:

@@ -1,6 +1,6 @@
 /* clbl band-limited primitive library: shared helpers.
  *
- * Include after the lane header (lanef/lanei typedefs) and erfc.cl, before any bl_<fn>.cl.
+ * Include after the lane header (lanef/lanei typedefs) and lanemath.cl, before any bl_<fn>.cl.
  * Kernels are variance-matched to w: Gaussian sigma = w, box half-width sqrt(3) w,
  * tent half-width sqrt(6) w.  Every primitive returns f(x) exactly where w <= 1e-7 and
  * evaluates its blurred branch on a safe w there, so no lane divides by zero.
@@ -54,7 +54,7 @@ inline lanef clbl_bl_ramp_gauss(lanef u, lanef w, int j)
 {
     lanef z = u / w;
     lanef e = exp(-0.5f * z * z);
-    lanef P = clbl_phi_lanes(z, e);  /* erfc.cl: one exp for the CDF and the density */
+    lanef P = clbl_phi_lanes(z, e);  /* lanemath.cl: one exp for the CDF and the density */
     lanef p = CLBL_BL_INV_SQRT_2PI * e;
     lanef w2 = w * w;
     if (j == 0) return P;

@@ -38,7 +38,7 @@ inline void clbl_blp_tail(lanef a, lanef s, lanef *P, lanef *E)
 {
     lanef z = a / s;
     *E = exp(-0.5f * z * z);
-    *P = clbl_phi_lanes(-z, *E);  /* erfc.cl */
+    *P = clbl_phi_lanes(-z, *E);  /* lanemath.cl */
 }
 
 /* r[0..3] = R_3..R_6 at u for N(0, s^2), given P = Phi(u/s) and E = exp(-(u/s)^2 / 2):

@@ -4,7 +4,8 @@
  * Perlin's table lookups do not vectorize, so each lane runs the scalar code in a loop over
  * the lanes through scalar pointers (as clbl_pixel_shift in scene.cl); Gabor noise needs no
  * table and runs on whole lanes (PoCL vectorizes explicit vector code with math builtins, not
- * a scalar loop over the lanes: about 15x faster at 16 lanes, bench/noise.py). */
+ * a scalar loop over the lanes: about 15x faster at 16 lanes, bench/noise.py), with
+ * lanemath.cl's inline exp and cos in the impulse loop. */
 #ifndef CLBL_NOISE_CL
 #define CLBL_NOISE_CL
 
@@ -133,8 +134,10 @@ lanef clbl_gabor_sum(lanef x, lanef y, lanef ks, lanef kt, lanef es, lanef et, l
                 s = clbl_lcg(s);
                 lanef wt = convert_lanef_u(s >> 31) * 2.0f - 1.0f; /* +1 if the top bit is set */
                 lanef dx = fx - ((float)di + ux), dy = fy - ((float)dj + uy);
-                lanef env = exp(-(es * (dx * dx) + et * (dy * dy)));
-                acc = acc + select((lanef)(0.0f), wt * env * cos(ks * dx + kt * dy), live);
+                /* lanemath.cl's inline exp and cos: the library calls were 80% of the time */
+                lanef env = clbl_exp_neg(-(es * (dx * dx) + et * (dy * dy)));
+                lanef wave = clbl_cos_lanes(ks * dx + kt * dy);
+                acc = acc + select((lanef)(0.0f), wt * env * wave, live);
             }
         }
     }

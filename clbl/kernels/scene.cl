@@ -3,7 +3,7 @@
  *
  * Mirrors clbl/scene/camera.py and clbl/scene/sampling.py; the numpy code is
  * the reference and the tests hold the two together. The including harness
- * defines CLBL_LANES and the lane types lanef / lanei first, and includes erfc.cl
+ * defines CLBL_LANES and the lane types lanef / lanei first, and includes lanemath.cl
  * (the coverage strata's Gaussian CDF); nothing here may name a fixed vector width,
  * so the lane count can change.
  *
@@ -177,7 +177,7 @@ lanef clbl_stratum(__global const float *cam, lanef u, float sigma_px, int k,
     lanef a = CLBL_STRATUM_BOUNDS[k] - u, b = CLBL_STRATUM_BOUNDS[k + 1] - u;
     lanef ea = exp(-0.5f * a * a), eb = exp(-0.5f * b * b);
     lanef pa = 0.3989422804014327f * ea, pb = 0.3989422804014327f * eb;
-    /* Phi(b) - Phi(a) (erfc.cl: absolute error <= 3e-7, so a far stratum's mass is noise
+    /* Phi(b) - Phi(a) (lanemath.cl: absolute error <= 3e-7, so a far stratum's mass is noise
      * of that size, which the clamps below keep harmless) */
     lanef m = clbl_phi_lanes(b, eb) - clbl_phi_lanes(a, ea);
     lanei live = isgreater(m, (lanef)(1e-12f));
