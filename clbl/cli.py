@@ -12,6 +12,7 @@ from pathlib import Path
 
 import click
 
+from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.lang.errors import ShaderError
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
@@ -248,7 +249,7 @@ def _replace_option(text: str):
               help="Candidate nodes to band-limit: all, none or ids (see clbl check).")
 @click.option("--kernel", type=click.Choice(["gauss", "gaussian", "box", "tent"]),
               default="gauss", show_default=True, help="Band-limiting kernel (variance-matched).")
-@click.option("--widths", type=click.Choice(["dataflow", "gradient"]), default="dataflow",
+@click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",
               show_default=True, help="How each replaced node's footprint width is estimated.")
 @click.option("--views", "view_name", default="paper", show_default=True)
 @click.option("--size", default="256x256", show_default=True)
@@ -384,7 +385,7 @@ def _result_shader(source: Path, replace, kernel, widths, entry):
               help="For a shader file: candidate nodes to band-limit.")
 @click.option("--kernel", type=click.Choice(["gauss", "box", "tent"]), default="tent",
               show_default=True)
-@click.option("--widths", type=click.Choice(["dataflow", "gradient"]), default="dataflow",
+@click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",
               show_default=True)
 @click.option("--entry", default="shade", show_default=True)
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
@@ -492,7 +493,7 @@ def sweep(config, scheduler, workers, out, rerun_changed):
 @click.option("--size", default="256x256", show_default=True)
 @click.option("--kernel", type=click.Choice(["gauss", "box", "tent"]), default=DEMO_KERNEL,
               show_default=True, help="Kernel of the band-limited shaders shown.")
-@click.option("--widths", type=click.Choice(["dataflow", "gradient"]), default=DEMO_WIDTHS,
+@click.option("--widths", type=click.Choice(WIDTH_CHOICES), default=DEMO_WIDTHS,
               show_default=True)
 @click.option("-o", "--out", default="out/demo", show_default=True,
               type=click.Path(file_okay=False, path_type=Path))

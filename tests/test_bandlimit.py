@@ -16,6 +16,7 @@ import time
 import numpy as np
 import pytest
 
+from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl import builtins as bi
 from clbl.bandlimit.primitives import KERNELS
 from clbl.bandlimit.rules import RULES, Options
@@ -210,7 +211,7 @@ def _bl_program(name, kernel, widths):
     return bl, ShaderProgram(bl.root)
 
 
-@pytest.mark.parametrize("widths", ["dataflow", "gradient"])
+@pytest.mark.parametrize("widths", WIDTH_CHOICES)
 @pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("name", ["checker", "circles1", "pulse", "ridges"])
 def test_opencl_matches_ir_evaluator(name, kernel, widths):
@@ -235,7 +236,7 @@ def _deep(levels: int) -> str:
         }}"""
 
 
-@pytest.mark.parametrize("widths", ["dataflow", "gradient"])
+@pytest.mark.parametrize("widths", WIDTH_CHOICES)
 def test_deep_shared_dag_stays_linear(widths):
     sizes, seconds = [], []
     for levels in (32, 64, 96):

@@ -34,6 +34,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import clbl.protocol
+from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.cli import main
 from clbl.lang.errors import ShaderError
 from clbl.lang.parser import MAX_SOURCE_BYTES
@@ -270,7 +271,7 @@ CASES = {
         "--entry": BAD_ENTRY, "-o": BAD_OUT})),
     "bandlimit": st.one_of(_shader_file(BANDLIMIT), _options(BANDLIMIT, {
         "--replace": BAD_REPLACE, "--kernel": not_one_of("gauss", "gaussian", "box", "tent"),
-        "--widths": not_one_of("dataflow", "gradient"), "--views": not_one_of("paper", "heldout"),
+        "--widths": not_one_of(*WIDTH_CHOICES), "--views": not_one_of("paper", "heldout"),
         "--size": BAD_SIZE, "--entry": BAD_ENTRY, "-o": BAD_OUT})),
     "search": st.one_of(_shader_file(SEARCH), _options(SEARCH, {
         "--seed": int_outside(0, None), "--preset": not_one_of("quick", "paper"),
@@ -280,7 +281,7 @@ CASES = {
     "export": st.one_of(
         _shader_file(EXPORT),
         _options(EXPORT, {"--replace": BAD_REPLACE, "--kernel": not_one_of("gauss", "box", "tent"),
-                          "--widths": not_one_of("dataflow", "gradient"), "--entry": BAD_ENTRY,
+                          "--widths": not_one_of(*WIDTH_CHOICES), "--entry": BAD_ENTRY,
                           "-o": BAD_OUT}),
         bad_result_dir().map(lambda files: (["{dir}/result", "-o", OUT], files))),
     "run": st.one_of(_config_file(RUN, sweep=False),
@@ -296,7 +297,7 @@ CASES = {
                                             "shaders/b.glsl": STEP.read_bytes()})),
         st.just((DEMO, {"shaders/readme.txt": b"no shaders here"})),
         _options(DEMO, {"--size": BAD_SIZE, "--kernel": not_one_of("gauss", "box", "tent"),
-                        "--widths": not_one_of("dataflow", "gradient"), "-o": BAD_OUT},
+                        "--widths": not_one_of(*WIDTH_CHOICES), "-o": BAD_OUT},
                  {"shaders/step.glsl": STEP.read_bytes()})),
 }
 

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.transform import bandlimit, dataflow_coefficients, switchable
 from clbl.bandlimit.widths import Dataflow
 from clbl.cli import main
@@ -34,7 +35,7 @@ MIXED = {
 @pytest.mark.parametrize("name", MIXED)
 def test_every_width_model_and_the_search_start(name):
     shader = from_source(MIXED[name])
-    for widths in ("dataflow", "gradient", "linear"):
+    for widths in (*WIDTH_CHOICES, "linear"):
         bandlimit(shader.root, "all", "tent", widths)
     coefficients = dataflow_coefficients(shader.root, switchable(shader.root, "tent"))
     assert np.isfinite(coefficients).all()

@@ -225,7 +225,7 @@ def bandlimit(root: N.Expr, replace="all", kernel: str = "gauss",
         if unknown:
             raise ValueError(f"no candidate node(s) {sorted(unknown)}; candidates: "
                              + ", ".join(f"{i} ({n})" for i, n in sites.items()))
-    model = width_model(widths)
+    model = width_model(widths, kernel)
     out = intern(BandLimit(chosen, model, Options(kernel))(root))
     count = model.count if isinstance(model, Linear) else 0
     return Transformed(out, tuple(sorted(chosen)), count)

@@ -9,6 +9,8 @@ in terms of the pixel footprint ``sigma`` = (σ_s, σ_t):
 - :class:`Linear`, w = |c0 + c1·σ_s + c2·σ_t| per replaced node and component,
   with the coefficients as kernel arguments (``params``) so that fitting them
   never recompiles;
+- :class:`clbl.bandlimit.moments.Moments`, w = √Var g with a mean and a variance carried
+  through every node (docs/moments.md);
 - :class:`Gradient`, w = sqrt((∂g/∂s·σ_s)² + (∂g/∂t·σ_t)²) by forward-mode
   differentiation (:mod:`clbl.bandlimit.derivatives`).  Piecewise-constant
   primitives (floor, step, sign...) contribute a zero derivative: their jumps
@@ -146,11 +148,20 @@ class Linear:
         return parts[0] if n == 1 else N.Construct(arg.ty, tuple(parts))
 
 
-MODELS = {"dataflow": Dataflow, "gradient": Gradient, "linear": Linear}
+def _models() -> dict:
+    from clbl.bandlimit.moments import Moments  # it builds on the rule table, which is above
+
+    return {"dataflow": Dataflow, "gradient": Gradient, "linear": Linear, "moments": Moments}
 
 
-def width_model(name: str):
-    try:
-        return MODELS[name]()
-    except KeyError:
-        raise ValueError(f"unknown width model {name!r}; known: {', '.join(MODELS)}") from None
+#: the width models a user may name (``linear`` is the search's, with fitted coefficients)
+CHOICES = ("dataflow", "gradient", "moments")
+
+
+def width_model(name: str, kernel: str = "gauss"):
+    """A new width model by name; ``moments`` band-limits its own inner nodes with ``kernel``."""
+    models = _models()
+    if name not in models:
+        raise ValueError(f"unknown width model {name!r}; known: {', '.join(models)}")
+    cls = models[name]
+    return cls(kernel) if getattr(cls, "needs_kernel", False) else cls()

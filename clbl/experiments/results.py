@@ -21,14 +21,14 @@ from typing import Any
 
 from clbl.bandlimit.primitives import KERNELS
 from clbl.bandlimit.transform import bandlimit, candidates, coefficient_count, fitted
-from clbl.bandlimit.widths import MODELS
+from clbl.bandlimit.widths import CHOICES as NAMED_WIDTHS
 from clbl.report.outputs import write_bytes
 from clbl.shader import Shader, load
 
 SOURCE_DIR = "source"
 METRICS_FILE = "metrics.json"
-# Width models a bandlimit result may name; linear widths come with fitted coefficients.
-NAMED_WIDTHS = tuple(m for m in MODELS if m != "linear")
+# Width models a bandlimit result may name (NAMED_WIDTHS); linear widths come with fitted
+# coefficients.
 
 
 class ResultError(ValueError):

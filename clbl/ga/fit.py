@@ -13,8 +13,9 @@ Batched restarts: given the exploring objective as a function of many points at 
 (``rows``) and ``parallel`` > 1, the restarts run in waves of ``parallel`` Nelder–Mead
 instances in lockstep (:class:`_Lockstep`): each instance is nlopt's own, in a thread of its
 own, and every round gathers each live instance's next point into one call of ``rows`` -- one
-population launch for all the simplices.  A wave's starts are drawn from the best point
-before it, so the result depends on ``parallel`` but not on thread timing."""
+population launch for all the simplices.  The first restart runs alone from x0; each later
+wave's starts are drawn from the best point before it, so the result depends on ``parallel``
+but not on thread timing."""
 
 from __future__ import annotations
 
@@ -186,7 +187,9 @@ def fit_widths(objective, x0: np.ndarray, free: np.ndarray, restarts: int, max_e
     try:
         r = 0
         while r < restarts:
-            k = min(wave, restarts - r)
+            # the first restart alone from x0, as sequentially: the waves after it perturb
+            # the fitted optimum, not the start
+            k = 1 if r == 0 else min(wave, restarts - r)
             starts = [x0[free] if r + j == 0 else np.clip(
                 explore.x[free] * np.exp(rng.normal(0, 0.5, free.size)), lower, upper)
                 for j in range(k)]

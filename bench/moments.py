@@ -1,0 +1,84 @@
+"""Width-model ablation: dataflow, gradient and moments widths on the suite shaders.
+
+    python bench/moments.py [--shaders step,...] [--kernel tent] [--views paper] [--size 256]
+                            [--truth-spp 2048] [--json PATH]
+
+Every candidate node of each shader is replaced (replace-all, no search, no fitted widths), once
+per width model, and evaluated by the protocol against its 2048-spp ground truth on the view set
+(the same views, sampler and timing as ``clbl render``): each model's RMSE over the 16-spp
+baseline's (below 1: better than 16 spp), and its kernel time over the 1-spp render (the cost of
+band-limiting, width computation included).  The search's mix of models per node is not here
+yet (docs/moments.md says what is).  Prints a table and writes JSON (default
+``out/bench/moments.json``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from clbl.bandlimit.transform import bandlimit  # noqa: E402
+from clbl.bandlimit.widths import CHOICES  # noqa: E402
+from clbl.protocol import Protocol, evaluate  # noqa: E402
+from clbl.render import ShaderProgram  # noqa: E402
+from clbl.scene import view_set  # noqa: E402
+from clbl.shader import load  # noqa: E402
+
+from _table import table  # noqa: E402  (bench/, beside this script)
+
+SUITE = ("step", "ridges", "pulse", "noise1", "checker", "circles1", "wood", "brick", "noise2",
+         "circles2", "perlin")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--shaders", default=",".join(SUITE))
+    ap.add_argument("--kernel", default="tent")
+    ap.add_argument("--views", default="paper")
+    ap.add_argument("--size", type=int, default=256)
+    ap.add_argument("--truth-spp", type=int, default=2048)
+    ap.add_argument("--json", type=Path, default=ROOT / "out" / "bench" / "moments.json")
+    args = ap.parse_args(argv)
+    views = view_set(args.views, args.size, args.size)
+    protocol = dataclasses.replace(Protocol(), spp_truth=args.truth_spp, compare_baselines=False)
+    rows, records = [], []
+    for name in args.shaders.split(","):
+        shader = load(ROOT / "shaders" / f"{name}.glsl")
+        started = time.perf_counter()
+        variants = {m: ShaderProgram(bandlimit(shader.root, "all", args.kernel, m).root)
+                    for m in CHOICES}
+        ev = evaluate(shader, views, protocol, variants=variants)
+        m = ev.metrics()
+        base = ev.rmse[protocol.baseline]
+        record = {"shader": name, "rmse": ev.rmse, "baseline": protocol.baseline,
+                  "over_baseline": {k: ev.rmse[k] / base for k in CHOICES},
+                  "over_1spp_time": {k: m["time_ratio"][f"{k}_over_1spp"] for k in CHOICES},
+                  "seconds": time.perf_counter() - started}
+        records.append(record)
+        best = min(CHOICES, key=lambda k: ev.rmse[k])
+        rows.append([name, f"{base:.4f}"]
+                    + [f"{record['over_baseline'][k]:.3f}" for k in CHOICES]
+                    + [f"{record['over_1spp_time'][k]:.2f}" for k in CHOICES] + [best])
+        print(f"# {name}: {record['seconds']:.0f} s", file=sys.stderr, flush=True)
+    headers = (["shader", f"{protocol.baseline} RMSE"] + [f"{k} / 16spp" for k in CHOICES]
+               + [f"{k} t/1spp" for k in CHOICES] + ["best"])
+    print(f"replace-all, {args.kernel} kernel, {args.views} views at {args.size}, "
+          f"truth {args.truth_spp} spp")
+    print(table(headers, rows))
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps({"kernel": args.kernel, "views": args.views,
+                                     "size": args.size, "rows": records}, indent=2) + "\n")
+    print(f"wrote {args.json}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

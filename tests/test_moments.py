@@ -1,0 +1,123 @@
+"""The moments width model (clbl/bandlimit/moments.py): means and variances against Monte Carlo,
+as IR through numpy and OpenCL, and what it changes on a composed shader."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from clbl.bandlimit.moments import Moments
+from clbl.bandlimit.transform import bandlimit
+from clbl.ir.evaluate import evaluate_ir
+from clbl.shader import from_source
+
+UV = np.array([[0.13, 0.71], [0.52, 0.08], [1.37, -0.45], [-2.21, 0.33]])
+SIGMA = (0.02, 0.15, 0.6)
+
+# exact under a Gaussian footprint and independent s and t (what the model assumes)
+EXACT = {
+    "linear": "return 2.0 * uv.s - 3.0 * uv.t + 1.0;",
+    "product": "return uv.s * uv.t;",
+    "fract": "return fract(3.0 * uv.s);",
+    "step": "return step(0.3, 2.0 * uv.s - uv.t);",
+    "saturate": "return saturate(2.0 * uv.s - 0.5);",
+    "smoothstep": "return smoothstep(0.2, 0.8, uv.s);",
+    "sin": "return sin(4.0 * uv.s);",
+    "cos": "return cos(3.0 * uv.t + 1.0);",
+    "exp": "return exp(uv.s);",
+    "abs": "return abs(uv.s - 0.2);",
+    "select": "return uv.s > 0.3 ? 1.0 : 0.25;",
+    "max": "return max(uv.s, uv.t);",
+    "square": "return uv.s * uv.s;",
+    "mod": "return mod(uv.s, 0.7);",
+}
+# first order or distributional assumptions: the variance within a factor
+APPROXIMATE = {
+    "circle": "vec2 p = fract(uv * 2.0) - 0.5; return dot(p, p);",
+    "sqrt": "return sqrt(uv.s * uv.s + 4.0);",
+    "square of fract": "float f = fract(uv.s) - 0.5; return f * f;",
+}
+
+
+def _moments(body: str, sigma: float):
+    root = from_source(f"float shade(vec2 uv) {{ {body} }}").root
+    m, v = Moments("gauss")(root)
+    n = len(UV)
+    inputs = {"uv": UV.astype(np.float32), "sigma": np.full((n, 2), sigma, np.float32)}
+    mean = np.broadcast_to(evaluate_ir(m, inputs), (n,))
+    var = np.broadcast_to(evaluate_ir(v, inputs) if v.ty else 0.0, (n,))
+    return root, np.asarray(mean, np.float64), np.asarray(var, np.float64)
+
+
+def _monte_carlo(root, sigma: float, samples: int = 200_000):
+    rng = np.random.default_rng(7)
+    means, variances = [], []
+    for uv in UV:
+        pts = (uv + sigma * rng.standard_normal((samples, 2))).astype(np.float32)
+        values = np.asarray(evaluate_ir(root, {"uv": pts}), np.float64)
+        means.append(values.mean())
+        variances.append(values.var())
+    return np.array(means), np.array(variances)
+
+
+@pytest.mark.parametrize("sigma", SIGMA)
+@pytest.mark.parametrize("name", EXACT)
+def test_exact_rules_match_monte_carlo(name, sigma):
+    root, mean, var = _moments(EXACT[name], sigma)
+    mc_mean, mc_var = _monte_carlo(root, sigma)
+    scale = np.sqrt(mc_var) + 1e-3
+    assert np.all(np.abs(mean - mc_mean) <= 0.01 * scale + 5e-3 * scale + 1e-4), (mean, mc_mean)
+    assert np.allclose(var, mc_var, rtol=0.03, atol=1e-4), (var, mc_var)
+
+
+@pytest.mark.parametrize("sigma", SIGMA)
+@pytest.mark.parametrize("name", APPROXIMATE)
+def test_approximate_rules_are_close(name, sigma):
+    root, mean, var = _moments(APPROXIMATE[name], sigma)
+    mc_mean, mc_var = _monte_carlo(root, sigma)
+    assert np.allclose(mean, mc_mean, atol=0.02 + 0.05 * np.abs(mc_mean))
+    assert np.all(var <= 2.5 * mc_var + 1e-4) and np.all(var >= mc_var / 2.5 - 1e-4), (var, mc_var)
+
+
+def test_spread_of_a_circle_saturates_where_dataflow_grows():
+    """The mechanism: the width reaching circles' step is the spread of r² = ss² + tt², a
+    piecewise subprogram whose second moment is blurred exactly: bounded once fract has blurred
+    to uniform (Var of (U - 1/2)² is 1/180 per axis), where the dataflow width grows with σ."""
+    from clbl.bandlimit.widths import Dataflow
+    from clbl.ir import nodes as N
+    from clbl.ir.mapper import walk
+
+    root = from_source("float shade(vec2 uv) { float ss = fract(10.0 * uv.s) - 0.5;"
+                       " float tt = fract(10.0 * uv.t) - 0.5;"
+                       " return step(ss * ss + tt * tt, 0.2); }").root
+    (r2,) = [e for e in walk(root) if isinstance(e, N.Piecewise)]
+    uv = np.array([[0.33, 0.41]] * 2, np.float32)
+    moments, dataflow = Moments("tent").width(0, r2), Dataflow().width(0, r2)
+    for s in (0.3, 1.0, 3.0):
+        inputs = {"uv": uv, "sigma": np.full((2, 2), s, np.float32)}
+        w = float(np.asarray(evaluate_ir(moments, inputs)).ravel()[0])
+        assert w == pytest.approx(np.sqrt(2 / 180), rel=0.02)
+        assert float(np.asarray(evaluate_ir(dataflow, inputs)).ravel()[0]) > 2.5 * s
+    _, mean, var = _moments("float ss = fract(10.0 * uv.s) - 0.5; float tt = fract(10.0 * uv.t)"
+                            " - 0.5; return ss * ss + tt * tt;", 0.02)
+    root = from_source("float shade(vec2 uv) { float ss = fract(10.0 * uv.s) - 0.5; float tt ="
+                       " fract(10.0 * uv.t) - 0.5; return ss * ss + tt * tt; }").root
+    mc_mean, mc_var = _monte_carlo(root, 0.02)
+    assert np.allclose(mean, mc_mean, atol=2e-3) and np.allclose(var, mc_var, rtol=0.05, atol=2e-5)
+
+
+@pytest.mark.parametrize("kernel", ["gauss", "box", "tent"])
+def test_moments_shader_renders_as_its_ir_and_is_finite(kernel):
+    from clbl.render import ShaderProgram
+
+    src = ("float shade(vec2 uv) { vec2 p = fract(uv * 3.0) - 0.5; float r = dot(p, p);"
+           " float n = pnoise(uv * 4.0); return smoothstep(0.05, 0.2, r) * step(0.0, n)"
+           " + 0.3 * saturate(sin(uv.s * 9.0)); }")
+    bl = bandlimit(from_source(src).root, "all", kernel, "moments")
+    rng = np.random.default_rng(2)
+    inputs = {"uv": rng.uniform(-4, 4, (4096, 2)).astype(np.float32),
+              "sigma": rng.uniform(0, 0.6, (4096, 2)).astype(np.float32) ** 2}
+    got = ShaderProgram(bl.root).evaluate(inputs)
+    want = evaluate_ir(bl.root, inputs)
+    assert np.all(np.isfinite(got))
+    np.testing.assert_allclose(got, want, atol=3e-4, rtol=1e-4)
