@@ -307,10 +307,15 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
               show_default=True, help="error,cost also reports the error x cost Pareto front.")
 @click.option("--size", default=256, show_default=True, type=click.IntRange(16, 4096),
               help="Size of the evaluation views (the search trains smaller, see presets).")
+@click.option("--widths", "search_widths",
+              type=click.Choice(["dataflow", "moments", "dataflow,moments"]),
+              default="dataflow", show_default=True,
+              help="Where width fits start; with moments every width has a moments term the "
+                   "fit may use per node (docs/moments.md).")
 @click.option("--entry", default="shade", show_default=True)
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def search(shader, preset_name, seed, kernel, objectives, size, entry, out):
+def search(shader, preset_name, seed, kernel, objectives, size, search_widths, entry, out):
     """Search which nodes of SHADER to band-limit and fit their widths.  Ctrl-C keeps
     the best found so far (metrics.json says "interrupted": true; exit status 130)."""
     from clbl.experiments.run import search_config
@@ -321,7 +326,7 @@ def search(shader, preset_name, seed, kernel, objectives, size, entry, out):
     _views("paper", f"{size}x{size}", image_channels(s), methods=6)  # the final evaluation's
     _output(out)
     _run_experiment(search_config(shader, entry, preset_name, seed, kernel,
-                                  objectives.split(","), size), out)
+                                  objectives.split(","), size, search_widths.split(",")), out)
 
 
 def _run_experiment(config, out: Path) -> None:

@@ -277,6 +277,7 @@ CASES = {
         "--seed": int_outside(0, None), "--preset": not_one_of("quick", "paper"),
         "--kernel": not_one_of("gauss", "box", "tent"),
         "--objectives": not_one_of("error", "error,cost"), "--size": int_outside(16, 4096),
+        "--widths": not_one_of("dataflow", "moments", "dataflow,moments"),
         "--entry": BAD_ENTRY, "-o": BAD_OUT})),
     "export": st.one_of(
         _shader_file(EXPORT),

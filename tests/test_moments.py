@@ -3,6 +3,8 @@ as IR through numpy and OpenCL, and what it changes on a composed shader."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -121,3 +123,56 @@ def test_moments_shader_renders_as_its_ir_and_is_finite(kernel):
     want = evaluate_ir(bl.root, inputs)
     assert np.all(np.isfinite(got))
     np.testing.assert_allclose(got, want, atol=3e-4, rtol=1e-4)
+
+
+def test_search_starts_each_genome_from_the_better_width_model():
+    """search.widths [dataflow, moments]: every genome is scored at both starts in one launch
+    and fitted from the better, so the search is never worse than from dataflow alone."""
+    from clbl.ga.presets import preset
+    from clbl.ga.search import run_search
+    from clbl.shader import load
+
+    shader = load("shaders/circles1.glsl")
+    runs = {w: run_search(shader, preset("quick"), widths=w, size=32, show_progress=False)
+            for w in (("dataflow",), ("dataflow", "moments"))}
+    both, alone = runs[("dataflow", "moments")], runs[("dataflow",)]
+    assert both.train_error["searched"] <= alone.train_error["searched"] + 1e-9
+    assert both.stats["widths"] == ["dataflow", "moments"]
+    assert both.stats["fit_start"] in ("dataflow", "moments")
+    # four coefficients per component (the moments term), three without
+    assert all(len(c) % 4 == 0 for c in both.coefficients.values())
+    assert all(len(c) % 3 == 0 for c in alone.coefficients.values())
+
+
+def test_cli_search_with_moments_exports(tmp_path):
+    from click.testing import CliRunner
+
+    from clbl.cli import main
+
+    out = tmp_path / "run"
+    r = CliRunner().invoke(main, ["search", "shaders/circles1.glsl", "--size", "32",
+                                  "--widths", "dataflow,moments", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    import json
+
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["search_widths"] == ["dataflow", "moments"]
+    r = CliRunner().invoke(main, ["export", str(out), "-o", str(tmp_path / "glsl")])
+    assert r.exit_code == 0, r.output
+    metrics["search_widths"] = "moments"  # not a list: a clear error, not a traceback
+    (out / "metrics.json").write_text(json.dumps(metrics))
+    r = CliRunner().invoke(main, ["export", str(out), "-o", str(tmp_path / "glsl2")])
+    assert r.exit_code != 0 and "search_widths" in r.output and "Traceback" not in r.output
+
+
+@pytest.mark.parametrize("widths, message", [("[moments, moments]", "repeat"),
+                                             ("[fancy]", "width model"), ("[]", "at least")])
+def test_config_search_widths_errors_name_the_key(tmp_path, widths, message):
+    from clbl.experiments.config import ConfigError, load_experiment
+
+    cfg = tmp_path / "e.yaml"
+    cfg.write_text(f"shader: {Path('shaders/step.glsl').resolve()}\nsearch:\n"
+                   f"  widths: {widths}\n")
+    with pytest.raises(ConfigError) as err:
+        load_experiment(cfg)
+    assert "widths" in str(err.value) and message in str(err.value) and ":3" in str(err.value)

@@ -113,9 +113,10 @@ def width_arguments(e: N.Expr) -> tuple[N.Expr, ...]:
     return (B.sub(a, b) if e.op in ("gt", "ge") else B.sub(b, a),)
 
 
-def linear_layout(root: N.Expr, sites) -> dict[tuple, int]:
+def linear_layout(root: N.Expr, sites, stride: int = 3) -> dict[tuple, int]:
     """(site, width argument) → first coefficient index: each site's copies (unrolled loops)
-    and atoms in one contiguous block, sites in search_order, copies in walk order."""
+    and atoms in one contiguous block, sites in search_order, copies in walk order;
+    ``stride`` coefficients per component (4 with the moments term, widths.Linear)."""
     sites = search_order(root, set(sites))
     copies: dict[int, list] = {s: [] for s in sites}
     for e in walk(root):
@@ -128,16 +129,16 @@ def linear_layout(root: N.Expr, sites) -> dict[tuple, int]:
     for site in sites:
         for g in copies[site]:
             layout[(site, g)] = base
-            base += 3 * T.size(g.ty)
+            base += stride * T.size(g.ty)
     return layout
 
 
-def _site_spans(layout: dict[tuple, int]) -> dict[int, tuple[int, int]]:
+def _site_spans(layout: dict[tuple, int], stride: int = 3) -> dict[int, tuple[int, int]]:
     """site → (first index, coefficient count) of its block in ``layout``."""
     spans: dict[int, tuple[int, int]] = {}
     for (site, g), base in layout.items():
         first, count = spans.get(site, (base, 0))
-        spans[site] = (min(first, base), count + 3 * T.size(g.ty))
+        spans[site] = (min(first, base), count + stride * T.size(g.ty))
     return spans
 
 
@@ -238,8 +239,9 @@ class Switchable:
     root: N.Expr
     sites: tuple[int, ...]
     slots: dict[int, int]  # site -> first coefficient index of its block
-    sizes: dict[int, int]  # site -> coefficients in its block (3 per component and copy)
+    sizes: dict[int, int]  # site -> coefficients in its block (stride per component and copy)
     param_count: int
+    stride: int = 3  # coefficients per component: 4 with the moments term (widths.Linear)
 
     def params(self, genome, coefficients) -> list[float]:
         if len(genome) != len(self.sites):
@@ -261,17 +263,25 @@ def search_order(root: N.Expr, sites) -> tuple[int, ...]:
     return tuple(sorted(sites, key=lambda s: (first.get(s, ""), s)))
 
 
-def switchable(root: N.Expr, kernel: str = "gauss") -> Switchable:
-    """One shader holding every subset of replaced nodes, with linear widths."""
+def _linear(root: N.Expr, layout, kernel: str, moments: bool, offset: int = 0) -> Linear:
+    from clbl.bandlimit.moments import Moments
+
+    return Linear(offset=offset, layout=layout, moments=Moments(kernel) if moments else None)
+
+
+def switchable(root: N.Expr, kernel: str = "gauss", moments: bool = False) -> Switchable:
+    """One shader holding every subset of replaced nodes, with linear widths (plus the
+    moments term with ``moments``)."""
     sites = search_order(root, candidates(root))
     switches = {site: i for i, site in enumerate(sites)}
-    layout = linear_layout(root, sites)
-    model = Linear(offset=len(sites), layout=layout)
+    stride = 4 if moments else 3
+    layout = linear_layout(root, sites, stride)
+    model = _linear(root, layout, kernel, moments, offset=len(sites))
     out = intern(BandLimit(set(sites), model, Options(kernel), switches)(root))
-    spans = _site_spans(layout)
+    spans = _site_spans(layout, stride)
     slots = {site: model.offset + first for site, (first, _) in spans.items()}
     sizes = {site: count for site, (_, count) in spans.items()}
-    return Switchable(out, sites, slots, sizes, model.offset + model.count)
+    return Switchable(out, sites, slots, sizes, model.offset + model.count, stride)
 
 
 class _Specialize(IdentityMapper):
@@ -289,19 +299,21 @@ def specialize(root: N.Expr, genome, sw: Switchable, params, kernel: str) -> Tra
     chosen = [site for site, bit in zip(sw.sites, genome) if bit]
     coefficients = {site: list(params[sw.slots[site]: sw.slots[site] + sw.sizes[site]])
                     for site in chosen}
-    return fitted(root, chosen, kernel, coefficients)
+    return fitted(root, chosen, kernel, coefficients, moments=sw.stride == 4)
 
 
-def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float]]) -> Transformed:
-    """``root`` with ``chosen`` replaced, widths w = |c0 + c1·σ_s + c2·σ_t| from
-    ``coefficients`` (site → its block: 3 per component of each copy, linear_layout's order)
-    as constants."""
+def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float]],
+           moments: bool = False) -> Transformed:
+    """``root`` with ``chosen`` replaced, widths w = |c0 + c1·σ_s + c2·σ_t (+ c3·m(g) with
+    ``moments``)| from ``coefficients`` (site → its block: 3, or 4, per component of each copy,
+    linear_layout's order) as constants."""
     chosen = sorted(set(chosen))
-    layout = linear_layout(root, chosen)
-    model = Linear(layout=layout)
+    stride = 4 if moments else 3
+    layout = linear_layout(root, chosen, stride)
+    model = _linear(root, layout, kernel, moments)
     out = BandLimit(set(chosen), model, Options(kernel))(root)
     values = [0.0] * model.count
-    for site, (first, count) in _site_spans(layout).items():
+    for site, (first, count) in _site_spans(layout, stride).items():
         block = [float(v) for v in coefficients[site]]
         if len(block) != count:
             raise ValueError(f"site {site} takes {count} width coefficients, not {len(block)}")
@@ -309,17 +321,19 @@ def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float
     return Transformed(intern(_Specialize(values)(out)), tuple(chosen), 0)
 
 
-def coefficient_count(root: N.Expr, site: int) -> int:
-    """Width coefficients of a site: 3 per component of each of its copies."""
-    layout = linear_layout(root, [site])
+def coefficient_count(root: N.Expr, site: int, stride: int = 3) -> int:
+    """Width coefficients of a site: ``stride`` (3, or 4 with moments) per component of each
+    of its copies."""
+    layout = linear_layout(root, [site], stride)
     if not layout:
         raise KeyError(site)
-    return _site_spans(layout)[site][1]
+    return _site_spans(layout, stride)[site][1]
 
 
 def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
-    """Linear-width coefficients (c0, c1, c2 per component) that reproduce the
-    paper's dataflow widths, read off by evaluating them at σ = 0, (1, 0), (0, 1)."""
+    """Linear-width coefficients (c0, c1, c2 per component, and c3 = 0 with the moments term)
+    that reproduce the paper's dataflow widths, read off by evaluating them at σ = 0, (1, 0),
+    (0, 1)."""
     import numpy as np
 
     from clbl.bandlimit.widths import Dataflow
@@ -331,7 +345,8 @@ def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
               "normal": np.zeros((3, 3), np.float32), "light_dir": np.zeros((3, 3), np.float32),
               "view_dir": np.zeros((3, 3), np.float32), "time": np.zeros(3, np.float32),
               "sigma": np.array([[0, 0], [1, 0], [0, 1]], np.float32)}
-    layout = linear_layout(root, sw.sites)
+    k = sw.stride
+    layout = linear_layout(root, sw.sites, k)
     offset = len(sw.sites)
     for (site, arg), base in layout.items():
         w = np.asarray(evaluate_ir(model.width(site, arg), inputs), np.float64).reshape(3, -1)
@@ -339,6 +354,17 @@ def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
         if w.shape[1] == 1 and n > 1:
             w = np.repeat(w, n, axis=1)
         for i in range(w.shape[1]):
-            at = offset + base + 3 * i
+            at = offset + base + k * i
             values[at: at + 3] = [w[0, i], w[1, i] - w[0, i], w[2, i] - w[0, i]]
+    return values
+
+
+def moments_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
+    """Coefficients giving every node its moments width (c3 = 1, the rest 0)."""
+    if sw.stride != 4:
+        raise ValueError("the switchable shader has no moments term (switchable(moments=True))")
+    values = [0.0] * sw.param_count
+    for (site, arg), base in linear_layout(root, sw.sites, 4).items():
+        for i in range(T.size(arg.ty)):
+            values[len(sw.sites) + base + 4 * i + 3] = 1.0
     return values

@@ -120,31 +120,39 @@ class Gradient:
 class Linear:
     """w = |c0 + c1·σ_s + c2·σ_t| with coefficients in ``params``: 3 per component of every
     *copy* of a site (an unrolled loop repeats a source site on other arguments, such as the
-    octaves of an fBm, and each copy gets its own width).  ``layout`` fixes where each
+    octaves of an fBm, and each copy gets its own width).  With ``moments`` (a
+    :class:`clbl.bandlimit.moments.Moments` of the same shader) a fourth coefficient scales the
+    moments width m(g): w = |c0 + c1·σ_s + c2·σ_t + c3·m(g)|, so a fit can take each node's
+    width from either model or a mix (docs/moments.md).  ``layout`` fixes where each
     (site, argument) lives (:func:`clbl.bandlimit.transform.linear_layout`); without one,
     slots are handed out in the order widths are asked for."""
 
-    def __init__(self, offset: int = 0, layout: dict | None = None):
-        self.layout = layout
+    def __init__(self, offset: int = 0, layout: dict | None = None, moments=None):
+        self.layout, self.moments = layout, moments
+        self.stride = 3 if moments is None else 4  # coefficients per component
         self.slots: dict[tuple, int] = {} if layout is None else dict(layout)
         self.offset = offset  # first params index used (the search keeps node masks before)
         self.count = 0 if layout is None else sum(
-            3 * T.size(arg.ty) for _, arg in layout)
+            self.stride * T.size(arg.ty) for _, arg in layout)
 
     def width(self, site: int, arg: N.Expr) -> N.Expr:
-        n = T.size(arg.ty)
+        n, k = T.size(arg.ty), self.stride
         key = (site, arg)
         if key not in self.slots:
             if self.layout is not None:
                 raise KeyError(f"site {site} has no width slot for this argument")
             self.slots[key] = self.count
-            self.count += 3 * n
+            self.count += k * n
         base = self.offset + self.slots[key]
         ss, st = B.sigma()
+        m = None if self.moments is None else self.moments.width(site, arg)
         parts = []
         for i in range(n):
-            c0, c1, c2 = (N.Param(base + 3 * i + k) for k in range(3))
-            parts.append(B.call("abs", B.add(c0, B.add(B.mul(c1, ss), B.mul(c2, st)))))
+            c0, c1, c2 = (N.Param(base + k * i + j) for j in range(3))
+            w = B.add(c0, B.add(B.mul(c1, ss), B.mul(c2, st)))
+            if m is not None:
+                w = B.add(w, B.mul(N.Param(base + k * i + 3), B.component(m, i)))
+            parts.append(B.call("abs", w))
         return parts[0] if n == 1 else N.Construct(arg.ty, tuple(parts))
 
 

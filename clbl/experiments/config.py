@@ -27,6 +27,7 @@ from clbl.scene import FOOTPRINT_CONVENTIONS, VIEW_SETS
 
 # The search's objectives; clbl.ga.search reads them as a tuple of these names.
 OBJECTIVES = ("error", "cost")
+from clbl.ga.population import WIDTH_STARTS as SEARCH_WIDTHS  # noqa: E402  (the search's)
 # Jobs a sweep may have: each takes minutes, so more is a slip in the grid, and its
 # planning alone (validated configs, statuses) would take minutes and gigabytes.
 MAX_JOBS = 10_000
@@ -110,6 +111,14 @@ def _identifier(name: str) -> str:
     return name
 
 
+def _distinct_widths(names: list[str]) -> list[str]:
+    if not names:
+        raise ValueError("widths must name at least one of: " + ", ".join(SEARCH_WIDTHS))
+    if len(set(names)) != len(names):
+        raise ValueError(f"widths repeat a name: {names}")
+    return names
+
+
 def _with_error(names: list[str]) -> list[str]:
     if "error" not in names:
         raise ValueError(f"objectives must include 'error'; got {names}")
@@ -123,6 +132,8 @@ Name = Annotated[str, Field(min_length=1), AfterValidator(_inside)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]  # .inf passes gt=0
 Objectives = Annotated[list[Annotated[str, _one_of("objective", OBJECTIVES)]],
                        AfterValidator(_with_error)]
+SearchWidths = Annotated[list[Annotated[str, _one_of("width model", SEARCH_WIDTHS)]],
+                         AfterValidator(_distinct_widths)]
 
 
 class _Frozen(BaseModel):
@@ -155,6 +166,9 @@ class SearchConfig(_Frozen):
     seed: Annotated[int, Field(ge=0)] = 0
     kernel: Annotated[str, _one_of("kernel", KERNELS)] = "tent"
     objectives: Objectives = ["error"]
+    # where the search's width fits start: dataflow widths, moments widths, or both (each
+    # genome from the better; a fit may then mix them per node: docs/moments.md)
+    widths: SearchWidths = ["dataflow"]
 
 
 class OutputConfig(_Frozen):

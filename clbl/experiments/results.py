@@ -67,8 +67,16 @@ def load_result(directory: Path) -> LoadedResult:
     kernel = check.one_of("kernel", KERNELS)
     if "coefficients" in metrics:  # search, run or sweep job: fitted linear widths
         chosen = check.sites("chosen", shader)
-        coefficients = check.coefficients(chosen, shader)
-        return LoadedResult(shader, fitted(shader.root, chosen, kernel, coefficients).root, notes)
+        # with moments among the search's widths every width has a fourth, moments term
+        widths = metrics.get("search_widths", ["dataflow"])
+        if not isinstance(widths, list) or not widths or not all(
+                w in ("dataflow", "moments") for w in widths):
+            check.fail("search_widths", f"expected a list of 'dataflow' and 'moments', got "
+                                        f"{_short(widths)}")
+        moments = "moments" in widths
+        coefficients = check.coefficients(chosen, shader, 4 if moments else 3)
+        root = fitted(shader.root, chosen, kernel, coefficients, moments=moments).root
+        return LoadedResult(shader, root, notes)
     if "replaced" in metrics:  # clbl bandlimit
         replaced = check.sites("replaced", shader)
         widths = check.one_of("widths", NAMED_WIDTHS)
@@ -167,8 +175,10 @@ class _Checker:
             self.fail(key, f"repeats a node id: {value}")
         return sorted(value)
 
-    def coefficients(self, chosen: list[int], shader: Shader) -> dict[int, list[float]]:
-        """One finite width coefficient block per chosen node, of the length it takes."""
+    def coefficients(self, chosen: list[int], shader: Shader,
+                     stride: int = 3) -> dict[int, list[float]]:
+        """One finite width coefficient block per chosen node, of the length it takes
+        (``stride`` per component: 4 when the search had the moments term)."""
         value = self.get("coefficients")
         key = "coefficients"
         if not isinstance(value, dict):
@@ -188,7 +198,7 @@ class _Checker:
                 self.fail(here, f"expected a list of numbers, got {_short(block)}")
             if not all(math.isfinite(v) for v in block):
                 self.fail(here, f"not finite: {block}")
-            want = coefficient_count(shader.root, site)
+            want = coefficient_count(shader.root, site, stride)
             if len(block) != want:
                 self.fail(here, f"node {site} takes {want} width coefficients, got {len(block)}")
             out[site] = [float(v) for v in block]

@@ -36,7 +36,8 @@ def summary(config, result: SearchResult) -> dict:
     data |= {
         "name": config.name or Path(config.shader).stem, "shader": str(config.shader),
         "entry": config.entry, "kernel": config.search.kernel, "preset": config.search.preset,
-        "seed": config.search.seed, "chosen": result.chosen,
+        "seed": config.search.seed, "search_widths": list(config.search.widths),
+        "chosen": result.chosen,
         "genome": None if result.genome is None else "".join("1" if b else "0"
                                                             for b in result.genome),
         "coefficients": {str(k): v for k, v in result.coefficients.items()},
@@ -51,7 +52,7 @@ def summary(config, result: SearchResult) -> dict:
 
 
 def search_config(shader, entry: str, preset_name: str, seed: int, kernel: str, objectives,
-                  size: int):
+                  size: int, widths=("dataflow",)):
     """The experiment ``clbl search`` runs: its options on clbl's protocol, with the images
     but without the GLSL export and the report."""
     from clbl.experiments.config import experiment_from_dict
@@ -59,7 +60,7 @@ def search_config(shader, entry: str, preset_name: str, seed: int, kernel: str, 
     return experiment_from_dict({
         "shader": str(shader), "entry": entry, "scene": {"size": size},
         "search": {"preset": preset_name, "seed": seed, "kernel": kernel,
-                   "objectives": list(objectives)},
+                   "objectives": list(objectives), "widths": list(widths)},
         "output": {"images": True, "export_glsl": False, "report": False}})
 
 
@@ -90,7 +91,8 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
                             log_path=out / "log.jsonl", show_progress=show_progress,
                             protocol=protocol, size=config.scene.size,
                             train_views=_views(config.scene.train_views, config.scene),
-                            heldout_views=_views(config.scene.heldout_views, config.scene))
+                            heldout_views=_views(config.scene.heldout_views, config.scene),
+                            widths=tuple(config.search.widths))
         data = summary(config, result) | source
         phase = "export"
         complete = _write_outputs(config, result, out, data, protocol)

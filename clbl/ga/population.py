@@ -10,11 +10,15 @@ import time
 
 import numpy as np
 
-from clbl.bandlimit.transform import Switchable, dataflow_coefficients, switchable
+from clbl.bandlimit.transform import (Switchable, dataflow_coefficients, moments_coefficients,
+                                      switchable)
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import SEEDS
 
 MAX_BATCH_BYTES = 96 << 20  # device output per launch
+#: where a genome's width coefficients may start (``search.widths``): each a function of
+#: (root, switchable) giving the full coefficient vector
+WIDTH_STARTS = {"dataflow": dataflow_coefficients, "moments": moments_coefficients}
 
 
 def training_pixels(width: int, height: int, stride: int) -> np.ndarray:
@@ -39,11 +43,15 @@ def _row_errors(images: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 class PopulationEvaluator:
     def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16,
-                 stride: int = 1):
+                 stride: int = 1, widths=("dataflow",)):
         self.views, self.settings, self.stride = views, settings, stride
         self._parent = None
         self.pixels = training_pixels(views[0].width, views[0].height, stride)
-        self.sw: Switchable = switchable(shader.root, kernel)
+        unknown = set(widths) - set(WIDTH_STARTS)
+        if unknown or not widths:
+            raise ValueError(f"search widths must be some of {', '.join(WIDTH_STARTS)}; "
+                             f"got {list(widths)}")
+        self.sw: Switchable = switchable(shader.root, kernel, moments="moments" in widths)
         start = time.perf_counter()
         self.program = ShaderProgram(self.sw.root)
         self.compile_s = time.perf_counter() - start
@@ -51,7 +59,10 @@ class PopulationEvaluator:
                                                          settings)
         v, h, w, c = reference.shape
         self.reference = np.clip(reference.reshape(v, h * w, c)[:, self.pixels], 0, 1)
-        self.default_coefficients = dataflow_coefficients(shader.root, self.sw)
+        # each genome's fit starts from the better of these (genome_errors remembers which)
+        self.starts = {name: WIDTH_STARTS[name](shader.root, self.sw) for name in widths}
+        self.default_coefficients = next(iter(self.starts.values()))
+        self.best_start: dict[tuple, str] = {}
         self.evaluations = 0
         self.device_s = 0.0
 
@@ -92,7 +103,23 @@ class PopulationEvaluator:
         return np.concatenate(out)
 
     def genome_errors(self, genomes, coefficients=None) -> np.ndarray:
-        coefficients = self.default_coefficients if coefficients is None else coefficients
-        rows = np.array([self.sw.params(g, coefficients[self.size:]) for g in genomes],
-                        np.float32)
-        return self.errors(rows)
+        """Each genome's error at ``coefficients``, or at the best of the width starts (one
+        launch holds every genome at every start; the winner is remembered per genome)."""
+        if coefficients is not None:
+            rows = np.array([self.sw.params(g, coefficients[self.size:]) for g in genomes],
+                            np.float32)
+            return self.errors(rows)
+        names = list(self.starts)
+        rows = np.array([self.sw.params(g, self.starts[n][self.size:])
+                         for g in genomes for n in names], np.float32)
+        errors = self.errors(rows).reshape(len(genomes), len(names))
+        ranked = np.where(np.isnan(errors), np.inf, errors)
+        best = ranked.argmin(axis=1)
+        for g, k in zip(genomes, best):
+            self.best_start[tuple(g)] = names[k]
+        return errors[np.arange(len(genomes)), best]
+
+    def start(self, genome) -> np.ndarray:
+        """Where the fit of ``genome`` starts: its best width start (dataflow by default)."""
+        name = self.best_start.get(tuple(genome), next(iter(self.starts)))
+        return np.array(self.starts[name], np.float64)

@@ -78,15 +78,17 @@ def _bits(genome) -> str:
 def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
                objectives=("error",), log_path: Path | None = None, show_progress: bool = True,
                protocol: Protocol = Protocol(), size: int = 256, train_views=None,
-               heldout_views=None) -> SearchResult:
+               heldout_views=None, widths=("dataflow",)) -> SearchResult:
     """Search, fit and evaluate; views default to the ``paper`` and ``heldout`` sets.
+    ``widths``: where width fits start (clbl.ga.population.WIDTH_STARTS); with ``moments``
+    every node's width has a moments term the fit may use (docs/moments.md).
 
     Ctrl-C in the genetic search, screening or fitting keeps the best found so far and
     goes on to its final evaluation; Ctrl-C there (or while the fitting reference is
     rendered) returns at once.  Either way the result says ``interrupted``."""
     run = _Search(shader, preset, seed, kernel, objectives, protocol,
                   list(train_views or view_set("paper", size, size)),
-                  list(heldout_views or view_set("heldout", size, size)))
+                  list(heldout_views or view_set("heldout", size, size)), tuple(widths))
     return run.run(log_path, show_progress)
 
 
@@ -98,8 +100,10 @@ class _Search:
     # the best so far is evaluated.  A Ctrl-C in any other step ends the run.
     SEARCHING = ("ga", "screen", "fit")
 
-    def __init__(self, shader, preset, seed, kernel, objectives, protocol, train, heldout):
+    def __init__(self, shader, preset, seed, kernel, objectives, protocol, train, heldout,
+                 widths=("dataflow",)):
         self.shader, self.preset, self.seed, self.kernel = shader, preset, seed, kernel
+        self.widths = widths
         self.objectives, self.protocol, self.train, self.heldout_views = (
             objectives, protocol, train, heldout)
         self.t0 = time.perf_counter()
@@ -136,7 +140,7 @@ class _Search:
         checkpoint("reference")
         self.ev = PopulationEvaluator(self.shader, self.train, self.kernel,
                                       self.protocol.bl_settings, self.protocol.spp_baseline,
-                                      self.preset.train_stride)
+                                      self.preset.train_stride, self.widths)
         return True
 
     def _ga(self, log_path, show_progress: bool) -> bool:
@@ -189,7 +193,7 @@ class _Search:
             return True
         thin, n = ev.thinned(self.preset.fit_coarse), ev.size
         for i, genome in enumerate(genomes):
-            x0 = np.array(ev.default_coefficients, np.float64)
+            x0 = ev.start(genome)
             coarse = lambda x, g=genome: thin.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
             fit = fit_widths(coarse, x0, _free(ev, genome, self.shader.root), 1,
                              self.preset.fit_evals, self.seed + 1000 + i)
@@ -204,7 +208,7 @@ class _Search:
         ev, preset, n = self.ev, self.preset, self.ev.size
         thin = ev.thinned(preset.fit_coarse)
         for i, genome in enumerate(self.ranked[:FIT_TOP]):
-            x0 = np.array(ev.default_coefficients, np.float64)
+            x0 = ev.start(genome)
             free = _free(ev, genome, self.shader.root)
             objective = lambda x, g=genome: ev.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
             coarse = lambda x, g=genome: thin.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
@@ -232,7 +236,7 @@ class _Search:
             sorted(state.fitness, key=lambda g: (state.fitness[g], sum(g), g)))
         if not self.fits:
             genome = self.ranked[0]
-            x0 = np.array(ev.default_coefficients, np.float64)
+            x0 = ev.start(genome)
             e = self.state.fitness[genome]
             self.fits.append((e, genome, FitResult(x0, e, e, 0, True)))
         self.fit = min(self.fits, key=lambda t: (t[0], t[1]))
@@ -287,7 +291,10 @@ class _Search:
                                                                 1e-9),
                       "candidates": ev.size, "train_pixels_per_view": int(ev.pixels.size)}
         if state is not None:
-            stats |= {"distinct_genomes": len(state.fitness),
+            stats |= {"widths": list(self.widths),
+                      "fit_start": ev.best_start.get(tuple(self.fit[1]), self.widths[0])
+                      if self.fit is not None else None,
+                      "distinct_genomes": len(state.fitness),
                       "mode": state.log[0]["mode"] if state.log else "none",
                       "screened": {_bits(g): e for g, e in self.screened.items()}}
         if self.final is None:  # nothing to show but how far it got

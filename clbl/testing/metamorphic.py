@@ -68,7 +68,6 @@ KNOWN_FAILING: frozenset[tuple[str, str]] = frozenset({
     # the quick search at 32x32: every idiom whose spellings reach one candidate set searches
     # alike; these still offer different candidate sets (each outlier's RMSE / the best's)
     ("brick", "search"),  # the mortar steps of f_floor_parity/g_band_helper fit 1.25x better
-    ("bricks", "search"),  # g_helper 1.14 (nested ifs in a helper: one more inner candidate)
     ("circles2", "search"),  # control flow, as for replace-all
     ("noise2", "search"),  # 1.08-1.13 (a ramp of an fBm: inexact, its inner nodes offered)
     ("zigzag", "search"),  # e_floor_difference 1.83, h_vec2_hlsl 1.23, g_sign_sin 1.12
