@@ -295,7 +295,7 @@ class Moments(Mapper):
             second = SECOND.get(e.fn)
             e2 = second(means, variances, mean, w, self.options) if second else None
             if e2 is None:
-                return mean, _mean_of(variances)
+                return mean, B.mean(variances)
             return mean, B.call("max", B.sub(e2, _sq(mean)), B.ZERO)
         return self._delta(e, means, variances)
 
@@ -303,7 +303,7 @@ class Moments(Mapper):
         """Stationary noise: of its variance V0, the part inside a footprint of variance σ²
         (per axis, averaged) is about V0·σ²/(σ² + ℓ²), ℓ its feature scale (for gabor, ℓ over
         the frequency argument)."""
-        s2 = _mean_of([B.component(v, 0), B.component(v, 1)]) if T.size(v.ty) > 1 else v
+        s2 = B.mean([B.component(v, 0), B.component(v, 1)]) if T.size(v.ty) > 1 else v
         scale = NOISE_SCALE[fn]
         l2 = B.f(scale * scale) if fn != "gabor" else B.div(B.f(scale * scale), _sq(means[1]))
         return B.mul(B.f(NOISE_VARIANCE[fn]), B.div(s2, B.add(s2, l2)))
@@ -322,17 +322,8 @@ class Moments(Mapper):
             norm2 = B.call("max", B.call("dot", x, x), B.f(TINY))
             return mean, B.div(B.call("dot", B.mul(x, x), B.broadcast(v, x.ty)), norm2)
         live = [vv for vv, a in zip(variances, e.args) if T.is_float(a.ty)]
-        var = _mean_of(live)
+        var = B.mean(live)
         if T.size(var.ty) > T.size(e.ty):  # a reduction: the mean of the components
-            var = _mean_of([B.component(var, i) for i in range(T.size(var.ty))])
+            var = B.mean([B.component(var, i) for i in range(T.size(var.ty))])
         return mean, var
 
-
-def _mean_of(variances):
-    live = [v for v in variances if not B.is_zero(v)]
-    if not live:
-        return B.ZERO
-    total = live[0]
-    for v in live[1:]:
-        total = B.add(total, v)
-    return total if len(live) == 1 else B.mul(total, B.f(1.0 / len(live)))

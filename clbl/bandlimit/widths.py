@@ -44,13 +44,9 @@ class Dataflow(Mapper):
         return N.Input("sigma", "vec2") if e.name == "uv" else B.ZERO
 
     def _average(self, widths, ty):
-        live = [w for w in widths if not B.is_zero(w)]
-        if not live:
+        mean = B.mean(widths)
+        if B.is_zero(mean):
             return B.ZERO
-        total = live[0]
-        for w in live[1:]:
-            total = B.add(total, w)
-        mean = total if len(live) == 1 else B.mul(total, B.f(1.0 / len(live)))
         if T.size(mean.ty) > T.size(ty):  # reductions (dot, length): mean of components
             parts = [B.component(mean, i) for i in range(T.size(mean.ty))]
             return self._average(parts, ty)

@@ -53,6 +53,17 @@ def div(a, b):
     return make_op("div", (a, b), _ty(a, b))
 
 
+def mean(exprs) -> N.Expr:
+    """The mean of the expressions that are not statically zero (ZERO if none is)."""
+    live = [e for e in exprs if not is_zero(e)]
+    if not live:
+        return ZERO
+    total = live[0]
+    for e in live[1:]:
+        total = add(total, e)
+    return total if len(live) == 1 else mul(total, f(1.0 / len(live)))
+
+
 def neg(a):
     return ZERO if is_zero(a) else make_op("neg", (a,), a.ty)
 
