@@ -128,3 +128,17 @@ def test_export_of_a_bad_shader_is_a_located_error(tmp_path):
     assert result.exit_code == EXIT_SHADER
     assert f"{bad}:2:5: not supported: while loops" in result.output
     assert not (tmp_path / "out").exists()  # nothing written
+
+
+# the composition shaders, whose moments widths carry the most new IR (variances of squares,
+# blends, piecewise second moments): the GLSL print validates and renders like OpenCL
+MOMENTS_SHADERS = ["circles1", "circles2", "noise2", "wood"]
+
+
+@pytest.mark.parametrize("name", MOMENTS_SHADERS)
+def test_moments_widths_export_validates_and_renders_like_opencl(gl, views, name):
+    shader = load(ROOT / "shaders" / f"{name}.glsl")
+    root = bandlimit(shader.root, "all", "tent", "moments").root
+    assert len(check_all(export_all(root, header=name))) == 6
+    opencl = ShaderProgram(root).render_1spp(views)
+    assert rmse(gl.render(root, views, "analytic"), opencl) <= 1e-3
