@@ -7,7 +7,10 @@
 1. Per example shader: wall time of the full search (GA + Nelder–Mead + final
    evaluation on training and held-out views), individuals evaluated per second,
    and the share of the wall time spent compiling OpenCL; with the errors of
-   1 spp, 16 spp, replace-all, searched and searched + fitted.
+   1 spp, 16 spp, replace-all, searched and searched + fitted; and where the wall time
+   goes (the search's phases: fitting reference, GA, screening, Nelder–Mead, final
+   evaluation; and the device time of the population launches), for each ``--parallel``
+   setting (Nelder–Mead simplices per lockstep wave, clbl/ga/fit.py).
 2. Designs, on a small shader (circles1) and a large one (a 4-layer circle
    pattern, 20 candidates): (a) one kernel whose launch has a population
    dimension, masks and widths in a buffer (what clbl uses); (b) one program
