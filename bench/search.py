@@ -69,18 +69,25 @@ POPULATION = 24
 def _per_individual_program(shader, genomes, sw, coefficients, kernel):
     """Design (b): one program, one specialized shade function and kernel per individual."""
     harness = kernel_file("render.cl")
-    one = harness[harness.index("/* One sample at every pixel centre"):
-                  harness.index("/* n samples of the Gaussian")]
+    marks = [harness.index(m) for m in ("/* One shading sample at pixel centres",
+                                        "/* Pixel centres of the lane group",
+                                        "__kernel void clbl_render_1spp",
+                                        "/* Sampling modes")]
+    pixel, centres, one = (harness[marks[0]:marks[1]], harness[marks[1]:marks[2]],
+                           harness[marks[2]:marks[3]])
     roots = [specialize(shader.root, g, sw, coefficients, kernel).root for g in genomes]
     files = sorted({f for r in roots for f in primitive_files(r)},
                    key=lambda f: (f != "bl_common.cl", f))
-    parts = [lane_header(DEFAULT_LANES, shader.channels), prelude_source(),
-             *[kernel_file(f) for f in files], kernel_file("scene.cl"),
-             harness[: harness.index("/* One sample at every pixel centre")]]
+    parts = [lane_header(DEFAULT_LANES, shader.channels),
+             "#define CLBL_USES_FOOTPRINT 1",  # band-limited individuals read sigma
+             prelude_source(), *[kernel_file(f) for f in files], kernel_file("scene.cl"),
+             harness[: marks[0]], centres]
     for k, root in enumerate(roots):
         parts.append(shade_function(root, name=f"clbl_shade_{k}"))
+        parts.append(pixel.replace("clbl_pixel(", f"clbl_pixel_{k}(")
+                     .replace("clbl_shade(", f"clbl_shade_{k}("))
         parts.append(re.sub(r"clbl_render_1spp", f"clbl_render_{k}",
-                            one.replace("clbl_shade(", f"clbl_shade_{k}(")))
+                            one.replace("clbl_pixel(", f"clbl_pixel_{k}(")))
     return "\n".join(parts)
 
 
@@ -117,7 +124,8 @@ def designs(size: int = 256) -> list[dict]:
             t = time.perf_counter()
             for k in kernels:  # first round includes PoCL's per-kernel compile
                 k(dev.queue, (npad // DEFAULT_LANES, len(views)), None, cams, params,
-                  np.int32(w), np.int32(h), np.int32(npad), np.float32(0.5), np.int32(0), out)
+                  np.int32(w), np.int32(h), np.int32(npad), np.float32(0.5), np.int32(0),
+                  np.int32(1), out)  # coverage on, as the protocol renders band-limited shaders
             dev.queue.finish()
             times_b.append(time.perf_counter() - t)
         rows.append({"shader": label, "candidates": ev.size,
