@@ -79,14 +79,16 @@ def test_render_bad_options(runner, tmp_path, args, message):
     assert message in result.output
 
 
-def test_unknown_device_is_a_clear_error(runner, monkeypatch):
+def test_unknown_device_is_a_clear_error(runner, monkeypatch, tmp_path):
     with pytest.raises(DeviceError, match="no OpenCL platform matches"):
         select_device("no-such-platform")
     monkeypatch.setenv("CLBL_DEVICE", "no-such-platform")
+    out = tmp_path / "unused"  # tests write under tmp_path, never into the working tree
     result = runner.invoke(main, ["--device", "no-such-platform", "render",
-                                  "shaders/ridges.glsl", "-o", "unused"])
+                                  "shaders/ridges.glsl", "-o", str(out)])
     assert result.exit_code == EXIT_DEVICE
     assert "available:" in result.output
+    assert not (out / "metrics.json").exists()  # nothing rendered, nothing written
 
 
 def test_default_device_is_system_pocl():
