@@ -108,7 +108,7 @@ def designs(size: int = 256) -> list[dict]:
             ev.genome_errors(genomes)
             times_a.append(time.perf_counter() - t)
         # design (b)
-        source = _per_individual_program(shader, genomes, ev.sw, ev.default_coefficients, "tent")
+        source = _per_individual_program(shader, genomes, ev.sw, ev.start(genomes[0]), "tent")
         t = time.perf_counter()
         program = cl.Program(dev.context, source).build(options=["-cl-std=CL1.2"])
         kernels = [cl.Kernel(program, f"clbl_render_{k}") for k in range(POPULATION)]

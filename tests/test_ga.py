@@ -143,9 +143,9 @@ def test_population_launch_matches_single_renders(circles):
     shader, views, ev = circles
     assert ev.size == 2  # the step and ss² + tt² (one piecewise of its fracts and squares)
     genomes = [(True, False), (False, False), (True, True), (False, True)]
-    coefficients = np.array(ev.default_coefficients)
+    coefficients = ev.start(genomes[0])
     coefficients[ev.size:] *= 1.3
-    batched = ev.genome_errors(genomes, coefficients)
+    batched = ev.errors([ev.row(g, coefficients) for g in genomes])
     for genome, error in zip(genomes, batched):
         final = specialize(shader.root, genome, ev.sw, coefficients, "box")
         image = ShaderProgram(final.root).render_1spp(views)
@@ -168,7 +168,7 @@ def test_unrolled_copies_of_a_site_get_their_own_widths():
         image = ShaderProgram(bandlimit(shader.root, chosen, "tent").root).render_1spp(views)
         sub = np.clip(image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels], 0, 1)
         assert ev.genome_errors([genome])[0] == pytest.approx(rmse(sub, ev.reference), rel=1e-5)
-        final = specialize(shader.root, genome, ev.sw, ev.default_coefficients, "tent")
+        final = specialize(shader.root, genome, ev.sw, ev.start(genome), "tent")
         np.testing.assert_allclose(ShaderProgram(final.root).render_1spp(views), image,
                                    atol=1e-5)
 
@@ -179,13 +179,13 @@ def test_thinned_evaluator_scores_its_pixel_subset(circles):
     assert thin.pixels.size < ev.pixels.size / 3 and np.isin(thin.pixels, ev.pixels).all()
     assert thin.program is ev.program and ev.thinned(1) is ev
     genome = (True, True)
-    coefficients = np.array(ev.default_coefficients)
+    coefficients = ev.start(genome)
     final = specialize(shader.root, genome, ev.sw, coefficients, "box")
     image = ShaderProgram(final.root).render_1spp(views, ev.settings)
     flat = image.reshape(len(views), -1, image.shape[-1])
     reference = ev.reference[:, np.isin(ev.pixels, thin.pixels)]
     before = ev.evaluations
-    error = thin.genome_errors([genome], coefficients)[0]
+    error = thin.errors([thin.row(genome, coefficients)])[0]
     assert rmse(flat[:, thin.pixels], reference) == pytest.approx(error, rel=1e-4, abs=1e-6)
     assert ev.evaluations == before + 1  # counted in the parent
 

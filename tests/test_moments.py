@@ -125,9 +125,10 @@ def test_moments_shader_renders_as_its_ir_and_is_finite(kernel):
     np.testing.assert_allclose(got, want, atol=3e-4, rtol=1e-4)
 
 
-def test_search_starts_each_genome_from_the_better_width_model():
-    """search.widths [dataflow, moments]: every genome is scored at both starts in one launch
-    and fitted from the better, so the search is never worse than from dataflow alone."""
+def test_search_chooses_the_width_model_per_node():
+    """search.widths [dataflow, moments]: a second bit per candidate picks each replaced node's
+    model; circles1's 2 candidates give 3² distinct genomes, all enumerated, so the search is
+    never worse than from dataflow alone."""
     from clbl.ga.presets import preset
     from clbl.ga.search import run_search
     from clbl.shader import load
@@ -138,10 +139,87 @@ def test_search_starts_each_genome_from_the_better_width_model():
     both, alone = runs[("dataflow", "moments")], runs[("dataflow",)]
     assert both.train_error["searched"] <= alone.train_error["searched"] + 1e-9
     assert both.stats["widths"] == ["dataflow", "moments"]
-    assert both.stats["fit_start"] in ("dataflow", "moments")
+    assert both.stats["distinct_genomes"] == 9 and len(both.genome) == 4
+    assert set(both.stats["width_models"]) == {str(s) for s in both.chosen}
+    assert set(both.stats["width_models"].values()) <= {"dataflow", "moments"}
     # four coefficients per component (the moments term), three without
     assert all(len(c) % 4 == 0 for c in both.coefficients.values())
     assert all(len(c) % 3 == 0 for c in alone.coefficients.values())
+    # a node fitted under one model keeps the other model's terms at their start (zero)
+    for site, model in both.stats["width_models"].items():
+        block = np.reshape(both.coefficients[int(site)], (-1, 4))
+        if model == "dataflow":
+            assert np.all(block[:, 3] == 0)
+        else:
+            assert np.all(block[:, :3] == 0)
+
+
+@pytest.fixture(scope="module")
+def mixed():
+    from clbl.ga.population import PopulationEvaluator
+    from clbl.scene import view_set
+    from clbl.shader import load
+
+    shader = load("shaders/circles1.glsl")
+    views = list(view_set("paper", 32, 32))
+    return shader, views, PopulationEvaluator(shader, views, "tent", stride=2,
+                                              widths=("dataflow", "moments"))
+
+
+def test_model_bits_and_their_canonical_genomes(mixed):
+    _, _, ev = mixed
+    n = ev.size
+    assert ev.genome_length == 2 * n
+    count, every = ev.space()
+    genomes = every()
+    assert count == 3 ** n == len(set(genomes))
+    assert all(ev.canonical(g) == g for g in genomes)
+    # a model bit of a node left alone changes nothing
+    g = (False,) * n + (True,) * n
+    assert ev.canonical(g) == (False,) * (2 * n) and ev.models(g) == {}
+    g = (True,) * n + (False, True) + (False,) * (n - 2)
+    assert ev.models(g) == {ev.sw.sites[0]: "dataflow", ev.sw.sites[1]: "moments"}
+    before = ev.evaluations
+    errors = ev.genome_errors([g, g[:n] + (False, True) + (True,) * (n - 2), g])
+    assert errors[0] == errors[2] and ev.evaluations == before + 1 + (n > 2)
+
+
+def test_a_mixed_genome_scores_as_its_specialized_shader(mixed):
+    """The population kernel at a genome's start (one node dataflow, one moments) renders the
+    shader that specialize() exports; each node's free coefficients are its model's terms."""
+    from clbl.bandlimit.transform import specialize
+    from clbl.render import ShaderProgram
+
+    shader, views, ev = mixed
+    genome = (True, True, False, True)
+    x = ev.start(genome)
+    final = specialize(shader.root, ev.replaced(genome), ev.sw, x, "tent")
+    image = np.clip(ShaderProgram(final.root).render_1spp(views, ev.settings), 0, 1)
+    sub = image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels]
+    want = np.sqrt(np.mean((sub - ev.reference) ** 2))
+    assert ev.genome_errors([genome])[0] == pytest.approx(want, rel=1e-4, abs=1e-6)
+    free = ev.free(genome)
+    first, second = ev.sw.sites
+    terms = {s: sorted((i - ev.sw.slots[s]) % 4 for i in free
+                       if ev.sw.slots[s] <= i < ev.sw.slots[s] + ev.sw.sizes[s])
+             for s in ev.sw.sites}
+    assert set(terms[first]) == {0, 1, 2} and set(terms[second]) == {3}
+
+
+def test_zero_moments_terms_leave_no_moments_code():
+    """fitted() folds zero coefficients: a node whose moments scale is 0 is the stride-3
+    dataflow shader exactly, so exporting a dataflow node computes no mean–variance chain."""
+    from clbl.bandlimit.transform import candidates, coefficient_count, fitted
+    from clbl.shader import load
+
+    root = load("shaders/circles2.glsl").root
+    sites = sorted(candidates(root))
+    three = {s: [0.01 * (i + 1), 0.5, 0.25] * (coefficient_count(root, s) // 3)
+             for i, s in enumerate(sites)}
+    four = {s: [v for k in range(0, len(b), 3) for v in b[k:k + 3] + [0.0]]
+            for s, b in three.items()}
+    assert fitted(root, sites, "tent", four, moments=True).root == \
+        fitted(root, sites, "tent", three).root
 
 
 def test_cli_search_with_moments_exports(tmp_path):

@@ -263,10 +263,12 @@ def search_order(root: N.Expr, sites) -> tuple[int, ...]:
     return tuple(sorted(sites, key=lambda s: (first.get(s, ""), s)))
 
 
-def _linear(root: N.Expr, layout, kernel: str, moments: bool, offset: int = 0) -> Linear:
+def _linear(root: N.Expr, layout, kernel: str, moments: bool, offset: int = 0,
+            values=None) -> Linear:
     from clbl.bandlimit.moments import Moments
 
-    return Linear(offset=offset, layout=layout, moments=Moments(kernel) if moments else None)
+    return Linear(offset=offset, layout=layout, moments=Moments(kernel) if moments else None,
+                  values=values)
 
 
 def switchable(root: N.Expr, kernel: str = "gauss", moments: bool = False) -> Switchable:
@@ -282,15 +284,6 @@ def switchable(root: N.Expr, kernel: str = "gauss", moments: bool = False) -> Sw
     slots = {site: model.offset + first for site, (first, _) in spans.items()}
     sizes = {site: count for site, (_, count) in spans.items()}
     return Switchable(out, sites, slots, sizes, model.offset + model.count, stride)
-
-
-class _Specialize(IdentityMapper):
-    def __init__(self, values):
-        super().__init__()
-        self.values = values
-
-    def map_Param(self, e):
-        return N.Const(float(self.values[e.index]), "float")
 
 
 def specialize(root: N.Expr, genome, sw: Switchable, params, kernel: str) -> Transformed:
@@ -310,15 +303,15 @@ def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float
     chosen = sorted(set(chosen))
     stride = 4 if moments else 3
     layout = linear_layout(root, chosen, stride)
-    model = _linear(root, layout, kernel, moments)
-    out = BandLimit(set(chosen), model, Options(kernel))(root)
-    values = [0.0] * model.count
+    values = [0.0] * sum(stride * T.size(arg.ty) for _, arg in layout)
     for site, (first, count) in _site_spans(layout, stride).items():
         block = [float(v) for v in coefficients[site]]
         if len(block) != count:
             raise ValueError(f"site {site} takes {count} width coefficients, not {len(block)}")
         values[first: first + count] = block
-    return Transformed(intern(_Specialize(values)(out)), tuple(chosen), 0)
+    model = _linear(root, layout, kernel, moments, values=values)
+    out = BandLimit(set(chosen), model, Options(kernel))(root)
+    return Transformed(intern(out), tuple(chosen), 0)
 
 
 def coefficient_count(root: N.Expr, site: int, stride: int = 3) -> int:

@@ -114,22 +114,31 @@ class Gradient:
 
 
 class Linear:
-    """w = |c0 + c1·σ_s + c2·σ_t| with coefficients in ``params``: 3 per component of every
-    *copy* of a site (an unrolled loop repeats a source site on other arguments, such as the
-    octaves of an fBm, and each copy gets its own width).  With ``moments`` (a
-    :class:`clbl.bandlimit.moments.Moments` of the same shader) a fourth coefficient scales the
-    moments width m(g): w = |c0 + c1·σ_s + c2·σ_t + c3·m(g)|, so a fit can take each node's
-    width from either model or a mix (docs/moments.md).  ``layout`` fixes where each
-    (site, argument) lives (:func:`clbl.bandlimit.transform.linear_layout`); without one,
-    slots are handed out in the order widths are asked for."""
+    """w = |c0 + c1·σ_s + c2·σ_t| per component of every *copy* of a site (an unrolled loop
+    repeats a source site on other arguments, such as the octaves of an fBm, and each copy gets
+    its own width).  With ``moments`` (a :class:`clbl.bandlimit.moments.Moments` of the same
+    shader) a fourth coefficient scales the moments width m(g): w = |c0 + c1·σ_s + c2·σ_t +
+    c3·m(g)|; the search picks per node which terms it fits (docs/moments.md).
 
-    def __init__(self, offset: int = 0, layout: dict | None = None, moments=None):
-        self.layout, self.moments = layout, moments
+    The coefficients are kernel arguments (``params``, from ``offset``), so that fitting them
+    never recompiles, or with ``values`` constants that fold: a zero coefficient drops its term,
+    so a node the search gave dataflow widths computes no moments.  ``layout`` fixes where each
+    (site, argument) lives (:func:`clbl.bandlimit.transform.linear_layout`); without one, slots
+    are handed out in the order widths are asked for."""
+
+    def __init__(self, offset: int = 0, layout: dict | None = None, moments=None,
+                 values=None):
+        self.layout, self.moments, self.values = layout, moments, values
         self.stride = 3 if moments is None else 4  # coefficients per component
         self.slots: dict[tuple, int] = {} if layout is None else dict(layout)
         self.offset = offset  # first params index used (the search keeps node masks before)
         self.count = 0 if layout is None else sum(
             self.stride * T.size(arg.ty) for _, arg in layout)
+
+    def _coefficient(self, index: int) -> N.Expr:
+        if self.values is None:
+            return N.Param(self.offset + index)
+        return B.f(float(self.values[index]))
 
     def width(self, site: int, arg: N.Expr) -> N.Expr:
         n, k = T.size(arg.ty), self.stride
@@ -139,15 +148,16 @@ class Linear:
                 raise KeyError(f"site {site} has no width slot for this argument")
             self.slots[key] = self.count
             self.count += k * n
-        base = self.offset + self.slots[key]
+        base = self.slots[key]
         ss, st = B.sigma()
-        m = None if self.moments is None else self.moments.width(site, arg)
         parts = []
         for i in range(n):
-            c0, c1, c2 = (N.Param(base + k * i + j) for j in range(3))
+            c0, c1, c2 = (self._coefficient(base + k * i + j) for j in range(3))
             w = B.add(c0, B.add(B.mul(c1, ss), B.mul(c2, st)))
-            if m is not None:
-                w = B.add(w, B.mul(N.Param(base + k * i + 3), B.component(m, i)))
+            if self.moments is not None:
+                c3 = self._coefficient(base + k * i + 3)
+                if not B.is_zero(c3):
+                    w = B.add(w, B.mul(c3, B.component(self.moments.width(site, arg), i)))
             parts.append(B.call("abs", w))
         return parts[0] if n == 1 else N.Construct(arg.ty, tuple(parts))
 

@@ -58,12 +58,15 @@ def _next_generation(pop, state, preset: Preset, rng, n):
 
 
 def genetic_search(n: int, evaluate: Evaluate, preset: Preset, seed: int,
-                   record: Callable[[dict], None] | None = None) -> SearchState:
-    """Search subsets of ``n`` candidates for the lowest ``evaluate`` error."""
+                   record: Callable[[dict], None] | None = None, space=None) -> SearchState:
+    """Search genomes of ``n`` bits for the lowest ``evaluate`` error.  ``space`` is (how many
+    distinct genomes there are, a function listing them), by default every subset; when it
+    fits the budget the space is enumerated."""
     state = SearchState()
+    count, every = space or (2 ** n, lambda: op.all_genomes(n))
     try:
-        if 2 ** n <= preset.budget:
-            genomes = op.all_genomes(n)
+        if count <= preset.budget:
+            genomes = every()
             new = _evaluate_new(genomes, evaluate, state)
             _record(state, record, mode="exhaustive", restart=0, generation=0, evaluated=new)
             return state

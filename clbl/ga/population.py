@@ -12,13 +12,17 @@ import numpy as np
 
 from clbl.bandlimit.transform import (Switchable, dataflow_coefficients, moments_coefficients,
                                       switchable)
+from clbl.ga.operators import all_genomes
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import SEEDS
 
 MAX_BATCH_BYTES = 96 << 20  # device output per launch
-#: where a genome's width coefficients may start (``search.widths``): each a function of
-#: (root, switchable) giving the full coefficient vector
+#: the width models a search may give a replaced node (``search.widths``), each a function of
+#: (root, switchable) giving every node's start coefficients under it
 WIDTH_STARTS = {"dataflow": dataflow_coefficients, "moments": moments_coefficients}
+#: which coefficients of a component's (c0, c1, c2, c3) Nelder–Mead fits under each model: the
+#: dataflow width's affine terms in σ, or a scale on the moments width (widths.Linear)
+FITTED_TERMS = {"dataflow": (0, 1, 2), "moments": (3,)}
 
 
 def training_pixels(width: int, height: int, stride: int) -> np.ndarray:
@@ -42,15 +46,23 @@ def _row_errors(images: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 
 class PopulationEvaluator:
+    """Scores genomes on the training pixels.  A genome has one bit per candidate (replace it)
+    and, when the search has more than one width model (``widths``), a second bit per
+    candidate choosing the model of a replaced node's width (off: ``widths[0]``, on:
+    ``widths[1]``).  A model bit of a node left alone changes nothing: genomes are scored by
+    their :meth:`canonical` form, each distinct one once."""
+
     def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16,
                  stride: int = 1, widths=("dataflow",)):
         self.views, self.settings, self.stride = views, settings, stride
         self._parent = None
         self.pixels = training_pixels(views[0].width, views[0].height, stride)
-        unknown = set(widths) - set(WIDTH_STARTS)
-        if unknown or not widths:
-            raise ValueError(f"search widths must be some of {', '.join(WIDTH_STARTS)}; "
+        widths = tuple(widths)
+        if set(widths) - set(WIDTH_STARTS) or not widths or len(set(widths)) != len(widths) \
+                or len(widths) > 2:
+            raise ValueError(f"search widths must be one or both of {', '.join(WIDTH_STARTS)}; "
                              f"got {list(widths)}")
+        self.widths, self.root = widths, shader.root
         self.sw: Switchable = switchable(shader.root, kernel, moments="moments" in widths)
         start = time.perf_counter()
         self.program = ShaderProgram(self.sw.root)
@@ -59,10 +71,9 @@ class PopulationEvaluator:
                                                          settings)
         v, h, w, c = reference.shape
         self.reference = np.clip(reference.reshape(v, h * w, c)[:, self.pixels], 0, 1)
-        # each genome's fit starts from the better of these (genome_errors remembers which)
-        self.starts = {name: WIDTH_STARTS[name](shader.root, self.sw) for name in widths}
-        self.default_coefficients = next(iter(self.starts.values()))
-        self.best_start: dict[tuple, str] = {}
+        self.starts = {name: np.array(WIDTH_STARTS[name](shader.root, self.sw), np.float64)
+                       for name in widths}
+        self.scores: dict[tuple, float] = {}  # canonical genome -> error at its start
         self.evaluations = 0
         self.device_s = 0.0
 
@@ -79,11 +90,81 @@ class PopulationEvaluator:
         other.__dict__.update(self.__dict__)
         other.pixels, other.reference = self.pixels[keep], self.reference[:, keep]
         other._parent = self
+        other.scores = {}
         return other
 
     @property
     def size(self) -> int:
+        """Candidate nodes."""
         return len(self.sw.sites)
+
+    # ---- genomes
+
+    @property
+    def genome_length(self) -> int:
+        return self.size * (2 if len(self.widths) > 1 else 1)
+
+    def replaced(self, genome) -> tuple[bool, ...]:
+        """The replace bits."""
+        return tuple(bool(b) for b in genome[:self.size])
+
+    def models(self, genome) -> dict[int, str]:
+        """Each replaced site's width model."""
+        n, bits = self.size, self.replaced(genome)
+        pick = genome[n:] if len(self.widths) > 1 else [False] * n
+        return {site: self.widths[int(bool(m))]
+                for site, b, m in zip(self.sw.sites, bits, pick) if b}
+
+    def canonical(self, genome) -> tuple[bool, ...]:
+        """The genome with the model bits of nodes left alone cleared."""
+        bits = self.replaced(genome)
+        if len(self.widths) == 1:
+            return bits
+        return bits + tuple(bool(m) and b for b, m in zip(bits, genome[self.size:]))
+
+    def space(self) -> tuple[int, object]:
+        """How many distinct genomes there are, and a function listing them (canonical)."""
+        n = self.size
+        if len(self.widths) == 1:
+            return 2 ** n, lambda: all_genomes(n)
+
+        def every():
+            out = []
+            for i in range(3 ** n):  # per node: 0 alone, 1 first model, 2 second model
+                digits = [i // 3 ** k % 3 for k in range(n)]
+                out.append(tuple(d > 0 for d in digits) + tuple(d == 2 for d in digits))
+            return out
+        return 3 ** n, every
+
+    def row(self, genome, x) -> list[float]:
+        """The parameter row of ``genome`` with the full coefficient vector ``x``."""
+        return self.sw.params(self.replaced(genome), x[self.size:])
+
+    def start(self, genome) -> np.ndarray:
+        """Where the fit of ``genome`` starts: each replaced node's block from its model's
+        start (the first model's for nodes left alone)."""
+        x = self.starts[self.widths[0]].copy()
+        for site, model in self.models(genome).items():
+            base, count = self.sw.slots[site], self.sw.sizes[site]
+            x[base: base + count] = self.starts[model][base: base + count]
+        return x
+
+    def free(self, genome) -> np.ndarray:
+        """Indices of the coefficients Nelder–Mead fits for ``genome``: those of its replaced
+        nodes that show in the shader (not those subsumed by a replaced piecewise
+        subprogram), under each node's model (FITTED_TERMS)."""
+        from clbl.bandlimit.transform import live_sites
+
+        models = self.models(genome)
+        k = self.sw.stride
+        idx = []
+        for site in live_sites(self.root, list(models)):
+            base, count = self.sw.slots[site], self.sw.sizes[site]
+            terms = FITTED_TERMS[models[site]] if k == 4 else range(k)
+            idx += [base + j for j in range(count) if j % k in terms]
+        return np.array(idx, dtype=int)
+
+    # ---- scoring
 
     def errors(self, rows: np.ndarray) -> np.ndarray:
         """RMSE of each parameter row against the fitting reference."""
@@ -102,24 +183,12 @@ class PopulationEvaluator:
         counts.evaluations += len(rows)
         return np.concatenate(out)
 
-    def genome_errors(self, genomes, coefficients=None) -> np.ndarray:
-        """Each genome's error at ``coefficients``, or at the best of the width starts (one
-        launch holds every genome at every start; the winner is remembered per genome)."""
-        if coefficients is not None:
-            rows = np.array([self.sw.params(g, coefficients[self.size:]) for g in genomes],
-                            np.float32)
-            return self.errors(rows)
-        names = list(self.starts)
-        rows = np.array([self.sw.params(g, self.starts[n][self.size:])
-                         for g in genomes for n in names], np.float32)
-        errors = self.errors(rows).reshape(len(genomes), len(names))
-        ranked = np.where(np.isnan(errors), np.inf, errors)
-        best = ranked.argmin(axis=1)
-        for g, k in zip(genomes, best):
-            self.best_start[tuple(g)] = names[k]
-        return errors[np.arange(len(genomes)), best]
-
-    def start(self, genome) -> np.ndarray:
-        """Where the fit of ``genome`` starts: its best width start (dataflow by default)."""
-        name = self.best_start.get(tuple(genome), next(iter(self.starts)))
-        return np.array(self.starts[name], np.float64)
+    def genome_errors(self, genomes) -> np.ndarray:
+        """Each genome's error at its start coefficients (one launch for all the distinct
+        canonical genomes not scored before)."""
+        keys = [self.canonical(g) for g in genomes]
+        new = list(dict.fromkeys(k for k in keys if k not in self.scores))
+        if new:
+            rows = np.array([self.row(k, self.start(k)) for k in new], np.float32)
+            self.scores.update(zip(new, self.errors(rows)))
+        return np.array([self.scores[k] for k in keys], np.float64)

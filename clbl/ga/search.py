@@ -55,11 +55,12 @@ class SearchResult:
     interrupted_in: list[str] = field(default_factory=list)  # the phases Ctrl-C stopped
 
 
-def _cost(root, genome, sites, kernel) -> float:
-    """Modelled device cost of the genome's band-limited shader, in multiply-adds, from the
-    per-call costs bench/primitives.py measured (clbl.bandlimit.cost)."""
-    chosen = [s for s, b in zip(sites, genome) if b]
-    return round(shader_cost(bandlimit(root, chosen, kernel).root), 1)
+def _cost(ev: PopulationEvaluator, genome, kernel) -> float:
+    """Modelled device cost of the genome's band-limited shader at its start widths (a
+    moments width costs its mean–variance chain), in multiply-adds, from the per-call costs
+    bench/primitives.py measured (clbl.bandlimit.cost)."""
+    shader = specialize(ev.root, ev.replaced(genome), ev.sw, ev.start(genome), kernel)
+    return round(shader_cost(shader.root), 1)
 
 
 def _pareto(points: list[dict]) -> list[dict]:
@@ -147,7 +148,8 @@ class _Search:
         ev, shader, preset = self.ev, self.shader, self.preset
         progress = Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
                             disable=not show_progress, transient=True)
-        total = 1 if 2 ** ev.size <= preset.budget else preset.restarts * preset.generations
+        count, _ = space = ev.space()
+        total = 1 if count <= preset.budget else preset.restarts * preset.generations
         task = progress.add_task(f"search {shader.name}", total=total)
         started = time.perf_counter()
         with contextlib.ExitStack() as stack:
@@ -164,7 +166,8 @@ class _Search:
                 checkpoint("ga")
 
             with progress:
-                self.state = genetic_search(ev.size, ev.genome_errors, preset, self.seed, record)
+                self.state = genetic_search(ev.genome_length, ev.genome_errors, preset, self.seed,
+                                            record, space)
         ranked = self._distinct(sorted(self.state.fitness,
                                        key=lambda g: (self.state.fitness[g], sum(g), g)))
         self.ranked = ranked[:max(preset.fit_screen, FIT_TOP)]
@@ -176,8 +179,8 @@ class _Search:
         three of the four screening places (circles1 spelled saturate(sign(...)))."""
         seen, out = set(), []
         for g in genomes:
-            key = tuple(live_sites(self.shader.root,
-                                   [s for s, b in zip(self.ev.sw.sites, g) if b]))
+            models = self.ev.models(g)
+            key = tuple((s, models[s]) for s in live_sites(self.shader.root, list(models)))
             if key not in seen:
                 seen.add(key)
                 out.append(g)
@@ -191,11 +194,11 @@ class _Search:
         ev, genomes = self.ev, self.ranked
         if len(genomes) <= FIT_TOP:
             return True
-        thin, n = ev.thinned(self.preset.fit_coarse), ev.size
+        thin = ev.thinned(self.preset.fit_coarse)
         for i, genome in enumerate(genomes):
             x0 = ev.start(genome)
-            coarse = lambda x, g=genome: thin.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
-            fit = fit_widths(coarse, x0, _free(ev, genome, self.shader.root), 1,
+            coarse = lambda x, g=genome: thin.errors([ev.row(g, x)])[0]  # noqa: E731
+            fit = fit_widths(coarse, x0, ev.free(genome), 1,
                              self.preset.fit_evals, self.seed + 1000 + i)
             if fit.interrupted:
                 return False  # a partial screening ranks nothing: keep the dataflow order
@@ -205,16 +208,15 @@ class _Search:
         return True
 
     def _fit(self) -> bool:
-        ev, preset, n = self.ev, self.preset, self.ev.size
+        ev, preset = self.ev, self.preset
         thin = ev.thinned(preset.fit_coarse)
         for i, genome in enumerate(self.ranked[:FIT_TOP]):
             x0 = ev.start(genome)
-            free = _free(ev, genome, self.shader.root)
-            objective = lambda x, g=genome: ev.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
-            coarse = lambda x, g=genome: thin.errors([ev.sw.params(g, x[n:])])[0]  # noqa: E731
+            free = ev.free(genome)
+            objective = lambda x, g=genome: ev.errors([ev.row(g, x)])[0]  # noqa: E731
+            coarse = lambda x, g=genome: thin.errors([ev.row(g, x)])[0]  # noqa: E731
             # the restarts' simplices share population launches (fit.py, lockstep waves)
-            rows = lambda X, g=genome: thin.errors(  # noqa: E731
-                [ev.sw.params(g, x[n:]) for x in X])
+            rows = lambda X, g=genome: thin.errors([ev.row(g, x) for x in X])  # noqa: E731
             fit = fit_widths(objective, x0, free, preset.fit_restarts, preset.fit_evals,
                              self.seed + i, coarse if thin is not ev else None,
                              preset.fit_patience, rows=rows, parallel=preset.fit_parallel)
@@ -240,8 +242,8 @@ class _Search:
             e = self.state.fitness[genome]
             self.fits.append((e, genome, FitResult(x0, e, e, 0, True)))
         self.fit = min(self.fits, key=lambda t: (t[0], t[1]))
-        self.final = specialize(self.shader.root, self.fit[1], ev.sw, self.fit[2].coefficients,
-                                self.kernel)
+        self.final = specialize(self.shader.root, ev.replaced(self.fit[1]), ev.sw,
+                                self.fit[2].coefficients, self.kernel)
         return True
 
     def _evaluate(self) -> bool:
@@ -261,10 +263,10 @@ class _Search:
 
     def _pareto(self) -> bool:
         if "cost" in self.objectives and self.final is not None:
-            sites = self.ev.sw.sites
+            scored = {self.ev.canonical(g): e for g, e in self.state.fitness.items()}
             self.pareto = _pareto([{"genome": _bits(g), "error": e,
-                                    "cost": _cost(self.shader.root, g, sites, self.kernel)}
-                                   for g, e in self.state.fitness.items()])
+                                    "cost": _cost(self.ev, g, self.kernel)}
+                                   for g, e in scored.items()])
         return True
 
     # ---- the result
@@ -272,8 +274,7 @@ class _Search:
     def _chosen(self) -> list[int]:
         """The genome's replaced sites that show in the shader (a site inside a chosen
         piecewise subprogram is subsumed by it: its bit does nothing)."""
-        genome = self.fit[1]
-        return live_sites(self.shader.root, [s for s, b in zip(self.ev.sw.sites, genome) if b])
+        return live_sites(self.shader.root, list(self.ev.models(self.fit[1])))
 
     def _result(self) -> SearchResult:
         ev, state = self.ev, self.state
@@ -292,8 +293,9 @@ class _Search:
                       "candidates": ev.size, "train_pixels_per_view": int(ev.pixels.size)}
         if state is not None:
             stats |= {"widths": list(self.widths),
-                      "fit_start": ev.best_start.get(tuple(self.fit[1]), self.widths[0])
-                      if self.fit is not None else None,
+                      # each replaced node's width model (the genome's model bits)
+                      "width_models": {str(s): m for s, m in ev.models(self.fit[1]).items()
+                                       if s in self._chosen()} if self.fit is not None else None,
                       "distinct_genomes": len(state.fitness),
                       "mode": state.log[0]["mode"] if state.log else "none",
                       "screened": {_bits(g): e for g, e in self.screened.items()}}
@@ -311,13 +313,3 @@ class _Search:
         return SearchResult(genome, self._chosen(), coefficients, train_error, self.training,
                             self.heldout, self.final.root, state.log, stats, self.pareto,
                             bool(self.stopped), self.stopped)
-
-
-def _free(ev: PopulationEvaluator, genome, root) -> np.ndarray:
-    """Indices of the coefficients that matter for ``genome``: those of its replaced nodes
-    that show in the shader (not those subsumed by a replaced piecewise subprogram)."""
-    idx = []
-    for site in live_sites(root, [s for s, bit in zip(ev.sw.sites, genome) if bit]):
-        base = ev.sw.slots[site]
-        idx += range(base, base + ev.sw.sizes[site])
-    return np.array(idx, dtype=int)
