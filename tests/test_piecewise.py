@@ -56,6 +56,8 @@ FUNCTIONS = {
     "step": step(X),
     "ramp x² from 0.3": pw.mul(step(pw.add(X, c(-0.3))), pw.mul(X, X)),
     "clamp": pw.compose(F.clamp_outer(0.0, 1.0), X),
+    "clamp to [0.2, 0.8]": pw.compose(F.clamp_outer(0.2, 0.8), X),
+    "smoothstep of a clamp": smooth(0.0, 1.0, pw.compose(F.clamp_outer(0.2, 0.8), X)),
     "band of two smoothsteps": pw.mul(smooth(0.0, 0.35, X),
                                       pw.add(c(1.0), pw.scale(smooth(0.65, 1.0, X), -1.0))),
     "abs with steps": pw.add(pw.compose(F.ABS, X), step(pw.add(X, c(-1.0)))),
@@ -146,6 +148,22 @@ def test_ir_emission_in_float32_matches_the_reference(name, kernel):
             off = off[np.all(np.abs(x64[:, None] - np.array(breakpoints(f, -41, 41))[None])
                              > 1e-3, axis=1)]
         assert off.max() <= 5e-6, (name, kernel, w)
+
+
+OUTERS = {"step_ge": F.STEP_GE, "step_gt": F.STEP_GT, "abs": F.ABS, "sign": F.SIGN,
+          "ramp": F.RAMP, "fract": F.FRACT, "saturate": F.clamp_outer(0.0, 1.0),
+          "clamp interior": F.clamp_outer(0.2, 0.8), "clamp negative": F.clamp_outer(-1.5, -0.25)}
+
+
+@pytest.mark.parametrize("name", OUTERS)
+def test_outer_pieces_are_their_point_function(name):
+    """An outer's pieces hold polynomials in y − (their piece's left break): a clamp to
+    [0.2, 0.8] once had its middle piece written as y, so every composition with it was off
+    by 0.2 (smoothstep(0, 1, clamp(s, 0.2, 0.8)) band-limited to the wrong value)."""
+    phi = OUTERS[name]
+    ys = np.linspace(-3.1, 3.3, 257)
+    ys = ys[np.all(np.abs(ys[:, None] - np.asarray(phi.pieces.breaks or [99.0])) > 1e-9, axis=1)]
+    np.testing.assert_allclose(phi.pieces(ys), [phi.point(float(y)) for y in ys], atol=1e-12)
 
 
 def test_spellings_reach_one_value():

@@ -188,7 +188,7 @@ FRACT = _outer("fract", [0.0], [(0.0, 1.0)], lambda v: v - math.floor(v), period
 
 
 def clamp_outer(lo: float, hi: float) -> pw.Outer:
-    return _outer("clamp", [lo, hi], [(lo,), (0.0, 1.0), (hi,)], lambda v: min(max(v, lo), hi))
+    return _outer("clamp", [lo, hi], [(lo,), (lo, 1.0), (hi,)], lambda v: min(max(v, lo), hi))
 
 
 def _of(atom: int, g: pw.Uni) -> Form:
