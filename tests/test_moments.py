@@ -32,12 +32,22 @@ EXACT = {
     "max": "return max(uv.s, uv.t);",
     "square": "return uv.s * uv.s;",
     "mod": "return mod(uv.s, 0.7);",
+    # clamped domains: piecewise polynomials of one atom, blurred exactly (docs/moments.md)
+    "step of saturate": "return step(0.5, saturate(2.0 * uv.s));",
+    "square of saturate": "float a = saturate(2.0 * uv.s - 0.3); return a * a;",
+    "smoothstep of an interior clamp": "return smoothstep(0.0, 1.0, clamp(3.0 * uv.s, 0.2, 0.8));",
+    "cube of saturate": "return pow(saturate(uv.s + 0.4), 3.0);",
+    "product of saturates": "return saturate(uv.s) * saturate(uv.t + 0.3);",
 }
 # first order or distributional assumptions: the variance within a factor
 APPROXIMATE = {
     "circle": "vec2 p = fract(uv * 2.0) - 0.5; return dot(p, p);",
     "sqrt": "return sqrt(uv.s * uv.s + 4.0);",
     "square of fract": "float f = fract(uv.s) - 0.5; return f * f;",
+    # a smooth function of a clamped value: point masses at the bounds, a truncated normal
+    "sqrt of saturate": "return sqrt(saturate(uv.s + 0.4));",
+    "exp of a scaled saturate": "return exp(2.0 * saturate(uv.s));",
+    "gamma of a clamp": "return pow(clamp(uv.s + 0.5, 0.1, 0.9), 2.2);",
 }
 
 
@@ -81,6 +91,19 @@ def test_approximate_rules_are_close(name, sigma):
     assert np.all(var <= 2.5 * mc_var + 1e-4) and np.all(var >= mc_var / 2.5 - 1e-4), (var, mc_var)
 
 
+@pytest.mark.parametrize("body", ["return sqrt(saturate(uv.s + 0.4));",
+                                  "return exp(2.0 * saturate(uv.s));",
+                                  "return 1.0 - exp(-3.0 * clamp(0.5 - uv.s, -0.2, 0.6));"])
+def test_a_smooth_function_of_a_clamp_sees_its_point_masses(body):
+    """f(clamp(X, a, b)): the masses at the bounds and the truncated normal between. Taking
+    the clamped value as normal instead put exp(2·saturate(s))'s mean 0.17 off and sqrt's
+    variance 400x too high where all the mass sits at the lower bound."""
+    root, mean, var = _moments(body, 0.6)
+    mc_mean, mc_var = _monte_carlo(root, 0.6)
+    assert np.allclose(mean, mc_mean, atol=0.025 + 0.01 * np.abs(mc_mean)), (mean, mc_mean)
+    assert np.allclose(var, mc_var, rtol=0.2, atol=1e-3), (var, mc_var)
+
+
 def test_spread_of_a_circle_saturates_where_dataflow_grows():
     """The mechanism: the width reaching circles' step is the spread of r² = ss² + tt², a
     piecewise subprogram whose second moment is blurred exactly: bounded once fract has blurred
@@ -114,7 +137,8 @@ def test_moments_shader_renders_as_its_ir_and_is_finite(kernel):
 
     src = ("float shade(vec2 uv) { vec2 p = fract(uv * 3.0) - 0.5; float r = dot(p, p);"
            " float n = pnoise(uv * 4.0); return smoothstep(0.05, 0.2, r) * step(0.0, n)"
-           " + 0.3 * saturate(sin(uv.s * 9.0)); }")
+           " + 0.3 * saturate(sin(uv.s * 9.0)) + 0.1 * sqrt(clamp(uv.t, 0.1, 0.7))"
+           " + 0.1 * exp(-2.0 * saturate(uv.s)); }")
     bl = bandlimit(from_source(src).root, "all", kernel, "moments")
     rng = np.random.default_rng(2)
     inputs = {"uv": rng.uniform(-4, 4, (4096, 2)).astype(np.float32),

@@ -147,6 +147,51 @@ SECOND = {
         B.ONE, prim("cos", B.mul(B.f(2.0), m[0]), B.mul(B.f(2.0), w), o))),
     "exp": lambda m, v, mean, w, o: prim("exp", B.mul(B.f(2.0), m[0]), B.mul(B.f(2.0), w), o),
 }
+#: smooth functions given a clamped-domain rule (Moments._clamped), with their value at a point
+POINT_VALUES = {"sin": math.sin, "cos": math.cos, "exp": math.exp, "sqrt": math.sqrt,
+                "log": math.log, "inversesqrt": lambda x: 1.0 / math.sqrt(x),
+                "pow": lambda x, c: math.pow(x, c)}
+
+
+def _clamp_bounds(arg: N.Expr):
+    """(X, (a, b)) where ``arg`` is clamp(X, a, b) with constants a < b (saturate is [0, 1]),
+    or an affine function of one, c·clamp(X, a, b) + d = clamp(c·X + d, ...) (seen through
+    recognized piecewise nodes); else None.  Scalars only."""
+    if isinstance(arg, N.Piecewise):
+        arg = arg.body
+    if T.size(arg.ty) != 1:
+        return None
+    if isinstance(arg, N.Call):
+        if arg.fn == "saturate":
+            return arg.args[0], (0.0, 1.0)
+        if arg.fn == "clamp" and all(isinstance(a, N.Const) for a in arg.args[1:]):
+            lo, hi = (float(a.value) for a in arg.args[1:])
+            return (arg.args[0], (lo, hi)) if hi > lo else None
+        return None
+    if not isinstance(arg, N.Op):
+        return None
+    if arg.op == "neg":
+        inner = _clamp_bounds(arg.args[0])
+        return None if inner is None else (B.neg(inner[0]), (-inner[1][1], -inner[1][0]))
+    if arg.op not in ("add", "sub", "mul", "div"):
+        return None
+    a, b = arg.args
+    k = 1 if isinstance(a, N.Const) and arg.op in ("add", "mul") else (
+        0 if isinstance(b, N.Const) else None)
+    if k is None:
+        return None
+    c, inner = float(arg.args[1 - k].value), _clamp_bounds(arg.args[k])
+    if inner is None or (arg.op in ("mul", "div") and c == 0):
+        return None
+    x, (lo, hi) = inner
+    if arg.op in ("add", "sub"):
+        d = c if arg.op == "add" else -c
+        return B.add(x, B.f(d)), (lo + d, hi + d)
+    scale = c if arg.op == "mul" else 1.0 / c
+    ends = sorted((lo * scale, hi * scale))
+    return B.mul(x, B.f(scale)), (ends[0], ends[1])
+
+
 #: the staircases: floor x = x − fract x, whose variance is taken as the input's (first order:
 #: exact in the limit of wide footprints up to the 1/12 of fract, an overestimate where the
 #: footprint sees no step)
@@ -283,6 +328,10 @@ class Moments(Mapper):
             return e, B.ZERO
         if all(B.is_zero(v) for v in variances):
             return e, B.ZERO  # exact inputs: the node is exact too
+        if e.fn in POINT_VALUES:
+            clamped = self._clamped(e, means)
+            if clamped is not None:
+                return clamped
         if e.fn in RULES:
             rule = RULES[e.fn]
             mg, vg = self(rule.argument(e.args))
@@ -308,9 +357,66 @@ class Moments(Mapper):
         l2 = B.f(scale * scale) if fn != "gabor" else B.div(B.f(scale * scale), _sq(means[1]))
         return B.mul(B.f(NOISE_VARIANCE[fn]), B.div(s2, B.add(s2, l2)))
 
+    # ---- a smooth function of a clamped value (Li et al.'s clamped domain, docs/moments.md)
+
+    def _clamped(self, e: N.Call, means):
+        """f(clamp(X, a, b)) for X ~ N(μ, σ²) and constants a < b: the clamped value is a point
+        mass at a (probability Φ(α)), one at b (1 − Φ(β)) and X truncated to [a, b] between,
+        so E f = Φ(α)f(a) + (1 − Φ(β))f(b) + Z·E f(T) and likewise E f², with T's mean and
+        variance the truncated normal's and E f(T), E f(T)² from f's own rule at them.  None
+        where the argument is no such clamp or f is not finite at a bound."""
+        bounds = _clamp_bounds(e.args[0])
+        if bounds is None or (e.fn == "pow" and not isinstance(e.args[1], N.Const)):
+            return None
+        x, (lo, hi) = bounds
+        extra = [float(a.value) for a in e.args[1:]]
+        try:
+            f_lo, f_hi = (POINT_VALUES[e.fn](c, *extra) for c in (lo, hi))
+        except (ValueError, ZeroDivisionError, OverflowError):
+            return None
+        if not (math.isfinite(f_lo) and math.isfinite(f_hi)):
+            return None
+        mu, var = self(x)
+        if B.is_zero(var) or T.size(mu.ty) != 1:
+            return None
+        sd = B.call("sqrt", B.call("max", var, B.f(TINY)))
+        alpha, beta = (B.div(B.sub(B.f(c), mu), sd) for c in (lo, hi))
+        (c_lo, d_lo), (c_hi, d_hi) = _phi_gauss(alpha), _phi_gauss(beta)
+        p_lo, p_hi = c_lo, B.sub(B.ONE, c_hi)
+        z = B.call("max", B.sub(c_hi, c_lo), B.f(1e-6))
+        shift = B.div(B.sub(d_lo, d_hi), z)
+        t_mean = B.call("clamp", B.add(mu, B.mul(sd, shift)), B.f(lo), B.f(hi))
+        t_var = B.mul(var, B.sub(B.add(B.ONE, B.div(B.sub(B.mul(alpha, d_lo), B.mul(beta, d_hi)),
+                                                    z)), _sq(shift)))
+        t_var = B.call("clamp", t_var, B.ZERO, B.f((hi - lo) ** 2 / 4.0))
+        inner = self._smooth(e, (t_mean, *e.args[1:]), t_var)
+        if inner is None:
+            return None
+        m_t, e2_t = inner
+        mid = B.sub(B.sub(B.ONE, p_lo), p_hi)
+        mean = B.add(B.add(B.mul(p_lo, B.f(f_lo)), B.mul(p_hi, B.f(f_hi))), B.mul(mid, m_t))
+        e2 = B.add(B.add(B.mul(p_lo, B.f(f_lo * f_lo)), B.mul(p_hi, B.f(f_hi * f_hi))),
+                   B.mul(mid, e2_t))
+        return mean, B.call("max", B.sub(e2, _sq(mean)), B.ZERO)
+
+    def _smooth(self, e: N.Call, means, v: N.Expr):
+        """(E f(Y), E f(Y)²) of a smooth f for Y of mean ``means[0]`` and variance ``v``:
+        the band-limited f and its second moment where f has a rule, else first order."""
+        if e.fn in RULES and e.fn in SECOND:
+            w = self.sd(v)
+            mean = RULES[e.fn].apply(means, w, self.options)
+            return mean, SECOND[e.fn](means, [v], mean, w, self.options)
+        call = N.Call(e.fn, tuple(means), e.ty)
+        mean, var = self._delta(call, means, [v])
+        return mean, B.add(_sq(mean), var)
+
     def _delta(self, e: N.Call, means, variances):
         mean = B.call(e.fn, *means, ty=e.ty)
         x, v = means[0], variances[0]
+        if e.fn == "pow" and isinstance(means[1], N.Const):  # d/dx x^c = c·x^(c−1)
+            c = float(means[1].value)
+            slope = B.mul(B.f(c), B.call("pow", B.call("max", x, B.f(TINY)), B.f(c - 1.0)))
+            return mean, B.mul(_sq(slope), v)
         if e.fn == "sqrt":
             return mean, B.div(v, B.mul(B.f(4.0), B.call("max", x, B.f(TINY))))
         if e.fn == "inversesqrt":  # d/dx x^(-1/2) = -x^(-3/2) / 2
