@@ -10,7 +10,7 @@ baseline's (below 1: better than 16 spp), and its kernel time over the 1-spp ren
 band-limiting, width computation included).
 
 ``--search OUT`` adds the search's mix from a finished ``clbl sweep configs/moments.yaml -o OUT``
-(search.widths [dataflow, moments] at the paper's budget, the same protocol): its RMSE over
+(a choice of width models per node at the paper's budget, the same protocol): its RMSE over
 16 spp, its cost over 1 spp and how many of its replaced nodes took each model.  A search is
 too long to run here (minutes to half an hour a shader), so the bench reads the sweep's
 records rather than repeating them.  Prints a table and writes JSON (default
@@ -31,7 +31,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from clbl.bandlimit.transform import bandlimit  # noqa: E402
-from clbl.bandlimit.widths import CHOICES  # noqa: E402
+from clbl.bandlimit.widths import CHOICES, SEARCHABLE  # noqa: E402
 from clbl.experiments.sweep_store import collect  # noqa: E402
 from clbl.protocol import Protocol, evaluate  # noqa: E402
 from clbl.render import ShaderProgram  # noqa: E402
@@ -83,7 +83,8 @@ def main(argv=None) -> int:
         print(f"# {name}: {record['seconds']:.0f} s", file=sys.stderr, flush=True)
     headers = (["shader", f"{protocol.baseline} RMSE"] + [f"{k} / 16spp" for k in CHOICES]
                + [f"{k} t/1spp" for k in CHOICES] + ["best"]
-               + ([] if not searched else ["search mix / 16spp, t/1spp (nodes: dataflow+moments)"]))
+               + ([] if not searched else [f"search mix / 16spp, t/1spp (nodes: "
+                                           f"{'+'.join(SEARCHABLE)})"]))
     print(f"replace-all, {args.kernel} kernel, {args.views} views at {args.size}, "
           f"truth {args.truth_spp} spp")
     print(table(headers, rows))
@@ -102,9 +103,9 @@ def _searched(out: Path) -> dict[str, dict]:
         if not isinstance(result, dict) or "rmse" not in result:
             continue
         widths = result.get("search_widths", [])
-        if widths != ["dataflow", "moments"]:
-            raise SystemExit(f"{out}: job {result.get('name')} searched with widths {widths}, "
-                             "not [dataflow, moments] (configs/moments.yaml)")
+        if len(widths) < 2:
+            raise SystemExit(f"{out}: job {result.get('name')} searched with widths {widths}: "
+                             "no choice of models (configs/moments.yaml)")
         models = list((result["search"].get("width_models") or {}).values())
         base = result["rmse"][result["baseline"]]
         found[result["name"]] = {
@@ -112,7 +113,7 @@ def _searched(out: Path) -> dict[str, dict]:
             "over_baseline_heldout": (result["rmse_heldout"]["bl"]
                                       / result["rmse_heldout"][result["baseline"]]),
             "over_1spp_time": result["time_ratio"]["bl_over_1spp"],
-            "models": {m: models.count(m) for m in ("dataflow", "moments")},
+            "models": {m: models.count(m) for m in SEARCHABLE},
             "search_s": result["search"]["wall_s"]}
     return found
 
@@ -122,7 +123,7 @@ def _mix_cells(mix: dict | None) -> str:
         return "(not in the sweep)"
     n = mix["models"]
     return (f"{mix['over_baseline']:.3f}, {mix['over_1spp_time']:.2f} "
-            f"({n['dataflow']}+{n['moments']})")
+            f"({'+'.join(str(n[m]) for m in SEARCHABLE)})")
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ from pathlib import Path
 import click
 
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
+from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
 from clbl.lang.errors import ShaderError
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
@@ -296,6 +297,15 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
     click.echo(f"wrote {out}/metrics.json, bandlimited.glsl, bandlimited.cl")
 
 
+def _search_widths(value: str) -> list[str]:
+    names = [v.strip() for v in value.split(",")]
+    unknown = [n for n in names if n not in SEARCH_WIDTHS]
+    if unknown or len(set(names)) != len(names):
+        raise click.BadParameter(f"{value!r}: give distinct names among "
+                                 f"{', '.join(SEARCH_WIDTHS)}, comma-separated")
+    return names
+
+
 @main.command()
 @click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--preset", "preset_name", type=click.Choice(["quick", "paper"]), default="quick",
@@ -307,11 +317,10 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
               show_default=True, help="error,cost also reports the error x cost Pareto front.")
 @click.option("--size", default=256, show_default=True, type=click.IntRange(16, 4096),
               help="Size of the evaluation views (the search trains smaller, see presets).")
-@click.option("--widths", "search_widths",
-              type=click.Choice(["dataflow", "moments", "dataflow,moments"]),
-              default="dataflow", show_default=True,
-              help="Where width fits start; with moments every width has a moments term the "
-                   "fit may use per node (docs/moments.md).")
+@click.option("--widths", "search_widths", default="dataflow", show_default=True,
+              callback=lambda ctx, param, value: _search_widths(value),
+              help="Comma-separated width models the search may give each replaced node, of "
+                   f"{', '.join(SEARCH_WIDTHS)} (docs/moments.md).")
 @click.option("--entry", default="shade", show_default=True)
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
@@ -326,7 +335,7 @@ def search(shader, preset_name, seed, kernel, objectives, size, search_widths, e
     _views("paper", f"{size}x{size}", image_channels(s), methods=6)  # the final evaluation's
     _output(out)
     _run_experiment(search_config(shader, entry, preset_name, seed, kernel,
-                                  objectives.split(","), size, search_widths.split(",")), out)
+                                  objectives.split(","), size, search_widths), out)
 
 
 def _run_experiment(config, out: Path) -> None:

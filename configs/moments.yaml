@@ -1,6 +1,6 @@
-# The paper's eleven shaders searched at the paper's budget with the moments width model beside
-# dataflow (issue 13): a second bit per candidate picks each replaced node's width model, and
-# Nelder-Mead fits a dataflow node's affine terms or a moments node's scale (docs/moments.md).
+# The paper's eleven shaders searched at the paper's budget with a choice of width model per
+# replaced node (issue 13): dataflow, moments or gradient, picked by two more bits per candidate;
+# Nelder-Mead fits a dataflow node's affine terms or the other models' scale (docs/moments.md).
 # Compare with configs/paper.yaml, the same jobs with dataflow widths only.  Run with
 #   clbl sweep configs/moments.yaml
 name: moments
@@ -18,5 +18,5 @@ experiments:        # relative to this file, in the order of the paper's Table 2
   - paper/perlin.yaml
 base:
   search:
-    widths: [dataflow, moments]
+    widths: [dataflow, moments, gradient]
 workers: 1          # one job at a time: its kernel-time ratios are then measured on an idle machine

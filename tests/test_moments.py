@@ -242,7 +242,7 @@ def test_zero_moments_terms_leave_no_moments_code():
              for i, s in enumerate(sites)}
     four = {s: [v for k in range(0, len(b), 3) for v in b[k:k + 3] + [0.0]]
             for s, b in three.items()}
-    assert fitted(root, sites, "tent", four, moments=True).root == \
+    assert fitted(root, sites, "tent", four, scaled=("moments",)).root == \
         fitted(root, sites, "tent", three).root
 
 
@@ -278,3 +278,30 @@ def test_config_search_widths_errors_name_the_key(tmp_path, widths, message):
     with pytest.raises(ConfigError) as err:
         load_experiment(cfg)
     assert "widths" in str(err.value) and message in str(err.value) and ":3" in str(err.value)
+
+
+def test_three_width_models_take_two_bits_per_node():
+    """search.widths [dataflow, moments, gradient]: ⌈log2 3⌉ = 2 model bits per candidate; the
+    unused code 3 means the first model; a gradient node fits only its gradient scale."""
+    from clbl.ga.population import PopulationEvaluator
+    from clbl.scene import view_set
+    from clbl.shader import load
+
+    shader = load("shaders/circles1.glsl")
+    ev = PopulationEvaluator(shader, list(view_set("paper", 16, 16)), "tent", stride=2,
+                             widths=("dataflow", "moments", "gradient"))
+    n = ev.size
+    assert ev.genome_length == 3 * n and ev.sw.scaled == ("moments", "gradient")
+    count, every = ev.space()
+    genomes = every()
+    assert count == 4 ** n == len(set(genomes)) and all(ev.canonical(g) == g for g in genomes)
+    code = {0: (False, False), 1: (True, False), 2: (False, True), 3: (True, True)}
+    g = (True,) * n + code[2] + code[3] + code[0] * (n - 2)
+    first, second = ev.sw.sites[:2]
+    assert ev.models(g)[first] == "gradient" and ev.models(g)[second] == "dataflow"
+    assert ev.canonical(g) == (True,) * n + code[2] + code[0] * (n - 1)
+    free = ev.free(g)
+    base, size = ev.sw.slots[first], ev.sw.sizes[first]
+    assert {(i - base) % 5 for i in free if base <= i < base + size} == {4}
+    x = ev.start(g)
+    assert np.all(x[base + 4: base + size: 5] == 1) and np.all(x[base + 3: base + size: 5] == 0)

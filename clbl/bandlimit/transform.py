@@ -116,7 +116,7 @@ def width_arguments(e: N.Expr) -> tuple[N.Expr, ...]:
 def linear_layout(root: N.Expr, sites, stride: int = 3) -> dict[tuple, int]:
     """(site, width argument) → first coefficient index: each site's copies (unrolled loops)
     and atoms in one contiguous block, sites in search_order, copies in walk order;
-    ``stride`` coefficients per component (4 with the moments term, widths.Linear)."""
+    ``stride`` coefficients per component (3 plus one per scaled model, widths.Linear)."""
     sites = search_order(root, set(sites))
     copies: dict[int, list] = {s: [] for s in sites}
     for e in walk(root):
@@ -241,7 +241,12 @@ class Switchable:
     slots: dict[int, int]  # site -> first coefficient index of its block
     sizes: dict[int, int]  # site -> coefficients in its block (stride per component and copy)
     param_count: int
-    stride: int = 3  # coefficients per component: 4 with the moments term (widths.Linear)
+    scaled: tuple[str, ...] = ()  # the models whose widths are scaled terms (widths.Linear)
+
+    @property
+    def stride(self) -> int:
+        """Coefficients per component: c0, c1, c2 and one per scaled model."""
+        return 3 + len(self.scaled)
 
     def params(self, genome, coefficients) -> list[float]:
         if len(genome) != len(self.sites):
@@ -263,27 +268,35 @@ def search_order(root: N.Expr, sites) -> tuple[int, ...]:
     return tuple(sorted(sites, key=lambda s: (first.get(s, ""), s)))
 
 
-def _linear(root: N.Expr, layout, kernel: str, moments: bool, offset: int = 0,
+def scaled_models(widths) -> tuple[str, ...]:
+    """The models among ``widths`` that the search's Linear widths scale, in term order."""
+    from clbl.bandlimit.widths import SCALED
+
+    return tuple(m for m in SCALED if m in widths)
+
+
+def _linear(root: N.Expr, layout, kernel: str, scaled=(), offset: int = 0,
             values=None) -> Linear:
-    from clbl.bandlimit.moments import Moments
+    from clbl.bandlimit.widths import width_model
 
-    return Linear(offset=offset, layout=layout, moments=Moments(kernel) if moments else None,
-                  values=values)
+    return Linear(offset=offset, layout=layout, values=values,
+                  scaled=[width_model(m, kernel) for m in scaled])
 
 
-def switchable(root: N.Expr, kernel: str = "gauss", moments: bool = False) -> Switchable:
-    """One shader holding every subset of replaced nodes, with linear widths (plus the
-    moments term with ``moments``)."""
+def switchable(root: N.Expr, kernel: str = "gauss", scaled=()) -> Switchable:
+    """One shader holding every subset of replaced nodes, with linear widths (plus a scaled
+    term per model in ``scaled``, scaled_models' order)."""
     sites = search_order(root, candidates(root))
     switches = {site: i for i, site in enumerate(sites)}
-    stride = 4 if moments else 3
+    scaled = tuple(scaled)
+    stride = 3 + len(scaled)
     layout = linear_layout(root, sites, stride)
-    model = _linear(root, layout, kernel, moments, offset=len(sites))
+    model = _linear(root, layout, kernel, scaled, offset=len(sites))
     out = intern(BandLimit(set(sites), model, Options(kernel), switches)(root))
     spans = _site_spans(layout, stride)
     slots = {site: model.offset + first for site, (first, _) in spans.items()}
     sizes = {site: count for site, (_, count) in spans.items()}
-    return Switchable(out, sites, slots, sizes, model.offset + model.count, stride)
+    return Switchable(out, sites, slots, sizes, model.offset + model.count, scaled)
 
 
 def specialize(root: N.Expr, genome, sw: Switchable, params, kernel: str) -> Transformed:
@@ -292,16 +305,17 @@ def specialize(root: N.Expr, genome, sw: Switchable, params, kernel: str) -> Tra
     chosen = [site for site, bit in zip(sw.sites, genome) if bit]
     coefficients = {site: list(params[sw.slots[site]: sw.slots[site] + sw.sizes[site]])
                     for site in chosen}
-    return fitted(root, chosen, kernel, coefficients, moments=sw.stride == 4)
+    return fitted(root, chosen, kernel, coefficients, scaled=sw.scaled)
 
 
 def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float]],
-           moments: bool = False) -> Transformed:
-    """``root`` with ``chosen`` replaced, widths w = |c0 + c1·σ_s + c2·σ_t (+ c3·m(g) with
-    ``moments``)| from ``coefficients`` (site → its block: 3, or 4, per component of each copy,
-    linear_layout's order) as constants."""
+           scaled=()) -> Transformed:
+    """``root`` with ``chosen`` replaced, widths w = |c0 + c1·σ_s + c2·σ_t + Σ c_{3+j}·m_j(g)|
+    (m_j the widths of the ``scaled`` models) from ``coefficients`` (site → its block: 3 plus
+    one per scaled model, per component of each copy, linear_layout's order) as constants."""
     chosen = sorted(set(chosen))
-    stride = 4 if moments else 3
+    scaled = tuple(scaled)
+    stride = 3 + len(scaled)
     layout = linear_layout(root, chosen, stride)
     values = [0.0] * sum(stride * T.size(arg.ty) for _, arg in layout)
     for site, (first, count) in _site_spans(layout, stride).items():
@@ -309,14 +323,14 @@ def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float
         if len(block) != count:
             raise ValueError(f"site {site} takes {count} width coefficients, not {len(block)}")
         values[first: first + count] = block
-    model = _linear(root, layout, kernel, moments, values=values)
+    model = _linear(root, layout, kernel, scaled, values=values)
     out = BandLimit(set(chosen), model, Options(kernel))(root)
     return Transformed(intern(out), tuple(chosen), 0)
 
 
 def coefficient_count(root: N.Expr, site: int, stride: int = 3) -> int:
-    """Width coefficients of a site: ``stride`` (3, or 4 with moments) per component of each
-    of its copies."""
+    """Width coefficients of a site: ``stride`` (3 plus one per scaled model) per component of
+    each of its copies."""
     layout = linear_layout(root, [site], stride)
     if not layout:
         raise KeyError(site)
@@ -324,7 +338,7 @@ def coefficient_count(root: N.Expr, site: int, stride: int = 3) -> int:
 
 
 def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
-    """Linear-width coefficients (c0, c1, c2 per component, and c3 = 0 with the moments term)
+    """Linear-width coefficients (c0, c1, c2 per component, and 0 for the scaled terms)
     that reproduce the paper's dataflow widths, read off by evaluating them at σ = 0, (1, 0),
     (0, 1)."""
     import numpy as np
@@ -352,12 +366,14 @@ def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
     return values
 
 
-def moments_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
-    """Coefficients giving every node its moments width (c3 = 1, the rest 0)."""
-    if sw.stride != 4:
-        raise ValueError("the switchable shader has no moments term (switchable(moments=True))")
+def scaled_coefficients(root: N.Expr, sw: Switchable, name: str) -> list[float]:
+    """Coefficients giving every node the width of the scaled model ``name`` (its term 1, the
+    rest 0)."""
+    if name not in sw.scaled:
+        raise ValueError(f"the switchable shader has no {name} term (switchable(scaled=...))")
+    k, term = sw.stride, 3 + sw.scaled.index(name)
     values = [0.0] * sw.param_count
-    for (site, arg), base in linear_layout(root, sw.sites, 4).items():
+    for (site, arg), base in linear_layout(root, sw.sites, k).items():
         for i in range(T.size(arg.ty)):
-            values[len(sw.sites) + base + 4 * i + 3] = 1.0
+            values[len(sw.sites) + base + k * i + term] = 1.0
     return values

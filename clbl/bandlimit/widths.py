@@ -114,11 +114,11 @@ class Gradient:
 
 
 class Linear:
-    """w = |c0 + c1·σ_s + c2·σ_t| per component of every *copy* of a site (an unrolled loop
-    repeats a source site on other arguments, such as the octaves of an fBm, and each copy gets
-    its own width).  With ``moments`` (a :class:`clbl.bandlimit.moments.Moments` of the same
-    shader) a fourth coefficient scales the moments width m(g): w = |c0 + c1·σ_s + c2·σ_t +
-    c3·m(g)|; the search picks per node which terms it fits (docs/moments.md).
+    """w = |c0 + c1·σ_s + c2·σ_t + Σ_j c_{3+j}·m_j(g)| per component of every *copy* of a site
+    (an unrolled loop repeats a source site on other arguments, such as the octaves of an fBm,
+    and each copy gets its own width), with m_j the widths of the ``scaled`` models (instances
+    of :data:`SCALED`'s models, in that order): the search picks per node which terms it fits,
+    the dataflow model's affine terms or one model's scale (docs/moments.md).
 
     The coefficients are kernel arguments (``params``, from ``offset``), so that fitting them
     never recompiles, or with ``values`` constants that fold: a zero coefficient drops its term,
@@ -126,10 +126,9 @@ class Linear:
     (site, argument) lives (:func:`clbl.bandlimit.transform.linear_layout`); without one, slots
     are handed out in the order widths are asked for."""
 
-    def __init__(self, offset: int = 0, layout: dict | None = None, moments=None,
-                 values=None):
-        self.layout, self.moments, self.values = layout, moments, values
-        self.stride = 3 if moments is None else 4  # coefficients per component
+    def __init__(self, offset: int = 0, layout: dict | None = None, scaled=(), values=None):
+        self.layout, self.scaled, self.values = layout, tuple(scaled), values
+        self.stride = 3 + len(self.scaled)  # coefficients per component
         self.slots: dict[tuple, int] = {} if layout is None else dict(layout)
         self.offset = offset  # first params index used (the search keeps node masks before)
         self.count = 0 if layout is None else sum(
@@ -154,10 +153,10 @@ class Linear:
         for i in range(n):
             c0, c1, c2 = (self._coefficient(base + k * i + j) for j in range(3))
             w = B.add(c0, B.add(B.mul(c1, ss), B.mul(c2, st)))
-            if self.moments is not None:
-                c3 = self._coefficient(base + k * i + 3)
-                if not B.is_zero(c3):
-                    w = B.add(w, B.mul(c3, B.component(self.moments.width(site, arg), i)))
+            for j, model in enumerate(self.scaled):
+                c = self._coefficient(base + k * i + 3 + j)
+                if not B.is_zero(c):
+                    w = B.add(w, B.mul(c, B.component(model.width(site, arg), i)))
             parts.append(B.call("abs", w))
         return parts[0] if n == 1 else N.Construct(arg.ty, tuple(parts))
 
@@ -170,6 +169,10 @@ def _models() -> dict:
 
 #: the width models a user may name (``linear`` is the search's, with fitted coefficients)
 CHOICES = ("dataflow", "gradient", "moments")
+#: the models whose width the search's Linear widths may scale, in their term order (c3, c4...)
+SCALED = ("moments", "gradient")
+#: the width models a search may give a replaced node (``search.widths``)
+SEARCHABLE = ("dataflow", *SCALED)
 
 
 def width_model(name: str, kernel: str = "gauss"):

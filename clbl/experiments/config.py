@@ -27,7 +27,7 @@ from clbl.scene import FOOTPRINT_CONVENTIONS, VIEW_SETS
 
 # The search's objectives; clbl.ga.search reads them as a tuple of these names.
 OBJECTIVES = ("error", "cost")
-from clbl.ga.population import WIDTH_STARTS as SEARCH_WIDTHS  # noqa: E402  (the search's)
+from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS  # noqa: E402  (the search's)
 # Jobs a sweep may have: each takes minutes, so more is a slip in the grid, and its
 # planning alone (validated configs, statuses) would take minutes and gigabytes.
 MAX_JOBS = 10_000
@@ -166,8 +166,8 @@ class SearchConfig(_Frozen):
     seed: Annotated[int, Field(ge=0)] = 0
     kernel: Annotated[str, _one_of("kernel", KERNELS)] = "tent"
     objectives: Objectives = ["error"]
-    # where the search's width fits start: dataflow widths, moments widths, or both (each
-    # genome from the better; a fit may then mix them per node: docs/moments.md)
+    # the width models the search may give each replaced node (a gene per node picks one;
+    # Nelder-Mead fits dataflow's affine terms or the others' scale: docs/moments.md)
     widths: SearchWidths = ["dataflow"]
 
 

@@ -20,8 +20,10 @@ from pathlib import Path
 from typing import Any
 
 from clbl.bandlimit.primitives import KERNELS
-from clbl.bandlimit.transform import bandlimit, candidates, coefficient_count, fitted
+from clbl.bandlimit.transform import (bandlimit, candidates, coefficient_count, fitted,
+                                      scaled_models)
 from clbl.bandlimit.widths import CHOICES as NAMED_WIDTHS
+from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
 from clbl.report.outputs import write_bytes
 from clbl.shader import Shader, load
 
@@ -67,15 +69,15 @@ def load_result(directory: Path) -> LoadedResult:
     kernel = check.one_of("kernel", KERNELS)
     if "coefficients" in metrics:  # search, run or sweep job: fitted linear widths
         chosen = check.sites("chosen", shader)
-        # with moments among the search's widths every width has a fourth, moments term
+        # every width has a scaled term per model among the search's widths but dataflow
         widths = metrics.get("search_widths", ["dataflow"])
         if not isinstance(widths, list) or not widths or not all(
-                w in ("dataflow", "moments") for w in widths):
-            check.fail("search_widths", f"expected a list of 'dataflow' and 'moments', got "
+                w in SEARCH_WIDTHS for w in widths):
+            check.fail("search_widths", f"expected a list of {', '.join(SEARCH_WIDTHS)}, got "
                                         f"{_short(widths)}")
-        moments = "moments" in widths
-        coefficients = check.coefficients(chosen, shader, 4 if moments else 3)
-        root = fitted(shader.root, chosen, kernel, coefficients, moments=moments).root
+        scaled = scaled_models(widths)
+        coefficients = check.coefficients(chosen, shader, 3 + len(scaled))
+        root = fitted(shader.root, chosen, kernel, coefficients, scaled=scaled).root
         return LoadedResult(shader, root, notes)
     if "replaced" in metrics:  # clbl bandlimit
         replaced = check.sites("replaced", shader)
@@ -178,7 +180,7 @@ class _Checker:
     def coefficients(self, chosen: list[int], shader: Shader,
                      stride: int = 3) -> dict[int, list[float]]:
         """One finite width coefficient block per chosen node, of the length it takes
-        (``stride`` per component: 4 when the search had the moments term)."""
+        (``stride`` per component: 3 plus one per scaled width model of the search)."""
         value = self.get("coefficients")
         key = "coefficients"
         if not isinstance(value, dict):

@@ -10,19 +10,25 @@ import time
 
 import numpy as np
 
-from clbl.bandlimit.transform import (Switchable, dataflow_coefficients, moments_coefficients,
-                                      switchable)
+from clbl.bandlimit.transform import (Switchable, dataflow_coefficients, scaled_coefficients,
+                                      scaled_models, switchable)
+from clbl.bandlimit.widths import SCALED
 from clbl.ga.operators import all_genomes
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import SEEDS
 
 MAX_BATCH_BYTES = 96 << 20  # device output per launch
 #: the width models a search may give a replaced node (``search.widths``), each a function of
-#: (root, switchable) giving every node's start coefficients under it
-WIDTH_STARTS = {"dataflow": dataflow_coefficients, "moments": moments_coefficients}
-#: which coefficients of a component's (c0, c1, c2, c3) Nelder–Mead fits under each model: the
-#: dataflow width's affine terms in σ, or a scale on the moments width (widths.Linear)
-FITTED_TERMS = {"dataflow": (0, 1, 2), "moments": (3,)}
+#: (root, switchable) giving every node's start coefficients under it: the dataflow widths as
+#: affine terms in σ, or a scale of 1 on a scaled model's width (widths.Linear)
+WIDTH_STARTS = {"dataflow": dataflow_coefficients} | {
+    name: (lambda root, sw, name=name: scaled_coefficients(root, sw, name)) for name in SCALED}
+
+
+def fitted_terms(model: str, scaled) -> tuple[int, ...]:
+    """Which of a component's coefficients Nelder–Mead fits under ``model``: the dataflow
+    width's affine terms (c0, c1, c2), or the scale of the model's own term."""
+    return (0, 1, 2) if model == "dataflow" else (3 + tuple(scaled).index(model),)
 
 
 def training_pixels(width: int, height: int, stride: int) -> np.ndarray:
@@ -47,10 +53,11 @@ def _row_errors(images: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 class PopulationEvaluator:
     """Scores genomes on the training pixels.  A genome has one bit per candidate (replace it)
-    and, when the search has more than one width model (``widths``), a second bit per
-    candidate choosing the model of a replaced node's width (off: ``widths[0]``, on:
-    ``widths[1]``).  A model bit of a node left alone changes nothing: genomes are scored by
-    their :meth:`canonical` form, each distinct one once."""
+    and, when the search has k > 1 width models (``widths``), ⌈log2 k⌉ more bits per candidate
+    (after all the replace bits) whose binary number picks the model of a replaced node's width,
+    ``widths[code]`` (a code past the last model means ``widths[0]``).  The model bits of a
+    node left alone change nothing: genomes are scored by their :meth:`canonical` form, each
+    distinct one once."""
 
     def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16,
                  stride: int = 1, widths=("dataflow",)):
@@ -58,12 +65,12 @@ class PopulationEvaluator:
         self._parent = None
         self.pixels = training_pixels(views[0].width, views[0].height, stride)
         widths = tuple(widths)
-        if set(widths) - set(WIDTH_STARTS) or not widths or len(set(widths)) != len(widths) \
-                or len(widths) > 2:
-            raise ValueError(f"search widths must be one or both of {', '.join(WIDTH_STARTS)}; "
-                             f"got {list(widths)}")
+        if set(widths) - set(WIDTH_STARTS) or not widths or len(set(widths)) != len(widths):
+            raise ValueError(f"search widths must be distinct names among "
+                             f"{', '.join(WIDTH_STARTS)}; got {list(widths)}")
         self.widths, self.root = widths, shader.root
-        self.sw: Switchable = switchable(shader.root, kernel, moments="moments" in widths)
+        self.model_bits = (len(widths) - 1).bit_length()
+        self.sw: Switchable = switchable(shader.root, kernel, scaled_models(widths))
         start = time.perf_counter()
         self.program = ShaderProgram(self.sw.root)
         self.compile_s = time.perf_counter() - start
@@ -102,39 +109,50 @@ class PopulationEvaluator:
 
     @property
     def genome_length(self) -> int:
-        return self.size * (2 if len(self.widths) > 1 else 1)
+        return self.size * (1 + self.model_bits)
 
     def replaced(self, genome) -> tuple[bool, ...]:
         """The replace bits."""
         return tuple(bool(b) for b in genome[:self.size])
 
+    def _codes(self, genome) -> list[int]:
+        """Each candidate's model index (0 for a code past the last model)."""
+        n, k = self.size, len(self.widths)
+        codes = []
+        for i in range(n):
+            bits = genome[n + i * self.model_bits: n + (i + 1) * self.model_bits]
+            code = sum(int(bool(b)) << j for j, b in enumerate(bits))
+            codes.append(code if code < k else 0)
+        return codes
+
     def models(self, genome) -> dict[int, str]:
         """Each replaced site's width model."""
-        n, bits = self.size, self.replaced(genome)
-        pick = genome[n:] if len(self.widths) > 1 else [False] * n
-        return {site: self.widths[int(bool(m))]
-                for site, b, m in zip(self.sw.sites, bits, pick) if b}
+        return {site: self.widths[c] for site, b, c in
+                zip(self.sw.sites, self.replaced(genome), self._codes(genome)) if b}
+
+    def _genome(self, bits, codes) -> tuple[bool, ...]:
+        return tuple(bits) + tuple(bool(c >> j & 1) for c in codes for j in range(self.model_bits))
 
     def canonical(self, genome) -> tuple[bool, ...]:
-        """The genome with the model bits of nodes left alone cleared."""
+        """The genome with the model bits of nodes left alone cleared (and a code past the last
+        model written as 0)."""
         bits = self.replaced(genome)
-        if len(self.widths) == 1:
-            return bits
-        return bits + tuple(bool(m) and b for b, m in zip(bits, genome[self.size:]))
+        return self._genome(bits, [c if b else 0 for b, c in zip(bits, self._codes(genome))])
 
     def space(self) -> tuple[int, object]:
-        """How many distinct genomes there are, and a function listing them (canonical)."""
-        n = self.size
-        if len(self.widths) == 1:
+        """How many distinct genomes there are ((k + 1)^n: each node alone or under one of k
+        models), and a function listing them (canonical)."""
+        n, k = self.size, len(self.widths)
+        if k == 1:
             return 2 ** n, lambda: all_genomes(n)
 
         def every():
             out = []
-            for i in range(3 ** n):  # per node: 0 alone, 1 first model, 2 second model
-                digits = [i // 3 ** k % 3 for k in range(n)]
-                out.append(tuple(d > 0 for d in digits) + tuple(d == 2 for d in digits))
+            for i in range((k + 1) ** n):  # per node: 0 alone, 1 + j under widths[j]
+                digits = [i // (k + 1) ** p % (k + 1) for p in range(n)]
+                out.append(self._genome([d > 0 for d in digits], [max(d - 1, 0) for d in digits]))
             return out
-        return 3 ** n, every
+        return (k + 1) ** n, every
 
     def row(self, genome, x) -> list[float]:
         """The parameter row of ``genome`` with the full coefficient vector ``x``."""
@@ -160,7 +178,7 @@ class PopulationEvaluator:
         idx = []
         for site in live_sites(self.root, list(models)):
             base, count = self.sw.slots[site], self.sw.sizes[site]
-            terms = FITTED_TERMS[models[site]] if k == 4 else range(k)
+            terms = fitted_terms(models[site], self.sw.scaled) if self.sw.scaled else range(k)
             idx += [base + j for j in range(count) if j % k in terms]
         return np.array(idx, dtype=int)
 
