@@ -354,9 +354,12 @@ def _run_experiment(config, out: Path) -> None:
         for method, counts in data.get(key, {}).items():
             click.echo(describe(f"{where}{method}", counts), err=True)
     held = data.get("rmse_heldout", {})
+    flip, flip_held = data.get("flip", {}), data.get("flip_heldout", {})
     for k, v in data.get("rmse", {}).items():
         click.echo(f"RMSE {k:>11}: train {v:.5f}" + (f"  held-out {held[k]:.5f}" if k in held
-                                                     else ""))
+                                                     else "")
+                   + (f"   FLIP train {flip[k]:.4f}" if k in flip else "")
+                   + (f"  held-out {flip_held[k]:.4f}" if k in flip_held else ""))
     spp = data.get("spp_baseline")
     speedup = data.get("time_ratio", {}).get(speedup_name(spp, "bl")) if spp else None
     if speedup:

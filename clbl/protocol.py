@@ -17,6 +17,7 @@ method's."""
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 import os
@@ -26,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from clbl.lang import types as T
-from clbl.metrics import count_nonfinite, psnr, rmse, rmse_per_view
+from clbl.metrics import count_nonfinite, perceptual, psnr, rmse, rmse_per_view
 from clbl.metrics.timing import time_kernels
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import SEEDS, view_set
@@ -182,6 +183,13 @@ class Evaluation:
         """The supersampled baseline's method name (``16spp``)."""
         return baseline_name(self.spp_baseline)
 
+    @functools.cached_property
+    def perceptual(self) -> dict[str, dict[str, list]]:
+        """Per scored method: FLIP maps, mean FLIP and SSIM of each view against the ground
+        truth (clbl.metrics.perceptual), computed once, when first asked for."""
+        truth = self.images["truth"]
+        return {m: perceptual.per_view(self.images[m], truth) for m in self.rmse}
+
     def metrics(self) -> dict:
         base, n = self.baseline, self.spp_baseline
         ratios = {}
@@ -199,6 +207,13 @@ class Evaluation:
             "rmse": self.rmse,
             "rmse_per_view": self.rmse_per_view,
             "psnr": {k: psnr(v) for k, v in self.rmse.items()},
+            # perceptual error beside RMSE: mean FLIP (lower is better) and SSIM (1 is a
+            # perfect match), each the mean over views of the per-view figure
+            "flip": {k: float(np.mean(p["flip"])) for k, p in self.perceptual.items()},
+            "flip_per_view": {k: p["flip"] for k, p in self.perceptual.items()},
+            "ssim": {k: float(np.mean(p["ssim"])) for k, p in self.perceptual.items()},
+            "ssim_per_view": {k: p["ssim"] for k, p in self.perceptual.items()},
+            "perceptual_settings": perceptual.SETTINGS,
             "time_s": self.times,
             "time_ratio": ratios,
             "device": self.device,

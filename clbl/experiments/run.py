@@ -45,8 +45,10 @@ def summary(config, result: SearchResult) -> dict:
         "interrupted": result.interrupted, "interrupted_in": result.interrupted_in,
     }
     if result.heldout is not None:
+        held = result.heldout.metrics()
         data |= {"rmse_heldout": result.heldout.rmse,
                  "rmse_heldout_per_view": result.heldout.rmse_per_view,
+                 "flip_heldout": held["flip"], "ssim_heldout": held["ssim"],
                  "nonfinite_heldout": result.heldout.nonfinite}
     return data
 

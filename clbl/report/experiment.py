@@ -1,6 +1,6 @@
-"""The report of one experiment (``clbl run``): errors on training and held-out
-views, time ratios, the images with heatmaps, and the search's convergence and
-Pareto plots — one self-contained HTML file."""
+"""The report of one experiment (``clbl run``): errors (RMSE, FLIP, SSIM) on training and
+held-out views, time ratios, the images with error and FLIP heatmaps (linked files beside
+the report), and the search's convergence and Pareto plots."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import html
 from pathlib import Path
 
 from clbl.report import plots
-from clbl.report.html import STYLE, img_tag
+from clbl.report.html import STYLE, img_link, img_tag
 from clbl.report.outputs import write_text
 
 def _methods(ev) -> tuple[str, ...]:
@@ -19,14 +19,19 @@ def _methods(ev) -> tuple[str, ...]:
 def error_table(data: dict) -> str:
     names = [k for k in data["rmse"]]
     head = "".join(f"<th>{html.escape(n)}</th>" for n in names)
+    figures = [("RMSE, training views", data["rmse"]),
+               ("RMSE, held-out views", data["rmse_heldout"])]
+    # results from before the perceptual metrics have none
+    figures += [(label, data[key]) for label, key in (
+        ("mean FLIP, training", "flip"), ("mean FLIP, held-out", "flip_heldout"),
+        ("SSIM, training", "ssim"), ("SSIM, held-out", "ssim_heldout")) if key in data]
     rows = "".join(
         f"<tr><th>{label}</th>" + "".join(
             f"<td>{values[n]:.4f}</td>" if n in values else "<td>–</td>" for n in names) + "</tr>"
-        for label, values in (("training views", data["rmse"]),
-                              ("held-out views", data["rmse_heldout"])))
+        for label, values in figures)
     ratios = "".join(f"<tr><th>{html.escape(k.replace('_', ' '))}</th><td>{v:.2f}×</td></tr>"
                      for k, v in data["time_ratio"].items())
-    return (f"<table><tr><th>RMSE</th>{head}</tr>{rows}</table>"
+    return (f"<table><tr><th>error against the ground truth</th>{head}</tr>{rows}</table>"
             f"<table><tr><th>kernel time ratio</th><th></th></tr>{ratios}</table>")
 
 
@@ -40,9 +45,12 @@ def write_experiment_report(data: dict, result, out: Path) -> Path:
              f"with fitted widths. Device: {html.escape(data['device'])}.</p>",
              error_table(data)]
     mode = result.stats.get("mode")
-    title = (f"exhaustive: all {result.stats.get('distinct_genomes')} subsets"
-             if mode == "exhaustive" else "genetic search convergence")
-    parts.append(img_tag(plots.convergence(result.log, title), "convergence", pixelated=False))
+    if mode == "genetic":
+        parts.append(img_tag(plots.convergence(result.log, "genetic search convergence"),
+                             "convergence", pixelated=False))
+    elif mode == "exhaustive":  # one step: a plot would be a single dot
+        parts.append(f"<p>Search: exhaustive, every one of "
+                     f"{result.stats.get('distinct_genomes')} distinct genomes scored.</p>")
     if result.pareto:
         parts.append(img_tag(plots.pareto([], result.pareto, "error x cost"), "Pareto front",
                              pixelated=False))
@@ -60,10 +68,13 @@ def write_experiment_report(data: dict, result, out: Path) -> Path:
                     per_view = ev.rmse_per_view.get(m)
                     err = f" {per_view[ev.views.index(view)]:.4f}" if per_view else (
                         " (exported GLSL, OpenGL)" if m == "bl_gl" else "")
-                    figs.append(img_tag(path.read_bytes(), f"{view.name} {m}{err}"))
-            heat = d / "bl_error.png"
-            if heat.exists():
-                figs.append(img_tag(heat.read_bytes(), f"{view.name} bl error"))
+                    figs.append(img_link(path, out, f"{view.name} {m}{err}"))
+            for method, kind in (("bl", "error"), ("bl", "FLIP"), (ev.baseline, "FLIP")):
+                heat = d / f"{method}_{kind.lower()}.png"
+                if heat.exists():
+                    flip = ev.perceptual.get(method) if kind == "FLIP" else None
+                    note = f" {flip['flip'][ev.views.index(view)]:.4f}" if flip else ""
+                    figs.append(img_link(heat, out, f"{view.name} {method} {kind}{note}"))
             parts.append("<div>" + "".join(figs) + "</div>")
     path = out / "index.html"
     write_text(path, "\n".join(parts))

@@ -1,9 +1,12 @@
-"""A self-contained HTML report (images embedded) of evaluations."""
+"""The HTML report of evaluations.  Images stay beside the report as files and are linked
+(thumbnails open the full image), so a report of a whole suite opens at once; only the small
+plots are embedded."""
 
 from __future__ import annotations
 
 import base64
 import html
+import os
 from pathlib import Path
 
 from clbl.metrics.nonfinite import describe
@@ -21,15 +24,21 @@ figcaption { font-size: 12px; }
 
 
 def img_tag(data: bytes, caption: str, pixelated: bool = True) -> str:
-    """An embedded PNG with a caption (reports open from disk, self-contained)."""
+    """An embedded PNG with a caption: for plots, a few kilobytes each."""
     src = base64.b64encode(data).decode()
     cls = ' class="px"' if pixelated else ""
     return (f'<figure><img{cls} src="data:image/png;base64,{src}" alt="{html.escape(caption)}">'
             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
 
-def _img(path: Path, caption: str) -> str:
-    return img_tag(Path(path).read_bytes(), caption)
+def img_link(path: Path, report_dir: Path, caption: str, pixelated: bool = True) -> str:
+    """A PNG beside the report, shown scaled and linked to its full size, by a relative path
+    (the folder can be moved or served as it is)."""
+    src = html.escape(Path(os.path.relpath(path, report_dir)).as_posix(), quote=True)
+    cls = ' class="px"' if pixelated else ""
+    return (f'<figure><a href="{src}"><img{cls} src="{src}" loading="lazy" '
+            f'alt="{html.escape(caption)}"></a>'
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
 
 def summary_table(evals: list[Evaluation]) -> str:
@@ -63,9 +72,9 @@ def write_report(evals: list[Evaluation], images: dict[str, dict], out: Path, ti
         for view, paths in images[ev.shader].items():
             figs = []
             for method, path in paths.items():
-                err = "" if method == "truth" or method.endswith("_error") else (
+                err = "" if method == "truth" or method.endswith(("_error", "_flip")) else (
                     f" (RMSE {ev.rmse_per_view[method][ev.views.index(_view(ev, view))]:.4f})")
-                figs.append(_img(path, f"{view} {method}{err}"))
+                figs.append(img_link(path, out, f"{view} {method}{err}"))
             parts.append("<div>" + "".join(figs) + "</div>")
     path = out / "index.html"
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -8,7 +8,7 @@ import tempfile
 from pathlib import Path
 
 from clbl.io import write_image
-from clbl.metrics import error_heatmap
+from clbl.metrics import error_heatmap, perceptual
 from clbl.protocol import Evaluation
 
 
@@ -36,7 +36,8 @@ def write_json(path: Path, data) -> None:
 
 
 def write_images(ev: Evaluation, out: Path) -> dict[str, dict[str, Path]]:
-    """EXR + PNG per view and method, plus error heatmaps; returns the PNG paths."""
+    """EXR + PNG per view and method, plus heatmaps of the absolute error (``_error``, inferno,
+    0 to 0.5) and of FLIP (``_flip``, magma, 0 to 1); returns the PNG paths."""
     truth = ev.images["truth"]
     paths: dict[str, dict[str, Path]] = {}
     for vi, view in enumerate(ev.views):
@@ -50,4 +51,9 @@ def write_images(ev: Evaluation, out: Path) -> dict[str, dict[str, Path]]:
                 heat = folder / f"{method}_error.png"
                 write_image(heat, error_heatmap(images[vi], truth[vi], vmax=0.5))
                 entry[f"{method}_error"] = heat
+                if method in ev.perceptual:
+                    flip = folder / f"{method}_flip.png"
+                    write_image(flip, perceptual.flip_heatmap(
+                        ev.perceptual[method]["flip_maps"][vi]))
+                    entry[f"{method}_flip"] = flip
     return paths

@@ -1,5 +1,5 @@
 """The report of a sweep: every job's result beside the paper's Table 2
-(Dorn et al. 2015), as HTML (self-contained), CSV and Markdown.
+(Dorn et al. 2015), as HTML (images linked from the job folders), CSV and Markdown.
 
 Each job is compared with its own supersampled baseline (``protocol.spp_baseline``,
 16 by default): its RMSE goes in the column named for it (``rmse_16spp``, ``rmse_4spp``,
@@ -17,7 +17,7 @@ from pathlib import Path
 
 from clbl.protocol import baseline_name, baseline_spp, other_baseline, shades_name, speedup_name
 from clbl.report import plots
-from clbl.report.html import STYLE, img_tag
+from clbl.report.html import STYLE, img_link, img_tag
 from clbl.report.outputs import write_text
 
 PAPER_SPP = 16  # the paper's Table 2 compares with 16 spp
@@ -25,8 +25,10 @@ PAPER_SPP = 16  # the paper's Table 2 compares with 16 spp
 _HEAD = ["job", "shader", "kernel", "seed", "rmse_1spp"]
 # ratio_other: against the kind of baseline not chosen (the paper's random one by default);
 # speedup_shades: n one-sample shades' time over clbl's, the cross-check of speedup_ours
+# flip_/ssim_baseline: mean FLIP and SSIM of the job's baseline (results from before the
+# perceptual metrics have none)
 _TAIL = ["rmse_bl", "ratio_ours", "ratio_other", "ratio_paper", "heldout_ratio_ours",
-         "speedup_ours", "speedup_shades", "bl_over_1spp", "speedup_paper", "chosen",
+         "flip_baseline", "flip_bl", "ssim_baseline", "ssim_bl", "speedup_ours", "speedup_shades", "bl_over_1spp", "speedup_paper", "chosen",
          "search_s"]
 COLUMNS = _HEAD + [f"rmse_{baseline_name(PAPER_SPP)}"] + _TAIL  # a sweep of 16-spp jobs
 
@@ -67,6 +69,8 @@ def rows(results: dict[str, dict]) -> list[dict]:
             "rmse_bl": r["rmse"]["bl"], "ratio_ours": _ratio(r["rmse"]["bl"], r["rmse"][base]),
             "ratio_paper": _float(p.get("l2_ratio_bl_over_ss16")),
             "heldout_ratio_ours": _ratio(r["rmse_heldout"]["bl"], r["rmse_heldout"][base]),
+            "flip_baseline": r.get("flip", {}).get(base), "flip_bl": r.get("flip", {}).get("bl"),
+            "ssim_baseline": r.get("ssim", {}).get(base), "ssim_bl": r.get("ssim", {}).get("bl"),
             "speedup_ours": r["time_ratio"][speedup_name(n, "bl")],
             # results from before the other baseline and the cross-check have neither
             "ratio_other": _maybe_ratio(r["rmse"]["bl"], r["rmse"].get(
@@ -114,8 +118,11 @@ def goals(table: list[dict]) -> str:
     paper_below = sum(r["ratio_paper"] <= 1.0 for r in paper)
     label = _baseline_label(table)
     error = f"the {label.replace(' ', '-')} error" if label[0].isdigit() else f"the error of {label}"
+    scored = [r for r in table if r.get("flip_bl") is not None]
+    flip = (f" FLIP: {sum(r['flip_bl'] <= r['flip_baseline'] for r in scored)} of "
+            f"{len(scored)} at or below {label}'s." if scored else "")
     return (f"{below} of {n} at or below {error} (the paper: {paper_below} of "
-            f"{len(paper)} with a ratio); {fast} of {n} at least 8x faster than {label}.")
+            f"{len(paper)} with a ratio); {fast} of {n} at least 8x faster than {label}.{flip}")
 
 
 def markdown(table: list[dict]) -> str:
@@ -141,16 +148,17 @@ def _first_views(out: Path, table: list[dict]) -> list[str]:
         if not views:
             continue
         base, n = baseline_name(r["spp_baseline"]), r["spp_baseline"]
-        figs = [img_tag((views[0] / f"{m}.png").read_bytes(), f"{r['job']} {label}")
+        figs = [img_link(views[0] / f"{m}.png", out, f"{r['job']} {label}")
                 for m, label in (("truth", "ground truth"), ("1spp", "1 spp"),
                                  (base, f"{n} spp"), ("bl", "clbl"),
                                  ("bl_gl", "clbl GLSL in OpenGL"), ("bl_error", "clbl error"),
-                                 (f"{base}_error", f"{n} spp error"))
+                                 (f"{base}_error", f"{n} spp error"), ("bl_flip", "clbl FLIP"),
+                                 (f"{base}_flip", f"{n} spp FLIP"))
                 if (views[0] / f"{m}.png").exists()]
         log = out / "jobs" / r["job"] / "log.jsonl"
         if log.exists():
             entries = [json.loads(line) for line in log.read_text().splitlines() if line]
-            if entries:
+            if entries and entries[0].get("mode") == "genetic":  # exhaustive: one dot
                 figs.append(img_tag(plots.convergence(entries, f"{r['job']}: search"),
                                     "search convergence", pixelated=False))
         parts.append(f"<h3>{html.escape(r['job'])} ({html.escape(views[0].name)}; all views "
