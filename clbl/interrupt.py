@@ -32,6 +32,7 @@ PHASES = {
     "fit": "fitting widths",
     "evaluate": "the final evaluation",
     "export": "writing the outputs",
+    "motion": "rendering the camera paths",
     "report": "writing the report",
 }
 

@@ -22,6 +22,7 @@ import math
 import numbers
 import os
 import re
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -267,3 +268,31 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
         times = {name: t.min_s for name, t in timed.items()}
     return Evaluation(shader.name, views, images, errors, per_view, times,
                       program.device.description, protocol.spp_baseline, nonfinite, kind)
+
+
+@dataclass
+class Motion:
+    """One camera path's frames (clbl.scene.paths) rendered by every method, with the flicker
+    of each against the ground truth's frame-to-frame change (clbl.metrics.temporal)."""
+
+    path: str
+    evaluation: Evaluation
+    flicker: dict[str, float]
+
+    def metrics(self) -> dict:
+        ev = self.evaluation
+        return {"frames": len(ev.views), "size": [ev.views[0].width, ev.views[0].height],
+                "flicker": self.flicker, "rmse": ev.rmse}
+
+
+def evaluate_motion(shader: Shader, views, protocol: Protocol = Protocol(),
+                    variants: dict[str, ShaderProgram] | None = None,
+                    path: str = "") -> Motion:
+    """Render the frames ``views`` of a camera path by 1 spp, the baseline, the ground truth and
+    ``variants`` (not timed) and score each method's flicker and RMSE."""
+    from clbl.metrics.temporal import flicker
+
+    protocol = dataclasses.replace(protocol, compare_baselines=False)
+    ev = evaluate(shader, list(views), protocol, timing=False, variants=variants)
+    truth = ev.images["truth"]
+    return Motion(path, ev, {m: flicker(ev.images[m], truth) for m in ev.rmse})

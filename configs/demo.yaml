@@ -13,4 +13,6 @@ base:
     preset: quick   # population 24, 6 generations, 2 restarts
   scene:
     size: 256
+    motion:         # flicker along the camera paths, and an animated preview of each
+      frames: 8
 workers: 2

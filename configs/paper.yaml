@@ -14,4 +14,8 @@ experiments:        # relative to this file, in the order of the paper's Table 2
   - paper/noise2.yaml
   - paper/circles2.yaml
   - paper/perlin.yaml
+base:
+  scene:
+    motion: {}      # also render the final shader along the dolly, rotate and pan paths
+                    # (12 frames at 128x128, 1024-spp truth) for flicker (docs/evaluation.md)
 workers: 1          # one job at a time: its kernel-time ratios are then measured on an idle machine

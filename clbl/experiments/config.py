@@ -24,6 +24,7 @@ from clbl.bandlimit.primitives import KERNELS
 from clbl.ga.presets import PRESETS
 from clbl.protocol import BASELINES
 from clbl.scene import FOOTPRINT_CONVENTIONS, VIEW_SETS
+from clbl.scene.paths import PATHS as CAMERA_PATHS
 
 # The search's objectives; clbl.ga.search reads them as a tuple of these names.
 OBJECTIVES = ("error", "cost")
@@ -119,6 +120,14 @@ def _distinct_widths(names: list[str]) -> list[str]:
     return names
 
 
+def _distinct_paths(names: list[str]) -> list[str]:
+    if not names:
+        raise ValueError("paths must name at least one of: " + ", ".join(CAMERA_PATHS))
+    if len(set(names)) != len(names):
+        raise ValueError(f"paths repeat a name: {names}")
+    return names
+
+
 def _with_error(names: list[str]) -> list[str]:
     if "error" not in names:
         raise ValueError(f"objectives must include 'error'; got {names}")
@@ -143,6 +152,16 @@ class _Frozen(BaseModel):
 
 # ---------------------------------------------------------------- the models
 
+class MotionConfig(_Frozen):
+    """Camera paths the final shader is also rendered along, for flicker (docs/evaluation.md)."""
+
+    paths: Annotated[list[Annotated[str, _one_of("camera path", CAMERA_PATHS)]],
+                     AfterValidator(_distinct_paths)] = ["dolly", "rotate", "pan"]
+    frames: Annotated[int, Field(ge=2, le=240)] = 12
+    size: Annotated[int, Field(ge=16, le=1024)] = 128
+    spp_truth: Annotated[int, Field(ge=16)] = 1024
+
+
 class SceneConfig(_Frozen):
     size: Annotated[int, Field(ge=16, le=4096)] = 256
     train_views: Annotated[str, _one_of("view set", VIEW_SETS)] = "paper"
@@ -152,6 +171,8 @@ class SceneConfig(_Frozen):
     texture_scale: Positive | None = None  # overrides every view's camera texture_scale
     # band-limited renders blend with the sky by the plane's analytic pixel coverage
     horizon_coverage: bool = True
+    # off by default: the frames' ground truth costs about as much as the training views'
+    motion: MotionConfig | None = None
 
 
 class ProtocolConfig(_Frozen):

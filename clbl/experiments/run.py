@@ -7,6 +7,8 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import numpy as np
+
 from clbl.codegen.opencl import program_source
 from clbl.experiments.results import record_source
 from clbl.ga.presets import preset
@@ -98,12 +100,16 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
         data = summary(config, result) | source
         phase = "export"
         complete = _write_outputs(config, result, out, data, protocol)
+        motion = None
+        if config.scene.motion is not None and complete:
+            phase = "motion"
+            motion = _motion(config, result, protocol, out, data)
         if config.output.report and complete:
             from clbl.report.experiment import write_experiment_report
 
             phase = "report"
             checkpoint("report")
-            write_experiment_report(data, result, out)
+            write_experiment_report(data, result, out, motion)
     except KeyboardInterrupt:  # (run_search returns on Ctrl-C: "search" is the glue around it)
         data["interrupted"] = True
         data["interrupted_in"] = [*data.get("interrupted_in", []), phase]
@@ -137,6 +143,37 @@ def _write_outputs(config, result: SearchResult, out: Path, data: dict,
             write_text(out / "glsl" / name, text)
         _render_gl(result, out, data, config.output.images, protocol)
     return complete
+
+
+def _motion(config, result: SearchResult, protocol: Protocol, out: Path, data: dict) -> dict:
+    """The final shader along the configured camera paths: flicker and RMSE per method in
+    ``data["motion"]`` (and their mean over paths in ``data["flicker"]``), an animated preview
+    per path under ``out/motion/``."""
+    from clbl.protocol import evaluate_motion
+    from clbl.render import ShaderProgram
+    from clbl.report.outputs import write_motion_preview
+    from clbl.scene.paths import path_views
+
+    motion = config.scene.motion
+    shader = load(config.shader, config.entry)
+    bl = {"bl": ShaderProgram(result.final_root)}
+    frames_protocol = dataclasses.replace(protocol, spp_truth=motion.spp_truth)
+    found = {}
+    for name in motion.paths:
+        checkpoint("motion")
+        views = path_views(name, motion.frames, motion.size, motion.size)
+        if config.scene.texture_scale is not None:
+            views = [dataclasses.replace(v, camera=dataclasses.replace(
+                v.camera, texture_scale=config.scene.texture_scale)) for v in views]
+        found[name] = evaluate_motion(shader, views, frames_protocol, bl, name)
+        if config.output.images:
+            write_motion_preview(found[name], out / "motion" / f"{name}.png",
+                                 ("1spp", found[name].evaluation.baseline, "bl", "truth"))
+    data["motion"] = {name: m.metrics() for name, m in found.items()}
+    methods = next(iter(found.values())).flicker
+    data["flicker"] = {k: float(np.mean([m.flicker[k] for m in found.values()]))
+                       for k in methods}
+    return found
 
 
 def describe_interrupted(data: dict) -> str:

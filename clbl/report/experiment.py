@@ -35,7 +35,33 @@ def error_table(data: dict) -> str:
             f"<table><tr><th>kernel time ratio</th><th></th></tr>{ratios}</table>")
 
 
-def write_experiment_report(data: dict, result, out: Path) -> Path:
+def motion_section(data: dict, motion, out: Path) -> str:
+    """Flicker and RMSE per camera path and method, and the animated previews."""
+    if not motion:
+        return ""
+    methods = list(next(iter(motion.values())).flicker)
+    head = "".join(f"<th>{html.escape(m)}</th>" for m in methods)
+    rows = "".join(
+        f"<tr><th>{html.escape(name)} flicker</th>"
+        + "".join(f"<td>{m.flicker[k]:.4f}</td>" for k in methods)
+        + f"</tr><tr><th>{html.escape(name)} RMSE</th>"
+        + "".join(f"<td>{m.evaluation.rmse[k]:.4f}</td>" for k in methods) + "</tr>"
+        for name, m in motion.items())
+    views = next(iter(motion.values())).evaluation.views
+    first = views[0]
+    parts = [f"<h2>In motion</h2><p>{len(views)} frames per camera path at {first.width}×{first.height}. flicker = RMS of each "
+             "method's frame-to-frame change minus the ground truth's (docs/evaluation.md): 0 "
+             "moves exactly as the truth does.</p>",
+             f"<table><tr><th>camera path</th>{head}</tr>{rows}</table>"]
+    for name in motion:
+        preview = out / "motion" / f"{name}.png"
+        if preview.exists():
+            parts.append(img_link(preview, out, f"{name}: 1 spp, baseline, clbl, truth",
+                                  pixelated=False))
+    return "".join(parts)
+
+
+def write_experiment_report(data: dict, result, out: Path, motion=None) -> Path:
     parts = [f"<!doctype html><meta charset='utf-8'><title>clbl: {html.escape(data['name'])}"
              f"</title><style>{STYLE}</style><h1>{html.escape(data['name'])}</h1>",
              f"<p>{html.escape(data['shader'])}: preset {data['preset']}, seed {data['seed']}, "
@@ -54,7 +80,7 @@ def write_experiment_report(data: dict, result, out: Path) -> Path:
     if result.pareto:
         parts.append(img_tag(plots.pareto([], result.pareto, "error x cost"), "Pareto front",
                              pixelated=False))
-    from clbl.io import write_image  # noqa: F401  (images were written by run_experiment)
+    parts.append(motion_section(data, motion, out))
 
     for label, ev, folder in (("training", result.training, "training"),
                               ("held-out", result.heldout, "heldout")):

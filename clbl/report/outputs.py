@@ -9,7 +9,7 @@ from pathlib import Path
 
 from clbl.io import write_image
 from clbl.metrics import error_heatmap, perceptual
-from clbl.protocol import Evaluation
+from clbl.protocol import Evaluation, Motion
 
 
 def write_bytes(path: Path, data: bytes) -> None:
@@ -57,3 +57,33 @@ def write_images(ev: Evaluation, out: Path) -> dict[str, dict[str, Path]]:
                         ev.perceptual[method]["flip_maps"][vi]))
                     entry[f"{method}_flip"] = flip
     return paths
+
+
+def write_motion_preview(motion: Motion, path: Path, methods, frame_ms: int = 100) -> Path:
+    """An animated PNG of the path's frames, the ``methods`` side by side and labelled, looping
+    (Pillow's APNG writer; browsers play it in an <img>)."""
+    import io
+
+    import numpy as np
+    from PIL import Image, ImageDraw
+
+    images = motion.evaluation.images
+    strips = []
+    for k in range(len(motion.evaluation.views)):
+        tiles = []
+        for m in methods:
+            tile = np.nan_to_num(np.clip(images[m][k], 0.0, 1.0), nan=1.0)
+            if tile.shape[-1] == 1:
+                tile = np.repeat(tile, 3, axis=-1)
+            tiles.append(np.pad(tile[..., :3], ((14, 0), (0, 2), (0, 0)), constant_values=1.0))
+        frame = Image.fromarray((np.concatenate(tiles, axis=1) * 255 + 0.5).astype(np.uint8))
+        draw = ImageDraw.Draw(frame)
+        width = tiles[0].shape[1]
+        for i, m in enumerate(methods):
+            draw.text((i * width + 3, 1), f"{m} {k}", fill=(0, 0, 0))
+        strips.append(frame)
+    buf = io.BytesIO()
+    strips[0].save(buf, format="PNG", save_all=True, append_images=strips[1:],
+                   duration=frame_ms, loop=0)
+    write_bytes(path, buf.getvalue())
+    return path

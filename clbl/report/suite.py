@@ -28,7 +28,8 @@ _HEAD = ["job", "shader", "kernel", "seed", "rmse_1spp"]
 # flip_/ssim_baseline: mean FLIP and SSIM of the job's baseline (results from before the
 # perceptual metrics have none)
 _TAIL = ["rmse_bl", "ratio_ours", "ratio_other", "ratio_paper", "heldout_ratio_ours",
-         "flip_baseline", "flip_bl", "ssim_baseline", "ssim_bl", "speedup_ours", "speedup_shades", "bl_over_1spp", "speedup_paper", "chosen",
+         "flip_baseline", "flip_bl", "ssim_baseline", "ssim_bl", "flicker_baseline",
+         "flicker_bl", "speedup_ours", "speedup_shades", "bl_over_1spp", "speedup_paper", "chosen",
          "search_s"]
 COLUMNS = _HEAD + [f"rmse_{baseline_name(PAPER_SPP)}"] + _TAIL  # a sweep of 16-spp jobs
 
@@ -71,6 +72,9 @@ def rows(results: dict[str, dict]) -> list[dict]:
             "heldout_ratio_ours": _ratio(r["rmse_heldout"]["bl"], r["rmse_heldout"][base]),
             "flip_baseline": r.get("flip", {}).get(base), "flip_bl": r.get("flip", {}).get("bl"),
             "ssim_baseline": r.get("ssim", {}).get(base), "ssim_bl": r.get("ssim", {}).get("bl"),
+            # the mean over the job's camera paths (scene.motion; none without)
+            "flicker_baseline": r.get("flicker", {}).get(base),
+            "flicker_bl": r.get("flicker", {}).get("bl"),
             "speedup_ours": r["time_ratio"][speedup_name(n, "bl")],
             # results from before the other baseline and the cross-check have neither
             "ratio_other": _maybe_ratio(r["rmse"]["bl"], r["rmse"].get(
@@ -121,8 +125,12 @@ def goals(table: list[dict]) -> str:
     scored = [r for r in table if r.get("flip_bl") is not None]
     flip = (f" FLIP: {sum(r['flip_bl'] <= r['flip_baseline'] for r in scored)} of "
             f"{len(scored)} at or below {label}'s." if scored else "")
+    moving = [r for r in table if r.get("flicker_bl") is not None]
+    flicker = (f" Flicker: {sum(r['flicker_bl'] <= r['flicker_baseline'] for r in moving)} of "
+               f"{len(moving)} at or below {label}'s." if moving else "")
     return (f"{below} of {n} at or below {error} (the paper: {paper_below} of "
-            f"{len(paper)} with a ratio); {fast} of {n} at least 8x faster than {label}.{flip}")
+            f"{len(paper)} with a ratio); {fast} of {n} at least 8x faster than {label}."
+            f"{flip}{flicker}")
 
 
 def markdown(table: list[dict]) -> str:
