@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Ensure the system packages clbl needs: Debian's PoCL OpenCL driver (the PyPI
-# wheel of PoCL crashes on some AVX-512 CPUs, see README) and glslangValidator.
+# wheel of PoCL crashes on some AVX-512 CPUs, see README), glslangValidator and
+# Chromium (headless, for the test of the report's WebGL viewer).
 # Installs them with apt-get when missing and allowed (root on Debian);
 # otherwise prints the one command to run and fails.
 set -euo pipefail
 missing=()
 [[ -f /etc/OpenCL/vendors/pocl.icd ]] || missing+=(pocl-opencl-icd)
 command -v glslangValidator >/dev/null 2>&1 || missing+=(glslang-tools)
+command -v chromium >/dev/null 2>&1 || missing+=(chromium)  # the report viewer's test
 ((${#missing[@]} == 0)) && exit 0
 if [[ $(id -u) == 0 ]] && command -v apt-get >/dev/null 2>&1; then
     echo "installing system packages: ${missing[*]}"

@@ -142,6 +142,12 @@ def _write_outputs(config, result: SearchResult, out: Path, data: dict,
         for name, text in files.items():
             write_text(out / "glsl" / name, text)
         _render_gl(result, out, data, config.output.images, protocol)
+        from clbl.export.viewer import viewer_html
+
+        # the original and the band-limited shader side by side in WebGL2, camera under the mouse
+        original = load(config.shader, config.entry).root
+        write_text(out / "viewer.html", viewer_html(original, result.final_root,
+                                                     f"{data['name']}: clbl"))
     return complete
 
 

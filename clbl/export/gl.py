@@ -31,10 +31,12 @@ def _kernel_file(name: str) -> str:
     return resources.files("clbl.kernels").joinpath(f"glsl/{name}").read_text()
 
 
-def fragment_source(root: N.Expr, sigma: str, coverage: bool = False) -> str:
+def fragment_source(root: N.Expr, sigma: str, coverage: bool = False,
+                    version: str = "330 core") -> str:
     """``coverage``: integrate the horizon band over depth strata, blending with the
     background by the plane's coverage, as the OpenCL render of band-limited shaders
-    does (kernels/glsl/coverage.glsl); needs ``sigma="analytic"``."""
+    does (kernels/glsl/coverage.glsl); needs ``sigma="analytic"``.  ``version`` "300 es"
+    gives the same shader for WebGL2 (clbl.export.viewer)."""
     scene = _kernel_file("scene.glsl")
     if sigma == "analytic":
         sig = "vec2 sigma = clbl_footprint_y(p, CLBL_SIGMA_PX, ky);"
@@ -51,8 +53,9 @@ def fragment_source(root: N.Expr, sigma: str, coverage: bool = False) -> str:
     value = f"shade_bl({args})"
     color = f"vec3({value})" if T.size(root.ty) == 1 else f"{value}"
     extra = _kernel_file("bl_common.glsl") + _kernel_file("coverage.glsl") if coverage else ""
-    return f"""#version 330 core
-out vec4 frag_color;
+    precision = "precision highp float;\nprecision highp int;\n" if version.endswith("es") else ""
+    return f"""#version {version}
+{precision}out vec4 frag_color;
 uniform float clbl_sigma_px;
 #define CLBL_SIGMA_PX clbl_sigma_px
 {scene}

@@ -70,6 +70,10 @@ def write_experiment_report(data: dict, result, out: Path, motion=None) -> Path:
              "dataflow widths, searched = the chosen nodes with dataflow widths, bl = searched "
              f"with fitted widths. Device: {html.escape(data['device'])}.</p>",
              error_table(data)]
+    if (out / "viewer.html").exists():
+        parts.append("<p><b><a href='viewer.html'>Live viewer</a></b>: the original shader "
+                     "(one sample per pixel) and the band-limited one side by side in WebGL2; "
+                     "drag to turn and tilt the camera, scroll to move over the plane.</p>")
     mode = result.stats.get("mode")
     if mode == "genetic":
         parts.append(img_tag(plots.convergence(result.log, "genetic search convergence"),

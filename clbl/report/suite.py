@@ -169,8 +169,11 @@ def _first_views(out: Path, table: list[dict]) -> list[str]:
             if entries and entries[0].get("mode") == "genetic":  # exhaustive: one dot
                 figs.append(img_tag(plots.convergence(entries, f"{r['job']}: search"),
                                     "search convergence", pixelated=False))
-        parts.append(f"<h3>{html.escape(r['job'])} ({html.escape(views[0].name)}; all views "
-                     f"in <a href='jobs/{html.escape(r['job'])}/index.html'>its report</a>)</h3>"
+        job = html.escape(r["job"])
+        viewer = (f", <a href='jobs/{job}/viewer.html'>live viewer</a>"
+                  if (out / "jobs" / r["job"] / "viewer.html").exists() else "")
+        parts.append(f"<h3>{job} ({html.escape(views[0].name)}; all views "
+                     f"in <a href='jobs/{job}/index.html'>its report</a>{viewer})</h3>"
                      "<div>" + "".join(figs) + "</div>")
     return parts
 

@@ -1,0 +1,179 @@
+// clbl's live viewer: the original shader (one sample per pixel) and the band-limited one,
+// side by side on clbl's receding plane, in WebGL2.  Drag to turn and tilt the camera, scroll to
+// move over the plane (shift+scroll: up and down).  clbl.export.viewer fills in CLBL_VIEWER.
+"use strict";
+
+const status = { ready: false, compiled: {}, errors: [] };
+window.clblStatus = status;
+
+function report(message) {
+  status.errors.push(message);
+  console.error(message);
+  const el = document.getElementById("status");
+  if (el) el.textContent = "error: " + status.errors.join("\n");
+}
+window.addEventListener("error", (e) => report(String(e.message)));
+
+// clbl.scene.camera.camera_params, for the viewer's camera (32 floats, same layout)
+function cameraParams(c, width, height) {
+  const out = new Float32Array(32);
+  const p = (c.pitch_deg * Math.PI) / 180;
+  const f = [0, Math.cos(p), -Math.sin(p)];
+  const u = [0, Math.sin(p), Math.cos(p)];
+  const k = (2 * Math.tan((c.fov_deg * Math.PI) / 360)) / height;
+  const rot = (c.rotation_deg * Math.PI) / 180;
+  const light = c.light_dir;
+  const norm = Math.hypot(light[0], light[1], light[2]);
+  out.set([0, 0, c.height], 0);
+  out.set(f, 3);
+  out.set([1, 0, 0], 6);
+  out.set(u, 9);
+  out[12] = k;
+  out[13] = width;
+  out[14] = height;
+  out[15] = c.texture_scale;
+  out[16] = Math.cos(rot);
+  out[17] = Math.sin(rot);
+  out.set(c.offset, 18);
+  out.set([light[0] / norm, light[1] / norm, light[2] / norm], 20);
+  out[23] = c.time;
+  out[24] = height / 2 + f[2] / (u[2] * k);
+  out[25] = -k * u[2];
+  return out;
+}
+
+const VERTEX = `#version 300 es
+in vec2 in_pos;
+void main() { gl_Position = vec4(in_pos, 0.0, 1.0); }
+`;
+
+function compile(gl, type, source, label) {
+  const shader = gl.createShader(type);
+  gl.shaderSource(shader, source);
+  gl.compileShader(shader);
+  if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS)) {
+    report(`${label}: ${gl.getShaderInfoLog(shader)}`);
+    return null;
+  }
+  return shader;
+}
+
+function makeView(canvas, fragment, label) {
+  const gl = canvas.getContext("webgl2", { antialias: false, preserveDrawingBuffer: true });
+  if (!gl) {
+    report(`${label}: no WebGL2 context`);
+    return null;
+  }
+  const vs = compile(gl, gl.VERTEX_SHADER, VERTEX, `${label} vertex shader`);
+  const fs = compile(gl, gl.FRAGMENT_SHADER, fragment, `${label} fragment shader`);
+  if (!vs || !fs) return null;
+  const program = gl.createProgram();
+  gl.attachShader(program, vs);
+  gl.attachShader(program, fs);
+  gl.bindAttribLocation(program, 0, "in_pos");
+  gl.linkProgram(program);
+  if (!gl.getProgramParameter(program, gl.LINK_STATUS)) {
+    report(`${label}: ${gl.getProgramInfoLog(program)}`);
+    return null;
+  }
+  const buffer = gl.createBuffer();
+  gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
+  gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([-1, -1, 3, -1, -1, 3]), gl.STATIC_DRAW);
+  gl.enableVertexAttribArray(0);
+  gl.vertexAttribPointer(0, 2, gl.FLOAT, false, 0, 0);
+  status.compiled[label] = true;
+  return {
+    draw(camera) {
+      gl.viewport(0, 0, canvas.width, canvas.height);
+      gl.useProgram(program);
+      const cam = gl.getUniformLocation(program, "clbl_cam");
+      if (cam) gl.uniform1fv(cam, cameraParams(camera, canvas.width, canvas.height));
+      const sigma = gl.getUniformLocation(program, "clbl_sigma_px");
+      if (sigma) gl.uniform1f(sigma, CLBL_VIEWER.sigma_px);
+      gl.clearColor(0, 0, 0, 1);
+      gl.clear(gl.COLOR_BUFFER_BIT);
+      gl.drawArrays(gl.TRIANGLES, 0, 3);
+    },
+  };
+}
+
+// a view given in the address, e.g. viewer.html#height=1.5&pitch=30&rotation=20&offset=0.5,0.3
+function fromHash(camera) {
+  const keys = { height: "height", pitch: "pitch_deg", rotation: "rotation_deg", fov: "fov_deg",
+                 scale: "texture_scale" };
+  for (const part of window.location.hash.slice(1).split("&")) {
+    const [key, value] = part.split("=");
+    if (!value) continue;
+    if (key === "offset") {
+      const xy = value.split(",").map(Number);
+      if (xy.length === 2 && xy.every(Number.isFinite)) camera.offset = xy;
+      else report(`bad offset in the address: ${value}`);
+    } else if (key in keys && Number.isFinite(Number(value))) {
+      camera[keys[key]] = Number(value);
+    } else {
+      report(`unknown or bad view setting in the address: ${part}`);
+    }
+  }
+  return camera;
+}
+
+function start() {
+  const camera = fromHash(Object.assign({}, CLBL_VIEWER.camera));
+  const views = CLBL_VIEWER.programs.map((p) =>
+    makeView(document.getElementById(p.canvas), p.fragment, p.label));
+  let pending = false;
+  const describe = document.getElementById("camera");
+  function draw() {
+    pending = false;
+    for (const v of views) if (v) v.draw(camera);
+    if (describe) {
+      describe.textContent = `height ${camera.height.toFixed(2)}, pitch ${camera.pitch_deg.toFixed(1)}°, ` +
+        `rotation ${camera.rotation_deg.toFixed(1)}°, offset (${camera.offset[0].toFixed(2)}, ` +
+        `${camera.offset[1].toFixed(2)})`;
+    }
+  }
+  function redraw() {
+    if (!pending) {
+      pending = true;
+      requestAnimationFrame(draw);
+    }
+  }
+  // drag: turn (rotation about the plane normal) and tilt (pitch); scroll: move over the plane
+  let last = null;
+  for (const p of CLBL_VIEWER.programs) {
+    const canvas = document.getElementById(p.canvas);
+    canvas.addEventListener("pointerdown", (e) => {
+      last = [e.clientX, e.clientY];
+      canvas.setPointerCapture(e.pointerId);
+    });
+    canvas.addEventListener("pointermove", (e) => {
+      if (!last) return;
+      camera.rotation_deg += 0.3 * (e.clientX - last[0]);
+      camera.pitch_deg = Math.min(89, Math.max(-camera.fov_deg / 2 + 1,
+                                               camera.pitch_deg + 0.2 * (e.clientY - last[1])));
+      last = [e.clientX, e.clientY];
+      redraw();
+    });
+    canvas.addEventListener("pointerup", () => { last = null; });
+    canvas.addEventListener("wheel", (e) => {
+      e.preventDefault();
+      const step = -0.002 * e.deltaY;
+      if (e.shiftKey) {
+        camera.height = Math.min(50, Math.max(0.05, camera.height * Math.exp(step)));
+      } else {  // forward over the plane: the texture offset of a camera moved along +y
+        const r = (camera.rotation_deg * Math.PI) / 180;
+        const d = step * camera.height;
+        camera.offset = [camera.offset[0] - camera.texture_scale * Math.sin(r) * d,
+                         camera.offset[1] + camera.texture_scale * Math.cos(r) * d];
+      }
+      redraw();
+    }, { passive: false });
+  }
+  draw();
+  status.ready = status.errors.length === 0;
+  const el = document.getElementById("status");
+  if (el && status.ready) el.textContent = "ready";
+  document.title = (status.ready ? "ready: " : "error: ") + document.title;
+}
+
+start();
