@@ -12,9 +12,7 @@ either is missing.
 from __future__ import annotations
 
 import math
-import os
 import re
-import shutil
 import subprocess
 
 import numpy as np
@@ -22,6 +20,7 @@ import pytest
 
 from clbl.bandlimit.glsl_primitives import GLSL_DIR, glsl_files, glsl_name, glsl_source
 from clbl.bandlimit.primitives import FNS, PRIMITIVES
+from clbl.testing.tools import require_tool
 
 ALL = list(PRIMITIVES.values())
 IDS = list(PRIMITIVES)
@@ -41,12 +40,7 @@ ERF_ID = len(ALL)  # the shader's ids ERF_ID, ERF_ID + 1 evaluate clbl_erf, clbl
 
 
 def _validator() -> str:
-    path = shutil.which("glslangValidator")
-    if path is None:
-        where = "CI" if os.environ.get("CI") == "true" else "this machine"
-        pytest.fail(f"glslangValidator is missing on {where}: it is required "
-                    "(sudo apt-get install glslang-tools, or make setup)")
-    return path
+    return require_tool("glslangValidator", "glslang-tools", "it is required")
 
 
 def _fragment_main() -> str:

@@ -7,8 +7,6 @@ on an edge of the pattern (at most 1% of pixels more than 0.1 off)."""
 from __future__ import annotations
 
 import dataclasses
-import os
-import shutil
 import subprocess
 
 import numpy as np
@@ -20,6 +18,7 @@ from clbl.protocol import Protocol
 from clbl.render import ShaderProgram
 from clbl.scene import Camera, View
 from clbl.shader import load
+from clbl.testing.tools import require_tool
 
 SIZE = 96
 FLAGS = ["--headless=new", "--no-sandbox", "--use-angle=swiftshader",
@@ -28,12 +27,7 @@ FLAGS = ["--headless=new", "--no-sandbox", "--use-angle=swiftshader",
 
 
 def _chromium() -> str:
-    path = shutil.which("chromium")
-    if path is None:
-        where = "CI" if os.environ.get("CI") == "true" else "this machine"
-        pytest.fail(f"chromium is missing on {where}: the viewer test needs it "
-                    "(sudo apt-get install chromium, or make setup)")
-    return path
+    return require_tool("chromium", "chromium", "the viewer test needs it")
 
 
 def _run(url: str, *args: str) -> subprocess.CompletedProcess:

@@ -112,20 +112,15 @@ def _identifier(name: str) -> str:
     return name
 
 
-def _distinct_widths(names: list[str]) -> list[str]:
-    if not names:
-        raise ValueError("widths must name at least one of: " + ", ".join(SEARCH_WIDTHS))
-    if len(set(names)) != len(names):
-        raise ValueError(f"widths repeat a name: {names}")
-    return names
-
-
-def _distinct_paths(names: list[str]) -> list[str]:
-    if not names:
-        raise ValueError("paths must name at least one of: " + ", ".join(CAMERA_PATHS))
-    if len(set(names)) != len(names):
-        raise ValueError(f"paths repeat a name: {names}")
-    return names
+def _distinct(what: str, registry) -> AfterValidator:
+    """A non-empty list of names without repeats (each already checked against ``registry``)."""
+    def check(names: list[str]) -> list[str]:
+        if not names:
+            raise ValueError(f"{what} must name at least one of: " + ", ".join(registry))
+        if len(set(names)) != len(names):
+            raise ValueError(f"{what} repeat a name: {names}")
+        return names
+    return AfterValidator(check)
 
 
 def _with_error(names: list[str]) -> list[str]:
@@ -142,7 +137,7 @@ Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]  # .inf passes gt=
 Objectives = Annotated[list[Annotated[str, _one_of("objective", OBJECTIVES)]],
                        AfterValidator(_with_error)]
 SearchWidths = Annotated[list[Annotated[str, _one_of("width model", SEARCH_WIDTHS)]],
-                         AfterValidator(_distinct_widths)]
+                         _distinct("widths", SEARCH_WIDTHS)]
 
 
 class _Frozen(BaseModel):
@@ -156,7 +151,7 @@ class MotionConfig(_Frozen):
     """Camera paths the final shader is also rendered along, for flicker (docs/evaluation.md)."""
 
     paths: Annotated[list[Annotated[str, _one_of("camera path", CAMERA_PATHS)]],
-                     AfterValidator(_distinct_paths)] = ["dolly", "rotate", "pan"]
+                     _distinct("paths", CAMERA_PATHS)] = ["dolly", "rotate", "pan"]
     frames: Annotated[int, Field(ge=2, le=240)] = 12
     size: Annotated[int, Field(ge=16, le=1024)] = 128
     spp_truth: Annotated[int, Field(ge=16)] = 1024

@@ -8,5 +8,7 @@ them too:
   token vocabularies, mutations, token streams) and the check that a
   :class:`~clbl.lang.ShaderError` is properly located;
 * :mod:`clbl.testing.programs` -- random programs shaped like the grammar, for the type
-  checker and the elaborator.
+  checker and the elaborator;
+* :mod:`clbl.testing.tools` -- the system tools tests need, failing (never skipping) when one
+  is missing.
 """
