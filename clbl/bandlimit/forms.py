@@ -25,7 +25,6 @@ import math
 from dataclasses import dataclass
 
 from clbl.bandlimit import piecewise as pw
-from clbl.ir import nodes as N
 
 MAX_TERMS = 32
 MAX_STATES = 16  # values of one discrete atom
