@@ -247,9 +247,11 @@ def test_deep_shared_dag_stays_linear(widths):
         seconds.append(time.perf_counter() - start)
         sizes.append(len(text))
         hash(bl.root)
-    # each 32 more levels add the same amount of code (a fixed part aside)
+    # each 32 more levels add the same amount of code (a fixed part aside), and about the same
+    # time: three times the levels in well under nine times the time (a sharing bug that
+    # re-walks the DAG per use is exponential); a ratio, so a loaded machine does not fail it
     assert 0.8 < (sizes[2] - sizes[1]) / (sizes[1] - sizes[0]) < 1.25, sizes
-    assert seconds[2] < 15, seconds
+    assert seconds[2] < 6 * seconds[0], seconds
 
 
 def test_sites_inside_a_replaced_piecewise_subprogram_are_subsumed():
