@@ -246,19 +246,32 @@ def test_zero_moments_terms_leave_no_moments_code():
         fitted(root, sites, "tent", three).root
 
 
-def test_cli_search_with_moments_exports(tmp_path):
+@pytest.mark.parametrize("shader, widths", [("circles1", "dataflow,moments"),
+                                            ("wood", "dataflow,moments,gradient")])
+def test_cli_search_with_moments_exports(tmp_path, shader, widths):
+    """A search with a choice of width models reloads (four or five coefficients per
+    component) as the very shader it evaluated, and exports."""
     from click.testing import CliRunner
 
     from clbl.cli import main
+    from clbl.experiments.results import load_result
+    from clbl.io import read_image
+    from clbl.protocol import Protocol
+    from clbl.render import ShaderProgram
+    from clbl.scene import view_set
 
     out = tmp_path / "run"
-    r = CliRunner().invoke(main, ["search", "shaders/circles1.glsl", "--size", "32",
-                                  "--widths", "dataflow,moments", "-o", str(out)])
+    r = CliRunner().invoke(main, ["search", f"shaders/{shader}.glsl", "--size", "32",
+                                  "--widths", widths, "-o", str(out)])
     assert r.exit_code == 0, r.output
     import json
 
     metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["search_widths"] == ["dataflow", "moments"]
+    assert metrics["search_widths"] == widths.split(",")
+    view = view_set("paper", 32, 32)[0]
+    again = ShaderProgram(load_result(out).root).render_1spp([view], Protocol().bl_settings)[0]
+    saved = read_image(out / "training" / view.name.replace("/", "_") / "bl.exr")
+    np.testing.assert_allclose(again, saved.reshape(again.shape), atol=1e-6)
     r = CliRunner().invoke(main, ["export", str(out), "-o", str(tmp_path / "glsl")])
     assert r.exit_code == 0, r.output
     metrics["search_widths"] = "moments"  # not a list: a clear error, not a traceback
