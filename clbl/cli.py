@@ -12,12 +12,21 @@ from pathlib import Path
 
 import click
 
+from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
+from clbl.ga.presets import PRESETS
+from clbl.scene.sampling import BASELINES
+from clbl.scene import FOOTPRINT_CONVENTIONS
 from clbl.lang.errors import ShaderError
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
-DEMO_KERNEL, DEMO_WIDTHS = "tent", "dataflow"  # accurate and ~12x cheaper than 16 spp (bench/bandlimit.py)
+DEMO_KERNEL, DEMO_WIDTHS = DEFAULT_KERNEL, "dataflow"  # accurate, ~12x cheaper than 16 spp
+KERNEL_CHOICES = [*KERNELS, "gaussian"]  # "gaussian" is read as "gauss"
+
+
+def _kernel(ctx, param, value: str) -> str:
+    return "gauss" if value == "gaussian" else value
 
 
 def _guard(fn):
@@ -200,9 +209,9 @@ def check(shader, entry):
 @click.option("--truth-spp", default=2048, show_default=True, type=click.IntRange(16, 1 << 20))
 @click.option("--sigma-px", default=0.5, show_default=True, type=_Finite(0.01, 100.0),
               help="Std. dev. of the Gaussian pixel filter, in pixels.")
-@click.option("--footprint", type=click.Choice(["diagonal", "l1"]), default="diagonal",
+@click.option("--footprint", type=click.Choice(FOOTPRINT_CONVENTIONS), default="diagonal",
               show_default=True, help="Footprint width convention (l1: the paper's).")
-@click.option("--baseline", type=click.Choice(["stratified", "random"]), default="stratified",
+@click.option("--baseline", type=click.Choice(list(BASELINES)), default="stratified",
               show_default=True, help="The --spp supersampler: fixed stratified offsets "
               "rotated per pixel, or independent random samples (the paper's); the other is "
               "rendered beside it.")
@@ -248,13 +257,13 @@ def _replace_option(text: str):
 @click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--replace", default="all", show_default=True,
               help="Candidate nodes to band-limit: all, none or ids (see clbl check).")
-@click.option("--kernel", type=click.Choice(["gauss", "gaussian", "box", "tent"]),
-              default="gauss", show_default=True, help="Band-limiting kernel (variance-matched).")
+@click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL,
+              show_default=True, callback=_kernel, help="Band-limiting kernel (variance-matched).")
 @click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",
               show_default=True, help="How each replaced node's footprint width is estimated.")
 @click.option("--views", "view_name", default="paper", show_default=True)
 @click.option("--size", default="256x256", show_default=True)
-@click.option("--footprint", type=click.Choice(["diagonal", "l1"]), default="diagonal",
+@click.option("--footprint", type=click.Choice(FOOTPRINT_CONVENTIONS), default="diagonal",
               show_default=True)
 @click.option("--entry", default="shade", show_default=True)
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
@@ -270,7 +279,6 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
     from clbl.report.outputs import write_images, write_json, write_text
     from clbl.shader import load
 
-    kernel = "gauss" if kernel == "gaussian" else kernel
     s = load(shader, entry)
     try:
         bl = transform(s.root, _replace_option(replace), kernel, widths)
@@ -308,10 +316,11 @@ def _search_widths(value: str) -> list[str]:
 
 @main.command()
 @click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--preset", "preset_name", type=click.Choice(["quick", "paper"]), default="quick",
+@click.option("--preset", "preset_name", type=click.Choice(list(PRESETS)), default="quick",
               show_default=True, help="Search budget (paper: Dorn et al.'s).")
 @click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
-@click.option("--kernel", type=click.Choice(["gauss", "box", "tent"]), default="tent",
+@click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL,
+              callback=_kernel,
               show_default=True)
 @click.option("--objectives", type=click.Choice(["error", "error,cost"]), default="error",
               show_default=True, help="error,cost also reports the error x cost Pareto front.")
@@ -400,7 +409,8 @@ def _result_shader(source: Path, replace, kernel, widths, entry):
 @click.argument("source", type=click.Path(exists=True, path_type=Path))
 @click.option("--replace", default="all", show_default=True,
               help="For a shader file: candidate nodes to band-limit.")
-@click.option("--kernel", type=click.Choice(["gauss", "box", "tent"]), default="tent",
+@click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL,
+              callback=_kernel,
               show_default=True)
 @click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",
               show_default=True)
@@ -508,7 +518,8 @@ def sweep(config, scheduler, workers, out, rerun_changed):
 @click.option("--shaders", "shader_dir", default="shaders", show_default=True,
               type=click.Path(file_okay=False, path_type=Path))
 @click.option("--size", default="256x256", show_default=True)
-@click.option("--kernel", type=click.Choice(["gauss", "box", "tent"]), default=DEMO_KERNEL,
+@click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEMO_KERNEL,
+              callback=_kernel,
               show_default=True, help="Kernel of the band-limited shaders shown.")
 @click.option("--widths", type=click.Choice(WIDTH_CHOICES), default=DEMO_WIDTHS,
               show_default=True)

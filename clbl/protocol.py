@@ -32,13 +32,11 @@ from clbl.metrics import count_nonfinite, perceptual, psnr, rmse, rmse_per_view
 from clbl.metrics.timing import time_kernels
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import SEEDS, view_set
+from clbl.scene.sampling import BASELINES
 from clbl.shader import Shader
 
 
 MIN_SPP_BASELINE = 2  # one sample is the 1spp method itself
-#: Kinds of n-spp baseline (``protocol.baseline``) and the sampling mode each renders with
-#: (clbl.scene.sampling.MODES); the ground truth keeps the shifted pattern.
-BASELINES = {"stratified": "rotate", "random": "random"}
 GIB = 1 << 30
 
 

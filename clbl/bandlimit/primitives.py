@@ -43,6 +43,9 @@ from importlib import resources
 import numpy as np
 
 KERNELS = ("gauss", "box", "tent")
+#: the kernel every command and config uses unless told otherwise: as accurate as the Gaussian
+#: on the suite and cheaper (bench/bandlimit.py)
+DEFAULT_KERNEL = "tent"
 FNS = ("abs", "sign", "step0", "sat", "fract", "sin", "cos", "exp", "pown", "smooth")
 TINY_W = float(np.float32(1e-7))  # the float32 value, so numpy and OpenCL cut at the same w
 SQRT3, SQRT6 = math.sqrt(3.0), math.sqrt(6.0)

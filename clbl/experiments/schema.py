@@ -15,10 +15,10 @@ from typing import Annotated, Any
 from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, Strict, TypeAdapter,
                       ValidationError, ValidationInfo, field_validator, model_validator)
 
-from clbl.bandlimit.primitives import KERNELS
+from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS  # the search's
 from clbl.ga.presets import PRESETS
-from clbl.protocol import BASELINES
+from clbl.scene.sampling import BASELINES
 from clbl.scene import FOOTPRINT_CONVENTIONS, VIEW_SETS
 from clbl.scene.paths import PATHS as CAMERA_PATHS
 
@@ -170,7 +170,7 @@ class ProtocolConfig(_Frozen):
 class SearchConfig(_Frozen):
     preset: Annotated[str, _one_of("preset", PRESETS)] = "quick"
     seed: Annotated[int, Field(ge=0)] = 0
-    kernel: Annotated[str, _one_of("kernel", KERNELS)] = "tent"
+    kernel: Annotated[str, _one_of("kernel", KERNELS)] = DEFAULT_KERNEL
     objectives: Objectives = ["error"]
     # the width models the search may give each replaced node (a gene per node picks one;
     # Nelder-Mead fits dataflow's affine terms or the others' scale: docs/moments.md)

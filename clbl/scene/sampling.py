@@ -41,6 +41,9 @@ SEEDS = {
 
 #: Sampling modes, with their codes in render.cl (CLBL_SS_*).
 MODES = {"shift": 0, "rotate": 1, "fixed": 2, "random": 3}
+#: Kinds of n-spp baseline (``protocol.baseline``) and the sampling mode each renders with;
+#: the ground truth keeps the shifted pattern (docs/sampling.md).
+BASELINES = {"stratified": "rotate", "random": "random"}
 #: Modes whose pattern buffer holds host-computed offsets (pixels) rather than uniforms.
 HOST_OFFSETS = ("rotate", "fixed")
 
