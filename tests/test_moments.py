@@ -318,3 +318,13 @@ def test_three_width_models_take_two_bits_per_node():
     assert {(i - base) % 5 for i in free if base <= i < base + size} == {4}
     x = ev.start(g)
     assert np.all(x[base + 4: base + size: 5] == 1) and np.all(x[base + 3: base + size: 5] == 0)
+
+
+def test_every_searchable_model_has_a_start_and_one_term_order():
+    from clbl.bandlimit.transform import scaled_models
+    from clbl.bandlimit.widths import CHOICES, SCALED, SEARCHABLE
+    from clbl.ga.population import WIDTH_STARTS, fitted_terms
+
+    assert tuple(WIDTH_STARTS) == SEARCHABLE and set(SEARCHABLE) <= set(CHOICES) | {"dataflow"}
+    assert scaled_models(["gradient", "dataflow", "moments"]) == SCALED  # order of terms fixed
+    assert [fitted_terms(m, SCALED) for m in SEARCHABLE] == [(0, 1, 2), (3,), (4,)]

@@ -80,8 +80,8 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
                protocol: Protocol = Protocol(), size: int = 256, train_views=None,
                heldout_views=None, widths=("dataflow",)) -> SearchResult:
     """Search, fit and evaluate; views default to the ``paper`` and ``heldout`` sets.
-    ``widths``: where width fits start (clbl.ga.population.WIDTH_STARTS); with ``moments``
-    every node's width has a moments term the fit may use (docs/moments.md).
+    ``widths``: the width models the search may give each replaced node (widths.SEARCHABLE;
+    with more than one, genes per node choose: clbl.ga.population, docs/moments.md).
 
     Ctrl-C in the genetic search, screening or fitting keeps the best found so far and
     goes on to its final evaluation; Ctrl-C there (or while the fitting reference is
@@ -186,8 +186,8 @@ class _Search:
         return out
 
     def _screen(self) -> bool:
-        """Re-rank the best genomes at dataflow widths by a cheap fit: one Nelder–Mead run on
-        the thinned pixels each.  A genome whose dataflow widths are poor can fit well
+        """Re-rank the best genomes at their start widths by a cheap fit: one Nelder–Mead run
+        on the thinned pixels each.  A genome whose start widths are poor can fit well
         (noise2: pnoise with the colour-ramp smoothsteps ranks 4th unfitted, 1st fitted), so
         the full fits go to the best after screening."""
         ev, genomes = self.ev, self.ranked
@@ -200,7 +200,7 @@ class _Search:
             fit = fit_widths(coarse, x0, ev.free(genome), 1,
                              self.preset.fit_evals, self.seed + 1000 + i)
             if fit.interrupted:
-                return False  # a partial screening ranks nothing: keep the dataflow order
+                return False  # a partial screening ranks nothing: keep the unfitted order
             self.screened[genome] = fit.error
             checkpoint("screen")
         self.ranked = sorted(genomes, key=lambda g: (self.screened[g], g))
@@ -226,7 +226,7 @@ class _Search:
         return True
 
     def _choose(self) -> bool:
-        """The best fit (or, with none, the best genome at dataflow widths) as a shader."""
+        """The best fit (or, with none, the best genome at its start widths) as a shader."""
         ev, state = self.ev, self.state
         if state is None or not state.fitness:
             return True  # stopped before the first genome was scored: nothing to evaluate
