@@ -18,10 +18,10 @@ from clbl.codegen.opencl import DEFAULT_LANES, INPUT_LAYOUT, program_source, sou
 from clbl.device import Device, get_device
 from clbl.ir import nodes as N
 from clbl.lang import types as T
-from clbl.scene import CAMERA_PARAMS_LEN, MODES, camera_params, host_offsets, sample_pattern
+from clbl.scene import CAMERA_PARAMS_LEN, MODES, camera_params, host_offsets, inputs, sample_pattern
 from clbl.scene.sampling import HOST_OFFSETS
 
-NIN = 17
+NIN = inputs.SLOT_COUNT  # floats per lane in the harness's input array
 BUILD_OPTIONS = ["-cl-std=CL1.2"]
 # One fixed work-group shape for every launch: PoCL recompiles per local size, and
 # left to choose it picks 2-D groups when several views are launched together, whose

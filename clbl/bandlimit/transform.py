@@ -345,13 +345,14 @@ def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
 
     from clbl.bandlimit.widths import Dataflow
     from clbl.ir.evaluate import evaluate_ir
+    from clbl.scene import inputs as registry
 
     values = [0.0] * sw.param_count
     model = Dataflow()
-    inputs = {"uv": np.zeros((3, 2), np.float32), "position": np.zeros((3, 3), np.float32),
-              "normal": np.zeros((3, 3), np.float32), "light_dir": np.zeros((3, 3), np.float32),
-              "view_dir": np.zeros((3, 3), np.float32), "time": np.zeros(3, np.float32),
-              "sigma": np.array([[0, 0], [1, 0], [0, 1]], np.float32)}
+    # every input 0, the footprint at σ = 0, (1, 0), (0, 1)
+    inputs = {name: np.zeros((3,) if registry.size(name) == 1 else (3, registry.size(name)),
+                             np.float32) for name in registry.TYPES}
+    inputs["sigma"] = np.array([[0, 0], [1, 0], [0, 1]], np.float32)
     k = sw.stride
     layout = linear_layout(root, sw.sites, k)
     offset = len(sw.sites)

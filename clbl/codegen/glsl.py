@@ -20,6 +20,7 @@ from clbl.codegen.lower import _C_OPS, lower
 from clbl.ir import nodes as N
 from clbl.ir.mapper import walk
 from clbl.lang import types as T
+from clbl.scene import inputs
 
 # Builtin -> GLSL function.  None: expanded by the lowering (geometric).
 GLSL_NAMES = {
@@ -37,8 +38,7 @@ assert set(GLSL_NAMES) == set(BUILTINS)
 # HLSL's saturate has no GLSL builtin.
 PRELUDE = "float clbl_saturate(float x) { return clamp(x, 0.0, 1.0); }\n"
 
-INPUT_TYPES = {"uv": "vec2", "sigma": "vec2", "position": "vec3", "normal": "vec3",
-               "light_dir": "vec3", "view_dir": "vec3", "time": "float"}
+INPUT_TYPES = inputs.TYPES  # in the canonical parameter order (clbl.scene.inputs)
 
 
 def float_literal(value: float) -> str:

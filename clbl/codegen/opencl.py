@@ -22,14 +22,14 @@ from clbl.codegen.ctree import (CCall, CCast, CExpr, CLit, CName, float_text, fm
 from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
 from clbl.lang import types as T
+from clbl.scene import inputs
 
 CODEGEN_VERSION = 1
 DEFAULT_LANES = 16
 LANE_CHOICES = (1, 2, 4, 8, 16)
 
-# Slot of each scene input in the ``in`` array the harness fills (render.cl).
-INPUT_LAYOUT = {"uv": 0, "position": 2, "normal": 5, "light_dir": 8, "view_dir": 11,
-                "time": 14, "sigma": 15}
+# Slot of each scene input in the ``in`` array the harness fills (render.cl)
+INPUT_LAYOUT = inputs.SLOTS
 
 # Builtin -> OpenCL function.  None: expanded by the lowering (geometric).
 OPENCL_NAMES = {
@@ -127,6 +127,7 @@ def lane_header(lanes: int, channels: int) -> str:
         # scalar comparisons give 1, vector ones -1; select needs the vector form
         "#define CLBL_NONZERO(x) ((x) != 0)" if lanes > 1 else
         "#define CLBL_NONZERO(x) ((x) != 0 ? -1 : 0)",
+        *inputs.defines(),  # the input array's size and slots
     ]
     if lanes == 1:
         lines += ["#define CLBL_VLOAD(i, p) ((p)[i])", "#define CLBL_VLOADI(i, p) ((p)[i])",

@@ -59,6 +59,15 @@ def fragment(root: N.Expr, version: str, header: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
+def shadertoy_inputs(camera: Camera) -> dict[str, str]:
+    """The GLSL expression of each scene input inside ``mainImage`` (clbl.scene.inputs)."""
+    g = float_literal
+    light = ", ".join(g(v) for v in camera.light_dir)
+    return {"uv": "uv", "sigma": "sigma", "position": "position",
+            "normal": "vec3(0.0, 0.0, 1.0)", "view_dir": "normalize(-d)",
+            "light_dir": f"normalize(vec3({light}))", "time": "iTime"}
+
+
 def shadertoy(root: N.Expr, camera: Camera = Camera(), header: str = "") -> str:
     """``mainImage`` drawing the receding plane of clbl's default scene."""
     c, f, r, u = (tuple(float(x) for x in v) for v in camera_basis(camera))
@@ -69,9 +78,7 @@ def shadertoy(root: N.Expr, camera: Camera = Camera(), header: str = "") -> str:
     def vec(v):
         return f"vec3({g(v[0])}, {g(v[1])}, {g(v[2])})"
 
-    names = {"position": "position", "normal": "vec3(0.0, 0.0, 1.0)",
-             "view_dir": "normalize(-d)", "light_dir": "normalize(" + vec(camera.light_dir) + ")",
-             "time": "iTime"}
+    names = shadertoy_inputs(camera)
     body = f"""
 void mainImage(out vec4 fragColor, in vec2 fragCoord)
 {{

@@ -9,11 +9,11 @@ import numpy as np
 from clbl.codegen.ctree import CBin, CCall, CCond, CLit, CName, CUn, fmt
 from clbl.ir import nodes as N
 from clbl.ir.mapper import use_counts, walk
+from clbl.scene import inputs
 
 _OPS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "mod": "%", "lt": "<", "le": "<=",
         "gt": ">", "ge": ">=", "eq": "==", "ne": "!=", "and": "&&", "or": "||"}
-_INPUT_TYPES = {"uv": "vec2", "position": "vec3", "normal": "vec3", "light_dir": "vec3",
-                "view_dir": "vec3", "time": "float", "sigma": "vec2"}
+_INPUT_TYPES = inputs.TYPES
 
 
 def _literal(e: N.Const) -> str:

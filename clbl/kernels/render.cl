@@ -7,7 +7,6 @@
  * Outputs are planar: out[((view * CLBL_CHANNELS) + c) * npad + pixel], with
  * npad the pixel count rounded up to a multiple of CLBL_LANES. */
 
-#define CLBL_NIN 17
 #define CLBL_CAM_STRIDE 32
 #define CLBL_BACKGROUND 0.0f
 
@@ -17,12 +16,15 @@ void clbl_inputs_y(__global const float *cam, lanef x, lanef y, float sigma_px, 
                    int l1, lanef *in, lanei *hit)
 {
     lanef time;
-    clbl_scene(cam, x, y, &in[0], &in[1], &in[2], &in[5], &in[11], &in[8], &time, hit);
-    in[14] = time;
+    /* slots: CLBL_IN_* from clbl/scene/inputs.py */
+    clbl_scene(cam, x, y, &in[CLBL_IN_UV], &in[CLBL_IN_UV + 1], &in[CLBL_IN_POSITION],
+               &in[CLBL_IN_NORMAL], &in[CLBL_IN_VIEW_DIR], &in[CLBL_IN_LIGHT_DIR], &time, hit);
+    in[CLBL_IN_TIME] = time;
 #if CLBL_USES_FOOTPRINT
-    clbl_footprint_y(cam, x, y, sigma_px, ky, l1, &in[15], &in[16]);
+    clbl_footprint_y(cam, x, y, sigma_px, ky, l1, &in[CLBL_IN_SIGMA], &in[CLBL_IN_SIGMA + 1]);
 #else
-    in[15] = in[16] = (lanef)(0.0f);  /* a shader that never reads it: no Jacobian */
+    /* a shader that never reads it: no Jacobian */
+    in[CLBL_IN_SIGMA] = in[CLBL_IN_SIGMA + 1] = (lanef)(0.0f);
 #endif
 }
 

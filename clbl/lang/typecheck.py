@@ -17,12 +17,10 @@ from clbl.lang import types as T
 from clbl.lang.errors import ShaderError, ShaderNameError, ShaderTypeError, Span, UnsupportedError
 from clbl.lang.loops import unroll_values
 from clbl.lang.signatures import convert, match_builtin
+from clbl.scene.inputs import ENTRY_TYPES
 
-# Scene inputs an entry function may take, by name.
-SCENE_INPUTS = {
-    "uv": "vec2", "position": "vec3", "normal": "vec3",
-    "light_dir": "vec3", "view_dir": "vec3", "time": "float",
-}
+# Scene inputs an entry function may take, by name (clbl.scene.inputs declares them).
+SCENE_INPUTS = ENTRY_TYPES
 OUTPUT_TYPES = ("float", "vec3")
 ARITH = {"+", "-", "*", "/"}
 MAX_UNROLLED = 65536  # total iterations of nested loops (each loop: loops.MAX_ITERATIONS)
