@@ -642,6 +642,20 @@ def test_opencl_name_table_covers_the_builtins():
     assert set(OPENCL_NAMES) == set(BUILTINS)
 
 
+def test_every_table_keyed_by_builtin_agrees_with_the_declarations():
+    """Derivatives cover every builtin; the GLSL renames, the band-limiting rules, the moments'
+    second moments and clamped-domain functions name only declared builtins (``sq`` is the
+    rule table's own square, a candidate that is no builtin)."""
+    from clbl.bandlimit.derivatives import DERIVATIVES
+    from clbl.bandlimit.moments import POINT_VALUES, SECOND
+    from clbl.bandlimit.rules import RULES
+    from clbl.codegen.glsl import GLSL_NAMES
+
+    assert set(DERIVATIVES) == set(BUILTINS)
+    assert set(GLSL_NAMES) <= set(BUILTINS) and set(POINT_VALUES) <= set(BUILTINS)
+    assert set(RULES) - {"sq"} <= set(BUILTINS) and set(SECOND) <= set(RULES)
+
+
 def _deep_source(depth: int) -> str:
     body = "".join("    x = a * x + b * x;\n" for _ in range(depth))
     return ("float shade(vec2 uv)\n{\n    float x = uv.x;\n"
