@@ -175,7 +175,7 @@ def test_search_chooses_the_width_model_per_node():
         if model == "dataflow":
             assert np.all(block[:, 3] == 0)
         else:
-            assert np.all(block[:, :3] == 0)
+            assert np.all(block[:, 1:3] == 0)
 
 
 @pytest.fixture(scope="module")
@@ -227,7 +227,7 @@ def test_a_mixed_genome_scores_as_its_specialized_shader(mixed):
     terms = {s: sorted((i - ev.sw.slots[s]) % 4 for i in free
                        if ev.sw.slots[s] <= i < ev.sw.slots[s] + ev.sw.sizes[s])
              for s in ev.sw.sites}
-    assert set(terms[first]) == {0, 1, 2} and set(terms[second]) == {3}
+    assert set(terms[first]) == {0, 1, 2} and set(terms[second]) == {0, 3}
 
 
 def test_zero_moments_terms_leave_no_moments_code():
@@ -315,7 +315,7 @@ def test_three_width_models_take_two_bits_per_node():
     assert ev.canonical(g) == (True,) * n + code[2] + code[0] * (n - 1)
     free = ev.free(g)
     base, size = ev.sw.slots[first], ev.sw.sizes[first]
-    assert {(i - base) % 5 for i in free if base <= i < base + size} == {4}
+    assert {(i - base) % 5 for i in free if base <= i < base + size} == {0, 4}
     x = ev.start(g)
     assert np.all(x[base + 4: base + size: 5] == 1) and np.all(x[base + 3: base + size: 5] == 0)
 
@@ -327,4 +327,4 @@ def test_every_searchable_model_has_a_start_and_one_term_order():
 
     assert tuple(WIDTH_STARTS) == SEARCHABLE and set(SEARCHABLE) <= set(CHOICES) | {"dataflow"}
     assert scaled_models(["gradient", "dataflow", "moments"]) == SCALED  # order of terms fixed
-    assert [fitted_terms(m, SCALED) for m in SEARCHABLE] == [(0, 1, 2), (3,), (4,)]
+    assert [fitted_terms(m, SCALED) for m in SEARCHABLE] == [(0, 1, 2), (0, 3), (0, 4)]

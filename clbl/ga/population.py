@@ -27,8 +27,10 @@ WIDTH_STARTS = {"dataflow": dataflow_coefficients} | {
 
 def fitted_terms(model: str, scaled) -> tuple[int, ...]:
     """Which of a component's coefficients Nelder–Mead fits under ``model``: the dataflow
-    width's affine terms (c0, c1, c2), or the scale of the model's own term."""
-    return (0, 1, 2) if model == "dataflow" else (3 + tuple(scaled).index(model),)
+    width's affine terms (c0, c1, c2), or a floor c0 and the scale of the model's own term
+    (circles1 at the paper's budget: 0.193 of 16 spp with the scale alone, 0.161 with the
+    floor, 0.161 with all of c0, c1, c2 beside the scale)."""
+    return (0, 1, 2) if model == "dataflow" else (0, 3 + tuple(scaled).index(model))
 
 
 def training_pixels(width: int, height: int, stride: int) -> np.ndarray:
