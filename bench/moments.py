@@ -1,7 +1,7 @@
 """Width-model ablation: dataflow, gradient and moments widths on the suite shaders.
 
     python bench/moments.py [--shaders step,...] [--kernel tent] [--views paper] [--size 256]
-                            [--truth-spp 2048] [--search OUT] [--json PATH]
+                            [--truth-spp 2048] [--search OUT ...] [--json PATH]
 
 Every candidate node of each shader is replaced (replace-all, no search, no fitted widths), once
 per width model, and evaluated by the protocol against its 2048-spp ground truth on the view set
@@ -51,11 +51,14 @@ def main(argv=None) -> int:
     ap.add_argument("--views", default="paper")
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--truth-spp", type=int, default=2048)
-    ap.add_argument("--search", type=Path, default=None,
-                    help="a finished sweep of configs/moments.yaml: add the search's mix")
+    ap.add_argument("--search", type=Path, action="append", default=[],
+                    help="a finished sweep of configs/moments.yaml: add the search's mix "
+                         "(repeatable; a later sweep's job replaces an earlier one's)")
     ap.add_argument("--json", type=Path, default=ROOT / "out" / "bench" / "moments.json")
     args = ap.parse_args(argv)
-    searched = _searched(args.search) if args.search else {}
+    searched = {}
+    for out in args.search:
+        searched |= {name: mix | {"sweep": str(out)} for name, mix in _searched(out).items()}
     views = view_set(args.views, args.size, args.size)
     protocol = dataclasses.replace(Protocol(), spp_truth=args.truth_spp, compare_baselines=False)
     rows, records = [], []
