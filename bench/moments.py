@@ -33,7 +33,7 @@ if str(ROOT) not in sys.path:
 from clbl.bandlimit.transform import bandlimit  # noqa: E402
 from clbl.bandlimit.widths import CHOICES, SEARCHABLE  # noqa: E402
 from clbl.experiments.sweep_store import collect  # noqa: E402
-from clbl.protocol import Protocol, evaluate  # noqa: E402
+from clbl.protocol import Protocol, baseline_name, evaluate  # noqa: E402
 from clbl.render import ShaderProgram  # noqa: E402
 from clbl.scene import view_set  # noqa: E402
 from clbl.shader import load  # noqa: E402
@@ -110,11 +110,11 @@ def _searched(out: Path) -> dict[str, dict]:
             raise SystemExit(f"{out}: job {result.get('name')} searched with widths {widths}: "
                              "no choice of models (configs/moments.yaml)")
         models = list((result["search"].get("width_models") or {}).values())
-        base = result["rmse"][result["baseline"]]
+        method = baseline_name(result["spp_baseline"])  # the baseline's images: "16spp"
         found[result["name"]] = {
-            "over_baseline": result["rmse"]["bl"] / base,
+            "over_baseline": result["rmse"]["bl"] / result["rmse"][method],
             "over_baseline_heldout": (result["rmse_heldout"]["bl"]
-                                      / result["rmse_heldout"][result["baseline"]]),
+                                      / result["rmse_heldout"][method]),
             "over_1spp_time": result["time_ratio"]["bl_over_1spp"],
             "models": {m: models.count(m) for m in SEARCHABLE},
             "search_s": result["search"]["wall_s"]}
