@@ -31,8 +31,12 @@ def _chromium() -> str:
 
 
 def _run(url: str, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([_chromium(), *FLAGS, *args, url], capture_output=True, text=True,
-                          timeout=180)
+    run = subprocess.run([_chromium(), *FLAGS, *args, url], capture_output=True, text=True,
+                         timeout=180)
+    if run.returncode < 0:  # seen: SIGTRAP at start under an address-space limit (ulimit -v)
+        pytest.fail(f"chromium died of signal {-run.returncode} (an address-space limit such "
+                    f"as ulimit -v kills it at start): {run.stderr[-500:]}")
+    return run
 
 
 def _console_errors(stderr: str) -> list[str]:
