@@ -17,7 +17,7 @@ from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
 from clbl.ga.presets import PRESETS
 from clbl.scene.sampling import BASELINES
-from clbl.scene import FOOTPRINT_CONVENTIONS
+from clbl.scene import FOOTPRINT_CONVENTIONS, GEOMETRIES
 from clbl.lang.errors import ShaderError
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
@@ -104,18 +104,28 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
-def _views(name: str, size: str, channels: int = 3, methods: int = 3):
-    """The views of ``name`` at ``size``, refused (before any work) when ``methods`` renders
-    of ``channels`` channels would not fit in memory."""
+_geometry_option = click.option(
+    "--geometry", type=click.Choice(GEOMETRIES), default="plane", show_default=True,
+    help="Surface under the views: the plane, or a sphere or hyperboloid filling the frame "
+         "(docs/geometry.md).")
+
+
+def _views(name: str, size: str, channels: int = 3, methods: int = 3, geometry: str = "plane"):
+    """The views of ``name`` at ``size`` on ``geometry``, refused (before any work) when
+    ``methods`` renders of ``channels`` channels would not fit in memory."""
     from clbl.protocol import ProtocolError, check_memory
-    from clbl.scene import view_set
-    from clbl.scene.views import UnknownViewSetError
+    from clbl.scene import quadric_fits, view_set
+    from clbl.scene.views import UnknownViewSetError, with_scene
 
     w, h = _size(size)
     try:
-        views = list(view_set(name, w, h))
+        views = with_scene(view_set(name, w, h), geometry)
     except UnknownViewSetError as exc:
         raise click.BadParameter(str(exc), param_hint="--views") from None
+    for view in views:
+        problem = quadric_fits(view)
+        if problem:
+            raise click.BadParameter(problem, param_hint="--geometry")
     try:
         check_memory(views, channels, methods)
     except ProtocolError as exc:
@@ -206,6 +216,7 @@ def check(shader, entry):
 @click.option("--views", "view_name", default="paper", show_default=True,
               help="View set: paper or heldout.")
 @click.option("--size", default="256x256", show_default=True, help="Image size WxH.")
+@_geometry_option
 @click.option("--truth-spp", default=2048, show_default=True, type=click.IntRange(16, 1 << 20))
 @click.option("--sigma-px", default=0.5, show_default=True, type=_Finite(0.01, 100.0),
               help="Std. dev. of the Gaussian pixel filter, in pixels.")
@@ -218,21 +229,22 @@ def check(shader, entry):
 @click.option("--entry", default="shade", show_default=True)
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def render(shader, spp, view_name, size, truth_spp, sigma_px, footprint, baseline, entry, out):
+def render(shader, spp, view_name, size, geometry, truth_spp, sigma_px, footprint, baseline, entry,
+           out):
     """Render SHADER at 1 spp, --spp and the ground truth; write images and metrics.json."""
     from clbl.protocol import Protocol, evaluate, image_channels
     from clbl.report.outputs import write_images, write_json
     from clbl.shader import load
 
     s = load(shader, entry)
-    views = _views(view_name, size, image_channels(s))
+    views = _views(view_name, size, image_channels(s), geometry=geometry)
     protocol = Protocol(spp_truth=truth_spp, spp_baseline=spp, sigma_px=sigma_px,
                         footprint=footprint, baseline_kind=baseline)
     _output(out)
     ev = evaluate(s, views, protocol)
     _warn_nonfinite(ev)
     write_images(ev, out)
-    metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name,
+    metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name, "geometry": geometry,
                               "protocol": {"spp_truth": truth_spp, "spp_baseline": spp,
                                            "sigma_px": sigma_px, "footprint": footprint,
                                            "baseline": baseline}}
@@ -263,12 +275,13 @@ def _replace_option(text: str):
               show_default=True, help="How each replaced node's footprint width is estimated.")
 @click.option("--views", "view_name", default="paper", show_default=True)
 @click.option("--size", default="256x256", show_default=True)
+@_geometry_option
 @click.option("--footprint", type=click.Choice(FOOTPRINT_CONVENTIONS), default="diagonal",
               show_default=True)
 @click.option("--entry", default="shade", show_default=True)
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry, out):
+def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footprint, entry, out):
     """Band-limit SHADER; write its source, OpenCL C, images and metrics.json."""
     from clbl.bandlimit.transform import bandlimit as transform
     from clbl.codegen.opencl import program_source
@@ -284,7 +297,7 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
         bl = transform(s.root, _replace_option(replace), kernel, widths)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--replace") from None
-    views = _views(view_name, size, image_channels(s), methods=4)
+    views = _views(view_name, size, image_channels(s), methods=4, geometry=geometry)
     _output(out)
     header = (f"{shader} band-limited by clbl: kernel={kernel} widths={widths} "
               f"replaced={list(bl.replaced)}")
@@ -294,7 +307,8 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, footprint, entry
     ev = evaluate(s, views, protocol, variants={"bl": ShaderProgram(bl.root)})
     _warn_nonfinite(ev)
     write_images(ev, out)
-    metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name, "kernel": kernel,
+    metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name,
+                              "geometry": geometry, "kernel": kernel,
                               "widths": widths, "replaced": list(bl.replaced), "entry": entry}
     metrics |= record_source(out, shader)  # so that clbl export reloads this very shader
     write_json(out / "metrics.json", metrics)
@@ -330,10 +344,12 @@ def _search_widths(value: str) -> list[str]:
               callback=lambda ctx, param, value: _search_widths(value),
               help="Comma-separated width models the search may give each replaced node, of "
                    f"{', '.join(SEARCH_WIDTHS)} (docs/moments.md).")
+@_geometry_option
 @click.option("--entry", default="shade", show_default=True)
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def search(shader, preset_name, seed, kernel, objectives, size, search_widths, entry, out):
+def search(shader, preset_name, seed, kernel, objectives, size, search_widths, geometry, entry,
+           out):
     """Search which nodes of SHADER to band-limit and fit their widths.  Ctrl-C keeps
     the best found so far (metrics.json says "interrupted": true; exit status 130)."""
     from clbl.experiments.run import search_config
@@ -341,10 +357,11 @@ def search(shader, preset_name, seed, kernel, objectives, size, search_widths, e
     from clbl.shader import load
 
     s = load(shader, entry)
-    _views("paper", f"{size}x{size}", image_channels(s), methods=6)  # the final evaluation's
+    for views in ("paper", "heldout"):  # the final evaluation's
+        _views(views, f"{size}x{size}", image_channels(s), methods=6, geometry=geometry)
     _output(out)
     _run_experiment(search_config(shader, entry, preset_name, seed, kernel,
-                                  objectives.split(","), size, search_widths), out)
+                                  objectives.split(","), size, search_widths, geometry), out)
 
 
 def _run_experiment(config, out: Path) -> None:

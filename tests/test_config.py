@@ -166,6 +166,8 @@ BAD = [
     ("output-not-bool", "exp", S + "output:\n  images: maybe\n", "output.images", 3, ["boolean"]),
     ("coverage-not-bool", "exp", S + "scene:\n  horizon_coverage: 2\n", "scene.horizon_coverage", 3,
      ["boolean"]),
+    ("unknown-geometry", "exp", S + "scene:\n  geometry: torus\n", "scene.geometry", 3,
+     ["unknown geometry 'torus'; known: plane, sphere, hyperboloid"]),
     ("scene-not-mapping", "exp", S + "scene: 5\n", "scene", 2, ["mapping with keys: size"]),
     ("missing-shader", "exp", "scene:\n  size: 64\n", "shader", 1, ["required"]),
     ("shader-not-found", "exp", "name: x\nshader: nope.glsl\n", "shader", 2, ["file not found"]),

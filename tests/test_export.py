@@ -24,6 +24,7 @@ from clbl.export.validate import ExportError, check, check_all
 from clbl.metrics import rmse
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import camera_params, pixel_centers, scene_inputs, view_set
+from clbl.scene.views import with_scene
 from clbl.shader import load
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -85,6 +86,36 @@ def test_gl_render_matches_opencl(gl, views, name):
     derived = gl.render(root, views, "derivatives")
     quads = _full_quads(views)  # a quad straddling the horizon differentiates the sky's uv
     assert rmse(derived[quads], opencl[quads]) <= DERIVATIVE_BOUND
+
+
+# a shader reading every geometric input, so the GL scene's normal, position and view
+# direction on curved surfaces are checked too
+LIT = """vec3 shade(vec2 uv, vec3 position, vec3 normal, vec3 light_dir, vec3 view_dir) {
+    float stripes = step(0.5, fract(uv.x + 0.1 * position.z));
+    float lit = max(dot(normal, light_dir), 0.0) + 0.2 * max(dot(normal, view_dir), 0.0);
+    return vec3(stripes * lit, 0.5 + 0.5 * normal.y, 0.5 + 0.5 * view_dir.x);
+}
+"""
+
+
+@pytest.mark.parametrize("geometry", ["sphere", "hyperboloid"])
+@pytest.mark.parametrize("name", ["checker", "brick", "noise1", "lit"])
+def test_gl_render_matches_opencl_on_curved_surfaces(gl, tmp_path, geometry, name):
+    if name == "lit":
+        (tmp_path / "lit.glsl").write_text(LIT)
+        shader = load(tmp_path / "lit.glsl")
+        root = bandlimit(shader.root, "all", "tent").root
+    else:
+        shader, root = _bandlimited(name)
+    views = with_scene(view_set("paper", 96, 96)[:2] + view_set("heldout", 96, 96)[1:2],
+                       geometry, 10.0)
+    opencl = ShaderProgram(root).render_1spp(views, RenderSettings(coverage=True))
+    assert rmse(gl.render(root, views, "analytic", coverage=True), opencl) <= 1e-3
+    assert rmse(gl.render(root, views, "analytic"), ShaderProgram(root).render_1spp(views)) <= 1e-3
+    # the original, one sample: a discontinuity flips a pixel where GL's and OpenCL's uv differ
+    # in the last bits, so the pixels agree but for the odd one at an edge
+    close = np.abs(gl.render(shader.root, views) - ShaderProgram(shader.root).render_1spp(views))
+    assert np.mean(close.max(axis=-1) <= 1e-3) >= 0.995
 
 
 def _full_quads(views) -> np.ndarray:

@@ -7,6 +7,7 @@ OpenCL tests call ``get_device()`` directly so that a missing platform fails the
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pyopencl as cl
@@ -16,14 +17,19 @@ from hypothesis import strategies as st
 
 from clbl.device import get_device
 from clbl.scene import (
-    CAMERA_PARAMS_LEN, SCENE_CL, SEEDS, VIEW_SETS, Camera, View, camera_params, footprint,
+    CAMERA_PARAMS_LEN, SCENE_CL, SEEDS, VIEW_SETS, Camera, View, camera_basis, camera_params, footprint,
     gauss_offset, hash_u32, jacobian, pixel_centers, pixel_sample_offsets, sample_pattern,
     scene_inputs, view_set,
 )
+from clbl.scene.camera import GRAZING_DEG, QUADRICS, quadric
 from clbl.scene.sampling import pcg_u32, pixel_shifts
 
 LANES = 16
-NAMED_VIEWS = view_set("paper", 64, 48) + view_set("heldout", 64, 48)
+PLANE_VIEWS = view_set("paper", 64, 48) + view_set("heldout", 64, 48)
+#: every named view on each curved surface too
+QUADRIC_VIEWS = tuple(View(replace(v.camera, geometry=g), v.width, v.height, f"{g}:{v.name}")
+                      for g in QUADRICS for v in PLANE_VIEWS)
+NAMED_VIEWS = PLANE_VIEWS + QUADRIC_VIEWS
 VIEW_IDS = [v.name for v in NAMED_VIEWS]
 
 
@@ -82,7 +88,7 @@ def test_centre_ray_hits_where_trigonometry_says():
     np.testing.assert_allclose(out["view_dir"][0], to_cam / np.linalg.norm(to_cam), atol=1e-12)
 
 
-@pytest.mark.parametrize("view", NAMED_VIEWS, ids=VIEW_IDS)
+@pytest.mark.parametrize("view", PLANE_VIEWS, ids=[v.name for v in PLANE_VIEWS])
 def test_horizon_in_view_and_misses_are_clean(view):
     x, y = pixel_centers(view.width, view.height)
     out = scene_inputs(view.camera, view.width, view.height, x, y)
@@ -95,6 +101,60 @@ def test_horizon_in_view_and_misses_are_clean(view):
         assert not out[key][miss].any(), key
     np.testing.assert_allclose(np.linalg.norm(out["view_dir"][~miss], axis=1), 1.0, rtol=1e-6)
     np.testing.assert_allclose(np.linalg.norm(out["light_dir"], axis=1), 1.0, rtol=1e-6)
+
+
+quadric_cameras = st.builds(
+    Camera, geometry=st.sampled_from(sorted(QUADRICS)), fov_deg=st.floats(10.0, 100.0),
+    pitch_deg=st.floats(-80.0, 80.0), height=st.floats(0.05, 20.0),
+    rotation_deg=st.floats(-180.0, 180.0), texture_scale=st.floats(0.1, 50.0),
+    offset=st.tuples(st.floats(-10.0, 10.0), st.floats(-10.0, 10.0)),
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(cam=quadric_cameras, w=st.integers(8, 40), h=st.integers(8, 40))
+def test_quadric_jacobian_matches_finite_differences_random_cameras(cam, w, h):
+    _check_jacobian(cam, w, h)
+
+
+@pytest.mark.parametrize("view", QUADRIC_VIEWS, ids=[v.name for v in QUADRIC_VIEWS])
+def test_quadrics_fill_the_frame_within_the_grazing_angle(view):
+    cam, w, h = view.camera, view.width, view.height
+    # the frame's corners and edges too, not only pixel centres
+    x, y = np.meshgrid(np.linspace(0, w, 17), np.linspace(0, h, 13))
+    out = scene_inputs(cam, w, h, x.ravel(), y.ravel(), dtype=np.float64)
+    assert out["hit"].all()
+    q = quadric(cam, w, h)
+    local = out["position"] - q.centre
+    np.testing.assert_allclose(np.sum(q.m * local**2, axis=1), q.radius**2, rtol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(out["normal"], axis=1), 1.0, rtol=1e-9)
+    cosine = np.sum(out["normal"] * out["view_dir"], axis=1)
+    assert cosine.min() >= math.cos(math.radians(GRAZING_DEG)) - 1e-9, "faces the camera"
+    if cam.geometry == "sphere":  # the corner ray is the outermost: it grazes at exactly 80°
+        assert cosine.min() == pytest.approx(math.cos(math.radians(GRAZING_DEG)), abs=1e-9)
+
+
+@pytest.mark.parametrize("geometry", sorted(QUADRICS))
+def test_quadric_centre_ray_meets_the_surface_at_the_camera_height(geometry):
+    cam = Camera(geometry=geometry, height=0.7, pitch_deg=30.0, rotation_deg=0.0,
+                 texture_scale=2.0, offset=(0.5, -1.0))
+    out = scene_inputs(cam, 64, 64, np.array([32.0]), np.array([32.0]), dtype=np.float64)
+    c, f, _, _ = camera_basis(cam)
+    np.testing.assert_allclose(out["position"][0], c + 0.7 * f, atol=1e-12)
+    np.testing.assert_allclose(out["normal"][0], -f, atol=1e-12)
+    # the chart's origin faces the camera: uv is the offset there, and the chart's axes are
+    # the image's (u0 to the right, v0 up)
+    np.testing.assert_allclose(out["uv"][0], [0.5, -1.0], atol=1e-12)
+    jac = jacobian(cam, 64, 64, np.array([32.0]), np.array([32.0]), dtype=np.float64)[0]
+    assert jac[0, 0] > 0 and jac[1, 1] < 0  # (pixel y runs down)
+    np.testing.assert_allclose([jac[0, 1], jac[1, 0]], 0.0, atol=1e-12)
+
+
+def test_quadric_rejects_a_field_of_view_it_cannot_fill():
+    with pytest.raises(ValueError, match="too wide"):
+        quadric(Camera(geometry="sphere", fov_deg=170.0), 64, 64)
+    with pytest.raises(ValueError, match="geometry must be one of"):
+        Camera(geometry="torus")
 
 
 def test_footprint_conventions():
@@ -310,7 +370,7 @@ def test_opencl_scene_matches_numpy(program, view):
     # so points in a thin band at the horizon are only checked for being finite.
     horizon = h / 2 - math.tan(math.radians(cam.pitch_deg)) / camera_params(cam, w, h)[12]
     assert camera_params(cam, w, h)[24] == pytest.approx(horizon, abs=1e-5)
-    far = np.abs(y - horizon)
+    far = np.abs(y - horizon) if cam.geometry == "plane" else np.full(n, np.inf)
     np.testing.assert_array_equal((hits == -1)[far > 1e-3], ref["hit"][far > 1e-3])
     assert set(np.unique(hits)) <= {0, -1}
     assert np.isfinite(out).all()

@@ -18,15 +18,12 @@ from clbl.ir.pretty import pretty
 from clbl.protocol import Protocol
 from clbl.report.outputs import write_images, write_json, write_text
 from clbl.scene import view_set
+from clbl.scene.views import with_scene
 from clbl.shader import load
 
 
 def _views(name: str, scene) -> list:
-    views = list(view_set(name, scene.size, scene.size))
-    if scene.texture_scale is not None:
-        views = [dataclasses.replace(v, camera=dataclasses.replace(
-            v.camera, texture_scale=scene.texture_scale)) for v in views]
-    return views
+    return with_scene(view_set(name, scene.size, scene.size), scene.geometry, scene.texture_scale)
 
 
 def summary(config, result: SearchResult) -> dict:
@@ -39,6 +36,7 @@ def summary(config, result: SearchResult) -> dict:
         "name": config.name or Path(config.shader).stem, "shader": str(config.shader),
         "entry": config.entry, "kernel": config.search.kernel, "preset": config.search.preset,
         "seed": config.search.seed, "search_widths": list(config.search.widths),
+        "geometry": config.scene.geometry, "texture_scale": config.scene.texture_scale,
         "chosen": result.chosen,
         "genome": None if result.genome is None else "".join("1" if b else "0"
                                                             for b in result.genome),
@@ -56,13 +54,13 @@ def summary(config, result: SearchResult) -> dict:
 
 
 def search_config(shader, entry: str, preset_name: str, seed: int, kernel: str, objectives,
-                  size: int, widths=("dataflow",)):
+                  size: int, widths=("dataflow",), geometry: str = "plane"):
     """The experiment ``clbl search`` runs: its options on clbl's protocol, with the images
     but without the GLSL export and the report."""
     from clbl.experiments.config import experiment_from_dict
 
     return experiment_from_dict({
-        "shader": str(shader), "entry": entry, "scene": {"size": size},
+        "shader": str(shader), "entry": entry, "scene": {"size": size, "geometry": geometry},
         "search": {"preset": preset_name, "seed": seed, "kernel": kernel,
                    "objectives": list(objectives), "widths": list(widths)},
         "output": {"images": True, "export_glsl": False, "report": False}})
@@ -167,10 +165,8 @@ def _motion(config, result: SearchResult, protocol: Protocol, out: Path, data: d
     found = {}
     for name in motion.paths:
         checkpoint("motion")
-        views = path_views(name, motion.frames, motion.size, motion.size)
-        if config.scene.texture_scale is not None:
-            views = [dataclasses.replace(v, camera=dataclasses.replace(
-                v.camera, texture_scale=config.scene.texture_scale)) for v in views]
+        views = with_scene(path_views(name, motion.frames, motion.size, motion.size),
+                           config.scene.geometry, config.scene.texture_scale)
         found[name] = evaluate_motion(shader, views, frames_protocol, bl, name)
         if config.output.images:
             write_motion_preview(found[name], out / "motion" / f"{name}.png",

@@ -19,7 +19,7 @@ from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS  # the search's
 from clbl.ga.presets import PRESETS
 from clbl.scene.sampling import BASELINES
-from clbl.scene import FOOTPRINT_CONVENTIONS, VIEW_SETS
+from clbl.scene import FOOTPRINT_CONVENTIONS, GEOMETRIES, VIEW_SETS
 from clbl.scene.paths import PATHS as CAMERA_PATHS
 
 # The search's objectives; clbl.ga.search reads them as a tuple of these names.
@@ -153,6 +153,8 @@ class SceneConfig(_Frozen):
     heldout_views: Annotated[str, _one_of("view set", VIEW_SETS)] = "heldout"
     sigma_px: Positive = 0.5
     footprint: Annotated[str, _one_of("footprint convention", FOOTPRINT_CONVENTIONS)] = "diagonal"
+    # the surface under every view (docs/geometry.md): the plane, or a quadric filling the frame
+    geometry: Annotated[str, _one_of("geometry", GEOMETRIES)] = "plane"
     texture_scale: Positive | None = None  # overrides every view's camera texture_scale
     # band-limited renders blend with the sky by the plane's analytic pixel coverage
     horizon_coverage: bool = True

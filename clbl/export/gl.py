@@ -23,7 +23,7 @@ void main() { gl_Position = vec4(in_pos, 0.0, 1.0); }
 """
 
 _INPUTS = {"uv": "uv", "sigma": "sigma", "position": "position",
-           "normal": "vec3(0.0, 0.0, 1.0)", "view_dir": "normalize(-clbl_ray(p))",
+           "normal": "normal", "view_dir": "normalize(-clbl_ray(p))",
            "light_dir": "vec3(clbl_cam[20], clbl_cam[21], clbl_cam[22])", "time": "clbl_cam[23]"}
 
 
@@ -64,8 +64,8 @@ uniform float clbl_sigma_px;
 vec3 clbl_sample(vec2 p, float ky, out bool hit)
 {{
     vec2 uv;
-    vec3 position;
-    hit = clbl_scene(p, uv, position);
+    vec3 position, normal;
+    hit = clbl_scene(p, uv, position, normal);
     {sig}
     return hit ? {color} : vec3(0.0);
 }}

@@ -1,4 +1,5 @@
-/* Scene on OpenCL lanes: ground plane z = 0 under a pinhole camera, the
+/* Scene on OpenCL lanes: ground plane z = 0, or a sphere or hyperboloid filling the frame
+ * (docs/geometry.md), under a pinhole camera, the
  * per-pixel texture footprint, and the per-pixel sample hash.
  *
  * Mirrors clbl/scene/camera.py and clbl/scene/sampling.py; the numpy code is
@@ -27,6 +28,15 @@
 #define CLBL_CAM_TIME 23
 #define CLBL_CAM_HORIZON 24
 #define CLBL_CAM_DZDY 25
+#define CLBL_CAM_GEOMETRY 26
+#define CLBL_CAM_RADIUS 27
+#define CLBL_CAM_C0 28
+#define CLBL_CAM_CENTRE 29
+
+/* camera.GEOMETRIES */
+#define CLBL_GEO_PLANE 0
+#define CLBL_GEO_SPHERE 1
+#define CLBL_GEO_HYPERBOLOID 2
 
 /* Smallest u1 fed to log in Box-Muller: 2^-24, the sample lattice spacing. */
 #define CLBL_U_TINY 5.9604644775390625e-08f
@@ -61,6 +71,88 @@ void clbl_to_uv(__global const float *cam, lanef px, lanef py, lanef *s, lanef *
     *t = sc * (si * px + co * py);
 }
 
+/* The view's surface, a scalar per launch's camera: one branch for every lane. */
+int clbl_geometry(__global const float *cam)
+{
+    return (int)cam[CLBL_CAM_GEOMETRY];
+}
+
+/* Ray D against the view's quadric q(P') = m0 x'^2 + y'^2 + z'^2 = r^2 (camera.py
+ * _intersect): hit mask, ray parameter tr (0 on misses) and the local point
+ * P' = O + tr D with O = C - centre.  The near root is c0 / (s - b), stable for
+ * every sign of a, with a = q(D), b = D.M O, s = sqrt(b^2 - a c0). */
+lanei clbl_quadric_hit(__global const float *cam, const lanef d[3], lanef *tr, lanef p[3])
+{
+    float m0 = clbl_geometry(cam) == CLBL_GEO_SPHERE ? 1.0f : -1.0f;
+    float o[3], c0 = cam[CLBL_CAM_C0];
+    for (int c = 0; c < 3; ++c)
+        o[c] = cam[CLBL_CAM_POS + c] - cam[CLBL_CAM_CENTRE + c];
+    lanef a = m0 * d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    lanef b = m0 * o[0] * d[0] + o[1] * d[1] + o[2] * d[2];
+    lanef disc = b * b - a * c0;
+    lanef den = sqrt(fmax(disc, 0.0f)) - b;
+    lanei h = isgreaterequal(disc, (lanef)(0.0f)) & isgreater(den, (lanef)(0.0f));
+    *tr = select((lanef)(0.0f), c0 / select((lanef)(1.0f), den, h), h);
+    for (int c = 0; c < 3; ++c)
+        p[c] = o[c] + *tr * d[c];
+    return h;
+}
+
+/* The quadric's chart (u0, v0) at local points p and the gradients of u0 and v0 in P
+ * (camera.py _chart): v0 is the angle about the axis R = x from -F towards U, u0 the
+ * latitude towards R (sphere) or the position along it (hyperboloid), in arc length at the
+ * radius. */
+void clbl_quadric_chart(__global const float *cam, const lanef p[3], lanef *u0, lanef *v0,
+                        lanef gu[3], lanef gv[3])
+{
+    float r = cam[CLBL_CAM_RADIUS];
+    __global const float *f = cam + CLBL_CAM_F, *u = cam + CLBL_CAM_U;
+    lanef a = p[0] * u[0] + p[1] * u[1] + p[2] * u[2];
+    lanef b = -(p[0] * f[0] + p[1] * f[1] + p[2] * f[2]);
+    lanef rho2 = fmax(a * a + b * b, 1e-30f);
+    lanef over = r / rho2;
+    *v0 = r * atan2(a, b);
+    for (int c = 0; c < 3; ++c)
+        gv[c] = (b * u[c] + a * f[c]) * over;
+    if (clbl_geometry(cam) == CLBL_GEO_HYPERBOLOID) {
+        *u0 = p[0];
+        gu[0] = (lanef)(1.0f);
+        gu[1] = gu[2] = (lanef)(0.0f);
+        return;
+    }
+    lanef rho = sqrt(rho2), x = p[0];
+    lanef w = r / (rho2 + x * x);
+    *u0 = r * atan2(x, rho);
+    gu[0] = rho * w;
+    gu[1] = -x / rho * p[1] * w;
+    gu[2] = -x / rho * p[2] * w;
+}
+
+/* Shading inputs at (x, y) on a quadric (clbl_scene's other half). */
+void clbl_scene_quadric(__global const float *cam, const lanef d[3], lanef *s, lanef *t,
+                        lanef *pos, lanef *nrm, lanef *view, lanef *light, lanef *time,
+                        lanei *hit)
+{
+    lanef tr, p[3], u0, v0, gu[3], gv[3], zero = (lanef)(0.0f);
+    lanei h = clbl_quadric_hit(cam, d, &tr, p);
+    clbl_quadric_chart(cam, p, &u0, &v0, gu, gv);
+    lanef su, tu;
+    clbl_to_uv(cam, u0, v0, &su, &tu);
+    *s = select(zero, su + cam[CLBL_CAM_OFFSET + 0], h);
+    *t = select(zero, tu + cam[CLBL_CAM_OFFSET + 1], h);
+    float m0 = clbl_geometry(cam) == CLBL_GEO_SPHERE ? 1.0f : -1.0f;
+    lanef inv_n = rsqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);  /* |M P'| = |P'| */
+    lanef inv_len = rsqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    for (int c = 0; c < 3; ++c) {
+        pos[c] = select(zero, cam[CLBL_CAM_CENTRE + c] + p[c], h);
+        nrm[c] = select(zero, (c == 0 ? m0 : 1.0f) * p[c] * inv_n, h);
+        view[c] = select(zero, -d[c] * inv_len, h);
+        light[c] = (lanef)(cam[CLBL_CAM_LIGHT + c]);
+    }
+    *time = (lanef)(cam[CLBL_CAM_TIME]);
+    *hit = h;
+}
+
 /* Shading inputs at (x, y). Misses get zeros for uv, position, normal and
  * view; light and time are scene constants and are set everywhere. */
 void clbl_scene(__global const float *cam, lanef x, lanef y,
@@ -69,6 +161,10 @@ void clbl_scene(__global const float *cam, lanef x, lanef y,
 {
     lanef d[3], safe_dz;
     clbl_ray(cam, x, y, d);
+    if (clbl_geometry(cam) != CLBL_GEO_PLANE) {
+        clbl_scene_quadric(cam, d, s, t, pos, nrm, view, light, time, hit);
+        return;
+    }
     lanei h = clbl_hit(d[2], &safe_dz);
     lanef zero = (lanef)(0.0f);
     lanef tr = select(zero, -cam[CLBL_CAM_POS + 2] / safe_dz, h);
@@ -94,29 +190,12 @@ void clbl_scene(__global const float *cam, lanef x, lanef y,
     *hit = h;
 }
 
-/* Footprint (sigma_s, sigma_t): l1 == 0 gives method.md's diagonal
- * sigma_px * |row of J|_2, l1 != 0 the paper's |row of J|_1 (no sigma_px).
- * J is analytic: dD/dx = k R, dD/dy = -k U, dt/dq = h dD.z/dq / D.z^2,
- * dP/dq = dt/dq D + t dD/dq. Misses give 0.  clbl_footprint_y scales the
- * filter's y extent by ky (the horizon strata's narrower rows). */
-void clbl_footprint_y(__global const float *cam, lanef x, lanef y, float sigma_px, lanef ky,
-                      int l1, lanef *sig_s, lanef *sig_t)
+/* The footprint from the Jacobian's rows (js, jt) = d(s,t)/d(x,y), the filter's y extent
+ * scaled by ky: l1 == 0 gives method.md's diagonal sigma_px * |row|_2, l1 != 0 the
+ * paper's |row|_1. */
+void clbl_footprint_rows(const lanef js[2], const lanef jt[2], float sigma_px, lanef ky,
+                         int l1, lanei h, lanef *sig_s, lanef *sig_t)
 {
-    lanef d[3], safe_dz;
-    clbl_ray(cam, x, y, d);
-    lanei h = clbl_hit(d[2], &safe_dz);
-    float k = cam[CLBL_CAM_K], height = cam[CLBL_CAM_POS + 2];
-    lanef inv_dz = 1.0f / safe_dz;  /* the one division: dt/dq = -t dD.z/dq / D.z */
-    lanef tr = -height * inv_dz;
-    lanef js[2], jt[2];
-    for (int q = 0; q < 2; ++q) {
-        /* dD/dx = k R (q = 0), dD/dy = -k U (q = 1) */
-        int base = q == 0 ? CLBL_CAM_R : CLBL_CAM_U;
-        float sgn = q == 0 ? k : -k;
-        float dd0 = sgn * cam[base], dd1 = sgn * cam[base + 1], dd2 = sgn * cam[base + 2];
-        lanef dtr = -tr * dd2 * inv_dz;
-        clbl_to_uv(cam, dtr * d[0] + tr * dd0, dtr * d[1] + tr * dd1, &js[q], &jt[q]);
-    }
     lanef ws, wt;
     if (l1) {
         ws = fabs(js[0]) + ky * fabs(js[1]);
@@ -131,6 +210,65 @@ void clbl_footprint_y(__global const float *cam, lanef x, lanef y, float sigma_p
     }
     *sig_s = select((lanef)(0.0f), ws, h);
     *sig_t = select((lanef)(0.0f), wt, h);
+}
+
+/* The footprint on a quadric: dt/dq = -t (grad q . dD/dq) / (grad q . D), dP/dq =
+ * dt/dq D + t dD/dq, then the chart's gradients and the texture mapping. */
+void clbl_footprint_quadric(__global const float *cam, const lanef d[3], float sigma_px,
+                            lanef ky, int l1, lanef *sig_s, lanef *sig_t)
+{
+    lanef tr, p[3], u0, v0, gu[3], gv[3];
+    lanei h = clbl_quadric_hit(cam, d, &tr, p);
+    clbl_quadric_chart(cam, p, &u0, &v0, gu, gv);
+    float m0 = clbl_geometry(cam) == CLBL_GEO_SPHERE ? 1.0f : -1.0f, k = cam[CLBL_CAM_K];
+    lanef g[3] = {m0 * p[0], p[1], p[2]};
+    lanef along = g[0] * d[0] + g[1] * d[1] + g[2] * d[2];
+    lanef scale = -tr / select((lanef)(-1.0f), along, h);
+    lanef js[2], jt[2];
+    for (int q = 0; q < 2; ++q) {
+        int base = q == 0 ? CLBL_CAM_R : CLBL_CAM_U;
+        float sgn = q == 0 ? k : -k;
+        float dd[3] = {sgn * cam[base], sgn * cam[base + 1], sgn * cam[base + 2]};
+        lanef dtr = scale * (g[0] * dd[0] + g[1] * dd[1] + g[2] * dd[2]);
+        lanef dp[3], du = (lanef)(0.0f), dv = (lanef)(0.0f);
+        for (int c = 0; c < 3; ++c) {
+            dp[c] = dtr * d[c] + tr * dd[c];
+            du += gu[c] * dp[c];
+            dv += gv[c] * dp[c];
+        }
+        clbl_to_uv(cam, du, dv, &js[q], &jt[q]);
+    }
+    clbl_footprint_rows(js, jt, sigma_px, ky, l1, h, sig_s, sig_t);
+}
+
+/* Footprint (sigma_s, sigma_t): l1 == 0 gives method.md's diagonal
+ * sigma_px * |row of J|_2, l1 != 0 the paper's |row of J|_1 (no sigma_px).
+ * J is analytic: dD/dx = k R, dD/dy = -k U, dt/dq = h dD.z/dq / D.z^2,
+ * dP/dq = dt/dq D + t dD/dq. Misses give 0.  clbl_footprint_y scales the
+ * filter's y extent by ky (the horizon strata's narrower rows). */
+void clbl_footprint_y(__global const float *cam, lanef x, lanef y, float sigma_px, lanef ky,
+                      int l1, lanef *sig_s, lanef *sig_t)
+{
+    lanef d[3], safe_dz;
+    clbl_ray(cam, x, y, d);
+    if (clbl_geometry(cam) != CLBL_GEO_PLANE) {
+        clbl_footprint_quadric(cam, d, sigma_px, ky, l1, sig_s, sig_t);
+        return;
+    }
+    lanei h = clbl_hit(d[2], &safe_dz);
+    float k = cam[CLBL_CAM_K], height = cam[CLBL_CAM_POS + 2];
+    lanef inv_dz = 1.0f / safe_dz;  /* the one division: dt/dq = -t dD.z/dq / D.z */
+    lanef tr = -height * inv_dz;
+    lanef js[2], jt[2];
+    for (int q = 0; q < 2; ++q) {
+        /* dD/dx = k R (q = 0), dD/dy = -k U (q = 1) */
+        int base = q == 0 ? CLBL_CAM_R : CLBL_CAM_U;
+        float sgn = q == 0 ? k : -k;
+        float dd0 = sgn * cam[base], dd1 = sgn * cam[base + 1], dd2 = sgn * cam[base + 2];
+        lanef dtr = -tr * dd2 * inv_dz;
+        clbl_to_uv(cam, dtr * d[0] + tr * dd0, dtr * d[1] + tr * dd1, &js[q], &jt[q]);
+    }
+    clbl_footprint_rows(js, jt, sigma_px, ky, l1, h, sig_s, sig_t);
 }
 
 void clbl_footprint(__global const float *cam, lanef x, lanef y, float sigma_px, int l1,
@@ -164,6 +302,8 @@ __constant float CLBL_STRATUM_BOUNDS[CLBL_STRATA + 1] = {0.0f, 0.125f, 0.25f, 0.
 /* u = d / sigma_px per lane (d: signed depth of the row centre into the plane). */
 lanef clbl_horizon_depth(__global const float *cam, lanef y, float sigma_px)
 {
+    if (clbl_geometry(cam) != CLBL_GEO_PLANE)  /* a quadric fills the frame: no horizon */
+        return (lanef)(1e30f);
     float side = cam[CLBL_CAM_DZDY] < 0.0f ? 1.0f : -1.0f;
     return side * (y - cam[CLBL_CAM_HORIZON]) / sigma_px;
 }

@@ -22,7 +22,7 @@ from clbl.report.outputs import write_text
 
 PAPER_SPP = 16  # the paper's Table 2 compares with 16 spp
 # the baseline's RMSE columns go after rmse_1spp, one per baseline spp in the table
-_HEAD = ["job", "shader", "kernel", "seed", "rmse_1spp"]
+_HEAD = ["job", "shader", "geometry", "kernel", "seed", "rmse_1spp"]
 # ratio_other: against the kind of baseline not chosen (the paper's random one by default);
 # speedup_shades: n one-sample shades' time over clbl's, the cross-check of speedup_ours
 # flip_/ssim_baseline: mean FLIP and SSIM of the job's baseline (results from before the
@@ -63,9 +63,12 @@ def rows(results: dict[str, dict]) -> list[dict]:
                                                             item[0])):
         n = baseline_spp(r["rmse"])
         base = baseline_name(n)
-        p = paper.get(r["name"], {}) if n == PAPER_SPP else {}
+        geometry = r.get("geometry", "plane")  # (results from before geometries: the plane)
+        # the paper's figures are the plane's
+        p = paper.get(r["name"], {}) if n == PAPER_SPP and geometry == "plane" else {}
         out.append({
-            "job": job, "shader": r["name"], "kernel": r["kernel"], "seed": r["seed"],
+            "job": job, "shader": r["name"], "geometry": geometry, "kernel": r["kernel"],
+            "seed": r["seed"],
             "spp_baseline": n, "rmse_1spp": r["rmse"]["1spp"], f"rmse_{base}": r["rmse"][base],
             "rmse_bl": r["rmse"]["bl"], "ratio_ours": _ratio(r["rmse"]["bl"], r["rmse"][base]),
             "ratio_paper": _float(p.get("l2_ratio_bl_over_ss16")),

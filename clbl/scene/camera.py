@@ -1,4 +1,5 @@
-"""Pinhole camera over the infinite ground plane z = 0, and per-pixel shading inputs.
+"""Pinhole camera over a surface (the ground plane z = 0, a sphere or a hyperboloid), and
+per-pixel shading inputs.
 
 This is the numpy reference of the scene; ``clbl/kernels/scene.cl`` mirrors it on
 OpenCL lanes from the float array that :func:`camera_params` packs.
@@ -18,6 +19,18 @@ Conventions (method.md sections 2 and 6):
 
 The Jacobian d(s,t)/d(x,y) is analytic: dD/dx = k R and dD/dy = -k U give
 dt/dx = height * dD.z/dx / D.z**2 and dP/dx = dt/dx * D + t * dD/dx (same for y).
+
+Curved surfaces (``geometry``, docs/geometry.md) are quadrics q(P') = P'ᵀ M P' = r² about a
+centre on the view axis, P' = P - centre, with M = I (sphere) or diag(-1, 1, 1) (a hyperboloid
+of one sheet about the camera's right axis).  ``height`` is then the distance from the camera to
+the surface along the view axis, and the radius is chosen so that the surface fills the frame
+and meets the frame's outermost ray at GRAZING_DEG incidence: no silhouette is in view, so the
+comparison is of shading alone.  The ray hits at the near root of the quadratic, and the
+implicit function theorem gives the Jacobian: ∇q·(dt D + t dD) = 0, so dt = -t ∇q·dD / ∇q·D.
+Texture coordinates are the surface's chart (u0, v0) in arc length at the radius: latitude and
+longitude about the camera's right axis on the sphere, position along that axis and angle about
+it on the hyperboloid (so the point facing the camera is (0, 0) and the seam and poles are out
+of view); the plane's chart is P.xy.  Texture scale, rotation and offset then act on (u0, v0) alike.
 """
 
 from __future__ import annotations
@@ -33,6 +46,16 @@ CAMERA_PARAMS_LEN = 32
 CAM_POS, CAM_F, CAM_R, CAM_U = 0, 3, 6, 9
 CAM_K, CAM_W, CAM_H, CAM_SCALE, CAM_COS, CAM_SIN = 12, 13, 14, 15, 16, 17
 CAM_OFFSET, CAM_LIGHT, CAM_TIME, CAM_HORIZON, CAM_DZDY = 18, 20, 23, 24, 25
+CAM_GEOMETRY, CAM_RADIUS, CAM_C0, CAM_CENTRE = 26, 27, 28, 29
+
+#: the surfaces a camera can look at, by their code in ``camera_params`` (scene.cl's
+#: CLBL_GEO_*): the plane, and the quadrics of Yang & Barnes 2018
+GEOMETRIES = ("plane", "sphere", "hyperboloid")
+#: the quadric's diagonal M (q(P') = P'ᵀ M P'); the hyperboloid's axis is x, the camera's right
+#: (the camera never rolls, so R = x)
+QUADRICS = {"sphere": (1.0, 1.0, 1.0), "hyperboloid": (-1.0, 1.0, 1.0)}
+#: incidence angle (degrees from the normal) at which the frame's outermost ray meets a quadric
+GRAZING_DEG = 80.0
 
 FOOTPRINT_CONVENTIONS = ("diagonal", "l1")
 
@@ -54,17 +77,21 @@ class Camera:
     offset: tuple[float, float] = (0.0, 0.0)
     light_dir: tuple[float, float, float] = (0.3, 0.4, 0.866)
     time: float = 0.0
+    geometry: str = "plane"
 
     def __post_init__(self) -> None:
         for name in ("height", "pitch_deg", "fov_deg", "rotation_deg", "texture_scale", "time"):
             _finite(name, float(getattr(self, name)))
+        if self.geometry not in GEOMETRIES:
+            raise ValueError(f"Camera.geometry must be one of {', '.join(GEOMETRIES)}, "
+                             f"got {self.geometry!r}")
         if self.height <= 0:
-            raise ValueError(f"Camera.height must be > 0 (above the plane), got {self.height}")
+            raise ValueError(f"Camera.height must be > 0 (above the surface), got {self.height}")
         if not 0 < self.fov_deg < 180:
             raise ValueError(f"Camera.fov_deg must be in (0, 180), got {self.fov_deg}")
         if not -90 < self.pitch_deg < 90:
             raise ValueError(f"Camera.pitch_deg must be in (-90, 90), got {self.pitch_deg}")
-        if self.pitch_deg <= -self.fov_deg / 2:
+        if self.geometry == "plane" and self.pitch_deg <= -self.fov_deg / 2:
             # Every ray would point at or above the horizon: an empty image.
             raise ValueError(
                 f"Camera.pitch_deg={self.pitch_deg} with fov_deg={self.fov_deg} sees no ground;"
@@ -87,8 +114,9 @@ class Camera:
 
     @property
     def horizon_visible(self) -> bool:
-        """Whether the horizon line lies inside the vertical field of view."""
-        return abs(self.pitch_deg) < self.fov_deg / 2
+        """Whether the plane's horizon line lies inside the vertical field of view (quadrics
+        fill the frame: they have none)."""
+        return self.geometry == "plane" and abs(self.pitch_deg) < self.fov_deg / 2
 
 
 def camera_basis(camera: Camera) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -110,6 +138,71 @@ def _light(camera: Camera) -> np.ndarray:
     return light / np.linalg.norm(light)
 
 
+@dataclass(frozen=True)
+class Quadric:
+    """The quadric a camera looks at in a ``width`` x ``height`` image (docs/geometry.md)."""
+
+    m: np.ndarray  # diagonal of M
+    radius: float
+    centre: np.ndarray  # world space, on the view axis
+    c0: float  # q(O) - r² for O = C - centre, the quadratic's constant term, > 0 (outside)
+
+
+def frame_angle(camera: Camera, width: int, height: int) -> float:
+    """Angle (radians) between the view axis and the frame ray a quadric must still catch: the
+    corner ray for the sphere; for the hyperboloid, whose axis runs along the image rows, the
+    top and bottom edge's."""
+    k = _pixel_step(camera, height)
+    reach = math.hypot(width / 2, height / 2) if camera.geometry == "sphere" else height / 2
+    return math.atan(k * reach)
+
+
+def quadric(camera: Camera, width: int, height: int) -> Quadric:
+    """The sphere or hyperboloid of ``camera.geometry``: radius r with r / (r + height) =
+    sin(frame angle) / sin(GRAZING_DEG), so the outermost ray meets it at that incidence."""
+    if camera.geometry not in QUADRICS:
+        raise ValueError(f"{camera.geometry!r} is not a quadric")
+    alpha = frame_angle(camera, width, height)
+    ratio = math.sin(alpha) / math.sin(math.radians(GRAZING_DEG))
+    if ratio >= 1.0:
+        raise ValueError(
+            f"Camera.fov_deg={camera.fov_deg} is too wide for a {camera.geometry} to fill a "
+            f"{width}x{height} frame: its outermost ray is {math.degrees(alpha):.1f}° off axis, "
+            f"need < {GRAZING_DEG}°")
+    r = camera.height * ratio / (1.0 - ratio)
+    c, f, _, _ = camera_basis(camera)
+    return Quadric(np.asarray(QUADRICS[camera.geometry]), r, c + (r + camera.height) * f,
+                   camera.height * (2.0 * r + camera.height))
+
+
+def _chart(camera: Camera, q: Quadric | None, p: np.ndarray):
+    """Surface coordinates (u0, v0) of points p (n, 3) (world, on the surface) and their
+    gradients with respect to P, each (n, 3).  The plane's chart is P.xy.  A quadric's is
+    about its axis, the camera's right R: v0 is the angle ψ about R from the direction back to
+    the camera (-F, towards U), so the point facing the camera is (0, 0) and the seam is
+    behind; u0 is the latitude towards R on the sphere and the position along R on the
+    hyperboloid.  Angles are in arc length at the radius.  The chart's singular points (the
+    sphere's poles, at ±R) are 90° from the point facing the camera, past the visible cap."""
+    n = len(p)
+    if q is None:
+        return p[:, 0], p[:, 1], np.tile([1.0, 0.0, 0.0], (n, 1)), np.tile([0.0, 1.0, 0.0], (n, 1))
+    _, f, _, u = camera_basis(camera)
+    local = p - q.centre
+    x = local[:, 0]
+    a, b = local @ u, -(local @ f)  # (R = x: the axis; U and -F span the plane across it)
+    rho2 = np.maximum(a * a + b * b, 1e-300)
+    r = q.radius
+    gv = r * (b[:, None] * u + a[:, None] * f) / rho2[:, None]
+    v0 = r * np.arctan2(a, b)
+    if camera.geometry == "hyperboloid":
+        return x, v0, np.tile([1.0, 0.0, 0.0], (n, 1)), gv
+    rho = np.sqrt(rho2)
+    across = local - x[:, None] * np.array([1.0, 0.0, 0.0])  # (0, y', z'): ρ's gradient times ρ
+    gu = r * (rho[:, None] * np.array([1.0, 0.0, 0.0]) - (x / rho)[:, None] * across) \
+        / (rho2 + x * x)[:, None]
+    return r * np.arctan2(x, rho), v0, gu, gv
+
+
 def pixel_centers(width: int, height: int, dtype=np.float32) -> tuple[np.ndarray, np.ndarray]:
     """Continuous coordinates of all pixel centres, flattened row-major (y outer)."""
     y, x = np.mgrid[0:height, 0:width]
@@ -125,11 +218,32 @@ def _rays(camera: Camera, width: int, height: int, x, y) -> np.ndarray:
     return f + a[:, None] * r + b[:, None] * u
 
 
-def _intersect(camera: Camera, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Hit mask and ray parameter t (0 for misses, so nothing downstream turns NaN)."""
-    hit = d[:, 2] < 0
-    safe_dz = np.where(hit, d[:, 2], -1.0)
-    return hit, np.where(hit, -camera.height / safe_dz, 0.0)
+def _intersect(camera: Camera, width: int, height: int, d: np.ndarray):
+    """Hit mask, ray parameter t (0 for misses, so nothing downstream turns NaN), the surface
+    points P (n, 3; 0 for misses) and the (unnormalized) surface gradient ∇q there."""
+    c = np.array([0.0, 0.0, camera.height])
+    if camera.geometry == "plane":
+        hit = d[:, 2] < 0
+        safe_dz = np.where(hit, d[:, 2], -1.0)
+        t = np.where(hit, -camera.height / safe_dz, 0.0)
+        p = c + t[:, None] * d
+        p[:, 2] = 0.0  # on the plane exactly, not C.z + t D.z up to rounding
+        grad = np.broadcast_to([0.0, 0.0, 1.0], d.shape)
+    else:
+        q = quadric(camera, width, height)
+        o = c - q.centre
+        a = np.einsum("ij,j,ij->i", d, q.m, d)
+        b = d @ (q.m * o)
+        disc = b * b - a * q.c0
+        s = np.sqrt(np.maximum(disc, 0.0))
+        den = s - b  # near root t = c0 / (s - b): the stable form, valid for any sign of a
+        hit = (disc >= 0) & (den > 0)
+        t = np.where(hit, q.c0 / np.where(hit, den, 1.0), 0.0)
+        local = o + t[:, None] * d
+        p = q.centre + local
+        grad = q.m * local
+    p = np.where(hit[:, None], p, 0.0)
+    return hit, t, p, np.where(hit[:, None], grad, 0.0)
 
 
 def _to_uv(camera: Camera, pxy: np.ndarray) -> np.ndarray:
@@ -148,18 +262,18 @@ def scene_inputs(camera: Camera, width: int, height: int, x, y, dtype=np.float32
     light_dir and time are scene constants and keep their values everywhere.
     """
     d = _rays(camera, width, height, x, y)
-    n = len(d)
-    hit, t = _intersect(camera, d)
-    pos = np.array([0.0, 0.0, camera.height]) + t[:, None] * d
-    pos[:, 2] = 0.0  # on the plane exactly, not C.z + t D.z up to rounding
-    pos[~hit] = 0.0
-    uv = np.where(hit[:, None], _to_uv(camera, pos[:, :2]) + np.asarray(camera.offset), 0.0)
+    hit, _, pos, grad = _intersect(camera, width, height, d)
+    q = None if camera.geometry == "plane" else quadric(camera, width, height)
+    u0, v0, _, _ = _chart(camera, q, pos)
+    chart = np.stack([u0, v0], axis=1)
+    uv = np.where(hit[:, None], _to_uv(camera, chart) + np.asarray(camera.offset), 0.0)
     view = -d / np.linalg.norm(d, axis=1, keepdims=True)  # P = C + tD with t > 0
-    normal = np.broadcast_to([0.0, 0.0, 1.0], (n, 3))
+    n = len(d)
+    normal = grad / np.maximum(np.linalg.norm(grad, axis=1, keepdims=True), 1e-300)
     return {
         "uv": uv.astype(dtype),
         "position": pos.astype(dtype),
-        "normal": np.where(hit[:, None], normal, 0.0).astype(dtype),
+        "normal": normal.astype(dtype),
         "light_dir": np.broadcast_to(_light(camera), (n, 3)).astype(dtype),
         "view_dir": np.where(hit[:, None], view, 0.0).astype(dtype),
         "time": np.full(n, camera.time, dtype=dtype),
@@ -175,13 +289,17 @@ def jacobian(camera: Camera, width: int, height: int, x, y, dtype=np.float32) ->
     _, _, r, u = camera_basis(camera)
     k = _pixel_step(camera, height)
     d = _rays(camera, width, height, x, y)
-    hit, t = _intersect(camera, d)
-    safe_dz = np.where(hit, d[:, 2], -1.0)
+    hit, t, pos, grad = _intersect(camera, width, height, d)
+    q = None if camera.geometry == "plane" else quadric(camera, width, height)
+    _, _, gu, gv = _chart(camera, q, pos)
+    along = np.einsum("ij,ij->i", grad, d)
+    safe = np.where(hit, along, -1.0)
     cols = []
     for dd in (k * r, -k * u):  # dD/dx, dD/dy: constant over the image
-        dt = camera.height * dd[2] / safe_dz**2
+        dt = -t * (grad @ dd) / safe  # implicit: ∇q·(dt D + t dD) = 0
         dp = dt[:, None] * d + t[:, None] * dd
-        cols.append(_to_uv(camera, dp[:, :2]))
+        chart = np.stack([np.einsum("ij,ij->i", gu, dp), np.einsum("ij,ij->i", gv, dp)], axis=1)
+        cols.append(_to_uv(camera, chart))
     jac = np.stack(cols, axis=2)
     jac[~hit] = 0.0
     return jac.astype(dtype)
@@ -219,7 +337,9 @@ def camera_params(camera: Camera, width: int, height: int) -> np.ndarray:
         16    cos(rotation)            17  sin(rotation)
         18-19 offset (added to uv)     20-22 light direction, normalized
         23    time                     24  horizon row y_h = H/2 - tan(pitch)/k
-        25    dD.z/dy = -k U.z         26-31 reserved, 0
+        25    dD.z/dy = -k U.z         26  geometry (index in GEOMETRIES)
+        27    quadric radius r         28  quadric c0 = q(C - centre) - r²
+        29-31 quadric centre           (27-31 are 0 for the plane)
 
     Slots 24-25 let the kernel form D.z = (y - y_h)·dD.z/dy without the
     cancellation of F.z + b U.z near the horizon, where float32 would lose
@@ -237,4 +357,9 @@ def camera_params(camera: Camera, width: int, height: int) -> np.ndarray:
     out[CAM_TIME] = camera.time
     out[CAM_HORIZON] = height / 2 + f[2] / (u[2] * out[CAM_K])
     out[CAM_DZDY] = -out[CAM_K] * u[2]
+    out[CAM_GEOMETRY] = GEOMETRIES.index(camera.geometry)
+    if camera.geometry in QUADRICS:
+        q = quadric(camera, width, height)
+        out[CAM_RADIUS], out[CAM_C0] = q.radius, q.c0
+        out[CAM_CENTRE:CAM_CENTRE + 3] = q.centre
     return out.astype(np.float32)

@@ -8,7 +8,7 @@ search never fits on them, so their error measures generalization.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from .camera import Camera
 
@@ -56,3 +56,25 @@ def view_set(name: str, width: int = 256, height: int = 256) -> tuple[View, ...]
             f"unknown view set {name!r}; known: {', '.join(sorted(VIEW_SETS))}"
         ) from None
     return tuple(View(cam, width, height, f"{name}/{i}") for i, cam in enumerate(cameras))
+
+
+def with_scene(views, geometry: str | None = None, texture_scale: float | None = None) -> list[View]:
+    """``views`` with every camera moved onto ``geometry`` and its texture scaled by
+    ``texture_scale`` (each left as it is where None): how an experiment's ``scene`` section
+    applies to a named view set."""
+    changes = {k: v for k, v in (("geometry", geometry), ("texture_scale", texture_scale))
+               if v is not None}
+    return [replace(v, camera=replace(v.camera, **changes)) if changes else v for v in views]
+
+
+def quadric_fits(view: View) -> str | None:
+    """Why ``view``'s quadric cannot fill its frame (a field of view too wide), or None."""
+    if view.camera.geometry == "plane":
+        return None
+    from .camera import quadric
+
+    try:
+        quadric(view.camera, view.width, view.height)
+    except ValueError as exc:
+        return f"view {view.name or '?'}: {exc}"
+    return None

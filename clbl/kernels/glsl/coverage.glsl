@@ -9,9 +9,12 @@ const float clbl_stratum_bounds[CLBL_STRATA + 1] = float[](0.0, 0.125, 0.25, 0.5
 
 float clbl_side() { return clbl_cam[25] < 0.0 ? 1.0 : -1.0; }
 
-/* Signed depth of row y into the plane, in filter widths. */
+/* Signed depth of row y into the plane, in filter widths (a quadric fills the frame: it has
+ * no horizon, and every row is deep inside). */
 float clbl_horizon_depth(float y, float sigma_px)
 {
+    if (clbl_cam[26] != 0.0)
+        return 1e30;
     return clbl_side() * (y - clbl_cam[24]) / sigma_px;
 }
 
