@@ -62,6 +62,10 @@ def _rgb(image):
      Camera(height=1.4, pitch_deg=32.0, rotation_deg=21.0, offset=(0.5, -0.3))),
     ("wood", "", Camera()),
     ("noise1", "#rotation=40&scale=2", Camera(rotation_deg=40.0, texture_scale=2.0)),
+    # the curved surfaces, chosen in the address (the page's surface menu sets the same field)
+    ("brick", "#geometry=sphere&scale=10", Camera(geometry="sphere", texture_scale=10.0)),
+    ("checker", "#geometry=hyperboloid&scale=10&pitch=10",
+     Camera(geometry="hyperboloid", texture_scale=10.0, pitch_deg=10.0)),
 ])
 def test_viewer_matches_the_opencl_render(tmp_path, name, hash_, camera):
     from PIL import Image
@@ -100,6 +104,9 @@ def test_viewer_shows_errors_instead_of_failing_silently(tmp_path):
     run = _run(url + "#pitch=abc", "--dump-dom")
     assert "<title>error: checker</title>" in run.stdout
     assert "bad view setting" in run.stdout
+    run = _run(url + "#geometry=torus", "--dump-dom")
+    assert "<title>error: checker</title>" in run.stdout
+    assert "unknown geometry in the address: torus" in run.stdout
 
 
 def test_a_run_writes_a_viewer_that_loads_and_its_report_links_it(tmp_path):

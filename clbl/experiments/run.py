@@ -144,8 +144,10 @@ def _write_outputs(config, result: SearchResult, out: Path, data: dict,
 
         # the original and the band-limited shader side by side in WebGL2, camera under the mouse
         original = load(config.shader, config.entry).root
+        # opening on the experiment's first training view: its surface and texture scale
         write_text(out / "viewer.html", viewer_html(original, result.final_root,
-                                                     f"{data['name']}: clbl"))
+                                                     f"{data['name']}: clbl",
+                                                     result.training.views[0].camera))
     return complete
 
 

@@ -1,5 +1,5 @@
 // clbl's live viewer: the original shader (one sample per pixel) and the band-limited one,
-// side by side on clbl's receding plane, in WebGL2.  Drag to turn and tilt the camera, scroll to
+// side by side on clbl's receding plane (or its sphere or hyperboloid), in WebGL2.  Drag to turn and tilt the camera, scroll to
 // move over the plane (shift+scroll: up and down).  clbl.export.viewer fills in CLBL_VIEWER.
 "use strict";
 
@@ -39,7 +39,25 @@ function cameraParams(c, width, height) {
   out[23] = c.time;
   out[24] = height / 2 + f[2] / (u[2] * k);
   out[25] = -k * u[2];
+  if (c.geometry !== "plane") quadric(c, f, k, width, height, out);
   return out;
+}
+
+// clbl.scene.camera.quadric: the sphere or hyperboloid filling the frame, into slots 26-31
+function quadric(c, f, k, width, height, out) {
+  const reach = c.geometry === "sphere" ? Math.hypot(width / 2, height / 2) : height / 2;
+  const alpha = Math.atan(k * reach);
+  const ratio = Math.sin(alpha) / Math.sin((CLBL_VIEWER.grazing_deg * Math.PI) / 180);
+  if (!(ratio < 1)) {
+    report(`the field of view ${c.fov_deg}° is too wide for a ${c.geometry} to fill the frame`);
+    return;
+  }
+  const r = (c.height * ratio) / (1 - ratio);
+  const d = r + c.height;
+  out[26] = CLBL_VIEWER.geometries.indexOf(c.geometry);
+  out[27] = r;
+  out[28] = c.height * (2 * r + c.height);
+  out.set([d * f[0], d * f[1], c.height + d * f[2]], 29);
 }
 
 const VERTEX = `#version 300 es
@@ -104,7 +122,10 @@ function fromHash(camera) {
   for (const part of window.location.hash.slice(1).split("&")) {
     const [key, value] = part.split("=");
     if (!value) continue;
-    if (key === "offset") {
+    if (key === "geometry") {
+      if (CLBL_VIEWER.geometries.includes(value)) camera.geometry = value;
+      else report(`unknown geometry in the address: ${value}`);
+    } else if (key === "offset") {
       const xy = value.split(",").map(Number);
       if (xy.length === 2 && xy.every(Number.isFinite)) camera.offset = xy;
       else report(`bad offset in the address: ${value}`);
@@ -127,7 +148,7 @@ function start() {
     pending = false;
     for (const v of views) if (v) v.draw(camera);
     if (describe) {
-      describe.textContent = `height ${camera.height.toFixed(2)}, pitch ${camera.pitch_deg.toFixed(1)}°, ` +
+      describe.textContent = `${camera.geometry}, height ${camera.height.toFixed(2)}, pitch ${camera.pitch_deg.toFixed(1)}°, ` +
         `rotation ${camera.rotation_deg.toFixed(1)}°, offset (${camera.offset[0].toFixed(2)}, ` +
         `${camera.offset[1].toFixed(2)})`;
     }
@@ -149,8 +170,8 @@ function start() {
     canvas.addEventListener("pointermove", (e) => {
       if (!last) return;
       camera.rotation_deg += 0.3 * (e.clientX - last[0]);
-      camera.pitch_deg = Math.min(89, Math.max(-camera.fov_deg / 2 + 1,
-                                               camera.pitch_deg + 0.2 * (e.clientY - last[1])));
+      const low = camera.geometry === "plane" ? -camera.fov_deg / 2 + 1 : -89;
+      camera.pitch_deg = Math.min(89, Math.max(low, camera.pitch_deg + 0.2 * (e.clientY - last[1])));
       last = [e.clientX, e.clientY];
       redraw();
     });
@@ -168,6 +189,11 @@ function start() {
       }
       redraw();
     }, { passive: false });
+  }
+  const choice = document.getElementById("geometry");
+  if (choice) {
+    choice.value = camera.geometry;
+    choice.addEventListener("change", () => { camera.geometry = choice.value; redraw(); });
   }
   draw();
   status.ready = status.errors.length === 0;

@@ -1,5 +1,6 @@
 """A live side-by-side viewer: one HTML page rendering the original shader (one sample per
-pixel) and the band-limited one on clbl's plane in WebGL2, with the camera under the mouse.
+pixel) and the band-limited one on clbl's plane (or sphere or hyperboloid, docs/geometry.md) in
+WebGL2, with the camera under the mouse.
 
 Both halves are the fragment shaders :func:`clbl.export.gl.fragment_source` prints for OpenGL,
 at ``#version 300 es``: clbl's scene (kernels/glsl/scene.glsl) and its analytic footprint, so a
@@ -19,7 +20,8 @@ from importlib import resources
 
 from clbl.export.gl import fragment_source
 from clbl.ir import nodes as N
-from clbl.scene import Camera
+from clbl.scene import GEOMETRIES, Camera
+from clbl.scene.camera import GRAZING_DEG
 
 SIGMA_PX = 0.5
 CANVAS_GAP = 8  # pixels between the two canvases
@@ -35,12 +37,14 @@ def viewer_html(original: N.Expr, bandlimited: N.Expr, title: str, camera: Camer
         {"canvas": "bandlimited", "label": "band-limited by clbl",
          "fragment": fragment_source(bandlimited, "analytic", coverage, "300 es")},
     ]
-    config = {"camera": dataclasses.asdict(camera), "sigma_px": SIGMA_PX, "programs": programs}
+    config = {"camera": dataclasses.asdict(camera), "sigma_px": SIGMA_PX, "programs": programs,
+              "geometries": list(GEOMETRIES), "grazing_deg": GRAZING_DEG}
     script = resources.files("clbl.export").joinpath("viewer.js").read_text()
     data = json.dumps(config).replace("</", "<\\/")  # no "</script>" inside the script
     canvases = "".join(
         f'<figure><canvas id="{p["canvas"]}" width="{width}" height="{height}"></canvas>'
         f'<figcaption>{html.escape(p["label"])}</figcaption></figure>' for p in programs)
+    choices = "".join(f'<option value="{g}">{g}</option>' for g in GEOMETRIES)
     return f"""<!doctype html>
 <meta charset="utf-8">
 <title>{html.escape(title)}</title>
@@ -52,8 +56,8 @@ canvas {{ display: block; cursor: grab; touch-action: none; }}
 p {{ margin: 4px 8px; }}
 </style>
 <div>{canvases}</div>
-<p>{html.escape(title)}: drag to turn and tilt, scroll to move over the plane, shift+scroll to
-rise or sink. <span id="camera"></span></p>
+<p>{html.escape(title)}: drag to turn and tilt, scroll to move over the surface, shift+scroll to
+rise or sink; surface <select id="geometry">{choices}</select>. <span id="camera"></span></p>
 <p>status: <span id="status">loading</span></p>
 <script>const CLBL_VIEWER = {data};</script>
 <script>{script}</script>

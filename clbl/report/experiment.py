@@ -61,11 +61,17 @@ def motion_section(data: dict, motion, out: Path) -> str:
     return "".join(parts)
 
 
+def _scale(data: dict) -> str:
+    scale = data.get("texture_scale")
+    return "" if scale is None else f" (texture scale {scale:g})"
+
+
 def write_experiment_report(data: dict, result, out: Path, motion=None) -> Path:
     parts = [f"<!doctype html><meta charset='utf-8'><title>clbl: {html.escape(data['name'])}"
              f"</title><style>{STYLE}</style><h1>{html.escape(data['name'])}</h1>",
              f"<p>{html.escape(data['shader'])}: preset {data['preset']}, seed {data['seed']}, "
-             f"kernel {data['kernel']}; replaced nodes {data['chosen']}. "
+             f"kernel {data['kernel']}, on the {data.get('geometry', 'plane')}"
+             f"{_scale(data)}; replaced nodes {data['chosen']}. "
              "RMSE against the 2048-sample ground truth; replace_all = every candidate with "
              "dataflow widths, searched = the chosen nodes with dataflow widths, bl = searched "
              f"with fitted widths. Device: {html.escape(data['device'])}.</p>",
