@@ -4,25 +4,15 @@ calls become temporaries; formatting goes through the C-family printer."""
 
 from __future__ import annotations
 
-import numpy as np
-
 from clbl.codegen.ctree import CBin, CCall, CCond, CLit, CName, CUn, fmt
+from clbl.codegen.glsl import GLSLTarget
 from clbl.ir import nodes as N
 from clbl.ir.mapper import use_counts, walk
 from clbl.scene import inputs
 
-_OPS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "mod": "%", "lt": "<", "le": "<=",
-        "gt": ">", "ge": ">=", "eq": "==", "ne": "!=", "and": "&&", "or": "||"}
+# the GLSL target's operators and literals: this is its print, with vector types kept
+_TARGET = GLSLTarget()
 _INPUT_TYPES = inputs.TYPES
-
-
-def _literal(e: N.Const) -> str:
-    if e.ty == "bool":
-        return "true" if e.value else "false"
-    if e.ty == "int":
-        return str(e.value)
-    text = np.format_float_positional(np.float32(e.value), unique=True, trim="0")
-    return text + "0" if text.endswith(".") else text
 
 
 def pretty(root: N.Expr, name: str = "shade_bl", header: str = "") -> str:
@@ -49,7 +39,7 @@ def pretty(root: N.Expr, name: str = "shade_bl", header: str = "") -> str:
 
 def _node(e, kids):
     if isinstance(e, N.Const):
-        return CLit(_literal(e))
+        return _TARGET.literal(e.value, e.ty)
     if isinstance(e, N.Input):
         return CName(e.name)
     if isinstance(e, N.Param):
@@ -59,7 +49,7 @@ def _node(e, kids):
             return CUn("-", kids[0])
         if e.op == "not":
             return CUn("!", kids[0])
-        return CBin(_OPS[e.op], kids[0], kids[1])
+        return CBin(_TARGET.ops[e.op], kids[0], kids[1])
     if isinstance(e, N.Select):
         return CCond(*kids)
     if isinstance(e, N.Piecewise):  # computes its body
