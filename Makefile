@@ -22,8 +22,10 @@ $(STAMP): setup.cfg pyproject.toml
 demo: setup
 	$(VENV)/bin/clbl run configs/demo.yaml -o out/demo
 
+# one worker per core; a file's tests stay on one worker (the metamorphic corpus caches its
+# renders per idiom within its file)
 test: setup
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadfile
 
 bench: setup
 	$(PY) bench/render.py

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import subprocess
+import tempfile
 
 import numpy as np
 import pytest
@@ -31,8 +32,10 @@ def _chromium() -> str:
 
 
 def _run(url: str, *args: str) -> subprocess.CompletedProcess:
-    run = subprocess.run([_chromium(), *FLAGS, *args, url], capture_output=True, text=True,
-                         timeout=180)
+    # a profile of its own: browsers of parallel test workers must not share one
+    with tempfile.TemporaryDirectory(prefix="clbl-chromium-") as profile:
+        run = subprocess.run([_chromium(), *FLAGS, f"--user-data-dir={profile}", *args, url],
+                             capture_output=True, text=True, timeout=180)
     if run.returncode < 0:  # seen: SIGTRAP at start under an address-space limit (ulimit -v)
         pytest.fail(f"chromium died of signal {-run.returncode} (an address-space limit such "
                     f"as ulimit -v kills it at start): {run.stderr[-500:]}")
