@@ -5,7 +5,8 @@ Three layers, cheapest first:
 * every spelling parses, type-checks and elaborates, shaped like a suite shader;
 * the spellings of an idiom agree *unfiltered* -- they compute the same function;
 * they agree *band-limited*: each one's error within 5% of the best spelling's
-  (the Generality issue).  Strict xfail for exactly the (idiom, method) pairs of
+  (the Generality issue); after the quick search too, in test_metamorphic_search.py (a file of
+  its own, so that a parallel run gives it a worker of its own).  Strict xfail for exactly the (idiom, method) pairs of
   ``KNOWN_FAILING``, so a pair that starts passing must leave the list.
 
 Unfiltered tolerance.  Every spelling is rendered with the same sample positions
@@ -122,11 +123,3 @@ def test_spellings_bandlimit_alike(idiom):
     result = measured(idiom)
     assert math.isfinite(result.best("replace_all"))
     _assert_agree(result, "replace_all")
-
-
-@pytest.mark.slow
-@pytest.mark.metamorphic
-@pytest.mark.parametrize("idiom", agreement_cases("search"))
-def test_spellings_search_alike(idiom):
-    """The quick search at SETTINGS.search_size: within TOLERANCE of the best spelling."""
-    _assert_agree(measured(idiom, search=True), "search")
