@@ -2,7 +2,8 @@
 
     python bench/primitives.py [--rounds 7] [--calls 64] [--json PATH] [--no-write-table]
 
-Every entry is one OpenCL kernel over explicit float16 lanes (the lanes the renderer uses):
+The primitives are the device library's (clbl/library, printed by the OpenCL target).  Every
+entry is one OpenCL kernel over explicit float16 lanes (the lanes the renderer uses):
 each work-item loads an argument and a width and makes ``--calls`` dependent calls, so call
 time dominates memory traffic.  Arguments sweep x over [-3, 3] and w over [0.01, 1] (the
 range a footprint gives), so every branch a lane can take is taken; on lanes all of a select's
@@ -36,8 +37,8 @@ import pyopencl as cl  # noqa: E402
 
 from clbl.bandlimit import cost as C  # noqa: E402
 from clbl.bandlimit.noise import NOISE_PRIMITIVES  # noqa: E402
-from clbl.bandlimit.primitives import PRIMITIVES, cl_source  # noqa: E402
-from clbl.codegen.opencl import kernel_file, lane_header, noise_source, prelude_source  # noqa: E402
+from clbl.bandlimit.primitives import PRIMITIVES  # noqa: E402
+from clbl.codegen.opencl import kernel_file, lane_header, library_program, noise_source  # noqa: E402
 from clbl.device import get_device  # noqa: E402
 from clbl.metrics.timing import time_kernels  # noqa: E402
 from clbl.render import BUILD_OPTIONS  # noqa: E402
@@ -70,7 +71,7 @@ PLAIN = {
 def _blurred() -> dict[str, str]:
     calls = {}
     for name, p in PRIMITIVES.items():
-        calls[name] = f"{p.cl_name}(a, w{', 3' if p.extra_int_arg else ''})"
+        calls[name] = f"{p.device_name(*(3,) * p.extra_int_arg)}(a, w)"
     for name, p in NOISE_PRIMITIVES.items():
         extra = ", (lanef)(4.0f), (lanef)(0.7f)" if p.fn == "gabor" else ""
         calls[name] = f"{p.cl_name}(a, b, w, w{extra})"
@@ -91,8 +92,9 @@ def _kernel(name: str, call: str, calls: int) -> str:
 
 
 def program(entries: dict[str, str], calls: int) -> str:
-    parts = [lane_header(LANES, 1), prelude_source(), noise_source(None),
-             kernel_file("bl_pnoise.cl"), cl_source(PRIMITIVES.values())]
+    names = [p.device_name(*(3,) * p.extra_int_arg) for p in PRIMITIVES.values()]
+    parts = [lane_header(LANES, 1), library_program(names), noise_source(None),
+             kernel_file("bl_pnoise.cl")]
     parts += [_kernel(n.replace("/", "_"), c, calls) for n, c in entries.items()]
     return "\n".join(parts)
 

@@ -40,9 +40,9 @@ import numpy as np
 import pyopencl as cl
 
 from clbl.bandlimit.transform import specialize
-from clbl.codegen.opencl import (DEFAULT_LANES, kernel_file, lane_header, prelude_source,
-                                 primitive_files,
-                                 shade_function)
+from clbl.codegen.functions import library_source, primitive_functions
+from clbl.codegen.opencl import (DEFAULT_LANES, OpenCLTarget, kernel_file, lane_header,
+                                 prelude_source, shade_function)
 from clbl.device import get_device
 from clbl.ga import operators as op
 from clbl.ga.population import PopulationEvaluator
@@ -76,11 +76,10 @@ def _per_individual_program(shader, genomes, sw, coefficients, kernel):
     pixel, centres, one = (harness[marks[0]:marks[1]], harness[marks[1]:marks[2]],
                            harness[marks[2]:marks[3]])
     roots = [specialize(shader.root, g, sw, coefficients, kernel).root for g in genomes]
-    files = sorted({f for r in roots for f in primitive_files(r)},
-                   key=lambda f: (f != "bl_common.cl", f))
+    names = sorted({f for r in roots for f in primitive_functions(r)})
     parts = [lane_header(DEFAULT_LANES, shader.channels),
              "#define CLBL_USES_FOOTPRINT 1",  # band-limited individuals read sigma
-             prelude_source(), *[kernel_file(f) for f in files], kernel_file("scene.cl"),
+             prelude_source(), library_source(names, OpenCLTarget()), kernel_file("scene.cl"),
              harness[: marks[0]], centres]
     for k, root in enumerate(roots):
         parts.append(shade_function(root, name=f"clbl_shade_{k}"))

@@ -15,6 +15,7 @@ import click
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
+from clbl.export.forms import TARGETS
 from clbl.ga.presets import PRESETS
 from clbl.scene.sampling import BASELINES
 from clbl.scene import FOOTPRINT_CONVENTIONS, GEOMETRIES
@@ -22,6 +23,7 @@ from clbl.lang.errors import ShaderError
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
 DEMO_KERNEL, DEMO_WIDTHS = DEFAULT_KERNEL, "dataflow"  # accurate, ~12x cheaper than 16 spp
+EXPORT_TARGETS = tuple(TARGETS)
 KERNEL_CHOICES = [*KERNELS, "gaussian"]  # "gaussian" is read as "gauss"
 
 
@@ -432,27 +434,33 @@ def _result_shader(source: Path, replace, kernel, widths, entry):
 @click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",
               show_default=True)
 @click.option("--entry", default="shade", show_default=True)
+@click.option("--target", "targets", type=click.Choice([*EXPORT_TARGETS, "all"]), default=("all",),
+              multiple=True, show_default=True,
+              help="Shading language(s) to write (repeatable): GLSL (330 core, ES 300, "
+                   "Shadertoy), HLSL (include and pixel shader), WGSL (functions and fragment).")
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def export(source, replace, kernel, widths, entry, out):
-    """Export GLSL from a result directory (clbl search/run/bandlimit) or SHADER.glsl:
-    a library with shade_bl(uv, sigma), fragment shaders for GLSL 330 core and
-    GLSL ES 300 (WebGL2), and a Shadertoy mainImage; all validated first."""
+def export(source, replace, kernel, widths, entry, targets, out):
+    """Export shaders from a result directory (clbl search/run/bandlimit) or SHADER.glsl:
+    shade_bl(uv, sigma, ...) and an entry computing sigma from screen-space derivatives, in
+    GLSL, HLSL and WGSL (README: using them in an engine); every file is validated first
+    (glslangValidator for GLSL and HLSL, naga for WGSL) and nothing is written if one fails."""
     from clbl.export.forms import export_all
     from clbl.export.validate import ExportError, check_all
     from clbl.report.outputs import write_text
 
+    chosen = EXPORT_TARGETS if "all" in targets else tuple(t for t in EXPORT_TARGETS if t in targets)
     s, root = _result_shader(source, replace, kernel, widths, entry)
-    _output(out)
-    files = export_all(root, header=f"{s.checked.filename}: band-limited by clbl")
     try:
+        files = export_all(root, f"{s.checked.filename}: band-limited by clbl", chosen)
         checked = check_all(files)
-    except ExportError as exc:
+    except (ExportError, ValueError) as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(EXIT_BUILD)
+    _output(out)
     for name, text in files.items():
         write_text(out / name, text)
-    click.echo(f"validated with glslangValidator: {', '.join(checked)}")
+    click.echo(f"validated: {', '.join(checked)}")
     click.echo(f"wrote {', '.join(str(out / n) for n in files)}")
 
 

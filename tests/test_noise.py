@@ -477,11 +477,13 @@ def test_pnoise_rule_sources_are_included_only_when_used():
     assert noise_files(bl) == ["noise.cl", "bl_pnoise.cl"]
     assert "CLBL_BL_PNOISE_CL" not in program_source(plain, lanes=1)
     assert program_source(bl, lanes=1).count("#define CLBL_BL_PNOISE_CL") == 1
-    assert noise_glsl_files(bl) == ["noise.glsl", "bl_common.glsl", "bl_pnoise.glsl"]
+    assert noise_glsl_files(bl) == ["noise.glsl", "bl_pnoise.glsl"]
     assert "CLBL_BL_PNOISE_GLSL" not in library(plain)
-    text = library(bl)  # fract_tent also needs bl_common.glsl: included once, before bl_pnoise
-    assert text.count("#define CLBL_BL_COMMON_GLSL") == 1 and text.count("clbl_bl_fract_tent(") >= 1
-    assert text.index("#define CLBL_BL_COMMON_GLSL") < text.index("#define CLBL_BL_PNOISE_GLSL")
+    # fract_tent's function and bl_pnoise's clbl_erfc come from the device library, each once,
+    # before the hand-written noise that calls clbl_erfc
+    text = library(bl)
+    assert text.count("float clbl_erfc(float x)") == 1 and text.count("float clbl_bl_fract_tent(") == 1
+    assert text.index("float clbl_erfc(float x)") < text.index("#define CLBL_BL_PNOISE_GLSL")
 
 
 def test_noise_derivatives_are_finite_differences():

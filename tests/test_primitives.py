@@ -24,7 +24,6 @@ from clbl.bandlimit.primitives import (
     PRIMITIVES,
     SQRT3,
     SQRT6,
-    cl_source,
     primitive,
 )
 
@@ -94,7 +93,8 @@ def test_registry_is_the_full_grid():
     assert {(p.fn, p.kernel) for p in ALL} == {(f, k) for f in fns for k in KERNELS}
     for name, p in PRIMITIVES.items():
         assert name == p.name == f"{p.fn}_{p.kernel}"
-        assert p.cl_name == f"clbl_bl_{name}" and p.cl_file == f"bl_{p.fn}.cl"
+        assert p.device_name(*(3,) * p.extra_int_arg) == (
+            f"clbl_bl_pown3_{p.kernel}" if p.extra_int_arg else f"clbl_bl_{name}")
         assert p.extra_int_arg == (p.fn == "pown") and p.tolerance > 0
         assert primitive(p.fn, p.kernel) is p
     with pytest.raises(ValueError, match="fract"):
@@ -186,13 +186,21 @@ def test_method_md_formulas():
 
 # ---- OpenCL ------------------------------------------------------------------------------
 
-def _program_source(lanes):
-    from clbl.codegen.opencl import lane_header
+def _call(p) -> str:
+    """The device call of ``p`` on (xv, wv); pown's exponent is a constant of its name, so a
+    switch over POWERS picks the function of the runtime n."""
+    if not p.extra_int_arg:
+        return f"r = {p.device_name()}(xv, wv);"
+    cases = " ".join(f"case {n}: r = {p.device_name(n)}(xv, wv); break;" for n in POWERS)
+    return f"switch (n) {{ {cases} }}"
 
-    cases = "\n".join(
-        f"    case {i}: r = {p.cl_name}({'xv, wv, n' if p.extra_int_arg else 'xv, wv'}); break;"
-        for i, p in enumerate(ALL))
-    return lane_header(lanes, 1) + cl_source(ALL) + (
+
+def _program_source(lanes):
+    from clbl.codegen.opencl import lane_header, library_program
+
+    cases = "\n".join(f"    case {i}: {_call(p)} break;" for i, p in enumerate(ALL))
+    names = [p.device_name(n) for p in ALL for n in (POWERS if p.extra_int_arg else [None])]
+    return lane_header(lanes, 1) + library_program(names) + (
         "__kernel void clbl_bl_eval(int id, int n, __global const float *x,\n"
         "                           __global const float *w, __global float *out)\n{\n"
         "    size_t i = get_global_id(0);\n"

@@ -283,6 +283,7 @@ class NoisePrimitive:
     cl_name: str
     cl_file: str = "noise.cl"
     glsl_files: tuple[str, ...] = ()
+    glsl_needs: tuple[str, ...] = ()  # device-library functions (clbl.library) the files call
     extra_int_arg: bool = False
     vector_args: bool = True
     tolerance: float = 1e-3
@@ -312,7 +313,8 @@ def _make(fn: str, kernel: str) -> NoisePrimitive:
     if fn == "pnoise":
         return NoisePrimitive(f"{fn}_{kernel}", fn, kernel, _pnoise_numpy(kernel),
                               f"clbl_bl_pnoise_{kernel}", cl_file="bl_pnoise.cl",
-                              glsl_files=("bl_common.glsl", "bl_pnoise.glsl"), note=note)
+                              glsl_files=("bl_pnoise.glsl",), glsl_needs=("clbl_erfc",),
+                              note=note)
     return NoisePrimitive(f"{fn}_{kernel}", fn, kernel, gabor_bl, f"clbl_bl_{fn}", note=note)
 
 

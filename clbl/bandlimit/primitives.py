@@ -2,9 +2,9 @@
 
 Each primitive blurs one builtin f with a zero-mean kernel k whose standard deviation is w
 (variance-matched, method.md section 2): ``gauss`` (σ = w), ``box`` (uniform, half-width
-a = √3·w, total width 2√3·w) and ``tent`` (triangle, half-width T = √6·w).  The OpenCL twins
-``clbl_bl_<fn>_<kernel>`` live in ``clbl/kernels/bl_<fn>.cl`` (after ``bl_common.cl``) and use
-the same formulas, so the two agree to float32 rounding.
+a = √3·w, total width 2√3·w) and ``tent`` (triangle, half-width T = √6·w).  The device
+functions ``clbl_bl_<fn>_<kernel>`` are written once in clbl/library/primitives.py with the same
+formulas and printed to every target, so they agree with these to float32 rounding.
 
 Conventions shared by every primitive: elementwise with numpy broadcasting; ``w <= 1e-7``
 (float32's 1e-7, including 0 and negative w) returns f(x) exactly (the blurred branch runs on
@@ -38,41 +38,37 @@ import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from importlib import resources
 
 import numpy as np
 
-KERNELS = ("gauss", "box", "tent")
-#: the kernel every command and config uses unless told otherwise: as accurate as the Gaussian
-#: on the suite and cheaper (bench/bandlimit.py)
-DEFAULT_KERNEL = "tent"
-FNS = ("abs", "sign", "step0", "sat", "fract", "sin", "cos", "exp", "pown", "smooth")
-TINY_W = float(np.float32(1e-7))  # the float32 value, so numpy and OpenCL cut at the same w
-SQRT3, SQRT6 = math.sqrt(3.0), math.sqrt(6.0)
-FALLBACKS: dict[tuple[str, str], str] = {}  # every (fn, kernel) has an exact closed form
+from clbl.library.spec import (DEFAULT_KERNEL, FNS, FRACT_SWITCH_W, FRACT_TERMS, KERNELS,  # noqa: F401
+                               SQRT3, SQRT6, TINY_W, gauss_legendre01)
 
-#: Gaussian fract: Poisson (tail) form below this w, Fourier series with FRACT_TERMS above.
-FRACT_SWITCH_W = 0.25
-FRACT_TERMS = 3
+FALLBACKS: dict[tuple[str, str], str] = {}  # every (fn, kernel) has an exact closed form
 
 _erfc = np.vectorize(math.erfc, otypes=[np.float64])
 
 
 @dataclass(frozen=True)
 class Primitive:
-    """One band-limited primitive: ``numpy(x, w[, n])`` and its OpenCL twin ``cl_name``."""
+    """One band-limited primitive: ``numpy(x, w[, n])``, the float64 reference of the device
+    library's function :meth:`device_name` (clbl/library/primitives.py)."""
 
     name: str
     fn: str
     kernel: str
     numpy: Callable
-    cl_name: str
-    cl_file: str
     extra_int_arg: bool = False
     tolerance: float = 1e-4
     note: str = ""
     relative: bool = False  # tolerance is relative to max(1, |f̂|) (exp, pown)
     vector_args: bool = False  # scalar (x, w); the noise primitives (bandlimit/noise.py) take vec2s
+
+    def device_name(self, n: int | None = None) -> str:
+        """The device-library function (pown: of the constant exponent n)."""
+        from clbl.library.primitives import function_name
+
+        return function_name(self.name, n)
 
 
 def half_width(w, kernel: str):
@@ -168,8 +164,8 @@ def _heckbert_01(x, w, kernel, f1, f2):
 
 def _gauss_quad_01(x, w, n: int, weight):
     """∫₀¹ weight(t) Φ((x − t)/w) dt by n-point Gauss–Legendre (f̂ of f = ∫weight)."""
-    t, c = np.polynomial.legendre.leggauss(n)
-    t, c = 0.5 * (t + 1.0), 0.5 * c * weight(0.5 * (t + 1.0))
+    t, c = gauss_legendre01(n)
+    c = c * weight(t)
     return sum(ci * ramp_gauss(x - ti, w, 0) for ti, ci in zip(t, c))
 
 
@@ -390,7 +386,6 @@ def _make(fn: str, kernel: str) -> Primitive:
     name = f"{fn}_{kernel}"
     numpy = _pown_numpy(kernel) if fn == "pown" else functools.partial(evaluate, fn, kernel)
     return Primitive(name=name, fn=fn, kernel=kernel, numpy=numpy,
-                     cl_name=f"clbl_bl_{name}", cl_file=f"bl_{fn}.cl",
                      extra_int_arg=fn == "pown", note=_NOTES.get(fn, ""),
                      relative=fn in ("exp", "pown"))
 
@@ -405,24 +400,3 @@ def primitive(fn: str, kernel: str) -> Primitive:
     except KeyError:
         raise ValueError(f"no band-limited primitive {fn!r} for kernel {kernel!r}; "
                          f"functions: {', '.join(FNS)}; kernels: {', '.join(KERNELS)}") from None
-
-
-COMMON_CL = "bl_common.cl"
-LANEMATH_CL = "lanemath.cl"  # part of every program's prelude too (include-guarded)
-
-
-def cl_files(prims) -> list[str]:
-    """The .cl files defining ``prims`` (Primitives or names), lanemath.cl and bl_common.cl first,
-    each once."""
-    files = [LANEMATH_CL, COMMON_CL]
-    for p in prims:
-        p = PRIMITIVES[p] if isinstance(p, str) else p
-        if p.cl_file not in files:
-            files.append(p.cl_file)
-    return files
-
-
-def cl_source(prims) -> str:
-    """The OpenCL source of the primitive library needed by ``prims`` (after the lane header)."""
-    root = resources.files("clbl.kernels")
-    return "\n".join(root.joinpath(f).read_text() for f in cl_files(prims))

@@ -101,28 +101,38 @@ def precedence(e: CExpr) -> int:
     return ATOM_PREC
 
 
-def fmt(e: CExpr) -> str:
-    """Format an expression with the parentheses its precedence needs."""
+#: operators WGSL will not mix with another binary operator without parentheses
+_STRICT_OPS = {"&&", "||", "&", "|", "^"}
+
+
+def fmt(e: CExpr, strict: bool = False) -> str:
+    """Format an expression with the parentheses its precedence needs; ``strict`` adds those
+    WGSL requires around a binary operand of a logical or bitwise operator."""
     if isinstance(e, (CName, CLit)):
         return e.name if isinstance(e, CName) else e.text
     if isinstance(e, CCall):
-        return f"{e.fn}({', '.join(fmt(a) for a in e.args)})"
+        return f"{e.fn}({', '.join(fmt(a, strict) for a in e.args)})"
     if isinstance(e, CCast):
-        return f"({e.ty}){_wrap(e.operand, UNARY_PREC + 1)}"
+        return f"({e.ty}){_wrap(e.operand, UNARY_PREC + 1, strict)}"
     if isinstance(e, CUn):
-        inner = _wrap(e.operand, UNARY_PREC)
+        inner = _wrap(e.operand, UNARY_PREC, strict)
         # "- -x" must not print as "--x"
         return f"{e.op} {inner}" if inner.startswith(e.op) else f"{e.op}{inner}"
     if isinstance(e, CCond):
         p = PREC["?:"]
-        return f"{_wrap(e.cond, p + 1)} ? {_wrap(e.then, p)} : {_wrap(e.otherwise, p)}"
+        return (f"{_wrap(e.cond, p + 1, strict)} ? {_wrap(e.then, p, strict)} : "
+                f"{_wrap(e.otherwise, p, strict)}")
     p = PREC[e.op]
+    if strict and e.op in _STRICT_OPS:
+        sides = [fmt(x, strict) if not isinstance(x, CBin) or x.op == e.op and x is e.left
+                 else f"({fmt(x, strict)})" for x in (e.left, e.right)]
+        return f"{sides[0]} {e.op} {sides[1]}"
     # left-associative: the right operand needs parentheses at equal precedence
-    return f"{_wrap(e.left, p)} {e.op} {_wrap(e.right, p + 1)}"
+    return f"{_wrap(e.left, p, strict)} {e.op} {_wrap(e.right, p + 1, strict)}"
 
 
-def _wrap(e: CExpr, min_prec: int) -> str:
-    text = fmt(e)
+def _wrap(e: CExpr, min_prec: int, strict: bool = False) -> str:
+    text = fmt(e, strict)
     return f"({text})" if precedence(e) < min_prec else text
 
 

@@ -16,7 +16,7 @@ import numpy as np
 from clbl.builtins import BUILTINS
 from clbl.codegen.ctree import (CCall, CCond, CExpr, CLit, CName, float_text, fmt, fmt_decl,
                                  int_text)
-from clbl.codegen.lower import _C_OPS, lower
+from clbl.codegen.lower import _C_OPS
 from clbl.ir import nodes as N
 from clbl.ir.mapper import walk
 from clbl.lang import types as T
@@ -52,17 +52,25 @@ def float_literal(value: float) -> str:
 
 
 class GLSLTarget:
+    name = "glsl"
     ops = dict(_C_OPS, **{"and": "&&", "or": "||"})
+    names = GLSL_NAMES
+    vector_types = {"vec2": "vec2", "vec3": "vec3", "vec4": "vec4"}
 
     def scalar_type(self, ty: str) -> str:
         return "float" if T.is_float(ty) else ty
 
+    def type_name(self, ty: str) -> str:
+        return self.vector_types.get(ty) or self.scalar_type(ty)
+
     def literal(self, value, ty: str) -> CExpr:
         if ty == "float":
-            return CLit(float_literal(value))
+            return CLit(self.float_literal(value))
         if ty == "bool":
             return CLit("true" if value else "false")
         return CLit(int_text(value))
+
+    float_literal = staticmethod(float_literal)
 
     def input(self, name: str, ty: str) -> list[CExpr]:
         if T.size(ty) == 1:
@@ -70,21 +78,42 @@ class GLSLTarget:
         return [CName(f"{name}.{'xyzw'[i]}") for i in range(T.size(ty))]
 
     def param(self, index: int) -> CExpr:
-        raise ValueError("GLSL export needs a specialized shader (fitted widths as constants)")
+        raise ValueError(f"{self.name.upper()} export needs a specialized shader (fitted widths "
+                         "as constants)")
+
+    def arg(self, x: CExpr, ty: str) -> CExpr:
+        return x
 
     def select(self, cond, then, otherwise, ty: str) -> CExpr:
         return CCond(cond, then, otherwise)
 
     def convert(self, x: CExpr, src: str, dst: str) -> CExpr:
-        return CCall(dst, (x,))
+        return CCall(self.type_name(dst), (x,))
+
+    def construct(self, ty: str, parts: list[CExpr]) -> CExpr:
+        return CCall(self.type_name(ty), tuple(parts))
 
     def call_prim(self, prim: str, args: list[CExpr]) -> CExpr:
-        from clbl.bandlimit.glsl_primitives import glsl_name
+        from clbl.bandlimit.noise import NOISE_PRIMITIVES
 
-        return CCall(glsl_name(prim), tuple(args))
+        if self.name != "glsl":
+            raise ValueError(f"{prim}: the band-limited noise primitives are hand-written in "
+                             f"OpenCL and GLSL only; no {self.name.upper()} export of them yet")
+        return CCall(NOISE_PRIMITIVES[prim].cl_name, tuple(args))
 
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
-        return CCall(GLSL_NAMES.get(fn) or fn, tuple(args))
+        return CCall(self.names.get(fn) or fn, tuple(args))
+
+    def decl(self, d) -> str:
+        return fmt_decl(d, qualifier="")
+
+    def function_text(self, name, params, ret_ty, decls, result) -> str:
+        sig = ", ".join(f"{self.type_name(ty)} {p}" for p, ty in params)
+        body = [self.decl(d) for d in decls] + [f"    return {fmt(result)};"]
+        return f"{self.type_name(ret_ty)} {name}({sig})\n{{\n" + "\n".join(body) + "\n}\n"
+
+    #: helpers the shader functions may call (GLSL has no saturate)
+    prelude = PRELUDE
 
 
 def inputs_of(root: N.Expr) -> list[str]:
@@ -93,23 +122,28 @@ def inputs_of(root: N.Expr) -> list[str]:
     return [name for name in INPUT_TYPES if name in used]
 
 
+def entry_inputs(root: N.Expr) -> list[str]:
+    """The parameters of ``shade_bl``: uv and sigma always first, then the inputs it reads."""
+    return ["uv", "sigma"] + [i for i in inputs_of(root) if i not in ("uv", "sigma")]
+
+
+def shade_function(root: N.Expr, target=None, name: str = "shade_bl",
+                   inputs: list[str] | None = None) -> str:
+    """The shader as one function of its inputs on a shading-language target."""
+    from clbl.codegen.functions import function_source
+
+    target = target or GLSLTarget()
+    params = [(i, INPUT_TYPES[i]) for i in (inputs or entry_inputs(root))]
+    return function_source(name, params, root, target)
+
+
 def glsl_function(root: N.Expr, name: str = "shade_bl", inputs: list[str] | None = None) -> str:
-    """The shader as one GLSL function of its inputs (uv and sigma always first)."""
-    code = lower(root, GLSLTarget())
-    inputs = inputs or ["uv", "sigma"] + [i for i in inputs_of(root) if i not in ("uv", "sigma")]
-    params = ", ".join(f"{INPUT_TYPES[i]} {i}" for i in inputs)
-    body = [fmt_decl(d, qualifier="") for d in code.decls]
-    outs = [fmt(x) for x in code.outputs]
-    if not T.is_float(root.ty):
-        outs = [f"float({o})" for o in outs]
-    result = outs[0] if len(outs) == 1 else f"vec{len(outs)}({', '.join(outs)})"
-    ret = "float" if len(outs) == 1 else f"vec{len(outs)}"
-    return f"{ret} {name}({params})\n{{\n" + "\n".join(body + [f"    return {result};"]) + "\n}\n"
+    return shade_function(root, GLSLTarget(), name, inputs)
 
 
 def noise_glsl_files(root: N.Expr | None = None) -> list[str]:
     """glsl/noise.glsl, then the GLSL files (under kernels/glsl) of the band-limited noise
-    primitives ``root`` uses, each once (pnoise: bl_common.glsl, bl_pnoise.glsl)."""
+    primitives ``root`` uses, each once (pnoise: bl_pnoise.glsl)."""
     from clbl.bandlimit.noise import NOISE_PRIMITIVES
 
     files = ["noise.glsl"]
@@ -119,30 +153,45 @@ def noise_glsl_files(root: N.Expr | None = None) -> list[str]:
     return files
 
 
+def noise_needs(root: N.Expr | None = None) -> list[str]:
+    """Library functions the hand-written GLSL noise files of ``root`` call."""
+    from clbl.bandlimit.noise import NOISE_PRIMITIVES
+
+    used = set() if root is None else {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
+    return sorted({n for p in used & set(NOISE_PRIMITIVES) for n in NOISE_PRIMITIVES[p].glsl_needs})
+
+
 def noise_source(root: N.Expr | None = None) -> str:
     """The permutation table (from clbl.noise), kernels/glsl/noise.glsl and the noise
-    primitive files ``root`` needs."""
-    from clbl.bandlimit.glsl_primitives import GLSL_DIR
+    primitive files ``root`` needs (after the library functions of :func:`noise_needs`)."""
     from clbl.noise import glsl_table
 
-    return glsl_table() + "\n".join((GLSL_DIR / f).read_text() for f in noise_glsl_files(root))
+    return glsl_table() + "\n".join(kernel_text(f) for f in noise_glsl_files(root))
 
 
-def library(root: N.Expr, name: str = "shade_bl") -> str:
-    """The function plus the band-limited primitives it uses (and nothing else)."""
-    from clbl.bandlimit.noise import NOISE_PRIMITIVES
+def kernel_text(name: str) -> str:
+    """A hand-written GLSL file of clbl/kernels/glsl."""
+    from importlib import resources
+
+    return resources.files("clbl.kernels").joinpath(f"glsl/{name}").read_text()
+
+
+def library(root: N.Expr, name: str = "shade_bl", target=None, needs=()) -> str:
+    """The function plus the library functions it uses (and nothing else); ``needs``: more
+    library functions the caller's own code calls (each is emitted once)."""
+    from clbl.codegen.functions import library_source, primitive_functions
     from clbl.codegen.opencl import uses_noise
 
-    every = {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
-    prims = sorted(every - set(NOISE_PRIMITIVES))
-    parts = [PRELUDE]
-    included = []
-    if uses_noise(root):
+    target = target or GLSLTarget()
+    noise = uses_noise(root)
+    if noise and target.name != "glsl":
+        raise ValueError(f"noise (pnoise, gabor) is hand-written in OpenCL and GLSL only: "
+                         f"no {target.name.upper()} export of it yet")
+    names = primitive_functions(root) + (noise_needs(root) if noise else []) + list(needs)
+    parts = [target.prelude]
+    if names:
+        parts.append(library_source(names, target))
+    if noise:
         parts.append(noise_source(root))
-        included = noise_glsl_files(root)
-    if prims:
-        from clbl.bandlimit.glsl_primitives import GLSL_DIR, glsl_files
-
-        parts += [(GLSL_DIR / f).read_text() for f in glsl_files(prims) if f not in included]
-    parts.append(glsl_function(root, name))
+    parts.append(shade_function(root, target, name))
     return "\n".join(parts)

@@ -14,10 +14,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import CBin, CDecl, CExpr, CLit, CName, CUn
+from clbl.codegen.ctree import CBin, CCall, CDecl, CExpr, CLit, CName, CUn, fmt
 from clbl.ir import nodes as N
 from clbl.ir.mapper import use_counts, walk
 from clbl.lang import types as T
+from clbl.library import resolve
+from clbl.library.primitives import function_name
 
 _C_OPS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "mod": "%", "lt": "<", "le": "<=",
           "gt": ">", "ge": ">=", "eq": "==", "ne": "!=", "and": "&", "or": "|"}
@@ -45,7 +47,7 @@ class Lowering:
         comps: dict[int, list[CExpr]] = {}
         for e in walk(root):
             parts = getattr(self, "map_" + type(e).__name__)(e, comps)
-            hoist = counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.Select, N.BLCall))
+            hoist = counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.Select, N.BLCall, N.LibCall))
             comps[id(e)] = [self.hoist(p, e.ty) if hoist or self._deep(p) else p for p in parts]
         return Lowered(self.decls, comps[id(root)])
 
@@ -84,8 +86,26 @@ class Lowering:
         args = [comps[id(a)] for a in e.args]
         if e.prim in NOISE_PRIMITIVES:  # vector arguments: one call on all components
             return [self.target.call_prim(e.prim, [x for a in args for x in a])]
-        n = max(len(a) for a in args)
-        return [self.target.call_prim(e.prim, [a[i % len(a)] for a in args]) for i in range(n)]
+        # a library function (clbl.library): (x, w) componentwise, constant int arguments
+        # (pown's exponent) part of the function's name
+        consts = [a.value for a in e.args[2:] if isinstance(a, N.Const)]
+        if len(consts) != len(e.args) - 2:
+            raise ValueError(f"{e.prim}: its integer argument must be a constant")
+        fn = function_name(e.prim, *consts)
+        n = max(len(a) for a in args[:2])
+        return [self.call_lib(fn, [a[i % len(a)] for a in args[:2]], ["float", "float"])
+                for i in range(n)]
+
+    def map_LibCall(self, e, comps):
+        return [self.call_lib(e.fn, [comps[id(a)][0] for a in e.args], [a.ty for a in e.args])]
+
+    def call_lib(self, fn: str, args: list[CExpr], types: list[str]) -> CExpr:
+        """A library function or intrinsic (clbl.library.registry) as the target spells it."""
+        spelling, template = resolve(fn, self.target.name)
+        args = [self.target.arg(a, ty) for a, ty in zip(args, types)]
+        if template:
+            return CLit("(" + spelling.format(*(fmt(a) for a in args)) + ")")
+        return CCall(spelling, tuple(args))
 
     def map_Op(self, e, comps):
         args = [comps[id(a)] for a in e.args]

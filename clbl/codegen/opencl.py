@@ -58,6 +58,8 @@ def float_literal(value: float) -> str:
 class OpenCLTarget:
     """Scalar (lane) target used by :mod:`clbl.codegen.lower`."""
 
+    name = "opencl"
+
     def scalar_type(self, ty: str) -> str:
         return "lanef" if T.is_float(ty) else "lanei"
 
@@ -90,15 +92,24 @@ class OpenCLTarget:
     def param(self, index: int) -> CExpr:
         return CCast("lanef", CName(f"params[{index}]"))
 
+    def arg(self, x: CExpr, ty: str) -> CExpr:
+        return self._lane(x, ty)
+
+    def type_name(self, ty: str) -> str:
+        if T.size(ty) != 1:
+            raise ValueError("OpenCL library functions take lanes of scalars, not vectors")
+        return self.scalar_type(ty)
+
+    def function_text(self, name, params, ret_ty, decls, result) -> str:
+        sig = ", ".join(f"{self.type_name(ty)} {p}" for p, ty in params)
+        body = [fmt_decl(d) for d in decls] + [f"    return {fmt(self._lane(result, ret_ty))};"]
+        return f"{self.type_name(ret_ty)} {name}({sig})\n{{\n" + "\n".join(body) + "\n}\n"
+
     def call_prim(self, prim: str, args: list[CExpr]) -> CExpr:
         from clbl.bandlimit.noise import NOISE_PRIMITIVES
-        from clbl.bandlimit.primitives import PRIMITIVES
 
-        if prim in NOISE_PRIMITIVES:  # all-float vector arguments
-            return CCall(NOISE_PRIMITIVES[prim].cl_name, tuple(self._lane(a, "float") for a in args))
-        p = PRIMITIVES[prim]
-        lanes = [self._lane(a, "float") for a in args[:2]]
-        return CCall(p.cl_name, tuple(lanes + list(args[2:])))
+        # the noise primitives (all-float vector arguments) keep their hand-written lane code
+        return CCall(NOISE_PRIMITIVES[prim].cl_name, tuple(self._lane(a, "float") for a in args))
 
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
         name = OPENCL_NAMES.get(fn, fn)
@@ -158,21 +169,19 @@ def kernel_file(name: str) -> str:
     return resources.files("clbl.kernels").joinpath(name).read_text()
 
 
-def primitive_files(root: N.Expr) -> list[str]:
-    """The band-limited primitive libraries ``root`` uses, shared helpers first."""
-    from clbl.bandlimit.noise import NOISE_PRIMITIVES
-    from clbl.ir.mapper import walk
+def primitive_source(root: N.Expr) -> str:
+    """The device-library functions (clbl.library) of the primitives ``root`` uses, on lanes."""
+    from clbl.codegen.functions import library_source, primitive_functions
 
-    used = {e.prim for e in walk(root) if isinstance(e, N.BLCall)} - set(NOISE_PRIMITIVES)
-    if not used:
-        return []
-    from clbl.bandlimit.primitives import PRIMITIVES
+    return library_source(primitive_functions(root), OpenCLTarget())
 
-    files = sorted({PRIMITIVES[p].cl_file for p in used})
-    common = "bl_common.cl"
-    if files and resources.files("clbl.kernels").joinpath(common).is_file():
-        files.insert(0, common)
-    return files
+
+def library_program(names) -> str:
+    """The lane runtime and the device-library functions ``names`` (after a lane header): what
+    tests and benches call primitives from."""
+    from clbl.codegen.functions import library_source
+
+    return prelude_source() + "\n" + library_source(names, OpenCLTarget())
 
 
 def uses_noise(root: N.Expr) -> bool:
@@ -229,7 +238,7 @@ def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
         f"#define CLBL_USES_FOOTPRINT {int(uses_footprint(root))}",
         prelude_source(),
         *([noise_source(root)] if uses_noise(root) else []),
-        *[kernel_file(f) for f in primitive_files(root)],
+        primitive_source(root),
         kernel_file("scene.cl"),
         "/* ---- generated shader ---- */",
         shade_function(root),

@@ -1,10 +1,20 @@
-"""The export forms of a band-limited shader.
+"""The export forms of a band-limited shader, per target (:data:`TARGETS`).
 
-- ``library``: ``shade_bl(uv, sigma, ...)`` and the primitives it uses;
-- ``frag330`` / ``frag300es``: fragment shaders computing sigma from screen-space
-  derivatives under clbl's footprint convention (method.md section 2):
+GLSL:
+- ``shade_bl.glsl``: ``shade_bl(uv, sigma, ...)`` and the library functions it uses;
+- ``shade_bl.330.frag`` / ``shade_bl.300es.frag``: fragment shaders computing sigma from
+  screen-space derivatives under clbl's footprint convention (docs/primitives.md):
   σ_s = σ_px·sqrt((∂s/∂x)² + (∂s/∂y)²), likewise t, with σ_px = 0.5 pixel;
-- ``shadertoy``: ``mainImage`` drawing clbl's receding plane (default camera).
+- ``shadertoy.glsl``: ``mainImage`` drawing clbl's receding plane (default camera).
+
+HLSL: ``shade_bl.hlsl`` (an include: the functions) and ``shade_bl.ps.hlsl`` (a pixel shader
+``clbl_ps`` taking the interpolated inputs, sigma from ``ddx``/``ddy``).
+WGSL: ``shade_bl.wgsl`` (the functions) and ``shade_bl.frag.wgsl`` (a ``@fragment`` entry
+``clbl_fs``, sigma from ``dpdx``/``dpdy``).
+
+The compute entries (:func:`compute_source`) evaluate ``shade_bl`` on per-pixel inputs laid out
+as the OpenCL harness lays them out (clbl.scene.inputs), for the tests that hold every target to
+the OpenCL render.
 
 The pixel filter width is the constant ``CLBL_SIGMA_PX``: GLSL ES 3.00 allows no
 uniform initializers, and a uniform left unset would silently disable filtering.
@@ -14,10 +24,16 @@ from __future__ import annotations
 
 import math
 
-from clbl.codegen.glsl import INPUT_TYPES, float_literal, inputs_of, library
+from clbl.codegen.glsl import INPUT_TYPES, GLSLTarget, entry_inputs, float_literal, inputs_of, library
+from clbl.codegen.hlsl import HLSLTarget
+from clbl.codegen.wgsl import WGSLTarget
 from clbl.ir import nodes as N
 from clbl.lang import types as T
 from clbl.scene import Camera, camera_basis
+from clbl.scene.inputs import SLOT_COUNT, SLOTS
+
+#: export target -> its printer
+TARGETS = {"glsl": GLSLTarget, "hlsl": HLSLTarget, "wgsl": WGSLTarget}
 
 SIGMA_PX = 0.5
 
@@ -99,12 +115,130 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
             + library(root) + body)
 
 
-def export_all(root: N.Expr, header: str = "") -> dict[str, str]:
-    """File name → text of every export form."""
-    head = "".join(f"// {line}\n" for line in header.splitlines())
-    return {
-        "shade_bl.glsl": head + library(root),
-        "shade_bl.330.frag": fragment(root, "330 core", header),
-        "shade_bl.300es.frag": fragment(root, "300 es", header),
-        "shadertoy.glsl": shadertoy(root, header=header),
-    }
+def _head(header: str) -> str:
+    return "".join(f"// {line}\n" for line in header.splitlines())
+
+
+def _components(value: str, root: N.Expr) -> list[str]:
+    n = T.size(root.ty)
+    return [value] * 3 if n == 1 else [f"{value}.{'xyz'[i]}" for i in range(3)]
+
+
+def hlsl_pixel_shader(root: N.Expr, header: str = "") -> str:
+    """``clbl_ps``: the pixel shader an engine binds, inputs from the vertex stage."""
+    target = HLSLTarget()
+    varyings = _varyings(root)
+    fields = ["    float4 clbl_position : SV_Position;", "    float2 uv : TEXCOORD0;"]
+    fields += [f"    {target.type_name(INPUT_TYPES[v])} {v} : TEXCOORD{i + 1};"
+               for i, v in enumerate(varyings)]
+    names = {v: f"i.{v}" for v in varyings} | {"time": "clbl_time"}
+    args = ", ".join(["i.uv", "sigma"] + [names[v] for v in entry_inputs(root)[2:]])
+    r, g, b = _components("c", root)
+    time = "float clbl_time;  // seconds, set by the engine (a $Globals constant)\n" \
+        if "time" in inputs_of(root) else ""
+    return (_head(header)
+            + f"static const float CLBL_SIGMA_PX = {SIGMA_PX:.1f};  // std. dev. of the pixel filter, px\n"
+            + time + "\n" + library(root, target=target) + "\n"
+            + "struct ClblPixelIn\n{\n" + "\n".join(fields) + "\n};\n\n"
+            + "float4 clbl_ps(ClblPixelIn i) : SV_Target\n{\n"
+            + "    float2 clbl_dx = ddx(i.uv), clbl_dy = ddy(i.uv);\n"
+            + "    float2 sigma = CLBL_SIGMA_PX * sqrt(clbl_dx * clbl_dx + clbl_dy * clbl_dy);\n"
+            + f"    {target.type_name(_ret(root))} c = shade_bl({args});\n"
+            + f"    return float4({r}, {g}, {b}, 1.0);\n}}\n")
+
+
+def wgsl_fragment(root: N.Expr, header: str = "") -> str:
+    """``clbl_fs``: the fragment entry a WebGPU pipeline binds, inputs from the vertex stage."""
+    target = WGSLTarget()
+    varyings = _varyings(root)
+    fields = ["    @builtin(position) clbl_position: vec4<f32>,", "    @location(0) uv: vec2<f32>,"]
+    fields += [f"    @location({i + 1}) {v}: {target.type_name(INPUT_TYPES[v])},"
+               for i, v in enumerate(varyings)]
+    names = {v: f"v.{v}" for v in varyings} | {"time": "clbl_time"}
+    args = ", ".join(["v.uv", "sigma"] + [names[v] for v in entry_inputs(root)[2:]])
+    r, g, b = _components("c", root)
+    time = "@group(0) @binding(0) var<uniform> clbl_time: f32;  // seconds, set by the engine\n" \
+        if "time" in inputs_of(root) else ""
+    return (_head(header)
+            + f"const CLBL_SIGMA_PX: f32 = {SIGMA_PX:.1f};  // std. dev. of the pixel filter, px\n"
+            + time + "\n" + library(root, target=target) + "\n"
+            + "struct ClblVaryings {\n" + "\n".join(fields) + "\n};\n\n"
+            + "@fragment\nfn clbl_fs(v: ClblVaryings) -> @location(0) vec4<f32> {\n"
+            + "    let clbl_dx = dpdx(v.uv);\n    let clbl_dy = dpdy(v.uv);\n"
+            + "    let sigma = CLBL_SIGMA_PX * sqrt(clbl_dx * clbl_dx + clbl_dy * clbl_dy);\n"
+            + f"    let c = shade_bl({args});\n"
+            + f"    return vec4<f32>({r}, {g}, {b}, 1.0);\n}}\n")
+
+
+def _ret(root: N.Expr) -> str:
+    return "float" if T.size(root.ty) == 1 else f"vec{T.size(root.ty)}"
+
+
+def compute_source(root: N.Expr, target: str) -> str:
+    """A compute entry ``clbl_cs`` (WGSL or HLSL) writing ``shade_bl`` of each point's inputs:
+    binding 0 holds SLOT_COUNT floats per point at the harness's slots (clbl.scene.inputs),
+    binding 1 receives the shader's channels per point."""
+    printer = TARGETS[target]()
+    channels = T.size(root.ty)
+    inputs = entry_inputs(root)
+
+    def read(name, index):
+        return f"clbl_in[b + {SLOTS[name] + index}{'u' if target == 'wgsl' else ''}]"
+
+    def value(name):
+        n = T.size(INPUT_TYPES[name])
+        parts = ", ".join(read(name, i) for i in range(n))
+        return read(name, 0) if n == 1 else f"{printer.type_name(INPUT_TYPES[name])}({parts})"
+
+    outs = ["c"] if channels == 1 else [f"c.{'xyz'[i]}" for i in range(channels)]
+    if target == "wgsl":
+        lines = ["@group(0) @binding(0) var<storage, read> clbl_in: array<f32>;",
+                 "@group(0) @binding(1) var<storage, read_write> clbl_out: array<f32>;",
+                 library(root, target=printer),
+                 "@compute @workgroup_size(64)",
+                 "fn clbl_cs(@builtin(global_invocation_id) id: vec3<u32>) {",
+                 "    let i = id.x;",
+                 f"    if (i >= arrayLength(&clbl_out) / {channels}u) {{ return; }}",
+                 f"    let b = i * {SLOT_COUNT}u;"]
+        lines += [f"    let {v} = {value(v)};" for v in inputs]
+        lines += [f"    let c = shade_bl({', '.join(inputs)});"]
+        lines += [f"    clbl_out[i * {channels}u + {k}u] = {o};" for k, o in enumerate(outs)]
+        return "\n".join(lines) + "\n}\n"
+    lines = ["[[vk::binding(0, 0)]] StructuredBuffer<float> clbl_in;",
+             "[[vk::binding(1, 0)]] RWStructuredBuffer<float> clbl_out;",
+             library(root, target=printer),
+             "[numthreads(64, 1, 1)]",
+             "void clbl_cs(uint3 id : SV_DispatchThreadID)",
+             "{",
+             "    uint n, stride;",
+             "    clbl_out.GetDimensions(n, stride);",
+             "    uint i = id.x;",
+             f"    if (i >= n / {channels}) return;",
+             f"    uint b = i * {SLOT_COUNT};"]
+    lines += [f"    {printer.type_name(INPUT_TYPES[v])} {v} = {value(v)};" for v in inputs]
+    lines += [f"    {printer.type_name(_ret(root))} c = shade_bl({', '.join(inputs)});"]
+    lines += [f"    clbl_out[i * {channels} + {k}] = {o};" for k, o in enumerate(outs)]
+    return "\n".join(lines) + "\n}\n"
+
+
+def export_all(root: N.Expr, header: str = "", targets=("glsl",)) -> dict[str, str]:
+    """File name → text of every export form of ``targets`` (keys of :data:`TARGETS`)."""
+    unknown = [t for t in targets if t not in TARGETS]
+    if unknown:
+        raise ValueError(f"unknown export target {unknown[0]!r}; known: {', '.join(TARGETS)}")
+    head = _head(header)
+    files = {}
+    if "glsl" in targets:
+        files |= {
+            "shade_bl.glsl": head + library(root),
+            "shade_bl.330.frag": fragment(root, "330 core", header),
+            "shade_bl.300es.frag": fragment(root, "300 es", header),
+            "shadertoy.glsl": shadertoy(root, header=header),
+        }
+    if "hlsl" in targets:
+        files |= {"shade_bl.hlsl": head + library(root, target=HLSLTarget()),
+                  "shade_bl.ps.hlsl": hlsl_pixel_shader(root, header)}
+    if "wgsl" in targets:
+        files |= {"shade_bl.wgsl": head + library(root, target=WGSLTarget()),
+                  "shade_bl.frag.wgsl": wgsl_fragment(root, header)}
+    return files

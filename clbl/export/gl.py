@@ -52,14 +52,14 @@ def fragment_source(root: N.Expr, sigma: str, coverage: bool = False,
         i for i in inputs_of(root) if i not in ("uv", "sigma")])
     value = f"shade_bl({args})"
     color = f"vec3({value})" if T.size(root.ty) == 1 else f"{value}"
-    extra = _kernel_file("bl_common.glsl") + _kernel_file("coverage.glsl") if coverage else ""
+    extra = _kernel_file("coverage.glsl") if coverage else ""
     precision = "precision highp float;\nprecision highp int;\n" if version.endswith("es") else ""
     return f"""#version {version}
 {precision}out vec4 frag_color;
 uniform float clbl_sigma_px;
 #define CLBL_SIGMA_PX clbl_sigma_px
 {scene}
-{library(root)}
+{library(root, needs=["clbl_erfc"] if coverage else [])}
 {extra}
 vec3 clbl_sample(vec2 p, float ky, out bool hit)
 {{

@@ -1,4 +1,5 @@
-"""Validation of exported GLSL with glslangValidator (Debian's glslang-tools).
+"""Validation of exported shaders: GLSL and HLSL with glslangValidator (Debian's glslang-tools;
+HLSL through its HLSL front end to SPIR-V, ``-D -V``), WGSL with naga (clbl.export.webgpu).
 
 Every form is compiled and linked (``-l``: a fragment stage needs ``main``);
 forms without a ``main`` of their own (the library, the Shadertoy image shader)
@@ -48,10 +49,54 @@ def check(name: str, text: str, version: str | None = None) -> None:
                           f"{errors.strip()}")
 
 
+def compile_hlsl(text: str, stage: str, entry: str, name: str = "shader.hlsl") -> bytes:
+    """SPIR-V of HLSL ``text`` by glslangValidator's HLSL front end (``-D -V``), stage ``frag``
+    or ``comp``; :class:`ExportError` with the compiler's errors otherwise."""
+    with tempfile.TemporaryDirectory() as tmp:
+        src, spv = Path(tmp) / name, Path(tmp) / "out.spv"
+        src.write_text(text)
+        proc = subprocess.run([validator(), "-D", "-V", "-S", stage, "-e", entry, "-o", str(spv),
+                               str(src)], capture_output=True, text=True)
+        if proc.returncode != 0:
+            errors = "\n".join(l for l in proc.stdout.splitlines() if "ERROR" in l) or proc.stdout
+            raise ExportError(f"{name} ({stage} entry {entry}) failed validation:\n{errors.strip()}")
+        return spv.read_bytes()
+
+
+#: HLSL files and the entry each is checked with: the include through a minimal pixel shader
+_HLSL_ENTRY = {"shade_bl.hlsl": None, "shade_bl.ps.hlsl": "clbl_ps"}
+
+
+def check_hlsl(name: str, text: str) -> None:
+    entry = _HLSL_ENTRY.get(name, "clbl_ps")
+    if entry is None:
+        text += "\nfloat4 clbl_check() : SV_Target { return float4(0.0, 0.0, 0.0, 1.0); }\n"
+        entry = "clbl_check"
+    compile_hlsl(text, "frag", entry, name)
+
+
+def check_wgsl(name: str, text: str) -> None:
+    from clbl.export.webgpu import WebGPUError, validate_wgsl
+
+    try:
+        validate_wgsl(text, name)
+    except WebGPUError as exc:
+        raise ExportError(f"{name} failed validation:\n{exc}") from None
+
+
 def check_all(files: dict[str, str]) -> list[str]:
-    """Validate every export form (non-standalone ones as 330 core and 300 es)."""
+    """Validate every export form: GLSL with glslangValidator (non-standalone ones as 330 core
+    and 300 es), HLSL with its HLSL front end to SPIR-V, WGSL with naga (wgpu)."""
     checked = []
     for name, text in files.items():
+        if name.endswith(".hlsl"):
+            check_hlsl(name, text)
+            checked.append(f"{name} (HLSL -> SPIR-V)")
+            continue
+        if name.endswith(".wgsl"):
+            check_wgsl(name, text)
+            checked.append(f"{name} (WGSL, naga)")
+            continue
         versions = [None] if text.startswith("#version") else ["330 core", "300 es"]
         for version in versions:
             check(name, text, version)

@@ -107,6 +107,19 @@ class BLCall(Expr):
 
 
 @node
+class LibCall(Expr):
+    """A call of a device-library function (a key of clbl.library.FUNCTIONS), or of an
+    intrinsic each target spells its own way; only library bodies contain these."""
+
+    fn: str
+    args: tuple[Expr, ...]
+    ty: str
+
+    def children(self):
+        return self.args
+
+
+@node
 class Piecewise(Expr):
     """A recognized piecewise-polynomial subprogram (clbl.bandlimit.forms): it computes
     ``body``; band-limiting replaces it as one unit by the exact blur of ``form``, a sum of

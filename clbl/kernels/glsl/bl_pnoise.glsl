@@ -1,7 +1,7 @@
 // clbl band-limited improved Perlin noise, GLSL (330 core and 300 es): the twin of
 // clbl/kernels/bl_pnoise.cl, operation for operation on scalars (select(a, b, c) becomes
 // c ? b : a; the permutation lookups index clbl_perm directly); clbl/bandlimit/noise.py
-// documents the math.  Needs noise.glsl (clbl_perm) and bl_common.glsl (clbl_erfc) before it.
+// documents the math.  Needs noise.glsl (clbl_perm) and the device library's clbl_erfc (clbl/library/common.py) before it.
 #ifndef CLBL_BL_PNOISE_GLSL
 #define CLBL_BL_PNOISE_GLSL
 
@@ -22,11 +22,11 @@ float clbl_blp_c6(int k)
 }
 
 // Gaussian tail at a >= 0, width s: P = Phi(-a/s), E = exp(-(a/s)^2 / 2) (clbl_erfc of
-// bl_common.glsl where OpenCL uses its own erfcc; both within 4e-7 absolute)
+// clbl/library/common.py where OpenCL uses its own erfcc; both within 4e-7 absolute)
 void clbl_blp_tail(float a, float s, out float P, out float E)
 {
     float z = a / s;
-    P = 0.5 * clbl_erfc(z * CLBL_BL_SQRT1_2);
+    P = 0.5 * clbl_erfc(z * 0.7071067811865476);
     E = exp(-0.5 * z * z);
 }
 

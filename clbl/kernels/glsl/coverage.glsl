@@ -1,6 +1,6 @@
 /* The horizon for GL renders of band-limited shaders: scene.cl's depth strata
- * (see clbl_stratum there), term for term.  Needs scene.glsl and bl_common.glsl
- * (clbl_erfc) before it. */
+ * (see clbl_stratum there), term for term.  Needs scene.glsl and the device library's
+ * clbl_erfc (clbl/library/common.py) before it. */
 #ifndef CLBL_COVERAGE_GLSL
 #define CLBL_COVERAGE_GLSL
 

@@ -1,0 +1,59 @@
+"""The WGSL target: GLSL's lowering with WGSL's types, declarations, ``select`` for ``?:``,
+and the parentheses WGSL requires between logical operators.
+
+The functions are plain WGSL (WebGPU; naga and Tint accept them); temporaries are ``let``
+bindings.  WGSL's ``%`` on floats truncates, so GLSL's floor-based ``mod`` is a prelude helper.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from clbl.builtins import BUILTINS
+from clbl.codegen.ctree import CCall, CExpr, float_text, fmt
+from clbl.codegen.glsl import GLSL_NAMES, GLSLTarget
+
+#: Builtin -> WGSL function (None: expanded by the lowering)
+WGSL_NAMES = dict(GLSL_NAMES, inversesqrt="inverseSqrt", saturate="saturate", mod="clbl_mod")
+assert set(WGSL_NAMES) == set(BUILTINS)
+
+PRELUDE = "fn clbl_mod(x: f32, y: f32) -> f32 { return x - y * floor(x / y); }\n"
+_SCALARS = {"float": "f32", "int": "i32", "bool": "bool"}
+
+
+class WGSLTarget(GLSLTarget):
+    name = "wgsl"
+    names = WGSL_NAMES
+    vector_types = {"vec2": "vec2<f32>", "vec3": "vec3<f32>", "vec4": "vec4<f32>"}
+    prelude = PRELUDE
+
+    def scalar_type(self, ty: str) -> str:
+        return "f32" if ty == "float" else _SCALARS.get(ty, ty)
+
+    @staticmethod
+    def float_literal(value: float) -> str:
+        v = np.float32(value)
+        if math.isnan(v):
+            return "bitcast<f32>(0x7fc00000u)"
+        if math.isinf(v):
+            return "bitcast<f32>(0x7f800000u)" if v > 0 else "bitcast<f32>(0xff800000u)"
+        return float_text(v)
+
+    def select(self, cond, then, otherwise, ty: str) -> CExpr:
+        return CCall("select", (otherwise, then, cond))
+
+    def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
+        if fn == "atan" and len(args) == 2:
+            return CCall("atan2", tuple(args))
+        return CCall(self.names.get(fn) or fn, tuple(args))
+
+    def decl(self, d) -> str:
+        return f"    let {d.name}: {d.ty} = {fmt(d.value, strict=True)};"
+
+    def function_text(self, name, params, ret_ty, decls, result) -> str:
+        sig = ", ".join(f"{p}: {self.type_name(ty)}" for p, ty in params)
+        body = [self.decl(d) for d in decls] + [f"    return {fmt(result, strict=True)};"]
+        return (f"fn {name}({sig}) -> {self.type_name(ret_ty)} {{\n" + "\n".join(body)
+                + "\n}\n")
