@@ -3,9 +3,10 @@
 
 Both take p with the component axis last (vec2).  The permutation table :data:`PERM` is made
 here once, by a Fisher–Yates shuffle driven by a fixed 32-bit LCG (no dependence on numpy's
-generators), and emitted into OpenCL ``__constant`` and GLSL ``const int[]`` by
-:func:`opencl_table` / :func:`glsl_table`; the device code lives in ``clbl/kernels/noise.cl``
-and ``clbl/kernels/glsl/noise.glsl`` and performs the same float32 operations in the same order.
+generators), and emitted into OpenCL ``__constant`` by :func:`opencl_table` and, as a table of
+the device library (clbl/library/noise.py), into every shading language; the device code
+(``clbl/kernels/noise.cl`` on OpenCL lanes, clbl/library/noise.py elsewhere) performs the same
+float32 operations in the same order.
 
 Gabor noise (Lagae et al. 2009): every unit cell holds :data:`IMPULSES` impulses whose
 positions (uniform in the cell) and weights (±1) come from a 32-bit LCG seeded by an integer
@@ -45,11 +46,6 @@ _GX, _GY = np.array(GRAD_X, np.float32), np.array(GRAD_Y, np.float32)
 def opencl_table() -> str:
     rows = ", ".join(map(str, PERM + PERM))
     return f"__constant int clbl_perm[512] = {{{rows}}};\n"
-
-
-def glsl_table() -> str:
-    rows = ", ".join(map(str, PERM + PERM))
-    return f"const int clbl_perm[512] = int[512]({rows});\n"
 
 
 # ---- Perlin ------------------------------------------------------------------------------

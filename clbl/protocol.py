@@ -1,4 +1,4 @@
-"""The evaluation protocol (method.md section 6): render a shader at 1 spp,
+"""The evaluation protocol (docs/method.md section 6): render a shader at 1 spp,
 n spp and the 2048-spp ground truth on a view set, measure errors and
 kernel times in the same run.
 

@@ -650,9 +650,15 @@ def test_every_table_keyed_by_builtin_agrees_with_the_declarations():
     from clbl.bandlimit.moments import POINT_VALUES, SECOND
     from clbl.bandlimit.rules import RULES
     from clbl.codegen.glsl import GLSL_NAMES
+    from clbl.codegen.hlsl import HLSL_NAMES
+    from clbl.codegen.wgsl import WGSL_NAMES
 
     assert set(DERIVATIVES) == set(BUILTINS)
-    assert set(GLSL_NAMES) <= set(BUILTINS) and set(POINT_VALUES) <= set(BUILTINS)
+    # every target spells every builtin (None: the lowering expands it)
+    assert set(GLSL_NAMES) == set(HLSL_NAMES) == set(WGSL_NAMES) == set(BUILTINS)
+    assert {n for n, v in GLSL_NAMES.items() if v is None} == {
+        b.name for b in BUILTINS.values() if b.geometric}
+    assert set(POINT_VALUES) <= set(BUILTINS)
     assert set(RULES) - {"sq"} <= set(BUILTINS) and set(SECOND) <= set(RULES)
 
 

@@ -1,9 +1,11 @@
-"""GLSL export: every form validates with glslangValidator (330 core, ES 300, linked),
-renders headless in OpenGL (moderngl on Mesa via EGL) to match the OpenCL render of the
-same band-limited shader, and errors in the source are located like everywhere else.
+"""Export: every form validates (GLSL with glslangValidator as 330 core and ES 300, linked;
+HLSL through glslangValidator's HLSL front end to SPIR-V; WGSL with naga), renders headless to
+match the OpenCL render of the same band-limited shader (GLSL in OpenGL, moderngl on Mesa via
+EGL; WGSL, and the HLSL's SPIR-V, as wgpu compute shaders on Mesa's lavapipe), and errors in
+the source are located like everywhere else.
 
-glslangValidator and Mesa's EGL are required dependencies (the Makefile installs
-glslang-tools): these tests fail, never skip, when they are missing.
+glslangValidator, Mesa's EGL and lavapipe are required dependencies (the Makefile installs
+glslang-tools and mesa-vulkan-drivers): these tests fail, never skip, when they are missing.
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ from click.testing import CliRunner
 
 from clbl.bandlimit.transform import bandlimit
 from clbl.cli import EXIT_SHADER, main
-from clbl.export.forms import export_all
+from clbl.export.forms import TARGETS, export_all
 from clbl.export.gl import GLRenderer
+from clbl.export.webgpu import ComputeRenderer, adapter_name
 from clbl.export.validate import ExportError, check, check_all
 from clbl.metrics import rmse
 from clbl.render import RenderSettings, ShaderProgram
@@ -55,8 +58,9 @@ def _bandlimited(name: str, kernel: str = "tent"):
 @pytest.mark.parametrize("name", SHADERS)
 def test_every_form_validates(name, kernel):
     shader, root = _bandlimited(name, kernel)
-    checked = check_all(export_all(root, header=name))
-    assert len(checked) == 6  # library and shadertoy twice (330, 300 es), two fragments
+    checked = check_all(export_all(root, header=name, targets=tuple(TARGETS)))
+    # GLSL: library and shadertoy twice (330, 300 es), two fragments; HLSL and WGSL: two each
+    assert len(checked) == 10
 
 
 def test_invalid_glsl_is_caught():
@@ -88,6 +92,21 @@ def test_gl_render_matches_opencl(gl, views, name):
     assert rmse(derived[quads], opencl[quads]) <= DERIVATIVE_BOUND
 
 
+def test_webgpu_runs_on_this_machine():
+    assert adapter_name()  # lavapipe here and on CI: WebGPUError names the package otherwise
+
+
+@pytest.mark.parametrize("target", ["wgsl", "hlsl"])
+@pytest.mark.parametrize("name", SHADERS)
+def test_wgsl_and_hlsl_render_like_opencl(views, name, target):
+    """The WGSL export, and the HLSL export compiled to SPIR-V, as compute shaders on the
+    scene's inputs with the analytic footprint (clbl.export.webgpu): the OpenCL render within
+    float32 rounding (measured 1e-8..2e-5, bench/export.py)."""
+    shader, root = _bandlimited(name)
+    opencl = ShaderProgram(root).render_1spp(views)
+    assert rmse(ComputeRenderer(root, target).render(views), opencl) <= 1e-3
+
+
 # a shader reading every geometric input, so the GL scene's normal, position and view
 # direction on curved surfaces are checked too
 LIT = """vec3 shade(vec2 uv, vec3 position, vec3 normal, vec3 light_dir, vec3 view_dir) {
@@ -111,7 +130,10 @@ def test_gl_render_matches_opencl_on_curved_surfaces(gl, tmp_path, geometry, nam
                        geometry, 10.0)
     opencl = ShaderProgram(root).render_1spp(views, RenderSettings(coverage=True))
     assert rmse(gl.render(root, views, "analytic", coverage=True), opencl) <= 1e-3
-    assert rmse(gl.render(root, views, "analytic"), ShaderProgram(root).render_1spp(views)) <= 1e-3
+    one = ShaderProgram(root).render_1spp(views)
+    assert rmse(gl.render(root, views, "analytic"), one) <= 1e-3
+    if name == "lit":  # every geometric input through the WGSL print too
+        assert rmse(ComputeRenderer(root, "wgsl").render(views), one) <= 1e-3
     # the original, one sample: a discontinuity flips a pixel where GL's and OpenCL's uv differ
     # in the last bits, so the pixels agree but for the odd one at an edge
     close = np.abs(gl.render(shader.root, views) - ShaderProgram(shader.root).render_1spp(views))
@@ -140,7 +162,18 @@ def test_export_cli_from_shader_and_result(tmp_path):
     result = runner.invoke(main, ["export", "shaders/checker.glsl", "-o", str(out)])
     assert result.exit_code == 0, result.output
     assert {p.name for p in out.iterdir()} == {"shade_bl.glsl", "shade_bl.330.frag",
-                                               "shade_bl.300es.frag", "shadertoy.glsl"}
+                                               "shade_bl.300es.frag", "shadertoy.glsl",
+                                               "shade_bl.hlsl", "shade_bl.ps.hlsl",
+                                               "shade_bl.wgsl", "shade_bl.frag.wgsl"}
+    hlsl = tmp_path / "hlsl"
+    result = runner.invoke(main, ["export", "shaders/perlin.glsl", "--target", "hlsl",
+                                  "-o", str(hlsl)])
+    assert result.exit_code == 0, result.output
+    assert {p.name for p in hlsl.iterdir()} == {"shade_bl.hlsl", "shade_bl.ps.hlsl"}
+    assert "float4 clbl_ps(ClblPixelIn i) : SV_Target" in (hlsl / "shade_bl.ps.hlsl").read_text()
+    result = runner.invoke(main, ["export", "shaders/perlin.glsl", "--target", "metal",
+                                  "-o", str(tmp_path / "metal")])
+    assert result.exit_code == 2 and "'metal' is not one of" in result.output
     library = (out / "shade_bl.glsl").read_text()
     # the checker is one piecewise subprogram, its exact blur inline: no primitive family used
     assert "clbl_bl_" not in library and "float shade_bl(vec2 uv, vec2 sigma" in library

@@ -330,3 +330,92 @@ def test_erf_erfc(evaluator):
     assert np.all(np.isfinite(erf)) and np.all(np.isfinite(erfc))
     assert e_erf.max() <= 2e-7 and e_erfc.max() <= 2e-7
     assert rel.max() <= 2e-6
+
+
+# ---- noise -----------------------------------------------------------------------------
+
+NOISE = [("clbl_pnoise", 2)] + [(f"clbl_bl_pnoise_{k}", 4) for k in ("gauss", "box", "tent")] + [
+    ("clbl_gabor", 4), ("clbl_bl_gabor", 6)]
+NOISE_NAMES = [n for n, _ in NOISE]
+
+
+def _noise_source(target: str) -> str:
+    """One compute entry: function ``clbl_par.x`` of NOISE on six floats per point."""
+    args = {n: ", ".join(f"a{j}" for j in range(k)) for n, k in NOISE}
+    if target == "wgsl":
+        cases = "\n".join(f"        case {i}u: {{ r = {n}({args[n]}); }}"
+                          for i, n in enumerate(NOISE_NAMES))
+        reads = "\n".join(f"    let a{j} = clbl_in[6u * i + {j}u];" for j in range(6))
+        return (library_source(NOISE_NAMES, WGSLTarget()) + f"""
+@group(0) @binding(0) var<storage, read> clbl_in: array<f32>;
+@group(0) @binding(1) var<storage, read_write> clbl_out: array<f32>;
+@group(0) @binding(2) var<uniform> clbl_par: vec4<u32>;
+@compute @workgroup_size(64)
+fn clbl_eval(@builtin(global_invocation_id) gid: vec3<u32>) {{
+    let i = gid.x;
+    if (i >= clbl_par.y) {{ return; }}
+{reads}
+    var r: f32 = 0.0;
+    switch (clbl_par.x) {{
+{cases}
+        default: {{ }}
+    }}
+    clbl_out[i] = r;
+}}
+""")
+    cases = "\n".join(f"        case {i}: r = {n}({args[n]}); break;" for i, n in enumerate(NOISE_NAMES))
+    reads = "\n".join(f"    float a{j} = clbl_in[6 * i + {j}];" for j in range(6))
+    return ("[[vk::binding(0, 0)]] StructuredBuffer<float> clbl_in;\n"
+            "[[vk::binding(1, 0)]] RWStructuredBuffer<float> clbl_out;\n"
+            "[[vk::binding(2, 0)]] cbuffer ClblPar { uint4 clbl_par; };\n"
+            + library_source(NOISE_NAMES, HLSLTarget()) + f"""
+[numthreads(64, 1, 1)]
+void clbl_eval(uint3 gid : SV_DispatchThreadID)
+{{
+    uint i = gid.x;
+    if (i >= clbl_par.y) return;
+{reads}
+    float r = 0.0;
+    switch (clbl_par.x) {{
+{cases}
+        default: break;
+    }}
+    clbl_out[i] = r;
+}}
+""")
+
+
+@pytest.mark.parametrize("target", ["wgsl", "hlsl"])
+def test_noise_matches_numpy(target):
+    """Perlin and Gabor noise and their band-limited forms, as the shading languages print them
+    (a loop over Gabor's cells, the permutation packed four entries to a word), against the numpy
+    references; GLSL's are tests/test_noise.py's GL renders."""
+    from clbl import noise as Z
+    from clbl.bandlimit import noise as BN
+    from clbl.export import webgpu
+    from clbl.export.validate import compile_hlsl
+
+    code = _noise_source(target)
+    if target == "hlsl":
+        code = compile_hlsl(code, "comp", "clbl_eval", "noise.hlsl")
+    module = webgpu.shader_module(code, f"noise.{target}")
+    rng = np.random.default_rng(7)
+    n = 4096
+    p = rng.uniform(-40.0, 40.0, (n, 2)).astype(np.float32)
+    w = np.exp(rng.uniform(np.log(1e-3), np.log(1.5), (n, 2))).astype(np.float32)
+    w[:64] = 0.0  # the unblurred limit
+    f = rng.uniform(0.5, 4.0, n).astype(np.float32)
+    om = rng.uniform(0.0, 3.2, n).astype(np.float32)
+    refs = {"clbl_pnoise": (np.c_[p], Z.pnoise(p))}
+    for k in ("gauss", "box", "tent"):
+        refs[f"clbl_bl_pnoise_{k}"] = (np.c_[p, w], BN.pnoise_bl(p.astype(np.float64), w.astype(np.float64), k))
+    refs["clbl_gabor"] = (np.c_[p, f, om], Z.gabor(p, f, om))
+    refs["clbl_bl_gabor"] = (np.c_[p, w, f, om], BN.gabor_bl(p, w, f, om))
+    for i, name in enumerate(NOISE_NAMES):
+        args, ref = refs[name]
+        data = np.zeros((n, 6), np.float32)
+        data[:, : args.shape[1]] = args
+        got = webgpu.run_compute(module, "clbl_eval", data, n, n, (i, n))
+        err = np.abs(got - ref).max()
+        print(f"{target} {name}: max |error| {err:.2e}")
+        assert np.all(np.isfinite(got)) and err <= 1e-4, (name, err)

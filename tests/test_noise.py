@@ -47,14 +47,14 @@ def _shader():
 def test_permutation_table_is_one_shuffle_emitted_everywhere():
     assert sorted(Z.PERM) == list(range(256)) and Z.PERM != list(range(256))
     numbers = Z.PERM + Z.PERM
-    for text in (Z.opencl_table(), Z.glsl_table()):
-        body = text[text.index("{") + 1:text.rindex("}")] if "{" in text else \
-            text[text.index("(", text.index("int[512]")) + 1:text.rindex(")")]
-        assert [int(v) for v in body.split(",")] == numbers
+    text = Z.opencl_table()
+    assert [int(v) for v in text[text.index("{") + 1:text.rindex("}")].split(",")] == numbers
+    from clbl.library.registry import TABLES
+    words = TABLES["clbl_perm_bytes"].values  # the shading languages' copy, 4 bytes a word
+    assert [(words[i // 4] >> (8 * (i % 4))) & 255 for i in range(256)] == Z.PERM
     from importlib import resources
-    kernels = resources.files("clbl.kernels")
-    for f in ("noise.cl", "glsl/noise.glsl"):  # the table lives only in clbl/noise.py
-        assert "clbl_perm[512] =" not in kernels.joinpath(f).read_text()
+    # the table lives only in clbl/noise.py
+    assert "clbl_perm[512] =" not in resources.files("clbl.kernels").joinpath("noise.cl").read_text()
 
 
 def test_declarations():
@@ -466,7 +466,6 @@ def test_glsl_pnoise_rule_matches_numpy(kernel):
 
 
 def test_pnoise_rule_sources_are_included_only_when_used():
-    from clbl.codegen.glsl import noise_glsl_files
     from clbl.codegen.opencl import noise_files, program_source
 
     # fract of a sum of two atoms is no piecewise subprogram: it keeps the fract primitive
@@ -477,13 +476,12 @@ def test_pnoise_rule_sources_are_included_only_when_used():
     assert noise_files(bl) == ["noise.cl", "bl_pnoise.cl"]
     assert "CLBL_BL_PNOISE_CL" not in program_source(plain, lanes=1)
     assert program_source(bl, lanes=1).count("#define CLBL_BL_PNOISE_CL") == 1
-    assert noise_glsl_files(bl) == ["noise.glsl", "bl_pnoise.glsl"]
-    assert "CLBL_BL_PNOISE_GLSL" not in library(plain)
-    # fract_tent's function and bl_pnoise's clbl_erfc come from the device library, each once,
-    # before the hand-written noise that calls clbl_erfc
-    text = library(bl)
-    assert text.count("float clbl_erfc(float x)") == 1 and text.count("float clbl_bl_fract_tent(") == 1
-    assert text.index("float clbl_erfc(float x)") < text.index("#define CLBL_BL_PNOISE_GLSL")
+    assert "clbl_bl_pnoise_tent" not in library(plain) and "clbl_pnoise(" in library(plain)
+    # the library functions each once, callees (erfc, for the Gaussian tails) before callers
+    text = library(bandlimit(plain, "all", "gauss").root)
+    assert text.count("float clbl_erfc(float x)") == 1 and text.count("float clbl_bl_fract_gauss(") == 1
+    assert text.index("float clbl_erfc(float x)") < text.index("float clbl_bl_pnoise_gauss(")
+    assert text.count("const uint clbl_perm_bytes[64]") == 1
 
 
 def test_noise_derivatives_are_finite_differences():

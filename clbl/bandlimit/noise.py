@@ -2,9 +2,9 @@
 
 ``BLCall(prim, (p, w, ...))`` with p a vec2 and w its vec2 width (σ_s, σ_t) is lowered as one
 call on all components (``vector_args``), not componentwise.  numpy float64 references here;
-OpenCL in ``clbl/kernels/noise.cl`` (Gabor) and ``clbl/kernels/bl_pnoise.cl`` (Perlin), GLSL in
-``clbl/kernels/glsl/noise.glsl`` and ``glsl/bl_pnoise.glsl`` (:attr:`NoisePrimitive.cl_file`,
-:attr:`NoisePrimitive.glsl_files`: included only where a shader uses them).
+OpenCL lanes in ``clbl/kernels/noise.cl`` (Gabor) and ``clbl/kernels/bl_pnoise.cl`` (Perlin)
+(:attr:`NoisePrimitive.cl_file`, included only where a shader uses it); GLSL, HLSL and WGSL from
+the device library's one description (clbl/library/noise.py).
 
 Gabor (exact for the Gaussian footprint).  Per axis the kernel is a Gaussian envelope of
 variance s0² = 1/(2πa²) times e^(ik x); convolving with N(0, σ²) multiplies its spectrum by
@@ -83,8 +83,8 @@ mean 0 (= the blurred noise's RMS), over 3000 points:
     (1, 3)             .052   / .082 / .082   .029   / .029 / .029   .036   / .050 / .050
 
 (the former fade's RMSE inside the caps: 0.017 at σ = 0.1, 0.044 at 0.2, 0.059 at 0.3.)
-The OpenCL (clbl/kernels/bl_pnoise.cl) and GLSL (glsl/bl_pnoise.glsl) twins agree with this
-reference to ≤ 2.4e-6.
+The OpenCL lanes (clbl/kernels/bl_pnoise.cl) and the library's print (clbl/library/noise.py)
+agree with this reference to ≤ 2.4e-6.
 """
 
 from __future__ import annotations
@@ -96,11 +96,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from clbl import noise as Z
-from clbl.bandlimit.primitives import SQRT3, SQRT6, TINY_W
+from clbl.library.spec import (GABOR_MAX_CELLS, GABOR_VAR_CAP, KERNELS, PNOISE_CAP,  # noqa: F401
+                               PNOISE_KAPPA, PNOISE_MOMENTS, PNOISE_SPLIT, SQRT3, SQRT6, TINY_W)
 
-KERNELS = ("gauss", "box", "tent")
-GABOR_MAX_CELLS = 2
-GABOR_VAR_CAP = (GABOR_MAX_CELLS / 4.0) ** 2  # the widest envelope variance summed exactly
 S0_SQ = 1.0 / (2.0 * math.pi * Z.BANDWIDTH ** 2)
 
 #: (fn, kernel) → why a Gaussian form stands in for that kernel.
@@ -111,14 +109,8 @@ FALLBACKS = {
 
 # ---- Perlin: pnoise convolved with the separable footprint --------------------------------
 
-#: Largest σ per axis of the exact 4×4-corner sum (box, tent: half-width 1 cell).
-PNOISE_CAP = {"box": 1.0 / SQRT3, "tent": 1.0 / SQRT6, "gauss": 0.3}
-#: Beyond the cap: a(σ) = 1 / (1 + κ (σ − cap)) per axis.
-PNOISE_KAPPA = 2.1
 PNOISE_OFFSETS = (-1, 0, 1, 2)  # corner offsets per axis from floor(p)
-PNOISE_SPLIT = -0.5
-#: m4/σ⁴ and m6/σ⁶ of the variance-matched kernels (m2 = σ²).
-_MOMENTS = {"gauss": (3.0, 15.0), "box": (9.0 / 5.0, 27.0 / 7.0), "tent": (12.0 / 5.0, 54.0 / 7.0)}
+_MOMENTS = PNOISE_MOMENTS
 # ψ0, ψ1 in the truncated-power basis on u ≤ 0, coefficients of R_3..R_6 (module docstring)
 _FAR = ((10.0, -15.0, 6.0, 0.0), (-10.0, 25.0, -21.0, 6.0))  # A_j: F(s), (s − 1)F(s), s = u + 1
 _LEFT = ((10.0, 15.0, 6.0, 0.0), (-10.0, -25.0, -21.0, -6.0))  # B_j: −L left of −1
@@ -273,8 +265,8 @@ def gabor_bl(p, w, frequency, orientation, max_cells: int = GABOR_MAX_CELLS):
 class NoisePrimitive:
     """A band-limited noise primitive: ``numpy(p, w, *scalars)``, p and w (..., 2).
 
-    ``cl_file`` (OpenCL) and ``glsl_files`` (GLSL, in order) define ``cl_name``; noise.cl and
-    noise.glsl (with the permutation table) always come first when a shader uses noise."""
+    ``cl_file`` defines ``cl_name`` on OpenCL lanes (after noise.cl and the permutation table);
+    the device library defines the same name for the shading languages."""
 
     name: str
     fn: str
@@ -282,8 +274,6 @@ class NoisePrimitive:
     numpy: Callable
     cl_name: str
     cl_file: str = "noise.cl"
-    glsl_files: tuple[str, ...] = ()
-    glsl_needs: tuple[str, ...] = ()  # device-library functions (clbl.library) the files call
     extra_int_arg: bool = False
     vector_args: bool = True
     tolerance: float = 1e-3
@@ -308,12 +298,11 @@ def _pnoise_numpy(kernel: str) -> Callable:
 
 def _make(fn: str, kernel: str) -> NoisePrimitive:
     # gabor: the Gaussian form serves box and tent too (FALLBACKS: variance-matched, the same
-    # blur); pnoise: one exact form per kernel, in bl_pnoise.cl / bl_pnoise.glsl
+    # blur); pnoise: one exact form per kernel, in bl_pnoise.cl and clbl/library/noise.py
     note = _NOTES[fn] + (f"; {FALLBACKS[(fn, kernel)]}" if (fn, kernel) in FALLBACKS else "")
     if fn == "pnoise":
         return NoisePrimitive(f"{fn}_{kernel}", fn, kernel, _pnoise_numpy(kernel),
                               f"clbl_bl_pnoise_{kernel}", cl_file="bl_pnoise.cl",
-                              glsl_files=("bl_pnoise.glsl",), glsl_needs=("clbl_erfc",),
                               note=note)
     return NoisePrimitive(f"{fn}_{kernel}", fn, kernel, gabor_bl, f"clbl_bl_{fn}", note=note)
 

@@ -1,7 +1,7 @@
 """Band-limited primitives: f̂(x, w) = ∫ f(x − e) k(e; w) de, numpy float64 references.
 
 Each primitive blurs one builtin f with a zero-mean kernel k whose standard deviation is w
-(variance-matched, method.md section 2): ``gauss`` (σ = w), ``box`` (uniform, half-width
+(variance-matched, docs/method.md section 2): ``gauss`` (σ = w), ``box`` (uniform, half-width
 a = √3·w, total width 2√3·w) and ``tent`` (triangle, half-width T = √6·w).  The device
 functions ``clbl_bl_<fn>_<kernel>`` are written once in clbl/library/primitives.py with the same
 formulas and printed to every target, so they agree with these to float32 rounding.
@@ -26,7 +26,7 @@ How the formulas are evaluated (float32 accuracy, not only the math):
 - fract is 1-periodic, so x is first reduced to r = x − rint(x) ∈ [−½, ½] (exact in binary
   floating point); see :func:`fract_blur` for the truncation rule of the Gaussian.
 
-method.md formulas checked: the primitive rows of section 3's table (powers, exp, sin/cos, |x|,
+docs/method.md formulas checked: the primitive rows of section 3's table (powers, exp, sin/cos, |x|,
 sign, step, saturate, the fract series) and the fract F₁/F₂ antiderivatives are correct
 (tests/test_primitives.py compares them with these functions and all of these with brute-force
 convolution); as literally written they are badly conditioned in float32 (see above).

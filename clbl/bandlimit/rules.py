@@ -10,7 +10,7 @@ builtin declarations.  A rule has two small pure parts:
   ``options`` — never a module global.
 
 ``mix`` has no rule and is not a candidate: it is linear in its ends, and its
-interpolant is band-limited through its own nodes (method.md section 3).
+interpolant is band-limited through its own nodes (docs/method.md section 3).
 
 The primitives themselves (``abs_gauss``, ``fract_box``, ...) live in
 :mod:`clbl.bandlimit.primitives` (numpy) and ``clbl/kernels/bl_*.cl``.

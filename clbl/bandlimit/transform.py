@@ -1,5 +1,5 @@
 """The whole-shader transform: replace a chosen set of candidate nodes by their
-band-limited versions (method.md section 4).
+band-limited versions (docs/method.md section 4).
 
 - Replaced builtin calls and squares go through the rule table with the width
   of their argument from a width model, measured on the original shader.

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 # C precedence, higher binds tighter.
 PREC = {"?:": 3, "||": 4, "&&": 5, "|": 6, "^": 7, "&": 8, "==": 9, "!=": 9, "<": 10, "<=": 10,
-        ">": 10, ">=": 10, "+": 12, "-": 12, "*": 13, "/": 13, "%": 13}
+        ">": 10, ">=": 10, "<<": 11, ">>": 11, "+": 12, "-": 12, "*": 13, "/": 13, "%": 13}
 UNARY_PREC = 14
 ATOM_PREC = 16
 
@@ -69,6 +69,14 @@ class CCall(CExpr):
 
 
 @dataclass(frozen=True)
+class CIndex(CExpr):
+    """``name[index]``."""
+
+    name: str
+    index: CExpr
+
+
+@dataclass(frozen=True)
 class CCast(CExpr):
     ty: str
     operand: CExpr
@@ -79,6 +87,20 @@ class CCond(CExpr):
     cond: CExpr
     then: CExpr
     otherwise: CExpr
+
+
+@dataclass(frozen=True)
+class CLoop:
+    """``acc = Σ value`` for the int ``var`` = lo..hi: ``body`` (declarations) and ``value`` are
+    evaluated per iteration; ``acc`` (of type ``ty``) is declared before the loop."""
+
+    var: str
+    lo: CExpr
+    hi: CExpr
+    acc: str
+    ty: str
+    body: list
+    value: CExpr
 
 
 @dataclass(frozen=True)
@@ -102,7 +124,7 @@ def precedence(e: CExpr) -> int:
 
 
 #: operators WGSL will not mix with another binary operator without parentheses
-_STRICT_OPS = {"&&", "||", "&", "|", "^"}
+_STRICT_OPS = {"&&", "||", "&", "|", "^", "<<", ">>"}
 
 
 def fmt(e: CExpr, strict: bool = False) -> str:
@@ -112,6 +134,8 @@ def fmt(e: CExpr, strict: bool = False) -> str:
         return e.name if isinstance(e, CName) else e.text
     if isinstance(e, CCall):
         return f"{e.fn}({', '.join(fmt(a, strict) for a in e.args)})"
+    if isinstance(e, CIndex):
+        return f"{e.name}[{fmt(e.index, strict)}]"
     if isinstance(e, CCast):
         return f"({e.ty}){_wrap(e.operand, UNARY_PREC + 1, strict)}"
     if isinstance(e, CUn):

@@ -16,6 +16,7 @@ from clbl.ir import nodes as N
 from clbl.ir.mapper import walk
 from clbl.lang import types as T
 from clbl.library import FUNCTIONS, closure
+from clbl.library.registry import TABLES, tables_of
 from clbl.library.primitives import function_name
 
 
@@ -62,9 +63,11 @@ def ascii_comment(text: str) -> str:
 
 
 def library_source(names, target) -> str:
-    """The library functions ``names`` (and everything they call) on ``target``, callees first."""
-    parts = []
-    for name in closure(names, target.name):
+    """The library functions ``names`` (and everything they call) on ``target``, callees first,
+    after the constant tables they read."""
+    order = closure(names, target.name)
+    parts = [target.table_text(TABLES[t]) for t in tables_of(order)]
+    for name in order:
         f = FUNCTIONS[name]
         doc = ascii_comment(f.doc.splitlines()[0]) if f.doc else ""
         parts.append(function_source(name, [(p, "float") for p in f.params], f.body, target, doc))
@@ -80,4 +83,19 @@ def primitive_functions(root: N.Expr) -> list[str]:
     for e in walk(root):
         if isinstance(e, N.BLCall) and e.prim not in NOISE_PRIMITIVES:
             names.add(function_name(e.prim, *(a.value for a in e.args[2:])))
+    return sorted(names)
+
+
+def noise_functions(root: N.Expr) -> list[str]:
+    """The library functions of the noise ``root`` calls, plain (pnoise, gabor) or band-limited
+    (the shading languages' noise; OpenCL has its own lane code, kernels/noise.cl)."""
+    from clbl.bandlimit.noise import NOISE_PRIMITIVES
+    from clbl.builtins import BUILTINS
+
+    names = set()
+    for e in walk(root):
+        if isinstance(e, N.Call) and BUILTINS[e.fn].vector_args:
+            names.add(f"clbl_{e.fn}")
+        elif isinstance(e, N.BLCall) and e.prim in NOISE_PRIMITIVES:
+            names.add(NOISE_PRIMITIVES[e.prim].cl_name)
     return sorted(names)

@@ -14,8 +14,8 @@ import math
 import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import (CCall, CCond, CExpr, CLit, CName, float_text, fmt, fmt_decl,
-                                 int_text)
+from clbl.codegen.ctree import (CCall, CCond, CExpr, CLit, CLoop, CName, float_text, fmt,
+                                 fmt_decl, int_text)
 from clbl.codegen.lower import _C_OPS
 from clbl.ir import nodes as N
 from clbl.ir.mapper import walk
@@ -65,9 +65,11 @@ class GLSLTarget:
 
     def literal(self, value, ty: str) -> CExpr:
         if ty == "float":
-            return CLit(self.float_literal(value))
+            return CLit(self.float_literal(float(value)))
         if ty == "bool":
             return CLit("true" if value else "false")
+        if ty == "uint":
+            return CLit(f"{int(value) % 2**32}u")
         return CLit(int_text(value))
 
     float_literal = staticmethod(float_literal)
@@ -96,16 +98,28 @@ class GLSLTarget:
     def call_prim(self, prim: str, args: list[CExpr]) -> CExpr:
         from clbl.bandlimit.noise import NOISE_PRIMITIVES
 
-        if self.name != "glsl":
-            raise ValueError(f"{prim}: the band-limited noise primitives are hand-written in "
-                             f"OpenCL and GLSL only; no {self.name.upper()} export of them yet")
+        # a band-limited noise primitive: its library function (clbl/library/noise.py)
         return CCall(NOISE_PRIMITIVES[prim].cl_name, tuple(args))
+
+    def table_text(self, t) -> str:
+        values = ", ".join(self.literal_text(v, t.ty) for v in t.values)
+        return f"const {self.scalar_type(t.ty)} {t.name}[{len(t.values)}] = " \
+               f"{self.scalar_type(t.ty)}[{len(t.values)}]({values});\n"
 
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
         return CCall(self.names.get(fn) or fn, tuple(args))
 
-    def decl(self, d) -> str:
-        return fmt_decl(d, qualifier="")
+    def literal_text(self, value, ty: str) -> str:
+        return fmt(self.literal(value, ty))
+
+    def decl(self, d, indent: str = "    ") -> str:
+        if isinstance(d, CLoop):
+            inner = [self.decl(x, indent + "    ") for x in d.body]
+            return "\n".join([f"{indent}{d.ty} {d.acc} = {self.literal_text(0, d.ty)};",
+                              f"{indent}for (int {d.var} = {fmt(d.lo)}; {d.var} <= {fmt(d.hi)}; "
+                              f"++{d.var}) {{", *inner,
+                              f"{indent}    {d.acc} += {fmt(d.value)};", f"{indent}}}"])
+        return fmt_decl(d, indent=indent, qualifier="")
 
     def function_text(self, name, params, ret_ty, decls, result) -> str:
         sig = ", ".join(f"{self.type_name(ty)} {p}" for p, ty in params)
@@ -141,57 +155,15 @@ def glsl_function(root: N.Expr, name: str = "shade_bl", inputs: list[str] | None
     return shade_function(root, GLSLTarget(), name, inputs)
 
 
-def noise_glsl_files(root: N.Expr | None = None) -> list[str]:
-    """glsl/noise.glsl, then the GLSL files (under kernels/glsl) of the band-limited noise
-    primitives ``root`` uses, each once (pnoise: bl_pnoise.glsl)."""
-    from clbl.bandlimit.noise import NOISE_PRIMITIVES
-
-    files = ["noise.glsl"]
-    used = set() if root is None else {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
-    for prim in sorted(used & set(NOISE_PRIMITIVES)):
-        files += [f for f in NOISE_PRIMITIVES[prim].glsl_files if f not in files]
-    return files
-
-
-def noise_needs(root: N.Expr | None = None) -> list[str]:
-    """Library functions the hand-written GLSL noise files of ``root`` call."""
-    from clbl.bandlimit.noise import NOISE_PRIMITIVES
-
-    used = set() if root is None else {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
-    return sorted({n for p in used & set(NOISE_PRIMITIVES) for n in NOISE_PRIMITIVES[p].glsl_needs})
-
-
-def noise_source(root: N.Expr | None = None) -> str:
-    """The permutation table (from clbl.noise), kernels/glsl/noise.glsl and the noise
-    primitive files ``root`` needs (after the library functions of :func:`noise_needs`)."""
-    from clbl.noise import glsl_table
-
-    return glsl_table() + "\n".join(kernel_text(f) for f in noise_glsl_files(root))
-
-
-def kernel_text(name: str) -> str:
-    """A hand-written GLSL file of clbl/kernels/glsl."""
-    from importlib import resources
-
-    return resources.files("clbl.kernels").joinpath(f"glsl/{name}").read_text()
-
-
 def library(root: N.Expr, name: str = "shade_bl", target=None, needs=()) -> str:
     """The function plus the library functions it uses (and nothing else); ``needs``: more
     library functions the caller's own code calls (each is emitted once)."""
-    from clbl.codegen.functions import library_source, primitive_functions
-    from clbl.codegen.opencl import uses_noise
+    from clbl.codegen.functions import library_source, noise_functions, primitive_functions
 
     target = target or GLSLTarget()
-    noise = uses_noise(root)
-    if noise and target.name != "glsl":
-        raise ValueError(f"noise (pnoise, gabor) is hand-written in OpenCL and GLSL only: "
-                         f"no {target.name.upper()} export of it yet")
-    names = primitive_functions(root) + (noise_needs(root) if noise else []) + list(needs)
+    names = primitive_functions(root) + noise_functions(root) + list(needs)
     parts = [target.prelude]
     if names:
         parts.append(library_source(names, target))
-    if noise:
-        parts.append(noise_source(root))
     parts.append(shade_function(root, target, name))
     return "\n".join(parts)

@@ -38,6 +38,12 @@ class HLSLTarget(GLSLTarget):
             return "asfloat(0x7f800000)" if v > 0 else "asfloat(0xff800000)"
         return float_text(v)
 
+    def table_text(self, t) -> str:
+        values = ", ".join(self.literal_text(v, t.ty) for v in t.values)
+        # static, not static const: a const array indexed at run time is copied to a local array
+        # per lookup in the SPIR-V (glslang), which Mesa compiled for minutes
+        return f"static {self.scalar_type(t.ty)} {t.name}[{len(t.values)}] = {{{values}}};\n"
+
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
         if fn == "atan" and len(args) == 2:
             return CCall("atan2", tuple(args))

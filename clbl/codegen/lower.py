@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import CBin, CCall, CDecl, CExpr, CLit, CName, CUn, fmt
+from clbl.codegen.ctree import CBin, CCall, CDecl, CExpr, CIndex, CLit, CLoop, CName, CUn, fmt
 from clbl.ir import nodes as N
 from clbl.ir.mapper import use_counts, walk
 from clbl.lang import types as T
@@ -22,7 +22,9 @@ from clbl.library import resolve
 from clbl.library.primitives import function_name
 
 _C_OPS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "mod": "%", "lt": "<", "le": "<=",
-          "gt": ">", "ge": ">=", "eq": "==", "ne": "!=", "and": "&", "or": "|"}
+          "gt": ">", "ge": ">=", "eq": "==", "ne": "!=", "and": "&", "or": "|",
+          # integer bit operations (library bodies only)
+          "band": "&", "bor": "|", "bxor": "^", "shl": "<<", "shr": ">>"}
 MAX_INLINE_DEPTH = 8
 
 
@@ -30,7 +32,7 @@ MAX_INLINE_DEPTH = 8
 class Lowered:
     """Straight-line code: temporaries in order, then the output components."""
 
-    decls: list[CDecl]
+    decls: list  # CDecl, or CLoop (library bodies)
     outputs: list[CExpr]
 
 
@@ -39,23 +41,35 @@ class Lowering:
 
     def __init__(self, target):
         self.target = target
-        self.decls: list[CDecl] = []
+        self.decls: list = []
         self.depth: dict[int, int] = {}
+        self.temps = 0
 
     def lower(self, root: N.Expr) -> Lowered:
-        counts = use_counts(root)
+        self.counts = use_counts(root)
+        self.loop_deps = _loop_deps(root)
+        self.bound: frozenset = frozenset()
         comps: dict[int, list[CExpr]] = {}
-        for e in walk(root):
-            parts = getattr(self, "map_" + type(e).__name__)(e, comps)
-            hoist = counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.Select, N.BLCall, N.LibCall))
-            comps[id(e)] = [self.hoist(p, e.ty) if hoist or self._deep(p) else p for p in parts]
+        self._lower_scope(root, comps)
         return Lowered(self.decls, comps[id(root)])
+
+    def _lower_scope(self, root: N.Expr, comps) -> None:
+        """Lower the nodes of ``root`` not yet lowered whose loop variables are all bound here
+        (the others wait for the loop that binds them: see map_Sum)."""
+        for e in walk(root):
+            if id(e) in comps or not self.loop_deps.get(id(e), frozenset()) <= self.bound:
+                continue
+            parts = getattr(self, "map_" + type(e).__name__)(e, comps)
+            hoist = self.counts.get(id(e), 0) > 1 or isinstance(
+                e, (N.Call, N.Select, N.BLCall, N.LibCall))
+            comps[id(e)] = [self.hoist(p, e.ty) if hoist or self._deep(p) else p for p in parts]
 
     # helpers
     def hoist(self, expr: CExpr, ty: str) -> CExpr:
         if isinstance(expr, (CName, CLit)):
             return expr
-        name = f"t{len(self.decls)}"
+        name = f"t{self.temps}"
+        self.temps += 1
         self.decls.append(CDecl(self.target.scalar_type(ty), name, expr))
         return CName(name)
 
@@ -106,6 +120,30 @@ class Lowering:
         if template:
             return CLit("(" + spelling.format(*(fmt(a) for a in args)) + ")")
         return CCall(spelling, tuple(args))
+
+    def map_Table(self, e, comps):
+        (index,) = comps[id(e.index)]
+        return [CIndex(e.name, index)]
+
+    def map_Sum(self, e, comps):
+        """A loop: the body's nodes that read ``e.var`` are lowered into the loop's block (the
+        invariant ones are already lowered outside), then forgotten, since another loop may
+        bind the same name."""
+        (lo,), (hi,) = comps[id(e.lo)], comps[id(e.hi)]
+        outer, bound = self.decls, self.bound
+        self.decls, self.bound = [], bound | {e.var}
+        before = set(comps)
+        self._lower_scope(e.body, comps)
+        (value,) = comps[id(e.body)]
+        body = self.decls
+        self.decls, self.bound = outer, bound
+        for key in set(comps) - before:
+            if e.var in self.loop_deps.get(key, ()):
+                del comps[key]
+        acc = f"t{self.temps}"
+        self.temps += 1
+        self.decls.append(CLoop(e.var, lo, hi, acc, self.target.scalar_type(e.ty), body, value))
+        return [CName(acc)]
 
     def map_Op(self, e, comps):
         args = [comps[id(a)] for a in e.args]
@@ -175,6 +213,24 @@ class Lowering:
         return [CBin("-", CBin("*", a[1], b[2]), CBin("*", b[1], a[2])),
                 CBin("-", CBin("*", a[2], b[0]), CBin("*", b[2], a[0])),
                 CBin("-", CBin("*", a[0], b[1]), CBin("*", b[0], a[1]))]
+
+
+def _loop_deps(root: N.Expr) -> dict[int, frozenset]:
+    """id → the loop variables (of the Sums in ``root``) a node reads, for the nodes reading any."""
+    loop_vars = {e.var for e in walk(root) if isinstance(e, N.Sum)}
+    if not loop_vars:
+        return {}
+    deps: dict[int, frozenset] = {}
+    for e in walk(root):
+        if isinstance(e, N.Input) and e.name in loop_vars:
+            d = frozenset([e.name])
+        else:
+            d = frozenset().union(*(deps.get(id(c), frozenset()) for c in e.children()))
+            if isinstance(e, N.Sum):
+                d = d - {e.var}
+        if d:
+            deps[id(e)] = d
+    return deps
 
 
 def lower(root: N.Expr, target) -> Lowered:

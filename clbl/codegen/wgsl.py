@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import CCall, CExpr, float_text, fmt
+from clbl.codegen.ctree import CCall, CExpr, CLoop, float_text, fmt
 from clbl.codegen.glsl import GLSL_NAMES, GLSLTarget
 
 #: Builtin -> WGSL function (None: expanded by the lowering)
@@ -20,7 +20,7 @@ WGSL_NAMES = dict(GLSL_NAMES, inversesqrt="inverseSqrt", saturate="saturate", mo
 assert set(WGSL_NAMES) == set(BUILTINS)
 
 PRELUDE = "fn clbl_mod(x: f32, y: f32) -> f32 { return x - y * floor(x / y); }\n"
-_SCALARS = {"float": "f32", "int": "i32", "bool": "bool"}
+_SCALARS = {"float": "f32", "int": "i32", "uint": "u32", "bool": "bool"}
 
 
 class WGSLTarget(GLSLTarget):
@@ -41,6 +41,12 @@ class WGSLTarget(GLSLTarget):
             return "bitcast<f32>(0x7f800000u)" if v > 0 else "bitcast<f32>(0xff800000u)"
         return float_text(v)
 
+    def table_text(self, t) -> str:
+        # a private variable: WGSL indexes a const array only by constant expressions
+        ty = f"array<{self.scalar_type(t.ty)}, {len(t.values)}>"
+        values = ", ".join(self.literal_text(v, t.ty) for v in t.values)
+        return f"var<private> {t.name}: {ty} = {ty}({values});\n"
+
     def select(self, cond, then, otherwise, ty: str) -> CExpr:
         return CCall("select", (otherwise, then, cond))
 
@@ -49,8 +55,15 @@ class WGSLTarget(GLSLTarget):
             return CCall("atan2", tuple(args))
         return CCall(self.names.get(fn) or fn, tuple(args))
 
-    def decl(self, d) -> str:
-        return f"    let {d.name}: {d.ty} = {fmt(d.value, strict=True)};"
+    def decl(self, d, indent: str = "    ") -> str:
+        if isinstance(d, CLoop):
+            inner = [self.decl(x, indent + "    ") for x in d.body]
+            return "\n".join([f"{indent}var {d.acc}: {d.ty} = {self.literal_text(0, d.ty)};",
+                              f"{indent}for (var {d.var}: i32 = {fmt(d.lo, strict=True)}; "
+                              f"{d.var} <= {fmt(d.hi, strict=True)}; {d.var}++) {{", *inner,
+                              f"{indent}    {d.acc} = {d.acc} + {fmt(d.value, strict=True)};",
+                              f"{indent}}}"])
+        return f"{indent}let {d.name}: {d.ty} = {fmt(d.value, strict=True)};"
 
     def function_text(self, name, params, ret_ty, decls, result) -> str:
         sig = ", ".join(f"{p}: {self.type_name(ty)}" for p, ty in params)

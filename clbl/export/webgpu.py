@@ -4,57 +4,81 @@ It validates WGSL (naga's front end, with its located messages), and runs comput
 in WGSL or compiled to SPIR-V (HLSL through glslangValidator), so clbl can check that its WGSL and
 HLSL exports compute what its OpenCL kernels compute, on the same per-pixel inputs.  Debian's
 ``mesa-vulkan-drivers`` provides lavapipe (``make test`` installs it); without a Vulkan adapter the
-calls raise :class:`WebGPUError` naming the package.
+calls raise :class:`WebGPUError` naming the package.  The device lives in a worker process
+(clbl.export.webgpu_worker says why); calls here send it requests.
 """
 
 from __future__ import annotations
 
+import atexit
 import functools
-import os
+import pickle
+import subprocess
+import sys
+import tempfile
 
 import numpy as np
-
-WORKGROUP = 64
 
 
 class WebGPUError(RuntimeError):
     """No WebGPU adapter, or a shader that naga or the driver refused (the message says why)."""
 
 
+class _Worker:
+    """clbl.export.webgpu_worker in a child process, started on first use, one per process."""
+
+    def __init__(self):
+        self.log = tempfile.TemporaryFile()
+        self.proc = subprocess.Popen([sys.executable, "-m", "clbl.export.webgpu_worker"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=self.log)
+        atexit.register(self.close)
+
+    def call(self, op: str, *args):
+        try:
+            pickle.dump((op, args), self.proc.stdin)
+            self.proc.stdin.flush()
+            ok, value = pickle.load(self.proc.stdout)
+        except (BrokenPipeError, EOFError):
+            self.proc.wait(timeout=5)
+            self.log.seek(0)
+            tail = self.log.read().decode(errors="replace").strip().splitlines()[-5:]
+            raise WebGPUError(f"the WebGPU worker process died (exit {self.proc.poll()}): "
+                              + " | ".join(tail)) from None
+        if not ok:
+            raise WebGPUError(value)
+        return value
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.stdin.close()
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+
+
 @functools.lru_cache(maxsize=None)
-def device():
-    """The process's one wgpu device (lavapipe, or whatever adapter wgpu finds)."""
-    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")  # wgpu-native warns without one
-    try:
-        import wgpu
-    except ImportError as exc:
-        raise WebGPUError(f"the wgpu package is missing ({exc}): pip install wgpu") from None
-    try:
-        adapter = wgpu.gpu.request_adapter_sync(power_preference="low-power")
-    except Exception as exc:  # wgpu raises its own error types
-        adapter, why = None, str(exc)
-    else:
-        why = "none found"
-    if adapter is None:
-        raise WebGPUError(f"no WebGPU adapter ({why}); on Debian: apt-get install "
-                          "mesa-vulkan-drivers (lavapipe)")
-    features = [f for f in adapter.features if f == "spirv-shader-passthrough"]
-    return wgpu, adapter, adapter.request_device_sync(required_features=features)
+def _worker() -> _Worker:
+    return _Worker()
 
 
 def adapter_name() -> str:
-    _, adapter, _ = device()
-    info = adapter.info
-    return f"{info.get('device', '?')} ({info.get('adapter_type', '?')}, {info.get('backend_type', '?')})"
+    """The WebGPU adapter, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (CPU, Vulkan)"."""
+    return _worker().call("adapter_name")
 
 
-def shader_module(code: str | bytes, label: str = "clbl"):
+class ShaderModule:
+    """WGSL text or SPIR-V bytes, checked by naga when made; compiled by the worker on use."""
+
+    def __init__(self, code: str | bytes, label: str = "clbl"):
+        self.code, self.label = code, label
+        _worker().call("validate", code, label)
+
+
+def shader_module(code: str | bytes, label: str = "clbl") -> ShaderModule:
     """A shader module from WGSL text or SPIR-V bytes; :class:`WebGPUError` with naga's message."""
-    _, _, dev = device()
-    try:
-        return dev.create_shader_module(label=label, code=code)
-    except Exception as exc:
-        raise WebGPUError(f"{label}: {exc}") from None
+    return ShaderModule(code, label)
 
 
 def validate_wgsl(text: str, label: str = "shader.wgsl") -> None:
@@ -62,42 +86,13 @@ def validate_wgsl(text: str, label: str = "shader.wgsl") -> None:
     shader_module(text, label)
 
 
-def run_compute(module, entry: str, inputs: np.ndarray, n_out: int, count: int,
+def run_compute(module: ShaderModule, entry: str, inputs: np.ndarray, n_out: int, count: int,
                 params: tuple[int, ...] = ()) -> np.ndarray:
-    """Dispatch ``entry`` on ``count`` invocations (workgroups of :data:`WORKGROUP`), binding 0 the
-    float32 ``inputs``, binding 1 ``n_out`` float32 outputs, binding 2 (when ``params``) four
-    uint32 uniforms; returns the outputs."""
-    wgpu, _, dev = device()
-    data = np.ascontiguousarray(inputs, np.float32).ravel()
-    buf_in = dev.create_buffer_with_data(data=data if data.size else np.zeros(1, np.float32),
-                                         usage=wgpu.BufferUsage.STORAGE)
-    buf_out = dev.create_buffer(size=4 * max(n_out, 1),
-                                usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
-    entries = [{"binding": 0, "resource": {"buffer": buf_in}},
-               {"binding": 1, "resource": {"buffer": buf_out}}]
-    if params:
-        uni = np.zeros(4, np.uint32)
-        uni[: len(params)] = params
-        buf_par = dev.create_buffer_with_data(data=uni, usage=wgpu.BufferUsage.UNIFORM)
-        entries.append({"binding": 2, "resource": {"buffer": buf_par}})
-    try:
-        pipeline = dev.create_compute_pipeline(layout="auto",
-                                               compute={"module": module, "entry_point": entry})
-        group = dev.create_bind_group(layout=pipeline.get_bind_group_layout(0), entries=entries)
-    except Exception as exc:
-        raise WebGPUError(f"{entry}: {exc}") from None
-    groups = -(-count // WORKGROUP)
-    if groups > 65535:
-        raise WebGPUError(f"{count} invocations exceed one dispatch (65535 workgroups of "
-                          f"{WORKGROUP}); split the call")
-    enc = dev.create_command_encoder()
-    cpass = enc.begin_compute_pass()
-    cpass.set_pipeline(pipeline)
-    cpass.set_bind_group(0, group)
-    cpass.dispatch_workgroups(groups)
-    cpass.end()
-    dev.queue.submit([enc.finish()])
-    return np.frombuffer(dev.queue.read_buffer(buf_out), np.float32)[:n_out].copy()
+    """Dispatch ``entry`` on ``count`` invocations (workgroups of 64), binding 0 the float32
+    ``inputs``, binding 1 ``n_out`` float32 outputs, binding 2 (when ``params``) four uint32
+    uniforms; returns the outputs.  The pipeline is compiled once per module and entry."""
+    return _worker().call("run", module.code, module.label, entry,
+                          np.ascontiguousarray(inputs, np.float32), n_out, count, tuple(params))
 
 
 def scene_points(view, sigma_px: float = 0.5) -> tuple[np.ndarray, np.ndarray]:

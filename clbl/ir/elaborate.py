@@ -3,7 +3,7 @@
 Symbolic execution of the entry function: variables map to IR expressions,
 helper calls are inlined, loops run over the type checker's counter values,
 ``if``/``?:`` with a non-constant condition evaluate both sides and merge with
-:class:`Select` (method.md section 4), and ``return`` inside branches is
+:class:`Select` (docs/method.md section 4), and ``return`` inside branches is
 tracked by a *done* condition.  Scalar constants are folded, so loop counters
 and ``const`` globals disappear, and a select on a constant condition keeps one
 branch only.

@@ -120,6 +120,35 @@ class LibCall(Expr):
 
 
 @node
+class Table(Expr):
+    """``name[index]``: an element of a constant table of the device library
+    (clbl.library.registry.TABLES); only library bodies contain these."""
+
+    name: str
+    index: Expr
+    ty: str
+
+    def children(self):
+        return (self.index,)
+
+
+@node
+class Sum(Expr):
+    """Σ body for the int ``var`` = lo..hi (inclusive), ``body`` reading ``Input(var, "int")``:
+    a loop in the printed code, whose bounds may differ per pixel.  Only library bodies contain
+    these; the lowering keeps the parts of ``body`` that do not read ``var`` outside the loop."""
+
+    var: str
+    lo: Expr
+    hi: Expr
+    body: Expr
+    ty: str
+
+    def children(self):
+        return (self.lo, self.hi, self.body)
+
+
+@node
 class Piecewise(Expr):
     """A recognized piecewise-polynomial subprogram (clbl.bandlimit.forms): it computes
     ``body``; band-limiting replaces it as one unit by the exact blur of ``form``, a sum of

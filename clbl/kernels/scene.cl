@@ -191,7 +191,7 @@ void clbl_scene(__global const float *cam, lanef x, lanef y,
 }
 
 /* The footprint from the Jacobian's rows (js, jt) = d(s,t)/d(x,y), the filter's y extent
- * scaled by ky: l1 == 0 gives method.md's diagonal sigma_px * |row|_2, l1 != 0 the
+ * scaled by ky: l1 == 0 gives docs/method.md's diagonal sigma_px * |row|_2, l1 != 0 the
  * paper's |row|_1. */
 void clbl_footprint_rows(const lanef js[2], const lanef jt[2], float sigma_px, lanef ky,
                          int l1, lanei h, lanef *sig_s, lanef *sig_t)
@@ -241,7 +241,7 @@ void clbl_footprint_quadric(__global const float *cam, const lanef d[3], float s
     clbl_footprint_rows(js, jt, sigma_px, ky, l1, h, sig_s, sig_t);
 }
 
-/* Footprint (sigma_s, sigma_t): l1 == 0 gives method.md's diagonal
+/* Footprint (sigma_s, sigma_t): l1 == 0 gives docs/method.md's diagonal
  * sigma_px * |row of J|_2, l1 != 0 the paper's |row of J|_1 (no sigma_px).
  * J is analytic: dD/dx = k R, dD/dy = -k U, dt/dq = h dD.z/dq / D.z^2,
  * dP/dq = dt/dq D + t dD/dq. Misses give 0.  clbl_footprint_y scales the

@@ -2,10 +2,11 @@
 (clbl.library.dsl) and printed by each target (clbl.codegen.functions).
 
 Importing the package registers the functions: the shared helpers and erfc
-(clbl.library.common) and the band-limited primitives (clbl.library.primitives).
+(clbl.library.common), the band-limited primitives (clbl.library.primitives) and noise
+(clbl.library.noise).
 """
 
-from clbl.library import common, primitives  # noqa: F401  (registration)
+from clbl.library import common, noise, primitives  # noqa: F401  (registration)
 from clbl.library.registry import FUNCTIONS, INTRINSICS, closure, resolve
 
 __all__ = ["FUNCTIONS", "INTRINSICS", "closure", "resolve"]

@@ -33,6 +33,11 @@ class Function:
         return self.build(*(dsl.param(p) for p in self.params)).e
 
     @functools.cached_property
+    def tables(self) -> tuple[str, ...]:
+        """The constant tables the body reads."""
+        return tuple(dict.fromkeys(e.name for e in walk(self.body) if isinstance(e, N.Table)))
+
+    @functools.cached_property
     def calls(self) -> tuple[str, ...]:
         """Library functions and intrinsics the body calls, each once, in first-use order."""
         seen: dict[str, None] = {}
@@ -54,8 +59,27 @@ class Intrinsic:
     fallback: str | None = None
 
 
+@dataclass(frozen=True)
+class Table:
+    """A constant array (``int`` or ``float``) the library's bodies index."""
+
+    name: str
+    ty: str
+    values: tuple
+
+
 FUNCTIONS: dict[str, Function] = {}
 INTRINSICS: dict[str, Intrinsic] = {}
+TABLES: dict[str, Table] = {}
+
+
+def table(name: str, ty: str, values) -> None:
+    TABLES[name] = Table(name, ty, tuple(values))
+
+
+def tables_of(names) -> list[str]:
+    """The tables the library functions ``names`` read, each once."""
+    return list(dict.fromkeys(t for n in names for t in FUNCTIONS[n].tables))
 
 
 def function(name: str, *params: str, doc: str = ""):

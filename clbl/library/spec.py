@@ -27,6 +27,20 @@ FRACT_TERMS = 3
 #: nodes of the Gauss–Legendre rule on [0, 1] for the wide Gaussian sat and smooth
 GL_NODES = 5
 
+# ---- noise (clbl/noise.py, clbl/bandlimit/noise.py) ---------------------------------------
+#: Gabor: the band-limited sum reaches this many cells per axis; the widest envelope variance
+#: it sums exactly
+GABOR_MAX_CELLS = 2
+GABOR_VAR_CAP = (GABOR_MAX_CELLS / 4.0) ** 2
+#: Perlin: the largest σ per axis of the exact 4×4-corner sum (box, tent: half-width 1 cell)
+PNOISE_CAP = {"box": 1.0 / SQRT3, "tent": 1.0 / SQRT6, "gauss": 0.3}
+#: beyond the cap: a(σ) = 1 / (1 + κ (σ − cap)) per axis
+PNOISE_KAPPA = 2.1
+#: the ψ̂ branch split at u = −½ (the near and far forms)
+PNOISE_SPLIT = -0.5
+#: m4/σ⁴ and m6/σ⁶ of the variance-matched kernels (m2 = σ²)
+PNOISE_MOMENTS = {"gauss": (3.0, 15.0), "box": (9.0 / 5.0, 27.0 / 7.0), "tent": (12.0 / 5.0, 54.0 / 7.0)}
+
 
 def gauss_legendre01(n: int = GL_NODES) -> tuple[np.ndarray, np.ndarray]:
     """Nodes and weights of the n-point Gauss–Legendre rule on [0, 1]."""

@@ -4,7 +4,7 @@ per-pixel shading inputs.
 This is the numpy reference of the scene; ``clbl/kernels/scene.cl`` mirrors it on
 OpenCL lanes from the float array that :func:`camera_params` packs.
 
-Conventions (method.md sections 2 and 6):
+Conventions (docs/method.md sections 2 and 6):
 
 - Image W x H, continuous pixel coordinates x right, y down; pixel (i, j) has
   its centre at (i + 0.5, j + 0.5).
@@ -309,7 +309,7 @@ def footprint(camera: Camera, width: int, height: int, x, y, sigma_px: float = 0
               convention: str = "diagonal", dtype=np.float32) -> np.ndarray:
     """Texture-space footprint (σ_s, σ_t) per point, shape (n, 2); 0 for misses.
 
-    ``"diagonal"`` (clbl's default, method.md section 2): the marginal standard
+    ``"diagonal"`` (clbl's default, docs/method.md section 2): the marginal standard
     deviations of the Gaussian σ_px² J Jᵀ, σ_s = σ_px·sqrt((∂s/∂x)² + (∂s/∂y)²).
     ``"l1"`` (Dorn et al.'s fwidth): σ_s = |∂s/∂x| + |∂s/∂y|, independent of σ_px.
     """

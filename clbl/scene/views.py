@@ -1,6 +1,6 @@
 """Named sets of views: the paper's training rotations and held-out cameras.
 
-``"paper"`` follows Dorn et al. (method.md section 6): the default camera with the
+``"paper"`` follows Dorn et al. (docs/method.md section 6): the default camera with the
 texture rotated about the plane normal five times. ``"heldout"`` holds cameras
 that differ in height, pitch, field of view, rotation, offset and scale; the
 search never fits on them, so their error measures generalization.
