@@ -15,8 +15,8 @@ run, and are compared as ratios.
   [0, pi], for each lane count of ``--lanes``: ``gabor``; ``bl_gabor`` with footprint 0.05
   (every lane visits the 3x3 cells), 0.5 (7x7) and "mixed" (log-uniform in [1e-3, 1.5] per
   point and axis, independently: lanes of one vector reach from 1 to 6 cells, the vector code
-  visits the lanes' maximum and masks -- its worst case); ``pnoise`` (still lane-serial:
-  table lookups) for comparison.  ``max |diff|`` is vector against serial output.
+  visits the lanes' maximum and masks -- its worst case); ``pnoise`` (the device library's,
+  table lookups as per-lane gathers) for comparison.  ``max |diff|`` is vector against serial output.
   Timed from OpenCL profiling events (:func:`clbl.metrics.timing.time_kernel`, median of 5
   after a warm-up), ``--rounds`` interleaved rounds, the fastest kept (as bench/render.py).
 * **ground truth** -- a shader with 3 gabor calls rendered by the ``clbl_render_ss`` kernel
@@ -190,7 +190,10 @@ GT_CALLS = 3
 
 
 def bench_source(lanes: int) -> str:
-    return "\n".join([lane_header(lanes, 1), prelude_source(), noise_source(),
+    from clbl.codegen.opencl import library_program
+
+    # pnoise comes from the device library (clbl/library/noise.py), Gabor from noise.cl
+    return "\n".join([lane_header(lanes, 1), library_program(["clbl_pnoise"]), noise_source(),
                       SERIAL_SOURCE, BENCH_KERNELS])
 
 

@@ -472,7 +472,9 @@ def test_pnoise_rule_sources_are_included_only_when_used():
     plain = from_source("vec3 shade(vec2 uv) { return vec3(pnoise(uv), fract(uv.x + uv.y), 0.0); }").root
     gabor = from_source("float shade(vec2 uv) { return gabor(uv, 1.0, 0.5); }").root
     bl = bandlimit(plain, "all", "tent").root
-    assert noise_files(plain) == noise_files(bandlimit(gabor, "all").root) == ["noise.cl"]
+    # plain pnoise is the device library's on OpenCL too (bench/noise_library.py)
+    assert noise_files(plain) == [] and "laneu clbl_perm_bytes_at(lanei i)" in program_source(plain, 1)
+    assert noise_files(bandlimit(gabor, "all").root) == ["noise.cl"]
     assert noise_files(bl) == ["noise.cl", "bl_pnoise.cl"]
     assert "CLBL_BL_PNOISE_CL" not in program_source(plain, lanes=1)
     assert program_source(bl, lanes=1).count("#define CLBL_BL_PNOISE_CL") == 1

@@ -123,7 +123,8 @@ class Lowering:
 
     def map_Table(self, e, comps):
         (index,) = comps[id(e.index)]
-        return [CIndex(e.name, index)]
+        lookup = getattr(self.target, "index", None)
+        return [lookup(e.name, index, e.ty) if lookup else CIndex(e.name, index)]
 
     def map_Sum(self, e, comps):
         """A loop: the body's nodes that read ``e.var`` are lowered into the loop's block (the

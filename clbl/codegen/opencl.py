@@ -17,8 +17,8 @@ from importlib import resources
 import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import (CCall, CCast, CExpr, CLit, CName, float_text, fmt, fmt_decl,
-                                 int_text)
+from clbl.codegen.ctree import (CCall, CCast, CExpr, CLit, CLoop, CName, float_text, fmt,
+                                 fmt_decl, int_text)
 from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
 from clbl.lang import types as T
@@ -61,13 +61,15 @@ class OpenCLTarget:
     name = "opencl"
 
     def scalar_type(self, ty: str) -> str:
-        return "lanef" if T.is_float(ty) else "lanei"
+        return "lanef" if T.is_float(ty) else "laneu" if ty == "uint" else "lanei"
 
     def literal(self, value, ty: str) -> CExpr:
         if ty == "float":
-            return CLit(float_literal(value))
+            return CLit(float_literal(float(value)))
         if ty == "bool":
             return CLit("(lanei)(-1)" if value else "(lanei)(0)")
+        if ty == "uint":
+            return CLit(f"{int(value) % 2**32}u")
         return CLit(int_text(value))
 
     def input(self, name: str, ty: str) -> list[CExpr]:
@@ -82,6 +84,10 @@ class OpenCLTarget:
         return CCall("select", (self._lane(otherwise, ty), self._lane(then, ty), cond))
 
     def convert(self, x: CExpr, src: str, dst: str) -> CExpr:
+        if {src, dst} == {"int", "uint"}:  # the bits kept, as in C
+            return CCall("as_laneu" if dst == "uint" else "as_lanei", (self._lane(x, src),))
+        if src == "uint" and dst == "float":
+            return CCall("convert_lanef_u", (self._lane(x, src),))
         if dst == "bool":  # of a lane value: a literal's comparison would be a scalar int
             return CCall("CLBL_NONZERO", (self._lane(x, src),))
         if src == "bool":
@@ -100,9 +106,43 @@ class OpenCLTarget:
             raise ValueError("OpenCL library functions take lanes of scalars, not vectors")
         return self.scalar_type(ty)
 
+    def index(self, name: str, index: CExpr, ty: str) -> CExpr:
+        # a table lookup per lane: its gather function (table_text)
+        return CCall(f"{name}_at", (self._lane(index, "int"),))
+
+    def table_text(self, t) -> str:
+        elem = "float" if t.ty == "float" else "uint" if t.ty == "uint" else "int"
+        values = ", ".join(fmt(self.literal(v, t.ty)) for v in t.values)
+        lane = self.scalar_type(t.ty)
+        return (f"__constant {elem} {t.name}[{len(t.values)}] = {{{values}}};\n"
+                f"{lane} {t.name}_at(lanei i)\n{{\n    {lane} r;\n"
+                f"    {elem} *o = ({elem} *)&r;\n    const int *k = (const int *)&i;\n"
+                f"    for (int l = 0; l < CLBL_LANES; ++l)\n        o[l] = {t.name}[k[l]];\n"
+                "    return r;\n}\n")
+
+    def decl(self, d, indent: str = "    ") -> str:
+        """A temporary, or a loop whose bounds differ per lane: it runs from the smallest lower
+        to the largest upper bound, a lane adding only the iterations within its own."""
+        if not isinstance(d, CLoop):
+            return fmt_decl(d, indent=indent)
+        i = f"{d.var}_i"
+        inner = [self.decl(x, indent + "    ") for x in d.body]
+        lo, hi = fmt(self._lane(d.lo, "int")), fmt(self._lane(d.hi, "int"))
+        return "\n".join([
+            f"{indent}{d.ty} {d.acc} = ({d.ty})(0);",
+            f"{indent}for (int {i} = clbl_lane_min({lo}); {i} <= clbl_lane_max({hi}); ++{i}) {{",
+            f"{indent}    const lanei {d.var} = (lanei)({i});",
+            f"{indent}    const lanei {d.var}_live = ({d.var} >= {lo}) & ({d.var} <= {hi});",
+            f"{indent}    if (!CLBL_ANY({d.var}_live))",
+            f"{indent}        continue;",
+            *inner,
+            f"{indent}    {d.acc} += select(({d.ty})(0), {fmt(self._lane(d.value, 'float'))}, "
+            f"{d.var}_live);",
+            f"{indent}}}"])
+
     def function_text(self, name, params, ret_ty, decls, result) -> str:
         sig = ", ".join(f"{self.type_name(ty)} {p}" for p, ty in params)
-        body = [fmt_decl(d) for d in decls] + [f"    return {fmt(self._lane(result, ret_ty))};"]
+        body = [self.decl(d) for d in decls] + [f"    return {fmt(self._lane(result, ret_ty))};"]
         return f"{self.type_name(ret_ty)} {name}({sig})\n{{\n" + "\n".join(body) + "\n}\n"
 
     def call_prim(self, prim: str, args: list[CExpr]) -> CExpr:
@@ -131,6 +171,11 @@ def lane_header(lanes: int, channels: int) -> str:
         f"#define CLBL_CHANNELS {channels}",
         f"typedef float{v} lanef;",
         f"typedef int{v} lanei;",
+        f"typedef uint{v} laneu;",  # wrapping integer hashes (Gabor noise)
+        f"#define as_laneu as_uint{v}",
+        f"#define as_lanei as_int{v}",
+        f"#define convert_lanef_u convert_float{v}",
+        "#define CLBL_ANY(m) ((m) != 0)" if lanes == 1 else "#define CLBL_ANY(m) any(m)",
         f"#define CLBL_LANE_IDS {ids}",
         f"#define convert_lanef convert_float{v}",
         f"#define convert_lanei convert_int{v}",
@@ -170,10 +215,11 @@ def kernel_file(name: str) -> str:
 
 
 def primitive_source(root: N.Expr) -> str:
-    """The device-library functions (clbl.library) of the primitives ``root`` uses, on lanes."""
+    """The device-library functions (clbl.library) of the primitives and the library noise
+    ``root`` uses, on lanes."""
     from clbl.codegen.functions import library_source, primitive_functions
 
-    return library_source(primitive_functions(root), OpenCLTarget())
+    return library_source(primitive_functions(root) + library_noise(root), OpenCLTarget())
 
 
 def library_program(names) -> str:
@@ -184,35 +230,40 @@ def library_program(names) -> str:
     return prelude_source() + "\n" + library_source(names, OpenCLTarget())
 
 
-def uses_noise(root: N.Expr) -> bool:
-    """Whether ``root`` calls a noise builtin or a band-limited noise primitive."""
-    from clbl.bandlimit.noise import NOISE_PRIMITIVES
-    from clbl.ir.mapper import walk
-
-    return any((isinstance(e, N.Call) and BUILTINS[e.fn].vector_args) or
-               (isinstance(e, N.BLCall) and e.prim in NOISE_PRIMITIVES) for e in walk(root))
+#: noise functions whose hand-written lane code (kernels/noise.cl, kernels/bl_pnoise.cl) is
+#: kept over the device library's print, by bench/noise_library.py (time of the print over the
+#: hand-written code, PoCL, 16 lanes): bl_pnoise 1.24 (Gaussian) to 1.44 (box, tent), gabor
+#: 1.16, bl_gabor 2.09.  The plain pnoise comes from the library (0.55).
+HAND_WRITTEN_NOISE = {"clbl_gabor": "noise.cl", "clbl_bl_gabor": "noise.cl",
+                      **{f"clbl_bl_pnoise_{k}": "bl_pnoise.cl" for k in ("gauss", "box", "tent")}}
 
 
 def noise_files(root: N.Expr | None = None) -> list[str]:
-    """noise.cl, then the files of the band-limited noise primitives ``root`` uses (each once;
-    e.g. bl_pnoise.cl only where the pnoise rule was applied)."""
-    from clbl.bandlimit.noise import NOISE_PRIMITIVES
-    from clbl.ir.mapper import walk
+    """The hand-written noise files ``root`` needs: noise.cl (Gabor, and the lattice helper
+    bl_pnoise.cl shares), then bl_pnoise.cl where the pnoise rule was applied; none for a
+    shader whose only noise is pnoise (the library's)."""
+    from clbl.codegen.functions import noise_functions
 
-    files = ["noise.cl"]
-    used = set() if root is None else {e.prim for e in walk(root) if isinstance(e, N.BLCall)}
-    for prim in sorted(used & set(NOISE_PRIMITIVES)):
-        if NOISE_PRIMITIVES[prim].cl_file not in files:
-            files.append(NOISE_PRIMITIVES[prim].cl_file)
-    return files
+    if root is None:
+        return ["noise.cl"]
+    files = {HAND_WRITTEN_NOISE[n] for n in noise_functions(root) if n in HAND_WRITTEN_NOISE}
+    return ["noise.cl"] + sorted(files - {"noise.cl"}) if files else []
 
 
 def noise_source(root: N.Expr | None = None) -> str:
-    """The permutation table (from clbl.noise, its one definition), noise.cl and the noise
-    primitive files ``root`` needs."""
+    """The permutation table (from clbl.noise, its one definition) and the hand-written noise
+    files ``root`` needs (all of noise.cl for ``None``)."""
     from clbl.noise import opencl_table
 
-    return opencl_table() + "\n".join(kernel_file(f) for f in noise_files(root))
+    files = noise_files(root)
+    return (opencl_table() + "\n".join(kernel_file(f) for f in files)) if files else ""
+
+
+def library_noise(root: N.Expr) -> list[str]:
+    """The noise functions ``root`` takes from the device library on OpenCL."""
+    from clbl.codegen.functions import noise_functions
+
+    return [n for n in noise_functions(root) if n not in HAND_WRITTEN_NOISE]
 
 
 def prelude_source() -> str:
@@ -237,7 +288,7 @@ def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
         # the footprint is computed only for shaders that read it (render.cl)
         f"#define CLBL_USES_FOOTPRINT {int(uses_footprint(root))}",
         prelude_source(),
-        *([noise_source(root)] if uses_noise(root) else []),
+        noise_source(root),
         primitive_source(root),
         kernel_file("scene.cl"),
         "/* ---- generated shader ---- */",

@@ -1,11 +1,12 @@
-/* clbl noise: improved Perlin noise and sparse-convolution Gabor noise, and their
- * band-limited forms (clbl/noise.py and clbl/bandlimit/noise.py are the references and
- * document the math).  Needs clbl_perm[512], emitted before this file from Python.
- * Perlin's table lookups do not vectorize, so each lane runs the scalar code in a loop over
- * the lanes through scalar pointers (as clbl_pixel_shift in scene.cl); Gabor noise needs no
- * table and runs on whole lanes (PoCL vectorizes explicit vector code with math builtins, not
- * a scalar loop over the lanes: about 15x faster at 16 lanes, bench/noise.py), with
- * lanemath.cl's inline exp and cos in the impulse loop. */
+/* clbl noise on OpenCL lanes, hand-written where it pays: sparse-convolution Gabor noise and
+ * its band-limited form (clbl/noise.py and clbl/bandlimit/noise.py are the references and
+ * document the math), and clbl_lattice, which bl_pnoise.cl shares.  clbl/library/noise.py
+ * describes the same functions once for every target; printed for OpenCL, its Gabor ran 1.16x
+ * and its band-limited Gabor 2.1x the time of these (bench/noise_library.py), while its plain
+ * Perlin noise ran in 0.55x the time of the former lane-serial code here, so programs take
+ * pnoise from the library.  Gabor runs on whole lanes (PoCL vectorizes explicit vector code
+ * with math builtins, not a scalar loop over the lanes: about 15x faster at 16 lanes,
+ * bench/noise.py), with lanemath.cl's inline exp and cos in the impulse loop. */
 #ifndef CLBL_NOISE_CL
 #define CLBL_NOISE_CL
 
@@ -18,62 +19,14 @@
 #define CLBL_A2 6.25f
 #define CLBL_S0_SQ 0.025464790894703253f   /* 1 / (2 pi a^2) */
 
-__constant float clbl_grad_x[8] = {1.0f, -1.0f, 1.0f, -1.0f, 1.0f, -1.0f, 0.0f, 0.0f};
-__constant float clbl_grad_y[8] = {1.0f, 1.0f, -1.0f, -1.0f, 0.0f, 0.0f, 1.0f, -1.0f};
-
-float clbl_fade1(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
-float clbl_lerp1(float a, float b, float t) { return a + t * (b - a); }
-float clbl_grad1(int h, float dx, float dy)
-{
-    h &= 7;
-    return clbl_grad_x[h] * dx + clbl_grad_y[h] * dy;
-}
-
-/* float -> int for lattice indices: converting a NaN, an infinity or a value
- * beyond int's range is undefined in C (LLVM may treat it as poison and index
- * anywhere), so such values are clamped first; noise there is meaningless
- * anyway (uv that large only occurs at the horizon). */
-int clbl_lattice1(float f)
-{
-    f = isnan(f) ? 0.0f : clamp(f, -1073741824.0f, 1073741824.0f);
-    return (int)f;
-}
-
-float clbl_pnoise1(float x, float y)
-{
-    float fx0 = floor(x), fy0 = floor(y);
-    float dx = x - fx0, dy = y - fy0;
-    int ix = clbl_lattice1(fx0) & 255, iy = clbl_lattice1(fy0) & 255;
-    int a = clbl_perm[ix] + iy, b = clbl_perm[ix + 1] + iy;
-    float u = clbl_fade1(dx), v = clbl_fade1(dy);
-    float n00 = clbl_grad1(clbl_perm[a], dx, dy);
-    float n10 = clbl_grad1(clbl_perm[b], dx - 1.0f, dy);
-    float n01 = clbl_grad1(clbl_perm[a + 1], dx, dy - 1.0f);
-    float n11 = clbl_grad1(clbl_perm[b + 1], dx - 1.0f, dy - 1.0f);
-    return clbl_lerp1(clbl_lerp1(n00, n10, u), clbl_lerp1(n01, n11, u), v);
-}
-
 /* ---- Gabor, on whole lanes -------------------------------------------------------------
  * Everything is lane arithmetic: the cell hash and the LCG on an unsigned lane type (uint32
  * wrap-around, bit-exact with clbl/noise.py), exp and cos on lanef.  The band-limited form
  * visits a per-lane number of cells; the loops run to the maximum over the lanes and mask the
  * cells beyond a lane's own reach, so every lane adds the same terms in the same order as a
  * lane-by-lane loop would (a masked cell adds +0).
- * laneu is the unsigned lane type (uint, or uintN for N = CLBL_LANES > 1), as_laneu its
- * reinterpretation of lanei bits, convert_lanef_u its conversion to lanef. */
-#if CLBL_LANES == 1
-typedef uint laneu;
-#define as_laneu as_uint
-#define convert_lanef_u convert_float
-#define CLBL_ANY(m) ((m) != 0)
-#else
-#define CLBL_PASTE2(a, b) a##b
-#define CLBL_PASTE(a, b) CLBL_PASTE2(a, b)
-typedef CLBL_PASTE(uint, CLBL_LANES) laneu;
-#define as_laneu CLBL_PASTE(as_uint, CLBL_LANES)
-#define convert_lanef_u CLBL_PASTE(convert_float, CLBL_LANES)
-#define CLBL_ANY(m) any(m)
-#endif
+ * laneu (the unsigned lane type), as_laneu, convert_lanef_u, CLBL_ANY and clbl_lane_max come
+ * from the lane header (clbl/codegen/opencl.py lane_header) and prelude.cl. */
 
 /* clbl_lattice1 on lanes (same clamping, truncating conversion as the (int) cast) */
 lanei clbl_lattice(lanef f)
@@ -98,15 +51,6 @@ lanef clbl_gabor_norm(lanef f)
 {
     lanef e = exp(-CLBL_TWO_PI * f * f / CLBL_A2);
     return 1.0f / sqrt((float)CLBL_GABOR_IMPULSES * (1.0f + e) / (4.0f * CLBL_A2));
-}
-
-int clbl_lane_max(lanei v)
-{
-    const int *c = (const int *)&v;
-    int m = c[0];
-    for (int l = 1; l < CLBL_LANES; ++l)
-        m = max(m, c[l]);
-    return m;
 }
 
 /* Sum over the cells within (rs, rt) (per lane, 0 <= rs, rt <= CLBL_GABOR_MAX_CELLS) of the
@@ -180,16 +124,6 @@ lanef clbl_bl_gabor(lanef x, lanef y, lanef ws, lanef wt, lanef f, lanef om)
     lanef acc = clbl_gabor_sum(x, y, ks * CLBL_S0_SQ / cs, kt * CLBL_S0_SQ / ct, 0.5f / cs,
                                0.5f / ct, rs, rt);
     return acc * scale * clbl_gabor_norm(f);
-}
-
-#define CLBL_LANE_PTR(v) ((const float *)&(v))
-lanef clbl_pnoise(lanef x, lanef y)
-{
-    lanef out;
-    float *o = (float *)&out;
-    for (int l = 0; l < CLBL_LANES; ++l)
-        o[l] = clbl_pnoise1(CLBL_LANE_PTR(x)[l], CLBL_LANE_PTR(y)[l]);
-    return out;
 }
 
 #endif /* CLBL_NOISE_CL */

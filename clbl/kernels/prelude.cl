@@ -34,4 +34,22 @@ lanef clbl_inversesqrt(lanef x) { return 1.0f / sqrt(x); }
 lanef clbl_radians(lanef x) { return x * 0.017453292519943295f; }
 lanef clbl_degrees(lanef x) { return x * 57.29577951308232f; }
 
+/* the largest and smallest element of an int lane group (loop bounds that differ per lane) */
+int clbl_lane_max(lanei v)
+{
+    const int *c = (const int *)&v;
+    int m = c[0];
+    for (int l = 1; l < CLBL_LANES; ++l)
+        m = max(m, c[l]);
+    return m;
+}
+int clbl_lane_min(lanei v)
+{
+    const int *c = (const int *)&v;
+    int m = c[0];
+    for (int l = 1; l < CLBL_LANES; ++l)
+        m = min(m, c[l]);
+    return m;
+}
+
 #endif /* CLBL_PRELUDE_CL */

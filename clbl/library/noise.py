@@ -16,7 +16,7 @@ from clbl import noise as Z
 from clbl.library.common import INV_SQRT_2PI, SQRT1_2
 from clbl.library.dsl import (call, ceil, clamp, cos, exp, floor, fmax, fmin, lift, loop_sum,
                               ne, sel, sin, sqrt, table, to_float, to_int, to_uint)
-from clbl.library.registry import function, table as register_table
+from clbl.library.registry import function, intrinsic, table as register_table
 from clbl.library.spec import (GABOR_VAR_CAP, KERNELS, PNOISE_CAP, PNOISE_KAPPA,
                                PNOISE_MOMENTS, PNOISE_SPLIT, SQRT3, SQRT6, TINY_W)
 
@@ -83,6 +83,12 @@ PI_A2 = float(Z.f32(math.pi * A2))
 S0_SQ = 1.0 / (2.0 * math.pi * A2)
 
 
+# exp of a non-positive argument and cos of |a| < 6434: OpenCL's inline lane forms
+# (kernels/lanemath.cl; the library calls were 80% of Gabor's time on PoCL), the builtins elsewhere
+intrinsic("exp_neg", 1, opencl="clbl_exp_neg", glsl="exp", hlsl="exp", wgsl="exp")
+intrinsic("cos_lanes", 1, opencl="clbl_cos_lanes", glsl="cos", hlsl="cos", wgsl="cos")
+
+
 def _cell_hash(ci, cj):
     h = (to_uint(ci) * 73856093) ^ (to_uint(cj) * 19349663)
     h = h ^ (h >> 16)
@@ -123,7 +129,8 @@ def _gabor_sum(x, y, ks, kt, es, et, rs, rt):
             s = _lcg(s)
             wt = sel(ne(s >> 31, 0), 1.0, -1.0)
             dx, dy = fx - (to_float(di) + ux), fy - (to_float(dj) + uy)
-            term = wt * exp(-(es * (dx * dx) + et * (dy * dy))) * cos(ks * dx + kt * dy)
+            term = wt * call("exp_neg", -(es * (dx * dx) + et * (dy * dy))) * call(
+                "cos_lanes", ks * dx + kt * dy)
             acc = term if acc is None else acc + term
         return acc
 
