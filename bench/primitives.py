@@ -74,7 +74,7 @@ def _blurred() -> dict[str, str]:
         calls[name] = f"{p.device_name(*(3,) * p.extra_int_arg)}(a, w)"
     for name, p in NOISE_PRIMITIVES.items():
         extra = ", (lanef)(4.0f), (lanef)(0.7f)" if p.fn == "gabor" else ""
-        calls[name] = f"{p.cl_name}(a, b, w, w{extra})"
+        calls[name] = f"{p.device_name()}(a, b, w, w{extra})"
     return calls
 
 
@@ -92,7 +92,9 @@ def _kernel(name: str, call: str, calls: int) -> str:
 
 
 def program(entries: dict[str, str], calls: int) -> str:
-    names = [p.device_name(*(3,) * p.extra_int_arg) for p in PRIMITIVES.values()]
+    # the plain pnoise is the library's; Gabor and the band-limited noise are noise.cl's and
+    # bl_pnoise.cl's on OpenCL (clbl/codegen/opencl.py HAND_WRITTEN_NOISE)
+    names = [p.device_name(*(3,) * p.extra_int_arg) for p in PRIMITIVES.values()] + ["clbl_pnoise"]
     parts = [lane_header(LANES, 1), library_program(names), noise_source(None),
              kernel_file("bl_pnoise.cl")]
     parts += [_kernel(n.replace("/", "_"), c, calls) for n, c in entries.items()]

@@ -1,5 +1,5 @@
 """Noise builtins: improved Perlin noise (``pnoise``) and sparse-convolution Gabor noise
-(``gabor``), numpy float32 references plus the constants their OpenCL/GLSL twins share.
+(``gabor``), numpy float32 references plus the constants their device code shares.
 
 Both take p with the component axis last (vec2).  The permutation table :data:`PERM` is made
 here once, by a Fisher–Yates shuffle driven by a fixed 32-bit LCG (no dependence on numpy's

@@ -3,8 +3,9 @@
 ``BLCall(prim, (p, w, ...))`` with p a vec2 and w its vec2 width (σ_s, σ_t) is lowered as one
 call on all components (``vector_args``), not componentwise.  numpy float64 references here;
 OpenCL lanes in ``clbl/kernels/noise.cl`` (Gabor) and ``clbl/kernels/bl_pnoise.cl`` (Perlin)
-(:attr:`NoisePrimitive.cl_file`, included only where a shader uses it); GLSL, HLSL and WGSL from
-the device library's one description (clbl/library/noise.py).
+(included only where a shader uses them; clbl/codegen/opencl.py HAND_WRITTEN_NOISE); the plain
+pnoise on OpenCL, and everything on GLSL, HLSL and WGSL, from the device library's one
+description (clbl/library/noise.py).
 
 Gabor (exact for the Gaussian footprint).  Per axis the kernel is a Gaussian envelope of
 variance s0² = 1/(2πa²) times e^(ik x); convolving with N(0, σ²) multiplies its spectrum by
@@ -91,11 +92,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
 from clbl import noise as Z
+from clbl.bandlimit.primitives import Primitive
 from clbl.library.spec import (GABOR_MAX_CELLS, GABOR_VAR_CAP, KERNELS, PNOISE_CAP,  # noqa: F401
                                PNOISE_KAPPA, PNOISE_MOMENTS, PNOISE_SPLIT, SQRT3, SQRT6, TINY_W)
 
@@ -261,26 +262,6 @@ def gabor_bl(p, w, frequency, orientation, max_cells: int = GABOR_MAX_CELLS):
     return acc * amp * Z.gabor_norm(frequency.astype(np.float32)).astype(np.float64)
 
 
-@dataclass(frozen=True)
-class NoisePrimitive:
-    """A band-limited noise primitive: ``numpy(p, w, *scalars)``, p and w (..., 2).
-
-    ``cl_file`` defines ``cl_name`` on OpenCL lanes (after noise.cl and the permutation table);
-    the device library defines the same name for the shading languages."""
-
-    name: str
-    fn: str
-    kernel: str
-    numpy: Callable
-    cl_name: str
-    cl_file: str = "noise.cl"
-    extra_int_arg: bool = False
-    vector_args: bool = True
-    tolerance: float = 1e-3
-    note: str = ""
-    relative: bool = False
-
-
 _NOTES = {
     "pnoise": "exact convolution with the separable kernel (≤ 2e-7 measured; Gaussian 4e-5 at the "
               "cap) up to σ = PNOISE_CAP per axis (box 1/√3, tent 1/√6, Gaussian 0.3); beyond it "
@@ -296,15 +277,15 @@ def _pnoise_numpy(kernel: str) -> Callable:
     return numpy
 
 
-def _make(fn: str, kernel: str) -> NoisePrimitive:
-    # gabor: the Gaussian form serves box and tent too (FALLBACKS: variance-matched, the same
-    # blur); pnoise: one exact form per kernel, in bl_pnoise.cl and clbl/library/noise.py
+def _make(fn: str, kernel: str) -> Primitive:
+    """A noise primitive: ``numpy(p, w, *scalars)`` with p and w (..., 2), called once on all
+    components (``vector_args``).  gabor: the Gaussian form serves box and tent too (FALLBACKS:
+    variance-matched, the same blur); pnoise: one exact form per kernel.  The device function
+    (:meth:`Primitive.device_name`) is clbl/library/noise.py's."""
     note = _NOTES[fn] + (f"; {FALLBACKS[(fn, kernel)]}" if (fn, kernel) in FALLBACKS else "")
-    if fn == "pnoise":
-        return NoisePrimitive(f"{fn}_{kernel}", fn, kernel, _pnoise_numpy(kernel),
-                              f"clbl_bl_pnoise_{kernel}", cl_file="bl_pnoise.cl",
-                              note=note)
-    return NoisePrimitive(f"{fn}_{kernel}", fn, kernel, gabor_bl, f"clbl_bl_{fn}", note=note)
+    numpy = _pnoise_numpy(kernel) if fn == "pnoise" else gabor_bl
+    return Primitive(f"{fn}_{kernel}", fn, kernel, numpy, vector_args=True, tolerance=1e-3,
+                     note=note)
 
 
 NOISE_PRIMITIVES = {f"{fn}_{k}": _make(fn, k) for fn in ("pnoise", "gabor") for k in KERNELS}

@@ -51,8 +51,9 @@ _erfc = np.vectorize(math.erfc, otypes=[np.float64])
 
 @dataclass(frozen=True)
 class Primitive:
-    """One band-limited primitive: ``numpy(x, w[, n])``, the float64 reference of the device
-    library's function :meth:`device_name` (clbl/library/primitives.py)."""
+    """One band-limited primitive: ``numpy(x, w[, n])`` (noise: ``numpy(p, w, *scalars)``, see
+    clbl.bandlimit.noise), the float64 reference of the device library's function
+    :meth:`device_name` (clbl/library)."""
 
     name: str
     fn: str

@@ -13,7 +13,7 @@ builtin declarations.  A rule has two small pure parts:
 interpolant is band-limited through its own nodes (docs/method.md section 3).
 
 The primitives themselves (``abs_gauss``, ``fract_box``, ...) live in
-:mod:`clbl.bandlimit.primitives` (numpy) and ``clbl/kernels/bl_*.cl``.
+:mod:`clbl.bandlimit.primitives` (numpy) and :mod:`clbl.library.primitives` (every device).
 """
 
 from __future__ import annotations

@@ -17,7 +17,7 @@ from clbl.ir.mapper import walk
 from clbl.lang import types as T
 from clbl.library import FUNCTIONS, closure
 from clbl.library.registry import TABLES, tables_of
-from clbl.library.primitives import function_name
+from clbl.library.primitives import function_name, vector_args
 
 
 class _Params:
@@ -77,11 +77,9 @@ def library_source(names, target) -> str:
 def primitive_functions(root: N.Expr) -> list[str]:
     """The library functions of the band-limited primitives ``root`` calls (noise excepted:
     clbl.bandlimit.noise), in a stable order."""
-    from clbl.bandlimit.noise import NOISE_PRIMITIVES
-
     names = set()
     for e in walk(root):
-        if isinstance(e, N.BLCall) and e.prim not in NOISE_PRIMITIVES:
+        if isinstance(e, N.BLCall) and not vector_args(e.prim):
             names.add(function_name(e.prim, *(a.value for a in e.args[2:])))
     return sorted(names)
 
@@ -89,13 +87,12 @@ def primitive_functions(root: N.Expr) -> list[str]:
 def noise_functions(root: N.Expr) -> list[str]:
     """The library functions of the noise ``root`` calls, plain (pnoise, gabor) or band-limited
     (the shading languages' noise; OpenCL has its own lane code, kernels/noise.cl)."""
-    from clbl.bandlimit.noise import NOISE_PRIMITIVES
     from clbl.builtins import BUILTINS
 
     names = set()
     for e in walk(root):
         if isinstance(e, N.Call) and BUILTINS[e.fn].vector_args:
             names.add(f"clbl_{e.fn}")
-        elif isinstance(e, N.BLCall) and e.prim in NOISE_PRIMITIVES:
-            names.add(NOISE_PRIMITIVES[e.prim].cl_name)
+        elif isinstance(e, N.BLCall) and vector_args(e.prim):
+            names.add(function_name(e.prim))
     return sorted(names)

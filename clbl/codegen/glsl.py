@@ -95,12 +95,6 @@ class GLSLTarget:
     def construct(self, ty: str, parts: list[CExpr]) -> CExpr:
         return CCall(self.type_name(ty), tuple(parts))
 
-    def call_prim(self, prim: str, args: list[CExpr]) -> CExpr:
-        from clbl.bandlimit.noise import NOISE_PRIMITIVES
-
-        # a band-limited noise primitive: its library function (clbl/library/noise.py)
-        return CCall(NOISE_PRIMITIVES[prim].cl_name, tuple(args))
-
     def table_text(self, t) -> str:
         values = ", ".join(self.literal_text(v, t.ty) for v in t.values)
         return f"const {self.scalar_type(t.ty)} {t.name}[{len(t.values)}] = " \

@@ -19,7 +19,7 @@ from clbl.ir import nodes as N
 from clbl.ir.mapper import use_counts, walk
 from clbl.lang import types as T
 from clbl.library import resolve
-from clbl.library.primitives import function_name
+from clbl.library.primitives import function_name, vector_args
 
 _C_OPS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "mod": "%", "lt": "<", "le": "<=",
           "gt": ">", "ge": ">=", "eq": "==", "ne": "!=", "and": "&", "or": "|",
@@ -95,11 +95,10 @@ class Lowering:
         return [self.target.param(e.index)]
 
     def map_BLCall(self, e, comps):
-        from clbl.bandlimit.noise import NOISE_PRIMITIVES
-
         args = [comps[id(a)] for a in e.args]
-        if e.prim in NOISE_PRIMITIVES:  # vector arguments: one call on all components
-            return [self.target.call_prim(e.prim, [x for a in args for x in a])]
+        if vector_args(e.prim):  # noise: one call on all components
+            flat = [x for a in args for x in a]
+            return [self.call_lib(function_name(e.prim), flat, ["float"] * len(flat))]
         # a library function (clbl.library): (x, w) componentwise, constant int arguments
         # (pown's exponent) part of the function's name
         consts = [a.value for a in e.args[2:] if isinstance(a, N.Const)]

@@ -145,12 +145,6 @@ class OpenCLTarget:
         body = [self.decl(d) for d in decls] + [f"    return {fmt(self._lane(result, ret_ty))};"]
         return f"{self.type_name(ret_ty)} {name}({sig})\n{{\n" + "\n".join(body) + "\n}\n"
 
-    def call_prim(self, prim: str, args: list[CExpr]) -> CExpr:
-        from clbl.bandlimit.noise import NOISE_PRIMITIVES
-
-        # the noise primitives (all-float vector arguments) keep their hand-written lane code
-        return CCall(NOISE_PRIMITIVES[prim].cl_name, tuple(self._lane(a, "float") for a in args))
-
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
         name = OPENCL_NAMES.get(fn, fn)
         if fn == "atan" and len(args) == 2:

@@ -96,8 +96,8 @@ def sinhc(u):
 #     of log(erfc(z)/t) + z² on [0.84375, 12] (absolute error 2.7e-10 in the exponent);
 #     exp(−z²) is split as exp(−h²) exp(−(z − h)(z + h)) with h = z rounded down to 1/256
 #     (h² exact) and exp(−h²) range-reduced, so the tail keeps its relative accuracy.
-# Measured in float32 (Mesa llvmpipe, tests/test_glsl_primitives.py): erf 1.5e-7, erfc 1.6e-7
-# absolute over all x; erfc relative 6e-7 for 0 < x <= 9.
+# Measured in float32 (GLSL on Mesa llvmpipe, WGSL and HLSL on lavapipe; tests/test_library.py):
+# erf 1.4e-7, erfc 1.6e-7 absolute over all x; erfc relative 5.7e-7 for 0 < x <= 9.
 ERF_SPLIT = 0.84375
 _ERF_P = (8.889625952e-05, -8.255120994e-04, 5.210120417e-03, -2.686276842e-02,
           1.128375164e-01, -3.761263713e-01, 1.128379167e+00)

@@ -14,7 +14,8 @@ import math
 from clbl.library.common import HALF_WIDTH, RAMPS, clip01, pick, safe_w, sinc, sinhc
 from clbl.library.dsl import cos, exp, fabs, floor, ipow, lift, sel, sign, sin, clamp
 from clbl.library.registry import FUNCTIONS, function
-from clbl.library.spec import FNS, FRACT_SWITCH_W, FRACT_TERMS, KERNELS, SQRT3, SQRT6, gauss_legendre01
+from clbl.library.spec import (FNS, FRACT_SWITCH_W, FRACT_TERMS, KERNELS, NOISE_FNS, SQRT3, SQRT6,
+                               gauss_legendre01)
 
 GL_T, GL_C = gauss_legendre01()
 
@@ -226,12 +227,20 @@ def _pown(x, w, kernel, n: int):
 MAX_POWN = 64
 
 
+def vector_args(prim: str) -> bool:
+    """Whether primitive ``<fn>_<kernel>`` takes vec2 arguments, called once on all their
+    components (the noise: clbl/library/noise.py), rather than componentwise."""
+    return prim.rsplit("_", 1)[0] in NOISE_FNS
+
+
 def function_name(prim: str, n: int | None = None) -> str:
     """The library function of primitive ``<fn>_<kernel>`` (pown: of the constant n, registered
-    on first use)."""
-    fn, kernel = prim.rsplit("_", 1)
-    if fn not in FNS or kernel not in KERNELS:
+    on first use; gabor: one Gaussian form for every kernel, clbl/bandlimit/noise.py FALLBACKS)."""
+    fn, kernel = prim.rsplit("_", 1) if "_" in prim else (prim, "")
+    if fn not in FNS + NOISE_FNS or kernel not in KERNELS:
         raise ValueError(f"no band-limited primitive {prim!r}")
+    if fn == "gabor":
+        return "clbl_bl_gabor"
     if fn != "pown":
         return f"clbl_bl_{prim}"
     if n is None or not 0 <= int(n) <= MAX_POWN:
