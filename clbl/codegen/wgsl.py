@@ -14,6 +14,7 @@ import numpy as np
 from clbl.builtins import BUILTINS
 from clbl.codegen.ctree import CCall, CExpr, CLoop, float_text, fmt
 from clbl.codegen.glsl import GLSL_NAMES, GLSLTarget
+from clbl.lang import types as T
 
 #: Builtin -> WGSL function (None: expanded by the lowering)
 WGSL_NAMES = dict(GLSL_NAMES, inversesqrt="inverseSqrt", saturate="saturate", mod="clbl_mod")
@@ -30,7 +31,8 @@ class WGSLTarget(GLSLTarget):
     prelude = PRELUDE
 
     def scalar_type(self, ty: str) -> str:
-        return "f32" if ty == "float" else _SCALARS.get(ty, ty)
+        # a component of a float vector is an f32 too (the lowering scalarizes vectors)
+        return "f32" if T.is_float(ty) else _SCALARS.get(ty, ty)
 
     @staticmethod
     def float_literal(value: float) -> str:
