@@ -35,6 +35,21 @@ def float_text(value: float) -> str:
     return text.replace(".e", ".0e")
 
 
+def float_literal_text(value: float, nan: str, inf: str, neg_inf: str, suffix: str = "") -> str:
+    """A float32 literal: finite values by :func:`float_text` plus ``suffix``, NaN and the
+    infinities as the target spells them (no target has literals for them)."""
+    import math
+
+    import numpy as np
+
+    v = np.float32(value)
+    if math.isnan(v):
+        return nan
+    if math.isinf(v):
+        return inf if v > 0 else neg_inf
+    return float_text(v) + suffix
+
+
 class CExpr:
     """Base of C expressions."""
 

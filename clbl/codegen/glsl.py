@@ -9,12 +9,10 @@ suffixes, real ``bool`` with ``&&``/``||``, and temporaries without ``const``
 
 from __future__ import annotations
 
-import math
 
-import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import (CCall, CCond, CExpr, CLit, CLoop, CName, float_text, fmt,
+from clbl.codegen.ctree import (CCall, CCond, CExpr, CLit, CLoop, CName, float_literal_text, fmt,
                                  fmt_decl, int_text)
 from clbl.codegen.lower import _C_OPS
 from clbl.ir import nodes as N
@@ -43,12 +41,8 @@ INPUT_TYPES = inputs.TYPES  # in the canonical parameter order (clbl.scene.input
 
 def float_literal(value: float) -> str:
     """A float literal in GLSL (330 and ES 300: no suffix, no INFINITY macro)."""
-    v = np.float32(value)
-    if math.isnan(v):
-        return "uintBitsToFloat(0x7fc00000u)"
-    if math.isinf(v):
-        return "uintBitsToFloat(0x7f800000u)" if v > 0 else "uintBitsToFloat(0xff800000u)"
-    return float_text(v)
+    return float_literal_text(value, "uintBitsToFloat(0x7fc00000u)",
+                              "uintBitsToFloat(0x7f800000u)", "uintBitsToFloat(0xff800000u)")
 
 
 class GLSLTarget:

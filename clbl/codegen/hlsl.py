@@ -7,12 +7,10 @@ convert back; GLSL's floor-based ``mod`` (HLSL's ``fmod`` truncates) is a prelud
 
 from __future__ import annotations
 
-import math
 
-import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import CCall, CExpr, float_text
+from clbl.codegen.ctree import CCall, CExpr, float_literal_text
 from clbl.codegen.glsl import GLSL_NAMES, GLSLTarget
 
 #: Builtin -> HLSL function (None: expanded by the lowering)
@@ -31,12 +29,8 @@ class HLSLTarget(GLSLTarget):
 
     @staticmethod
     def float_literal(value: float) -> str:
-        v = np.float32(value)
-        if math.isnan(v):
-            return "asfloat(0x7fc00000)"
-        if math.isinf(v):
-            return "asfloat(0x7f800000)" if v > 0 else "asfloat(0xff800000)"
-        return float_text(v)
+        return float_literal_text(value, "asfloat(0x7fc00000)", "asfloat(0x7f800000)",
+                                  "asfloat(0xff800000)")
 
     def table_text(self, t) -> str:
         values = ", ".join(self.literal_text(v, t.ty) for v in t.values)

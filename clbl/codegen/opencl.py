@@ -11,13 +11,11 @@ scalar code across work-items (DEVELOPERS.md), so the generated code computes
 from __future__ import annotations
 
 import hashlib
-import math
 from importlib import resources
 
-import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import (CCall, CCast, CExpr, CLit, CLoop, CName, float_text, fmt,
+from clbl.codegen.ctree import (CCall, CCast, CExpr, CLit, CLoop, CName, float_literal_text, fmt,
                                  fmt_decl, int_text)
 from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
@@ -47,12 +45,7 @@ assert set(OPENCL_NAMES) == set(BUILTINS)
 
 def float_literal(value: float) -> str:
     """A float32 literal in OpenCL C."""
-    v = np.float32(value)
-    if math.isnan(v):
-        return "NAN"
-    if math.isinf(v):
-        return "INFINITY" if v > 0 else "(-INFINITY)"
-    return float_text(v) + "f"
+    return float_literal_text(value, "NAN", "INFINITY", "(-INFINITY)", suffix="f")
 
 
 class OpenCLTarget:

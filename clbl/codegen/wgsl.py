@@ -7,12 +7,10 @@ bindings.  WGSL's ``%`` on floats truncates, so GLSL's floor-based ``mod`` is a 
 
 from __future__ import annotations
 
-import math
 
-import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import CCall, CExpr, CLoop, float_text, fmt
+from clbl.codegen.ctree import CCall, CExpr, CLoop, float_literal_text, fmt
 from clbl.codegen.glsl import GLSL_NAMES, GLSLTarget
 from clbl.lang import types as T
 
@@ -36,12 +34,8 @@ class WGSLTarget(GLSLTarget):
 
     @staticmethod
     def float_literal(value: float) -> str:
-        v = np.float32(value)
-        if math.isnan(v):
-            return "bitcast<f32>(0x7fc00000u)"
-        if math.isinf(v):
-            return "bitcast<f32>(0x7f800000u)" if v > 0 else "bitcast<f32>(0xff800000u)"
-        return float_text(v)
+        return float_literal_text(value, "bitcast<f32>(0x7fc00000u)", "bitcast<f32>(0x7f800000u)",
+                                  "bitcast<f32>(0xff800000u)")
 
     def table_text(self, t) -> str:
         # a private variable: WGSL indexes a const array only by constant expressions
