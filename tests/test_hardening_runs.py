@@ -28,6 +28,7 @@ from clbl.cli import EXIT_CONFIG, main
 from clbl.experiments.config import load_experiment
 from clbl.experiments.sweep import EVENTS_FILE, SweepSummary, run_sweep
 from clbl.interrupt import EXIT_INTERRUPTED, PAUSE_ENV
+from clbl.testing.tools import as_from_a_terminal
 
 ROOT = Path(__file__).resolve().parent.parent
 TESTS = ROOT / "tests"
@@ -54,16 +55,6 @@ def _group_alive(pgid: int) -> bool:
     return False
 
 
-def _as_from_a_terminal() -> None:
-    """In the child before exec: Ctrl-C deliverable and not ignored, as a shell starts a
-    command.  In the full suite the clbl processes of one xdist worker came up deaf to SIGINT
-    (each paused its full PAUSE_S and exited 0) while the test process's own handler was
-    untouched (tests/conftest.py checks): a blocked or ignored SIGINT inherited from some
-    thread of that worker; these tests are about clbl's handling, not the worker's."""
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 @pytest.fixture
 def clbl(tmp_path):
     """Start ``python -m clbl.cli ARGS`` in its own session; every one is killed at the end."""
@@ -73,7 +64,7 @@ def clbl(tmp_path):
         proc = subprocess.Popen([sys.executable, "-m", "clbl.cli", *map(str, args)], cwd=cwd,
                                 env={**os.environ, **(env or {})}, start_new_session=True,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                preexec_fn=_as_from_a_terminal)
+                                preexec_fn=as_from_a_terminal)
         started.append(proc)
         return proc
 

@@ -21,6 +21,7 @@ import sweep_jobs
 
 from clbl.experiments.sweep import MAX_WORKER_CRASHES, collect, run_sweep
 from clbl.experiments.sweep_pool import blame
+from clbl.testing.tools import as_from_a_terminal
 
 TESTS = Path(__file__).resolve().parent
 JOB = sweep_jobs.JOB_FN
@@ -244,7 +245,8 @@ def _start_sweep(out: Path, sleep: float) -> subprocess.Popen:
     env = {**os.environ, sweep_jobs.SLEEP_ENV: str(sleep)}
     env.pop(sweep_jobs.COUNTER_ENV)
     return subprocess.Popen([sys.executable, "-c", code, str(out)], env=env,
-                            start_new_session=True, stderr=subprocess.PIPE)
+                            start_new_session=True, stderr=subprocess.PIPE,
+                            preexec_fn=as_from_a_terminal)
 
 
 def _kill_group(proc: subprocess.Popen) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 
 
 def require_tool(command: str, package: str, why: str) -> str:
@@ -17,3 +18,13 @@ def require_tool(command: str, package: str, why: str) -> str:
         pytest.fail(f"{command} is missing on {where}: {why} (sudo apt-get install {package}, "
                     "or make setup)")
     return path
+
+
+def as_from_a_terminal() -> None:
+    """``preexec_fn`` for a process a Ctrl-C test starts: SIGINT deliverable and at its default,
+    as a shell starts a command.  In the full suite the clbl processes one xdist worker started
+    came up deaf to SIGINT (each sat out the test hook's pause and exited 0) while the worker's
+    own handler was untouched (tests/conftest.py checks that): a blocked or ignored SIGINT
+    inherited from somewhere in that worker, which these tests are not about."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
