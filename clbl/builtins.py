@@ -3,18 +3,34 @@
 A :class:`Builtin` gives the name, the accepted signatures, the numpy
 reference (float32, elementwise with broadcasting; the geometric functions
 and the ``vector_args`` noise functions take arrays whose last axis is the vector
-component) and whether the builtin
-is a *candidate* for band-limiting.  The OpenCL name table
-(:mod:`clbl.codegen.opencl`), and later the rule table and the GLSL table, are
-keyed by :data:`BUILTINS`; tests assert the key sets agree.
+component), its derivative, its spelling in each target language, and whether
+the builtin is a *candidate* for band-limiting.  The parser and type checker,
+the interpreters (:mod:`clbl.lang.interp`, :mod:`clbl.ir.evaluate`), the
+forward-mode derivative (:mod:`clbl.bandlimit.derivatives`) and the OpenCL,
+GLSL, HLSL and WGSL printers (:mod:`clbl.codegen`) all read :data:`BUILTINS`:
+adding a builtin that has no band-limited rule is one entry here (and its tests).
 
 Signature letters: ``G`` genType (float, vec2..4), ``F`` float, ``g`` genType
 or float (a float is broadcast), ``V`` vec3, ``P`` vec2 (a point), ``I`` int is also accepted where
 the entry says so (abs, sign, min, max, clamp on int scalars).
+
+Derivatives (``d``) are formulas of the arguments ``a, b, c`` and their derivatives
+``da, db, dc`` in one direction, in Python's expression syntax (``x if cond else y`` for a
+select, comparisons of the first components); ``"numeric"`` is a central finite difference
+(the noises, whose hash lookups a formula would mirror at great cost); a ``{arity: formula}``
+dict where the arities differ.
+
+Spellings: a target's function name, the builtin's own name unless given; HLSL and WGSL
+default to GLSL's; a ``{arity: name}`` dict where the arities differ (``atan2``); the
+geometric builtins are expanded by the lowering and have none.  Where a target has no such
+function, ``helpers`` defines the one its spelling names (on scalars: the lowering
+scalarizes), emitted at the top of every program for that target (:func:`helper_source`);
+OpenCL's are in ``clbl/kernels/prelude.cl``, on lanes.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -84,6 +100,11 @@ def _atan(y, x=None):
     return np.arctan(y) if x is None else np.arctan2(y, x)
 
 
+TARGETS = ("opencl", "glsl", "hlsl", "wgsl")
+
+Spelling = str | dict[int, str] | None
+
+
 @dataclass(frozen=True)
 class Builtin:
     """One builtin function: signatures as (parameter letters, result letter)."""
@@ -91,57 +112,116 @@ class Builtin:
     name: str
     signatures: tuple[tuple[str, str], ...]
     numpy: Callable
+    d: str | dict[int, str]  # its derivative, or one per arity (module docstring)
     candidate: bool = False  # has a band-limited rule (non-linear, data-dependent)
     ints: bool = False  # also defined on int scalars, returning int
     geometric: bool = False  # reduces over vector components (length, dot, ...)
     vector_args: bool = False  # one scalar call on all components (noise), not componentwise
     becomes_candidate: bool = False  # canonical forms may make it one (pow(x, 2) is a square)
     doc: str = ""
+    spellings: tuple[tuple[str, Spelling], ...] = ()  # (target, spelling) where not the name
+    helpers: tuple[tuple[str, str], ...] = ()  # (target, the definition its spelling names)
+
+    def spelling(self, target: str, arity: int | None = None) -> str | None:
+        """The function name in ``target`` (None: the lowering expands the builtin)."""
+        if self.geometric:
+            return None
+        given = dict(self.spellings)
+        for t in (target, "glsl") if target in ("hlsl", "wgsl") else (target,):
+            if t in given:
+                name = given[t]
+                if isinstance(name, dict):
+                    return name[arity if arity in name else min(name)]
+                return name
+        return self.name
+
+    @property
+    def arities(self) -> set[int]:
+        return {len(params) for params, _ in self.signatures}
 
 
-def _b(name, sigs, ref, **kw) -> Builtin:
+def _b(name, sigs, ref, d, **kw) -> Builtin:
     sigs = tuple(tuple(s.split("->")) for s in sigs.split())
-    return Builtin(name, sigs, ref, **kw)
+    spellings = tuple((t, kw.pop(t)) for t in TARGETS if t in kw)
+    helpers = tuple(kw.pop("helpers", {}).items())
+    return Builtin(name, sigs, ref, d, spellings=spellings, helpers=helpers, **kw)
 
+
+_ATAN2 = {1: "atan", 2: "atan2"}
+_LN2, _LOG2E = "0.6931471805599453", "1.4426950408889634"
+_MIN_MAX = "db if {} else da"
 
 _DECLS = [
-    _b("abs", "G->G", np.abs, candidate=True, ints=True),
-    _b("sign", "G->G", np.sign, candidate=True, ints=True),
-    _b("floor", "G->G", np.floor, candidate=True),
-    _b("ceil", "G->G", np.ceil, candidate=True),
-    _b("trunc", "G->G", np.trunc, candidate=True),
-    _b("fract", "G->G", _fract, candidate=True),
-    _b("mod", "GG->G GF->G", _mod, candidate=True),
-    _b("min", "GG->G GF->G", _min, candidate=True, ints=True),
-    _b("max", "GG->G GF->G", _max, candidate=True, ints=True),
-    _b("clamp", "GGG->G GFF->G", _clamp, candidate=True, ints=True),
-    _b("saturate", "G->G", lambda x: _clamp(x, f32(0), f32(1)), candidate=True),
-    _b("mix", "GGG->G GGF->G", _mix),  # linear in its ends: no rule
-    _b("step", "GG->G FG->G", _step, candidate=True),
-    _b("smoothstep", "GGG->G FFG->G", _smoothstep, candidate=True),
-    _b("sin", "G->G", np.sin, candidate=True),
-    _b("cos", "G->G", np.cos, candidate=True),
-    _b("tan", "G->G", np.tan),
-    _b("asin", "G->G", np.arcsin),
-    _b("acos", "G->G", np.arccos),
-    _b("atan", "G->G GG->G", _atan),
-    _b("exp", "G->G", np.exp, candidate=True),
-    _b("exp2", "G->G", np.exp2),
-    _b("log", "G->G", np.log),
-    _b("log2", "G->G", np.log2),
-    _b("pow", "GG->G", np.power, becomes_candidate=True),
-    _b("sqrt", "G->G", np.sqrt),
-    _b("inversesqrt", "G->G", lambda x: f32(1) / np.sqrt(x)),
-    _b("radians", "G->G", lambda x: x * f32(np.pi / 180)),
-    _b("degrees", "G->G", lambda x: x * f32(180 / np.pi)),
-    _b("length", "G->F", _length, geometric=True),
-    _b("distance", "GG->F", lambda a, b: _length(a - b), geometric=True),
-    _b("dot", "GG->F", _dot, geometric=True),
-    _b("normalize", "G->G", _normalize, geometric=True),
-    _b("cross", "VV->V", _cross, geometric=True),
-    _b("pnoise", "P->F", noise.pnoise, candidate=True, vector_args=True,
+    _b("abs", "G->G", np.abs, "sign(a) * da", candidate=True, ints=True, opencl="clbl_abs"),
+    _b("sign", "G->G", np.sign, "0", candidate=True, ints=True, opencl="clbl_sign"),
+    _b("floor", "G->G", np.floor, "0", candidate=True),
+    _b("ceil", "G->G", np.ceil, "0", candidate=True),
+    _b("trunc", "G->G", np.trunc, "0", candidate=True),
+    _b("fract", "G->G", _fract, "da", candidate=True, opencl="clbl_fract", hlsl="frac"),
+    _b("mod", "GG->G GF->G", _mod, "da - floor(a / b) * db", candidate=True,
+       opencl="clbl_mod", hlsl="clbl_mod", wgsl="clbl_mod",  # (their fmod and % truncate)
+       helpers={"hlsl": "float clbl_mod(float x, float y) { return x - y * floor(x / y); }",
+                "wgsl": "fn clbl_mod(x: f32, y: f32) -> f32 { return x - y * floor(x / y); }"}),
+    _b("min", "GG->G GF->G", _min, _MIN_MAX.format("b < a"), candidate=True, ints=True,
+       opencl="clbl_min"),
+    _b("max", "GG->G GF->G", _max, _MIN_MAX.format("a < b"), candidate=True, ints=True,
+       opencl="clbl_max"),
+    _b("clamp", "GGG->G GFF->G", _clamp, "dc if a > c else (db if a < b else da)",
+       candidate=True, ints=True, opencl="clbl_clamp"),
+    _b("saturate", "G->G", lambda x: _clamp(x, f32(0), f32(1)), "da if a >= 0 and a <= 1 else 0",
+       candidate=True, opencl="clbl_saturate", glsl="clbl_saturate", hlsl="saturate",
+       wgsl="saturate",
+       helpers={"glsl": "float clbl_saturate(float x) { return clamp(x, 0.0, 1.0); }"}),
+    _b("mix", "GGG->G GGF->G", _mix, "da * (1 - c) + db * c + (b - a) * dc",
+       opencl="clbl_mix", hlsl="lerp"),  # linear in its ends: no rule
+    _b("step", "GG->G FG->G", _step, "0", candidate=True, opencl="clbl_step"),
+    _b("smoothstep", "GGG->G FFG->G", _smoothstep,
+       "6 * (clamp((c - a) / (b - a), 0, 1) * (1 - clamp((c - a) / (b - a), 0, 1)))"
+       " * ((dc - da) / (b - a) - (c - a) * (db - da) / ((b - a) * (b - a)))",
+       candidate=True, opencl="clbl_smoothstep"),
+    _b("sin", "G->G", np.sin, "cos(a) * da", candidate=True),
+    _b("cos", "G->G", np.cos, "-sin(a) * da", candidate=True),
+    _b("tan", "G->G", np.tan, "1 / (cos(a) * cos(a)) * da"),
+    _b("asin", "G->G", np.arcsin, "inversesqrt(1 - a * a) * da"),
+    _b("acos", "G->G", np.arccos, "-inversesqrt(1 - a * a) * da"),
+    _b("atan", "G->G GG->G", _atan, {1: "da / (1 + a * a)",
+                                     2: "(b * da - a * db) / (b * b + a * a)"},
+       opencl=_ATAN2, hlsl=_ATAN2, wgsl=_ATAN2),
+    _b("sinh", "G->G", np.sinh, "cosh(a) * da"),
+    _b("cosh", "G->G", np.cosh, "sinh(a) * da"),
+    _b("tanh", "G->G", np.tanh, "(1 - tanh(a) * tanh(a)) * da"),
+    _b("asinh", "G->G", np.arcsinh, "inversesqrt(a * a + 1) * da", hlsl="clbl_asinh",
+       helpers={"hlsl": "float clbl_asinh(float x) "
+                        "{ return sign(x) * log(abs(x) + sqrt(x * x + 1.0)); }"}),
+    _b("acosh", "G->G", np.arccosh, "inversesqrt(a * a - 1) * da", hlsl="clbl_acosh",
+       helpers={"hlsl": "float clbl_acosh(float x) { return log(x + sqrt(x * x - 1.0)); }"}),
+    _b("atanh", "G->G", np.arctanh, "1 / (1 - a * a) * da", hlsl="clbl_atanh",
+       helpers={"hlsl": "float clbl_atanh(float x) { return 0.5 * log((1.0 + x) / (1.0 - x)); }"}),
+    _b("exp", "G->G", np.exp, "exp(a) * da", candidate=True),
+    _b("exp2", "G->G", np.exp2, f"{_LN2} * exp2(a) * da"),
+    _b("log", "G->G", np.log, "1 / a * da"),
+    _b("log2", "G->G", np.log2, f"{_LOG2E} / a * da"),
+    _b("pow", "GG->G", np.power, "b * pow(a, b - 1) * da + log(a) * pow(a, b) * db",
+       becomes_candidate=True),
+    _b("sqrt", "G->G", np.sqrt, "0.5 / sqrt(a) * da"),
+    _b("inversesqrt", "G->G", lambda x: f32(1) / np.sqrt(x), "-0.5 * pow(a, -1.5) * da",
+       opencl="clbl_inversesqrt", hlsl="rsqrt", wgsl="inverseSqrt"),
+    _b("radians", "G->G", lambda x: x * f32(np.pi / 180), f"{math.pi / 180!r} * da",
+       opencl="clbl_radians"),
+    _b("degrees", "G->G", lambda x: x * f32(180 / np.pi), f"{180 / math.pi!r} * da",
+       opencl="clbl_degrees"),
+    _b("length", "G->F", _length, "dot(a, da) / length(a)", geometric=True),
+    _b("distance", "GG->F", lambda a, b: _length(a - b),
+       "dot(a - b, da - db) / length(a - b)", geometric=True),
+    _b("dot", "GG->F", _dot, "dot(da, b) + dot(a, db)", geometric=True),
+    _b("normalize", "G->G", _normalize,
+       "(da - normalize(a) * dot(normalize(a), da)) / length(a)", geometric=True),
+    _b("cross", "VV->V", _cross, "cross(da, b) + cross(a, db)", geometric=True),
+    _b("pnoise", "P->F", noise.pnoise, "numeric", candidate=True, vector_args=True,
+       opencl="clbl_pnoise", glsl="clbl_pnoise",
        doc="improved Perlin noise (2002) in 2-D, about [-1, 1], mean 0"),
-    _b("gabor", "PFF->F", noise.gabor, candidate=True, vector_args=True,
+    _b("gabor", "PFF->F", noise.gabor, "numeric", candidate=True, vector_args=True,
+       opencl="clbl_gabor", glsl="clbl_gabor",
        doc="Gabor noise gabor(p, frequency, orientation), unit variance"),
 ]
 
@@ -149,6 +229,19 @@ BUILTINS: dict[str, Builtin] = {b.name: b for b in _DECLS}
 
 # HLSL spellings accepted as aliases of GLSL builtins (saturate is a builtin of its own).
 ALIASES = {"frac": "fract", "lerp": "mix", "rsqrt": "inversesqrt", "atan2": "atan"}
+
+
+def helper_source(target: str) -> str:
+    """The definitions of every builtin helper ``target`` needs (Builtin.helpers), one a line."""
+    return "".join(text + "\n" for b in BUILTINS.values() for t, text in b.helpers
+                   if t == target)
+
+
+def spell(fn: str, target: str, arity: int) -> str:
+    """A call's function name in ``target``: a builtin's spelling (clbl's own helpers, the
+    band-limited primitives, are spelled as they are named)."""
+    b = BUILTINS.get(fn)
+    return fn if b is None else b.spelling(target, arity) or fn
 
 
 def lookup(name: str) -> Builtin | None:

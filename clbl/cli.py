@@ -6,6 +6,7 @@ from __future__ import annotations
 import functools
 import math
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -15,15 +16,16 @@ import click
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
-from clbl.export.forms import TARGETS
+from clbl.export.forms import EXPORT_TARGETS
 from clbl.ga.presets import PRESETS
 from clbl.scene.sampling import BASELINES
 from clbl.scene import FOOTPRINT_CONVENTIONS, GEOMETRIES
-from clbl.lang.errors import ShaderError
+from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS
+from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN, DEFAULT_TIME
+from clbl.source.errors import ShaderError
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
 DEMO_KERNEL, DEMO_WIDTHS = DEFAULT_KERNEL, "dataflow"  # accurate, ~12x cheaper than 16 spp
-EXPORT_TARGETS = tuple(TARGETS)
 KERNEL_CHOICES = [*KERNELS, "gaussian"]  # "gaussian" is read as "gauss"
 
 
@@ -58,6 +60,9 @@ def _guard(fn):
         except ProtocolError as exc:
             click.echo(f"error: {exc}", err=True)
             sys.exit(EXIT_CONFIG)
+        except BrokenPipeError:  # the reader went away (clbl check | head): nothing to say
+            sys.stderr = open(os.devnull, "w")
+            sys.exit(EXIT_OUTPUT)
         except (ImageError, OSError) as exc:
             # the output folder is checked first (prepare_output); this is the disk filling
             # up or the folder vanishing meanwhile
@@ -94,16 +99,87 @@ def _interrupted(command: str, out, started: float) -> None:
     sys.exit(EXIT_INTERRUPTED)
 
 
-def _size(text: str) -> tuple[int, int]:
+def _size(text: str, option: str = "--size", limit: int | None = None) -> tuple[int, int]:
     parts = text.lower().split("x")
     if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
         raise click.BadParameter(f"expected WxH such as 256x256, got {text!r}",
-                                 param_hint="--size")
+                                 param_hint=option)
     w, h = (int(p) for p in parts)
     if w <= 0 or h <= 0:
         raise click.BadParameter(f"width and height must be positive, got {text!r}",
-                                 param_hint="--size")
+                                 param_hint=option)
+    if limit is not None and max(w, h) > limit:
+        raise click.BadParameter(f"width and height must be 1 to {limit}, got {text!r}",
+                                 param_hint=option)
     return w, h
+
+
+def _source_options(fn):
+    """The options that say how a shader's source is read (docs/conventions.md); the command
+    gets them as one ``source`` (a clbl.lang.conventions.SourceOptions)."""
+    options = [
+        click.option("--convention", type=click.Choice(list(CONVENTIONS)),
+                     help="How the shader's entry and inputs are read; detected when left out "
+                          "(clbl check names it)."),
+        click.option("--entry", metavar="NAME", help="The entry function (for a library or "
+                     "node function: the function whose value is the colour)."),
+        click.option("--output", "output_param", metavar="NAME",
+                     help="For --entry functions writing out parameters: the one that is the "
+                          "colour (default: the first)."),
+        click.option("-D", "--define", "defines", multiple=True, metavar="NAME[=VALUE]",
+                     help="A preprocessor macro, as glslangValidator -D takes it (repeatable)."),
+        click.option("-I", "--include", "include_dirs", multiple=True, metavar="DIR",
+                     type=click.Path(file_okay=False, exists=True, path_type=Path),
+                     help="A directory #include searches after the including file's own "
+                          "(repeatable)."),
+        click.option("--uniform", "uniforms", multiple=True, metavar="NAME=VALUE",
+                     help="A uniform's value, e.g. u_scale=4 or tint=1,0.5,0 (repeatable)."),
+        click.option("--canvas", default=f"{DEFAULT_CANVAS[0]}x{DEFAULT_CANVAS[1]}",
+                     show_default=True, metavar="WxH",
+                     help="The canvas of pixel-coordinate shaders: iResolution = (W, H, 1), "
+                          "fragCoord = uv / span * (W, H)."),
+        click.option("--canvas-span", "span", type=_Finite(1e-3, 1e4),
+                     default=DEFAULT_CANVAS_SPAN, show_default=True, metavar="UNITS",
+                     help="Texture units of clbl's surfaces one canvas covers (also for "
+                          "Godot's UV and three.js's vUv)."),
+    ]
+
+    @functools.wraps(fn)
+    def wrapper(*args, convention, entry, output_param, defines, include_dirs, uniforms,
+                canvas, span, **kwargs):
+        return fn(*args, source=_read_options(convention, entry, output_param, defines,
+                                              include_dirs, uniforms, canvas, span), **kwargs)
+
+    for option in reversed(options):
+        wrapper = option(wrapper)
+    return wrapper
+
+
+def _shown(u) -> str:
+    """A uniform's value for people: the scene input it reads, or its components."""
+    if u.value is None:
+        return f"the scene's {u.input}"
+    text = ", ".join(f"{v:g}" if isinstance(v, float) else str(v).lower() for v in u.value)
+    return (text if len(u.value) == 1 else f"({text})") + f" ({u.source})"
+
+
+def _read_options(convention, entry, output, defines, include_dirs, uniforms, canvas, span):
+    from clbl.lang.conventions import SourceOptions, parse_uniform
+
+    macros = {}
+    for d in defines:
+        name, sep, value = d.partition("=")
+        macros[name] = value if sep else "1"
+    values = {}
+    for u in uniforms:
+        try:
+            name, value = parse_uniform(u)
+        except ValueError as exc:
+            raise click.BadParameter(str(exc), param_hint="--uniform") from None
+        values[name] = value
+    w, h = _size(canvas, "--canvas", MAX_CANVAS)
+    return SourceOptions(convention, entry, output, values, (w, h), macros, tuple(include_dirs),
+                         span)
 
 
 _geometry_option = click.option(
@@ -147,10 +223,14 @@ def _output(out: Path) -> Path:
 
 def _warn_nonfinite(ev, prefix: str = "") -> None:
     """A warning line per method with NaN or infinite pixels (also in metrics.json)."""
+    from clbl.metrics.bands import describe_loss
     from clbl.metrics.nonfinite import describe
 
     for method, counts in ev.nonfinite.items():
         click.echo(describe(f"{prefix}{method}", counts), err=True)
+    for method, losses in ev.contrast_loss.items():
+        if losses:
+            click.echo(describe_loss(f"{prefix}{method}", losses), err=True)
 
 
 class _Finite(click.FloatRange):
@@ -191,23 +271,63 @@ def main(device):
 
 @main.command()
 @click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--entry", default="shade", show_default=True, help="Entry function name.")
+@_source_options
 @_guard
-def check(shader, entry):
-    """Parse and type-check SHADER; list its band-limiting candidate nodes."""
+def check(shader, source):
+    """Parse and type-check SHADER; name its convention and list its band-limiting
+    candidate nodes."""
+    from clbl.codegen.glsl import inputs_of
+    from clbl.ir.mapper import uniforms_of
     from clbl.shader import load
 
-    s = load(shader, entry)
-    click.echo(f"{shader}: ok — {s.checked.output} output, inputs: "
-               f"{', '.join(s.checked.inputs) or 'none'}; {len(s.candidates)} candidate node(s)")
+    s = load(shader, source)
+    info = s.source
+    conv = info.choice.convention
+    click.echo(f"{shader}: ok — {conv.name}: {conv.title}, entry {info.choice.author_entry}(); "
+               f"{'RGB' if s.channels == 3 else 'grey'} output; {len(s.candidates)} candidate "
+               "node(s)")
+    written = set(re.findall(r"\w+", info.preprocessed.text))  # the names the author uses
+    read = {u.name for u in uniforms_of(s.root)} | set(inputs_of(s.root))
+    inputs = list(s.checked.inputs) + [
+        f"{u.name} = {_shown(u)}" for u in info.uniforms.values()
+        if u.name in read or (u.value is None and u.input in read and u.name in written)]
+    click.echo(f"inputs: {', '.join(inputs) or 'none'}")
+    if conv.name not in ("clbl", "function"):
+        w, h = source.canvas
+        click.echo(f"canvas {w}x{h} over {source.span:g} texture units: pixel coordinates are "
+                   f"uv / {source.span:g} * ({w}, {h}); scene time {DEFAULT_TIME} s")
     if s.candidates:
         click.echo(f"{'id':>4}  {'builtin':<11} {'line:col':<9} source")
         for c in s.candidates:
             text = c.span.source_line().strip()
             where = f"{c.span.line}:{c.span.column}"
+            if c.span.filename != str(shader):  # in an included file
+                where = f"{c.span.filename}:{where}"
             covers = f"  (piecewise: replaces {', '.join(map(str, c.covers))} at once)" \
                 if c.covers else ""
             click.echo(f"{c.id:>4}  {c.builtin:<11} {where:<9} {text}{covers}")
+    _note_nonfinite(s)
+
+
+def _note_nonfinite(s) -> None:
+    """A note when the shader itself computes NaN or infinity on clbl's views (numpy, at 48²):
+    the metrics would count each such value as an error of 1."""
+    from clbl.metrics.nonfinite import scene_nonfinite
+
+    found = scene_nonfinite(s)
+    if found is None:
+        return
+    share, first = found
+    what = ""
+    if first is not None:
+        node, _ = first
+        name = getattr(node, "fn", None) or getattr(node, "op", None) or type(node).__name__
+        span = getattr(node, "span", None)
+        at = f" at {span} ({span.source_line().strip()})" if span is not None else ""
+        what = f", the first from {name}{at}"
+    click.echo(f"note: the shader itself computes NaN or infinity on {share:.1%} of the paper "
+               f"views' surface pixels{what}; clbl's metrics count each such value as an error "
+               "of 1", err=True)
 
 
 @main.command()
@@ -228,23 +348,25 @@ def check(shader, entry):
               show_default=True, help="The --spp supersampler: fixed stratified offsets "
               "rotated per pixel, or independent random samples (the paper's); the other is "
               "rendered beside it.")
-@click.option("--entry", default="shade", show_default=True)
+@_source_options
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def render(shader, spp, view_name, size, geometry, truth_spp, sigma_px, footprint, baseline, entry,
-           out):
+def render(shader, spp, view_name, size, geometry, truth_spp, sigma_px, footprint, baseline,
+           source, out):
     """Render SHADER at 1 spp, --spp and the ground truth; write images and metrics.json."""
     from clbl.protocol import Protocol, evaluate, image_channels
     from clbl.report.outputs import write_images, write_json
     from clbl.shader import load
 
-    s = load(shader, entry)
+    s = load(shader, source)
     views = _views(view_name, size, image_channels(s), geometry=geometry)
     protocol = Protocol(spp_truth=truth_spp, spp_baseline=spp, sigma_px=sigma_px,
                         footprint=footprint, baseline_kind=baseline)
     _output(out)
     ev = evaluate(s, views, protocol)
     _warn_nonfinite(ev)
+    if "truth" in ev.nonfinite:
+        _note_nonfinite(s)
     write_images(ev, out)
     metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name, "geometry": geometry,
                               "protocol": {"spp_truth": truth_spp, "spp_baseline": spp,
@@ -280,10 +402,11 @@ def _replace_option(text: str):
 @_geometry_option
 @click.option("--footprint", type=click.Choice(FOOTPRINT_CONVENTIONS), default="diagonal",
               show_default=True)
-@click.option("--entry", default="shade", show_default=True)
+@_source_options
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footprint, entry, out):
+def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footprint, source,
+              out):
     """Band-limit SHADER; write its source, OpenCL C, images and metrics.json."""
     from clbl.bandlimit.transform import bandlimit as transform
     from clbl.codegen.opencl import program_source
@@ -294,7 +417,7 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footpr
     from clbl.report.outputs import write_images, write_json, write_text
     from clbl.shader import load
 
-    s = load(shader, entry)
+    s = load(shader, source)
     try:
         bl = transform(s.root, _replace_option(replace), kernel, widths)
     except ValueError as exc:
@@ -311,8 +434,8 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footpr
     write_images(ev, out)
     metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name,
                               "geometry": geometry, "kernel": kernel,
-                              "widths": widths, "replaced": list(bl.replaced), "entry": entry}
-    metrics |= record_source(out, shader)  # so that clbl export reloads this very shader
+                              "widths": widths, "replaced": list(bl.replaced)}
+    metrics |= record_source(out, shader, s)  # so that clbl export reloads this very shader
     write_json(out / "metrics.json", metrics)
     for k, v in ev.rmse.items():
         click.echo(f"RMSE {k:>12}: {v:.5f}")
@@ -347,10 +470,10 @@ def _search_widths(value: str) -> list[str]:
               help="Comma-separated width models the search may give each replaced node, of "
                    f"{', '.join(SEARCH_WIDTHS)} (docs/moments.md).")
 @_geometry_option
-@click.option("--entry", default="shade", show_default=True)
+@_source_options
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def search(shader, preset_name, seed, kernel, objectives, size, search_widths, geometry, entry,
+def search(shader, preset_name, seed, kernel, objectives, size, search_widths, geometry, source,
            out):
     """Search which nodes of SHADER to band-limit and fit their widths.  Ctrl-C keeps
     the best found so far (metrics.json says "interrupted": true; exit status 130)."""
@@ -358,11 +481,11 @@ def search(shader, preset_name, seed, kernel, objectives, size, search_widths, g
     from clbl.protocol import image_channels
     from clbl.shader import load
 
-    s = load(shader, entry)
+    s = load(shader, source)
     for views in ("paper", "heldout"):  # the final evaluation's
         _views(views, f"{size}x{size}", image_channels(s), methods=6, geometry=geometry)
     _output(out)
-    _run_experiment(search_config(shader, entry, preset_name, seed, kernel,
+    _run_experiment(search_config(shader, source, preset_name, seed, kernel,
                                   objectives.split(","), size, search_widths, geometry), out)
 
 
@@ -370,6 +493,7 @@ def _run_experiment(config, out: Path) -> None:
     """Run an experiment into OUT and say how it went; interrupted, exit EXIT_INTERRUPTED."""
     from clbl.experiments.run import describe_interrupted, run_experiment
     from clbl.interrupt import EXIT_INTERRUPTED
+    from clbl.metrics.bands import describe_loss
     from clbl.metrics.nonfinite import describe
     from clbl.protocol import baseline_name, speedup_name
 
@@ -381,6 +505,12 @@ def _run_experiment(config, out: Path) -> None:
     for key, where in (("nonfinite", "training "), ("nonfinite_heldout", "held-out ")):
         for method, counts in data.get(key, {}).items():
             click.echo(describe(f"{where}{method}", counts), err=True)
+    for key, where in (("contrast_loss", "training "), ("contrast_loss_heldout", "held-out ")):
+        for method, losses in data.get(key, {}).items():
+            click.echo(describe_loss(method, losses, where), err=True)
+    if data.get("search", {}).get("rejected_for_contrast") and not data.get("chosen"):
+        click.echo("note: every fitted result lost the pattern where the shader itself shows "
+                   "it: the shader is returned as it is (no node replaced)", err=True)
     held = data.get("rmse_heldout", {})
     flip, flip_held = data.get("flip", {}), data.get("flip_heldout", {})
     for k, v in data.get("rmse", {}).items():
@@ -401,7 +531,7 @@ def _run_experiment(config, out: Path) -> None:
     click.echo(f"report: {report.resolve()}" if report.exists() else f"wrote {out}/metrics.json")
 
 
-def _result_shader(source: Path, replace, kernel, widths, entry):
+def _result_shader(source: Path, replace, kernel, widths, options):
     """The band-limited IR of a result directory (see clbl.experiments.results) or of a
     shader file band-limited by the options."""
     from clbl.bandlimit.transform import bandlimit as transform
@@ -417,7 +547,7 @@ def _result_shader(source: Path, replace, kernel, widths, entry):
         for note in loaded.notes:
             click.echo(note, err=True)
         return loaded.shader, loaded.root
-    s = load(source, entry)
+    s = load(source, options)
     try:
         return s, transform(s.root, _replace_option(replace), kernel, widths).root
     except ValueError as exc:
@@ -425,7 +555,7 @@ def _result_shader(source: Path, replace, kernel, widths, entry):
 
 
 @main.command()
-@click.argument("source", type=click.Path(exists=True, path_type=Path))
+@click.argument("path", metavar="SOURCE", type=click.Path(exists=True, path_type=Path))
 @click.option("--replace", default="all", show_default=True,
               help="For a shader file: candidate nodes to band-limit.")
 @click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL,
@@ -433,27 +563,30 @@ def _result_shader(source: Path, replace, kernel, widths, entry):
               show_default=True)
 @click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",
               show_default=True)
-@click.option("--entry", default="shade", show_default=True)
+@_source_options
 @click.option("--target", "targets", type=click.Choice([*EXPORT_TARGETS, "all"]), default=("all",),
               multiple=True, show_default=True,
-              help="Shading language(s) to write (repeatable): GLSL (330 core, ES 300, "
-                   "Shadertoy), HLSL (include and pixel shader), WGSL (functions and fragment).")
+              help="What to write (repeatable): source (the shader's own convention: a "
+                   "Shadertoy Image tab, a fragment shader with its uniforms, a .gdshader, ...), "
+                   "GLSL (330 core, ES 300, Shadertoy plane demo), HLSL (include and pixel "
+                   "shader), WGSL (functions and fragment).")
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def export(source, replace, kernel, widths, entry, targets, out):
+def export(path, replace, kernel, widths, source, targets, out):
     """Export shaders from a result directory (clbl search/run/bandlimit) or SHADER.glsl:
-    shade_bl(uv, sigma, ...) and an entry computing sigma from screen-space derivatives, in
-    GLSL, HLSL and WGSL (README: using them in an engine); every file is validated first
-    (glslangValidator for GLSL and HLSL, naga for WGSL) and nothing is written if one fails."""
+    the band-limited shader in the convention its source came in, and shade_bl(uv, sigma, ...)
+    with an entry computing sigma from screen-space derivatives in GLSL, HLSL and WGSL (README:
+    using them in an engine); every file is validated first (glslangValidator for GLSL and
+    HLSL, naga for WGSL) and nothing is written if one fails."""
     from clbl.export.forms import export_all
     from clbl.export.validate import ExportError, check_all
     from clbl.report.outputs import write_text
 
     chosen = EXPORT_TARGETS if "all" in targets else tuple(t for t in EXPORT_TARGETS if t in targets)
-    s, root = _result_shader(source, replace, kernel, widths, entry)
+    s, root = _result_shader(path, replace, kernel, widths, source)
     try:
-        files = export_all(root, f"{s.checked.filename}: band-limited by clbl", chosen)
-        checked = check_all(files)
+        files = export_all(root, f"{s.checked.filename}: band-limited by clbl", chosen, s.source)
+        checked = check_all(files, s.source)
     except (ExportError, ValueError) as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(EXIT_BUILD)

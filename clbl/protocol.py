@@ -29,6 +29,7 @@ import numpy as np
 
 from clbl.lang import types as T
 from clbl.metrics import count_nonfinite, perceptual, psnr, rmse, rmse_per_view
+from clbl.metrics.bands import contrast_losses, octaves
 from clbl.metrics.timing import time_kernels
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import SEEDS, view_set
@@ -189,6 +190,16 @@ class Evaluation:
         truth = self.images["truth"]
         return {m: perceptual.per_view(self.images[m], truth) for m in self.rmse}
 
+    @functools.cached_property
+    def contrast_loss(self) -> dict[str, list[dict]]:
+        """Per scored method, the footprint octaves where it has lost the contrast the ground
+        truth keeps (clbl.metrics.bands): empty lists for a faithful image."""
+        v, h, w, c = self.images["truth"].shape
+        bands = octaves(self.views, np.arange(h * w))
+        truth = self.images["truth"].reshape(v, h * w, c)
+        return {m: contrast_losses(self.images[m].reshape(v, h * w, -1), truth, bands)
+                for m in self.rmse}
+
     def metrics(self) -> dict:
         base, n = self.baseline, self.spp_baseline
         ratios = {}
@@ -221,6 +232,9 @@ class Evaluation:
             # pixels with a NaN or infinite channel, per method (the metrics count each such
             # value as an error of 1); empty when every pixel is finite
             "nonfinite": self.nonfinite,
+            # the footprint octaves where a method lost the contrast the truth keeps (a flat
+            # or black image where the pattern shows), per method that did
+            "contrast_loss": {k: v for k, v in self.contrast_loss.items() if v},
         }
 
 

@@ -1,18 +1,52 @@
-"""A loaded shader: parsed, type-checked, elaborated, canonicalized and with its piecewise
-subprograms recognized, ready for any pass."""
+"""A loaded shader: read in its convention (clbl.lang.conventions), preprocessed, parsed,
+type-checked, its uniforms bound, elaborated, canonicalized and with its piecewise
+subprograms recognized, ready for any pass.
+
+source file → preprocessor → AST (+ the convention's declarations and entry wrapper) →
+checked AST (+ uniform values) → IR.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Mapping
 
 from clbl.bandlimit.recognize import recognize
 from clbl.bandlimit.transform import candidates
 from clbl.ir import nodes as N
 from clbl.ir.canonical import canonicalize
-from clbl.ir.elaborate import elaborate
-from clbl.lang.parser import parse, parse_file
+from clbl.ir.elaborate import Elaborator, constant_value, elaborate, make_swizzle
+from clbl.lang import ast
+from clbl.lang.conventions import (WRAPPER, Choice, SourceOptions, UniformValue, choose,
+                                   uniform_values, wrapper_source)
+from clbl.lang.parser import parse, parse_preprocessed
 from clbl.lang.typecheck import CheckedShader, Site, check
+from clbl.source import PreprocessOptions, Preprocessed, SourceFile, Version, preprocess
+from clbl.source.files import from_text, read_source
+
+__all__ = ["Shader", "SourceOptions", "from_source", "load"]
+
+
+@dataclass(frozen=True)
+class Source:
+    """What the author wrote and how clbl read it: the export writes the band-limited shader
+    back in the same convention from this."""
+
+    choice: Choice
+    program: ast.Program  # the author's items only
+    preprocessed: Preprocessed
+    uniforms: Mapping[str, UniformValue] = field(default_factory=dict)
+    options: SourceOptions = SourceOptions()
+    alpha: float | None = 1.0  # a vec4 colour's alpha where it is a constant, else None
+
+    @property
+    def convention(self) -> str:
+        return self.choice.convention.name
+
+    @property
+    def version(self) -> Version:
+        return self.preprocessed.version
 
 
 @dataclass(frozen=True)
@@ -21,6 +55,7 @@ class Shader:
     checked: CheckedShader
     root: N.Expr
     sites: dict[int, Site] = field(default_factory=dict)  # source sites and piecewise ones
+    source: Source | None = None
 
     @property
     def candidates(self) -> list[Site]:
@@ -29,29 +64,83 @@ class Shader:
 
     @property
     def channels(self) -> int:
-        return 3 if self.checked.output == "vec3" else 1
+        return 1 if self.checked.output == "float" else 3
 
 
-def prepare(checked: CheckedShader) -> tuple[N.Expr, dict[int, Site]]:
-    """The IR every pass starts from, and every candidate site (source sites, then the
-    recognized subprograms, each shown at the first source site it covers)."""
-    root, covered = recognize(canonicalize(elaborate(checked)), first_site=len(checked.sites))
+def colour(checked: CheckedShader, root: N.Expr) -> tuple[N.Expr, float | None]:
+    """The shader's channels (the RGB of a vec4 colour) and a vec4's alpha where constant."""
+    if checked.output != "vec4":
+        return root, 1.0
+    alpha = constant_value(make_swizzle(root, (3,)))
+    return make_swizzle(root, (0, 1, 2)), None if alpha is None else float(alpha[0])
+
+
+def prepare(checked: CheckedShader) -> tuple[N.Expr, dict[int, Site], float | None]:
+    """The IR every pass starts from, every candidate site (source sites, then the
+    recognized subprograms, each shown at the first source site it covers), and the alpha."""
+    root, alpha = colour(checked, elaborate(checked))
+    root, covered = recognize(canonicalize(root), first_site=len(checked.sites))
     sites = dict(checked.sites)
     for site, inside in covered.items():
         first = checked.sites[inside[0]]
         sites[site] = replace(first, id=site, builtin="piecewise", covers=inside)
-    return root, sites
+    return root, sites, alpha
 
 
-def _shader(name: str, checked: CheckedShader) -> Shader:
-    root, sites = prepare(checked)
-    return Shader(name, checked, root, sites)
+def read(file: SourceFile, options: SourceOptions = SourceOptions(),
+         path: str | Path | None = None) -> tuple[CheckedShader, Source]:
+    """Preprocess, parse, choose the convention, check and bind ``file``."""
+    pp = PreprocessOptions(dict(options.defines), tuple(options.include_dirs), lenient=True)
+    pre = preprocess(file, pp, path)
+    program = parse_preprocessed(pre)
+    choice = choose(program, options.convention, options.entry, options.output)
+    conv = choice.convention
+    # the convention decides the version (GL_ES, __VERSION__) of a source without #version
+    pp = replace(pp, lenient=False, version=conv.version, predefined=dict(conv.predefined))
+    pre = preprocess(file, pp, path)
+    program = parse_preprocessed(pre)
+    choice = choose(program, conv.name, choice.author_entry, options.output)
+    text = wrapper_source(choice, program, options)
+    provided = parse(text, f"<{conv.name}>").items if text else ()
+    merged = program.replace(items=tuple(provided) + program.items)
+    checked = check(merged, WRAPPER if text else choice.author_entry,
+                    frozenset(map(id, provided)))
+    elaborator = Elaborator(checked)
+    initial = {}
+    for g in checked.uniforms:
+        if g.init is not None:
+            initial[g.name] = constant_value(elaborator.expr(g.init, [elaborator.globals]))
+    values = uniform_values(choice, checked.uniforms, options, initial,
+                            used=ast.referenced(merged))
+    bindings = {v.name: ("input", v.input) if v.value is None else ("value", v.value)
+                for v in values.values()}
+    checked = replace(checked, bindings=bindings)
+    return checked, Source(choice, program, pre, values, options)
 
 
-def from_source(source: str, filename: str = "<string>", entry: str = "shade") -> Shader:
-    return _shader(Path(filename).stem, check(parse(source, filename), entry))
+def _shader(name: str, checked: CheckedShader, source: Source) -> Shader:
+    root, sites, alpha = prepare(checked)
+    return Shader(name, checked, root, sites, replace(source, alpha=alpha))
 
 
-def load(path: str | Path, entry: str = "shade") -> Shader:
+def from_source(text: str, filename: str = "<string>",
+                options: SourceOptions | str | None = None) -> Shader:
+    """A shader from source text (``options`` as a string: the entry, for short)."""
+    options = _options(options)
+    checked, source = read(from_text(text, filename), options)
+    return _shader(Path(filename).stem, checked, source)
+
+
+def load(path: str | Path, options: SourceOptions | str | None = None) -> Shader:
     """Load a shader file; raises :class:`clbl.lang.ShaderError` on any problem in it."""
-    return _shader(Path(path).stem, check(parse_file(path), entry))
+    options = _options(options)
+    checked, source = read(read_source(path), options, path)
+    return _shader(Path(path).stem, checked, source)
+
+
+def _options(options: SourceOptions | str | None) -> SourceOptions:
+    if options is None:
+        return SourceOptions()
+    if isinstance(options, str):
+        return SourceOptions(entry=options)
+    return options

@@ -178,10 +178,14 @@ def test_candidates_include_squares_and_branch_comparisons():
     assert sorted(candidates(shader.root, inner=True).values()) == ["cmp", "cmp", "piecewise",
                                                                     "sq"]
     bl = bandlimit(shader.root, "all")
-    # blends, not branches: no select on one of the shader's comparisons is left (the exact
-    # blur's own selects pick pieces by constant breakpoints)
+    # blends, not branches: the blur keeps no select on one of the shader's comparisons (the
+    # exact blur's own selects pick pieces by constant breakpoints); the shader as written is
+    # what it falls back to where the footprint is 0 (transform.faithful)
+    assert isinstance(bl.root, N.Select) and bl.root.otherwise == shader.root.body
     assert not any(isinstance(e, N.Select) and getattr(e.cond, "site", None) is not None
-                   for e in walk(bl.root))
+                   for e in walk(bl.root.then))
+    assert any(isinstance(e, N.Select) and getattr(e.cond, "site", None) is not None
+               for e in walk(bl.root.otherwise))
 
 
 def test_linear_widths_are_kernel_parameters():

@@ -111,7 +111,9 @@ def test_bandlimit_writes_source_opencl_and_metrics(runner, tmp_path):
     assert ratios["16x1spp_over_bl"] == pytest.approx(16 / ratios["bl_over_1spp"])
     assert metrics["replaced"] == [2]  # the pulse, one piecewise subprogram of its floors
     source = (out / "bandlimited.glsl").read_text()
-    assert "vec2 sigma" in source and "floor" not in source  # the floors' exact blur replaced them
+    # the floors' exact blur replaced them, the pulse as written only where the footprint is 0
+    # (transform.faithful: its widths at most TINY_W) or the blur overflows
+    assert "vec2 sigma" in source and "1.0e-07" in source and "3.4028235e+38" in source
     assert "clbl_shade" in (out / "bandlimited.cl").read_text()
     assert (out / "paper_0" / "bl.png").stat().st_size > 0
 
@@ -166,3 +168,19 @@ def test_sweep_runs_and_resumes(runner, tmp_path):
     assert "pulse" in table and "ridges" in table and "0.24" in table  # the paper's pulse ratio
     again = runner.invoke(main, ["sweep", str(sweep), "-o", str(out)])
     assert "2 already finished" in again.output
+
+
+def test_check_says_where_the_shader_itself_computes_nan(runner, tmp_path):
+    """A shader that is NaN on most of the plane (sqrt of a negative): clbl check names the
+    share of pixels and the first node that made it, with its source line; a finite shader
+    gets no note."""
+    bad = tmp_path / "nan.glsl"
+    bad.write_text("float shade(vec2 uv) {\n    float r = uv.x * 0.5;\n"
+                   "    return sqrt(r - 1.0) + 0.5;\n}\n")
+    result = runner.invoke(main, ["check", str(bad)])
+    assert result.exit_code == 0, result.output
+    assert "computes NaN or infinity on" in result.output
+    assert f"the first from sqrt at {bad}:3:12" in result.output
+    good = tmp_path / "ok.glsl"
+    good.write_text("float shade(vec2 uv) {\n    return fract(uv.x);\n}\n")
+    assert "NaN" not in runner.invoke(main, ["check", str(good)]).output

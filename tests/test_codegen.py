@@ -32,9 +32,10 @@ from hypothesis import strategies as st
 
 from clbl.builtins import BUILTINS
 from clbl.codegen import opencl
-from clbl.codegen.opencl import OPENCL_NAMES, program_source, shade_function
+from clbl.codegen.opencl import program_source, shade_function
 from clbl.ir import nodes as N
 from clbl.ir.mapper import walk
+from clbl.lang import types as T
 from clbl.lang.interp import evaluate
 from clbl.metrics import rmse
 from clbl.render import KernelBuildError, ShaderProgram
@@ -277,15 +278,19 @@ def _sink_expected() -> np.ndarray:
     return evaluate(_shader(KITCHEN_SINK).checked, _sink_inputs())
 
 
-def test_kitchen_sink_calls_every_builtin_and_alias():
+def test_kitchen_sink_calls_every_builtin_with_a_rule_and_every_alias():
+    """Together, in one program: every builtin a band-limited rule or a canonical form
+    concerns, and every alias (each builtin alone, in every target: tests/test_builtins.py)."""
     from clbl.ir.canonical import REWRITTEN
     from clbl.ir.elaborate import elaborate
 
     shader = _shader(KITCHEN_SINK)
+    ruled = {n for n, b in BUILTINS.items() if b.candidate or b.becomes_candidate} | REWRITTEN
     called = {e.fn for e in walk(elaborate(shader.checked)) if isinstance(e, N.Call)}
-    assert called == set(BUILTINS), set(BUILTINS) ^ called  # none folded away
+    assert ruled <= called, ruled - called  # none folded away
     canonical = {e.fn for e in walk(shader.root) if isinstance(e, N.Call)}
-    assert canonical == set(BUILTINS) - REWRITTEN, (set(BUILTINS) - REWRITTEN) ^ canonical
+    assert canonical & REWRITTEN == set() and ruled - REWRITTEN <= canonical, (
+        ruled - REWRITTEN) ^ canonical
     assert set(shader.checked.inputs) == set(SCENE_NAMES)
     for alias in ("frac(", "lerp("):
         assert alias in KITCHEN_SINK
@@ -638,26 +643,34 @@ def test_checker_supersampling_converges():
 
 # --- tables, DAGs, errors, golden -----------------------------------------------------
 
-def test_opencl_name_table_covers_the_builtins():
-    assert set(OPENCL_NAMES) == set(BUILTINS)
-
-
-def test_every_table_keyed_by_builtin_agrees_with_the_declarations():
-    """Derivatives cover every builtin; the GLSL renames, the band-limiting rules, the moments'
-    second moments and clamped-domain functions name only declared builtins (``sq`` is the
-    rule table's own square, a candidate that is no builtin)."""
+def test_every_builtin_is_declared_once_and_every_table_keyed_by_it_agrees():
+    """A builtin's spellings and derivative are part of its declaration (clbl.builtins):
+    every target spells every builtin, None exactly for the geometric ones (the lowering
+    expands them), atan by arity; each derivative formula compiles for each arity; the
+    band-limiting rules, the moments' second moments and clamped-domain functions name only
+    declared builtins (``sq`` is the rule table's own square, a candidate that is no
+    builtin)."""
     from clbl.bandlimit.derivatives import DERIVATIVES
     from clbl.bandlimit.moments import POINT_VALUES, SECOND
     from clbl.bandlimit.rules import RULES
-    from clbl.codegen.glsl import GLSL_NAMES
-    from clbl.codegen.hlsl import HLSL_NAMES
-    from clbl.codegen.wgsl import WGSL_NAMES
+    from clbl.builtins import TARGETS
+    from clbl.ir import build as B
 
     assert set(DERIVATIVES) == set(BUILTINS)
-    # every target spells every builtin (None: the lowering expands it)
-    assert set(GLSL_NAMES) == set(HLSL_NAMES) == set(WGSL_NAMES) == set(BUILTINS)
-    assert {n for n, v in GLSL_NAMES.items() if v is None} == {
-        b.name for b in BUILTINS.values() if b.geometric}
+    for target in TARGETS:
+        assert {n for n, b in BUILTINS.items() if b.spelling(target) is None} == {
+            b.name for b in BUILTINS.values() if b.geometric}
+    assert [BUILTINS["atan"].spelling(t, 2) for t in TARGETS] == ["atan2", "atan", "atan2",
+                                                                  "atan2"]
+    assert BUILTINS["fract"].spelling("hlsl") == "frac" and BUILTINS["mix"].spelling(
+        "wgsl") == "mix"
+    x = N.Input("x", "float")
+    for name, b in BUILTINS.items():
+        if b.geometric or b.vector_args:
+            continue
+        for arity in b.arities:  # d/dx of f(x, x, ...) is an IR expression of x
+            d = DERIVATIVES[name]((x,) * arity, (B.ONE,) * arity)
+            assert isinstance(d, N.Expr), name
     assert set(POINT_VALUES) <= set(BUILTINS)
     assert set(RULES) - {"sq"} <= set(BUILTINS) and set(SECOND) <= set(RULES)
 
@@ -702,7 +715,10 @@ def test_deep_shared_dag_stays_linear():
 
 
 def test_build_failure_shows_the_generated_line(monkeypatch):
-    monkeypatch.setitem(opencl.OPENCL_NAMES, "sin", "clbl_no_such_builtin")
+    import dataclasses
+
+    monkeypatch.setitem(BUILTINS, "sin", dataclasses.replace(
+        BUILTINS["sin"], spellings=(("opencl", "clbl_no_such_builtin"),)))
     shader = from_source("float shade(vec2 uv) { return sin(uv.x * 1.25) + 0.5; }")
     with pytest.raises(KernelBuildError) as info:
         ShaderProgram(shader.root)
@@ -765,3 +781,55 @@ def test_the_smallest_int_is_a_literal_of_int_type():
     root = N.Construct("float", (N.Op("ne", (total, N.Const(0, "int")), "bool"),))
     uv = np.array([[0.1, 0.5], [0.9, 0.5]], np.float32)
     np.testing.assert_allclose(ShaderProgram(root).evaluate({"uv": uv}), [1.0, 1.0])
+
+
+def test_every_declared_derivative_agrees_with_finite_differences():
+    """Each builtin's ``d`` formula (clbl.builtins), compiled by the gradient model, against
+    central differences of the builtin's own numpy reference, at points where each is smooth
+    (arguments in (0.3, 1.4); smoothstep's edges and clamp's bounds in order)."""
+    from clbl.bandlimit.derivatives import Derivative
+    from clbl.ir import build as B
+    from clbl.ir.evaluate import evaluate_ir
+
+    uv = N.Input("uv", "vec2")
+    s, t = B.component(uv, 0), B.component(uv, 1)
+    scalars = [B.add(B.f(0.3), B.mul(B.f(0.2), s)), B.add(B.f(0.6), B.mul(B.f(0.3), t)),
+               B.add(B.f(0.35), B.mul(B.f(0.6), B.mul(s, t)))]
+    rng = np.random.default_rng(4)
+    points = rng.uniform(0.05, 0.95, (2048, 2)).astype(np.float32)
+    h = np.float32(1e-3)
+    for name, b in BUILTINS.items():
+        for params, _ in b.signatures:
+            if b.vector_args:
+                args = [N.Construct("vec2", tuple(scalars[:2]))] + scalars[:len(params) - 1]
+            elif b.geometric:
+                size = 3 if params[0] == "V" else 2
+                args = [N.Construct(f"vec{size}", tuple(scalars[i:i + size]) if size == 2
+                                    else tuple(scalars))
+                        for i in range(len(params))]
+            else:
+                args = scalars[:len(params)]
+                with np.errstate(all="ignore"):
+                    inside = np.isfinite(b.numpy(*(evaluate_ir(a, {"uv": points})
+                                                   for a in args))).all()
+                if not inside:  # (a domain above 1: acosh)
+                    args = [B.add(a, B.ONE) for a in args]
+                if name == "smoothstep":  # (e0 < e1: GLSL leaves the rest undefined)
+                    args = [scalars[0], B.add(scalars[0], B.f(0.4)), scalars[2]]
+                if name == "clamp":  # (lo < hi, likewise; x below, inside and above)
+                    args = [scalars[2], scalars[0], B.add(scalars[0], B.f(0.4))]
+            e = B.call(name, *args)
+            if T.size(e.ty) > 1:
+                e = B.component(e, 0)
+            ds, dt = Derivative()(e)
+            for d, step in ((ds, [h, 0]), (dt, [0, h])):
+                step = np.asarray(step, np.float32)
+                plus = evaluate_ir(e, {"uv": points + step}).astype(np.float64)
+                minus = evaluate_ir(e, {"uv": points - step}).astype(np.float64)
+                numeric = (plus - minus) / (2 * h)
+                got = np.broadcast_to(evaluate_ir(d, {"uv": points}), numeric.shape) \
+                    if not B.is_zero(d) else np.zeros_like(numeric)
+                if name in ("floor", "ceil", "trunc", "sign", "step"):
+                    numeric = np.where(np.abs(numeric) > 1, 0.0, numeric)  # its jumps
+                err = np.median(np.abs(got - numeric) / (1 + np.abs(numeric)))
+                assert err < (0.05 if b.vector_args else 2e-3), (name, params, err)

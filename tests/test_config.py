@@ -52,7 +52,9 @@ def test_defaults_are_clbls():
     assert (c.protocol.spp_truth, c.scene.sigma_px) == (p.spp_truth, p.sigma_px)
     assert c.scene.footprint in FOOTPRINT_CONVENTIONS and c.search.kernel in KERNELS
     assert c.search.preset in PRESETS and c.scene.train_views in VIEW_SETS
-    assert c.entry == "shade" and c.name == "checker" and c.search.objectives == ["error"]
+    assert c.entry is None and c.name == "checker" and c.search.objectives == ["error"]
+    # the entry and the convention are the shader's own (detected when it is loaded)
+    assert c.source.convention is None and c.source.canvas == [512, 512]
 
 
 # ---------------------------------------------------------------- sweeps
@@ -162,7 +164,14 @@ BAD = [
      "search.objectives[1]", 5, ["unknown objective 'speed'; known: error, cost"]),
     ("objectives-without-error", "exp", S + "search:\n  objectives: [cost]\n",
      "search.objectives", 3, ["include 'error'"]),
-    ("bad-entry", "exp", S + "entry: shade it\n", "entry", 2, ["function name"]),
+    ("bad-entry", "exp", S + "entry: shade it\n", "entry", 2, ["a GLSL name"]),
+    ("bad-convention", "exp", S + "source:\n  convention: unity\n", "source.convention", 3,
+     ["unknown convention 'unity'", "shadertoy"]),
+    ("bad-uniform", "exp", S + "source:\n  uniforms:\n    u_scale: [1, 2, 3, 4, 5]\n",
+     "source.uniforms.u_scale", 4, []),
+    ("bad-canvas", "exp", S + "source:\n  canvas: [0, 512]\n", "source.canvas[0]", 3, []),
+    ("bad-include", "exp", S + "source:\n  include: [no/such/dir]\n", "source.include[0]", 3,
+     ["not a directory"]),
     ("output-not-bool", "exp", S + "output:\n  images: maybe\n", "output.images", 3, ["boolean"]),
     ("coverage-not-bool", "exp", S + "scene:\n  horizon_coverage: 2\n", "scene.horizon_coverage", 3,
      ["boolean"]),

@@ -17,7 +17,7 @@ import pytest
 
 from clbl.codegen.opencl import program_source
 from clbl.lang import ShaderError, parse
-from clbl.lang.errors import (
+from clbl.source.errors import (
     ShaderNameError,
     ShaderSyntaxError,
     ShaderTypeError,
@@ -35,6 +35,7 @@ KINDS = {
     "type": (ShaderTypeError, "type error"),
     "name": (ShaderNameError, "name error"),
     "unsupported": (UnsupportedError, "not supported"),
+    "error": (ShaderError, "error"),
 }
 
 
@@ -85,36 +86,48 @@ BAD = [
     _t("discard", body("discard;"), "unsupported", "'discard' is not supported", at="discard"),
     _t("struct", "struct S { float a; };\n" + body(), "unsupported", "structs are not supported",
        at="struct"),
-    _t("uniform", "uniform float gain;\n" + body(), "unsupported", "uniforms are not supported",
-       at="uniform"),
+    _t("godot-vertex-varying", "shader_type spatial;\nvarying vec3 p;\nvoid vertex() {\n"
+       "    p = VERTEX;\n}\nvoid fragment() {\n    ALBEDO = vec3(fract(p.x));\n}\n",
+       "unsupported", "vertex() sets the varying 'p': clbl runs a Godot shader's fragment() "
+       "alone", at="void vertex"),
+    _t("uniform-without-value", "uniform float gain;\n" + body("float k = gain;"), "error",
+       "uniform 'gain' has no value: give it one in the source", at="gain"),
     _t("sampler2D", "float shade(vec2 uv, sampler2D tex)\n{\n    return 1.0;\n}\n",
-       "unsupported", "samplers and textures are not supported", at="sampler2D"),
+       "unsupported", "textures are not supported", at="sampler2D"),
     _t("texture-call", body("vec4 c = texture(uv, uv);"), "unsupported",
-       "samplers and textures are not supported", at="texture("),
+       "texture(): textures are not supported", at="texture("),
+    _t("sampler-read", "uniform sampler2D tex;\n" + body("float k = tex.x;"), "unsupported",
+       "'tex' is a sampler2D: textures are not supported", at="tex.x"),
     _t("dFdx", body("float d = dFdx(uv.x);"), "unsupported", "dFdx() is not supported",
        at="dFdx("),
     _t("array-decl", body("float a[3];"), "unsupported", "arrays and indexing are not supported",
        at="["),
     _t("indexing", body("float a = uv[0];"), "unsupported", "arrays and indexing are not supported",
        at="["),
-    _t("version", "#version 330\n" + body(), "unsupported", "preprocessor directives", line=1,
-       col=1),
-    _t("define-mid-file", body("float x = 1.0;", "#define TWO 2.0"), "unsupported",
-       "preprocessor directives", at="#define"),
+    _t("version-late", body("float x = 1.0;", "#version 330"), "syntax",
+       "#version must come first", at="#version"),
+    _t("pound-mid-line", body("float x = 1.0; # 2"), "unsupported",
+       "'#' starts a preprocessor directive only at the start of a line", at="# 2"),
     _t("mat3", body("mat3 m;"), "unsupported", "type 'mat3' is not supported", at="mat3"),
     _t("ivec2", body("ivec2 v;"), "unsupported", "type 'ivec2' is not supported", at="ivec2"),
     _t("double", body("double d = 1.0;"), "unsupported", "double precision is not supported",
        at="double"),
     _t("uint", body("uint u = 1u;"), "unsupported", "unsigned integers are not supported",
        at="uint"),
-    _t("precision", "precision mediump float;\n" + body(), "unsupported",
-       "precision qualifiers are not supported", line=1, col=1),
-    _t("out-param", "float f(out float x)\n{\n    return 1.0;\n}\n" + body(), "unsupported",
-       "'out' parameters are not supported", at="out"),
-    _t("inout-param", "float f(inout float x)\n{\n    return 1.0;\n}\n" + body(), "unsupported",
-       "'inout' parameters are not supported", at="inout"),
-    _t("void-function", "void f()\n{\n}\n" + body("float y = f();"), "unsupported",
-       "returns void", line=1, col=1),
+    _t("out-arg-not-variable", "void f(out float x)\n{\n    x = 1.0;\n}\n" + body("f(2.0);"),
+       "type", "the argument of out parameter 'x' must be a variable", at="2.0);"),
+    _t("out-arg-type", "void f(out float x)\n{\n    x = 1.0;\n}\n"
+       + body("vec2 v;", "f(v);"), "type", "out parameter 'x' is float; the argument is vec2",
+       at="v);"),
+    _t("out-arg-uniform", "uniform float g = 1.0;\nvoid f(out float x)\n{\n    x = 1.0;\n}\n"
+       + body("f(g);"), "type", "cannot assign to 'g': it is a uniform", at="g);"),
+    _t("out-call-in-ternary", "float f(out float x)\n{\n    x = 1.0;\n    return 2.0;\n}\n"
+       + body("float a;", "float b = uv.x > 0.5 ? f(a) : 0.0;"), "unsupported",
+       "f() writes to variables", at="f(a)"),
+    _t("void-function", "void f()\n{\n}\n" + body("float y = f();"), "type",
+       "f() returns void: it has no value to use", at="f();"),
+    _t("void-returns-value", "void f()\n{\n    return 1.0;\n}\n" + body(), "type",
+       "a void function returns no value", at="1.0;"),
     _t("recursion-direct",
        "float f(float x)\n{\n    return f(x - 1.0);\n}\n" + body("float y = f(uv.x);"),
        "unsupported", "recursion is not supported (shade -> f -> f)", at="f(x - 1.0)"),
@@ -169,8 +182,6 @@ BAD = [
     _t("undeclared-assignment", body("z = 2.0;"), "name", "undeclared variable 'z'", at="z = 2.0"),
     _t("function-as-value", body("float y = sin;"), "name", "'sin' is a function; call it with ()",
        at="sin;"),
-    _t("missing-entry", "float shine(vec2 uv)\n{\n    return 1.0;\n}\n", "name",
-       "no entry function 'shade' (functions: shine)", line=1, col=1),
     _t("entry-param-name", "float shade(vec2 st)\n{\n    return 1.0;\n}\n", "name",
        "entry parameter 'st' is not a scene input", at="vec2 st"),
     _t("entry-param-type", "float shade(vec3 uv)\n{\n    return 1.0;\n}\n", "type",
@@ -189,14 +200,16 @@ BAD = [
        "identifier 'gl_f' is reserved", line=1, col=1),
     _t("redefinition-local", body("float a = 1.0;", "float a = 2.0;"), "name",
        "'a' is already declared in this scope", at="a = 2.0"),
-    _t("redefinition-function", INC + INC + body(), "name", "function 'f' is defined twice",
+    _t("redefinition-function", INC + INC + body(), "name", "function f(float) is defined twice",
        line=5, col=1),
     _t("redefinition-const", "const float K = 1.0;\nconst float K = 2.0;\n" + body(), "name",
        "'K' is already defined", line=2, col=13),
     _t("redefinition-builtin", "float sin(float x)\n{\n    return x;\n}\n" + body(), "name",
        "'sin' is a builtin function and cannot be redefined", line=1, col=1),
-    _t("redefinition-alias", body("float lerp = 1.0;"), "name",
-       "'lerp' is a builtin function and cannot be redefined", at="lerp"),
+    _t("redefinition-alias", "float lerp(float a)\n{\n    return a;\n}\n" + body(), "name",
+       "'lerp' is a builtin function and cannot be redefined", line=1, col=1),
+    _t("call-of-a-hidden-builtin", body("float step = 0.1;", "float y = step(0.5, uv.x);"),
+       "name", "'step' is a variable here", at="step(0.5"),
     # --- types -----------------------------------------------------------------------------
     _t("wrong-arg-count-builtin", body("float y = sin(uv.x, 2.0);"), "type",
        "no form of sin() takes (float, float)", at="sin("),
@@ -271,9 +284,16 @@ BAD = [
     _t("extra-brace", body() + "}\n", "syntax", "unexpected '}'", line=5, col=1),
     _t("char-literal", body("float a = 'a';"), "syntax", "unexpected character \"'\"", at="'"),
     _t("bad-exponent", body("float a = 1.0e;"), "syntax", "unexpected 'e'", at="e;"),
-    _t("forward-declaration", "float f(float x);\n" + body(), "syntax", "unexpected ';'", at=";"),
-    _t("const-param", "float shade(const vec2 uv)\n{\n    return 1.0;\n}\n", "syntax",
-       "unexpected 'const'", at="const"),
+    _t("prototype-mismatch", "vec2 f(float x);\nfloat f(float x)\n{\n    return x;\n}\n"
+       + body(), "type", "another return type or qualifiers", line=2, col=1),
+    _t("overload-twice", "float f(float x)\n{\n    return x;\n}\n"
+       "float f(float y)\n{\n    return y;\n}\n" + body(), "name",
+       "function f(float) is defined twice", line=5, col=1),
+    _t("overload-no-form", "float f(float x)\n{\n    return x;\n}\n"
+       "float f(vec2 x)\n{\n    return x.x;\n}\n" + body("float y = f(true);"), "type",
+       "no form of f() takes (bool); it is f(float) or f(vec2)", at="f(true)"),
+    _t("prototype-only", "float f(float x);\n" + body("float y = f(uv.x);"), "name",
+       "f() is declared but never defined", at="f(uv.x)"),
     _t("swizzle-chain-assign", body("vec3 v = vec3(1.0);", "v.xy.x = 1.0;"), "syntax",
        "unexpected '.'", at=".x = 1.0"),
 ]
@@ -620,7 +640,7 @@ def test_keywords_are_not_identifiers(name):
 @pytest.mark.parametrize("helper", [
     "float unused()\n{\n    return undeclared;\n}\n",
     "float unused()\n{\n    float a = 1.0;\n}\n",
-    "void unused()\n{\n}\n",
+    "void unused()\n{\n    return 1.0;\n}\n",
     "float unused(vec2 a)\n{\n    return a;\n}\n",
 ], ids=["undeclared", "missing-return", "void", "wrong-return-type"])
 def test_unused_functions_are_checked(helper):

@@ -14,7 +14,7 @@ from clbl.bandlimit.transform import candidates, bandlimit, specialize
 from clbl.ga import operators as op
 from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import PENALTY, fit_widths
-from clbl.ga.population import PopulationEvaluator
+from clbl.ga.population import _row_errors, PopulationEvaluator
 from clbl.ga.presets import PRESETS, preset
 from clbl.ga.search import run_search
 from clbl.metrics import rmse
@@ -150,7 +150,9 @@ def test_population_launch_matches_single_renders(circles):
         final = specialize(shader.root, genome, ev.sw, coefficients, "box")
         image = ShaderProgram(final.root).render_1spp(views)
         sub = image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels]
-        assert rmse(sub, ev.reference) == pytest.approx(error, rel=1e-4, abs=1e-6)
+        # the search's own score of the single render (error by footprint octave)
+        want = _row_errors(sub[None], ev.reference, ev.bands)[0]
+        assert want == pytest.approx(error, rel=1e-4, abs=1e-6)
 
 
 def test_unrolled_copies_of_a_site_get_their_own_widths():
@@ -167,7 +169,8 @@ def test_unrolled_copies_of_a_site_get_their_own_widths():
         chosen = [s for s, b in zip(ev.sw.sites, genome) if b]
         image = ShaderProgram(bandlimit(shader.root, chosen, "tent").root).render_1spp(views)
         sub = np.clip(image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels], 0, 1)
-        assert ev.genome_errors([genome])[0] == pytest.approx(rmse(sub, ev.reference), rel=1e-5)
+        want = _row_errors(sub[None], ev.reference, ev.bands)[0]
+        assert ev.genome_errors([genome])[0] == pytest.approx(want, rel=1e-5)
         final = specialize(shader.root, genome, ev.sw, ev.start(genome), "tent")
         np.testing.assert_allclose(ShaderProgram(final.root).render_1spp(views), image,
                                    atol=1e-5)
@@ -186,7 +189,9 @@ def test_thinned_evaluator_scores_its_pixel_subset(circles):
     reference = ev.reference[:, np.isin(ev.pixels, thin.pixels)]
     before = ev.evaluations
     error = thin.errors([thin.row(genome, coefficients)])[0]
-    assert rmse(flat[:, thin.pixels], reference) == pytest.approx(error, rel=1e-4, abs=1e-6)
+    assert thin.bands.shape == reference.shape[:2]
+    want = _row_errors(flat[:, thin.pixels][None], reference, thin.bands)[0]
+    assert want == pytest.approx(error, rel=1e-4, abs=1e-6)
     assert ev.evaluations == before + 1  # counted in the parent
 
 

@@ -20,7 +20,7 @@ from click.testing import CliRunner
 from clbl.cli import EXIT_SHADER, main
 from clbl.ga.population import _row_errors
 from clbl.ir import nodes as N
-from clbl.lang.errors import ShaderError
+from clbl.source.errors import ShaderError
 from clbl.lang.parser import MAX_SOURCE_BYTES
 from clbl.protocol import Protocol, ProtocolError, baseline_spp
 from clbl.report.suite import csv_text, goals, markdown, rows, write_suite_report
@@ -106,7 +106,7 @@ def test_search_penalizes_nonfinite_individuals():
         [[[0.5], [np.nan], [0.1]]],  # NaN likewise
         [[[0.5], [0.25], [np.nan]]],  # NaN only where the reference is NaN too
     ], np.float32)
-    errors = _row_errors(images, reference)
+    errors = _row_errors(images, reference, np.zeros((1, 3), np.int32))  # one octave
     assert errors[0] == pytest.approx(math.sqrt(1 / 3))  # the NaN reference pixel costs 1
     assert np.isnan(errors[1]) and np.isnan(errors[2])
     assert errors[3] == pytest.approx(errors[0])

@@ -212,6 +212,7 @@ def test_a_mixed_genome_scores_as_its_specialized_shader(mixed):
     """The population kernel at a genome's start (one node dataflow, one moments) renders the
     shader that specialize() exports; each node's free coefficients are its model's terms."""
     from clbl.bandlimit.transform import specialize
+    from clbl.ga.population import _row_errors
     from clbl.render import ShaderProgram
 
     shader, views, ev = mixed
@@ -220,14 +221,15 @@ def test_a_mixed_genome_scores_as_its_specialized_shader(mixed):
     final = specialize(shader.root, ev.replaced(genome), ev.sw, x, "tent")
     image = np.clip(ShaderProgram(final.root).render_1spp(views, ev.settings), 0, 1)
     sub = image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels]
-    want = np.sqrt(np.mean((sub - ev.reference) ** 2))
+    want = _row_errors(sub[None], ev.reference, ev.bands)[0]  # (the RMS over octaves)
     assert ev.genome_errors([genome])[0] == pytest.approx(want, rel=1e-4, abs=1e-6)
     free = ev.free(genome)
     first, second = ev.sw.sites
     terms = {s: sorted((i - ev.sw.slots[s]) % 4 for i in free
                        if ev.sw.slots[s] <= i < ev.sw.slots[s] + ev.sw.sizes[s])
              for s in ev.sw.sites}
-    assert set(terms[first]) == {0, 1, 2} and set(terms[second]) == {0, 3}
+    # (no constant term: a fitted width is 0 where the footprint is, docs/method.md)
+    assert set(terms[first]) == {1, 2} and set(terms[second]) == {3}
 
 
 def test_zero_moments_terms_leave_no_moments_code():
@@ -315,7 +317,7 @@ def test_three_width_models_take_two_bits_per_node():
     assert ev.canonical(g) == (True,) * n + code[2] + code[0] * (n - 1)
     free = ev.free(g)
     base, size = ev.sw.slots[first], ev.sw.sizes[first]
-    assert {(i - base) % 5 for i in free if base <= i < base + size} == {0, 4}
+    assert {(i - base) % 5 for i in free if base <= i < base + size} == {4}
     x = ev.start(g)
     assert np.all(x[base + 4: base + size: 5] == 1) and np.all(x[base + 3: base + size: 5] == 0)
 
@@ -327,4 +329,4 @@ def test_every_searchable_model_has_a_start_and_one_term_order():
 
     assert tuple(WIDTH_STARTS) == SEARCHABLE and set(SEARCHABLE) <= set(CHOICES) | {"dataflow"}
     assert scaled_models(["gradient", "dataflow", "moments"]) == SCALED  # order of terms fixed
-    assert [fitted_terms(m, SCALED) for m in SEARCHABLE] == [(0, 1, 2), (0, 3), (0, 4)]
+    assert [fitted_terms(m, SCALED) for m in SEARCHABLE] == [(1, 2), (3,), (4,)]

@@ -3,6 +3,7 @@ scene.motion writes."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -16,10 +17,11 @@ from clbl.scene.paths import PATHS, camera_path, path_views
 
 @pytest.mark.parametrize("name", PATHS)
 def test_a_path_moves_the_plane_under_the_camera_by_its_step(name):
-    forward, sideways, yaw = PATHS[name]
+    forward, sideways, yaw, seconds = PATHS[name]
     start = Camera(rotation_deg=10.0, offset=(0.3, -0.2))
     cams = camera_path(name, 4, start)
     assert len(cams) == 4 and cams[0] == start
+    assert [c.time for c in cams] == pytest.approx([start.time + seconds * k for k in range(4)])
     x, y = np.array([30.5, 100.5]), np.array([200.5, 150.5])
     base = scene_inputs(cams[0], 256, 256, x, y)["position"][:, :2]
     for k, cam in enumerate(cams):
@@ -32,6 +34,18 @@ def test_a_path_moves_the_plane_under_the_camera_by_its_step(name):
                                             [math.sin(r), math.cos(r)]])
         moved = base + np.array([sideways * k, forward * k])
         np.testing.assert_allclose(got, moved @ rot.T + np.asarray(start.offset), atol=1e-5)
+
+
+def test_the_time_path_moves_a_time_driven_pattern_with_the_camera_still():
+    from clbl.render import ShaderProgram
+    from clbl.shader import from_source
+
+    shader = from_source("void mainImage(out vec4 c, in vec2 p) { c = vec4(vec3("
+                         "0.5 + 0.5 * sin(p.x / 8.0 + 4.0 * iTime)), 1.0); }", "waves.glsl")
+    views = path_views("time", 3, 16, 16)
+    assert len({dataclasses.replace(v.camera, time=0.0) for v in views}) == 1  # camera still
+    frames = ShaderProgram(shader.root).render_1spp(views)
+    assert np.abs(np.diff(frames, axis=0)).max() > 0.05  # the pattern moves
 
 
 def test_paths_refuse_bad_input():

@@ -26,7 +26,7 @@ TABLE = "costs.json"
 _BUILTIN_OF = {"step0": "step", "sat": "clamp", "smooth": "smoothstep", "pown": "pow"}
 #: operators with their own measured entry (every other operator counts one multiply-add)
 _OP_ENTRIES = {"div": "plain/div"}
-_FREE = (N.Const, N.Input, N.Param, N.Swizzle, N.Construct)
+_FREE = (N.Const, N.Input, N.Uniform, N.Param, N.Swizzle, N.Construct)
 
 
 @lru_cache(maxsize=1)

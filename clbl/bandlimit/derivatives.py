@@ -6,13 +6,15 @@ scene inputs are treated as locally constant (band-limiting is relative to
 uv).  Piecewise-constant builtins (floor, ceil, trunc, sign, step) have a zero
 derivative: their jumps are what band-limiting smooths, so they add nothing
 to a footprint width.  fract and mod have the derivative of their argument
-almost everywhere.  ``DERIVATIVES`` is keyed by the builtin declarations.
+almost everywhere.  Each builtin's derivative is declared with it (:mod:`clbl.builtins`,
+its ``d`` formula) and compiled here to IR.
 """
 
 from __future__ import annotations
 
-import math
+import ast as pyast
 
+from clbl import builtins as bi
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.elaborate import make_swizzle
@@ -20,16 +22,9 @@ from clbl.ir.mapper import Mapper
 from clbl.lang import types as T
 
 
-def _chain(factor):
-    """d f(x) = f'(x)·dx for a one-argument builtin, f' given as factor(x)."""
-    return lambda a, d: B.mul(factor(a[0]), d[0]) if not B.is_zero(d[0]) else B.ZERO
-
-
-def _zero(a, d):
-    return B.ZERO
-
-
 def _dot(a, b):
+    if B.is_zero(a) or B.is_zero(b):
+        return B.ZERO
     terms = [B.mul(B.component(a, i), B.component(b, i)) for i in range(T.size(a.ty))]
     total = terms[0]
     for t in terms[1:]:
@@ -37,65 +32,14 @@ def _dot(a, b):
     return total
 
 
-def _d_length(a, d):
-    return B.div(_dot(a[0], d[0]), B.call("length", a[0], ty="float"))
-
-
-def _d_normalize(a, d):
-    n = B.call("normalize", a[0])
-    return B.div(B.sub(d[0], B.mul(n, _dot(n, d[0]))), B.call("length", a[0], ty="float"))
-
-
-def _d_cross(a, d):
-    terms = [B.call("cross", d[0], a[1]) if not B.is_zero(d[0]) else B.ZERO,
-             B.call("cross", a[0], d[1]) if not B.is_zero(d[1]) else B.ZERO]
-    return B.add(*terms)
-
-
-def _d_pow(a, d):
-    x, y = a
-    base = B.mul(B.mul(y, B.call("pow", x, B.sub(y, B.ONE))), d[0])
-    return B.add(base, B.mul(B.mul(B.call("log", x), B.call("pow", x, y)), d[1]))
-
-
-def _d_atan(a, d):
-    if len(a) == 1:
-        return B.div(d[0], B.add(B.ONE, B.mul(a[0], a[0])))
-    y, x = a
-    return B.div(B.sub(B.mul(x, d[0]), B.mul(y, d[1])), B.add(B.mul(x, x), B.mul(y, y)))
-
-
-def _d_clamp(a, d):
-    x, lo, hi = a
-    inside = B.select(B.cmp("lt", _scalar(x), _scalar(lo)), d[1], d[0])
-    return B.select(B.cmp("gt", _scalar(x), _scalar(hi)), d[2], inside)
-
-
 def _scalar(e):
     return B.component(e, 0)
-
-
-def _d_minmax(op):
-    def rule(a, d):
-        x, y = a
-        pick = B.cmp("lt", _scalar(y), _scalar(x)) if op == "min" else B.cmp(
-            "lt", _scalar(x), _scalar(y))
-        return B.select(pick, d[1], d[0])
-
-    return rule
-
-
-def _d_smoothstep(a, d):
-    e0, e1, x = a
-    t = B.call("clamp", B.div(B.sub(x, e0), B.sub(e1, e0)), B.ZERO, B.ONE)
-    slope = B.div(B.mul(B.f(6.0), B.mul(t, B.sub(B.ONE, t))), B.sub(e1, e0))
-    return B.mul(slope, d[2])
 
 
 FD_STEP = 1e-3
 
 
-def _d_noise(fn):
+def _numeric(fn):
     """Noise: central finite differences in IR, (f(.. + h ..) − f(.. − h ..)) / 2h per argument
     component (h = 1e-3), chained with that component's derivative.  Good enough for a
     footprint width (only its magnitude matters) and far cheaper than mirroring the hash
@@ -124,42 +68,78 @@ def _shift(e, c, h):
     return B.add(e, N.Construct(e.ty, tuple(step)))
 
 
-DERIVATIVES = {
-    "pnoise": _d_noise("pnoise"), "gabor": _d_noise("gabor"),
-    "abs": _chain(lambda x: B.call("sign", x)),
-    "sign": _zero, "floor": _zero, "ceil": _zero, "trunc": _zero, "step": _zero,
-    "fract": lambda a, d: d[0],
-    "mod": lambda a, d: B.sub(d[0], B.mul(B.call("floor", B.div(a[0], a[1])), d[1])),
-    "min": _d_minmax("min"), "max": _d_minmax("max"),
-    "clamp": _d_clamp,
-    "saturate": lambda a, d: B.select(
-        B.cmp("and", B.cmp("ge", _scalar(a[0]), B.ZERO), B.cmp("le", _scalar(a[0]), B.ONE)),
-        d[0], B.broadcast(B.ZERO, a[0].ty)),
-    "mix": lambda a, d: B.add(B.add(B.mul(d[0], B.sub(B.ONE, a[2])), B.mul(d[1], a[2])),
-                              B.mul(B.sub(a[1], a[0]), d[2])),
-    "smoothstep": _d_smoothstep,
-    "sin": _chain(lambda x: B.call("cos", x)),
-    "cos": _chain(lambda x: B.neg(B.call("sin", x))),
-    "tan": _chain(lambda x: B.div(B.ONE, B.mul(B.call("cos", x), B.call("cos", x)))),
-    "asin": _chain(lambda x: B.call("inversesqrt", B.sub(B.ONE, B.mul(x, x)))),
-    "acos": _chain(lambda x: B.neg(B.call("inversesqrt", B.sub(B.ONE, B.mul(x, x))))),
-    "atan": _d_atan,
-    "exp": _chain(lambda x: B.call("exp", x)),
-    "exp2": _chain(lambda x: B.mul(B.f(math.log(2)), B.call("exp2", x))),
-    "log": _chain(lambda x: B.div(B.ONE, x)),
-    "log2": _chain(lambda x: B.div(B.f(1 / math.log(2)), x)),
-    "pow": _d_pow,
-    "sqrt": _chain(lambda x: B.div(B.f(0.5), B.call("sqrt", x))),
-    "inversesqrt": _chain(lambda x: B.mul(B.f(-0.5), B.call("pow", x, B.broadcast(B.f(-1.5),
-                                                                                   x.ty)))),
-    "radians": _chain(lambda x: B.f(math.pi / 180)),
-    "degrees": _chain(lambda x: B.f(180 / math.pi)),
-    "length": _d_length,
-    "distance": lambda a, d: _d_length((B.sub(a[0], a[1]),), (B.sub(d[0], d[1]),)),
-    "dot": lambda a, d: B.add(_dot(d[0], a[1]), _dot(a[0], d[1])),
-    "normalize": _d_normalize,
-    "cross": _d_cross,
-}
+# ---- the declared formulas (clbl.builtins: a builtin's ``d``) as IR -----------------------------
+
+_NAMES = "abc"
+_BIN = {pyast.Add: B.add, pyast.Sub: B.sub, pyast.Mult: B.mul, pyast.Div: B.div}
+_CMP = {pyast.Lt: "lt", pyast.LtE: "le", pyast.Gt: "gt", pyast.GtE: "ge"}
+
+
+class _Formula:
+    """A derivative formula compiled once to a function (args, their derivatives) -> IR:
+    arithmetic through :mod:`clbl.ir.build` (which folds constants and drops zeros, so the
+    derivative of a constant argument costs nothing), calls of builtins, selects on
+    comparisons of first components (the IR is scalarized when widths are taken), ``dot``
+    expanded to its products and ``cross`` of a zero 0 (both bilinear)."""
+
+    def __init__(self, name: str, text: str):
+        self.name, self.text = name, text
+        self.tree = pyast.parse(text, mode="eval").body
+
+    def __call__(self, args, ds):
+        env = {}
+        for i, (a, d) in enumerate(zip(args, ds)):
+            env[_NAMES[i]], env["d" + _NAMES[i]] = a, d
+        return self._ir(self.tree, env)
+
+    def _ir(self, t, env):
+        if isinstance(t, pyast.Constant):
+            return B.f(float(t.value))
+        if isinstance(t, pyast.Name):
+            return env[t.id]
+        if isinstance(t, pyast.UnaryOp) and isinstance(t.op, pyast.USub):
+            if isinstance(t.operand, pyast.Constant):
+                return B.f(-float(t.operand.value))
+            return B.neg(self._ir(t.operand, env))
+        if isinstance(t, pyast.BinOp):
+            return _BIN[type(t.op)](self._ir(t.left, env), self._ir(t.right, env))
+        if isinstance(t, pyast.Compare):
+            (op,), (right,) = t.ops, t.comparators
+            return B.cmp(_CMP[type(op)], _scalar(self._ir(t.left, env)),
+                         _scalar(self._ir(right, env)))
+        if isinstance(t, pyast.BoolOp):
+            conds = [self._ir(v, env) for v in t.values]
+            out = conds[0]
+            for c in conds[1:]:
+                out = B.cmp("and" if isinstance(t.op, pyast.And) else "or", out, c)
+            return out
+        if isinstance(t, pyast.IfExp):
+            then, other = self._ir(t.body, env), self._ir(t.orelse, env)
+            if B.is_zero(then) and B.is_zero(other):
+                return B.ZERO
+            return B.select(self._ir(t.test, env), then, other)
+        if isinstance(t, pyast.Call):
+            fn, args = t.func.id, [self._ir(a, env) for a in t.args]
+            if fn == "dot":
+                return _dot(*args)
+            if fn == "cross" and any(map(B.is_zero, args)):
+                return B.ZERO
+            widest = max((a.ty for a in args), key=T.size)
+            return B.call(fn, *(B.broadcast(a, widest) if isinstance(a, N.Const) else a
+                                for a in args))
+        raise ValueError(f"{self.name}: derivative {self.text!r}: no {pyast.dump(t)}")
+
+
+def _rule(b: bi.Builtin):
+    if b.d == "numeric":
+        return _numeric(b.name)
+    formulas = {k: _Formula(b.name, v) for k, v in
+                (b.d.items() if isinstance(b.d, dict) else ((n, b.d) for n in b.arities))}
+    return lambda args, ds: formulas[len(args)](args, ds)
+
+
+#: builtin -> (args, one direction's derivatives of them) -> the call's derivative
+DERIVATIVES = {name: _rule(b) for name, b in bi.BUILTINS.items()}
 
 
 class Derivative(Mapper):
@@ -168,7 +148,7 @@ class Derivative(Mapper):
     def map_Const(self, e):
         return B.ZERO, B.ZERO
 
-    map_Param = map_Const
+    map_Param = map_Uniform = map_Const
 
     def map_Input(self, e):
         if e.name != "uv":

@@ -40,11 +40,13 @@ from clbl.bandlimit import forms as F
 from clbl.bandlimit import piecewise as pw
 from clbl.bandlimit import pwblur
 from clbl.bandlimit.recognize import emit
+from clbl.bandlimit.primitives import TINY_W
 from clbl.bandlimit.rules import RULES, Options, prim
+from clbl.bandlimit.widths import vanishing
 from clbl.builtins import BUILTINS
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.elaborate import make_swizzle
+from clbl.ir.elaborate import make_convert, make_op, make_swizzle
 from clbl.ir.mapper import Mapper
 from clbl.lang import types as T
 
@@ -209,7 +211,11 @@ class Moments(Mapper):
         self.options = Options(kernel)
 
     def width(self, site: int, arg: N.Expr) -> N.Expr:
-        return self.sd(self(arg)[1])
+        """The standard deviation of ``arg``, 0 where the footprint is: second moments less
+        squared means cancel to a rounding error, not to 0, and a width that does not vanish
+        with the footprint would keep the band-limited shader from being the shader itself
+        there (docs/method.md §4)."""
+        return vanishing(self.sd(self(arg)[1]))
 
     @staticmethod
     def sd(v: N.Expr) -> N.Expr:
@@ -220,7 +226,7 @@ class Moments(Mapper):
     def map_Const(self, e):
         return e, B.ZERO
 
-    map_Param = map_Const
+    map_Param = map_Uniform = map_Const
 
     def map_Input(self, e):
         if e.name == "uv":
@@ -239,8 +245,9 @@ class Moments(Mapper):
 
     def map_Construct(self, e):
         pairs = [self(a) for a in e.args]
+        # (a scalar Construct is a conversion, float(i) of an int: its mean is converted too)
         mean = N.Construct(e.ty, tuple(m for m, _ in pairs)) if T.is_vector(e.ty) else (
-            pairs[0][0])
+            make_convert(pairs[0][0], e.ty))
         if all(B.is_zero(v) for _, v in pairs):
             return mean, B.ZERO
         if not T.is_vector(e.ty):
@@ -345,7 +352,10 @@ class Moments(Mapper):
             e2 = second(means, variances, mean, w, self.options) if second else None
             if e2 is None:
                 return mean, B.mean(variances)
-            return mean, B.call("max", B.sub(e2, _sq(mean)), B.ZERO)
+            # E f² − (E f)² cancels to rounding where the inputs are exact: there it is 0, so
+            # that the width of what depends on it vanishes with the footprint (method.md §4)
+            exact = B.cmp("le", B.mean(variances), B.f(TINY_W * TINY_W))
+            return mean, B.select(exact, B.ZERO, B.call("max", B.sub(e2, _sq(mean)), B.ZERO))
         return self._delta(e, means, variances)
 
     def _noise_variance(self, fn: str, v: N.Expr, means) -> N.Expr:

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from clbl.library.spec import (DEFAULT_KERNEL, FNS, FRACT_SWITCH_W, FRACT_TERMS, KERNELS,  # noqa: F401
-                               SQRT3, SQRT6, TINY_W, gauss_legendre01)
+                               FLT_MAX, SQRT3, SQRT6, TINY_W, gauss_legendre01)
 
 FALLBACKS: dict[tuple[str, str], str] = {}  # every (fn, kernel) has an exact closed form
 

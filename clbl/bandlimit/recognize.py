@@ -19,7 +19,8 @@ from clbl.bandlimit import pwblur
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.normal_forms import Keys
-from clbl.ir.mapper import walk
+from clbl.ir.mapper import depending, walk
+from clbl.scene.inputs import PER_PIXEL
 
 
 def _const(f: F.Form) -> float:
@@ -156,6 +157,9 @@ class Forms:
         self.lines: dict[tuple, tuple[int, float, float]] = {}  # key -> (atom, slope, offset)
         self.trig: dict[int, tuple[int, float, float]] = {}  # atom = sin(a·x + b): (x, a, b)
         self.info: dict[int, _Info] = {}
+        # what the pixel does not change (time, uniforms) is one value per frame: an atom,
+        # never taken apart into pieces (a step of the time is no edge in the image)
+        self.varies = depending(root, lambda e: isinstance(e, N.Input) and e.name in PER_PIXEL)
         for e in walk(root):
             self.info[id(e)] = self._info(e)
 
@@ -234,6 +238,8 @@ class Forms:
         return out
 
     def _rule_info(self, e: N.Expr) -> _Info:
+        if id(e) not in self.varies and not isinstance(e, N.Const):
+            return self._atom(e)
         if isinstance(e, N.Call) and e.fn in ("sin", "cos") and e.ty == "float":
             return self._trig_atom(e)
         if isinstance(e, N.Const):
@@ -348,10 +354,11 @@ def recognize(root: N.Expr, first_site: int) -> tuple[N.Expr, dict[int, tuple[in
     copies of one subprogram made by loops and helper calls share one site)."""
     info = Forms(root)
     chosen = {}
+    check = _Reproduction(root, info)
     for e in _maximal(root, info):
         covered, steps = region(e, info)
         # one non-linear step: that node's own rule already blurs exactly this function
-        if covered and steps >= 2:
+        if covered and steps >= 2 and check(e):
             chosen[id(e)] = covered
     groups = sorted(set(chosen.values()), key=lambda c: (c[0], c))
     site_of = {c: first_site + k for k, c in enumerate(groups)}
@@ -410,6 +417,176 @@ def _replace_children(e: N.Expr, kids: list) -> N.Expr:
 
 
 # ---- the band-limited form ----------------------------------------------------------------------
+
+#: points a recognized subprogram's exact form is checked at, and the share that must agree
+REPRODUCE_POINTS, REPRODUCE_SHARE = 256, 0.98
+#: its blur against a Monte Carlo blur of the subprogram: points, samples a point, and how
+#: much further (RMS, of values' range 1; MC's own error on a 0/1 pattern is about 0.04) than
+#: the unfiltered subprogram it may be
+MC_POINTS, MC_SAMPLES, MC_TOLERANCE = 64, 128, 0.05
+
+
+#: below this magnitude (:func:`magnitude`) a form's float32 blur is not checked: its
+#: rounding cannot cancel (the suite's forms are below 20)
+SMALL_FORM = 64.0
+
+
+def magnitude(form: F.Form) -> float:
+    """The largest term of the form's polynomials over their pieces (each piece's Σ|c_j|L^j,
+    L its length, 1 for the unbounded ones): how much float32 rounding its blur amplifies."""
+    def pieces(p: pw.Pieces) -> float:
+        out = 0.0
+        for s in p.segs():
+            length = max(abs(s.lo - s.origin), abs(s.hi - s.origin))
+            length = length if math.isfinite(length) else 1.0
+            out = max(out, sum(abs(c) * length ** j for j, c in enumerate(s.poly)))
+        return out
+
+    def uni(u: pw.Uni) -> float:
+        return pieces(u.aper) + (pieces(u.per) if u.per is not None else 0.0)
+
+    return max((abs(c) * math.prod(uni(u) for _, u in fs) for c, fs in form.terms),
+               default=0.0)
+
+
+class _Reproduction:
+    """Whether a subprogram's exact form gives the values the shader computes in float32, at
+    sample points of the scene (texture coordinates out to ±64, the other inputs at random),
+    and whether its blur, printed as float32 IR, gives its float64 reference there at widths
+    from 1e-4 to 1: the algebra is exact in real numbers, but a hash (webgl-noise's permute,
+    mod 289 of a polynomial of a lattice coordinate) is a function of float32's rounding, and
+    a form of large polynomials loses its blur to float32's cancellation; either "blur" is
+    another function's (at 0.23 RMSE against the truth for every footprint, on such a
+    noise), so the nodes stay to their own rules."""
+
+    def __init__(self, root: N.Expr, info: Forms):
+        import numpy as np
+
+        from clbl.scene import inputs as registry
+
+        self.np, self.info = np, info
+        rng = np.random.default_rng(0)
+        n = REPRODUCE_POINTS
+        self.points = {name: rng.uniform(-64, 64, (n, 2)).astype(np.float32) if name == "uv"
+                       else rng.uniform(-1, 1, (n,) if registry.size(name) == 1 else
+                                        (n, registry.size(name))).astype(np.float32)
+                       for name in registry.TYPES}
+        self.points["time"] = np.full(n, 2.0, np.float32)
+        # the Monte Carlo points: MC_POINTS texture coordinates, each moved MC_SAMPLES times
+        rng = np.random.default_rng(2)
+        m, k = MC_POINTS, MC_SAMPLES
+        uv = rng.uniform(-16, 16, (m, 2)).astype(np.float32)
+        self.sigma = np.repeat(10.0 ** rng.uniform(-3, np.log10(0.3), (m, 1)), 2, 1).astype(
+            np.float32)
+        self.base = {name: np.repeat(v[:1], m, 0) if name != "uv" else uv
+                     for name, v in self.points.items()}
+        self.moved = {name: np.repeat(v, k, 0) for name, v in self.base.items()}
+        self.moved["uv"] = (np.repeat(uv, k, 0) + np.repeat(self.sigma, k, 0)
+                            * rng.standard_normal((m * k, 2))).astype(np.float32)
+        self.root = root
+        self.sets = {"points": self.points, "base": self.base, "moved": self.moved}
+        self.values: dict = {}  # point set -> id(node) -> values, the whole shader once
+        self.widths: dict = {}  # id(atom) -> its dataflow width at the base points
+        self.cache: dict = {}
+
+    def at(self, points: str, e: N.Expr):
+        """e's values at one of the point sets, from one evaluation of the whole shader."""
+        from clbl.ir.evaluate import evaluate_ir, node_values
+
+        inputs = self.sets[points]
+        if points not in self.values:
+            self.values[points] = {id(v): out for v, out, _ in
+                                   node_values(self.root, inputs, len(inputs["uv"]))}
+        got = self.values[points].get(id(e))
+        if got is None:  # (a node the shader no longer holds)
+            got = evaluate_ir(e, inputs)
+        return self.np.asarray(got, self.np.float64)
+
+    def _agree(self, got, want) -> bool:
+        """Within 1e-3 (relative above 1) at REPRODUCE_SHARE of the points where ``want`` is
+        finite, or where it is not."""
+        np = self.np
+        ok = np.abs(got - want) <= 1e-3 * np.maximum(1.0, np.abs(want))
+        return bool(np.mean(ok | ~np.isfinite(want)) >= REPRODUCE_SHARE)
+
+    def __call__(self, e: N.Expr) -> bool:
+        form = self.info.info[id(e)].form
+        key = (form, self.info.keys(e))  # loops and helpers repeat one subprogram
+        if key not in self.cache:
+            self.cache[key] = self._check(e, form)
+        return self.cache[key]
+
+    def _check(self, e: N.Expr, form: F.Form) -> bool:
+        np = self.np
+        try:
+            with np.errstate(all="ignore"):
+                f32 = self.at("points", e)
+                atoms = {a: self.at("points", self.info.atom_nodes[a]) for a in form.atoms}
+                exact = np.broadcast_to(evaluate(form, atoms), f32.shape)
+        except (ValueError, FloatingPointError):
+            return False
+        if not self._agree(exact, f32):
+            return False
+        holds = magnitude(form) <= SMALL_FORM or self._blur_holds(form, atoms)
+        return holds and self.blurs_like_its_truth(e, form)
+
+    def _blur_holds(self, form: F.Form, atoms: dict) -> bool:
+        from clbl.ir.evaluate import evaluate_ir
+
+        np = self.np
+        rng = np.random.default_rng(1)
+        n = REPRODUCE_POINTS
+        names = {a: (f"a{a}", f"w{a}") for a in form.atoms}
+        values = {}
+        for a, (x, w) in names.items():
+            finite = atoms[a][np.isfinite(atoms[a])]
+            scale = max(float(np.std(finite)), 1e-3) if finite.size else 1.0
+            values[x] = np.nan_to_num(atoms[a]).astype(np.float32)
+            values[w] = (scale * 10.0 ** rng.uniform(-4, 0, n)).astype(np.float32)
+        count = max(form.atoms) + 1
+        inputs = [N.Input(names[a][0], "float") if a in names else B.ZERO for a in range(count)]
+        widths = [N.Input(names[a][1], "float") if a in names else B.ZERO for a in range(count)]
+        kernel = "tent"  # (its ramps' powers are the largest)
+        with np.errstate(all="ignore"):
+            got = np.asarray(evaluate_ir(emit(form, inputs, widths, kernel), values), np.float64)
+            want = blur_reference(form, {a: values[x].astype(np.float64)
+                                         for a, (x, _) in names.items()},
+                                  {a: values[w].astype(np.float64)
+                                   for a, (_, w) in names.items()}, kernel)
+        return self._agree(got, np.broadcast_to(want, got.shape))
+
+    def blurs_like_its_truth(self, e: N.Expr, form: F.Form) -> bool:
+        """Whether the form's blur, with the atoms' dataflow widths, is no further from the
+        subprogram's own Gaussian blur in the texture coordinate (Monte Carlo, MC_SAMPLES per
+        point, at footprints from 1e-3 to 0.3) than the subprogram left unfiltered is: the
+        blur is exact for independent atoms, and an atom the algebra cannot see into may
+        depend on another (a lattice hash of floor(p) beside fract(p)), which the separable
+        blur then treats as unrelated, at worse than one sample."""
+        from clbl.bandlimit.widths import Dataflow
+        from clbl.ir.evaluate import evaluate_ir
+
+        np = self.np
+        at = self.base | {"sigma": self.sigma}
+        with np.errstate(all="ignore"):
+            values = {a: self.at("base", self.info.atom_nodes[a]) for a in form.atoms}
+            widths = {}
+            for a in form.atoms:
+                node = self.info.atom_nodes[a]
+                if id(node) not in self.widths:
+                    self.widths[id(node)] = np.abs(np.asarray(
+                        evaluate_ir(Dataflow().width(0, node), at), np.float64))
+                widths[a] = self.widths[id(node)]
+            truth = self.at("moved", e).reshape(MC_POINTS, MC_SAMPLES, -1).mean(axis=1)
+            truth = truth.reshape(self.at("base", e).shape)
+            blur = blur_reference(form, values, widths, "gauss")
+            point = self.at("base", e)
+        keep = np.isfinite(truth)
+        if not keep.any():
+            return True
+        worse = np.sqrt(np.nanmean((np.broadcast_to(blur, truth.shape) - truth)[keep] ** 2))
+        unfiltered = np.sqrt(np.nanmean((np.broadcast_to(point, truth.shape) - truth)[keep] ** 2))
+        return bool(worse <= unfiltered + MC_TOLERANCE)
+
 
 def emit(form: F.Form, atoms, widths, kernel: str) -> N.Expr:
     """Σ coef · Π blur(U)(atom, w_atom): the exact blur of each factor (separable)."""

@@ -21,14 +21,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from clbl.bandlimit.recognize import emit
+from clbl.bandlimit.primitives import FLT_MAX, TINY_W
 from clbl.bandlimit.rules import RULES, Options, prim
 from clbl.bandlimit.widths import Linear, width_model
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.canonical import intern
+from clbl.ir.elaborate import make_op
 from clbl.ir.normal_forms import Keys
-from clbl.ir.mapper import IdentityMapper, walk
+from clbl.ir.mapper import IdentityMapper, depending, walk
 from clbl.lang import types as T
+from clbl.scene.inputs import PER_PIXEL
+
+
 
 COMPARISONS = {"lt", "le", "gt", "ge"}
 
@@ -61,10 +66,12 @@ def candidates(root: N.Expr, inner: bool = False) -> dict[int, str]:
     the same function, and offering them would make the search's space, and its result,
     depend on the spelling.  ``inner`` also lists those (replaceable by explicit ids)."""
     nodes = walk(root) if inner else outside_bodies(root)
+    # a node of the frame's values alone (time, uniforms) is one value per frame: no aliasing
+    varies = depending(root, lambda e: isinstance(e, N.Input) and e.name in PER_PIXEL)
     found = {}
     for e in nodes:
         site = getattr(e, "site", None)
-        if site is None:
+        if site is None or id(e) not in varies:
             continue
         if isinstance(e, N.Piecewise):
             found[site] = "piecewise"
@@ -75,7 +82,7 @@ def candidates(root: N.Expr, inner: bool = False) -> dict[int, str]:
     for e in nodes:  # a comparison is replaceable where it decides a float select
         c = getattr(e, "cond", None)
         if (isinstance(e, N.Select) and T.is_float(e.ty) and isinstance(c, N.Op)
-                and c.op in COMPARISONS and c.site is not None):
+                and c.op in COMPARISONS and c.site is not None and id(c) in varies):
             found[c.site] = "cmp"
     return dict(sorted(found.items()))
 
@@ -98,6 +105,25 @@ def live_sites(root: N.Expr, chosen) -> list[int]:
         else:
             stack.extend(e.children())
     return sorted(chosen & reached)
+
+
+def faithful(blurred: N.Expr, body: N.Expr, widths) -> N.Expr:
+    """A recognized subprogram's exact blur, faithful by construction (docs/method.md §4):
+    where every width is at most TINY_W (the footprint gone to 0) it is the subprogram itself,
+    whose float32 value the form's polynomials need not reproduce (a hash's polynomial,
+    rearranged, rounds otherwise); and where the blur overflows (a polynomial evaluated far
+    from its breakpoints) it keeps the subprogram's value, so that no exact blur makes NaN or
+    infinity where the shader computes a number.  (A primitive's rule takes its point value
+    at such widths itself, and its forms are bounded.)"""
+    sharp = None
+    for w in widths:
+        for i in range(T.size(w.ty)):
+            c = B.cmp("le", B.component(w, i), B.f(TINY_W))
+            sharp = c if sharp is None else make_op("and", (sharp, c), "bool")
+    finite = B.cmp("le", B.call("abs", blurred), B.f(FLT_MAX))
+    keep = finite if sharp is None else make_op("and", (make_op("not", (sharp,), "bool"),
+                                                        finite), "bool")
+    return B.select(keep, blurred, body)
 
 
 def width_arguments(e: N.Expr) -> tuple[N.Expr, ...]:
@@ -202,7 +228,10 @@ class BandLimit(IdentityMapper):
         if e.site not in self.replace:
             return kept
         widths = [self.widths.width(e.site, a) for a in e.atoms]
-        return self._switched(e.site, emit(e.form, atoms, widths, self.options.kernel), kept)
+        # (where sharp, the subprogram as written: the sites inside it do nothing once it is
+        # replaced, the band-limited shader the same with them or without)
+        blurred = faithful(emit(e.form, atoms, widths, self.options.kernel), e.body, widths)
+        return self._switched(e.site, blurred, kept)
 
 
 @dataclass(frozen=True)

@@ -22,8 +22,10 @@ Widths are always computed on the *original* shader's expressions.
 from __future__ import annotations
 
 from clbl.bandlimit.derivatives import Derivative
+from clbl.bandlimit.primitives import FLT_MAX, TINY_W
 from clbl.ir import build as B
 from clbl.ir import nodes as N
+from clbl.ir.elaborate import make_op
 from clbl.ir.mapper import Mapper
 from clbl.lang import types as T
 
@@ -39,6 +41,8 @@ class Dataflow(Mapper):
 
     def map_Param(self, e):
         return B.ZERO
+
+    map_Uniform = map_Param
 
     def map_Input(self, e):
         return N.Input("sigma", "vec2") if e.name == "uv" else B.ZERO
@@ -97,6 +101,24 @@ class Dataflow(Mapper):
         return N.Construct(e.ty, tuple(parts))
 
 
+def vanishing(w: N.Expr) -> N.Expr:
+    """A width model's width made faithful (docs/method.md §4): 0 where the footprint is (a
+    derivative's 0·∞, or a second moment's rounding, is no blur), and 0 where it is not a
+    number (an infinite derivative at a kink: the rules' max(w, ·) would turn a NaN into an
+    arbitrary width)."""
+    if B.is_zero(w):
+        return w
+    ss, st = B.sigma()
+    sharp = make_op("and", (B.cmp("le", ss, B.f(TINY_W)), B.cmp("le", st, B.f(TINY_W))), "bool")
+    zero = B.broadcast(B.ZERO, w.ty)
+    parts = []
+    for i in range(T.size(w.ty)):
+        c = B.component(w, i)
+        parts.append(B.select(B.cmp("le", B.call("abs", c), B.f(FLT_MAX)), c, B.ZERO))
+    finite = parts[0] if len(parts) == 1 else N.Construct(w.ty, tuple(parts))
+    return B.select(sharp, zero, finite)
+
+
 class Gradient:
     """w = sqrt((∂g/∂s σ_s)² + (∂g/∂t σ_t)²), componentwise."""
 
@@ -110,7 +132,7 @@ class Gradient:
                  if not B.is_zero(d)]
         if not terms:
             return B.ZERO
-        return B.call("sqrt", terms[0] if len(terms) == 1 else B.add(*terms))
+        return vanishing(B.call("sqrt", terms[0] if len(terms) == 1 else B.add(*terms)))
 
 
 class Linear:

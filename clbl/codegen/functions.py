@@ -34,6 +34,9 @@ class _Params:
             return [CName(name)]
         return [CName(f"{name}.{'xyzw'[i]}") for i in range(T.size(ty))]
 
+    def uniform(self, e: N.Uniform):
+        return self.input(e.name, e.ty)
+
 
 def function_source(name: str, params: list[tuple[str, str]], body: N.Expr, target,
                     doc: str = "") -> str:

@@ -11,30 +11,16 @@ from __future__ import annotations
 
 
 
-from clbl.builtins import BUILTINS
+from clbl.builtins import helper_source, spell
 from clbl.codegen.ctree import (CCall, CCond, CExpr, CLit, CLoop, CName, float_literal_text, fmt,
                                  fmt_decl, int_text)
 from clbl.codegen.lower import _C_OPS
 from clbl.ir import nodes as N
-from clbl.ir.mapper import walk
+from clbl.ir.mapper import uniforms_of, walk
 from clbl.lang import types as T
 from clbl.scene import inputs
 
-# Builtin -> GLSL function.  None: expanded by the lowering (geometric).
-GLSL_NAMES = {
-    "abs": "abs", "sign": "sign", "floor": "floor", "ceil": "ceil", "trunc": "trunc",
-    "fract": "fract", "mod": "mod", "min": "min", "max": "max", "clamp": "clamp",
-    "saturate": "clbl_saturate", "mix": "mix", "step": "step", "smoothstep": "smoothstep",
-    "sin": "sin", "cos": "cos", "tan": "tan", "asin": "asin", "acos": "acos", "atan": "atan",
-    "exp": "exp", "exp2": "exp2", "log": "log", "log2": "log2", "pow": "pow", "sqrt": "sqrt",
-    "inversesqrt": "inversesqrt", "radians": "radians", "degrees": "degrees",
-    "length": None, "distance": None, "dot": None, "normalize": None, "cross": None,
-    "pnoise": "clbl_pnoise", "gabor": "clbl_gabor",
-}
-assert set(GLSL_NAMES) == set(BUILTINS)
 
-# HLSL's saturate has no GLSL builtin.
-PRELUDE = "float clbl_saturate(float x) { return clamp(x, 0.0, 1.0); }\n"
 
 INPUT_TYPES = inputs.TYPES  # in the canonical parameter order (clbl.scene.inputs)
 
@@ -48,7 +34,6 @@ def float_literal(value: float) -> str:
 class GLSLTarget:
     name = "glsl"
     ops = dict(_C_OPS, **{"and": "&&", "or": "||"})
-    names = GLSL_NAMES
     vector_types = {"vec2": "vec2", "vec3": "vec3", "vec4": "vec4"}
 
     def scalar_type(self, ty: str) -> str:
@@ -73,6 +58,9 @@ class GLSLTarget:
             return [CName(name)]
         return [CName(f"{name}.{'xyzw'[i]}") for i in range(T.size(ty))]
 
+    def uniform(self, e: N.Uniform) -> list[CExpr]:
+        return self.input(e.name, e.ty)
+
     def param(self, index: int) -> CExpr:
         raise ValueError(f"{self.name.upper()} export needs a specialized shader (fitted widths "
                          "as constants)")
@@ -95,7 +83,7 @@ class GLSLTarget:
                f"{self.scalar_type(t.ty)}[{len(t.values)}]({values});\n"
 
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
-        return CCall(self.names.get(fn) or fn, tuple(args))
+        return CCall(spell(fn, self.name, len(args)), tuple(args))
 
     def literal_text(self, value, ty: str) -> str:
         return fmt(self.literal(value, ty))
@@ -115,7 +103,11 @@ class GLSLTarget:
         return f"{self.type_name(ret_ty)} {name}({sig})\n{{\n" + "\n".join(body) + "\n}\n"
 
     #: helpers the shader functions may call (GLSL has no saturate)
-    prelude = PRELUDE
+
+    @property
+    def prelude(self) -> str:
+        """The builtins' helpers in this language (clbl.builtins: saturate in GLSL)."""
+        return helper_source(self.name)
 
 
 def inputs_of(root: N.Expr) -> list[str]:
@@ -124,23 +116,28 @@ def inputs_of(root: N.Expr) -> list[str]:
     return [name for name in INPUT_TYPES if name in used]
 
 
+def entry_params(root: N.Expr) -> list[tuple[str, str]]:
+    """The parameters of ``shade_bl`` as (name, type): uv and sigma always first, then the
+    scene inputs it reads, then its uniforms by name."""
+    scene = ["uv", "sigma"] + [i for i in inputs_of(root) if i not in ("uv", "sigma")]
+    return [(i, INPUT_TYPES[i]) for i in scene] + [(u.name, u.ty) for u in uniforms_of(root)]
+
+
 def entry_inputs(root: N.Expr) -> list[str]:
-    """The parameters of ``shade_bl``: uv and sigma always first, then the inputs it reads."""
-    return ["uv", "sigma"] + [i for i in inputs_of(root) if i not in ("uv", "sigma")]
+    """The names of ``shade_bl``'s parameters (:func:`entry_params`)."""
+    return [name for name, _ in entry_params(root)]
 
 
-def shade_function(root: N.Expr, target=None, name: str = "shade_bl",
-                   inputs: list[str] | None = None) -> str:
+def shade_function(root: N.Expr, target=None, name: str = "shade_bl") -> str:
     """The shader as one function of its inputs on a shading-language target."""
     from clbl.codegen.functions import function_source
 
     target = target or GLSLTarget()
-    params = [(i, INPUT_TYPES[i]) for i in (inputs or entry_inputs(root))]
-    return function_source(name, params, root, target)
+    return function_source(name, entry_params(root), root, target)
 
 
-def glsl_function(root: N.Expr, name: str = "shade_bl", inputs: list[str] | None = None) -> str:
-    return shade_function(root, GLSLTarget(), name, inputs)
+def glsl_function(root: N.Expr, name: str = "shade_bl") -> str:
+    return shade_function(root, GLSLTarget(), name)
 
 
 def library(root: N.Expr, name: str = "shade_bl", target=None, needs=()) -> str:

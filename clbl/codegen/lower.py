@@ -91,6 +91,9 @@ class Lowering:
     def map_Input(self, e, comps):
         return self.target.input(e.name, e.ty)
 
+    def map_Uniform(self, e, comps):
+        return self.target.uniform(e)
+
     def map_Param(self, e, comps):
         return [self.target.param(e.index)]
 

@@ -14,7 +14,7 @@ import hashlib
 from importlib import resources
 
 
-from clbl.builtins import BUILTINS
+from clbl.builtins import spell
 from clbl.codegen.ctree import (CCall, CCast, CExpr, CLit, CLoop, CName, float_literal_text, fmt,
                                  fmt_decl, int_text)
 from clbl.codegen.lower import lower
@@ -29,18 +29,6 @@ LANE_CHOICES = (1, 2, 4, 8, 16)
 # Slot of each scene input in the ``in`` array the harness fills (render.cl)
 INPUT_LAYOUT = inputs.SLOTS
 
-# Builtin -> OpenCL function.  None: expanded by the lowering (geometric).
-OPENCL_NAMES = {
-    "abs": "clbl_abs", "sign": "clbl_sign", "floor": "floor", "ceil": "ceil", "trunc": "trunc",
-    "fract": "clbl_fract", "mod": "clbl_mod", "min": "clbl_min", "max": "clbl_max",
-    "clamp": "clbl_clamp", "saturate": "clbl_saturate", "mix": "clbl_mix", "step": "clbl_step",
-    "smoothstep": "clbl_smoothstep", "sin": "sin", "cos": "cos", "tan": "tan", "asin": "asin",
-    "acos": "acos", "atan": "atan", "exp": "exp", "exp2": "exp2", "log": "log", "log2": "log2",
-    "pow": "pow", "sqrt": "sqrt", "inversesqrt": "clbl_inversesqrt", "radians": "clbl_radians",
-    "degrees": "clbl_degrees", "length": None, "distance": None, "dot": None,
-    "normalize": None, "cross": None, "pnoise": "clbl_pnoise", "gabor": "clbl_gabor",
-}
-assert set(OPENCL_NAMES) == set(BUILTINS)
 
 
 def float_literal(value: float) -> str:
@@ -68,6 +56,11 @@ class OpenCLTarget:
     def input(self, name: str, ty: str) -> list[CExpr]:
         base = INPUT_LAYOUT[name]
         return [CName(f"in[{base + i}]") for i in range(T.size(ty))]
+
+    def uniform(self, e: N.Uniform) -> list[CExpr]:
+        # the render's values, compiled in: a uniform is the same for every pixel of a run
+        scalar = "float" if T.is_float(e.ty) else e.ty
+        return [self.literal(v, scalar) for v in e.value]
 
     def _lane(self, x: CExpr, ty: str) -> CExpr:
         # Literals are scalars in C; vector builtins and select need lane-typed operands.
@@ -139,9 +132,7 @@ class OpenCLTarget:
         return f"{self.type_name(ret_ty)} {name}({sig})\n{{\n" + "\n".join(body) + "\n}\n"
 
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
-        name = OPENCL_NAMES.get(fn, fn)
-        if fn == "atan" and len(args) == 2:
-            name = "atan2"
+        name = spell(fn, self.name, len(args))
         return CCall(name, tuple(self._lane(a, ty if fn != "sqrt" else "float") for a in args))
 
 

@@ -2,31 +2,25 @@
 and the parentheses WGSL requires between logical operators.
 
 The functions are plain WGSL (WebGPU; naga and Tint accept them); temporaries are ``let``
-bindings.  WGSL's ``%`` on floats truncates, so GLSL's floor-based ``mod`` is a prelude helper.
+bindings.  WGSL's ``%`` on floats truncates, so GLSL's floor-based ``mod`` is a helper declared with
+the builtin (clbl.builtins).
 """
 
 from __future__ import annotations
 
 
 
-from clbl.builtins import BUILTINS
 from clbl.codegen.ctree import CCall, CExpr, CLoop, float_literal_text, fmt
-from clbl.codegen.glsl import GLSL_NAMES, GLSLTarget
+from clbl.codegen.glsl import GLSLTarget
 from clbl.lang import types as T
 
-#: Builtin -> WGSL function (None: expanded by the lowering)
-WGSL_NAMES = dict(GLSL_NAMES, inversesqrt="inverseSqrt", saturate="saturate", mod="clbl_mod")
-assert set(WGSL_NAMES) == set(BUILTINS)
 
-PRELUDE = "fn clbl_mod(x: f32, y: f32) -> f32 { return x - y * floor(x / y); }\n"
 _SCALARS = {"float": "f32", "int": "i32", "uint": "u32", "bool": "bool"}
 
 
 class WGSLTarget(GLSLTarget):
     name = "wgsl"
-    names = WGSL_NAMES
     vector_types = {"vec2": "vec2<f32>", "vec3": "vec3<f32>", "vec4": "vec4<f32>"}
-    prelude = PRELUDE
 
     def scalar_type(self, ty: str) -> str:
         # a component of a float vector is an f32 too (the lowering scalarizes vectors)
@@ -45,11 +39,6 @@ class WGSLTarget(GLSLTarget):
 
     def select(self, cond, then, otherwise, ty: str) -> CExpr:
         return CCall("select", (otherwise, then, cond))
-
-    def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
-        if fn == "atan" and len(args) == 2:
-            return CCall("atan2", tuple(args))
-        return CCall(self.names.get(fn) or fn, tuple(args))
 
     def decl(self, d, indent: str = "    ") -> str:
         if isinstance(d, CLoop):

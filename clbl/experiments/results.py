@@ -25,6 +25,8 @@ from clbl.bandlimit.transform import (bandlimit, candidates, coefficient_count, 
 from clbl.bandlimit.widths import CHOICES as NAMED_WIDTHS
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
 from clbl.report.outputs import write_bytes
+from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS, SourceOptions
+from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN
 from clbl.shader import Shader, load
 
 SOURCE_DIR = "source"
@@ -41,13 +43,35 @@ def sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def record_source(out: Path, shader_path: Path) -> dict:
-    """Copy the shader file into ``out/source/``; the metrics.json fields that record it."""
+def record_source(out: Path, shader_path: Path, shader: Shader) -> dict:
+    """Copy the shader file into ``out/source/``, with how it was read; the metrics.json
+    fields that record it.  A shader that includes files, or was read with -D macros, is also
+    kept as the preprocessor made it (``shader_preprocessed``), which is what is reloaded."""
     shader_path = Path(shader_path)
     data = shader_path.read_bytes()
     copy = Path(SOURCE_DIR) / shader_path.name
     write_bytes(Path(out) / copy, data)
-    return {"shader_copy": copy.as_posix(), "shader_sha256": sha256(data)}
+    src = shader.source
+    fields = {"shader_copy": copy.as_posix(), "shader_sha256": sha256(data),
+              "source_options": {
+                  "convention": src.convention, "entry": src.choice.author_entry,
+                  "output": src.options.output,
+                  "uniforms": {k: list(v) for k, v in src.options.uniforms.items()},
+                  "canvas": list(src.options.canvas), "canvas_span": src.options.span}}
+    if src.preprocessed.includes or src.options.defines:
+        flat = preprocessed_text(src.preprocessed).encode()
+        name = Path(SOURCE_DIR) / f"{shader_path.stem}.preprocessed{shader_path.suffix}"
+        write_bytes(Path(out) / name, flat)
+        fields["shader_preprocessed"] = {"file": name.as_posix(), "sha256": sha256(flat)}
+    return fields
+
+
+def preprocessed_text(pre) -> str:
+    """What the preprocessor made, as a file that reads the same (its #version and
+    #extension lines first)."""
+    head = [pre.version.line] if pre.version.explicit else []
+    head += [f"#extension {n} : {b}" for n, b in pre.extensions]
+    return "\n".join(head + [pre.text])
 
 
 @dataclass
@@ -106,23 +130,33 @@ def _metrics(directory: Path) -> dict:
 def _shader(directory: Path, check: _Checker) -> tuple[Shader, list[str]]:
     """The shader from the result's own copy (hash checked), or for a result from before
     copies were kept, from its recorded path when that still exists."""
-    entry = check.string("entry", default="shade")
+    options = check.source_options()
     if "shader_copy" not in check.metrics:
-        return _recorded_shader(directory, check, entry)
-    name = check.string("shader_copy")
+        return _recorded_shader(directory, check, options)
+    copy = _copy(directory, check, "shader_copy", check.string("shader_sha256"))
+    if "shader_preprocessed" in check.metrics:
+        recorded = check.get("shader_preprocessed")
+        if not isinstance(recorded, dict):
+            check.fail("shader_preprocessed", f"expected an object, got {_short(recorded)}")
+        sub = _Checker(check.path, recorded)
+        copy = _copy(directory, sub, "file", sub.string("sha256"))
+    return load(copy, options), []
+
+
+def _copy(directory: Path, check: _Checker, key: str, want: str) -> Path:
+    name = check.string(key)
     copy = directory / name
     if Path(name).is_absolute() or ".." in Path(name).parts or not copy.is_file():
-        raise ResultError(f"{check.path}: shader_copy: {name!r} is not a file inside "
-                          f"{directory}")
-    want = check.string("shader_sha256")
+        raise ResultError(f"{check.path}: {key}: {name!r} is not a file inside {directory}")
     got = sha256(copy.read_bytes())
     if got != want:
         raise ResultError(f"{copy}: sha256 {got[:12]}... does not match {want[:12]}... "
                           f"recorded in {check.path}: the copy was changed after the run")
-    return load(copy, entry), []
+    return copy
 
 
-def _recorded_shader(directory: Path, check: _Checker, entry: str) -> tuple[Shader, list[str]]:
+def _recorded_shader(directory: Path, check: _Checker,
+                     entry: SourceOptions) -> tuple[Shader, list[str]]:
     recorded = check.string("shader")
     path = Path(recorded)
     if not path.is_file():
@@ -156,6 +190,39 @@ class _Checker:
         if not isinstance(value, str) or not value:
             self.fail(key, f"expected a non-empty string, got {value!r}")
         return value
+
+    def source_options(self) -> SourceOptions:
+        """How the result's shader was read (results from before conventions: its entry)."""
+        if "source_options" not in self.metrics:
+            return SourceOptions(convention="clbl", entry=self.string("entry", default="shade"))
+        value = self.get("source_options")
+        key = "source_options"
+        if not isinstance(value, dict):
+            self.fail(key, f"expected an object, got {_short(value)}")
+        sub = _Checker(self.path, value)
+        convention = sub.one_of("convention", CONVENTIONS)
+        entry = sub.string("entry")
+        output = value.get("output")
+        if not entry.isidentifier() or (output is not None and not (
+                isinstance(output, str) and output.isidentifier())):
+            self.fail(key, f"entry and output must be GLSL names, got {entry!r}, {output!r}")
+        uniforms = value.get("uniforms", {})
+        if not isinstance(uniforms, dict) or not all(
+                isinstance(v, list) and 1 <= len(v) <= 4 and all(
+                    isinstance(x, (int, float, bool)) for x in v) for v in uniforms.values()):
+            self.fail(f"{key}.uniforms", f"expected name -> list of numbers, got "
+                                         f"{_short(uniforms)}")
+        canvas = value.get("canvas", list(DEFAULT_CANVAS))
+        if not (isinstance(canvas, list) and len(canvas) == 2 and all(
+                _is_int(c) and 1 <= c <= MAX_CANVAS for c in canvas)):
+            self.fail(f"{key}.canvas", f"expected [width, height], got {_short(canvas)}")
+        span = value.get("canvas_span", DEFAULT_CANVAS_SPAN)
+        if not (_is_number(span) and 1e-3 <= span <= 1e4):
+            self.fail(f"{key}.canvas_span", f"expected a number of texture units, got "
+                                            f"{_short(span)}")
+        return SourceOptions(convention, entry, output, {k: tuple(v) for k, v in
+                                                         uniforms.items()}, tuple(canvas),
+                             span=float(span))
 
     def one_of(self, key: str, known) -> str:
         value = self.get(key)

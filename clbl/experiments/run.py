@@ -19,6 +19,8 @@ from clbl.protocol import Protocol
 from clbl.report.outputs import write_images, write_json, write_text
 from clbl.scene import view_set
 from clbl.scene.views import with_scene
+from clbl.experiments.schema import source_options
+from clbl.lang.conventions import SourceOptions
 from clbl.shader import load
 
 
@@ -49,18 +51,29 @@ def summary(config, result: SearchResult) -> dict:
         data |= {"rmse_heldout": result.heldout.rmse,
                  "rmse_heldout_per_view": result.heldout.rmse_per_view,
                  "flip_heldout": held["flip"], "ssim_heldout": held["ssim"],
-                 "nonfinite_heldout": result.heldout.nonfinite}
+                 "nonfinite_heldout": result.heldout.nonfinite,
+                 "contrast_loss_heldout": held["contrast_loss"]}
     return data
 
 
-def search_config(shader, entry: str, preset_name: str, seed: int, kernel: str, objectives,
-                  size: int, widths=("dataflow",), geometry: str = "plane"):
+def source_dict(source: SourceOptions) -> dict:
+    """``source`` as an experiment config's ``entry`` and ``source`` keys."""
+    fields = {"convention": source.convention, "output": source.output,
+              "defines": dict(source.defines), "include": [str(d) for d in source.include_dirs],
+              "uniforms": {k: list(v) for k, v in source.uniforms.items()},
+              "canvas": list(source.canvas), "canvas_span": float(source.span)}
+    return {"entry": source.entry, "source": {k: v for k, v in fields.items() if v is not None}}
+
+
+def search_config(shader, source: SourceOptions, preset_name: str, seed: int, kernel: str,
+                  objectives, size: int, widths=("dataflow",), geometry: str = "plane"):
     """The experiment ``clbl search`` runs: its options on clbl's protocol, with the images
     but without the GLSL export and the report."""
     from clbl.experiments.config import experiment_from_dict
 
     return experiment_from_dict({
-        "shader": str(shader), "entry": entry, "scene": {"size": size, "geometry": geometry},
+        "shader": str(shader), **source_dict(source),
+        "scene": {"size": size, "geometry": geometry},
         "search": {"preset": preset_name, "seed": seed, "kernel": kernel,
                    "objectives": list(objectives), "widths": list(widths)},
         "output": {"images": True, "export_glsl": False, "report": False}})
@@ -79,8 +92,8 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
             "interrupted": True, "interrupted_in": []}
     phase = "start"
     try:
-        shader = load(config.shader, config.entry)
-        source = record_source(out, config.shader)
+        shader = load(config.shader, source_options(config))
+        source = record_source(out, config.shader, shader)
         data |= source
         protocol = Protocol(spp_truth=config.protocol.spp_truth,
                             spp_baseline=config.protocol.spp_baseline,
@@ -97,7 +110,7 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
                             widths=tuple(config.search.widths))
         data = summary(config, result) | source
         phase = "export"
-        complete = _write_outputs(config, result, out, data, protocol)
+        complete = _write_outputs(config, result, out, data, protocol, shader)
         motion = None
         if config.scene.motion is not None and complete:
             phase = "motion"
@@ -117,7 +130,7 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
 
 
 def _write_outputs(config, result: SearchResult, out: Path, data: dict,
-                   protocol: Protocol) -> bool:
+                   protocol: Protocol, shader) -> bool:
     """The shader sources, images and GLSL export of what ``result`` holds; whether its
     evaluation was complete."""
     if result.final_root is None:
@@ -135,15 +148,15 @@ def _write_outputs(config, result: SearchResult, out: Path, data: dict,
         from clbl.export.forms import export_all
         from clbl.export.validate import check_all
 
-        files = export_all(result.final_root, header=header)
-        check_all(files)  # never write GLSL that fails validation
+        files = export_all(result.final_root, header, ("source", "glsl"), shader.source)
+        check_all(files, shader.source)  # never write GLSL that fails validation
         for name, text in files.items():
             write_text(out / "glsl" / name, text)
         _render_gl(result, out, data, config.output.images, protocol)
         from clbl.export.viewer import viewer_html
 
         # the original and the band-limited shader side by side in WebGL2, camera under the mouse
-        original = load(config.shader, config.entry).root
+        original = shader.root
         # opening on the experiment's first training view: its surface and texture scale
         write_text(out / "viewer.html", viewer_html(original, result.final_root,
                                                      f"{data['name']}: clbl",
@@ -161,7 +174,7 @@ def _motion(config, result: SearchResult, protocol: Protocol, out: Path, data: d
     from clbl.scene.paths import path_views
 
     motion = config.scene.motion
-    shader = load(config.shader, config.entry)
+    shader = load(config.shader, source_options(config))
     bl = {"bl": ShaderProgram(result.final_root)}
     frames_protocol = dataclasses.replace(protocol, spp_truth=motion.spp_truth)
     found = {}

@@ -18,6 +18,8 @@ from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, Strict, Type
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS  # the search's
 from clbl.ga.presets import PRESETS
+from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS, SourceOptions
+from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN
 from clbl.scene.sampling import BASELINES
 from clbl.scene import FOOTPRINT_CONVENTIONS, GEOMETRIES, VIEW_SETS
 from clbl.scene.paths import PATHS as CAMERA_PATHS
@@ -76,16 +78,24 @@ def _one_of(what: str, registry) -> AfterValidator:
     return AfterValidator(check)
 
 
-def _existing_file(value: Path, info: ValidationInfo) -> Path:
-    """Resolve against the config file's directory first, then the current directory."""
+def _resolved(value: Path, info: ValidationInfo, exists) -> tuple[Path | None, list[Path]]:
+    """``value`` against the config file's directory first, then the current directory: the
+    first candidate ``exists`` accepts (or None), and the directories looked in."""
     value = value.expanduser()
     base = (info.context or {}).get("base_dir")
     dirs = [Path(d).resolve() for d in (base, Path.cwd()) if d and not value.is_absolute()]
     for candidate in [d / value for d in dirs] or [value]:
-        if candidate.is_file():
-            return candidate.resolve()
-    looked = f" (looked in {', '.join(dict.fromkeys(map(str, dirs)))})" if dirs else ""
-    raise ValueError(f"file not found: '{value}'{looked}")
+        if exists(candidate):
+            return candidate.resolve(), dirs
+    return None, dirs
+
+
+def _existing_file(value: Path, info: ValidationInfo) -> Path:
+    found, dirs = _resolved(value, info, Path.is_file)
+    if found is None:
+        looked = f" (looked in {', '.join(dict.fromkeys(map(str, dirs)))})" if dirs else ""
+        raise ValueError(f"file not found: '{value.expanduser()}'{looked}")
+    return found
 
 
 def _inside(name: str) -> str:
@@ -97,9 +107,26 @@ def _inside(name: str) -> str:
 
 
 def _identifier(name: str) -> str:
-    if not name.isidentifier():
-        raise ValueError(f"entry must be a function name; got {name!r}")
+    if not name.isidentifier() or not name.isascii():
+        raise ValueError(f"expected a GLSL name (letters, digits and '_'); got {name!r}")
     return name
+
+
+def _existing_dir(value: Path, info: ValidationInfo) -> Path:
+    """An include directory, resolved as a file is (_resolved)."""
+    found, _ = _resolved(value, info, Path.is_dir)
+    if found is None:
+        raise ValueError(f"not a directory: '{value.expanduser()}'")
+    return found
+
+
+def _macro_value(value: Any) -> str:
+    if isinstance(value, bool) or not isinstance(value, (str, int, float)):
+        raise ValueError(f"a macro's value is text or a number, got {value!r}")
+    text = str(value)
+    if "\n" in text:
+        raise ValueError("a macro's value must be one line")
+    return text
 
 
 def _distinct(what: str, registry) -> AfterValidator:
@@ -122,6 +149,20 @@ def _with_error(names: list[str]) -> list[str]:
 
 
 File = Annotated[Path, Strict(False), AfterValidator(_existing_file)]
+Directory = Annotated[Path, Strict(False), AfterValidator(_existing_dir)]
+GLSLName = Annotated[str, Field(min_length=1, max_length=200), AfterValidator(_identifier)]
+def _uniform_value(value: Any) -> Any:
+    """A uniform's value: a number or true/false, or a list of 1 to 4 of them (a vector)."""
+    items = value if isinstance(value, list) else [value]
+    if not 1 <= len(items) <= 4 or not all(isinstance(v, (int, float, bool)) for v in items):
+        raise ValueError(f"expected a number, true/false, or a list of 1 to 4 of them; got "
+                         f"{value!r}")
+    if not all(isinstance(v, bool) or math.isfinite(v) and abs(v) < 3.4e38 for v in items):
+        raise ValueError(f"not a finite 32-bit number: {value!r}")
+    return value
+
+
+UniformValue = Annotated[Any, AfterValidator(_uniform_value)]
 Name = Annotated[str, Field(min_length=1), AfterValidator(_inside)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]  # .inf passes gt=0
 Objectives = Annotated[list[Annotated[str, _one_of("objective", OBJECTIVES)]],
@@ -145,6 +186,22 @@ class MotionConfig(_Frozen):
     frames: Annotated[int, Field(ge=2, le=240)] = 12
     size: Annotated[int, Field(ge=16, le=1024)] = 128
     spp_truth: Annotated[int, Field(ge=16)] = 1024
+
+
+class SourceConfig(_Frozen):
+    """How the shader's source is read (docs/conventions.md): its convention (detected when
+    left out), the out parameter that is a function entry's colour, preprocessor macros and
+    include directories, uniform values, and the canvas of pixel-coordinate shaders."""
+
+    convention: Annotated[str, _one_of("convention", CONVENTIONS)] | None = None
+    output: GLSLName | None = None
+    defines: dict[GLSLName, Annotated[Any, AfterValidator(_macro_value)]] = {}
+    include: Annotated[list[Directory], Field(max_length=64)] = []
+    uniforms: Annotated[dict[GLSLName, UniformValue], Field(max_length=256)] = {}
+    canvas: Annotated[list[Annotated[int, Field(ge=1, le=MAX_CANVAS)]],
+                      Field(min_length=2, max_length=2)] = list(DEFAULT_CANVAS)
+    canvas_span: Annotated[float, Field(ge=1e-3, le=1e4, allow_inf_nan=False)] = \
+        DEFAULT_CANVAS_SPAN
 
 
 class SceneConfig(_Frozen):
@@ -188,7 +245,8 @@ class OutputConfig(_Frozen):
 class ExperimentConfig(_Frozen):
     name: Name | None = None  # default: the shader's stem
     shader: File
-    entry: Annotated[str, AfterValidator(_identifier)] = "shade"
+    entry: GLSLName | None = None  # detected with the convention when left out
+    source: SourceConfig = Field(default_factory=SourceConfig)
     scene: SceneConfig = Field(default_factory=SceneConfig)
     protocol: ProtocolConfig = Field(default_factory=ProtocolConfig)
     search: SearchConfig = Field(default_factory=SearchConfig)
@@ -325,3 +383,12 @@ def _explain(err: dict, model: type[BaseModel] | None) -> tuple[tuple, str]:
         return (), f"expected a file path; got {value!r}"
     msg = err["msg"]
     return (), f"{msg[0].lower()}{msg[1:]}; got {value!r}"
+
+
+def source_options(config: ExperimentConfig) -> SourceOptions:
+    """How ``config``'s shader is read, as clbl.shader.load takes it."""
+    src = config.source
+    uniforms = {k: tuple(v) if isinstance(v, list) else (v,) for k, v in src.uniforms.items()}
+    return SourceOptions(src.convention, config.entry, src.output, uniforms,
+                         (src.canvas[0], src.canvas[1]), dict(src.defines), tuple(src.include),
+                         src.canvas_span)

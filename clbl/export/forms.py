@@ -24,10 +24,14 @@ from __future__ import annotations
 
 import math
 
-from clbl.codegen.glsl import INPUT_TYPES, GLSLTarget, entry_inputs, float_literal, inputs_of, library
+from clbl.codegen.glsl import (INPUT_TYPES, GLSLTarget, entry_inputs, entry_params, float_literal,
+                               inputs_of, library)
 from clbl.codegen.hlsl import HLSLTarget
 from clbl.codegen.wgsl import WGSLTarget
+from clbl.export.conventions import convention_files
 from clbl.ir import nodes as N
+from clbl.ir.mapper import uniforms_of
+from clbl.ir.specialize import fold_uniforms
 from clbl.lang import types as T
 from clbl.scene import Camera, camera_basis
 from clbl.scene.inputs import SLOT_COUNT, SLOTS
@@ -43,7 +47,8 @@ def _varyings(root: N.Expr) -> list[str]:
 
 
 def _call(root: N.Expr, uv: str, sigma: str, names: dict[str, str]) -> str:
-    args = [uv, sigma] + [names[i] for i in inputs_of(root) if i not in ("uv", "sigma")]
+    """``shade_bl(...)`` of the entry's names for its inputs (a uniform: its own name)."""
+    args = [uv, sigma] + [names.get(n, n) for n, _ in entry_params(root)[2:]]
     value = f"shade_bl({', '.join(args)})"
     return f"vec4(vec3({value}), 1.0)" if T.size(root.ty) == 1 else f"vec4({value}, 1.0)"
 
@@ -66,6 +71,7 @@ def fragment(root: N.Expr, version: str, header: str = "") -> str:
     lines += [f"in {INPUT_TYPES[v]} v_{v};" for v in varyings]
     if "time" in inputs_of(root):
         lines.append("uniform float u_time;")
+    lines += glsl_uniforms(root, initializers=not es)
     lines += ["out vec4 frag_color;",
               f"const float CLBL_SIGMA_PX = {SIGMA_PX:.1f};  // std. dev. of the pixel filter, px",
               "", library(root)]
@@ -73,6 +79,24 @@ def fragment(root: N.Expr, version: str, header: str = "") -> str:
     lines += ["void main()", "{", _sigma_from_derivatives("v_uv").rstrip("\n"),
               f"    frag_color = {_call(root, 'v_uv', 'sigma', names)};", "}"]
     return "\n".join(lines) + "\n"
+
+
+def _value_text(target, u: N.Uniform) -> str:
+    kind = "float" if T.is_float(u.ty) else u.ty
+    parts = [target.literal_text(v, kind) for v in u.value]
+    return parts[0] if len(parts) == 1 else f"{target.type_name(u.ty)}({', '.join(parts)})"
+
+
+def glsl_uniforms(root: N.Expr, initializers: bool = True) -> list[str]:
+    """GLSL declarations of ``root``'s uniforms, at clbl's values where GLSL allows an
+    initializer (desktop GLSL; not GLSL ES), else with them in a comment."""
+    target = GLSLTarget()
+    out = []
+    for u in uniforms_of(root):
+        value = _value_text(target, u)
+        out.append(f"uniform {u.ty} {u.name} = {value};" if initializers else
+                   f"uniform {u.ty} {u.name};  // clbl rendered it at {value}")
+    return out
 
 
 def shadertoy_inputs(camera: Camera) -> dict[str, str]:
@@ -85,7 +109,9 @@ def shadertoy_inputs(camera: Camera) -> dict[str, str]:
 
 
 def shadertoy(root: N.Expr, camera: Camera = Camera(), header: str = "") -> str:
-    """``mainImage`` drawing the receding plane of clbl's default scene."""
+    """``mainImage`` drawing the receding plane of clbl's default scene (its uniforms at clbl's
+    values: Shadertoy sets only its own)."""
+    root = fold_uniforms(root)
     c, f, r, u = (tuple(float(x) for x in v) for v in camera_basis(camera))
     k = 2.0 * math.tan(math.radians(camera.fov_deg) / 2.0)
     co, si = math.cos(math.radians(camera.rotation_deg)), math.sin(math.radians(camera.rotation_deg))
@@ -132,10 +158,12 @@ def hlsl_pixel_shader(root: N.Expr, header: str = "") -> str:
     fields += [f"    {target.type_name(INPUT_TYPES[v])} {v} : TEXCOORD{i + 1};"
                for i, v in enumerate(varyings)]
     names = {v: f"i.{v}" for v in varyings} | {"time": "clbl_time"}
-    args = ", ".join(["i.uv", "sigma"] + [names[v] for v in entry_inputs(root)[2:]])
+    args = ", ".join(["i.uv", "sigma"] + [names.get(v, v) for v in entry_inputs(root)[2:]])
     r, g, b = _components("c", root)
     time = "float clbl_time;  // seconds, set by the engine (a $Globals constant)\n" \
         if "time" in inputs_of(root) else ""
+    time += "".join(f"{target.type_name(u.ty)} {u.name};  // set by the engine; clbl rendered "
+                    f"it at {_value_text(target, u)}\n" for u in uniforms_of(root))
     return (_head(header)
             + f"static const float CLBL_SIGMA_PX = {SIGMA_PX:.1f};  // std. dev. of the pixel filter, px\n"
             + time + "\n" + library(root, target=target) + "\n"
@@ -154,11 +182,19 @@ def wgsl_fragment(root: N.Expr, header: str = "") -> str:
     fields = ["    @builtin(position) clbl_position: vec4<f32>,", "    @location(0) uv: vec2<f32>,"]
     fields += [f"    @location({i + 1}) {v}: {target.type_name(INPUT_TYPES[v])},"
                for i, v in enumerate(varyings)]
-    names = {v: f"v.{v}" for v in varyings} | {"time": "clbl_time"}
+    uniforms = uniforms_of(root)
+    names = {v: f"v.{v}" for v in varyings} | {"time": "clbl_u.time"} | {
+        u.name: _wgsl_read(target, u) for u in uniforms}
     args = ", ".join(["v.uv", "sigma"] + [names[v] for v in entry_inputs(root)[2:]])
     r, g, b = _components("c", root)
-    time = "@group(0) @binding(0) var<uniform> clbl_time: f32;  // seconds, set by the engine\n" \
-        if "time" in inputs_of(root) else ""
+    members = ([("time", "f32", "seconds")] if "time" in inputs_of(root) else []) + [
+        (u.name, _wgsl_stored(target, u), f"clbl rendered it at {_value_text(target, u)}")
+        for u in uniforms]
+    time = ""
+    if members:  # one uniform buffer, set by the engine
+        time = ("struct ClblUniforms {\n" + "".join(f"    {n}: {t},  // {doc}\n"
+                                                   for n, t, doc in members) + "};\n"
+                "@group(0) @binding(0) var<uniform> clbl_u: ClblUniforms;\n")
     return (_head(header)
             + f"const CLBL_SIGMA_PX: f32 = {SIGMA_PX:.1f};  // std. dev. of the pixel filter, px\n"
             + time + "\n" + library(root, target=target) + "\n"
@@ -170,6 +206,15 @@ def wgsl_fragment(root: N.Expr, header: str = "") -> str:
             + f"    return vec4<f32>({r}, {g}, {b}, 1.0);\n}}\n")
 
 
+def _wgsl_stored(target, u: N.Uniform) -> str:
+    """A uniform's type in a WGSL uniform buffer (bool is not host-shareable: u32)."""
+    return "u32" if u.ty == "bool" else target.type_name(u.ty)
+
+
+def _wgsl_read(target, u: N.Uniform) -> str:
+    return f"(clbl_u.{u.name} != 0u)" if u.ty == "bool" else f"clbl_u.{u.name}"
+
+
 def _ret(root: N.Expr) -> str:
     return "float" if T.size(root.ty) == 1 else f"vec{T.size(root.ty)}"
 
@@ -177,7 +222,8 @@ def _ret(root: N.Expr) -> str:
 def compute_source(root: N.Expr, target: str) -> str:
     """A compute entry ``clbl_cs`` (WGSL or HLSL) writing ``shade_bl`` of each point's inputs:
     binding 0 holds SLOT_COUNT floats per point at the harness's slots (clbl.scene.inputs),
-    binding 1 receives the shader's channels per point."""
+    binding 1 receives the shader's channels per point.  Uniforms take clbl's values."""
+    root = fold_uniforms(root)
     printer = TARGETS[target]()
     channels = T.size(root.ty)
     inputs = entry_inputs(root)
@@ -221,13 +267,21 @@ def compute_source(root: N.Expr, target: str) -> str:
     return "\n".join(lines) + "\n}\n"
 
 
-def export_all(root: N.Expr, header: str = "", targets=("glsl",)) -> dict[str, str]:
-    """File name → text of every export form of ``targets`` (keys of :data:`TARGETS`)."""
-    unknown = [t for t in targets if t not in TARGETS]
+#: what ``clbl export --target`` names: the source's own convention, then each language
+EXPORT_TARGETS = ("source", *TARGETS)
+
+
+def export_all(root: N.Expr, header: str = "", targets=("glsl",), source=None) -> dict[str, str]:
+    """File name → text of every export form of ``targets`` (of :data:`EXPORT_TARGETS`;
+    "source" is the form of ``source``'s convention, clbl.export.conventions)."""
+    unknown = [t for t in targets if t not in EXPORT_TARGETS]
     if unknown:
-        raise ValueError(f"unknown export target {unknown[0]!r}; known: {', '.join(TARGETS)}")
+        raise ValueError(f"unknown export target {unknown[0]!r}; known: "
+                         f"{', '.join(EXPORT_TARGETS)}")
     head = _head(header)
     files = {}
+    if "source" in targets and source is not None:
+        files |= convention_files(root, source, header)
     if "glsl" in targets:
         files |= {
             "shade_bl.glsl": head + library(root),

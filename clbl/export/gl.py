@@ -14,6 +14,7 @@ import numpy as np
 
 from clbl.codegen.glsl import inputs_of, library
 from clbl.ir import nodes as N
+from clbl.ir.specialize import fold_uniforms
 from clbl.lang import types as T
 from clbl.scene import camera_params
 
@@ -36,7 +37,8 @@ def fragment_source(root: N.Expr, sigma: str, coverage: bool = False,
     """``coverage``: integrate the horizon band over depth strata, blending with the
     background by the plane's coverage, as the OpenCL render of band-limited shaders
     does (kernels/glsl/coverage.glsl); needs ``sigma="analytic"``.  ``version`` "300 es"
-    gives the same shader for WebGL2 (clbl.export.viewer)."""
+    gives the same shader for WebGL2 (clbl.export.viewer).  Uniforms take clbl's values."""
+    root = fold_uniforms(root)
     scene = _kernel_file("scene.glsl")
     if sigma == "analytic":
         sig = "vec2 sigma = clbl_footprint_y(p, CLBL_SIGMA_PX, ky);"

@@ -13,6 +13,8 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+from clbl.export.conventions import file_name, validation_source
+
 TOOL = "glslangValidator"
 
 
@@ -84,11 +86,18 @@ def check_wgsl(name: str, text: str) -> None:
         raise ExportError(f"{name} failed validation:\n{exc}") from None
 
 
-def check_all(files: dict[str, str]) -> list[str]:
+def check_all(files: dict[str, str], source=None) -> list[str]:
     """Validate every export form: GLSL with glslangValidator (non-standalone ones as 330 core
-    and 300 es), HLSL with its HLSL front end to SPIR-V, WGSL with naga (wgpu)."""
+    and 300 es; the form of ``source``'s convention as its environment compiles it), HLSL with
+    its HLSL front end to SPIR-V, WGSL with naga (wgpu)."""
     checked = []
+    own = file_name(source) if source is not None else None
     for name, text in files.items():
+        if name == own:
+            whole = validation_source(name, text, source)
+            check(name, whole)
+            checked.append(f"{name} ({source.convention}, as {whole.splitlines()[0][9:]})")
+            continue
         if name.endswith(".hlsl"):
             check_hlsl(name, text)
             checked.append(f"{name} (HLSL -> SPIR-V)")

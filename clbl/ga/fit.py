@@ -167,20 +167,29 @@ def _wave(rows, explore: "_Tracked", starts, lower, upper, step, max_evals: int)
 
 def fit_widths(objective, x0: np.ndarray, free: np.ndarray, restarts: int, max_evals: int,
                seed: int, coarse=None, patience: int | None = None, rows=None,
-               parallel: int = 1) -> FitResult:
-    """Minimize ``objective(x)`` over the coordinates ``free`` of x, starting at x0;
+               parallel: int = 1, bounds=None) -> FitResult:
+    """Minimize ``objective(x)`` over the coordinates ``free`` of x, starting at x0, within
+    ``bounds`` (lower, upper arrays over ``free``; default 0 to 8 times each start);
     ``coarse`` (optional) is a cheaper objective for the restarts.  ``rows`` (optional) is
     the exploring objective (``coarse`` if given, else ``objective``) of a 2-D array of points,
     one per row: with it and ``parallel`` > 1 the restarts run in lockstep waves."""
     x0 = np.asarray(x0, np.float64)
+    if bounds is None:
+        lower = np.zeros(free.size)
+        upper = np.maximum(8 * np.maximum(np.abs(x0[free]), 0.05), 1.0)
+    else:
+        lower, upper = (np.asarray(b, np.float64) for b in bounds)
+    keep = upper > lower  # a term bounded to one value (an estimate of 0) is not fitted
+    free, lower, upper = free[keep], lower[keep], upper[keep]
+    x0 = x0.copy()
+    x0[free] = np.clip(x0[free], lower, upper)
     if not free.size:
         e = float(objective(x0))
         return FitResult(x0, e, e, 1)
     fine = _Tracked(objective, x0, free)
     start_error = fine.e
     explore = fine if coarse is None else _Tracked(coarse, x0, free)
-    scale = np.maximum(np.abs(x0[free]), 0.05)
-    lower, upper = np.zeros(free.size), np.maximum(8 * scale, 1.0)
+    scale = np.maximum(np.abs(x0[free]), 0.05 * upper if bounds is not None else 0.05)
     rng = np.random.default_rng(seed)
     interrupted, stale = False, 0
     wave = parallel if rows is not None and parallel > 1 else 1

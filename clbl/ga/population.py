@@ -14,6 +14,7 @@ from clbl.bandlimit.transform import (Switchable, dataflow_coefficients, scaled_
                                       scaled_models, switchable)
 from clbl.bandlimit.widths import SCALED
 from clbl.ga.operators import all_genomes
+from clbl.metrics.bands import banded_rmse, contrast_losses, octaves
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import SEEDS
 
@@ -25,12 +26,19 @@ WIDTH_STARTS = {"dataflow": dataflow_coefficients} | {
     name: (lambda root, sw, name=name: scaled_coefficients(root, sw, name)) for name in SCALED}
 
 
+#: a fitted width is at most this many times its model's own estimate (docs/method.md §5)
+WIDTH_RANGE = 4.0
+
+
 def fitted_terms(model: str, scaled) -> tuple[int, ...]:
     """Which of a component's coefficients Nelder–Mead fits under ``model``: the dataflow
-    width's affine terms (c0, c1, c2), or a floor c0 and the scale of the model's own term
-    (circles1 at the paper's budget: 0.193 of 16 spp with the scale alone, 0.161 with the
-    floor, 0.161 with all of c0, c1, c2 beside the scale)."""
-    return (0, 1, 2) if model == "dataflow" else (0, 3 + tuple(scaled).index(model))
+    width's terms in σ_s and σ_t (c1, c2), or the scale of the model's own term.  Never the
+    floor c0: a width that does not vanish with the footprint blurs what the truth shows
+    sharp near the camera (a fitted floor made noise flat grey there), and the band-limited
+    shader must be the shader itself as the footprint goes to 0 (circles1 at the paper's
+    budget had 0.161 of 16 spp with a floor, 0.193 without)."""
+    return (1, 2) if model == "dataflow" else (3 + tuple(scaled).index(model),)
+
 
 
 def training_pixels(width: int, height: int, stride: int) -> np.ndarray:
@@ -40,15 +48,18 @@ def training_pixels(width: int, height: int, stride: int) -> np.ndarray:
     return (ys * width + xs).ravel().astype(np.int32)
 
 
-def _row_errors(images: np.ndarray, reference: np.ndarray) -> np.ndarray:
-    """RMSE of each individual's (V, n, C) values against the (clamped) reference, scored
-    like :mod:`clbl.metrics` (a non-finite reference value is an error of 1 for everyone);
-    NaN for an individual with a non-finite value where the reference is finite, which
-    the search penalizes as it does any non-finite fitness."""
+def _row_errors(images: np.ndarray, reference: np.ndarray, bands: np.ndarray) -> np.ndarray:
+    """Each individual's (V, n, C) values against the (clamped) reference: the RMS over
+    footprint octaves (``bands``, clbl.metrics.bands) of each octave's RMSE, so that the near
+    field, where the pattern shows, weighs as much as the far field, and a flat image cannot
+    win by the many far pixels; values scored like :mod:`clbl.metrics` (a non-finite
+    reference value is an error of 1 for everyone); NaN for an individual with a non-finite
+    value where the reference is finite, which the search penalizes as any non-finite
+    fitness."""
     ref_ok = np.isfinite(reference)[None]
     ok = np.isfinite(images)
     diff = np.where(ok & ref_ok, np.clip(images, 0, 1) - reference[None], np.float32(1))
-    errors = np.sqrt(np.mean(diff.reshape(len(images), -1) ** 2, axis=1))
+    errors = banded_rmse(np.mean(diff.astype(np.float64) ** 2, axis=-1), bands)
     errors[~(ok | ~ref_ok).reshape(len(images), -1).all(axis=1)] = np.nan
     return errors
 
@@ -80,6 +91,9 @@ class PopulationEvaluator:
                                                          settings)
         v, h, w, c = reference.shape
         self.reference = np.clip(reference.reshape(v, h * w, c)[:, self.pixels], 0, 1)
+        self.bands = octaves(views, self.pixels, settings.sigma_px, settings.footprint)
+        self._twin = None  # a second fitting reference, rendered when first needed
+        self._shader_root, self._spp_fit = shader.root, spp_fit
         self.starts = {name: np.array(WIDTH_STARTS[name](shader.root, self.sw), np.float64)
                        for name in widths}
         self.scores: dict[tuple, float] = {}  # canonical genome -> error at its start
@@ -98,6 +112,7 @@ class PopulationEvaluator:
         other = object.__new__(PopulationEvaluator)
         other.__dict__.update(self.__dict__)
         other.pixels, other.reference = self.pixels[keep], self.reference[:, keep]
+        other.bands = self.bands[:, keep]
         other._parent = self
         other.scores = {}
         return other
@@ -175,14 +190,30 @@ class PopulationEvaluator:
         subprogram), under each node's model (FITTED_TERMS)."""
         from clbl.bandlimit.transform import live_sites
 
+        return np.array([i for block in self._fitted(genome) for i in block], dtype=int)
+
+    def _fitted(self, genome) -> list[list[int]]:
+        """The fitted coefficient indices of ``genome``, one list per component of a copy of a
+        live replaced node (in free()'s order)."""
+        from clbl.bandlimit.transform import live_sites
+
         models = self.models(genome)
         k = self.sw.stride
-        idx = []
+        blocks = []
         for site in live_sites(self.root, list(models)):
             base, count = self.sw.slots[site], self.sw.sizes[site]
-            terms = fitted_terms(models[site], self.sw.scaled) if self.sw.scaled else range(k)
-            idx += [base + j for j in range(count) if j % k in terms]
-        return np.array(idx, dtype=int)
+            terms = fitted_terms(models[site], self.sw.scaled)
+            blocks += [[base + c + t for t in terms] for c in range(0, count, k)]
+        return blocks
+
+    def bounds(self, genome, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) of free(genome): each coefficient between 0 and WIDTH_RANGE times
+        its component's largest start term (a dataflow width's larger axis term, which the
+        other axis may reach under a rotated view; a scaled model's 1), so that no fitted
+        width grows past WIDTH_RANGE times its model's estimate."""
+        upper = [WIDTH_RANGE * max(abs(x0[i]) for i in block) for block in self._fitted(genome)
+                 for _ in block]
+        return np.zeros(len(upper)), np.array(upper, np.float64)
 
     # ---- scoring
 
@@ -199,9 +230,34 @@ class PopulationEvaluator:
             event = launch()
             images = read(event)
             counts.device_s += (event.profile.end - event.profile.start) * 1e-9
-            out.append(_row_errors(images, self.reference))
+            out.append(_row_errors(images, self.reference, self.bands))
         counts.evaluations += len(rows)
         return np.concatenate(out)
+
+    def contrast_losses(self, row, against=None) -> list[dict]:
+        """The footprint octaves where the parameter row's shader has lost the contrast the
+        fitting reference keeps (clbl.metrics.bands.contrast_losses); with ``against``,
+        another row, only those where it is also further from the reference than that row's
+        shader is."""
+        rows = [row] if against is None else [row, against]
+        launch, read = self.program.launch_population(
+            self.views, np.asarray(rows, np.float32), self.pixels, self.settings)
+        images = read(launch())
+        return contrast_losses(images[0], self.reference, self.bands, self.twin(),
+                               None if against is None else images[1])
+
+    def twin(self) -> np.ndarray:
+        """The fitting reference rendered again with other samples: the two differ by their
+        sampling noise alone (which contrast_losses tells from the pattern)."""
+        parent = self._parent or self
+        if parent._twin is None:
+            v = len(parent.views)
+            image = ShaderProgram(parent._shader_root).render_ss(
+                parent.views, parent._spp_fit, SEEDS["fitting_twin"], parent.settings)
+            parent._twin = np.clip(image.reshape(v, -1, image.shape[-1])[:, parent.pixels], 0, 1)
+        if self._parent is None:
+            return parent._twin
+        return parent._twin[:, np.isin(parent.pixels, self.pixels)]
 
     def genome_errors(self, genomes) -> np.ndarray:
         """Each genome's error at its start coefficients (one launch for all the distinct

@@ -112,6 +112,7 @@ class _Search:
         self.ranked, self.screened, self.fits, self.pareto = [], {}, [], []
         self.stopped: list[str] = []
         self.times: dict[str, float] = {}
+        self.rejected: list[dict] = []  # fits refused for losing contrast (_faithful)
 
     def run(self, log_path, show_progress: bool) -> SearchResult:
         self.show_progress = show_progress
@@ -198,7 +199,8 @@ class _Search:
             x0 = ev.start(genome)
             coarse = lambda x, g=genome: thin.errors([ev.row(g, x)])[0]  # noqa: E731
             fit = fit_widths(coarse, x0, ev.free(genome), 1,
-                             self.preset.fit_evals, self.seed + 1000 + i)
+                             self.preset.fit_evals, self.seed + 1000 + i,
+                             bounds=ev.bounds(genome, x0))
             if fit.interrupted:
                 return False  # a partial screening ranks nothing: keep the unfitted order
             self.screened[genome] = fit.error
@@ -218,7 +220,8 @@ class _Search:
             rows = lambda X, g=genome: thin.errors([ev.row(g, x) for x in X])  # noqa: E731
             fit = fit_widths(objective, x0, free, preset.fit_restarts, preset.fit_evals,
                              self.seed + i, coarse if thin is not ev else None,
-                             preset.fit_patience, rows=rows, parallel=preset.fit_parallel)
+                             preset.fit_patience, rows=rows, parallel=preset.fit_parallel,
+                             bounds=ev.bounds(genome, x0))
             self.fits.append((fit.error, genome, fit))
             if fit.interrupted:
                 return False
@@ -240,10 +243,34 @@ class _Search:
             x0 = ev.start(genome)
             e = self.state.fitness[genome]
             self.fits.append((e, genome, FitResult(x0, e, e, 0, True)))
-        self.fit = min(self.fits, key=lambda t: (t[0], t[1]))
+        self.fit = self._faithful(sorted(self.fits, key=lambda t: (t[0], t[1])))
         self.final = specialize(self.shader.root, ev.replaced(self.fit[1]), ev.sw,
                                 self.fit[2].coefficients, self.kernel)
         return True
+
+    def _faithful(self, fits: list) -> tuple:
+        """The best fit that loses the pattern in no footprint octave where the fitting
+        reference shows it (clbl.metrics.bands.contrast_losses): keeping less than half its
+        contrast there while further from the reference than the shader itself at one sample
+        is; if every fit does, the shader itself (no node replaced).  A result that loses the
+        pattern where the shader would have shown it is never returned; one that is greyer than
+        the truth where the shader aliases (a far field a footprint without its correlation
+        blurs early) is returned, and every evaluation flags it."""
+        ev = self.ev
+        self.rejected = []
+        none = tuple(False for _ in range(ev.genome_length))
+        x0 = ev.start(none)
+        itself = ev.row(none, x0)
+        for fit in fits:
+            losses = ev.contrast_losses(ev.row(fit[1], fit[2].coefficients), against=itself)
+            if not losses:
+                return fit
+            self.rejected.append({"genome": _bits(fit[1]), "error": fit[0], "losses": losses})
+        e = float(ev.errors([itself])[0])
+        if self.show_progress:
+            print("every fitted result lost the pattern where the shader itself shows it: the "
+                  "shader is returned as it is (no node replaced)", file=sys.stderr, flush=True)
+        return e, none, FitResult(x0, e, e, 0, False)
 
     def _evaluate(self) -> bool:
         if self.final is None:
@@ -296,6 +323,8 @@ class _Search:
                       "width_models": {str(s): m for s, m in ev.models(self.fit[1]).items()
                                        if s in self._chosen()} if self.fit is not None else None,
                       "distinct_genomes": len(state.fitness),
+                      # fits refused because they lost contrast the fitting reference keeps
+                      "rejected_for_contrast": self.rejected,
                       "mode": state.log[0]["mode"] if state.log else "none",
                       "screened": {_bits(g): e for g, e in self.screened.items()}}
         if self.final is None:  # nothing to show but how far it got
@@ -307,7 +336,7 @@ class _Search:
             base = ev.sw.slots[s]
             block = fit.coefficients[base: base + ev.sw.sizes[s]]
             coefficients[s] = [float(v) for v in block]
-        train_error = {"searched": state.fitness[genome], "fitted": error,
+        train_error = {"searched": state.fitness.get(genome, error), "fitted": error,
                        "start_of_fit": fit.start_error}
         return SearchResult(genome, self._chosen(), coefficients, train_error, self.training,
                             self.heldout, self.final.root, state.log, stats, self.pareto,

@@ -76,6 +76,8 @@ def call(fn: str, *args, ty: str | None = None):
     widest = max((a.ty for a in args), key=T.size)
     if fn in BUILTINS and BUILTINS[fn].geometric:
         args = tuple(broadcast(a, widest) for a in args)
+    if ty is None and fn in BUILTINS:  # the declared result: dot and length are floats
+        ty = {"F": "float", "V": "vec3", "P": "vec2"}.get(BUILTINS[fn].signatures[0][1])
     return make_call(fn, tuple(args), ty or widest)
 
 

@@ -64,7 +64,7 @@ class Canonicalize(Mapper):
     def map_Const(self, e):
         return e
 
-    map_Input = map_Param = map_Const
+    map_Input = map_Param = map_Uniform = map_Const
 
     def map_Swizzle(self, e):
         parts = components(self(e.base))

@@ -7,6 +7,13 @@ helper calls are inlined, loops run over the type checker's counter values,
 tracked by a *done* condition.  Scalar constants are folded, so loop counters
 and ``const`` globals disappear, and a select on a constant condition keeps one
 branch only.
+
+Globals live in the outermost scope, shared by every call: a uniform is its binding (the
+scene's time, or an :class:`N.Uniform` of its value), an input or output starts at 0.  An
+``out`` parameter starts at 0 and an ``inout`` one at its argument; both are copied back to
+the argument when the call returns.  A write that outlives the function (to a global or an
+out parameter) after a ``return`` that some pixels took keeps, for those pixels, the value
+it had: it is a select on the *done* condition of this call and of every caller.
 """
 
 from __future__ import annotations
@@ -18,8 +25,10 @@ from clbl.ir import nodes as N
 from clbl.lang import ast
 from clbl.lang import types as T
 from clbl.lang.types import to_int32
-from clbl.lang.errors import UnsupportedError
+from clbl.source.errors import UnsupportedError
 from clbl.lang.typecheck import CheckedShader
+from clbl.ir.mapper import walk
+from clbl.source.files import too_deep
 
 _BINOPS = {"+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod", "<": "lt", "<=": "le",
            ">": "gt", ">=": "ge", "==": "eq", "!=": "ne", "&&": "and", "||": "or"}
@@ -44,7 +53,7 @@ def is_const(e: N.Expr) -> bool:
     return isinstance(e, N.Const)
 
 
-def make_op(op: str, args: tuple, ty: str, site=None) -> N.Expr:
+def make_op(op: str, args: tuple, ty: str, site=None, span=None) -> N.Expr:
     """An operator node, folded when every argument is a scalar constant."""
     if all(map(is_const, args)):
         folded = _fold_op(op, [a.value for a in args], [a.ty for a in args], ty)
@@ -55,7 +64,7 @@ def make_op(op: str, args: tuple, ty: str, site=None) -> N.Expr:
         for x, y in ((a, b), (b, a)):
             if is_const(x):
                 return y if x.value == (op == "and") else x
-    return N.Op(op, tuple(args), ty, site)
+    return N.Op(op, tuple(args), ty, site, span)
 
 
 def _fold_op(op, values, types, ty):
@@ -95,14 +104,14 @@ def make_select(cond: N.Expr, then: N.Expr, otherwise: N.Expr) -> N.Expr:
     return N.Select(cond, then, otherwise, then.ty)
 
 
-def make_call(fn: str, args: tuple, ty: str, site=None) -> N.Expr:
+def make_call(fn: str, args: tuple, ty: str, site=None, span=None) -> N.Expr:
     builtin = bi.BUILTINS[fn]
     folds = not (builtin.geometric or builtin.vector_args) and ty in ("float", "int")
     if folds and all(map(is_const, args)):
         with np.errstate(all="ignore"):
             value = builtin.numpy(*[_NP[a.ty](a.value) for a in args])
         return const(value, ty)
-    return N.Call(fn, tuple(args), ty, site)
+    return N.Call(fn, tuple(args), ty, site, span)
 
 
 def make_convert(arg: N.Expr, ty: str) -> N.Expr:
@@ -122,23 +131,61 @@ def make_swizzle(base: N.Expr, indices: tuple[int, ...]) -> N.Expr:
     if isinstance(base, N.Construct) and len(indices) == 1 and len(base.args) == 1 and T.size(
             base.args[0].ty) == 1:
         return base.args[0]  # vec3(s).y == s
-    if isinstance(base, N.Construct) and len(indices) == 1 and all(
-            T.size(a.ty) == 1 for a in base.args) and len(base.args) == T.size(base.ty):
-        return base.args[indices[0]]
+    if isinstance(base, N.Construct) and len(indices) == 1 and T.is_vector(base.ty) and sum(
+            T.size(a.ty) for a in base.args) >= T.size(base.ty) and len(base.args) > 1:
+        at = indices[0]  # vec4(v.xyz, a).w == a, vec4(v, a).y == v.y
+        for a in base.args:
+            if at < T.size(a.ty):
+                return a if T.size(a.ty) == 1 else make_swizzle(a, (at,))
+            at -= T.size(a.ty)
     return N.Swizzle(base, tuple(indices), T.vec_of(len(indices)))
 
 
 class _Frame:
-    """State of one function activation: its return value and done condition."""
+    """State of one function activation: its return value, its done condition, the
+    callers' (``outer``: where a caller has returned, this call's writes do nothing) and the
+    parameters whose final value the caller reads (out and inout)."""
 
-    def __init__(self):
+    def __init__(self, outer: N.Expr = N.FALSE, escaping: frozenset = frozenset()):
         self.ret: N.Expr | None = None
         self.done: N.Expr = N.FALSE
+        self.outer, self.escaping = outer, escaping
 
     def copy(self):
-        other = _Frame()
+        other = _Frame(self.outer, self.escaping)
         other.ret, other.done = self.ret, self.done
         return other
+
+    def dead(self) -> N.Expr:
+        """Where this call, or a caller, has returned."""
+        return make_op("or", (self.outer, self.done), "bool")
+
+
+def uniform_node(name: str, ty: str, value: tuple) -> N.Expr:
+    """A uniform's IR: its value components (the type's own kind of number)."""
+    kind = "float" if T.is_float(ty) else ty
+    return N.Uniform(name, ty, tuple(_NP[kind](v).item() for v in value))
+
+
+def constant_value(e: N.Expr) -> tuple | None:
+    """The components of a constant IR value (folded scalars, vectors built of them)."""
+    if isinstance(e, N.Const):
+        return (e.value,)
+    if isinstance(e, N.Uniform):
+        return None
+    if isinstance(e, N.Construct):
+        parts = [constant_value(a) for a in e.args]
+        if any(p is None for p in parts):
+            return None
+        flat = tuple(v for p in parts for v in p)
+        n = T.size(e.ty)
+        flat = flat * n if len(flat) == 1 else flat[:n]
+        kind = "float" if T.is_float(e.ty) else e.ty
+        return tuple(_NP[kind](v).item() for v in flat)
+    if isinstance(e, N.Swizzle):
+        base = constant_value(e.base)
+        return None if base is None else tuple(base[i] for i in e.indices)
+    return None
 
 
 class Elaborator:
@@ -146,28 +193,73 @@ class Elaborator:
         self.shader = shader
         self.steps = 0
         self.loops: dict = {}  # id(for) -> (for, iterations unrolled over every call)
-        self.globals: dict[str, N.Expr] = {}
+        self.frames: list[_Frame] = []
+        self.globals: dict[str, N.Expr] = {}  # the constants
         for decl in shader.constants:
             self.globals[decl.name] = self.expr(decl.init, [self.globals])
         self.inputs = inputs
 
+    def input(self, name: str, ty: str) -> N.Expr:
+        return self.inputs[name] if self.inputs else N.Input(name, ty)
+
+    def initial_globals(self) -> dict[str, N.Expr]:
+        """The outermost scope at the entry: constants, uniforms, and every variable's
+        initial value, in declaration order."""
+        env0 = dict(self.globals)
+        for g in self.shader.variables:
+            if T.is_sampler(g.ty):
+                continue  # no use of one type-checks
+            if g.storage == "uniform":
+                binding = self.shader.bindings.get(g.name)
+                if binding is None:
+                    raise UnsupportedError(f"uniform {g.name!r} has no value", g.span)
+                kind, what = binding
+                env0[g.name] = self.input(what, g.ty) if kind == "input" else uniform_node(
+                    g.name, g.ty, what)
+            elif g.init is not None:
+                env0[g.name] = self.expr(g.init, [env0])
+            else:
+                env0[g.name] = _zero(g.ty)
+        return env0
+
     def run(self) -> N.Expr:
         fn = self.shader.entry
-        args = [self.inputs[p.name] if self.inputs else N.Input(p.name, p.type_name)
-                for p in fn.params]
-        return self.call(fn, args)
+        args = [self.input(p.name, p.type_name) for p in fn.params]
+        return self.call(fn, args, self.initial_globals())[0]
 
-    def call(self, fn: ast.Function, args) -> N.Expr:
-        frame = _Frame()
-        env = [self.globals, {p.name: a for p, a in zip(fn.params, args)}]
-        self.stmt(fn.body, env, frame)
-        return frame.ret
+    def call(self, fn: ast.Function, args, env0: dict, outer: N.Expr = N.FALSE):
+        """Run ``fn``'s body on ``args`` with the globals ``env0`` (changed in place); its
+        return value and its parameters' final values."""
+        frame = _Frame(outer, frozenset(p.name for p in fn.params if p.writes))
+        params = {p.name: a for p, a in zip(fn.params, args)}
+        self.frames.append(frame)
+        try:
+            self.stmt(fn.body, [env0, params], frame)
+        finally:
+            self.frames.pop()
+        return frame.ret, params
+
+    def assign(self, name: str, fields: str, value: N.Expr, env, frame: _Frame, op: str = "="):
+        scope = next(d for d in reversed(env) if name in d)
+        old = scope[name]
+        if fields:
+            idx = T.swizzle_indices(fields)
+            target = make_swizzle(old, idx)
+            if op != "=":
+                value = self.arith(op[0], target, value)
+            new = _assign_components(old, idx, value)
+        else:
+            new = value if op == "=" else self.arith(op[0], old, value)
+        if scope is env[0] or (len(env) > 1 and scope is env[1] and name in frame.escaping):
+            new = make_select(frame.dead(), old, new)
+        scope[name] = new
 
     # statements mutate ``env`` (a list of scopes) and ``frame``
     def stmt(self, s, env, frame):
         if is_const(frame.done) and frame.done.value:
             return  # every path has returned: the rest is dead code
         self.steps += 1
+        self.frames[-1] = frame  # the calls in this statement's expressions run from here
         if self.steps > MAX_STEPS:
             raise UnsupportedError(f"the shader runs more than {MAX_STEPS} statements once loops "
                                    "are unrolled and functions inlined", s.span)
@@ -183,20 +275,10 @@ class Elaborator:
         env[-1][s.name] = self.expr(s.init, env) if s.init is not None else _zero(s.type_name)
 
     def stmt_Assign(self, s, env, frame):
-        scope = next(d for d in reversed(env) if s.name in d)
-        old = scope[s.name]
-        value = self.expr(s.value, env)
-        if s.fields:
-            idx = T.swizzle_indices(s.fields)
-            target = make_swizzle(old, idx)
-            if s.op != "=":
-                value = self.arith(s.op[0], target, value)
-            scope[s.name] = _assign_components(old, idx, value)
-        else:
-            scope[s.name] = value if s.op == "=" else self.arith(s.op[0], old, value)
+        self.assign(s.name, s.fields, self.expr(s.value, env), env, frame, s.op)
 
     def stmt_ExprStmt(self, s, env, frame):
-        pass  # expressions are pure: a statement of one has no effect
+        self.expr(s.expr, env)  # only a call that writes variables has an effect
 
     def stmt_If(self, s, env, frame):
         cond = self.expr(s.cond, env)
@@ -228,8 +310,9 @@ class Elaborator:
             env.pop()
 
     def stmt_Return(self, s, env, frame):
-        value = self.expr(s.value, env)
-        frame.ret = value if frame.ret is None else make_select(frame.done, frame.ret, value)
+        if s.value is not None:
+            value = self.expr(s.value, env)
+            frame.ret = value if frame.ret is None else make_select(frame.done, frame.ret, value)
         frame.done = N.TRUE
 
     # expressions
@@ -246,11 +329,11 @@ class Elaborator:
         x = self.expr(e.operand, env)
         if e.op == "+":
             return x
-        return self.componentwise("not" if e.op == "!" else "neg", (x,), e.ty)
+        return self.componentwise("not" if e.op == "!" else "neg", (x,), e.ty, None, e.span)
 
     def expr_Binary(self, e, env):
         a, b = self.expr(e.left, env), self.expr(e.right, env)
-        return self.componentwise(_BINOPS[e.op], (a, b), e.ty, e.site)
+        return self.componentwise(_BINOPS[e.op], (a, b), e.ty, e.site, e.span)
 
     def expr_Conditional(self, e, env):
         return make_select(self.expr(e.cond, env), self.expr(e.then, env),
@@ -266,10 +349,19 @@ class Elaborator:
         return N.Construct(e.type_name, args)
 
     def expr_Call(self, e, env):
-        args = tuple(self.expr(a, env) for a in e.args)
-        if e.name in self.shader.functions:
-            return self.call(self.shader.functions[e.name], args)
-        return make_call(e.name, args, e.ty, e.site)
+        fn = self.shader.functions.get(e.name)
+        if fn is None:
+            return make_call(e.name, tuple(self.expr(a, env) for a in e.args), e.ty, e.site,
+                             e.span)
+        args = tuple(_zero(p.type_name) if p.qualifier == "out" else self.expr(a, env)
+                     for a, p in zip(e.args, fn.params))
+        caller = self.frames[-1] if self.frames else _Frame()  # (a global's initializer)
+        ret, finals = self.call(fn, args, env[0], caller.dead())
+        for a, p in zip(e.args, fn.params):  # copy-back, left to right
+            if p.writes:
+                name, fields = (a.name, "") if isinstance(a, ast.Var) else (a.base.name, a.fields)
+                self.assign(name, fields, finals[p.name], env, caller)
+        return ret
 
     def arith(self, op, a, b):
         ty = a.ty if T.size(a.ty) >= T.size(b.ty) else b.ty
@@ -277,11 +369,13 @@ class Elaborator:
             ty = "int"
         return self.componentwise(_BINOPS[op], (a, b), ty)
 
-    def componentwise(self, op, args, ty, site=None):
-        return make_op(op, args, ty, site)
+    def componentwise(self, op, args, ty, site=None, span=None):
+        return make_op(op, args, ty, site, span)
 
 
 def _zero(ty: str) -> N.Expr:
+    if T.is_sampler(ty):
+        return N.FALSE  # never read
     if T.is_vector(ty):
         return N.Construct(ty, (const(0.0, "float"),))
     return const(0, ty) if ty != "bool" else N.FALSE
@@ -310,10 +404,6 @@ def _merge_ret(cond, fr_a: _Frame, fr_b: _Frame):
 
 def elaborate(shader: CheckedShader, inputs: dict[str, N.Expr] | None = None) -> N.Expr:
     """The IR expression computing ``shader``'s output from its scene inputs."""
-    from clbl.lang.parser import too_deep
-
-    from clbl.ir.mapper import walk
-
     elaborator = Elaborator(shader, inputs)
     try:
         root = elaborator.run()
@@ -332,6 +422,4 @@ def elaborate(shader: CheckedShader, inputs: dict[str, N.Expr] | None = None) ->
 
 def candidate_sites(root: N.Expr) -> set[int]:
     """Sites of band-limiting candidates that survive elaboration (not folded away)."""
-    from clbl.ir.mapper import walk
-
     return {e.site for e in walk(root) if getattr(e, "site", None) is not None}

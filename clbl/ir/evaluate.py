@@ -28,12 +28,21 @@ def _dtype(ty):
 def evaluate_ir(root: N.Expr, inputs: dict[str, np.ndarray], params=None) -> np.ndarray:
     """Values of ``root`` for n pixels: (n,) or (n, k) arrays, like the interpreter."""
     n = len(next(iter(inputs.values())))
+    value = None
+    for _, value, _ in node_values(root, inputs, n, params):
+        pass
+    return value
+
+
+def node_values(root: N.Expr, inputs: dict[str, np.ndarray], n: int, params=None):
+    """(node, its values, its arguments' values) of every node of ``root``, children first."""
     params = np.zeros(0, np.float32) if params is None else np.asarray(params, np.float32)
     values: dict[int, np.ndarray] = {}
     with np.errstate(all="ignore"):
         for e in walk(root):
-            values[id(e)] = _eval(e, [values[id(c)] for c in e.children()], inputs, params, n)
-    return values[id(root)]
+            args = [values[id(c)] for c in e.children()]
+            values[id(e)] = _eval(e, args, inputs, params, n)
+            yield e, values[id(e)], args
 
 
 def _eval(e, args, inputs, params, n):
@@ -43,6 +52,10 @@ def _eval(e, args, inputs, params, n):
         return np.asarray(inputs[e.name], np.float32)
     if isinstance(e, N.Param):
         return np.full(n, params[e.index], np.float32)
+    if isinstance(e, N.Uniform):
+        value = np.asarray(e.value, _dtype(e.ty))
+        return np.broadcast_to(value if T.size(e.ty) > 1 else value[0],
+                               (n, T.size(e.ty)) if T.size(e.ty) > 1 else (n,)).copy()
     if isinstance(e, N.Op):
         return _op(e, args)
     if isinstance(e, N.Select):

@@ -57,6 +57,9 @@ class IdentityMapper(Mapper):
     def map_Input(self, e):
         return e
 
+    def map_Uniform(self, e):
+        return e
+
     def map_Param(self, e):
         return e
 
@@ -108,6 +111,21 @@ def walk(root: N.Expr, done=()):
         stack.extend((c, False) for c in reversed(e.children())
                      if id(c) not in seen and id(c) not in done)
     return order
+
+
+def depending(root: N.Expr, leaf) -> set[int]:
+    """Ids of the nodes of ``root`` with a leaf ``leaf(node)`` is true of below (or at) them."""
+    found: set[int] = set()
+    for e in walk(root):
+        if leaf(e) or any(id(c) in found for c in e.children()):
+            found.add(id(e))
+    return found
+
+
+def uniforms_of(root: N.Expr) -> list[N.Uniform]:
+    """The uniforms ``root`` reads, by name."""
+    found = {e.name: e for e in walk(root) if isinstance(e, N.Uniform)}
+    return [found[name] for name in sorted(found)]
 
 
 def use_counts(root: N.Expr) -> dict[int, int]:

@@ -7,6 +7,8 @@ distinct nodes.
 
 from __future__ import annotations
 
+from dataclasses import field
+
 from clbl.lang.ast import node
 
 
@@ -34,6 +36,18 @@ class Input(Expr):
 
 
 @node
+class Uniform(Expr):
+    """A value the same for every pixel of a frame, named as the shader names it
+    (``iResolution``, ``u_color``, a Godot uniform): the OpenCL render and the numpy
+    evaluators read ``value`` (its components), the exported shaders a uniform of that name.
+    It never depends on the pixel, so nothing computed from uniforms alone aliases."""
+
+    name: str
+    ty: str
+    value: tuple
+
+
+@node
 class Op(Expr):
     """Operators: add sub mul div mod neg lt le gt ge eq ne and or not."""
 
@@ -41,6 +55,8 @@ class Op(Expr):
     args: tuple[Expr, ...]
     ty: str
     site: int | None = None
+    # where the source wrote it (elaboration sets it; no part of identity)
+    span: object = field(default=None, compare=False, repr=False)
 
     def children(self):
         return self.args
@@ -54,6 +70,7 @@ class Call(Expr):
     args: tuple[Expr, ...]
     ty: str
     site: int | None = None
+    span: object = field(default=None, compare=False, repr=False)
 
     def children(self):
         return self.args

@@ -52,6 +52,9 @@ class Keys(Mapper):
     def map_Param(self, e):
         return self._key(e, e.index)
 
+    def map_Uniform(self, e):
+        return self._key(e, e.name, e.ty, repr(e.value))
+
     def map_Op(self, e):
         return self._key(e, e.op, e.ty, e.site if self.sites else None)
 

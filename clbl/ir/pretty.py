@@ -7,7 +7,7 @@ from __future__ import annotations
 from clbl.codegen.ctree import CBin, CCall, CCond, CLit, CName, CUn, fmt
 from clbl.codegen.glsl import GLSLTarget
 from clbl.ir import nodes as N
-from clbl.ir.mapper import use_counts, walk
+from clbl.ir.mapper import uniforms_of, use_counts, walk
 from clbl.scene import inputs
 
 # the GLSL target's operators and literals: this is its print, with vector types kept
@@ -29,7 +29,8 @@ def pretty(root: N.Expr, name: str = "shade_bl", header: str = "") -> str:
             lines.append(f"    {e.ty} {tmp} = {fmt(expr)};")
             expr = CName(tmp)
         text[id(e)] = expr
-    params = [f"{_INPUT_TYPES[i]} {i}" for i in inputs]
+    params = [f"{_INPUT_TYPES[i]} {i}" for i in inputs] + [
+        f"{u.ty} {u.name}" for u in uniforms_of(root)]
     if uses_params:
         params.append("float params[]")
     head = "".join(f"// {line}\n" for line in header.splitlines())
@@ -40,7 +41,7 @@ def pretty(root: N.Expr, name: str = "shade_bl", header: str = "") -> str:
 def _node(e, kids):
     if isinstance(e, N.Const):
         return _TARGET.literal(e.value, e.ty)
-    if isinstance(e, N.Input):
+    if isinstance(e, (N.Input, N.Uniform)):
         return CName(e.name)
     if isinstance(e, N.Param):
         return CName(f"params[{e.index}]")

@@ -1,6 +1,6 @@
 """The shader language: a GLSL subset (grammar, AST, parser, type checker, errors)."""
 
-from clbl.lang.errors import ShaderError, Span
+from clbl.source.errors import ShaderError, Span
 from clbl.lang.parser import parse, parse_file
 
 __all__ = ["ShaderError", "Span", "parse", "parse_file"]

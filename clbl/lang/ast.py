@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
-from clbl.lang.errors import Span
+from clbl.source.errors import Span
 
 NO_SPAN = Span("<generated>", 0, 0, 0, 0)
 
@@ -74,6 +74,21 @@ class Node:
 
     def replace(self, **changes):
         return dataclasses.replace(self, **changes)
+
+
+def referenced(root: Node) -> set[str]:
+    """The names every :class:`Var` below ``root`` reads and every :class:`Assign` writes
+    (shadowing aside: a superset)."""
+    out, stack = set(), [root]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, (Var, Assign)):
+            out.add(n.name)
+        if isinstance(n, Node):
+            stack.extend(getattr(n, f.name) for f in dataclasses.fields(n) if f.name != "span")
+        elif isinstance(n, (tuple, list)):
+            stack.extend(n)
+    return out
 
 
 # --- expressions --------------------------------------------------------------
@@ -224,21 +239,54 @@ class Block(Stmt):
 class Param(Node):
     type_name: str
     name: str
+    qualifier: str = "in"  # "in", "out" or "inout"
     span: Span = span_field()
+
+    @property
+    def writes(self) -> bool:
+        """The callee's value is copied back to the caller's argument."""
+        return self.qualifier != "in"
 
 
 @node
 class Function(Node):
-    return_type: str
+    return_type: str  # a value type, or "void"
     name: str
     params: tuple[Param, ...]
-    body: Block
+    body: Block | None  # None: a prototype (a declaration without a body)
     span: Span = span_field()
 
 
 @node
-class GlobalConst(Node):
+class Hint(Node):
+    """A Godot uniform hint: ``source_color``, ``hint_range(0.0, 1.0, 0.01)``."""
+
+    name: str
+    args: tuple[Expr, ...] = ()
+    span: Span = span_field()
+
+
+#: storage of a global: const, uniform, in/varying (a fragment shader's inputs), out (its
+#: outputs), or "" (a plain variable the shader's functions may change)
+STORAGES = ("const", "uniform", "in", "out", "")
+
+
+@node
+class GlobalVar(Node):
     decl: Declare
+    storage: str
+    hints: tuple[Hint, ...] = ()
+    span: Span = span_field()
+
+
+@node
+class Header(Node):
+    """A statement outside functions that declares nothing: ``precision highp float;``,
+    Godot's ``shader_type spatial;``, ``render_mode unshaded, cull_disabled;`` and
+    ``group_uniforms``.  ``words`` after the keyword, as written."""
+
+    kind: str  # "precision", "shader_type", "render_mode", "group_uniforms"
+    words: tuple[str, ...]
     span: Span = span_field()
 
 
@@ -248,11 +296,25 @@ class Program(Node):
     filename: str = "<string>"
     source: str = field(default="", compare=False, repr=False)
     span: Span = span_field()
+    # what the preprocessor read (clbl.source.Preprocessed: #version, #extension, includes)
+    preprocessed: object = field(default=None, compare=False, repr=False)
 
     @property
     def functions(self) -> dict[str, Function]:
-        return {f.name: f for f in self.items if isinstance(f, Function)}
+        """Functions with a body, by name (of an overloaded name, the first definition)."""
+        out: dict[str, Function] = {}
+        for f in self.items:
+            if isinstance(f, Function) and f.body is not None:
+                out.setdefault(f.name, f)
+        return out
+
+    @property
+    def globals(self) -> tuple[GlobalVar, ...]:
+        return tuple(g for g in self.items if isinstance(g, GlobalVar))
 
     @property
     def constants(self) -> tuple[Declare, ...]:
-        return tuple(g.decl for g in self.items if isinstance(g, GlobalConst))
+        return tuple(g.decl for g in self.globals if g.storage == "const")
+
+    def headers(self, kind: str) -> tuple[Header, ...]:
+        return tuple(h for h in self.items if isinstance(h, Header) and h.kind == kind)

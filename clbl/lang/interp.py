@@ -22,10 +22,12 @@ _DTYPES = {"float": np.float32, "int": np.int32, "bool": np.bool_}
 class _Frame:
     def __init__(self, n: int, ty: str):
         self.done = np.zeros(n, bool)
-        self.ret = _zeros(n, ty)
+        self.ret = _zeros(n, ty) if ty != "void" else None
 
 
 def _zeros(n, ty):
+    if T.is_sampler(ty):
+        return np.zeros(n, bool)  # never read
     if T.is_vector(ty):
         return np.zeros((n, T.size(ty)), np.float32)
     return np.zeros(n, _DTYPES[ty])
@@ -41,29 +43,53 @@ def _where(mask, new, old):
 
 
 class Interpreter:
+    """Globals are the outermost scope, shared by every call; uniforms read their bindings;
+    writes are masked by the pixels executing them (which a call inherits from its caller),
+    and out and inout parameters are copied back to their arguments after the call."""
+
     def __init__(self, shader: CheckedShader, n: int):
         self.shader, self.n = shader, n
+        self.live = np.ones(n, bool)  # the pixels executing the current statement
         self.globals: dict[str, np.ndarray] = {}
         for decl in shader.constants:
             self.globals[decl.name] = self.expr(decl.init, [self.globals])
 
+    def initial_globals(self, inputs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        env0 = dict(self.globals)
+        for g in self.shader.variables:
+            if g.storage == "uniform" and not T.is_sampler(g.ty):
+                kind, what = self.shader.bindings[g.name]
+                value = np.asarray(inputs[what] if kind == "input" else what,
+                                   _DTYPES.get(g.ty, np.float32))
+                env0[g.name] = np.broadcast_to(value, _zeros(self.n, g.ty).shape).copy()
+            elif g.init is not None:
+                env0[g.name] = np.broadcast_to(self.expr(g.init, [env0]),
+                                               _zeros(self.n, g.ty).shape).copy()
+            else:
+                env0[g.name] = _zeros(self.n, g.ty)
+        return env0
+
     def run(self, inputs: dict[str, np.ndarray]) -> np.ndarray:
         fn = self.shader.entry
         args = [np.asarray(inputs[p.name], np.float32) for p in fn.params]
-        return self.call(fn, args)
+        return self.call(fn, args, self.initial_globals(inputs), np.ones(self.n, bool))[0]
 
-    def call(self, fn: ast.Function, args) -> np.ndarray:
+    def call(self, fn: ast.Function, args, env0, mask):
         frame = _Frame(self.n, fn.return_type)
-        env = [self.globals, {p.name: a for p, a in zip(fn.params, args)}]
-        self.stmt(fn.body, env, np.ones(self.n, bool), frame)
-        return frame.ret
+        params = {p.name: a for p, a in zip(fn.params, args)}
+        self.stmt(fn.body, [env0, params], mask, frame)
+        return frame.ret, params
 
     # statements: ``mask`` is the set of pixels executing this statement
     def stmt(self, s, env, mask, frame):
         live = mask & ~frame.done
         if not live.any():
             return
-        getattr(self, "stmt_" + type(s).__name__)(s, env, live, frame)
+        saved, self.live = self.live, live
+        try:
+            getattr(self, "stmt_" + type(s).__name__)(s, env, live, frame)
+        finally:
+            self.live = saved
 
     def stmt_Block(self, s, env, mask, frame):
         inner = env + [{}]
@@ -75,17 +101,19 @@ class Interpreter:
         env[-1][s.name] = np.broadcast_to(value, _zeros(self.n, s.type_name).shape).copy()
 
     def stmt_Assign(self, s, env, mask, frame):
-        scope = next(d for d in reversed(env) if s.name in d)
-        old = scope[s.name]
-        value = self.expr(s.value, env)
-        target = old if not s.fields else _swizzle(old, s.fields)
-        if s.op != "=":
-            value = _arith(s.op[0], target, value)
-        if s.fields:
+        self.assign(s.name, s.fields, self.expr(s.value, env), env, mask, s.op)
+
+    def assign(self, name, fields, value, env, mask, op="="):
+        scope = next(d for d in reversed(env) if name in d)
+        old = scope[name]
+        target = old if not fields else _swizzle(old, fields)
+        if op != "=":
+            value = _arith(op[0], target, value)
+        if fields:
             new = old.copy()
-            new[:, list(T.swizzle_indices(s.fields))] = _col(value) if value.ndim == 1 else value
+            new[:, list(T.swizzle_indices(fields))] = _col(value) if value.ndim == 1 else value
             value = new
-        scope[s.name] = _where(mask, value, old).astype(old.dtype)
+        scope[name] = _where(mask, value, old).astype(old.dtype)
 
     def stmt_ExprStmt(self, s, env, mask, frame):
         self.expr(s.expr, env)
@@ -103,8 +131,9 @@ class Interpreter:
             self.stmt(s.body, env + [scope], mask, frame)
 
     def stmt_Return(self, s, env, mask, frame):
-        value = self.expr(s.value, env)
-        frame.ret = _where(mask, value, frame.ret).astype(frame.ret.dtype)
+        if s.value is not None:
+            value = self.expr(s.value, env)
+            frame.ret = _where(mask, value, frame.ret).astype(frame.ret.dtype)
         frame.done = frame.done | mask
 
     # expressions
@@ -147,9 +176,19 @@ class Interpreter:
         return np.concatenate(cols, axis=1)[:, :n]
 
     def expr_Call(self, e, env):
+        fn = self.shader.functions.get(e.name)
+        if fn is not None:
+            args = [_zeros(self.n, p.type_name) if p.qualifier == "out" else self.expr(a, env)
+                    for a, p in zip(e.args, fn.params)]
+            live = self.live
+            ret, finals = self.call(fn, args, env[0], live)
+            for a, p in zip(e.args, fn.params):
+                if p.writes:
+                    name, fields = (a.name, "") if isinstance(a, ast.Var) else (a.base.name,
+                                                                                a.fields)
+                    self.assign(name, fields, finals[p.name], env, live)
+            return ret
         args = [self.expr(a, env) for a in e.args]
-        if e.name in self.shader.functions:
-            return self.call(self.shader.functions[e.name], args)
         b = bi.BUILTINS[e.name]
         if b.vector_args:  # vectors whole (component axis last), scalars as they are
             return np.asarray(b.numpy(*args), np.float32)
@@ -188,7 +227,9 @@ def _arith(op, a, b):
 
 
 def evaluate(shader: CheckedShader, inputs: dict[str, np.ndarray]) -> np.ndarray:
-    """Evaluate the entry function on per-pixel inputs; returns (n,) or (n, 3) float32."""
+    """Evaluate the entry function on per-pixel inputs; returns (n,) or (n, 3) float32 (of a
+    vec4 colour, its RGB: the shader's channels, clbl.shader.Shader.root)."""
     n = len(next(iter(inputs.values()))) if inputs else 1
     with np.errstate(all="ignore"):
-        return Interpreter(shader, n).run(inputs)
+        out = Interpreter(shader, n).run(inputs)
+    return out[:, :3] if shader.output == "vec4" else out

@@ -14,7 +14,7 @@ from typing import Callable
 import numpy as np
 
 from clbl.lang import ast
-from clbl.lang.errors import Span, UnsupportedError
+from clbl.source.errors import Span, UnsupportedError
 from clbl.lang.types import to_int32
 
 MAX_ITERATIONS = 4096

@@ -1,7 +1,8 @@
-"""Parse shader source into the AST (lark LALR grammar + a transformer).
+"""Parse preprocessed shader source into the AST (lark LALR grammar + a transformer).
 
-Lark's own exceptions never escape: they are turned into located
-:class:`ShaderSyntaxError` / :class:`UnsupportedError` with a caret.
+The parser reads what clbl.source.preprocess made of the user's files; every span it
+makes is mapped back to them.  Lark's own exceptions never escape: they are turned into
+located :class:`ShaderSyntaxError` / :class:`UnsupportedError` with a caret.
 """
 
 from __future__ import annotations
@@ -13,12 +14,11 @@ import lark
 from lark import Lark, Token, Transformer, v_args
 
 from clbl.lang import ast
-from clbl.lang.errors import ShaderError, ShaderSyntaxError, Span, UnsupportedError
+from clbl.source import MAX_SOURCE_BYTES, Preprocessed, PreprocessOptions, preprocess, read_source
+from clbl.source.errors import ShaderError, ShaderSyntaxError, Span, UnsupportedError
+from clbl.source.files import from_text, too_deep
 
 GRAMMAR = Path(__file__).with_name("shader.lark")
-# The front end takes about 1 s per 100 KiB of statements (and the OpenCL compiler more):
-# a larger file is not a shader someone wrote, and would cost minutes and gigabytes.
-MAX_SOURCE_BYTES = 256 << 10
 
 # Words of GLSL (and common neighbours) that clbl's subset deliberately lacks,
 # with the reason shown to the user.
@@ -31,26 +31,15 @@ UNSUPPORTED_WORDS = {
     "case": "switch statements are not supported; use if/else",
     "discard": "'discard' is not supported",
     "struct": "structs are not supported",
-    "uniform": "uniforms are not supported; shader inputs are the parameters of the entry function",
-    "out": "'out' parameters are not supported; return a value instead",
-    "inout": "'inout' parameters are not supported; return a value instead",
-    "sampler2D": "samplers and textures are not supported",
-    "sampler3D": "samplers and textures are not supported",
-    "samplerCube": "samplers and textures are not supported",
     "double": "double precision is not supported; use float",
     "uint": "unsigned integers are not supported; use int",
-    "precision": "precision qualifiers are not supported",
-    "highp": "precision qualifiers are not supported",
-    "mediump": "precision qualifiers are not supported",
-    "lowp": "precision qualifiers are not supported",
-    "layout": "layout qualifiers are not supported",
 }
 for _n in (2, 3, 4):
     for _prefix in ("mat", "ivec", "bvec", "uvec", "dvec"):
         UNSUPPORTED_WORDS[f"{_prefix}{_n}"] = f"type '{_prefix}{_n}' is not supported (scalars and vec2/3/4 only)"
 
 UNEXPECTED_CHARS = {
-    "#": "preprocessor directives (#version, #define, ...) are not supported",
+    "#": "'#' starts a preprocessor directive only at the start of a line",
     "[": "arrays and indexing are not supported",
     "]": "arrays and indexing are not supported",
     "^": "bitwise operators are not supported",
@@ -66,7 +55,12 @@ TOKEN_NAMES = {
     "TYPE": "a type", "FLOAT": "a number", "INT": "a number", "ASSIGN_OP": "an assignment", "EQUALS": "'='",
     "MUL_OP": "an operator", "ADD_OP": "an operator", "REL_OP": "an operator",
     "EQ_OP": "an operator", "AND": "'&&'", "OR": "'||'", "$END": "end of file",
+    "SAMPLER": "a type", "VOID": "'void'", "PRECISION_Q": "a precision qualifier",
+    "INTERPOLATION": "a qualifier", "UNIFORM": "'uniform'", "VARYING": "'varying'",
 }
+# the storage a global's qualifiers give it (varying and attribute are GLSL ES 1.00's in)
+_STORAGE = {"const": "const", "uniform": "uniform", "in": "in", "varying": "in",
+            "attribute": "in", "out": "out"}
 
 
 @functools.lru_cache(maxsize=1)
@@ -76,37 +70,71 @@ def _lark() -> Lark:
                 maybe_placeholders=True)
 
 
-def _span_of(filename: str, source: str, item) -> Span:
-    return Span(filename, item.line, item.column, item.end_line, item.end_column, source)
-
-
 @v_args(meta=True)
 class _Build(Transformer):
-    """Turns lark's parse tree into :mod:`clbl.lang.ast` nodes."""
+    """Turns lark's parse tree into :mod:`clbl.lang.ast` nodes, with spans in the user's files."""
 
-    def __init__(self, filename: str, source: str):
+    def __init__(self, pre: Preprocessed):
         super().__init__()
-        self.filename, self.source = filename, source
+        self.pre = pre
 
     def _sp(self, meta) -> Span:
         if getattr(meta, "empty", True):
             return ast.NO_SPAN
-        return _span_of(self.filename, self.source, meta)
+        return self.pre.span(meta.line, meta.column, meta.end_line, meta.end_column)
 
     def _tok(self, token: Token) -> Span:
-        return _span_of(self.filename, self.source, token)
+        return _token_span(self.pre, token)
 
     # top level
     def start(self, meta, items):
-        return ast.Program(tuple(items), self.filename, self.source, self._sp(meta))
+        main = self.pre.main
+        return ast.Program(tuple(items), main.name, main.text, self._sp(meta), self.pre)
 
     def global_decl(self, meta, children):
-        type_name, *inits = children[1:]
-        return [ast.GlobalConst(ast.Declare(type_name, n, e, True, sp), sp) for n, e, sp in inits]
+        inits = [c for c in children if isinstance(c, tuple)]
+        *quals, type_name = children[:len(children) - len(inits)]
+        storage = self._storage(quals, meta)
+        out = []
+        for name, hints, init, sp in inits:
+            decl = ast.Declare(type_name, name, init, storage == "const", sp)
+            if hints and storage != "uniform":
+                raise UnsupportedError("hints (': ...') are only for uniforms", hints[0].span)
+            out.append(ast.GlobalVar(decl, storage, hints, sp))
+        return out
+
+    def _storage(self, quals, meta) -> str:
+        storages = [_STORAGE[q] for q in quals if q in _STORAGE]
+        if len(storages) > 1:
+            raise ShaderSyntaxError(f"a declaration takes one of const, uniform, in, out "
+                                    f"(got {' '.join(q for q in quals if q in _STORAGE)})",
+                                    self._sp(meta))
+        return storages[0] if storages else ""
+
+    def qualifier(self, meta, children):
+        return str(children[0]) if isinstance(children[0], Token) else "layout"
+
+    def layout(self, meta, children):
+        return "layout"
+
+    def layout_item(self, meta, children):
+        return None
+
+    def fn_head(self, meta, children):
+        *quals, return_type, name, params = children
+        for q in quals:
+            if q not in ("highp", "mediump", "lowp"):
+                raise ShaderSyntaxError(f"a function's return type takes no '{q}' qualifier",
+                                        self._sp(meta))
+        return return_type, str(name), tuple(params or ()), self._sp(meta)
 
     def function(self, meta, children):
-        return_type, name, params, body = children
-        return ast.Function(return_type, str(name), tuple(params or ()), body, self._sp(meta))
+        (return_type, name, params, _), body = children
+        return ast.Function(return_type, name, params, body, self._sp(meta))
+
+    def prototype(self, meta, children):
+        return_type, name, params, span = children[0]
+        return ast.Function(return_type, name, params, None, span)
 
     def params(self, meta, children):
         return list(children)
@@ -115,11 +143,38 @@ class _Build(Transformer):
         return []
 
     def param(self, meta, children):
-        _in, type_name, name = children
-        return ast.Param(type_name, str(name), self._sp(meta))
+        *quals, type_name, name = children
+        direction = [q for q in quals if q in ("in", "out", "inout")]
+        if len(direction) > 1:
+            raise ShaderSyntaxError(f"parameter {name}: one of in, out, inout "
+                                    f"(got {' '.join(direction)})", self._sp(meta))
+        qualifier = direction[0] if direction else "in"
+        if qualifier != "in" and "const" in quals:
+            raise ShaderSyntaxError(f"parameter {name}: a const parameter cannot be {qualifier}",
+                                    self._sp(meta))
+        return ast.Param(type_name, str(name), qualifier, self._sp(meta))
+
+    def param_qualifier(self, meta, children):
+        return str(children[0])
 
     def type_name(self, meta, children):
         return str(children[0])
+
+    def precision_decl(self, meta, children):
+        _kw, qual, ty = children
+        return ast.Header("precision", (str(qual), ty), self._sp(meta))
+
+    def shader_type(self, meta, children):
+        return ast.Header("shader_type", (str(children[1]),), self._sp(meta))
+
+    def render_mode(self, meta, children):
+        return ast.Header("render_mode", tuple(str(c) for c in children[1:]), self._sp(meta))
+
+    def group_uniforms(self, meta, children):
+        return ast.Header("group_uniforms", tuple(str(c) for c in children[1:]), self._sp(meta))
+
+    def empty_item(self, meta, children):
+        return []
 
     # statements
     def block(self, meta, children):
@@ -129,12 +184,27 @@ class _Build(Transformer):
         return ast.Block(tuple(body), self._sp(meta))
 
     def local_decl(self, meta, children):
-        const, type_name, *inits = children
-        return [ast.Declare(type_name, n, e, const is not None, sp) for n, e, sp in inits]
+        inits = [c for c in children if isinstance(c, tuple)]
+        *quals, type_name = children[:len(children) - len(inits)]
+        storage = self._storage(quals, meta)
+        if storage not in ("", "const"):
+            raise ShaderSyntaxError(f"'{storage}' declares a global; inside a function only "
+                                    "'const' is allowed", self._sp(meta))
+        out = []
+        for name, hints, init, sp in inits:
+            if hints:
+                raise UnsupportedError("hints (': ...') are only for uniforms", hints[0].span)
+            out.append(ast.Declare(type_name, name, init, storage == "const", sp))
+        return out
 
     def var_init(self, meta, children):
-        name, _equals, init = children
-        return (str(name), init, self._sp(meta))
+        name, *hints, _equals, init = children
+        hints = tuple(h for h in hints if h is not None)
+        return (str(name), hints, init, self._sp(meta))
+
+    def hint(self, meta, children):
+        name, args = children
+        return ast.Hint(str(name), tuple(args or ()), self._sp(meta))
 
     def assignment(self, meta, children):
         (name, fields), op, value = children
@@ -224,6 +294,10 @@ class _Build(Transformer):
         return ast.Literal(str(children[0]) == "true", "bool", span=self._sp(meta))
 
 
+def _token_span(pre: Preprocessed, token) -> Span:
+    return pre.span(token.line, token.column, token.end_line, token.end_column)
+
+
 def _as_stmt(item):
     """A declaration list in statement position (``if (c) float x;``) becomes a block."""
     if isinstance(item, list):
@@ -231,121 +305,81 @@ def _as_stmt(item):
     return item
 
 
-def _check_words(tokens, filename: str, source: str):
+def _check_words(tokens, pre: Preprocessed):
     for token in tokens:
         if token.type == "NAME" and str(token) in UNSUPPORTED_WORDS:
-            raise UnsupportedError(UNSUPPORTED_WORDS[str(token)], _span_of(filename, source, token))
+            raise UnsupportedError(UNSUPPORTED_WORDS[str(token)], _token_span(pre, token))
         yield token
 
 
-def _syntax_error(exc: lark.exceptions.LarkError, filename: str, source: str) -> ShaderError:
+def _syntax_error(exc: lark.exceptions.LarkError, pre: Preprocessed) -> ShaderError:
+    text = pre.text
     if isinstance(exc, lark.exceptions.UnexpectedCharacters):
-        span = Span(filename, exc.line, exc.column, exc.line, exc.column + 1, source)
-        char = source[exc.pos_in_stream] if 0 <= exc.pos_in_stream < len(source) else "?"
-        if source.startswith("/*", exc.pos_in_stream):
-            return ShaderSyntaxError("unterminated /* block comment", span)
+        span = pre.span(exc.line, exc.column, exc.line, exc.column + 1)
+        char = text[exc.pos_in_stream] if 0 <= exc.pos_in_stream < len(text) else "?"
         if char in UNEXPECTED_CHARS:
             return UnsupportedError(UNEXPECTED_CHARS[char], span)
         return ShaderSyntaxError(f"unexpected character {char!r}", span)
     if isinstance(exc, lark.exceptions.UnexpectedToken):
         token = exc.token
         if token.type == "$END":
-            lines = source.rstrip().split("\n")  # point after the last real text
+            main = pre.main
+            lines = main.text.rstrip().split("\n")  # point after the last real text
             line = len(lines)
             col = len(lines[-1]) + 1
-            span = Span(filename, line, max(col - 1, 1), line, col, source)
+            span = main.span(line, max(col - 1, 1), line, col)
             return ShaderSyntaxError("unexpected end of file (missing '}' or ';'?)", span)
-        span = _span_of(filename, source, token)
-        start = token.start_pos or 0
-        for at in (start, start - 1):  # "x /* ..." lexes as '/' then '*'
-            if at >= 0 and source.startswith("/*", at):
-                span = Span(filename, token.line, token.column - (start - at), token.line,
-                            token.column - (start - at) + 2, source)
-                return ShaderSyntaxError("unterminated /* block comment", span)
+        span = _token_span(pre, token)
+        if span.source_line()[span.column - 1:].startswith("/*") or span.source_line()[
+                max(span.column - 2, 0):].startswith("/*"):
+            return ShaderSyntaxError("unterminated /* block comment", span)
         expected = sorted({TOKEN_NAMES.get(e, f"'{e.lower()}'") for e in exc.expected})
         hint = ", ".join(expected[:6]) + (", ..." if len(expected) > 6 else "")
         return ShaderSyntaxError(f"unexpected {str(token)!r}; expected {hint}", span)
     return ShaderSyntaxError(str(exc).splitlines()[0])
 
 
-def parse(source: str, filename: str = "<string>") -> ast.Program:
-    """Parse shader source; raises :class:`ShaderError` subclasses only."""
-    if len(source) > MAX_SOURCE_BYTES:
-        raise too_large(filename, len(source.encode("utf-8", "replace")))
-    # A lone CR ends a line in GLSL; lark and spans count "\n" only.
-    source = source.replace("\r\n", "\n").replace("\r", "\n")
-    source = source.removeprefix("\ufeff")  # a byte-order mark some editors write
+def parse_preprocessed(pre: Preprocessed) -> ast.Program:
+    """Parse what the preprocessor made; raises :class:`ShaderError` subclasses only."""
     parser = _lark()
     try:
         # Lex once up front so unsupported words are reported at their own
         # position rather than as a confusing error at the next token.
-        for _ in _check_words(parser.lex(source), filename, source):
+        for _ in _check_words(parser.lex(pre.text), pre):
             pass
-        tree = parser.parse(source)
+        tree = parser.parse(pre.text)
     except ShaderError:
         raise
     except RecursionError:
-        raise too_deep(filename, source) from None
-    except lark.exceptions.UnexpectedInput as exc:
-        raise _syntax_error(exc, filename, source) from None
+        raise too_deep(pre.main.name, pre.main.text) from None
     except lark.exceptions.LarkError as exc:
-        raise _syntax_error(exc, filename, source) from None
+        raise _syntax_error(exc, pre) from None
     try:
-        program = _Build(filename, source).transform(tree)
+        program = _Build(pre).transform(tree)
     except lark.exceptions.VisitError as exc:
         if isinstance(exc.orig_exc, ShaderError):
             raise exc.orig_exc from None
         if isinstance(exc.orig_exc, RecursionError):
-            raise too_deep(filename, source) from None
+            raise too_deep(pre.main.name, pre.main.text) from None
         raise
     except RecursionError:
-        raise too_deep(filename, source) from None
-    return _flatten_globals(program)
+        raise too_deep(pre.main.name, pre.main.text) from None
+    return _flatten_items(program)
 
 
-def too_deep(filename: str, source: str) -> UnsupportedError:
-    return UnsupportedError("the shader is nested too deeply for clbl",
-                            Span(filename, 1, 1, 1, 2, source))
+def parse(source: str, filename: str = "<string>",
+          options: PreprocessOptions = PreprocessOptions()) -> ast.Program:
+    """Preprocess and parse shader source text; raises :class:`ShaderError` subclasses only."""
+    return parse_preprocessed(preprocess(from_text(source, filename), options))
 
 
-def _flatten_globals(program: ast.Program) -> ast.Program:
+def parse_file(path: str | Path, options: PreprocessOptions = PreprocessOptions()) -> ast.Program:
+    """Read, preprocess and parse a shader file (its directory is searched for includes)."""
+    return parse_preprocessed(preprocess(read_source(path), options, path))
+
+
+def _flatten_items(program: ast.Program) -> ast.Program:
     items = []
     for item in program.items:
         items.extend(item if isinstance(item, list) else [item])
     return program.replace(items=tuple(items))
-
-
-def too_large(filename: str, size: int | None = None) -> UnsupportedError:
-    """The file is too large to be a shader (``size`` in bytes, where known)."""
-    known = f" ({size / 1024:.0f} KiB)" if size else ""
-    return UnsupportedError(f"the shader is larger than {MAX_SOURCE_BYTES >> 10} KiB{known}, "
-                            "the most clbl reads", filename=filename)
-
-
-def parse_file(path: str | Path) -> ast.Program:
-    path = Path(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read(MAX_SOURCE_BYTES + 1)  # bounded: the path may be /dev/zero
-            if len(data) > MAX_SOURCE_BYTES:
-                size = path.stat().st_size  # 0 for a device or a pipe: unknown
-                raise too_large(str(path), size)
-    except OSError as exc:
-        raise ShaderError(f"cannot read shader: {exc.strerror or exc}",
-                          filename=str(path)) from None
-    return parse(decode(data, str(path)), str(path))
-
-
-def decode(data: bytes, filename: str) -> str:
-    """UTF-8 source text; an invalid byte is a syntax error at its line and column."""
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        text = data.decode("utf-8", "replace").replace("\r\n", "\n").replace("\r", "\n")
-        before = data[:exc.start].decode("utf-8", "replace")
-        before = before.replace("\r\n", "\n").replace("\r", "\n")
-        line = before.count("\n") + 1
-        column = len(before) - (before.rfind("\n") + 1) + 1
-        span = Span(filename, line, column, line, column + 1, text)
-        raise ShaderSyntaxError(f"invalid UTF-8 byte 0x{data[exc.start]:02x}: shaders are "
-                                "UTF-8 text", span) from None

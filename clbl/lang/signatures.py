@@ -11,7 +11,7 @@ from __future__ import annotations
 from clbl import builtins as bi
 from clbl.lang import ast
 from clbl.lang import types as T
-from clbl.lang.errors import ShaderTypeError
+from clbl.source.errors import ShaderTypeError
 
 
 def convert(expr: ast.Expr, target: str) -> ast.Expr:

@@ -2,9 +2,15 @@
 implicit int→float conversions, and rejects what clbl cannot compile.
 
 The result, :class:`CheckedShader`, is what every later pass consumes: the
-typed AST, the entry function and its scene inputs, the output type, and the
-band-limiting candidate *sites* (call sites of candidate builtins and squares
-``x*x``) numbered in source order.
+typed AST, the entry function and its scene inputs, the output type, the globals
+(constants, uniforms, inputs, outputs and plain variables), and the band-limiting
+candidate *sites* (call sites of candidate builtins and squares ``x*x``) numbered in
+source order.
+
+A shader's convention (clbl.lang.conventions) adds *provided* items: the globals it
+declares (``gl_FragCoord``, ``iTime``, Godot's ``UV``) and the entry wrapper that calls the
+author's entry.  Provided code may use GLSL's reserved names and set inputs; the author's
+code may read them and write only what GLSL lets a fragment shader write.
 """
 
 from __future__ import annotations
@@ -14,15 +20,23 @@ from dataclasses import dataclass, field
 from clbl import builtins as bi
 from clbl.lang import ast
 from clbl.lang import types as T
-from clbl.lang.errors import ShaderError, ShaderNameError, ShaderTypeError, Span, UnsupportedError
+from clbl.source.files import too_deep
+from clbl.source.errors import ShaderError, ShaderNameError, ShaderTypeError, Span, UnsupportedError
+from clbl.lang.conventions import provider_note
 from clbl.lang.loops import unroll_values
 from clbl.lang.signatures import convert, match_builtin
 from clbl.scene.inputs import ENTRY_TYPES
 
 # Scene inputs an entry function may take, by name (clbl.scene.inputs declares them).
 SCENE_INPUTS = ENTRY_TYPES
-OUTPUT_TYPES = ("float", "vec3")
+OUTPUT_TYPES = ("float", "vec3", "vec4")  # vec4: RGB and an alpha clbl passes through
+VALUE_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4")
+TEXTURES = ("texture", "texture2D", "textureLod", "texelFetch", "texture2DLod", "textureGrad",
+            "textureProj", "textureSize", "textureOffset", "texture2DProj", "textureCube")
 ARITH = {"+", "-", "*", "/"}
+TEXTURE_ADVICE = ("textures are not supported: clbl band-limits procedural patterns, which "
+                  "compute their colour from coordinates alone; replace the texture read by the "
+                  "pattern that made the texture, or by a uniform colour")
 MAX_UNROLLED = 65536  # total iterations of nested loops (each loop: loops.MAX_ITERATIONS)
 COMPARE = {"<", "<=", ">", ">="}
 
@@ -38,6 +52,21 @@ class Site:
 
 
 @dataclass(frozen=True)
+class Global:
+    """A checked global: ``storage`` as in :data:`clbl.lang.ast.STORAGES`, ``init`` its typed
+    initializer (a constant expression for const and uniform), ``provided`` when the
+    convention declares it."""
+
+    name: str
+    ty: str
+    storage: str
+    init: ast.Expr | None
+    span: Span
+    hints: tuple[ast.Hint, ...] = ()
+    provided: bool = False
+
+
+@dataclass(frozen=True)
 class CheckedShader:
     program: ast.Program
     functions: dict[str, ast.Function]
@@ -46,10 +75,19 @@ class CheckedShader:
     inputs: tuple[str, ...]
     output: str
     sites: dict[int, Site] = field(default_factory=dict)
+    # every global but the constants, in declaration order (provided ones first)
+    variables: tuple[Global, ...] = ()
+    # uniform name -> what it reads: ("input", scene input) or ("value", components);
+    # set by the convention (clbl.lang.conventions.bind) once the uniforms' values are known
+    bindings: dict = field(default_factory=dict)
 
     @property
     def filename(self) -> str:
         return self.program.filename
+
+    @property
+    def uniforms(self) -> tuple[Global, ...]:
+        return tuple(g for g in self.variables if g.storage == "uniform")
 
 
 @dataclass
@@ -58,6 +96,8 @@ class _Symbol:
     const: bool
     counter: bool = False
     init: ast.Expr | None = None  # a const's typed initializer
+    storage: str = "local"  # "local", "param", or a global's storage
+    provided: bool = False
 
 
 class _Scope:
@@ -73,43 +113,71 @@ class _Scope:
         return None
 
 
-def _check_identifier(name: str, span: Span):
-    if name.startswith("gl_") or "__" in name:
+def _check_identifier(name: str, span: Span, provided: bool = False, function: bool = False):
+    """A name the author declares; a variable may hide a builtin function (GLSL lets a
+    parameter be called ``radians``), a function may not redefine one."""
+    if not provided and (name.startswith("gl_") or "__" in name):
         raise ShaderNameError(f"identifier {name!r} is reserved (names may not start with 'gl_' "
                               "or contain '__')", span)
-    if bi.lookup(name) is not None:
+    if not provided and name.startswith("clbl_"):
+        raise ShaderNameError(f"identifier {name!r} is reserved (names starting 'clbl_' are "
+                              "clbl's own)", span)
+    if function and bi.lookup(name) is not None:
         raise ShaderNameError(f"{name!r} is a builtin function and cannot be redefined", span)
 
 
 class TypeChecker:
-    """Walks the AST once, returning typed copies of every node."""
+    """Walks the AST once, returning typed copies of every node.  ``provided``: the items
+    of ``program`` its convention added (by identity), see the module's docs."""
 
-    def __init__(self, program: ast.Program, entry: str = "shade"):
+    def __init__(self, program: ast.Program, entry: str = "shade",
+                 provided: frozenset[int] = frozenset()):
         self.program, self.entry_name = program, entry
+        self.provided = provided
         self.functions: dict[str, ast.Function] = {}
-        self.signatures: dict[str, ast.Function] = {}
+        self.signatures: dict[str, ast.Function] = {}  # by internal name (see overloads)
+        # source name -> its definitions and prototypes, in source order; an overloaded
+        # function's definitions are named name__type_type internally ('__' is never a user's)
+        self.overloads: dict[str, list[ast.Function]] = {}
         self.sites: dict[int, Site] = {}
         self.call_stack: list[str] = []
         self.globals = _Scope()
+        self.variables: list[Global] = []
         self.return_type = "float"
+        self.privileged = False  # checking a provided function
         self.unrolled = 1  # product of the trip counts of the enclosing loops
+        self.effects: dict[str, bool] = {}  # function -> writes globals or out parameters
 
     # --- top level ---------------------------------------------------------
     def check(self) -> CheckedShader:
-        constants = []
         for item in self.program.items:
             if isinstance(item, ast.Function):
-                if item.name in self.signatures:
-                    raise ShaderNameError(f"function {item.name!r} is defined twice "
-                                          "(overloading is not supported)", item.span)
-                _check_identifier(item.name, item.span)
-                self.signatures[item.name] = item
+                _check_identifier(item.name, item.span, id(item) in self.provided, function=True)
+                self.overload(item)
+        for name, fns in self.overloads.items():
+            defined = [f for f in fns if f.body is not None]
+            for f in defined:
+                internal = name if len(defined) == 1 else _mangled(f)
+                self.signatures[internal] = f.replace(name=internal)
+                if id(f) in self.provided:
+                    self.provided = self.provided | {id(self.signatures[internal])}
+        constants = []
+        user_names = {g.decl.name: g for g in self.program.globals if id(g) not in self.provided}
         for item in self.program.items:
-            if isinstance(item, ast.GlobalConst):
-                constants.append(self.global_const(item.decl))
+            if isinstance(item, ast.GlobalVar):
+                mine = id(item) in self.provided
+                if mine and item.decl.name in user_names:
+                    self.redeclared(item, user_names[item.decl.name])
+                    continue
+                decl = self.global_var(item, mine)
+                if item.storage == "const":
+                    constants.append(decl)
         entry = self.signatures.get(self.entry_name)
         if entry is None:
-            names = ", ".join(self.signatures) or "none"
+            if self.entry_name in self.overloads:
+                raise ShaderNameError(f"the entry {self.entry_name!r} is overloaded: clbl needs "
+                                      "one", self.overloads[self.entry_name][1].span)
+            names = ", ".join(self.overloads) or "none"
             raise ShaderNameError(f"no entry function {self.entry_name!r} (functions: {names})",
                                   Span(self.program.filename, 1, 1, 1, 2, self.program.source))
         inputs = self.entry_inputs(entry)
@@ -117,7 +185,61 @@ class TypeChecker:
         for fn in self.signatures.values():  # unused helpers are checked too
             self.function(fn)
         return CheckedShader(self.program, dict(self.functions), tuple(constants), typed_entry,
-                             inputs, entry.return_type, dict(sorted(self.sites.items())))
+                             inputs, entry.return_type, dict(sorted(self.sites.items())),
+                             tuple(self.variables))
+
+    def overload(self, fn: ast.Function):
+        """Add a definition or prototype of ``fn.name``: one definition per parameter list
+        (GLSL overloads by parameter types, not by return type or qualifiers)."""
+        same = [f for f in self.overloads.setdefault(fn.name, [])
+                if [p.type_name for p in f.params] == [p.type_name for p in fn.params]]
+        for other in same:
+            if (other.return_type, [p.qualifier for p in other.params]) != (
+                    fn.return_type, [p.qualifier for p in fn.params]):
+                raise ShaderTypeError(f"{fn.name}() is declared with the parameters of another "
+                                      "declaration but another return type or qualifiers",
+                                      fn.span)
+            if other.body is not None and fn.body is not None:
+                raise ShaderNameError(f"function {fn.name}({_param_types(fn)}) is defined twice",
+                                      fn.span)
+        if fn.body is not None:
+            self.overloads[fn.name] = [f for f in self.overloads[fn.name] if f not in same]
+        if fn.body is not None or not same:
+            self.overloads[fn.name].append(fn)
+
+    def resolve(self, e: ast.Call, args) -> ast.Function:
+        """The definition of ``e.name`` a call with typed ``args`` calls: the one taking their
+        types exactly, else the one they convert to (int to float), else an error."""
+        fns = [f for f in self.overloads[e.name] if len(f.params) == len(args)]
+        exact = [f for f in fns if all(a.ty == p.type_name for a, p in zip(args, f.params))]
+        loose = [f for f in fns if all(a.ty == p.type_name or (
+            a.ty == "int" and p.type_name == "float" and not p.writes)
+            for a, p in zip(args, f.params))]
+        chosen = exact or loose
+        if len(self.overloads[e.name]) == 1 and fns:
+            chosen = fns  # not overloaded: each argument's own error is the clearer one
+        if len(chosen) == 1:
+            fn = chosen[0]
+            if fn.body is None:
+                raise ShaderNameError(f"{e.name}() is declared but never defined", e.span)
+            internal = e.name if self.signatures.get(e.name) is not None else _mangled(fn)
+            return self.signatures[internal]
+        forms = " or ".join(f"{e.name}({_param_types(f)})" for f in self.overloads[e.name])
+        given = ", ".join(a.ty for a in args)
+        if not chosen and len(self.overloads[e.name]) == 1 and len(fns) == 0:
+            raise ShaderTypeError(f"{e.name}() takes {len(self.overloads[e.name][0].params)} "
+                                  f"arguments, got {len(args)}", e.span)
+        what = "no form of" if not chosen else "more than one form of"
+        raise ShaderTypeError(f"{what} {e.name}() takes ({given}); it is {forms}", e.span)
+
+    def redeclared(self, provided: ast.GlobalVar, user: ast.GlobalVar):
+        """The author declares a name the convention provides (``uniform float iTime;`` in a
+        Shadertoy shader): the same uniform is the same uniform, anything else a clash."""
+        if provided.storage == user.storage == "uniform" and \
+                provided.decl.type_name == user.decl.type_name:
+            return
+        raise ShaderNameError(f"{user.decl.name!r} is provided by the shader's convention as "
+                              f"{provided.storage} {provided.decl.type_name}", user.span)
 
     def entry_inputs(self, fn: ast.Function) -> tuple[str, ...]:
         if fn.return_type not in OUTPUT_TYPES:
@@ -125,24 +247,45 @@ class TypeChecker:
                                   f"(RGB), not {fn.return_type}", fn.span)
         for p in fn.params:
             want = SCENE_INPUTS.get(p.name)
+            if T.is_sampler(p.type_name):
+                raise UnsupportedError(f"parameter {p.name!r}: {TEXTURE_ADVICE}", p.span)
             if want is None:
                 known = ", ".join(f"{t} {n}" for n, t in SCENE_INPUTS.items())
                 raise ShaderNameError(f"entry parameter {p.name!r} is not a scene input "
                                       f"(known: {known})", p.span)
-            if p.type_name != want:
-                raise ShaderTypeError(f"scene input {p.name!r} has type {want}, not {p.type_name}",
+            if p.type_name != want or p.writes:
+                raise ShaderTypeError(f"scene input {p.name!r} has type {want}, not "
+                                      f"{'' if not p.writes else p.qualifier + ' '}{p.type_name}",
                                       p.span)
         return tuple(p.name for p in fn.params)
 
-    def global_const(self, decl: ast.Declare) -> ast.Declare:
-        _check_identifier(decl.name, decl.span)
-        if decl.name in self.globals.names or decl.name in self.signatures:
+    def global_var(self, g: ast.GlobalVar, provided: bool) -> ast.Declare:
+        decl = g.decl
+        _check_identifier(decl.name, decl.span, provided)
+        if decl.name in self.globals.names or decl.name in self.overloads:
             raise ShaderNameError(f"{decl.name!r} is already defined", decl.span)
-        if decl.init is None:
+        if decl.type_name == "void":
+            raise ShaderTypeError("variables cannot be void", decl.span)
+        if T.is_sampler(decl.type_name) and g.storage != "uniform":
+            raise ShaderTypeError(f"a {decl.type_name} can only be a uniform", decl.span)
+        init = None
+        if decl.init is not None:
+            if g.storage in ("in", "out"):
+                raise ShaderTypeError(f"an {g.storage} variable cannot have an initializer",
+                                      decl.span)
+            if T.is_sampler(decl.type_name):
+                raise ShaderTypeError("a sampler cannot have an initializer", decl.span)
+            init = self.assignable(self.expr(decl.init, self.globals), decl.type_name, decl.span)
+            if g.storage in ("const", "uniform"):
+                self.require_constant(init, self.globals)
+        elif g.storage == "const":
             raise ShaderTypeError(f"const {decl.name!r} needs an initializer", decl.span)
-        init = self.assignable(self.expr(decl.init, self.globals), decl.type_name, decl.span)
-        self.require_constant(init, self.globals)
-        self.globals.names[decl.name] = _Symbol(decl.type_name, True, init=init)
+        self.globals.names[decl.name] = _Symbol(decl.type_name, g.storage == "const",
+                                                init=init if g.storage == "const" else None,
+                                                storage=g.storage, provided=provided)
+        if g.storage != "const":
+            self.variables.append(Global(decl.name, decl.type_name, g.storage, init, decl.span,
+                                         g.hints, provided))
         return decl.replace(init=init)
 
     def function(self, fn: ast.Function) -> ast.Function:
@@ -151,23 +294,24 @@ class TypeChecker:
         if fn.name in self.call_stack:
             raise UnsupportedError(f"recursion is not supported ({' -> '.join(self.call_stack)}"
                                    f" -> {fn.name})", fn.span)
-        if fn.return_type == "void":
-            raise UnsupportedError(f"function {fn.name!r} returns void; functions must return a "
-                                   "value (there are no out parameters)", fn.span)
         self.call_stack.append(fn.name)
-        saved = self.return_type
+        saved = self.return_type, self.privileged
         self.return_type = fn.return_type
+        self.privileged = id(fn) in self.provided
         scope = _Scope(self.globals)
         for p in fn.params:
-            _check_identifier(p.name, p.span)
+            _check_identifier(p.name, p.span, self.privileged)
             if p.type_name == "void" or p.name in scope.names:
                 raise ShaderTypeError(f"bad parameter {p.name!r}", p.span)
-            scope.names[p.name] = _Symbol(p.type_name, False)
+            if T.is_sampler(p.type_name):
+                raise UnsupportedError(f"parameter {p.name!r}: {TEXTURE_ADVICE}", p.span)
+            scope.names[p.name] = _Symbol(p.type_name, False, storage="param")
+        self.effects[fn.name] = any(p.writes for p in fn.params)
         body = self.block(fn.body, scope)
-        if not _always_returns(body):
+        if fn.return_type != "void" and not _always_returns(body):
             raise ShaderTypeError(f"function {fn.name!r} may end without returning a value",
                                   fn.span)
-        self.return_type = saved
+        self.return_type, self.privileged = saved
         self.call_stack.pop()
         typed = fn.replace(body=body)
         self.functions[fn.name] = typed
@@ -186,7 +330,7 @@ class TypeChecker:
         return self.block(s, scope)
 
     def stmt_Declare(self, s: ast.Declare, scope):
-        _check_identifier(s.name, s.span)
+        _check_identifier(s.name, s.span, self.privileged)
         if s.type_name == "void":
             raise ShaderTypeError("variables cannot be void", s.span)
         if s.name in scope.names:
@@ -204,17 +348,8 @@ class TypeChecker:
     def stmt_Assign(self, s: ast.Assign, scope):
         sym = scope.lookup(s.name)
         if sym is None:
-            raise ShaderNameError(f"undeclared variable {s.name!r}", s.span)
-        if sym.const or sym.counter:
-            what = "loop counter" if sym.counter else "const"
-            raise ShaderTypeError(f"cannot assign to {what} {s.name!r}", s.span)
-        target = sym.ty
-        if s.fields:
-            idx = self.swizzle_index(sym.ty, s.fields, s.span)
-            if len(set(idx)) != len(idx):
-                raise ShaderTypeError(f"swizzle .{s.fields} repeats a component and cannot be "
-                                      "assigned", s.span)
-            target = T.vec_of(len(idx))
+            raise self.undeclared(s.name, s.span)
+        target = self.writable(s.name, sym, s.fields, s.span)
         value = self.expr(s.value, scope)
         if s.op == "=":
             value = self.assignable(value, target, s.span)
@@ -227,8 +362,26 @@ class TypeChecker:
                 value = convert(value, "float")
         return s.replace(value=value)
 
+    def writable(self, name: str, sym: _Symbol, fields: str, span: Span) -> str:
+        """The type stored by writing ``name.fields``, or why it cannot be written."""
+        if sym.const or sym.counter:
+            what = "loop counter" if sym.counter else "const"
+            raise ShaderTypeError(f"cannot assign to {what} {name!r}", span)
+        if sym.storage == "uniform" or (sym.storage == "in" and not self.privileged):
+            what = "a uniform" if sym.storage == "uniform" else "an input of the fragment shader"
+            raise ShaderTypeError(f"cannot assign to {name!r}: it is {what}, read-only", span)
+        if sym.storage not in ("local", "param") and self.call_stack:
+            self.effects[self.call_stack[-1]] = True
+        if not fields:
+            return sym.ty
+        idx = self.swizzle_index(sym.ty, fields, span)
+        if len(set(idx)) != len(idx):
+            raise ShaderTypeError(f"swizzle .{fields} repeats a component and cannot be "
+                                  "assigned", span)
+        return T.vec_of(len(idx))
+
     def stmt_ExprStmt(self, s, scope):
-        return s.replace(expr=self.expr(s.expr, scope))
+        return s.replace(expr=self.expr(s.expr, scope, void=True))
 
     def stmt_If(self, s: ast.If, scope):
         cond = self.condition(s.cond, scope)
@@ -259,14 +412,21 @@ class TypeChecker:
         return s.replace(init=init, cond=cond, step=step, body=body, counter_values=values)
 
     def stmt_Return(self, s: ast.Return, scope):
+        if self.return_type == "void":
+            if s.value is not None:
+                raise ShaderTypeError("a void function returns no value", s.value.span)
+            return s
         if s.value is None:
             raise ShaderTypeError(f"return needs a value of type {self.return_type}", s.span)
         value = self.assignable(self.expr(s.value, scope), self.return_type, s.span)
         return s.replace(value=value)
 
     # --- expressions -------------------------------------------------------
-    def expr(self, e: ast.Expr, scope: _Scope) -> ast.Expr:
-        return getattr(self, "expr_" + type(e).__name__)(e, scope)
+    def expr(self, e: ast.Expr, scope: _Scope, void: bool = False) -> ast.Expr:
+        typed = getattr(self, "expr_" + type(e).__name__)(e, scope)
+        if typed.ty == "void" and not void:
+            raise ShaderTypeError(f"{e.name}() returns void: it has no value to use", e.span)
+        return typed
 
     def expr_Literal(self, e, scope):
         return e.replace(ty=e.kind)
@@ -274,10 +434,15 @@ class TypeChecker:
     def expr_Var(self, e, scope):
         sym = scope.lookup(e.name)
         if sym is None:
-            if e.name in self.signatures or bi.lookup(e.name):
+            if e.name in self.overloads or bi.lookup(e.name):
                 raise ShaderNameError(f"{e.name!r} is a function; call it with ()", e.span)
-            raise ShaderNameError(f"undeclared variable {e.name!r}", e.span)
+            raise self.undeclared(e.name, e.span)
+        if T.is_sampler(sym.ty):
+            raise UnsupportedError(f"{e.name!r} is a {sym.ty}: {TEXTURE_ADVICE}", e.span)
         return e.replace(ty=sym.ty)
+
+    def undeclared(self, name: str, span: Span) -> ShaderError:
+        return ShaderNameError(f"undeclared variable {name!r}", span, note=provider_note(name))
 
     def expr_Unary(self, e, scope):
         operand = self.expr(e.operand, scope)
@@ -295,6 +460,7 @@ class TypeChecker:
             if left.ty != "bool" or right.ty != "bool":
                 raise ShaderTypeError(f"'{op}' needs bool operands, not {left.ty} and {right.ty}",
                                       e.span)
+            self.no_effects(right, f"the right operand of '{op}'")
             return e.replace(left=left, right=right, ty="bool")
         if op in ("==", "!="):
             if T.is_vector(left.ty) or T.is_vector(right.ty):
@@ -329,6 +495,8 @@ class TypeChecker:
     def expr_Conditional(self, e, scope):
         cond = self.condition(e.cond, scope)
         a, b = self.expr(e.then, scope), self.expr(e.otherwise, scope)
+        for branch in (a, b):
+            self.no_effects(branch, "a branch of ?:")
         if a.ty != b.ty:
             if {a.ty, b.ty} == {"int", "float"}:
                 a, b = convert(a, "float"), convert(b, "float")
@@ -366,13 +534,17 @@ class TypeChecker:
         return e.replace(args=args, ty=e.type_name)
 
     def expr_Call(self, e: ast.Call, scope):
+        hiding = scope.lookup(e.name)
+        if hiding is not None:
+            raise ShaderNameError(f"{e.name!r} is a variable here (it hides the function of "
+                                  "that name in this scope)", e.span)
+        if e.name in self.overloads:
+            return self.user_call(e, scope)
+        if e.name in TEXTURES:
+            raise UnsupportedError(f"{e.name}(): {TEXTURE_ADVICE}", e.span)
         args = tuple(self.expr(a, scope) for a in e.args)
-        if e.name in self.signatures:
-            return self.user_call(e, args)
         builtin = bi.lookup(e.name)
         if builtin is None:
-            if e.name in ("texture", "texture2D", "textureLod", "texelFetch"):
-                raise UnsupportedError("samplers and textures are not supported", e.span)
             if e.name in ("dFdx", "dFdy", "fwidth"):
                 raise UnsupportedError(f"{e.name}() is not supported in clbl's input language; "
                                        "clbl computes the footprint itself", e.span)
@@ -387,17 +559,43 @@ class TypeChecker:
         return e.replace(name=builtin.name, args=args, ty=ty, site=site)
 
     # --- helpers -----------------------------------------------------------
-    def user_call(self, e: ast.Call, args):
-        fn = self.signatures[e.name]
-        if len(args) != len(fn.params):
-            raise ShaderTypeError(f"{e.name}() takes {len(fn.params)} arguments, got {len(args)}",
-                                  e.span)
-        args = tuple(self.assignable(a, p.type_name, a.span) for a, p in zip(args, fn.params))
-        if e.name in self.call_stack:
+    def user_call(self, e: ast.Call, scope):
+        fn = self.resolve(e, [self.expr(a, scope) for a in e.args])
+        if fn.name in self.call_stack:
             raise UnsupportedError(f"recursion is not supported ({' -> '.join(self.call_stack)}"
                                    f" -> {e.name})", e.span)
+        args = tuple(self.out_arg(a, p, scope) if p.writes else
+                     self.assignable(self.expr(a, scope), p.type_name, a.span)
+                     for a, p in zip(e.args, fn.params))
         self.function(fn)
-        return e.replace(args=args, ty=fn.return_type)
+        if self.effects.get(fn.name) and self.call_stack:
+            self.effects[self.call_stack[-1]] = True
+        return e.replace(name=fn.name, args=args, ty=fn.return_type)
+
+    def out_arg(self, a: ast.Expr, p: ast.Param, scope) -> ast.Expr:
+        """An argument of an out or inout parameter: a variable or a swizzle of one, of the
+        parameter's type exactly."""
+        name, fields = (a.name, "") if isinstance(a, ast.Var) else (
+            a.base.name, a.fields) if isinstance(a, ast.Swizzle) and isinstance(
+            a.base, ast.Var) else (None, "")
+        if name is None:
+            raise ShaderTypeError(f"the argument of {p.qualifier} parameter {p.name!r} must be a "
+                                  "variable (or a swizzle of one) to write to", a.span)
+        sym = scope.lookup(name)
+        if sym is None:
+            raise self.undeclared(name, a.span)
+        ty = self.writable(name, sym, fields, a.span)
+        if ty != p.type_name:
+            raise ShaderTypeError(f"{p.qualifier} parameter {p.name!r} is {p.type_name}; the "
+                                  f"argument is {ty}", a.span)
+        return self.expr(a, scope)
+
+    def no_effects(self, e: ast.Expr, where: str):
+        for call in _calls(e):
+            if self.effects.get(call.name):
+                raise UnsupportedError(f"{call.name}() writes to variables (out parameters or "
+                                       f"globals); calling it in {where} is not supported: call "
+                                       "it in a statement of its own", call.span)
 
     def condition(self, e, scope):
         cond = self.expr(e, scope)
@@ -454,6 +652,27 @@ class TypeChecker:
 
 
 
+def _param_types(fn: ast.Function) -> str:
+    return ", ".join(p.type_name for p in fn.params)
+
+
+def _mangled(fn: ast.Function) -> str:
+    """An overload's internal name (``mod289__vec3``): never a user's, who cannot write '__'."""
+    return f"{fn.name}__{'_'.join(p.type_name for p in fn.params) or 'void'}"
+
+
+def _calls(e: ast.Expr):
+    """Calls of helper functions in a typed expression."""
+    if isinstance(e, ast.Call):
+        yield e
+    for name in ("operand", "left", "right", "cond", "then", "otherwise", "base"):
+        child = getattr(e, name, None)
+        if isinstance(child, ast.Expr):
+            yield from _calls(child)
+    for a in getattr(e, "args", ()):
+        yield from _calls(a)
+
+
 def _const_init(scope: _Scope, name: str) -> ast.Expr | None:
     sym = scope.lookup(name)
     return sym.init if sym is not None and sym.const else None
@@ -492,12 +711,11 @@ def _is_constant_syntax(e: ast.Expr, scope: _Scope | None = None) -> bool:
     return all(_is_constant_syntax(c, scope) for c in children)
 
 
-def check(program: ast.Program, entry: str = "shade") -> CheckedShader:
+def check(program: ast.Program, entry: str = "shade",
+          provided: frozenset[int] = frozenset()) -> CheckedShader:
     """Type-check ``program``; raises :class:`ShaderError` subclasses only."""
-    from clbl.lang.parser import too_deep
-
     try:
-        return TypeChecker(program, entry).check()
+        return TypeChecker(program, entry, provided).check()
     except RecursionError:
         raise too_deep(program.filename, program.source) from None
 

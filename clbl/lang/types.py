@@ -46,3 +46,8 @@ def to_int32(value) -> int:
             return 0
         value = math.trunc(value)
     return (int(value) + 2**31) % 2**32 - 2**31
+
+
+def is_sampler(ty: str) -> bool:
+    """A texture sampler type (declared by shaders as found; any use is refused)."""
+    return "sampler" in ty

@@ -20,6 +20,8 @@ FNS = ("abs", "sign", "step0", "sat", "fract", "sin", "cos", "exp", "pown", "smo
 NOISE_FNS = ("pnoise", "gabor")
 #: w at or below this (float32's 1e-7) gives f(x) exactly, on the device as in numpy
 TINY_W = float(np.float32(1e-7))
+#: the largest float32: a value above it is no number (band-limited nodes keep the original's)
+FLT_MAX = float(np.finfo(np.float32).max)
 SQRT3, SQRT6 = math.sqrt(3.0), math.sqrt(6.0)
 #: Gaussian fract: the near (tail) form below this w, the Fourier series of FRACT_TERMS above
 FRACT_SWITCH_W = 0.25

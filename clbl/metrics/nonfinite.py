@@ -49,3 +49,55 @@ def describe(method: str, counts: dict) -> str:
     return (f"warning: {method}: {counts['pixels']} pixel(s) not finite ({kinds}), e.g. view "
             f"{first['view']} x={first['x']} y={first['y']}; the metrics count each such "
             "value as an error of 1")
+
+
+def first_nonfinite_node(root, inputs: dict, n: int):
+    """The first node (children before parents) of the IR ``root`` that makes a NaN or an
+    infinity of finite arguments on the per-point ``inputs``, with the share of points where it
+    does; None when every value is finite."""
+    from clbl.ir.evaluate import node_values
+
+    for node, value, args in node_values(root, inputs, n):
+        if value.dtype.kind != "f":
+            continue
+        bad = ~np.isfinite(value.reshape(n, -1)).all(axis=1)
+        if not bad.any():
+            continue
+        ok = np.ones(n, bool)
+        for a in args:
+            if a.dtype.kind == "f":
+                ok &= np.isfinite(a.reshape(n, -1)).all(axis=1)
+        fresh = bad & ok
+        if fresh.any():
+            return node, float(np.mean(bad))
+    return None
+
+
+def scene_nonfinite(shader, size: int = 48):
+    """Where ``shader`` itself computes NaN or infinity on the paper views (numpy, at
+    ``size``² pixels, no device): (share of surface pixels, the node that makes the first
+    one, its share) or None."""
+    from clbl.ir.elaborate import elaborate
+    from clbl.ir.evaluate import evaluate_ir
+    from clbl.scene import pixel_centers, scene_inputs, view_set
+
+    source = elaborate(shader.checked)  # before canonical forms: its nodes keep their spans
+    xs, ys = pixel_centers(size, size, np.float64)
+    found, total, bad_total = None, 0, 0
+    for view in view_set("paper", size, size):
+        inputs = scene_inputs(view.camera, size, size, xs.ravel(), ys.ravel())
+        hit = inputs.pop("hit")
+        points = {k: v[hit] for k, v in inputs.items()}
+        n = int(hit.sum())
+        if not n:
+            continue
+        with np.errstate(all="ignore"):
+            values = np.asarray(evaluate_ir(shader.root, points)).reshape(n, -1)
+        bad = ~np.isfinite(values).all(axis=1)
+        total, bad_total = total + n, bad_total + int(bad.sum())
+        if bad.any() and found is None:
+            with np.errstate(all="ignore"):
+                found = first_nonfinite_node(source, points, n)
+    if not bad_total:
+        return None
+    return bad_total / total, found

@@ -7,6 +7,7 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
+from clbl.metrics.bands import describe_loss
 from clbl.report import plots
 from clbl.report.html import STYLE, img_link, img_tag
 from clbl.report.outputs import write_text
@@ -76,6 +77,14 @@ def write_experiment_report(data: dict, result, out: Path, motion=None) -> Path:
              "dataflow widths, searched = the chosen nodes with dataflow widths, bl = searched "
              f"with fitted widths. Device: {html.escape(data['device'])}.</p>",
              error_table(data)]
+    parts += [f"<p class='warn'><b>{html.escape(describe_loss(m, losses, where))}</b></p>"
+              for key, where in (("contrast_loss", "training "),
+                                 ("contrast_loss_heldout", "held-out "))
+              for m, losses in data.get(key, {}).items() if m in ("bl", "searched")]
+    if result.stats.get("rejected_for_contrast") and not data.get("chosen"):
+        parts.append("<p class='warn'><b>Every fitted result lost contrast the fitting "
+                     "reference keeps, so clbl returns the shader as it is (no node "
+                     "replaced).</b></p>")
     if (out / "viewer.html").exists():
         parts.append("<p><b><a href='viewer.html'>Live viewer</a></b>: the original shader "
                      "(one sample per pixel) and the band-limited one side by side in WebGL2; "

@@ -9,6 +9,7 @@ import html
 import os
 from pathlib import Path
 
+from clbl.metrics.bands import describe_loss
 from clbl.metrics.nonfinite import describe
 from clbl.protocol import Evaluation
 
@@ -69,6 +70,8 @@ def write_report(evals: list[Evaluation], images: dict[str, dict], out: Path, ti
         parts.append(f"<h2>{html.escape(ev.shader)}</h2>")
         parts += [f"<p><b>{html.escape(describe(m, c).removeprefix('warning: '))}</b></p>"
                   for m, c in ev.nonfinite.items()]
+        parts += [f"<p><b>{html.escape(describe_loss(m, l).removeprefix('warning: '))}</b></p>"
+                  for m, l in ev.contrast_loss.items() if l and m.startswith("bl")]
         for view, paths in images[ev.shader].items():
             figs = []
             for method, path in paths.items():

@@ -40,6 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clbl.scene.inputs import DEFAULT_TIME
+
 #: Length of the float array from :func:`camera_params`.
 CAMERA_PARAMS_LEN = 32
 #: Offsets into :func:`camera_params` (``scene.cl`` repeats them as ``CLBL_CAM_*``).
@@ -76,7 +78,7 @@ class Camera:
     texture_scale: float = 4.0
     offset: tuple[float, float] = (0.0, 0.0)
     light_dir: tuple[float, float, float] = (0.3, 0.4, 0.866)
-    time: float = 0.0
+    time: float = DEFAULT_TIME  # seconds (clbl.scene.inputs)
     geometry: str = "plane"
 
     def __post_init__(self) -> None:

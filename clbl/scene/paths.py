@@ -8,7 +8,9 @@ the paper's first view (``Camera()``) and moves it a little per frame:
   seen at the bottom of the image moves about a pixel a frame at 256 pixels);
 - ``rotate``: a yaw of 0.5° a frame (clbl rotates the texture about the plane normal, the same
   picture);
-- ``pan``: sideways, 0.013 plane units a frame.
+- ``pan``: sideways, 0.013 plane units a frame;
+- ``time``: the camera still and the scene's time advancing 1/30 s a frame, from the start
+  view's (clbl.scene.inputs.DEFAULT_TIME): a time-driven pattern moves as its author made it.
 
 The camera itself never leaves (0, 0, height): moving over the plane is an offset of the texture
 coordinates, uv = scale·Rot·(P.xy + d) + offset, the same picture as moving the camera by d.
@@ -23,8 +25,9 @@ import numpy as np
 from .camera import Camera, _to_uv
 from .views import View
 
-#: per-frame motion of each path: (forward, sideways) plane units, and yaw in degrees
-PATHS = {"dolly": (0.02, 0.0, 0.0), "rotate": (0.0, 0.0, 0.5), "pan": (0.0, 0.013, 0.0)}
+#: per-frame motion of each path: (forward, sideways) plane units, yaw in degrees, seconds
+PATHS = {"dolly": (0.02, 0.0, 0.0, 0.0), "rotate": (0.0, 0.0, 0.5, 0.0),
+         "pan": (0.0, 0.013, 0.0, 0.0), "time": (0.0, 0.0, 0.0, 1.0 / 30.0)}
 
 
 def camera_path(name: str, frames: int, start: Camera = Camera()) -> tuple[Camera, ...]:
@@ -33,10 +36,11 @@ def camera_path(name: str, frames: int, start: Camera = Camera()) -> tuple[Camer
         raise ValueError(f"unknown camera path {name!r}; known: {', '.join(PATHS)}")
     if frames < 2:
         raise ValueError(f"a camera path needs at least 2 frames, got {frames}")
-    forward, sideways, yaw = PATHS[name]
+    forward, sideways, yaw, seconds = PATHS[name]
     out = []
     for k in range(frames):
-        moved = dataclasses.replace(start, rotation_deg=start.rotation_deg + yaw * k)
+        moved = dataclasses.replace(start, rotation_deg=start.rotation_deg + yaw * k,
+                                    time=start.time + seconds * k)
         # the offset that shows the plane as seen from a camera moved by d over it
         shift = _to_uv(moved, np.array([[sideways * k, forward * k]]))[0]  # linear in d
         offset = tuple(float(v) for v in np.asarray(start.offset) + shift)

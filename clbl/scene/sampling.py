@@ -37,6 +37,8 @@ SEEDS = {
     "ground_truth": 0x6A09E667,
     "baseline": 0xBB67AE85,
     "fitting": 0x3C6EF372,
+    # a second fitting reference: the two differ by their sampling noise alone
+    "fitting_twin": 0xA54FF53A,
 }
 
 #: Sampling modes, with their codes in render.cl (CLBL_SS_*).

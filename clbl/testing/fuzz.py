@@ -129,6 +129,57 @@ float shade(vec2 uv)
 ]
 
 
+# shaders as people write them: each convention, the preprocessor, uniforms, out parameters
+INLINE_SHADERS += [
+    """#define CELLS 6.0
+#define R(t) (0.3 + 0.1 * sin(t))
+#if defined(GL_ES) && __VERSION__ >= 300
+#define HQ 1
+#endif
+void disc(vec2 g, out float d) { d = length(g); }
+void mainImage(out vec4 fragColor, in vec2 fragCoord)
+{
+    vec2 uv = (2.0 * fragCoord - iResolution.xy) / iResolution.y;
+    vec2 g = fract(uv * CELLS) - 0.5;
+    float d;
+    disc(g, d);
+    fragColor = vec4(vec3(step(d, R(iTime))), 1.0);
+}
+""",
+    """#ifdef GL_ES
+precision mediump float;
+#endif
+uniform vec2 u_resolution;
+uniform float u_time;
+float total = 0.0;
+void add(float v) { total += v; }
+void main() {
+    vec2 st = gl_FragCoord.xy / u_resolution.xy;
+    add(step(0.5, fract(st.x * 8.0 + u_time)));
+    add(0.5 * step(0.5, fract(st.y * 8.0)));
+    gl_FragColor = vec4(vec3(total / 1.5), 1.0);
+}
+""",
+    """shader_type canvas_item;
+render_mode unshaded;
+uniform vec4 tint : source_color = vec4(1.0, 0.5, 0.2, 1.0);
+uniform float scale : hint_range(1.0, 32.0, 0.5) = 8.0;
+void fragment() {
+    float s = step(0.5, fract(UV.x * scale + TIME));
+    COLOR = vec4(tint.rgb * s, 1.0);
+}
+""",
+    """uniform float time;
+uniform vec3 color = vec3(0.2, 0.6, 1.0);
+varying vec2 vUv;
+void main() {
+    float v = sin(vUv.x * 40.0 + time) + sin(vUv.y * 30.0);
+    gl_FragColor = vec4(color * (0.5 + 0.25 * v), 1.0);
+}
+""",
+]
+
+
 def shader_corpus(shader_dir: Path | None = None) -> list[str]:
     """The ``*.glsl`` files of ``shader_dir`` (when given and present) plus the inline ones.
 
@@ -168,7 +219,15 @@ OPERATORS = ARITH_OPS + ASSIGN_OPS + ["++", "--"] + COMPARE_OPS + LOGIC_OPS + ["
 PUNCT = ["(", ")", "{", "}", ";", ",", "."]
 JUNK = ["@", "`", "#", "#version 330", "[", "]", "[0]", "^", "&", "|", "~", '"', "'", "$",
         "\\", "é", "\x00", "\t", "\r", "\f", "/*", "*/", "//", "\n", "/* c */", "\u2028",
-        "\x0b"]
+        "\x0b",
+        # the preprocessor and the conventions
+        "\n#define A 1.0\n", "\n#define F(x) (x * 2.0)\n", "\n#if A\n", "\n#ifdef GL_ES\n",
+        "\n#else\n", "\n#endif\n", "\n#undef A\n", "\n#include \"x.glsl\"\n", "\n#error e\n",
+        "\n#version 300 es\n", "##", "__LINE__", "F(", "A", "mainImage", "iTime",
+        "iResolution", "gl_FragCoord", "gl_FragColor", "fragCoord", "void main()",
+        "shader_type canvas_item;", "render_mode unshaded;", "COLOR", "UV", "TIME",
+        ": hint_range(0.0, 1.0)", ": source_color", "varying vec2 vUv;", "uniform float u;",
+        "out vec4 o;", "inout", "precision mediump float;", "texture(iChannel0, uv)"]
 VOCAB = KEYWORDS + UNSUPPORTED + NAMES + NUMBERS + OPERATORS + PUNCT
 ALL_TOKENS = VOCAB + JUNK
 TOKEN_POOLS = [ALL_TOKENS, VOCAB, KEYWORDS + NAMES + OPERATORS + PUNCT]
@@ -306,8 +365,9 @@ def location_problem(err: ShaderError, source: str, filename: str) -> str | None
     """Why ``err`` is not properly located in ``source`` (None when it is): a ShaderError
     must carry a span inside the file, and its text must show that line and a caret."""
     span = err.span
-    if span is None:
-        return "no span"
+    if span is None:  # whole-file problems (no entry clbl knows) name the file alone
+        return None if err.filename == filename and str(err).startswith(f"{filename}: ") \
+            else "no span"
     lines = source.replace("\r\n", "\n").replace("\r", "\n").split("\n")  # GLSL line ends
     if span.filename != filename or not (1 <= span.line <= len(lines)) or span.column < 1:
         return f"span {span} outside the file"

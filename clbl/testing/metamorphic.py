@@ -66,11 +66,11 @@ KNOWN_FAILING: frozenset[tuple[str, str]] = frozenset({
     # flow would make them agree (b_disc_helper 1.84x the best at 128x128, the rest within 0.6%)
     ("circles2", "replace_all"),
     # the quick search at 32x32: every idiom whose spellings reach one candidate set searches
-    # alike; these still offer different candidate sets (each outlier's RMSE / the best's)
-    ("brick", "search"),  # the mortar steps of f_floor_parity/g_band_helper fit 1.25x better
-    ("circles2", "search"),  # control flow, as for replace-all
+    # alike (brick since the search scores by footprint octave and its fitted widths have no
+    # floor); these still offer different candidate sets (each outlier's RMSE / the best's)
+    ("circles2", "search"),  # control flow, as for replace-all: b_disc_helper 1.38, rest 1.07
     ("noise2", "search"),  # 1.08-1.13 (a ramp of an fBm: inexact, its inner nodes offered)
-    ("zigzag", "search"),  # e_floor_difference 1.83, h_vec2_hlsl 1.23, g_sign_sin 1.12
+    ("zigzag", "search"),  # a_step..f_if_branches 1.054 of g_sign_sin (a sin's sign: other sites)
 })
 
 

@@ -19,7 +19,7 @@ import time
 import traceback
 from dataclasses import dataclass, field
 
-from clbl.lang.errors import ShaderError
+from clbl.source.errors import ShaderError
 from clbl.testing.programs import TypedProgram
 
 STAGES = ("load", "bandlimit", "search", "export")

@@ -19,6 +19,7 @@ import re
 from collections.abc import Callable, Sequence
 from typing import ClassVar
 
+from clbl.builtins import ALIASES, BUILTINS
 from clbl.testing.fuzz import (
     ARITH_OPS,
     ASSIGN_OPS,
@@ -157,9 +158,11 @@ class TypedProgram:
     vector) for a type drawn once per form, so both sides of a comparison or of a dot
     product agree."""
 
-    FLOAT_FNS = ("sin", "cos", "floor", "fract", "frac", "abs", "saturate", "sqrt", "exp",
-                 "log", "sign", "ceil", "trunc", "tan", "asin", "acos", "atan", "exp2", "log2",
-                 "inversesqrt", "radians", "degrees")
+    #: the one-argument componentwise builtins and their HLSL aliases (clbl.builtins)
+    FLOAT_FNS = tuple(n for n, b in BUILTINS.items() if ("G", "G") in b.signatures
+                      and not b.geometric and not b.vector_args) + tuple(
+        a for a, n in ALIASES.items() if ("G", "G") in BUILTINS[n].signatures
+        and a != "atan2")  # (HLSL's atan2 takes two)
     FLOATS = ("0.0", "1.0", "0.5", ".25", "2.", "3.0", "10.0", "1e3", "1e30", "1e38", "3.4e38",
               "1e39", "1e-45", "0.1", "1.0f")
     INTS = ("0", "1", "2", "3", "7", "16", "4096", "2147483647", "0x7FFFFFFF", "1u", "08")

@@ -20,6 +20,8 @@ class Span:
     end_line: int
     end_column: int
     source: str = ""
+    # the macro whose expansion produced the text (the span is then its invocation)
+    macro: str = ""
 
     def source_line(self) -> str:
         # Lines are counted at "\n" only, like the lexer (not at \f, \v, U+2028...).
@@ -63,6 +65,8 @@ class ShaderError(Exception):
             text += "\n" + self.span.caret()
         if self.note:
             text += f"\nnote: {self.note}"
+        elif self.span and self.span.macro:
+            text += f"\nnote: in the expansion of macro {self.span.macro!r}"
         return text
 
 
