@@ -37,7 +37,7 @@ import clbl.protocol
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.cli import main
 from clbl.source.errors import ShaderError
-from clbl.lang.parser import MAX_SOURCE_BYTES
+from clbl.source import MAX_SOURCE_BYTES
 from clbl.shader import from_source
 from clbl.testing.fuzz import gen_mutate, shader_corpus
 

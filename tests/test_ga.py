@@ -17,7 +17,6 @@ from clbl.ga.fit import PENALTY, fit_widths
 from clbl.ga.population import _row_errors, PopulationEvaluator
 from clbl.ga.presets import PRESETS, preset
 from clbl.ga.search import run_search
-from clbl.metrics import rmse
 from clbl.render import ShaderProgram
 from clbl.scene import view_set
 from clbl.shader import from_source, load

@@ -21,7 +21,7 @@ from clbl.cli import EXIT_SHADER, main
 from clbl.ga.population import _row_errors
 from clbl.ir import nodes as N
 from clbl.source.errors import ShaderError
-from clbl.lang.parser import MAX_SOURCE_BYTES
+from clbl.source import MAX_SOURCE_BYTES
 from clbl.protocol import Protocol, ProtocolError, baseline_spp
 from clbl.report.suite import csv_text, goals, markdown, rows, write_suite_report
 from clbl.shader import from_source

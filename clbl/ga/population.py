@@ -188,7 +188,6 @@ class PopulationEvaluator:
         """Indices of the coefficients Nelder–Mead fits for ``genome``: those of its replaced
         nodes that show in the shader (not those subsumed by a replaced piecewise
         subprogram), under each node's model (FITTED_TERMS)."""
-        from clbl.bandlimit.transform import live_sites
 
         return np.array([i for block in self._fitted(genome) for i in block], dtype=int)
 

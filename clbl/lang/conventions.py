@@ -28,8 +28,7 @@ from typing import Mapping
 
 from clbl.lang import ast
 from clbl.lang import types as T
-from clbl.scene.inputs import (DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN, ENTRY_TYPES, FRAME_INPUTS,
-                               frame_value)
+from clbl.scene.inputs import (DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN, ENTRY_TYPES, frame_value)
 from clbl.source import Version
 from clbl.source.errors import (ShaderError, ShaderNameError, ShaderTypeError, Span,
                                 UnsupportedError)

@@ -15,7 +15,7 @@ launch's fastest round, since such interference only ever adds time.
 from __future__ import annotations
 
 import statistics
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import pyopencl as cl
