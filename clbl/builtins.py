@@ -157,6 +157,11 @@ _DECLS = [
     _b("floor", "G->G", np.floor, "0", candidate=True),
     _b("ceil", "G->G", np.ceil, "0", candidate=True),
     _b("trunc", "G->G", np.trunc, "0", candidate=True),
+    # to the nearest integer, halfway cases to the even one: GLSL leaves round()'s halfway
+    # cases to the implementation (Mesa rounds them to even), roundEven, HLSL's round,
+    # WGSL's round and OpenCL's rint round them to even
+    _b("round", "G->G", np.rint, "0", candidate=True, opencl="rint", glsl="roundEven",
+       hlsl="round", wgsl="round"),
     _b("fract", "G->G", _fract, "da", candidate=True, opencl="clbl_fract", hlsl="frac"),
     _b("mod", "GG->G GF->G", _mod, "da - floor(a / b) * db", candidate=True,
        opencl="clbl_mod", hlsl="clbl_mod", wgsl="clbl_mod",  # (their fmod and % truncate)
@@ -227,8 +232,96 @@ _DECLS = [
 
 BUILTINS: dict[str, Builtin] = {b.name: b for b in _DECLS}
 
-# HLSL spellings accepted as aliases of GLSL builtins (saturate is a builtin of its own).
-ALIASES = {"frac": "fract", "lerp": "mix", "rsqrt": "inversesqrt", "atan2": "atan"}
+# HLSL spellings accepted as aliases of GLSL builtins (saturate is a builtin of its own), and
+# GLSL's roundEven, which is clbl's round.
+ALIASES = {"frac": "fract", "lerp": "mix", "rsqrt": "inversesqrt", "atan2": "atan",
+           "roundEven": "round"}
+
+
+def _cofactors(m):
+    """The cofactor matrix of (..., n, n) arrays, by determinants of minors (finite for a
+    singular matrix, unlike numpy's inverse, which raises)."""
+    n = m.shape[-1]
+    out = np.empty_like(m)
+    for i in range(n):
+        for j in range(n):
+            minor = np.delete(np.delete(m, i, axis=-2), j, axis=-1)
+            det = np.linalg.det(minor) if n > 1 else np.ones(m.shape[:-2], m.dtype)
+            out[..., i, j] = (-1) ** (i + j) * det
+    return out
+
+
+def _inverse(m):
+    det = np.linalg.det(m).astype(f32)
+    return (np.swapaxes(_cofactors(m), -1, -2) / det[..., None, None]).astype(f32)
+
+
+def _pixel_dot(a, b):
+    """dot() of per-pixel values: (n,) scalars or (n, K) vectors."""
+    return a * b if a.ndim == 1 else np.sum(a * b, axis=-1)
+
+
+def _along(s, like):
+    """A per-pixel scalar shaped to scale ``like``'s values."""
+    return s if like.ndim == 1 else s[:, None]
+
+
+def _reflect(i, n):
+    return (i - _along(f32(2) * _pixel_dot(n, i), n) * n).astype(f32)
+
+
+def _refract(i, n, eta):
+    d = _pixel_dot(n, i)
+    k = f32(1) - eta * eta * (f32(1) - d * d)
+    out = _along(eta, i) * i - _along(eta * d + np.sqrt(np.maximum(k, 0)), n) * n
+    return np.where(_along(k < 0, i), f32(0), out).astype(f32)
+
+
+def _faceforward(n, i, nref):
+    return np.where(_along(_pixel_dot(nref, i) < 0, n), n, -n).astype(f32)
+
+
+@dataclass(frozen=True)
+class ExpandedFunction:
+    """A builtin that elaboration writes out in other operations (clbl.ir.expand), so it
+    never reaches the IR: it needs no derivative, rule or spelling of its own.
+    ``params``/``result`` letters: ``G`` float or a float vector (every G the same type),
+    ``F`` float, ``M`` a square matrix (every M the same), ``V`` a float vector (of the
+    matrix's size), ``B`` a bool vector (of the first argument's size), ``b`` bool.
+    ``compares``: the IR comparison a componentwise comparison is made of (a band-limiting
+    candidate, as ``a < b`` is).
+    ``numpy`` takes per-pixel values: scalars (n,), vectors (n, K), matrices as (n, C, R)
+    arrays, column c of the matrix at ``[:, c]`` (GLSL's ``m[c]``)."""
+
+    name: str
+    params: str
+    result: str
+    numpy: Callable
+    compares: str | None = None
+
+
+EXPANDED: dict[str, ExpandedFunction] = {f.name: f for f in (
+    ExpandedFunction("reflect", "GG", "G", _reflect),
+    ExpandedFunction("refract", "GGF", "G", _refract),
+    ExpandedFunction("faceforward", "GGG", "G", _faceforward),
+    # componentwise comparisons give a bool vector (``B``; ``b`` a bool); ``site`` (below)
+    ExpandedFunction("lessThan", "VV", "B", np.less, compares="lt"),
+    ExpandedFunction("lessThanEqual", "VV", "B", np.less_equal, compares="le"),
+    ExpandedFunction("greaterThan", "VV", "B", np.greater, compares="gt"),
+    ExpandedFunction("greaterThanEqual", "VV", "B", np.greater_equal, compares="ge"),
+    ExpandedFunction("equal", "VV", "B", np.equal, compares="eq"),
+    ExpandedFunction("notEqual", "VV", "B", np.not_equal, compares="ne"),
+    ExpandedFunction("all", "B", "b", lambda b: np.all(b, axis=-1)),
+    ExpandedFunction("any", "B", "b", lambda b: np.any(b, axis=-1)),
+    ExpandedFunction("not", "B", "B", np.logical_not),
+    ExpandedFunction("transpose", "M", "M", lambda m: np.swapaxes(m, -1, -2)),
+    ExpandedFunction("determinant", "M", "F", lambda m: np.linalg.det(m).astype(f32)),
+    # stored transposed, A = Mᵀ, so inverse(M) is stored as (M⁻¹)ᵀ = A⁻¹
+    ExpandedFunction("inverse", "M", "M", _inverse),
+    ExpandedFunction("matrixCompMult", "MM", "M", lambda a, b: a * b),
+    # c·rᵀ: column j is c·r[j]
+    ExpandedFunction("outerProduct", "VV", "M", lambda c, r: r[..., :, None] * c[..., None, :]),
+)}
 
 
 def helper_source(target: str) -> str:

@@ -16,7 +16,8 @@ from clbl.bandlimit.recognize import recognize
 from clbl.bandlimit.transform import candidates
 from clbl.ir import nodes as N
 from clbl.ir.canonical import canonicalize
-from clbl.ir.elaborate import Elaborator, constant_value, elaborate, make_swizzle
+from clbl.ir.elaborate import Elaborator, constant_value, elaborate
+from clbl.ir.make import make_swizzle
 from clbl.lang import ast
 from clbl.lang.conventions import (WRAPPER, Choice, SourceOptions, UniformValue, choose,
                                    uniform_values, wrapper_source)

@@ -246,7 +246,8 @@ vec3 shade(vec2 uv, vec3 position, vec3 normal, vec3 light_dir, vec3 view_dir, f
                 cnt += a2 * b2 + (x > float(a2) ? 1 : 0);
         return vec3(acc, float(cnt), 0.0);
     }
-    if (k == 27) return vec3(frac(x), lerp(x, y, 0.25), lerp(position, normal, vec3(ft)).z);
+    if (k == 27) return vec3(frac(x), lerp(x, y, 0.25), lerp(position, normal, vec3(ft)).z) +
+        vec3(round(x * 1.3), roundEven(y * 0.7), 0.0);
     if (k == 28) {
         float diff = max(dot(normal, light_dir), 0.0);
         vec3 h3 = normalize(light_dir + view_dir);
@@ -292,7 +293,7 @@ def test_kitchen_sink_calls_every_builtin_with_a_rule_and_every_alias():
     assert canonical & REWRITTEN == set() and ruled - REWRITTEN <= canonical, (
         ruled - REWRITTEN) ^ canonical
     assert set(shader.checked.inputs) == set(SCENE_NAMES)
-    for alias in ("frac(", "lerp("):
+    for alias in ("frac(", "lerp(", "roundEven("):
         assert alias in KITCHEN_SINK
 
 

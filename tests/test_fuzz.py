@@ -107,3 +107,39 @@ def test_generated_valid_shaders_go_through_the_whole_pipeline():
         out = run_pipeline(source, size=16, spp_truth=64)
         assert out.failed_stage is None, f"{out.failed_stage}: {out.error}\n{out.traceback}"
         assert set(out.seconds) == {"load", "bandlimit", "search", "export"}
+
+
+def test_random_matrix_and_index_programs_agree_in_both_evaluators():
+    """Generated programs with matrices and indexing: the source interpreter (matrices as
+    numpy arrays) and the elaborated IR (matrices as their columns, a computed index as a
+    select) compute the same pixels, but where float32 rounding of a different order of
+    operations is amplified (fract of a large value), which the 90% leaves room for."""
+    import random
+
+    import numpy as np
+
+    from clbl.ir.evaluate import evaluate_ir
+    from clbl.lang.interp import evaluate
+    from clbl.shader import from_source
+    from clbl.source.errors import ShaderError
+    from clbl.testing.programs import TypedProgram
+
+    rng = np.random.default_rng(0)
+    inputs = {"uv": rng.uniform(-2, 2, (64, 2)).astype(np.float32),
+              "time": np.full(64, 1.5, np.float32)}
+    compared = 0
+    for seed in range(200):
+        source = TypedProgram(random.Random(seed)).program()
+        if "mat" not in source and "[" not in source:
+            continue
+        try:
+            shader = from_source(source, f"fuzz{seed}.glsl")
+        except ShaderError:
+            continue
+        with np.errstate(all="ignore"):
+            a = np.asarray(evaluate(shader.checked, inputs), np.float64)
+            b = np.asarray(evaluate_ir(shader.root, inputs), np.float64)
+        same = np.isclose(a, b, rtol=1e-3, atol=1e-3) | (np.isnan(a) & np.isnan(b))
+        assert same.mean() >= 0.9, f"seed {seed}: {same.mean():.2f} agree\n{source}"
+        compared += 1
+    assert compared >= 10

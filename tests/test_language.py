@@ -123,6 +123,176 @@ void main()
     vec2 st = gl_FragCoord.xy / u_resolution;
     colour = vec4(step(0.5, fract(st * k)), 0.0, 1.0);
 }""",
+    "mat2-rotations-every-way": """
+mat2 rot(float a)
+{
+    float c = cos(a), s = sin(a);
+    return mat2(c, -s, s, c);
+}
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution - 0.5;
+    vec2 q = st * rot(u_time + 0.3);
+    st = rot(0.7) * st;
+    st *= rot(1.1);
+    colour = vec4(fract(st * 4.0), fract(q.x * 3.0), 1.0);
+}""",
+    "matrix-constructors-and-columns": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    mat2 a = mat2(vec4(st, 1.0 - st.y, 0.5));
+    mat2 b = mat2(2.0);
+    mat3 c = mat3(a);
+    mat2 d = mat2(mat3(vec3(st, 1.0), vec3(0.25), vec3(0.0, 1.0, st.x)));
+    mat4 e = mat4(vec4(st, 0.0, 1.0), vec4(1.0), vec4(st.yx, 2.0, 0.0), vec4(0.5));
+    a[1] = a[1] * 0.5 + b[0];
+    a[0].y = st.x * st.y;
+    c[2][0] += a[1][1];
+    float m = a[0][1] + c[2].x + d[1][1] + e[2].z * 0.1 + e[3][0];
+    colour = vec4(fract(m * 3.0), a[1].x, c[1][1] * 0.5, 1.0);
+}""",
+    "matrix-arithmetic-and-builtins": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    mat2 a = mat2(1.0 + st.x, st.y, -0.5, 2.0);
+    mat2 b = mat2(0.3, 1.0, st.x - st.y, 0.7);
+    mat2 p = a * b - b * a + a / 2.0 - 0.25 * b + (-a) * 0.1;
+    mat2 inv = inverse(a);
+    mat2 k = matrixCompMult(a, transpose(b)) + outerProduct(st, vec2(1.0, -2.0));
+    vec2 v = inv * (a * st) + p * vec2(0.2) + k[1];
+    colour = vec4(fract(v * 2.0), determinant(a) * 0.25, 1.0);
+}""",
+    "mat3-and-mat4": """
+mat3 rotateZ(float a)
+{
+    float c = cos(a), s = sin(a);
+    return mat3(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0);
+}
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    vec3 p = rotateZ(0.6) * vec3(st, 1.0);
+    mat3 m = rotateZ(0.2) * rotateZ(st.x);
+    mat3 n = inverse(m) * transpose(m);
+    mat4 t = mat4(1.0);
+    t[3] = vec4(0.25, -0.5, 0.0, 1.0);
+    mat4 u = inverse(t * mat4(2.0)) * mat4(mat3(1.5));
+    vec4 q = u * vec4(p, 1.0);
+    colour = vec4(fract(p.xy * 3.0), fract(q.x + determinant(n) + determinant(u)), 1.0);
+}""",
+    "fbm-with-a-rotation-matrix": """
+const mat2 m2 = mat2(1.6, 1.2, -1.2, 1.6);
+float hash(vec2 p) { return fract(sin(dot(p, vec2(1.71, 2.37))) * 7.31); }
+float noise(vec2 p)
+{
+    vec2 i = floor(p), f = fract(p);
+    vec2 u = f * f * (3.0 - 2.0 * f);
+    return mix(mix(hash(i), hash(i + vec2(1.0, 0.0)), u.x),
+               mix(hash(i + vec2(0.0, 1.0)), hash(i + vec2(1.0)), u.x), u.y);
+}
+void main()
+{
+    vec2 p = gl_FragCoord.xy / u_resolution * 3.0;
+    float f = 0.0, a = 0.5;
+    for (int i = 0; i < 4; i++) {
+        f += a * noise(p);
+        p = m2 * p;
+        a *= 0.5;
+    }
+    colour = vec4(vec3(f), 1.0);
+}""",
+    "indexing-by-constants-and-pixels": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    vec3 c = vec3(0.2, 0.6, 0.9);
+    mat3 m = mat3(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.5), vec3(0.3, 0.3, 1.0));
+    int k = int(floor(st.x * 3.0));
+    float sum = 0.0;
+    for (int i = 0; i < 3; i++)
+        sum += c[i] * m[i][2 - i];
+    vec3 col = m[k] * c[k];
+    c[1] = st.y;
+    colour = vec4(col.x, sum * 0.5, c[1], 1.0);
+}""",
+    "matrix-equality-and-vector-equality": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    vec2 cell = floor(st * 4.0);
+    mat2 m = mat2(cell, cell.yx);
+    bool diagonal = m == transpose(m);
+    bool corner = cell == vec2(0.0) || cell != cell.yx;
+    colour = vec4(diagonal ? 1.0 : 0.0, corner ? 0.5 : 0.0, 0.0, 1.0);
+}""",
+    "arrays-const-local-and-parameters": """
+const vec3 palette[4] = vec3[4](vec3(0.9, 0.2, 0.1), vec3(0.1, 0.7, 0.3), vec3(0.2, 0.3, 0.9),
+                                vec3(0.95, 0.9, 0.2));
+const int N = 3;
+float weights[N];
+float blend(float w[3], vec3 x) { return w[0] * x.x + w[1] * x.y + w[2] * x.z; }
+void bump(inout float v, float by) { v += by; }
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    float radii[] = float[](0.1, 0.25, 0.4);
+    vec2 centres[3];
+    for (int i = 0; i < N; i++) {
+        centres[i] = vec2(0.2 + 0.3 * float(i), 0.5);
+        weights[i] = 1.0 / float(i + 1);
+    }
+    bump(weights[2], 0.5);
+    float d = 1.0;
+    for (int i = 0; i < 3; i++)
+        d = min(d, length(st - centres[i]) - radii[i] * 0.5);
+    int k = int(floor(fract(st.x * 2.0 + st.y) * 4.0));
+    vec3 c = palette[k] * smoothstep(0.0, 0.02, d);
+    colour = vec4(c * blend(weights, vec3(0.5, 0.3, 0.2)), 1.0);
+}""",
+    "array-elements-written-by-a-computed-index": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    float bins[4] = float[4](0.0, 0.0, 0.0, 0.0);
+    int at = int(st.x * 4.0);
+    bins[at] = 1.0;
+    bins[3 - at] += st.y;
+    vec4 v = vec4(0.0);
+    v[at] = 0.5;
+    colour = vec4(bins[0] + bins[1] * 0.5, bins[2] + v.y, bins[3] + v[3], 1.0);
+}""",
+    "reflect-refract-faceforward-round": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution - 0.5;
+    vec3 i = normalize(vec3(st, -1.0));
+    vec3 n = normalize(vec3(0.3, st.y, 1.0));
+    vec3 r = reflect(i, n);
+    vec3 t = refract(i, n, 1.0 / 1.33);
+    vec3 tir = refract(i, n, 2.5 + st.x * 4.0);
+    vec3 f = faceforward(n, i, vec3(st.x, 0.2, -1.0));
+    float s = reflect(st.x, 0.6) + refract(st.y, 1.0, 0.9);
+    float k = round(st.x * 7.0) / 7.0 + roundEven(st.y * 5.0) * 0.1 + round(2.5) + round(-1.5);
+    colour = vec4(r.xy * 0.5 + t.z + tir.x, f.x + s + k * 0.1, 1.0);
+}""",
+    "bool-vectors-and-their-builtins": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    vec2 g = fract(st * 3.0);
+    bvec2 inside = lessThan(abs(g - 0.5), vec2(0.3, 0.2));
+    bvec3 far = greaterThanEqual(vec3(st, 0.5), vec3(0.5));
+    bvec2 edge = not(inside);
+    bvec4 mixed = bvec4(inside, far.xz);
+    mixed.y = st.x > st.y;
+    bool any_edge = any(edge) && !all(bvec2(far.x, true));
+    vec2 lit = vec2(inside) * 0.5 + vec2(equal(floor(st * 3.0), vec2(1.0)));
+    bvec2 same = notEqual(g, g.yx);
+    colour = vec4(lit, any_edge ? 1.0 : float(mixed.w) * 0.5,
+                  all(same) == any(lessThanEqual(st, vec2(0.2))) ? 1.0 : 0.0);
+}""",
 }
 
 
@@ -160,3 +330,28 @@ def test_writes_after_a_return_that_every_pixel_took_are_dead_code():
     from clbl.ir.elaborate import constant_value
 
     assert constant_value(shader.root) == (1.0, 1.0, 1.0)
+
+
+HLSL_NAMED = """
+float2x2 spin(half a) { return float2x2(cos(a), sin(a), -sin(a), cos(a)); }
+void main()
+{
+    float2 st = gl_FragCoord.xy / u_resolution;
+    float3 c = float3(fract(spin(0.5) * st * 3.0), 0.25);
+    half4 o = half4(c, 1.0);
+    colour = o;
+}"""
+
+
+def test_hlsl_type_names_are_the_glsl_types(gl_context):
+    """float2/float3/half4/float2x2 (HLSL's, in Unity's and Cg's shaders) are vec2/vec3/vec4/
+    mat2: the same IR as the GLSL spelling, drawn as GL draws that spelling."""
+    glsl = HLSL_NAMED
+    for hlsl, ours in (("float2x2", "mat2"), ("float2", "vec2"), ("float3", "vec3"),
+                       ("half4", "vec4"), ("half", "float")):
+        glsl = glsl.replace(hlsl, ours)
+    named = from_source(HEAD + HLSL_NAMED, "hlsl-names.frag", SourceOptions(canvas=(W, H)))
+    plain = from_source(HEAD + glsl, "glsl-names.frag", SourceOptions(canvas=(W, H)))
+    assert named.root == plain.root
+    np.testing.assert_allclose(clbl_pixels(named, W, H),
+                               gl_pixels(plain, HEAD + glsl, W, H, ctx=gl_context), atol=1e-3)

@@ -17,7 +17,7 @@ import ast as pyast
 from clbl import builtins as bi
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.elaborate import make_swizzle
+from clbl.ir.make import make_swizzle
 from clbl.ir.mapper import Mapper
 from clbl.lang import types as T
 

@@ -46,7 +46,7 @@ from clbl.bandlimit.widths import vanishing
 from clbl.builtins import BUILTINS
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.elaborate import make_convert, make_op, make_swizzle
+from clbl.ir.make import make_convert, make_swizzle
 from clbl.ir.mapper import Mapper
 from clbl.lang import types as T
 
@@ -197,7 +197,7 @@ def _clamp_bounds(arg: N.Expr):
 #: the staircases: floor x = x − fract x, whose variance is taken as the input's (first order:
 #: exact in the limit of wide footprints up to the 1/12 of fract, an overestimate where the
 #: footprint sees no step)
-STAIRCASES = ("floor", "ceil", "trunc")
+STAIRCASES = ("floor", "ceil", "trunc", "round")
 
 
 class Moments(Mapper):

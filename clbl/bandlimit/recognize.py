@@ -95,6 +95,7 @@ RULES: dict[str, Callable[..., F.Form]] = {
     "abs": lambda x: F.apply(F.ABS, x), "sign": lambda x: F.apply(F.SIGN, x),
     "fract": lambda x: F.apply(F.FRACT, x), "floor": F.floor,
     "ceil": lambda x: F.scale(F.floor(F.scale(x, -1.0)), -1.0), "trunc": _trunc,
+    "round": lambda x: F.floor(F.add(x, F.constant(0.5))),  # but on the halfway points
     "mod": lambda x, c: F.mod(x, _const(c)) if _const(c) != 0.0 else _divide(x, c),
     "min": _min, "max": _max, "clamp": _clamp,
     "saturate": lambda x: F.apply(F.clamp_outer(0.0, 1.0), x),

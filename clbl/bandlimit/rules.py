@@ -108,6 +108,12 @@ def _trunc(a, w, o):
     return B.add(B.sub(_floor(a, w, o), prim("step0", a[0], w, o)), B.ONE)
 
 
+@rule("round", argument=lambda a: B.add(a[0], B.f(0.5)))
+def _round(a, w, o):
+    """round x = floor(x + ½) but on the halfway points ↦ x + ½ − fract_K(x + ½, w)"""
+    return _floor([B.add(a[0], B.f(0.5))], w, o)
+
+
 @rule("mod", argument=lambda a: B.div(a[0], a[1]))
 def _mod(a, w, o):
     """mod(x, c) = c·fract(x / c) ↦ c·fract_K(x / c, w_{x/c})  (exact for constant c)"""

@@ -27,7 +27,7 @@ from clbl.bandlimit.widths import Linear, width_model
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.canonical import intern
-from clbl.ir.elaborate import make_op
+from clbl.ir.make import make_op
 from clbl.ir.normal_forms import Keys
 from clbl.ir.mapper import IdentityMapper, depending, walk
 from clbl.lang import types as T

@@ -25,7 +25,7 @@ from clbl.bandlimit.derivatives import Derivative
 from clbl.bandlimit.primitives import FLT_MAX, TINY_W
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.elaborate import make_op
+from clbl.ir.make import make_op
 from clbl.ir.mapper import Mapper
 from clbl.lang import types as T
 

@@ -4,7 +4,7 @@ derivatives): they infer the result type, fold constants and drop zeros."""
 from __future__ import annotations
 
 from clbl.ir import nodes as N
-from clbl.ir.elaborate import const, make_call, make_op, make_select, make_swizzle
+from clbl.ir.make import const, make_call, make_op, make_select, make_swizzle
 from clbl.lang import types as T
 
 ZERO = const(0.0, "float")

@@ -45,7 +45,7 @@ import dataclasses
 
 from clbl import builtins as bi
 from clbl.ir import nodes as N
-from clbl.ir.elaborate import make_call
+from clbl.ir.make import make_call
 from clbl.ir.mapper import IdentityMapper, Mapper, walk
 from clbl.ir.normal_forms import (ONE, REWRITTEN, ZERO, Keys, call, components, lift, op,
                                   select, vector)

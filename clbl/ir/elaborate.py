@@ -18,13 +18,15 @@ it had: it is a select on the *done* condition of this call and of every caller.
 
 from __future__ import annotations
 
-import numpy as np
 
 from clbl import builtins as bi
+from clbl.ir import aggregates as agg
+from clbl.ir import expand
 from clbl.ir import nodes as N
+from clbl.ir.make import (NP_TYPES, const, is_const, make_call, make_convert, make_op,
+                           make_select, make_swizzle)
 from clbl.lang import ast
 from clbl.lang import types as T
-from clbl.lang.types import to_int32
 from clbl.source.errors import UnsupportedError
 from clbl.lang.typecheck import CheckedShader
 from clbl.ir.mapper import walk
@@ -32,113 +34,10 @@ from clbl.source.files import too_deep
 
 _BINOPS = {"+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod", "<": "lt", "<=": "le",
            ">": "gt", ">=": "ge", "==": "eq", "!=": "ne", "&&": "and", "||": "or"}
-_FOLD = {"add": np.add, "sub": np.subtract, "mul": np.multiply, "lt": np.less,
-         "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal, "eq": np.equal,
-         "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or}
 MAX_STEPS = 1_000_000
 # Nodes of the elaborated IR: the suite's largest shader has ~560; a loop of 4096 cross
 # products unrolled to 49k nodes, and compiling and searching that took over ten minutes.
 MAX_NODES = 20_000
-_NP = {"float": np.float32, "int": np.int32, "bool": np.bool_}
-
-
-def const(value, ty: str) -> N.Const:
-    """A scalar constant, rounded to its type like the device would."""
-    if ty == "int":
-        return N.Const(to_int32(value), ty)
-    return N.Const(_NP[ty](value).item(), ty)
-
-
-def is_const(e: N.Expr) -> bool:
-    return isinstance(e, N.Const)
-
-
-def make_op(op: str, args: tuple, ty: str, site=None, span=None) -> N.Expr:
-    """An operator node, folded when every argument is a scalar constant."""
-    if all(map(is_const, args)):
-        folded = _fold_op(op, [a.value for a in args], [a.ty for a in args], ty)
-        if folded is not None:
-            return folded
-    if op in ("and", "or"):
-        a, b = args
-        for x, y in ((a, b), (b, a)):
-            if is_const(x):
-                return y if x.value == (op == "and") else x
-    return N.Op(op, tuple(args), ty, site, span)
-
-
-def _fold_op(op, values, types, ty):
-    vals = [_NP[t](v) for v, t in zip(values, types)]
-    with np.errstate(all="ignore"):
-        if op == "neg":
-            return const(-vals[0], ty)
-        if op == "not":
-            return const(not vals[0], ty)
-        if op in ("div", "mod") and ty == "int":
-            a, b = int(vals[0]), int(vals[1])
-            if b == 0:
-                # undefined in GLSL, and a constant 1 / 0 left in the OpenCL C fails its build;
-                # fold to what the IR's numpy reference computes (ir/evaluate.py): x / 0 = 0,
-                # x % 0 = x
-                return const(0 if op == "div" else a, ty)
-            q = abs(a) // abs(b) * (1 if (a >= 0) == (b >= 0) else -1)
-            return const(q if op == "div" else a - q * b, ty)
-        if op == "div":
-            return const(np.divide(vals[0], vals[1]), ty)
-        return const(_FOLD[op](vals[0], vals[1]), ty)
-
-
-def make_select(cond: N.Expr, then: N.Expr, otherwise: N.Expr) -> N.Expr:
-    if is_const(cond):
-        return then if cond.value else otherwise
-    if then is otherwise or then == otherwise:
-        return then
-    if then.ty == "bool" and (is_const(then) or is_const(otherwise)):
-        # keep conditions as plain boolean algebra (early-return "done" flags):
-        # c ? true : x == c || x, c ? x : false == c && x, ...
-        if is_const(then):
-            return make_op("or", (cond, otherwise), "bool") if then.value else make_op(
-                "and", (make_op("not", (cond,), "bool"), otherwise), "bool")
-        return make_op("and", (cond, then), "bool") if not otherwise.value else make_op(
-            "or", (make_op("not", (cond,), "bool"), then), "bool")
-    return N.Select(cond, then, otherwise, then.ty)
-
-
-def make_call(fn: str, args: tuple, ty: str, site=None, span=None) -> N.Expr:
-    builtin = bi.BUILTINS[fn]
-    folds = not (builtin.geometric or builtin.vector_args) and ty in ("float", "int")
-    if folds and all(map(is_const, args)):
-        with np.errstate(all="ignore"):
-            value = builtin.numpy(*[_NP[a.ty](a.value) for a in args])
-        return const(value, ty)
-    return N.Call(fn, tuple(args), ty, site, span)
-
-
-def make_convert(arg: N.Expr, ty: str) -> N.Expr:
-    if arg.ty == ty:
-        return arg
-    if is_const(arg):
-        value = arg.value
-        return const(bool(value) if ty == "bool" else value, ty)
-    return N.Construct(ty, (arg,))
-
-
-def make_swizzle(base: N.Expr, indices: tuple[int, ...]) -> N.Expr:
-    if isinstance(base, N.Swizzle):  # .xy.x == .x of the original
-        return make_swizzle(base.base, tuple(base.indices[i] for i in indices))
-    if indices == tuple(range(T.size(base.ty))):
-        return base
-    if isinstance(base, N.Construct) and len(indices) == 1 and len(base.args) == 1 and T.size(
-            base.args[0].ty) == 1:
-        return base.args[0]  # vec3(s).y == s
-    if isinstance(base, N.Construct) and len(indices) == 1 and T.is_vector(base.ty) and sum(
-            T.size(a.ty) for a in base.args) >= T.size(base.ty) and len(base.args) > 1:
-        at = indices[0]  # vec4(v.xyz, a).w == a, vec4(v, a).y == v.y
-        for a in base.args:
-            if at < T.size(a.ty):
-                return a if T.size(a.ty) == 1 else make_swizzle(a, (at,))
-            at -= T.size(a.ty)
-    return N.Swizzle(base, tuple(indices), T.vec_of(len(indices)))
 
 
 class _Frame:
@@ -164,7 +63,7 @@ class _Frame:
 def uniform_node(name: str, ty: str, value: tuple) -> N.Expr:
     """A uniform's IR: its value components (the type's own kind of number)."""
     kind = "float" if T.is_float(ty) else ty
-    return N.Uniform(name, ty, tuple(_NP[kind](v).item() for v in value))
+    return N.Uniform(name, ty, tuple(NP_TYPES[kind](v).item() for v in value))
 
 
 def constant_value(e: N.Expr) -> tuple | None:
@@ -181,7 +80,7 @@ def constant_value(e: N.Expr) -> tuple | None:
         n = T.size(e.ty)
         flat = flat * n if len(flat) == 1 else flat[:n]
         kind = "float" if T.is_float(e.ty) else e.ty
-        return tuple(_NP[kind](v).item() for v in flat)
+        return tuple(NP_TYPES[kind](v).item() for v in flat)
     if isinstance(e, N.Swizzle):
         base = constant_value(e.base)
         return None if base is None else tuple(base[i] for i in e.indices)
@@ -219,7 +118,7 @@ class Elaborator:
             elif g.init is not None:
                 env0[g.name] = self.expr(g.init, [env0])
             else:
-                env0[g.name] = _zero(g.ty)
+                env0[g.name] = agg.zero(g.ty, _zero)
         return env0
 
     def run(self) -> N.Expr:
@@ -239,19 +138,28 @@ class Elaborator:
             self.frames.pop()
         return frame.ret, params
 
-    def assign(self, name: str, fields: str, value: N.Expr, env, frame: _Frame, op: str = "="):
+    def assign(self, name: str, fields: str, value, env, frame: _Frame, op: str = "=",
+               path: tuple = (), ty: str | None = None):
+        """Write ``name[path...].fields op= value``; ``ty``: the type of what is written to
+        (needed for compound assignment to matrices)."""
         scope = next(d for d in reversed(env) if name in d)
-        old = scope[name]
+        whole = scope[name]
+        chain = [whole]
+        for i in path:
+            chain.append(agg.index(chain[-1], i))
+        old = chain[-1]
         if fields:
             idx = T.swizzle_indices(fields)
-            target = make_swizzle(old, idx)
+            target = agg.swizzle(old, idx)
             if op != "=":
                 value = self.arith(op[0], target, value)
             new = _assign_components(old, idx, value)
         else:
-            new = value if op == "=" else self.arith(op[0], old, value)
+            new = value if op == "=" else self.arith(op[0], old, value, ty)
+        for i, parent in reversed(list(zip(path, chain))):
+            new = agg.replace(parent, i, new)
         if scope is env[0] or (len(env) > 1 and scope is env[1] and name in frame.escaping):
-            new = make_select(frame.dead(), old, new)
+            new = agg.select(frame.dead(), whole, new)
         scope[name] = new
 
     # statements mutate ``env`` (a list of scopes) and ``frame``
@@ -272,10 +180,19 @@ class Elaborator:
         env.pop()
 
     def stmt_Declare(self, s, env, frame):
-        env[-1][s.name] = self.expr(s.init, env) if s.init is not None else _zero(s.type_name)
+        env[-1][s.name] = self.expr(s.init, env) if s.init is not None else agg.zero(
+            s.type_name, _zero)
 
     def stmt_Assign(self, s, env, frame):
-        self.assign(s.name, s.fields, self.expr(s.value, env), env, frame, s.op)
+        path = tuple(self.expr(i, env) for i in s.path)
+        target = self.target_type(s.name, env, path)
+        self.assign(s.name, s.fields, self.expr(s.value, env), env, frame, s.op, path, target)
+
+    def target_type(self, name: str, env, path) -> str:
+        value = next(d[name] for d in reversed(env) if name in d)
+        for i in path:
+            value = agg.index(value, i)
+        return value.ty
 
     def stmt_ExprStmt(self, s, env, frame):
         self.expr(s.expr, env)  # only a call that writes variables has an effect
@@ -296,7 +213,7 @@ class Elaborator:
         (env_a, fr_a), (env_b, fr_b) = results
         for level, (da, db) in enumerate(zip(env_a, env_b)):
             for name, old in env[level].items():
-                env[level][name] = make_select(cond, da[name], db[name])
+                env[level][name] = agg.select(cond, da[name], db[name])
         frame.ret = _merge_ret(cond, fr_a, fr_b)
         frame.done = make_select(cond, fr_a.done, fr_b.done)
 
@@ -312,7 +229,7 @@ class Elaborator:
     def stmt_Return(self, s, env, frame):
         if s.value is not None:
             value = self.expr(s.value, env)
-            frame.ret = value if frame.ret is None else make_select(frame.done, frame.ret, value)
+            frame.ret = value if frame.ret is None else agg.select(frame.done, frame.ret, value)
         frame.done = N.TRUE
 
     # expressions
@@ -329,41 +246,65 @@ class Elaborator:
         x = self.expr(e.operand, env)
         if e.op == "+":
             return x
+        if isinstance(x, agg.Agg):
+            return agg.negate(x)
         return self.componentwise("not" if e.op == "!" else "neg", (x,), e.ty, None, e.span)
 
     def expr_Binary(self, e, env):
         a, b = self.expr(e.left, env), self.expr(e.right, env)
+        if e.op in ("==", "!=") and (T.size(e.left.ty) > 1 or T.size(e.right.ty) > 1):
+            same = agg.equal(a, b)
+            return same if e.op == "==" else make_op("not", (same,), "bool")
+        if isinstance(a, agg.Agg) or isinstance(b, agg.Agg):
+            return agg.arith(e.op, a, b, e.ty)
         return self.componentwise(_BINOPS[e.op], (a, b), e.ty, e.site, e.span)
 
     def expr_Conditional(self, e, env):
-        return make_select(self.expr(e.cond, env), self.expr(e.then, env),
-                           self.expr(e.otherwise, env))
+        return agg.select(self.expr(e.cond, env), self.expr(e.then, env),
+                          self.expr(e.otherwise, env))
+
+    def expr_Index(self, e, env):
+        return agg.index(self.expr(e.base, env), self.expr(e.index, env))
 
     def expr_Swizzle(self, e, env):
-        return make_swizzle(self.expr(e.base, env), T.swizzle_indices(e.fields))
+        return agg.swizzle(self.expr(e.base, env), T.swizzle_indices(e.fields))
 
     def expr_Construct(self, e, env):
         args = tuple(self.expr(a, env) for a in e.args)
         if e.type_name in T.SCALARS:
             return make_convert(args[0], e.type_name)
+        if T.is_array(e.type_name):
+            return agg.Agg(e.type_name, args)
+        if T.is_matrix(e.type_name):
+            return agg.construct(e.type_name, list(args))
+        if T.is_bvec(e.type_name):
+            return agg.bool_vector(e.type_name, list(args))
+        if any(isinstance(a, agg.Agg) for a in args):  # vec3(b) of a bvec: 1.0 where true
+            args = tuple(make_convert(x, "float") for x in agg.components(list(args)))
         return N.Construct(e.type_name, args)
 
     def expr_Call(self, e, env):
         fn = self.shader.functions.get(e.name)
+        if e.name in bi.EXPANDED:
+            return expand.call(e.name, [self.expr(a, env) for a in e.args], e.ty, e.site)
         if fn is None:
             return make_call(e.name, tuple(self.expr(a, env) for a in e.args), e.ty, e.site,
                              e.span)
-        args = tuple(_zero(p.type_name) if p.qualifier == "out" else self.expr(a, env)
+        args = tuple(agg.zero(p.type_name, _zero) if p.qualifier == "out" else self.expr(a, env)
                      for a, p in zip(e.args, fn.params))
         caller = self.frames[-1] if self.frames else _Frame()  # (a global's initializer)
         ret, finals = self.call(fn, args, env[0], caller.dead())
         for a, p in zip(e.args, fn.params):  # copy-back, left to right
             if p.writes:
-                name, fields = (a.name, "") if isinstance(a, ast.Var) else (a.base.name, a.fields)
-                self.assign(name, fields, finals[p.name], env, caller)
+                name, path, fields = ast.lvalue_parts(a)
+                self.assign(name, fields, finals[p.name], env, caller,
+                            path=tuple(self.expr(i, env) for i in path))
         return ret
 
-    def arith(self, op, a, b):
+    def arith(self, op, a, b, ty: str | None = None):
+        """``a op b`` of a compound assignment (its result is stored in ``a``: type ``ty``)."""
+        if isinstance(a, agg.Agg) or isinstance(b, agg.Agg):
+            return agg.arith(op, a, b, ty if ty is not None else a.ty)
         ty = a.ty if T.size(a.ty) >= T.size(b.ty) else b.ty
         if a.ty == "int" and b.ty == "int":
             ty = "int"
@@ -381,8 +322,13 @@ def _zero(ty: str) -> N.Expr:
     return const(0, ty) if ty != "bool" else N.FALSE
 
 
-def _assign_components(old: N.Expr, idx, value: N.Expr) -> N.Expr:
+def _assign_components(old, idx, value):
     """``old`` with components ``idx`` replaced by ``value``'s (swizzle assignment)."""
+    if isinstance(old, agg.Agg):  # a bool vector
+        new = list(old.parts)
+        for k, i in enumerate(idx):
+            new[i] = agg.swizzle(value, (k,)) if T.size(value.ty) > 1 else value
+        return agg.Agg(old.ty, tuple(new))
     n = T.size(old.ty)
     parts = []
     for i in range(n):
@@ -399,7 +345,7 @@ def _merge_ret(cond, fr_a: _Frame, fr_b: _Frame):
         return fr_b.ret
     if fr_b.ret is None:
         return fr_a.ret
-    return make_select(cond, fr_a.ret, fr_b.ret)
+    return agg.select(cond, fr_a.ret, fr_b.ret)
 
 
 def elaborate(shader: CheckedShader, inputs: dict[str, N.Expr] | None = None) -> N.Expr:

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from clbl.ir import nodes as N
-from clbl.ir.elaborate import const, make_call, make_op, make_select, make_swizzle
+from clbl.ir.make import const, make_call, make_op, make_select, make_swizzle
 from clbl.ir.mapper import Mapper
 from clbl.lang import types as T
 

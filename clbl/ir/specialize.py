@@ -5,7 +5,7 @@ demo, the compute checks), where nothing sets the uniforms from outside."""
 from __future__ import annotations
 
 from clbl.ir import nodes as N
-from clbl.ir.elaborate import const
+from clbl.ir.make import const
 from clbl.ir.mapper import IdentityMapper, uniforms_of
 from clbl.lang import types as T
 

@@ -170,6 +170,16 @@ class Swizzle(Expr):
     span: Span = span_field()
 
 
+@node
+class Index(Expr):
+    """``base[index]``: a vector's component, a matrix's column, an array's element."""
+
+    base: Expr
+    index: Expr
+    ty: str | None = None
+    span: Span = span_field()
+
+
 # --- statements ---------------------------------------------------------------
 
 class Stmt(Node):
@@ -178,22 +188,29 @@ class Stmt(Node):
 
 @node
 class Declare(Stmt):
+    """``type_name name = init``.  An array whose length the parser could not read
+    (``float a[N]``, ``vec2 p[] = ...``) has ``type_name`` ``elem[]`` and its length
+    expression in ``length`` (None: the initializer's); the type checker sets both."""
+
     type_name: str
     name: str
     init: Expr | None
     const: bool = False
     span: Span = span_field()
+    length: Expr | None = None
 
 
 @node
 class Assign(Stmt):
-    """``target op value``; ``op`` is one of = += -= *= /=, ``fields`` a swizzle or ''."""
+    """``target op value``; ``op`` is one of = += -= *= /=; the target is ``name``, indexed
+    by each of ``path`` in turn (``m[1][0]``, ``a[i]``), then swizzled by ``fields`` (or '')."""
 
     name: str
     fields: str
     op: str
     value: Expr
     span: Span = span_field()
+    path: tuple[Expr, ...] = ()
 
 
 @node
@@ -318,3 +335,18 @@ class Program(Node):
 
     def headers(self, kind: str) -> tuple[Header, ...]:
         return tuple(h for h in self.items if isinstance(h, Header) and h.kind == kind)
+
+
+def lvalue_parts(e: Expr) -> tuple[str, tuple[Expr, ...], str] | None:
+    """What an expression names when written to (an out argument): the variable, its indices
+    in order, its final swizzle; None for a value that is no variable's part."""
+    fields = ""
+    if isinstance(e, Swizzle):
+        e, fields = e.base, e.fields
+    path = []
+    while isinstance(e, Index):
+        path.append(e.index)
+        e = e.base
+    if not isinstance(e, Var):
+        return None
+    return e.name, tuple(reversed(path)), fields

@@ -3,8 +3,8 @@
 It runs the *source* AST directly (masked execution of if/return, loops over
 the type checker's counter values, helper calls interpreted), so it shares no
 code with the elaborator or the OpenCL lowering it checks.  Arithmetic is in
-float32 like the device.  Values: float (n,), vecK (n, K), int (n,) int32,
-bool (n,) bool.
+float32 like the device.  Values: float (n,), vecK (n, K), matN (n, N, N) (column c at
+``[:, c]``), an array of L elements (n, L, ...), int (n,) int32, bool (n,) bool.
 """
 
 from __future__ import annotations
@@ -28,9 +28,7 @@ class _Frame:
 def _zeros(n, ty):
     if T.is_sampler(ty):
         return np.zeros(n, bool)  # never read
-    if T.is_vector(ty):
-        return np.zeros((n, T.size(ty)), np.float32)
-    return np.zeros(n, _DTYPES[ty])
+    return np.zeros((n,) + T.shape(ty), _DTYPES[T.scalar_kind(ty)])
 
 
 def _col(a):
@@ -39,7 +37,27 @@ def _col(a):
 
 
 def _where(mask, new, old):
-    return np.where(_col(mask) if np.ndim(new) == 2 or np.ndim(old) == 2 else mask, new, old)
+    ndim = max(np.ndim(new), np.ndim(old))
+    return np.where(mask.reshape(mask.shape + (1,) * (ndim - 1)), new, old)
+
+
+def _get(value, indices):
+    """``value[i][j]...`` with per-pixel indices (already clamped)."""
+    rows = np.arange(len(value))
+    for i in indices:
+        value = value[rows, i]
+    return value
+
+
+def _set(old, indices, new):
+    """``old`` with ``old[i][j]...`` replaced by ``new`` (per-pixel indices)."""
+    if not indices:
+        return np.broadcast_to(new if np.ndim(new) == old.ndim else new.reshape(
+            new.shape + (1,) * (old.ndim - new.ndim)), old.shape)
+    rows = np.arange(len(old))
+    out = old.copy()
+    out[rows, indices[0]] = _set(old[rows, indices[0]], indices[1:], new)
+    return out
 
 
 class Interpreter:
@@ -101,11 +119,18 @@ class Interpreter:
         env[-1][s.name] = np.broadcast_to(value, _zeros(self.n, s.type_name).shape).copy()
 
     def stmt_Assign(self, s, env, mask, frame):
-        self.assign(s.name, s.fields, self.expr(s.value, env), env, mask, s.op)
+        path = [self.expr(i, env) for i in s.path]
+        self.assign(s.name, s.fields, self.expr(s.value, env), env, mask, s.op, path)
 
-    def assign(self, name, fields, value, env, mask, op="="):
+    def assign(self, name, fields, value, env, mask, op="=", path=()):
         scope = next(d for d in reversed(env) if name in d)
-        old = scope[name]
+        whole = scope[name]
+        clamped, part = [], whole
+        for i in path:
+            i = np.clip(i, 0, part.shape[1] - 1)
+            clamped.append(i)
+            part = _get(part, [i])
+        old = part
         target = old if not fields else _swizzle(old, fields)
         if op != "=":
             value = _arith(op[0], target, value)
@@ -113,7 +138,8 @@ class Interpreter:
             new = old.copy()
             new[:, list(T.swizzle_indices(fields))] = _col(value) if value.ndim == 1 else value
             value = new
-        scope[name] = _where(mask, value, old).astype(old.dtype)
+        value = _set(whole, clamped, value)
+        scope[name] = _where(mask, value, whole).astype(whole.dtype)
 
     def stmt_ExprStmt(self, s, env, mask, frame):
         self.expr(s.expr, env)
@@ -154,6 +180,9 @@ class Interpreter:
         a, b = self.expr(e.left, env), self.expr(e.right, env)
         if e.op in ("&&", "||"):
             return (a & b) if e.op == "&&" else (a | b)
+        if e.op in ("==", "!=") and a.ndim > 1:  # vectors, matrices: every component
+            same = np.all(a == b, axis=tuple(range(1, a.ndim)))
+            return same if e.op == "==" else ~same
         if e.op in ("<", "<=", ">", ">=", "==", "!="):
             return {"<": np.less, "<=": np.less_equal, ">": np.greater, ">=": np.greater_equal,
                     "==": np.equal, "!=": np.not_equal}[e.op](a, b)
@@ -165,15 +194,27 @@ class Interpreter:
     def expr_Swizzle(self, e, env):
         return _swizzle(self.expr(e.base, env), e.fields)
 
+    def expr_Index(self, e, env):
+        base = self.expr(e.base, env)
+        return _get(base, [np.clip(self.expr(e.index, env), 0, base.shape[1] - 1)])
+
     def expr_Construct(self, e, env):
         args = [self.expr(a, env) for a in e.args]
         if e.type_name in T.SCALARS:
             return _convert(args[0], e.type_name)
+        if T.is_array(e.type_name):
+            part = T.element(e.type_name)[0]
+            shape = (self.n,) + T.shape(part)
+            return np.stack([np.broadcast_to(a, shape) for a in args], axis=1).astype(
+                _DTYPES[T.scalar_kind(part)])
+        if T.is_matrix(e.type_name):
+            return _matrix(T.columns(e.type_name), args, self.n)
         n = T.size(e.type_name)
+        kind = _DTYPES[T.scalar_kind(e.type_name)]
         if len(args) == 1 and args[0].ndim == 1:
-            return np.repeat(args[0].astype(np.float32)[:, None], n, axis=1)
-        cols = [_col(a.astype(np.float32)) for a in args]
-        return np.concatenate(cols, axis=1)[:, :n]
+            return np.repeat(_convert(args[0], T.scalar_kind(e.type_name))[:, None], n, axis=1)
+        cols = [_col(_convert(a, T.scalar_kind(e.type_name))) for a in args]
+        return np.concatenate(cols, axis=1)[:, :n].astype(kind)
 
     def expr_Call(self, e, env):
         fn = self.shader.functions.get(e.name)
@@ -184,11 +225,13 @@ class Interpreter:
             ret, finals = self.call(fn, args, env[0], live)
             for a, p in zip(e.args, fn.params):
                 if p.writes:
-                    name, fields = (a.name, "") if isinstance(a, ast.Var) else (a.base.name,
-                                                                                a.fields)
-                    self.assign(name, fields, finals[p.name], env, live)
+                    name, path, fields = ast.lvalue_parts(a)
+                    self.assign(name, fields, finals[p.name], env, live,
+                                path=[self.expr(i, env) for i in path])
             return ret
         args = [self.expr(a, env) for a in e.args]
+        if e.name in bi.EXPANDED:
+            return np.asarray(bi.EXPANDED[e.name].numpy(*args), _DTYPES[T.scalar_kind(e.ty)])
         b = bi.BUILTINS[e.name]
         if b.vector_args:  # vectors whole (component axis last), scalars as they are
             return np.asarray(b.numpy(*args), np.float32)
@@ -214,7 +257,35 @@ def _convert(x, ty):
     return x.astype(np.float32)
 
 
+def _matrix(n, args, pixels):
+    """matN(...) of per-pixel arguments (typecheck.matrix_construct says which forms)."""
+    if len(args) == 1 and args[0].ndim == 1:  # the diagonal
+        return (np.eye(n, dtype=np.float32) * args[0].astype(np.float32)[:, None, None])
+    if len(args) == 1 and args[0].ndim == 3:  # another matrix's upper left, then identity
+        m = min(n, args[0].shape[1])
+        out = np.broadcast_to(np.eye(n, dtype=np.float32), (pixels, n, n)).copy()
+        out[:, :m, :m] = args[0][:, :m, :m]
+        return out
+    flat = np.concatenate([_col(a.astype(np.float32)) for a in args], axis=1)
+    return flat.reshape(pixels, n, n)  # column-major: column c is components c·n .. c·n+n-1
+
+
+def _matrix_arith(op, a, b):
+    """Arithmetic where a matrix (n, C, R) is involved."""
+    if op == "*" and a.ndim == 3 and b.ndim == 3:  # (A·B)[c] = A · B[c]
+        return np.einsum("nkr,nck->ncr", a, b)
+    if op == "*" and a.ndim == 3 and b.ndim == 2:  # M·v = Σ_c M[c]·v[c]
+        return np.einsum("ncr,nc->nr", a, b)
+    if op == "*" and a.ndim == 2 and b.ndim == 3:  # (v·M)[c] = dot(v, M[c])
+        return np.einsum("nr,ncr->nc", a, b)
+    a = a.reshape(a.shape + (1,) * (3 - a.ndim))
+    b = b.reshape(b.shape + (1,) * (3 - b.ndim))
+    return {"+": np.add, "-": np.subtract, "*": np.multiply, "/": np.divide}[op](a, b)
+
+
 def _arith(op, a, b):
+    if a.ndim == 3 or b.ndim == 3:
+        return _matrix_arith(op, a, b)
     if a.ndim != b.ndim:
         a, b = _col(a), _col(b)
     if a.dtype == np.int32 and b.dtype == np.int32:

@@ -23,31 +23,31 @@ _CMP = {"<": np.less, "<=": np.less_equal, ">": np.greater, ">=": np.greater_equ
 _FLIP = {"<": ">", "<=": ">=", ">": "<", ">=": "<=", "!=": "!="}
 
 
-def const_scalar(e: ast.Expr, resolve: Callable[[str], ast.Expr | None]):
-    """Value of a constant scalar expression (int or float32), or raise."""
+def const_scalar(e: ast.Expr, resolve: Callable[[str], ast.Expr | None],
+                 what: str = "loop bounds must be constant"):
+    """Value of a constant scalar expression (int or float32), or raise saying ``what``."""
     if isinstance(e, ast.Literal) and e.kind != "bool":
         return np.int32(e.value) if e.kind == "int" else np.float32(e.value)
     if isinstance(e, ast.Var):
         init = resolve(e.name)
         if init is not None:
-            return const_scalar(init, resolve)
+            return const_scalar(init, resolve, what)
     if isinstance(e, ast.Unary) and e.op in "+-":
-        v = const_scalar(e.operand, resolve)
+        v = const_scalar(e.operand, resolve, what)
         return -v if e.op == "-" else v
     if isinstance(e, ast.Construct) and e.type_name in ("int", "float") and len(e.args) == 1:
-        v = const_scalar(e.args[0], resolve)
+        v = const_scalar(e.args[0], resolve, what)
         return np.int32(to_int32(v)) if e.type_name == "int" else np.float32(v)
     if isinstance(e, ast.Binary) and e.op in "+-*/":
-        a, b = const_scalar(e.left, resolve), const_scalar(e.right, resolve)
+        a, b = const_scalar(e.left, resolve, what), const_scalar(e.right, resolve, what)
         if e.op == "/" and isinstance(a, np.integer) and isinstance(b, np.integer):
             if b == 0:
-                raise UnsupportedError("division by zero in a loop bound", e.span)
+                raise UnsupportedError(f"division by zero ({what})", e.span)
             return np.int32(to_int32(int(a / b)))
         with np.errstate(all="ignore"):
             value = {"+": np.add, "-": np.subtract, "*": np.multiply, "/": np.divide}[e.op](a, b)
         return np.int32(to_int32(int(value))) if isinstance(value, np.integer) else value
-    raise UnsupportedError("loop bounds must be constant (literals, consts and arithmetic of "
-                           "them)", e.span)
+    raise UnsupportedError(f"{what} (literals, consts and arithmetic of them)", e.span)
 
 
 def unroll_values(counter: ast.Declare, cond: ast.Expr, step: ast.Stmt,

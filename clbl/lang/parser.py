@@ -8,13 +8,16 @@ located :class:`ShaderSyntaxError` / :class:`UnsupportedError` with a caret.
 from __future__ import annotations
 
 import functools
+import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import lark
 from lark import Lark, Token, Transformer, v_args
 
 from clbl.lang import ast
-from clbl.source import MAX_SOURCE_BYTES, Preprocessed, PreprocessOptions, preprocess, read_source
+from clbl.lang import types as T
+from clbl.source import Preprocessed, PreprocessOptions, preprocess, read_source
 from clbl.source.errors import ShaderError, ShaderSyntaxError, Span, UnsupportedError
 from clbl.source.files import from_text, too_deep
 
@@ -35,13 +38,13 @@ UNSUPPORTED_WORDS = {
     "uint": "unsigned integers are not supported; use int",
 }
 for _n in (2, 3, 4):
-    for _prefix in ("mat", "ivec", "bvec", "uvec", "dvec"):
-        UNSUPPORTED_WORDS[f"{_prefix}{_n}"] = f"type '{_prefix}{_n}' is not supported (scalars and vec2/3/4 only)"
+    for _prefix in ("ivec", "uvec", "dvec", "int", "uint", "dmat"):
+        UNSUPPORTED_WORDS[f"{_prefix}{_n}"] = (
+            f"type '{_prefix}{_n}' is not supported (float, int and bool scalars, vec2/3/4, "
+            "bvec2/3/4 and mat2/3/4 only)")
 
 UNEXPECTED_CHARS = {
     "#": "'#' starts a preprocessor directive only at the start of a line",
-    "[": "arrays and indexing are not supported",
-    "]": "arrays and indexing are not supported",
     "^": "bitwise operators are not supported",
     "&": "bitwise operators are not supported",
     "|": "bitwise operators are not supported",
@@ -96,8 +99,8 @@ class _Build(Transformer):
         *quals, type_name = children[:len(children) - len(inits)]
         storage = self._storage(quals, meta)
         out = []
-        for name, hints, init, sp in inits:
-            decl = ast.Declare(type_name, name, init, storage == "const", sp)
+        for name, dim, hints, init, sp in inits:
+            decl = _declare(type_name, name, dim, init, storage == "const", sp)
             if hints and storage != "uniform":
                 raise UnsupportedError("hints (': ...') are only for uniforms", hints[0].span)
             out.append(ast.GlobalVar(decl, storage, hints, sp))
@@ -122,6 +125,9 @@ class _Build(Transformer):
 
     def fn_head(self, meta, children):
         *quals, return_type, name, params = children
+        if isinstance(return_type, _ArrayType):
+            raise UnsupportedError(f"{name}() returns an array: not supported (return a "
+                                   "vector or write to out parameters)", return_type.span)
         for q in quals:
             if q not in ("highp", "mediump", "lowp"):
                 raise ShaderSyntaxError(f"a function's return type takes no '{q}' qualifier",
@@ -143,7 +149,8 @@ class _Build(Transformer):
         return []
 
     def param(self, meta, children):
-        *quals, type_name, name = children
+        *quals, type_name, name, dim = children
+        type_name = self._array_type(type_name, dim, meta)
         direction = [q for q in quals if q in ("in", "out", "inout")]
         if len(direction) > 1:
             raise ShaderSyntaxError(f"parameter {name}: one of in, out, inout "
@@ -158,7 +165,31 @@ class _Build(Transformer):
         return str(children[0])
 
     def type_name(self, meta, children):
-        return str(children[0])
+        token = children[0]
+        name = T.TYPE_SPELLINGS.get(str(token), str(token))
+        if re.fullmatch(r"mat\dx\d", name):
+            raise UnsupportedError(f"non-square matrices ({name}) are not supported: mat2, mat3 "
+                                   "and mat4 only", self._tok(token))
+        dim = children[1] if len(children) > 1 else None
+        return name if dim is None else _ArrayType(name, dim[1], self._sp(meta))
+
+    def array_dim(self, meta, children):
+        return ("dim", children[0])
+
+    def _array_type(self, type_name, dim, meta) -> str:
+        """A parameter's type: its declared length must be a literal (``float w[3]``)."""
+        if isinstance(type_name, _ArrayType):
+            if dim is not None:
+                raise UnsupportedError("arrays of arrays are not supported", self._sp(meta))
+            type_name, dim = type_name.element, ("dim", type_name.length)
+        if dim is None:
+            return type_name
+        length = dim[1]
+        if not (isinstance(length, ast.Literal) and length.kind == "int" and length.value > 0):
+            raise UnsupportedError("an array parameter's length must be a positive integer "
+                                   "literal", length.span if length is not None else
+                                   self._sp(meta))
+        return T.array_of(type_name, length.value)
 
     def precision_decl(self, meta, children):
         _kw, qual, ty = children
@@ -191,34 +222,51 @@ class _Build(Transformer):
             raise ShaderSyntaxError(f"'{storage}' declares a global; inside a function only "
                                     "'const' is allowed", self._sp(meta))
         out = []
-        for name, hints, init, sp in inits:
+        for name, dim, hints, init, sp in inits:
             if hints:
                 raise UnsupportedError("hints (': ...') are only for uniforms", hints[0].span)
-            out.append(ast.Declare(type_name, name, init, storage == "const", sp))
+            out.append(_declare(type_name, name, dim, init, storage == "const", sp))
         return out
 
     def var_init(self, meta, children):
-        name, *hints, _equals, init = children
+        name, dim, *hints, _equals, init = children
         hints = tuple(h for h in hints if h is not None)
-        return (str(name), hints, init, self._sp(meta))
+        return (str(name), dim, hints, init, self._sp(meta))
 
     def hint(self, meta, children):
         name, args = children
         return ast.Hint(str(name), tuple(args or ()), self._sp(meta))
 
     def assignment(self, meta, children):
-        (name, fields), op, value = children
-        return ast.Assign(name, fields, str(op), value, self._sp(meta))
+        (name, path, fields), op, value = children
+        return ast.Assign(name, fields, str(op), value, self._sp(meta), path)
 
     def incdec(self, meta, children):
         first, second = children
-        (name, fields), op = (first, second) if isinstance(first, tuple) else (second, first)
+        (name, path, fields), op = (first, second) if isinstance(first, tuple) else (
+            second, first)
         one = ast.Literal(1, "int", span=self._sp(meta))
-        return ast.Assign(name, fields, "+=" if op == "++" else "-=", one, self._sp(meta))
+        return ast.Assign(name, fields, "+=" if op == "++" else "-=", one, self._sp(meta), path)
 
     def lvalue(self, meta, children):
-        name, fields = children
-        return (str(name), str(fields) if fields is not None else "")
+        """``name``, its indices (``[i]`` in order), its final swizzle."""
+        name, *accessors = children
+        path, fields = [], ""
+        for kind, what in accessors:
+            if fields:
+                raise UnsupportedError(f"a swizzle (.{fields}) can only come last in what is "
+                                       "assigned", self._sp(meta))
+            if kind == "member":
+                fields = str(what)
+            else:
+                path.append(what)
+        return (str(name), tuple(path), fields)
+
+    def member_access(self, meta, children):
+        return ("member", children[0])
+
+    def index_access(self, meta, children):
+        return ("index", children[0])
 
     def expr_stmt(self, meta, children):
         return ast.ExprStmt(children[0], self._sp(meta))
@@ -257,9 +305,29 @@ class _Build(Transformer):
         name, args = children
         return ast.Call(str(name), tuple(args or ()), span=self._sp(meta))
 
+    def index(self, meta, children):
+        base, index = children
+        return ast.Index(base, index, span=self._sp(meta))
+
     def construct(self, meta, children):
         type_name, args = children
-        return ast.Construct(str(type_name), tuple(args or ()), span=self._sp(meta))
+        name = self.type_name(meta, [type_name])
+        return ast.Construct(name, tuple(args or ()), span=self._sp(meta))
+
+    def array_construct(self, meta, children):
+        """``float[3](a, b, c)`` or ``float[](a, b, c)``: the type ``float[3]``."""
+        type_name, (_, length), args = children
+        args = tuple(args or ())
+        name = self.type_name(meta, [type_name])
+        if length is not None and not (isinstance(length, ast.Literal) and length.kind == "int"):
+            raise UnsupportedError("an array constructor's length must be an integer literal "
+                                   "(or left out: float[](...))", length.span)
+        if length is not None and length.value != len(args):
+            raise ShaderSyntaxError(f"{name}[{length.value}] is given {len(args)} elements",
+                                    self._sp(meta))
+        if not args:
+            raise ShaderSyntaxError("an array needs at least one element", self._sp(meta))
+        return ast.Construct(T.array_of(name, len(args)), args, span=self._sp(meta))
 
     def args(self, meta, children):
         return list(children)
@@ -292,6 +360,32 @@ class _Build(Transformer):
 
     def bool_lit(self, meta, children):
         return ast.Literal(str(children[0]) == "true", "bool", span=self._sp(meta))
+
+
+@dataclass(frozen=True)
+class _ArrayType:
+    """``elem[length]`` written in a type (``float[3] a``), before the declaration's name."""
+
+    element: str
+    length: object  # an ast.Expr, or None for []
+    span: Span
+
+
+def _declare(type_name, name, dim, init, const, span) -> ast.Declare:
+    """A declaration; an array's length, wherever it was written (``float[3] a`` or
+    ``float a[3]``), is read here when a literal, else left to the type checker."""
+    if isinstance(type_name, _ArrayType):
+        if dim is not None:
+            raise UnsupportedError("arrays of arrays are not supported", span)
+        type_name, dim = type_name.element, ("dim", type_name.length)
+    if dim is None:
+        return ast.Declare(type_name, name, init, const, span)
+    length = dim[1]
+    if isinstance(length, ast.Literal) and length.kind == "int":
+        if length.value <= 0:
+            raise ShaderSyntaxError(f"array {name!r} must have a positive length", length.span)
+        return ast.Declare(T.array_of(type_name, length.value), name, init, const, span)
+    return ast.Declare(type_name + "[]", name, init, const, span, length)
 
 
 def _token_span(pre: Preprocessed, token) -> Span:

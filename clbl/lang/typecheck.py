@@ -17,13 +17,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from clbl import builtins as bi
 from clbl.lang import ast
 from clbl.lang import types as T
 from clbl.source.files import too_deep
 from clbl.source.errors import ShaderError, ShaderNameError, ShaderTypeError, Span, UnsupportedError
 from clbl.lang.conventions import provider_note
-from clbl.lang.loops import unroll_values
+from clbl.lang.loops import const_scalar, unroll_values
 from clbl.lang.signatures import convert, match_builtin
 from clbl.scene.inputs import ENTRY_TYPES
 
@@ -268,6 +270,12 @@ class TypeChecker:
             raise ShaderTypeError("variables cannot be void", decl.span)
         if T.is_sampler(decl.type_name) and g.storage != "uniform":
             raise ShaderTypeError(f"a {decl.type_name} can only be a uniform", decl.span)
+        decl = self.array_length(decl, self.globals)
+        if T.is_aggregate(decl.type_name) and g.storage in ("uniform", "in", "out"):
+            raise UnsupportedError(f"{g.storage} {decl.type_name} {decl.name!r}: a uniform, input "
+                                   "or output must be a scalar or a vector (declare the matrix "
+                                   "or array inside the shader, from scalar or vector uniforms)",
+                                   decl.span)
         init = None
         if decl.init is not None:
             if g.storage in ("in", "out"):
@@ -335,6 +343,7 @@ class TypeChecker:
             raise ShaderTypeError("variables cannot be void", s.span)
         if s.name in scope.names:
             raise ShaderNameError(f"{s.name!r} is already declared in this scope", s.span)
+        s = self.array_length(s, scope)
         init = None
         if s.init is not None:
             init = self.assignable(self.expr(s.init, scope), s.type_name, s.span)
@@ -349,7 +358,8 @@ class TypeChecker:
         sym = scope.lookup(s.name)
         if sym is None:
             raise self.undeclared(s.name, s.span)
-        target = self.writable(s.name, sym, s.fields, s.span)
+        path = tuple(self.index_value(i, scope) for i in s.path)
+        target = self.writable(s.name, sym, s.fields, s.span, path)
         value = self.expr(s.value, scope)
         if s.op == "=":
             value = self.assignable(value, target, s.span)
@@ -360,10 +370,11 @@ class TypeChecker:
                                       f"stored in {s.name!r}", s.span)
             if value.ty == "int" and target != "int":
                 value = convert(value, "float")
-        return s.replace(value=value)
+        return s.replace(value=value, path=path)
 
-    def writable(self, name: str, sym: _Symbol, fields: str, span: Span) -> str:
-        """The type stored by writing ``name.fields``, or why it cannot be written."""
+    def writable(self, name: str, sym: _Symbol, fields: str, span: Span,
+                 path: tuple[ast.Expr, ...] = ()) -> str:
+        """The type stored by writing ``name[path...].fields``, or why it cannot be written."""
         if sym.const or sym.counter:
             what = "loop counter" if sym.counter else "const"
             raise ShaderTypeError(f"cannot assign to {what} {name!r}", span)
@@ -372,13 +383,16 @@ class TypeChecker:
             raise ShaderTypeError(f"cannot assign to {name!r}: it is {what}, read-only", span)
         if sym.storage not in ("local", "param") and self.call_stack:
             self.effects[self.call_stack[-1]] = True
+        ty = sym.ty
+        for index in path:
+            ty = self.indexed_type(ty, index, span)
         if not fields:
-            return sym.ty
-        idx = self.swizzle_index(sym.ty, fields, span)
+            return ty
+        idx = self.swizzle_index(ty, fields, span)
         if len(set(idx)) != len(idx):
             raise ShaderTypeError(f"swizzle .{fields} repeats a component and cannot be "
                                   "assigned", span)
-        return T.vec_of(len(idx))
+        return (T.bvec_of if T.is_bvec(ty) else T.vec_of)(len(idx))
 
     def stmt_ExprStmt(self, s, scope):
         return s.replace(expr=self.expr(s.expr, scope, void=True))
@@ -463,9 +477,15 @@ class TypeChecker:
             self.no_effects(right, f"the right operand of '{op}'")
             return e.replace(left=left, right=right, ty="bool")
         if op in ("==", "!="):
-            if T.is_vector(left.ty) or T.is_vector(right.ty):
-                raise UnsupportedError(f"'{op}' on vectors is not supported; compare components",
+            if T.is_array(left.ty) or T.is_array(right.ty):
+                raise UnsupportedError(f"'{op}' on arrays is not supported; compare elements",
                                        e.span)
+            if T.size(left.ty) > 1 or T.size(right.ty) > 1 or T.is_matrix(left.ty) or \
+                    T.is_matrix(right.ty):  # every component equal (or not)
+                if left.ty != right.ty:
+                    raise ShaderTypeError(f"'{op}' compares values of one type, not {left.ty} "
+                                          f"and {right.ty}", e.span)
+                return e.replace(left=left, right=right, ty="bool")
             left, right = self.unify_scalars(left, right, op, e.span)
             return e.replace(left=left, right=right, ty="bool")
         if op in COMPARE:
@@ -485,8 +505,8 @@ class TypeChecker:
             return e.replace(left=left, right=right, ty="int")
         ty = self.arith_type(op, left.ty, right.ty, e.span)
         if ty != "int":
-            left = convert(left, "float" if T.size(left.ty) == 1 else left.ty)
-            right = convert(right, "float" if T.size(right.ty) == 1 else right.ty)
+            left = convert(left, "float") if left.ty == "int" else left
+            right = convert(right, "float") if right.ty == "int" else right
         site = None
         if op == "*" and T.is_float(ty) and left == right and not _is_constant_syntax(left):
             site = self.new_site("sq", e.span)
@@ -507,17 +527,60 @@ class TypeChecker:
     def expr_Swizzle(self, e, scope):
         base = self.expr(e.base, scope)
         idx = self.swizzle_index(base.ty, e.fields, e.span)
-        return e.replace(base=base, ty=T.vec_of(len(idx)))
+        kind = T.bvec_of if T.is_bvec(base.ty) else T.vec_of
+        return e.replace(base=base, ty=kind(len(idx)))
+
+    def expr_Index(self, e: ast.Index, scope):
+        base = self.expr(e.base, scope)
+        index = self.index_value(e.index, scope)
+        return e.replace(base=base, index=index, ty=self.indexed_type(base.ty, index, e.span))
+
+    def index_value(self, e: ast.Expr, scope) -> ast.Expr:
+        index = self.expr(e, scope)
+        if index.ty != "int":
+            raise ShaderTypeError(f"an index must be an int, not {index.ty}", e.span)
+        return index
+
+    def indexed_type(self, ty: str, index: ast.Expr, span: Span) -> str:
+        """The type of ``value[index]`` for a ``ty`` value; a constant index is bounds-checked
+        (a computed one is clamped to the valid range: out of range is undefined in GLSL)."""
+        if T.is_vector(ty):
+            part, n = "float", T.size(ty)
+        elif T.is_aggregate(ty):
+            part, n = T.parts(ty)
+        else:
+            raise ShaderTypeError(f"cannot index a {ty}", span)
+        if isinstance(index, ast.Literal) and not 0 <= index.value < n:
+            raise ShaderTypeError(f"index {index.value} is out of range for {ty} (0 to {n - 1})",
+                                  index.span)
+        return part
 
     def expr_Construct(self, e: ast.Construct, scope):
         args = tuple(self.expr(a, scope) for a in e.args)
         if not args:
             raise ShaderTypeError(f"{e.type_name}() needs arguments", e.span)
+        if T.is_array(e.type_name):
+            part, _ = T.element(e.type_name)
+            args = tuple(self.assignable(a, part, a.span) for a in args)
+            return e.replace(args=args, ty=e.type_name)
+        for a in args:
+            if T.is_array(a.ty):
+                raise ShaderTypeError(f"{e.type_name}() cannot take an array", a.span)
+        if T.is_matrix(e.type_name):
+            return self.matrix_construct(e, args)
+        if T.is_bvec(e.type_name):
+            return self.bvec_construct(e, args)
+        if any(T.is_matrix(a.ty) for a in args):
+            raise UnsupportedError(f"{e.type_name}() of a matrix is not supported: take its "
+                                   "columns (m[0]) or elements (m[0][1])", e.span)
         if any(a.ty == "bool" for a in args) and T.is_vector(e.type_name):
             raise ShaderTypeError(f"{e.type_name}() takes numbers, not bool", e.span)
         if e.type_name in T.SCALARS:
             if len(args) != 1:
                 raise ShaderTypeError(f"{e.type_name}() takes one argument", e.span)
+            if T.is_bvec(args[0].ty):
+                raise ShaderTypeError(f"{e.type_name}() of a {args[0].ty}: take a component "
+                                      "(b.x), or all() or any() of it", e.span)
             if args[0].ty == e.type_name:
                 return args[0]
             if T.is_vector(args[0].ty):  # float(v) takes the first component
@@ -542,6 +605,8 @@ class TypeChecker:
             return self.user_call(e, scope)
         if e.name in TEXTURES:
             raise UnsupportedError(f"{e.name}(): {TEXTURE_ADVICE}", e.span)
+        if e.name in bi.EXPANDED:
+            return self.expanded_call(e, bi.EXPANDED[e.name], scope)
         args = tuple(self.expr(a, scope) for a in e.args)
         builtin = bi.lookup(e.name)
         if builtin is None:
@@ -549,7 +614,8 @@ class TypeChecker:
                 raise UnsupportedError(f"{e.name}() is not supported in clbl's input language; "
                                        "clbl computes the footprint itself", e.span)
             raise ShaderNameError(f"unknown function {e.name!r}", e.span,
-                                  note="builtins: " + ", ".join(sorted(bi.BUILTINS)) +
+                                  note="builtins: " + ", ".join(sorted({*bi.BUILTINS,
+                                                                        *bi.EXPANDED})) +
                                   " (aliases: " + ", ".join(sorted(bi.ALIASES)) + ")")
         args, ty = match_builtin(builtin, args, e.span)
         site = None
@@ -557,6 +623,88 @@ class TypeChecker:
                 map(_is_constant_syntax, args)):
             site = self.new_site(builtin.name, e.span)
         return e.replace(name=builtin.name, args=args, ty=ty, site=site)
+
+    def bvec_construct(self, e: ast.Construct, args) -> ast.Construct:
+        """``bvecN(...)``: one scalar for every component, or N components of bools, numbers
+        (true where not 0), vectors and bool vectors."""
+        n = T.size(e.type_name)
+        total = sum(T.size(a.ty) for a in args)
+        if any(T.is_matrix(a.ty) for a in args) or not (
+                total == n or len(args) == 1 and (total == 1 or total > n)):
+            raise ShaderTypeError(f"{e.type_name}() needs {n} components, got {total}", e.span)
+        if len(args) == 1 and total > n:
+            return ast.Swizzle(args[0], "xyzw"[:n], ty=e.type_name, span=e.span) if T.is_bvec(
+                args[0].ty) else e.replace(args=(ast.Swizzle(
+                    args[0], "xyzw"[:n], ty=T.vec_of(n), span=e.span),), ty=e.type_name)
+        return e.replace(args=args, ty=e.type_name)
+
+    def matrix_construct(self, e: ast.Construct, args) -> ast.Construct:
+        """``matN(s)``: s on the diagonal; ``matN(m)``: m's upper left, the identity beyond it;
+        else N·N components, column by column, from scalars and vectors."""
+        n = T.columns(e.type_name)
+        if any(a.ty == "bool" for a in args):
+            raise ShaderTypeError(f"{e.type_name}() takes numbers, not bool", e.span)
+        if len(args) == 1 and (args[0].ty in ("int", "float") or T.is_matrix(args[0].ty)):
+            return e.replace(args=(convert(args[0], "float") if args[0].ty == "int" else
+                                   args[0],), ty=e.type_name)
+        if any(T.is_matrix(a.ty) for a in args):
+            raise ShaderTypeError(f"{e.type_name}() takes one matrix, or scalars and vectors",
+                                  e.span)
+        total = sum(T.size(a.ty) for a in args)
+        if total != n * n:
+            raise ShaderTypeError(f"{e.type_name}() needs {n * n} components, got {total}",
+                                  e.span)
+        args = tuple(convert(a, "float") if a.ty == "int" else a for a in args)
+        return e.replace(args=args, ty=e.type_name)
+
+    def expanded_call(self, e: ast.Call, fn: bi.ExpandedFunction, scope) -> ast.Call:
+        """A call of a builtin elaboration writes out (clbl.builtins.EXPANDED)."""
+        args = tuple(self.expr(a, scope) for a in e.args)
+        args = tuple(convert(a, "float") if a.ty == "int" else a for a in args)
+        letters = {"M": "a matrix", "V": "a vector", "F": "float", "G": "genType",
+                   "B": "a bvec"}
+        kinds = {"M": T.is_matrix, "V": T.is_vector, "F": lambda t: t == "float",
+                 "G": T.is_float, "B": T.is_bvec}
+        ok = len(args) == len(fn.params) and all(
+            kinds[p](a.ty) and len({b.ty for b, q in zip(args, fn.params) if q == p}) == 1
+            for a, p in zip(args, fn.params))
+        if not ok:
+            given = ", ".join(a.ty for a in args)
+            expected = f"{fn.name}({', '.join(letters[p] for p in fn.params)})"
+            raise ShaderTypeError(f"no form of {fn.name}() takes ({given}); expected {expected}"
+                                  " (arguments of one letter of one type)", e.span)
+        first = args[0].ty
+        size = T.columns(first) if T.is_matrix(first) else T.size(first)
+        ty = {"M": T.mat_of(size), "F": "float", "G": first, "B": T.bvec_of(size),
+              "b": "bool"}[fn.result]
+        site = None
+        if fn.compares and not all(map(_is_constant_syntax, args)):
+            site = self.new_site("cmp", e.span)
+        return e.replace(args=args, ty=ty, site=site)
+
+    def array_length(self, decl: ast.Declare, scope) -> ast.Declare:
+        """A declaration of ``elem[]``: its length from its length expression (a constant
+        int) or from its initializer (``float a[] = float[](...)``)."""
+        if not decl.type_name.endswith("[]"):
+            return decl
+        element = decl.type_name[:-2]
+        if decl.length is None:
+            if decl.init is None:
+                raise ShaderTypeError(f"array {decl.name!r} needs a length or an initializer",
+                                      decl.span)
+            init = self.expr(decl.init, scope)
+            if not T.is_array(init.ty):
+                raise ShaderTypeError(f"array {decl.name!r} is initialized with a {init.ty}",
+                                      decl.span)
+            length = T.element(init.ty)[1]
+        else:
+            value = const_scalar(decl.length, lambda n: _const_init(scope, n),
+                                 "an array's length must be a constant int")
+            if not isinstance(value, np.integer) or value <= 0:
+                raise ShaderTypeError(f"array {decl.name!r} must have a positive int length",
+                                      decl.length.span)
+            length = int(value)
+        return decl.replace(type_name=T.array_of(element, length), length=None)
 
     # --- helpers -----------------------------------------------------------
     def user_call(self, e: ast.Call, scope):
@@ -575,16 +723,16 @@ class TypeChecker:
     def out_arg(self, a: ast.Expr, p: ast.Param, scope) -> ast.Expr:
         """An argument of an out or inout parameter: a variable or a swizzle of one, of the
         parameter's type exactly."""
-        name, fields = (a.name, "") if isinstance(a, ast.Var) else (
-            a.base.name, a.fields) if isinstance(a, ast.Swizzle) and isinstance(
-            a.base, ast.Var) else (None, "")
-        if name is None:
+        target = ast.lvalue_parts(a)
+        if target is None:
             raise ShaderTypeError(f"the argument of {p.qualifier} parameter {p.name!r} must be a "
-                                  "variable (or a swizzle of one) to write to", a.span)
+                                  "variable (or a swizzle or element of one) to write to", a.span)
+        name, path, fields = target
         sym = scope.lookup(name)
         if sym is None:
             raise self.undeclared(name, a.span)
-        ty = self.writable(name, sym, fields, a.span)
+        ty = self.writable(name, sym, fields, a.span,
+                           tuple(self.index_value(i, scope) for i in path))
         if ty != p.type_name:
             raise ShaderTypeError(f"{p.qualifier} parameter {p.name!r} is {p.type_name}; the "
                                   f"argument is {ty}", a.span)
@@ -612,8 +760,10 @@ class TypeChecker:
         raise ShaderTypeError(f"cannot use a {value.ty} value as {target}", value.span or span)
 
     def arith_type(self, op, a, b, span) -> str:
-        if "bool" in (a, b):
+        if "bool" in (a, b) or T.is_array(a) or T.is_array(b):
             raise ShaderTypeError(f"'{op}' needs numbers, not {a} and {b}", span)
+        if T.is_matrix(a) or T.is_matrix(b):
+            return _matrix_arith(op, a, b, span)
         if a == b == "int":
             return "int"
         a = "float" if a == "int" else a
@@ -632,7 +782,7 @@ class TypeChecker:
         raise ShaderTypeError(f"'{op}' cannot compare {left.ty} and {right.ty}", span)
 
     def swizzle_index(self, ty, fields, span):
-        if ty not in T.FLOAT_TYPES:
+        if ty not in T.FLOAT_TYPES and not T.is_bvec(ty):
             raise ShaderTypeError(f"cannot swizzle a {ty}", span)
         idx = T.swizzle_indices(fields)
         if idx is None or not 1 <= len(idx) <= 4:
@@ -652,6 +802,23 @@ class TypeChecker:
 
 
 
+def _matrix_arith(op: str, a: str, b: str, span) -> str:
+    """The type of ``a op b`` where one is a matrix: linear algebra for ``*`` of a matrix by a
+    matrix or a vector of its size, componentwise otherwise (with a scalar, or + - / of two
+    matrices of one size)."""
+    a = "float" if a == "int" else a
+    b = "float" if b == "int" else b
+    if a == b:
+        return a
+    if a == "float" or b == "float":
+        return b if a == "float" else a
+    if op == "*":
+        m, v = (a, b) if T.is_matrix(a) else (b, a)
+        if T.is_vector(v) and T.size(v) == T.columns(m):
+            return v
+    raise ShaderTypeError(f"'{op}' cannot combine {a} and {b}", span)
+
+
 def _param_types(fn: ast.Function) -> str:
     return ", ".join(p.type_name for p in fn.params)
 
@@ -665,7 +832,7 @@ def _calls(e: ast.Expr):
     """Calls of helper functions in a typed expression."""
     if isinstance(e, ast.Call):
         yield e
-    for name in ("operand", "left", "right", "cond", "then", "otherwise", "base"):
+    for name in ("operand", "left", "right", "cond", "then", "otherwise", "base", "index"):
         child = getattr(e, name, None)
         if isinstance(child, ast.Expr):
             yield from _calls(child)
@@ -704,7 +871,7 @@ def _is_constant_syntax(e: ast.Expr, scope: _Scope | None = None) -> bool:
         sym = scope.lookup(e.name) if scope is not None else None
         return bool(sym and sym.const)
     children = [getattr(e, n) for n in ("operand", "left", "right", "cond", "then", "otherwise",
-                                         "base") if hasattr(e, n)]
+                                         "base", "index") if hasattr(e, n)]
     children += list(getattr(e, "args", ()))
     if isinstance(e, ast.Call) and bi.lookup(e.name) is None:
         return False

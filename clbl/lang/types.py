@@ -7,13 +7,30 @@ import math
 FLOAT_TYPES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}
 SCALARS = ("float", "int", "bool")
 ALL_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4")
+# Square float matrices, by their columns (column-major, as GLSL): a front-end type.  A
+# matrix never reaches the IR: elaboration keeps it as its column vectors.
+MATRIX_TYPES = {"mat2": 2, "mat3": 3, "mat4": 4}
+# Vectors of bools (comparisons' componentwise results): a front-end type too, held as its
+# bool components.
+BOOL_VECTORS = {"bvec2": 2, "bvec3": 3, "bvec4": 4}
+# Other spellings of the types, by the languages shaders come in: GLSL's matNxN, HLSL's
+# (Unity's, a Cg shader's) float2/half3/float2x2.
+TYPE_SPELLINGS = {
+    **{f"mat{n}x{n}": f"mat{n}" for n in (2, 3, 4)},
+    **{f"{s}{n}": f"vec{n}" for s in ("float", "half") for n in (2, 3, 4)},
+    **{f"{s}{n}x{n}": f"mat{n}" for s in ("float", "half") for n in (2, 3, 4)},
+    **{f"bool{n}": f"bvec{n}" for n in (2, 3, 4)},
+    "half": "float",
+}
 
 SWIZZLE_SETS = ("xyzw", "rgba", "stpq")
 
 
 def size(ty: str) -> int:
-    """Number of components (1 for scalars)."""
-    return FLOAT_TYPES.get(ty, 1)
+    """Number of components (1 for scalars, N·N for a matN)."""
+    if ty in MATRIX_TYPES:
+        return MATRIX_TYPES[ty] ** 2
+    return FLOAT_TYPES.get(ty) or BOOL_VECTORS.get(ty, 1)
 
 
 def is_float(ty: str) -> bool:
@@ -23,6 +40,74 @@ def is_float(ty: str) -> bool:
 
 def is_vector(ty: str) -> bool:
     return ty in FLOAT_TYPES and ty != "float"
+
+
+def is_matrix(ty: str) -> bool:
+    return ty in MATRIX_TYPES
+
+
+def columns(ty: str) -> int:
+    """A square matrix's size (mat3: 3 columns of vec3)."""
+    return MATRIX_TYPES[ty]
+
+
+def mat_of(n: int) -> str:
+    return f"mat{n}"
+
+
+def is_array(ty: str) -> bool:
+    return ty.endswith("]")
+
+
+def array_of(element: str, length: int) -> str:
+    """The type ``element[length]`` (as GLSL writes it)."""
+    return f"{element}[{length}]"
+
+
+def element(ty: str) -> tuple[str, int]:
+    """An array type's element type and length."""
+    head, _, length = ty[:-1].rpartition("[")
+    return head, int(length)
+
+
+def is_bvec(ty: str) -> bool:
+    return ty in BOOL_VECTORS
+
+
+def bvec_of(n: int) -> str:
+    return "bool" if n == 1 else f"bvec{n}"
+
+
+def is_aggregate(ty: str) -> bool:
+    """A value elaboration holds as parts (a matrix's columns, an array's elements, a bool
+    vector's components)."""
+    return is_matrix(ty) or is_array(ty) or is_bvec(ty)
+
+
+def parts(ty: str) -> tuple[str, int]:
+    """The type and number of an aggregate's parts: mat3 → (vec3, 3), float[4] → (float, 4),
+    bvec2 → (bool, 2)."""
+    if is_matrix(ty):
+        return vec_of(columns(ty)), columns(ty)
+    if is_bvec(ty):
+        return "bool", BOOL_VECTORS[ty]
+    return element(ty)
+
+
+def shape(ty: str) -> tuple[int, ...]:
+    """The per-pixel array shape of a value: () scalar, (K,) vector, (C, R) matrix (a column
+    per row of the array), (L, ...) an array of L elements."""
+    if is_aggregate(ty):
+        part, n = parts(ty)
+        return (n,) + shape(part)
+    return (size(ty),) if is_vector(ty) else ()
+
+
+def scalar_kind(ty: str) -> str:
+    """The kind of number a value is made of: float, int or bool."""
+    while is_aggregate(ty):
+        ty = parts(ty)[0]
+    return "float" if is_float(ty) else ty
 
 
 def vec_of(n: int) -> str:

@@ -20,6 +20,7 @@ from collections.abc import Callable, Sequence
 from typing import ClassVar
 
 from clbl.builtins import ALIASES, BUILTINS
+from clbl.lang import types as T
 from clbl.testing.fuzz import (
     ARITH_OPS,
     ASSIGN_OPS,
@@ -33,19 +34,22 @@ from clbl.testing.fuzz import (
     chance,
 )
 
-_SLOT = re.compile(r"\{([^}]*)\}|\[([^\]]*)\]")
+_SLOT = re.compile(r"\{([^}]*)\}|\[([^\]]*)\]|<([^>]*)>")
 VECTORS = ("vec2", "vec3", "vec4")
 OF_SIZE = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
 
 
 def fill(rng: Rng, form: str, expand: Callable[[str], str]) -> str:
-    """Expand a form left to right: ``[a b c]`` becomes one of the words and ``{t u}``
-    becomes ``expand`` of one of them (a sub-expression of that type).  A slot with a
-    single word takes it without a draw, so the tables do not spend randomness."""
+    """Expand a form left to right: ``[a b c]`` becomes one of the words, ``<a b c>`` an index
+    by one of them (``[b]``), and ``{t u}`` ``expand`` of one of them (a sub-expression of that
+    type).  A slot with a single word takes it without a draw, so the tables do not spend
+    randomness."""
     def slot(m: re.Match) -> str:
-        words = (m[1] if m[1] is not None else m[2]).split()
+        words = next(g for g in m.groups() if g is not None).split()
         word = words[0] if len(words) == 1 else rng.choice(words)
-        return expand(word) if m[1] is not None else word
+        if m[1] is not None:
+            return expand(word)
+        return f"[{word}]" if m[3] is not None else word
     return _SLOT.sub(slot, form)
 
 
@@ -215,6 +219,8 @@ class TypedProgram:
         fields = "".join(rng.choice(letters) for _ in range(int(ty[-1])))
         return f"({self.expr(src, depth + 1)}).{fields}"
 
+    MATRIX_FORMS = ("({T} [+ - * /] {T float})", "-{T}", "[transpose inverse]({T})",
+                    "matrixCompMult({T}, {T})", "({bool} ? {T} : {T})")
     VECTOR_FORMS = (_construct, "({T} [+ - * /] {T float int})",
                     "[fract floor abs sin normalize saturate]({T})", "mix({T}, {T}, {T float})",
                     _swizzle, "({bool} ? {T} : {T})", "clamp({T}, {float}, {float})")
@@ -223,12 +229,19 @@ class TypedProgram:
                   "[mix clamp smoothstep lerp]({T}, {T}, {T})",
                   "[mod min max step pow atan]({T}, {T})", "dot({V}, {V})", "length({V})",
                   "distance({V}, {V})", "{V}.[x y r s]", "float({int bool float vec3})",
-                  "({bool} ? {T} : {float int})", _helper_call, "-({T})"),
+                  "({bool} ? {T} : {float int})", _helper_call, "-({T})",
+                  "determinant({mat2 mat3})", "{mat2}<0 1><1 n>", "{V}<0 1 n>",
+                  "float[3]({T}, {T}, {T})<0 2 n>"),
         "int": ("({T} [+ - * / %] {T})", "int({float float bool int})", "[abs sign]({T})",
                 "[min max]({T}, {T})", "clamp({T}, {T}, {T})", "-({T})"),
         "bool": ("({S} [< <= > >= == !=] {S})", "({T} [&& ||] {T})", "!{T}",
                  "bool({float int})", "({T} == {T})"),
-        "vec2": VECTOR_FORMS, "vec3": (*VECTOR_FORMS, "cross({T}, {T})"), "vec4": VECTOR_FORMS,
+        "vec2": (*VECTOR_FORMS, "({mat2} * {T})", "({T} * {mat2})", "{mat2}<0 1 n>"),
+        "vec3": (*VECTOR_FORMS, "cross({T}, {T})", "({mat3} * {T})", "{mat3}<0 2 n>"),
+        "vec4": VECTOR_FORMS,
+        "mat2": MATRIX_FORMS + ("mat2({vec2}, {vec2})", "mat2({float}, {float}, {vec2})",
+                                "outerProduct({vec2}, {vec2})", "mat2({mat3})", "mat2({float})"),
+        "mat3": MATRIX_FORMS + ("mat3({vec3}, {vec3}, {vec3})", "mat3({mat2})", "mat3({float})"),
     }
 
     def expr(self, ty: str, depth: int = 0) -> str:
@@ -266,6 +279,11 @@ class TypedProgram:
         rng = self.rng
         name = rng.choice([n for n in self.vars if n not in self.fixed] or ["x"])
         ty = self.vars.get(name, "float")
+        if T.is_matrix(ty) and not chance(rng, 50):
+            n = T.columns(ty)
+            if chance(rng, 50):
+                return f"{name}[{rng.randrange(n)}] = {self.expr(OF_SIZE[n])};"
+            return f"{name}[{rng.randrange(n)}][{rng.choice(['0', 'n'])}] += {self.expr('float')};"
         if ty in VECTORS and not chance(rng, 50):
             size = int(ty[-1])
             fields = "".join(rng.sample("xyzw"[:size], rng.randint(1, size)))

@@ -1,0 +1,239 @@
+"""Matrices and arrays during elaboration.
+
+The IR has scalars and vectors only.  Elaboration holds a matrix as its column vectors and
+an array as its elements, each an IR expression (:class:`Agg`); indexing picks a part (a
+computed index selects among the parts, clamped to the range as the interpreter does: out of
+range is undefined in GLSL), and the matrix arithmetic and GLSL's matrix functions
+(of clbl.builtins.EXPANDED) are written out here as vector and scalar operations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import permutations
+
+from clbl.ir import nodes as N
+from clbl.ir.make import const, make_convert, make_op, make_select, make_swizzle
+from clbl.lang import types as T
+
+_OPS = {"+": "add", "-": "sub", "*": "mul", "/": "div"}
+
+
+@dataclass(frozen=True)
+class Agg:
+    """A matrix (``parts``: its columns) or an array (its elements) of type ``ty``."""
+
+    ty: str
+    parts: tuple
+
+
+Value = N.Expr | Agg
+
+
+def zero(ty: str, scalar_zero) -> Value:
+    """The zero of ``ty`` (``scalar_zero`` gives a scalar's or a vector's)."""
+    if not T.is_aggregate(ty):
+        return scalar_zero(ty)
+    part, n = T.parts(ty)
+    return Agg(ty, tuple(zero(part, scalar_zero) for _ in range(n)))
+
+
+def select(cond: N.Expr, then: Value, otherwise: Value) -> Value:
+    if isinstance(then, Agg):
+        return Agg(then.ty, tuple(select(cond, a, b) for a, b in zip(then.parts,
+                                                                       otherwise.parts)))
+    return make_select(cond, then, otherwise)
+
+
+def _parts(value: Value) -> list:
+    if isinstance(value, Agg):
+        return list(value.parts)
+    return [make_swizzle(value, (k,)) for k in range(T.size(value.ty))]
+
+
+def index(value: Value, i: N.Expr) -> Value:
+    """``value[i]``: a constant index picks its part, a computed one selects among them."""
+    parts = _parts(value)
+    if isinstance(i, N.Const):
+        return parts[min(max(i.value, 0), len(parts) - 1)]
+    result = parts[-1]
+    for k in reversed(range(len(parts) - 1)):
+        result = select(make_op("le", (i, const(k, "int")), "bool"), parts[k], result)
+    return result
+
+
+def replace(value: Value, i: N.Expr, new: Value) -> Value:
+    """``value`` with ``value[i]`` replaced by ``new`` (a computed index: each part is a select)."""
+    parts = _parts(value)
+    if isinstance(i, N.Const):
+        at = min(max(i.value, 0), len(parts) - 1)
+        parts = [new if k == at else p for k, p in enumerate(parts)]
+    else:
+        last = len(parts) - 1
+        parts = [select(_is_index(i, k, last), new, p) for k, p in enumerate(parts)]
+    if isinstance(value, Agg):
+        return Agg(value.ty, tuple(parts))
+    return N.Construct(value.ty, tuple(parts))
+
+
+def _is_index(i: N.Expr, k: int, last: int) -> N.Expr:
+    """Whether the clamped index ``i`` is ``k``."""
+    if k == 0:
+        return make_op("le", (i, const(0, "int")), "bool")
+    if k == last:
+        return make_op("ge", (i, const(last, "int")), "bool")
+    return make_op("eq", (i, const(k, "int")), "bool")
+
+
+def components(args: list) -> list:
+    """The scalar components of vectors, scalars and aggregates, in order."""
+    return [x for a in args for p in _parts(a) for x in _parts(p)]
+
+
+def swizzle(value: Value, indices: tuple[int, ...]) -> Value:
+    """``value.xyz``: of a bool vector, its components (one: a bool)."""
+    if not isinstance(value, Agg):
+        return make_swizzle(value, indices)
+    if len(indices) == 1:
+        return value.parts[indices[0]]
+    return Agg(T.bvec_of(len(indices)), tuple(value.parts[i] for i in indices))
+
+
+def bool_vector(ty: str, args: list) -> Agg:
+    """``bvecN(...)``: each component true where not 0 (one scalar: every component)."""
+    flat = [make_convert(x, "bool") for x in components(args)]
+    n = T.size(ty)
+    return Agg(ty, tuple(flat * n if len(flat) == 1 else flat[:n]))
+
+
+# --- matrices -------------------------------------------------------------
+
+def _column(n: int, values) -> N.Expr:
+    return N.Construct(T.vec_of(n), tuple(values))
+
+
+def _elements(m: Agg) -> list[list[N.Expr]]:
+    """``e[c][r]``: row r of column c."""
+    return [_parts(col) for col in m.parts]
+
+
+def construct(ty: str, args: list[Value]) -> Agg:
+    """``matN(...)``: the forms clbl.lang.typecheck accepts."""
+    n = T.columns(ty)
+    zero_, one = const(0.0, "float"), const(1.0, "float")
+    if len(args) == 1 and isinstance(args[0], Agg):
+        src = _elements(args[0])
+        m = len(src)
+        return Agg(ty, tuple(_column(n, [src[c][r] if c < m and r < m else
+                                         (one if r == c else zero_) for r in range(n)])
+                             for c in range(n)))
+    if len(args) == 1 and T.size(args[0].ty) == 1:
+        s = args[0]
+        return Agg(ty, tuple(_column(n, [s if r == c else zero_ for r in range(n)])
+                             for c in range(n)))
+    flat = [x for a in args for x in _parts(a)]
+    return Agg(ty, tuple(_column(n, flat[c * n:(c + 1) * n]) for c in range(n)))
+
+
+def _dot(a: list, b: list) -> N.Expr:
+    total = None
+    for x, y in zip(a, b):
+        term = make_op("mul", (x, y), "float")
+        total = term if total is None else make_op("add", (total, term), "float")
+    return total
+
+
+def _times_vector(m: Agg, v: N.Expr) -> N.Expr:
+    """M·v = Σ_c M[c]·v[c]."""
+    n = len(m.parts)
+    total = None
+    for c, col in enumerate(m.parts):
+        term = make_op("mul", (col, make_swizzle(v, (c,))), T.vec_of(n))
+        total = term if total is None else make_op("add", (total, term), T.vec_of(n))
+    return total
+
+
+def arith(op: str, a: Value, b: Value, ty: str) -> Value:
+    """``a op b`` (op one of + - * /) where one side is a matrix; ``ty`` the result type."""
+    if op == "*" and isinstance(a, Agg) and isinstance(b, Agg):
+        return Agg(ty, tuple(_times_vector(a, col) for col in b.parts))
+    if op == "*" and isinstance(a, Agg) and T.is_vector(ty):
+        return _times_vector(a, b)
+    if op == "*" and isinstance(b, Agg) and T.is_vector(ty):  # (v·M)[c] = dot(v, M[c])
+        return _column(len(b.parts), [_dot(_parts(a), _parts(col)) for col in b.parts])
+    column = T.vec_of(T.columns(ty))
+    cols_a = a.parts if isinstance(a, Agg) else [a] * len(b.parts)
+    cols_b = b.parts if isinstance(b, Agg) else [b] * len(a.parts)
+    return Agg(ty, tuple(make_op(_OPS[op], (x, y), column) for x, y in zip(cols_a, cols_b)))
+
+
+def negate(m: Agg) -> Agg:
+    return Agg(m.ty, tuple(make_op("neg", (col,), col.ty) for col in m.parts))
+
+
+def equal(a: Value, b: Value) -> N.Expr:
+    """Whether every component of two vectors or matrices is equal."""
+    pa = [x for p in (a.parts if isinstance(a, Agg) else [a]) for x in _parts(p)]
+    pb = [x for p in (b.parts if isinstance(b, Agg) else [b]) for x in _parts(p)]
+    result = None
+    for x, y in zip(pa, pb):
+        same = make_op("eq", (x, y), "bool")
+        result = same if result is None else make_op("and", (result, same), "bool")
+    return result
+
+
+def _det(e: list[list[N.Expr]]) -> N.Expr:
+    """The determinant by the Leibniz formula (at most 24 products of 4, for a mat4)."""
+    n = len(e)
+    total = None
+    for perm in permutations(range(n)):
+        inversions = sum(perm[i] > perm[j] for i in range(n) for j in range(i + 1, n))
+        term = None
+        for c, r in enumerate(perm):
+            term = e[c][r] if term is None else make_op("mul", (term, e[c][r]), "float")
+        if total is None:
+            total = term if inversions % 2 == 0 else make_op("neg", (term,), "float")
+        else:
+            total = make_op("sub" if inversions % 2 else "add", (total, term), "float")
+    return total
+
+
+def _minor(e, row: int, col: int):
+    return [[x for r, x in enumerate(column) if r != row]
+            for c, column in enumerate(e) if c != col]
+
+
+def call(fn: str, args: list[Value], ty: str) -> Value:
+    """A matrix function of clbl.builtins.EXPANDED, written out."""
+    if fn == "transpose":
+        e = _elements(args[0])
+        n = len(e)
+        return Agg(ty, tuple(_column(n, [e[r][c] for r in range(n)]) for c in range(n)))
+    if fn == "determinant":
+        return _det(_elements(args[0]))
+    if fn == "inverse":
+        e = _elements(args[0])
+        n = len(e)
+        det = _det(e)
+        # (M⁻¹)[c][r] = (M⁻¹) row r, column c = cofactor of M's row c, column r, over det
+        cols = []
+        for c in range(n):
+            values = []
+            for r in range(n):
+                minor = _det(_minor(e, c, r))
+                if (c + r) % 2:
+                    minor = make_op("neg", (minor,), "float")
+                values.append(make_op("div", (minor, det), "float"))
+            cols.append(_column(n, values))
+        return Agg(ty, tuple(cols))
+    if fn == "matrixCompMult":
+        a, b = args
+        return Agg(ty, tuple(make_op("mul", (x, y), x.ty) for x, y in zip(a.parts, b.parts)))
+    if fn == "outerProduct":
+        c, r = args
+        return Agg(ty, tuple(make_op("mul", (c, rj), c.ty) for rj in _parts(r)))
+    raise KeyError(fn)
+
+
+__all__ = ["Agg", "arith", "call", "construct", "equal", "index", "negate", "replace", "select",
+           "zero"]
