@@ -109,10 +109,11 @@ def test_generated_valid_shaders_go_through_the_whole_pipeline():
         assert set(out.seconds) == {"load", "bandlimit", "search", "export"}
 
 
-def test_random_matrix_and_index_programs_agree_in_both_evaluators():
-    """Generated programs with matrices and indexing: the source interpreter (matrices as
-    numpy arrays) and the elaborated IR (matrices as their columns, a computed index as a
-    select) compute the same pixels, but where float32 rounding of a different order of
+def test_random_matrix_index_and_break_programs_agree_in_both_evaluators():
+    """Generated programs with matrices, indexing, break and continue: the source interpreter
+    (matrices as numpy arrays, break as a mask) and the elaborated IR (matrices as their
+    columns, a computed index as a select, break as a condition on later writes) compute the
+    same pixels, but where float32 rounding of a different order of
     operations is amplified (fract of a large value), which the 90% leaves room for."""
     import random
 
@@ -130,7 +131,7 @@ def test_random_matrix_and_index_programs_agree_in_both_evaluators():
     compared = 0
     for seed in range(200):
         source = TypedProgram(random.Random(seed)).program()
-        if "mat" not in source and "[" not in source:
+        if not any(word in source for word in ("mat", "[", "break", "continue")):
             continue
         try:
             shader = from_source(source, f"fuzz{seed}.glsl")

@@ -277,6 +277,68 @@ void main()
     float k = round(st.x * 7.0) / 7.0 + roundEven(st.y * 5.0) * 0.1 + round(2.5) + round(-1.5);
     colour = vec4(r.xy * 0.5 + t.z + tir.x, f.x + s + k * 0.1, 1.0);
 }""",
+    "break-out-of-an-escape-time-loop": """
+void main()
+{
+    vec2 c = (gl_FragCoord.xy / u_resolution - vec2(0.7, 0.5)) * 2.5;
+    vec2 z = vec2(0.0);
+    float n = 0.0;
+    for (int i = 0; i < 24; i++) {
+        z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
+        if (dot(z, z) > 4.0)
+            break;
+        n += 1.0;
+    }
+    colour = vec4(vec3(n / 24.0), 1.0);
+}""",
+    "continue-nested-loops-and-helpers": """
+float hits = 0.0;
+void count(float w) { hits += w; }
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    float acc = 0.0;
+    for (int i = 0; i < 6; i++) {
+        if (i == 2)
+            continue;
+        for (int j = 0; j < 4; j++) {
+            float d = fract(st.x * float(i + 1) + st.y * float(j));
+            if (d < 0.2)
+                continue;
+            if (d > 0.9) {
+                count(0.5);
+                break;
+            }
+            acc += d * 0.05;
+            count(0.1);
+        }
+        if (acc > 0.6 + st.y)
+            break;
+        count(0.2);
+    }
+    colour = vec4(acc, hits * 0.1, 0.0, 1.0);
+}""",
+    "break-and-return-in-a-helper": """
+float first_band(vec2 p, out int which)
+{
+    which = -1;
+    for (int k = 0; k < 5; k++) {
+        float edge = 0.15 * float(k + 1);
+        if (p.x < edge) {
+            which = k;
+            if (p.y > 0.8)
+                return 1.0;
+            break;
+        }
+    }
+    return which >= 0 ? float(which) / 5.0 : 0.0;
+}
+void main()
+{
+    int k;
+    float v = first_band(gl_FragCoord.xy / u_resolution, k);
+    colour = vec4(v, float(k) * 0.2, 0.0, 1.0);
+}""",
     "bool-vectors-and-their-builtins": """
 void main()
 {

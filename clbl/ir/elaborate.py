@@ -13,11 +13,16 @@ scene's time, or an :class:`N.Uniform` of its value), an input or output starts 
 ``out`` parameter starts at 0 and an ``inout`` one at its argument; both are copied back to
 the argument when the call returns.  A write that outlives the function (to a global or an
 out parameter) after a ``return`` that some pixels took keeps, for those pixels, the value
-it had: it is a select on the *done* condition of this call and of every caller.
+it had: it is a select on the *done* condition of this call and of every caller.  ``break``
+and ``continue`` are conditions of their loop in the same way: once a pixel has broken out (or
+skipped the rest of an iteration), a write to a variable that outlives the iteration keeps its
+value there, and the unrolling stops at the iteration after which every pixel has broken out.
 """
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
 
 from clbl import builtins as bi
 from clbl.ir import aggregates as agg
@@ -40,24 +45,48 @@ MAX_STEPS = 1_000_000
 MAX_NODES = 20_000
 
 
+@dataclass
+class _Loop:
+    """A running loop: where its pixels broke out (``broken``) and where they left the current
+    iteration (``skipped``); ``level``, the index of its first scope in the environment (the
+    variables of lower scopes outlive an iteration, so a write to them is a select)."""
+
+    level: int
+    broken: N.Expr = N.FALSE
+    skipped: N.Expr = N.FALSE
+
+    def stopped(self) -> N.Expr:
+        return make_op("or", (self.broken, self.skipped), "bool")
+
+
 class _Frame:
     """State of one function activation: its return value, its done condition, the
-    callers' (``outer``: where a caller has returned, this call's writes do nothing) and the
-    parameters whose final value the caller reads (out and inout)."""
+    callers' (``outer``: where a caller has returned, this call's writes do nothing), the
+    parameters whose final value the caller reads (out and inout) and its running loops."""
 
     def __init__(self, outer: N.Expr = N.FALSE, escaping: frozenset = frozenset()):
         self.ret: N.Expr | None = None
         self.done: N.Expr = N.FALSE
         self.outer, self.escaping = outer, escaping
+        self.loops: list[_Loop] = []
 
     def copy(self):
         other = _Frame(self.outer, self.escaping)
         other.ret, other.done = self.ret, self.done
+        other.loops = [dataclasses.replace(loop) for loop in self.loops]
         return other
 
     def dead(self) -> N.Expr:
-        """Where this call, or a caller, has returned."""
-        return make_op("or", (self.outer, self.done), "bool")
+        """Where this call, or a caller, has returned, or a loop has stopped."""
+        return self.stopped_since(0, make_op("or", (self.outer, self.done), "bool"))
+
+    def stopped_since(self, level: int, also: N.Expr = N.FALSE) -> N.Expr:
+        """Where a write to a variable of scope ``level`` does nothing: a loop begun inside
+        that scope has stopped (and ``also``)."""
+        for loop in self.loops:
+            if loop.level > level:
+                also = make_op("or", (also, loop.stopped()), "bool")
+        return also
 
 
 def uniform_node(name: str, ty: str, value: tuple) -> N.Expr:
@@ -159,13 +188,19 @@ class Elaborator:
         for i, parent in reversed(list(zip(path, chain))):
             new = agg.replace(parent, i, new)
         if scope is env[0] or (len(env) > 1 and scope is env[1] and name in frame.escaping):
-            new = agg.select(frame.dead(), whole, new)
+            dead = frame.dead()
+        else:
+            dead = frame.stopped_since(next(k for k, d in enumerate(env) if d is scope))
+        if dead != N.FALSE:
+            new = agg.select(dead, whole, new)
         scope[name] = new
 
     # statements mutate ``env`` (a list of scopes) and ``frame``
     def stmt(self, s, env, frame):
         if is_const(frame.done) and frame.done.value:
             return  # every path has returned: the rest is dead code
+        if frame.loops and is_const(frame.loops[-1].stopped()) and frame.loops[-1].stopped().value:
+            return  # every path has left the loop or its iteration
         self.steps += 1
         self.frames[-1] = frame  # the calls in this statement's expressions run from here
         if self.steps > MAX_STEPS:
@@ -216,15 +251,32 @@ class Elaborator:
                 env[level][name] = agg.select(cond, da[name], db[name])
         frame.ret = _merge_ret(cond, fr_a, fr_b)
         frame.done = make_select(cond, fr_a.done, fr_b.done)
+        for loop, a, b in zip(frame.loops, fr_a.loops, fr_b.loops):
+            loop.broken = make_select(cond, a.broken, b.broken)
+            loop.skipped = make_select(cond, a.skipped, b.skipped)
 
     def stmt_For(self, s, env, frame):
         counter = s.init.body[0] if isinstance(s.init, ast.Block) else s.init
         stmt, done = self.loops.get(id(s), (s, 0))  # by identity: equal loops are distinct
         self.loops[id(s)] = (stmt, done + len(s.counter_values))
-        for value in s.counter_values:
-            env.append({counter.name: const(value, counter.type_name)})
-            self.stmt(s.body, env, frame)
-            env.pop()
+        loop = _Loop(len(env))
+        frame.loops.append(loop)
+        try:
+            for value in s.counter_values:
+                if is_const(loop.broken) and loop.broken.value:
+                    break  # every pixel has broken out
+                env.append({counter.name: const(value, counter.type_name)})
+                self.stmt(s.body, env, frame)
+                env.pop()
+                loop.skipped = N.FALSE
+        finally:
+            frame.loops.pop()
+
+    def stmt_Break(self, s, env, frame):
+        frame.loops[-1].broken = N.TRUE
+
+    def stmt_Continue(self, s, env, frame):
+        frame.loops[-1].skipped = N.TRUE
 
     def stmt_Return(self, s, env, frame):
         if s.value is not None:

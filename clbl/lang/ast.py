@@ -245,6 +245,20 @@ class Return(Stmt):
 
 
 @node
+class Break(Stmt):
+    """``break``: the innermost loop ends for the pixels that reach it."""
+
+    span: Span = span_field()
+
+
+@node
+class Continue(Stmt):
+    """``continue``: the innermost loop's current iteration ends for the pixels that reach it."""
+
+    span: Span = span_field()
+
+
+@node
 class Block(Stmt):
     body: tuple[Stmt, ...]
     span: Span = span_field()

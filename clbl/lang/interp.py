@@ -23,6 +23,8 @@ class _Frame:
     def __init__(self, n: int, ty: str):
         self.done = np.zeros(n, bool)
         self.ret = _zeros(n, ty) if ty != "void" else None
+        # the loops running, innermost last: [pixels that broke out, pixels that continued]
+        self.loops: list[list[np.ndarray]] = []
 
 
 def _zeros(n, ty):
@@ -101,6 +103,9 @@ class Interpreter:
     # statements: ``mask`` is the set of pixels executing this statement
     def stmt(self, s, env, mask, frame):
         live = mask & ~frame.done
+        if frame.loops:
+            broken, continued = frame.loops[-1]
+            live = live & ~broken & ~continued
         if not live.any():
             return
         saved, self.live = self.live, live
@@ -152,9 +157,20 @@ class Interpreter:
 
     def stmt_For(self, s, env, mask, frame):
         counter = s.init.body[0] if isinstance(s.init, ast.Block) else s.init
-        for value in s.counter_values:
-            scope = {counter.name: np.full(self.n, value, _DTYPES[counter.type_name])}
-            self.stmt(s.body, env + [scope], mask, frame)
+        frame.loops.append([np.zeros(self.n, bool), np.zeros(self.n, bool)])
+        try:
+            for value in s.counter_values:
+                scope = {counter.name: np.full(self.n, value, _DTYPES[counter.type_name])}
+                self.stmt(s.body, env + [scope], mask, frame)
+                frame.loops[-1][1] = np.zeros(self.n, bool)
+        finally:
+            frame.loops.pop()
+
+    def stmt_Break(self, s, env, mask, frame):
+        frame.loops[-1][0] = frame.loops[-1][0] | mask
+
+    def stmt_Continue(self, s, env, mask, frame):
+        frame.loops[-1][1] = frame.loops[-1][1] | mask
 
     def stmt_Return(self, s, env, mask, frame):
         if s.value is not None:

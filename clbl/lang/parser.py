@@ -28,8 +28,6 @@ GRAMMAR = Path(__file__).with_name("shader.lark")
 UNSUPPORTED_WORDS = {
     "while": "while loops are not supported; use a for loop with constant bounds",
     "do": "do-while loops are not supported; use a for loop with constant bounds",
-    "break": "'break' is not supported; loops must run a constant number of times",
-    "continue": "'continue' is not supported; use an if inside the loop body",
     "switch": "switch statements are not supported; use if/else",
     "case": "switch statements are not supported; use if/else",
     "discard": "'discard' is not supported",
@@ -281,6 +279,12 @@ class _Build(Transformer):
 
     def return_stmt(self, meta, children):
         return ast.Return(children[0], self._sp(meta))
+
+    def break_stmt(self, meta, children):
+        return ast.Break(self._sp(meta))
+
+    def continue_stmt(self, meta, children):
+        return ast.Continue(self._sp(meta))
 
     def empty_stmt(self, meta, children):
         return ast.Block((), self._sp(meta))

@@ -148,6 +148,7 @@ class TypeChecker:
         self.return_type = "float"
         self.privileged = False  # checking a provided function
         self.unrolled = 1  # product of the trip counts of the enclosing loops
+        self.loop_depth = 0  # loops around the statement being checked, in this function
         self.effects: dict[str, bool] = {}  # function -> writes globals or out parameters
 
     # --- top level ---------------------------------------------------------
@@ -303,7 +304,8 @@ class TypeChecker:
             raise UnsupportedError(f"recursion is not supported ({' -> '.join(self.call_stack)}"
                                    f" -> {fn.name})", fn.span)
         self.call_stack.append(fn.name)
-        saved = self.return_type, self.privileged
+        saved = self.return_type, self.privileged, self.loop_depth
+        self.loop_depth = 0
         self.return_type = fn.return_type
         self.privileged = id(fn) in self.provided
         scope = _Scope(self.globals)
@@ -319,7 +321,7 @@ class TypeChecker:
         if fn.return_type != "void" and not _always_returns(body):
             raise ShaderTypeError(f"function {fn.name!r} may end without returning a value",
                                   fn.span)
-        self.return_type, self.privileged = saved
+        self.return_type, self.privileged, self.loop_depth = saved
         self.call_stack.pop()
         typed = fn.replace(body=body)
         self.functions[fn.name] = typed
@@ -421,9 +423,21 @@ class TypeChecker:
         if self.unrolled > MAX_UNROLLED:
             raise UnsupportedError(f"nested loops unroll to {self.unrolled} iterations of this body "
                                    f"(the limit is {MAX_UNROLLED})", s.span)
+        self.loop_depth += 1
         body = self.stmt(s.body, _Scope(inner))
+        self.loop_depth -= 1
         self.unrolled = outer
         return s.replace(init=init, cond=cond, step=step, body=body, counter_values=values)
+
+    def stmt_Break(self, s: ast.Break, scope):
+        if not self.loop_depth:
+            raise ShaderTypeError("'break' outside a loop", s.span)
+        return s
+
+    def stmt_Continue(self, s: ast.Continue, scope):
+        if not self.loop_depth:
+            raise ShaderTypeError("'continue' outside a loop", s.span)
+        return s
 
     def stmt_Return(self, s: ast.Return, scope):
         if self.return_type == "void":

@@ -191,8 +191,9 @@ def shader_corpus(shader_dir: Path | None = None) -> list[str]:
 # --- vocabulary ---------------------------------------------------------------------------
 
 TYPES = ["float", "int", "bool", "vec2", "vec3", "vec4", "mat2", "mat3"]
-KEYWORDS = ["const", "in", "void", "true", "false", "if", "else", "for", "return"] + TYPES
-UNSUPPORTED = ["while", "do", "break", "continue", "switch", "case", "discard", "struct",
+KEYWORDS = ["const", "in", "void", "true", "false", "if", "else", "for", "return", "break",
+            "continue"] + TYPES
+UNSUPPORTED = ["while", "do", "switch", "case", "discard", "struct",
                "uniform", "out", "inout", "sampler2D", "double", "uint", "precision", "highp",
                "layout", "mat2x3", "ivec2", "bvec4", "texture", "dFdx", "gl_FragCoord", "a__b"]
 BUILTIN_NAMES = ["sin", "cos", "floor", "fract", "frac", "lerp", "saturate", "mix", "step",

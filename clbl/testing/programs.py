@@ -178,6 +178,7 @@ class TypedProgram:
         self.fixed: set[str] = set()  # consts and loop counters: not assignable
         self.helper: list[str] | None = None  # parameter types of a float helper(...)
         self.fresh = 0
+        self.in_loop = False
 
     def pick_var(self, ty: str) -> str | None:
         names = [n for n, t in self.vars.items() if t == ty]
@@ -318,13 +319,22 @@ class TypedProgram:
             start, bound, cmp, step = bound, start, ">", f"{c}--"
         self.vars[c] = ty
         self.fixed.add(c)
+        outer, self.in_loop = self.in_loop, True
         body = self.block(ret, depth + 1)
+        self.in_loop = outer
         del self.vars[c]
         self.fixed.discard(c)
         return f"for ({ty} {c} = {start}; {c} {cmp} {bound}; {step}) {body}"
 
+    def _leave(self, ret: str, depth: int) -> str:
+        """break or continue, where a loop is running (mostly under a condition)."""
+        if not self.in_loop:
+            return ";"
+        word = self.rng.choice(["break", "continue"])
+        return f"{word};" if not chance(self.rng, 70) else f"if ({self.expr('bool')}) {word};"
+
     SIMPLE = (_decl, _decl, _assign, _step, lambda self, ret, d: f"return {self.expr(ret)};",
-              lambda self, ret, d: ";")
+              lambda self, ret, d: ";", _leave)
     STATEMENTS = SIMPLE + (_if, _if, _for, _for)
 
     def stmt(self, ret: str, depth: int = 0) -> str:
