@@ -287,7 +287,8 @@ class ExpandedFunction:
     never reaches the IR: it needs no derivative, rule or spelling of its own.
     ``params``/``result`` letters: ``G`` float or a float vector (every G the same type),
     ``F`` float, ``M`` a square matrix (every M the same), ``V`` a float vector (of the
-    matrix's size), ``B`` a bool vector (of the first argument's size), ``b`` bool.
+    matrix's size), ``N`` a vector of numbers (float, int or uint), ``A`` any vector (bool
+    ones too), ``B`` a bool vector (of the first argument's size), ``b`` bool.
     ``compares``: the IR comparison a componentwise comparison is made of (a band-limiting
     candidate, as ``a < b`` is).
     ``numpy`` takes per-pixel values: scalars (n,), vectors (n, K), matrices as (n, C, R)
@@ -305,15 +306,21 @@ EXPANDED: dict[str, ExpandedFunction] = {f.name: f for f in (
     ExpandedFunction("refract", "GGF", "G", _refract),
     ExpandedFunction("faceforward", "GGG", "G", _faceforward),
     # componentwise comparisons give a bool vector (``B``; ``b`` a bool); ``site`` (below)
-    ExpandedFunction("lessThan", "VV", "B", np.less, compares="lt"),
-    ExpandedFunction("lessThanEqual", "VV", "B", np.less_equal, compares="le"),
-    ExpandedFunction("greaterThan", "VV", "B", np.greater, compares="gt"),
-    ExpandedFunction("greaterThanEqual", "VV", "B", np.greater_equal, compares="ge"),
-    ExpandedFunction("equal", "VV", "B", np.equal, compares="eq"),
-    ExpandedFunction("notEqual", "VV", "B", np.not_equal, compares="ne"),
+    ExpandedFunction("lessThan", "NN", "B", np.less, compares="lt"),
+    ExpandedFunction("lessThanEqual", "NN", "B", np.less_equal, compares="le"),
+    ExpandedFunction("greaterThan", "NN", "B", np.greater, compares="gt"),
+    ExpandedFunction("greaterThanEqual", "NN", "B", np.greater_equal, compares="ge"),
+    ExpandedFunction("equal", "AA", "B", np.equal, compares="eq"),
+    ExpandedFunction("notEqual", "AA", "B", np.not_equal, compares="ne"),
     ExpandedFunction("all", "B", "b", lambda b: np.all(b, axis=-1)),
     ExpandedFunction("any", "B", "b", lambda b: np.any(b, axis=-1)),
     ExpandedFunction("not", "B", "B", np.logical_not),
+    # the 32 bits of a float read as an int or a uint, and back (``i``/``u`` int or uint
+    # scalars or vectors; results ``I``, ``U``, ``f`` of the first argument's size)
+    ExpandedFunction("floatBitsToInt", "G", "I", lambda x: x.view(np.int32)),
+    ExpandedFunction("floatBitsToUint", "G", "U", lambda x: x.view(np.uint32)),
+    ExpandedFunction("intBitsToFloat", "i", "f", lambda x: x.view(np.float32)),
+    ExpandedFunction("uintBitsToFloat", "u", "f", lambda x: x.view(np.float32)),
     ExpandedFunction("transpose", "M", "M", lambda m: np.swapaxes(m, -1, -2)),
     ExpandedFunction("determinant", "M", "F", lambda m: np.linalg.det(m).astype(f32)),
     # stored transposed, A = Mᵀ, so inverse(M) is stored as (M⁻¹)ᵀ = A⁻¹

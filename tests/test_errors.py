@@ -134,11 +134,21 @@ BAD = [
        "#version must come first", at="#version"),
     _t("pound-mid-line", body("float x = 1.0; # 2"), "unsupported",
        "'#' starts a preprocessor directive only at the start of a line", at="# 2"),
-    _t("ivec2", body("ivec2 v;"), "unsupported", "type 'ivec2' is not supported", at="ivec2"),
+    _t("dvec2", body("dvec2 v;"), "unsupported", "type 'dvec2' is not supported", at="dvec2"),
     _t("double", body("double d = 1.0;"), "unsupported", "double precision is not supported",
        at="double"),
-    _t("uint", body("uint u = 1u;"), "unsupported", "unsigned integers are not supported",
-       at="uint"),
+    _t("uint-into-int", body("uint u = 1u;", "int v = u * 3;"), "type",
+       "cannot use a uint value as int", at="u * 3"),
+    _t("bits-of-a-float", body("int k = int(uv.x) & 1.5;"), "type",
+       "'&' needs int or uint operands, not int and float", at="int(uv.x) & 1.5"),
+    _t("shift-by-a-longer-vector", body("ivec2 a = ivec2(1);", "ivec2 b = a << ivec3(1);"),
+       "type", "'<<' shifts a ivec2 by a ivec3", at="a << ivec3"),
+    _t("not-of-a-float", body("float f = ~uv.x;"), "type", "'~' needs an int or uint, not float",
+       at="~uv.x"),
+    _t("int-vector-plus-float", body("ivec2 a = ivec2(1);", "ivec2 b = a + uv;"), "type",
+       "cannot use a vec2 value as ivec2", at="a + uv"),
+    _t("uint-literal-overflow", body("uint u = 4294967296u;"), "unsupported",
+       "integer literal 4294967296u does not fit in a 32-bit uint", at="4294967296u"),
     _t("out-arg-not-variable", "void f(out float x)\n{\n    x = 1.0;\n}\n" + body("f(2.0);"),
        "type", "the argument of out parameter 'x' must be a variable", at="2.0);"),
     _t("out-arg-type", "void f(out float x)\n{\n    x = 1.0;\n}\n"
@@ -164,12 +174,11 @@ BAD = [
        at="even(n - 1.0)"),
     _t("recursion-entry", body("float y = shade(uv);"), "unsupported",
        "recursion is not supported", at="shade(uv)"),
-    _t("bitwise-xor", body("int k = 1 ^ 2;"), "unsupported", "bitwise operators", at="^"),
     _t("string", body('float s = "a";'), "unsupported", "strings are not supported", at='"'),
     _t("int-overflow", body("int k = 2147483648;"), "unsupported",
        "integer literal 2147483648 does not fit in a 32-bit int", at="2147483648"),
-    _t("hex-overflow", body("int k = 0xFFFFFFFF;"), "unsupported", "does not fit in a 32-bit int",
-       at="0xFFFFFFFF"),
+    _t("hex-overflow", body("int k = 0x1FFFFFFFF;"), "unsupported",
+       "does not fit in a 32-bit int", at="0x1FFFFFFFF"),
     _t("vector-equality-types", body("bool same = uv == vec3(1.0);"), "type",
        "'==' compares values of one type, not vec2 and vec3", at="uv == vec3"),
     _t("const-non-constant-local", body("const float K = uv.x;"), "unsupported",
@@ -255,7 +264,7 @@ BAD = [
        at="uv.x"),
     _t("ternary-branches", body("vec2 w = uv.x > 0.5 ? uv : vec3(1.0);"), "type",
        "the branches of ?: have types vec2 and vec3", at="uv.x > 0.5"),
-    _t("modulo-floats", body("float m = uv.x % 2.0;"), "type", "'%' needs int operands",
+    _t("modulo-floats", body("float m = uv.x % 2.0;"), "type", "'%' needs int or uint operands",
        at="uv.x % 2.0"),
     _t("constructor-components", body("vec4 v = vec4(uv, 1.0);"), "type",
        "vec4() needs 4 components, got 3", at="vec4(uv"),
@@ -502,11 +511,9 @@ vec3 shade(vec2 uv, vec3 normal, vec3 light_dir, float time)
 
 
 def test_feature_rich_shader_loads():
-    # `k %= ...` is not an assignment operator of the subset: check it is rejected cleanly,
-    # then load the shader without it.
-    with pytest.raises(ShaderSyntaxError):
-        from_source(RICH, "rich.glsl")
-    source = RICH.replace("    k %= 1 + 0 * k > 0 ? 1 : 1;\n", "    k = k % 2 + (k > 0 ? 1 : 0);\n")
+    # `k %= c ? 1 : 1` and its spelled-out form are one program
+    source = RICH.replace("    k %= 1 + 0 * k > 0 ? 1 : 1;\n", "    k = k % (1 + 0 * k > 0 ? 1 : 1);\n")
+    assert from_source(RICH, "rich.glsl").root == from_source(source, "rich.glsl").root
     shader = from_source(source, "rich.glsl")
     assert shader.name == "rich"
     assert shader.checked.output == "vec3"

@@ -131,7 +131,8 @@ def test_random_matrix_index_and_break_programs_agree_in_both_evaluators():
     compared = 0
     for seed in range(200):
         source = TypedProgram(random.Random(seed)).program()
-        if not any(word in source for word in ("mat", "[", "break", "continue")):
+        if not any(word in source for word in ("mat", "[", "break", "continue", "uint", "ivec",
+                                               "<<", ">>", "^", "~")):
             continue
         try:
             shader = from_source(source, f"fuzz{seed}.glsl")

@@ -8,6 +8,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from clbl.bandlimit.transform import bandlimit
+from clbl.export.forms import export_all
+from clbl.export.validate import check_all
 from clbl.ir.evaluate import evaluate_ir
 from clbl.lang.conventions import SourceOptions
 from clbl.lang.interp import evaluate
@@ -339,6 +342,47 @@ void main()
     float v = first_band(gl_FragCoord.xy / u_resolution, k);
     colour = vec4(v, float(k) * 0.2, 0.0, 1.0);
 }""",
+    "integer-hashes-uint-ivec-bits": """
+uint pcg(uint v)
+{
+    uint state = v * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+float hash21(ivec2 p)
+{
+    uvec2 q = uvec2(p) * uvec2(1597334673u, 3812015801u);
+    uint n = (q.x ^ q.y) * 1597334673u;
+    return float(n) * (1.0 / float(0xffffffffu));
+}
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    ivec2 cell = ivec2(floor(st * 8.0));
+    int k = cell.x * 3 + (cell.y << 2) - (cell.x & 1) + (~cell.y & 5) % 7 - 0x7fffffff * 3;
+    uint h = pcg(uint(k) + 17u);
+    h ^= h << 13;
+    h >>= 3u;
+    h |= uint(cell.y) << 28;
+    float v = hash21(cell + ivec2(2, -3));
+    float b = uintBitsToFloat((h >> 9) | 0x3f800000u) - 1.0;
+    int m = floatBitsToInt(st.x) >> 20;
+    colour = vec4(v, b, float(m & 255) / 255.0, 1.0);
+}""",
+    "int-vectors-arithmetic-and-swizzles": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    ivec3 c = ivec3(ivec2(st * vec2(7.0, 5.0)), 3);
+    ivec3 d = c * 2 + c.zyx + ivec3(1);
+    d.xy %= 4;
+    uvec2 u = uvec2(d.xz) + uvec2(c[1]);
+    u = (u << uvec2(1u, 2u)) ^ (u >> 1u);
+    bvec2 odd = equal(u & 1u, uvec2(1u));
+    int neg = -c.x / 2 + (-7) / 2;
+    vec3 f = vec3(d) / 10.0;
+    colour = vec4(f.xy, float(u.x % 16u) / 16.0 + (odd.y ? 0.5 : 0.0) + float(neg) * 0.01, 1.0);
+}""",
     "bool-vectors-and-their-builtins": """
 void main()
 {
@@ -417,3 +461,18 @@ def test_hlsl_type_names_are_the_glsl_types(gl_context):
     assert named.root == plain.root
     np.testing.assert_allclose(clbl_pixels(named, W, H),
                                gl_pixels(plain, HEAD + glsl, W, H, ctx=gl_context), atol=1e-3)
+
+
+@pytest.mark.parametrize("name", ["integer-hashes-uint-ivec-bits",
+                                  "int-vectors-arithmetic-and-swizzles", "mat3-and-mat4",
+                                  "bool-vectors-and-their-builtins",
+                                  "break-out-of-an-escape-time-loop"])
+def test_exports_of_the_new_constructs_validate_in_every_target(name):
+    """As it is and band-limited, each target's compiler accepts the export (glslang for GLSL
+    and HLSL, naga for WGSL): integers, bit operations and bitcasts print in every target."""
+    shader = from_source(HEAD + PROGRAMS[name], f"{name}.frag", SourceOptions(canvas=(W, H)))
+    for root in (shader.root, bandlimit(shader.root, "all").root):
+        files = export_all(root, f"{name}: by clbl", ("source", "glsl", "hlsl", "wgsl"),
+                           shader.source)
+        checked = check_all(files, shader.source)
+        assert any("HLSL" in c for c in checked) and any("WGSL" in c for c in checked)

@@ -161,7 +161,7 @@ class Derivative(Mapper):
         return [p[0] for p in pairs], [p[1] for p in pairs]
 
     def map_Op(self, e):
-        if e.ty in ("bool", "int"):
+        if e.ty in ("bool", "int", "uint") or e.op == "bits":  # piecewise constant
             return B.ZERO, B.ZERO
         return tuple(self._op(e, d) for d in self._pairs(e.args))
 

@@ -280,8 +280,8 @@ class Moments(Mapper):
     # ---- operators
 
     def map_Op(self, e):
-        if not T.is_float(e.ty):
-            return e, B.ZERO  # ints and bools pass through exactly
+        if not T.is_float(e.ty) or e.op == "bits":
+            return e, B.ZERO  # ints and bools (and floats of their bits) pass through exactly
         pairs = [self(a) for a in e.args]
         (ma, va) = pairs[0]
         if e.op == "neg":

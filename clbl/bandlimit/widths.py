@@ -57,7 +57,7 @@ class Dataflow(Mapper):
         return mean
 
     def map_Op(self, e):
-        if e.ty in ("bool", "int"):
+        if e.ty in ("bool", "int", "uint") or e.op == "bits":  # (a float of an int's bits)
             return B.ZERO
         w = [self(a) for a in e.args]
         if e.op in ("add", "sub"):

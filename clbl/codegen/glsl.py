@@ -39,6 +39,15 @@ class GLSLTarget:
     def scalar_type(self, ty: str) -> str:
         return "float" if T.is_float(ty) else ty
 
+    bitcasts = {("float", "uint"): "floatBitsToUint", ("float", "int"): "floatBitsToInt",
+                ("uint", "float"): "uintBitsToFloat", ("int", "float"): "intBitsToFloat"}
+
+    def bitcast(self, x: CExpr, src: str, dst: str) -> CExpr:
+        return CCall(self.bitcasts[src, dst], (x,))
+
+    def shift_amount(self, x: CExpr, ty: str, value_ty: str) -> CExpr:
+        return x
+
     def type_name(self, ty: str) -> str:
         return self.vector_types.get(ty) or self.scalar_type(ty)
 
@@ -72,6 +81,8 @@ class GLSLTarget:
         return CCond(cond, then, otherwise)
 
     def convert(self, x: CExpr, src: str, dst: str) -> CExpr:
+        if src == "float" and dst == "uint":  # the bits of the int it truncates to (as OpenCL)
+            x = CCall(self.type_name("int"), (x,))
         return CCall(self.type_name(dst), (x,))
 
     def construct(self, ty: str, parts: list[CExpr]) -> CExpr:

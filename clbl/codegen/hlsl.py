@@ -31,6 +31,9 @@ class HLSLTarget(GLSLTarget):
         # per lookup in the SPIR-V (glslang), which Mesa compiled for minutes
         return f"static {self.scalar_type(t.ty)} {t.name}[{len(t.values)}] = {{{values}}};\n"
 
+    bitcasts = {("float", "uint"): "asuint", ("float", "int"): "asint",
+                ("uint", "float"): "asfloat", ("int", "float"): "asfloat"}
+
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
         value = super().call(fn, args, ty)
         return CCall("float", (value,)) if fn == "sign" and ty == "float" else value

@@ -23,7 +23,7 @@ from clbl.library.primitives import function_name, vector_args
 
 _C_OPS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "mod": "%", "lt": "<", "le": "<=",
           "gt": ">", "ge": ">=", "eq": "==", "ne": "!=", "and": "&", "or": "|",
-          # integer bit operations (library bodies only)
+          # integer bit operations
           "band": "&", "bor": "|", "bxor": "^", "shl": "<<", "shr": ">>"}
 MAX_INLINE_DEPTH = 8
 
@@ -154,7 +154,13 @@ class Lowering:
             return [CUn("-", x) for x in args[0]]
         if e.op == "not":
             return [CUn("!", x) for x in args[0]]
+        if e.op == "bnot":
+            return [CUn("~", x) for x in args[0]]
+        if e.op == "bits":  # reinterpret the 32 bits
+            return [self.target.bitcast(x, self._scalar_ty(e.args[0].ty), e.ty) for x in args[0]]
         a, b = args
+        if e.op in ("shl", "shr"):  # the amount as the target wants it beside the value
+            b = [self.target.shift_amount(x, e.args[1].ty, e.ty) for x in b]
         n = max(len(a), len(b))
         ops = getattr(self.target, "ops", _C_OPS)
         return [CBin(ops[e.op], a[i % len(a)], b[i % len(b)]) for i in range(n)]

@@ -69,7 +69,17 @@ class OpenCLTarget:
     def select(self, cond, then, otherwise, ty: str) -> CExpr:
         return CCall("select", (self._lane(otherwise, ty), self._lane(then, ty), cond))
 
+    def bitcast(self, x: CExpr, src: str, dst: str) -> CExpr:
+        return CCall({"uint": "as_laneu", "int": "as_lanei", "float": "as_lanef"}[dst],
+                     (self._lane(x, src),))
+
+    def shift_amount(self, x: CExpr, ty: str, value_ty: str) -> CExpr:
+        # a vector shift takes an amount of the value's own lane type
+        return x if ty == value_ty or isinstance(x, CLit) else self.convert(x, ty, value_ty)
+
     def convert(self, x: CExpr, src: str, dst: str) -> CExpr:
+        if src == "float" and dst == "uint":  # the bits of the int it truncates to
+            return CCall("as_laneu", (CCall("convert_lanei", (self._lane(x, src),)),))
         if {src, dst} == {"int", "uint"}:  # the bits kept, as in C
             return CCall("as_laneu" if dst == "uint" else "as_lanei", (self._lane(x, src),))
         if src == "uint" and dst == "float":
@@ -152,6 +162,7 @@ def lane_header(lanes: int, channels: int) -> str:
         f"typedef uint{v} laneu;",  # wrapping integer hashes (Gabor noise)
         f"#define as_laneu as_uint{v}",
         f"#define as_lanei as_int{v}",
+        f"#define as_lanef as_float{v}",
         f"#define convert_lanef_u convert_float{v}",
         "#define CLBL_ANY(m) ((m) != 0)" if lanes == 1 else "#define CLBL_ANY(m) any(m)",
         f"#define CLBL_LANE_IDS {ids}",

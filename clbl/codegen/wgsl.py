@@ -37,6 +37,12 @@ class WGSLTarget(GLSLTarget):
         values = ", ".join(self.literal_text(v, t.ty) for v in t.values)
         return f"var<private> {t.name}: {ty} = {ty}({values});\n"
 
+    def bitcast(self, x: CExpr, src: str, dst: str) -> CExpr:
+        return CCall(f"bitcast<{self.scalar_type(dst)}>", (x,))
+
+    def shift_amount(self, x: CExpr, ty: str, value_ty: str) -> CExpr:
+        return x if ty == "uint" else CCall("u32", (x,))  # WGSL shifts by a u32
+
     def select(self, cond, then, otherwise, ty: str) -> CExpr:
         return CCall("select", (otherwise, then, cond))
 

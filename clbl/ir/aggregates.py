@@ -91,19 +91,36 @@ def components(args: list) -> list:
 
 
 def swizzle(value: Value, indices: tuple[int, ...]) -> Value:
-    """``value.xyz``: of a bool vector, its components (one: a bool)."""
+    """``value.xyz``: of a bool, int or uint vector, its components (one: a scalar)."""
     if not isinstance(value, Agg):
         return make_swizzle(value, indices)
     if len(indices) == 1:
         return value.parts[indices[0]]
-    return Agg(T.bvec_of(len(indices)), tuple(value.parts[i] for i in indices))
+    return Agg(T.vector_of(T.scalar_kind(value.ty), len(indices)),
+               tuple(value.parts[i] for i in indices))
 
 
-def bool_vector(ty: str, args: list) -> Agg:
-    """``bvecN(...)``: each component true where not 0 (one scalar: every component)."""
-    flat = [make_convert(x, "bool") for x in components(args)]
+def vector(ty: str, args: list) -> Agg:
+    """``bvecN(...)``, ``ivecN(...)``, ``uvecN(...)``: each component converted (a bool true
+    where not 0, an int truncated; one scalar: every component)."""
+    kind = T.scalar_kind(ty)
+    flat = [make_convert(x, kind) for x in components(args)]
     n = T.size(ty)
     return Agg(ty, tuple(flat * n if len(flat) == 1 else flat[:n]))
+
+
+def componentwise(op: str, a: Value, b: Value, ty: str) -> Agg:
+    """``a op b`` of int, uint or bool vectors (a scalar is broadcast); ``op`` an IR op."""
+    kind = T.scalar_kind(ty)
+    pa, pb = components([a]), components([b])
+    n = max(len(pa), len(pb))
+    return Agg(ty, tuple(make_op(op, (pa[i % len(pa)], pb[i % len(pb)]), kind)
+                         for i in range(n)))
+
+
+def unary(op: str, x: Agg) -> Agg:
+    """``-v``, ``~v`` of an aggregate (a matrix's columns, a vector's components)."""
+    return Agg(x.ty, tuple(make_op(op, (p,), p.ty) for p in x.parts))
 
 
 # --- matrices -------------------------------------------------------------
@@ -165,10 +182,6 @@ def arith(op: str, a: Value, b: Value, ty: str) -> Value:
     cols_a = a.parts if isinstance(a, Agg) else [a] * len(b.parts)
     cols_b = b.parts if isinstance(b, Agg) else [b] * len(a.parts)
     return Agg(ty, tuple(make_op(_OPS[op], (x, y), column) for x, y in zip(cols_a, cols_b)))
-
-
-def negate(m: Agg) -> Agg:
-    return Agg(m.ty, tuple(make_op("neg", (col,), col.ty) for col in m.parts))
 
 
 def equal(a: Value, b: Value) -> N.Expr:
@@ -235,5 +248,5 @@ def call(fn: str, args: list[Value], ty: str) -> Value:
     raise KeyError(fn)
 
 
-__all__ = ["Agg", "arith", "call", "construct", "equal", "index", "negate", "replace", "select",
-           "zero"]
+__all__ = ["Agg", "arith", "call", "componentwise", "construct", "equal", "index", "replace",
+           "select", "unary", "vector", "zero"]

@@ -38,7 +38,9 @@ from clbl.ir.mapper import walk
 from clbl.source.files import too_deep
 
 _BINOPS = {"+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod", "<": "lt", "<=": "le",
-           ">": "gt", ">=": "ge", "==": "eq", "!=": "ne", "&&": "and", "||": "or"}
+           ">": "gt", ">=": "ge", "==": "eq", "!=": "ne", "&&": "and", "||": "or",
+           "&": "band", "|": "bor", "^": "bxor", "<<": "shl", ">>": "shr"}
+_UNOPS = {"-": "neg", "!": "not", "~": "bnot"}
 MAX_STEPS = 1_000_000
 # Nodes of the elaborated IR: the suite's largest shader has ~560; a loop of 4096 cross
 # products unrolled to 49k nodes, and compiling and searching that took over ten minutes.
@@ -181,10 +183,10 @@ class Elaborator:
             idx = T.swizzle_indices(fields)
             target = agg.swizzle(old, idx)
             if op != "=":
-                value = self.arith(op[0], target, value)
+                value = self.arith(op[:-1], target, value)
             new = _assign_components(old, idx, value)
         else:
-            new = value if op == "=" else self.arith(op[0], old, value, ty)
+            new = value if op == "=" else self.arith(op[:-1], old, value, ty)
         for i, parent in reversed(list(zip(path, chain))):
             new = agg.replace(parent, i, new)
         if scope is env[0] or (len(env) > 1 and scope is env[1] and name in frame.escaping):
@@ -299,16 +301,18 @@ class Elaborator:
         if e.op == "+":
             return x
         if isinstance(x, agg.Agg):
-            return agg.negate(x)
-        return self.componentwise("not" if e.op == "!" else "neg", (x,), e.ty, None, e.span)
+            return agg.unary(_UNOPS[e.op], x)
+        return self.componentwise(_UNOPS[e.op], (x,), e.ty, None, e.span)
 
     def expr_Binary(self, e, env):
         a, b = self.expr(e.left, env), self.expr(e.right, env)
         if e.op in ("==", "!=") and (T.size(e.left.ty) > 1 or T.size(e.right.ty) > 1):
             same = agg.equal(a, b)
             return same if e.op == "==" else make_op("not", (same,), "bool")
-        if isinstance(a, agg.Agg) or isinstance(b, agg.Agg):
+        if T.is_matrix(e.left.ty) or T.is_matrix(e.right.ty):
             return agg.arith(e.op, a, b, e.ty)
+        if isinstance(a, agg.Agg) or isinstance(b, agg.Agg):  # int, uint and bool vectors
+            return agg.componentwise(_BINOPS[e.op], a, b, e.ty)
         return self.componentwise(_BINOPS[e.op], (a, b), e.ty, e.site, e.span)
 
     def expr_Conditional(self, e, env):
@@ -329,8 +333,8 @@ class Elaborator:
             return agg.Agg(e.type_name, args)
         if T.is_matrix(e.type_name):
             return agg.construct(e.type_name, list(args))
-        if T.is_bvec(e.type_name):
-            return agg.bool_vector(e.type_name, list(args))
+        if T.is_bvec(e.type_name) or T.is_ivec(e.type_name):
+            return agg.vector(e.type_name, list(args))
         if any(isinstance(a, agg.Agg) for a in args):  # vec3(b) of a bvec: 1.0 where true
             args = tuple(make_convert(x, "float") for x in agg.components(list(args)))
         return N.Construct(e.type_name, args)
@@ -355,8 +359,11 @@ class Elaborator:
 
     def arith(self, op, a, b, ty: str | None = None):
         """``a op b`` of a compound assignment (its result is stored in ``a``: type ``ty``)."""
+        ty = ty if ty is not None else a.ty
+        if T.is_matrix(ty) or isinstance(b, agg.Agg) and T.is_matrix(b.ty):
+            return agg.arith(op, a, b, ty)
         if isinstance(a, agg.Agg) or isinstance(b, agg.Agg):
-            return agg.arith(op, a, b, ty if ty is not None else a.ty)
+            return agg.componentwise(_BINOPS[op], a, b, ty)
         ty = a.ty if T.size(a.ty) >= T.size(b.ty) else b.ty
         if a.ty == "int" and b.ty == "int":
             ty = "int"

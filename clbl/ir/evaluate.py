@@ -11,10 +11,14 @@ from clbl.ir import nodes as N
 from clbl.ir.mapper import walk
 from clbl.lang import types as T
 
-_DT = {"float": np.float32, "int": np.int32, "bool": np.bool_}
+_DT = {"float": np.float32, "int": np.int32, "uint": np.uint32, "bool": np.bool_}
 _OPS = {"add": np.add, "sub": np.subtract, "mul": np.multiply, "div": np.divide,
         "lt": np.less, "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal,
-        "eq": np.equal, "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or}
+        "eq": np.equal, "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or,
+        "band": np.bitwise_and, "bor": np.bitwise_or, "bxor": np.bitwise_xor,
+        # the shift amount modulo 32, as OpenCL defines it (GLSL leaves 32 and more undefined)
+        "shl": lambda a, b: np.left_shift(a, b.astype(a.dtype) & 31),
+        "shr": lambda a, b: np.right_shift(a, b.astype(a.dtype) & 31)}
 
 
 def _col(x):
@@ -86,15 +90,33 @@ def _eval(e, args, inputs, params, n):
 def _op(e, args):
     if e.op == "neg":
         return -args[0]
-    if e.op == "not":
+    if e.op in ("not", "bnot"):
         return ~args[0]
+    if e.op == "bits":
+        return np.ascontiguousarray(args[0]).view(_DT[e.ty])
     a, b = args
     if a.ndim != b.ndim:
         a, b = _col(a), _col(b)
     if e.ty == "int" and e.op in ("div", "mod"):
         q = np.sign(a) * np.sign(b) * (np.abs(a) // np.maximum(np.abs(b), 1))
         return (q if e.op == "div" else a - q * b).astype(np.int32)
+    if e.ty == "uint" and e.op in ("div", "mod"):
+        q = a // np.maximum(b, 1) * (b != 0)  # x / 0 = 0, x % 0 = x, as for int
+        return (q if e.op == "div" else a - q * b).astype(np.uint32)
     return _OPS[e.op](a, b)
+
+
+def to_type(x: np.ndarray, ty: str) -> np.ndarray:
+    """A scalar conversion as the device makes it: float → int truncates, int ↔ uint keeps the
+    bits, float → uint is the bits of the int it truncates to (negative floats are undefined in
+    GLSL)."""
+    if ty == "bool":
+        return x != 0
+    if ty in ("int", "uint") and x.dtype.kind == "f":
+        x = np.trunc(x).astype(np.int32)
+    if ty in ("int", "uint"):
+        return x.astype(_DT[ty])  # int32 ↔ uint32 keep the bits
+    return x.astype(_dtype(ty))
 
 
 def _construct(e, args, n):
@@ -102,8 +124,7 @@ def _construct(e, args, n):
         x = args[0]
         if e.ty == "bool":
             return x != 0
-        return np.trunc(x).astype(np.int32) if e.ty == "int" and x.dtype != np.bool_ else \
-            x.astype(_dtype(e.ty))
+        return to_type(x, e.ty)
     size = T.size(e.ty)
     if len(args) == 1 and args[0].ndim == 1:
         return np.repeat(args[0].astype(np.float32)[:, None], size, axis=1)

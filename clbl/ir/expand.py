@@ -25,6 +25,12 @@ def call(fn: str, args: list, ty: str, site: int | None = None):
         a, b = args
         return agg.Agg(ty, tuple(make_op(compares, (x, y), "bool", site) for x, y in zip(
             agg.components([a]), agg.components([b]))))
+    if fn.endswith(("BitsToInt", "BitsToUint", "BitsToFloat")):
+        kind = T.scalar_kind(ty)
+        parts = [make_op("bits", (x,), kind) for x in agg.components(args)]
+        if len(parts) == 1:
+            return parts[0]
+        return N.Construct(ty, tuple(parts)) if kind == "float" else agg.Agg(ty, tuple(parts))
     if fn in ("all", "any"):
         result = None
         for part in args[0].parts:

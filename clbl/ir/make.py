@@ -13,14 +13,18 @@ from clbl.lang.types import to_int32
 
 _FOLD = {"add": np.add, "sub": np.subtract, "mul": np.multiply, "lt": np.less,
          "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal, "eq": np.equal,
-         "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or}
-NP_TYPES = {"float": np.float32, "int": np.int32, "bool": np.bool_}
+         "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or,
+         "band": np.bitwise_and, "bor": np.bitwise_or, "bxor": np.bitwise_xor,
+         "shl": lambda a, b: np.left_shift(a, b & 31), "shr": lambda a, b: np.right_shift(a, b & 31)}
+NP_TYPES = {"float": np.float32, "int": np.int32, "uint": np.uint32, "bool": np.bool_}
 
 
 def const(value, ty: str) -> N.Const:
     """A scalar constant, rounded to its type like the device would."""
     if ty == "int":
         return N.Const(to_int32(value), ty)
+    if ty == "uint":
+        return N.Const(to_int32(value) % 2**32, ty)
     return N.Const(NP_TYPES[ty](value).item(), ty)
 
 
@@ -29,7 +33,11 @@ def is_const(e: N.Expr) -> bool:
 
 
 def make_op(op: str, args: tuple, ty: str, site=None, span=None) -> N.Expr:
-    """An operator node, folded when every argument is a scalar constant."""
+    """An operator node, folded when every argument is a scalar constant.  A shift's amount
+    is taken modulo 32 (as OpenCL does; GLSL leaves 32 and more undefined)."""
+    if op in ("shl", "shr") and not is_const(args[1]):
+        amount = args[1]
+        args = (args[0], make_op("band", (amount, const(31, amount.ty)), amount.ty))
     if all(map(is_const, args)):
         folded = _fold_op(op, [a.value for a in args], [a.ty for a in args], ty)
         if folded is not None:
@@ -49,6 +57,17 @@ def _fold_op(op, values, types, ty):
             return const(-vals[0], ty)
         if op == "not":
             return const(not vals[0], ty)
+        if op == "bnot":
+            return const(~vals[0], ty)
+        if op == "bits":  # the same 32 bits read as another type
+            return const(np.asarray(vals[0]).view(NP_TYPES[ty]).item(), ty)
+        if op in ("div", "mod") and ty == "uint":
+            a, b = int(vals[0]), int(vals[1])
+            if b == 0:
+                return const(0 if op == "div" else a, ty)
+            return const(a // b if op == "div" else a % b, ty)
+        if op in ("shl", "shr"):
+            return const(_FOLD[op](vals[0], vals[1].astype(vals[0].dtype)), ty)
         if op in ("div", "mod") and ty == "int":
             a, b = int(vals[0]), int(vals[1])
             if b == 0:

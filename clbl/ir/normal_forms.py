@@ -280,7 +280,7 @@ def op(name: str, args: tuple, ty: str, site, keys: Keys) -> N.Expr:
         lifted = int_compare(name, *args, site, keys)
         if lifted is not None:
             return lifted
-    if ty != "float":
+    if ty != "float" or name == "bits":  # (a float read from an int's bits)
         return make_op(name, args, ty, site)
     if name == "neg":
         return neg(args[0])

@@ -16,7 +16,7 @@ from clbl.lang import ast
 from clbl.lang import types as T
 from clbl.lang.typecheck import CheckedShader
 
-_DTYPES = {"float": np.float32, "int": np.int32, "bool": np.bool_}
+_DTYPES = {"float": np.float32, "int": np.int32, "uint": np.uint32, "bool": np.bool_}
 
 
 class _Frame:
@@ -138,7 +138,7 @@ class Interpreter:
         old = part
         target = old if not fields else _swizzle(old, fields)
         if op != "=":
-            value = _arith(op[0], target, value)
+            value = _arith(op[:-1], target, value)
         if fields:
             new = old.copy()
             new[:, list(T.swizzle_indices(fields))] = _col(value) if value.ndim == 1 else value
@@ -190,7 +190,7 @@ class Interpreter:
 
     def expr_Unary(self, e, env):
         x = self.expr(e.operand, env)
-        return {"-": np.negative, "+": np.positive, "!": np.logical_not}[e.op](x)
+        return {"-": np.negative, "+": np.positive, "!": np.logical_not, "~": np.invert}[e.op](x)
 
     def expr_Binary(self, e, env):
         a, b = self.expr(e.left, env), self.expr(e.right, env)
@@ -262,14 +262,16 @@ class Interpreter:
 
 def _swizzle(value, fields):
     idx = list(T.swizzle_indices(fields))
+    value = _col(value)  # a scalar's .x (GLSL 4.20 swizzles scalars)
     return value[:, idx[0]] if len(idx) == 1 else value[:, idx]
 
 
 def _convert(x, ty):
     if ty == "bool":
         return x != 0
-    if ty == "int":
-        return np.trunc(x).astype(np.int32) if x.dtype != np.bool_ else x.astype(np.int32)
+    if ty in ("int", "uint"):  # float: truncated; int and uint: the same 32 bits
+        x = np.trunc(x).astype(np.int32) if x.dtype.kind == "f" else x
+        return x.astype(_DTYPES[ty])
     return x.astype(np.float32)
 
 
@@ -304,13 +306,24 @@ def _arith(op, a, b):
         return _matrix_arith(op, a, b)
     if a.ndim != b.ndim:
         a, b = _col(a), _col(b)
-    if a.dtype == np.int32 and b.dtype == np.int32:
+    if op in ("<<", ">>"):  # the amount modulo 32
+        shift = np.left_shift if op == "<<" else np.right_shift
+        return shift(a, b.astype(a.dtype) & 31).astype(a.dtype)
+    if op in _BITS:
+        return _BITS[op](a, b)
+    if a.dtype == np.int32 and b.dtype == np.int32:  # C's division; x / 0 = 0, x % 0 = x
         if op == "/":
             return (np.sign(a) * np.sign(b) * (np.abs(a) // np.maximum(np.abs(b), 1))).astype(
                 np.int32)
         if op == "%":
-            return np.fmod(a, np.where(b == 0, 1, b)).astype(np.int32)
+            return np.where(b == 0, a, np.fmod(a, np.where(b == 0, 1, b))).astype(np.int32)
+    if a.dtype == np.uint32 and b.dtype == np.uint32 and op in ("/", "%"):
+        q = (a // np.maximum(b, 1) * (b != 0)).astype(np.uint32)
+        return q if op == "/" else (a - q * b).astype(np.uint32)
     return {"+": np.add, "-": np.subtract, "*": np.multiply, "/": np.divide}[op](a, b)
+
+
+_BITS = {"&": np.bitwise_and, "|": np.bitwise_or, "^": np.bitwise_xor}
 
 
 def evaluate(shader: CheckedShader, inputs: dict[str, np.ndarray]) -> np.ndarray:

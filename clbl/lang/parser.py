@@ -33,20 +33,14 @@ UNSUPPORTED_WORDS = {
     "discard": "'discard' is not supported",
     "struct": "structs are not supported",
     "double": "double precision is not supported; use float",
-    "uint": "unsigned integers are not supported; use int",
 }
 for _n in (2, 3, 4):
-    for _prefix in ("ivec", "uvec", "dvec", "int", "uint", "dmat"):
+    for _prefix in ("dvec", "dmat"):
         UNSUPPORTED_WORDS[f"{_prefix}{_n}"] = (
-            f"type '{_prefix}{_n}' is not supported (float, int and bool scalars, vec2/3/4, "
-            "bvec2/3/4 and mat2/3/4 only)")
+            f"type '{_prefix}{_n}' is not supported: double precision; use the float types")
 
 UNEXPECTED_CHARS = {
     "#": "'#' starts a preprocessor directive only at the start of a line",
-    "^": "bitwise operators are not supported",
-    "&": "bitwise operators are not supported",
-    "|": "bitwise operators are not supported",
-    "~": "bitwise operators are not supported",
     '"': "strings are not supported",
 }
 
@@ -56,6 +50,7 @@ TOKEN_NAMES = {
     "TYPE": "a type", "FLOAT": "a number", "INT": "a number", "ASSIGN_OP": "an assignment", "EQUALS": "'='",
     "MUL_OP": "an operator", "ADD_OP": "an operator", "REL_OP": "an operator",
     "EQ_OP": "an operator", "AND": "'&&'", "OR": "'||'", "$END": "end of file",
+    "BAND": "'&'", "BOR": "'|'", "BXOR": "'^'", "BNOT": "'~'", "SHIFT_OP": "an operator",
     "SAMPLER": "a type", "VOID": "'void'", "PRECISION_Q": "a precision qualifier",
     "INTERPOLATION": "a qualifier", "UNIFORM": "'uniform'", "VARYING": "'varying'",
 }
@@ -345,6 +340,7 @@ class _Build(Transformer):
 
     def int_lit(self, meta, children):
         token = children[0]
+        unsigned = str(token)[-1] in "uU"
         text = str(token).rstrip("uU")
         # GLSL's integer literals: 0x hexadecimal, a leading 0 octal (017 is 15), else decimal
         hexadecimal = text.lower().startswith("0x")
@@ -357,9 +353,18 @@ class _Build(Transformer):
         # a long digit string is out of range whatever its value (and int() of thousands
         # of digits is refused by Python itself)
         value = int(text, base) if len(digits) <= 12 else 2**63
+        if unsigned:
+            if value > 2**32 - 1:
+                raise UnsupportedError(f"integer literal {text}u does not fit in a 32-bit uint",
+                                       self._tok(token))
+            return ast.Literal(value, "uint", span=self._sp(meta))
         if value > 2**31 - 1:
-            raise UnsupportedError(f"integer literal {text} does not fit in a 32-bit int",
-                                   self._tok(token))
+            # GLSL takes a decimal literal past INT_MAX as an error, a hexadecimal one as its
+            # bits (0xFFFFFFFF is -1)
+            if not hexadecimal or value > 2**32 - 1:
+                raise UnsupportedError(f"integer literal {text} does not fit in a 32-bit int",
+                                       self._tok(token))
+            value -= 2**32
         return ast.Literal(value, "int", span=self._sp(meta))
 
     def bool_lit(self, meta, children):

@@ -366,11 +366,11 @@ class TypeChecker:
         if s.op == "=":
             value = self.assignable(value, target, s.span)
         else:
-            result = self.arith_type(s.op[0], target, value.ty, s.span)
+            result = self.arith_type(s.op[:-1], target, value.ty, s.span)
             if result != target:
                 raise ShaderTypeError(f"{target} {s.op} {value.ty} gives {result}, which cannot be "
                                       f"stored in {s.name!r}", s.span)
-            if value.ty == "int" and target != "int":
+            if value.ty == "int" and (T.is_float(target) or T.is_matrix(target)):
                 value = convert(value, "float")
         return s.replace(value=value, path=path)
 
@@ -394,7 +394,7 @@ class TypeChecker:
         if len(set(idx)) != len(idx):
             raise ShaderTypeError(f"swizzle .{fields} repeats a component and cannot be "
                                   "assigned", span)
-        return (T.bvec_of if T.is_bvec(ty) else T.vec_of)(len(idx))
+        return T.vector_of(T.scalar_kind(ty), len(idx))
 
     def stmt_ExprStmt(self, s, scope):
         return s.replace(expr=self.expr(s.expr, scope, void=True))
@@ -477,8 +477,11 @@ class TypeChecker:
         if e.op == "!":
             if operand.ty != "bool":
                 raise ShaderTypeError(f"'!' needs a bool, not {operand.ty}", e.span)
-        elif operand.ty == "bool":
-            raise ShaderTypeError(f"unary '{e.op}' needs a number, not bool", e.span)
+        elif e.op == "~":
+            if not T.is_integer(operand.ty):
+                raise ShaderTypeError(f"'~' needs an int or uint, not {operand.ty}", e.span)
+        elif T.scalar_kind(operand.ty) == "bool" or T.is_array(operand.ty):
+            raise ShaderTypeError(f"unary '{e.op}' needs a number, not {operand.ty}", e.span)
         return e.replace(operand=operand, ty=operand.ty)
 
     def expr_Binary(self, e: ast.Binary, scope):
@@ -503,24 +506,19 @@ class TypeChecker:
             left, right = self.unify_scalars(left, right, op, e.span)
             return e.replace(left=left, right=right, ty="bool")
         if op in COMPARE:
-            if left.ty not in ("int", "float") or right.ty not in ("int", "float"):
-                raise ShaderTypeError(f"'{op}' compares int or float scalars, not {left.ty} and "
-                                      f"{right.ty}", e.span)
+            if left.ty not in T.SCALARS[:3] or right.ty not in T.SCALARS[:3]:
+                raise ShaderTypeError(f"'{op}' compares int, uint or float scalars, not "
+                                      f"{left.ty} and {right.ty} (lessThan() and the like "
+                                      "compare vectors)", e.span)
             left, right = self.unify_scalars(left, right, op, e.span)
             site = None
             if left.ty == "float" and not _is_constant_syntax(e, scope):
                 # a float comparison is a step of a difference: a band-limiting candidate
                 site = self.new_site("cmp", e.span)
             return e.replace(left=left, right=right, ty="bool", site=site)
-        if op == "%":
-            if left.ty != "int" or right.ty != "int":
-                raise ShaderTypeError(f"'%' needs int operands, not {left.ty} and {right.ty}; "
-                                      "use mod() for floats", e.span)
-            return e.replace(left=left, right=right, ty="int")
         ty = self.arith_type(op, left.ty, right.ty, e.span)
-        if ty != "int":
-            left = convert(left, "float") if left.ty == "int" else left
-            right = convert(right, "float") if right.ty == "int" else right
+        if op not in ("<<", ">>"):  # the implicit conversions: int → uint → float
+            left, right = _widened(left, ty), _widened(right, ty)
         site = None
         if op == "*" and T.is_float(ty) and left == right and not _is_constant_syntax(left):
             site = self.new_site("sq", e.span)
@@ -541,8 +539,7 @@ class TypeChecker:
     def expr_Swizzle(self, e, scope):
         base = self.expr(e.base, scope)
         idx = self.swizzle_index(base.ty, e.fields, e.span)
-        kind = T.bvec_of if T.is_bvec(base.ty) else T.vec_of
-        return e.replace(base=base, ty=kind(len(idx)))
+        return e.replace(base=base, ty=T.vector_of(T.scalar_kind(base.ty), len(idx)))
 
     def expr_Index(self, e: ast.Index, scope):
         base = self.expr(e.base, scope)
@@ -551,9 +548,9 @@ class TypeChecker:
 
     def index_value(self, e: ast.Expr, scope) -> ast.Expr:
         index = self.expr(e, scope)
-        if index.ty != "int":
+        if index.ty not in T.INTEGERS:
             raise ShaderTypeError(f"an index must be an int, not {index.ty}", e.span)
-        return index
+        return convert(index, "int")
 
     def indexed_type(self, ty: str, index: ast.Expr, span: Span) -> str:
         """The type of ``value[index]`` for a ``ty`` value; a constant index is bounds-checked
@@ -582,7 +579,7 @@ class TypeChecker:
                 raise ShaderTypeError(f"{e.type_name}() cannot take an array", a.span)
         if T.is_matrix(e.type_name):
             return self.matrix_construct(e, args)
-        if T.is_bvec(e.type_name):
+        if T.is_bvec(e.type_name) or T.is_ivec(e.type_name):
             return self.bvec_construct(e, args)
         if any(T.is_matrix(a.ty) for a in args):
             raise UnsupportedError(f"{e.type_name}() of a matrix is not supported: take its "
@@ -597,17 +594,23 @@ class TypeChecker:
                                       "(b.x), or all() or any() of it", e.span)
             if args[0].ty == e.type_name:
                 return args[0]
-            if T.is_vector(args[0].ty):  # float(v) takes the first component
-                args = (ast.Swizzle(args[0], "x", ty="float", span=args[0].span),)
+            if T.is_vectorlike(args[0].ty):  # float(v) takes the first component
+                kind = T.scalar_kind(args[0].ty)
+                args = (ast.Swizzle(args[0], "x", ty=kind, span=args[0].span),)
+                if kind == e.type_name:
+                    return args[0]
             return e.replace(args=args, ty=e.type_name)
         n = T.size(e.type_name)
         total = sum(T.size(a.ty) for a in args)
         single = len(args) == 1
         if not (single and (T.size(args[0].ty) == 1 or total >= n)) and total != n:
             raise ShaderTypeError(f"{e.type_name}() needs {n} components, got {total}", e.span)
-        if single and T.is_vector(args[0].ty) and total > n:
-            return ast.Swizzle(args[0], "xyzw"[:n], ty=e.type_name, span=e.span)
-        args = tuple(convert(a, "float") if a.ty == "int" else a for a in args)
+        if single and T.is_vectorlike(args[0].ty) and total > n:
+            part = ast.Swizzle(args[0], "xyzw"[:n], span=e.span)
+            if T.is_vector(args[0].ty):
+                return part.replace(ty=e.type_name)
+            args = (part.replace(ty=T.vector_of(T.scalar_kind(args[0].ty), n)),)
+        args = tuple(convert(a, "float") if a.ty in T.INTEGERS else a for a in args)
         return e.replace(args=args, ty=e.type_name)
 
     def expr_Call(self, e: ast.Call, scope):
@@ -639,17 +642,18 @@ class TypeChecker:
         return e.replace(name=builtin.name, args=args, ty=ty, site=site)
 
     def bvec_construct(self, e: ast.Construct, args) -> ast.Construct:
-        """``bvecN(...)``: one scalar for every component, or N components of bools, numbers
-        (true where not 0), vectors and bool vectors."""
+        """``bvecN(...)``, ``ivecN(...)``, ``uvecN(...)``: one scalar for every component, or N
+        components of scalars and vectors of any kind, each converted (a bool true where not 0,
+        an int truncated)."""
         n = T.size(e.type_name)
         total = sum(T.size(a.ty) for a in args)
         if any(T.is_matrix(a.ty) for a in args) or not (
                 total == n or len(args) == 1 and (total == 1 or total > n)):
             raise ShaderTypeError(f"{e.type_name}() needs {n} components, got {total}", e.span)
         if len(args) == 1 and total > n:
-            return ast.Swizzle(args[0], "xyzw"[:n], ty=e.type_name, span=e.span) if T.is_bvec(
-                args[0].ty) else e.replace(args=(ast.Swizzle(
-                    args[0], "xyzw"[:n], ty=T.vec_of(n), span=e.span),), ty=e.type_name)
+            kind = T.scalar_kind(args[0].ty)
+            part = ast.Swizzle(args[0], "xyzw"[:n], ty=T.vector_of(kind, n), span=e.span)
+            return part if part.ty == e.type_name else e.replace(args=(part,), ty=e.type_name)
         return e.replace(args=args, ty=e.type_name)
 
     def matrix_construct(self, e: ast.Construct, args) -> ast.Construct:
@@ -674,11 +678,16 @@ class TypeChecker:
     def expanded_call(self, e: ast.Call, fn: bi.ExpandedFunction, scope) -> ast.Call:
         """A call of a builtin elaboration writes out (clbl.builtins.EXPANDED)."""
         args = tuple(self.expr(a, scope) for a in e.args)
-        args = tuple(convert(a, "float") if a.ty == "int" else a for a in args)
+        args = tuple(convert(a, "float") if a.ty == "int" and p in "FG" else a
+                     for a, p in zip(args, fn.params + " " * len(args)))
         letters = {"M": "a matrix", "V": "a vector", "F": "float", "G": "genType",
-                   "B": "a bvec"}
+                   "B": "a bvec", "i": "int or ivec", "u": "uint or uvec",
+                   "N": "a vector of numbers", "A": "a vector"}
         kinds = {"M": T.is_matrix, "V": T.is_vector, "F": lambda t: t == "float",
-                 "G": T.is_float, "B": T.is_bvec}
+                 "G": T.is_float, "B": T.is_bvec,
+                 "N": lambda t: T.is_vectorlike(t) and not T.is_bvec(t), "A": T.is_vectorlike,
+                 "i": lambda t: T.is_integer(t) and T.scalar_kind(t) == "int",
+                 "u": lambda t: T.is_integer(t) and T.scalar_kind(t) == "uint"}
         ok = len(args) == len(fn.params) and all(
             kinds[p](a.ty) and len({b.ty for b, q in zip(args, fn.params) if q == p}) == 1
             for a, p in zip(args, fn.params))
@@ -690,9 +699,10 @@ class TypeChecker:
         first = args[0].ty
         size = T.columns(first) if T.is_matrix(first) else T.size(first)
         ty = {"M": T.mat_of(size), "F": "float", "G": first, "B": T.bvec_of(size),
-              "b": "bool"}[fn.result]
+              "b": "bool", "I": T.vector_of("int", size), "U": T.vector_of("uint", size),
+              "f": T.vec_of(size)}[fn.result]
         site = None
-        if fn.compares and not all(map(_is_constant_syntax, args)):
+        if fn.compares and T.is_float(first) and not all(map(_is_constant_syntax, args)):
             site = self.new_site("cmp", e.span)
         return e.replace(args=args, ty=ty, site=site)
 
@@ -768,35 +778,35 @@ class TypeChecker:
     def assignable(self, value: ast.Expr, target: str, span: Span) -> ast.Expr:
         if value.ty == target:
             return value
+        kinds = (T.scalar_kind(value.ty), T.scalar_kind(target))
+        plain = all(not T.is_aggregate(t) or T.is_vectorlike(t) for t in (value.ty, target))
+        if plain and T.size(value.ty) == T.size(target) and set(kinds) <= set(_RANK) and \
+                _RANK[kinds[0]] < _RANK[kinds[1]]:
+            return convert(value, target)  # int → uint → float, componentwise
         if value.ty == "int" and T.is_float(target):
             return convert(convert(value, "float"), target) if target != "float" else convert(
                 value, "float")
         raise ShaderTypeError(f"cannot use a {value.ty} value as {target}", value.span or span)
 
     def arith_type(self, op, a, b, span) -> str:
-        if "bool" in (a, b) or T.is_array(a) or T.is_array(b):
+        if op not in ARITH:
+            return _number_type(op, a, b, span)
+        if "bool" in (a, b) or T.is_array(a) or T.is_array(b) or T.is_bvec(a) or T.is_bvec(b):
             raise ShaderTypeError(f"'{op}' needs numbers, not {a} and {b}", span)
         if T.is_matrix(a) or T.is_matrix(b):
             return _matrix_arith(op, a, b, span)
-        if a == b == "int":
-            return "int"
-        a = "float" if a == "int" else a
-        b = "float" if b == "int" else b
-        if a == b or b == "float":
-            return a
-        if a == "float":
-            return b
-        raise ShaderTypeError(f"'{op}' cannot combine {a} and {b}", span)
+        return _number_type(op, a, b, span)
 
     def unify_scalars(self, left, right, op, span):
         if left.ty == right.ty:
             return left, right
-        if {left.ty, right.ty} == {"int", "float"}:
-            return convert(left, "float"), convert(right, "float")
+        if {left.ty, right.ty} <= set(_RANK):
+            ty = max(left.ty, right.ty, key=_RANK.get)
+            return _widened(left, ty), _widened(right, ty)
         raise ShaderTypeError(f"'{op}' cannot compare {left.ty} and {right.ty}", span)
 
     def swizzle_index(self, ty, fields, span):
-        if ty not in T.FLOAT_TYPES and not T.is_bvec(ty):
+        if ty not in T.FLOAT_TYPES and not T.is_vectorlike(ty):
             raise ShaderTypeError(f"cannot swizzle a {ty}", span)
         idx = T.swizzle_indices(fields)
         if idx is None or not 1 <= len(idx) <= 4:
@@ -814,6 +824,43 @@ class TypeChecker:
         if not _is_constant_syntax(e, scope):
             raise UnsupportedError("a const initializer must be a constant expression", e.span)
 
+
+
+# GLSL's implicit conversions (desktop GLSL; ES has none, so an ES shader never relies on them)
+_RANK = {"int": 0, "uint": 1, "float": 2}
+
+
+def _widened(e: ast.Expr, ty: str) -> ast.Expr:
+    """``e`` converted to the kind of number of ``ty`` (keeping its size)."""
+    kind = T.scalar_kind(ty)
+    if T.is_matrix(ty):
+        kind = "float"
+    if T.scalar_kind(e.ty) == kind or T.is_matrix(e.ty):
+        return e
+    return convert(e, T.vector_of(kind, T.size(e.ty)))
+
+
+def _number_type(op: str, a: str, b: str, span) -> str:
+    """The type of ``a op b`` of scalars and vectors of numbers: the wider kind (int → uint →
+    float), a scalar broadcast over a vector; ``% & | ^`` take integers only, and a shift has
+    its left operand's type and an amount of either kind."""
+    ka, kb = T.scalar_kind(a), T.scalar_kind(b)
+    integer_op = op in ("%", "&", "|", "^", "<<", ">>")
+    if ka not in _RANK or kb not in _RANK or T.is_aggregate(a) and not T.is_vectorlike(a) or \
+            T.is_aggregate(b) and not T.is_vectorlike(b):
+        raise ShaderTypeError(f"'{op}' needs numbers, not {a} and {b}", span)
+    if integer_op and "float" in (ka, kb):
+        hint = "; use mod() for floats" if op == "%" else ""
+        raise ShaderTypeError(f"'{op}' needs int or uint operands, not {a} and {b}{hint}", span)
+    n, m = T.size(a), T.size(b)
+    if op in ("<<", ">>"):
+        if m > 1 and m != n:
+            raise ShaderTypeError(f"'{op}' shifts a {a} by a {b}: the amount is a scalar or a "
+                                  "vector of the same size", span)
+        return a
+    if n > 1 and m > 1 and n != m:
+        raise ShaderTypeError(f"'{op}' cannot combine {a} and {b}", span)
+    return T.vector_of(max(ka, kb, key=_RANK.get), max(n, m))
 
 
 def _matrix_arith(op: str, a: str, b: str, span) -> str:

@@ -5,14 +5,18 @@ from __future__ import annotations
 import math
 
 FLOAT_TYPES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}
-SCALARS = ("float", "int", "bool")
-ALL_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4")
+SCALARS = ("float", "int", "uint", "bool")
+ALL_TYPES = ("float", "int", "uint", "bool", "vec2", "vec3", "vec4")
+INTEGERS = ("int", "uint")
 # Square float matrices, by their columns (column-major, as GLSL): a front-end type.  A
 # matrix never reaches the IR: elaboration keeps it as its column vectors.
 MATRIX_TYPES = {"mat2": 2, "mat3": 3, "mat4": 4}
 # Vectors of bools (comparisons' componentwise results): a front-end type too, held as its
 # bool components.
 BOOL_VECTORS = {"bvec2": 2, "bvec3": 3, "bvec4": 4}
+# Vectors of integers (hashes of lattice cells), held as their int or uint components.
+INT_VECTORS = {f"{p}vec{n}": (kind, n) for p, kind in (("i", "int"), ("u", "uint"))
+               for n in (2, 3, 4)}
 # Other spellings of the types, by the languages shaders come in: GLSL's matNxN, HLSL's
 # (Unity's, a Cg shader's) float2/half3/float2x2.
 TYPE_SPELLINGS = {
@@ -20,6 +24,7 @@ TYPE_SPELLINGS = {
     **{f"{s}{n}": f"vec{n}" for s in ("float", "half") for n in (2, 3, 4)},
     **{f"{s}{n}x{n}": f"mat{n}" for s in ("float", "half") for n in (2, 3, 4)},
     **{f"bool{n}": f"bvec{n}" for n in (2, 3, 4)},
+    **{f"{s}{n}": f"{p}vec{n}" for s, p in (("int", "i"), ("uint", "u")) for n in (2, 3, 4)},
     "half": "float",
 }
 
@@ -30,6 +35,8 @@ def size(ty: str) -> int:
     """Number of components (1 for scalars, N·N for a matN)."""
     if ty in MATRIX_TYPES:
         return MATRIX_TYPES[ty] ** 2
+    if ty in INT_VECTORS:
+        return INT_VECTORS[ty][1]
     return FLOAT_TYPES.get(ty) or BOOL_VECTORS.get(ty, 1)
 
 
@@ -78,10 +85,32 @@ def bvec_of(n: int) -> str:
     return "bool" if n == 1 else f"bvec{n}"
 
 
+def is_ivec(ty: str) -> bool:
+    """An int or uint vector."""
+    return ty in INT_VECTORS
+
+
+def vector_of(kind: str, n: int) -> str:
+    """The type of ``n`` components of ``kind`` (float, int, uint or bool); n = 1: the scalar."""
+    if n == 1:
+        return kind
+    return {"float": "vec", "int": "ivec", "uint": "uvec", "bool": "bvec"}[kind] + str(n)
+
+
+def is_vectorlike(ty: str) -> bool:
+    """A vector of any kind: componentwise arithmetic, swizzles and indices apply."""
+    return is_vector(ty) or is_bvec(ty) or is_ivec(ty)
+
+
+def is_integer(ty: str) -> bool:
+    """int, uint, or a vector of them."""
+    return ty in INTEGERS or is_ivec(ty)
+
+
 def is_aggregate(ty: str) -> bool:
     """A value elaboration holds as parts (a matrix's columns, an array's elements, a bool
     vector's components)."""
-    return is_matrix(ty) or is_array(ty) or is_bvec(ty)
+    return is_matrix(ty) or is_array(ty) or is_bvec(ty) or is_ivec(ty)
 
 
 def parts(ty: str) -> tuple[str, int]:
@@ -91,6 +120,8 @@ def parts(ty: str) -> tuple[str, int]:
         return vec_of(columns(ty)), columns(ty)
     if is_bvec(ty):
         return "bool", BOOL_VECTORS[ty]
+    if is_ivec(ty):
+        return INT_VECTORS[ty]
     return element(ty)
 
 

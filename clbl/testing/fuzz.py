@@ -190,7 +190,7 @@ def shader_corpus(shader_dir: Path | None = None) -> list[str]:
 
 # --- vocabulary ---------------------------------------------------------------------------
 
-TYPES = ["float", "int", "bool", "vec2", "vec3", "vec4", "mat2", "mat3"]
+TYPES = ["float", "int", "bool", "vec2", "vec3", "vec4", "mat2", "mat3", "uint", "ivec2"]
 KEYWORDS = ["const", "in", "void", "true", "false", "if", "else", "for", "return", "break",
             "continue"] + TYPES
 UNSUPPORTED = ["while", "do", "switch", "case", "discard", "struct",
