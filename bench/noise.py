@@ -53,8 +53,7 @@ if str(ROOT) not in sys.path:
 
 import clbl.render  # noqa: E402
 from clbl.codegen.opencl import (  # noqa: E402
-    DEFAULT_LANES, LANE_CHOICES, kernel_file, lane_header, noise_source, prelude_source,
-    program_source,
+    DEFAULT_LANES, LANE_CHOICES, lane_header, noise_source, program_source,
 )
 from clbl.device import get_device  # noqa: E402
 from clbl.metrics.timing import time_kernel  # noqa: E402
