@@ -33,6 +33,7 @@ from clbl.shader import from_source, load
 CASES = {
     "abs": ((), np.abs), "sign": ((), np.sign), "floor": ((), np.floor),
     "ceil": ((), np.ceil), "trunc": ((), np.trunc), "fract": ((), lambda x: x - np.floor(x)),
+    "round": ((), np.rint),
     "mod": (("x", 0.7), lambda x: x - 0.7 * np.floor(x / 0.7)),
     "min": (("x", 0.3), lambda x: np.minimum(x, 0.3)),
     "max": (("x", -0.4), lambda x: np.maximum(x, -0.4)),
