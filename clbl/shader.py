@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Mapping
 
 from clbl.bandlimit.recognize import recognize
+from clbl.bandlimit.screen import resolve_screen_derivatives
 from clbl.bandlimit.transform import candidates
 from clbl.ir import nodes as N
 from clbl.ir.canonical import canonicalize
@@ -80,6 +81,7 @@ def prepare(checked: CheckedShader) -> tuple[N.Expr, dict[int, Site], float | No
     """The IR every pass starts from, every candidate site (source sites, then the
     recognized subprograms, each shown at the first source site it covers), and the alpha."""
     root, alpha = colour(checked, elaborate(checked))
+    root = resolve_screen_derivatives(root)  # dFdx, dFdy: the footprint through the program
     root, covered = recognize(canonicalize(root), first_site=len(checked.sites))
     sites = dict(checked.sites)
     for site, inside in covered.items():

@@ -15,7 +15,7 @@ from clbl.ir.evaluate import evaluate_ir
 from clbl.lang.conventions import SourceOptions
 from clbl.lang.interp import evaluate
 from clbl.shader import from_source
-from clbl.testing.glharness import canvas_uv, clbl_pixels, gl_pixels
+from clbl.testing.glharness import canvas_footprint, canvas_uv, clbl_pixels, gl_pixels
 
 W, H = 24, 16
 HEAD = "#version 330\nuniform vec2 u_resolution;\nuniform float u_time;\nout vec4 colour;\n"
@@ -466,13 +466,53 @@ def test_hlsl_type_names_are_the_glsl_types(gl_context):
 @pytest.mark.parametrize("name", ["integer-hashes-uint-ivec-bits",
                                   "int-vectors-arithmetic-and-swizzles", "mat3-and-mat4",
                                   "bool-vectors-and-their-builtins",
-                                  "break-out-of-an-escape-time-loop"])
+                                  "break-out-of-an-escape-time-loop", "hand-antialiased"])
 def test_exports_of_the_new_constructs_validate_in_every_target(name):
     """As it is and band-limited, each target's compiler accepts the export (glslang for GLSL
     and HLSL, naga for WGSL): integers, bit operations and bitcasts print in every target."""
-    shader = from_source(HEAD + PROGRAMS[name], f"{name}.frag", SourceOptions(canvas=(W, H)))
+    text = HAND_ANTIALIASED if name == "hand-antialiased" else PROGRAMS[name]
+    shader = from_source(HEAD + text, f"{name}.frag", SourceOptions(canvas=(W, H)))
     for root in (shader.root, bandlimit(shader.root, "all").root):
         files = export_all(root, f"{name}: by clbl", ("source", "glsl", "hlsl", "wgsl"),
                            shader.source)
         checked = check_all(files, shader.source)
         assert any("HLSL" in c for c in checked) and any("WGSL" in c for c in checked)
+
+
+HAND_ANTIALIASED = """
+float aastep(float threshold, float value)
+{
+    float afwidth = 0.7 * length(vec2(dFdx(value), dFdy(value)));
+    return smoothstep(threshold - afwidth, threshold + afwidth, value);
+}
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    float d = length(st - vec2(0.5, 0.4)) * 6.0;
+    float w = fwidth(d);
+    float disc = smoothstep(w, -w, d - 2.0);
+    float band = aastep(0.3, st.x * st.x + 0.5 * st.y);
+    colour = vec4(disc, band, w * 10.0, 1.0);
+}"""
+
+
+def test_dfdx_dfdy_fwidth_are_the_footprint_through_the_program(gl_context):
+    """A shader that antialiases by hand (an fwidth-sized smoothstep, lygia's aastep) runs with
+    derivatives clbl computes (the derivative through the program times the pixel's step):
+    what GL draws with its 2×2-quad differences, within their difference from the derivative
+    at the pixel (a few percent on these smooth arguments)."""
+    w, h = 48, 32
+    text = HEAD + HAND_ANTIALIASED
+    shader = from_source(text, "aa.frag", SourceOptions(canvas=(w, h)))
+    got = clbl_pixels(shader, w, h)
+    want = gl_pixels(shader, text, w, h, ctx=gl_context)
+    assert np.abs(got[..., :2] - want[..., :2]).max() < 0.05  # the hand-antialiased edges
+    width, gl_width = got[..., 2] / 10.0, want[..., 2] / 10.0
+    off = np.abs(width / gl_width - 1.0)  # (largest at the cone's tip, where d has a kink)
+    assert np.median(off) < 0.05 and np.percentile(off, 95) < 0.15
+    ys, xs = np.mgrid[0:h, 0:w] + 0.5
+    inputs = {"uv": canvas_uv(shader, xs.ravel() / w, ys.ravel() / h),
+              "time": np.full(w * h, 2.0, np.float32),
+              "sigma": canvas_footprint(shader, w, h, w * h)}
+    np.testing.assert_allclose(evaluate_ir(shader.root, inputs).reshape(got.shape), got,
+                               atol=1e-4)

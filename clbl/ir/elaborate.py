@@ -343,6 +343,8 @@ class Elaborator:
         fn = self.shader.functions.get(e.name)
         if e.name in bi.EXPANDED:
             return expand.call(e.name, [self.expr(a, env) for a in e.args], e.ty, e.site)
+        if e.name in ("dFdx", "dFdy", "fwidth"):
+            return _screen_derivative(e.name, self.expr(e.args[0], env))
         if fn is None:
             return make_call(e.name, tuple(self.expr(a, env) for a in e.args), e.ty, e.site,
                              e.span)
@@ -397,6 +399,14 @@ def _assign_components(old, idx, value):
         else:
             parts.append(make_swizzle(old, (i,)))
     return N.Construct(old.ty, tuple(parts))
+
+
+def _screen_derivative(fn: str, x: N.Expr) -> N.Expr:
+    """dFdx, dFdy as IR nodes clbl.shader resolves; fwidth = |dFdx| + |dFdy|, as GLSL has it."""
+    if fn != "fwidth":
+        return N.ScreenDerivative(x, "x" if fn == "dFdx" else "y", x.ty)
+    dx, dy = (make_call("abs", (N.ScreenDerivative(x, axis, x.ty),), x.ty) for axis in "xy")
+    return make_op("add", (dx, dy), x.ty)
 
 
 def _merge_ret(cond, fr_a: _Frame, fr_b: _Frame):

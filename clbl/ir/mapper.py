@@ -79,6 +79,9 @@ class IdentityMapper(Mapper):
     def map_Select(self, e):
         return self._rebuild(e, cond=self(e.cond), then=self(e.then), otherwise=self(e.otherwise))
 
+    def map_ScreenDerivative(self, e):
+        return self._rebuild(e, arg=self(e.arg))
+
     def map_Swizzle(self, e):
         return self._rebuild(e, base=self(e.base))
 

@@ -183,6 +183,20 @@ class Piecewise(Expr):
 
 
 @node
+class ScreenDerivative(Expr):
+    """GLSL's ``dFdx(arg)`` (``axis`` "x") or ``dFdy(arg)`` ("y"): elaboration makes it, and
+    clbl.shader resolves it, before any other pass, into the derivative of ``arg`` through the
+    program times the pixel's step in the texture coordinate (clbl.bandlimit.screen)."""
+
+    arg: Expr
+    axis: str
+    ty: str
+
+    def children(self):
+        return (self.arg,)
+
+
+@node
 class Param(Expr):
     """A float kernel argument (``params[index]``): fitted coefficients change
     without recompiling the kernel."""

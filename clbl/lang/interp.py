@@ -245,6 +245,10 @@ class Interpreter:
                     self.assign(name, fields, finals[p.name], env, live,
                                 path=[self.expr(i, env) for i in path])
             return ret
+        if e.name in ("dFdx", "dFdy", "fwidth"):
+            raise NotImplementedError(f"{e.name}(): the source interpreter has no derivatives; "
+                                      "the IR's evaluator and the render have (clbl.bandlimit."
+                                      "screen)")
         args = [self.expr(a, env) for a in e.args]
         if e.name in bi.EXPANDED:
             return np.asarray(bi.EXPANDED[e.name].numpy(*args), _DTYPES[T.scalar_kind(e.ty)])

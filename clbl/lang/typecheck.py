@@ -41,6 +41,8 @@ TEXTURE_ADVICE = ("textures are not supported: clbl band-limits procedural patte
                   "pattern that made the texture, or by a uniform colour")
 MAX_UNROLLED = 65536  # total iterations of nested loops (each loop: loops.MAX_ITERATIONS)
 COMPARE = {"<", "<=", ">", ">="}
+# the screen-space derivatives: the footprint's Jacobian through the program (clbl.bandlimit.screen)
+SCREEN_DERIVATIVES = ("dFdx", "dFdy", "fwidth")
 
 
 @dataclass(frozen=True)
@@ -626,10 +628,14 @@ class TypeChecker:
             return self.expanded_call(e, bi.EXPANDED[e.name], scope)
         args = tuple(self.expr(a, scope) for a in e.args)
         builtin = bi.lookup(e.name)
+        if builtin is None and e.name in SCREEN_DERIVATIVES:
+            if len(args) != 1 or not T.is_float(args[0].ty if args[0].ty != "int" else "float"):
+                given = ", ".join(a.ty for a in args)
+                raise ShaderTypeError(f"{e.name}() takes one float or float vector, not "
+                                      f"({given})", e.span)
+            arg = convert(args[0], "float") if args[0].ty == "int" else args[0]
+            return e.replace(args=(arg,), ty=arg.ty)
         if builtin is None:
-            if e.name in ("dFdx", "dFdy", "fwidth"):
-                raise UnsupportedError(f"{e.name}() is not supported in clbl's input language; "
-                                       "clbl computes the footprint itself", e.span)
             raise ShaderNameError(f"unknown function {e.name!r}", e.span,
                                   note="builtins: " + ", ".join(sorted({*bi.BUILTINS,
                                                                         *bi.EXPANDED})) +

@@ -195,7 +195,7 @@ KEYWORDS = ["const", "in", "void", "true", "false", "if", "else", "for", "return
             "continue"] + TYPES
 UNSUPPORTED = ["while", "do", "switch", "case", "discard", "struct",
                "uniform", "out", "inout", "sampler2D", "double", "uint", "precision", "highp",
-               "layout", "mat2x3", "ivec2", "bvec4", "texture", "dFdx", "gl_FragCoord", "a__b"]
+               "layout", "mat2x3", "dvec2", "bvec4", "texture", "dFdx", "gl_FragCoord", "a__b"]
 BUILTIN_NAMES = ["sin", "cos", "floor", "fract", "frac", "lerp", "saturate", "mix", "step",
                  "smoothstep", "dot", "cross", "length", "normalize", "clamp", "min", "max",
                  "abs", "mod", "pow", "atan"]

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from clbl.lang import conventions as C
+from clbl.bandlimit.screen import SIGMA_PX
 from clbl.scene.inputs import DEFAULT_TIME
 
 
@@ -190,6 +191,13 @@ def canvas_uv(shader, s, t) -> np.ndarray:
     return (np.stack([s, t], -1) * span).astype(np.float32)
 
 
+def canvas_footprint(shader, width: int, height: int, n: int) -> np.ndarray:
+    """The footprint input (σ_s, σ_t) of the canvas's pixels: the pixel filter's half a pixel
+    in texture units (what dFdx and dFdy read)."""
+    step = canvas_uv(shader, np.array([1.0 / width]), np.array([1.0 / height]))[0]
+    return np.broadcast_to(np.float32(SIGMA_PX) * step, (n, 2)).astype(np.float32)
+
+
 def clbl_pixels(shader, width: int, height: int, time: float = DEFAULT_TIME,
                 program=None) -> np.ndarray:
     """clbl's one-sample render of the same pixels: uv at each pixel's centre over the
@@ -199,7 +207,8 @@ def clbl_pixels(shader, width: int, height: int, time: float = DEFAULT_TIME,
     ys, xs = np.mgrid[0:height, 0:width] + 0.5
     n = width * height
     inputs = {"uv": canvas_uv(shader, xs.ravel() / width, ys.ravel() / height),
-              "time": np.full(n, time, np.float32)}
+              "time": np.full(n, time, np.float32),
+              "sigma": canvas_footprint(shader, width, height, n)}
     program = program or ShaderProgram(shader.root)
     out = np.asarray(program.evaluate(inputs), np.float32)
     return out.reshape(height, width, -1) if out.ndim > 1 else out.reshape(height, width, 1)

@@ -233,7 +233,7 @@ class TypedProgram:
                   "({bool} ? {T} : {float int})", _helper_call, "-({T})",
                   "determinant({mat2 mat3})", "{mat2}<0 1><1 n>", "{V}<0 1 n>",
                   "float({uint})", "uintBitsToFloat(({uint} >> 9u) | 0x3f800000u)",
-                  "vec2({ivec2}).[x y]",
+                  "vec2({ivec2}).[x y]", "[dFdx dFdy fwidth]({T})",
                   "float[3]({T}, {T}, {T})<0 2 n>"),
         "int": ("({T} [+ - * / %] {T})", "int({float float bool int uint})", "[abs sign]({T})",
                 "[min max]({T}, {T})", "clamp({T}, {T}, {T})", "-({T})",
