@@ -132,7 +132,7 @@ def test_random_matrix_index_and_break_programs_agree_in_both_evaluators():
     for seed in range(200):
         source = TypedProgram(random.Random(seed)).program()
         if not any(word in source for word in ("mat", "[", "break", "continue", "uint", "ivec",
-                                               "<<", ">>", "^", "~")) or any(
+                                               "<<", ">>", "^", "~", "P(")) or any(
                 word in source for word in ("dFdx", "dFdy", "fwidth")):  # (no interpreter's)
             continue
         try:

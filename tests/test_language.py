@@ -383,6 +383,46 @@ void main()
     vec3 f = vec3(d) / 10.0;
     colour = vec4(f.xy, float(u.x % 16u) / 16.0 + (odd.y ? 0.5 : 0.0) + float(neg) * 0.01, 1.0);
 }""",
+    "structs-nested-in-arrays-and-parameters": """
+struct Circle { vec2 centre; float radius; vec3 tint; };
+struct Hit { bool inside; float d; Circle c; };
+const Circle C0 = Circle(vec2(0.3, 0.4), 0.2, vec3(1.0, 0.3, 0.1));
+Hit probe(Circle c, vec2 p)
+{
+    Hit h;
+    h.d = length(p - c.centre) - c.radius;
+    h.inside = h.d < 0.0;
+    h.c = c;
+    return h;
+}
+void grow(inout Circle c, float by) { c.radius += by; }
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    Circle cs[2] = Circle[2](C0, Circle(vec2(0.7, 0.6), 0.15, vec3(0.2, 0.5, 1.0)));
+    cs[1].centre.x -= 0.05;
+    grow(cs[0], 0.02 * st.y);
+    vec3 col = vec3(0.1);
+    for (int i = 0; i < 2; i++) {
+        Hit h = probe(cs[i], st);
+        if (h.inside)
+            col = h.c.tint * (0.5 + 0.5 * fract(h.d * 20.0));
+    }
+    int k = int(st.x * 2.0);
+    col += cs[k].tint * 0.1;
+    colour = vec4(col, 1.0);
+}""",
+    "a-struct-declared-with-its-variable": """
+struct Light { vec3 colour; float power; } key;
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    key.colour = vec3(st, 0.5);
+    key.power = 2.0 * st.x;
+    Light fill = key;
+    fill.colour.rg *= 0.5;
+    colour = vec4(key.colour * key.power - fill.colour, 1.0);
+}""",
     "bool-vectors-and-their-builtins": """
 void main()
 {

@@ -34,6 +34,8 @@ def zero(ty: str, scalar_zero) -> Value:
     """The zero of ``ty`` (``scalar_zero`` gives a scalar's or a vector's)."""
     if not T.is_aggregate(ty):
         return scalar_zero(ty)
+    if T.is_struct(ty):
+        return Agg(ty, tuple(zero(t, scalar_zero) for _, t in T.fields(ty)))
     part, n = T.parts(ty)
     return Agg(ty, tuple(zero(part, scalar_zero) for _ in range(n)))
 
@@ -51,8 +53,15 @@ def _parts(value: Value) -> list:
     return [make_swizzle(value, (k,)) for k in range(T.size(value.ty))]
 
 
-def index(value: Value, i: N.Expr) -> Value:
-    """``value[i]``: a constant index picks its part, a computed one selects among them."""
+def _member(value: Agg, name: str) -> int:
+    return [n for n, _ in T.fields(value.ty)].index(name)
+
+
+def index(value: Value, i) -> Value:
+    """``value[i]``: a constant index picks its part, a computed one selects among them; a
+    member's name (a str) picks the struct's field."""
+    if isinstance(i, str):
+        return value.parts[_member(value, i)]
     parts = _parts(value)
     if isinstance(i, N.Const):
         return parts[min(max(i.value, 0), len(parts) - 1)]
@@ -63,9 +72,13 @@ def index(value: Value, i: N.Expr) -> Value:
 
 
 def replace(value: Value, i: N.Expr, new: Value) -> Value:
-    """``value`` with ``value[i]`` replaced by ``new`` (a computed index: each part is a select)."""
+    """``value`` with ``value[i]`` replaced by ``new`` (a computed index: each part is a select;
+    a str: the struct's member)."""
     parts = _parts(value)
-    if isinstance(i, N.Const):
+    if isinstance(i, str):
+        at = _member(value, i)
+        parts = [new if k == at else p for k, p in enumerate(parts)]
+    elif isinstance(i, N.Const):
         at = min(max(i.value, 0), len(parts) - 1)
         parts = [new if k == at else p for k, p in enumerate(parts)]
     else:

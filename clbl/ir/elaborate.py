@@ -221,7 +221,7 @@ class Elaborator:
             s.type_name, _zero)
 
     def stmt_Assign(self, s, env, frame):
-        path = tuple(self.expr(i, env) for i in s.path)
+        path = tuple(i if isinstance(i, str) else self.expr(i, env) for i in s.path)
         target = self.target_type(s.name, env, path)
         self.assign(s.name, s.fields, self.expr(s.value, env), env, frame, s.op, path, target)
 
@@ -322,6 +322,9 @@ class Elaborator:
     def expr_Index(self, e, env):
         return agg.index(self.expr(e.base, env), self.expr(e.index, env))
 
+    def expr_Member(self, e, env):
+        return agg.index(self.expr(e.base, env), e.name)
+
     def expr_Swizzle(self, e, env):
         return agg.swizzle(self.expr(e.base, env), T.swizzle_indices(e.fields))
 
@@ -329,7 +332,7 @@ class Elaborator:
         args = tuple(self.expr(a, env) for a in e.args)
         if e.type_name in T.SCALARS:
             return make_convert(args[0], e.type_name)
-        if T.is_array(e.type_name):
+        if T.is_array(e.type_name) or T.is_struct(e.type_name):
             return agg.Agg(e.type_name, args)
         if T.is_matrix(e.type_name):
             return agg.construct(e.type_name, list(args))
@@ -356,7 +359,8 @@ class Elaborator:
             if p.writes:
                 name, path, fields = ast.lvalue_parts(a)
                 self.assign(name, fields, finals[p.name], env, caller,
-                            path=tuple(self.expr(i, env) for i in path))
+                            path=tuple(i if isinstance(i, str) else self.expr(i, env)
+                                       for i in path))
         return ret
 
     def arith(self, op, a, b, ty: str | None = None):

@@ -202,15 +202,17 @@ class Declare(Stmt):
 
 @node
 class Assign(Stmt):
-    """``target op value``; ``op`` is one of = += -= *= /=; the target is ``name``, indexed
-    by each of ``path`` in turn (``m[1][0]``, ``a[i]``), then swizzled by ``fields`` (or '')."""
+    """``target op value``; ``op`` is = or a compound assignment; the target is ``name``, then
+    each of ``path`` in turn (an index expression ``[i]`` or a struct member's name ``.pos``),
+    then swizzled by ``fields`` (or ''; the parser leaves every ``.x`` in ``path``, the type
+    checker moves a vector's swizzle to ``fields``)."""
 
     name: str
     fields: str
     op: str
     value: Expr
     span: Span = span_field()
-    path: tuple[Expr, ...] = ()
+    path: tuple = ()
 
 
 @node
@@ -303,6 +305,25 @@ STORAGES = ("const", "uniform", "in", "out", "")
 
 
 @node
+class StructDef(Node):
+    """``struct name { type field; ... };``: its fields' (type name, name), in order."""
+
+    name: str
+    fields: tuple[tuple[str, str], ...]
+    span: Span = span_field()
+
+
+@node
+class Member(Expr):
+    """``base.name`` of a struct (the type checker tells it from a swizzle)."""
+
+    base: Expr
+    name: str
+    ty: str | None = None
+    span: Span = span_field()
+
+
+@node
 class GlobalVar(Node):
     decl: Declare
     storage: str
@@ -351,15 +372,17 @@ class Program(Node):
         return tuple(h for h in self.items if isinstance(h, Header) and h.kind == kind)
 
 
-def lvalue_parts(e: Expr) -> tuple[str, tuple[Expr, ...], str] | None:
+def lvalue_parts(e: Expr) -> tuple[str, tuple, str] | None:
     """What an expression names when written to (an out argument): the variable, its indices
-    in order, its final swizzle; None for a value that is no variable's part."""
+    and members (a str) in order, its final swizzle; None for a value that is no variable's
+    part."""
     fields = ""
     if isinstance(e, Swizzle):
         e, fields = e.base, e.fields
     path = []
-    while isinstance(e, Index):
-        path.append(e.index)
+    while isinstance(e, (Index, Member, Swizzle)):  # (an untyped member is a Swizzle)
+        path.append(e.index if isinstance(e, Index) else e.name if isinstance(e, Member)
+                    else e.fields)
         e = e.base
     if not isinstance(e, Var):
         return None

@@ -30,6 +30,11 @@ class _Frame:
 def _zeros(n, ty):
     if T.is_sampler(ty):
         return np.zeros(n, bool)  # never read
+    if T.is_struct(ty):  # a struct: a dict of its fields' values
+        return {name: _zeros(n, t) for name, t in T.fields(ty)}
+    if T.is_array(ty) and T.is_struct(T.element(ty)[0]):
+        part, length = T.element(ty)
+        return [_zeros(n, part) for _ in range(length)]
     return np.zeros((n,) + T.shape(ty), _DTYPES[T.scalar_kind(ty)])
 
 
@@ -39,23 +44,45 @@ def _col(a):
 
 
 def _where(mask, new, old):
+    if isinstance(old, dict):
+        return {k: _where(mask, new[k], old[k]) for k in old}
+    if isinstance(old, list):
+        return [_where(mask, a, b) for a, b in zip(new, old)]
     ndim = max(np.ndim(new), np.ndim(old))
     return np.where(mask.reshape(mask.shape + (1,) * (ndim - 1)), new, old)
 
 
 def _get(value, indices):
-    """``value[i][j]...`` with per-pixel indices (already clamped)."""
-    rows = np.arange(len(value))
+    """``value[i][j]...`` with per-pixel indices (already clamped) and member names."""
     for i in indices:
-        value = value[rows, i]
+        if isinstance(i, str):
+            value = value[i]
+        elif isinstance(value, list):  # an array of structs: select the element per pixel
+            value = _pick(value, i)
+        else:
+            value = value[np.arange(len(value)), i]
     return value
 
 
+def _pick(elements: list, i):
+    out = elements[-1]
+    for k in reversed(range(len(elements) - 1)):
+        out = _where(i <= k, elements[k], out)
+    return out
+
+
 def _set(old, indices, new):
-    """``old`` with ``old[i][j]...`` replaced by ``new`` (per-pixel indices)."""
+    """``old`` with ``old[i][j]...`` replaced by ``new`` (per-pixel indices, member names)."""
     if not indices:
+        if isinstance(old, (dict, list)):
+            return new
         return np.broadcast_to(new if np.ndim(new) == old.ndim else new.reshape(
             new.shape + (1,) * (old.ndim - new.ndim)), old.shape)
+    if isinstance(indices[0], str):
+        return {**old, indices[0]: _set(old[indices[0]], indices[1:], new)}
+    if isinstance(old, list):
+        i = indices[0]
+        return [_where(i == k, _set(e, indices[1:], new), e) for k, e in enumerate(old)]
     rows = np.arange(len(old))
     out = old.copy()
     out[rows, indices[0]] = _set(old[rows, indices[0]], indices[1:], new)
@@ -83,8 +110,7 @@ class Interpreter:
                                    _DTYPES.get(g.ty, np.float32))
                 env0[g.name] = np.broadcast_to(value, _zeros(self.n, g.ty).shape).copy()
             elif g.init is not None:
-                env0[g.name] = np.broadcast_to(self.expr(g.init, [env0]),
-                                               _zeros(self.n, g.ty).shape).copy()
+                env0[g.name] = _copy(self.expr(g.init, [env0]), self.n, g.ty)
             else:
                 env0[g.name] = _zeros(self.n, g.ty)
         return env0
@@ -121,10 +147,10 @@ class Interpreter:
 
     def stmt_Declare(self, s, env, mask, frame):
         value = self.expr(s.init, env) if s.init is not None else _zeros(self.n, s.type_name)
-        env[-1][s.name] = np.broadcast_to(value, _zeros(self.n, s.type_name).shape).copy()
+        env[-1][s.name] = _copy(value, self.n, s.type_name)
 
     def stmt_Assign(self, s, env, mask, frame):
-        path = [self.expr(i, env) for i in s.path]
+        path = [i if isinstance(i, str) else self.expr(i, env) for i in s.path]
         self.assign(s.name, s.fields, self.expr(s.value, env), env, mask, s.op, path)
 
     def assign(self, name, fields, value, env, mask, op="=", path=()):
@@ -132,7 +158,8 @@ class Interpreter:
         whole = scope[name]
         clamped, part = [], whole
         for i in path:
-            i = np.clip(i, 0, part.shape[1] - 1)
+            if not isinstance(i, str):
+                i = np.clip(i, 0, (len(part) if isinstance(part, list) else part.shape[1]) - 1)
             clamped.append(i)
             part = _get(part, [i])
         old = part
@@ -144,7 +171,9 @@ class Interpreter:
             new[:, list(T.swizzle_indices(fields))] = _col(value) if value.ndim == 1 else value
             value = new
         value = _set(whole, clamped, value)
-        scope[name] = _where(mask, value, whole).astype(whole.dtype)
+        scope[name] = _where(mask, value, whole)
+        if not isinstance(whole, (dict, list)):
+            scope[name] = scope[name].astype(whole.dtype)
 
     def stmt_ExprStmt(self, s, env, mask, frame):
         self.expr(s.expr, env)
@@ -175,7 +204,8 @@ class Interpreter:
     def stmt_Return(self, s, env, mask, frame):
         if s.value is not None:
             value = self.expr(s.value, env)
-            frame.ret = _where(mask, value, frame.ret).astype(frame.ret.dtype)
+            ret = _where(mask, value, frame.ret)
+            frame.ret = ret if isinstance(ret, (dict, list)) else ret.astype(frame.ret.dtype)
         frame.done = frame.done | mask
 
     # expressions
@@ -212,12 +242,21 @@ class Interpreter:
 
     def expr_Index(self, e, env):
         base = self.expr(e.base, env)
-        return _get(base, [np.clip(self.expr(e.index, env), 0, base.shape[1] - 1)])
+        n = len(base) if isinstance(base, list) else base.shape[1]
+        return _get(base, [np.clip(self.expr(e.index, env), 0, n - 1)])
+
+    def expr_Member(self, e, env):
+        return self.expr(e.base, env)[e.name]
 
     def expr_Construct(self, e, env):
         args = [self.expr(a, env) for a in e.args]
         if e.type_name in T.SCALARS:
             return _convert(args[0], e.type_name)
+        if T.is_struct(e.type_name):
+            return {name: _copy(a, self.n, t) for (name, t), a in
+                    zip(T.fields(e.type_name), args)}
+        if T.is_array(e.type_name) and T.is_struct(T.element(e.type_name)[0]):
+            return list(args)
         if T.is_array(e.type_name):
             part = T.element(e.type_name)[0]
             shape = (self.n,) + T.shape(part)
@@ -243,7 +282,8 @@ class Interpreter:
                 if p.writes:
                     name, path, fields = ast.lvalue_parts(a)
                     self.assign(name, fields, finals[p.name], env, live,
-                                path=[self.expr(i, env) for i in path])
+                                path=[i if isinstance(i, str) else self.expr(i, env)
+                                      for i in path])
             return ret
         if e.name in ("dFdx", "dFdy", "fwidth"):
             raise NotImplementedError(f"{e.name}(): the source interpreter has no derivatives; "
@@ -262,6 +302,16 @@ class Interpreter:
         if T.is_vector(e.ty):
             args = [_col(a) for a in args]
         return np.asarray(b.numpy(*args)).astype(_DTYPES.get(e.ty, np.float32))
+
+
+def _copy(value, n, ty):
+    """A per-pixel copy of ``value`` (a struct's fields each)."""
+    if isinstance(value, dict):
+        return {name: _copy(value[name], n, t) for name, t in T.fields(ty)}
+    if isinstance(value, list):
+        part = T.element(ty)[0]
+        return [_copy(v, n, part) for v in value]
+    return np.broadcast_to(value, _zeros(n, ty).shape).copy()
 
 
 def _swizzle(value, fields):

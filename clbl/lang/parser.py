@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import re
+from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,7 +32,6 @@ UNSUPPORTED_WORDS = {
     "switch": "switch statements are not supported; use if/else",
     "case": "switch statements are not supported; use if/else",
     "discard": "'discard' is not supported",
-    "struct": "structs are not supported",
     "double": "double precision is not supported; use float",
 }
 for _n in (2, 3, 4):
@@ -61,9 +61,21 @@ _STORAGE = {"const": "const", "uniform": "uniform", "in": "in", "varying": "in",
 
 @functools.lru_cache(maxsize=1)
 def _lark() -> Lark:
-    # The basic lexer: keywords are never identifiers, whatever the parser state.
+    # The basic lexer: keywords are never identifiers, whatever the parser state.  A name a
+    # struct declares is a type from the start of the source (GLSL wants it declared before its
+    # use), as a C parser's lexer knows typedef names.
     return Lark(GRAMMAR.read_text(), parser="lalr", lexer="basic", propagate_positions=True,
-                maybe_placeholders=True)
+                maybe_placeholders=True, lexer_callbacks={"NAME": _struct_name_as_type})
+
+
+_STRUCT_NAMES: ContextVar[frozenset] = ContextVar("struct_names", default=frozenset())
+_STRUCT_RE = re.compile(r"\bstruct\s+([A-Za-z_]\w*)")
+
+
+def _struct_name_as_type(token: Token) -> Token:
+    if token.value in _STRUCT_NAMES.get():
+        return Token.new_borrow_pos("TYPE", token.value, token)
+    return token
 
 
 @v_args(meta=True)
@@ -86,6 +98,26 @@ class _Build(Transformer):
     def start(self, meta, items):
         main = self.pre.main
         return ast.Program(tuple(items), main.name, main.text, self._sp(meta), self.pre)
+
+    def struct_decl(self, meta, children):
+        _kw, name, *rest = children
+        members = [c for c in rest if isinstance(c, list)]
+        inits = [c for c in rest if isinstance(c, tuple)]
+        fields = tuple(f for m in members for f in m)
+        out = [ast.StructDef(str(name), fields, self._sp(meta))]
+        for var, dim, hints, init, sp in inits:  # struct S {...} s;
+            decl = _declare(str(name), var, dim, init, False, sp)
+            out.append(ast.GlobalVar(decl, "", (), sp))
+        return out
+
+    def struct_member(self, meta, children):
+        type_name, *names = children
+        if isinstance(type_name, _ArrayType):
+            raise UnsupportedError("write a member array as 'float w[3]'", self._sp(meta))
+        return [(self._array_type(type_name, dim, meta), str(n)) for n, dim in names]
+
+    def member_name(self, meta, children):
+        return children[0], children[1]
 
     def global_decl(self, meta, children):
         inits = [c for c in children if isinstance(c, tuple)]
@@ -242,18 +274,11 @@ class _Build(Transformer):
         return ast.Assign(name, fields, "+=" if op == "++" else "-=", one, self._sp(meta), path)
 
     def lvalue(self, meta, children):
-        """``name``, its indices (``[i]`` in order), its final swizzle."""
+        """``name`` and its accessors in order: index expressions and member names (a str;
+        the type checker tells a struct's member from a vector's swizzle)."""
         name, *accessors = children
-        path, fields = [], ""
-        for kind, what in accessors:
-            if fields:
-                raise UnsupportedError(f"a swizzle (.{fields}) can only come last in what is "
-                                       "assigned", self._sp(meta))
-            if kind == "member":
-                fields = str(what)
-            else:
-                path.append(what)
-        return (str(name), tuple(path), fields)
+        return (str(name), tuple(str(what) if kind == "member" else what
+                                 for kind, what in accessors), "")
 
     def member_access(self, meta, children):
         return ("member", children[0])
@@ -448,9 +473,13 @@ def parse_preprocessed(pre: Preprocessed) -> ast.Program:
     try:
         # Lex once up front so unsupported words are reported at their own
         # position rather than as a confusing error at the next token.
-        for _ in _check_words(parser.lex(pre.text), pre):
-            pass
-        tree = parser.parse(pre.text)
+        names = _STRUCT_NAMES.set(frozenset(_STRUCT_RE.findall(pre.text)))
+        try:
+            for _ in _check_words(parser.lex(pre.text), pre):
+                pass
+            tree = parser.parse(pre.text)
+        finally:
+            _STRUCT_NAMES.reset(names)
     except ShaderError:
         raise
     except RecursionError:

@@ -15,6 +15,7 @@ code may read them and write only what GLSL lets a fragment shader write.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -275,7 +276,8 @@ class TypeChecker:
             raise ShaderTypeError(f"a {decl.type_name} can only be a uniform", decl.span)
         decl = self.array_length(decl, self.globals)
         if T.is_aggregate(decl.type_name) and g.storage in ("uniform", "in", "out"):
-            raise UnsupportedError(f"{g.storage} {decl.type_name} {decl.name!r}: a uniform, input "
+            raise UnsupportedError(f"{g.storage} {T.display(decl.type_name)} {decl.name!r}: a "
+                                   "uniform, input "
                                    "or output must be a scalar or a vector (declare the matrix "
                                    "or array inside the shader, from scalar or vector uniforms)",
                                    decl.span)
@@ -362,7 +364,8 @@ class TypeChecker:
         sym = scope.lookup(s.name)
         if sym is None:
             raise self.undeclared(s.name, s.span)
-        path = tuple(self.index_value(i, scope) for i in s.path)
+        path, fields = self.lvalue_path(sym.ty, s.path, s.fields, s.span, scope)
+        s = s.replace(fields=fields)
         target = self.writable(s.name, sym, s.fields, s.span, path)
         value = self.expr(s.value, scope)
         if s.op == "=":
@@ -375,6 +378,25 @@ class TypeChecker:
             if value.ty == "int" and (T.is_float(target) or T.is_matrix(target)):
                 value = convert(value, "float")
         return s.replace(value=value, path=path)
+
+    def lvalue_path(self, ty: str, path, fields: str, span: Span, scope):
+        """The typed accessors of an assignment's target and its swizzle: a member name of a
+        struct stays in the path, one of a vector is the swizzle (and must come last)."""
+        typed = []
+        for k, accessor in enumerate(path):
+            if isinstance(accessor, str) and not T.is_struct(ty):
+                if k != len(path) - 1 or fields:
+                    raise UnsupportedError(f"a swizzle (.{accessor}) can only come last in "
+                                           "what is assigned", span)
+                return tuple(typed), accessor
+            if isinstance(accessor, str):
+                ty = self.member_type(ty, accessor, span)
+                typed.append(accessor)
+            else:
+                index = self.index_value(accessor, scope)
+                ty = self.indexed_type(ty, index, span)
+                typed.append(index)
+        return tuple(typed), fields
 
     def writable(self, name: str, sym: _Symbol, fields: str, span: Span,
                  path: tuple[ast.Expr, ...] = ()) -> str:
@@ -389,7 +411,8 @@ class TypeChecker:
             self.effects[self.call_stack[-1]] = True
         ty = sym.ty
         for index in path:
-            ty = self.indexed_type(ty, index, span)
+            ty = self.member_type(ty, index, span) if isinstance(index, str) else \
+                self.indexed_type(ty, index, span)
         if not fields:
             return ty
         idx = self.swizzle_index(ty, fields, span)
@@ -496,9 +519,9 @@ class TypeChecker:
             self.no_effects(right, f"the right operand of '{op}'")
             return e.replace(left=left, right=right, ty="bool")
         if op in ("==", "!="):
-            if T.is_array(left.ty) or T.is_array(right.ty):
-                raise UnsupportedError(f"'{op}' on arrays is not supported; compare elements",
-                                       e.span)
+            if any(T.is_array(t) or T.is_struct(t) for t in (left.ty, right.ty)):
+                raise UnsupportedError(f"'{op}' on arrays and structs is not supported; compare "
+                                       "their elements", e.span)
             if T.size(left.ty) > 1 or T.size(right.ty) > 1 or T.is_matrix(left.ty) or \
                     T.is_matrix(right.ty):  # every component equal (or not)
                 if left.ty != right.ty:
@@ -540,8 +563,19 @@ class TypeChecker:
 
     def expr_Swizzle(self, e, scope):
         base = self.expr(e.base, scope)
+        if T.is_struct(base.ty):
+            return ast.Member(base, e.fields, ty=self.member_type(base.ty, e.fields, e.span),
+                              span=e.span)
         idx = self.swizzle_index(base.ty, e.fields, e.span)
         return e.replace(base=base, ty=T.vector_of(T.scalar_kind(base.ty), len(idx)))
+
+    def member_type(self, ty: str, name: str, span: Span) -> str:
+        for field_name, field_ty in T.fields(ty):
+            if field_name == name:
+                return field_ty
+        names = ", ".join(n for n, _ in T.fields(ty))
+        raise ShaderNameError(f"struct {T.struct_name(ty)} has no field {name!r} (it has "
+                              f"{names})", span)
 
     def expr_Index(self, e: ast.Index, scope):
         base = self.expr(e.base, scope)
@@ -575,6 +609,13 @@ class TypeChecker:
         if T.is_array(e.type_name):
             part, _ = T.element(e.type_name)
             args = tuple(self.assignable(a, part, a.span) for a in args)
+            return e.replace(args=args, ty=e.type_name)
+        if T.is_struct(e.type_name):
+            fields = T.fields(e.type_name)
+            if len(args) != len(fields):
+                raise ShaderTypeError(f"{T.struct_name(e.type_name)}() takes {len(fields)} "
+                                      f"values, one per field, got {len(args)}", e.span)
+            args = tuple(self.assignable(a, t, a.span) for a, (_, t) in zip(args, fields))
             return e.replace(args=args, ty=e.type_name)
         for a in args:
             if T.is_array(a.ty):
@@ -761,8 +802,9 @@ class TypeChecker:
         sym = scope.lookup(name)
         if sym is None:
             raise self.undeclared(name, a.span)
-        ty = self.writable(name, sym, fields, a.span,
-                           tuple(self.index_value(i, scope) for i in path))
+        path, fields = self.lvalue_path(sym.ty, path + ((fields,) if fields else ()), "",
+                                        a.span, scope)
+        ty = self.writable(name, sym, fields, a.span, path)
         if ty != p.type_name:
             raise ShaderTypeError(f"{p.qualifier} parameter {p.name!r} is {p.type_name}; the "
                                   f"argument is {ty}", a.span)
@@ -792,7 +834,8 @@ class TypeChecker:
         if value.ty == "int" and T.is_float(target):
             return convert(convert(value, "float"), target) if target != "float" else convert(
                 value, "float")
-        raise ShaderTypeError(f"cannot use a {value.ty} value as {target}", value.span or span)
+        raise ShaderTypeError(f"cannot use a {T.display(value.ty)} value as {T.display(target)}",
+                              value.span or span)
 
     def arith_type(self, op, a, b, span) -> str:
         if op not in ARITH:
@@ -886,6 +929,56 @@ def _matrix_arith(op: str, a: str, b: str, span) -> str:
     raise ShaderTypeError(f"'{op}' cannot combine {a} and {b}", span)
 
 
+def resolve_structs(program: ast.Program) -> ast.Program:
+    """``program`` with every struct's name, wherever a type is written, replaced by its type
+    with the layout spelled out (clbl.lang.types.is_struct); items without a struct are the
+    same objects (the convention's provided items are known by identity)."""
+    defs = [item for item in program.items if isinstance(item, ast.StructDef)]
+    if not defs:
+        return program
+    table: dict[str, str] = {}
+
+    def resolve(ty: str, span) -> str:
+        if ty.endswith("]"):
+            head, _, rest = ty.partition("[")
+            return resolve(head, span) + "[" + rest
+        return table.get(ty, ty)
+
+    for d in defs:
+        _check_identifier(d.name, d.span)
+        if d.name in table or d.name in T.ALL_TYPES:
+            raise ShaderNameError(f"struct {d.name!r} is already defined", d.span)
+        names = [n for _, n in d.fields]
+        if len(set(names)) != len(names):
+            raise ShaderNameError(f"struct {d.name!r} has two fields of one name", d.span)
+        fields = [(n, resolve(t, d.span)) for t, n in d.fields]
+        for n, t in fields:
+            if t in ("void",) or T.is_sampler(t) or t == d.name:
+                raise ShaderTypeError(f"field {n!r} of struct {d.name!r} cannot be {t}", d.span)
+        table[d.name] = T.struct_of(d.name, fields)
+
+    def retype(node):
+        if isinstance(node, tuple):
+            items = tuple(retype(x) for x in node)
+            return node if all(a is b for a, b in zip(items, node)) else items
+        if not isinstance(node, ast.Node) or isinstance(node, ast.StructDef):
+            return node
+        changes = {}
+        for f in dataclasses.fields(node):
+            value = getattr(node, f.name)
+            if f.name in ("type_name", "return_type") and isinstance(value, str):
+                new = resolve(value, node.span)
+            elif f.name in ("span", "source", "preprocessed"):
+                continue
+            else:
+                new = retype(value)
+            if new is not value:
+                changes[f.name] = new
+        return node.replace(**changes) if changes else node
+
+    return program.replace(items=retype(program.items))
+
+
 def _param_types(fn: ast.Function) -> str:
     return ", ".join(p.type_name for p in fn.params)
 
@@ -949,7 +1042,7 @@ def check(program: ast.Program, entry: str = "shade",
           provided: frozenset[int] = frozenset()) -> CheckedShader:
     """Type-check ``program``; raises :class:`ShaderError` subclasses only."""
     try:
-        return TypeChecker(program, entry, provided).check()
+        return TypeChecker(resolve_structs(program), entry, provided).check()
     except RecursionError:
         raise too_deep(program.filename, program.source) from None
 

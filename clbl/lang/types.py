@@ -63,7 +63,7 @@ def mat_of(n: int) -> str:
 
 
 def is_array(ty: str) -> bool:
-    return ty.endswith("]")
+    return ty.endswith("]") and not ty.endswith("[]")
 
 
 def array_of(element: str, length: int) -> str:
@@ -107,10 +107,47 @@ def is_integer(ty: str) -> bool:
     return ty in INTEGERS or is_ivec(ty)
 
 
+def is_struct(ty: str) -> bool:
+    """A struct type: ``Name{field:type,...}``, its layout spelled out in the type itself (the
+    type checker resolves a struct's name to it), so no pass needs a table of structs."""
+    return ty.endswith("}")
+
+
+def struct_of(name: str, fields) -> str:
+    return name + "{" + ",".join(f"{n}:{t}" for n, t in fields) + "}"
+
+
+def struct_name(ty: str) -> str:
+    return ty[:ty.index("{")]
+
+
+def fields(ty: str) -> list[tuple[str, str]]:
+    """A struct type's (name, type) fields, in declaration order."""
+    body, out, depth, start = ty[ty.index("{") + 1:-1], [], 0, 0
+    for i, c in enumerate(body + ","):
+        if c in "{[":
+            depth += 1
+        elif c in "}]":
+            depth -= 1
+        elif c == "," and depth == 0:
+            name, _, t = body[start:i].partition(":")
+            out.append((name, t))
+            start = i + 1
+    return out
+
+
+def display(ty: str) -> str:
+    """A type as the author wrote it (a struct by its name)."""
+    if is_array(ty):
+        part, n = element(ty)
+        return f"{display(part)}[{n}]"
+    return struct_name(ty) if is_struct(ty) else ty
+
+
 def is_aggregate(ty: str) -> bool:
     """A value elaboration holds as parts (a matrix's columns, an array's elements, a bool
     vector's components)."""
-    return is_matrix(ty) or is_array(ty) or is_bvec(ty) or is_ivec(ty)
+    return is_matrix(ty) or is_array(ty) or is_bvec(ty) or is_ivec(ty) or is_struct(ty)
 
 
 def parts(ty: str) -> tuple[str, int]:
@@ -135,8 +172,10 @@ def shape(ty: str) -> tuple[int, ...]:
 
 
 def scalar_kind(ty: str) -> str:
-    """The kind of number a value is made of: float, int or bool."""
+    """The kind of number a value is made of: float, int or bool ("struct" for a struct)."""
     while is_aggregate(ty):
+        if is_struct(ty):
+            return "struct"
         ty = parts(ty)[0]
     return "float" if is_float(ty) else ty
 

@@ -233,7 +233,7 @@ class TypedProgram:
                   "({bool} ? {T} : {float int})", _helper_call, "-({T})",
                   "determinant({mat2 mat3})", "{mat2}<0 1><1 n>", "{V}<0 1 n>",
                   "float({uint})", "uintBitsToFloat(({uint} >> 9u) | 0x3f800000u)",
-                  "vec2({ivec2}).[x y]", "[dFdx dFdy fwidth]({T})",
+                  "vec2({ivec2}).[x y]", "[dFdx dFdy fwidth]({T})", "P({vec2}, {T}).b",
                   "float[3]({T}, {T}, {T})<0 2 n>"),
         "int": ("({T} [+ - * / %] {T})", "int({float float bool int uint})", "[abs sign]({T})",
                 "[min max]({T}, {T})", "clamp({T}, {T}, {T})", "-({T})",
@@ -246,7 +246,8 @@ class TypedProgram:
                   "{T}.yx", "ivec2({int}, {int})", "-{T}"),
         "bool": ("({S} [< <= > >= == !=] {S})", "({T} [&& ||] {T})", "!{T}",
                  "bool({float int})", "({T} == {T})"),
-        "vec2": (*VECTOR_FORMS, "({mat2} * {T})", "({T} * {mat2})", "{mat2}<0 1 n>"),
+        "vec2": (*VECTOR_FORMS, "({mat2} * {T})", "({T} * {mat2})", "{mat2}<0 1 n>",
+                 "P({T}, {float}).a"),
         "vec3": (*VECTOR_FORMS, "cross({T}, {T})", "({mat3} * {T})", "{mat3}<0 2 n>"),
         "vec4": VECTOR_FORMS,
         "mat2": MATRIX_FORMS + ("mat2({vec2}, {vec2})", "mat2({float}, {float}, {vec2})",
@@ -367,7 +368,7 @@ class TypedProgram:
 
     def program(self) -> str:
         rng = self.rng
-        parts = ["const int N = 3;", "const float K = 0.5;"]
+        parts = ["const int N = 3;", "const float K = 0.5;", "struct P { vec2 a; float b; };"]
         self.vars, self.fixed = {"N": "int", "K": "float"}, {"N", "K"}
         if not chance(rng, 50):
             ty = rng.choice(["float", "vec3", "int"])
