@@ -73,10 +73,11 @@ INC = "float f(float x)\n{\n    return x * 2.0;\n}\n"
 
 BAD = [
     # --- constructs outside the subset -----------------------------------------------------
-    _t("while", body("float x = 0.0;", "while (x < 1.0) { x += 0.5; }"), "unsupported",
-       "while loops are not supported", at="while"),
-    _t("do-while", body("float x = 0.0;", "do { x += 0.5; } while (x < 1.0);"), "unsupported",
-       "do-while loops are not supported", at="do {"),
+    _t("while-without-end", body("float x = uv.x;", "while (x < 10.0) x = x * 1.5 + 0.1;"),
+       "unsupported", "this while loop", at="while"),
+    _t("while-condition-with-effects", "float g = 0.0;\nbool more() { g += 1.0; return g < 3.0; }\n"
+       + body("while (more()) {}"), "unsupported",
+       "calling it in a while condition is not supported", at="more()) {}"),
     _t("break-outside-a-loop", body("if (uv.x > 0.5) break;"), "type", "'break' outside a loop",
        at="break"),
     _t("continue-in-a-helper-called-from-a-loop", "float f(float x) { continue; return x; }\n" +
@@ -399,7 +400,7 @@ def test_bad_shader_is_located(case: Bad):
 
 
 PARSE_TIME = [p for p in BAD if p.values[0].kind == "syntax"
-              or p.values[0].id in ("while", "int-overflow", "array-decl", "version", "mat3")]
+              or p.values[0].id in ("dvec2", "int-overflow", "version")]
 
 
 @pytest.mark.parametrize("case", PARSE_TIME)

@@ -423,6 +423,29 @@ void main()
     fill.colour.rg *= 0.5;
     colour = vec4(key.colour * key.power - fill.colour, 1.0);
 }""",
+    "while-and-do-loops": """
+void main()
+{
+    vec2 c = (gl_FragCoord.xy / u_resolution - vec2(0.7, 0.5)) * 2.5;
+    vec2 z = vec2(0.0);
+    int n = 0;
+    while (dot(z, z) < 4.0 && n < 6) {
+        z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
+        n++;
+    }
+    float acc = 0.0;
+    int k = 0;
+    do {
+        acc += fract(c.x * float(k + 1));
+        k += 2;
+        if (acc > 1.5)
+            continue;
+        acc *= 0.9;
+    } while (k < 7);
+    int j = 10;
+    while (j > 0) j -= 3;
+    colour = vec4(float(n) / 6.0, acc * 0.3, float(j + 2) * 0.25, 1.0);
+}""",
     "bool-vectors-and-their-builtins": """
 void main()
 {

@@ -42,6 +42,7 @@ _BINOPS = {"+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod", "<": "lt"
            "&": "band", "|": "bor", "^": "bxor", "<<": "shl", ">>": "shr"}
 _UNOPS = {"-": "neg", "!": "not", "~": "bnot"}
 MAX_STEPS = 1_000_000
+MAX_ITERATIONS = 1024  # of a while loop (a for loop's: clbl.lang.loops)
 # Nodes of the elaborated IR: the suite's largest shader has ~560; a loop of 4096 cross
 # products unrolled to 49k nodes, and compiling and searching that took over ten minutes.
 MAX_NODES = 20_000
@@ -56,6 +57,8 @@ class _Loop:
     level: int
     broken: N.Expr = N.FALSE
     skipped: N.Expr = N.FALSE
+    # the conditions writes inside it were made under (a write is select(mask, old, new))
+    masks: set = dataclasses.field(default_factory=set)
 
     def stopped(self) -> N.Expr:
         return make_op("or", (self.broken, self.skipped), "bool")
@@ -195,6 +198,8 @@ class Elaborator:
             dead = frame.stopped_since(next(k for k, d in enumerate(env) if d is scope))
         if dead != N.FALSE:
             new = agg.select(dead, whole, new)
+            for loop in frame.loops:
+                loop.masks.add(id(dead))
         scope[name] = new
 
     # statements mutate ``env`` (a list of scopes) and ``frame``
@@ -273,6 +278,46 @@ class Elaborator:
                 loop.skipped = N.FALSE
         finally:
             frame.loops.pop()
+
+    def stmt_While(self, s, env, frame):
+        """Unrolled while the condition can hold for some pixel: a pixel where it is false has
+        broken out; the unrolling ends where it is false everywhere (a constant, once the
+        loop's own counters fold), or fails past MAX_ITERATIONS."""
+        loop = _Loop(len(env))
+        frame.loops.append(loop)
+        stmt, done = self.loops.get(id(s), (s, 0))
+        try:
+            for it in range(MAX_ITERATIONS + 1):
+                if not s.do or it > 0:
+                    cond = self.expr(s.cond, env)
+                    loop.broken = make_op("or", (loop.broken, make_op("not", (cond,), "bool")),
+                                          "bool")
+                    # where the loop still runs, its writes took their new values: the
+                    # condition there (a counter's, once it folds) may be false everywhere
+                    running = _assuming_running(cond, loop.masks, {})
+                    if is_const(running) and not running.value:
+                        break
+                if is_const(loop.broken) and loop.broken.value or is_const(
+                        frame.done) and frame.done.value:
+                    break
+                if it == MAX_ITERATIONS:
+                    raise UnsupportedError(
+                        f"this {'do-' if s.do else ''}while loop is not over after "
+                        f"{MAX_ITERATIONS} iterations for every pixel (clbl unrolls loops: give "
+                        "it a counter with a constant bound, e.g. && i < 64)", s.span)
+                env.append({})
+                self.stmt(s.body, env, frame)
+                env.pop()
+                loop.skipped = N.FALSE
+                done += 1
+        except RecursionError:
+            raise UnsupportedError(
+                f"this {'do-' if s.do else ''}while loop unrolls deeper than clbl can follow "
+                f"({done} iterations, not over for every pixel): give it a counter with a "
+                "constant bound, e.g. && i < 64", s.span) from None
+        finally:
+            frame.loops.pop()
+            self.loops[id(s)] = (stmt, done)
 
     def stmt_Break(self, s, env, frame):
         frame.loops[-1].broken = N.TRUE
@@ -403,6 +448,28 @@ def _assign_components(old, idx, value):
         else:
             parts.append(make_swizzle(old, (i,)))
     return N.Construct(old.ty, tuple(parts))
+
+
+def _assuming_running(e: N.Expr, masks: set, memo: dict) -> N.Expr:
+    """``e`` on the pixels where a loop still runs: a write's select on one of its ``masks``
+    (ids) is its new value there; folded again, as elaboration folds."""
+    if id(e) in memo:
+        return memo[id(e)]
+    if isinstance(e, N.Select) and id(e.cond) in masks:
+        out = _assuming_running(e.otherwise, masks, memo)
+    elif isinstance(e, N.Select):
+        out = make_select(*(_assuming_running(x, masks, memo)
+                            for x in (e.cond, e.then, e.otherwise)))
+    elif isinstance(e, N.Op):
+        out = make_op(e.op, tuple(_assuming_running(a, masks, memo) for a in e.args), e.ty)
+    elif isinstance(e, N.Call):
+        out = make_call(e.fn, tuple(_assuming_running(a, masks, memo) for a in e.args), e.ty)
+    elif isinstance(e, N.Construct) and len(e.args) == 1 and not T.is_vector(e.ty):
+        out = make_convert(_assuming_running(e.args[0], masks, memo), e.ty)
+    else:
+        out = e
+    memo[id(e)] = out
+    return out
 
 
 def _screen_derivative(fn: str, x: N.Expr) -> N.Expr:

@@ -38,6 +38,7 @@ class Keys(Mapper):
         super().__init__()
         self.sites = sites  # False: nodes equal but for their site numbers share a key
         self.selects: dict = {}  # canonical selects built so far (see select)
+        self.lifted: dict = {}  # id → lift() of an int node (a DAG: each node once)
 
     def _key(self, e, *parts):
         text = "|".join([type(e).__name__, *map(str, parts), *(self(c) for c in e.children())])
@@ -341,6 +342,12 @@ def lift(e: N.Expr, keys: Keys) -> N.Expr | None:
     trunc(x), a % c is a − c·trunc(a/c), a / c is trunc(a/c) (exact for |values| < 2^24)."""
     if e.ty != "int":
         return None
+    if id(e) not in keys.lifted:
+        keys.lifted[id(e)] = (e, _lift(e, keys))  # (e kept alive: its id stays its own)
+    return keys.lifted[id(e)][1]
+
+
+def _lift(e: N.Expr, keys: Keys) -> N.Expr | None:
     if isinstance(e, N.Const):
         return const(float(e.value), "float")
     if isinstance(e, N.Construct):

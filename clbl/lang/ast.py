@@ -247,6 +247,17 @@ class Return(Stmt):
 
 
 @node
+class While(Stmt):
+    """``while (cond) body``, or ``do body while (cond);`` (``do``: the body runs once first).
+    It unrolls until its condition is false for every pixel (clbl.ir.elaborate)."""
+
+    cond: Expr
+    body: Stmt
+    do: bool = False
+    span: Span = span_field()
+
+
+@node
 class Break(Stmt):
     """``break``: the innermost loop ends for the pixels that reach it."""
 

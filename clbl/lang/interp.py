@@ -195,6 +195,20 @@ class Interpreter:
         finally:
             frame.loops.pop()
 
+    def stmt_While(self, s, env, mask, frame):
+        frame.loops.append([np.zeros(self.n, bool), np.zeros(self.n, bool)])
+        try:
+            for it in range(4097):
+                if not s.do or it > 0:
+                    cond = self.expr(s.cond, env)
+                    frame.loops[-1][0] = frame.loops[-1][0] | ~cond
+                if not (mask & ~frame.done & ~frame.loops[-1][0]).any():
+                    break
+                self.stmt(s.body, env + [{}], mask, frame)
+                frame.loops[-1][1] = np.zeros(self.n, bool)
+        finally:
+            frame.loops.pop()
+
     def stmt_Break(self, s, env, mask, frame):
         frame.loops[-1][0] = frame.loops[-1][0] | mask
 

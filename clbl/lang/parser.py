@@ -27,8 +27,6 @@ GRAMMAR = Path(__file__).with_name("shader.lark")
 # Words of GLSL (and common neighbours) that clbl's subset deliberately lacks,
 # with the reason shown to the user.
 UNSUPPORTED_WORDS = {
-    "while": "while loops are not supported; use a for loop with constant bounds",
-    "do": "do-while loops are not supported; use a for loop with constant bounds",
     "switch": "switch statements are not supported; use if/else",
     "case": "switch statements are not supported; use if/else",
     "discard": "'discard' is not supported",
@@ -296,6 +294,14 @@ class _Build(Transformer):
     def for_stmt(self, meta, children):
         init, cond, step, body = children
         return ast.For(_as_stmt(init), cond, _as_stmt(step), _as_stmt(body), self._sp(meta))
+
+    def while_stmt(self, meta, children):
+        cond, body = children
+        return ast.While(cond, _as_stmt(body), False, self._sp(meta))
+
+    def do_stmt(self, meta, children):
+        body, cond = children
+        return ast.While(cond, _as_stmt(body), True, self._sp(meta))
 
     def return_stmt(self, meta, children):
         return ast.Return(children[0], self._sp(meta))

@@ -454,6 +454,14 @@ class TypeChecker:
         self.unrolled = outer
         return s.replace(init=init, cond=cond, step=step, body=body, counter_values=values)
 
+    def stmt_While(self, s: ast.While, scope):
+        cond = self.condition(s.cond, scope)
+        self.no_effects(cond, "a while condition")
+        self.loop_depth += 1
+        body = self.stmt(s.body, _Scope(scope))
+        self.loop_depth -= 1
+        return s.replace(cond=cond, body=body)
+
     def stmt_Break(self, s: ast.Break, scope):
         if not self.loop_depth:
             raise ShaderTypeError("'break' outside a loop", s.span)
