@@ -78,6 +78,11 @@ BAD = [
     _t("while-condition-with-effects", "float g = 0.0;\nbool more() { g += 1.0; return g < 3.0; }\n"
        + body("while (more()) {}"), "unsupported",
        "calling it in a while condition is not supported", at="more()) {}"),
+    _t("assign-to-a-value", body("float x;", "x = (sin(uv.x) = 2.0);"), "syntax",
+       "only a variable, or an element, member or swizzle of one, can be assigned to",
+       at="sin(uv.x) ="),
+    _t("assign-in-a-branch", body("float x = 0.0;", "float y = uv.x > 0.5 ? (x = 1.0) : 0.0;"),
+       "unsupported", "an assignment in a branch of ?: is not supported", at="x = 1.0"),
     _t("break-outside-a-loop", body("if (uv.x > 0.5) break;"), "type", "'break' outside a loop",
        at="break"),
     _t("continue-in-a-helper-called-from-a-loop", "float f(float x) { continue; return x; }\n" +

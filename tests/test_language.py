@@ -446,6 +446,19 @@ void main()
     while (j > 0) j -= 3;
     colour = vec4(float(n) / 6.0, acc * 0.3, float(j + 2) * 0.25, 1.0);
 }""",
+    "assignments-inside-expressions": """
+void main()
+{
+    vec4 o = vec4(0.0);
+    vec2 r, q = gl_FragCoord.xy;
+    q = 3.0 * (q + q - (r = u_resolution)) / r.y;
+    float a, b;
+    a = b = 0.25 * q.x;
+    q = fract(q += vec2(0.1, 0.2)) - 0.5;
+    o += 0.05 / (0.01 + dot(r = q * 1.5, r)) - o;
+    o.g = (a += 1.0) * 0.2 + b;
+    colour = vec4(o.rgb, 1.0);
+}""",
     "bool-vectors-and-their-builtins": """
 void main()
 {

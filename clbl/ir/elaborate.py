@@ -364,6 +364,10 @@ class Elaborator:
         return agg.select(self.expr(e.cond, env), self.expr(e.then, env),
                           self.expr(e.otherwise, env))
 
+    def expr_AssignExpr(self, e, env):
+        self.stmt_Assign(e.stmt, env, self.frames[-1] if self.frames else _Frame())
+        return self.expr(e.read, env)
+
     def expr_Index(self, e, env):
         return agg.index(self.expr(e.base, env), self.expr(e.index, env))
 

@@ -171,6 +171,21 @@ class Swizzle(Expr):
 
 
 @node
+class AssignExpr(Expr):
+    """An assignment inside an expression (``(f.xy = iResolution.xy)``): its value is the
+    target's after the write.  Parsed: ``target``, ``op``, ``value``; type-checked: ``stmt``,
+    the write as an :class:`Assign`, and ``read``, the target read back."""
+
+    target: Expr
+    op: str
+    value: Expr
+    ty: str | None = None
+    span: Span = span_field()
+    stmt: object = None
+    read: Expr | None = None
+
+
+@node
 class Index(Expr):
     """``base[index]``: a vector's component, a matrix's column, an array's element."""
 

@@ -254,6 +254,10 @@ class Interpreter:
     def expr_Swizzle(self, e, env):
         return _swizzle(self.expr(e.base, env), e.fields)
 
+    def expr_AssignExpr(self, e, env):
+        self.stmt_Assign(e.stmt, env, self.live, None)
+        return self.expr(e.read, env)
+
     def expr_Index(self, e, env):
         base = self.expr(e.base, env)
         n = len(base) if isinstance(base, list) else base.shape[1]

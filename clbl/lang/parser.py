@@ -260,32 +260,24 @@ class _Build(Transformer):
         name, args = children
         return ast.Hint(str(name), tuple(args or ()), self._sp(meta))
 
-    def assignment(self, meta, children):
-        (name, path, fields), op, value = children
-        return ast.Assign(name, fields, str(op), value, self._sp(meta), path)
+    def assign_expr(self, meta, children):
+        target, op, value = children
+        if ast.lvalue_parts(target) is None:
+            raise ShaderSyntaxError(_NOT_ASSIGNABLE, target.span)
+        return ast.AssignExpr(target, str(op), value, span=self._sp(meta))
 
     def incdec(self, meta, children):
         first, second = children
-        (name, path, fields), op = (first, second) if isinstance(first, tuple) else (
-            second, first)
+        target, op = (first, second) if isinstance(first, ast.Expr) else (second, first)
         one = ast.Literal(1, "int", span=self._sp(meta))
-        return ast.Assign(name, fields, "+=" if op == "++" else "-=", one, self._sp(meta), path)
-
-    def lvalue(self, meta, children):
-        """``name`` and its accessors in order: index expressions and member names (a str;
-        the type checker tells a struct's member from a vector's swizzle)."""
-        name, *accessors = children
-        return (str(name), tuple(str(what) if kind == "member" else what
-                                 for kind, what in accessors), "")
-
-    def member_access(self, meta, children):
-        return ("member", children[0])
-
-    def index_access(self, meta, children):
-        return ("index", children[0])
+        return _assignment(ast.AssignExpr(target, "+=" if op == "++" else "-=", one,
+                                          span=self._sp(meta)), self._sp(meta))
 
     def expr_stmt(self, meta, children):
-        return ast.ExprStmt(children[0], self._sp(meta))
+        e = children[0]
+        if isinstance(e, ast.AssignExpr):  # x = ...; is an assignment statement
+            return _assignment(e, self._sp(meta))
+        return ast.ExprStmt(e, self._sp(meta))
 
     def if_stmt(self, meta, children):
         cond, then, otherwise = children
@@ -293,6 +285,9 @@ class _Build(Transformer):
 
     def for_stmt(self, meta, children):
         init, cond, step, body = children
+        init, step = (_assignment(x, x.span) if isinstance(x, ast.AssignExpr) else
+                      ast.ExprStmt(x, x.span) if isinstance(x, ast.Expr) else x
+                      for x in (init, step))
         return ast.For(_as_stmt(init), cond, _as_stmt(step), _as_stmt(body), self._sp(meta))
 
     def while_stmt(self, meta, children):
@@ -400,6 +395,19 @@ class _Build(Transformer):
 
     def bool_lit(self, meta, children):
         return ast.Literal(str(children[0]) == "true", "bool", span=self._sp(meta))
+
+
+_NOT_ASSIGNABLE = "only a variable, or an element, member or swizzle of one, can be assigned to"
+
+
+def _assignment(e: ast.AssignExpr, span: Span) -> ast.Assign:
+    """The statement ``target op value``: the target a variable, its indices, members and
+    swizzle (the path; the type checker tells members from swizzles)."""
+    parts = ast.lvalue_parts(e.target)
+    if parts is None:
+        raise ShaderSyntaxError(_NOT_ASSIGNABLE, e.target.span)
+    name, path, fields = parts
+    return ast.Assign(name, "", e.op, e.value, span, path + ((fields,) if fields else ()))
 
 
 @dataclass(frozen=True)

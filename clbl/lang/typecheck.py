@@ -585,6 +585,17 @@ class TypeChecker:
         raise ShaderNameError(f"struct {T.struct_name(ty)} has no field {name!r} (it has "
                               f"{names})", span)
 
+    def expr_AssignExpr(self, e: ast.AssignExpr, scope):
+        parts = ast.lvalue_parts(e.target)
+        if parts is None:
+            raise ShaderTypeError("only a variable, or an element, member or swizzle of one, can "
+                                  "be assigned to", e.target.span)
+        name, path, fields = parts
+        stmt = self.stmt_Assign(ast.Assign(name, "", e.op, e.value, e.span,
+                                           path + ((fields,) if fields else ())), scope)
+        read = self.expr(e.target, scope)
+        return e.replace(stmt=stmt, read=read, ty=read.ty)
+
     def expr_Index(self, e: ast.Index, scope):
         base = self.expr(e.base, scope)
         index = self.index_value(e.index, scope)
@@ -819,6 +830,10 @@ class TypeChecker:
         return self.expr(a, scope)
 
     def no_effects(self, e: ast.Expr, where: str):
+        for node in _walk_expr(e):
+            if isinstance(node, ast.AssignExpr):
+                raise UnsupportedError(f"an assignment in {where} is not supported: assign in a "
+                                       "statement of its own", node.span)
         for call in _calls(e):
             if self.effects.get(call.name):
                 raise UnsupportedError(f"{call.name}() writes to variables (out parameters or "
@@ -1006,6 +1021,23 @@ def _calls(e: ast.Expr):
             yield from _calls(child)
     for a in getattr(e, "args", ()):
         yield from _calls(a)
+    if isinstance(e, ast.AssignExpr) and e.stmt is not None:
+        yield from _calls(e.stmt.value)
+
+
+def _walk_expr(e):
+    """Every expression node below ``e`` (itself first)."""
+    yield e
+    for name in ("operand", "left", "right", "cond", "then", "otherwise", "base", "index",
+                 "read"):
+        child = getattr(e, name, None)
+        if isinstance(child, ast.Expr):
+            yield from _walk_expr(child)
+    for a in getattr(e, "args", ()):
+        yield from _walk_expr(a)
+    stmt = getattr(e, "stmt", None)
+    if isinstance(stmt, ast.Assign):
+        yield from _walk_expr(stmt.value)
 
 
 def _const_init(scope: _Scope, name: str) -> ast.Expr | None:
