@@ -190,7 +190,7 @@ def test_export_of_a_bad_shader_is_a_located_error(tmp_path):
     bad.write_text("float shade(vec2 uv) {\n    while (uv.x > 0.0) {}\n    return 1.0;\n}\n")
     result = CliRunner().invoke(main, ["export", str(bad), "-o", str(tmp_path / "out")])
     assert result.exit_code == EXIT_SHADER
-    assert f"{bad}:2:5: not supported: while loops" in result.output
+    assert f"{bad}:2:5: not supported: this while loop" in result.output
     assert not (tmp_path / "out").exists()  # nothing written
 
 
