@@ -303,7 +303,7 @@ def check(shader, source):
             where = f"{c.span.line}:{c.span.column}"
             if c.span.filename != str(shader):  # in an included file
                 where = f"{c.span.filename}:{where}"
-            covers = f"  (piecewise: replaces {', '.join(map(str, c.covers))} at once)" \
+            covers = f"  ({c.builtin}: replaces {', '.join(map(str, c.covers))} at once)" \
                 if c.covers else ""
             click.echo(f"{c.id:>4}  {c.builtin:<11} {where:<9} {text}{covers}")
     _note_nonfinite(s)

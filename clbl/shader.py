@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Mapping
 
+from clbl.bandlimit.cells import recognize_cells
 from clbl.bandlimit.recognize import recognize
 from clbl.bandlimit.screen import resolve_screen_derivatives
 from clbl.bandlimit.transform import candidates
@@ -87,6 +88,10 @@ def prepare(checked: CheckedShader) -> tuple[N.Expr, dict[int, Site], float | No
     for site, inside in covered.items():
         first = checked.sites[inside[0]]
         sites[site] = replace(first, id=site, builtin="piecewise", covers=inside)
+    root, cells = recognize_cells(root, first_site=len(sites))
+    for site, (inside, span) in cells.items():
+        shown = sites[inside[0]].span if inside else span or checked.entry.span
+        sites[site] = Site(site, "cells", shown, inside)
     return root, sites, alpha
 
 

@@ -264,6 +264,8 @@ class Moments(Mapper):
         pairs = [self(a) for a in e.atoms]
         if all(B.is_zero(v) for _, v in pairs):
             return e, B.ZERO
+        if not isinstance(e.form, F.Form):  # a cell function (clbl.bandlimit.cells)
+            return self(e.body)
         try:
             square = F.mul(e.form, e.form)
         except pw.Unsupported:

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from clbl.bandlimit import cells
+from clbl.bandlimit.cells import is_cells
 from clbl.bandlimit.recognize import emit
 from clbl.bandlimit.primitives import FLT_MAX, TINY_W
 from clbl.bandlimit.rules import RULES, Options, prim
@@ -61,7 +63,7 @@ def outside_bodies(root: N.Expr) -> list[N.Expr]:
 
 def candidates(root: N.Expr, inner: bool = False) -> dict[int, str]:
     """The candidates of ``root``: site → builtin name ('sq' squares, 'cmp' comparisons,
-    'piecewise' recognized subprograms).  An exact recognized subprogram is the one candidate
+    'piecewise' recognized subprograms, 'cells' cell functions).  An exact recognized subprogram is the one candidate
     of its region (``outside_bodies``): the nodes inside it are one spelling's decomposition of
     the same function, and offering them would make the search's space, and its result,
     depend on the spelling.  ``inner`` also lists those (replaceable by explicit ids)."""
@@ -74,7 +76,7 @@ def candidates(root: N.Expr, inner: bool = False) -> dict[int, str]:
         if site is None or id(e) not in varies:
             continue
         if isinstance(e, N.Piecewise):
-            found[site] = "piecewise"
+            found[site] = "cells" if is_cells(e) else "piecewise"
         elif isinstance(e, N.Call) and e.fn in RULES:
             found[site] = e.fn
         elif isinstance(e, N.Op) and e.op == "mul":
@@ -228,6 +230,9 @@ class BandLimit(IdentityMapper):
         if e.site not in self.replace:
             return kept
         widths = [self.widths.width(e.site, a) for a in e.atoms]
+        if is_cells(e):
+            blurred = cells.emit(e, atoms, widths, lambda g, w: prim("step0", g, w, self.options))
+            return self._switched(e.site, faithful(blurred, e.body, widths), kept)
         # (where sharp, the subprogram as written: the sites inside it do nothing once it is
         # replaced, the band-limited shader the same with them or without)
         blurred = faithful(emit(e.form, atoms, widths, self.options.kernel), e.body, widths)
