@@ -83,13 +83,21 @@ BAD = [
        at="sin(uv.x) ="),
     _t("assign-in-a-branch", body("float x = 0.0;", "float y = uv.x > 0.5 ? (x = 1.0) : 0.0;"),
        "unsupported", "an assignment in a branch of ?: is not supported", at="x = 1.0"),
+    _t("continue-in-a-switch", "float shade(vec2 uv)\n{\n    float v = 0.0;\n    for (int i = 0; "
+       "i < 2; i++) {\n        switch (i) {\n        case 0: continue;\n        }\n        v += 1.0;"
+       "\n    }\n    return v;\n}\n", "unsupported",
+       "'continue' inside a switch is not supported", at="continue;"),
+    _t("switch-on-a-float", body("switch (uv.x) { case 1: break; }"), "type",
+       "a switch selects on an int or uint, not float", at="uv.x)"),
+    _t("switch-with-two-defaults", body("switch (int(uv.x)) { default: break; default: break; }"),
+       "syntax", "a switch has at most one default label", at="default: break; }"),
+    _t("case-not-constant", body("int k = 1;", "switch (k) { case k: break; }"), "unsupported",
+       "constant", at="k: break"),
     _t("break-outside-a-loop", body("if (uv.x > 0.5) break;"), "type", "'break' outside a loop",
        at="break"),
     _t("continue-in-a-helper-called-from-a-loop", "float f(float x) { continue; return x; }\n" +
        body("for (int i = 0; i < 2; i++) f(1.0);"), "type", "'continue' outside a loop",
        at="continue"),
-    _t("switch", body("int k = 1;", "switch (k) { case 1: k = 2; }"), "unsupported",
-       "switch statements are not supported", at="switch"),
     _t("discard", body("discard;"), "unsupported", "'discard' is not supported", at="discard"),
     _t("struct-uniform", "struct S { float a; };\nuniform S s;\n" + body(), "unsupported",
        "uniform S 's': a uniform, input or output must be a scalar or a vector", at="s;"),

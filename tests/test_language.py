@@ -423,6 +423,44 @@ void main()
     fill.colour.rg *= 0.5;
     colour = vec4(key.colour * key.power - fill.colour, 1.0);
 }""",
+    "switch-with-fallthrough-and-default": """
+float tone(uint code)
+{
+    switch (code & 3u) {
+    case 0u: return 0.2;
+    case 2u: return 0.6;
+    }
+    return 0.9;
+}
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    int k = int(floor(st.x * 6.0)) - 1;
+    float v = 0.0, w = 1.0;
+    switch (k) {
+    case -1:
+        v = 0.1;
+        break;
+    case 1:
+    case 2:
+        v = 0.5;
+        if (st.y > 0.5)
+            break;
+    case 3:
+        v += 0.25;
+        for (int i = 0; i < 3; i++) {
+            if (i == 1) continue;
+            w -= 0.2;
+        }
+        break;
+    default:
+        w = 0.3;
+    case 7:
+        v += st.y;
+    }
+    switch (k) { }
+    colour = vec4(v, w, tone(uint(k + 9)), 1.0);
+}""",
     "while-and-do-loops": """
 void main()
 {

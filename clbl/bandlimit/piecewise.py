@@ -413,6 +413,8 @@ def _bounded_crossings(phi: Outer, f: Uni) -> Uni:
     lows, highs = zip(*(prange(g.poly, g.lo - g.origin, g.hi - g.origin) for g in per.segs()))
     lo_y, hi_y = phi.pieces.breaks[0], phi.pieces.breaks[-1]
     ends = sorted([(lo_y - b - max(highs)) / a, (hi_y - b - min(lows)) / a])
+    if not all(map(math.isfinite, ends)):  # a breakpoint past float's range (clamp to 1e39)
+        raise Unsupported("a breakpoint at infinity")
     n0, n1 = math.floor(ends[0] / t) - 1, math.ceil(ends[1] / t) + 1
     if (n1 - n0) * len(per.polys) > 4 * MAX_PIECES:
         raise Unsupported("too many crossings")

@@ -287,6 +287,24 @@ class Continue(Stmt):
 
 
 @node
+class SwitchClause(Node):
+    """``case 1: case 2: default: body``: ``labels`` are ("case", expr) or ("default", None)."""
+
+    labels: tuple
+    body: tuple[Stmt, ...]
+    span: Span = span_field()
+
+
+@node
+class Switch(Stmt):
+    """``switch (selector) { clauses }``; the type checker lowers it (clbl.lang.typecheck)."""
+
+    selector: Expr
+    clauses: tuple[SwitchClause, ...]
+    span: Span = span_field()
+
+
+@node
 class Block(Stmt):
     body: tuple[Stmt, ...]
     span: Span = span_field()

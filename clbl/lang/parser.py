@@ -27,8 +27,6 @@ GRAMMAR = Path(__file__).with_name("shader.lark")
 # Words of GLSL (and common neighbours) that clbl's subset deliberately lacks,
 # with the reason shown to the user.
 UNSUPPORTED_WORDS = {
-    "switch": "switch statements are not supported; use if/else",
-    "case": "switch statements are not supported; use if/else",
     "discard": "'discard' is not supported",
     "double": "double precision is not supported; use float",
 }
@@ -306,6 +304,27 @@ class _Build(Transformer):
 
     def continue_stmt(self, meta, children):
         return ast.Continue(self._sp(meta))
+
+    def case_label(self, meta, children):
+        return ("case", children[0])
+
+    def default_label(self, meta, children):
+        return ("default", None)
+
+    def switch_clause(self, meta, children):
+        labels = tuple(c for c in children if isinstance(c, tuple))
+        body = []
+        for c in children:
+            if not isinstance(c, tuple):
+                body.extend(c if isinstance(c, list) else [c])
+        return ast.SwitchClause(labels, tuple(body), self._sp(meta))
+
+    def switch_stmt(self, meta, children):
+        selector, *clauses = children
+        defaults = [c.span for c in clauses for kind, _ in c.labels if kind == "default"]
+        if len(defaults) > 1:
+            raise ShaderSyntaxError("a switch has at most one default label", defaults[1])
+        return ast.Switch(selector, tuple(clauses), self._sp(meta))
 
     def empty_stmt(self, meta, children):
         return ast.Block((), self._sp(meta))

@@ -462,6 +462,21 @@ class TypeChecker:
         self.loop_depth -= 1
         return s.replace(cond=cond, body=body)
 
+    def stmt_Switch(self, s: ast.Switch, scope):
+        selector = self.expr(s.selector, scope)
+        if selector.ty not in ("int", "uint"):
+            raise ShaderTypeError(f"a switch selects on an int or uint, not {selector.ty}",
+                                  s.selector.span)
+        for clause in s.clauses:
+            for kind, label in clause.labels:
+                if kind == "case":
+                    self.require_constant(self.expr(label, scope), scope)
+        self.loop_depth += 1  # (its own loop: break leaves the switch)
+        try:
+            return self.stmt(lower_switch(s, selector.ty), scope)
+        finally:
+            self.loop_depth -= 1
+
     def stmt_Break(self, s: ast.Break, scope):
         if not self.loop_depth:
             raise ShaderTypeError("'break' outside a loop", s.span)
@@ -1038,6 +1053,60 @@ def _walk_expr(e):
     stmt = getattr(e, "stmt", None)
     if isinstance(stmt, ast.Assign):
         yield from _walk_expr(stmt.value)
+
+
+def lower_switch(s: ast.Switch, ty: str) -> ast.Stmt:
+    """``switch`` as the statements it runs: a loop of one iteration (so that ``break`` leaves
+    it) whose clauses each run where an earlier one ran without breaking (falling through) or
+    where one of its labels matches; ``default`` matches where no case does.  Its variables are
+    named with '#', which no source name holds."""
+    at = f"{s.span.line}:{s.span.column}"
+    sel, ran, once = f"switch#{at}", f"ran#{at}", f"once#{at}"
+    cases = [v for c in s.clauses for kind, v in c.labels if kind == "case"]
+
+    def matches(values, span):
+        out = None
+        for v in values:
+            test = ast.Binary("==", ast.Var(sel, span=v.span), v, span=v.span)
+            out = test if out is None else ast.Binary("||", out, test, span=v.span)
+        return out
+
+    body = [ast.Declare("bool", ran, ast.Literal(False, "bool", span=s.span), span=s.span)]
+    for clause in s.clauses:
+        for stmt in clause.body:
+            _no_continue(stmt)
+        span = clause.span
+        cond = ast.Var(ran, span=span)
+        mine = matches([v for kind, v in clause.labels if kind == "case"], span)
+        if mine is not None:
+            cond = ast.Binary("||", cond, mine, span=span)
+        if any(kind == "default" for kind, _ in clause.labels):
+            other = matches(cases, span)
+            cond = ast.Binary("||", cond, ast.Literal(True, "bool", span=span) if other is None
+                              else ast.Unary("!", other, span=span), span=span)
+        mark = ast.Assign(ran, "", "=", ast.Literal(True, "bool", span=span), span)
+        body.append(ast.If(cond, ast.Block((mark, *clause.body), span), None, span))
+    zero, one = ast.Literal(0, "int", span=s.span), ast.Literal(1, "int", span=s.span)
+    loop = ast.For(ast.Declare("int", once, zero, span=s.span),
+                   ast.Binary("<", ast.Var(once, span=s.span), one, span=s.span),
+                   ast.Assign(once, "", "+=", one, s.span), ast.Block(tuple(body), s.span),
+                   s.span)
+    return ast.Block((ast.Declare(ty, sel, s.selector, span=s.span), loop), s.span)
+
+
+def _no_continue(stmt: ast.Stmt) -> None:
+    """``continue`` in a switch belongs to a loop around it, which the switch's own loop would
+    take from it: refused (one inside a loop of the clause's own is that loop's)."""
+    if isinstance(stmt, ast.Continue):
+        raise UnsupportedError("'continue' inside a switch is not supported: write this switch "
+                               "as an if/else chain", stmt.span)
+    for child in (getattr(stmt, "body", None), getattr(stmt, "then", None),
+                  getattr(stmt, "otherwise", None)):
+        if isinstance(child, tuple):
+            for c in child:
+                _no_continue(c)
+        elif isinstance(child, ast.Stmt) and not isinstance(stmt, (ast.For, ast.While)):
+            _no_continue(child)
 
 
 def _const_init(scope: _Scope, name: str) -> ast.Expr | None:

@@ -192,8 +192,8 @@ def shader_corpus(shader_dir: Path | None = None) -> list[str]:
 
 TYPES = ["float", "int", "bool", "vec2", "vec3", "vec4", "mat2", "mat3", "uint", "ivec2"]
 KEYWORDS = ["const", "in", "void", "true", "false", "if", "else", "for", "return", "break",
-            "continue"] + TYPES
-UNSUPPORTED = ["while", "do", "switch", "case", "discard", "struct",
+            "continue", "while", "do", "switch", "case", "default", "struct"] + TYPES
+UNSUPPORTED = ["discard",
                "uniform", "out", "inout", "sampler2D", "double", "uint", "precision", "highp",
                "layout", "mat2x3", "dvec2", "bvec4", "texture", "dFdx", "gl_FragCoord", "a__b"]
 BUILTIN_NAMES = ["sin", "cos", "floor", "fract", "frac", "lerp", "saturate", "mix", "step",

@@ -178,7 +178,7 @@ class TypedProgram:
         self.fixed: set[str] = set()  # consts and loop counters: not assignable
         self.helper: list[str] | None = None  # parameter types of a float helper(...)
         self.fresh = 0
-        self.in_loop = False
+        self.in_loop = self.in_switch = False
 
     def pick_var(self, ty: str) -> str | None:
         names = [n for n, t in self.vars.items() if t == ty]
@@ -329,23 +329,46 @@ class TypedProgram:
             start, bound, cmp, step = bound, start, ">", f"{c}--"
         self.vars[c] = ty
         self.fixed.add(c)
-        outer, self.in_loop = self.in_loop, True
+        outer = self.in_loop, self.in_switch
+        self.in_loop, self.in_switch = True, False
         body = self.block(ret, depth + 1)
-        self.in_loop = outer
+        self.in_loop, self.in_switch = outer
         del self.vars[c]
         self.fixed.discard(c)
         return f"for ({ty} {c} = {start}; {c} {cmp} {bound}; {step}) {body}"
 
+    def _switch(self, ret: str, depth: int) -> str:
+        """A switch on an int: cases of one or two labels, fall-through, maybe a default."""
+        rng = self.rng
+        labels = rng.sample(["-1", "0", "1", "2", "3", "N"], rng.randint(1, 4))
+        clauses = []
+        while labels:
+            take = [labels.pop() for _ in range(min(len(labels), rng.choice([1, 1, 2])))]
+            clauses.append(" ".join(f"case {v}:" for v in take))
+        if chance(rng, 60):
+            clauses.insert(rng.randint(0, len(clauses)), "default:")
+        outer = self.in_loop, self.in_switch
+        self.in_loop = self.in_switch = True
+        parts = []
+        for head in clauses:
+            saved = dict(self.vars)
+            stmts = " ".join(self.stmt(ret, depth + 1) for _ in range(rng.randint(0, 2)))
+            self.vars = saved
+            parts.append(f"{head} {stmts}" + (" break;" if chance(rng, 60) else ""))
+        self.in_loop, self.in_switch = outer
+        return f"switch ({self.expr('int')}) {{ {' '.join(parts)} }}"
+
     def _leave(self, ret: str, depth: int) -> str:
-        """break or continue, where a loop is running (mostly under a condition)."""
+        """break or continue, where a loop is running (mostly under a condition); in a switch
+        only break (a continue there is refused)."""
         if not self.in_loop:
             return ";"
-        word = self.rng.choice(["break", "continue"])
+        word = "break" if self.in_switch else self.rng.choice(["break", "continue"])
         return f"{word};" if not chance(self.rng, 70) else f"if ({self.expr('bool')}) {word};"
 
     SIMPLE = (_decl, _decl, _assign, _step, lambda self, ret, d: f"return {self.expr(ret)};",
               lambda self, ret, d: ";", _leave)
-    STATEMENTS = SIMPLE + (_if, _if, _for, _for)
+    STATEMENTS = SIMPLE + (_if, _if, _for, _for, _switch)
 
     def stmt(self, ret: str, depth: int = 0) -> str:
         return self.rng.choice(self.STATEMENTS if depth < 3 else self.SIMPLE)(self, ret, depth)
