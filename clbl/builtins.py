@@ -315,6 +315,9 @@ EXPANDED: dict[str, ExpandedFunction] = {f.name: f for f in (
     ExpandedFunction("all", "B", "b", lambda b: np.all(b, axis=-1)),
     ExpandedFunction("any", "B", "b", lambda b: np.any(b, axis=-1)),
     ExpandedFunction("not", "B", "B", np.logical_not),
+    # NaN is the one value unequal to itself; an infinity is past the largest float
+    ExpandedFunction("isnan", "G", "B", np.isnan),
+    ExpandedFunction("isinf", "G", "B", np.isinf),
     # the 32 bits of a float read as an int or a uint, and back (``i``/``u`` int or uint
     # scalars or vectors; results ``I``, ``U``, ``f`` of the first argument's size)
     ExpandedFunction("floatBitsToInt", "G", "I", lambda x: x.view(np.int32)),

@@ -461,6 +461,16 @@ void main()
     switch (k) { }
     colour = vec4(v, w, tone(uint(k + 9)), 1.0);
 }""",
+    "isnan-and-isinf": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    float a = log(st.x - 0.5);
+    float b = (st.y > 0.5 ? 1e30 : 1.0) * (1e20 * st.x);
+    bvec2 n = isnan(vec2(a, sqrt(st.y - 0.3)));
+    colour = vec4(n.x ? 0.25 : 0.0, isinf(b) ? 0.5 : 0.0,
+                  any(isnan(vec3(a))) ? 0.125 : float(n.y), 1.0);
+}""",
     "while-and-do-loops": """
 void main()
 {

@@ -4,6 +4,8 @@ compute is then band-limited, differentiated and printed as any other IR."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from clbl import builtins as bi
 from clbl.ir import aggregates as agg
 from clbl.ir import nodes as N
@@ -37,6 +39,12 @@ def call(fn: str, args: list, ty: str, site: int | None = None):
             result = part if result is None else make_op("and" if fn == "all" else "or",
                                                          (result, part), "bool")
         return result
+    if fn in ("isnan", "isinf"):
+        largest = const(float(np.finfo(np.float32).max), "float")
+        parts = tuple(make_op("ne", (x, x), "bool") if fn == "isnan" else
+                      make_op("gt", (make_call("abs", (x,), "float"), largest), "bool")
+                      for x in agg.components(args))
+        return parts[0] if len(parts) == 1 else agg.Agg(ty, parts)
     if fn == "not":
         return agg.Agg(ty, tuple(make_op("not", (x,), "bool") for x in args[0].parts))
     if fn == "reflect":  # I − 2·dot(N, I)·N
