@@ -233,9 +233,12 @@ def test_a_name_another_convention_provides_says_which(runner, tmp_path):
     from clbl.shader import from_source
 
     with pytest.raises(Exception) as info:
-        from_source("void main() { gl_FragColor = vec4(sin(iTime)); }", "m.frag")
+        from_source("void main() { gl_FragColor = vec4(sin(u_time)); }", "m.frag")
     text = str(info.value)
-    assert "undeclared variable 'iTime'" in text and "uniform float iTime;" in text
+    assert "undeclared variable 'u_time'" in text and "uniform float u_time;" in text
+    # Shadertoy's own, in a main() of the years before mainImage, are its player's
+    shader = from_source("void main() { gl_FragColor = vec4(sin(iTime)); }", "m.frag")
+    assert shader.source.uniforms["iTime"].input == "time"
     with pytest.raises(Exception) as info:
         from_source("void mainImage(out vec4 c, in vec2 p) { c = vec4(TIME); }", "m.glsl")
     assert "--convention godot" in str(info.value)

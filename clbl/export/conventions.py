@@ -259,6 +259,8 @@ def validation_source(name: str, text: str, source) -> str:
         return ("#version 300 es\nprecision highp float;\nprecision highp int;\n" + decls
                 + "\nout vec4 clbl_out;\n" + text
                 + "\nvoid main() { mainImage(clbl_out, gl_FragCoord.xy); }\n")
+    if conv in ("glsl", "threejs"):  # Shadertoy's uniforms, where the player declares them
+        text = C.with_declarations(text, C.implicit_uniforms(source.choice, source.program))
     if conv == "glsl":
         return text if text.startswith("#version") else "#version 100\n" + text
     if conv == "threejs":  # as three.js's WebGLProgram prefixes a GLSL 3 ShaderMaterial

@@ -48,6 +48,7 @@ _COMMON_ROLES = {
     **dict.fromkeys(("u_mouse", "uMouse", "mouse", "iMouse"), "mouse"),
     **dict.fromkeys(("u_delta", "u_timeDelta", "iTimeDelta"), "time_delta"),
     **dict.fromkeys(("u_frame", "iFrame"), "frame"),
+    "iFrameRate": "frame_rate",
     **dict.fromkeys(("u_date", "iDate"), "date"),
 }
 
@@ -278,10 +279,41 @@ def provides(choice: Choice, program: ast.Program) -> tuple[Provided, ...]:
         coord = coordinate(fn)
         return tuple(Provided(p.name, p.type_name, "uniform") for p in fn.params
                      if p is not coord and not p.writes)
-    provided = conv.provides
+    provided = conv.provides + implicit_uniforms(choice, program)
     if conv in (GLSL, THREEJS) and output_variable(program) is None:
         provided += (Provided("gl_FragColor", "vec4", ""),)
     return provided
+
+
+def implicit_uniforms(choice: Choice, program: ast.Program) -> tuple[Provided, ...]:
+    """Shadertoy's uniforms a GLSL ``main()`` reads without declaring them: Shadertoy ran
+    ``void main()`` writing gl_FragColor before mainImage (2015), and the players and
+    collections of such shaders declare iResolution, iGlobalTime, ... themselves."""
+    if choice.convention not in (GLSL, THREEJS):
+        return ()
+    declared = {g.decl.name for g in program.globals} | set(program.functions)
+    used = ast.referenced(program)
+    return tuple(p for p in SHADERTOY.provides if p.name in used and p.name not in declared)
+
+
+def with_declarations(text: str, provided) -> str:
+    """``text`` with ``provided``'s declarations before its first line of code (after its
+    #version, #ifdef GL_ES ... precision ... #endif, comments and blank lines), where a player
+    that provides them puts them."""
+    if not provided:
+        return text
+    lines, at, in_comment = text.split("\n"), 0, False
+    for at, line in enumerate(lines):
+        code = line.strip()
+        if in_comment:
+            in_comment = "*/" not in code
+        elif code.startswith("/*"):
+            in_comment = "*/" not in code
+        elif code and not code.startswith(("#", "//", "precision ")):
+            break
+    else:
+        at = len(lines)
+    return "\n".join(lines[:at] + [p.declaration() for p in provided] + lines[at:])
 
 
 def uses_canvas(conv: Convention) -> bool:

@@ -63,6 +63,8 @@ def environment(shader, text: str) -> tuple[str, str, str]:
                 + "\nout vec4 clbl_out;\n#line 1\n" + body
                 + "\nvoid main() { mainImage(clbl_out, gl_FragCoord.xy); }\n", "300 es",
                 "clbl_out")
+    if conv in (C.GLSL, C.THREEJS):  # Shadertoy's uniforms, where its player declares them
+        body = C.with_declarations(body, C.implicit_uniforms(source.choice, source.program))
     if conv is C.GLSL:
         version = version or "100"
         return f"#version {version}\n" + body, version, ""
