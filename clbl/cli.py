@@ -414,24 +414,35 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footpr
     from clbl.ir.pretty import pretty
     from clbl.protocol import Protocol, evaluate, image_channels, speedup_name
     from clbl.render import ShaderProgram
+    from clbl.report.html import write_report
     from clbl.report.outputs import write_images, write_json, write_text
     from clbl.shader import load
 
     s = load(shader, source)
+    variants = {}
+    if s.hand_antialiased:  # compared as written ("hand") with clbl's of the pattern it smooths
+        click.echo("the shader antialiases by hand (dFdx, dFdy or fwidth): clbl band-limits, "
+                   "and the ground truth supersamples, the shader as 16x supersampling draws it "
+                   "(its derivatives over a quarter pixel); 'hand' is the shader as written at "
+                   "1 spp", err=True)
+        variants["hand"] = ShaderProgram(s.root)
+        s = s.hand_removed()
     try:
         bl = transform(s.root, _replace_option(replace), kernel, widths)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--replace") from None
-    views = _views(view_name, size, image_channels(s), methods=4, geometry=geometry)
+    views = _views(view_name, size, image_channels(s), methods=4 + len(variants),
+                   geometry=geometry)
     _output(out)
     header = (f"{shader} band-limited by clbl: kernel={kernel} widths={widths} "
               f"replaced={list(bl.replaced)}")
     write_text(out / "bandlimited.glsl", pretty(bl.root, header=header))
     write_text(out / "bandlimited.cl", program_source(bl.root))
     protocol = Protocol(footprint=footprint)
-    ev = evaluate(s, views, protocol, variants={"bl": ShaderProgram(bl.root)})
+    ev = evaluate(s, views, protocol, variants={"bl": ShaderProgram(bl.root)} | variants)
     _warn_nonfinite(ev)
-    write_images(ev, out)
+    images = write_images(ev, out)
+    write_report([ev], {ev.shader: images}, out, f"{shader}: band-limited by clbl")
     metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name,
                               "geometry": geometry, "kernel": kernel,
                               "widths": widths, "replaced": list(bl.replaced)}
@@ -441,7 +452,7 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footpr
         click.echo(f"RMSE {k:>12}: {v:.5f}")
     speedup = metrics["time_ratio"][speedup_name(ev.spp_baseline, "bl")]
     click.echo(f"time {ev.baseline} / bl: {speedup:.1f}x")
-    click.echo(f"wrote {out}/metrics.json, bandlimited.glsl, bandlimited.cl")
+    click.echo(f"wrote {out}/metrics.json, index.html, bandlimited.glsl, bandlimited.cl")
 
 
 def _search_widths(value: str) -> list[str]:

@@ -14,7 +14,8 @@ from typing import Mapping
 
 from clbl.bandlimit.cells import recognize_cells
 from clbl.bandlimit.recognize import recognize
-from clbl.bandlimit.screen import resolve_screen_derivatives
+from clbl.bandlimit.screen import (SUPERSAMPLED_STEP, has_screen_derivatives,
+                                   resolve_screen_derivatives)
 from clbl.bandlimit.transform import candidates
 from clbl.ir import nodes as N
 from clbl.ir.canonical import canonicalize
@@ -59,6 +60,7 @@ class Shader:
     root: N.Expr
     sites: dict[int, Site] = field(default_factory=dict)  # source sites and piecewise ones
     source: Source | None = None
+    hand_antialiased: bool = False  # reads dFdx, dFdy or fwidth (see hand_removed)
 
     @property
     def candidates(self) -> list[Site]:
@@ -69,6 +71,14 @@ class Shader:
     def channels(self) -> int:
         return 1 if self.checked.output == "float" else 3
 
+    def hand_removed(self) -> "Shader":
+        """The shader with its hand antialiasing taken out, as 16× supersampling takes it:
+        every dFdx, dFdy and fwidth over a 4×4 grid's subpixel, a quarter of the pixel's (an
+        edge's smoothstep nearly the step it smooths, a line of one pixel a quarter wide),
+        which clbl band-limits and the ground truth supersamples in its place."""
+        root, sites, alpha, _ = prepare(self.checked, hand=False)
+        return Shader(self.name, self.checked, root, sites, replace(self.source, alpha=alpha))
+
 
 def colour(checked: CheckedShader, root: N.Expr) -> tuple[N.Expr, float | None]:
     """The shader's channels (the RGB of a vec4 colour) and a vec4's alpha where constant."""
@@ -78,11 +88,15 @@ def colour(checked: CheckedShader, root: N.Expr) -> tuple[N.Expr, float | None]:
     return make_swizzle(root, (0, 1, 2)), None if alpha is None else float(alpha[0])
 
 
-def prepare(checked: CheckedShader) -> tuple[N.Expr, dict[int, Site], float | None]:
+def prepare(checked: CheckedShader, hand: bool = True
+            ) -> tuple[N.Expr, dict[int, Site], float | None, bool]:
     """The IR every pass starts from, every candidate site (source sites, then the
-    recognized subprograms, each shown at the first source site it covers), and the alpha."""
+    recognized subprograms, each shown at the first source site it covers), the alpha, and
+    whether the shader antialiases by hand (reads dFdx, dFdy or fwidth).  ``hand``: those
+    over the pixel (the shader's own antialiasing), else over a 4×4 supersampling grid's."""
     root, alpha = colour(checked, elaborate(checked))
-    root = resolve_screen_derivatives(root)  # dFdx, dFdy: the footprint through the program
+    derivatives = has_screen_derivatives(root)
+    root = resolve_screen_derivatives(root, 1.0 if hand else SUPERSAMPLED_STEP)
     root, covered = recognize(canonicalize(root), first_site=len(checked.sites))
     sites = dict(checked.sites)
     for site, inside in covered.items():
@@ -92,7 +106,7 @@ def prepare(checked: CheckedShader) -> tuple[N.Expr, dict[int, Site], float | No
     for site, (inside, span) in cells.items():
         shown = sites[inside[0]].span if inside else span or checked.entry.span
         sites[site] = Site(site, "cells", shown, inside)
-    return root, sites, alpha
+    return root, sites, alpha, derivatives
 
 
 def read(file: SourceFile, options: SourceOptions = SourceOptions(),
@@ -127,8 +141,8 @@ def read(file: SourceFile, options: SourceOptions = SourceOptions(),
 
 
 def _shader(name: str, checked: CheckedShader, source: Source) -> Shader:
-    root, sites, alpha = prepare(checked)
-    return Shader(name, checked, root, sites, replace(source, alpha=alpha))
+    root, sites, alpha, hand = prepare(checked)
+    return Shader(name, checked, root, sites, replace(source, alpha=alpha), hand)
 
 
 def from_source(text: str, filename: str = "<string>",

@@ -118,6 +118,53 @@ def test_bandlimit_writes_source_opencl_and_metrics(runner, tmp_path):
     assert (out / "paper_0" / "bl.png").stat().st_size > 0
 
 
+HAND = """// discs antialiased by hand: an fwidth-sized smoothstep
+void mainImage(out vec4 fragColor, in vec2 fragCoord)
+{
+    vec2 p = fragCoord / iResolution.y * 6.0;
+    float d = length(fract(p) - 0.5) - 0.3;
+    float w = fwidth(d);
+    fragColor = vec4(vec3(1.0 - smoothstep(-w, w, d)), 1.0);
+}
+"""
+
+
+def test_a_hand_antialiased_shader_is_compared_with_clbls(runner, tmp_path):
+    """check reads it (the footprint its derivatives read given); bandlimit band-limits it as
+    16x supersampling draws it and scores the shader as written beside, in its report."""
+    shader = tmp_path / "hand.glsl"
+    shader.write_text(HAND)
+    result = runner.invoke(main, ["check", str(shader)])
+    assert result.exit_code == 0, result.output
+    out = tmp_path / "bl"
+    result = runner.invoke(main, ["bandlimit", str(shader), "--size", "48x48", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "antialiases by hand" in result.output
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert {"1spp", "bl", "hand"} <= set(metrics["rmse"])
+    # the hand antialiasing, scored against the supersampled truth of what it smooths, is
+    # nearer to it than the shader without it at one sample
+    assert metrics["rmse"]["hand"] < metrics["rmse"]["1spp"]
+    assert "hand" in (out / "index.html").read_text()
+    assert (out / "paper_0" / "hand.png").is_file()
+
+
+def test_hand_removed_narrows_the_derivatives_to_a_quarter_pixel():
+    import numpy as np
+
+    from clbl.ir.evaluate import evaluate_ir
+    from clbl.shader import from_source
+
+    hand = from_source("float shade(vec2 uv) {\n    return fwidth(uv.x * 3.0);\n}\n", "w.glsl")
+    assert hand.hand_antialiased
+    removed = hand.hand_removed()
+    assert not from_source("float shade(vec2 uv) {\n    return uv.x;\n}\n").hand_antialiased
+    inputs = {"uv": np.zeros((4, 2), np.float32), "sigma": np.full((4, 2), 0.01, np.float32)}
+    full, quarter = (evaluate_ir(s.root, inputs) for s in (hand, removed))
+    np.testing.assert_allclose(full, 3.0 * 0.01 / 0.5, rtol=1e-6)  # σ / σ_px a pixel
+    np.testing.assert_allclose(quarter, full / 4, rtol=1e-6)
+
+
 def test_bandlimit_rejects_unknown_node_ids(runner, tmp_path):
     result = runner.invoke(main, ["bandlimit", "shaders/pulse.glsl", "--replace", "0,9",
                                   "-o", str(tmp_path)])

@@ -25,10 +25,16 @@ from clbl.ir.mapper import IdentityMapper, walk
 SIGMA_PX = 0.5
 
 
+#: the pixel step of a 4×4 supersampling grid, in pixels: the derivatives GL computes at each
+#: sample of 16× supersampling
+SUPERSAMPLED_STEP = 0.25
+
+
 class _Resolve(IdentityMapper):
-    def __init__(self):
+    def __init__(self, scale: float = 1.0):
         super().__init__()
         self.derivative = Derivative()
+        self.scale = scale
 
     def map_ScreenDerivative(self, e):
         arg = self(e.arg)  # an inner dFdx is resolved first
@@ -36,12 +42,19 @@ class _Resolve(IdentityMapper):
         if B.is_zero(d):
             return B.broadcast(B.ZERO, e.ty)
         step = B.mul(B.component(N.Input("sigma", "vec2"), 0 if e.axis == "x" else 1),
-                     B.f(1.0 / SIGMA_PX))
+                     B.f(self.scale / SIGMA_PX))
         return B.mul(d, step)
 
 
-def resolve_screen_derivatives(root: N.Expr) -> N.Expr:
-    """``root`` with every dFdx and dFdy node computed (the same object if it has none)."""
-    if not any(isinstance(e, N.ScreenDerivative) for e in walk(root)):
+def has_screen_derivatives(root: N.Expr) -> bool:
+    return any(isinstance(e, N.ScreenDerivative) for e in walk(root))
+
+
+def resolve_screen_derivatives(root: N.Expr, scale: float = 1.0) -> N.Expr:
+    """``root`` with every dFdx and dFdy node computed (the same object if it has none), over
+    ``scale`` pixels: 1 as GL draws the shader, SUPERSAMPLED_STEP as each sample of 16×
+    supersampling draws it (an fwidth-sized smoothstep a quarter as wide, a line one pixel
+    wide a quarter pixel wide: 0 would take the line away)."""
+    if not has_screen_derivatives(root):
         return root
-    return _Resolve()(root)
+    return _Resolve(scale)(root)

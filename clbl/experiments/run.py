@@ -95,6 +95,12 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
         shader = load(config.shader, source_options(config))
         source = record_source(out, config.shader, shader)
         data |= source
+        compared = {}
+        if shader.hand_antialiased:  # scored as written ("hand") beside clbl's of its pattern
+            from clbl.render import ShaderProgram
+
+            compared["hand"] = ShaderProgram(shader.root)
+            shader = shader.hand_removed()
         protocol = Protocol(spp_truth=config.protocol.spp_truth,
                             spp_baseline=config.protocol.spp_baseline,
                             baseline_kind=config.protocol.baseline,
@@ -107,8 +113,9 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
                             protocol=protocol, size=config.scene.size,
                             train_views=_views(config.scene.train_views, config.scene),
                             heldout_views=_views(config.scene.heldout_views, config.scene),
-                            widths=tuple(config.search.widths))
-        data = summary(config, result) | source
+                            widths=tuple(config.search.widths), compared=compared)
+        data = summary(config, result) | source | (
+            {"hand_antialiased": True} if compared else {})
         phase = "export"
         complete = _write_outputs(config, result, out, data, protocol, shader)
         motion = None

@@ -78,10 +78,12 @@ def _bits(genome) -> str:
 def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
                objectives=("error",), log_path: Path | None = None, show_progress: bool = True,
                protocol: Protocol = Protocol(), size: int = 256, train_views=None,
-               heldout_views=None, widths=("dataflow",)) -> SearchResult:
+               heldout_views=None, widths=("dataflow",), compared=None) -> SearchResult:
     """Search, fit and evaluate; views default to the ``paper`` and ``heldout`` sets.
     ``widths``: the width models the search may give each replaced node (widths.SEARCHABLE;
     with more than one, genes per node choose: clbl.ga.population, docs/moments.md).
+    ``compared``: other programs of the shader the final evaluation scores beside the result
+    (the shader as written, where it antialiases by hand: clbl.shader.Shader.hand_removed).
 
     Ctrl-C in the genetic search, screening or fitting keeps the best found so far and
     goes on to its final evaluation; Ctrl-C there (or while the fitting reference is
@@ -89,6 +91,7 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
     run = _Search(shader, preset, seed, kernel, objectives, protocol,
                   list(train_views or view_set("paper", size, size)),
                   list(heldout_views or view_set("heldout", size, size)), tuple(widths))
+    run.compared = dict(compared or {})
     return run.run(log_path, show_progress)
 
 
@@ -113,6 +116,7 @@ class _Search:
         self.stopped: list[str] = []
         self.times: dict[str, float] = {}
         self.rejected: list[dict] = []  # fits refused for losing contrast (_faithful)
+        self.compared: dict = {}  # programs scored beside the result (run_search)
 
     def run(self, log_path, show_progress: bool) -> SearchResult:
         self.show_progress = show_progress
@@ -281,7 +285,7 @@ class _Search:
             "replace_all": ShaderProgram(bandlimit(root, "all", kernel).root),
             "searched": ShaderProgram(bandlimit(root, chosen, kernel).root),
             "bl": ShaderProgram(self.final.root),
-        }
+        } | self.compared
         self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
         self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
                                 variants=variants)

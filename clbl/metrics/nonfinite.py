@@ -77,15 +77,19 @@ def scene_nonfinite(shader, size: int = 48):
     """Where ``shader`` itself computes NaN or infinity on the paper views (numpy, at
     ``size``² pixels, no device): (share of surface pixels, the node that makes the first
     one, its share) or None."""
+    from clbl.bandlimit.screen import resolve_screen_derivatives
     from clbl.ir.elaborate import elaborate
     from clbl.ir.evaluate import evaluate_ir
-    from clbl.scene import pixel_centers, scene_inputs, view_set
+    from clbl.scene import footprint, pixel_centers, scene_inputs, view_set
 
-    source = elaborate(shader.checked)  # before canonical forms: its nodes keep their spans
+    # before canonical forms: its nodes keep their spans
+    source = resolve_screen_derivatives(elaborate(shader.checked))
     xs, ys = pixel_centers(size, size, np.float64)
     found, total, bad_total = None, 0, 0
     for view in view_set("paper", size, size):
         inputs = scene_inputs(view.camera, size, size, xs.ravel(), ys.ravel())
+        # (the footprint, for a shader that reads it: dFdx, fwidth)
+        inputs["sigma"] = footprint(view.camera, size, size, xs.ravel(), ys.ravel())
         hit = inputs.pop("hit")
         points = {k: v[hit] for k, v in inputs.items()}
         n = int(hit.sum())
