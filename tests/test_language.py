@@ -461,6 +461,19 @@ void main()
     switch (k) { }
     colour = vec4(v, w, tone(uint(k + 9)), 1.0);
 }""",
+    "integer-vector-builtins-and-mix-by-bools": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    ivec2 c = ivec2(floor(st * vec2(6.0, 4.0))) - 3;
+    ivec2 a = abs(c);
+    ivec2 m = min(a, ivec2(2)) + max(c, 0) + clamp(c, -1, 1) * sign(c);
+    uvec2 u = uvec2(a) * 2654435761u;
+    uint k = min(u.x >> 28u, u.y >> 28u) + max(7u, u.x & 3u) + clamp(u.y >> 30u, 1u, 2u);
+    vec3 col = mix(vec3(0.2, 0.3, 0.4), vec3(0.9), bvec3(a.x > 1, a.y > 0, st.x > 0.5));
+    float f = mix(0.1, 0.7, st.y > 0.5);
+    colour = vec4(float(m.x + m.y) * 0.1 + col.x * 0.2, col.y * float(k) * 0.05, col.z, f);
+}""",
     "isnan-and-isinf": """
 void main()
 {
@@ -590,7 +603,10 @@ def test_hlsl_type_names_are_the_glsl_types(gl_context):
 @pytest.mark.parametrize("name", ["integer-hashes-uint-ivec-bits",
                                   "int-vectors-arithmetic-and-swizzles", "mat3-and-mat4",
                                   "bool-vectors-and-their-builtins",
-                                  "break-out-of-an-escape-time-loop", "hand-antialiased"])
+                                  "break-out-of-an-escape-time-loop", "hand-antialiased",
+                                  "switch-with-fallthrough-and-default", "isnan-and-isinf",
+                                  "integer-vector-builtins-and-mix-by-bools",
+                                  "assignments-inside-expressions"])
 def test_exports_of_the_new_constructs_validate_in_every_target(name):
     """As it is and band-limited, each target's compiler accepts the export (glslang for GLSL
     and HLSL, naga for WGSL): integers, bit operations and bitcasts print in every target."""

@@ -398,8 +398,18 @@ class Elaborator:
         if e.name in ("dFdx", "dFdy", "fwidth"):
             return _screen_derivative(e.name, self.expr(e.args[0], env))
         if fn is None:
-            return make_call(e.name, tuple(self.expr(a, env) for a in e.args), e.ty, e.site,
-                             e.span)
+            args = tuple(self.expr(a, env) for a in e.args)
+            if e.name == "mix" and e.args[2].ty in ("bool", *map(T.bvec_of, (2, 3, 4))):
+                x, y, pick = (agg.components([a]) for a in args)
+                parts = [make_select(c, b, a) for a, b, c in zip(x, y, pick)]
+                return parts[0] if len(parts) == 1 else N.Construct(e.ty, tuple(parts))
+            if T.is_integer(e.ty) and T.size(e.ty) > 1:  # abs(ivec2): componentwise
+                parts = [agg.components([a]) for a in args]
+                kind = T.scalar_kind(e.ty)
+                return agg.Agg(e.ty, tuple(
+                    make_call(e.name, tuple(p[i % len(p)] for p in parts), kind, e.site, e.span)
+                    for i in range(T.size(e.ty))))
+            return make_call(e.name, args, e.ty, e.site, e.span)
         args = tuple(agg.zero(p.type_name, _zero) if p.qualifier == "out" else self.expr(a, env)
                      for a, p in zip(e.args, fn.params))
         caller = self.frames[-1] if self.frames else _Frame()  # (a global's initializer)

@@ -1,4 +1,4 @@
-/* clbl prelude: GLSL builtins with GLSL semantics, on lanes (lanef/lanei).
+/* clbl prelude: GLSL builtins with GLSL semantics, on lanes (lanef/lanei/laneu).
  * Each formula matches clbl/builtins.py's numpy reference operation for
  * operation, so device results agree with the numpy oracle. */
 #ifndef CLBL_PRELUDE_CL
@@ -15,10 +15,13 @@ CLBL_OVL lanei clbl_sign(lanei x)
 /* GLSL min/max: y < x ? y : x and x < y ? y : x */
 CLBL_OVL lanef clbl_min(lanef x, lanef y) { return select(x, y, y < x); }
 CLBL_OVL lanei clbl_min(lanei x, lanei y) { return select(x, y, y < x); }
+CLBL_OVL laneu clbl_min(laneu x, laneu y) { return select(x, y, y < x); }
 CLBL_OVL lanef clbl_max(lanef x, lanef y) { return select(x, y, x < y); }
 CLBL_OVL lanei clbl_max(lanei x, lanei y) { return select(x, y, x < y); }
+CLBL_OVL laneu clbl_max(laneu x, laneu y) { return select(x, y, x < y); }
 CLBL_OVL lanef clbl_clamp(lanef x, lanef lo, lanef hi) { return clbl_min(clbl_max(x, lo), hi); }
 CLBL_OVL lanei clbl_clamp(lanei x, lanei lo, lanei hi) { return clbl_min(clbl_max(x, lo), hi); }
+CLBL_OVL laneu clbl_clamp(laneu x, laneu lo, laneu hi) { return clbl_min(clbl_max(x, lo), hi); }
 lanef clbl_saturate(lanef x) { return clbl_clamp(x, (lanef)(0.0f), (lanef)(1.0f)); }
 /* GLSL fract and mod are floor-based (OpenCL's fmod truncates) */
 lanef clbl_fract(lanef x) { return x - floor(x); }

@@ -317,9 +317,11 @@ class Interpreter:
             vecs = [a if a.ndim == 2 else a[:, None] for a in args]
             out = b.numpy(*vecs)
             return out[:, 0] if (out.ndim == 2 and e.ty == "float") else out
-        if T.is_vector(e.ty):
+        if T.size(e.ty) > 1:  # (float, int and uint vectors)
             args = [_col(a) for a in args]
-        return np.asarray(b.numpy(*args)).astype(_DTYPES.get(e.ty, np.float32))
+        if e.name == "mix" and e.args[2].ty in ("bool", *map(T.bvec_of, (2, 3, 4))):
+            return np.where(args[2], args[1], args[0]).astype(np.float32)  # y where true
+        return np.asarray(b.numpy(*args)).astype(_DTYPES[T.scalar_kind(e.ty)])
 
 
 def _copy(value, n, ty):
