@@ -474,6 +474,17 @@ void main()
     float f = mix(0.1, 0.7, st.y > 0.5);
     colour = vec4(float(m.x + m.y) * 0.1 + col.x * 0.2, col.y * float(k) * 0.05, col.z, f);
 }""",
+    "branches-on-a-uniform-int": """
+uniform int u_mode = 1;
+uniform bool u_flag = true;
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    float v = 0.25;
+    if (u_mode == 1)
+        v = st.x;
+    colour = vec4(v, u_mode > 3 ? 1.0 : 0.0, float(u_mode == 0) + (u_flag ? 0.5 : 0.0), 1.0);
+}""",
     "isnan-and-isinf": """
 void main()
 {

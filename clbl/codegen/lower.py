@@ -163,7 +163,15 @@ class Lowering:
             b = [self.target.shift_amount(x, e.args[1].ty, e.ty) for x in b]
         n = max(len(a), len(b))
         ops = getattr(self.target, "ops", _C_OPS)
-        return [CBin(ops[e.op], a[i % len(a)], b[i % len(b)]) for i in range(n)]
+        out = []
+        for i in range(n):
+            x, y = a[i % len(a)], b[i % len(b)]
+            if isinstance(x, CLit) and isinstance(y, CLit):
+                # two literals (a uniform's compiled-in value and a constant): one lane-typed,
+                # or OpenCL would compare scalars, whose true (1) selects like false
+                x = self.target.arg(x, self._scalar_ty(e.args[0].ty))
+            out.append(CBin(ops[e.op], x, y))
+        return out
 
     def map_Select(self, e, comps):
         (cond,) = comps[id(e.cond)]
