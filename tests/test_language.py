@@ -485,6 +485,36 @@ void main()
         v = st.x;
     colour = vec4(v, u_mode > 3 ? 1.0 : 0.0, float(u_mode == 0) + (u_flag ? 0.5 : 0.0), 1.0);
 }""",
+    "for-loops-as-people-write-them": """
+uniform int u_octaves = 4;
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    float v = 0.0, amp = 0.5;
+    for (int i = 0; i < u_octaves; i++) {  // a bound a uniform gives
+        v += amp * fract(st.x * float(i + 1) * 3.0);
+        amp *= 0.5;
+    }
+    float j;
+    for (j = 0.0; j < 3.0; j += 1.0)  // the counter declared before the loop
+        v += 0.01 * j;
+    vec2 z = vec2(0.0), c = st * 2.0 - 1.0;
+    float n = 0.0;
+    for (; ++n <= 16.0 && dot(z, z) < 4.0; )  // golfed: no init, the step in the condition
+        z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
+    int k = 0, seen = 0;
+    for (;;) {
+        k += 3;
+        if (k > 10) break;
+    }
+    float w = 0.0;
+    for (int m = 0; m < 6 && w < 0.35; m++, seen++) {  // a comma in the step, a continue
+        if (m == 2) continue;
+        w += 0.1;
+    }
+    int post = seen++ * 2 + --k;
+    colour = vec4(v * 0.5, n / 17.0, float(k) * 0.05 + w + j * 0.01, float(post + seen) * 0.02);
+}""",
     "isnan-and-isinf": """
 void main()
 {
@@ -617,7 +647,8 @@ def test_hlsl_type_names_are_the_glsl_types(gl_context):
                                   "break-out-of-an-escape-time-loop", "hand-antialiased",
                                   "switch-with-fallthrough-and-default", "isnan-and-isinf",
                                   "integer-vector-builtins-and-mix-by-bools",
-                                  "assignments-inside-expressions"])
+                                  "assignments-inside-expressions",
+                                  "for-loops-as-people-write-them"])
 def test_exports_of_the_new_constructs_validate_in_every_target(name):
     """As it is and band-limited, each target's compiler accepts the export (glslang for GLSL
     and HLSL, naga for WGSL): integers, bit operations and bitcasts print in every target."""

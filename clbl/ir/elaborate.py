@@ -24,6 +24,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+import numpy as np
+
 from clbl import builtins as bi
 from clbl.ir import aggregates as agg
 from clbl.ir import expand
@@ -294,7 +296,7 @@ class Elaborator:
                                           "bool")
                     # where the loop still runs, its writes took their new values: the
                     # condition there (a counter's, once it folds) may be false everywhere
-                    running = _assuming_running(cond, loop.masks, {})
+                    running = _frame_value(_assuming_running(cond, loop.masks, {}))
                     if is_const(running) and not running.value:
                         break
                 if is_const(loop.broken) and loop.broken.value or is_const(
@@ -302,17 +304,21 @@ class Elaborator:
                     break
                 if it == MAX_ITERATIONS:
                     raise UnsupportedError(
-                        f"this {'do-' if s.do else ''}while loop is not over after "
+                        f"this {_loop_word(s)} loop is not over after "
                         f"{MAX_ITERATIONS} iterations for every pixel (clbl unrolls loops: give "
                         "it a counter with a constant bound, e.g. && i < 64)", s.span)
                 env.append({})
                 self.stmt(s.body, env, frame)
                 env.pop()
                 loop.skipped = N.FALSE
+                if s.step is not None:  # a for loop's step: also where the body continued
+                    env.append({})
+                    self.stmt(s.step, env, frame)
+                    env.pop()
                 done += 1
         except RecursionError:
             raise UnsupportedError(
-                f"this {'do-' if s.do else ''}while loop unrolls deeper than clbl can follow "
+                f"this {_loop_word(s)} loop unrolls deeper than clbl can follow "
                 f"({done} iterations, not over for every pixel): give it a counter with a "
                 "constant bound, e.g. && i < 64", s.span) from None
         finally:
@@ -436,6 +442,25 @@ class Elaborator:
 
     def componentwise(self, op, args, ty, site=None, span=None):
         return make_op(op, args, ty, site, span)
+
+
+def _loop_word(s: ast.While) -> str:
+    return "for" if s.step is not None else "do-while" if s.do else "while"
+
+
+def _frame_value(e: N.Expr) -> N.Expr:
+    """``e`` as a constant where it reads uniforms and constants alone (a loop bound a uniform
+    gives: the loop unrolls at the uniform's value), else ``e``."""
+    if is_const(e) or T.size(e.ty) != 1:
+        return e
+    nodes = walk(e)
+    if any(isinstance(n, (N.Input, N.Param)) for n in nodes) or not any(
+            isinstance(n, N.Uniform) for n in nodes):
+        return e
+    from clbl.ir.evaluate import evaluate_ir
+
+    value = evaluate_ir(e, {"uv": np.zeros((1, 2), np.float32)})
+    return const(value.reshape(-1)[0].item(), e.ty)
 
 
 def _zero(ty: str) -> N.Expr:

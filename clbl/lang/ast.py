@@ -174,7 +174,8 @@ class Swizzle(Expr):
 class AssignExpr(Expr):
     """An assignment inside an expression (``(f.xy = iResolution.xy)``): its value is the
     target's after the write.  Parsed: ``target``, ``op``, ``value``; type-checked: ``stmt``,
-    the write as an :class:`Assign`, and ``read``, the target read back."""
+    the write as an :class:`Assign`, and ``read``, the target read back (``x++``, ``post``: the
+    value before the write)."""
 
     target: Expr
     op: str
@@ -183,6 +184,7 @@ class AssignExpr(Expr):
     span: Span = span_field()
     stmt: object = None
     read: Expr | None = None
+    post: bool = False
 
 
 @node
@@ -245,7 +247,7 @@ class If(Stmt):
 
 
 @node
-class For(Stmt):
+class For(Stmt):  # init, cond and step None where the source leaves them out
     init: Stmt
     cond: Expr
     step: Stmt
@@ -264,12 +266,14 @@ class Return(Stmt):
 @node
 class While(Stmt):
     """``while (cond) body``, or ``do body while (cond);`` (``do``: the body runs once first).
-    It unrolls until its condition is false for every pixel (clbl.ir.elaborate)."""
+    It unrolls until its condition is false for every pixel (clbl.ir.elaborate).  ``step``: a
+    for loop's step, run after the body even where it continued."""
 
     cond: Expr
     body: Stmt
     do: bool = False
     span: Span = span_field()
+    step: Stmt | None = None
 
 
 @node

@@ -200,12 +200,20 @@ class Interpreter:
         try:
             for it in range(4097):
                 if not s.do or it > 0:
-                    cond = self.expr(s.cond, env)
+                    # (an assignment in the condition, ++n, writes where the loop still runs)
+                    saved = self.live
+                    self.live = mask & ~frame.done & ~frame.loops[-1][0]
+                    try:
+                        cond = self.expr(s.cond, env)
+                    finally:
+                        self.live = saved
                     frame.loops[-1][0] = frame.loops[-1][0] | ~cond
                 if not (mask & ~frame.done & ~frame.loops[-1][0]).any():
                     break
                 self.stmt(s.body, env + [{}], mask, frame)
                 frame.loops[-1][1] = np.zeros(self.n, bool)
+                if s.step is not None:  # a for loop's step: also where the body continued
+                    self.stmt(s.step, env + [{}], mask, frame)
         finally:
             frame.loops.pop()
 

@@ -50,15 +50,28 @@ def const_scalar(e: ast.Expr, resolve: Callable[[str], ast.Expr | None],
     raise UnsupportedError(f"{what} (literals, consts and arithmetic of them)", e.span)
 
 
+class NotCounted(UnsupportedError):
+    """A for loop that is not a counter stepping by a constant to a constant bound: it runs
+    as the while loop it is (clbl.lang.typecheck)."""
+
+
 def unroll_values(counter: ast.Declare, cond: ast.Expr, step: ast.Stmt,
                   resolve: Callable[[str], ast.Expr | None], span: Span) -> tuple:
-    """The counter's value at the start of each iteration."""
+    """The counter's value at the start of each iteration; NotCounted where the loop is not of
+    that form (a bound read from a uniform, a condition on more than the counter)."""
     name = counter.name
-    start = const_scalar(counter.init, resolve)
+    try:
+        start = const_scalar(counter.init, resolve)
+        op, bound = _condition(cond, name, resolve)
+        delta = _step(step, name, resolve)
+    except NotCounted:
+        raise
+    except UnsupportedError as exc:
+        if "must not be zero" in exc.message or "division by zero" in exc.message:
+            raise
+        raise NotCounted(exc.message, exc.span) from None
     if counter.type_name == "float":
         start = np.float32(start)
-    op, bound = _condition(cond, name, resolve)
-    delta = _step(step, name, resolve)
     values, value = [], start
     while _CMP[op](value, bound):
         values.append(value.item())

@@ -264,12 +264,25 @@ class _Build(Transformer):
             raise ShaderSyntaxError(_NOT_ASSIGNABLE, target.span)
         return ast.AssignExpr(target, str(op), value, span=self._sp(meta))
 
-    def incdec(self, meta, children):
-        first, second = children
-        target, op = (first, second) if isinstance(first, ast.Expr) else (second, first)
+    def pre_incdec(self, meta, children):
+        op, target = children
+        return self._incdec(meta, target, op, post=False)
+
+    def post_incdec(self, meta, children):
+        target, op = children
+        return self._incdec(meta, target, op, post=True)
+
+    def _incdec(self, meta, target, op, post):
+        if ast.lvalue_parts(target) is None:
+            raise ShaderSyntaxError(_NOT_ASSIGNABLE, target.span)
         one = ast.Literal(1, "int", span=self._sp(meta))
-        return _assignment(ast.AssignExpr(target, "+=" if op == "++" else "-=", one,
-                                          span=self._sp(meta)), self._sp(meta))
+        return ast.AssignExpr(target, "+=" if op == "++" else "-=", one, span=self._sp(meta),
+                              post=post)
+
+    def for_step(self, meta, children):
+        steps = [_assignment(x, x.span) if isinstance(x, ast.AssignExpr) else
+                 ast.ExprStmt(x, x.span) for x in children]
+        return steps[0] if len(steps) == 1 else ast.Block(tuple(steps), self._sp(meta))
 
     def expr_stmt(self, meta, children):
         e = children[0]
@@ -283,10 +296,11 @@ class _Build(Transformer):
 
     def for_stmt(self, meta, children):
         init, cond, step, body = children
-        init, step = (_assignment(x, x.span) if isinstance(x, ast.AssignExpr) else
-                      ast.ExprStmt(x, x.span) if isinstance(x, ast.Expr) else x
-                      for x in (init, step))
-        return ast.For(_as_stmt(init), cond, _as_stmt(step), _as_stmt(body), self._sp(meta))
+        init = (_assignment(init, init.span) if isinstance(init, ast.AssignExpr) else
+                ast.ExprStmt(init, init.span) if isinstance(init, ast.Expr) else init)
+        return ast.For(_as_stmt(init) if init is not None else None, cond,
+                       _as_stmt(step) if step is not None else None, _as_stmt(body),
+                       self._sp(meta))
 
     def while_stmt(self, meta, children):
         cond, body = children

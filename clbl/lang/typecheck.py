@@ -26,7 +26,7 @@ from clbl.lang import types as T
 from clbl.source.files import too_deep
 from clbl.source.errors import ShaderError, ShaderNameError, ShaderTypeError, Span, UnsupportedError
 from clbl.lang.conventions import provider_note
-from clbl.lang.loops import const_scalar, unroll_values
+from clbl.lang.loops import NotCounted, const_scalar, unroll_values
 from clbl.lang.signatures import convert, match_builtin
 from clbl.scene.inputs import ENTRY_TYPES
 
@@ -431,17 +431,21 @@ class TypeChecker:
         return s.replace(cond=cond, then=then, otherwise=otherwise)
 
     def stmt_For(self, s: ast.For, scope):
+        if s.init is None or s.cond is None or s.step is None:
+            return self.general_for(s, scope)
         inner = _Scope(scope)
         # The counter lives in the loop's scope, not in a block of its own.
         init = s.init.replace(body=tuple(self.stmt(x, inner) for x in s.init.body)) if isinstance(
             s.init, ast.Block) else self.stmt(s.init, inner)
         counter = _loop_counter(init)
         if counter is None:
-            raise UnsupportedError("a for loop must declare one int or float counter with a "
-                                   "constant start, e.g. for (int i = 0; i < 4; i++)", s.init.span)
+            return self.general_for(s, scope)
         cond = self.condition(s.cond, inner)
         step = self.stmt(s.step, inner)
-        values = unroll_values(counter, cond, step, lambda n: _const_init(scope, n), s.span)
+        try:
+            values = unroll_values(counter, cond, step, lambda n: _const_init(scope, n), s.span)
+        except NotCounted:
+            return self.general_for(s, scope)
         inner.names[counter.name].counter = True
         outer = self.unrolled
         self.unrolled *= max(len(values), 1)
@@ -454,13 +458,25 @@ class TypeChecker:
         self.unrolled = outer
         return s.replace(init=init, cond=cond, step=step, body=body, counter_values=values)
 
+    def general_for(self, s: ast.For, scope):
+        """A for loop that is not a counted one (its counter declared outside it, a bound read
+        from a uniform, a condition on more than a counter, parts left out) is the while
+        loop it stands for: ``{ init; while (cond) { body } }`` with the step run after each
+        iteration, also where the body continued."""
+        cond = s.cond if s.cond is not None else ast.Literal(True, "bool", span=s.span)
+        loop = ast.While(cond, s.body, False, s.span, s.step)
+        init = () if s.init is None else s.init.body if isinstance(s.init, ast.Block) else (
+            s.init,)  # (a declaration list: in the loop's own scope)
+        return self.stmt(ast.Block(tuple(init) + (loop,), s.span), scope)
+
     def stmt_While(self, s: ast.While, scope):
         cond = self.condition(s.cond, scope)
-        self.no_effects(cond, "a while condition")
+        self.no_effects(cond, "a while condition", assignments=True)
         self.loop_depth += 1
         body = self.stmt(s.body, _Scope(scope))
+        step = self.stmt(s.step, _Scope(scope)) if s.step is not None else None
         self.loop_depth -= 1
-        return s.replace(cond=cond, body=body)
+        return s.replace(cond=cond, body=body, step=step)
 
     def stmt_Switch(self, s: ast.Switch, scope):
         selector = self.expr(s.selector, scope)
@@ -609,6 +625,9 @@ class TypeChecker:
         stmt = self.stmt_Assign(ast.Assign(name, "", e.op, e.value, e.span,
                                            path + ((fields,) if fields else ())), scope)
         read = self.expr(e.target, scope)
+        if e.post:  # x++ is x's value before: the new one less the step
+            back = ast.Binary("-" if e.op == "+=" else "+", e.target, e.value, span=e.span)
+            read = self.assignable(self.expr(back, scope), read.ty, e.span)
         return e.replace(stmt=stmt, read=read, ty=read.ty)
 
     def expr_Index(self, e: ast.Index, scope):
@@ -844,9 +863,12 @@ class TypeChecker:
                                   f"argument is {ty}", a.span)
         return self.expr(a, scope)
 
-    def no_effects(self, e: ast.Expr, where: str):
+    def no_effects(self, e: ast.Expr, where: str, assignments: bool = False):
+        """Refuses calls that write variables in ``e`` (and, unless ``assignments``,
+        assignments: a while condition's ``++i`` runs each time it is tested, a ?: branch's
+        would run only where the branch is taken)."""
         for node in _walk_expr(e):
-            if isinstance(node, ast.AssignExpr):
+            if isinstance(node, ast.AssignExpr) and not assignments:
                 raise UnsupportedError(f"an assignment in {where} is not supported: assign in a "
                                        "statement of its own", node.span)
         for call in _calls(e):

@@ -67,7 +67,10 @@ def environment(shader, text: str) -> tuple[str, str, str]:
         body = C.with_declarations(body, C.implicit_uniforms(source.choice, source.program))
     if conv is C.GLSL:
         version = version or "100"
-        return f"#version {version}\n" + body, version, ""
+        # a GLSL ES fragment shader has no default float precision: the players that run a
+        # source without one (Shadertoy's before mainImage, GLSL Sandbox) give it highp
+        default = "precision highp float;\n" if version.endswith(("es", "100")) else ""
+        return f"#version {version}\n{default}" + body, version, ""
     if conv is C.THREEJS:  # three.js's WebGLProgram prefix for a GLSL 3 ShaderMaterial
         return ("#version 300 es\nprecision highp float;\nprecision highp int;\n"
                 "#define varying in\nlayout(location = 0) out highp vec4 pc_fragColor;\n"
