@@ -22,7 +22,8 @@ from clbl.lang.conventions import SourceOptions, parse_uniform
 from clbl.render import ShaderProgram
 from clbl.shader import load
 from clbl.lang import conventions as C
-from clbl.testing.glharness import assert_agrees, canvas_uv, clbl_pixels, draw, gl_pixels
+from clbl.testing.glharness import (DEFAULT_TIME, assert_agrees, canvas_uv, clbl_pixels, draw,
+                                    gl_pixels, uniform_values)
 
 CORPUS = Path(__file__).parent / "conventions"
 FILES = sorted(p for p in CORPUS.glob("*/*.*") if p.parent.name != "include")
@@ -140,7 +141,7 @@ def function_environment(text: str, shader):
     """A fragment shader calling the exported ``NAME_bl(coordinate, sigma, ...)`` at each
     pixel with the original's uniform values and a footprint of half a pixel."""
     source = shader.source
-    fn = source.program.functions[source.choice.author_entry]
+    fn = source.program.entry_function(source.choice.author_entry)
     coord = C.coordinate(fn)
     args = ["clbl_uv" if coord.type_name == "vec2" else "vec3(clbl_uv, 0.0)",
             f"vec2({0.5 / W!r}, {0.5 / H!r})"]
@@ -150,7 +151,7 @@ def function_environment(text: str, shader):
     fragment = ("#version 450 core\n" + decls + text + "in vec2 clbl_uv;\nout vec4 clbl_out;\n"
                 f"void main() {{ clbl_out = "
                 f"{C.vec4_of(f'{fn.name}_bl({chr(44).join(args)})', C.colour_type(source.choice, source.program))}; }}\n")
-    values = {n: u.value for n, u in source.uniforms.items()}
+    values = uniform_values(shader, W, H, DEFAULT_TIME)
     return fragment, "450 core", "clbl_uv", values
 
 

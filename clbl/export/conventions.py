@@ -237,7 +237,7 @@ def _godot(root: N.Expr, source) -> str:
 def _function(root: N.Expr, source) -> str:
     """``NAME_bl``: the author's function of (coordinate, sigma, its other inputs), returning
     the colour it computed.  A vec3 coordinate is read as (uv, 0): clbl's surfaces are 2-D."""
-    fn = source.program.functions[source.choice.author_entry]
+    fn = source.program.entry_function(source.choice.author_entry)
     coord = C.coordinate(fn)
     params = [f"{coord.type_name} {coord.name}", "vec2 sigma"] + [
         f"{p.type_name} {p.name}" for p in fn.params if p is not coord and not p.writes]

@@ -408,6 +408,22 @@ class Program(Node):
                 out.setdefault(f.name, f)
         return out
 
+    def definitions(self, name: str) -> list[Function]:
+        """Every definition (with a body) of ``name``, in source order (overloads)."""
+        return [f for f in self.items if isinstance(f, Function) and f.body is not None
+                and f.name == name]
+
+    def entry_function(self, name: str) -> Function | None:
+        """The definition an entry ``name`` means: of an overloaded name (lygia's random(float),
+        random(vec2), random(vec3)), the one of a vec2 coordinate, else of a vec3, else the
+        first."""
+        defs = self.definitions(name)
+        for ty in ("vec2", "vec3"):
+            for f in defs:
+                if any(not p.writes and p.type_name == ty for p in f.params):
+                    return f
+        return defs[0] if defs else None
+
     @property
     def globals(self) -> tuple[GlobalVar, ...]:
         return tuple(g for g in self.items if isinstance(g, GlobalVar))

@@ -133,7 +133,8 @@ GODOT = Convention("godot", "a Godot shader (.gdshader)",
                                "RENDERER_FORWARD_PLUS": "2", "CURRENT_RENDERER": "2"})
 FUNCTION = Convention("function", "a function of a library or node (chosen with --entry)",
                       "--entry NAME: a function of a vec2 or vec3 coordinate returning float, "
-                      "vec3 or vec4 (or writing out parameters)")
+                      "vec3 or vec4 (or writing out parameters)",
+                      roles=_COMMON_ROLES)  # a parameter named time is the scene's time
 CONVENTIONS = {c.name: c for c in (CLBL, SHADERTOY, GLSL, THREEJS, GODOT, FUNCTION)}
 
 
@@ -188,7 +189,7 @@ def choose(program: ast.Program, convention: str | None = None, entry: str | Non
         conv = CONVENTIONS[convention]
         return Choice(conv, entry or _default_entry(conv, program, origin), output)
     if entry is not None:
-        fn = functions.get(entry)
+        fn = program.entry_function(entry)
         if fn is None:
             raise ShaderNameError(f"no function {entry!r} (--entry); functions: "
                                   f"{', '.join(functions) or 'none'}", filename=origin)
@@ -197,7 +198,10 @@ def choose(program: ast.Program, convention: str | None = None, entry: str | Non
                 return Choice(conv, entry, output)
         if entry == "main" and not fn.params:
             return Choice(_glsl_kind(program), entry, output)
-        return Choice(CLBL if _native(fn) else FUNCTION, entry, output)
+        # (an overloaded entry is called by the function convention's wrapper, which picks
+        # the definition of its coordinate)
+        native = _native(fn) and len(program.definitions(entry)) == 1
+        return Choice(CLBL if native else FUNCTION, entry, output)
     found = _detect(program)
     if len(found) == 1:
         return Choice(found[0], _default_entry(found[0], program, origin), output)
@@ -275,7 +279,7 @@ def provides(choice: Choice, program: ast.Program) -> tuple[Provided, ...]:
                               "(a fragment() computing a colour)", span)
         return _GODOT_CANVAS if kind == "canvas_item" else _GODOT_SPATIAL
     if conv is FUNCTION:
-        fn = program.functions[choice.author_entry]
+        fn = program.entry_function(choice.author_entry)
         coord = coordinate(fn)
         return tuple(Provided(p.name, p.type_name, "uniform") for p in fn.params
                      if p is not coord and not p.writes)
@@ -326,7 +330,7 @@ def uses_canvas(conv: Convention) -> bool:
 def wrapper_source(choice: Choice, program: ast.Program, options: SourceOptions) -> str:
     """The provided declarations and the entry wrapper ``vec4 clbl_main(vec2 uv)``, as GLSL:
     the canvas coordinate is uv / span, a pixel that times the canvas."""
-    conv, fn = choice.convention, program.functions.get(choice.author_entry)
+    conv, fn = choice.convention, program.entry_function(choice.author_entry)
     w, h = (f"{float(c)!r}" for c in options.canvas)
     scale = f"{1.0 / options.span!r}"
     pixels = f"uv * {scale} * vec2({w}, {h})"
@@ -467,7 +471,7 @@ def _chosen_output(choice: Choice, fn: ast.Function) -> tuple[str, str]:
 def colour_type(choice: Choice, program: ast.Program) -> str:
     """The type of the colour the author's entry computes (the wrapper returns it)."""
     if choice.convention is FUNCTION:
-        return _chosen_output(choice, program.functions[choice.author_entry])[1]
+        return _chosen_output(choice, program.entry_function(choice.author_entry))[1]
     return "vec4"
 
 
