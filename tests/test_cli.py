@@ -149,6 +149,18 @@ def test_a_hand_antialiased_shader_is_compared_with_clbls(runner, tmp_path):
     assert (out / "paper_0" / "hand.png").is_file()
 
 
+def test_the_search_scores_a_hand_antialiased_shader_as_written_beside_its_result(runner,
+                                                                                    tmp_path):
+    shader = tmp_path / "hand.glsl"
+    shader.write_text(HAND)
+    out = tmp_path / "search"
+    result = runner.invoke(main, ["search", str(shader), "--size", "32", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["hand_antialiased"] is True
+    assert {"hand", "bl", "1spp"} <= set(metrics["rmse"]) and "hand" in metrics["rmse_heldout"]
+
+
 def test_hand_removed_narrows_the_derivatives_to_a_quarter_pixel():
     import numpy as np
 

@@ -13,8 +13,9 @@ from clbl.report.html import STYLE, img_link, img_tag
 from clbl.report.outputs import write_text
 
 def _methods(ev) -> tuple[str, ...]:
-    """The images shown per view, in order (the baseline named by its sample count)."""
-    return ("truth", "1spp", ev.baseline, "replace_all", "searched", "bl", "bl_gl")
+    """The images shown per view, in order (the baseline named by its sample count; ``hand``:
+    a hand-antialiased shader as written, beside clbl's band-limiting of what it smooths)."""
+    return ("truth", "1spp", ev.baseline, "replace_all", "searched", "bl", "hand", "bl_gl")
 
 
 def error_table(data: dict) -> str:
