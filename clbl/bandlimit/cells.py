@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.mapper import IdentityMapper, depending, walk
+from clbl.ir.mapper import IdentityMapper, depending, reachable, walk
 from clbl.scene.inputs import PER_PIXEL
 
 #: quantizing builtins and where their cells are bounded (integers + offset)
@@ -143,15 +143,7 @@ class Analysis:
 
 def _outside(root: N.Expr) -> list[N.Expr]:
     """Every node reachable from ``root`` without entering a recognized subprogram's body."""
-    out, stack, seen = [], [root], set()
-    while stack:
-        e = stack.pop()
-        if id(e) in seen:
-            continue
-        seen.add(id(e))
-        out.append(e)
-        stack.extend(e.atoms if isinstance(e, N.Piecewise) else e.children())
-    return out
+    return reachable(root, lambda e: e.atoms if isinstance(e, N.Piecewise) else e.children())
 
 
 def maximal(root: N.Expr, info: Analysis) -> list[N.Expr]:

@@ -31,7 +31,7 @@ from clbl.ir import nodes as N
 from clbl.ir.canonical import intern
 from clbl.ir.make import make_op
 from clbl.ir.normal_forms import Keys
-from clbl.ir.mapper import IdentityMapper, depending, walk
+from clbl.ir.mapper import IdentityMapper, depending, reachable, walk
 from clbl.lang import types as T
 from clbl.scene.inputs import PER_PIXEL
 
@@ -49,16 +49,8 @@ def outside_bodies(root: N.Expr) -> list[N.Expr]:
     subprogram: one whose atoms hold no candidates (uv.s, length(uv)), so that its blur is
     the exact one.  A subprogram of atoms that are themselves band-limited (a colour ramp of
     an fBm) is an approximation, and its inner nodes stay alternatives to it."""
-    out, stack, seen = [], [root], set()
-    while stack:
-        e = stack.pop()
-        if id(e) in seen:
-            continue
-        seen.add(id(e))
-        out.append(e)
-        exact = isinstance(e, N.Piecewise) and not _has_sites(e.atoms)
-        stack.extend(e.atoms if exact else e.children())
-    return out
+    return reachable(root, lambda e: e.atoms if isinstance(e, N.Piecewise) and not _has_sites(
+        e.atoms) else e.children())
 
 
 def candidates(root: N.Expr, inner: bool = False) -> dict[int, str]:

@@ -116,6 +116,20 @@ def walk(root: N.Expr, done=()):
     return order
 
 
+def reachable(root: N.Expr, follow) -> list[N.Expr]:
+    """Every node reached from ``root`` going from each node to ``follow(node)`` (a subset of
+    its children: the atoms of a recognized subprogram, not its body), each once."""
+    out, stack, seen = [], [root], set()
+    while stack:
+        e = stack.pop()
+        if id(e) in seen:
+            continue
+        seen.add(id(e))
+        out.append(e)
+        stack.extend(follow(e))
+    return out
+
+
 def depending(root: N.Expr, leaf) -> set[int]:
     """Ids of the nodes of ``root`` with a leaf ``leaf(node)`` is true of below (or at) them."""
     found: set[int] = set()
