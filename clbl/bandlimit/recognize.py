@@ -488,6 +488,8 @@ class _Reproduction:
         self.sets = {"points": self.points, "base": self.base, "moved": self.moved}
         self.values: dict = {}  # point set -> id(node) -> values, the whole shader once
         self.widths: dict = {}  # id(atom) -> its dataflow width at the base points
+        self.dataflow = None  # one width model for every atom: their widths share nodes
+        self.width_values: dict = {}  # id(width node) -> values at the base points
         self.cache: dict = {}
 
     def at(self, points: str, e: N.Expr):
@@ -574,8 +576,10 @@ class _Reproduction:
             for a in form.atoms:
                 node = self.info.atom_nodes[a]
                 if id(node) not in self.widths:
-                    self.widths[id(node)] = np.abs(np.asarray(
-                        evaluate_ir(Dataflow().width(0, node), at), np.float64))
+                    self.dataflow = self.dataflow or Dataflow()
+                    self.widths[id(node)] = np.abs(np.asarray(evaluate_ir(
+                        self.dataflow.width(0, node), at, known=self.width_values),
+                        np.float64))
                 widths[a] = self.widths[id(node)]
             truth = self.at("moved", e).reshape(MC_POINTS, MC_SAMPLES, -1).mean(axis=1)
             truth = truth.reshape(self.at("base", e).shape)

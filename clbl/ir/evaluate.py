@@ -29,21 +29,28 @@ def _dtype(ty):
     return np.float32 if T.is_float(ty) else _DT[ty]
 
 
-def evaluate_ir(root: N.Expr, inputs: dict[str, np.ndarray], params=None) -> np.ndarray:
-    """Values of ``root`` for n pixels: (n,) or (n, k) arrays, like the interpreter."""
+def evaluate_ir(root: N.Expr, inputs: dict[str, np.ndarray], params=None,
+                known: dict | None = None) -> np.ndarray:
+    """Values of ``root`` for n pixels: (n,) or (n, k) arrays, like the interpreter.
+    ``known``: id(node) -> values already computed on these inputs, used and filled (many
+    expressions sharing nodes, evaluated one after another; the caller keeps the nodes)."""
     n = len(next(iter(inputs.values())))
+    if known is not None and id(root) in known:
+        return known[id(root)]
     value = None
-    for _, value, _ in node_values(root, inputs, n, params):
+    for _, value, _ in node_values(root, inputs, n, params, known):
         pass
     return value
 
 
-def node_values(root: N.Expr, inputs: dict[str, np.ndarray], n: int, params=None):
-    """(node, its values, its arguments' values) of every node of ``root``, children first."""
+def node_values(root: N.Expr, inputs: dict[str, np.ndarray], n: int, params=None,
+                known: dict | None = None):
+    """(node, its values, its arguments' values) of every node of ``root``, children first
+    (with ``known``, only those not in it)."""
     params = np.zeros(0, np.float32) if params is None else np.asarray(params, np.float32)
-    values: dict[int, np.ndarray] = {}
+    values: dict[int, np.ndarray] = {} if known is None else known
     with np.errstate(all="ignore"):
-        for e in walk(root):
+        for e in walk(root, values if known is not None else ()):
             args = [values[id(c)] for c in e.children()]
             values[id(e)] = _eval(e, args, inputs, params, n)
             yield e, values[id(e)], args
