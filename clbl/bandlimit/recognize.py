@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Callable
 
@@ -588,8 +589,11 @@ class _Reproduction:
         keep = np.isfinite(truth)
         if not keep.any():
             return True
-        worse = np.sqrt(np.nanmean((np.broadcast_to(blur, truth.shape) - truth)[keep] ** 2))
-        unfiltered = np.sqrt(np.nanmean((np.broadcast_to(point, truth.shape) - truth)[keep] ** 2))
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN blur: not like it
+            worse = np.sqrt(np.nanmean((np.broadcast_to(blur, truth.shape) - truth)[keep] ** 2))
+            unfiltered = np.sqrt(np.nanmean(
+                (np.broadcast_to(point, truth.shape) - truth)[keep] ** 2))
         return bool(worse <= unfiltered + MC_TOLERANCE)
 
 

@@ -119,17 +119,14 @@ def preprocess_with_glslang(text: str, defines=(), include_dirs=(), directory=No
     head = f"#version {version}\n" if version else ""
     if "#include" in body:
         head += "#extension GL_GOOGLE_include_directive : enable\n"
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(directory or tmp) / f"clbl_harness_{Path(tmp).name}.frag"
+    with tempfile.TemporaryDirectory() as tmp:  # (never in the shader's folder: the tree)
+        path = Path(tmp) / "shader.frag"
         path.write_text(head + body)
-        try:
-            args = ["glslangValidator", "-E", "-S", "frag"]
-            args += [f"-D{n}={v}" for n, v in dict(defines).items()]
-            args += [f"-I{d}" for d in include_dirs]
-            proc = subprocess.run(args + [str(path)], capture_output=True, text=True,
-                                  timeout=60)
-        finally:
-            path.unlink(missing_ok=True)
+        args = ["glslangValidator", "-E", "-S", "frag"]
+        args += [f"-D{n}={v}" for n, v in dict(defines).items()]
+        # the shader's own folder first, as its quoted includes are searched next to it
+        args += [f"-I{d}" for d in ([directory] if directory else []) + list(include_dirs)]
+        proc = subprocess.run(args + [str(path)], capture_output=True, text=True, timeout=60)
     if proc.returncode != 0:
         raise GLHarnessError(f"glslangValidator -E failed:\n{proc.stdout}{proc.stderr}")
     lines = [l for l in proc.stdout.splitlines()
