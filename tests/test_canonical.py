@@ -184,3 +184,38 @@ def test_long_chains_of_early_returns_do_not_recurse():
     shader = from_source(source, "deep.glsl")
     uv = np.array([[0.7, 0.3], [0.3, 0.9], [0.9, -0.5]])
     np.testing.assert_array_equal(evaluate_ir(shader.root, {"uv": uv}), [1.0, 0.0, 0.0])
+
+
+ESCAPE = """float shade(vec2 uv)
+{{
+    vec2 z = vec2(0.0), c = uv * 3.0 - 2.0;
+    float i;
+    for (i = 0.0; i < {n}.0; ++i) {{
+        z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
+        if (dot(z, z) > 4.0) break;
+    }}
+    return i / {n}.0;
+}}
+"""
+
+
+def test_a_loop_that_breaks_grows_the_ir_linearly():
+    """Every write after a break is a select on the loop's break mask, an || chain one term
+    longer each iteration: written out as one select a term, the IR would be quadratic in the
+    iterations (12,826 canonical nodes at 60 for a Mandelbrot that were 3,482 at 30)."""
+    counts = [len(walk(from_source(ESCAPE.format(n=n), "escape.glsl").root)) for n in (32, 64)]
+    assert counts[1] < 2.2 * counts[0], counts
+    # and the value is the loop's: the iteration where |z| passed 2
+    shader = from_source(ESCAPE.format(n=64), "escape.glsl")
+    uv = np.array([[0.1, 0.5], [0.9, 0.6], [0.5, 0.5]], np.float32)
+    got = evaluate_ir(shader.root, {"uv": uv})
+    want = []
+    for s, t in uv.astype(np.float64):
+        z, c, i = 0j, complex(s * 3 - 2, t * 3 - 2), 0
+        while i < 64:
+            z = z * z + c
+            if abs(z) ** 2 > 4:
+                break
+            i += 1
+        want.append(i / 64)
+    np.testing.assert_allclose(got, want, atol=1e-6)

@@ -227,6 +227,13 @@ def select(cond: N.Expr, a: N.Expr, b: N.Expr, keys: Keys) -> N.Expr:
     return memo[key][0]
 
 
+#: the longest && or || chain a select is written out as selects on each term (the spellings of
+#: nested ifs and of && reach one IR); a longer one is a loop's break or return mask, which
+#: grows by a term an iteration: written out, every variable's select at iteration k would be
+#: k selects, and the IR quadratic in the iterations (a 60-iteration escape loop: 12,826 nodes)
+MAX_CHAIN = 8
+
+
 def _chain(cond: N.Expr, op: str) -> list[N.Expr]:
     """The terms of a chain of one boolean operator, in order, found without recursion: a
     loop unrolled 4095 times with an early return is a chain of thousands of ||."""
@@ -246,14 +253,16 @@ def _select(cond: N.Expr, a: N.Expr, b: N.Expr, keys: Keys) -> N.Expr:
     if isinstance(cond, N.Op):
         if cond.op == "not":
             return select(cond.args[0], b, a, keys)
-        if cond.op == "and":  # c1 && c2 && ...: select(c1, select(c2, ..., b), b)
-            for c in reversed(_chain(cond, "and")):
-                a = select(c, a, b, keys)
-            return a
-        if cond.op == "or":  # c1 || c2 || ...: select(c1, a, select(c2, a, ...))
-            for c in reversed(_chain(cond, "or")):
-                b = select(c, a, b, keys)
-            return b
+        if cond.op in ("and", "or"):
+            terms = _chain(cond, cond.op)
+            if len(terms) > MAX_CHAIN:  # (a loop's break mask: one select on the shared chain)
+                return make_select(cond, a, b)
+            for c in reversed(terms):
+                if cond.op == "and":  # c1 && c2 && ...: select(c1, select(c2, ..., b), b)
+                    a = select(c, a, b, keys)
+                else:  # c1 || c2 || ...: select(c1, a, select(c2, a, ...))
+                    b = select(c, a, b, keys)
+            return a if cond.op == "and" else b
         if cond.op in ("eq", "ne") and cond.args[0].ty == "bool":
             x, y = cond.args
             same, other = (a, b) if cond.op == "eq" else (b, a)
