@@ -213,7 +213,7 @@ BAD = [
        "a const initializer must be a constant expression", at="f(1.0)"),
     # --- loops --------------------------------------------------------------------------------
     _t("loop-bound-per-pixel", body("float n = uv.x * 4.0;", "for (int i = 0; i < n; i++) {}"),
-       "unsupported", "this for loop unrolls deeper than clbl can follow",
+       "unsupported", "this for loop is not over after 1024 iterations for every pixel",
        at="for (int i = 0; i < n"),
     _t("loop-counter-assigned", body("for (int i = 0; i < 4; i++) {", "    i = 2;", "}"), "type",
        "cannot assign to loop counter 'i'", at="i = 2"),

@@ -491,24 +491,40 @@ def _assign_components(old, idx, value):
 
 def _assuming_running(e: N.Expr, masks: set, memo: dict) -> N.Expr:
     """``e`` on the pixels where a loop still runs: a write's select on one of its ``masks``
-    (ids) is its new value there; folded again, as elaboration folds."""
-    if id(e) in memo:
-        return memo[id(e)]
-    if isinstance(e, N.Select) and id(e.cond) in masks:
-        out = _assuming_running(e.otherwise, masks, memo)
-    elif isinstance(e, N.Select):
-        out = make_select(*(_assuming_running(x, masks, memo)
-                            for x in (e.cond, e.then, e.otherwise)))
-    elif isinstance(e, N.Op):
-        out = make_op(e.op, tuple(_assuming_running(a, masks, memo) for a in e.args), e.ty)
-    elif isinstance(e, N.Call):
-        out = make_call(e.fn, tuple(_assuming_running(a, masks, memo) for a in e.args), e.ty)
-    elif isinstance(e, N.Construct) and len(e.args) == 1 and not T.is_vector(e.ty):
-        out = make_convert(_assuming_running(e.args[0], masks, memo), e.ty)
-    else:
-        out = e
-    memo[id(e)] = out
-    return out
+    (ids) is its new value there; folded again, as elaboration folds.  Iterative: the
+    condition of a loop's 300th iteration reaches back through all of them."""
+
+    def kids(x):
+        if isinstance(x, N.Select):
+            return (x.otherwise,) if id(x.cond) in masks else (x.cond, x.then, x.otherwise)
+        if isinstance(x, (N.Op, N.Call)) or (isinstance(x, N.Construct) and len(x.args) == 1
+                                             and not T.is_vector(x.ty)):
+            return x.args
+        return ()
+
+    stack = [(e, False)]
+    while stack:
+        x, ready = stack.pop()
+        if id(x) in memo:
+            continue
+        below = kids(x)
+        if not ready and below:
+            stack.append((x, True))
+            stack.extend((k, False) for k in below if id(k) not in memo)
+            continue
+        new = [memo[id(k)] for k in below]
+        if isinstance(x, N.Select):
+            out = new[0] if len(new) == 1 else make_select(*new)
+        elif isinstance(x, N.Op):
+            out = make_op(x.op, tuple(new), x.ty)
+        elif isinstance(x, N.Call):
+            out = make_call(x.fn, tuple(new), x.ty)
+        elif below:
+            out = make_convert(new[0], x.ty)
+        else:
+            out = x
+        memo[id(x)] = out
+    return memo[id(e)]
 
 
 def _screen_derivative(fn: str, x: N.Expr) -> N.Expr:

@@ -20,10 +20,27 @@ def _cached_hash(self) -> int:
     try:
         return self.__dict__["_hash"]
     except KeyError:
-        value = hash((type(self).__name__,) + tuple(
-            getattr(self, f.name) for f in dataclasses.fields(self) if f.compare))
-        object.__setattr__(self, "_hash", value)
-        return value
+        pass
+    # the unhashed nodes below first, children before parents, without recursion: the IR of
+    # a 256-step ray march is a chain of thousands of nodes, each hashed from its children's
+    stack = [(self, False)]
+    while stack:
+        n, ready = stack.pop()
+        if "_hash" in n.__dict__:
+            continue
+        values = [getattr(n, f.name) for f in dataclasses.fields(n) if f.compare]
+        if not ready:
+            stack.append((n, True))
+            parts = list(values)
+            while parts:
+                v = parts.pop()
+                if isinstance(v, tuple):
+                    parts.extend(v)
+                elif type(v).__hash__ is _cached_hash and "_hash" not in v.__dict__:
+                    stack.append((v, False))
+            continue
+        object.__setattr__(n, "_hash", hash((type(n).__name__,) + tuple(values)))
+    return self.__dict__["_hash"]
 
 
 _EQUAL: set | None = None  # pairs proven equal during the outermost comparison
