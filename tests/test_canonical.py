@@ -219,3 +219,27 @@ def test_a_loop_that_breaks_grows_the_ir_linearly():
             i += 1
         want.append(i / 64)
     np.testing.assert_allclose(got, want, atol=1e-6)
+
+
+def test_a_long_loop_needs_no_deep_recursion():
+    """400 iterations of a while loop that breaks per pixel, and a 300-step march whose every
+    step reads the last: elaboration, hashing and the termination test walk without Python
+    recursion (its limit is 1000 frames; the loops failed at 320 and at the hash)."""
+    march = """float shade(vec2 uv)
+{
+    float t = 0.0;
+    for (int i = 0; i < 300; i++) {
+        float d = length(vec2(uv.x, t) - vec2(0.5, 3.0)) - 0.4;
+        if (d < 0.001) break;
+        t += d * 0.5;
+    }
+    return t;
+}
+"""
+    escape = ESCAPE.format(n=400).replace("for (i = 0.0; i < 400.0; ++i)",
+                                            "i = 0.0;\n    while (i < 400.0 && dot(z, z) <= 4.0)")
+    escape = escape.replace("        if (dot(z, z) > 4.0) break;\n", "        i += 1.0;\n")
+    for source in (march, escape):
+        shader = from_source(source, "long.glsl")
+        value = evaluate_ir(shader.root, {"uv": np.array([[0.5, 0.1], [0.2, 0.9]], np.float32)})
+        assert np.all(np.isfinite(value))
