@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.mapper import IdentityMapper, depending, reachable, walk
+from clbl.ir.mapper import IdentityMapper, depending, reachable, walk, with_children
 from clbl.scene.inputs import PER_PIXEL
 
 #: quantizing builtins and where their cells are bounded (integers + offset)
@@ -221,13 +221,11 @@ def recognize_cells(root: N.Expr, first_site: int):
     chosen = {id(e): e for e in maximal(root, info)}
     if not chosen:
         return root, {}
-    from clbl.bandlimit.recognize import _replace_children
-
     outer: dict[int, N.Expr] = {}
     shown: dict[int, tuple] = {}
     site = first_site
     for e in walk(root):
-        rebuilt = _replace_children(e, [outer[id(c)] for c in e.children()])
+        rebuilt = with_children(e, [outer[id(c)] for c in e.children()])
         outer[id(e)] = rebuilt
         if id(e) in chosen:
             body = walk(e)

@@ -8,7 +8,6 @@ operator name); a node without a rule, or whose rule leaves the class, is an ato
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 from dataclasses import dataclass
@@ -20,7 +19,7 @@ from clbl.bandlimit import pwblur
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.normal_forms import Keys
-from clbl.ir.mapper import depending, walk
+from clbl.ir.mapper import depending, walk, with_children
 from clbl.scene.inputs import PER_PIXEL
 
 
@@ -381,7 +380,7 @@ class _Wrap:
             i = self.info.info[id(e)]
             kids = [self.inner[id(c)] if i.derived and k not in i.atomized else self.outer[id(c)]
                     for k, c in enumerate(_operands(e))]
-            rebuilt = _replace_children(e, kids)
+            rebuilt = with_children(e, kids)
             self.inner[id(e)] = rebuilt
             self.outer[id(e)] = self._wrap(e, rebuilt) if id(e) in self.chosen else rebuilt
         return self.outer[id(root)]
@@ -403,19 +402,6 @@ class _Wrap:
 def _operands(e: N.Expr) -> tuple:
     """A node's children in the order of its rule's arguments (a select: cond, then, else)."""
     return (e.cond, e.then, e.otherwise) if isinstance(e, N.Select) else e.children()
-
-
-def _replace_children(e: N.Expr, kids: list) -> N.Expr:
-    old = e.children()
-    if all(a is b for a, b in zip(old, kids)):
-        return e
-    if isinstance(e, N.Select):
-        return dataclasses.replace(e, cond=kids[0], then=kids[1], otherwise=kids[2])
-    if isinstance(e, N.Swizzle):
-        return dataclasses.replace(e, base=kids[0])
-    if isinstance(e, N.Piecewise):
-        return dataclasses.replace(e, atoms=tuple(kids[:-1]), body=kids[-1])
-    return dataclasses.replace(e, args=tuple(kids))
 
 
 # ---- the band-limited form ----------------------------------------------------------------------

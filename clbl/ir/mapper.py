@@ -116,6 +116,21 @@ def walk(root: N.Expr, done=()):
     return order
 
 
+def with_children(e: N.Expr, kids: list) -> N.Expr:
+    """``e`` with ``kids`` for its children (in ``children()`` order; the same object where
+    none changed)."""
+    old = e.children()
+    if all(a is b for a, b in zip(old, kids)):
+        return e
+    if isinstance(e, N.Select):
+        return dataclasses.replace(e, cond=kids[0], then=kids[1], otherwise=kids[2])
+    if isinstance(e, N.Swizzle):
+        return dataclasses.replace(e, base=kids[0])
+    if isinstance(e, N.Piecewise):
+        return dataclasses.replace(e, atoms=tuple(kids[:-1]), body=kids[-1])
+    return dataclasses.replace(e, args=tuple(kids))
+
+
 def reachable(root: N.Expr, follow) -> list[N.Expr]:
     """Every node reached from ``root`` going from each node to ``follow(node)`` (a subset of
     its children: the atoms of a recognized subprogram, not its body), each once."""
