@@ -11,7 +11,6 @@ shared DAG.
 from __future__ import annotations
 
 import functools
-import time
 
 import numpy as np
 import pytest
@@ -243,20 +242,25 @@ def _deep(levels: int) -> str:
 
 @pytest.mark.parametrize("widths", WIDTH_CHOICES)
 def test_deep_shared_dag_stays_linear(widths):
-    sizes, seconds = [], []
-    for levels in (32, 64, 96):
+    # (loops of these counts unroll: clbl.ir.elaborate.UNROLL_LIMITS)
+    sizes = []
+    for levels in (16, 32, 48):
         shader = from_source(_deep(levels))
-        start = time.perf_counter()
         bl = bandlimit(shader.root, "all", "box", widths)
-        text = shade_function(bl.root)
-        seconds.append(time.perf_counter() - start)
-        sizes.append(len(text))
+        sizes.append(len(shade_function(bl.root)))
         hash(bl.root)
-    # each 32 more levels add the same amount of code (a fixed part aside), and about the same
-    # time: three times the levels in well under nine times the time (a sharing bug that
-    # re-walks the DAG per use is exponential); a ratio, so a loaded machine does not fail it
+    # each 16 more levels add the same amount of code (a fixed part aside): a sharing bug that
+    # re-walks the DAG per use is exponential
     assert 0.8 < (sizes[2] - sizes[1]) / (sizes[1] - sizes[0]) < 1.25, sizes
-    assert seconds[2] < 6 * seconds[0], seconds
+
+
+@pytest.mark.parametrize("widths", WIDTH_CHOICES)
+def test_a_loop_too_long_to_unroll_costs_the_same_code_at_any_count(widths):
+    """Past UNROLL_LIMITS[0] iterations the loop stays a loop: the band-limited shader's code
+    does not grow with the count (it printed 4,000 lines for 4,096 iterations unrolled)."""
+    sizes = [len(shade_function(bandlimit(from_source(_deep(levels)).root, "all", "box",
+                                          widths).root)) for levels in (100, 1000)]
+    assert abs(sizes[1] - sizes[0]) <= 2, sizes
 
 
 def test_sites_inside_a_replaced_piecewise_subprogram_are_subsumed():

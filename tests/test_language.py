@@ -577,6 +577,50 @@ void main()
     colour = vec4(lit, any_edge ? 1.0 : float(mixed.w) * 0.5,
                   all(same) == any(lessThanEqual(st, vec2(0.2))) ? 1.0 : 0.0);
 }""",
+    # loops of more iterations than clbl.ir.elaborate.UNROLL_LIMITS[0] stay loops
+    "a-long-escape-loop-stays-a-loop": """
+void main()
+{
+    vec2 p = (2.0 * gl_FragCoord.xy - u_resolution) / u_resolution.y;
+    vec2 c = vec2(-0.75, 0.1) + p * 1.2;
+    vec2 z = vec2(0.0);
+    float n = 0.0;
+    for (int i = 0; i < 150; i++) {
+        z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
+        if (dot(z, z) > 16.0) break;
+        n += 1.0;
+    }
+    colour = vec4(n / 150.0, fract(n * 0.1), clamp(dot(z, z) * 0.05, 0.0, 1.0), 1.0);
+}""",
+    "a-long-march-that-returns-from-inside-its-loop": """
+struct Hit { float t; int steps; };
+float scene(vec2 p) { return min(length(p - vec2(0.3, 0.2)) - 0.25, abs(p.y + 0.4) - 0.05); }
+Hit march(vec2 ro, vec2 rd)
+{
+    Hit h = Hit(0.0, 0);
+    for (int i = 0; i < 90; ++i) {
+        float d = scene(ro + rd * h.t);
+        if (d < 0.002) return h;
+        h.t += d;
+        h.steps++;
+        if (h.t > 3.0) break;
+    }
+    h.t = -1.0;
+    return h;
+}
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    float a = (st.x - 0.5) * 2.0;
+    Hit h = march(vec2(-1.2, st.y - 0.5), normalize(vec2(1.0, 0.4 * a)));
+    int s = 0;
+    for (int k = 0; k < 70; k++) {
+        if (k % 7 == 3) continue;
+        s += (k * 13 + h.steps) % 5;
+    }
+    colour = vec4(h.t < 0.0 ? 0.0 : fract(h.t * 3.0), float(h.steps) / 90.0, float(s % 256) / 255.0,
+                  1.0);
+}""",
 }
 
 
@@ -648,7 +692,9 @@ def test_hlsl_type_names_are_the_glsl_types(gl_context):
                                   "switch-with-fallthrough-and-default", "isnan-and-isinf",
                                   "integer-vector-builtins-and-mix-by-bools",
                                   "assignments-inside-expressions",
-                                  "for-loops-as-people-write-them"])
+                                  "for-loops-as-people-write-them",
+                                  "a-long-escape-loop-stays-a-loop",
+                                  "a-long-march-that-returns-from-inside-its-loop"])
 def test_exports_of_the_new_constructs_validate_in_every_target(name):
     """As it is and band-limited, each target's compiler accepts the export (glslang for GLSL
     and HLSL, naga for WGSL): integers, bit operations and bitcasts print in every target."""

@@ -16,6 +16,7 @@ import ast as pyast
 
 from clbl import builtins as bi
 from clbl.ir import build as B
+from clbl.ir import loops
 from clbl.ir import nodes as N
 from clbl.ir.make import make_swizzle
 from clbl.ir.mapper import Mapper
@@ -187,6 +188,37 @@ class Derivative(Mapper):
     def map_Piecewise(self, e):
         return self(e.body)
 
+    # A loop that stays a loop (clbl.ir.loops) is differentiated by a loop carrying, beside
+    # each value of the original, its two derivatives: value i is value 3i of the derived loop
+    # (owner ("d", owner)), its derivatives 3i+1 and 3i+2, and the body's derivatives are
+    # taken of the renumbered body, whose LoopVar 3i stands for the value.
+
+    def map_LoopVar(self, e):
+        if not T.is_float(e.ty) or not isinstance(e.owner, tuple) or e.index % 3:
+            return B.ZERO, B.ZERO
+        return tuple(N.LoopVar(e.owner, e.index + k, e.ty) for k in (1, 2))
+
+    def map_Loop(self, e):
+        """The derived loop, or None where nothing the loop reads depends on uv."""
+        outer = [self(a) for a in e.args]
+        if all(B.is_zero(d) for pair in outer for d in pair):
+            return None
+        owner = ("d", e.owner)
+        body = loops.renumber(loops.body_roots(e), e.owner, owner, lambda i: 3 * i)
+        inner = Derivative()
+        args, nxt = [], []
+        for a, pair in zip(e.args, outer):
+            args += [a, *(_typed(d, a.ty) for d in pair)]
+        for x in body[:-1]:
+            nxt += [x, *(_typed(d, x.ty) for d in inner(x))]
+        return N.Loop(owner, tuple(args), 3 * e.states, tuple(nxt), body[-1], e.count)
+
+    def map_LoopOut(self, e):
+        loop = self(e.loop)
+        if loop is None or not T.is_float(e.ty):
+            return B.ZERO, B.ZERO
+        return tuple(N.LoopOut(loop, 3 * e.index + k, e.ty) for k in (1, 2))
+
     def map_Swizzle(self, e):
         return tuple(B.ZERO if B.is_zero(d) else make_swizzle(B.broadcast(d, e.base.ty), e.indices)
                      for d in self(e.base))
@@ -203,6 +235,14 @@ class Derivative(Mapper):
                 parts = [B.broadcast(x, a.ty) for x, a in zip(d, e.args)]
                 out.append(N.Construct(e.ty, tuple(parts)))
         return tuple(out)
+
+
+def _typed(d: N.Expr, ty: str) -> N.Expr:
+    """A derivative as a loop's state holds it: of the value's type (a float zero for an int's
+    or a bool's, which never changes)."""
+    if not T.is_float(ty):
+        return B.ZERO
+    return B.broadcast(d, ty)
 
 
 def _zero_or(value, d):

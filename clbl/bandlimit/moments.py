@@ -42,7 +42,7 @@ from clbl.bandlimit import pwblur
 from clbl.bandlimit.recognize import emit
 from clbl.bandlimit.primitives import TINY_W
 from clbl.bandlimit.rules import RULES, Options, prim
-from clbl.bandlimit.widths import vanishing
+from clbl.bandlimit.widths import loop_spread, vanishing
 from clbl.builtins import BUILTINS
 from clbl.ir import build as B
 from clbl.ir import nodes as N
@@ -278,6 +278,13 @@ class Moments(Mapper):
 
     def map_BLCall(self, e):
         raise TypeError("moments are taken of the original shader, not a band-limited one")
+
+    def map_Loop(self, e):
+        return [self(a)[1] for a in e.args]
+
+    def map_LoopOut(self, e):
+        """A loop that stays a loop: its value, with the mean variance of what it reads."""
+        return e, loop_spread(self(e.loop), e.ty)
 
     # ---- operators
 

@@ -85,6 +85,13 @@ class Dataflow(Mapper):
     def map_Select(self, e):
         return self._average([self(e.then), self(e.otherwise)], e.ty)
 
+    def map_Loop(self, e):
+        return [self(a) for a in e.args]
+
+    def map_LoopOut(self, e):
+        """A loop that stays a loop is one more operation: the mean of its inputs' widths."""
+        return loop_spread(self(e.loop), e.ty)
+
     def map_Swizzle(self, e):
         w = self(e.base)
         if B.is_zero(w) or T.size(w.ty) == 1:  # a scalar width is every component's
@@ -99,6 +106,20 @@ class Dataflow(Mapper):
         parts = [B.broadcast(p, a.ty) if T.is_float(a.ty) else B.broadcast(B.ZERO, a.ty)
                  for p, a in zip(parts, e.args)]
         return N.Construct(e.ty, tuple(parts))
+
+
+def loop_spread(spreads: list[N.Expr], ty: str) -> N.Expr:
+    """The spread (a width, a variance) of a value a loop that stays a loop computes: the mean
+    of the non-zero spreads of what it reads (each its components' mean), as for any other
+    operation whose spread is not followed through it; zero for an int or a bool."""
+    if not T.is_float(ty):
+        return B.ZERO
+    scalars = []
+    for w in spreads:
+        if not B.is_zero(w):
+            scalars.append(B.mean([B.component(w, i) for i in range(T.size(w.ty))]))
+    mean = B.mean(scalars)
+    return mean if B.is_zero(mean) or T.size(ty) == 1 else N.Construct(ty, (mean,))
 
 
 def vanishing(w: N.Expr) -> N.Expr:

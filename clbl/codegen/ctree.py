@@ -119,6 +119,22 @@ class CLoop:
 
 
 @dataclass(frozen=True)
+class CStateLoop:
+    """A loop that stays a loop (clbl.ir.nodes.Loop): ``state`` (type, name, initial value)
+    declared before it, mutable; ``count`` iterations of ``body`` (declarations), then each
+    state variable takes its ``next`` value (names ``body`` declared) and a pixel where
+    ``stop`` holds leaves the loop with that state.  ``counter`` names the iteration counter
+    (and, where a target needs one, the running mask, ``counter`` + "_run")."""
+
+    count: int
+    state: tuple
+    body: list
+    next: tuple
+    stop: CExpr
+    counter: str
+
+
+@dataclass(frozen=True)
 class CDecl:
     """``const TYPE NAME = VALUE;`` — every temporary is assigned once."""
 

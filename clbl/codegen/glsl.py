@@ -12,8 +12,8 @@ from __future__ import annotations
 
 
 from clbl.builtins import helper_source, spell
-from clbl.codegen.ctree import (CCall, CCond, CExpr, CLit, CLoop, CName, float_literal_text, fmt,
-                                 fmt_decl, int_text)
+from clbl.codegen.ctree import (CCall, CCond, CExpr, CLit, CLoop, CName, CStateLoop,
+                                 float_literal_text, fmt, fmt_decl, int_text)
 from clbl.codegen.lower import _C_OPS
 from clbl.ir import nodes as N
 from clbl.ir.mapper import uniforms_of, walk
@@ -100,6 +100,14 @@ class GLSLTarget:
         return fmt(self.literal(value, ty))
 
     def decl(self, d, indent: str = "    ") -> str:
+        if isinstance(d, CStateLoop):  # one pixel: it breaks out where it stops
+            inner = [self.decl(x, indent + "    ") for x in d.body]
+            k = d.counter
+            return "\n".join([
+                *(f"{indent}{ty} {name} = {fmt(init)};" for ty, name, init in d.state),
+                f"{indent}for (int {k} = 0; {k} < {d.count}; ++{k}) {{", *inner,
+                *(f"{indent}    {name} = {fmt(new)};" for (_, name, _), new in zip(d.state, d.next)),
+                f"{indent}    if ({fmt(d.stop)})", f"{indent}        break;", f"{indent}}}"])
         if isinstance(d, CLoop):
             inner = [self.decl(x, indent + "    ") for x in d.body]
             return "\n".join([f"{indent}{d.ty} {d.acc} = {self.literal_text(0, d.ty)};",

@@ -14,7 +14,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import CBin, CCall, CDecl, CExpr, CIndex, CLit, CLoop, CName, CUn, fmt
+from clbl.codegen.ctree import (CBin, CCall, CDecl, CExpr, CIndex, CLit, CLoop, CName,
+                                 CStateLoop, CUn, fmt)
+from clbl.ir import loops
 from clbl.ir import nodes as N
 from clbl.ir.mapper import use_counts, walk
 from clbl.lang import types as T
@@ -59,10 +61,16 @@ class Lowering:
         for e in walk(root):
             if id(e) in comps or not self.loop_deps.get(id(e), frozenset()) <= self.bound:
                 continue
-            parts = getattr(self, "map_" + type(e).__name__)(e, comps)
-            hoist = self.counts.get(id(e), 0) > 1 or isinstance(
-                e, (N.Call, N.Select, N.BLCall, N.LibCall))
-            comps[id(e)] = [self.hoist(p, e.ty) if hoist or self._deep(p) else p for p in parts]
+            self._lower_node(e, comps)
+
+    def _lower_node(self, e: N.Expr, comps) -> None:
+        parts = getattr(self, "map_" + type(e).__name__)(e, comps)
+        if isinstance(e, N.Loop):  # its state variables' names, per state variable
+            comps[id(e)] = parts
+            return
+        hoist = self.counts.get(id(e), 0) > 1 or isinstance(
+            e, (N.Call, N.Select, N.BLCall, N.LibCall))
+        comps[id(e)] = [self.hoist(p, e.ty) if hoist or self._deep(p) else p for p in parts]
 
     # helpers
     def hoist(self, expr: CExpr, ty: str) -> CExpr:
@@ -147,6 +155,58 @@ class Lowering:
         self.temps += 1
         self.decls.append(CLoop(e.var, lo, hi, acc, self.target.scalar_type(e.ty), body, value))
         return [CName(acc)]
+
+    def map_Loop(self, e, comps):
+        """A loop that stays a loop: its state in mutable variables, its body (a DAG of its own,
+        reading the state and the invariant arguments) lowered into the loop's block, each next
+        value and the stop condition into a temporary before any state variable changes."""
+        args = [comps[id(a)] for a in e.args]
+        names, state = [], []
+        for i in range(e.states):
+            ty = self._scalar_ty(e.args[i].ty)
+            slot = []
+            for x in args[i]:
+                name = f"t{self.temps}"
+                self.temps += 1
+                slot.append(name)
+                state.append((self.target.scalar_type(ty), name, self.target.arg(x, ty), ty))
+            names.append(slot)
+        order = loops.body_order(e)
+        outer_decls, outer_counts = self.decls, self.counts
+        self.decls, self.counts = [], {}
+        for x in order:
+            for c in x.children():
+                self.counts[id(c)] = self.counts.get(id(c), 0) + 1
+        body: dict = {}
+        for x in order:
+            if isinstance(x, N.LoopVar) and x.owner == e.owner:
+                i = x.index
+                body[id(x)] = [CName(n) for n in names[i]] if i < e.states else args[i]
+            else:
+                self._lower_node(x, body)
+        nxt = []
+        for x, (ty, _, _, scalar) in zip([c for x in e.next for c in body[id(x)]], state):
+            nxt.append(self._fresh(x, scalar))
+        stop = self._fresh(body[id(e.stop)][0], "bool")
+        block = self.decls
+        self.decls, self.counts = outer_decls, outer_counts
+        counter = f"t{self.temps}"
+        self.temps += 1
+        self.decls.append(CStateLoop(e.count, tuple((ty, name, init) for ty, name, init, _ in state),
+                                     block, tuple(nxt), stop, counter))
+        return names
+
+    def _fresh(self, expr: CExpr, ty: str) -> CExpr:
+        """``expr`` in a temporary of its own (a literal as it is)."""
+        if isinstance(expr, CLit):
+            return self.target.arg(expr, ty)
+        name = f"t{self.temps}"
+        self.temps += 1
+        self.decls.append(CDecl(self.target.scalar_type(ty), name, expr))
+        return CName(name)
+
+    def map_LoopOut(self, e, comps):
+        return [CName(n) for n in comps[id(e.loop)][e.index]]
 
     def map_Op(self, e, comps):
         args = [comps[id(a)] for a in e.args]

@@ -15,8 +15,8 @@ from importlib import resources
 
 
 from clbl.builtins import spell
-from clbl.codegen.ctree import (CCall, CCast, CExpr, CLit, CLoop, CName, float_literal_text, fmt,
-                                 fmt_decl, int_text)
+from clbl.codegen.ctree import (CCall, CCast, CExpr, CLit, CLoop, CName, CStateLoop,
+                                 float_literal_text, fmt, fmt_decl, int_text)
 from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
 from clbl.lang import types as T
@@ -119,6 +119,8 @@ class OpenCLTarget:
     def decl(self, d, indent: str = "    ") -> str:
         """A temporary, or a loop whose bounds differ per lane: it runs from the smallest lower
         to the largest upper bound, a lane adding only the iterations within its own."""
+        if isinstance(d, CStateLoop):
+            return self.state_loop(d, indent)
         if not isinstance(d, CLoop):
             return fmt_decl(d, indent=indent)
         i = f"{d.var}_i"
@@ -136,6 +138,20 @@ class OpenCLTarget:
             f"{d.var}_live);",
             f"{indent}}}"])
 
+    def state_loop(self, d: CStateLoop, indent: str) -> str:
+        """Lanes run until every one has stopped: a lane that stopped keeps its state (the
+        running mask ``_run``), and the loop ends once no lane runs."""
+        run, k = f"{d.counter}_run", d.counter
+        inner = [self.decl(x, indent + "    ") for x in d.body]
+        keep = [f"{indent}    {name} = {fmt(self.select(CName(run), new, CName(name), _kind(ty)))};"
+                for (ty, name, _), new in zip(d.state, d.next)]
+        return "\n".join([
+            *(f"{indent}{ty} {name} = {fmt(init)};" for ty, name, init in d.state),
+            f"{indent}lanei {run} = (lanei)(-1);",
+            f"{indent}for (int {k} = 0; {k} < {d.count}; ++{k}) {{", *inner, *keep,
+            f"{indent}    {run} = select({run}, (lanei)(0), {fmt(self._lane(d.stop, 'bool'))});",
+            f"{indent}    if (!CLBL_ANY({run}))", f"{indent}        break;", f"{indent}}}"])
+
     def function_text(self, name, params, ret_ty, decls, result) -> str:
         sig = ", ".join(f"{self.type_name(ty)} {p}" for p, ty in params)
         body = [self.decl(d) for d in decls] + [f"    return {fmt(self._lane(result, ret_ty))};"]
@@ -144,6 +160,10 @@ class OpenCLTarget:
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
         name = spell(fn, self.name, len(args))
         return CCall(name, tuple(self._lane(a, ty if fn != "sqrt" else "float") for a in args))
+
+
+def _kind(lane: str) -> str:
+    return {"lanef": "float", "laneu": "uint"}.get(lane, "int")
 
 
 def lane_header(lanes: int, channels: int) -> str:
@@ -186,9 +206,10 @@ def lane_header(lanes: int, channels: int) -> str:
 
 def shade_function(root: N.Expr, name: str = "clbl_shade") -> str:
     """The generated shader as an OpenCL function over lanes."""
-    code = lower(root, OpenCLTarget())
+    target = OpenCLTarget()
+    code = lower(root, target)
     channels = T.size(root.ty)
-    body = [fmt_decl(d) for d in code.decls]
+    body = [target.decl(d) for d in code.decls]
     body += [f"    out[{i}] = {_as_float(fmt(x), root)};" for i, x in enumerate(code.outputs)]
     assert len(code.outputs) == channels
     return (f"inline void {name}(const lanef *in, __global const float *params, lanef *out)\n"

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 
 
-from clbl.codegen.ctree import CCall, CExpr, CLoop, float_literal_text, fmt
+from clbl.codegen.ctree import CCall, CExpr, CLoop, CStateLoop, float_literal_text, fmt
 from clbl.codegen.glsl import GLSLTarget
 from clbl.lang import types as T
 
@@ -47,6 +47,17 @@ class WGSLTarget(GLSLTarget):
         return CCall("select", (otherwise, then, cond))
 
     def decl(self, d, indent: str = "    ") -> str:
+        if isinstance(d, CStateLoop):  # one pixel: it breaks out where it stops
+            inner = [self.decl(x, indent + "    ") for x in d.body]
+            k = d.counter
+            return "\n".join([
+                *(f"{indent}var {name}: {ty} = {fmt(init, strict=True)};"
+                  for ty, name, init in d.state),
+                f"{indent}for (var {k}: i32 = 0; {k} < {d.count}; {k}++) {{", *inner,
+                *(f"{indent}    {name} = {fmt(new, strict=True)};"
+                  for (_, name, _), new in zip(d.state, d.next)),
+                f"{indent}    if ({fmt(d.stop, strict=True)}) {{", f"{indent}        break;",
+                f"{indent}    }}", f"{indent}}}"])
         if isinstance(d, CLoop):
             inner = [self.decl(x, indent + "    ") for x in d.body]
             return "\n".join([f"{indent}var {d.acc}: {d.ty} = {self.literal_text(0, d.ty)};",

@@ -47,6 +47,7 @@ from clbl import builtins as bi
 from clbl.ir import nodes as N
 from clbl.ir.make import make_call
 from clbl.ir.mapper import IdentityMapper, Mapper, walk
+from clbl.ir import loops
 from clbl.ir.normal_forms import (ONE, REWRITTEN, ZERO, Keys, call, components, lift, op,
                                   select, vector)
 from clbl.lang import types as T
@@ -130,6 +131,20 @@ class Canonicalize(Mapper):
         cond = self(e.cond)
         a, b = components(self(e.then)), components(self(e.otherwise))
         return vector(e.ty, [select(cond, x, y, self.keys) for x, y in zip(a, b)])
+
+    def map_LoopVar(self, e):
+        return e
+
+    def map_Loop(self, e):
+        """Its arguments, and its body as a DAG of its own (clbl.ir.loops)."""
+        body = Canonicalize()
+        body.keys = self.keys
+        roots = [body(x) for x in loops.body_roots(e)]
+        return dataclasses.replace(e, args=tuple(self(a) for a in e.args), next=tuple(roots[:-1]),
+                                   stop=roots[-1])
+
+    def map_LoopOut(self, e):
+        return dataclasses.replace(e, loop=self(e.loop))
 
     def map_BLCall(self, e):
         raise TypeError("canonical forms come before band-limiting")

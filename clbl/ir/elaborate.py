@@ -29,6 +29,7 @@ import numpy as np
 from clbl import builtins as bi
 from clbl.ir import aggregates as agg
 from clbl.ir import expand
+from clbl.ir import loops
 from clbl.ir import nodes as N
 from clbl.ir.make import (NP_TYPES, const, is_const, make_call, make_convert, make_op,
                            make_select, make_swizzle)
@@ -48,6 +49,9 @@ MAX_ITERATIONS = 1024  # of a while loop (a for loop's: clbl.lang.loops)
 # Nodes of the elaborated IR: the suite's largest shader has ~560; a loop of 4096 cross
 # products unrolled to 49k nodes, and compiling and searching that took over ten minutes.
 MAX_NODES = 20_000
+# A counted loop of more iterations than this stays a loop (clbl.ir.loops) rather than unroll;
+# where the unrolled shader is still over MAX_NODES, it is elaborated again with the second.
+UNROLL_LIMITS = (64, 8)
 
 
 @dataclass
@@ -123,9 +127,17 @@ def constant_value(e: N.Expr) -> tuple | None:
     return None
 
 
+class _TooManySteps(UnsupportedError):
+    pass
+
+
 class Elaborator:
-    def __init__(self, shader: CheckedShader, inputs: dict[str, N.Expr] | None = None):
+    def __init__(self, shader: CheckedShader, inputs: dict[str, N.Expr] | None = None,
+                 unroll: int = UNROLL_LIMITS[0]):
         self.shader = shader
+        self.unroll = unroll  # counted loops of more iterations stay loops
+        self.owners = 0  # loops kept so far (each one's LoopVar owner)
+        self.alive: list = []  # what kept loops' trial runs made (their ids are in masks)
         self.steps = 0
         self.loops: dict = {}  # id(for) -> (for, iterations unrolled over every call)
         self.frames: list[_Frame] = []
@@ -213,7 +225,7 @@ class Elaborator:
         self.steps += 1
         self.frames[-1] = frame  # the calls in this statement's expressions run from here
         if self.steps > MAX_STEPS:
-            raise UnsupportedError(f"the shader runs more than {MAX_STEPS} statements once loops "
+            raise _TooManySteps(f"the shader runs more than {MAX_STEPS} statements once loops "
                                    "are unrolled and functions inlined", s.span)
         getattr(self, "stmt_" + type(s).__name__)(s, env, frame)
 
@@ -266,6 +278,8 @@ class Elaborator:
 
     def stmt_For(self, s, env, frame):
         counter = s.init.body[0] if isinstance(s.init, ast.Block) else s.init
+        if len(s.counter_values) > self.unroll and self.kept_loop(s, counter, env, frame):
+            return
         stmt, done = self.loops.get(id(s), (s, 0))  # by identity: equal loops are distinct
         self.loops[id(s)] = (stmt, done + len(s.counter_values))
         loop = _Loop(len(env))
@@ -280,6 +294,80 @@ class Elaborator:
                 loop.skipped = N.FALSE
         finally:
             frame.loops.pop()
+
+    def kept_loop(self, s: ast.For, counter: ast.Declare, env, frame: _Frame) -> bool:
+        """``s`` as one :class:`N.Loop` (clbl.ir.loops) rather than unrolled: its body runs on
+        placeholders of what it writes (the variables of the scopes around it, and the function's
+        return), found by running it again until no new one shows (a write under a condition
+        the previous run folded away).  False where the body cannot stay a loop (it takes a
+        screen derivative, or elaborates only with constant values): it then unrolls."""
+        self.owners += 1
+        owner = self.owners
+        written: list[tuple[int, str]] = []
+        returns, ret_ty = False, None
+        try:
+            for _ in range(len(env) * 64 + 64):  # each run adds a variable, or it is the last
+                trial, fr, holders = [dict(d) for d in env], frame.copy(), []
+                for level, name in written:
+                    trial[level][name] = _hold(trial[level][name], owner, holders)
+                if returns:
+                    fr.done = _hold(frame.done, owner, holders)
+                    if ret_ty is not None:
+                        fr.ret = _hold(frame.ret if frame.ret is not None else agg.zero(
+                            ret_ty, _zero), owner, holders)
+                count = N.LoopVar(owner, len(holders), counter.type_name)
+                holders.append(count)
+                start, start_done = [dict(d) for d in trial], fr.done
+                loop = _Loop(len(trial))
+                fr.loops.append(loop)
+                trial.append({counter.name: count})
+                self.stmt(s.body, trial, fr)
+                fr.loops.pop()
+                self.stmt(s.step, trial, fr)  # (where the body continued too)
+                step = trial.pop()[counter.name]
+                self.frames[-1] = frame
+                self.alive.append((trial, fr, loop))
+                new = [(level, name) for level, d in enumerate(trial) for name, v in d.items()
+                       if name in start[level] and v is not start[level][name]
+                       and (level, name) not in written]
+                more = not returns and fr.done is not start_done
+                more_ret = fr.ret is not None and ret_ty is None and (
+                    frame.ret is None or fr.ret is not frame.ret)
+                if not new and not more and not more_ret:
+                    break
+                written += new
+                returns = returns or more or more_ret
+                if more_ret:
+                    ret_ty = fr.ret.ty
+        except UnsupportedError:
+            self.frames[-1] = frame
+            return False
+        if not written and not returns:
+            return True  # nothing the loop computes outlives it
+        init = [x for level, name in written for x in _leaves(env[level][name])]
+        nxt = [x for level, name in written for x in _leaves(trial[level][name])]
+        stop = loop.broken
+        if returns:
+            init.append(frame.done)
+            nxt.append(fr.done)
+            stop = make_op("or", (stop, fr.done), "bool")
+            if ret_ty is not None:
+                init += _leaves(frame.ret if frame.ret is not None else agg.zero(ret_ty, _zero))
+                nxt += _leaves(fr.ret)
+        init.append(const(s.counter_values[0], counter.type_name))
+        nxt.append(step)
+        if any(isinstance(e, N.ScreenDerivative) for e in loops.walk_many(nxt + [stop])):
+            return False
+        node = loops.close(owner, init, nxt, stop, len(s.counter_values))
+        outs = iter([N.LoopOut(node, i, x.ty) for i, x in enumerate(init)])
+        for level, name in written:
+            env[level][name] = _rebuild(env[level][name], outs)
+        if returns:
+            frame.done = next(outs)
+            if ret_ty is not None:
+                frame.ret = _rebuild(frame.ret if frame.ret is not None else agg.zero(
+                    ret_ty, _zero), outs)
+        return True
 
     def stmt_While(self, s, env, frame):
         """Unrolled while the condition can hold for some pixel: a pixel where it is false has
@@ -444,6 +532,28 @@ class Elaborator:
         return make_op(op, args, ty, site, span)
 
 
+def _hold(value, owner, holders: list):
+    """A placeholder of ``value``'s shape: a LoopVar per IR leaf, numbered on in ``holders``."""
+    if isinstance(value, agg.Agg):
+        return agg.Agg(value.ty, tuple(_hold(p, owner, holders) for p in value.parts))
+    leaf = N.LoopVar(owner, len(holders), value.ty)
+    holders.append(leaf)
+    return leaf
+
+
+def _leaves(value) -> list[N.Expr]:
+    if isinstance(value, agg.Agg):
+        return [x for p in value.parts for x in _leaves(p)]
+    return [value]
+
+
+def _rebuild(template, leaves):
+    """``template``'s shape with the next IR values of the iterator ``leaves``."""
+    if isinstance(template, agg.Agg):
+        return agg.Agg(template.ty, tuple(_rebuild(p, leaves) for p in template.parts))
+    return next(leaves)
+
+
 def _loop_word(s: ast.While) -> str:
     return "for" if s.step is not None else "do-while" if s.do else "while"
 
@@ -454,7 +564,7 @@ def _frame_value(e: N.Expr) -> N.Expr:
     if is_const(e) or T.size(e.ty) != 1:
         return e
     nodes = walk(e)
-    if any(isinstance(n, (N.Input, N.Param)) for n in nodes) or not any(
+    if any(isinstance(n, (N.Input, N.Param, N.LoopVar)) for n in nodes) or not any(
             isinstance(n, N.Uniform) for n in nodes):
         return e
     from clbl.ir.evaluate import evaluate_ir
@@ -544,21 +654,32 @@ def _merge_ret(cond, fr_a: _Frame, fr_b: _Frame):
 
 
 def elaborate(shader: CheckedShader, inputs: dict[str, N.Expr] | None = None) -> N.Expr:
-    """The IR expression computing ``shader``'s output from its scene inputs."""
-    elaborator = Elaborator(shader, inputs)
-    try:
-        root = elaborator.run()
-    except RecursionError:
-        raise too_deep(shader.filename, shader.program.source) from None
-    nodes = len(walk(root))
-    if nodes > MAX_NODES:
-        loops = sorted(elaborator.loops.values(), key=lambda loop: -loop[1])
-        where = f"; this loop runs {loops[0][1]} iterations" if loops else ""
-        raise UnsupportedError(
-            f"the shader is {nodes} IR nodes once loops are unrolled and functions inlined "
-            f"(at most {MAX_NODES}: compiling and searching more takes minutes){where}",
-            loops[0][0].span if loops else shader.entry.span)
-    return root
+    """The IR expression computing ``shader``'s output from its scene inputs: loops over
+    UNROLL_LIMITS[0] iterations stay loops, and where the rest unrolls to more than MAX_NODES
+    nodes (or MAX_STEPS statements), loops over UNROLL_LIMITS[1] do too."""
+    for attempt, limit in enumerate(UNROLL_LIMITS):
+        last = attempt == len(UNROLL_LIMITS) - 1
+        elaborator = Elaborator(shader, inputs, limit)
+        try:
+            root = elaborator.run()
+        except RecursionError:
+            raise too_deep(shader.filename, shader.program.source) from None
+        except _TooManySteps:
+            if last:
+                raise
+            continue
+        nodes = len(loops.walk_all(root))
+        if nodes <= MAX_NODES:
+            return root
+        if last:
+            unrolled = sorted(elaborator.loops.values(), key=lambda loop: -loop[1])
+            where = (f"; this loop unrolls to {unrolled[0][1]} iterations in all"
+                     if unrolled else "")
+            raise UnsupportedError(
+                f"the shader is {nodes} IR nodes once loops are unrolled and functions inlined "
+                f"(at most {MAX_NODES}: compiling and searching more takes minutes){where}",
+                unrolled[0][0].span if unrolled else shader.entry.span)
+    raise AssertionError("unreachable")
 
 
 def candidate_sites(root: N.Expr) -> set[int]:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from clbl import builtins as bi
+from clbl.ir import loops
 from clbl.ir import nodes as N
 from clbl.ir.mapper import walk
 from clbl.lang import types as T
@@ -53,7 +54,9 @@ def node_values(root: N.Expr, inputs: dict[str, np.ndarray], n: int, params=None
         for e in walk(root, values if known is not None else ()):
             args = [values[id(c)] for c in e.children()]
             values[id(e)] = _eval(e, args, inputs, params, n)
-            yield e, values[id(e)], args
+            if isinstance(e, N.Loop):
+                continue  # its value: the tuple of its final state, which LoopOut reads
+            yield e, values[id(e)], ([] if isinstance(e, N.LoopOut) else args)
 
 
 def _eval(e, args, inputs, params, n):
@@ -77,6 +80,10 @@ def _eval(e, args, inputs, params, n):
         return out[:, 0] if len(e.indices) == 1 else out
     if isinstance(e, N.Construct):
         return _construct(e, args, n)
+    if isinstance(e, N.Loop):
+        return _run_loop(e, args, inputs, params, n)
+    if isinstance(e, N.LoopOut):
+        return args[0][e.index]
     if isinstance(e, N.Piecewise):  # computes its body (the last child)
         return args[-1]
     if isinstance(e, N.BLCall):
@@ -92,6 +99,30 @@ def _eval(e, args, inputs, params, n):
         return np.asarray(PRIMITIVES[e.prim].numpy(x.astype(np.float64), w.astype(np.float64),
                                                    *extra), np.float32)
     return _call(e, args)
+
+
+def _run_loop(loop: N.Loop, args, inputs, params, n) -> tuple:
+    """The final state of ``loop`` (clbl.ir.nodes.Loop): a pixel that stopped keeps its own."""
+    order = loops.body_order(loop)
+    state = [np.array(a) for a in args[:loop.states]]
+    invariant = args[loop.states:]
+    running = np.ones(n, bool)
+    for _ in range(loop.count):
+        if not running.any():
+            break
+        values: dict[int, np.ndarray] = {}
+        for e in order:
+            if isinstance(e, N.LoopVar) and e.owner == loop.owner:
+                i = e.index
+                values[id(e)] = state[i] if i < loop.states else invariant[i - loop.states]
+            else:
+                values[id(e)] = _eval(e, [values[id(c)] for c in e.children()], inputs,
+                                      params, n)
+        for i, x in enumerate(loop.next):
+            new = np.asarray(values[id(x)], state[i].dtype)
+            state[i] = np.where(_col(running) if state[i].ndim == 2 else running, new, state[i])
+        running &= ~np.asarray(values[id(loop.stop)], bool)
+    return tuple(state)
 
 
 def _op(e, args):

@@ -91,6 +91,15 @@ class IdentityMapper(Mapper):
     def map_Piecewise(self, e):
         return self._rebuild(e, atoms=self._tuple(e.atoms), body=self(e.body))
 
+    def map_LoopVar(self, e):
+        return e
+
+    def map_Loop(self, e):  # the body is the loop's own (clbl.ir.loops): its arguments change
+        return self._rebuild(e, args=self._tuple(e.args))
+
+    def map_LoopOut(self, e):
+        return self._rebuild(e, loop=self(e.loop))
+
     def _tuple(self, items):
         mapped = tuple(self(x) for x in items)
         return items if all(a is b for a, b in zip(mapped, items)) else mapped
@@ -128,6 +137,8 @@ def with_children(e: N.Expr, kids: list) -> N.Expr:
         return dataclasses.replace(e, base=kids[0])
     if isinstance(e, N.Piecewise):
         return dataclasses.replace(e, atoms=tuple(kids[:-1]), body=kids[-1])
+    if isinstance(e, N.LoopOut):
+        return dataclasses.replace(e, loop=kids[0])
     return dataclasses.replace(e, args=tuple(kids))
 
 

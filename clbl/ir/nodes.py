@@ -197,6 +197,50 @@ class ScreenDerivative(Expr):
 
 
 @node
+class LoopVar(Expr):
+    """Inside the body of the :class:`Loop` numbered ``owner``: its value ``index`` (a state
+    variable's value at the start of the iteration, or one of the loop-invariant values)."""
+
+    owner: object  # an int from elaboration; a derived loop's: a tuple (clbl.bandlimit.derivatives)
+    index: int
+    ty: str
+
+
+@node
+class Loop(Expr):
+    """A loop that stays a loop (clbl.ir.loops): ``count`` iterations over the state
+    ``args[:states]`` (initial values), each computing ``next`` (the new state) and ``stop``
+    (bool: the pixel leaves the loop after this iteration) from the :class:`LoopVar` leaves of
+    this ``owner``: index i < states is the state, the rest ``args[states:]``, values the loop
+    reads but never changes.  The body is closed (it reads only its LoopVars and constants) and
+    is no child: passes over the DAG see the loop as one opaque node of its ``args``, and only
+    :class:`LoopOut` reads it.  A pixel that stopped keeps its state."""
+
+    owner: object
+    args: tuple[Expr, ...]
+    states: int
+    next: tuple[Expr, ...]
+    stop: Expr
+    count: int
+    ty: str = "loop"
+
+    def children(self):
+        return self.args
+
+
+@node
+class LoopOut(Expr):
+    """The final value of state variable ``index`` of ``loop``."""
+
+    loop: Loop
+    index: int
+    ty: str
+
+    def children(self):
+        return (self.loop,)
+
+
+@node
 class Param(Expr):
     """A float kernel argument (``params[index]``): fitted coefficients change
     without recompiling the kernel."""

@@ -77,6 +77,16 @@ class Keys(Mapper):
     def map_Piecewise(self, e):
         return self._key(e, e.ty, e.site if self.sites else None, repr(e.form))
 
+    def map_LoopVar(self, e):
+        return self._key(e, e.owner, e.index, e.ty)
+
+    def map_Loop(self, e):  # its body by its own keys (a DAG of its own: clbl.ir.loops)
+        body = Keys(self.sites)
+        return self._key(e, e.owner, e.states, e.count, *(body(x) for x in e.next + (e.stop,)))
+
+    def map_LoopOut(self, e):
+        return self._key(e, e.index, e.ty)
+
 
 def components(e: N.Expr) -> list[N.Expr]:
     """The scalar components of a canonical (scalarized) expression."""

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from clbl.codegen.ctree import CBin, CCall, CCond, CLit, CName, CUn, fmt
 from clbl.codegen.glsl import GLSLTarget
+from clbl.ir import loops
 from clbl.ir import nodes as N
 from clbl.ir.mapper import uniforms_of, use_counts, walk
 from clbl.scene import inputs
@@ -16,19 +17,11 @@ _INPUT_TYPES = inputs.TYPES
 
 
 def pretty(root: N.Expr, name: str = "shade_bl", header: str = "") -> str:
-    counts = use_counts(root)
     lines, text = [], {}
     inputs = sorted({e.name for e in walk(root) if isinstance(e, N.Input)},
                     key=list(_INPUT_TYPES).index)
     uses_params = any(isinstance(e, N.Param) for e in walk(root))
-    for e in walk(root):
-        expr = _node(e, [text[id(c)] for c in e.children()])
-        if not isinstance(expr, (CName, CLit)) and (
-                counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.BLCall, N.Select))):
-            tmp = f"t{len(lines)}"
-            lines.append(f"    {e.ty} {tmp} = {fmt(expr)};")
-            expr = CName(tmp)
-        text[id(e)] = expr
+    _emit(walk(root), use_counts(root), text, lines, "    ", [0])
     params = [f"{_INPUT_TYPES[i]} {i}" for i in inputs] + [
         f"{u.ty} {u.name}" for u in uniforms_of(root)]
     if uses_params:
@@ -36,6 +29,60 @@ def pretty(root: N.Expr, name: str = "shade_bl", header: str = "") -> str:
     head = "".join(f"// {line}\n" for line in header.splitlines())
     body = "\n".join(lines + [f"    return {fmt(text[id(root)])};"])
     return f"{head}{root.ty} {name}({', '.join(params)})\n{{\n{body}\n}}\n"
+
+
+def _temp(temps: list) -> str:
+    temps[0] += 1
+    return f"t{temps[0] - 1}"
+
+
+def _emit(order, counts, text, lines, indent: str, temps: list) -> None:
+    """The text of each node of ``order`` (children first) into ``text``, temporaries into
+    ``lines``; a loop's state variables, and the loop itself, too."""
+    for e in order:
+        if id(e) in text:
+            continue
+        if isinstance(e, N.Loop):
+            text[id(e)] = _loop(e, text, lines, indent, temps)
+            continue
+        if isinstance(e, N.LoopOut):
+            text[id(e)] = CName(text[id(e.loop)][e.index])
+            continue
+        expr = _node(e, [text[id(c)] for c in e.children()])
+        if not isinstance(expr, (CName, CLit)) and (
+                counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.BLCall, N.Select))):
+            tmp = _temp(temps)
+            lines.append(f"{indent}{e.ty} {tmp} = {fmt(expr)};")
+            expr = CName(tmp)
+        text[id(e)] = expr
+
+
+def _loop(e: N.Loop, text, lines, indent: str, temps: list) -> list[str]:
+    """``e`` as a for loop over its state variables (their names, returned)."""
+    names = []
+    for a in e.args[:e.states]:
+        names.append(_temp(temps))
+        lines.append(f"{indent}{a.ty} {names[-1]} = {fmt(text[id(a)])};")
+    order = loops.body_order(e)
+    inner: dict = {}
+    for x in order:
+        if isinstance(x, N.LoopVar) and x.owner == e.owner:
+            inner[id(x)] = CName(names[x.index]) if x.index < e.states else text[id(e.args[x.index])]
+    counts: dict = {}
+    for x in order:
+        for c in x.children():
+            counts[id(c)] = counts.get(id(c), 0) + 1
+    k = _temp(temps)
+    lines.append(f"{indent}for (int {k} = 0; {k} < {e.count}; ++{k}) {{")
+    deeper = indent + "    "
+    _emit(order, counts, inner, lines, deeper, temps)
+    news = []
+    for x in e.next:
+        news.append(_temp(temps))
+        lines.append(f"{deeper}{x.ty} {news[-1]} = {fmt(inner[id(x)])};")
+    lines += [f"{deeper}{n} = {m};" for n, m in zip(names, news)]
+    lines += [f"{deeper}if ({fmt(inner[id(e.stop)])})", f"{deeper}    break;", f"{indent}}}"]
+    return names
 
 
 def _node(e, kids):

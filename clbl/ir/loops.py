@@ -1,0 +1,108 @@
+"""Loops that stay loops: the IR of a counted loop too long to unroll (docs/language.md).
+
+Elaboration runs such a loop's body once, symbolically, on placeholders of the state it
+writes (:class:`clbl.ir.nodes.LoopVar` of the loop's ``owner``), and :func:`close` turns that
+body into a :class:`clbl.ir.nodes.Loop`: every maximal part of the body that reads no
+placeholder (the values the loop reads but never changes: ``c`` of a Mandelbrot iteration,
+the texture coordinate, a uniform) becomes a loop-invariant argument, so the body reads
+nothing of the program around it.  Passes over the DAG then see the loop as one node of its
+arguments; those that must look inside (evaluation, lowering, differentiation) take the body
+as a DAG of its own, with :func:`body_order`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from clbl.ir import nodes as N
+from clbl.ir.mapper import walk, with_children
+
+
+def body_roots(loop: N.Loop) -> tuple[N.Expr, ...]:
+    return loop.next + (loop.stop,)
+
+
+def walk_many(roots) -> list[N.Expr]:
+    """Every distinct node below ``roots`` once, children before parents."""
+    order: list[N.Expr] = []
+    seen: set[int] = set()
+    for root in roots:
+        if id(root) in seen:
+            continue
+        part = walk(root, seen)
+        order.extend(part)
+        seen.update(id(x) for x in part)
+    return order
+
+
+def body_order(loop: N.Loop) -> list[N.Expr]:
+    """The nodes of ``loop``'s body, children first."""
+    return walk_many(body_roots(loop))
+
+
+def walk_all(root: N.Expr) -> list[N.Expr]:
+    """Every node of ``root`` and of the bodies of its loops (nested ones too): for the passes
+    that collect what the printed code needs (library functions, noise)."""
+    out, stack, seen = [], [root], set()
+    while stack:
+        part = walk_many(stack)
+        stack = []
+        for e in part:
+            if id(e) in seen:
+                continue
+            seen.add(id(e))
+            out.append(e)
+            if isinstance(e, N.Loop):
+                stack.extend(body_roots(e))
+    return out
+
+
+def close(owner: int, init: list[N.Expr], next_: list[N.Expr], stop: N.Expr,
+          count: int) -> N.Loop:
+    """The loop of ``count`` iterations whose state starts at ``init`` and whose body computes
+    ``next_`` and ``stop`` from the placeholders ``LoopVar(owner, i)`` (i < len(init)) and
+    from values of the enclosing program, which become its invariant arguments."""
+    states = len(init)
+    roots = list(next_) + [stop]
+    order = walk_many(roots)
+    dep: set[int] = set()
+    for e in order:
+        if isinstance(e, N.LoopVar) and e.owner == owner or any(
+                id(c) in dep for c in e.children()):
+            dep.add(id(e))
+    extra: list[N.Expr] = []
+    invariant: dict[int, N.Expr] = {}
+
+    def outside(e: N.Expr) -> N.Expr:
+        if isinstance(e, N.Const):
+            return e
+        if id(e) not in invariant:
+            invariant[id(e)] = N.LoopVar(owner, states + len(extra), e.ty)
+            extra.append(e)
+        return invariant[id(e)]
+
+    memo: dict[int, N.Expr] = {}
+    for e in order:
+        if id(e) in dep and not isinstance(e, N.LoopVar):
+            memo[id(e)] = with_children(e, [memo[id(c)] if id(c) in dep else outside(c)
+                                            for c in e.children()])
+        elif id(e) in dep:
+            memo[id(e)] = e
+    body = [memo[id(r)] if id(r) in dep else outside(r) for r in roots]
+    return N.Loop(owner, tuple(init) + tuple(extra), states, tuple(body[:-1]), body[-1], count)
+
+
+def renumber(exprs, owner: int, new_owner, index) -> list[N.Expr]:
+    """``exprs`` (a loop body) with each ``LoopVar(owner, i)`` replaced by
+    ``LoopVar(new_owner, index(i))``."""
+    memo: dict[int, N.Expr] = {}
+    for e in walk_many(exprs):
+        if isinstance(e, N.LoopVar) and e.owner == owner:
+            memo[id(e)] = N.LoopVar(new_owner, index(e.index), e.ty)
+        else:
+            memo[id(e)] = with_children(e, [memo[id(c)] for c in e.children()])
+    return [memo[id(e)] for e in exprs]
+
+
+def with_body(loop: N.Loop, next_, stop) -> N.Loop:
+    return dataclasses.replace(loop, next=tuple(next_), stop=stop)
