@@ -306,7 +306,19 @@ def check(shader, source):
             covers = f"  ({c.builtin}: replaces {', '.join(map(str, c.covers))} at once)" \
                 if c.covers else ""
             click.echo(f"{c.id:>4}  {c.builtin:<11} {where:<9} {text}{covers}")
+    _note_kept_loops(s)
     _note_nonfinite(s)
+
+
+def _note_kept_loops(s) -> None:
+    """A note per source loop that stays a loop (docs/language.md): its body is left as it is."""
+    from clbl.ir.loops import kept_loops
+
+    for span, count, copies in kept_loops(s.root):
+        times = f", {copies} copies" if copies > 1 else ""
+        click.echo(f"note: the loop at {span.line}:{span.column} ({count} iterations{times}) "
+                   "stays a loop: what it computes is band-limited where candidates read it, "
+                   "not inside its body", err=True)
 
 
 def _note_nonfinite(s) -> None:

@@ -318,13 +318,18 @@ def test_unreadable_shader_names_the_file(runner, tmp_path):
 
 def test_a_shader_too_large_once_unrolled_is_refused_at_its_loop(runner, tmp_path):
     """A 4096-iteration loop of cross products unrolled to tens of thousands of IR nodes and
-    ran for over ten minutes in the pipeline fuzz; it is now a located error at the loop."""
+    ran for over ten minutes in the pipeline fuzz.  A long loop now stays a loop (one of 4096
+    iterations is accepted, tests/test_kept_loops.py), but loops of 8 iterations unroll
+    even then: four of them nested are a located error at the innermost."""
     path = tmp_path / "big.glsl"
     path.write_text("float shade(vec2 uv) {\n    vec3 v = vec3(uv, 1.0);\n"
-                    "    for (int i = 0; i < 4096; i++) { v += cross(v, v.zxy) * 0.001; }\n"
+                    "    for (int a = 0; a < 8; a++) for (int b = 0; b < 8; b++)\n"
+                    "    for (int c = 0; c < 8; c++)\n"
+                    "    for (int i = 0; i < 8; i++) { v += cross(v, v.zxy) * 0.001; }\n"
                     "    return v.x;\n}\n")
     result = runner.invoke(main, ["check", str(path)])
     _no_traceback(result)
     assert result.exit_code == EXIT_SHADER
-    assert f"{path}:3:5: not supported: the shader is" in result.output
-    assert "at most 20000" in result.output and "this loop runs 4096 iterations" in result.output
+    assert f"{path}:5:5: not supported: the shader is" in result.output
+    assert "at most 20000" in result.output
+    assert "this loop unrolls to 4096 iterations in all" in result.output

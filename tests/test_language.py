@@ -577,6 +577,18 @@ void main()
     colour = vec4(lit, any_edge ? 1.0 : float(mixed.w) * 0.5,
                   all(same) == any(lessThanEqual(st, vec2(0.2))) ? 1.0 : 0.0);
 }""",
+    "a-counter-the-body-steps-too": """
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    float v = 0.0;
+    for (int i = 0; i < 12; i++) {
+        if (st.x > 0.5 && i % 4 == 0) i++;
+        v += 0.05 * float(i);
+        if (st.y > 0.7) i += 2;
+    }
+    colour = vec4(v * 0.1, st, 1.0);
+}""",
     # loops of more iterations than clbl.ir.elaborate.UNROLL_LIMITS[0] stay loops
     "a-long-escape-loop-stays-a-loop": """
 void main()

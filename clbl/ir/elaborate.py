@@ -22,6 +22,7 @@ value there, and the unrolling stops at the iteration after which every pixel ha
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -358,7 +359,7 @@ class Elaborator:
         nxt.append(step)
         if any(isinstance(e, N.ScreenDerivative) for e in loops.walk_many(nxt + [stop])):
             return False
-        node = loops.close(owner, init, nxt, stop, len(s.counter_values))
+        node = loops.close(owner, init, nxt, stop, len(s.counter_values), s.span)
         outs = iter([N.LoopOut(node, i, x.ty) for i, x in enumerate(init)])
         for level, name in written:
             env[level][name] = _rebuild(env[level][name], outs)
@@ -385,7 +386,7 @@ class Elaborator:
                     # where the loop still runs, its writes took their new values: the
                     # condition there (a counter's, once it folds) may be false everywhere
                     running = _frame_value(_assuming_running(cond, loop.masks, {}))
-                    if is_const(running) and not running.value:
+                    if is_const(running) and not running.value or _never(running):
                         break
                 if is_const(loop.broken) and loop.broken.value or is_const(
                         frame.done) and frame.done.value:
@@ -571,6 +572,35 @@ def _frame_value(e: N.Expr) -> N.Expr:
 
     value = evaluate_ir(e, {"uv": np.zeros((1, 2), np.float32)})
     return const(value.reshape(-1)[0].item(), e.ty)
+
+
+def _never(e: N.Expr) -> bool:
+    """Whether the bool ``e`` is false for every pixel although it is no constant: each value
+    it can take, over the constants its selects choose among, is false (a counter the body
+    steps on some pixels only, ``if (..) i++``, is one of a few constants, each past the
+    bound)."""
+    values = _possible(e, {})
+    return values is not None and not any(v.value for v in values)
+
+
+def _possible(e: N.Expr, memo: dict, cap: int = 64) -> frozenset | None:
+    """The constants ``e`` can be (at most ``cap``), or None where it reads anything else."""
+    if id(e) in memo:
+        return memo[id(e)]
+    out = None
+    if is_const(e):
+        out = frozenset([e])
+    elif isinstance(e, N.Select):
+        a, b = _possible(e.then, memo, cap), _possible(e.otherwise, memo, cap)
+        out = None if a is None or b is None or len(a | b) > cap else a | b
+    elif isinstance(e, N.Op) or isinstance(e, N.Construct) and not T.is_vector(e.ty):
+        parts = [_possible(x, memo, cap) for x in e.children()]
+        if all(p is not None for p in parts) and np.prod([len(p) for p in parts]) <= cap:
+            made = [make_op(e.op, combo, e.ty) if isinstance(e, N.Op) else
+                    make_convert(combo[0], e.ty) for combo in itertools.product(*parts)]
+            out = frozenset(made) if all(map(is_const, made)) else None
+    memo[id(e)] = out
+    return out
 
 
 def _zero(ty: str) -> N.Expr:

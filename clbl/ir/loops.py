@@ -57,8 +57,20 @@ def walk_all(root: N.Expr) -> list[N.Expr]:
     return out
 
 
+def kept_loops(root: N.Expr) -> list[tuple]:
+    """(span, iterations, how many loop nodes) of each source loop ``root`` keeps as a loop
+    (a derived loop aside), in source order."""
+    found: dict = {}
+    for e in walk_all(root):
+        if isinstance(e, N.Loop) and not isinstance(e.owner, tuple) and e.span is not None:
+            key = (e.span.line, e.span.column)
+            span, count, copies = found.get(key, (e.span, e.count, 0))
+            found[key] = (span, count, copies + 1)
+    return [found[k] for k in sorted(found)]
+
+
 def close(owner: int, init: list[N.Expr], next_: list[N.Expr], stop: N.Expr,
-          count: int) -> N.Loop:
+          count: int, span=None) -> N.Loop:
     """The loop of ``count`` iterations whose state starts at ``init`` and whose body computes
     ``next_`` and ``stop`` from the placeholders ``LoopVar(owner, i)`` (i < len(init)) and
     from values of the enclosing program, which become its invariant arguments."""
@@ -89,7 +101,8 @@ def close(owner: int, init: list[N.Expr], next_: list[N.Expr], stop: N.Expr,
         elif id(e) in dep:
             memo[id(e)] = e
     body = [memo[id(r)] if id(r) in dep else outside(r) for r in roots]
-    return N.Loop(owner, tuple(init) + tuple(extra), states, tuple(body[:-1]), body[-1], count)
+    return N.Loop(owner, tuple(init) + tuple(extra), states, tuple(body[:-1]), body[-1], count,
+                  span=span)
 
 
 def renumber(exprs, owner: int, new_owner, index) -> list[N.Expr]:

@@ -223,6 +223,7 @@ class Loop(Expr):
     stop: Expr
     count: int
     ty: str = "loop"
+    span: object = field(default=None, compare=False, repr=False)  # the source's for loop
 
     def children(self):
         return self.args

@@ -438,7 +438,7 @@ class TypeChecker:
         init = s.init.replace(body=tuple(self.stmt(x, inner) for x in s.init.body)) if isinstance(
             s.init, ast.Block) else self.stmt(s.init, inner)
         counter = _loop_counter(init)
-        if counter is None:
+        if counter is None or _writes(s.body, counter.name):  # (i++ in the body: not counted)
             return self.general_for(s, scope)
         cond = self.condition(s.cond, inner)
         step = self.stmt(s.step, inner)
@@ -1134,6 +1134,21 @@ def _no_continue(stmt: ast.Stmt) -> None:
 def _const_init(scope: _Scope, name: str) -> ast.Expr | None:
     sym = scope.lookup(name)
     return sym.init if sym is not None and sym.const else None
+
+
+def _writes(root: ast.Node, name: str) -> bool:
+    """Whether a statement below ``root`` assigns to ``name`` (``name = ...``, ``name++``, also
+    inside an expression; a variable of that name the body declares counts too)."""
+    stack = [root]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, ast.Assign) and n.name == name:
+            return True
+        if isinstance(n, ast.Node):
+            stack.extend(getattr(n, f.name) for f in dataclasses.fields(n) if f.name != "span")
+        elif isinstance(n, (tuple, list)):
+            stack.extend(n)
+    return False
 
 
 def _loop_counter(init: ast.Stmt) -> ast.Declare | None:
