@@ -223,6 +223,26 @@ def test_godot_res_paths_are_searched_in_the_include_directories(tmp_path):
     assert [Path(i.path).name for i in pre.includes] == ["lib.gdshaderinc"]
 
 
+def test_a_vite_plugin_glsl_include_is_a_quoted_include(tmp_path):
+    """three.js projects built with vite-plugin-glsl write #include './chunk.glsl'; (single
+    quotes, a semicolon): it is the quoted include, searched next to the including file, and an
+    error inside the chunk is located there."""
+    (tmp_path / "includes").mkdir()
+    (tmp_path / "includes" / "chunk.glsl").write_text("float chunk(float x) { return x; }\n")
+    main = tmp_path / "main.frag"
+    main.write_text("#include './includes/chunk.glsl';\nfloat y = chunk(1.0);\n")
+    quoted = tmp_path / "quoted.frag"
+    quoted.write_text('#include "./includes/chunk.glsl"\nfloat y = chunk(1.0);\n')
+    vite = preprocess(read_source(main), PreprocessOptions(), main)
+    plain = preprocess(read_source(quoted), PreprocessOptions(), quoted)
+    assert tokens(vite.text) == tokens(plain.text) and "chunk" in tokens(vite.text)
+    assert [Path(i.path).name for i in vite.includes] == ["chunk.glsl"]
+    (tmp_path / "includes" / "chunk.glsl").write_text("#error broken chunk\n")
+    with pytest.raises(ShaderError, match="broken chunk") as info:
+        preprocess(read_source(main), PreprocessOptions(), main)
+    assert "chunk.glsl:1" in str(info.value)
+
+
 def test_a_macro_bomb_is_refused_not_expanded():
     bomb = "#define A0 x x\n" + "".join(f"#define A{i} A{i - 1} A{i - 1}\n" for i in range(1, 40))
     with pytest.raises(ShaderError, match="macro expansion grows past"):

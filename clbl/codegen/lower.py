@@ -160,7 +160,8 @@ class Lowering:
         """A loop that stays a loop: its state in mutable variables, its body (a DAG of its own,
         reading the state and the invariant arguments) lowered into the loop's block, each next
         value and the stop condition into a temporary before any state variable changes."""
-        args = [comps[id(a)] for a in e.args]
+        # (the invariant values in temporaries before the loop, not recomputed per iteration)
+        args = [[self.hoist(x, a.ty) for x in comps[id(a)]] for a in e.args]
         names, state = [], []
         for i in range(e.states):
             ty = self._scalar_ty(e.args[i].ty)
@@ -184,10 +185,11 @@ class Lowering:
                 body[id(x)] = [CName(n) for n in names[i]] if i < e.states else args[i]
             else:
                 self._lower_node(x, body)
+        mutable = {name for _, name, _, _ in state}
         nxt = []
         for x, (ty, _, _, scalar) in zip([c for x in e.next for c in body[id(x)]], state):
-            nxt.append(self._fresh(x, scalar))
-        stop = self._fresh(body[id(e.stop)][0], "bool")
+            nxt.append(self._fresh(x, scalar, mutable))
+        stop = self._fresh(body[id(e.stop)][0], "bool", mutable)
         block = self.decls
         self.decls, self.counts = outer_decls, outer_counts
         counter = f"t{self.temps}"
@@ -196,10 +198,13 @@ class Lowering:
                                      block, tuple(nxt), stop, counter))
         return names
 
-    def _fresh(self, expr: CExpr, ty: str) -> CExpr:
-        """``expr`` in a temporary of its own (a literal as it is)."""
+    def _fresh(self, expr: CExpr, ty: str, mutable: set) -> CExpr:
+        """``expr`` in a temporary that no state update changes (a literal, or a temporary's
+        name, as it is)."""
         if isinstance(expr, CLit):
             return self.target.arg(expr, ty)
+        if isinstance(expr, CName) and expr.name not in mutable:
+            return expr
         name = f"t{self.temps}"
         self.temps += 1
         self.decls.append(CDecl(self.target.scalar_type(ty), name, expr))

@@ -18,7 +18,8 @@ it to ``glslangValidator -E``):
   ``__TIME__`` and ``__COUNTER__`` do not exist; names starting ``GL_`` cannot be defined;
 - an undefined name in an ``#if`` expression is an error in the ES profile and 0 elsewhere;
 - there are no trigraphs (``??=`` is two question marks and an equals sign);
-- ``#include "res://path"`` (Godot) is searched as ``path`` in the include directories.
+- ``#include "res://path"`` (Godot) is searched as ``path`` in the include directories, and
+  ``#include './path';`` (vite-plugin-glsl, in three.js projects) as ``#include "./path"``.
 
 Every character of the output keeps where it came from, so an error anywhere later points at
 the file and line the user wrote: a macro's expansion at its invocation, with the macro named.
@@ -168,6 +169,24 @@ class _Lexed:
         return line, offset - self.starts[line - 1] + 1
 
 
+_VITE_INCLUDE = re.compile(r"^(\s*#\s*include\s+)'([^'\n]*)'(\s*);?", re.M)
+
+
+def standard_includes(text: str) -> str:
+    """``text`` with vite-plugin-glsl's ``#include './path';`` spelled ``#include "./path"``,
+    column for column, as that build step hands the shader to a driver (the GL test harness)."""
+    return _VITE_INCLUDE.sub(lambda m: f'{m[1]}"{m[2]}"{m[3]}' + (" " if m[0].endswith(";")
+                                                                  else ""), text)
+
+
+def _retyped(token, kind: str, value: str):
+    """A copy of the lexer's ``token`` with another type and text."""
+    new = token.__class__()
+    new.__dict__.update(token.__dict__)
+    new.type, new.value = kind, value
+    return new
+
+
 class _GLSLPreprocessor(pcpp.Preprocessor):
     """pcpp with GLSL's directives, predefined macros and errors (see the module's docs)."""
 
@@ -262,10 +281,13 @@ class _GLSLPreprocessor(pcpp.Preprocessor):
         spec = "".join(t.value for t in tokens).strip()
         self._spec = spec.strip('"<>')
         if tokens and tokens[0].type == self.t_STRING and tokens[0].value.startswith('"res://'):
-            first = tokens[0].__class__()
-            first.__dict__.update(tokens[0].__dict__)
-            first.value = '"' + tokens[0].value[len('"res://'):]
-            tokens = [first] + list(tokens[1:])
+            tokens = [_retyped(tokens[0], self.t_STRING, '"' + tokens[0].value[len('"res://'):])
+                      ] + list(tokens[1:])
+        elif tokens and tokens[0].type == "CPP_CHAR" and tokens[0].value.startswith("'") and all(
+                t.value == ";" or not t.value.strip() for t in tokens[1:]):
+            # vite-plugin-glsl's (three.js projects): #include './chunk.glsl'; is "chunk.glsl"
+            self._spec = spec.strip("';").strip()
+            tokens = [_retyped(tokens[0], self.t_STRING, '"' + tokens[0].value[1:-1] + '"')]
         yield from super().include(tokens, original_line)
 
     def on_directive_handle(self, directive, toks, ifpassthru, precedingtoks):

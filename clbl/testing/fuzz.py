@@ -114,6 +114,22 @@ vec3 shade(vec3 position, vec3 normal, vec3 view_dir, vec3 light_dir)
     return vec3(diff) + spec * vec3(1.0, 0.9, 0.8) + 0.01 * fract(d);
 }
 """,
+    # a loop long enough to stay a loop (clbl.ir.loops), with continue, break and struct state
+    """
+struct Orbit { vec2 z; float n; };
+float shade(vec2 uv)
+{
+    Orbit o = Orbit(vec2(0.0), 0.0);
+    vec2 c = uv * 0.25 - vec2(1.5, 1.0);
+    for (int i = 0; i < 100; i++) {
+        if (i % 9 == 4) continue;
+        o.z = vec2(o.z.x * o.z.x - o.z.y * o.z.y, 2.0 * o.z.x * o.z.y) + c;
+        if (dot(o.z, o.z) > 16.0) break;
+        o.n += 1.0;
+    }
+    return o.n / 100.0 + 0.1 * fract(o.z.x);
+}
+""",
     # integer edge cases: INT_MAX, negative division and modulo, a float-to-int cast
     """
 float shade(vec2 uv)

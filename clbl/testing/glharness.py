@@ -20,6 +20,7 @@ import numpy as np
 from clbl.lang import conventions as C
 from clbl.bandlimit.screen import SIGMA_PX
 from clbl.scene.inputs import DEFAULT_TIME
+from clbl.source.preprocess import standard_includes
 
 
 
@@ -115,7 +116,7 @@ def _varying(shader) -> str:
 def preprocess_with_glslang(text: str, defines=(), include_dirs=(), directory=None) -> str:
     """glslangValidator -E of a fragment shader: its macros and includes expanded (the #line
     and include-extension lines it adds, which Mesa does not take, removed)."""
-    version, body = _version(text)
+    version, body = _version(standard_includes(text))
     head = f"#version {version}\n" if version else ""
     if "#include" in body:
         head += "#extension GL_GOOGLE_include_directive : enable\n"
