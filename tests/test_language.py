@@ -589,6 +589,23 @@ void main()
     }
     colour = vec4(v * 0.1, st, 1.0);
 }""",
+    "equality-of-structs-and-arrays": """
+struct Tile { ivec2 cell; float tint[2]; };
+Tile tile_at(vec2 p)
+{
+    return Tile(ivec2(floor(p * 3.0)), float[2](step(0.5, fract(p.x * 3.0)), 0.25));
+}
+void main()
+{
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    Tile a = tile_at(st);
+    Tile b = tile_at(st.yx);
+    float w[3] = float[3](st.x, 0.5, 1.0);
+    float v[3] = float[3](st.y, 0.5, 1.0);
+    bool same_tile = a == b;
+    bool other = a != Tile(ivec2(1, 1), float[2](0.0, 0.25));
+    colour = vec4(same_tile ? 1.0 : 0.2, other ? 0.7 : 0.1, w == v ? 1.0 : 0.0, 1.0);
+}""",
     # loops of more iterations than clbl.ir.elaborate.UNROLL_LIMITS[0] stay loops
     "a-long-escape-loop-stays-a-loop": """
 void main()
@@ -705,7 +722,7 @@ def test_hlsl_type_names_are_the_glsl_types(gl_context):
                                   "integer-vector-builtins-and-mix-by-bools",
                                   "assignments-inside-expressions",
                                   "for-loops-as-people-write-them",
-                                  "a-long-escape-loop-stays-a-loop",
+                                  "a-long-escape-loop-stays-a-loop", "equality-of-structs-and-arrays",
                                   "a-long-march-that-returns-from-inside-its-loop"])
 def test_exports_of_the_new_constructs_validate_in_every_target(name):
     """As it is and band-limited, each target's compiler accepts the export (glslang for GLSL

@@ -197,10 +197,17 @@ def arith(op: str, a: Value, b: Value, ty: str) -> Value:
     return Agg(ty, tuple(make_op(_OPS[op], (x, y), column) for x, y in zip(cols_a, cols_b)))
 
 
+def _scalars(value: Value) -> list[N.Expr]:
+    """Every scalar component of a value, whatever its nesting (a struct of arrays...)."""
+    if isinstance(value, Agg):
+        return [x for p in value.parts for x in _scalars(p)]
+    return _parts(value)
+
+
 def equal(a: Value, b: Value) -> N.Expr:
-    """Whether every component of two vectors or matrices is equal."""
-    pa = [x for p in (a.parts if isinstance(a, Agg) else [a]) for x in _parts(p)]
-    pb = [x for p in (b.parts if isinstance(b, Agg) else [b]) for x in _parts(p)]
+    """Whether every component of two values of one type is equal (vectors, matrices, arrays,
+    structs)."""
+    pa, pb = _scalars(a), _scalars(b)
     result = None
     for x, y in zip(pa, pb):
         same = make_op("eq", (x, y), "bool")

@@ -446,7 +446,8 @@ class Elaborator:
 
     def expr_Binary(self, e, env):
         a, b = self.expr(e.left, env), self.expr(e.right, env)
-        if e.op in ("==", "!=") and (T.size(e.left.ty) > 1 or T.size(e.right.ty) > 1):
+        if e.op in ("==", "!=") and (isinstance(a, agg.Agg) or isinstance(b, agg.Agg) or
+                                     T.size(e.left.ty) > 1 or T.size(e.right.ty) > 1):
             same = agg.equal(a, b)
             return same if e.op == "==" else make_op("not", (same,), "bool")
         if T.is_matrix(e.left.ty) or T.is_matrix(e.right.ty):

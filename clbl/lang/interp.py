@@ -27,6 +27,18 @@ class _Frame:
         self.loops: list[list[np.ndarray]] = []
 
 
+def _all_equal(a, b) -> np.ndarray:
+    """Per pixel, whether two values of one type are equal in every component (a struct's
+    fields, an array's elements)."""
+    if isinstance(a, dict):
+        parts = [_all_equal(a[k], b[k]) for k in a]
+    elif isinstance(a, list):
+        parts = [_all_equal(x, y) for x, y in zip(a, b)]
+    else:
+        return np.all(a == b, axis=tuple(range(1, a.ndim))) if a.ndim > 1 else a == b
+    return np.logical_and.reduce(parts)
+
+
 def _zeros(n, ty):
     if T.is_sampler(ty):
         return np.zeros(n, bool)  # never read
@@ -248,8 +260,8 @@ class Interpreter:
         a, b = self.expr(e.left, env), self.expr(e.right, env)
         if e.op in ("&&", "||"):
             return (a & b) if e.op == "&&" else (a | b)
-        if e.op in ("==", "!=") and a.ndim > 1:  # vectors, matrices: every component
-            same = np.all(a == b, axis=tuple(range(1, a.ndim)))
+        if e.op in ("==", "!=") and (isinstance(a, (dict, list)) or a.ndim > 1):
+            same = _all_equal(a, b)  # vectors, matrices, arrays, structs: every component
             return same if e.op == "==" else ~same
         if e.op in ("<", "<=", ">", ">=", "==", "!="):
             return {"<": np.less, "<=": np.less_equal, ">": np.greater, ">=": np.greater_equal,

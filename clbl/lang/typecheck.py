@@ -559,8 +559,10 @@ class TypeChecker:
             return e.replace(left=left, right=right, ty="bool")
         if op in ("==", "!="):
             if any(T.is_array(t) or T.is_struct(t) for t in (left.ty, right.ty)):
-                raise UnsupportedError(f"'{op}' on arrays and structs is not supported; compare "
-                                       "their elements", e.span)
+                if left.ty != right.ty:  # (GLSL: of the same type; every member equal)
+                    raise ShaderTypeError(f"'{op}' compares values of one type, not {left.ty} "
+                                          f"and {right.ty}", e.span)
+                return e.replace(left=left, right=right, ty="bool")
             if T.size(left.ty) > 1 or T.size(right.ty) > 1 or T.is_matrix(left.ty) or \
                     T.is_matrix(right.ty):  # every component equal (or not)
                 if left.ty != right.ty:
