@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import pyopencl as cl
 
+from clbl.interrupt import reclaim_sigint
+
 
 class DeviceError(RuntimeError):
     """No usable OpenCL device matches the request."""
@@ -109,4 +111,5 @@ def _device_for(spec: str) -> Device:
     device = select_device(spec)
     context = cl.Context([device])
     queue = cl.CommandQueue(context, properties=cl.command_queue_properties.PROFILING_ENABLE)
+    reclaim_sigint()  # (PoCL's LLVM took SIGINT over)
     return Device(context, queue)

@@ -51,6 +51,17 @@ def checkpoint(phase: str) -> None:
         time.sleep(0.01)
 
 
+def reclaim_sigint() -> None:
+    """Install Python's Ctrl-C handler again at the C level: creating a PoCL context installs
+    LLVM's handlers for SIGINT in its place (they catch it and carry on), so without this a
+    render, a search or a run ignored Ctrl-C once OpenCL was up (the main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    current = signal.getsignal(signal.SIGINT)
+    if current is not None:  # (None: a handler not installed from Python, left as it is)
+        signal.signal(signal.SIGINT, current)
+
+
 @contextlib.contextmanager
 def sigint_ignored() -> Iterator[None]:
     """Ignore Ctrl-C while the marked result is written: a second one must not stop
