@@ -53,8 +53,10 @@ def checkpoint(phase: str) -> None:
 
 def reclaim_sigint() -> None:
     """Install Python's Ctrl-C handler again at the C level: creating a PoCL context installs
-    LLVM's handlers for SIGINT in its place (they catch it and carry on), so without this a
-    render, a search or a run ignored Ctrl-C once OpenCL was up (the main thread only)."""
+    LLVM's handler for SIGINT in its place (a sigaction read shows it), which passes a SIGINT on
+    to the handler it replaced only after its own clean-up; with this, Python's is the one that
+    runs (the main thread only).  What kept Ctrl-C from stopping a render was the wait inside
+    OpenCL (clbl.render.wait)."""
     if threading.current_thread() is not threading.main_thread():
         return
     current = signal.getsignal(signal.SIGINT)

@@ -9,6 +9,7 @@ ground truth compare the same code.
 from __future__ import annotations
 
 import re
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,6 +62,18 @@ def _build_error(source: str, log: str) -> KernelBuildError:
         shown.append(f"generated source line {line}:{col}: {msg}\n{text}\n{' ' * (col - 1)}^")
     detail = "\n".join(shown[:5]) or log.strip()[-2000:]
     return KernelBuildError("OpenCL build of generated code failed:\n" + detail)
+
+
+def wait(queue, events) -> None:
+    """Wait for ``events`` in short sleeps: Ctrl-C (a KeyboardInterrupt, raised between them)
+    then stops a long launch at once, where a wait inside OpenCL held it until the kernel
+    ended (a 16,384-spp truth: nine minutes)."""
+    queue.flush()
+    for event in events:
+        pause = 1e-4
+        while event.command_execution_status > cl.command_execution_status.COMPLETE:
+            time.sleep(pause)
+            pause = min(pause * 2, 0.01)
 
 
 class ShaderProgram:
@@ -131,6 +144,7 @@ class ShaderProgram:
 
     def _read(self, out, views, npad, w, h, events):
         host = np.empty(len(views) * self.channels * npad, np.float32)
+        wait(self.device.queue, events)
         cl.enqueue_copy(self.device.queue, host, out, wait_for=events)
         planes = host.reshape(len(views), self.channels, npad)[:, :, : w * h]
         return planes.reshape(len(views), self.channels, h, w).transpose(0, 2, 3, 1).copy()
@@ -199,6 +213,7 @@ class ShaderProgram:
 
         def read(event):
             host = np.empty(count * len(views) * self.channels * npad, np.float32)
+            wait(self.device.queue, [event])
             cl.enqueue_copy(self.device.queue, host, out, wait_for=[event])
             planes = host.reshape(count, len(views), self.channels, npad)[..., :n]
             return planes.transpose(0, 1, 3, 2)
@@ -230,6 +245,7 @@ class ShaderProgram:
         ev = self.k_eval(self.device.queue, (npad // self.lanes,), self._local(1), source,
                          self._params, np.int32(npad), out)
         host = np.empty(self.channels * npad, np.float32)
+        wait(self.device.queue, [ev])
         cl.enqueue_copy(self.device.queue, host, out, wait_for=[ev])
         result = host.reshape(self.channels, npad)[:, :n].T
         return result[:, 0] if self.channels == 1 else result.copy()

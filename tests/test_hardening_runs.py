@@ -150,6 +150,32 @@ def test_ctrl_c_while_run_writes_its_outputs(clbl, tmp_path, phase):
     assert not (out / "index.html").exists()
 
 
+def _threads(pid: int) -> int:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return 0
+    return int(next(line.split()[1] for line in status.splitlines() if line.startswith("Threads")))
+
+
+def test_ctrl_c_while_opencl_renders_stops_the_command(clbl, tmp_path):
+    """Once PoCL is up (its worker threads started) Ctrl-C still stops the command, in the
+    middle of a long kernel: PoCL's LLVM took SIGINT over (Ctrl-C was ignored to the end) and
+    the read of a render waited inside OpenCL (a 16,384-spp truth held it for minutes)."""
+    out = tmp_path / "out"
+    proc = clbl("render", "shaders/noise1.glsl", "--size", "256x256", "--truth-spp", "16384",
+                "-o", out)
+    _wait(lambda: _threads(proc.pid) > 2 or proc.poll() is not None, 120, "OpenCL to start")
+    time.sleep(2.0)  # (building the kernels, then rendering)
+    assert proc.poll() is None
+    os.killpg(proc.pid, signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)  # (the whole render takes many minutes)
+    stderr = stderr.decode()
+    assert proc.returncode == EXIT_INTERRUPTED, stderr
+    assert "Traceback" not in stderr and "interrupted" in stderr
+    assert json.loads((out / "metrics.json").read_text())["interrupted"] is True
+
+
 # ---------------------------------------------------------------- case 4: YAML alias bombs
 
 LAUGHS = "".join(f"{a}: &{a} [{', '.join([f'*{p}'] * 9) if p else ', '.join(['lol'] * 9)}]\n"
