@@ -21,6 +21,8 @@ from clbl.ga.presets import PRESETS
 from clbl.scene.sampling import BASELINES
 from clbl.scene import FOOTPRINT_CONVENTIONS, GEOMETRIES
 from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS
+from clbl.limits import (MAX_SIGMA_PX, MAX_SPP_BASELINE, MAX_SPP_TRUTH, MAX_WORKERS,
+                         MIN_SIGMA_PX, MIN_SPP_TRUTH)
 from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN, DEFAULT_TIME
 from clbl.source.errors import ShaderError
 
@@ -344,15 +346,18 @@ def _note_nonfinite(s) -> None:
 
 @main.command()
 @click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--spp", default=16, show_default=True, type=click.IntRange(max=65536),
+@click.option("--spp", default=16, show_default=True,
+              type=click.IntRange(max=MAX_SPP_BASELINE),
               callback=_baseline_spp,
               help="Samples per pixel of the supersampled baseline (at least 2).")
 @click.option("--views", "view_name", default="paper", show_default=True,
               help="View set: paper or heldout.")
 @click.option("--size", default="256x256", show_default=True, help="Image size WxH.")
 @_geometry_option
-@click.option("--truth-spp", default=2048, show_default=True, type=click.IntRange(16, 1 << 20))
-@click.option("--sigma-px", default=0.5, show_default=True, type=_Finite(0.01, 100.0),
+@click.option("--truth-spp", default=2048, show_default=True,
+              type=click.IntRange(MIN_SPP_TRUTH, MAX_SPP_TRUTH))
+@click.option("--sigma-px", default=0.5, show_default=True,
+              type=_Finite(MIN_SIGMA_PX, MAX_SIGMA_PX),
               help="Std. dev. of the Gaussian pixel filter, in pixels.")
 @click.option("--footprint", type=click.Choice(FOOTPRINT_CONVENTIONS), default="diagonal",
               show_default=True, help="Footprint width convention (l1: the paper's).")
@@ -681,7 +686,8 @@ def run(config, out):
 @click.argument("config", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--scheduler", metavar="ADDRESS",
               help="Run on a Dask distributed cluster, e.g. tcp://127.0.0.1:8786 (clbl[dist]).")
-@click.option("--workers", type=click.IntRange(1, 256), help="Local worker processes.")
+@click.option("--workers", type=click.IntRange(1, MAX_WORKERS),
+              help="Local worker processes.")
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path),
               help="Output directory (default: out/<sweep name>).")
 @click.option("--rerun-changed", is_flag=True,

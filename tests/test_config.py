@@ -146,10 +146,19 @@ BAD = [
     ("size-zero", "exp", S + "scene:\n  size: 0\n", "scene.size", 3, ["16"]),
     ("size-huge", "exp", S + "scene:\n  size: 100000\n", "scene.size", 3, ["4096"]),
     ("seed-negative", "exp", S + "search:\n  seed: -1\n", "search.seed", 3, ["0"]),
-    ("sigma-zero", "exp", S + "scene:\n  sigma_px: 0\n", "scene.sigma_px", 3, ["greater than 0"]),
+    ("sigma-zero", "exp", S + "scene:\n  sigma_px: 0\n", "scene.sigma_px", 3, ["0.01"]),
     ("texture-scale-negative", "exp", S + "scene:\n  texture_scale: -2.0\n",
      "scene.texture_scale", 3, ["greater than 0"]),
     ("spp-truth-low", "exp", S + "protocol:\n  spp_truth: 8\n", "protocol.spp_truth", 3, ["16"]),
+    # the CLI's ranges (clbl.limits): a truth of 1e14 samples allocated 364 TiB and crashed
+    ("spp-truth-huge", "exp", S + "protocol:\n  spp_truth: 100000000000000\n",
+     "protocol.spp_truth", 3, ["1048576"]),
+    ("spp-baseline-huge", "exp", S + "protocol:\n  spp_baseline: 100000000000000\n",
+     "protocol.spp_baseline", 3, ["65536"]),
+    ("motion-spp-truth-huge", "exp", S + "scene:\n  motion:\n    spp_truth: 100000000000000\n",
+     "scene.motion.spp_truth", 4, ["1048576"]),
+    ("sigma-huge", "exp", S + "scene:\n  sigma_px: 1.0e+300\n", "scene.sigma_px", 3, ["100"]),
+    ("workers-huge", "sweep", E + "workers: 100000\n", "workers", 3, ["256"]),
     ("unknown-kernel", "exp", S + "search:\n  kernel: gausian\n", "search.kernel", 3,
      ["unknown kernel 'gausian'; known: gauss, box, tent"]),
     ("unknown-preset", "exp", S + "search:\n  preset: fast\n", "search.preset", 3,
@@ -248,6 +257,12 @@ def test_malformed_config(tree, loader, text, key, line, words):
     text = str(error)
     assert text.startswith(f"{path}:{line}: " + (f"{key}: " if key else ""))
     assert "pydantic" not in text and "errors.pydantic.dev" not in text
+
+
+def test_a_float_without_a_dot_is_a_number(tree):
+    """YAML 1.2's 5e-1 (YAML 1.1, PyYAML's, made it the string '5e-1')."""
+    config = load_experiment(write(tree, S + "scene:\n  sigma_px: 5e-1\n  texture_scale: 2E+0\n"))
+    assert config.scene.sigma_px == 0.5 and config.scene.texture_scale == 2.0
 
 
 def test_cases_are_many_and_distinct():

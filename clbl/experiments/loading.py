@@ -4,6 +4,8 @@ its line and column, and every failure (bad YAML, a schema error from
 
 from __future__ import annotations
 
+import re
+
 from pathlib import Path
 from typing import Any
 
@@ -125,6 +127,12 @@ class _LineLoader(yaml.SafeLoader):
     def _fail(self, path: tuple, key_node, message: str):
         self._place(path, key_node)
         raise _Nested(path, message, at_key=True)
+
+
+# YAML 1.2 floats without a dot (5e-1, 1E+3): YAML 1.1, which PyYAML reads, makes them strings
+_LineLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
 
 
 class _Recursive(Exception):

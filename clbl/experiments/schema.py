@@ -19,6 +19,8 @@ from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS  # the search's
 from clbl.ga.presets import PRESETS
 from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS, SourceOptions
+from clbl.limits import (MAX_SIGMA_PX, MAX_SPP_BASELINE, MAX_SPP_TRUTH, MAX_WORKERS,
+                         MIN_SIGMA_PX, MIN_SPP_TRUTH)
 from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN
 from clbl.scene.sampling import BASELINES
 from clbl.scene import FOOTPRINT_CONVENTIONS, GEOMETRIES, VIEW_SETS
@@ -185,7 +187,7 @@ class MotionConfig(_Frozen):
                      _distinct("paths", CAMERA_PATHS)] = ["dolly", "rotate", "pan"]
     frames: Annotated[int, Field(ge=2, le=240)] = 12
     size: Annotated[int, Field(ge=16, le=1024)] = 128
-    spp_truth: Annotated[int, Field(ge=16)] = 1024
+    spp_truth: Annotated[int, Field(ge=MIN_SPP_TRUTH, le=MAX_SPP_TRUTH)] = 1024
 
 
 class SourceConfig(_Frozen):
@@ -208,7 +210,8 @@ class SceneConfig(_Frozen):
     size: Annotated[int, Field(ge=16, le=4096)] = 256
     train_views: Annotated[str, _one_of("view set", VIEW_SETS)] = "paper"
     heldout_views: Annotated[str, _one_of("view set", VIEW_SETS)] = "heldout"
-    sigma_px: Positive = 0.5
+    sigma_px: Annotated[float, Field(ge=MIN_SIGMA_PX, le=MAX_SIGMA_PX,
+                                     allow_inf_nan=False)] = 0.5
     footprint: Annotated[str, _one_of("footprint convention", FOOTPRINT_CONVENTIONS)] = "diagonal"
     # the surface under every view (docs/geometry.md): the plane, or a quadric filling the frame
     geometry: Annotated[str, _one_of("geometry", GEOMETRIES)] = "plane"
@@ -220,8 +223,9 @@ class SceneConfig(_Frozen):
 
 
 class ProtocolConfig(_Frozen):
-    spp_truth: Annotated[int, Field(ge=16)] = 2048
-    spp_baseline: Annotated[int, Field(ge=2)] = 16  # one sample is the 1spp method
+    spp_truth: Annotated[int, Field(ge=MIN_SPP_TRUTH, le=MAX_SPP_TRUTH)] = 2048
+    # (one sample is the 1spp method)
+    spp_baseline: Annotated[int, Field(ge=2, le=MAX_SPP_BASELINE)] = 16
     # stratified: fixed offsets rotated per pixel; random: the paper's independent samples
     baseline: Annotated[str, _one_of("baseline", BASELINES)] = "stratified"
 
@@ -266,7 +270,7 @@ class SweepConfig(_Frozen):
     experiments: list[File] = []
     base: dict[str, Any] = {}  # experiment fields laid over each experiment file
     grid: dict[str, list] = {}  # dotted experiment key -> the values it takes
-    workers: Annotated[int, Field(ge=1)] = 2
+    workers: Annotated[int, Field(ge=1, le=MAX_WORKERS)] = 2
 
     @field_validator("base")
     @classmethod
