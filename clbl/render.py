@@ -8,8 +8,13 @@ ground truth compare the same code.
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
+import sys
+import tempfile
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,6 +81,24 @@ def wait(queue, events) -> None:
             pause = min(pause * 2, 0.01)
 
 
+@contextlib.contextmanager
+def _compiler_quiet():
+    """A kernel build without its chatter: PoCL's clang prints "NNN warnings generated." on
+    the process's stderr and pyopencl warns with the build log (internal paths) for every
+    build; a failed build's log is read from the program (_build_error)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cl.CompilerWarning)
+        sys.stderr.flush()
+        saved = os.dup(2)
+        try:
+            with tempfile.TemporaryFile() as sink:
+                os.dup2(sink.fileno(), 2)
+                yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
 class ShaderProgram:
     """A built program for one elaborated shader, with its kernels created once."""
 
@@ -92,7 +115,8 @@ class ShaderProgram:
         if program is None:
             program = cl.Program(self.device.context, self.source)
             try:
-                program.build(options=BUILD_OPTIONS)
+                with _compiler_quiet():
+                    program.build(options=BUILD_OPTIONS)
             except cl.RuntimeError as exc:
                 log = program.get_build_info(self.device.device, cl.program_build_info.LOG)
                 raise _build_error(self.source, log or str(exc)) from None

@@ -834,3 +834,18 @@ def test_every_declared_derivative_agrees_with_finite_differences():
                     numeric = np.where(np.abs(numeric) > 1, 0.0, numeric)  # its jumps
                 err = np.median(np.abs(got - numeric) / (1 + np.abs(numeric)))
                 assert err < (0.05 if b.vector_args else 2e-3), (name, params, err)
+
+
+def test_a_kernel_build_prints_nothing(capfd, recwarn):
+    """clang's "1 warning generated." (here: ``a > b | c > d``, which -Wparentheses questions)
+    and pyopencl's CompilerWarning are no user's business; a failed build reports its log."""
+    import uuid
+
+    salt = int(uuid.uuid4()) % 10**6 * 1e-9  # a source PoCL has not cached
+    shader = from_source("float f(vec2 uv) { float t = 0.0; for (int i = 0; i < 80; i++) {"
+                         " if (t > uv.y) return t; t += 0.01; if (t > uv.x + %r) break; }"
+                         " return -1.0; } float shade(vec2 uv) { return f(uv); }" % salt)
+    # (a loop that stays one: its stop condition, t + 0.01 - x > 0 | (returned | broke))
+    ShaderProgram(shader.root).evaluate({"uv": np.full((64, 2), 0.7, np.float32)})
+    assert "warning" not in capfd.readouterr().err
+    assert not [w for w in recwarn if type(w.message).__name__ == "CompilerWarning"]
