@@ -100,6 +100,22 @@ def test_job_ids_are_unique_and_safe(tree):
     assert all("/" not in j and " " not in j for j in ids)
 
 
+def test_job_ids_of_any_name_are_valid_and_distinct(tree):
+    """Names starting with + or = and names past 200 characters ended in a traceback (bad job
+    id); they are ids now, the long ones cut with a digest of the whole."""
+    from clbl.experiments.sweep import _normalize_jobs
+
+    long_a, long_b = "n" * 230 + "a", "n" * 230 + "b"
+    for name in ("+x", "=x", "._+x", long_a):
+        path = write(tree, f"name: g\nexperiments: [exp.yaml]\nbase: {{name: '{name}'}}\n")
+        jobs = expand(load_sweep(path))
+        _normalize_jobs(jobs)  # (it raised for these)
+        assert len(jobs[0][0]) <= 200 and jobs[0][0][0].isalnum()
+    ids = [expand(load_sweep(write(tree, f"name: g\nexperiments: [exp.yaml]\nbase: {{name: "
+                                         f"'{n}'}}\n")))[0][0] for n in (long_a, long_b)]
+    assert ids[0] != ids[1]
+
+
 def test_job_dicts_run_elsewhere(tree, tmp_path_factory, monkeypatch):
     jobs = expand(load_sweep(write(tree, "name: g\nexperiments: [exp.yaml]\n")))
     monkeypatch.chdir(tmp_path_factory.mktemp("elsewhere"))
@@ -146,6 +162,8 @@ BAD = [
     ("size-zero", "exp", S + "scene:\n  size: 0\n", "scene.size", 3, ["16"]),
     ("size-huge", "exp", S + "scene:\n  size: 100000\n", "scene.size", 3, ["4096"]),
     ("seed-negative", "exp", S + "search:\n  seed: -1\n", "search.seed", 3, ["0"]),
+    ("name-dot", "exp", "name: .\n" + S, "name", 1, ["not the directory itself"]),
+    ("name-newline", "exp", 'name: "a\\nb"\n' + S, "name", 1, ["printable"]),
     ("sigma-zero", "exp", S + "scene:\n  sigma_px: 0\n", "scene.sigma_px", 3, ["0.01"]),
     ("texture-scale-negative", "exp", S + "scene:\n  texture_scale: -2.0\n",
      "scene.texture_scale", 3, ["greater than 0"]),

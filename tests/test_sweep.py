@@ -373,3 +373,33 @@ def test_dask_cli_cluster_matches_local_run(tmp_path, dask_cli, reference):
     summary = run_sweep(sweep_jobs.jobs(), tmp_path / "out", JOB, scheduler=dask_cli, progress=False)
     assert (summary.done, summary.failed) == (8, 0)
     assert _tree(tmp_path / "out") == reference
+
+
+@pytest.mark.parametrize("address", ["notaurl", "", "tcp://", "tcp://host", "127.0.0.1:99999",
+                                     "http://127.0.0.1:8786", "tcp://a b:1"])
+def test_a_scheduler_address_of_another_form_is_refused_at_once(tmp_path, address):
+    """Dask's own error for these was a traceback, then a minute's hang in its clean-up."""
+    from clbl.experiments.sweep import SweepError
+
+    with pytest.raises(SweepError, match="is no Dask scheduler address: write tcp://HOST:PORT"):
+        run_sweep(sweep_jobs.jobs(1), tmp_path / "out", JOB, scheduler=address, progress=False)
+
+
+def test_a_server_that_is_no_dask_scheduler_is_an_error_not_a_hang(tmp_path, monkeypatch):
+    """A web server on the port kept the sweep waiting for ever (over 100 s, no error)."""
+    import http.server
+    import threading
+
+    from clbl.experiments import sweep_pool
+    from clbl.experiments.sweep import SweepError
+
+    monkeypatch.setattr(sweep_pool, "CONNECT_TIMEOUT_S", 2.0)
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), http.server.BaseHTTPRequestHandler)
+    server.daemon_threads = True  # (Dask's connection stays open, waiting)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        with pytest.raises(SweepError, match="no Dask scheduler answered at"):
+            run_sweep(sweep_jobs.jobs(1), tmp_path / "out", JOB,
+                      scheduler=f"tcp://127.0.0.1:{server.server_port}", progress=False)
+    finally:
+        server.shutdown()

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import re
 from pathlib import Path
@@ -37,7 +38,20 @@ def _job_id(config: ExperimentConfig, keys: list[str], combo: tuple) -> str:
             continue  # already in the name
         label = short if shorts.count(short) == 1 else key
         parts.append(f"{label}={Path(value).stem if key == 'shader' else _text(value)}")
-    return _UNSAFE.sub("-", "__".join(parts)).lstrip(".-") or "job"
+    return "__".join(parts)
+
+
+MAX_JOB_ID = 200  # (clbl.experiments.sweep holds job ids to this)
+
+
+def _safe_id(text: str) -> str:
+    """``text`` as a job id: other characters as '-', none of ``._+=-`` leading, and past
+    MAX_JOB_ID characters its start and a digest of the whole (distinct ids stay distinct)."""
+    safe = _UNSAFE.sub("-", text).lstrip("._+=-") or "job"
+    if len(safe) <= MAX_JOB_ID:
+        return safe
+    digest = hashlib.blake2b(text.encode(), digest_size=8).hexdigest()
+    return f"{safe[:MAX_JOB_ID - 18]}--{digest}"
 
 
 def expand(sweep: SweepConfig) -> list[tuple[str, dict]]:
@@ -58,10 +72,10 @@ def expand(sweep: SweepConfig) -> list[tuple[str, dict]]:
                     value = {part: value}
                 data = _merge(data, value)
             config = experiment_from_dict(data)
-            job_id, n = _job_id(config, keys, combo), 1
+            job_id, n = _safe_id(_job_id(config, keys, combo)), 1
             while job_id in seen:  # two files naming one shader, say
                 n += 1
-                job_id = f"{_job_id(config, keys, combo)}__{n}"
+                job_id = _safe_id(f"{_job_id(config, keys, combo)}__{n}")
             seen.add(job_id)
             jobs.append((job_id, config.model_dump(mode="json")))
     return jobs

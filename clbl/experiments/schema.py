@@ -105,6 +105,9 @@ def _inside(name: str) -> str:
     if "\0" in name or Path(name).is_absolute() or ".." in Path(name).parts:
         raise ValueError(f"name must be a relative name without '..' (it names a directory "
                          f"under the output directory); got {name!r}")
+    if not Path(name).parts or any(not c.isprintable() for c in name):
+        raise ValueError("name must name a directory under the output directory, not the "
+                         f"directory itself, in printable characters; got {name!r}")
     return name
 
 

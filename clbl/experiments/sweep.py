@@ -56,6 +56,7 @@ from typing import Any
 from clbl.experiments.sweep_pool import (
     CONNECT_TIMEOUT_S,
     MAX_WORKER_CRASHES,
+    SweepError,
     WorkerDied,
     _DaskBackend,
     _LocalBackend,
@@ -109,11 +110,6 @@ SUMMARY_VERSION = 1
 
 # Job ids name directories: no separators, and never a leading dot, which marks debris.
 _JOB_ID = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+=-]{0,199}")
-
-
-class SweepError(ValueError):
-    """A sweep that cannot run as asked (a finished job's config changed, another sweep
-    holds OUT); the message is one line that says what to do."""
 
 
 # --- summary --------------------------------------------------------------------------------

@@ -15,6 +15,7 @@ import multiprocessing
 import os
 import shutil
 import signal
+import re
 import sys
 import threading
 import time
@@ -36,6 +37,14 @@ from clbl.experiments.sweep_store import (
 )
 
 CONNECT_TIMEOUT_S = 30.0
+# A Dask scheduler's address: [tcp|tls|ws|wss|ucx://]HOST:PORT
+_ADDRESS = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+):"
+                      r"([0-9]{1,5})")
+
+
+class SweepError(ValueError):
+    """A sweep that cannot run as asked (a finished job's config changed, another sweep
+    holds OUT, no scheduler at the address); the message is one line that says what to do."""
 
 # A job charged with this many pool crashes is recorded as failed instead of run again.
 MAX_WORKER_CRASHES = 2
@@ -261,6 +270,36 @@ def _worker_died(job_id: str, notes: list[tuple[str, int | None]]) -> dict:
             "exitcodes": [code for _, code in notes]}
 
 
+def _connect(distributed, address: str):
+    """A client of the Dask scheduler at ``address``, or a SweepError saying why not: an
+    address of another form (Dask's own error was a traceback and a minute's hang in the
+    client's clean-up), nothing answering as a scheduler there within CONNECT_TIMEOUT_S (a web
+    server on the port kept Dask waiting for ever)."""
+    match = _ADDRESS.fullmatch(address.strip())
+    if match is None or not 0 < int(match[1]) < 65536:
+        raise SweepError(f"--scheduler {address!r} is no Dask scheduler address: write "
+                         "tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786")
+    outcome: dict = {}
+
+    def attempt():
+        try:
+            outcome["client"] = distributed.Client(address.strip(), timeout=CONNECT_TIMEOUT_S,
+                                                   set_as_default=False)
+        except BaseException as exc:  # noqa: BLE001 - reported below, in the caller's thread
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=attempt, name="clbl-dask-connect", daemon=True)
+    thread.start()
+    thread.join(CONNECT_TIMEOUT_S + 5.0)
+    if "client" in outcome:
+        return outcome["client"]
+    why = outcome.get("error")
+    detail = f": {type(why).__name__}: {str(why).splitlines()[0] if str(why) else ''}" \
+        if why is not None else " (is another kind of server listening there?)"
+    raise SweepError(f"no Dask scheduler answered at {address} within "
+                     f"{CONNECT_TIMEOUT_S:g} s{detail}")
+
+
 class _DaskBackend:
     """A Dask distributed cluster, given by address, Client, or cluster object.
 
@@ -274,8 +313,7 @@ class _DaskBackend:
         self._owned = True  # a client made here is closed here; one given to us stays open
         self._futures: dict[Any, str] = {}
         if isinstance(scheduler, str):
-            self.client = distributed.Client(
-                scheduler, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+            self.client = _connect(distributed, scheduler)
         elif hasattr(scheduler, "submit"):
             self.client, self._owned = scheduler, False
         elif hasattr(scheduler, "scheduler_address"):
