@@ -9,6 +9,7 @@ import os
 import re
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import click
@@ -24,7 +25,7 @@ from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS
 from clbl.limits import (MAX_SIGMA_PX, MAX_SPP_BASELINE, MAX_SPP_TRUTH, MAX_WORKERS,
                          MIN_SIGMA_PX, MIN_SPP_TRUTH)
 from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN, DEFAULT_TIME
-from clbl.source.errors import ShaderError
+from clbl.source.errors import ShaderError, ShaderWarning
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
 DEMO_KERNEL, DEMO_WIDTHS = DEFAULT_KERNEL, "dataflow"  # accurate, ~12x cheaper than 16 spp
@@ -46,6 +47,8 @@ def _guard(fn):
         from clbl.render import DeviceMemoryError, KernelBuildError
 
         started = time.time()
+        warnings.showwarning = _show_warning
+        warnings.filterwarnings("default", category=ShaderWarning)  # (once per location)
         try:
             return fn(*args, **kwargs)
         except KeyboardInterrupt:
@@ -72,6 +75,17 @@ def _guard(fn):
             sys.exit(EXIT_OUTPUT)
 
     return wrapper
+
+
+_default_showwarning = warnings.showwarning
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """A shader's warning located as its errors are (file:line:col, the line, a caret)."""
+    if isinstance(message, ShaderWarning):
+        click.echo(str(message), err=True)
+    else:
+        _default_showwarning(message, category, filename, lineno, file, line)
 
 
 def _interrupted(command: str, out, started: float) -> None:
@@ -301,7 +315,7 @@ def check(shader, source):
     if s.candidates:
         click.echo(f"{'id':>4}  {'builtin':<11} {'line:col':<9} source")
         for c in s.candidates:
-            text = c.span.source_line().strip()
+            text = c.span.shown_line().strip()
             where = f"{c.span.line}:{c.span.column}"
             if c.span.filename != str(shader):  # in an included file
                 where = f"{c.span.filename}:{where}"
@@ -337,7 +351,7 @@ def _note_nonfinite(s) -> None:
         node, _ = first
         name = getattr(node, "fn", None) or getattr(node, "op", None) or type(node).__name__
         span = getattr(node, "span", None)
-        at = f" at {span} ({span.source_line().strip()})" if span is not None else ""
+        at = f" at {span} ({span.shown_line().strip()})" if span is not None else ""
         what = f", the first from {name}{at}"
     click.echo(f"note: the shader itself computes NaN or infinity on {share:.1%} of the paper "
                f"views' surface pixels{what}; clbl's metrics count each such value as an error "

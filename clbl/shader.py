@@ -8,6 +8,8 @@ checked AST (+ uniform values) → IR.
 
 from __future__ import annotations
 
+import warnings
+
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Mapping
@@ -141,6 +143,8 @@ def read(file: SourceFile, options: SourceOptions = SourceOptions(),
 
 
 def _shader(name: str, checked: CheckedShader, source: Source) -> Shader:
+    for warning in checked.warnings:  # (the CLI shows them located: clbl.cli._guard)
+        warnings.warn(warning, stacklevel=3)
     root, sites, alpha, hand = prepare(checked)
     return Shader(name, checked, root, sites, replace(source, alpha=alpha), hand)
 

@@ -443,6 +443,32 @@ def test_tabs_keep_caret_aligned():
     assert lines[2] == "\t          \t^"
 
 
+def test_terminal_escapes_in_the_source_are_shown_escaped():
+    """An OSC title (ESC ] 0 ; ... BEL) in a source line went to the terminal as it was."""
+    with pytest.raises(ShaderError) as info:
+        from_source("float shade(vec2 uv) {\n    return uv.x + \x1b]0;PWNED\x07 1.0;\n}\n")
+    text = str(info.value)
+    assert "\x1b" not in text and "\x07" not in text
+    line, caret = text.splitlines()[1:3]
+    assert line == "    return uv.x + \\x1b]0;PWNED\\x07 1.0;" and caret.index("^") == line.index("\\")
+
+
+def test_a_float_literal_past_float32_is_a_located_warning(tmp_path):
+    """1e39 became +inf and 1e-50 zero silently, with a numpy RuntimeWarning leaking."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "lit.glsl"
+    path.write_text("float shade(vec2 uv) {\n    float x = 1e39 * uv.x;\n"
+                    "    return x + 1e-50 + 3.0e38;\n}\n")
+    run = subprocess.run([sys.executable, "-m", "clbl.cli", "check", str(path)],
+                         capture_output=True, text=True, cwd=Path(__file__).parent.parent)
+    assert run.returncode == 0, run.stderr
+    assert f"{path}:2:15: warning: this float literal is infinite as a float" in run.stderr
+    assert f"{path}:3:16: warning: this float literal is zero as a float" in run.stderr
+    assert "RuntimeWarning" not in run.stderr and ":3:24" not in run.stderr  # (3.0e38 fits)
+
+
 def test_crlf_line_endings_are_located():
     source = body("float y = z;").replace("\n", "\r\n")
     with pytest.raises(ShaderNameError) as info:

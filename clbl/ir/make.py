@@ -25,7 +25,8 @@ def const(value, ty: str) -> N.Const:
         return N.Const(to_int32(value), ty)
     if ty == "uint":
         return N.Const(to_int32(value) % 2**32, ty)
-    return N.Const(NP_TYPES[ty](value).item(), ty)
+    with np.errstate(over="ignore"):  # (a literal past float32: the type checker warns)
+        return N.Const(NP_TYPES[ty](value).item(), ty)
 
 
 def is_const(e: N.Expr) -> bool:

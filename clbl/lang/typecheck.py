@@ -16,6 +16,7 @@ code may read them and write only what GLSL lets a fragment shader write.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +25,8 @@ from clbl import builtins as bi
 from clbl.lang import ast
 from clbl.lang import types as T
 from clbl.source.files import too_deep
-from clbl.source.errors import ShaderError, ShaderNameError, ShaderTypeError, Span, UnsupportedError
+from clbl.source.errors import (ShaderError, ShaderNameError, ShaderTypeError, ShaderWarning, Span,
+                                UnsupportedError)
 from clbl.lang.conventions import provider_note
 from clbl.lang.loops import NotCounted, const_scalar, unroll_values
 from clbl.lang.signatures import convert, match_builtin
@@ -85,6 +87,7 @@ class CheckedShader:
     # uniform name -> what it reads: ("input", scene input) or ("value", components);
     # set by the convention (clbl.lang.conventions.bind) once the uniforms' values are known
     bindings: dict = field(default_factory=dict)
+    warnings: tuple = ()  # ShaderWarning: what runs, but likely not as meant
 
     @property
     def filename(self) -> str:
@@ -153,6 +156,7 @@ class TypeChecker:
         self.unrolled = 1  # product of the trip counts of the enclosing loops
         self.loop_depth = 0  # loops around the statement being checked, in this function
         self.effects: dict[str, bool] = {}  # function -> writes globals or out parameters
+        self.warnings: list[ShaderWarning] = []
 
     # --- top level ---------------------------------------------------------
     def check(self) -> CheckedShader:
@@ -192,7 +196,7 @@ class TypeChecker:
             self.function(fn)
         return CheckedShader(self.program, dict(self.functions), tuple(constants), typed_entry,
                              inputs, entry.return_type, dict(sorted(self.sites.items())),
-                             tuple(self.variables))
+                             tuple(self.variables), warnings=tuple(self.warnings))
 
     def overload(self, fn: ast.Function):
         """Add a definition or prototype of ``fn.name``: one definition per parameter list
@@ -521,6 +525,13 @@ class TypeChecker:
         return typed
 
     def expr_Literal(self, e, scope):
+        if e.kind == "float" and e.value != 0 and math.isfinite(e.value):
+            with np.errstate(over="ignore", under="ignore"):
+                stored = np.float32(e.value)
+            if not np.isfinite(stored) or stored == 0:
+                self.warnings.append(ShaderWarning(
+                    f"this float literal is {'infinite' if stored else 'zero'} as a float "
+                    "(32 bits: up to 3.4e38, down to 1.4e-45)", e.span))
         return e.replace(ty=e.kind)
 
     def expr_Var(self, e, scope):
