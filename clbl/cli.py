@@ -95,6 +95,7 @@ def _interrupted(command: str, out, started: float) -> None:
     import json
 
     from clbl.interrupt import EXIT_INTERRUPTED, sigint_ignored
+    from clbl import jsontext
 
     where = ""
     if isinstance(out, Path) and out.is_dir():
@@ -107,7 +108,7 @@ def _interrupted(command: str, out, started: float) -> None:
                 data = {"command": command}
             data["interrupted"] = True
             try:
-                path.write_text(json.dumps(data, indent=2))
+                path.write_text(jsontext.dumps(data, indent=2))
                 where = f"; {path} is marked interrupted"
             except OSError:
                 pass

@@ -307,6 +307,12 @@ def test_unreadable_files_are_config_errors(tree):
         experiment_from_dict(["shader"])
 
 
+def test_a_config_past_the_size_cap_is_refused_unread():
+    """``clbl run /dev/zero`` ate memory; a 6 MB YAML list loaded for over 100 s."""
+    with pytest.raises(ConfigError, match="it is over 1024 KiB"):
+        load_experiment("/dev/zero")
+
+
 def test_config_error_pickles():
     error = ConfigError("a.yaml", "search.seed", 3, "bad", column=2, source="  seed: x")
     again = pickle.loads(pickle.dumps(error))

@@ -41,3 +41,17 @@ def test_rows_carry_the_other_baseline_and_the_shades_cross_check():
     assert "| 0.5 |" in markdown([row])
     (old,) = rows({"old": _result("checker", 0.05, 0.04, 9.0)})  # results from before both
     assert old["ratio_other"] is None and old["speedup_shades"] is None
+
+
+def test_metrics_json_is_strict_json(tmp_path):
+    """A PSNR of an exact match is infinite: json wrote Infinity, which is not JSON."""
+    import json
+
+    from clbl.report.outputs import write_json
+
+    write_json(tmp_path / "m.json", {"psnr": {"bl": float("inf"), "1spp": 31.5},
+                                     "x": [float("nan"), 1.0]})
+    text = (tmp_path / "m.json").read_text()
+    assert "Infinity" not in text and "NaN" not in text
+    assert json.loads(text, parse_constant=lambda c: pytest.fail(c)) == {
+        "psnr": {"bl": None, "1spp": 31.5}, "x": [None, 1.0]}

@@ -21,6 +21,7 @@ from clbl.experiments.schema import (ConfigError, ExperimentConfig, SweepConfig,
 # a "billion laughs" file of ten lines has 10^9, and walking it would never end.
 MAX_VALUES = 100_000
 _MERGE = "tag:yaml.org,2002:merge"
+MAX_CONFIG_BYTES = 1 << 20  # a 6 MB YAML list took over 100 s to load
 
 
 class _LineLoader(yaml.SafeLoader):
@@ -162,7 +163,12 @@ class _Source:
     def read(cls, path) -> _Source:
         path = Path(path)
         try:
-            data = path.read_bytes()
+            with open(path, "rb") as f:  # (never more than the cap: /dev/zero is endless)
+                data = f.read(MAX_CONFIG_BYTES + 1)
+            if len(data) > MAX_CONFIG_BYTES:
+                raise ConfigError(path, "", None, f"cannot read config: it is over "
+                                  f"{MAX_CONFIG_BYTES // 1024} KiB (an experiment or sweep "
+                                  "takes a few dozen lines)")
             text = data.decode("utf-8")
         except UnicodeDecodeError as e:
             line = data.count(b"\n", 0, e.start) + 1

@@ -20,6 +20,8 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
+from clbl import jsontext
+
 JOBS_DIR = "jobs"
 CONFIG_FILE = "config.json"
 RESULT_FILE = "result.json"
@@ -42,7 +44,7 @@ _RUN_DIR = re.compile(r"\.(?P<job_id>.+)\.tmp-(?P<pid>[0-9]+)-\w+")
 
 def _json_bytes(obj: Any) -> bytes:
     # Sorted keys and a fixed layout make a job's files byte-identical across runs and backends.
-    return (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode()
+    return (jsontext.dumps(obj, indent=2, sort_keys=True) + "\n").encode()
 
 
 def _read_json(path: Path) -> Any:

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import json
 import os
 import tempfile
 from pathlib import Path
 
+from clbl import jsontext
 from clbl.io import write_image
 from clbl.metrics import error_heatmap, perceptual
 from clbl.protocol import Evaluation, Motion
@@ -32,7 +32,7 @@ def write_text(path: Path, text: str) -> None:
 
 
 def write_json(path: Path, data) -> None:
-    write_text(path, json.dumps(data, indent=2) + "\n")
+    write_text(path, jsontext.dumps(data, indent=2) + "\n")
 
 
 def write_images(ev: Evaluation, out: Path) -> dict[str, dict[str, Path]]:
