@@ -44,6 +44,7 @@ def _guard(fn):
         from clbl.device import DeviceError
         from clbl.io import ImageError
         from clbl.protocol import ProtocolError
+        from clbl.io.outdir import record_outputs
         from clbl.render import DeviceMemoryError, KernelBuildError
 
         started = time.time()
@@ -73,6 +74,8 @@ def _guard(fn):
             # up or the folder vanishing meanwhile
             click.echo(f"error: {exc}", err=True)
             sys.exit(EXIT_OUTPUT)
+        finally:  # (also on the sys.exit above: what this command wrote, for the next one)
+            record_outputs()
 
     return wrapper
 
@@ -228,12 +231,13 @@ def _views(name: str, size: str, channels: int = 3, methods: int = 3, geometry: 
     return views
 
 
-def _output(out: Path) -> Path:
-    """``-o OUT`` created and known writable before the work whose results go there."""
+def _output(out: Path, fresh: bool = True) -> Path:
+    """``-o OUT`` created and known writable before the work whose results go there, without
+    the files the previous command into it wrote (``fresh``; a sweep resumes instead)."""
     from clbl.io import OutputError, prepare_output
 
     try:
-        return prepare_output(out)
+        return prepare_output(out, fresh=fresh)
     except OutputError as exc:
         raise click.BadParameter(str(exc).removeprefix("-o "), param_hint="-o") from None
 
@@ -660,7 +664,7 @@ def _sweep(config, out: Path, scheduler, workers, rerun_changed: bool = False):
 
     try:
         jobs = expand(config)
-        _output(out)
+        _output(out, fresh=False)
         summary = run_sweep(jobs, out, workers=workers or config.workers, scheduler=scheduler,
                             rerun_changed=rerun_changed)
     except SweepError as exc:

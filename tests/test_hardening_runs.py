@@ -176,6 +176,24 @@ def test_ctrl_c_while_opencl_renders_stops_the_command(clbl, tmp_path):
     assert json.loads((out / "metrics.json").read_text())["interrupted"] is True
 
 
+def test_a_run_into_the_folder_of_another_shows_none_of_its_files(clbl, tmp_path):
+    """``clbl run a.yaml -o R`` (with the GLSL export) then ``clbl run b.yaml -o R`` (another
+    shader, no export): b's report linked a's live viewer and showed a's exported image."""
+    out = tmp_path / "R"
+    first = clbl("run", _experiment(tmp_path, "brick"), "-o", out)
+    assert first.wait(timeout=300) == 0, first.communicate()[1].decode()
+    assert (out / "viewer.html").exists() and (out / "glsl").exists()
+    (out / "notes.txt").write_text("mine")
+    second = clbl("run", _experiment(tmp_path, "pulse", "output: {export_glsl: false}\n"),
+                  "-o", out)
+    assert second.wait(timeout=300) == 0, second.communicate()[1].decode()
+    assert not (out / "viewer.html").exists() and not (out / "glsl").exists()
+    assert [p.name for p in (out / "source").iterdir()] == ["pulse.glsl"]
+    report = (out / "index.html").read_text()
+    assert "viewer.html" not in report and "brick" not in report
+    assert (out / "notes.txt").read_text() == "mine"  # a person's file stays
+
+
 # ---------------------------------------------------------------- case 4: YAML alias bombs
 
 LAUGHS = "".join(f"{a}: &{a} [{', '.join([f'*{p}'] * 9) if p else ', '.join(['lol'] * 9)}]\n"

@@ -29,6 +29,7 @@ from typing import Protocol, TypeVar
 
 from clbl.lang import ShaderError
 from clbl.shader import from_source
+from clbl.source.errors import shown as shown_text
 
 T = TypeVar("T")
 
@@ -396,7 +397,7 @@ def location_problem(err: ShaderError, source: str, filename: str) -> str | None
         shown = text.split("\n")
         if len(shown) < 3:
             return "no source line / caret"
-        if shown[1] != line_text:
+        if shown[1] != shown_text(line_text):  # (control characters as their escapes)
             return "wrong source line shown"
         if not CARET_RE.fullmatch(shown[2]):
             return "no caret under the source line"
