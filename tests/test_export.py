@@ -28,7 +28,8 @@ from clbl.metrics import rmse
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import camera_params, pixel_centers, scene_inputs, view_set
 from clbl.scene.views import with_scene
-from clbl.shader import load
+from clbl.ir.evaluate import evaluate_ir
+from clbl.shader import from_source, load
 
 ROOT = Path(__file__).resolve().parent.parent
 SHADERS = sorted(p.stem for p in (ROOT / "shaders").glob("*.glsl"))
@@ -206,3 +207,24 @@ def test_moments_widths_export_validates_and_renders_like_opencl(gl, views, name
     assert len(check_all(export_all(root, header=name))) == 6
     opencl = ShaderProgram(root).render_1spp(views)
     assert rmse(gl.render(root, views, "analytic"), opencl) <= 1e-3
+
+
+INT_DIVISION = """float shade(vec2 uv) {
+    int a = int(floor(uv.x * 4.0)) - 8;
+    int b = int(floor(uv.y * 2.0)) - 4;
+    int m = (-2147483647 - 1) / (b == 0 ? -1 : 1);
+    return float(a / b) * 0.1 + float(a % b) * 0.01 + float(m) * 1e-10 + float(m % -1);
+}"""
+
+
+def test_integer_division_by_zero_means_the_same_in_every_target(gl, views):
+    """x / 0 = 0, x % 0 = x, INT_MIN / -1 = INT_MIN and INT_MIN % -1 = 0 (clbl.ir.evaluate),
+    guarded in the printed code: C leaves them undefined, and PoCL gave -1 for 3 / 0."""
+    root = from_source(INT_DIVISION).root
+    grid = np.mgrid[0:8, 0:8].reshape(2, -1).T.astype(np.float32) * 0.5 + 0.01  # b = 0 at y ≈ 2
+    np.testing.assert_array_equal(ShaderProgram(root).evaluate({"uv": grid}),
+                                  evaluate_ir(root, {"uv": grid}))
+    opencl = ShaderProgram(root).render_1spp(views)
+    assert rmse(gl.render(root, views, "analytic"), opencl) <= 1e-6
+    for target in ("wgsl", "hlsl"):
+        assert rmse(ComputeRenderer(root, target).render(views), opencl) <= 1e-6

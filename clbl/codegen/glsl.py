@@ -12,7 +12,7 @@ from __future__ import annotations
 
 
 from clbl.builtins import helper_source, spell
-from clbl.codegen.ctree import (CCall, CCond, CExpr, CLit, CLoop, CName, CStateLoop,
+from clbl.codegen.ctree import (CBin, CCall, CCond, CExpr, CLit, CLoop, CName, CStateLoop,
                                  float_literal_text, fmt, fmt_decl, int_text)
 from clbl.codegen.lower import _C_OPS
 from clbl.ir import nodes as N
@@ -84,6 +84,11 @@ class GLSLTarget:
         if src == "float" and dst == "uint":  # the bits of the int it truncates to (as OpenCL)
             x = CCall(self.type_name("int"), (x,))
         return CCall(self.type_name(dst), (x,))
+
+    def remainder(self, x: CExpr, y: CExpr) -> CExpr:
+        """C's ``x % y`` of ints (the sign of x): GLSL leaves ``%`` of a negative operand
+        undefined, and its division rounds towards zero."""
+        return CBin("-", x, CBin("*", CBin("/", x, y), y))
 
     def construct(self, ty: str, parts: list[CExpr]) -> CExpr:
         return CCall(self.type_name(ty), tuple(parts))

@@ -228,6 +228,10 @@ class Lowering:
             b = [self.target.shift_amount(x, e.args[1].ty, e.ty) for x in b]
         n = max(len(a), len(b))
         ops = getattr(self.target, "ops", _C_OPS)
+        if e.op in ("div", "mod") and e.ty in ("int", "uint"):
+            guard = not (isinstance(e.args[1], N.Const) and e.args[1].value not in (0, -1))
+            return [self._integer_division(e.op, e.ty, a[i % len(a)], b[i % len(b)], ops, guard)
+                    for i in range(n)]
         out = []
         for i in range(n):
             x, y = a[i % len(a)], b[i % len(b)]
@@ -237,6 +241,34 @@ class Lowering:
                 x = self.target.arg(x, self._scalar_ty(e.args[0].ty))
             out.append(CBin(ops[e.op], x, y))
         return out
+
+    def _integer_division(self, op: str, ty: str, x: CExpr, y: CExpr, ops,
+                          guard: bool = True) -> CExpr:
+        """``x / y`` or ``x % y`` of ints with the meaning every evaluator gives it
+        (clbl.ir.evaluate): C's, rounding towards zero, and x / 0 = 0, x % 0 = x,
+        INT_MIN / -1 = INT_MIN (wrapped), INT_MIN % -1 = 0.  C leaves the last ones undefined
+        (PoCL gave -1 for 3 / 0), so where the divisor may be 0 or -1 (``guard``) it is 1 there
+        and the result chosen by select.  GLSL leaves ``%`` of a negative int undefined (Mesa
+        takes the bits as unsigned): a target's ``remainder`` spells it out."""
+        remainder = getattr(self.target, "remainder", None) if ty == "int" else None
+        if not guard:
+            if op == "div":
+                return CBin("/", x, y)
+            return remainder(self.hoist(x, ty), self.hoist(y, ty)) if remainder else CBin(
+                "%", x, y)
+        x, y = self.hoist(x, ty), self.hoist(y, ty)
+        zero, one = self.target.literal(0, ty), self.target.literal(1, ty)
+        by_zero = self.hoist(CBin("==", y, self.target.arg(zero, ty)), "bool")
+        bad = by_zero
+        if ty == "int":
+            overflow = CBin(ops["and"], CBin("==", x, self.target.arg(self.target.literal(
+                -2**31, ty), ty)), CBin("==", y, self.target.arg(self.target.literal(-1, ty), ty)))
+            bad = CBin(ops["or"], by_zero, overflow)
+        divisor = self.hoist(self.target.select(bad, one, y, ty), ty)
+        if op == "div":
+            return self.target.select(by_zero, zero, CBin("/", x, divisor), ty)
+        rest = remainder(x, divisor) if remainder else CBin("%", x, divisor)
+        return self.target.select(by_zero, x, rest, ty)
 
     def map_Select(self, e, comps):
         (cond,) = comps[id(e.cond)]
