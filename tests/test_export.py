@@ -28,6 +28,7 @@ from clbl.metrics import rmse
 from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import camera_params, pixel_centers, scene_inputs, view_set
 from clbl.scene.views import with_scene
+from clbl.io.outdir import MANIFEST
 from clbl.ir.evaluate import evaluate_ir
 from clbl.shader import from_source, load
 
@@ -162,7 +163,8 @@ def test_export_cli_from_shader_and_result(tmp_path):
     out = tmp_path / "checker"
     result = runner.invoke(main, ["export", "shaders/checker.glsl", "-o", str(out)])
     assert result.exit_code == 0, result.output
-    assert {p.name for p in out.iterdir()} == {"shade_bl.glsl", "shade_bl.330.frag",
+    # (and the manifest of what it wrote, which the next export into it removes first)
+    assert {p.name for p in out.iterdir()} - {MANIFEST} == {"shade_bl.glsl", "shade_bl.330.frag",
                                                "shade_bl.300es.frag", "shadertoy.glsl",
                                                "shade_bl.hlsl", "shade_bl.ps.hlsl",
                                                "shade_bl.wgsl", "shade_bl.frag.wgsl"}
@@ -170,7 +172,7 @@ def test_export_cli_from_shader_and_result(tmp_path):
     result = runner.invoke(main, ["export", "shaders/perlin.glsl", "--target", "hlsl",
                                   "-o", str(hlsl)])
     assert result.exit_code == 0, result.output
-    assert {p.name for p in hlsl.iterdir()} == {"shade_bl.hlsl", "shade_bl.ps.hlsl"}
+    assert {p.name for p in hlsl.iterdir()} - {MANIFEST} == {"shade_bl.hlsl", "shade_bl.ps.hlsl"}
     assert "float4 clbl_ps(ClblPixelIn i) : SV_Target" in (hlsl / "shade_bl.ps.hlsl").read_text()
     result = runner.invoke(main, ["export", "shaders/perlin.glsl", "--target", "metal",
                                   "-o", str(tmp_path / "metal")])
