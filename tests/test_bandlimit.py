@@ -310,3 +310,41 @@ def test_gradient_widths_of_a_cross_with_a_constant_vector_build():
     # cross((s, t, 1), (0, 0, 1)) = (t, -s, 0): step(0.5, fract(4t - s))
     want = (np.mod(4 * uv[:, 1] - uv[:, 0], 1.0) >= 0.5).astype(np.float32)
     np.testing.assert_allclose(program.evaluate({"uv": uv, "sigma": sigma}), want)
+
+
+def test_gradient_widths_of_a_linear_form_take_the_whole_footprint_covariance():
+    """w = sqrt(aᵀΣa) for g = a·s + b·t: the diagonal alone (σ_s, σ_t) gives a rotated
+    view's stripes along s + t the width of an axis-aligned ellipse, up to √2 off."""
+    from clbl.bandlimit.widths import Gradient
+
+    g = from_source("float shade(vec2 uv) { return fract(3.0 * uv.s - 2.0 * uv.t); }").root
+    arg = next(e for e in walk(g) if isinstance(e, N.Call) and e.fn == "fract").args[0]
+    rng = np.random.default_rng(3)
+    n = 256
+    ss, st = rng.uniform(0.01, 0.3, (2, n)).astype(np.float32)
+    rho = rng.uniform(-0.99, 0.99, n).astype(np.float32)
+    inputs = {"uv": rng.uniform(-3, 3, (n, 2)).astype(np.float32),
+              "sigma": np.stack([ss, st], axis=1), "sigma_st": rho * ss * st}
+    w = evaluate_ir(Gradient().width(0, arg), inputs)
+    a = np.array([3.0, -2.0])
+    want = np.sqrt(a[0] ** 2 * ss ** 2 + 2 * a[0] * a[1] * rho * ss * st + a[1] ** 2 * st ** 2)
+    np.testing.assert_allclose(w, want, rtol=1e-5)
+
+
+def test_rotated_stripes_band_limit_as_well_as_axis_aligned_ones():
+    """Stripes along s + t on the paper's rotated views, replace-all with gradient widths:
+    1.27x the 16-spp error with the diagonal footprint, as good as stripes along s (0.18x
+    against 0.17x, 128² renders) with the covariance.  The numbers are error ratios."""
+    from clbl.protocol import Protocol, evaluate
+    from clbl.render import ShaderProgram
+    from clbl.scene import view_set
+
+    views = list(view_set("paper", 48, 48))
+    ratios = {}
+    for name, arg in (("diagonal", "uv.s + uv.t"), ("along s", "1.41421 * uv.s")):
+        shader = from_source(f"float shade(vec2 uv) {{ return step(0.5, fract(1.5 * ({arg}))); }}")
+        bl = ShaderProgram(bandlimit(shader.root, "all", "tent", "gradient").root)
+        ev = evaluate(shader, views, Protocol(spp_truth=256, compare_baselines=False),
+                      timing=False, variants={"bl": bl})
+        ratios[name] = ev.rmse["bl"] / ev.rmse["16spp"]
+    assert ratios["diagonal"] < 0.6 and ratios["diagonal"] < 1.6 * ratios["along s"], ratios

@@ -29,7 +29,9 @@ from clbl.render import RenderSettings, ShaderProgram
 from clbl.scene import camera_params, pixel_centers, scene_inputs, view_set
 from clbl.scene.views import with_scene
 from clbl.io.outdir import MANIFEST
+from clbl.ir import nodes as N
 from clbl.ir.evaluate import evaluate_ir
+from clbl.ir.mapper import walk
 from clbl.shader import from_source, load
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -230,3 +232,24 @@ def test_integer_division_by_zero_means_the_same_in_every_target(gl, views):
     assert rmse(gl.render(root, views, "analytic"), opencl) <= 1e-6
     for target in ("wgsl", "hlsl"):
         assert rmse(ComputeRenderer(root, target).render(views), opencl) <= 1e-6
+
+
+ROTATED_STRIPES = "float shade(vec2 uv) { return step(0.5, fract(1.5 * (uv.s + uv.t))); }"
+
+
+def test_the_footprint_covariance_exports_to_every_target(gl, views):
+    """Gradient widths read the covariance's cross term Σ_st: the GL scene computes it
+    analytically and every export from dFdx/dFdy of uv (Σ = σ_px² J Jᵀ), so each renders the
+    rotated views as the OpenCL scene does; each export validates."""
+    shader = from_source(ROTATED_STRIPES)
+    root = bandlimit(shader.root, "all", "tent", "gradient").root
+    assert any(isinstance(e, N.Input) and e.name == "sigma_st" for e in walk(root))
+    opencl = ShaderProgram(root).render_1spp(views)
+    assert rmse(gl.render(root, views, "analytic"), opencl) <= 1e-3
+    quads = _full_quads(views)
+    assert rmse(gl.render(root, views, "derivatives")[quads], opencl[quads]) <= DERIVATIVE_BOUND
+    for target in ("wgsl", "hlsl"):
+        assert rmse(ComputeRenderer(root, target).render(views), opencl) <= 1e-3
+    files = export_all(root, "rotated stripes: by clbl", ("glsl", "hlsl", "wgsl"))
+    assert len(check_all(files)) >= 3
+    assert "float sigma_st = CLBL_SIGMA_PX * CLBL_SIGMA_PX" in files["shade_bl.330.frag"]

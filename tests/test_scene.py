@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from clbl.device import get_device
 from clbl.scene import (
     CAMERA_PARAMS_LEN, SCENE_CL, SEEDS, VIEW_SETS, Camera, View, camera_basis, camera_params, footprint,
+    footprint_cross,
     gauss_offset, hash_u32, jacobian, pixel_centers, pixel_sample_offsets, sample_pattern,
     scene_inputs, view_set,
 )
@@ -174,6 +175,25 @@ def test_footprint_conventions():
         footprint(cam, w, h, x, y, convention="max")
 
 
+@pytest.mark.parametrize("view", NAMED_VIEWS, ids=VIEW_IDS)
+def test_footprint_covariance_is_the_pixel_filter_through_the_jacobian(view):
+    """Σ = σ_px² J Jᵀ whole: (σ_s², σ_t²) on the diagonal, Σ_st beside them; it is a covariance
+    (|Σ_st| ≤ σ_s σ_t), and on a rotated view the cross term is the rotation's, not 0."""
+    cam, w, h = view.camera, view.width, view.height
+    x, y = pixel_centers(w, h, dtype=np.float64)
+    jac = jacobian(cam, w, h, x, y, dtype=np.float64)
+    cov = 0.25 * jac @ jac.transpose(0, 2, 1)
+    sig = footprint(cam, w, h, x, y, 0.5, dtype=np.float64)
+    cross = footprint_cross(cam, w, h, x, y, 0.5, dtype=np.float64)
+    np.testing.assert_allclose(sig ** 2, np.stack([cov[:, 0, 0], cov[:, 1, 1]], axis=1),
+                               rtol=1e-9, atol=1e-300)
+    np.testing.assert_allclose(cross, cov[:, 0, 1], rtol=1e-9, atol=1e-300)
+    assert (np.abs(cross) <= sig[:, 0] * sig[:, 1] * (1 + 1e-9)).all()
+    if cam.rotation_deg % 90 and cam.geometry == "plane":
+        assert np.abs(cross).max() > 0.1 * (sig[:, 0] * sig[:, 1]).max()
+    assert not footprint_cross(cam, w, h, x, y, 0.5, convention="l1").any()
+
+
 def test_footprint_grows_towards_the_horizon():
     cam, w, h = Camera(), 8, 64
     x, y = pixel_centers(w, h)
@@ -277,14 +297,15 @@ __kernel void scene_test(__global const float *cam, __global const float *xs,
 {
     int g = get_global_id(0), ng = get_global_size(0);
     __global lanef *o = (__global lanef *)out;
-    lanef s, t, pos[3], nrm[3], view[3], light[3], time, f[4];
+    lanef s, t, pos[3], nrm[3], view[3], light[3], time, f[6];
     lanei hit;
     clbl_scene(cam, LOAD(xs, g), LOAD(ys, g), &s, &t, pos, nrm, view, light, &time, &hit);
-    clbl_footprint(cam, LOAD(xs, g), LOAD(ys, g), sigma_px, 0, &f[0], &f[1]);
-    clbl_footprint(cam, LOAD(xs, g), LOAD(ys, g), sigma_px, 1, &f[2], &f[3]);
-    lanef fields[19] = {s, t, pos[0], pos[1], pos[2], nrm[0], nrm[1], nrm[2], view[0], view[1],
-                        view[2], light[0], light[1], light[2], time, f[0], f[1], f[2], f[3]};
-    for (int k = 0; k < 19; ++k)
+    clbl_footprint(cam, LOAD(xs, g), LOAD(ys, g), sigma_px, 0, &f[0]);
+    clbl_footprint(cam, LOAD(xs, g), LOAD(ys, g), sigma_px, 1, &f[3]);
+    lanef fields[21] = {s, t, pos[0], pos[1], pos[2], nrm[0], nrm[1], nrm[2], view[0], view[1],
+                        view[2], light[0], light[1], light[2], time, f[0], f[1], f[3], f[4],
+                        f[2], f[5]};
+    for (int k = 0; k < 21; ++k)
         o[k * ng + g] = fields[k];
     ((__global lanei *)hits)[g] = hit;
 }
@@ -352,7 +373,7 @@ def test_opencl_scene_matches_numpy(program, view):
     x, y = x + jitter[0], y + jitter[1]
     n = x.size
     assert n % LANES == 0
-    out = np.empty((19, n), np.float32)
+    out = np.empty((21, n), np.float32)
     hits = np.empty(n, np.int32)
     sigma = 0.5
     kernel = prg["scene_test"]
@@ -383,6 +404,13 @@ def test_opencl_scene_matches_numpy(program, view):
     for conv, rows in (("diagonal", out[15:17]), ("l1", out[17:19])):
         expect = footprint(cam, w, h, x, y, sigma, convention=conv, dtype=np.float64)
         assert (np.abs(rows.T - expect) <= 1e-4 * (np.abs(expect) + 1e-6))[keep].all(), conv
+    # the covariance's cross term (none under l1), to the scale of the variances it sits beside
+    cross = footprint_cross(cam, w, h, x, y, sigma, dtype=np.float64)
+    scale = np.prod(footprint(cam, w, h, x, y, sigma, dtype=np.float64), axis=1) + 1e-12
+    # (a product of two rows: near the horizon, where they reach 1e6, twice their rounding)
+    bad = ~(np.abs(out[19] - cross) <= 1e-3 * scale) & keep
+    assert not bad.any(), (out[19][bad][:4], cross[bad][:4], scale[bad][:4])
+    assert not out[20].any()
 
 
 def test_opencl_hash_is_bit_exact(program):

@@ -141,7 +141,10 @@ def vanishing(w: N.Expr) -> N.Expr:
 
 
 class Gradient:
-    """w = sqrt((∂g/∂s σ_s)² + (∂g/∂t σ_t)²), componentwise."""
+    """w = sqrt(∇gᵀ Σ ∇g) = sqrt((∂g/∂s σ_s)² + 2 ∂g/∂s ∂g/∂t Σ_st + (∂g/∂t σ_t)²),
+    componentwise: the standard deviation of g's linearization over the whole footprint
+    covariance Σ (its cross term Σ_st is 0 where the footprint's axes are s and t, and carries
+    a rotated or sheared view's ellipse), exact for a linear form a·s + b·t."""
 
     def __init__(self):
         self.derivative = Derivative()
@@ -153,7 +156,14 @@ class Gradient:
                  if not B.is_zero(d)]
         if not terms:
             return B.ZERO
-        return vanishing(B.call("sqrt", terms[0] if len(terms) == 1 else B.add(*terms)))
+        if len(terms) == 2:
+            terms.append(B.mul(B.mul(B.f(2.0), B.mul(ds, dt)), B.sigma_st()))
+        total = terms[0]
+        for t in terms[1:]:
+            total = B.add(total, t)
+        if len(terms) > 1:  # (rounding can take a thin ellipse's variance below 0)
+            total = B.call("max", total, B.broadcast(B.ZERO, total.ty))
+        return vanishing(B.call("sqrt", total))
 
 
 class Linear:

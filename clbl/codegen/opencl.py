@@ -282,11 +282,15 @@ def prelude_source() -> str:
     return "\n".join(kernel_file(f) for f in ("prelude.cl", "lanemath.cl"))
 
 
+FOOTPRINT_INPUTS = ("sigma", "sigma_st")
+
+
 def uses_footprint(root: N.Expr) -> bool:
-    """Whether ``root`` reads the footprint (the ``sigma`` input band-limiting adds)."""
+    """Whether ``root`` reads the footprint (the ``sigma`` and ``sigma_st`` inputs
+    band-limiting adds)."""
     from clbl.ir.mapper import walk
 
-    return any(isinstance(e, N.Input) and e.name == "sigma" for e in walk(root))
+    return any(isinstance(e, N.Input) and e.name in FOOTPRINT_INPUTS for e in walk(root))
 
 
 def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:

@@ -16,7 +16,7 @@ import re
 
 import numpy as np
 
-from clbl.codegen.glsl import GLSLTarget, entry_params, library
+from clbl.codegen.glsl import GLSLTarget, entry_params, inputs_of, library
 from clbl.ir import nodes as N
 from clbl.ir.mapper import uniforms_of
 from clbl.lang import ast
@@ -63,9 +63,18 @@ def _value(ty: str, value: tuple) -> str:
     return parts[0] if len(parts) == 1 else f"{ty}({', '.join(parts)})"
 
 
+#: the footprint from the texture coordinate's screen derivatives clbl_dx = (∂s/∂x, ∂t/∂x) and
+#: clbl_dy: (σ_s, σ_t) and the covariance's cross term Σ_st = σ_px² (∂s/∂x ∂t/∂x + ∂s/∂y ∂t/∂y)
+#: (clbl.scene.camera.footprint_cross), in the C-family languages' common syntax
+FOOTPRINT_FROM_DERIVATIVES = (
+    "CLBL_SIGMA_PX * sqrt(clbl_dx * clbl_dx + clbl_dy * clbl_dy)",
+    "CLBL_SIGMA_PX * CLBL_SIGMA_PX * (clbl_dx.x * clbl_dx.y + clbl_dy.x * clbl_dy.y)")
+
+
 def _sigma(uv: str) -> list[str]:
-    return [f"vec2 clbl_dx = dFdx({uv}), clbl_dy = dFdy({uv});",
-            "vec2 sigma = CLBL_SIGMA_PX * sqrt(clbl_dx * clbl_dx + clbl_dy * clbl_dy);"]
+    sigma, cross = FOOTPRINT_FROM_DERIVATIVES
+    return [f"vec2 clbl_dx = dFdx({uv}), clbl_dy = dFdy({uv});", f"vec2 sigma = {sigma};",
+            f"float sigma_st = {cross};"]
 
 
 def _constants(source, canvas: bool = True) -> list[str]:
@@ -239,7 +248,8 @@ def _function(root: N.Expr, source) -> str:
     the colour it computed.  A vec3 coordinate is read as (uv, 0): clbl's surfaces are 2-D."""
     fn = source.program.entry_function(source.choice.author_entry)
     coord = C.coordinate(fn)
-    params = [f"{coord.type_name} {coord.name}", "vec2 sigma"] + [
+    cross = ["float sigma_st"] if "sigma_st" in inputs_of(root) else []  # (gradient widths)
+    params = [f"{coord.type_name} {coord.name}", "vec2 sigma", *cross] + [
         f"{p.type_name} {p.name}" for p in fn.params if p is not coord and not p.writes]
     ty = source.choice.convention and C.colour_type(source.choice, source.program)
     uv = coord.name if coord.type_name == "vec2" else f"{coord.name}.xy"

@@ -28,13 +28,13 @@ from clbl.codegen.glsl import (INPUT_TYPES, GLSLTarget, entry_inputs, entry_para
                                inputs_of, library)
 from clbl.codegen.hlsl import HLSLTarget
 from clbl.codegen.wgsl import WGSLTarget
-from clbl.export.conventions import convention_files
+from clbl.export.conventions import FOOTPRINT_FROM_DERIVATIVES, convention_files
 from clbl.ir import nodes as N
 from clbl.ir.mapper import uniforms_of
 from clbl.ir.specialize import fold_uniforms
 from clbl.lang import types as T
 from clbl.scene import Camera, camera_basis
-from clbl.scene.inputs import SLOT_COUNT, SLOTS
+from clbl.scene.inputs import ENTRY_TYPES, SLOT_COUNT, SLOTS
 
 #: export target -> its printer
 TARGETS = {"glsl": GLSLTarget, "hlsl": HLSLTarget, "wgsl": WGSLTarget}
@@ -43,7 +43,8 @@ SIGMA_PX = 0.5
 
 
 def _varyings(root: N.Expr) -> list[str]:
-    return [i for i in inputs_of(root) if i not in ("uv", "sigma", "time")]
+    """The inputs the vertex stage passes on (the footprint is the fragment's own)."""
+    return [i for i in inputs_of(root) if i not in ("uv", "time") and i in ENTRY_TYPES]
 
 
 def _call(root: N.Expr, uv: str, sigma: str, names: dict[str, str]) -> str:
@@ -54,8 +55,9 @@ def _call(root: N.Expr, uv: str, sigma: str, names: dict[str, str]) -> str:
 
 
 def _sigma_from_derivatives(uv: str) -> str:
+    sigma, cross = FOOTPRINT_FROM_DERIVATIVES
     return (f"    vec2 clbl_dx = dFdx({uv}), clbl_dy = dFdy({uv});\n"
-            "    vec2 sigma = CLBL_SIGMA_PX * sqrt(clbl_dx * clbl_dx + clbl_dy * clbl_dy);\n")
+            f"    vec2 sigma = {sigma};\n    float sigma_st = {cross};\n")
 
 
 def fragment(root: N.Expr, version: str, header: str = "") -> str:
@@ -170,7 +172,8 @@ def hlsl_pixel_shader(root: N.Expr, header: str = "") -> str:
             + "struct ClblPixelIn\n{\n" + "\n".join(fields) + "\n};\n\n"
             + "float4 clbl_ps(ClblPixelIn i) : SV_Target\n{\n"
             + "    float2 clbl_dx = ddx(i.uv), clbl_dy = ddy(i.uv);\n"
-            + "    float2 sigma = CLBL_SIGMA_PX * sqrt(clbl_dx * clbl_dx + clbl_dy * clbl_dy);\n"
+            + f"    float2 sigma = {FOOTPRINT_FROM_DERIVATIVES[0]};\n"
+            + f"    float sigma_st = {FOOTPRINT_FROM_DERIVATIVES[1]};\n"
             + f"    {target.type_name(_ret(root))} c = shade_bl({args});\n"
             + f"    return float4({r}, {g}, {b}, 1.0);\n}}\n")
 
@@ -183,7 +186,7 @@ def wgsl_fragment(root: N.Expr, header: str = "") -> str:
     fields += [f"    @location({i + 1}) {v}: {target.type_name(INPUT_TYPES[v])},"
                for i, v in enumerate(varyings)]
     uniforms = uniforms_of(root)
-    names = {v: f"v.{v}" for v in varyings} | {"time": "clbl_u.time"} | {
+    names = {v: f"v.{v}" for v in varyings} | {"time": "clbl_u.time", "sigma_st": "sigma_st"} | {
         u.name: _wgsl_read(target, u) for u in uniforms}
     args = ", ".join(["v.uv", "sigma"] + [names[v] for v in entry_inputs(root)[2:]])
     r, g, b = _components("c", root)
@@ -201,7 +204,8 @@ def wgsl_fragment(root: N.Expr, header: str = "") -> str:
             + "struct ClblVaryings {\n" + "\n".join(fields) + "\n};\n\n"
             + "@fragment\nfn clbl_fs(v: ClblVaryings) -> @location(0) vec4<f32> {\n"
             + "    let clbl_dx = dpdx(v.uv);\n    let clbl_dy = dpdy(v.uv);\n"
-            + "    let sigma = CLBL_SIGMA_PX * sqrt(clbl_dx * clbl_dx + clbl_dy * clbl_dy);\n"
+            + f"    let sigma = {FOOTPRINT_FROM_DERIVATIVES[0]};\n"
+            + f"    let sigma_st = {FOOTPRINT_FROM_DERIVATIVES[1]};\n"
             + f"    let c = shade_bl({args});\n"
             + f"    return vec4<f32>({r}, {g}, {b}, 1.0);\n}}\n")
 

@@ -13,6 +13,7 @@ from importlib import resources
 import numpy as np
 
 from clbl.codegen.glsl import inputs_of, library
+from clbl.export.conventions import FOOTPRINT_FROM_DERIVATIVES
 from clbl.ir import nodes as N
 from clbl.ir.specialize import fold_uniforms
 from clbl.lang import types as T
@@ -23,7 +24,7 @@ in vec2 in_pos;
 void main() { gl_Position = vec4(in_pos, 0.0, 1.0); }
 """
 
-_INPUTS = {"uv": "uv", "sigma": "sigma", "position": "position",
+_INPUTS = {"uv": "uv", "sigma": "sigma", "sigma_st": "sigma_st", "position": "position",
            "normal": "normal", "view_dir": "normalize(-clbl_ray(p))",
            "light_dir": "vec3(clbl_cam[20], clbl_cam[21], clbl_cam[22])", "time": "clbl_cam[23]"}
 
@@ -41,13 +42,15 @@ def fragment_source(root: N.Expr, sigma: str, coverage: bool = False,
     root = fold_uniforms(root)
     scene = _kernel_file("scene.glsl")
     if sigma == "analytic":
-        sig = "vec2 sigma = clbl_footprint_y(p, CLBL_SIGMA_PX, ky);"
+        sig = ("vec2 sigma = clbl_footprint_y(p, CLBL_SIGMA_PX, ky);\n"
+               "    float sigma_st = clbl_footprint_cross_y(p, CLBL_SIGMA_PX, ky);")
     elif sigma == "derivatives":
         if coverage:
             raise ValueError("horizon coverage needs sigma='analytic' (derivatives of uv "
                              "are undefined inside the strata loop)")
-        sig = ("vec2 dx = dFdx(uv), dy = dFdy(uv);\n"
-               "    vec2 sigma = CLBL_SIGMA_PX * sqrt(dx * dx + dy * dy);")
+        sig = ("vec2 clbl_dx = dFdx(uv), clbl_dy = dFdy(uv);\n"
+               f"    vec2 sigma = {FOOTPRINT_FROM_DERIVATIVES[0]};\n"
+               f"    float sigma_st = {FOOTPRINT_FROM_DERIVATIVES[1]};")
     else:
         raise ValueError(f"sigma must be 'analytic' or 'derivatives', not {sigma!r}")
     args = ", ".join(_INPUTS[i] for i in ["uv", "sigma"] + [

@@ -99,13 +99,14 @@ def scene_points(view, sigma_px: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
     """Per pixel centre of ``view``: the inputs at the harness's slots (n, SLOT_COUNT), from
     clbl's numpy scene with the analytic footprint as sigma, and the hit mask (n,)."""
     from clbl.scene import pixel_centers, scene_inputs
-    from clbl.scene.camera import footprint
+    from clbl.scene.camera import footprint, footprint_cross
     from clbl.scene.inputs import INPUTS, SLOT_COUNT
 
     cam, w, h = view.camera, view.width, view.height
     x, y = pixel_centers(w, h)
     values = scene_inputs(cam, w, h, x, y)
     values["sigma"] = footprint(cam, w, h, x, y, sigma_px)
+    values["sigma_st"] = footprint_cross(cam, w, h, x, y, sigma_px)
     points = np.zeros((w * h, SLOT_COUNT), np.float32)
     for i in INPUTS:
         v = np.asarray(values[i.name], np.float32).reshape(w * h, -1)

@@ -106,3 +106,8 @@ def sigma() -> tuple[N.Expr, N.Expr]:
     """σ_s and σ_t, the footprint of the pixel in texture space."""
     s = N.Input("sigma", "vec2")
     return make_swizzle(s, (0,)), make_swizzle(s, (1,))
+
+
+def sigma_st() -> N.Expr:
+    """Σ_st, the footprint covariance's cross term: Σ = [[σ_s², Σ_st], [Σ_st, σ_t²]]."""
+    return N.Input("sigma_st", "float")

@@ -21,10 +21,11 @@ void clbl_inputs_y(__global const float *cam, lanef x, lanef y, float sigma_px, 
                &in[CLBL_IN_NORMAL], &in[CLBL_IN_VIEW_DIR], &in[CLBL_IN_LIGHT_DIR], &time, hit);
     in[CLBL_IN_TIME] = time;
 #if CLBL_USES_FOOTPRINT
-    clbl_footprint_y(cam, x, y, sigma_px, ky, l1, &in[CLBL_IN_SIGMA], &in[CLBL_IN_SIGMA + 1]);
+    /* (sigma and sigma_st are adjacent slots: clbl/scene/inputs.py) */
+    clbl_footprint_y(cam, x, y, sigma_px, ky, l1, &in[CLBL_IN_SIGMA]);
 #else
     /* a shader that never reads it: no Jacobian */
-    in[CLBL_IN_SIGMA] = in[CLBL_IN_SIGMA + 1] = (lanef)(0.0f);
+    in[CLBL_IN_SIGMA] = in[CLBL_IN_SIGMA + 1] = in[CLBL_IN_SIGMA_ST] = (lanef)(0.0f);
 #endif
 }
 

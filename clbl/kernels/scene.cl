@@ -191,12 +191,13 @@ void clbl_scene(__global const float *cam, lanef x, lanef y,
 }
 
 /* The footprint from the Jacobian's rows (js, jt) = d(s,t)/d(x,y), the filter's y extent
- * scaled by ky: l1 == 0 gives docs/method.md's diagonal sigma_px * |row|_2, l1 != 0 the
- * paper's |row|_1. */
+ * scaled by ky: l1 == 0 gives docs/method.md's diagonal sigma_px * |row|_2 and the
+ * covariance's cross term sigma_px^2 js . jt (sig[2]), l1 != 0 the paper's |row|_1 (and no
+ * cross term).  sig: (sigma_s, sigma_t, Sigma_st). */
 void clbl_footprint_rows(const lanef js[2], const lanef jt[2], float sigma_px, lanef ky,
-                         int l1, lanei h, lanef *sig_s, lanef *sig_t)
+                         int l1, lanei h, lanef *sig)
 {
-    lanef ws, wt;
+    lanef ws, wt, cross = (lanef)(0.0f);
     if (l1) {
         ws = fabs(js[0]) + ky * fabs(js[1]);
         wt = fabs(jt[0]) + ky * fabs(jt[1]);
@@ -207,15 +208,17 @@ void clbl_footprint_rows(const lanef js[2], const lanef jt[2], float sigma_px, l
         lanef ys = ky * js[1], yt = ky * jt[1];
         ws = sigma_px * sqrt(fmin(js[0] * js[0] + ys * ys, FLT_MAX));
         wt = sigma_px * sqrt(fmin(jt[0] * jt[0] + yt * yt, FLT_MAX));
+        cross = clamp(sigma_px * sigma_px * (js[0] * jt[0] + ys * yt), -FLT_MAX, FLT_MAX);
     }
-    *sig_s = select((lanef)(0.0f), ws, h);
-    *sig_t = select((lanef)(0.0f), wt, h);
+    sig[0] = select((lanef)(0.0f), ws, h);
+    sig[1] = select((lanef)(0.0f), wt, h);
+    sig[2] = select((lanef)(0.0f), cross, h);
 }
 
 /* The footprint on a quadric: dt/dq = -t (grad q . dD/dq) / (grad q . D), dP/dq =
  * dt/dq D + t dD/dq, then the chart's gradients and the texture mapping. */
 void clbl_footprint_quadric(__global const float *cam, const lanef d[3], float sigma_px,
-                            lanef ky, int l1, lanef *sig_s, lanef *sig_t)
+                            lanef ky, int l1, lanef *sig)
 {
     lanef tr, p[3], u0, v0, gu[3], gv[3];
     lanei h = clbl_quadric_hit(cam, d, &tr, p);
@@ -238,21 +241,21 @@ void clbl_footprint_quadric(__global const float *cam, const lanef d[3], float s
         }
         clbl_to_uv(cam, du, dv, &js[q], &jt[q]);
     }
-    clbl_footprint_rows(js, jt, sigma_px, ky, l1, h, sig_s, sig_t);
+    clbl_footprint_rows(js, jt, sigma_px, ky, l1, h, sig);
 }
 
-/* Footprint (sigma_s, sigma_t): l1 == 0 gives docs/method.md's diagonal
- * sigma_px * |row of J|_2, l1 != 0 the paper's |row of J|_1 (no sigma_px).
+/* Footprint (sigma_s, sigma_t, Sigma_st): l1 == 0 gives docs/method.md's diagonal
+ * sigma_px * |row of J|_2 and the cross term, l1 != 0 the paper's |row of J|_1 (no sigma_px).
  * J is analytic: dD/dx = k R, dD/dy = -k U, dt/dq = h dD.z/dq / D.z^2,
  * dP/dq = dt/dq D + t dD/dq. Misses give 0.  clbl_footprint_y scales the
  * filter's y extent by ky (the horizon strata's narrower rows). */
 void clbl_footprint_y(__global const float *cam, lanef x, lanef y, float sigma_px, lanef ky,
-                      int l1, lanef *sig_s, lanef *sig_t)
+                      int l1, lanef *sig)
 {
     lanef d[3], safe_dz;
     clbl_ray(cam, x, y, d);
     if (clbl_geometry(cam) != CLBL_GEO_PLANE) {
-        clbl_footprint_quadric(cam, d, sigma_px, ky, l1, sig_s, sig_t);
+        clbl_footprint_quadric(cam, d, sigma_px, ky, l1, sig);
         return;
     }
     lanei h = clbl_hit(d[2], &safe_dz);
@@ -268,13 +271,13 @@ void clbl_footprint_y(__global const float *cam, lanef x, lanef y, float sigma_p
         lanef dtr = -tr * dd2 * inv_dz;
         clbl_to_uv(cam, dtr * d[0] + tr * dd0, dtr * d[1] + tr * dd1, &js[q], &jt[q]);
     }
-    clbl_footprint_rows(js, jt, sigma_px, ky, l1, h, sig_s, sig_t);
+    clbl_footprint_rows(js, jt, sigma_px, ky, l1, h, sig);
 }
 
 void clbl_footprint(__global const float *cam, lanef x, lanef y, float sigma_px, int l1,
-                    lanef *sig_s, lanef *sig_t)
+                    lanef *sig)
 {
-    clbl_footprint_y(cam, x, y, sigma_px, (lanef)(1.0f), l1, sig_s, sig_t);
+    clbl_footprint_y(cam, x, y, sigma_px, (lanef)(1.0f), l1, sig);
 }
 
 /* The horizon, for band-limited renders (one shading sample, footprint-aware).

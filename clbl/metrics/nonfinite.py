@@ -80,7 +80,7 @@ def scene_nonfinite(shader, size: int = 48):
     from clbl.bandlimit.screen import resolve_screen_derivatives
     from clbl.ir.elaborate import elaborate
     from clbl.ir.evaluate import evaluate_ir
-    from clbl.scene import footprint, pixel_centers, scene_inputs, view_set
+    from clbl.scene import footprint, footprint_cross, pixel_centers, scene_inputs, view_set
 
     # before canonical forms: its nodes keep their spans
     source = resolve_screen_derivatives(elaborate(shader.checked))
@@ -90,6 +90,7 @@ def scene_nonfinite(shader, size: int = 48):
         inputs = scene_inputs(view.camera, size, size, xs.ravel(), ys.ravel())
         # (the footprint, for a shader that reads it: dFdx, fwidth)
         inputs["sigma"] = footprint(view.camera, size, size, xs.ravel(), ys.ravel())
+        inputs["sigma_st"] = footprint_cross(view.camera, size, size, xs.ravel(), ys.ravel())
         hit = inputs.pop("hit")
         points = {k: v[hit] for k, v in inputs.items()}
         n = int(hit.sum())

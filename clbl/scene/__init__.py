@@ -14,6 +14,7 @@ from .camera import (
     camera_basis,
     camera_params,
     footprint,
+    footprint_cross,
     jacobian,
     pixel_centers,
     scene_inputs,
@@ -35,7 +36,7 @@ SCENE_CL = Path(__file__).resolve().parent.parent / "kernels" / "scene.cl"
 
 __all__ = [
     "CAMERA_PARAMS_LEN", "FOOTPRINT_CONVENTIONS", "GEOMETRIES", "Camera", "camera_basis", "camera_params",
-    "footprint", "jacobian", "pixel_centers", "scene_inputs",
+    "footprint", "footprint_cross", "jacobian", "pixel_centers", "scene_inputs",
     "MODES", "SEEDS", "gauss_offset", "host_offsets", "hash_u32", "pixel_sample_offsets", "pixel_shifts",
     "sample_pattern", "shifted_pattern",
     "VIEW_SETS", "UnknownViewSetError", "View", "quadric_fits", "view_set", "with_scene",

@@ -327,6 +327,21 @@ def footprint(camera: Camera, width: int, height: int, x, y, sigma_px: float = 0
     return sig.astype(dtype)
 
 
+def footprint_cross(camera: Camera, width: int, height: int, x, y, sigma_px: float = 0.5,
+                    convention: str = "diagonal", dtype=np.float32) -> np.ndarray:
+    """The footprint covariance's cross term Σ_st = σ_px² (∂s/∂x ∂t/∂x + ∂s/∂y ∂t/∂y) per point,
+    shape (n,): with :func:`footprint`'s (σ_s, σ_t), Σ = σ_px² J Jᵀ whole (0 under ``"l1"``,
+    which has no covariance, and for misses)."""
+    if convention not in FOOTPRINT_CONVENTIONS:
+        raise ValueError(
+            f"unknown footprint convention {convention!r}; known: {', '.join(FOOTPRINT_CONVENTIONS)}"
+        )
+    jac = jacobian(camera, width, height, x, y, dtype=np.float64)
+    if convention == "l1":
+        return np.zeros(len(jac), dtype)
+    return (sigma_px ** 2 * np.einsum("ij,ij->i", jac[:, 0], jac[:, 1])).astype(dtype)
+
+
 def camera_params(camera: Camera, width: int, height: int) -> np.ndarray:
     """Pack the camera for ``scene.cl``: float32 array of length 32.
 

@@ -22,6 +22,8 @@ class SceneInput:
 INPUTS = (
     SceneInput("uv", "vec2", 0),
     SceneInput("sigma", "vec2", 15, entry=False),  # the footprint (σ_s, σ_t)
+    # its covariance's cross term Σ_st: Σ = [[σ_s², Σ_st], [Σ_st, σ_t²]] = σ_px² J Jᵀ
+    SceneInput("sigma_st", "float", 17, entry=False),
     SceneInput("position", "vec3", 2),
     SceneInput("normal", "vec3", 5),
     SceneInput("light_dir", "vec3", 8, pixel=False),
@@ -39,6 +41,8 @@ SLOTS = {i.name: i.slot for i in INPUTS}
 PER_PIXEL = frozenset(i.name for i in INPUTS if i.pixel)
 #: floats in the harness's input array
 SLOT_COUNT = max(i.slot + _SIZE[i.ty] for i in INPUTS)
+# the scene's footprint function writes (σ_s, σ_t, Σ_st) as three adjacent slots (render.cl)
+assert SLOTS["sigma_st"] == SLOTS["sigma"] + 2
 
 
 #: the scene's time when nothing sets it, in seconds (Camera.time): at 0 a time-driven pattern

@@ -211,7 +211,8 @@ def clbl_pixels(shader, width: int, height: int, time: float = DEFAULT_TIME,
     n = width * height
     inputs = {"uv": canvas_uv(shader, xs.ravel() / width, ys.ravel() / height),
               "time": np.full(n, time, np.float32),
-              "sigma": canvas_footprint(shader, width, height, n)}
+              "sigma": canvas_footprint(shader, width, height, n),
+              "sigma_st": np.zeros(n, np.float32)}  # (s along x, t along y: no cross term)
     program = program or ShaderProgram(shader.root)
     out = np.asarray(program.evaluate(inputs), np.float32)
     return out.reshape(height, width, -1) if out.ndim > 1 else out.reshape(height, width, 1)

@@ -88,13 +88,12 @@ bool clbl_scene(vec2 p, out vec2 uv, out vec3 position, out vec3 normal)
     return hit;
 }
 
-/* (sigma_s, sigma_t) = sigma_px * |rows of the analytic Jacobian d(s,t)/d(x,y)|, the
- * filter's y extent scaled by ky. */
-vec2 clbl_footprint_y(vec2 p, float sigma_px, float ky)
+/* The rows (js, jt) of the analytic Jacobian d(s,t)/d(x,y), the filter's y extent scaled
+ * by ky; false for a miss. */
+bool clbl_jacobian(vec2 p, float ky, out vec2 js, out vec2 jt)
 {
     vec3 d = clbl_ray(p);
     float k = clbl_cam[12];
-    vec2 js, jt;
     bool hit;
     if (clbl_cam[26] != 0.0) {
         /* implicit: dt = -t grad q . dD / grad q . D (camera.py jacobian) */
@@ -130,7 +129,21 @@ vec2 clbl_footprint_y(vec2 p, float sigma_px, float ky)
     }
     js[1] *= ky;
     jt[1] *= ky;
-    return hit ? sigma_px * vec2(length(js), length(jt)) : vec2(0.0);
+    return hit;
+}
+
+/* (sigma_s, sigma_t) = sigma_px * |rows of the Jacobian|. */
+vec2 clbl_footprint_y(vec2 p, float sigma_px, float ky)
+{
+    vec2 js, jt;
+    return clbl_jacobian(p, ky, js, jt) ? sigma_px * vec2(length(js), length(jt)) : vec2(0.0);
+}
+
+/* The covariance's cross term Sigma_st = sigma_px^2 js . jt. */
+float clbl_footprint_cross_y(vec2 p, float sigma_px, float ky)
+{
+    vec2 js, jt;
+    return clbl_jacobian(p, ky, js, jt) ? sigma_px * sigma_px * dot(js, jt) : 0.0;
 }
 
 vec2 clbl_footprint(vec2 p, float sigma_px) { return clbl_footprint_y(p, sigma_px, 1.0); }
