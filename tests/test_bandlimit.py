@@ -222,8 +222,10 @@ def test_opencl_matches_ir_evaluator(name, kernel, widths):
     bl, program = _bl_program(name, kernel, widths)
     rng = np.random.default_rng(3)
     n = 4096
-    inputs = {"uv": rng.uniform(-5, 5, (n, 2)).astype(np.float32),
-              "sigma": rng.uniform(0, 0.3, (n, 2)).astype(np.float32) ** 2}
+    sigma = rng.uniform(0, 0.3, (n, 2)).astype(np.float32) ** 2
+    inputs = {"uv": rng.uniform(-5, 5, (n, 2)).astype(np.float32), "sigma": sigma,
+              # a covariance's cross term: |Σ_st| ≤ σ_s σ_t
+              "sigma_st": rng.uniform(-1, 1, n).astype(np.float32) * sigma[:, 0] * sigma[:, 1]}
     got = program.evaluate(inputs)
     want = evaluate_ir(bl.root, inputs)
     np.testing.assert_allclose(got, want, atol=2e-4, rtol=1e-4)

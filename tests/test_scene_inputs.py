@@ -29,7 +29,8 @@ def test_every_table_keyed_by_input_agrees_with_the_registry():
     names = set(inputs.TYPES)
     assert set(INPUT_LAYOUT) == set(INPUT_TYPES) == set(_INPUT_TYPES) == names
     assert set(GL_INPUTS) == set(shadertoy_inputs(Camera())) == names
-    assert SCENE_INPUTS == {n: t for n, t in inputs.TYPES.items() if n != "sigma"}
+    assert SCENE_INPUTS == inputs.ENTRY_TYPES  # (not the footprint, sigma and sigma_st)
+    assert set(inputs.TYPES) - set(inputs.ENTRY_TYPES) == {"sigma", "sigma_st"}
     # the numpy scene gives every input an entry function may take (and its hit mask)
     got = scene_inputs(Camera(), 8, 8, np.array([1.5]), np.array([6.5]))
     assert set(got) - {"hit"} == set(SCENE_INPUTS)

@@ -105,7 +105,7 @@ def shadertoy_inputs(camera: Camera) -> dict[str, str]:
     """The GLSL expression of each scene input inside ``mainImage`` (clbl.scene.inputs)."""
     g = float_literal
     light = ", ".join(g(v) for v in camera.light_dir)
-    return {"uv": "uv", "sigma": "sigma", "position": "position",
+    return {"uv": "uv", "sigma": "sigma", "sigma_st": "sigma_st", "position": "position",
             "normal": "vec3(0.0, 0.0, 1.0)", "view_dir": "normalize(-d)",
             "light_dir": f"normalize(vec3({light}))", "time": "iTime"}
 
