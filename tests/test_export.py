@@ -253,3 +253,20 @@ def test_the_footprint_covariance_exports_to_every_target(gl, views):
     files = export_all(root, "rotated stripes: by clbl", ("glsl", "hlsl", "wgsl"))
     assert len(check_all(files)) >= 3
     assert "float sigma_st = CLBL_SIGMA_PX * CLBL_SIGMA_PX" in files["shade_bl.330.frag"]
+
+
+@pytest.mark.parametrize("script, words", [("kill -FPE $$", "crashed (SIGFPE)"),
+                                           ("sleep 30", "did not finish in 1 s")])
+def test_a_validator_that_crashes_or_hangs_is_a_clear_error(tmp_path, monkeypatch, script,
+                                                             words):
+    """glslang's HLSL front end died of SIGFPE on a constant INT_MIN / -1 and clbl printed an
+    empty error; a validator that hangs held the export for ever."""
+    from clbl.export import validate
+
+    fake = tmp_path / "glslangValidator"
+    fake.write_text(f"#!/bin/sh\n{script}\n")
+    fake.chmod(0o755)
+    monkeypatch.setattr(validate, "validator", lambda: str(fake))
+    monkeypatch.setattr(validate, "VALIDATOR_TIMEOUT_S", 1)
+    with pytest.raises(ExportError, match=words.replace("(", r"\(").replace(")", r"\)")):
+        validate.check_hlsl("shade_bl.ps.hlsl", "float4 clbl_ps() : SV_Target { return 0; }")

@@ -296,8 +296,15 @@ TAMPERED = {
                                      "coefficients: given for nodes"),
     "too-few": (_coefficients(lambda c: c[:-1]), "width coefficients, got"),
     "too-many": (_coefficients(lambda c: c + [1.0]), "width coefficients, got"),
-    "nan": (_coefficients(lambda c: [float("nan")] + c[1:]), "not finite"),
-    "inf": (_coefficients(lambda c: [float("inf")] + c[1:]), "not finite"),
+    "nan": (_coefficients(lambda c: [float("nan")] + c[1:]), "not a finite float32"),
+    "inf": (_coefficients(lambda c: [float("inf")] + c[1:]), "not a finite float32"),
+    # finite in the JSON's float64, infinite in the kernel's float32: it was exported
+    "past-float32": (_coefficients(lambda c: [1e308] + c[1:]), "not a finite float32"),
+    # an older result (no copy) naming a file that is no shader: its first line was echoed
+    "no-copy-not-a-shader": (lambda m, d: (m.pop("shader_copy"), m.pop("shader_sha256"),
+                                           m.__setitem__("shader", str(d / "secret.txt")),
+                                           (d / "secret.txt").write_text("TOKEN=hunter2\n")),
+                             "is not one clbl reads"),
     "string": (_coefficients(lambda c: ["1"] + c[1:]), "expected a list of numbers"),
     "not-an-object": (_set("coefficients", [1, 2]), "coefficients: expected an object"),
     "bad-key": (lambda m, d: m["coefficients"].__setitem__("x", [1.0]), "is not a node id"),
@@ -324,6 +331,7 @@ def test_tampered_results_are_refused_in_one_line(search_result, tmp_path, case)
     assert result.exit_code == EXIT_CONFIG, result.output
     assert result.stderr.count("\n") == 1 and result.stderr.startswith("error: ")
     assert words in result.stderr and "Traceback" not in result.stderr
+    assert "hunter2" not in result.stderr
     assert not (tmp_path / "out").exists()
 
 

@@ -55,3 +55,23 @@ def test_metrics_json_is_strict_json(tmp_path):
     assert "Infinity" not in text and "NaN" not in text
     assert json.loads(text, parse_constant=lambda c: pytest.fail(c)) == {
         "psnr": {"bl": None, "1spp": 31.5}, "x": [None, 1.0]}
+
+
+def test_sweep_summaries_keep_hostile_cells_inert(tmp_path):
+    """A cell @SUM(1+1) ran as a formula in a spreadsheet; a | or <i> broke the Markdown table;
+    a # ? or % in a folder's name broke image links."""
+    import csv
+    import io
+
+    from clbl.report.html import img_link
+    from clbl.report.suite import _md, csv_text
+
+    table = [{"job": "@SUM(1+1)", "shader": "=cmd|' /C calc'!A0", "ratio_ours": -0.5,
+              "kernel": "a | b <i>x</i>\nnext", "spp_baseline": 16}]
+    cells = next(csv.DictReader(io.StringIO(csv_text(table))))
+    assert cells["job"] == "'@SUM(1+1)" and cells["shader"].startswith("'=")
+    assert cells["ratio_ours"] == "-0.5"  # numbers stay numbers
+    row = _md(table[0]["kernel"])  # (each Markdown cell's text; markdown() joins them by |)
+    assert "|" not in row.replace("\\|", "") and "<i>" not in row and "\n" not in row
+    link = img_link(tmp_path / "run #1?%" / "truth.png", tmp_path, "truth")
+    assert 'href="run%20%231%3F%25/truth.png"' in link

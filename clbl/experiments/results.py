@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from clbl.bandlimit.primitives import KERNELS
+from clbl.bandlimit.primitives import FLT_MAX as FLOAT32_MAX, KERNELS
 from clbl.bandlimit.transform import (bandlimit, candidates, coefficient_count, fitted,
                                       scaled_models)
 from clbl.bandlimit.widths import CHOICES as NAMED_WIDTHS
@@ -28,6 +28,7 @@ from clbl.report.outputs import write_bytes
 from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS, SourceOptions
 from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN
 from clbl.shader import Shader, load
+from clbl.source.errors import ShaderError
 
 SOURCE_DIR = "source"
 METRICS_FILE = "metrics.json"
@@ -166,7 +167,13 @@ def _recorded_shader(directory: Path, check: _Checker,
                           "run clbl export from where the run started")
     note = (f"note: {directory} has no copy of its shader (made by an older clbl); loaded "
             f"{recorded} as recorded, unchecked: it may have changed since the run")
-    return load(path, entry), [note]
+    try:
+        shader = load(path, entry)
+    except ShaderError as exc:  # (none of its text: the path is the result's word, unchecked)
+        raise ResultError(f"{directory} has no copy of its shader and its recorded shader "
+                          f"{recorded!r} is not one clbl reads ({type(exc).__name__}); a "
+                          "result's metrics.json may have been changed") from None
+    return shader, [note]
 
 
 class _Checker:
@@ -265,8 +272,9 @@ class _Checker:
             block, here = ids[site], f"{key}.{site}"
             if not isinstance(block, list) or not all(_is_number(v) for v in block):
                 self.fail(here, f"expected a list of numbers, got {_short(block)}")
-            if not all(math.isfinite(v) for v in block):
-                self.fail(here, f"not finite: {block}")
+            if not all(math.isfinite(v) and abs(v) <= FLOAT32_MAX for v in block):
+                # (1e308 is finite in the JSON's float64 but infinite in the kernel's float32)
+                self.fail(here, f"not a finite float32: {block}")
             want = coefficient_count(shader.root, site, stride)
             if len(block) != want:
                 self.fail(here, f"node {site} takes {want} width coefficients, got {len(block)}")

@@ -9,6 +9,7 @@ are wrapped in a minimal harness first, as an engine would use them.
 from __future__ import annotations
 
 import shutil
+import signal
 import subprocess
 import tempfile
 from pathlib import Path
@@ -38,13 +39,35 @@ def _wrap(name: str, text: str, version: str) -> str:
     return head + "out vec4 clbl_out;\n" + text + "\nvoid main() { clbl_out = vec4(0.0); }\n"
 
 
+VALIDATOR_TIMEOUT_S = 120  # a validation of clbl's largest exports takes a few seconds
+
+
+def _validate(args: list[str], what: str) -> subprocess.CompletedProcess:
+    """glslangValidator on ``args``, bounded in time; a crash (a signal, as SIGFPE on a
+    constant INT_MIN / -1 in its HLSL front end) or a hang is an ExportError that says so."""
+    try:
+        proc = subprocess.run([validator(), *args], capture_output=True, text=True,
+                              timeout=VALIDATOR_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        raise ExportError(f"{what}: glslangValidator did not finish in {VALIDATOR_TIMEOUT_S} s"
+                          ) from None
+    if proc.returncode < 0:
+        try:
+            name = signal.Signals(-proc.returncode).name
+        except ValueError:
+            name = f"signal {-proc.returncode}"
+        raise ExportError(f"{what}: glslangValidator crashed ({name}) validating it; its "
+                          f"output: {(proc.stdout + proc.stderr).strip() or '(none)'}")
+    return proc
+
+
 def check(name: str, text: str, version: str | None = None) -> None:
     """Raise :class:`ExportError` unless ``text`` compiles and links as a fragment shader."""
     source = text if text.startswith("#version") else _wrap(name, text, version or "330 core")
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "shader.frag"
         path.write_text(source)
-        proc = subprocess.run([validator(), "-l", str(path)], capture_output=True, text=True)
+        proc = _validate(["-l", str(path)], f"{name} ({version or source.splitlines()[0]})")
     if proc.returncode != 0:
         errors = "\n".join(l for l in proc.stdout.splitlines() if "ERROR" in l) or proc.stdout
         raise ExportError(f"{name} ({version or source.splitlines()[0]}) failed validation:\n"
@@ -57,8 +80,8 @@ def compile_hlsl(text: str, stage: str, entry: str, name: str = "shader.hlsl") -
     with tempfile.TemporaryDirectory() as tmp:
         src, spv = Path(tmp) / name, Path(tmp) / "out.spv"
         src.write_text(text)
-        proc = subprocess.run([validator(), "-D", "-V", "-S", stage, "-e", entry, "-o", str(spv),
-                               str(src)], capture_output=True, text=True)
+        proc = _validate(["-D", "-V", "-S", stage, "-e", entry, "-o", str(spv), str(src)],
+                         f"{name} ({stage} entry {entry})")
         if proc.returncode != 0:
             errors = "\n".join(l for l in proc.stdout.splitlines() if "ERROR" in l) or proc.stdout
             raise ExportError(f"{name} ({stage} entry {entry}) failed validation:\n{errors.strip()}")

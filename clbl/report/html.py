@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import html
+import urllib.parse
 import os
 from pathlib import Path
 
@@ -32,10 +33,17 @@ def img_tag(data: bytes, caption: str, pixelated: bool = True) -> str:
             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
 
+def href(relative: str) -> str:
+    """A relative path as an HTML attribute's URL: each segment percent-encoded (a ``#``, ``?``
+    or ``%`` in a folder's name is part of the path, not a fragment or a query), then
+    escaped for the attribute."""
+    return html.escape(urllib.parse.quote(relative, safe="/"), quote=True)
+
+
 def img_link(path: Path, report_dir: Path, caption: str, pixelated: bool = True) -> str:
     """A PNG beside the report, shown scaled and linked to its full size, by a relative path
     (the folder can be moved or served as it is)."""
-    src = html.escape(Path(os.path.relpath(path, report_dir)).as_posix(), quote=True)
+    src = href(Path(os.path.relpath(path, report_dir)).as_posix())
     cls = ' class="px"' if pixelated else ""
     return (f'<figure><a href="{src}"><img{cls} src="{src}" loading="lazy" '
             f'alt="{html.escape(caption)}"></a>'

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from clbl.protocol import baseline_name, baseline_spp, other_baseline, shades_name, speedup_name
 from clbl.report import plots
-from clbl.report.html import STYLE, img_link, img_tag
+from clbl.report.html import STYLE, href, img_link, img_tag
 from clbl.report.outputs import write_text
 
 PAPER_SPP = 16  # the paper's Table 2 compares with 16 spp
@@ -136,18 +136,33 @@ def goals(table: list[dict]) -> str:
             f"{flip}{flicker}")
 
 
+def _md(text: str) -> str:
+    """A Markdown table cell's text: a ``|`` cannot end the cell, nor ``<i>`` start HTML, nor a
+    line break the row."""
+    return (text.replace("\\", "\\\\").replace("|", "\\|").replace("<", "&lt;")
+            .replace("\n", " ").replace("\r", " "))
+
+
 def markdown(table: list[dict]) -> str:
     cols = columns(table)
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    lines += ["| " + " | ".join(_cell(r.get(c)) for c in cols) + " |" for r in table]
+    lines = ["| " + " | ".join(map(_md, cols)) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(_md(_cell(r.get(c))) for c in cols) + " |" for r in table]
     return "\n".join(lines) + "\n" + (f"\n{goals(table)}\n" if table else "")
+
+
+def _inert(value):
+    """A CSV cell a spreadsheet shows as text: a string starting with = + - @ or a tab or CR
+    would be run as a formula (``@SUM(1+1)``), so it gets a leading apostrophe; numbers stay."""
+    if isinstance(value, str) and value[:1] in ("=", "+", "-", "@", "\t", "\r"):
+        return "'" + value
+    return value
 
 
 def csv_text(table: list[dict]) -> str:
     buf = io.StringIO()
     writer = csv.DictWriter(buf, columns(table), extrasaction="ignore")
     writer.writeheader()
-    writer.writerows(table)
+    writer.writerows({k: _inert(v) for k, v in row.items()} for row in table)
     return buf.getvalue()
 
 
@@ -172,11 +187,11 @@ def _first_views(out: Path, table: list[dict]) -> list[str]:
             if entries and entries[0].get("mode") == "genetic":  # exhaustive: one dot
                 figs.append(img_tag(plots.convergence(entries, f"{r['job']}: search"),
                                     "search convergence", pixelated=False))
-        job = html.escape(r["job"])
-        viewer = (f", <a href='jobs/{job}/viewer.html'>live viewer</a>"
+        job, link = html.escape(r["job"]), href(f"jobs/{r['job']}")
+        viewer = (f", <a href='{link}/viewer.html'>live viewer</a>"
                   if (out / "jobs" / r["job"] / "viewer.html").exists() else "")
         parts.append(f"<h3>{job} ({html.escape(views[0].name)}; all views "
-                     f"in <a href='jobs/{job}/index.html'>its report</a>{viewer})</h3>"
+                     f"in <a href='{link}/index.html'>its report</a>{viewer})</h3>"
                      "<div>" + "".join(figs) + "</div>")
     return parts
 
@@ -190,7 +205,7 @@ def write_suite_report(results: dict[str, dict], out: Path, title: str) -> Path:
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     body = "".join(
         "<tr>" + "".join(
-            f"<td><a href='jobs/{html.escape(r['job'])}/index.html'>{html.escape(r['job'])}</a>"
+            f"<td><a href='{href('jobs/' + r['job'])}/index.html'>{html.escape(r['job'])}</a>"
             f"</td>" if c == "job" else f"<td>{html.escape(_cell(r.get(c)))}</td>" for c in cols)
         + "</tr>" for r in table)
     label = html.escape(_baseline_label(table))
