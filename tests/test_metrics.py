@@ -98,8 +98,12 @@ def test_count_nonfinite_names_the_first_pixel():
     count = count_nonfinite(images)
     assert (count.pixels, count.nan, count.first) == (2, 1, (1, 1, 2))
     as_dict = count.as_dict(["a", "b"])
-    assert as_dict == {"pixels": 2, "nan": 1, "inf": 1, "first": {"view": "b", "x": 1, "y": 2}}
+    assert as_dict == {"pixels": 2, "nan": 1, "inf": 1, "first": {"view": "b", "x": 1, "y": 2},
+                       "channels": [2, 1, 1]}  # (per channel: which one the shader broke)
     assert count_nonfinite(np.zeros((1, 2, 2, 1))).pixels == 0
+    from clbl.metrics.nonfinite import describe
+
+    assert "by channel r 2, g 1, b 1" in describe("bl", as_dict)
 
 
 def test_rmse_per_view_hand_computed():

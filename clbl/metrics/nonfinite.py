@@ -20,9 +20,12 @@ class NonFinite:
     pixels: int  # pixels with at least one non-finite channel
     nan: int  # of those, pixels with a NaN channel
     first: tuple[int, int, int] | None  # (view index, x, y) of the first, in view/row order
+    channels: tuple[int, ...] = ()  # pixels not finite in each channel (r, g, b)
 
     def as_dict(self, view_names) -> dict:
         out = {"pixels": self.pixels, "nan": self.nan, "inf": self.pixels - self.nan}
+        if self.channels:
+            out["channels"] = list(self.channels)
         if self.first is not None:
             v, x, y = self.first
             out["first"] = {"view": view_names[v], "x": x, "y": y}
@@ -38,7 +41,8 @@ def count_nonfinite(images: np.ndarray) -> NonFinite:
         return NonFinite(0, 0, None)
     nan = int(np.isnan(a).any(axis=-1).sum())
     v, y, x = (int(i) for i in np.unravel_index(int(np.argmax(bad)), bad.shape))
-    return NonFinite(count, nan, (v, x, y))
+    per = tuple(int(n) for n in (~np.isfinite(a)).reshape(-1, a.shape[-1]).sum(axis=0))
+    return NonFinite(count, nan, (v, x, y), per)
 
 
 def describe(method: str, counts: dict) -> str:
@@ -46,6 +50,9 @@ def describe(method: str, counts: dict) -> str:
     first = counts["first"]
     kinds = ", ".join(f"{counts[k]} {name}" for k, name in (("nan", "NaN"), ("inf", "Inf"))
                       if counts[k])
+    per = counts.get("channels", [])
+    if len(per) > 1:  # which channels: a grey shader has one
+        kinds += "; by channel " + ", ".join(f"{'rgba'[i]} {n}" for i, n in enumerate(per))
     return (f"warning: {method}: {counts['pixels']} pixel(s) not finite ({kinds}), e.g. view "
             f"{first['view']} x={first['x']} y={first['y']}; the metrics count each such "
             "value as an error of 1")
