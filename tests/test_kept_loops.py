@@ -179,3 +179,33 @@ float shade(vec2 uv) {
     return v;
 }"""
     assert not _loops(from_source(text).root)
+
+
+NOISE_IN_A_LOOP = """
+float shade(vec2 uv) {
+    float v = 0.0;
+    vec2 p = uv;
+    for (int i = 0; i < 80; i++) {
+        v += 0.01 * pnoise(p);
+        p = p * 1.01 + vec2(0.3, 0.1);
+    }
+    return v;
+}"""
+
+
+def test_what_a_kept_loop_calls_is_printed_and_costed(monkeypatch):
+    """The library functions a body calls (pnoise) were left out of the exports, which then
+    failed to compile; the cost model counted the body once, not once an iteration."""
+    from clbl.bandlimit.cost import shader_cost
+    from clbl.export.forms import export_all
+    from clbl.export.validate import check_all
+
+    kept = from_source(NOISE_IN_A_LOOP)
+    assert _loops(kept.root)
+    files = export_all(kept.root, "noise in a loop", ("glsl", "hlsl", "wgsl"))
+    assert all("pnoise" in text for name, text in files.items() if name.startswith("shade_bl."))
+    assert len(check_all(files)) >= 3
+    unrolled = _unrolled(NOISE_IN_A_LOOP, monkeypatch)
+    assert 0.8 < shader_cost(kept.root) / shader_cost(unrolled.root) < 1.25
+    np.testing.assert_allclose(ShaderProgram(kept.root).evaluate({"uv": UV}),
+                               evaluate_ir(unrolled.root, {"uv": UV}), atol=2e-5)

@@ -18,6 +18,7 @@ from importlib import resources
 from pathlib import Path
 
 from clbl.ir import nodes as N
+from clbl.ir.loops import body_order
 from clbl.ir.mapper import walk
 from clbl.lang import types as T
 
@@ -71,6 +72,13 @@ def node_cost(e: N.Expr, costs: dict[str, float] | None = None) -> float:
 
 
 def shader_cost(root: N.Expr, costs: dict[str, float] | None = None) -> float:
-    """Modelled device cost of ``root`` in multiply-adds: each distinct node once."""
+    """Modelled device cost of ``root`` in multiply-adds: each distinct node once, a kept
+    loop's body once per iteration (every one: the loop runs until its last pixel leaves)."""
     costs = table() if costs is None else costs
-    return sum(node_cost(e, costs) for e in walk(root))
+    return sum(_cost(e, costs) for e in walk(root))
+
+
+def _cost(e: N.Expr, costs: dict) -> float:
+    if isinstance(e, N.Loop):
+        return e.count * sum(_cost(x, costs) for x in body_order(e))
+    return 0.0 if isinstance(e, N.LoopOut) else node_cost(e, costs)

@@ -13,7 +13,7 @@ from __future__ import annotations
 from clbl.codegen.ctree import CName
 from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
-from clbl.ir.mapper import walk
+from clbl.ir.loops import walk_all
 from clbl.lang import types as T
 from clbl.library import FUNCTIONS, closure
 from clbl.library.registry import TABLES, tables_of
@@ -81,7 +81,7 @@ def primitive_functions(root: N.Expr) -> list[str]:
     """The library functions of the band-limited primitives ``root`` calls (noise excepted:
     clbl.bandlimit.noise), in a stable order."""
     names = set()
-    for e in walk(root):
+    for e in walk_all(root):  # (a kept loop's body too)
         if isinstance(e, N.BLCall) and not vector_args(e.prim):
             names.add(function_name(e.prim, *(a.value for a in e.args[2:])))
     return sorted(names)
@@ -93,7 +93,7 @@ def noise_functions(root: N.Expr) -> list[str]:
     from clbl.builtins import BUILTINS
 
     names = set()
-    for e in walk(root):
+    for e in walk_all(root):  # (a kept loop's body too)
         if isinstance(e, N.Call) and BUILTINS[e.fn].vector_args:
             names.add(f"clbl_{e.fn}")
         elif isinstance(e, N.BLCall) and vector_args(e.prim):
