@@ -434,6 +434,11 @@ def test_sweep_json_is_written_at_start_and_end_with_an_event_per_job(tmp_path, 
     events = [json.loads(line) for line in (tmp_path / EVENTS_FILE).read_text().splitlines()]
     assert sorted(e["job_id"] for e in events) == [f"j{i:03d}" for i in range(6)]
     assert {e["status"] for e in events} == {"done"}
+    # run again: its sweep.json holds what the file held, so the file starts over (it grew
+    # by a line a job with every resumed run)
+    run_sweep(sweep_jobs.jobs(7), tmp_path, sweep_jobs.JOB_FN, progress=False)
+    events = [json.loads(line) for line in (tmp_path / EVENTS_FILE).read_text().splitlines()]
+    assert [e["job_id"] for e in events] == ["j006"]
 
 
 def test_absurd_grids_are_refused_with_their_count(tmp_path):

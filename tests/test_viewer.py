@@ -110,6 +110,11 @@ def test_viewer_shows_errors_instead_of_failing_silently(tmp_path):
     run = _run(url + "#geometry=torus", "--dump-dom")
     assert "<title>error: checker</title>" in run.stdout
     assert "unknown geometry in the address: torus" in run.stdout
+    # out of the camera's range (clbl.scene.camera.CAMERA_LIMITS): it was drawn
+    for bad in ("height=-1", "fov=0", "pitch=95"):
+        run = _run(url + "#" + bad, "--dump-dom")
+        assert "<title>error: checker</title>" in run.stdout, bad
+        assert "bad view setting in the address: " + bad in run.stdout
 
 
 def test_a_run_writes_a_viewer_that_loads_and_its_report_links_it(tmp_path):

@@ -20,7 +20,7 @@ partial outputs, but receives ``FAILED.json`` (error type, message, traceback) i
 ``DONE``; running the sweep again retries it. ``OUT/sweep.json`` summarizes every job; it is
 written atomically when the sweep starts and when it ends (or is interrupted), never per job,
 which would cost a sweep of n jobs n² of writing: meanwhile each outcome is appended as one
-line to ``OUT/events.jsonl``. One sweep at a time may run in an ``OUT``; Dask workers must see
+line to ``OUT/events.jsonl`` (emptied when the next run's sweep.json holds them). One sweep at a time may run in an ``OUT``; Dask workers must see
 ``OUT`` at the same path (a shared filesystem).
 
 Ctrl-C stops the running jobs (their status is ``interrupted``) and cancels the others; the
@@ -373,6 +373,8 @@ def run_sweep(
                     for job_id, config in normalized.items()}
         summary = SweepSummary(out, job_fn, statuses)
         summary.write()
+        # what earlier runs appended is in sweep.json now: events.jsonl holds this run's
+        (out / EVENTS_FILE).unlink(missing_ok=True)
         pending = [job_id for job_id, s in statuses.items() if s.status == PENDING]
         if pending:
             with _backend(scheduler, workers) as backend, _progress(progress, summary) as bar:

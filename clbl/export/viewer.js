@@ -115,6 +115,12 @@ function makeView(canvas, fragment, label) {
   };
 }
 
+// within the open interval clbl.scene.camera.CAMERA_LIMITS gives the setting (null: unbounded)
+function inLimits(name, value) {
+  const [low, high] = CLBL_VIEWER.limits[name] || [null, null];
+  return (low === null || value > low) && (high === null || value < high);
+}
+
 // a view given in the address, e.g. viewer.html#height=1.5&pitch=30&rotation=20&offset=0.5,0.3
 function fromHash(camera) {
   const keys = { height: "height", pitch: "pitch_deg", rotation: "rotation_deg", fov: "fov_deg",
@@ -129,7 +135,8 @@ function fromHash(camera) {
       const xy = value.split(",").map(Number);
       if (xy.length === 2 && xy.every(Number.isFinite)) camera.offset = xy;
       else report(`bad offset in the address: ${value}`);
-    } else if (key in keys && Number.isFinite(Number(value))) {
+    } else if (key in keys && Number.isFinite(Number(value)) &&
+               inLimits(keys[key], Number(value))) {
       camera[keys[key]] = Number(value);
     } else {
       report(`unknown or bad view setting in the address: ${part}`);

@@ -21,7 +21,7 @@ from importlib import resources
 from clbl.export.gl import fragment_source
 from clbl.ir import nodes as N
 from clbl.scene import GEOMETRIES, Camera
-from clbl.scene.camera import GRAZING_DEG
+from clbl.scene.camera import CAMERA_LIMITS, GRAZING_DEG
 
 SIGMA_PX = 0.5
 CANVAS_GAP = 8  # pixels between the two canvases
@@ -38,7 +38,8 @@ def viewer_html(original: N.Expr, bandlimited: N.Expr, title: str, camera: Camer
          "fragment": fragment_source(bandlimited, "analytic", coverage, "300 es")},
     ]
     config = {"camera": dataclasses.asdict(camera), "sigma_px": SIGMA_PX, "programs": programs,
-              "geometries": list(GEOMETRIES), "grazing_deg": GRAZING_DEG}
+              "geometries": list(GEOMETRIES), "grazing_deg": GRAZING_DEG,
+              "limits": CAMERA_LIMITS}
     script = resources.files("clbl.export").joinpath("viewer.js").read_text()
     data = json.dumps(config).replace("</", "<\\/")  # no "</script>" inside the script
     canvases = "".join(

@@ -67,6 +67,16 @@ def _finite(name: str, value: float) -> None:
         raise ValueError(f"Camera.{name} must be finite, got {value!r}")
 
 
+#: the open interval each camera setting lies in (None: unbounded); the Camera and the live
+#: viewer's address (viewer.js) both hold a view to them
+CAMERA_LIMITS = {"height": (0.0, None), "fov_deg": (0.0, 180.0), "pitch_deg": (-90.0, 90.0),
+                 "texture_scale": (0.0, None)}
+
+
+def _bound(value) -> str:
+    return "inf" if value is None else f"{value:g}"
+
+
 @dataclass(frozen=True)
 class Camera:
     """A pinhole camera above the ground plane, plus the texture mapping and lighting."""
@@ -87,20 +97,17 @@ class Camera:
         if self.geometry not in GEOMETRIES:
             raise ValueError(f"Camera.geometry must be one of {', '.join(GEOMETRIES)}, "
                              f"got {self.geometry!r}")
-        if self.height <= 0:
-            raise ValueError(f"Camera.height must be > 0 (above the surface), got {self.height}")
-        if not 0 < self.fov_deg < 180:
-            raise ValueError(f"Camera.fov_deg must be in (0, 180), got {self.fov_deg}")
-        if not -90 < self.pitch_deg < 90:
-            raise ValueError(f"Camera.pitch_deg must be in (-90, 90), got {self.pitch_deg}")
+        for name, (low, high) in CAMERA_LIMITS.items():
+            value = getattr(self, name)
+            if not (low is None or value > low) or not (high is None or value < high):
+                raise ValueError(f"Camera.{name} must be in ({_bound(low)}, {_bound(high)}), "
+                                 f"got {value}")
         if self.geometry == "plane" and self.pitch_deg <= -self.fov_deg / 2:
             # Every ray would point at or above the horizon: an empty image.
             raise ValueError(
                 f"Camera.pitch_deg={self.pitch_deg} with fov_deg={self.fov_deg} sees no ground;"
                 " need pitch_deg > -fov_deg/2"
             )
-        if self.texture_scale <= 0:
-            raise ValueError(f"Camera.texture_scale must be > 0, got {self.texture_scale}")
         self._check_vector("offset", self.offset, 2)
         self._check_vector("light_dir", self.light_dir, 3)
         # Tuples of floats keep the frozen camera hashable when given lists or arrays.
