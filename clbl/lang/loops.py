@@ -1,8 +1,9 @@
 """Constant-bound for loops: the counter's values, computed once at type check.
 
-clbl unrolls every loop, so a loop must have the shape
-``for (T i = A; i OP B; i += C)`` (also ``i++``, ``i--``, ``i -= C``) with
-A, B, C constant (literals, consts, and arithmetic of them).  The interpreter
+A counted loop has the shape ``for (T i = A; i OP B; i += C)`` (also ``i++``, ``i--``,
+``i -= C``) with A, B, C constant (literals, consts, and arithmetic of them); clbl unrolls it,
+or keeps one of many iterations as a loop (clbl.ir.loops).  Any other for loop is the while
+loop it stands for (clbl.lang.typecheck).  The interpreter
 and the elaborator both iterate over the values computed here, so loop
 semantics live in one place.
 """
@@ -76,8 +77,8 @@ def unroll_values(counter: ast.Declare, cond: ast.Expr, step: ast.Stmt,
     while _CMP[op](value, bound):
         values.append(value.item())
         if len(values) > MAX_ITERATIONS:
-            raise UnsupportedError(f"loop runs more than {MAX_ITERATIONS} iterations (clbl unrolls "
-                                   "loops)", span)
+            raise UnsupportedError(f"loop runs more than {MAX_ITERATIONS} iterations (the most "
+                                   "clbl runs of one loop)", span)
         value = (value + delta).astype(value.dtype)
     return tuple(values)
 

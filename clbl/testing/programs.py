@@ -318,8 +318,9 @@ class TypedProgram:
         c = f"i{self.fresh}"
         ty = rng.choice(["int", "int", "float"])
         start = rng.choice(["0", "1", "0", "-2", "N"])
-        # Rarely a bound past the unrolling budget or int range, or not a constant at all.
-        bound = rng.choice(["3", "4", "2", "0", "5.5", "N", "N + 1", "6", "8", "1"]
+        # Rarely a bound past the unrolling budget or int range, or not a constant at all;
+        # now and then one past UNROLL_LIMITS[0], so the loop stays a loop (clbl.ir.loops).
+        bound = rng.choice(["3", "4", "2", "0", "5.5", "N", "N + 1", "6", "8", "1", "70"]
                            if chance(rng, 95)
                            else ["4095", "4096", "4097", "1e30", "2147483647", "x"])
         cmp = rng.choice(["<", "<", "<=", "!="])
