@@ -469,6 +469,28 @@ def test_a_float_literal_past_float32_is_a_located_warning(tmp_path):
     assert "RuntimeWarning" not in run.stderr and ":3:24" not in run.stderr  # (3.0e38 fits)
 
 
+def test_an_expression_too_deep_is_located_and_its_limit_is_the_same_from_every_caller(
+        tmp_path):
+    """"nested too deeply" was always at 1:1, and the limit was the Python stack's: a 161-deep
+    file passed in-process and failed under the CLI, whose click frames came first."""
+    import subprocess
+    import sys
+
+    def chain(n):
+        return "float shade(vec2 uv) {\n    return " + " + ".join(["uv.x"] * n) + ";\n}\n"
+
+    with pytest.raises(ShaderError, match=r"nests too deeply for clbl here \(a chain of 4999 "
+                                          r"operators\): split the expression") as info:
+        from_source(chain(5000), "flat.glsl")
+    assert info.value.span.line == 2 and info.value.span.column > 1
+    path = tmp_path / "chain.glsl"
+    path.write_text(chain(400))  # within the budget (clbl.source.files.STACK_BUDGET) from both
+    from_source(chain(400))
+    run = subprocess.run([sys.executable, "-m", "clbl.cli", "check", str(path)],
+                         capture_output=True, text=True, cwd=Path(__file__).parent.parent)
+    assert run.returncode == 0, run.stderr
+
+
 def test_crlf_line_endings_are_located():
     source = body("float y = z;").replace("\n", "\r\n")
     with pytest.raises(ShaderNameError) as info:

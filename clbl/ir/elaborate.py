@@ -39,7 +39,7 @@ from clbl.lang import types as T
 from clbl.source.errors import UnsupportedError
 from clbl.lang.typecheck import CheckedShader
 from clbl.ir.mapper import walk
-from clbl.source.files import too_deep
+from clbl.source.files import stack_budget, too_deep
 
 _BINOPS = {"+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod", "<": "lt", "<=": "le",
            ">": "gt", ">=": "ge", "==": "eq", "!=": "ne", "&&": "and", "||": "or",
@@ -692,7 +692,8 @@ def elaborate(shader: CheckedShader, inputs: dict[str, N.Expr] | None = None) ->
         last = attempt == len(UNROLL_LIMITS) - 1
         elaborator = Elaborator(shader, inputs, limit)
         try:
-            root = elaborator.run()
+            with stack_budget():
+                root = elaborator.run()
         except RecursionError:
             raise too_deep(shader.filename, shader.program.source) from None
         except _TooManySteps:

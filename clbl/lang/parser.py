@@ -20,7 +20,7 @@ from clbl.lang import ast
 from clbl.lang import types as T
 from clbl.source import Preprocessed, PreprocessOptions, preprocess, read_source
 from clbl.source.errors import ShaderError, ShaderSyntaxError, Span, UnsupportedError
-from clbl.source.files import from_text, too_deep
+from clbl.source.files import from_text, stack_budget, too_deep
 
 GRAMMAR = Path(__file__).with_name("shader.lark")
 
@@ -516,6 +516,11 @@ def _syntax_error(exc: lark.exceptions.LarkError, pre: Preprocessed) -> ShaderEr
 
 def parse_preprocessed(pre: Preprocessed) -> ast.Program:
     """Parse what the preprocessor made; raises :class:`ShaderError` subclasses only."""
+    with stack_budget():
+        return _parse(pre)
+
+
+def _parse(pre: Preprocessed) -> ast.Program:
     parser = _lark()
     try:
         # Lex once up front so unsupported words are reported at their own

@@ -24,7 +24,7 @@ import numpy as np
 from clbl import builtins as bi
 from clbl.lang import ast
 from clbl.lang import types as T
-from clbl.source.files import too_deep
+from clbl.source.files import stack_budget, too_deep
 from clbl.source.errors import (ShaderError, ShaderNameError, ShaderTypeError, ShaderWarning, Span,
                                 UnsupportedError)
 from clbl.lang.conventions import provider_note
@@ -1201,7 +1201,8 @@ def check(program: ast.Program, entry: str = "shade",
           provided: frozenset[int] = frozenset()) -> CheckedShader:
     """Type-check ``program``; raises :class:`ShaderError` subclasses only."""
     try:
-        return TypeChecker(resolve_structs(program), entry, provided).check()
+        with stack_budget():
+            return TypeChecker(resolve_structs(program), entry, provided).check()
     except RecursionError:
         raise too_deep(program.filename, program.source) from None
 

@@ -8,7 +8,9 @@ byte-order mark removed.
 from __future__ import annotations
 
 import bisect
+import contextlib
 import functools
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -60,9 +62,54 @@ def too_large(filename: str, size: int | None = None) -> UnsupportedError:
                             "the most clbl reads", filename=filename)
 
 
+#: Python frames the front end may use below its caller, whatever the caller's own depth (the
+#: CLI's click frames made a 161-deep expression fail there that passed in-process)
+STACK_BUDGET = 900
+
+
+@contextlib.contextmanager
+def stack_budget(frames: int = STACK_BUDGET):
+    """Run with the recursion limit ``frames`` above the current depth: what nests too deeply
+    for clbl is the same from every caller."""
+    depth, frame = 0, sys._getframe()
+    while frame is not None:
+        depth, frame = depth + 1, frame.f_back
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(depth + frames)
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(old)
+
+
+_OPEN, _CLOSE = "([{", ")]}"
+_CHAIN = set("+-*/%?:&|^<>")
+
+
 def too_deep(filename: str, source: str) -> UnsupportedError:
-    return UnsupportedError("the shader is nested too deeply for clbl",
-                            Span(filename, 1, 1, 1, 2, source))
+    """The shader nests deeper than clbl's recursive passes follow, located at the deepest
+    bracket or at the statement with the longest chain of operators, whichever is deeper."""
+    depth, best, at = 0, 0, 0
+    chain, longest, chain_at = 0, 0, 0
+    for i, c in enumerate(source):  # (comments and strings are rare and do no harm here)
+        if c in _OPEN:
+            depth += 1
+            if depth > best:
+                best, at = depth, i
+        elif c in _CLOSE:
+            depth = max(depth - 1, 0)
+        elif c in ";{}":
+            chain = 0
+        if c in _CHAIN:
+            chain += 1
+            if chain > longest:
+                longest, chain_at = chain, i
+    what, where = ((f"{best} levels of brackets", at) if best >= longest // 2 else
+                   (f"a chain of {longest} operators", chain_at))
+    text = SourceFile(filename, source)
+    line, column = text.position(where)
+    return UnsupportedError(f"the shader nests too deeply for clbl here ({what}): split the "
+                            "expression into statements", text.span(line, column))
 
 
 def from_text(text: str, name: str = "<string>") -> SourceFile:
