@@ -181,11 +181,13 @@ def test_candidates_include_squares_and_branch_comparisons():
     # blends, not branches: the blur keeps no select on one of the shader's comparisons (the
     # exact blur's own selects pick pieces by constant breakpoints); the shader as written is
     # what it falls back to where the footprint is 0 (transform.faithful)
-    assert isinstance(bl.root, N.Select) and bl.root.otherwise == shader.root.body
+    # (inside the guard that falls back to the shader where a value is not finite)
+    assert isinstance(bl.root, N.Guard) and bl.root.fallback is shader.root
+    assert isinstance(bl.root.value, N.Select) and bl.root.value.otherwise == shader.root.body
     assert not any(isinstance(e, N.Select) and getattr(e.cond, "site", None) is not None
-                   for e in walk(bl.root.then))
+                   for e in walk(bl.root.value.then))
     assert any(isinstance(e, N.Select) and getattr(e.cond, "site", None) is not None
-               for e in walk(bl.root.otherwise))
+               for e in walk(bl.root.value.otherwise))
 
 
 def test_linear_widths_are_kernel_parameters():
@@ -262,7 +264,7 @@ def test_a_loop_too_long_to_unroll_costs_the_same_code_at_any_count(widths):
     does not grow with the count (it printed 4,000 lines for 4,096 iterations unrolled)."""
     sizes = [len(shade_function(bandlimit(from_source(_deep(levels)).root, "all", "box",
                                           widths).root)) for levels in (100, 1000)]
-    assert abs(sizes[1] - sizes[0]) <= 2, sizes
+    assert abs(sizes[1] - sizes[0]) <= 8, sizes  # (the count's digits, temporaries' names)
 
 
 def test_sites_inside_a_replaced_piecewise_subprogram_are_subsumed():

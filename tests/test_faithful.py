@@ -174,3 +174,34 @@ def test_a_grey_band_where_the_shader_itself_aliases_is_no_loss_of_the_pattern()
     assert contrast_losses(grey, reference, bands)
     assert not contrast_losses(grey, reference, bands, against=aliasing)
     assert contrast_losses(grey, reference, bands, against=reference + 0.01)
+
+
+OVERFLOWING = ("float shade(vec2 uv) { float x = fract(uv.x * 1e4) * 1e18; float y = x * x; "
+               "return fract(y * 1e-30); }")
+
+
+def test_no_rule_makes_an_infinity_or_a_nan_the_shader_does_not():
+    """The square rule E[x²] = μ² + w² of a wide x overflows float32 where x² itself is finite
+    (webgl-noise's simplex made inf and NaN so on a thousand pixels): the band-limited shader
+    falls back to the shader as written there (an N.Guard), in numpy and on the device."""
+    from clbl.ir import nodes as N
+    from clbl.ir.evaluate import evaluate_ir
+    from clbl.render import ShaderProgram
+    from clbl.shader import from_source
+
+    shader = from_source(OVERFLOWING)
+    bl = bandlimit(shader.root, "all", "tent").root
+    assert isinstance(bl, N.Guard)
+    rng = np.random.default_rng(0)
+    n = 1024
+    inputs = {"uv": rng.uniform(0, 4, (n, 2)).astype(np.float32),
+              "sigma": rng.uniform(0, 0.2, (n, 2)).astype(np.float32),
+              "sigma_st": np.zeros(n, np.float32)}
+    original = evaluate_ir(shader.root, inputs)
+    raw = evaluate_ir(bl.value, inputs)  # the rules' value, unguarded
+    assert np.isfinite(original).all() and not np.isfinite(raw).all()
+    got = evaluate_ir(bl, inputs)
+    bad = ~np.isfinite(raw)
+    np.testing.assert_array_equal(got[bad], original[bad])
+    np.testing.assert_array_equal(got[~bad], raw[~bad])
+    assert np.isfinite(ShaderProgram(bl).evaluate(inputs)).all()

@@ -231,6 +231,14 @@ class BandLimit(IdentityMapper):
         return self._switched(e.site, blurred, kept)
 
 
+def _guarded(out: N.Expr, root: N.Expr) -> N.Expr:
+    """The band-limited shader ``out`` of ``root``, falling back to ``root`` itself wherever a
+    component comes out not finite: far from the camera a polynomial rule of a wide width can
+    overflow (webgl-noise's simplex reached 1e24 and made inf and NaN on a thousand pixels the
+    shader itself draws finite); there the pixel is point-sampled instead."""
+    return out if out is root else N.Guard(out, root, out.ty)
+
+
 @dataclass(frozen=True)
 class Transformed:
     root: N.Expr
@@ -253,7 +261,7 @@ def bandlimit(root: N.Expr, replace="all", kernel: str = "gauss",
             raise ValueError(f"no candidate node(s) {sorted(unknown)}; candidates: "
                              + ", ".join(f"{i} ({n})" for i, n in sites.items()))
     model = width_model(widths, kernel)
-    out = intern(BandLimit(chosen, model, Options(kernel))(root))
+    out = _guarded(intern(BandLimit(chosen, model, Options(kernel))(root)), root)
     count = model.count if isinstance(model, Linear) else 0
     return Transformed(out, tuple(sorted(chosen)), count)
 
@@ -318,7 +326,7 @@ def switchable(root: N.Expr, kernel: str = "gauss", scaled=()) -> Switchable:
     stride = 3 + len(scaled)
     layout = linear_layout(root, sites, stride)
     model = _linear(root, layout, kernel, scaled, offset=len(sites))
-    out = intern(BandLimit(set(sites), model, Options(kernel), switches)(root))
+    out = _guarded(intern(BandLimit(set(sites), model, Options(kernel), switches)(root)), root)
     spans = _site_spans(layout, stride)
     slots = {site: model.offset + first for site, (first, _) in spans.items()}
     sizes = {site: count for site, (_, count) in spans.items()}
@@ -351,7 +359,7 @@ def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float
         values[first: first + count] = block
     model = _linear(root, layout, kernel, scaled, values=values)
     out = BandLimit(set(chosen), model, Options(kernel))(root)
-    return Transformed(intern(out), tuple(chosen), 0)
+    return Transformed(_guarded(intern(out), root), tuple(chosen), 0)
 
 
 def coefficient_count(root: N.Expr, site: int, stride: int = 3) -> int:

@@ -135,6 +135,17 @@ class CStateLoop:
 
 
 @dataclass(frozen=True)
+class CGuard:
+    """``state`` (type, name, value) declared mutable; where ``bad`` holds (a bool per lane),
+    ``body`` (declarations) runs and each state variable takes its ``fallback`` value."""
+
+    state: tuple
+    bad: CExpr
+    body: list
+    fallback: tuple
+
+
+@dataclass(frozen=True)
 class CDecl:
     """``const TYPE NAME = VALUE;`` — every temporary is assigned once."""
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 
 from clbl.builtins import helper_source, spell
-from clbl.codegen.ctree import (CBin, CCall, CCond, CExpr, CLit, CLoop, CName, CStateLoop,
+from clbl.codegen.ctree import (CBin, CCall, CCond, CExpr, CGuard, CLit, CLoop, CName, CStateLoop,
                                  float_literal_text, fmt, fmt_decl, int_text)
 from clbl.codegen.lower import _C_OPS
 from clbl.ir import nodes as N
@@ -105,6 +105,14 @@ class GLSLTarget:
         return fmt(self.literal(value, ty))
 
     def decl(self, d, indent: str = "    ") -> str:
+        if isinstance(d, CGuard):  # one pixel: the fallback where it needs it
+            inner = [self.decl(x, indent + "    ") for x in d.body]
+            return "\n".join([
+                *(f"{indent}{ty} {name} = {fmt(init)};" for ty, name, init in d.state),
+                f"{indent}if ({fmt(d.bad)}) {{", *inner,
+                *(f"{indent}    {name} = {fmt(new)};" for (_, name, _), new in zip(d.state,
+                                                                                   d.fallback)),
+                f"{indent}}}"])
         if isinstance(d, CStateLoop):  # one pixel: it breaks out where it stops
             inner = [self.decl(x, indent + "    ") for x in d.body]
             k = d.counter

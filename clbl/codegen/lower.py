@@ -13,8 +13,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import (CBin, CCall, CDecl, CExpr, CIndex, CLit, CLoop, CName,
+from clbl.codegen.ctree import (CBin, CCall, CDecl, CExpr, CGuard, CIndex, CLit, CLoop, CName,
                                  CStateLoop, CUn, fmt)
 from clbl.ir import loops
 from clbl.ir import nodes as N
@@ -209,6 +211,42 @@ class Lowering:
         self.temps += 1
         self.decls.append(CDecl(self.target.scalar_type(ty), name, expr))
         return CName(name)
+
+    def map_Guard(self, e, comps):
+        """The value in mutable variables; where a component is not finite (NaN: x != x, an
+        infinity: |x| > FLT_MAX, as isnan and isinf are), the fallback, lowered into the branch
+        (its nodes the value shares are computed already, outside)."""
+        ty = self._scalar_ty(e.ty)
+        values = comps[id(e.value)]
+        state, checks = [], []
+        for x in values:
+            name = f"t{self.temps}"
+            self.temps += 1
+            state.append((self.target.scalar_type(ty), name, self.target.arg(x, ty)))
+        largest = N.Const(float(np.finfo(np.float32).max), "float")
+        for i in range(len(values)):
+            c = e.value if T.size(e.ty) == 1 else N.Swizzle(e.value, (i,), "float")
+            checks += [N.Op("ne", (c, c), "bool"),
+                       N.Op("gt", (N.Call("abs", (c,), "float"), largest), "bool")]
+        bad = checks[0]
+        for c in checks[1:]:
+            bad = N.Op("or", (bad, c), "bool")
+        self._lower_scope(bad, comps)
+        flag = self._fresh(comps[id(bad)][0], "bool", set())
+        outer_decls = self.decls
+        self.decls = []
+        inner = dict(comps)
+        order = walk(e.fallback)
+        for x in order:  # (its nodes used twice become temporaries, as the value's do)
+            for c in x.children():
+                self.counts[id(c)] = self.counts.get(id(c), 0) + 1
+        for x in order:
+            if id(x) not in inner:
+                self._lower_node(x, inner)
+        fallback = tuple(self._fresh(x, ty, set()) for x in inner[id(e.fallback)])
+        body, self.decls = self.decls, outer_decls
+        self.decls.append(CGuard(tuple(state), flag, body, fallback))
+        return [CName(name) for _, name, _ in state]
 
     def map_LoopOut(self, e, comps):
         return [CName(n) for n in comps[id(e.loop)][e.index]]

@@ -15,7 +15,7 @@ from importlib import resources
 
 
 from clbl.builtins import spell
-from clbl.codegen.ctree import (CCall, CCast, CExpr, CLit, CLoop, CName, CStateLoop,
+from clbl.codegen.ctree import (CCall, CCast, CExpr, CGuard, CLit, CLoop, CName, CStateLoop,
                                  float_literal_text, fmt, fmt_decl, int_text)
 from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
@@ -121,6 +121,14 @@ class OpenCLTarget:
         to the largest upper bound, a lane adding only the iterations within its own."""
         if isinstance(d, CStateLoop):
             return self.state_loop(d, indent)
+        if isinstance(d, CGuard):  # the fallback where a lane needs it
+            inner = [self.decl(x, indent + "    ") for x in d.body]
+            return "\n".join([
+                *(f"{indent}{ty} {name} = {fmt(init)};" for ty, name, init in d.state),
+                f"{indent}if (CLBL_ANY({fmt(d.bad)})) {{", *inner,
+                *(f"{indent}    {name} = {fmt(self.select(d.bad, new, CName(name), _kind(ty)))};"
+                  for (ty, name, _), new in zip(d.state, d.fallback)),
+                f"{indent}}}"])
         if not isinstance(d, CLoop):
             return fmt_decl(d, indent=indent)
         i = f"{d.var}_i"

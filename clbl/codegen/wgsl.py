@@ -10,7 +10,7 @@ from __future__ import annotations
 
 
 
-from clbl.codegen.ctree import CCall, CExpr, CLoop, CStateLoop, float_literal_text, fmt
+from clbl.codegen.ctree import CCall, CExpr, CGuard, CLoop, CStateLoop, float_literal_text, fmt
 from clbl.codegen.glsl import GLSLTarget
 from clbl.lang import types as T
 
@@ -47,6 +47,15 @@ class WGSLTarget(GLSLTarget):
         return CCall("select", (otherwise, then, cond))
 
     def decl(self, d, indent: str = "    ") -> str:
+        if isinstance(d, CGuard):  # one pixel: the fallback where it needs it
+            inner = [self.decl(x, indent + "    ") for x in d.body]
+            return "\n".join([
+                *(f"{indent}var {name}: {ty} = {fmt(init, strict=True)};"
+                  for ty, name, init in d.state),
+                f"{indent}if ({fmt(d.bad, strict=True)}) {{", *inner,
+                *(f"{indent}    {name} = {fmt(new, strict=True)};"
+                  for (_, name, _), new in zip(d.state, d.fallback)),
+                f"{indent}}}"])
         if isinstance(d, CStateLoop):  # one pixel: it breaks out where it stops
             inner = [self.decl(x, indent + "    ") for x in d.body]
             k = d.counter

@@ -84,6 +84,13 @@ def _eval(e, args, inputs, params, n):
         return _run_loop(e, args, inputs, params, n)
     if isinstance(e, N.LoopOut):
         return args[0][e.index]
+    if isinstance(e, N.Guard):
+        value = args[0]
+        bad = ~np.isfinite(value.reshape(n, -1)).all(axis=1)
+        if not bad.any():
+            return value
+        fallback = np.asarray(evaluate_ir(e.fallback, inputs, params), value.dtype)
+        return np.where(_col(bad) if value.ndim == 2 else bad, fallback, value)
     if isinstance(e, N.Piecewise):  # computes its body (the last child)
         return args[-1]
     if isinstance(e, N.BLCall):

@@ -41,8 +41,9 @@ def body_order(loop: N.Loop) -> list[N.Expr]:
 
 
 def walk_all(root: N.Expr) -> list[N.Expr]:
-    """Every node of ``root`` and of the bodies of its loops (nested ones too): for the passes
-    that collect what the printed code needs (library functions, noise)."""
+    """Every node of ``root``, of the bodies of its loops (nested ones too) and of the
+    fallbacks of its guards: for the passes that collect what the printed code needs (library
+    functions, noise)."""
     out, stack, seen = [], [root], set()
     while stack:
         part = walk_many(stack)
@@ -54,6 +55,8 @@ def walk_all(root: N.Expr) -> list[N.Expr]:
             out.append(e)
             if isinstance(e, N.Loop):
                 stack.extend(body_roots(e))
+            elif isinstance(e, N.Guard):
+                stack.append(e.fallback)
     return out
 
 

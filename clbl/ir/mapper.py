@@ -100,6 +100,9 @@ class IdentityMapper(Mapper):
     def map_LoopOut(self, e):
         return self._rebuild(e, loop=self(e.loop))
 
+    def map_Guard(self, e):
+        return self._rebuild(e, value=self(e.value), fallback=self(e.fallback))
+
     def _tuple(self, items):
         mapped = tuple(self(x) for x in items)
         return items if all(a is b for a, b in zip(mapped, items)) else mapped
@@ -139,6 +142,8 @@ def with_children(e: N.Expr, kids: list) -> N.Expr:
         return dataclasses.replace(e, atoms=tuple(kids[:-1]), body=kids[-1])
     if isinstance(e, N.LoopOut):
         return dataclasses.replace(e, loop=kids[0])
+    if isinstance(e, N.Guard):
+        return dataclasses.replace(e, value=kids[0])
     return dataclasses.replace(e, args=tuple(kids))
 
 

@@ -242,6 +242,22 @@ class LoopOut(Expr):
 
 
 @node
+class Guard(Expr):
+    """``value``, but ``fallback`` wherever a component of ``value`` is not finite: a
+    band-limited shader falls back to the shader itself there (clbl.bandlimit.transform), so no
+    rule makes a NaN or an infinity the original does not.  ``fallback`` is no child: the
+    printed code computes it only where it is needed (a branch; on OpenCL, where a lane needs
+    it), and passes over the DAG see the value alone."""
+
+    value: Expr
+    fallback: Expr
+    ty: str
+
+    def children(self):
+        return (self.value,)
+
+
+@node
 class Param(Expr):
     """A float kernel argument (``params[index]``): fitted coefficients change
     without recompiling the kernel."""

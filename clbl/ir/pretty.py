@@ -45,6 +45,11 @@ def _emit(order, counts, text, lines, indent: str, temps: list) -> None:
         if isinstance(e, N.Loop):
             text[id(e)] = _loop(e, text, lines, indent, temps)
             continue
+        if isinstance(e, N.Guard):  # (the fallback is the source shader, in source/)
+            lines.append(f"{indent}// where a component is not finite, the shader as written "
+                         "(computed only there)")
+            text[id(e)] = text[id(e.value)]
+            continue
         if isinstance(e, N.LoopOut):
             text[id(e)] = CName(text[id(e.loop)][e.index])
             continue
