@@ -12,8 +12,6 @@ as a DAG of its own, with :func:`body_order`.
 
 from __future__ import annotations
 
-import dataclasses
-
 from clbl.ir import nodes as N
 from clbl.ir.mapper import walk, with_children
 
@@ -119,6 +117,3 @@ def renumber(exprs, owner: int, new_owner, index) -> list[N.Expr]:
             memo[id(e)] = with_children(e, [memo[id(c)] for c in e.children()])
     return [memo[id(e)] for e in exprs]
 
-
-def with_body(loop: N.Loop, next_, stop) -> N.Loop:
-    return dataclasses.replace(loop, next=tuple(next_), stop=stop)
