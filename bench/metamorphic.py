@@ -17,7 +17,6 @@ Prints a table and writes JSON (default ``out/bench/metamorphic.json``).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -27,6 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from clbl import jsontext  # noqa: E402
 from clbl.device import get_device  # noqa: E402
 from clbl.testing import metamorphic as M  # noqa: E402
 
@@ -128,27 +128,16 @@ def main(argv=None) -> int:
     for idiom, name, c in crashes:
         print(f"crash: {idiom}/{name}: {c}")
     args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(_finite({
+    args.json.write_text(jsontext.dumps({
         "size": args.size, "spp_truth": args.spp_truth, "kernel": settings.kernel,
         "widths": settings.widths, "tolerance": M.TOLERANCE,
         "search": {"preset": settings.search_preset, "size": args.search_size}
         if args.search else None,
         "device": get_device().description, "rows": rows, "idioms": summaries,
-        "failing": sorted(failing), "known_failing": sorted(M.KNOWN_FAILING)}),
+        "failing": sorted(failing), "known_failing": sorted(M.KNOWN_FAILING)},
         indent=2) + "\n")
     print(f"wrote {args.json}", file=sys.stderr)
     return 0
-
-
-def _finite(value):
-    """``value`` with NaN and infinities as null (JSON has neither)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    return value
 
 
 if __name__ == "__main__":
