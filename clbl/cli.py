@@ -448,7 +448,7 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footpr
     from clbl.codegen.opencl import program_source
     from clbl.experiments.results import record_source
     from clbl.ir.pretty import pretty
-    from clbl.protocol import Protocol, evaluate, image_channels, speedup_name
+    from clbl.protocol import Protocol, evaluate, evaluation_methods, image_channels, speedup_name
     from clbl.render import ShaderProgram
     from clbl.report.html import write_report
     from clbl.report.outputs import write_images, write_json, write_text
@@ -467,7 +467,7 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footpr
         bl = transform(s.root, _replace_option(replace), kernel, widths)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--replace") from None
-    views = _views(view_name, size, image_channels(s), methods=4 + len(variants),
+    views = _views(view_name, size, image_channels(s), methods=evaluation_methods(1 + len(variants)),
                    geometry=geometry)
     _output(out)
     header = (f"{shader} band-limited by clbl: kernel={kernel} widths={widths} "
@@ -488,7 +488,20 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footpr
         click.echo(f"RMSE {k:>12}: {v:.5f}")
     speedup = metrics["time_ratio"][speedup_name(ev.spp_baseline, "bl")]
     click.echo(f"time {ev.baseline} / bl: {speedup:.1f}x")
+    _echo_equal_cost(metrics.get("equal_cost", {}))
     click.echo(f"wrote {out}/metrics.json, index.html, bandlimited.glsl, bandlimited.cl")
+
+
+def _echo_equal_cost(entries: dict, where: str = "") -> None:
+    """One line per band-limited method: its cost and the supersampler of that cost."""
+    for m, e in entries.items():
+        if m not in ("bl", "hand"):
+            continue
+        flip = "" if e["flip_ratio"] is None else f", FLIP {e['flip_ratio']:.2f}x"
+        capped = " (capped)" if e["capped"] else ""
+        click.echo(f"equal cost{where}: {m} costs {e['cost']:.1f} one-sample shades; "
+                   f"{e['spp']}-spp supersampling{capped} RMSE {e['rmse_supersampled']:.5f}, "
+                   f"{m} {e['rmse']:.5f} ({e['rmse_ratio']:.2f}x{flip})")
 
 
 def _search_widths(value: str) -> list[str]:
@@ -525,12 +538,13 @@ def search(shader, preset_name, seed, kernel, objectives, size, search_widths, g
     """Search which nodes of SHADER to band-limit and fit their widths.  Ctrl-C keeps
     the best found so far (metrics.json says "interrupted": true; exit status 130)."""
     from clbl.experiments.run import search_config
-    from clbl.protocol import image_channels
+    from clbl.protocol import evaluation_methods, image_channels
     from clbl.shader import load
 
     s = load(shader, source)
     for views in ("paper", "heldout"):  # the final evaluation's
-        _views(views, f"{size}x{size}", image_channels(s), methods=6, geometry=geometry)
+        _views(views, f"{size}x{size}", image_channels(s), geometry=geometry,
+               methods=evaluation_methods(3 + bool(s.hand_antialiased)))
     _output(out)
     _run_experiment(search_config(shader, source, preset_name, seed, kernel,
                                   objectives.split(","), size, search_widths, geometry), out)
@@ -570,6 +584,8 @@ def _run_experiment(config, out: Path) -> None:
     if speedup:
         click.echo(f"chosen nodes {data['chosen']}; search {data['search']['wall_s']:.1f} s; "
                    f"time {baseline_name(spp)} / bl: {speedup:.1f}x")
+    _echo_equal_cost(data.get("equal_cost", {}), " (training)")
+    _echo_equal_cost(data.get("equal_cost_heldout", {}), " (held-out)")
     if data.get("interrupted"):
         click.echo(f"{describe_interrupted(data)}; wrote {out / 'metrics.json'} marked "
                    '"interrupted": true', err=True)
@@ -740,7 +756,7 @@ def demo(shader_dir, size, kernel, widths, out):
     from clbl.bandlimit.transform import bandlimit as transform
     from clbl.export.gl import GLRenderer
     from clbl.metrics import count_nonfinite, rmse, rmse_per_view
-    from clbl.protocol import evaluate
+    from clbl.protocol import evaluate, evaluation_methods
     from clbl.render import ShaderProgram
     from clbl.report.html import write_report
     from clbl.report.outputs import write_images, write_json
@@ -749,7 +765,7 @@ def demo(shader_dir, size, kernel, widths, out):
     paths = sorted(shader_dir.glob("*.glsl"))
     if not paths:
         raise click.UsageError(f"no .glsl files in {shader_dir}")
-    views = _views("paper", size, methods=5)
+    views = _views("paper", size, methods=evaluation_methods(2))  # bl, and bl_gl beside it
     shaders = [load(path) for path in paths]  # a bad shader stops the demo before any render
     _output(out)
     gl = GLRenderer()

@@ -39,6 +39,21 @@ from clbl.shader import Shader
 
 MIN_SPP_BASELINE = 2  # one sample is the 1spp method itself
 GIB = 1 << 30
+#: sample counts of the supersampler's cost curve, beside 1 spp and the baseline's n: what
+#: supersampling buys per sample, against which a band-limited shader's cost is read
+CURVE_SPP = (2, 4, 8)
+#: the most samples the equal-cost supersampler takes; a band-limited shader that costs more
+#: is compared with this many, and its equal-cost entry says ``capped``
+EQUAL_COST_MAX_SPP = 256
+
+
+def equal_cost_spp(cost: float) -> int:
+    """The samples a supersampler takes for the time of a shader costing ``cost`` one-sample
+    shades: ``cost`` rounded up (a stratified sample costs about one shade, docs/sampling.md),
+    at least 1 and at most EQUAL_COST_MAX_SPP."""
+    if not math.isfinite(cost):
+        return EQUAL_COST_MAX_SPP
+    return max(1, min(EQUAL_COST_MAX_SPP, math.ceil(cost - 1e-9)))
 
 
 def baseline_name(spp: int) -> str:
@@ -97,6 +112,13 @@ def evaluation_bytes(views, channels: int, methods: int) -> int:
 def image_channels(shader: Shader) -> int:
     """Channels of the shader's images: 1 (grey) or 3 (RGB)."""
     return T.size(shader.root.ty)
+
+
+def evaluation_methods(compared: int, timing: bool = True, compare_baselines: bool = True) -> int:
+    """The images an evaluation of ``compared`` band-limited programs holds at once: 1 spp,
+    the baseline (and the other kind), the ground truth and each program; timed, each one's
+    equal-cost supersampler too, and one more supersampler of the cost curve being read."""
+    return 3 + compare_baselines + compared + (compared + 1 if timing else 0)
 
 
 def check_memory(views, channels: int, methods: int) -> None:
@@ -163,6 +185,24 @@ class Protocol:
 
 
 @dataclass
+class Supersampled:
+    """The baseline's kind of supersampler at ``spp`` samples: its cost in one-sample shades
+    (its kernel time over the 1-spp one's, in the same timing rounds), its error against the
+    ground truth, and its image where an equal-cost comparison shows it."""
+
+    spp: int
+    cost: float
+    rmse: float
+    rmse_per_view: list[float]
+    flip: float | None = None
+    flip_per_view: list[float] | None = None
+    image: np.ndarray | None = None
+
+    def curve_point(self) -> dict:
+        return {"spp": self.spp, "cost": self.cost, "rmse": self.rmse, "flip": self.flip}
+
+
+@dataclass
 class Evaluation:
     """Images (V, H, W, C) by method, errors against the ground truth, kernel times."""
 
@@ -177,6 +217,9 @@ class Evaluation:
     # method -> non-finite pixel counts (NonFinite.as_dict), for methods that have any
     nonfinite: dict[str, dict] = field(default_factory=dict)
     baseline_kind: str = "stratified"
+    # the baseline's kind of supersampler at other sample counts, rendered and timed in the
+    # same run (timed evaluations only): spp -> Supersampled; 1 and the baseline's n included
+    supersampled: dict[int, Supersampled] = field(default_factory=dict)
 
     @property
     def baseline(self) -> str:
@@ -211,6 +254,7 @@ class Evaluation:
                     ratios[speedup_name(n, name)] = self.times[base] / self.times[name]
                     ratios[shades_name(n, name)] = n * one / self.times[name]
                     ratios[f"{name}_over_1spp"] = self.times[name] / one
+        equal_cost = self.equal_cost()
         return {
             "shader": self.shader,
             "views": [v.name for v in self.views],
@@ -235,7 +279,60 @@ class Evaluation:
             # the footprint octaves where a method lost the contrast the truth keeps (a flat
             # or black image where the pattern shows), per method that did
             "contrast_loss": {k: v for k, v in self.contrast_loss.items() if v},
+            # each band-limited method against the supersampler that costs what it costs
+            # (equal_cost), and the supersampler's error against its cost (1, 2, 4, 8, n spp)
+            "equal_cost": equal_cost,
+            "supersampling": {"kind": self.baseline_kind, "points": [
+                self.supersampled[m].curve_point() for m in sorted(self.supersampled)]},
         }
+
+    def shown_images(self) -> dict[str, np.ndarray]:
+        """The images a person looks at: every method's, then each equal-cost supersampler
+        (named as the baseline is: ``4spp``) that is not one of them."""
+        shown = dict(self.images)
+        for spp, ss in sorted(self.supersampled.items()):
+            if ss.image is not None:
+                shown.setdefault(baseline_name(spp), ss.image)
+        return shown
+
+    def view_errors(self, method: str) -> list[float] | None:
+        """RMSE per view of a method or of a supersampler among shown_images (None: truth)."""
+        if method in self.rmse_per_view:
+            return self.rmse_per_view[method]
+        ss = next((s for n, s in self.supersampled.items() if baseline_name(n) == method), None)
+        return None if ss is None else ss.rmse_per_view
+
+    def compared_methods(self) -> list[str]:
+        """The methods beside the point-sampled and supersampled baselines: the band-limited
+        shaders (and a hand-antialiased shader as written)."""
+        baselines = {"1spp", self.baseline, other_baseline(self.spp_baseline, self.baseline_kind)}
+        return [m for m in self.rmse if m not in baselines]
+
+    def equal_cost(self) -> dict[str, dict]:
+        """Per compared method, with kernel times: its cost in one-sample shades, the samples
+        a supersampler takes in that time (equal_cost_spp) and both errors, RMSE and FLIP, with
+        the method's over the supersampler's (below 1: the method is the better use of the
+        time)."""
+        out = {}
+        for m in self.compared_methods():
+            if m not in self.times or not self.supersampled:
+                continue
+            cost = self.times[m] / self.times["1spp"]
+            spp = equal_cost_spp(cost)
+            ss = self.supersampled.get(spp)
+            if ss is None:
+                continue
+            flip = float(np.mean(self.perceptual[m]["flip"]))
+            out[m] = {"cost": cost, "spp": spp, "capped": cost > EQUAL_COST_MAX_SPP,
+                      "rmse": self.rmse[m], "rmse_supersampled": ss.rmse,
+                      "rmse_ratio": _over(self.rmse[m], ss.rmse),
+                      "flip": flip, "flip_supersampled": ss.flip,
+                      "flip_ratio": None if ss.flip is None else _over(flip, ss.flip)}
+        return out
+
+
+def _over(a: float, b: float) -> float:
+    return a / b if b > 0 else (1.0 if a == b else math.inf)
 
 
 def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: bool = True,
@@ -248,7 +345,7 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
     if isinstance(views, str):
         views = list(view_set(views))
     check_memory(views, image_channels(shader),
-                 3 + protocol.compare_baselines + len(variants or {}))
+                 evaluation_methods(len(variants or {}), timing, protocol.compare_baselines))
     program = program or ShaderProgram(shader.root)
     s = protocol.settings
     base = protocol.baseline
@@ -278,8 +375,41 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
         timed = time_kernels({name: launches[name][0] for name in scored}, warmup=1,
                              rounds=protocol.timing_rounds)
         times = {name: t.min_s for name, t in timed.items()}
-    return Evaluation(shader.name, views, images, errors, per_view, times,
-                      program.device.description, protocol.spp_baseline, nonfinite, kind)
+    ev = Evaluation(shader.name, views, images, errors, per_view, times,
+                    program.device.description, protocol.spp_baseline, nonfinite, kind)
+    if timing:
+        ev.supersampled = supersampled(ev, program, protocol, launches["1spp"][0])
+    return ev
+
+
+def supersampled(ev: Evaluation, program: ShaderProgram, protocol: Protocol,
+                 one_sample) -> dict[int, Supersampled]:
+    """The baseline's kind of supersampler at CURVE_SPP and at each compared method's equal
+    cost, rendered and timed against ``one_sample`` (the 1-spp launch) in rounds of their own;
+    1 spp and the baseline are ``ev``'s own.  Images are kept for the equal-cost counts."""
+    n, kind, s = protocol.spp_baseline, protocol.baseline_kind, protocol.settings
+    one = ev.times["1spp"]
+    equal = {equal_cost_spp(ev.times[m] / one) for m in ev.compared_methods() if m in ev.times}
+    truth = ev.images["truth"]
+    out = {}
+    for spp, method in ((1, "1spp"), (n, ev.baseline)):
+        out[spp] = Supersampled(spp, ev.times[method] / one, ev.rmse[method],
+                                ev.rmse_per_view[method],
+                                image=ev.images[method] if spp in equal else None)
+    wanted = sorted((set(CURVE_SPP) | equal) - set(out))
+    launches = {m: program.launch_ss(ev.views, m, protocol.seeds["baseline"], s,
+                                     BASELINES[kind]) for m in wanted}
+    timed = time_kernels({0: one_sample} | {m: launch for m, (launch, _) in launches.items()},
+                         warmup=1, rounds=protocol.timing_rounds)
+    for m, (launch, read_back) in launches.items():
+        image = read_back(launch())
+        out[m] = Supersampled(m, timed[m].min_s / timed[0].min_s, rmse(image, truth),
+                              rmse_per_view(image, truth), image=image if m in equal else None)
+    for m in equal:  # FLIP where a method is compared with it (the curve is RMSE alone)
+        own = {1: "1spp", n: ev.baseline}.get(m)
+        flips = (ev.perceptual[own] if own else perceptual.per_view(out[m].image, truth))["flip"]
+        out[m].flip, out[m].flip_per_view = float(np.mean(flips)), list(flips)
+    return out
 
 
 @dataclass

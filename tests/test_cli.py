@@ -116,6 +116,11 @@ def test_bandlimit_writes_source_opencl_and_metrics(runner, tmp_path):
     assert "vec2 sigma" in source and "1.0e-07" in source and "3.4028235e+38" in source
     assert "clbl_shade" in (out / "bandlimited.cl").read_text()
     assert (out / "paper_0" / "bl.png").stat().st_size > 0
+    # bl against the supersampler of its own cost: in metrics.json, on the terminal, on disk
+    same = metrics["equal_cost"]["bl"]
+    assert f"equal cost: bl costs {same['cost']:.1f} one-sample shades; {same['spp']}-spp" in (
+        result.output)
+    assert (out / "paper_0" / f"{same['spp']}spp.png").exists()
 
 
 HAND = """// discs antialiased by hand: an fwidth-sized smoothstep
@@ -159,6 +164,11 @@ def test_the_search_scores_a_hand_antialiased_shader_as_written_beside_its_resul
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["hand_antialiased"] is True
     assert {"hand", "bl", "1spp"} <= set(metrics["rmse"]) and "hand" in metrics["rmse_heldout"]
+    # both against the supersampler of their own cost, on both view sets
+    assert {"hand", "bl"} <= set(metrics["equal_cost"]) and "bl" in metrics["equal_cost_heldout"]
+    assert "equal cost (held-out): bl costs" in result.output
+    report = (out / "index.html")
+    assert not report.exists() or "At equal cost" in report.read_text()
 
 
 def test_hand_removed_narrows_the_derivatives_to_a_quarter_pixel():

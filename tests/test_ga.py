@@ -217,6 +217,10 @@ def test_error_cost_objective_gives_a_pareto_front():
     costs = [p["cost"] for p in r.pareto]
     errors = [p["error"] for p in r.pareto]
     assert costs == sorted(costs) and errors == sorted(errors, reverse=True)
+    # each point also measured on the axes of the supersampler's cost curve: its kernel time in
+    # one-sample shades and its RMSE against the ground truth
+    assert all(p["measured"]["cost"] > 0 and 0 <= p["measured"]["rmse"] <= 1 for p in r.pareto)
+    assert min(p["measured"]["rmse"] for p in r.pareto) < r.training.rmse["1spp"]
 
 
 def test_interrupt_during_the_ga_still_gives_a_result(monkeypatch):

@@ -114,6 +114,7 @@ def test_a_run_with_motion_writes_flicker_previews_and_a_report(tmp_path):
             assert im.is_animated and im.n_frames == 4
     page = (tmp_path / "index.html").read_text()
     assert "In motion" in page and "motion/dolly.png" in page
+    assert "At equal cost" in page and "error against cost, training views" in page
 
 
 def test_motion_config_names_bad_paths():

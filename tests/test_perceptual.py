@@ -90,7 +90,9 @@ def test_flip_heatmaps_are_written_and_the_report_links_its_images(evaluation, t
     flip = paths[view]["bl_flip"]
     assert flip.exists() and read_image(flip).shape[:2] == (40, 40)
     page = write_report([evaluation], {evaluation.shader: paths}, tmp_path, "t").read_text()
-    assert "base64" not in page  # images are linked, not inlined
-    sources = re.findall(r'<img[^>]* src="([^"]+)"', page)
+    # renders are linked, not inlined; only small plots (the cost curve) are embedded
+    inlined = re.findall(r'<img[^>]* src="data:[^"]*" alt="([^"]*)"', page)
+    assert all("error against cost" in alt for alt in inlined)
+    sources = [s for s in re.findall(r'<img[^>]* src="([^"]+)"', page) if not s.startswith("data:")]
     assert sources and all((tmp_path / s).is_file() for s in sources)
     assert any(s.endswith("bl_flip.png") for s in sources)

@@ -52,7 +52,9 @@ def summary(config, result: SearchResult) -> dict:
                  "rmse_heldout_per_view": result.heldout.rmse_per_view,
                  "flip_heldout": held["flip"], "ssim_heldout": held["ssim"],
                  "nonfinite_heldout": result.heldout.nonfinite,
-                 "contrast_loss_heldout": held["contrast_loss"]}
+                 "contrast_loss_heldout": held["contrast_loss"],
+                 "equal_cost_heldout": held["equal_cost"],
+                 "supersampling_heldout": held["supersampling"]}
     return data
 
 

@@ -27,6 +27,8 @@ from clbl.ga.fit import FitResult, fit_widths
 from clbl.ga.population import PopulationEvaluator
 from clbl.ga.presets import Preset
 from clbl.interrupt import checkpoint
+from clbl.metrics import rmse
+from clbl.metrics.timing import time_kernels
 from clbl.protocol import Evaluation, Protocol, evaluate
 from clbl.render import ShaderProgram
 from clbl.scene import view_set
@@ -294,10 +296,36 @@ class _Search:
     def _pareto(self) -> bool:
         if "cost" in self.objectives and self.final is not None:
             scored = {self.ev.canonical(g): e for g, e in self.state.fitness.items()}
-            self.pareto = _pareto([{"genome": _bits(g), "error": e,
-                                    "cost": _cost(self.ev, g, self.kernel)}
-                                   for g, e in scored.items()])
+            front = _pareto([{"genome": _bits(g), "error": e, "cost": _cost(self.ev, g, self.kernel)}
+                             for g, e in scored.items()])
+            self.pareto = self._measured(front, [g for g in scored if _bits(g) in
+                                                 {p["genome"] for p in front}])
         return True
+
+    def _measured(self, front: list[dict], genomes: list) -> list[dict]:
+        """The front with each genome's shader (at its start widths, as its ``cost`` was
+        modelled) rendered on the training views and timed against the shader at one sample in
+        the same rounds: ``measured`` = its cost in one-sample shades and RMSE against the
+        ground truth, the axes of the supersampler's cost curve (Evaluation.supersampled)."""
+        if self.training is None:
+            return front
+        ev, truth = self.ev, self.training.images["truth"]
+        by_bits = {_bits(g): g for g in genomes}
+        one = ShaderProgram(self.shader.root).launch_1spp(self.train, self.protocol.settings)
+        launches = {}
+        for p in front:
+            g = by_bits[p["genome"]]
+            shader = specialize(ev.root, ev.replaced(g), ev.sw, ev.start(g), self.kernel)
+            launches[p["genome"]] = ShaderProgram(shader.root).launch_1spp(
+                self.train, self.protocol.bl_settings)
+            checkpoint("evaluate")
+        timed = time_kernels({"": one[0]} | {k: launch for k, (launch, _) in launches.items()},
+                             warmup=1, rounds=self.protocol.timing_rounds)
+        for p in front:
+            launch, read = launches[p["genome"]]
+            p["measured"] = {"cost": timed[p["genome"]].min_s / timed[""].min_s,
+                             "rmse": rmse(read(launch()), truth)}
+        return front
 
     # ---- the result
 

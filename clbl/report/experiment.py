@@ -8,14 +8,19 @@ import html
 from pathlib import Path
 
 from clbl.metrics.bands import describe_loss
+from clbl.protocol import baseline_name
 from clbl.report import plots
-from clbl.report.html import STYLE, img_link, img_tag
+from clbl.report.html import STYLE, cost_plot, equal_cost_table, img_link, img_tag
 from clbl.report.outputs import write_text
 
 def _methods(ev) -> tuple[str, ...]:
     """The images shown per view, in order (the baseline named by its sample count; ``hand``:
     a hand-antialiased shader as written, beside clbl's band-limiting of what it smooths)."""
-    return ("truth", "1spp", ev.baseline, "replace_all", "searched", "bl", "hand", "bl_gl")
+    shown = ["truth", "1spp", ev.baseline, "replace_all", "searched", "bl"]
+    same = ev.equal_cost().get("bl")
+    if same and baseline_name(same["spp"]) not in shown:  # bl's equal-cost supersampler
+        shown.append(baseline_name(same["spp"]))
+    return tuple(shown + ["hand", "bl_gl"])
 
 
 def error_table(data: dict) -> str:
@@ -77,7 +82,11 @@ def write_experiment_report(data: dict, result, out: Path, motion=None) -> Path:
              "RMSE against the 2048-sample ground truth; replace_all = every candidate with "
              "dataflow widths, searched = the chosen nodes with dataflow widths, bl = searched "
              f"with fitted widths. Device: {html.escape(data['device'])}.</p>",
-             error_table(data)]
+             error_table(data),
+             equal_cost_table([("training", data.get("equal_cost", {})),
+                               ("held-out", data.get("equal_cost_heldout", {}))]),
+             cost_plot(data, "error against cost, training views",
+                       [p["measured"] for p in result.pareto if "measured" in p])]
     parts += [f"<p class='warn'><b>{html.escape(describe_loss(m, losses, where))}</b></p>"
               for key, where in (("contrast_loss", "training "),
                                  ("contrast_loss_heldout", "held-out "))
@@ -111,7 +120,7 @@ def write_experiment_report(data: dict, result, out: Path, motion=None) -> Path:
             for m in _methods(ev):
                 path = d / f"{m}.png"
                 if path.exists():
-                    per_view = ev.rmse_per_view.get(m)
+                    per_view = ev.view_errors(m)
                     err = f" {per_view[ev.views.index(view)]:.4f}" if per_view else (
                         " (exported GLSL, OpenGL)" if m == "bl_gl" else "")
                     figs.append(img_link(path, out, f"{view.name} {m}{err}"))

@@ -13,6 +13,7 @@ from pathlib import Path
 from clbl.metrics.bands import describe_loss
 from clbl.metrics.nonfinite import describe
 from clbl.protocol import Evaluation
+from clbl.report import plots
 
 STYLE = """
 body { font: 14px/1.4 system-ui, sans-serif; margin: 2em; color: #222; }
@@ -64,6 +65,46 @@ def summary_table(evals: list[Evaluation]) -> str:
     return f"<table><tr><th>shader</th>{head}{tname}</tr>{''.join(rows)}</table>"
 
 
+def _ratio_cell(v) -> str:
+    if v is None:
+        return "<td>–</td>"
+    style = ' style="color:#a00"' if v > 1.0 else ""
+    return f"<td{style}>{v:.2f}×</td>"
+
+
+def equal_cost_table(rows: list[tuple[str, dict]]) -> str:
+    """Each band-limited method against the supersampler that costs what it costs: ``rows``
+    are (label, a metrics ``equal_cost`` dict); an empty string when nothing was timed."""
+    body = []
+    for label, entries in rows:
+        for m, e in entries.items():
+            capped = " (capped)" if e["capped"] else ""
+            flip = "–" if e["flip_supersampled"] is None else f"{e['flip_supersampled']:.4f}"
+            body.append(f"<tr><th>{html.escape(label)}</th><th>{html.escape(m)}</th>"
+                        f"<td>{e['cost']:.2f}</td><td>{e['spp']}{capped}</td>"
+                        f"<td>{e['rmse']:.4f}</td><td>{e['rmse_supersampled']:.4f}</td>"
+                        f"{_ratio_cell(e['rmse_ratio'])}<td>{e['flip']:.4f}</td><td>{flip}</td>"
+                        f"{_ratio_cell(e['flip_ratio'])}</tr>")
+    if not body:
+        return ""
+    return ("<p>At equal cost: a method's kernel time in one-sample shades, and the "
+            "supersampler (the baseline's kind) that many samples take in that time, rounded "
+            "up. A ratio below 1 means the method beats supersampling at its own cost.</p>"
+            "<table><tr><th></th><th>method</th><th>cost (1-spp shades)</th><th>equal-cost spp</th>"
+            "<th>RMSE</th><th>RMSE supersampled</th><th>ratio</th><th>FLIP</th>"
+            "<th>FLIP supersampled</th><th>ratio</th></tr>" + "".join(body) + "</table>")
+
+
+def cost_plot(data: dict, title: str, front: list[dict] | None = None) -> str:
+    """The supersampler's cost curve with the timed methods on it (``data``: metrics.json)."""
+    points = data.get("supersampling", {}).get("points", [])
+    if len(points) < 2:
+        return ""
+    methods = {m: {"cost": e["cost"], "rmse": e["rmse"]}
+               for m, e in data.get("equal_cost", {}).items()}
+    return img_tag(plots.cost_curve(points, methods, title, front), title, pixelated=False)
+
+
 def write_report(evals: list[Evaluation], images: dict[str, dict], out: Path, title: str) -> Path:
     """``images``: shader → (view → method → PNG path), as written by write_images."""
     parts = [f"<!doctype html><meta charset='utf-8'><title>{html.escape(title)}</title>",
@@ -73,9 +114,11 @@ def write_report(evals: list[Evaluation], images: dict[str, dict], out: Path, ti
              "Heatmaps show per-pixel error (inferno, 0 to 0.5). "
              "Times are OpenCL kernel times (profiling events, each method's fastest of "
              f"interleaved rounds) on {html.escape(evals[0].device if evals else '')}.</p>",
-             summary_table(evals) if evals else ""]
+             summary_table(evals) if evals else "",
+             equal_cost_table([(ev.shader, ev.metrics()["equal_cost"]) for ev in evals])]
     for ev in evals:
         parts.append(f"<h2>{html.escape(ev.shader)}</h2>")
+        parts.append(cost_plot(ev.metrics(), f"{ev.shader}: error against cost"))
         parts += [f"<p><b>{html.escape(describe(m, c).removeprefix('warning: '))}</b></p>"
                   for m, c in ev.nonfinite.items()]
         parts += [f"<p><b>{html.escape(describe_loss(m, l).removeprefix('warning: '))}</b></p>"
@@ -83,8 +126,9 @@ def write_report(evals: list[Evaluation], images: dict[str, dict], out: Path, ti
         for view, paths in images[ev.shader].items():
             figs = []
             for method, path in paths.items():
-                err = "" if method == "truth" or method.endswith(("_error", "_flip")) else (
-                    f" (RMSE {ev.rmse_per_view[method][ev.views.index(_view(ev, view))]:.4f})")
+                errors = None if method.endswith(("_error", "_flip")) else ev.view_errors(method)
+                err = "" if errors is None else (
+                    f" (RMSE {errors[ev.views.index(_view(ev, view))]:.4f})")
                 figs.append(img_link(path, out, f"{view} {method}{err}"))
             parts.append("<div>" + "".join(figs) + "</div>")
     path = out / "index.html"

@@ -43,7 +43,7 @@ def write_images(ev: Evaluation, out: Path) -> dict[str, dict[str, Path]]:
     for vi, view in enumerate(ev.views):
         folder = out / view.name.replace("/", "_")
         entry = paths.setdefault(view.name, {})
-        for method, images in ev.images.items():
+        for method, images in ev.shown_images().items():
             for ext in ("exr", "png"):
                 write_image(folder / f"{method}.{ext}", images[vi])
             entry[method] = folder / f"{method}.png"

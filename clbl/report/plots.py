@@ -64,3 +64,30 @@ def ratios(rows: list[dict], title: str) -> bytes:
     ax.set_title(title)
     ax.legend(fontsize=7)
     return _png(fig)
+
+
+def cost_curve(supersampling: list[dict], methods: dict[str, dict], title: str,
+               front: list[dict] | None = None) -> bytes:
+    """RMSE against cost in one-sample shades (log-log): the supersampler at each of its
+    sample counts (a line, each point labelled), each band-limited method as a marker, and
+    the search's Pareto front where it was measured the same way.  A method below the line
+    is a better use of its time than supersampling."""
+    fig, ax = plt.subplots(figsize=(5, 3.4))
+    pts = sorted(supersampling, key=lambda p: p["spp"])
+    ax.plot([p["cost"] for p in pts], [p["rmse"] for p in pts], "k.-", label="supersampling")
+    for p in pts:
+        ax.annotate(f"{p['spp']}", (p["cost"], p["rmse"]), textcoords="offset points",
+                    xytext=(3, 3), fontsize=7)
+    if front:
+        ax.plot([p["cost"] for p in front], [p["rmse"] for p in front], "r.--", alpha=0.6,
+                label="search's Pareto front")
+    for (name, m), marker in zip(methods.items(), "o^sDvP*X"):
+        ax.plot([m["cost"]], [m["rmse"]], marker, label=name)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("cost (one-sample shades, measured)")
+    ax.set_ylabel("RMSE vs ground truth")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
+    return _png(fig)

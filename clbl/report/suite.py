@@ -27,7 +27,10 @@ _HEAD = ["job", "shader", "geometry", "kernel", "seed", "rmse_1spp"]
 # speedup_shades: n one-sample shades' time over clbl's, the cross-check of speedup_ours
 # flip_/ssim_baseline: mean FLIP and SSIM of the job's baseline (results from before the
 # perceptual metrics have none)
+# equal_cost_spp: the samples a supersampler takes in bl's time (bl_over_1spp rounded up);
+# ratio_equal_cost / heldout_/flip_: bl's RMSE (FLIP) over that supersampler's
 _TAIL = ["rmse_bl", "ratio_ours", "ratio_other", "ratio_paper", "heldout_ratio_ours",
+         "equal_cost_spp", "ratio_equal_cost", "heldout_ratio_equal_cost", "flip_ratio_equal_cost",
          "flip_baseline", "flip_bl", "ssim_baseline", "ssim_bl", "flicker_baseline",
          "flicker_bl", "speedup_ours", "speedup_shades", "bl_over_1spp", "speedup_paper", "chosen",
          "search_s"]
@@ -86,8 +89,18 @@ def rows(results: dict[str, dict]) -> list[dict]:
             "bl_over_1spp": r["time_ratio"].get("bl_over_1spp"),
             "speedup_paper": _float(p.get("speedup_vs_ss16")),
             "chosen": " ".join(map(str, r["chosen"])), "search_s": r["search"]["wall_s"],
-        })
+        } | _equal_cost(r))
     return out
+
+
+def _equal_cost(r: dict) -> dict:
+    """bl against the supersampler of its own cost (results from before it have none)."""
+    train, held = r.get("equal_cost", {}).get("bl"), r.get("equal_cost_heldout", {}).get("bl")
+    if train is None:
+        return {}
+    return {"equal_cost_spp": train["spp"], "ratio_equal_cost": train["rmse_ratio"],
+            "heldout_ratio_equal_cost": held["rmse_ratio"] if held else None,
+            "flip_ratio_equal_cost": train["flip_ratio"]}
 
 
 def _maybe_ratio(a: float, b: float | None) -> float | None:
@@ -131,9 +144,12 @@ def goals(table: list[dict]) -> str:
     moving = [r for r in table if r.get("flicker_bl") is not None]
     flicker = (f" Flicker: {sum(r['flicker_bl'] <= r['flicker_baseline'] for r in moving)} of "
                f"{len(moving)} at or below {label}'s." if moving else "")
+    timed = [r for r in table if r.get("ratio_equal_cost") is not None]
+    equal = (f" At equal cost: {sum(r['ratio_equal_cost'] <= 1.0 for r in timed)} of "
+             f"{len(timed)} at or below the supersampler of bl's own cost." if timed else "")
     return (f"{below} of {n} at or below {error} (the paper: {paper_below} of "
             f"{len(paper)} with a ratio); {fast} of {n} at least 8x faster than {label}."
-            f"{flip}{flicker}")
+            f"{equal}{flip}{flicker}")
 
 
 def _md(text: str) -> str:
@@ -217,6 +233,8 @@ def write_suite_report(results: dict[str, dict], out: Path, title: str) -> Path:
              f"jobs only). speedup = kernel time of {label} / "
              "band-limited, measured in the same run (ours: OpenCL profiling on the CPU; the "
              "paper: an NVIDIA GPU). held-out: the same ratio on views the search never saw. "
+             "equal cost: bl against the supersampler taking as many samples as bl costs "
+             "one-sample shades (bl_over_1spp rounded up), RMSE and FLIP ratios. "
              "Also as <a href='summary.csv'>CSV</a> and <a href='summary.md'>Markdown</a>.</p>",
              f"<table><tr>{head}</tr>{body}</table>", f"<p>{html.escape(goals(table))}</p>"]
     if table:
