@@ -569,7 +569,12 @@ def _run_experiment(config, out: Path) -> None:
     for key, where in (("contrast_loss", "training "), ("contrast_loss_heldout", "held-out ")):
         for method, losses in data.get(key, {}).items():
             click.echo(describe_loss(method, losses, where), err=True)
-    if data.get("search", {}).get("rejected_for_contrast") and not data.get("chosen"):
+    fallback = data.get("search", {}).get("fallback")
+    if fallback:
+        click.echo(f"note: the searched result {fallback['reason']}: the result is the shader "
+                   f"sampled at {fallback['samples']} points of each pixel's footprint (the "
+                   "local sampling rule)", err=True)
+    elif data.get("search", {}).get("rejected_for_contrast") and not data.get("chosen"):
         click.echo("note: every fitted result lost the pattern where the shader itself shows "
                    "it: the shader is returned as it is (no node replaced)", err=True)
     held = data.get("rmse_heldout", {})

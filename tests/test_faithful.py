@@ -126,7 +126,8 @@ def test_contrast_loss_tells_a_flat_image_from_a_smooth_one():
     assert not contrast_losses(np.full((1, n, 1), 0.5), grey[0], bands, grey[1])
 
 
-def test_the_search_returns_the_shader_itself_when_every_fit_flattens(monkeypatch):
+def test_the_search_falls_back_to_local_sampling_when_every_fit_flattens(monkeypatch):
+    from clbl.bandlimit.transform import sampled_shader
     from clbl.ga import population
     from clbl.ga.presets import preset
     from clbl.ga.search import run_search
@@ -137,7 +138,12 @@ def test_the_search_returns_the_shader_itself_when_every_fit_flattens(monkeypatc
     shader = load(ROOT / "shaders" / "checker.glsl")
     result = run_search(shader, preset("quick"), 0, "tent", show_progress=False, size=32)
     assert result.chosen == [] and result.stats["rejected_for_contrast"]
-    points = _points(256) | {"sigma": np.full((256, 2), 0.05, np.float32)}
+    assert result.stats["fallback"]["reason"] == "lost the pattern where the shader shows it"
+    # not the shader at one sample: the shader averaged over its footprint (docs/method.md §4.5)
+    assert result.final_root == sampled_shader(shader.root, result.local_samples, "tent").root
+    for ev in (result.training, result.heldout):
+        assert ev.rmse["bl"] < ev.rmse["1spp"]
+    points = _points(256) | {"sigma": np.zeros((256, 2), np.float32)}
     np.testing.assert_array_equal(ShaderProgram(result.final_root).evaluate(points),
                                   ShaderProgram(shader.root).evaluate(points))
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from clbl.bandlimit import cells
+from clbl.bandlimit import cells, local
 from clbl.bandlimit.cells import is_cells
 from clbl.bandlimit.recognize import emit
 from clbl.bandlimit.primitives import FLT_MAX, TINY_W
@@ -167,11 +167,21 @@ class BandLimit(IdentityMapper):
     replaced node instead becomes ``params[i] > 0.5 ? band-limited : original``, so one
     kernel serves a whole population of node subsets (clbl.ga)."""
 
-    def __init__(self, replace: set[int], widths, options: Options, switches=None):
+    def __init__(self, replace: set[int], widths, options: Options, switches=None,
+                 samples=None):
         super().__init__()
         self.replace, self.widths, self.options = replace, widths, options
         self.switches = switches or {}
+        # site -> k: the replaced nodes that take the local sampling rule, at k points
+        self.samples: dict[int, int] = dict(samples or {})
         self.steps: dict[int, N.Expr] = {}  # one band-limited step per replaced condition
+
+    def _local(self, site, e: N.Expr, mapped: N.Expr) -> N.Expr | None:
+        """The node ``e`` (as written) by the local sampling rule, where its site takes it."""
+        k = self.samples.get(site)
+        if k is None or site not in self.replace or not local.can_sample(e):
+            return None
+        return self._switched(site, local.sampled(e, k, self.options.kernel), mapped)
 
     def _switched(self, site, replaced, original):
         index = self.switches.get(site)
@@ -181,6 +191,9 @@ class BandLimit(IdentityMapper):
 
     def map_Call(self, e):
         args = self._tuple(e.args)
+        sampled = self._local(e.site, e, self._rebuild(e, args=args))
+        if sampled is not None:
+            return sampled
         if e.site not in self.replace or e.fn not in RULES:
             return self._rebuild(e, args=args)
         rule = RULES[e.fn]
@@ -191,6 +204,10 @@ class BandLimit(IdentityMapper):
 
     def map_Op(self, e):
         args = self._tuple(e.args)
+        if e.op == "mul":
+            sampled = self._local(e.site, e, self._rebuild(e, args=args))
+            if sampled is not None:
+                return sampled
         if e.site in self.replace and e.op == "mul":
             w = self.widths.width(e.site, e.args[0])
             return self._switched(e.site, RULES["sq"].apply(args, w, self.options),
@@ -201,6 +218,9 @@ class BandLimit(IdentityMapper):
         c = e.cond
         if not (isinstance(c, N.Op) and c.op in COMPARISONS and c.site in self.replace):
             return super().map_Select(e)
+        sampled = self._local(c.site, e, super().map_Select(e))
+        if sampled is not None:
+            return sampled
         s = self.steps.get(id(c))
         if s is None:
             a, b = c.args
@@ -221,6 +241,9 @@ class BandLimit(IdentityMapper):
         kept = self._rebuild(e, atoms=atoms, body=body)
         if e.site not in self.replace:
             return kept
+        sampled = self._local(e.site, e, kept)
+        if sampled is not None:
+            return sampled
         widths = [self.widths.width(e.site, a) for a in e.atoms]
         if is_cells(e):
             blurred = cells.emit(e, atoms, widths, lambda g, w: prim("step0", g, w, self.options))
@@ -247,8 +270,11 @@ class Transformed:
 
 
 def bandlimit(root: N.Expr, replace="all", kernel: str = "gauss",
-              widths: str = "dataflow") -> Transformed:
-    """Band-limit ``root``: ``replace`` is 'all', 'none' or an iterable of site ids."""
+              widths: str = "dataflow", samples: int | dict | None = None) -> Transformed:
+    """Band-limit ``root``: ``replace`` is 'all', 'none' or an iterable of site ids.
+    ``samples``: the replaced nodes that take the local sampling rule instead of their closed
+    form (clbl.bandlimit.local), as site -> k, or k for every replaced node; a node that reads
+    a per-pixel input other than uv keeps its closed form."""
     sites = candidates(root)
     if replace == "all":
         chosen = set(sites)
@@ -260,10 +286,23 @@ def bandlimit(root: N.Expr, replace="all", kernel: str = "gauss",
         if unknown:
             raise ValueError(f"no candidate node(s) {sorted(unknown)}; candidates: "
                              + ", ".join(f"{i} ({n})" for i, n in sites.items()))
+    if isinstance(samples, int) and not isinstance(samples, bool):
+        samples = {site: samples for site in chosen}
+    for k in (samples or {}).values():
+        local.pattern(k, kernel)  # (a count out of range is refused here, by name)
     model = width_model(widths, kernel)
-    out = _guarded(intern(BandLimit(chosen, model, Options(kernel))(root)), root)
+    out = _guarded(intern(BandLimit(chosen, model, Options(kernel), samples=samples)(root)), root)
     count = model.count if isinstance(model, Linear) else 0
     return Transformed(out, tuple(sorted(chosen)), count)
+
+
+def sampled_shader(root: N.Expr, k: int, kernel: str) -> Transformed:
+    """The whole shader by the local sampling rule at k points: the fallback of a search whose
+    closed forms do worse than the shader at one sample (clbl.ga.search)."""
+    if not local.can_sample(root):
+        raise ValueError("the shader reads a per-pixel input other than uv: the local sampling "
+                         "rule cannot move it")
+    return Transformed(intern(local.sampled(root, k, kernel)), (), 0)
 
 
 @dataclass(frozen=True)

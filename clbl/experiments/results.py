@@ -19,9 +19,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from clbl.bandlimit.local import SAMPLE_COUNTS
 from clbl.bandlimit.primitives import FLT_MAX as FLOAT32_MAX, KERNELS
 from clbl.bandlimit.transform import (bandlimit, candidates, coefficient_count, fitted,
-                                      scaled_models)
+                                      sampled_shader, scaled_models)
 from clbl.bandlimit.widths import CHOICES as NAMED_WIDTHS
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
 from clbl.report.outputs import write_bytes
@@ -92,6 +93,15 @@ def load_result(directory: Path) -> LoadedResult:
                           "(\"interrupted\": true, no genome); nothing to export")
     shader, notes = _shader(directory, check)
     kernel = check.one_of("kernel", KERNELS)
+    if metrics.get("local_samples") is not None:  # a search's fallback (clbl.ga.search)
+        k = metrics["local_samples"]
+        if type(k) is not int or k not in SAMPLE_COUNTS:
+            check.fail("local_samples", f"expected an integer from {SAMPLE_COUNTS[0]} to "
+                                        f"{SAMPLE_COUNTS[-1]}, got {_short(k)}")
+        try:
+            return LoadedResult(shader, sampled_shader(shader.root, k, kernel).root, notes)
+        except ValueError as exc:
+            check.fail("local_samples", str(exc))
     if "coefficients" in metrics:  # search, run or sweep job: fitted linear widths
         chosen = check.sites("chosen", shader)
         # every width has a scaled term per model among the search's widths but dataflow

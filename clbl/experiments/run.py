@@ -43,6 +43,9 @@ def summary(config, result: SearchResult) -> dict:
         "genome": None if result.genome is None else "".join("1" if b else "0"
                                                             for b in result.genome),
         "coefficients": {str(k): v for k, v in result.coefficients.items()},
+        # the whole shader by the local sampling rule at this many points (the search's
+        # fallback from a result worse than one sample; search.fallback says why), or null
+        "local_samples": result.local_samples,
         "fit": result.train_error, "search": result.stats, "pareto": result.pareto,
         "interrupted": result.interrupted, "interrupted_in": result.interrupted_in,
     }

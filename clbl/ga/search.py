@@ -21,7 +21,8 @@ from pathlib import Path
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from clbl.bandlimit.cost import shader_cost
-from clbl.bandlimit.transform import bandlimit, live_sites, specialize
+from clbl.bandlimit.local import can_sample
+from clbl.bandlimit.transform import bandlimit, live_sites, sampled_shader, specialize
 from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import FitResult, fit_widths
 from clbl.ga.population import PopulationEvaluator
@@ -34,6 +35,10 @@ from clbl.render import ShaderProgram
 from clbl.scene import view_set
 
 FIT_TOP = 3  # genomes whose widths are fitted
+#: the point counts a search's fallback to the local sampling rule tries, and how close to the
+#: most's error the fewest's must come (_Search._fallback_samples)
+FALLBACK_SAMPLES = (2, 4, 8)
+FALLBACK_TOLERANCE = 0.25
 
 
 @dataclass
@@ -54,6 +59,9 @@ class SearchResult:
     pareto: list[dict] = field(default_factory=list)
     interrupted: bool = False
     interrupted_in: list[str] = field(default_factory=list)  # the phases Ctrl-C stopped
+    # k where the result is the whole shader by the local sampling rule (the search's
+    # fallback, stats["fallback"] says why); then no node is chosen
+    local_samples: int | None = None
 
 
 def _cost(ev: PopulationEvaluator, genome, kernel) -> float:
@@ -119,6 +127,8 @@ class _Search:
         self.times: dict[str, float] = {}
         self.rejected: list[dict] = []  # fits refused for losing contrast (_faithful)
         self.compared: dict = {}  # programs scored beside the result (run_search)
+        # the local sampling rule in place of a result that must not be returned (_evaluate)
+        self.fallback: dict | None = None
 
     def run(self, log_path, show_progress: bool) -> SearchResult:
         self.show_progress = show_progress
@@ -274,8 +284,10 @@ class _Search:
             self.rejected.append({"genome": _bits(fit[1]), "error": fit[0], "losses": losses})
         e = float(ev.errors([itself])[0])
         if self.show_progress:
-            print("every fitted result lost the pattern where the shader itself shows it: the "
-                  "shader is returned as it is (no node replaced)", file=sys.stderr, flush=True)
+            print("every fitted result lost the pattern where the shader itself shows it: no "
+                  "node is replaced" + ("" if can_sample(self.shader.root) else
+                                        " (the shader is returned as it is)"),
+                  file=sys.stderr, flush=True)
         return e, none, FitResult(x0, e, e, 0, False)
 
     def _evaluate(self) -> bool:
@@ -291,7 +303,48 @@ class _Search:
         self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
         self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
                                 variants=variants)
+        reason = self._dishonest()
+        if reason and can_sample(root):
+            k = self._fallback_samples()
+            self.fallback = {"reason": reason, "samples": k, "replaced": {
+                "chosen": chosen, "rmse": self.training.rmse["bl"],
+                "rmse_heldout": self.heldout.rmse["bl"]}}
+            if self.show_progress:
+                print(f"the searched result {reason}: it is replaced by the shader sampled at "
+                      f"{k} points of each pixel's footprint (the local sampling rule)",
+                      file=sys.stderr, flush=True)
+            self.final = sampled_shader(root, k, kernel)
+            variants["bl"] = ShaderProgram(self.final.root)
+            self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
+            self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
+                                    variants=variants)
         return True
+
+    def _dishonest(self) -> str | None:
+        """Why the result must not be returned, if it must not: every fit lost the pattern
+        (_faithful), or it is further from the ground truth than the shader at one sample on
+        the training or the held-out views."""
+        if self.rejected and not any(self.fit[1]):
+            return "lost the pattern where the shader shows it"
+        for label, ev in (("training", self.training), ("held-out", self.heldout)):
+            if ev.rmse["bl"] > ev.rmse["1spp"]:
+                return (f"is further from the ground truth than one sample on the {label} views "
+                        f"(RMSE {ev.rmse['bl']:.4f} against {ev.rmse['1spp']:.4f})")
+        return None
+
+    def _fallback_samples(self) -> int:
+        """The local sampling rule's k for the whole shader: of FALLBACK_SAMPLES, the fewest
+        whose RMSE on the training views is within FALLBACK_TOLERANCE of the most's (more points
+        cost more and, past the knee, buy little)."""
+        truth = self.training.images["truth"]
+        errors = {}
+        for k in FALLBACK_SAMPLES:
+            checkpoint("evaluate")
+            program = ShaderProgram(sampled_shader(self.shader.root, k, self.kernel).root)
+            launch, read = program.launch_1spp(self.train, self.protocol.bl_settings)
+            errors[k] = rmse(read(launch()), truth)
+        best = errors[FALLBACK_SAMPLES[-1]]
+        return next(k for k in FALLBACK_SAMPLES if errors[k] <= best * (1 + FALLBACK_TOLERANCE))
 
     def _pareto(self) -> bool:
         if "cost" in self.objectives and self.final is not None:
@@ -357,6 +410,9 @@ class _Search:
                       "distinct_genomes": len(state.fitness),
                       # fits refused because they lost contrast the fitting reference keeps
                       "rejected_for_contrast": self.rejected,
+                      # why the result was replaced by the local sampling rule, at how many
+                      # points, and what it replaced (None: it was not)
+                      "fallback": self.fallback,
                       "mode": state.log[0]["mode"] if state.log else "none",
                       "screened": {_bits(g): e for g, e in self.screened.items()}}
         if self.final is None:  # nothing to show but how far it got
@@ -364,12 +420,14 @@ class _Search:
                                 stats, [], True, self.stopped)
         error, genome, fit = self.fit
         coefficients = {}
-        for s in self._chosen():
+        chosen = [] if self.fallback else self._chosen()
+        for s in chosen:
             base = ev.sw.slots[s]
             block = fit.coefficients[base: base + ev.sw.sizes[s]]
             coefficients[s] = [float(v) for v in block]
         train_error = {"searched": state.fitness.get(genome, error), "fitted": error,
                        "start_of_fit": fit.start_error}
-        return SearchResult(genome, self._chosen(), coefficients, train_error, self.training,
+        return SearchResult(genome, chosen, coefficients, train_error, self.training,
                             self.heldout, self.final.root, state.log, stats, self.pareto,
-                            bool(self.stopped), self.stopped)
+                            bool(self.stopped), self.stopped,
+                            self.fallback["samples"] if self.fallback else None)

@@ -91,7 +91,12 @@ def write_experiment_report(data: dict, result, out: Path, motion=None) -> Path:
               for key, where in (("contrast_loss", "training "),
                                  ("contrast_loss_heldout", "held-out "))
               for m, losses in data.get(key, {}).items() if m in ("bl", "searched")]
-    if result.stats.get("rejected_for_contrast") and not data.get("chosen"):
+    fallback = result.stats.get("fallback")
+    if fallback:
+        parts.append(f"<p class='warn'><b>The searched result {html.escape(fallback['reason'])}"
+                     f", so clbl returns the shader sampled at {fallback['samples']} points of "
+                     "each pixel's footprint (the local sampling rule) instead.</b></p>")
+    elif result.stats.get("rejected_for_contrast") and not data.get("chosen"):
         parts.append("<p class='warn'><b>Every fitted result lost contrast the fitting "
                      "reference keeps, so clbl returns the shader as it is (no node "
                      "replaced).</b></p>")

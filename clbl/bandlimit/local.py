@@ -1,0 +1,141 @@
+"""The local sampling rule (docs/method.md §4.5): a subprogram evaluated at k fixed points of
+the footprint and averaged, for what no closed form band-limits (a hash of lattice cells, a
+loop, a chain of rules whose widths compound).
+
+The footprint is the kernel of covariance Σ = [[σ_s², Σ_st], [Σ_st, σ_t²]] in texture space
+(the inputs ``sigma`` and ``sigma_st``).  With L the Cholesky factor of Σ (L Lᵀ = Σ) and z_i
+the points of a unit-covariance pattern of the kernel, the rule is
+
+    f̂(uv) = (1/k) Σ_i f(uv + L z_i)
+
+so the points follow the footprint's ellipse on every view, rotated and sheared as the
+covariance is.  The pattern (:func:`pattern`) is a rank-1 lattice of k points in [0, 1)²
+(one per row and column of a k × k grid, the generator least correlated between them), pushed through the
+kernel's inverse distribution function on each axis, then whitened so that the k points have
+mean 0 and covariance I exactly.  So from k = 3 the rule is exact for every polynomial of
+degree 2 in uv (a constant, a ramp, the footprint's variance and its cross term); two points
+lie on a line, so k = 2 has unit variance per axis but correlated axes.  Beyond that its
+error is a k-point quadrature's: the pattern is fixed, so it never adds noise, and a pattern
+finer than the footprint's detail aliases as an MSAA pattern does.
+
+Only uv moves: a subprogram that reads another per-pixel input (position, normal, view
+direction) is not offered the rule (:func:`can_sample`), since clbl knows no Jacobian of those.
+At a footprint of zero every point is uv itself and the rule is the subprogram exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from statistics import NormalDist
+
+from clbl.ir import build as B
+from clbl.ir import nodes as N
+from clbl.ir.make import make_op
+from clbl.ir.mapper import IdentityMapper, walk
+from clbl.lang import types as T
+from clbl.scene.inputs import PER_PIXEL
+
+#: the sample counts the rule takes (the search's choice, issue 24 item 1)
+SAMPLE_COUNTS = tuple(range(2, 9))
+
+
+def _inverse_cdf(kernel: str, u: float) -> float:
+    """The kernel's unit-variance 1-D inverse distribution function (docs/method.md §3:
+    box half-width √3, tent half-width √6, Gaussian σ 1)."""
+    if kernel == "box":
+        return math.sqrt(3.0) * (2.0 * u - 1.0)
+    if kernel == "tent":
+        t = math.sqrt(6.0)
+        return t * (math.sqrt(2.0 * u) - 1.0) if u < 0.5 else t * (1.0 - math.sqrt(2.0 - 2.0 * u))
+    if kernel == "gauss":
+        return NormalDist().inv_cdf(u)
+    raise ValueError(f"unknown kernel {kernel!r}")
+
+
+def _lattice(k: int) -> list[tuple[float, float]]:
+    """k points ((i + ½)/k, ((i·g mod k) + ½)/k), one in each row and each column of a k × k
+    grid: of the generators g coprime to k, the one whose points are least correlated between
+    the axes, then farthest apart on the torus (for k = 2 the one there is, a diagonal pair)."""
+    def points(g):
+        return [((i + 0.5) / k, ((i * g) % k + 0.5) / k) for i in range(k)]
+
+    def correlation(ps):
+        return abs(sum((p[0] - 0.5) * (p[1] - 0.5) for p in ps))
+
+    def spread(ps):
+        d = lambda a, b: min(abs(a - b), 1 - abs(a - b))  # noqa: E731
+        return min(math.hypot(d(p[0], q[0]), d(p[1], q[1])) for i, p in enumerate(ps)
+                   for q in ps[i + 1:])
+    gens = [g for g in range(1, k) if math.gcd(g, k) == 1]
+    return points(min(gens, key=lambda g: (round(correlation(points(g)), 9),
+                                           -round(spread(points(g)), 9), g)))
+
+
+@lru_cache(maxsize=None)
+def pattern(k: int, kernel: str) -> tuple[tuple[float, float], ...]:
+    """The k unit-covariance points of ``kernel`` the rule evaluates at (module docstring)."""
+    if k not in SAMPLE_COUNTS:
+        raise ValueError(f"the local sampling rule takes {SAMPLE_COUNTS[0]} to "
+                         f"{SAMPLE_COUNTS[-1]} points, not {k}")
+    raw = [(_inverse_cdf(kernel, u), _inverse_cdf(kernel, v)) for u, v in _lattice(k)]
+    mx, my = (sum(p[i] for p in raw) / k for i in range(2))
+    xs, ys = [p[0] - mx for p in raw], [p[1] - my for p in raw]
+    sxx = sum(x * x for x in xs) / k
+    sxy = sum(x * y for x, y in zip(xs, ys)) / k
+    syy = sum(y * y for y in ys) / k
+    # whiten by the inverse Cholesky factor of the points' own covariance: mean 0, covariance I
+    a = math.sqrt(sxx)
+    c = sxy / a
+    d2 = syy - c * c
+    if d2 <= 1e-12 * syy:  # two points are always on a line: unit variance per axis only
+        return tuple((x / a, y / math.sqrt(syy)) for x, y in zip(xs, ys))
+    d = math.sqrt(d2)
+    return tuple((x / a, (y - c * x / a) / d) for x, y in zip(xs, ys))
+
+
+def can_sample(e: N.Expr) -> bool:
+    """Whether ``e`` varies over the pixel through uv alone (the one input the rule moves)."""
+    names = {n.name for n in walk(e) if isinstance(n, N.Input)}
+    return "uv" in names and not (names & PER_PIXEL) - {"uv"}
+
+
+def footprint_factor() -> tuple[N.Expr, N.Expr, N.Expr]:
+    """(a, c, d) of the footprint's Cholesky factor L = [[a, 0], [c, d]]: a = σ_s,
+    c = Σ_st / σ_s, d = sqrt(σ_t² − c²) (0 where rounding makes it negative; c = 0 where
+    σ_s = 0, when Σ_st is 0 too)."""
+    s, t = B.sigma()
+    c = B.select(B.cmp("gt", s, B.f(0.0)), B.div(B.sigma_st(), B.call("max", s, B.f(1e-30))),
+                 B.f(0.0))
+    d = B.call("sqrt", B.call("max", B.sub(B.mul(t, t), B.mul(c, c)), B.f(0.0)))
+    return s, c, d
+
+
+class _Moved(IdentityMapper):
+    def __init__(self, uv: N.Expr):
+        super().__init__()
+        self.uv = uv
+
+    def map_Input(self, e):
+        return self.uv if e.name == "uv" else e
+
+
+def sampled(e: N.Expr, k: int, kernel: str) -> N.Expr:
+    """``e`` by the local sampling rule: the mean of ``e`` at the k points of the footprint."""
+    if not T.is_float(e.ty):
+        raise ValueError(f"the local sampling rule averages float values, not {e.ty}")
+    a, c, d = footprint_factor()
+    uv = N.Input("uv", "vec2")
+    values = []
+    for zx, zy in pattern(k, kernel):
+        offset = N.Construct("vec2", (B.mul(a, B.f(zx)),
+                                      B.add(B.mul(c, B.f(zx)), B.mul(d, B.f(zy)))))
+        values.append(_Moved(make_op("add", (uv, offset), "vec2"))(e))
+    total = values[0]
+    for value in values[1:]:
+        total = B.add(total, value)
+    # at a zero footprint every point is uv: the subprogram's own value, not a rounded mean of
+    # k copies of it
+    s, t = B.sigma()
+    sharp = B.cmp("le", B.call("max", s, t), B.f(0.0))
+    return B.select(sharp, values[0], B.mul(total, B.f(1.0 / k)))
