@@ -1,0 +1,146 @@
+"""Shaders in other authors' styles at the default search: is each band-limited result at or
+below 16 spp, at or below the supersampler of its own cost, and faithful?
+
+    python bench/styles.py [--size 256] [--preset quick] [--only hex_cells,...] [--out DIR]
+
+Runs ``clbl search`` (the defaults a user meets: quick preset, seed 0, tent kernel) on each
+pattern shader of the convention corpus (tests/conventions: Shadertoy, GLSL, three.js, Godot
+and library-function styles, each written for clbl in an author's manner, none copied), with
+the options its ``// clbl:`` line gives.  Per shader it records the RMSE ratio of bl to 16 spp
+on the training and held-out views, bl's cost in one-sample shades and its RMSE ratio to the
+supersampler of that cost, and the contrast-loss flags; it writes a strip of the first training
+view (truth | 1 spp | 16 spp | bl | bl's equal-cost supersampler) per shader, a Markdown table
+and JSON (``DIR/styles.json``, default out/bench/styles).  Ratios come from one run each; the
+times behind the equal-cost column are kernel times, and they shift if the machine is busy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+CORPUS = ROOT / "tests" / "conventions"
+#: the corpus's pattern shaders (the rest are convention checks: entry points, includes)
+SHADERS = ("threejs/tinted_checker.frag", "function/blender_checker.glsl",
+           "shadertoy/graph_paper.glsl", "shadertoy/truchet_arcs.glsl",
+           "shadertoy/hex_cells.glsl", "shadertoy/voronoi_cells.glsl",
+           "function/webgl_vnoise.glsl", "shadertoy/fbm_clouds.glsl",
+           "shadertoy/sdf_shapes.glsl", "function/blender_bricks_fac.glsl",
+           "shadertoy/rotating_stripes.glsl", "threejs/wave_stripes.frag",
+           "threejs/sine_plasma.frag", "glsl/bos_tiled_discs.frag",
+           "godot/floor_tiles_spatial.gdshader", "godot/warped_rings.gdshader")
+
+
+def options(path: Path) -> list[str]:
+    """The ``// clbl: ...`` line's options of a corpus file."""
+    for line in path.read_text().splitlines()[:5]:
+        if line.strip().startswith("// clbl:"):
+            return shlex.split(line.split(":", 1)[1])
+    return []
+
+
+def strip(out: Path, spp: int | None) -> Path | None:
+    """truth | 1spp | 16spp | bl | bl's equal-cost supersampler of the first training view."""
+    from clbl.io import read_image, write_image
+
+    views = sorted((out / "training").glob("*"))
+    if not views:
+        return None
+    names = ["truth", "1spp", "16spp", "bl"] + ([f"{spp}spp"] if spp and spp != 16 else [])
+    tiles = []
+    for name in names:
+        path = views[0] / f"{name}.exr"
+        if path.exists():
+            image = np.clip(np.nan_to_num(read_image(path), nan=1.0), 0, 1)
+            if image.shape[-1] == 1:
+                image = np.repeat(image, 3, axis=-1)
+            tiles.append(np.pad(image[..., :3], ((0, 0), (0, 4), (0, 0)), constant_values=1.0))
+    target = out / "strip.png"
+    write_image(target, np.concatenate(tiles, axis=1).astype(np.float32))
+    return target
+
+
+def run(path: Path, out: Path, size: int, preset: str) -> dict:
+    cmd = [sys.executable, "-m", "clbl.cli", "search", str(path), "--size", str(size),
+           "--preset", preset, "-o", str(out), *options(path)]
+    started = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.perf_counter() - started
+    if proc.returncode != 0:
+        return {"shader": path.stem, "error": proc.stderr.strip().splitlines()[-1:], "wall_s": wall}
+    m = json.loads((out / "metrics.json").read_text())
+    same = m.get("equal_cost", {}).get("bl", {})
+    held = m.get("equal_cost_heldout", {}).get("bl", {})
+    return {"shader": path.stem, "style": path.parent.name, "wall_s": wall,
+            "rmse_1spp": m["rmse"]["1spp"], "rmse_16spp": m["rmse"]["16spp"],
+            "rmse_bl": m["rmse"]["bl"],
+            "ratio": m["rmse"]["bl"] / m["rmse"]["16spp"],
+            "ratio_heldout": m["rmse_heldout"]["bl"] / m["rmse_heldout"]["16spp"],
+            "cost": same.get("cost"), "equal_cost_spp": same.get("spp"),
+            "ratio_equal_cost": same.get("rmse_ratio"),
+            "ratio_equal_cost_heldout": held.get("rmse_ratio"),
+            "flip_ratio_16spp": m["flip"]["bl"] / m["flip"]["16spp"],
+            "contrast_loss": [where for where, key in (("training", "contrast_loss"),
+                                                        ("held-out", "contrast_loss_heldout"))
+                              if m.get(key, {}).get("bl")],
+            "local_samples": m.get("local_samples"), "chosen": m.get("chosen"),
+            "strip": str(strip(out, same.get("spp")))}
+
+
+def markdown(rows: list[dict]) -> str:
+    head = ("| shader | style | bl / 16 spp | held-out | bl cost (1-spp shades) | "
+            "bl / equal-cost ss | held-out | FLIP bl / 16 spp | contrast lost | fallback |")
+    lines = [head, "|" + "---|" * 10]
+    for r in rows:
+        if "error" in r:
+            lines.append(f"| {r['shader']} | error: {' '.join(r['error'])} |" + " |" * 8)
+            continue
+        f = lambda v, d=2: "–" if v is None else f"{v:.{d}f}"  # noqa: E731
+        lines.append(f"| {r['shader']} | {r['style']} | {f(r['ratio'])} | "
+                     f"{f(r['ratio_heldout'])} | {f(r['cost'], 1)} | {f(r['ratio_equal_cost'])} | "
+                     f"{f(r['ratio_equal_cost_heldout'])} | {f(r['flip_ratio_16spp'])} | "
+                     f"{', '.join(r['contrast_loss']) or 'no'} | "
+                     f"{r['local_samples'] or 'no'} |")
+    ok = [r for r in rows if "error" not in r]
+    if ok:
+        lines.append("")
+        lines.append(f"{sum(r['ratio'] <= 1.0 for r in ok)} of {len(ok)} at or below 16 spp "
+                     f"(training), {sum(r['ratio'] <= 0.5 for r in ok)} at or below 0.5x; "
+                     f"{sum((r['ratio_equal_cost'] or 9) <= 1.0 for r in ok)} of {len(ok)} at or "
+                     "below the equal-cost supersampler.")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", type=int, default=256)
+    parser.add_argument("--preset", default="quick")
+    parser.add_argument("--only", default="", help="comma-separated shader stems")
+    parser.add_argument("--out", type=Path, default=ROOT / "out" / "bench" / "styles")
+    args = parser.parse_args()
+    only = {s for s in args.only.split(",") if s}
+    rows = []
+    for rel in SHADERS:
+        path = CORPUS / rel
+        if only and path.stem not in only:
+            continue
+        row = run(path, args.out / path.stem, args.size, args.preset)
+        rows.append(row)
+        print(json.dumps({k: v for k, v in row.items() if k != "strip"}), flush=True)
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "styles.json").write_text(json.dumps(
+            {"size": args.size, "preset": args.preset, "rows": rows}, indent=1) + "\n")
+    (args.out / "styles.md").write_text(markdown(rows))
+    print(markdown(rows))
+
+
+if __name__ == "__main__":
+    main()
