@@ -36,8 +36,11 @@ from clbl.ir.mapper import IdentityMapper, walk
 from clbl.lang import types as T
 from clbl.scene.inputs import PER_PIXEL
 
-#: the sample counts the rule takes (the search's choice, issue 24 item 1)
+#: the sample counts the rule takes
 SAMPLE_COUNTS = tuple(range(2, 9))
+#: the points a search's per-node choice of the rule takes (``search.widths`` with ``local``):
+#: one count, so that the one kernel holding every genome holds one sampled copy per node
+SEARCH_SAMPLES = 4
 
 
 def _inverse_cdf(kernel: str, u: float) -> float:

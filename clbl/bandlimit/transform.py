@@ -18,7 +18,7 @@ linear width model, ``params``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from clbl.bandlimit import cells, local
 from clbl.bandlimit.cells import is_cells
@@ -168,59 +168,56 @@ class BandLimit(IdentityMapper):
     kernel serves a whole population of node subsets (clbl.ga)."""
 
     def __init__(self, replace: set[int], widths, options: Options, switches=None,
-                 samples=None):
+                 samples=None, local_switches=None):
         super().__init__()
         self.replace, self.widths, self.options = replace, widths, options
         self.switches = switches or {}
         # site -> k: the replaced nodes that take the local sampling rule, at k points
         self.samples: dict[int, int] = dict(samples or {})
+        # site -> params index: with switches, a replaced node whose switch is on takes the
+        # local sampling rule at local.SEARCH_SAMPLES points instead of its closed form
+        self.local_switches: dict[int, int] = dict(local_switches or {})
         self.steps: dict[int, N.Expr] = {}  # one band-limited step per replaced condition
 
-    def _local(self, site, e: N.Expr, mapped: N.Expr) -> N.Expr | None:
-        """The node ``e`` (as written) by the local sampling rule, where its site takes it."""
+    def _switched(self, site, replaced, original, node: N.Expr):
+        """The replacement of the candidate ``node`` (as written): its closed form
+        ``replaced``, or the local sampling rule where its site takes it; behind the switches
+        of a switchable shader (``original`` where the node is left alone)."""
         k = self.samples.get(site)
-        if k is None or site not in self.replace or not local.can_sample(e):
-            return None
-        return self._switched(site, local.sampled(e, k, self.options.kernel), mapped)
-
-    def _switched(self, site, replaced, original):
+        if k is not None and local.can_sample(node):
+            replaced = local.sampled(node, k, self.options.kernel)
         index = self.switches.get(site)
         if index is None:
             return replaced
-        return B.select(B.cmp("gt", N.Param(index), B.f(0.5)), replaced, original)
+        out = B.select(B.cmp("gt", N.Param(index), B.f(0.5)), replaced, original)
+        flag = self.local_switches.get(site)
+        if flag is not None:
+            sampled = local.sampled(node, local.SEARCH_SAMPLES, self.options.kernel)
+            out = B.select(B.cmp("gt", N.Param(flag), B.f(0.5)), sampled, out)
+        return out
 
     def map_Call(self, e):
         args = self._tuple(e.args)
-        sampled = self._local(e.site, e, self._rebuild(e, args=args))
-        if sampled is not None:
-            return sampled
         if e.site not in self.replace or e.fn not in RULES:
             return self._rebuild(e, args=args)
         rule = RULES[e.fn]
         (g,) = width_arguments(e)
         w = self.widths.width(e.site, g)
         return self._switched(e.site, rule.apply(args, w, self.options),
-                              self._rebuild(e, args=args))
+                              self._rebuild(e, args=args), e)
 
     def map_Op(self, e):
         args = self._tuple(e.args)
-        if e.op == "mul":
-            sampled = self._local(e.site, e, self._rebuild(e, args=args))
-            if sampled is not None:
-                return sampled
         if e.site in self.replace and e.op == "mul":
             w = self.widths.width(e.site, e.args[0])
             return self._switched(e.site, RULES["sq"].apply(args, w, self.options),
-                                  self._rebuild(e, args=args))
+                                  self._rebuild(e, args=args), e)
         return self._rebuild(e, args=args)
 
     def map_Select(self, e):
         c = e.cond
         if not (isinstance(c, N.Op) and c.op in COMPARISONS and c.site in self.replace):
             return super().map_Select(e)
-        sampled = self._local(c.site, e, super().map_Select(e))
-        if sampled is not None:
-            return sampled
         s = self.steps.get(id(c))
         if s is None:
             a, b = c.args
@@ -233,7 +230,7 @@ class BandLimit(IdentityMapper):
         then, other = self(e.then), self(e.otherwise)
         blend = B.add(B.mul(then, s), B.mul(other, B.sub(B.ONE, s)))
         return self._switched(c.site, blend, self._rebuild(e, cond=self(c), then=then,
-                                                           otherwise=other))
+                                                           otherwise=other), e)
 
 
     def map_Piecewise(self, e):
@@ -241,17 +238,14 @@ class BandLimit(IdentityMapper):
         kept = self._rebuild(e, atoms=atoms, body=body)
         if e.site not in self.replace:
             return kept
-        sampled = self._local(e.site, e, kept)
-        if sampled is not None:
-            return sampled
         widths = [self.widths.width(e.site, a) for a in e.atoms]
         if is_cells(e):
             blurred = cells.emit(e, atoms, widths, lambda g, w: prim("step0", g, w, self.options))
-            return self._switched(e.site, faithful(blurred, e.body, widths), kept)
+            return self._switched(e.site, faithful(blurred, e.body, widths), kept, e)
         # (where sharp, the subprogram as written: the sites inside it do nothing once it is
         # replaced, the band-limited shader the same with them or without)
         blurred = faithful(emit(e.form, atoms, widths, self.options.kernel), e.body, widths)
-        return self._switched(e.site, blurred, kept)
+        return self._switched(e.site, blurred, kept, e)
 
 
 def _guarded(out: N.Expr, root: N.Expr) -> N.Expr:
@@ -315,6 +309,9 @@ class Switchable:
     sizes: dict[int, int]  # site -> coefficients in its block (stride per component and copy)
     param_count: int
     scaled: tuple[str, ...] = ()  # the models whose widths are scaled terms (widths.Linear)
+    # site -> params index of the switch that gives it the local sampling rule instead of its
+    # closed form (the sites whose nodes read no per-pixel input but uv), after the widths
+    local: dict[int, int] = field(default_factory=dict)
 
     @property
     def stride(self) -> int:
@@ -356,36 +353,66 @@ def _linear(root: N.Expr, layout, kernel: str, scaled=(), offset: int = 0,
                   scaled=[width_model(m, kernel) for m in scaled])
 
 
-def switchable(root: N.Expr, kernel: str = "gauss", scaled=()) -> Switchable:
+def samplable_sites(root: N.Expr, sites) -> list[int]:
+    """The sites among ``sites`` every node of which the local sampling rule can take (it
+    reads no per-pixel input but uv: clbl.bandlimit.local.can_sample)."""
+    nodes: dict[int, list] = {}
+    for e in walk(root):
+        site = getattr(e, "site", None)
+        if site in sites and (not isinstance(e, N.Op) or e.op == "mul"):
+            nodes.setdefault(site, []).append(e)
+    for e in walk(root):  # a comparison site's node is the select it decides
+        c = getattr(e, "cond", None)
+        if isinstance(e, N.Select) and getattr(c, "site", None) in sites:
+            nodes.setdefault(c.site, []).append(e)
+    return [s for s in sites if nodes.get(s) and all(local.can_sample(e) for e in nodes[s])]
+
+
+def switchable(root: N.Expr, kernel: str = "gauss", scaled=(), sampled: bool = False
+               ) -> Switchable:
     """One shader holding every subset of replaced nodes, with linear widths (plus a scaled
-    term per model in ``scaled``, scaled_models' order)."""
+    term per model in ``scaled``, scaled_models' order); with ``sampled``, each node the local
+    sampling rule can take has one more switch that gives it the rule instead."""
     sites = search_order(root, candidates(root))
     switches = {site: i for i, site in enumerate(sites)}
     scaled = tuple(scaled)
     stride = 3 + len(scaled)
     layout = linear_layout(root, sites, stride)
     model = _linear(root, layout, kernel, scaled, offset=len(sites))
-    out = _guarded(intern(BandLimit(set(sites), model, Options(kernel), switches)(root)), root)
+    count = model.offset + model.count
+    flags = {site: count + i for i, site in enumerate(samplable_sites(root, sites))
+             } if sampled else {}
+    out = _guarded(intern(BandLimit(set(sites), model, Options(kernel), switches,
+                                    local_switches=flags)(root)), root)
     spans = _site_spans(layout, stride)
     slots = {site: model.offset + first for site, (first, _) in spans.items()}
     sizes = {site: count for site, (_, count) in spans.items()}
-    return Switchable(out, sites, slots, sizes, model.offset + model.count, scaled)
+    return Switchable(out, sites, slots, sizes, count + len(flags), scaled, flags)
+
+
+def sampled_sites(genome, sw: Switchable, params) -> dict[int, int]:
+    """The chosen sites whose local-rule switch is on in ``params``: site -> its points."""
+    return {site: local.SEARCH_SAMPLES for site, bit in zip(sw.sites, genome)
+            if bit and site in sw.local and params[sw.local[site]] > 0.5}
 
 
 def specialize(root: N.Expr, genome, sw: Switchable, params, kernel: str) -> Transformed:
     """The final shader of a search: only the chosen nodes replaced (no switches,
-    no dead branches), their fitted width coefficients baked in as constants."""
+    no dead branches), their fitted width coefficients baked in as constants, and the local
+    sampling rule where its switch is on."""
     chosen = [site for site, bit in zip(sw.sites, genome) if bit]
     coefficients = {site: list(params[sw.slots[site]: sw.slots[site] + sw.sizes[site]])
                     for site in chosen}
-    return fitted(root, chosen, kernel, coefficients, scaled=sw.scaled)
+    return fitted(root, chosen, kernel, coefficients, scaled=sw.scaled,
+                  samples=sampled_sites(genome, sw, params))
 
 
 def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float]],
-           scaled=()) -> Transformed:
+           scaled=(), samples=None) -> Transformed:
     """``root`` with ``chosen`` replaced, widths w = |c0 + c1·σ_s + c2·σ_t + Σ c_{3+j}·m_j(g)|
     (m_j the widths of the ``scaled`` models) from ``coefficients`` (site → its block: 3 plus
-    one per scaled model, per component of each copy, linear_layout's order) as constants."""
+    one per scaled model, per component of each copy, linear_layout's order) as constants;
+    ``samples`` (site → k): the chosen sites that take the local sampling rule instead."""
     chosen = sorted(set(chosen))
     scaled = tuple(scaled)
     stride = 3 + len(scaled)
@@ -397,7 +424,7 @@ def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float
             raise ValueError(f"site {site} takes {count} width coefficients, not {len(block)}")
         values[first: first + count] = block
     model = _linear(root, layout, kernel, scaled, values=values)
-    out = BandLimit(set(chosen), model, Options(kernel))(root)
+    out = BandLimit(set(chosen), model, Options(kernel), samples=samples)(root)
     return Transformed(_guarded(intern(out), root), tuple(chosen), 0)
 
 

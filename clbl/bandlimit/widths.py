@@ -224,8 +224,11 @@ def _models() -> dict:
 CHOICES = ("dataflow", "gradient", "moments")
 #: the models whose width the search's Linear widths may scale, in their term order (c3, c4...)
 SCALED = ("moments", "gradient")
-#: the width models a search may give a replaced node (``search.widths``)
-SEARCHABLE = ("dataflow", *SCALED)
+#: the per-node choice that is not a width: the node's subprogram averaged over its footprint
+#: at clbl.bandlimit.local.SEARCH_SAMPLES points (the local sampling rule, docs/method.md §4.5)
+LOCAL = "local"
+#: what a search may give a replaced node (``search.widths``): a width model, or the local rule
+SEARCHABLE = ("dataflow", *SCALED, LOCAL)
 
 
 def width_model(name: str, kernel: str = "gauss"):

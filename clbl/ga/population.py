@@ -12,7 +12,7 @@ import numpy as np
 
 from clbl.bandlimit.transform import (Switchable, dataflow_coefficients, scaled_coefficients,
                                       scaled_models, switchable)
-from clbl.bandlimit.widths import SCALED
+from clbl.bandlimit.widths import LOCAL, SCALED
 from clbl.ga.operators import all_genomes
 from clbl.metrics.bands import banded_rmse, contrast_losses, octaves
 from clbl.render import RenderSettings, ShaderProgram
@@ -24,6 +24,9 @@ MAX_BATCH_BYTES = 96 << 20  # device output per launch
 #: affine terms in σ, or a scale of 1 on a scaled model's width (widths.Linear)
 WIDTH_STARTS = {"dataflow": dataflow_coefficients} | {
     name: (lambda root, sw, name=name: scaled_coefficients(root, sw, name)) for name in SCALED}
+# the local sampling rule has no width: its block keeps the dataflow start, unfitted, and the
+# node's local switch (Switchable.local) is what start() turns on
+WIDTH_STARTS[LOCAL] = dataflow_coefficients
 
 
 #: a fitted width is at most this many times its model's own estimate (docs/method.md §5)
@@ -37,6 +40,8 @@ def fitted_terms(model: str, scaled) -> tuple[int, ...]:
     sharp near the camera (a fitted floor made noise flat grey there), and the band-limited
     shader must be the shader itself as the footprint goes to 0 (circles1 at the paper's
     budget had 0.161 of 16 spp with a floor, 0.193 without)."""
+    if model == LOCAL:
+        return ()
     return (1, 2) if model == "dataflow" else (3 + tuple(scaled).index(model),)
 
 
@@ -83,7 +88,8 @@ class PopulationEvaluator:
                              f"{', '.join(WIDTH_STARTS)}; got {list(widths)}")
         self.widths, self.root = widths, shader.root
         self.model_bits = (len(widths) - 1).bit_length()
-        self.sw: Switchable = switchable(shader.root, kernel, scaled_models(widths))
+        self.sw: Switchable = switchable(shader.root, kernel, scaled_models(widths),
+                                         sampled=LOCAL in widths)
         start = time.perf_counter()
         self.program = ShaderProgram(self.sw.root)
         self.compile_s = time.perf_counter() - start
@@ -143,18 +149,21 @@ class PopulationEvaluator:
         return codes
 
     def models(self, genome) -> dict[int, str]:
-        """Each replaced site's width model."""
+        """Each replaced site's width model (or LOCAL, the local sampling rule)."""
+        codes = self._codes(self.canonical(genome))
         return {site: self.widths[c] for site, b, c in
-                zip(self.sw.sites, self.replaced(genome), self._codes(genome)) if b}
+                zip(self.sw.sites, self.replaced(genome), codes) if b}
 
     def _genome(self, bits, codes) -> tuple[bool, ...]:
         return tuple(bits) + tuple(bool(c >> j & 1) for c in codes for j in range(self.model_bits))
 
     def canonical(self, genome) -> tuple[bool, ...]:
         """The genome with the model bits of nodes left alone cleared (and a code past the last
-        model written as 0)."""
+        model, or the local rule on a node it cannot take, written as 0)."""
         bits = self.replaced(genome)
-        return self._genome(bits, [c if b else 0 for b, c in zip(bits, self._codes(genome))])
+        codes = [c if b and (self.widths[c] != LOCAL or site in self.sw.local) else 0
+                 for site, b, c in zip(self.sw.sites, bits, self._codes(genome))]
+        return self._genome(bits, codes)
 
     def space(self) -> tuple[int, object]:
         """How many distinct genomes there are ((k + 1)^n: each node alone or under one of k
@@ -182,6 +191,8 @@ class PopulationEvaluator:
         for site, model in self.models(genome).items():
             base, count = self.sw.slots[site], self.sw.sizes[site]
             x[base: base + count] = self.starts[model][base: base + count]
+            if model == LOCAL and site in self.sw.local:
+                x[self.sw.local[site]] = 1.0
         return x
 
     def free(self, genome) -> np.ndarray:
@@ -244,6 +255,20 @@ class PopulationEvaluator:
         images = read(launch())
         return contrast_losses(images[0], self.reference, self.bands, self.twin(),
                                None if against is None else images[1])
+
+    def program_error(self, root) -> float:
+        """The fitting error (errors' banded RMSE against the fitting reference) of another
+        program of the shader, rendered once per pixel on the training views."""
+        image = ShaderProgram(root).render_1spp(self.views, self.settings)
+        v = len(self.views)
+        values = image.reshape(v, -1, image.shape[-1])[:, self.pixels]
+        return float(_row_errors(values[None], self.reference, self.bands)[0])
+
+    def sixteen_error(self) -> float:
+        """The fitting error that the baseline's own quality scores: that of the twin
+        reference, the same supersampler with other samples (so a genome at or below it is as
+        close to the shader's blur as supersampling at the fitting reference's samples is)."""
+        return float(_row_errors(self.twin()[None], self.reference, self.bands)[0])
 
     def twin(self) -> np.ndarray:
         """The fitting reference rendered again with other samples: the two differ by their

@@ -35,10 +35,9 @@ from clbl.render import ShaderProgram
 from clbl.scene import view_set
 
 FIT_TOP = 3  # genomes whose widths are fitted
-#: the point counts a search's fallback to the local sampling rule tries, and how close to the
-#: most's error the fewest's must come (_Search._fallback_samples)
-FALLBACK_SAMPLES = (2, 4, 8)
-FALLBACK_TOLERANCE = 0.25
+#: the point counts a search's fallback to the local sampling rule tries, fewest first
+#: (_Search._sample_count)
+FALLBACK_SAMPLES = (2, 4, 6, 8)
 
 
 @dataclass
@@ -262,7 +261,39 @@ class _Search:
         self.fit = self._faithful(sorted(self.fits, key=lambda t: (t[0], t[1])))
         self.final = specialize(self.shader.root, ev.replaced(self.fit[1]), ev.sw,
                                 self.fit[2].coefficients, self.kernel)
+        self._sample_if_short()
         return True
+
+    def _sample_if_short(self) -> None:
+        """Replace the result by the whole shader under the local sampling rule where it falls
+        short: every fit lost the pattern (_faithful), or its fitting error is above what the
+        fitting reference's own supersampler scores (PopulationEvaluator.sixteen_error).  The
+        rule's k is the fewest of FALLBACK_SAMPLES points that score at or below that, else the
+        best of them if it beats the result; otherwise the result stays."""
+        root = self.shader.root
+        if not can_sample(root):
+            return
+        lost = bool(self.rejected) and not any(self.fit[1])
+        error, target = float(self.fit[0]), self.ev.sixteen_error()
+        if not lost and error <= target:
+            return
+        k, errors = self._sample_count(target)
+        if not lost and errors[k] >= error:
+            return
+        reason = ("lost the pattern where the shader shows it" if lost else
+                  f"is further from the fitting reference than its own supersampler "
+                  f"({error:.4f} against {target:.4f})")
+        self._fall_back(reason, k, {"fitting_error": error, "sampled_errors": errors,
+                                    "target": target})
+
+    def _fall_back(self, reason: str, k: int, figures: dict) -> None:
+        self.fallback = {"reason": reason, "samples": k, "replaced": {
+            "chosen": self._chosen(), **figures}}
+        if self.show_progress:
+            print(f"the searched result {reason}: it is replaced by the shader sampled at "
+                  f"{k} points of each pixel's footprint (the local sampling rule)",
+                  file=sys.stderr, flush=True)
+        self.final = sampled_shader(self.shader.root, k, self.kernel)
 
     def _faithful(self, fits: list) -> tuple:
         """The best fit that loses the pattern in no footprint octave where the fitting
@@ -303,17 +334,11 @@ class _Search:
         self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
         self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
                                 variants=variants)
-        reason = self._dishonest()
+        reason = None if self.fallback else self._dishonest()
         if reason and can_sample(root):
-            k = self._fallback_samples()
-            self.fallback = {"reason": reason, "samples": k, "replaced": {
-                "chosen": chosen, "rmse": self.training.rmse["bl"],
-                "rmse_heldout": self.heldout.rmse["bl"]}}
-            if self.show_progress:
-                print(f"the searched result {reason}: it is replaced by the shader sampled at "
-                      f"{k} points of each pixel's footprint (the local sampling rule)",
-                      file=sys.stderr, flush=True)
-            self.final = sampled_shader(root, k, kernel)
+            k, errors = self._sample_count(self.ev.sixteen_error())
+            self._fall_back(reason, k, {"rmse": self.training.rmse["bl"], "sampled_errors": errors,
+                                        "rmse_heldout": self.heldout.rmse["bl"]})
             variants["bl"] = ShaderProgram(self.final.root)
             self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
             self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
@@ -321,30 +346,27 @@ class _Search:
         return True
 
     def _dishonest(self) -> str | None:
-        """Why the result must not be returned, if it must not: every fit lost the pattern
-        (_faithful), or it is further from the ground truth than the shader at one sample on
-        the training or the held-out views."""
-        if self.rejected and not any(self.fit[1]):
-            return "lost the pattern where the shader shows it"
+        """Why the result must not be returned, if it must not (the floor under
+        _sample_if_short, on the final evaluation): it is further from the ground truth than
+        the shader at one sample on the training or the held-out views."""
         for label, ev in (("training", self.training), ("held-out", self.heldout)):
             if ev.rmse["bl"] > ev.rmse["1spp"]:
                 return (f"is further from the ground truth than one sample on the {label} views "
                         f"(RMSE {ev.rmse['bl']:.4f} against {ev.rmse['1spp']:.4f})")
         return None
 
-    def _fallback_samples(self) -> int:
-        """The local sampling rule's k for the whole shader: of FALLBACK_SAMPLES, the fewest
-        whose RMSE on the training views is within FALLBACK_TOLERANCE of the most's (more points
-        cost more and, past the knee, buy little)."""
-        truth = self.training.images["truth"]
+    def _sample_count(self, target: float) -> tuple[int, dict[int, float]]:
+        """The local sampling rule's k for the whole shader, and the fitting error of each k
+        tried: the fewest of FALLBACK_SAMPLES points that score ``target`` or better, else the
+        one that scores best."""
         errors = {}
         for k in FALLBACK_SAMPLES:
             checkpoint("evaluate")
-            program = ShaderProgram(sampled_shader(self.shader.root, k, self.kernel).root)
-            launch, read = program.launch_1spp(self.train, self.protocol.bl_settings)
-            errors[k] = rmse(read(launch()), truth)
-        best = errors[FALLBACK_SAMPLES[-1]]
-        return next(k for k in FALLBACK_SAMPLES if errors[k] <= best * (1 + FALLBACK_TOLERANCE))
+            errors[k] = self.ev.program_error(sampled_shader(self.shader.root, k,
+                                                             self.kernel).root)
+            if errors[k] <= target:
+                return k, errors
+        return min(errors, key=errors.get), errors
 
     def _pareto(self) -> bool:
         if "cost" in self.objectives and self.final is not None:
