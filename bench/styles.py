@@ -1,7 +1,7 @@
 """Shaders in other authors' styles at the default search: is each band-limited result at or
 below 16 spp, at or below the supersampler of its own cost, and faithful?
 
-    python bench/styles.py [--size 256] [--preset quick] [--only hex_cells,...] [--out DIR]
+    python bench/styles.py [--size 256] [--preset quick] [--widths W] [--only a,b] [--out DIR]
 
 Runs ``clbl search`` (the defaults a user meets: quick preset, seed 0, tent kernel) on each
 pattern shader of the convention corpus (tests/conventions: Shadertoy, GLSL, three.js, Godot
@@ -68,9 +68,11 @@ def strip(out: Path, spp: int | None) -> Path | None:
     return target
 
 
-def run(path: Path, out: Path, size: int, preset: str) -> dict:
+def run(path: Path, out: Path, size: int, preset: str, widths: str | None = None) -> dict:
     cmd = [sys.executable, "-m", "clbl.cli", "search", str(path), "--size", str(size),
            "--preset", preset, "-o", str(out), *options(path)]
+    if widths:
+        cmd += ["--widths", widths]
     started = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.perf_counter() - started
@@ -124,6 +126,7 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=256)
     parser.add_argument("--preset", default="quick")
     parser.add_argument("--only", default="", help="comma-separated shader stems")
+    parser.add_argument("--widths", default=None, help="clbl search --widths (default: its own)")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "bench" / "styles")
     args = parser.parse_args()
     only = {s for s in args.only.split(",") if s}
@@ -132,12 +135,13 @@ def main() -> None:
         path = CORPUS / rel
         if only and path.stem not in only:
             continue
-        row = run(path, args.out / path.stem, args.size, args.preset)
+        row = run(path, args.out / path.stem, args.size, args.preset, args.widths)
         rows.append(row)
         print(json.dumps({k: v for k, v in row.items() if k != "strip"}), flush=True)
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "styles.json").write_text(json.dumps(
-            {"size": args.size, "preset": args.preset, "rows": rows}, indent=1) + "\n")
+            {"size": args.size, "preset": args.preset, "widths": args.widths, "rows": rows},
+            indent=1) + "\n")
     (args.out / "styles.md").write_text(markdown(rows))
     print(markdown(rows))
 

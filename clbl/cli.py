@@ -527,8 +527,9 @@ def _search_widths(value: str) -> list[str]:
               help="Size of the evaluation views (the search trains smaller, see presets).")
 @click.option("--widths", "search_widths", default="dataflow", show_default=True,
               callback=lambda ctx, param, value: _search_widths(value),
-              help="Comma-separated width models the search may give each replaced node, of "
-                   f"{', '.join(SEARCH_WIDTHS)} (docs/moments.md).")
+              help="Comma-separated choices the search may give each replaced node: width "
+                   f"models and the local sampling rule, of {', '.join(SEARCH_WIDTHS)} "
+                   "(docs/moments.md, docs/method.md §4.5).")
 @_geometry_option
 @_source_options
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)

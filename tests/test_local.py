@@ -149,3 +149,81 @@ def test_the_search_falls_back_to_the_rule_rather_than_return_a_worse_shader(mon
     shader = loaded.shader
     assert loaded.root == sampled_shader(shader.root, k, "tent").root
     assert "local sampling rule" in (tmp_path / "index.html").read_text()
+
+
+def test_the_search_kernel_holds_each_nodes_sampled_copy_behind_a_switch():
+    """One switchable shader: a node's local switch on gives what bandlimit(samples=) gives, and
+    the specialized result of that genome is the same shader (so a search's choice is what it
+    scored)."""
+    from clbl.bandlimit.local import SEARCH_SAMPLES
+    from clbl.bandlimit.transform import sampled_sites, specialize, switchable
+
+    shader = from_source("float shade(vec2 uv) { return step(0.5, fract(uv.x * 3.0)) + "
+                         "fract(uv.y * 2.0) * 0.5; }")
+    sw = switchable(shader.root, "tent", sampled=True)
+    assert set(sw.local) == set(sw.sites) and sw.param_count == max(sw.local.values()) + 1
+    x = _inputs()
+    site = sw.sites[0]
+    params = np.zeros(sw.param_count)
+    params[sw.local[site]] = 1.0
+    genome = [True] * len(sw.sites)
+    assert sampled_sites(genome, sw, params) == {site: SEARCH_SAMPLES}
+    params[:len(genome)] = 1.0
+    want = specialize(shader.root, genome, sw, params, "tent").root
+    np.testing.assert_allclose(evaluate_ir(sw.root, x, params=params), evaluate_ir(want, x),
+                               atol=1e-6)
+    # without the switch, the node's closed form
+    params[sw.local[site]] = 0.0
+    closed = specialize(shader.root, genome, sw, params, "tent").root
+    np.testing.assert_allclose(evaluate_ir(sw.root, x, params=params), evaluate_ir(closed, x),
+                               atol=1e-6)
+    assert not np.allclose(evaluate_ir(want, x), evaluate_ir(closed, x), atol=1e-3)
+
+
+def test_a_result_with_sampled_nodes_reloads_as_the_same_shader(tmp_path):
+    import json
+
+    from clbl.bandlimit.local import SEARCH_SAMPLES
+    from clbl.bandlimit.transform import candidates, coefficient_count, fitted
+    from clbl.experiments.results import ResultError, load_result, record_source
+    from clbl.shader import load
+
+    shader = load("shaders/checker.glsl")
+    (site,) = candidates(shader.root)
+    coefficients = {site: [0.0, 1.0, 1.0] * (coefficient_count(shader.root, site) // 3)}
+    metrics = {"kernel": "tent", "chosen": [site], "search_widths": ["dataflow", "local"],
+               "coefficients": {str(site): coefficients[site]},
+               "sampled": {str(site): SEARCH_SAMPLES}}
+    metrics |= record_source(tmp_path, "shaders/checker.glsl", shader)
+    (tmp_path / "metrics.json").write_text(json.dumps(metrics))
+    want = fitted(shader.root, [site], "tent", coefficients, samples={site: SEARCH_SAMPLES})
+    assert load_result(tmp_path).root == want.root
+    for bad in ({str(site): 12}, {"99": 4}, [4]):
+        (tmp_path / "metrics.json").write_text(json.dumps(metrics | {"sampled": bad}))
+        with pytest.raises(ResultError, match="sampled"):
+            load_result(tmp_path)
+
+
+def test_the_points_are_a_loop_the_targets_run_and_compile():
+    """The k points run as a loop that stays a loop: the printed shader holds the subprogram
+    once (twice: the first point is also its value at a zero footprint), the OpenCL render
+    agrees with numpy, and the exports compile."""
+    from clbl.export.forms import export_all
+    from clbl.export.validate import check_all
+    from clbl.ir import nodes as N
+    from clbl.ir.loops import walk_all
+    from clbl.render import ShaderProgram
+
+    # (a mild hash: a sin hash's last bits differ between numpy's sin and OpenCL's)
+    shader = from_source("vec3 shade(vec2 uv) { vec2 c = floor(uv * 4.0); float h = fract("
+                         "sin(dot(c, vec2(0.137, 0.291))) * 3.7); "
+                         "return vec3(h, fract(uv * 3.0)); }")
+    root = sampled_shader(shader.root, 6, "tent").root
+    loops = [e for e in walk_all(root) if isinstance(e, N.Loop)]
+    assert len(loops) == 1 and loops[0].count == 5
+    sines = [e for e in walk_all(root) if isinstance(e, N.Call) and e.fn == "sin"]
+    assert len(sines) == 2
+    x = _inputs(128, seed=5)
+    np.testing.assert_allclose(ShaderProgram(root).evaluate(x), evaluate_ir(root, x), atol=2e-4)
+    files = export_all(root, "sampled", ("glsl", "hlsl", "wgsl"))
+    assert len(check_all(files)) >= 3

@@ -324,9 +324,11 @@ def test_three_width_models_take_two_bits_per_node():
 
 def test_every_searchable_model_has_a_start_and_one_term_order():
     from clbl.bandlimit.transform import scaled_models
-    from clbl.bandlimit.widths import CHOICES, SCALED, SEARCHABLE
+    from clbl.bandlimit.widths import CHOICES, LOCAL, SCALED, SEARCHABLE
     from clbl.ga.population import WIDTH_STARTS, fitted_terms
 
-    assert tuple(WIDTH_STARTS) == SEARCHABLE and set(SEARCHABLE) <= set(CHOICES) | {"dataflow"}
-    assert scaled_models(["gradient", "dataflow", "moments"]) == SCALED  # order of terms fixed
-    assert [fitted_terms(m, SCALED) for m in SEARCHABLE] == [(1, 2), (3,), (4,)]
+    # every searchable choice is a named width model, or the local sampling rule
+    assert tuple(WIDTH_STARTS) == SEARCHABLE and set(SEARCHABLE) <= set(CHOICES) | {LOCAL}
+    assert scaled_models(["gradient", "local", "dataflow", "moments"]) == SCALED  # term order
+    # the local rule has no width to fit
+    assert [fitted_terms(m, SCALED) for m in SEARCHABLE] == [(1, 2), (3,), (4,), ()]

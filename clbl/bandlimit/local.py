@@ -25,12 +25,15 @@ At a footprint of zero every point is uv itself and the rule is the subprogram e
 
 from __future__ import annotations
 
+import hashlib
 import math
 from functools import lru_cache
 from statistics import NormalDist
 
 from clbl.ir import build as B
+from clbl.ir import loops
 from clbl.ir import nodes as N
+from clbl.ir.normal_forms import Keys
 from clbl.ir.make import make_op
 from clbl.ir.mapper import IdentityMapper, walk
 from clbl.lang import types as T
@@ -98,9 +101,10 @@ def pattern(k: int, kernel: str) -> tuple[tuple[float, float], ...]:
 
 
 def can_sample(e: N.Expr) -> bool:
-    """Whether ``e`` varies over the pixel through uv alone (the one input the rule moves)."""
+    """Whether ``e`` varies over the pixel through uv alone (the one input the rule moves; the
+    footprint, which screen derivatives read, is the pixel's own at every point)."""
     names = {n.name for n in walk(e) if isinstance(n, N.Input)}
-    return "uv" in names and not (names & PER_PIXEL) - {"uv"}
+    return "uv" in names and not (names & PER_PIXEL) - {"uv", "sigma", "sigma_st"}
 
 
 def footprint_factor() -> tuple[N.Expr, N.Expr, N.Expr]:
@@ -123,22 +127,44 @@ class _Moved(IdentityMapper):
         return self.uv if e.name == "uv" else e
 
 
+def _moved(e: N.Expr, z: tuple[N.Expr, N.Expr]) -> N.Expr:
+    """``e`` with uv moved to uv + L z."""
+    a, c, d = footprint_factor()
+    zx, zy = z
+    offset = N.Construct("vec2", (B.mul(a, zx), B.add(B.mul(c, zx), B.mul(d, zy))))
+    return _Moved(make_op("add", (N.Input("uv", "vec2"), offset), "vec2"))(e)
+
+
+def _table(points, i: N.Expr, axis: int) -> N.Expr:
+    """Coordinate ``axis`` of point number ``i`` (a float counter) of ``points``: a chain of
+    selects on i, k − 1 of them."""
+    out = B.f(points[-1][axis])
+    for n in range(len(points) - 2, -1, -1):
+        out = B.select(B.cmp("lt", i, B.f(n + 0.5)), B.f(points[n][axis]), out)
+    return out
+
+
 def sampled(e: N.Expr, k: int, kernel: str) -> N.Expr:
-    """``e`` by the local sampling rule: the mean of ``e`` at the k points of the footprint."""
+    """``e`` by the local sampling rule: the mean of ``e`` at the k points of the footprint.
+    The points are a loop that stays a loop (clbl.ir.loops), so the printed code holds ``e``
+    once rather than k times (unrolled k copies of a large subprogram cost about 1.6 one-sample
+    shades a point on PoCL; as a loop, about 1.2, what the supersampler's loop costs).  Screen
+    derivatives are resolved before (clbl.bandlimit.screen): at each point they take the
+    pixel's own footprint."""
     if not T.is_float(e.ty):
         raise ValueError(f"the local sampling rule averages float values, not {e.ty}")
-    a, c, d = footprint_factor()
-    uv = N.Input("uv", "vec2")
-    values = []
-    for zx, zy in pattern(k, kernel):
-        offset = N.Construct("vec2", (B.mul(a, B.f(zx)),
-                                      B.add(B.mul(c, B.f(zx)), B.mul(d, B.f(zy)))))
-        values.append(_Moved(make_op("add", (uv, offset), "vec2"))(e))
-    total = values[0]
-    for value in values[1:]:
-        total = B.add(total, value)
+    points = pattern(k, kernel)
+    first = _moved(e, (B.f(points[0][0]), B.f(points[0][1])))
+    owner = ("local", k, kernel, hashlib.sha1(Keys(sites=False)(e).encode()).hexdigest()[:16])
+    i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, e.ty)
+    step = B.add(i, B.f(1.0))
+    # (the first point is outside the loop: it is also the value at a zero footprint)
+    value = _moved(e, (_table(points, step, 0), _table(points, step, 1)))
+    loop = loops.close(owner, [B.f(0.0), first], [step, B.add(acc, value)],
+                       N.Const(False, "bool"), k - 1)
+    total = N.LoopOut(loop, 1, e.ty)
     # at a zero footprint every point is uv: the subprogram's own value, not a rounded mean of
     # k copies of it
     s, t = B.sigma()
     sharp = B.cmp("le", B.call("max", s, t), B.f(0.0))
-    return B.select(sharp, values[0], B.mul(total, B.f(1.0 / k)))
+    return B.select(sharp, first, B.mul(total, B.f(1.0 / k)))

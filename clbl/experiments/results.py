@@ -112,7 +112,9 @@ def load_result(directory: Path) -> LoadedResult:
                                         f"{_short(widths)}")
         scaled = scaled_models(widths)
         coefficients = check.coefficients(chosen, shader, 3 + len(scaled))
-        root = fitted(shader.root, chosen, kernel, coefficients, scaled=scaled).root
+        samples = _sampled(check, metrics.get("sampled", {}), chosen)
+        root = fitted(shader.root, chosen, kernel, coefficients, scaled=scaled,
+                      samples=samples).root
         return LoadedResult(shader, root, notes)
     if "replaced" in metrics:  # clbl bandlimit
         replaced = check.sites("replaced", shader)
@@ -120,6 +122,22 @@ def load_result(directory: Path) -> LoadedResult:
         return LoadedResult(shader, bandlimit(shader.root, replaced, kernel, widths).root, notes)
     raise ResultError(f"{check.path}: neither 'coefficients' (clbl search, run) nor 'replaced' "
                       "(clbl bandlimit): not a clbl result")
+
+
+def _sampled(check, value, chosen) -> dict[int, int]:
+    """``sampled`` of a search result: chosen site (a string key) -> the local sampling rule's
+    points."""
+    if not isinstance(value, dict):
+        check.fail("sampled", f"expected an object of site: points, got {_short(value)}")
+    out = {}
+    for key, k in value.items():
+        if not (isinstance(key, str) and key.isdigit() and int(key) in chosen):
+            check.fail("sampled", f"{_short(key)} is not a chosen site")
+        if type(k) is not int or k not in SAMPLE_COUNTS:
+            check.fail("sampled", f"site {key}: expected an integer from {SAMPLE_COUNTS[0]} to "
+                                  f"{SAMPLE_COUNTS[-1]}, got {_short(k)}")
+        out[int(key)] = k
+    return out
 
 
 def _metrics(directory: Path) -> dict:

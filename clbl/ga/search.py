@@ -22,7 +22,8 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from clbl.bandlimit.cost import shader_cost
 from clbl.bandlimit.local import can_sample
-from clbl.bandlimit.transform import bandlimit, live_sites, sampled_shader, specialize
+from clbl.bandlimit.transform import (bandlimit, live_sites, sampled_shader, sampled_sites,
+                                      specialize)
 from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import FitResult, fit_widths
 from clbl.ga.population import PopulationEvaluator
@@ -61,6 +62,9 @@ class SearchResult:
     # k where the result is the whole shader by the local sampling rule (the search's
     # fallback, stats["fallback"] says why); then no node is chosen
     local_samples: int | None = None
+    # the chosen nodes that take the local sampling rule (site -> its points; search.widths
+    # with "local")
+    sampled: dict[int, int] = field(default_factory=dict)
 
 
 def _cost(ev: PopulationEvaluator, genome, kernel) -> float:
@@ -449,7 +453,9 @@ class _Search:
             coefficients[s] = [float(v) for v in block]
         train_error = {"searched": state.fitness.get(genome, error), "fitted": error,
                        "start_of_fit": fit.start_error}
+        sampled = {} if self.fallback else sampled_sites(ev.replaced(genome), ev.sw,
+                                                          fit.coefficients)
         return SearchResult(genome, chosen, coefficients, train_error, self.training,
                             self.heldout, self.final.root, state.log, stats, self.pareto,
                             bool(self.stopped), self.stopped,
-                            self.fallback["samples"] if self.fallback else None)
+                            self.fallback["samples"] if self.fallback else None, sampled)
