@@ -16,4 +16,9 @@ from clbl.testing import metamorphic as M
 @pytest.mark.parametrize("idiom", agreement_cases("search"))
 def test_spellings_search_alike(idiom):
     """The quick search at SETTINGS.search_size: within TOLERANCE of the best spelling."""
-    _assert_agree(M.measure_idiom(idiom, SETTINGS, search=True), "search")
+    result = M.measure_idiom(idiom, SETTINGS, search=True)
+    _assert_agree(result, "search")
+    # and no spelling's result is further from the truth than one sample of it
+    worse = {(s.name, views): errors for s in result.spellings
+             for views, errors in s.searched.items() if errors[0] > errors[1]}
+    assert not worse, f"{idiom}: searched results worse than 1 spp (bl, 1spp): {worse}"

@@ -147,6 +147,9 @@ class Spelling:
     rmse: dict[str, float] = field(default_factory=dict)
     crashes: dict[str, str] = field(default_factory=dict)  # method -> traceback summary
     nonfinite: dict[str, int] = field(default_factory=dict)  # method -> NaN/Inf pixels
+    # the search's own final evaluation: view set -> (bl's RMSE, 1 spp's), for the honesty
+    # check (a searched result is never further from the truth than one sample)
+    searched: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     def count_nonfinite(self) -> None:
         for method, image in self.images.items():
@@ -263,6 +266,8 @@ def _search(spelled: Spelling, shader: Shader, settings: Settings) -> np.ndarray
     except Exception as exc:
         spelled.crashes["search"] = _crash(exc)
         return None
+    spelled.searched = {name: (ev.rmse["bl"], ev.rmse["1spp"]) for name, ev in (
+        ("training", result.training), ("held-out", result.heldout))}
     return result.training.images["bl"]
 
 
