@@ -227,3 +227,21 @@ def test_the_points_are_a_loop_the_targets_run_and_compile():
     np.testing.assert_allclose(ShaderProgram(root).evaluate(x), evaluate_ir(root, x), atol=2e-4)
     files = export_all(root, "sampled", ("glsl", "hlsl", "wgsl"))
     assert len(check_all(files)) >= 3
+
+
+def test_a_sampled_loop_is_named_the_same_in_every_process():
+    """The loop's owner is a structural fingerprint, not an id or a salted hash: the same shader
+    band-limited in another process is the same IR (the printed kernel, the compile cache)."""
+    import os
+    import subprocess
+    import sys
+
+    from clbl.bandlimit.local import _digest
+
+    code = ("from clbl.shader import from_source; from clbl.bandlimit.local import _digest; "
+            f"print(_digest(from_source({QUADRATIC!r}).root))")
+    other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           check=True, env=dict(os.environ, PYTHONHASHSEED="123"))
+    assert other.stdout.strip() == _digest(from_source(QUADRATIC).root)
+    assert _digest(from_source(QUADRATIC).root) != _digest(from_source(
+        QUADRATIC.replace("0.3", "0.4")).root)

@@ -25,6 +25,7 @@ At a footprint of zero every point is uv itself and the rule is the subprogram e
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 from functools import lru_cache
@@ -33,7 +34,6 @@ from statistics import NormalDist
 from clbl.ir import build as B
 from clbl.ir import loops
 from clbl.ir import nodes as N
-from clbl.ir.normal_forms import Keys
 from clbl.ir.make import make_op
 from clbl.ir.mapper import IdentityMapper, walk
 from clbl.lang import types as T
@@ -135,6 +135,26 @@ def _moved(e: N.Expr, z: tuple[N.Expr, N.Expr]) -> N.Expr:
     return _Moved(make_op("add", (N.Input("uv", "vec2"), offset), "vec2"))(e)
 
 
+def _digest(e: N.Expr) -> str:
+    """A structural fingerprint of ``e`` (the same for equal programs in every process): what
+    tells one sampled loop from another in a shader, as its owner."""
+    index: dict[int, int] = {}
+    h = hashlib.sha1()
+    for n in loops.walk_all(e):
+        index[id(n)] = len(index)
+        parts = [type(n).__name__]
+        for f in dataclasses.fields(n):
+            v = getattr(n, f.name)
+            if isinstance(v, N.Expr):
+                parts.append(f"@{index.get(id(v), '?')}")
+            elif isinstance(v, tuple) and v and isinstance(v[0], N.Expr):
+                parts.append("@" + ",".join(str(index.get(id(x), "?")) for x in v))
+            elif f.name != "span":
+                parts.append(repr(v))
+        h.update("|".join(parts).encode())
+    return h.hexdigest()[:16]
+
+
 def _table(points, i: N.Expr, axis: int) -> N.Expr:
     """Coordinate ``axis`` of point number ``i`` (a float counter) of ``points``: a chain of
     selects on i, k − 1 of them."""
@@ -155,7 +175,7 @@ def sampled(e: N.Expr, k: int, kernel: str) -> N.Expr:
         raise ValueError(f"the local sampling rule averages float values, not {e.ty}")
     points = pattern(k, kernel)
     first = _moved(e, (B.f(points[0][0]), B.f(points[0][1])))
-    owner = ("local", k, kernel, hashlib.sha1(Keys(sites=False)(e).encode()).hexdigest()[:16])
+    owner = ("local", k, kernel, _digest(e))
     i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, e.ty)
     step = B.add(i, B.f(1.0))
     # (the first point is outside the loop: it is also the value at a zero footprint)
