@@ -120,6 +120,30 @@ def faithful(blurred: N.Expr, body: N.Expr, widths) -> N.Expr:
     return B.select(keep, blurred, body)
 
 
+def _frame_value(e: N.Expr) -> bool:
+    """A value of the frame alone (uniforms, time) that no constant folding fixed: the same at
+    every pixel, its value known only when the shader runs."""
+    return not isinstance(e, N.Const) and T.is_float(e.ty) and not any(
+        isinstance(n, N.Input) and n.name in PER_PIXEL for n in walk(e))
+
+
+def pulse(c: N.Op) -> tuple[N.Expr, N.Expr, bool] | None:
+    """(g, d, above) where the comparison ``c`` is a pulse train of a frame value: true where
+    fract(g) ≥ d (``above``) or where d ≥ fract(g), d a value of the frame (a uniform duty, a
+    threshold that moves with time).  The piecewise algebra takes constant thresholds; this
+    one is exact by the identity [fract(g) ≥ d] = 1 − d − fract(g − d) + fract(g) for d in
+    [0, 1] (d clamped: outside, the comparison is constant), a sum of sawtooth blurs."""
+    a, b = c.args
+    x, y = (a, b) if c.op in ("gt", "ge") else (b, a)  # true where x − y ≥ 0
+    if B.is_zero(y) and isinstance(x, N.Op) and x.op == "sub":
+        x, y = x.args
+    for f, d, above in ((x, y, True), (y, x, False)):
+        if (isinstance(f, N.Call) and f.fn == "fract" and f.ty == "float"
+                and _frame_value(d) and not _frame_value(f.args[0])):
+            return f.args[0], d, above
+    return None
+
+
 def width_arguments(e: N.Expr) -> tuple[N.Expr, ...]:
     """The expressions whose widths a candidate node's replacement needs (measured on the
     original shader): a rule's argument, or every atom of a piecewise subprogram."""
@@ -129,6 +153,9 @@ def width_arguments(e: N.Expr) -> tuple[N.Expr, ...]:
         return (RULES[e.fn].argument(e.args),)
     if e.op == "mul":
         return (e.args[0],)
+    found = pulse(e)  # a pulse train of a frame value: its sawtooths' argument
+    if found:
+        return (found[0],)
     a, b = e.args  # a comparison: the step is taken of g, true where g >= 0
     return (B.sub(a, b) if e.op in ("gt", "ge") else B.sub(b, a),)
 
@@ -223,15 +250,29 @@ class BandLimit(IdentityMapper):
             a, b = c.args
             (g,) = width_arguments(c)  # g, true where g >= 0
             w = self.widths.width(c.site, g)
-            ta, tb = self(a), self(b)
-            s = prim("step0", B.sub(ta, tb) if c.op in ("gt", "ge") else B.sub(tb, ta), w,
-                     self.options)
+            found = pulse(c)
+            if found:
+                s = self._pulse(*found, w)
+            else:
+                ta, tb = self(a), self(b)
+                s = prim("step0", B.sub(ta, tb) if c.op in ("gt", "ge") else B.sub(tb, ta), w,
+                         self.options)
             self.steps[id(c)] = s
         then, other = self(e.then), self(e.otherwise)
         blend = B.add(B.mul(then, s), B.mul(other, B.sub(B.ONE, s)))
         return self._switched(c.site, blend, self._rebuild(e, cond=self(c), then=then,
                                                            otherwise=other), e)
 
+
+    def _pulse(self, g: N.Expr, d: N.Expr, above: bool, w: N.Expr) -> N.Expr:
+        """The blur of [fract(g) ≥ d] (``above``) or of [d ≥ fract(g)], d a frame value
+        (:func:`pulse`): sawtooth blurs of g and g − d with g's width."""
+        dc = B.call("clamp", self(d), B.f(0.0), B.f(1.0))
+        g = self(g)
+        saw = B.sub(prim("fract", g, w, self.options),
+                    prim("fract", B.sub(g, dc), w, self.options))
+        high = B.add(B.sub(B.ONE, dc), saw)
+        return high if above else B.sub(B.ONE, high)
 
     def map_Piecewise(self, e):
         atoms, body = self._tuple(e.atoms), self(e.body)
