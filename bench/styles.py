@@ -97,6 +97,47 @@ def run(path: Path, out: Path, size: int, preset: str, widths: str | None = None
             "strip": str(strip(out, same.get("spp")))}
 
 
+def contact_sheet(rows: list[dict], out: Path, target: Path) -> Path:
+    """One picture of every shader: a row each of truth | 1 spp | 16 spp | bl of its first
+    training view, halved (2×2 pixel means), labelled."""
+    from PIL import Image, ImageDraw
+
+    from clbl.io import read_image
+
+    names = ("truth", "1spp", "16spp", "bl")
+    strips = []
+    for r in rows:
+        views = sorted((out / r["shader"] / "training").glob("*"))
+        if "error" in r or not views:
+            continue
+        tiles = []
+        for name in names:
+            image = np.clip(np.nan_to_num(read_image(views[0] / f"{name}.exr"), nan=1.0), 0, 1)
+            if image.shape[-1] == 1:
+                image = np.repeat(image, 3, axis=-1)
+            h, w = image.shape[0] // 2 * 2, image.shape[1] // 2 * 2
+            half = image[:h, :w, :3].reshape(h // 2, 2, w // 2, 2, 3).mean(axis=(1, 3))
+            tiles.append(np.pad(half, ((14, 2), (0, 2), (0, 0)), constant_values=1.0))
+        strip = Image.fromarray((np.concatenate(tiles, axis=1) * 255 + 0.5).astype(np.uint8))
+        draw = ImageDraw.Draw(strip)
+        width = tiles[0].shape[1]
+        for i, name in enumerate(names):
+            label = f"{r['shader']} {name}" if i == 0 else (
+                f"bl {r['ratio']:.2f}x 16 spp" if name == "bl" else name)
+            draw.text((i * width + 2, 1), label, fill=(0, 0, 0))
+        strips.append(strip)
+    sheet = Image.new("RGB", (max(s.width for s in strips), sum(s.height for s in strips)),
+                      (255, 255, 255))
+    y = 0
+    for strip in strips:
+        sheet.paste(strip, (0, y))
+        y += strip.height
+    target.parent.mkdir(parents=True, exist_ok=True)
+    # (a palette of 256 colours: a quarter of the bytes, no visible loss at this size)
+    sheet.quantize(colors=256, dither=Image.Dither.NONE).save(target, optimize=True)
+    return target
+
+
 def markdown(rows: list[dict]) -> str:
     head = ("| shader | style | bl / 16 spp | held-out | bl cost (1-spp shades) | "
             "bl / equal-cost ss | held-out | FLIP bl / 16 spp | contrast lost | fallback |")
@@ -128,6 +169,8 @@ def main() -> None:
     parser.add_argument("--only", default="", help="comma-separated shader stems")
     parser.add_argument("--widths", default=None, help="clbl search --widths (default: its own)")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "bench" / "styles")
+    parser.add_argument("--docs", action="store_true",
+                        help="also write docs/styles.md and docs/images/styles.png")
     args = parser.parse_args()
     only = {s for s in args.only.split(",") if s}
     rows = []
@@ -144,6 +187,22 @@ def main() -> None:
             indent=1) + "\n")
     (args.out / "styles.md").write_text(markdown(rows))
     print(markdown(rows))
+    sheet = contact_sheet(rows, args.out, args.out / "styles.png")
+    if args.docs:
+        import shutil
+
+        shutil.copy(sheet, ROOT / "docs" / "images" / "styles.png")
+        (ROOT / "docs" / "styles.md").write_text(
+            "# Shaders in other authors' styles at the default search\n\n"
+            "Written by `python bench/styles.py --docs` (the pattern shaders of "
+            f"tests/conventions, `clbl search --preset {args.preset}`, seed 0, tent, "
+            f"{args.size}², widths {args.widths or 'the default'}). Ratios are RMSE against "
+            "the 2048-spp ground truth; cost is bl's kernel time in one-sample shades; the "
+            "equal-cost supersampler takes that many samples, rounded up (docs/evaluation.md). "
+            "fallback: the local sampling rule's points where the search returned the shader "
+            "under that rule (docs/method.md §5).\n\n" + markdown(rows)
+            + "\n![truth, 1 spp, 16 spp and bl of each shader's first training view]"
+            "(images/styles.png)\n")
 
 
 if __name__ == "__main__":

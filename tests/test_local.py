@@ -221,7 +221,9 @@ def test_the_points_are_a_loop_the_targets_run_and_compile():
     root = sampled_shader(shader.root, 6, "tent").root
     loops = [e for e in walk_all(root) if isinstance(e, N.Loop)]
     assert len(loops) == 1 and loops[0].count == 5
-    sines = [e for e in walk_all(root) if isinstance(e, N.Call) and e.fn == "sin"]
+    # (the shader's own sin, not the pattern's turn)
+    sines = [e for e in walk_all(root) if isinstance(e, N.Call) and e.fn == "sin"
+             and e.site is not None]
     assert len(sines) == 2
     x = _inputs(128, seed=5)
     np.testing.assert_allclose(ShaderProgram(root).evaluate(x), evaluate_ir(root, x), atol=2e-4)
@@ -245,3 +247,21 @@ def test_a_sampled_loop_is_named_the_same_in_every_process():
     assert other.stdout.strip() == _digest(from_source(QUADRATIC).root)
     assert _digest(from_source(QUADRATIC).root) != _digest(from_source(
         QUADRATIC.replace("0.3", "0.4")).root)
+
+
+def test_the_pattern_turns_from_pixel_to_pixel():
+    """Neighbouring pixels, a footprint apart, turn their points far apart (so that detail finer
+    than the points is noise, not bands); a pixel's turn is a rotation: its points keep mean 0
+    and covariance I."""
+    from clbl.bandlimit.local import turn
+
+    n = 64
+    sigma = np.full((n, 2), 0.01, np.float32)
+    uv = np.stack([0.37 + 0.01 * np.arange(n), np.full(n, 5.2)], 1).astype(np.float32)
+    x = {"uv": uv, "sigma": sigma}
+    c, s = (evaluate_ir(v, x) for v in turn())
+    np.testing.assert_allclose(c * c + s * s, 1.0, atol=1e-5)
+    angles = np.sort(np.mod(np.arctan2(s, c), 2 * np.pi))
+    gaps = np.diff(np.concatenate([angles, angles[:1] + 2 * np.pi]))
+    assert gaps.max() < np.pi / 4  # spread around the circle
+    assert np.all(np.abs(np.diff(np.arctan2(s, c))) > 1e-3)  # no two neighbours alike

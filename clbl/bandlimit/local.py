@@ -155,6 +155,31 @@ def _digest(e: N.Expr) -> str:
     return h.hexdigest()[:16]
 
 
+def turn() -> tuple[N.Expr, N.Expr]:
+    """(cos θ, sin θ) of the pattern's turn at this pixel.  A pattern the same at every pixel
+    aliases as MSAA does: detail finer than its points beats against them in bands (a brick
+    texture's far field drew horizontal streaks where its truth is flat grey).  Turned by an
+    angle that changes from pixel to pixel, that error is noise instead, as the rotated
+    supersampler's is; a turn keeps the points' mean 0 and covariance I, so the rule stays exact
+    for quadratics.  θ = 2π·fract(52.98·fract(0.0671·a + 0.00584·b)) of the pixel's place in
+    units of its footprint (a, b) = (uv.s/σ_s, uv.t/σ_t) (reduced modulo 1024, so float32 keeps
+    its fraction far from the origin): neighbouring pixels, about one footprint apart, turn
+    their patterns far apart, in an interleaved sequence rather than a random one."""
+    s, t = B.sigma()
+    uv = N.Input("uv", "vec2")
+    place = [B.div(B.component(uv, i), B.call("max", w, B.f(1e-20))) for i, w in enumerate((s, t))]
+    place = [B.sub(p, B.mul(B.f(1024.0), B.call("floor", B.mul(p, B.f(1.0 / 1024.0)))))
+             for p in place]
+    inner = B.call("fract", B.add(B.mul(place[0], B.f(0.06711056)),
+                                  B.mul(place[1], B.f(0.00583715))))
+    angle = B.mul(B.f(2.0 * math.pi), B.call("fract", B.mul(inner, B.f(52.9829189))))
+    return B.call("cos", angle), B.call("sin", angle)
+
+
+def _turned(zx: N.Expr, zy: N.Expr, c: N.Expr, s: N.Expr) -> tuple[N.Expr, N.Expr]:
+    return (B.sub(B.mul(c, zx), B.mul(s, zy)), B.add(B.mul(s, zx), B.mul(c, zy)))
+
+
 def _table(points, i: N.Expr, axis: int) -> N.Expr:
     """Coordinate ``axis`` of point number ``i`` (a float counter) of ``points``: a chain of
     selects on i, k − 1 of them."""
@@ -174,12 +199,13 @@ def sampled(e: N.Expr, k: int, kernel: str) -> N.Expr:
     if not T.is_float(e.ty):
         raise ValueError(f"the local sampling rule averages float values, not {e.ty}")
     points = pattern(k, kernel)
-    first = _moved(e, (B.f(points[0][0]), B.f(points[0][1])))
+    c, s = turn()
+    first = _moved(e, _turned(B.f(points[0][0]), B.f(points[0][1]), c, s))
     owner = ("local", k, kernel, _digest(e))
     i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, e.ty)
     step = B.add(i, B.f(1.0))
     # (the first point is outside the loop: it is also the value at a zero footprint)
-    value = _moved(e, (_table(points, step, 0), _table(points, step, 1)))
+    value = _moved(e, _turned(_table(points, step, 0), _table(points, step, 1), c, s))
     loop = loops.close(owner, [B.f(0.0), first], [step, B.add(acc, value)],
                        N.Const(False, "bool"), k - 1)
     total = N.LoopOut(loop, 1, e.ty)
