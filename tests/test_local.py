@@ -12,6 +12,7 @@ import pytest
 from clbl.bandlimit.local import SAMPLE_COUNTS, can_sample, pattern, sampled
 from clbl.bandlimit.transform import bandlimit, sampled_shader
 from clbl.ir.evaluate import evaluate_ir
+from clbl.ir import nodes as N
 from clbl.shader import from_source
 
 QUADRATIC = """float shade(vec2 uv) {
@@ -265,3 +266,22 @@ def test_the_pattern_turns_from_pixel_to_pixel():
     gaps = np.diff(np.concatenate([angles, angles[:1] + 2 * np.pi]))
     assert gaps.max() < np.pi / 4  # spread around the circle
     assert np.all(np.abs(np.diff(np.arctan2(s, c))) > 1e-3)  # no two neighbours alike
+
+
+def test_the_search_kernel_samples_the_smallest_subprograms_within_its_budget():
+    """Nested sites copy the same nodes again: the kernel keeps sampled copies of the smallest
+    subprograms while they add at most SAMPLED_BUDGET times the shader's nodes."""
+    from clbl.bandlimit.transform import (SAMPLED_BUDGET, candidates, samplable_sites,
+                                          search_order)
+    from clbl.ir.mapper import walk
+    from clbl.shader import load
+
+    shader = load("tests/conventions/shadertoy/fbm_clouds.glsl")
+    sites = list(search_order(shader.root, candidates(shader.root)))
+    kept = samplable_sites(shader.root, sites)
+    assert kept and len(kept) < len(sites)
+    sizes = {}
+    for e in walk(shader.root):
+        if getattr(e, "site", None) in kept and not isinstance(e, N.Op):
+            sizes[e.site] = sizes.get(e.site, 0) + len(walk(e))
+    assert sum(sizes.values()) <= SAMPLED_BUDGET * len(walk(shader.root))

@@ -394,9 +394,16 @@ def _linear(root: N.Expr, layout, kernel: str, scaled=(), offset: int = 0,
                   scaled=[width_model(m, kernel) for m in scaled])
 
 
+#: the nodes the search kernel's sampled copies may add, in units of the shader's own nodes
+SAMPLED_BUDGET = 2.0
+
+
 def samplable_sites(root: N.Expr, sites) -> list[int]:
-    """The sites among ``sites`` every node of which the local sampling rule can take (it
-    reads no per-pixel input but uv: clbl.bandlimit.local.can_sample)."""
+    """The sites among ``sites`` (a sequence, search order) every node of which the local
+    sampling rule can take (it reads no per-pixel input but uv: local.can_sample), the
+    smallest subprograms first while their copies stay within SAMPLED_BUDGET times the
+    shader's nodes (an fBm's colour ramp over the whole noise, whose copy is the whole shader
+    again, is what the search's fallback does for the whole shader anyway)."""
     nodes: dict[int, list] = {}
     for e in walk(root):
         site = getattr(e, "site", None)
@@ -406,7 +413,17 @@ def samplable_sites(root: N.Expr, sites) -> list[int]:
         c = getattr(e, "cond", None)
         if isinstance(e, N.Select) and getattr(c, "site", None) in sites:
             nodes.setdefault(c.site, []).append(e)
-    return [s for s in sites if nodes.get(s) and all(local.can_sample(e) for e in nodes[s])]
+    ok = [s for s in sites if nodes.get(s) and all(local.can_sample(e) for e in nodes[s])]
+    # each sampled copy adds its subprogram to the one search kernel, and nested sites add the
+    # same nodes again: the smallest subprograms first, within SAMPLED_BUDGET times the shader
+    sizes = {s: sum(len(walk(e)) for e in nodes[s]) for s in ok}
+    budget, used, kept = SAMPLED_BUDGET * len(walk(root)), 0, set()
+    for site in sorted(ok, key=lambda s: (sizes[s], sites.index(s))):
+        if used + sizes[site] > budget:
+            break
+        kept.add(site)
+        used += sizes[site]
+    return [s for s in ok if s in kept]
 
 
 def switchable(root: N.Expr, kernel: str = "gauss", scaled=(), sampled: bool = False
@@ -421,7 +438,7 @@ def switchable(root: N.Expr, kernel: str = "gauss", scaled=(), sampled: bool = F
     layout = linear_layout(root, sites, stride)
     model = _linear(root, layout, kernel, scaled, offset=len(sites))
     count = model.offset + model.count
-    flags = {site: count + i for i, site in enumerate(samplable_sites(root, sites))
+    flags = {site: count + i for i, site in enumerate(samplable_sites(root, list(sites)))
              } if sampled else {}
     out = _guarded(intern(BandLimit(set(sites), model, Options(kernel), switches,
                                     local_switches=flags)(root)), root)
