@@ -169,13 +169,16 @@ def main() -> None:
     parser.add_argument("--only", default="", help="comma-separated shader stems")
     parser.add_argument("--widths", default=None, help="clbl search --widths (default: its own)")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "bench" / "styles")
+    parser.add_argument("--suite", action="store_true",
+                        help="the paper's suite (shaders/*.glsl) instead of the styles")
     parser.add_argument("--docs", action="store_true",
                         help="also write docs/styles.md and docs/images/styles.png")
     args = parser.parse_args()
     only = {s for s in args.only.split(",") if s}
     rows = []
-    for rel in SHADERS:
-        path = CORPUS / rel
+    paths = (sorted((ROOT / "shaders").glob("*.glsl")) if args.suite
+             else [CORPUS / rel for rel in SHADERS])
+    for path in paths:
         if only and path.stem not in only:
             continue
         row = run(path, args.out / path.stem, args.size, args.preset, args.widths)
@@ -191,18 +194,21 @@ def main() -> None:
     if args.docs:
         import shutil
 
-        shutil.copy(sheet, ROOT / "docs" / "images" / "styles.png")
-        (ROOT / "docs" / "styles.md").write_text(
-            "# Shaders in other authors' styles at the default search\n\n"
-            "Written by `python bench/styles.py --docs` (the pattern shaders of "
-            f"tests/conventions, `clbl search --preset {args.preset}`, seed 0, tent, "
+        name = "suite" if args.suite else "styles"
+        shutil.copy(sheet, ROOT / "docs" / "images" / f"{name}.png")
+        (ROOT / "docs" / f"{name}.md").write_text(
+            ("# The paper's suite at the default search\n\n" if args.suite else
+             "# Shaders in other authors' styles at the default search\n\n")
+            + f"Written by `python bench/styles.py --docs{' --suite' if args.suite else ''}` ("
+            + ("shaders/*.glsl" if args.suite else "the pattern shaders of tests/conventions")
+            + f", `clbl search --preset {args.preset}`, seed 0, tent, "
             f"{args.size}², widths {args.widths or 'the default'}). Ratios are RMSE against "
             "the 2048-spp ground truth; cost is bl's kernel time in one-sample shades; the "
             "equal-cost supersampler takes that many samples, rounded up (docs/evaluation.md). "
             "fallback: the local sampling rule's points where the search returned the shader "
             "under that rule (docs/method.md §5).\n\n" + markdown(rows)
             + "\n![truth, 1 spp, 16 spp and bl of each shader's first training view]"
-            "(images/styles.png)\n")
+            f"(images/{name}.png)\n")
 
 
 if __name__ == "__main__":
