@@ -16,6 +16,7 @@ import click
 
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
+from clbl.bandlimit.local import SAMPLE_COUNTS
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
 from clbl.export.forms import EXPORT_TARGETS
 from clbl.ga.presets import PRESETS
@@ -433,6 +434,10 @@ def _replace_option(text: str):
               show_default=True, callback=_kernel, help="Band-limiting kernel (variance-matched).")
 @click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",
               show_default=True, help="How each replaced node's footprint width is estimated.")
+@click.option("--samples", type=click.IntRange(SAMPLE_COUNTS[0], SAMPLE_COUNTS[-1]),
+              default=None, help="Replaced nodes take the local sampling rule at this many "
+                                 "points of their footprint instead of their closed form "
+                                 "(docs/method.md §4.5).")
 @click.option("--views", "view_name", default="paper", show_default=True)
 @click.option("--size", default="256x256", show_default=True)
 @_geometry_option
@@ -441,8 +446,8 @@ def _replace_option(text: str):
 @_source_options
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footprint, source,
-              out):
+def bandlimit(shader, replace, kernel, widths, samples, view_name, size, geometry, footprint,
+              source, out):
     """Band-limit SHADER; write its source, OpenCL C, images and metrics.json."""
     from clbl.bandlimit.transform import bandlimit as transform
     from clbl.codegen.opencl import program_source
@@ -464,14 +469,14 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footpr
         variants["hand"] = ShaderProgram(s.root)
         s = s.hand_removed()
     try:
-        bl = transform(s.root, _replace_option(replace), kernel, widths)
+        bl = transform(s.root, _replace_option(replace), kernel, widths, samples)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--replace") from None
     views = _views(view_name, size, image_channels(s), methods=evaluation_methods(1 + len(variants)),
                    geometry=geometry)
     _output(out)
     header = (f"{shader} band-limited by clbl: kernel={kernel} widths={widths} "
-              f"replaced={list(bl.replaced)}")
+              f"replaced={list(bl.replaced)}" + (f" samples={samples}" if samples else ""))
     write_text(out / "bandlimited.glsl", pretty(bl.root, header=header))
     write_text(out / "bandlimited.cl", program_source(bl.root))
     protocol = Protocol(footprint=footprint)
@@ -481,7 +486,8 @@ def bandlimit(shader, replace, kernel, widths, view_name, size, geometry, footpr
     write_report([ev], {ev.shader: images}, out, f"{shader}: band-limited by clbl")
     metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name,
                               "geometry": geometry, "kernel": kernel,
-                              "widths": widths, "replaced": list(bl.replaced)}
+                              "widths": widths, "replaced": list(bl.replaced),
+                              "samples": samples}
     metrics |= record_source(out, shader, s)  # so that clbl export reloads this very shader
     write_json(out / "metrics.json", metrics)
     for k, v in ev.rmse.items():

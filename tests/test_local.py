@@ -285,3 +285,25 @@ def test_the_search_kernel_samples_the_smallest_subprograms_within_its_budget():
         if getattr(e, "site", None) in kept and not isinstance(e, N.Op):
             sizes[e.site] = sizes.get(e.site, 0) + len(walk(e))
     assert sum(sizes.values()) <= SAMPLED_BUDGET * len(walk(shader.root))
+
+
+def test_bandlimit_samples_gives_replaced_nodes_the_rule_and_reloads(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from clbl.cli import main
+    from clbl.experiments.results import load_result
+    from clbl.shader import load
+
+    out = tmp_path / "bl"
+    result = CliRunner().invoke(main, ["bandlimit", "shaders/checker.glsl", "--samples", "5",
+                                       "--size", "32x32", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["samples"] == 5 and metrics["rmse"]["bl"] < metrics["rmse"]["1spp"]
+    shader = load("shaders/checker.glsl")
+    assert load_result(out).root == bandlimit(shader.root, "all", "tent", samples=5).root
+    bad = CliRunner().invoke(main, ["bandlimit", "shaders/checker.glsl", "--samples", "9",
+                                    "-o", str(tmp_path / "x")])
+    assert bad.exit_code == 2 and "--samples" in bad.output

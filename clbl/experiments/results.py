@@ -119,7 +119,12 @@ def load_result(directory: Path) -> LoadedResult:
     if "replaced" in metrics:  # clbl bandlimit
         replaced = check.sites("replaced", shader)
         widths = check.one_of("widths", NAMED_WIDTHS)
-        return LoadedResult(shader, bandlimit(shader.root, replaced, kernel, widths).root, notes)
+        samples = metrics.get("samples")  # (clbl bandlimit --samples)
+        if samples is not None and (type(samples) is not int or samples not in SAMPLE_COUNTS):
+            check.fail("samples", f"expected an integer from {SAMPLE_COUNTS[0]} to "
+                                  f"{SAMPLE_COUNTS[-1]} or null, got {_short(samples)}")
+        return LoadedResult(shader, bandlimit(shader.root, replaced, kernel, widths,
+                                              samples).root, notes)
     raise ResultError(f"{check.path}: neither 'coefficients' (clbl search, run) nor 'replaced' "
                       "(clbl bandlimit): not a clbl result")
 
