@@ -17,7 +17,7 @@ import click
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.local import SAMPLE_COUNTS
-from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
+from clbl.bandlimit.widths import DEFAULT_SEARCH, SEARCHABLE as SEARCH_WIDTHS
 from clbl.export.forms import EXPORT_TARGETS
 from clbl.ga.presets import PRESETS
 from clbl.scene.sampling import BASELINES
@@ -531,7 +531,7 @@ def _search_widths(value: str) -> list[str]:
               show_default=True, help="error,cost also reports the error x cost Pareto front.")
 @click.option("--size", default=256, show_default=True, type=click.IntRange(16, 4096),
               help="Size of the evaluation views (the search trains smaller, see presets).")
-@click.option("--widths", "search_widths", default="dataflow", show_default=True,
+@click.option("--widths", "search_widths", default=",".join(DEFAULT_SEARCH), show_default=True,
               callback=lambda ctx, param, value: _search_widths(value),
               help="Comma-separated choices the search may give each replaced node: width "
                    f"models and the local sampling rule, of {', '.join(SEARCH_WIDTHS)} "

@@ -229,6 +229,14 @@ SCALED = ("moments", "gradient")
 LOCAL = "local"
 #: what a search may give a replaced node (``search.widths``): a width model, or the local rule
 SEARCHABLE = ("dataflow", *SCALED, LOCAL)
+#: what a search gives them unless told (``clbl search --widths``, the YAML's search.widths):
+#: the paper's dataflow widths, or gradient widths, per node.  Gradient widths keep the
+#: footprint's cross term (docs/method.md §2): on the styles corpus at the quick search
+#: (bench/styles.py, 256²) rotated stripes went from 1.41x to 0.35x the 16-spp error, wavy
+#: stripes 0.81x -> 0.29x, warped rings 0.36x -> 0.13x, SDF shapes 0.38x -> 0.15x, at about the
+#: same search time.  ``local`` per node stays opt-in: it did not win there, and it enlarges
+#: the search kernel.
+DEFAULT_SEARCH = ("dataflow", "gradient")
 
 
 def width_model(name: str, kernel: str = "gauss"):

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from clbl.codegen.opencl import program_source
+from clbl.bandlimit.widths import DEFAULT_SEARCH
 from clbl.experiments.results import record_source
 from clbl.ga.presets import preset
 from clbl.ga.search import SearchResult, run_search
@@ -73,7 +74,7 @@ def source_dict(source: SourceOptions) -> dict:
 
 
 def search_config(shader, source: SourceOptions, preset_name: str, seed: int, kernel: str,
-                  objectives, size: int, widths=("dataflow",), geometry: str = "plane"):
+                  objectives, size: int, widths=DEFAULT_SEARCH, geometry: str = "plane"):
     """The experiment ``clbl search`` runs: its options on clbl's protocol, with the images
     but without the GLSL export and the report."""
     from clbl.experiments.config import experiment_from_dict

@@ -16,7 +16,7 @@ from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, Strict, Type
                       ValidationError, ValidationInfo, field_validator, model_validator)
 
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
-from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS  # the search's
+from clbl.bandlimit.widths import DEFAULT_SEARCH, SEARCHABLE as SEARCH_WIDTHS  # the search's
 from clbl.ga.presets import PRESETS
 from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS, SourceOptions
 from clbl.limits import (MAX_SIGMA_PX, MAX_SPP_BASELINE, MAX_SPP_TRUTH, MAX_WORKERS,
@@ -240,7 +240,7 @@ class SearchConfig(_Frozen):
     objectives: Objectives = ["error"]
     # the width models the search may give each replaced node (a gene per node picks one;
     # Nelder-Mead fits dataflow's affine terms or the others' scale: docs/moments.md)
-    widths: SearchWidths = ["dataflow"]
+    widths: SearchWidths = list(DEFAULT_SEARCH)
 
 
 class OutputConfig(_Frozen):

@@ -22,6 +22,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from clbl.bandlimit.cost import shader_cost
 from clbl.bandlimit.local import can_sample
+from clbl.bandlimit.widths import DEFAULT_SEARCH
 from clbl.bandlimit.transform import (bandlimit, live_sites, sampled_shader, sampled_sites,
                                       specialize)
 from clbl.ga.algorithm import genetic_search
@@ -91,7 +92,7 @@ def _bits(genome) -> str:
 def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
                objectives=("error",), log_path: Path | None = None, show_progress: bool = True,
                protocol: Protocol = Protocol(), size: int = 256, train_views=None,
-               heldout_views=None, widths=("dataflow",), compared=None) -> SearchResult:
+               heldout_views=None, widths=DEFAULT_SEARCH, compared=None) -> SearchResult:
     """Search, fit and evaluate; views default to the ``paper`` and ``heldout`` sets.
     ``widths``: the width models the search may give each replaced node (widths.SEARCHABLE;
     with more than one, genes per node choose: clbl.ga.population, docs/moments.md).
@@ -117,7 +118,7 @@ class _Search:
     SEARCHING = ("ga", "screen", "fit")
 
     def __init__(self, shader, preset, seed, kernel, objectives, protocol, train, heldout,
-                 widths=("dataflow",)):
+                 widths=DEFAULT_SEARCH):
         self.shader, self.preset, self.seed, self.kernel = shader, preset, seed, kernel
         self.widths = widths
         self.objectives, self.protocol, self.train, self.heldout_views = (
