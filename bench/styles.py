@@ -173,7 +173,23 @@ def main() -> None:
                         help="the paper's suite (shaders/*.glsl) instead of the styles")
     parser.add_argument("--docs", action="store_true",
                         help="also write docs/styles.md and docs/images/styles.png")
+    parser.add_argument("--tables-only", action="store_true",
+                        help="no searches: the tables and pictures of DIR's last run")
     args = parser.parse_args()
+    if args.tables_only:
+        saved = json.loads((args.out / "styles.json").read_text())
+        rows, args.size, args.preset, args.widths = (saved["rows"], saved["size"],
+                                                     saved["preset"], saved["widths"])
+    else:
+        rows = searched(args)
+    (args.out / "styles.md").write_text(markdown(rows))
+    print(markdown(rows))
+    sheet = contact_sheet(rows, args.out, args.out / "styles.png")
+    if args.docs:
+        write_docs(rows, sheet, args)
+
+
+def searched(args) -> list[dict]:
     only = {s for s in args.only.split(",") if s}
     rows = []
     paths = (sorted((ROOT / "shaders").glob("*.glsl")) if args.suite
@@ -188,27 +204,32 @@ def main() -> None:
         (args.out / "styles.json").write_text(json.dumps(
             {"size": args.size, "preset": args.preset, "widths": args.widths, "rows": rows},
             indent=1) + "\n")
-    (args.out / "styles.md").write_text(markdown(rows))
-    print(markdown(rows))
-    sheet = contact_sheet(rows, args.out, args.out / "styles.png")
-    if args.docs:
-        import shutil
+    return rows
 
-        name = "suite" if args.suite else "styles"
-        shutil.copy(sheet, ROOT / "docs" / "images" / f"{name}.png")
-        (ROOT / "docs" / f"{name}.md").write_text(
-            ("# The paper's suite at the default search\n\n" if args.suite else
-             "# Shaders in other authors' styles at the default search\n\n")
-            + f"Written by `python bench/styles.py --docs{' --suite' if args.suite else ''}` ("
-            + ("shaders/*.glsl" if args.suite else "the pattern shaders of tests/conventions")
-            + f", `clbl search --preset {args.preset}`, seed 0, tent, "
-            f"{args.size}², widths {args.widths or 'the default'}). Ratios are RMSE against "
-            "the 2048-spp ground truth; cost is bl's kernel time in one-sample shades; the "
-            "equal-cost supersampler takes that many samples, rounded up (docs/evaluation.md). "
-            "fallback: the local sampling rule's points where the search returned the shader "
-            "under that rule (docs/method.md §5).\n\n" + markdown(rows)
-            + "\n![truth, 1 spp, 16 spp and bl of each shader's first training view]"
-            f"(images/{name}.png)\n")
+
+def write_docs(rows: list[dict], sheet: Path, args) -> None:
+    """docs/styles.md (or docs/suite.md) and its picture."""
+    import shutil
+
+    from clbl.device import get_device
+
+    name = "suite" if args.suite else "styles"
+    shutil.copy(sheet, ROOT / "docs" / "images" / f"{name}.png")
+    (ROOT / "docs" / f"{name}.md").write_text(
+        ("# The paper's suite at the default search\n\n" if args.suite else
+         "# Shaders in other authors' styles at the default search\n\n")
+        + f"Written by `python bench/styles.py --docs{' --suite' if args.suite else ''}` ("
+        + ("shaders/*.glsl" if args.suite else "the pattern shaders of tests/conventions")
+        + f", `clbl search --preset {args.preset}`, seed 0, tent, "
+        f"{args.size}², widths {args.widths or 'the default'}). Ratios are RMSE against "
+        "the 2048-spp ground truth. The cost is bl's kernel time in one-sample shades, on "
+        f"{get_device().description}. The equal-cost supersampler takes that many samples, "
+        "rounded up (docs/evaluation.md). Costs come from one run each, and they shift "
+        "when the machine is busy. fallback: the number of points of the local sampling "
+        "rule, where the search returned the shader under that rule (docs/method.md §5).\n\n"
+        + markdown(rows)
+        + "\n![truth, 1 spp, 16 spp and bl of each shader's first training view]"
+        f"(images/{name}.png)\n")
 
 
 if __name__ == "__main__":
