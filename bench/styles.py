@@ -172,7 +172,8 @@ def main() -> None:
     parser.add_argument("--suite", action="store_true",
                         help="the paper's suite (shaders/*.glsl) instead of the styles")
     parser.add_argument("--docs", action="store_true",
-                        help="also write docs/styles.md and docs/images/styles.png")
+                        help="also write docs/styles.md (docs/styles-W.md for --widths W other "
+                             "than the default) and its picture under docs/images/")
     parser.add_argument("--tables-only", action="store_true",
                         help="no searches: the tables and pictures of DIR's last run")
     args = parser.parse_args()
@@ -211,9 +212,12 @@ def write_docs(rows: list[dict], sheet: Path, args) -> None:
     """docs/styles.md (or docs/suite.md) and its picture."""
     import shutil
 
+    from clbl.bandlimit.widths import DEFAULT_SEARCH
     from clbl.device import get_device
 
     name = "suite" if args.suite else "styles"
+    if args.widths and args.widths.split(",") != list(DEFAULT_SEARCH):
+        name += "-" + args.widths.replace(",", "-")  # docs/styles-dataflow-gradient.md
     shutil.copy(sheet, ROOT / "docs" / "images" / f"{name}.png")
     (ROOT / "docs" / f"{name}.md").write_text(
         ("# The paper's suite at the default search\n\n" if args.suite else
@@ -221,7 +225,7 @@ def write_docs(rows: list[dict], sheet: Path, args) -> None:
         + f"Written by `python bench/styles.py --docs{' --suite' if args.suite else ''}` ("
         + ("shaders/*.glsl" if args.suite else "the pattern shaders of tests/conventions")
         + f", `clbl search --preset {args.preset}`, seed 0, tent, "
-        f"{args.size}², widths {args.widths or 'the default'}). Ratios are RMSE against "
+        f"{args.size}², widths {args.widths or ','.join(DEFAULT_SEARCH)}). Ratios are RMSE against "
         "the 2048-spp ground truth. The cost is bl's kernel time in one-sample shades, on "
         f"{get_device().description}. The equal-cost supersampler takes that many samples, "
         "rounded up (docs/evaluation.md). Costs come from one run each, and they shift "

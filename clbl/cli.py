@@ -531,7 +531,8 @@ def _search_widths(value: str) -> list[str]:
               show_default=True, help="error,cost also reports the error x cost Pareto front.")
 @click.option("--size", default=256, show_default=True, type=click.IntRange(16, 4096),
               help="Size of the evaluation views (the search trains smaller, see presets).")
-@click.option("--widths", "search_widths", default=",".join(DEFAULT_SEARCH), show_default=True,
+@click.option("--widths", "search_widths", default=",".join(DEFAULT_SEARCH),
+              show_default=True,
               callback=lambda ctx, param, value: _search_widths(value),
               help="Comma-separated choices the search may give each replaced node: width "
                    f"models and the local sampling rule, of {', '.join(SEARCH_WIDTHS)} "

@@ -1,8 +1,8 @@
 # The paper's eleven shaders searched at the paper's budget with a choice of width model per
 # replaced node (issue 13): dataflow, moments or gradient, picked by two more bits per candidate;
 # Nelder-Mead fits a dataflow node's affine terms or the other models' scale (docs/moments.md).
-# Compare with configs/paper.yaml, the same jobs with the default choice (dataflow or
-# gradient widths per node, clbl.bandlimit.widths.DEFAULT_SEARCH).  Run with
+# Compare with configs/paper.yaml, the same jobs with the default (dataflow widths,
+# clbl.bandlimit.widths.DEFAULT_SEARCH).  Run with
 #   clbl sweep configs/moments.yaml
 name: moments
 experiments:        # relative to this file, in the order of the paper's Table 2

@@ -230,13 +230,15 @@ LOCAL = "local"
 #: what a search may give a replaced node (``search.widths``): a width model, or the local rule
 SEARCHABLE = ("dataflow", *SCALED, LOCAL)
 #: what a search gives them unless told (``clbl search --widths``, the YAML's search.widths):
-#: the paper's dataflow widths, or gradient widths, per node.  Gradient widths keep the
-#: footprint's cross term (docs/method.md §2): on the styles corpus at the quick search
-#: (bench/styles.py, 256²) rotated stripes went from 1.41x to 0.35x the 16-spp error, wavy
-#: stripes 0.81x -> 0.29x, warped rings 0.36x -> 0.13x, SDF shapes 0.38x -> 0.15x, at about the
-#: same search time.  ``local`` per node stays opt-in: it did not win there, and it enlarges
-#: the search kernel.
-DEFAULT_SEARCH = ("dataflow", "gradient")
+#: the paper's dataflow widths.  ``dataflow,gradient`` does better on patterns of rotated or
+#: bent coordinates, because gradient widths keep the footprint's cross term (docs/method.md
+#: §2). On the styles corpus at the quick search (bench/styles.py, 256²): rotated stripes
+#: 1.41x -> 0.35x the 16-spp error, wavy stripes 0.81x -> 0.29x, warped rings 0.36x -> 0.13x,
+#: SDF shapes 0.38x -> 0.15x, wood 1.22x -> 0.54x. It is not the default because a second
+#: model doubles each node's choices: 3^n genomes no longer fit the quick budget that
+#: enumerates 2^n, the genetic search takes over, and equivalent spellings of one shader then
+#: searched 8% apart (the metamorphic corpus's brick), beyond the 5% they must agree within.
+DEFAULT_SEARCH = ("dataflow",)
 
 
 def width_model(name: str, kernel: str = "gauss"):

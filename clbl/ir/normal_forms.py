@@ -434,6 +434,12 @@ def call(fn: str, args: tuple, ty: str, site, keys: Keys) -> N.Expr:
         x = args[0] if not (isinstance(args[0], N.Op) and args[0].op == "neg") else args[1]
         a = make_call("abs", (x,), ty, site)
         return a if fn == "max" else neg(a)
+    if (fn == "saturate" or fn == "clamp" and args[1] == ZERO and args[2] == ONE) and _call_of(
+            args[0], "sign"):
+        # saturate(sign(x)) is 1 where x > 0 and 0 elsewhere (sign(0) = 0): HLSL's spelling of
+        # a step, the same select (a candidate comparison) as x > 0 ? 1 : 0
+        (x,) = args[0].args
+        return select(compare("gt", x, ZERO, site, keys), ONE, ZERO, keys)
     if fn == "sign" and _call_of(args[0], "sign"):
         return args[0]  # sign(sign(x)) = sign(x)
     if fn == "sign" and isinstance(args[0], N.Op) and args[0].op == "mul":
