@@ -26,7 +26,8 @@ their normal form is the piecewise algebra of clbl.bandlimit.forms):
   (x ≥ 0 by its structure) with a constant c ≥ 0 a comparison of x with c²;
 - ``pow(x, n)`` for n = 0..4 is a product (``x·x`` keeps the site: a square candidate),
   ``pow(x, 0.5)`` is ``sqrt(x)``; ``max(x, −x)`` is ``abs(x)``, ``min(x, −x)`` is
-  ``−abs(x)``, ``sqrt(x·x)`` is ``abs(x)``; ``clamp(x, 0, 1)`` is ``saturate(x)``;
+  ``−abs(x)``, ``sqrt(x·x)`` is ``abs(x)``; ``clamp(x, 0, 1)`` is ``saturate(x)``, and of a
+  sign, ``saturate(sign(x))``, the select ``x > 0 ? 1 : 0`` (equal at x = 0 too);
   ``sign(a·b)`` is ``sign(a)·sign(b)`` and ``a·b > 0`` compares that product of signs;
 - ``dot(a, b)`` is Σ a_i·b_i, ``distance(a, b)`` is ``length(a − b)``, ``sqrt(x² + y²)`` is
   ``length(vec2(x, y))``, and a comparison ``length(v) op c`` is ``dot(v, v) op c²``;
