@@ -235,9 +235,9 @@ SEARCHABLE = ("dataflow", *SCALED, LOCAL)
 #: §2). On the styles corpus at the quick search (bench/styles.py, 256²): rotated stripes
 #: 1.41x -> 0.35x the 16-spp error, wavy stripes 0.81x -> 0.29x, warped rings 0.36x -> 0.13x,
 #: SDF shapes 0.38x -> 0.15x, wood 1.22x -> 0.54x. It is not the default because a second
-#: model doubles each node's choices: 3^n genomes no longer fit the quick budget that
-#: enumerates 2^n, the genetic search takes over, and equivalent spellings of one shader then
-#: searched 8% apart (the metamorphic corpus's brick), beyond the 5% they must agree within.
+#: model takes the space from 2^n genomes to 3^n: the quick budget's genetic search covers less
+#: of it, and equivalent spellings of one shader then searched 8% apart (the metamorphic
+#: corpus's brick, whose HLSL spelling has other candidates), past the 5% they must agree within.
 DEFAULT_SEARCH = ("dataflow",)
 
 
