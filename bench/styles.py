@@ -68,9 +68,10 @@ def strip(out: Path, spp: int | None) -> Path | None:
     return target
 
 
-def run(path: Path, out: Path, size: int, preset: str, widths: str | None = None) -> dict:
+def run(path: Path, out: Path, size: int, preset: str, widths: str | None = None,
+        geometry: str = "plane") -> dict:
     cmd = [sys.executable, "-m", "clbl.cli", "search", str(path), "--size", str(size),
-           "--preset", preset, "-o", str(out), *options(path)]
+           "--preset", preset, "--geometry", geometry, "-o", str(out), *options(path)]
     if widths:
         cmd += ["--widths", widths]
     started = time.perf_counter()
@@ -168,6 +169,7 @@ def main() -> None:
     parser.add_argument("--preset", default="quick")
     parser.add_argument("--only", default="", help="comma-separated shader stems")
     parser.add_argument("--widths", default=None, help="clbl search --widths (default: its own)")
+    parser.add_argument("--geometry", default="plane", help="clbl search --geometry")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "bench" / "styles")
     parser.add_argument("--suite", action="store_true",
                         help="the paper's suite (shaders/*.glsl) instead of the styles")
@@ -181,6 +183,7 @@ def main() -> None:
         saved = json.loads((args.out / "styles.json").read_text())
         rows, args.size, args.preset, args.widths = (saved["rows"], saved["size"],
                                                      saved["preset"], saved["widths"])
+        args.geometry = saved.get("geometry", "plane")
     else:
         rows = searched(args)
     (args.out / "styles.md").write_text(markdown(rows))
@@ -198,12 +201,14 @@ def searched(args) -> list[dict]:
     for path in paths:
         if only and path.stem not in only:
             continue
-        row = run(path, args.out / path.stem, args.size, args.preset, args.widths)
+        row = run(path, args.out / path.stem, args.size, args.preset, args.widths,
+                  args.geometry)
         rows.append(row)
         print(json.dumps({k: v for k, v in row.items() if k != "strip"}), flush=True)
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "styles.json").write_text(json.dumps(
-            {"size": args.size, "preset": args.preset, "widths": args.widths, "rows": rows},
+            {"size": args.size, "preset": args.preset, "widths": args.widths,
+             "geometry": args.geometry, "rows": rows},
             indent=1) + "\n")
     return rows
 
@@ -218,13 +223,15 @@ def write_docs(rows: list[dict], sheet: Path, args) -> None:
     name = "suite" if args.suite else "styles"
     if args.widths and args.widths.split(",") != list(DEFAULT_SEARCH):
         name += "-" + args.widths.replace(",", "-")  # docs/styles-dataflow-gradient.md
+    if args.geometry != "plane":
+        name += "-" + args.geometry  # docs/suite-sphere.md
     shutil.copy(sheet, ROOT / "docs" / "images" / f"{name}.png")
     (ROOT / "docs" / f"{name}.md").write_text(
         ("# The paper's suite at the default search\n\n" if args.suite else
          "# Shaders in other authors' styles at the default search\n\n")
         + f"Written by `python bench/styles.py --docs{' --suite' if args.suite else ''}` ("
         + ("shaders/*.glsl" if args.suite else "the pattern shaders of tests/conventions")
-        + f", `clbl search --preset {args.preset}`, seed 0, tent, "
+        + f", `clbl search --preset {args.preset}`, seed 0, tent, on the {args.geometry}, "
         f"{args.size}², widths {args.widths or ','.join(DEFAULT_SEARCH)}). Ratios are RMSE against "
         "the 2048-spp ground truth. The cost is bl's kernel time in one-sample shades, on "
         f"{get_device().description}. The equal-cost supersampler takes that many samples, "
