@@ -117,8 +117,8 @@ def image_channels(shader: Shader) -> int:
 def evaluation_methods(compared: int, timing: bool = True, compare_baselines: bool = True) -> int:
     """The images an evaluation of ``compared`` band-limited programs holds at once: 1 spp,
     the baseline (and the other kind), the ground truth and each program; timed, each one's
-    equal-cost supersampler too, and one more supersampler of the cost curve being read."""
-    return 3 + compare_baselines + compared + (compared + 1 if timing else 0)
+    equal-cost supersampler too, and the cost curve's supersamplers (their device buffers)."""
+    return 3 + compare_baselines + compared + (compared + len(CURVE_SPP) if timing else 0)
 
 
 def check_memory(views, channels: int, methods: int) -> None:
@@ -371,22 +371,31 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
     errors = {k: rmse(images[k], truth) for k in scored}
     per_view = {k: rmse_per_view(images[k], truth) for k in scored}
     times = {}
+    curve = {}
     if timing:
-        timed = time_kernels({name: launches[name][0] for name in scored}, warmup=1,
-                             rounds=protocol.timing_rounds)
-        times = {name: t.min_s for name, t in timed.items()}
+        # the cost curve's counts are timed in the same rounds as the baseline they lead up to
+        curve = {m: program.launch_ss(views, m, protocol.seeds["baseline"], s, BASELINES[kind])
+                 for m in CURVE_SPP if m != n}
+        timed = time_kernels({name: launches[name][0] for name in scored}
+                             | {("curve", m): launch for m, (launch, _) in curve.items()},
+                             warmup=1, rounds=protocol.timing_rounds)
+        times = {name: t.min_s for name, t in timed.items() if name in launches}
+        curve_times = {m: timed[("curve", m)].min_s for m in curve}
     ev = Evaluation(shader.name, views, images, errors, per_view, times,
                     program.device.description, protocol.spp_baseline, nonfinite, kind)
     if timing:
-        ev.supersampled = supersampled(ev, program, protocol, launches["1spp"][0])
+        ev.supersampled = supersampled(ev, program, protocol, launches["1spp"][0], curve,
+                                       curve_times)
     return ev
 
 
-def supersampled(ev: Evaluation, program: ShaderProgram, protocol: Protocol,
-                 one_sample) -> dict[int, Supersampled]:
-    """The baseline's kind of supersampler at CURVE_SPP and at each compared method's equal
-    cost, rendered and timed against ``one_sample`` (the 1-spp launch) in rounds of their own;
-    1 spp and the baseline are ``ev``'s own.  Images are kept for the equal-cost counts."""
+def supersampled(ev: Evaluation, program: ShaderProgram, protocol: Protocol, one_sample,
+                 curve: dict, curve_times: dict[int, float]) -> dict[int, Supersampled]:
+    """The baseline's kind of supersampler at CURVE_SPP (``curve``: their launches, timed in
+    the evaluation's rounds, ``curve_times``) and at each compared method's equal cost (those
+    not on the curve rendered and timed against ``one_sample``, the 1-spp launch, in rounds of
+    their own: the count is known only once the methods are timed); 1 spp and the baseline are
+    ``ev``'s own.  Images are kept for the equal-cost counts."""
     n, kind, s = protocol.spp_baseline, protocol.baseline_kind, protocol.settings
     one = ev.times["1spp"]
     equal = {equal_cost_spp(ev.times[m] / one) for m in ev.compared_methods() if m in ev.times}
@@ -396,15 +405,17 @@ def supersampled(ev: Evaluation, program: ShaderProgram, protocol: Protocol,
         out[spp] = Supersampled(spp, ev.times[method] / one, ev.rmse[method],
                                 ev.rmse_per_view[method],
                                 image=ev.images[method] if spp in equal else None)
-    wanted = sorted((set(CURVE_SPP) | equal) - set(out))
-    launches = {m: program.launch_ss(ev.views, m, protocol.seeds["baseline"], s,
-                                     BASELINES[kind]) for m in wanted}
-    timed = time_kernels({0: one_sample} | {m: launch for m, (launch, _) in launches.items()},
-                         warmup=1, rounds=protocol.timing_rounds)
-    for m, (launch, read_back) in launches.items():
+    costs = {m: t / one for m, t in curve_times.items()}
+    extra = {m: program.launch_ss(ev.views, m, protocol.seeds["baseline"], s, BASELINES[kind])
+             for m in sorted(equal - set(out) - set(curve))}
+    if extra:
+        timed = time_kernels({0: one_sample} | {m: launch for m, (launch, _) in extra.items()},
+                             warmup=1, rounds=protocol.timing_rounds)
+        costs |= {m: timed[m].min_s / timed[0].min_s for m in extra}
+    for m, (launch, read_back) in (curve | extra).items():
         image = read_back(launch())
-        out[m] = Supersampled(m, timed[m].min_s / timed[0].min_s, rmse(image, truth),
-                              rmse_per_view(image, truth), image=image if m in equal else None)
+        out[m] = Supersampled(m, costs[m], rmse(image, truth), rmse_per_view(image, truth),
+                              image=image if m in equal else None)
     for m in equal:  # FLIP where a method is compared with it (the curve is RMSE alone)
         own = {1: "1spp", n: ev.baseline}.get(m)
         flips = (ev.perceptual[own] if own else perceptual.per_view(out[m].image, truth))["flip"]
