@@ -233,7 +233,7 @@ SEARCHABLE = ("dataflow", *SCALED, LOCAL)
 #: the paper's dataflow widths.  ``dataflow,gradient`` does better on patterns of rotated or
 #: bent coordinates, because gradient widths keep the footprint's cross term (docs/method.md
 #: §2). On the styles corpus at the quick search (bench/styles.py, 256²): rotated stripes
-#: 1.41x -> 0.35x the 16-spp error, wavy stripes 0.81x -> 0.29x, warped rings 0.36x -> 0.13x,
+#: 0.67x -> 0.35x the 16-spp error, wavy stripes 0.81x -> 0.29x, warped rings 0.36x -> 0.13x,
 #: SDF shapes 0.38x -> 0.15x, wood 1.22x -> 0.54x. It is not the default because a second
 #: model takes the space from 2^n genomes to 3^n: the quick budget's genetic search covers less
 #: of it, and equivalent spellings of one shader then searched 8% apart (the metamorphic
