@@ -68,12 +68,44 @@ def strip(out: Path, spp: int | None) -> Path | None:
     return target
 
 
+def experiment(path: Path, size: int, preset: str, widths: str | None, geometry: str) -> dict:
+    """``clbl run``'s experiment for ``path`` with its ``// clbl:`` options and camera paths
+    (8 frames at 128², for flicker): what ``clbl search`` runs, plus the motion."""
+    entry, source, args = None, {}, options(path)
+    for flag, value in zip(args[::2], args[1::2]):
+        if flag == "--entry":
+            entry = value
+        elif flag == "--output":
+            source["output"] = value
+        elif flag == "--uniform":
+            name, values = value.split("=", 1)
+            source.setdefault("uniforms", {})[name] = [float(v) for v in values.split(",")]
+        elif flag == "-I":
+            source.setdefault("include", []).append(str((path.parent / value).resolve()))
+        else:
+            raise ValueError(f"{path}: no experiment key for {flag}")
+    config = {"shader": str(path), "source": source,
+              "scene": {"size": size, "geometry": geometry, "motion": {"frames": 8, "size": 128}},
+              "search": {"preset": preset, "seed": 0, "kernel": "tent"},
+              "output": {"images": True, "export_glsl": False, "report": False}}
+    if entry:
+        config["entry"] = entry
+    if widths:
+        config["search"]["widths"] = widths.split(",")
+    return config
+
+
 def run(path: Path, out: Path, size: int, preset: str, widths: str | None = None,
-        geometry: str = "plane") -> dict:
+        geometry: str = "plane", motion: bool = False) -> dict:
     cmd = [sys.executable, "-m", "clbl.cli", "search", str(path), "--size", str(size),
            "--preset", preset, "--geometry", geometry, "-o", str(out), *options(path)]
     if widths:
         cmd += ["--widths", widths]
+    if motion:  # the same search by clbl run, with camera paths (JSON is YAML)
+        out.mkdir(parents=True, exist_ok=True)
+        config = out.parent / f"{path.stem}.json"
+        config.write_text(json.dumps(experiment(path, size, preset, widths, geometry)))
+        cmd = [sys.executable, "-m", "clbl.cli", "run", str(config), "-o", str(out)]
     started = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.perf_counter() - started
@@ -95,6 +127,10 @@ def run(path: Path, out: Path, size: int, preset: str, widths: str | None = None
                                                         ("held-out", "contrast_loss_heldout"))
                               if m.get(key, {}).get("bl")],
             "local_samples": m.get("local_samples"), "chosen": m.get("chosen"),
+            # the mean over camera paths of each method's flicker (--motion)
+            "flicker_bl": m.get("flicker", {}).get("bl"),
+            "flicker_16spp": m.get("flicker", {}).get("16spp"),
+            "flicker_1spp": m.get("flicker", {}).get("1spp"),
             "strip": str(strip(out, same.get("spp")))}
 
 
@@ -153,6 +189,14 @@ def markdown(rows: list[dict]) -> str:
                      f"{f(r['ratio_equal_cost_heldout'])} | {f(r['flip_ratio_16spp'])} | "
                      f"{', '.join(r['contrast_loss']) or 'no'} | "
                      f"{r['local_samples'] or 'no'} |")
+    moving = [r for r in rows if r.get("flicker_bl") is not None]
+    if moving:
+        lines += ["", "Flicker (camera paths dolly, rotate and pan, 8 frames at 128²; 0 moves "
+                  "as the truth does):", "", "| shader | 1 spp | 16 spp | bl | bl / 16 spp |",
+                  "|---|---|---|---|---|"]
+        lines += [f"| {r['shader']} | {r['flicker_1spp']:.4f} | {r['flicker_16spp']:.4f} | "
+                  f"{r['flicker_bl']:.4f} | {r['flicker_bl'] / r['flicker_16spp']:.2f} |"
+                  for r in moving]
     ok = [r for r in rows if "error" not in r]
     if ok:
         lines.append("")
@@ -170,6 +214,8 @@ def main() -> None:
     parser.add_argument("--only", default="", help="comma-separated shader stems")
     parser.add_argument("--widths", default=None, help="clbl search --widths (default: its own)")
     parser.add_argument("--geometry", default="plane", help="clbl search --geometry")
+    parser.add_argument("--motion", action="store_true",
+                        help="clbl run with camera paths, for the flicker table")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "bench" / "styles")
     parser.add_argument("--suite", action="store_true",
                         help="the paper's suite (shaders/*.glsl) instead of the styles")
@@ -184,6 +230,7 @@ def main() -> None:
         rows, args.size, args.preset, args.widths = (saved["rows"], saved["size"],
                                                      saved["preset"], saved["widths"])
         args.geometry = saved.get("geometry", "plane")
+        args.motion = saved.get("motion", False)
     else:
         rows = searched(args)
     (args.out / "styles.md").write_text(markdown(rows))
@@ -202,13 +249,13 @@ def searched(args) -> list[dict]:
         if only and path.stem not in only:
             continue
         row = run(path, args.out / path.stem, args.size, args.preset, args.widths,
-                  args.geometry)
+                  args.geometry, args.motion)
         rows.append(row)
         print(json.dumps({k: v for k, v in row.items() if k != "strip"}), flush=True)
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "styles.json").write_text(json.dumps(
             {"size": args.size, "preset": args.preset, "widths": args.widths,
-             "geometry": args.geometry, "rows": rows},
+             "geometry": args.geometry, "motion": args.motion, "rows": rows},
             indent=1) + "\n")
     return rows
 
@@ -225,6 +272,8 @@ def write_docs(rows: list[dict], sheet: Path, args) -> None:
         name += "-" + args.widths.replace(",", "-")  # docs/styles-dataflow-gradient.md
     if args.geometry != "plane":
         name += "-" + args.geometry  # docs/suite-sphere.md
+    if getattr(args, "motion", False):
+        name += "-motion"
     shutil.copy(sheet, ROOT / "docs" / "images" / f"{name}.png")
     (ROOT / "docs" / f"{name}.md").write_text(
         ("# The paper's suite at the default search\n\n" if args.suite else
