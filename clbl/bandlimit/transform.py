@@ -333,7 +333,7 @@ def bandlimit(root: N.Expr, replace="all", kernel: str = "gauss",
 
 def sampled_shader(root: N.Expr, k: int, kernel: str) -> Transformed:
     """The whole shader by the local sampling rule at k points: the fallback of a search whose
-    closed forms do worse than the shader at one sample (clbl.ga.search)."""
+    closed forms fall short of supersampling or of one sample (clbl.ga.search)."""
     if not local.can_sample(root):
         raise ValueError("the shader reads a per-pixel input other than uv: the local sampling "
                          "rule cannot move it")
