@@ -10,13 +10,14 @@ the points of a unit-covariance pattern of the kernel, the rule is
 
 so the points follow the footprint's ellipse on every view, rotated and sheared as the
 covariance is.  The pattern (:func:`pattern`) is a rank-1 lattice of k points in [0, 1)²
-(one per row and column of a k × k grid, the generator least correlated between them), pushed through the
-kernel's inverse distribution function on each axis, then whitened so that the k points have
-mean 0 and covariance I exactly.  So from k = 3 the rule is exact for every polynomial of
-degree 2 in uv (a constant, a ramp, the footprint's variance and its cross term); two points
-lie on a line, so k = 2 has unit variance per axis but correlated axes.  Beyond that its
-error is a k-point quadrature's: the pattern is fixed, so it never adds noise, and a pattern
-finer than the footprint's detail aliases as an MSAA pattern does.
+(one per row and column of a k × k grid, the generator least correlated between them),
+pushed through the kernel's inverse distribution function on each axis, then whitened so that
+the k points have mean 0 and covariance I exactly.  So from k = 3 the rule is exact for every
+polynomial of degree 2 in uv (a constant, a ramp, the footprint's variance and its cross
+term); two points lie on a line, so k = 2 has unit variance per axis but correlated axes.
+Beyond that its error is a k-point quadrature's.  Each pixel turns the pattern (:func:`turn`),
+so that detail finer than the points is noise rather than MSAA's bands; a turn keeps the
+exactness.
 
 Only uv moves: a subprogram that reads another per-pixel input (position, normal, view
 direction) is not offered the rule (:func:`can_sample`), since clbl knows no Jacobian of those.
