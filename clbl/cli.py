@@ -595,7 +595,9 @@ def _run_experiment(config, out: Path) -> None:
     spp = data.get("spp_baseline")
     speedup = data.get("time_ratio", {}).get(speedup_name(spp, "bl")) if spp else None
     if speedup:
-        click.echo(f"chosen nodes {data['chosen']}; search {data['search']['wall_s']:.1f} s; "
+        result = (f"the shader under the local sampling rule at {data['local_samples']} points"
+                  if data.get("local_samples") else f"chosen nodes {data['chosen']}")
+        click.echo(f"{result}; search {data['search']['wall_s']:.1f} s; "
                    f"time {baseline_name(spp)} / bl: {speedup:.1f}x")
     _echo_equal_cost(data.get("equal_cost", {}), " (training)")
     _echo_equal_cost(data.get("equal_cost_heldout", {}), " (held-out)")

@@ -307,3 +307,23 @@ def test_bandlimit_samples_gives_replaced_nodes_the_rule_and_reloads(tmp_path):
     bad = CliRunner().invoke(main, ["bandlimit", "shaders/checker.glsl", "--samples", "9",
                                     "-o", str(tmp_path / "x")])
     assert bad.exit_code == 2 and "--samples" in bad.output
+
+
+def test_the_cli_says_when_the_result_is_the_sampled_shader(monkeypatch, tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from clbl.cli import main
+    from clbl.ga import population
+
+    monkeypatch.setattr(population.PopulationEvaluator, "contrast_losses",
+                        lambda self, row, against=None: [
+                            {"band": 0, "reference": 0.3, "image": 0.01}])
+    out = tmp_path / "s"
+    result = CliRunner().invoke(main, ["search", "shaders/checker.glsl", "--size", "32",
+                                       "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    k = json.loads((out / "metrics.json").read_text())["local_samples"]
+    assert f"the shader under the local sampling rule at {k} points; search" in result.output
+    assert "note: the searched result lost the pattern" in result.output
