@@ -47,9 +47,17 @@ def options(path: Path) -> list[str]:
     return []
 
 
+def _display(path: Path) -> np.ndarray:
+    """An image written by clbl as RGB in [0, 1] (NaN as white, grey as RGB)."""
+    from clbl.io import read_image
+
+    image = np.clip(np.nan_to_num(read_image(path), nan=1.0), 0, 1)
+    return (np.repeat(image, 3, axis=-1) if image.shape[-1] == 1 else image)[..., :3]
+
+
 def strip(out: Path, spp: int | None) -> Path | None:
     """truth | 1spp | 16spp | bl | bl's equal-cost supersampler of the first training view."""
-    from clbl.io import read_image, write_image
+    from clbl.io import write_image
 
     views = sorted((out / "training").glob("*"))
     if not views:
@@ -59,10 +67,7 @@ def strip(out: Path, spp: int | None) -> Path | None:
     for name in names:
         path = views[0] / f"{name}.exr"
         if path.exists():
-            image = np.clip(np.nan_to_num(read_image(path), nan=1.0), 0, 1)
-            if image.shape[-1] == 1:
-                image = np.repeat(image, 3, axis=-1)
-            tiles.append(np.pad(image[..., :3], ((0, 0), (0, 4), (0, 0)), constant_values=1.0))
+            tiles.append(np.pad(_display(path), ((0, 0), (0, 4), (0, 0)), constant_values=1.0))
     target = out / "strip.png"
     write_image(target, np.concatenate(tiles, axis=1).astype(np.float32))
     return target
@@ -139,8 +144,6 @@ def contact_sheet(rows: list[dict], out: Path, target: Path) -> Path:
     training view, halved (2×2 pixel means), labelled."""
     from PIL import Image, ImageDraw
 
-    from clbl.io import read_image
-
     names = ("truth", "1spp", "16spp", "bl")
     strips = []
     for r in rows:
@@ -149,11 +152,9 @@ def contact_sheet(rows: list[dict], out: Path, target: Path) -> Path:
             continue
         tiles = []
         for name in names:
-            image = np.clip(np.nan_to_num(read_image(views[0] / f"{name}.exr"), nan=1.0), 0, 1)
-            if image.shape[-1] == 1:
-                image = np.repeat(image, 3, axis=-1)
+            image = _display(views[0] / f"{name}.exr")
             h, w = image.shape[0] // 2 * 2, image.shape[1] // 2 * 2
-            half = image[:h, :w, :3].reshape(h // 2, 2, w // 2, 2, 3).mean(axis=(1, 3))
+            half = image[:h, :w].reshape(h // 2, 2, w // 2, 2, 3).mean(axis=(1, 3))
             tiles.append(np.pad(half, ((14, 2), (0, 2), (0, 0)), constant_values=1.0))
         strip = Image.fromarray((np.concatenate(tiles, axis=1) * 255 + 0.5).astype(np.uint8))
         draw = ImageDraw.Draw(strip)

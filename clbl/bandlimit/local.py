@@ -36,7 +36,7 @@ from clbl.ir import build as B
 from clbl.ir import loops
 from clbl.ir import nodes as N
 from clbl.ir.make import make_op
-from clbl.ir.mapper import IdentityMapper, walk
+from clbl.ir.mapper import IdentityMapper, input_names
 from clbl.lang import types as T
 from clbl.scene.inputs import PER_PIXEL
 
@@ -104,7 +104,7 @@ def pattern(k: int, kernel: str) -> tuple[tuple[float, float], ...]:
 def can_sample(e: N.Expr) -> bool:
     """Whether ``e`` varies over the pixel through uv alone (the one input the rule moves; the
     footprint, which screen derivatives read, is the pixel's own at every point)."""
-    names = {n.name for n in walk(e) if isinstance(n, N.Input)}
+    names = input_names(e)
     return "uv" in names and not (names & PER_PIXEL) - {"uv", "sigma", "sigma_st"}
 
 

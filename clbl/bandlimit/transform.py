@@ -31,7 +31,7 @@ from clbl.ir import nodes as N
 from clbl.ir.canonical import intern
 from clbl.ir.make import make_op
 from clbl.ir.normal_forms import Keys
-from clbl.ir.mapper import IdentityMapper, depending, reachable, walk
+from clbl.ir.mapper import IdentityMapper, depending, input_names, reachable, walk
 from clbl.lang import types as T
 from clbl.scene.inputs import PER_PIXEL
 
@@ -123,8 +123,7 @@ def faithful(blurred: N.Expr, body: N.Expr, widths) -> N.Expr:
 def _frame_value(e: N.Expr) -> bool:
     """A value of the frame alone (uniforms, time) that no constant folding fixed: the same at
     every pixel, its value known only when the shader runs."""
-    return not isinstance(e, N.Const) and T.is_float(e.ty) and not any(
-        isinstance(n, N.Input) and n.name in PER_PIXEL for n in walk(e))
+    return not isinstance(e, N.Const) and T.is_float(e.ty) and not input_names(e) & PER_PIXEL
 
 
 def pulse(c: N.Op) -> tuple[N.Expr, N.Expr, bool] | None:

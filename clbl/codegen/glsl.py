@@ -16,7 +16,7 @@ from clbl.codegen.ctree import (CBin, CCall, CCond, CExpr, CGuard, CLit, CLoop, 
                                  float_literal_text, fmt, fmt_decl, int_text)
 from clbl.codegen.lower import _C_OPS
 from clbl.ir import nodes as N
-from clbl.ir.mapper import uniforms_of, walk
+from clbl.ir.mapper import input_names, uniforms_of
 from clbl.lang import types as T
 from clbl.scene import inputs
 
@@ -144,7 +144,7 @@ class GLSLTarget:
 
 def inputs_of(root: N.Expr) -> list[str]:
     """Inputs the shader reads, in the canonical order (uv, sigma, position, ...)."""
-    used = {e.name for e in walk(root) if isinstance(e, N.Input)}
+    used = input_names(root)
     return [name for name in INPUT_TYPES if name in used]
 
 

@@ -378,11 +378,10 @@ class _Search:
             scored = {self.ev.canonical(g): e for g, e in self.state.fitness.items()}
             front = _pareto([{"genome": _bits(g), "error": e, "cost": _cost(self.ev, g, self.kernel)}
                              for g, e in scored.items()])
-            self.pareto = self._measured(front, [g for g in scored if _bits(g) in
-                                                 {p["genome"] for p in front}])
+            self.pareto = self._measured(front, scored)
         return True
 
-    def _measured(self, front: list[dict], genomes: list) -> list[dict]:
+    def _measured(self, front: list[dict], genomes) -> list[dict]:
         """The front with each genome's shader (at its start widths, as its ``cost`` was
         modelled) rendered on the training views and timed against the shader at one sample in
         the same rounds: ``measured`` = its cost in one-sample shades and RMSE against the

@@ -128,6 +128,11 @@ def walk(root: N.Expr, done=()):
     return order
 
 
+def input_names(root: N.Expr) -> set[str]:
+    """The names of the scene inputs ``root`` reads (uv, sigma, position, ...)."""
+    return {e.name for e in walk(root) if isinstance(e, N.Input)}
+
+
 def with_children(e: N.Expr, kids: list) -> N.Expr:
     """``e`` with ``kids`` for its children (in ``children()`` order; the same object where
     none changed)."""

@@ -8,7 +8,7 @@ from clbl.codegen.ctree import CBin, CCall, CCond, CLit, CName, CUn, fmt
 from clbl.codegen.glsl import GLSLTarget
 from clbl.ir import loops
 from clbl.ir import nodes as N
-from clbl.ir.mapper import uniforms_of, use_counts, walk
+from clbl.ir.mapper import input_names, uniforms_of, use_counts, walk
 from clbl.scene import inputs
 
 # the GLSL target's operators and literals: this is its print, with vector types kept
@@ -18,8 +18,7 @@ _INPUT_TYPES = inputs.TYPES
 
 def pretty(root: N.Expr, name: str = "shade_bl", header: str = "") -> str:
     lines, text = [], {}
-    inputs = sorted({e.name for e in walk(root) if isinstance(e, N.Input)},
-                    key=list(_INPUT_TYPES).index)
+    inputs = sorted(input_names(root), key=list(_INPUT_TYPES).index)
     uses_params = any(isinstance(e, N.Param) for e in walk(root))
     _emit(walk(root), use_counts(root), text, lines, "    ", [0])
     params = [f"{_INPUT_TYPES[i]} {i}" for i in inputs] + [

@@ -119,10 +119,11 @@ def write_experiment_report(data: dict, result, out: Path, motion=None) -> Path:
     for label, ev, folder in (("training", result.training, "training"),
                               ("held-out", result.heldout, "heldout")):
         parts.append(f"<h2>{label} views</h2>")
+        shown = _methods(ev)
         for view in ev.views:
             d = out / folder / view.name.replace("/", "_")
             figs = []
-            for m in _methods(ev):
+            for m in shown:
                 path = d / f"{m}.png"
                 if path.exists():
                     per_view = ev.view_errors(m)

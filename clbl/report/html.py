@@ -114,11 +114,12 @@ def write_report(evals: list[Evaluation], images: dict[str, dict], out: Path, ti
              "Heatmaps show per-pixel error (inferno, 0 to 0.5). "
              "Times are OpenCL kernel times (profiling events, each method's fastest of "
              f"interleaved rounds) on {html.escape(evals[0].device if evals else '')}.</p>",
-             summary_table(evals) if evals else "",
-             equal_cost_table([(ev.shader, ev.metrics()["equal_cost"]) for ev in evals])]
-    for ev in evals:
+             summary_table(evals) if evals else ""]
+    metrics = [ev.metrics() for ev in evals]
+    parts.append(equal_cost_table([(ev.shader, m["equal_cost"]) for ev, m in zip(evals, metrics)]))
+    for ev, m in zip(evals, metrics):
         parts.append(f"<h2>{html.escape(ev.shader)}</h2>")
-        parts.append(cost_plot(ev.metrics(), f"{ev.shader}: error against cost"))
+        parts.append(cost_plot(m, f"{ev.shader}: error against cost"))
         parts += [f"<p><b>{html.escape(describe(m, c).removeprefix('warning: '))}</b></p>"
                   for m, c in ev.nonfinite.items()]
         parts += [f"<p><b>{html.escape(describe_loss(m, l).removeprefix('warning: '))}</b></p>"
