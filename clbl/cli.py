@@ -17,6 +17,7 @@ import click
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.local import SAMPLE_COUNTS
+from clbl.bandlimit.transform import describe_fallback
 from clbl.bandlimit.widths import DEFAULT_SEARCH, SEARCHABLE as SEARCH_WIDTHS
 from clbl.export.forms import EXPORT_TARGETS
 from clbl.ga.presets import PRESETS
@@ -438,6 +439,10 @@ def _replace_option(text: str):
               default=None, help="Replaced nodes take the local sampling rule at this many "
                                  "points of their footprint instead of their closed form "
                                  "(docs/method.md §4.5).")
+@click.option("--cells", is_flag=True, help="The whole shader by the cell rule on the lattices "
+                                            "of cells it draws (value and gradient noise, a "
+                                            "shape per cell: docs/method.md §4.6) instead of "
+                                            "--replace.")
 @click.option("--views", "view_name", default="paper", show_default=True)
 @click.option("--size", default="256x256", show_default=True)
 @_geometry_option
@@ -446,10 +451,10 @@ def _replace_option(text: str):
 @_source_options
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def bandlimit(shader, replace, kernel, widths, samples, view_name, size, geometry, footprint,
-              source, out):
+def bandlimit(shader, replace, kernel, widths, samples, cells, view_name, size, geometry,
+              footprint, source, out):
     """Band-limit SHADER; write its source, OpenCL C, images and metrics.json."""
-    from clbl.bandlimit.transform import bandlimit as transform
+    from clbl.bandlimit.transform import bandlimit as transform, cell_shader
     from clbl.codegen.opencl import program_source
     from clbl.experiments.results import record_source
     from clbl.ir.pretty import pretty
@@ -469,14 +474,17 @@ def bandlimit(shader, replace, kernel, widths, samples, view_name, size, geometr
         variants["hand"] = ShaderProgram(s.root)
         s = s.hand_removed()
     try:
-        bl = transform(s.root, _replace_option(replace), kernel, widths, samples)
+        bl = (cell_shader(s.root, kernel) if cells else
+              transform(s.root, _replace_option(replace), kernel, widths, samples))
     except ValueError as exc:
-        raise click.BadParameter(str(exc), param_hint="--replace") from None
+        raise click.BadParameter(str(exc), param_hint="--cells" if cells else "--replace"
+                                 ) from None
     views = _views(view_name, size, image_channels(s), methods=evaluation_methods(1 + len(variants)),
                    geometry=geometry)
     _output(out)
     header = (f"{shader} band-limited by clbl: kernel={kernel} widths={widths} "
-              f"replaced={list(bl.replaced)}" + (f" samples={samples}" if samples else ""))
+              f"replaced={list(bl.replaced)}" + (f" samples={samples}" if samples else "")
+              + (" the cell rule" if cells else ""))
     write_text(out / "bandlimited.glsl", pretty(bl.root, header=header))
     write_text(out / "bandlimited.cl", program_source(bl.root))
     protocol = Protocol(footprint=footprint)
@@ -487,7 +495,7 @@ def bandlimit(shader, replace, kernel, widths, samples, view_name, size, geometr
     metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name,
                               "geometry": geometry, "kernel": kernel,
                               "widths": widths, "replaced": list(bl.replaced),
-                              "samples": samples}
+                              "samples": samples, "fallback_rule": "cells" if cells else None}
     metrics |= record_source(out, shader, s)  # so that clbl export reloads this very shader
     write_json(out / "metrics.json", metrics)
     for k, v in ev.rmse.items():
@@ -579,9 +587,9 @@ def _run_experiment(config, out: Path) -> None:
             click.echo(describe_loss(method, losses, where), err=True)
     fallback = data.get("search", {}).get("fallback")
     if fallback:
-        click.echo(f"note: the searched result {fallback['reason']}: the result is the shader "
-                   f"sampled at {fallback['samples']} points of each pixel's footprint (the "
-                   "local sampling rule)", err=True)
+        click.echo(f"note: the searched result {fallback['reason']}: the result is "
+                   f"{describe_fallback(fallback.get('rule', 'local'), fallback['samples'])}",
+                   err=True)
     elif data.get("search", {}).get("rejected_for_contrast") and not data.get("chosen"):
         click.echo("note: every fitted result lost the pattern where the shader itself shows "
                    "it: the shader is returned as it is (no node replaced)", err=True)
@@ -595,8 +603,9 @@ def _run_experiment(config, out: Path) -> None:
     spp = data.get("spp_baseline")
     speedup = data.get("time_ratio", {}).get(speedup_name(spp, "bl")) if spp else None
     if speedup:
-        result = (f"the shader under the local sampling rule at {data['local_samples']} points"
-                  if data.get("local_samples") else f"chosen nodes {data['chosen']}")
+        result = (describe_fallback(data["fallback_rule"] or "local", data["local_samples"])
+                  if data.get("fallback_rule") or data.get("local_samples")
+                  else f"chosen nodes {data['chosen']}")
         click.echo(f"{result}; search {data['search']['wall_s']:.1f} s; "
                    f"time {baseline_name(spp)} / bl: {speedup:.1f}x")
     _echo_equal_cost(data.get("equal_cost", {}), " (training)")

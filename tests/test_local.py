@@ -325,5 +325,6 @@ def test_the_cli_says_when_the_result_is_the_sampled_shader(monkeypatch, tmp_pat
                                        "-o", str(out)])
     assert result.exit_code == 0, result.output
     k = json.loads((out / "metrics.json").read_text())["local_samples"]
-    assert f"the shader under the local sampling rule at {k} points; search" in result.output
+    assert (f"the shader sampled at {k} points of each pixel's footprint (the local sampling "
+            f"rule); search") in result.output
     assert "note: the searched result lost the pattern" in result.output

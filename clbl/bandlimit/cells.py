@@ -166,7 +166,7 @@ def axis_nodes(e: N.Expr, info: Analysis) -> tuple[tuple[N.Expr, float], ...]:
     return tuple((n, axes[id(n)]) for n in walk(e) if id(n) in axes)
 
 
-class _Substitute(IdentityMapper):
+class Substitute(IdentityMapper):
     """The DAG with some nodes (by identity) replaced."""
 
     def __init__(self, table: dict[int, N.Expr]):
@@ -202,7 +202,7 @@ def emit(e: N.Piecewise, axes, widths, step) -> N.Expr:
     total = None
     for choice in itertools.product(*per_axis):
         table = {id(a): centre for a, (_, centre) in zip(e.atoms, choice)}
-        value = _Substitute(table)(e.body)
+        value = Substitute(table)(e.body)
         weight = functools.reduce(B.mul, [w for w, _ in choice])
         term = B.mul(weight, value)
         total = term if total is None else B.add(total, term)

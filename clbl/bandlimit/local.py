@@ -128,12 +128,16 @@ class _Moved(IdentityMapper):
         return self.uv if e.name == "uv" else e
 
 
+def moved(e: N.Expr, offset: N.Expr) -> N.Expr:
+    """``e`` with uv moved to uv + ``offset`` (a vec2)."""
+    return _Moved(make_op("add", (N.Input("uv", "vec2"), offset), "vec2"))(e)
+
+
 def _moved(e: N.Expr, z: tuple[N.Expr, N.Expr]) -> N.Expr:
     """``e`` with uv moved to uv + L z."""
     a, c, d = footprint_factor()
     zx, zy = z
-    offset = N.Construct("vec2", (B.mul(a, zx), B.add(B.mul(c, zx), B.mul(d, zy))))
-    return _Moved(make_op("add", (N.Input("uv", "vec2"), offset), "vec2"))(e)
+    return moved(e, N.Construct("vec2", (B.mul(a, zx), B.add(B.mul(c, zx), B.mul(d, zy)))))
 
 
 def _digest(e: N.Expr) -> str:

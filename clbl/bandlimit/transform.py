@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from clbl.bandlimit import cells, local
+from clbl.bandlimit import cells, lattice, local
 from clbl.bandlimit.cells import is_cells
 from clbl.bandlimit.recognize import emit
 from clbl.bandlimit.primitives import FLT_MAX, TINY_W
@@ -337,6 +337,37 @@ def sampled_shader(root: N.Expr, k: int, kernel: str) -> Transformed:
         raise ValueError("the shader reads a per-pixel input other than uv: the local sampling "
                          "rule cannot move it")
     return Transformed(intern(local.sampled(root, k, kernel)), (), 0)
+
+
+def cell_shader(root: N.Expr, kernel: str) -> Transformed:
+    """The shader with each lattice of cells it draws under the cell rule
+    (clbl.bandlimit.lattice): the search's other fallback, for noise and cells."""
+    out = lattice.cell_shader(root, kernel)
+    if out is None:
+        raise ValueError("the shader draws no lattice of cells the cell rule can take (a floor "
+                         "or fract of a coordinate, in a part that reads no per-pixel input "
+                         "but uv)")
+    return Transformed(intern(out), (), 0)
+
+
+#: the whole-shader rules a search falls back to (clbl.ga.search): name → its shader
+FALLBACK_RULES = {"local": sampled_shader, "cells": lambda root, k, kernel: cell_shader(
+    root, kernel)}
+
+
+def fallback_shader(root: N.Expr, rule: str, k: int | None, kernel: str) -> Transformed:
+    """The shader under fallback ``rule`` (``k``: the local rule's points)."""
+    if rule not in FALLBACK_RULES:
+        raise ValueError(f"unknown fallback rule {rule!r}; known: {', '.join(FALLBACK_RULES)}")
+    return FALLBACK_RULES[rule](root, k, kernel)
+
+
+def describe_fallback(rule: str, k: int | None) -> str:
+    """What the shader under a fallback rule is, in words."""
+    if rule == "cells":
+        return ("the shader integrated cell by cell over each pixel's footprint on the "
+                "lattices it draws (the cell rule)")
+    return f"the shader sampled at {k} points of each pixel's footprint (the local sampling rule)"
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,9 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from clbl.bandlimit.cost import shader_cost
 from clbl.bandlimit.local import can_sample
 from clbl.bandlimit.widths import DEFAULT_SEARCH
-from clbl.bandlimit.transform import (bandlimit, live_sites, sampled_shader, sampled_sites,
+from clbl.bandlimit import lattice
+from clbl.bandlimit.transform import (bandlimit, describe_fallback, fallback_shader, live_sites,
+                                      sampled_sites,
                                       specialize)
 from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import FitResult, fit_widths
@@ -38,7 +40,7 @@ from clbl.scene import view_set
 
 FIT_TOP = 3  # genomes whose widths are fitted
 #: the point counts a search's fallback to the local sampling rule tries, fewest first
-#: (_Search._sample_count)
+#: (_Search._sample_count); beside them the cell rule, at its evaluations
 FALLBACK_SAMPLES = (2, 4, 6, 8)
 
 
@@ -63,6 +65,8 @@ class SearchResult:
     # k where the result is the whole shader by the local sampling rule (the search's
     # fallback, stats["fallback"] says why); then no node is chosen
     local_samples: int | None = None
+    # the fallback's rule ("local", or "cells": clbl.bandlimit.lattice), None where none
+    fallback_rule: str | None = None
     # the chosen nodes that take the local sampling rule (site -> its points; search.widths
     # with "local")
     sampled: dict[int, int] = field(default_factory=dict)
@@ -83,6 +87,11 @@ def _pareto(points: list[dict]) -> list[dict]:
             front.append(p)
             best = p["error"]
     return front
+
+
+def _rule(choice) -> tuple[str, int | None]:
+    """(rule, points) of a fallback choice: a local sampling rule's k, or "cells"."""
+    return ("cells", None) if choice == "cells" else ("local", choice)
 
 
 def _bits(genome) -> str:
@@ -270,35 +279,36 @@ class _Search:
         return True
 
     def _sample_if_short(self) -> None:
-        """Replace the result by the whole shader under the local sampling rule where it falls
-        short: every fit lost the pattern (_faithful), or its fitting error is above what the
-        fitting reference's own supersampler scores (PopulationEvaluator.sixteen_error).  The
-        rule's k is the fewest of FALLBACK_SAMPLES points that score at or below that, else the
-        best of them if it beats the result; otherwise the result stays."""
-        root = self.shader.root
-        if not can_sample(root):
+        """Replace the result by the whole shader under a fallback rule where it falls short:
+        every fit lost the pattern (_faithful), or its fitting error is above what the fitting
+        reference's own supersampler scores (PopulationEvaluator.sixteen_error).  The rule is
+        the cheapest of _sample_count's that scores at or below that, else the best of them if
+        it beats the result; otherwise the result stays."""
+        if not self._can_fall_back():
             return
         lost = bool(self.rejected) and not any(self.fit[1])
         error, target = float(self.fit[0]), self.ev.sixteen_error()
         if not lost and error <= target:
             return
-        k, errors = self._sample_count(target)
-        if not lost and errors[k] >= error:
+        choice, errors = self._sample_count(target)
+        if not lost and errors[choice] >= error:
             return
         reason = ("lost the pattern where the shader shows it" if lost else
                   f"is further from the fitting reference than its own supersampler "
                   f"({error:.4f} against {target:.4f})")
-        self._fall_back(reason, k, {"fitting_error": error, "sampled_errors": errors,
-                                    "target": target})
+        self._fall_back(reason, choice, {"fitting_error": error, "sampled_errors": errors,
+                                         "target": target})
 
-    def _fall_back(self, reason: str, k: int, figures: dict) -> None:
-        self.fallback = {"reason": reason, "samples": k, "replaced": {
+    def _fall_back(self, reason: str, choice, figures: dict) -> None:
+        rule, k = _rule(choice)
+        if "sampled_errors" in figures:  # (keys: each local k, or "cells")
+            figures["sampled_errors"] = {str(c): e for c, e in figures["sampled_errors"].items()}
+        self.fallback = {"reason": reason, "rule": rule, "samples": k, "replaced": {
             "chosen": self._chosen(), **figures}}
         if self.show_progress:
-            print(f"the searched result {reason}: it is replaced by the shader sampled at "
-                  f"{k} points of each pixel's footprint (the local sampling rule)",
-                  file=sys.stderr, flush=True)
-        self.final = sampled_shader(self.shader.root, k, self.kernel)
+            print(f"the searched result {reason}: it is replaced by "
+                  f"{describe_fallback(rule, k)}", file=sys.stderr, flush=True)
+        self.final = fallback_shader(self.shader.root, rule, k, self.kernel)
 
     def _faithful(self, fits: list) -> tuple:
         """The best fit that loses the pattern in no footprint octave where the fitting
@@ -340,15 +350,20 @@ class _Search:
         self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
                                 variants=variants)
         reason = None if self.fallback else self._dishonest()
-        if reason and can_sample(root):
-            k, errors = self._sample_count(self.ev.sixteen_error())
-            self._fall_back(reason, k, {"rmse": self.training.rmse["bl"], "sampled_errors": errors,
+        if reason and self._can_fall_back():
+            choice, errors = self._sample_count(self.ev.sixteen_error())
+            self._fall_back(reason, choice, {"rmse": self.training.rmse["bl"], "sampled_errors": errors,
                                         "rmse_heldout": self.heldout.rmse["bl"]})
             variants["bl"] = ShaderProgram(self.final.root)
             self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
             self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
                                     variants=variants)
         return True
+
+    def _can_fall_back(self) -> bool:
+        """Whether a fallback rule takes the shader: it reads no per-pixel input but uv (the
+        local rule), or it draws a lattice in a part that does not (the cell rule)."""
+        return can_sample(self.shader.root) or bool(lattice.sites(self.shader.root))
 
     def _dishonest(self) -> str | None:
         """Why the result must not be returned, if it must not (the floor under
@@ -360,17 +375,25 @@ class _Search:
                         f"(RMSE {ev.rmse['bl']:.4f} against {ev.rmse['1spp']:.4f})")
         return None
 
-    def _sample_count(self, target: float) -> tuple[int, dict[int, float]]:
-        """The local sampling rule's k for the whole shader, and the fitting error of each k
-        tried: the fewest of FALLBACK_SAMPLES points that score ``target`` or better, else the
-        one that scores best."""
+    def _sample_count(self, target: float) -> tuple[int | str, dict]:
+        """The fallback for the whole shader, and the fitting error of each one tried: the
+        local sampling rule at each of FALLBACK_SAMPLES points and, where the shader draws a
+        lattice, the cell rule (``"cells"``), in order of their evaluations of the shader; the
+        first that scores ``target`` or better, else the one that scores best."""
+        root = self.shader.root
+        tried = [(k, k) for k in FALLBACK_SAMPLES] if can_sample(root) else []
+        found = lattice.sites(root)
+        if found:
+            tried.append(("cells", max(lattice.evaluations(len(a)) for _, a in found)))
+        tried.sort(key=lambda t: (t[1], t[0] != "cells"))
         errors = {}
-        for k in FALLBACK_SAMPLES:
+        for choice, _ in tried:
             checkpoint("evaluate")
-            errors[k] = self.ev.program_error(sampled_shader(self.shader.root, k,
-                                                             self.kernel).root)
-            if errors[k] <= target:
-                return k, errors
+            rule, k = _rule(choice)
+            errors[choice] = self.ev.program_error(
+                fallback_shader(root, rule, k, self.kernel).root)
+            if errors[choice] <= target:
+                return choice, errors
         return min(errors, key=errors.get), errors
 
     def _pareto(self) -> bool:
@@ -458,4 +481,5 @@ class _Search:
         return SearchResult(genome, chosen, coefficients, train_error, self.training,
                             self.heldout, self.final.root, state.log, stats, self.pareto,
                             bool(self.stopped), self.stopped,
-                            self.fallback["samples"] if self.fallback else None, sampled)
+                            self.fallback["samples"] if self.fallback else None,
+                            self.fallback["rule"] if self.fallback else None, sampled)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
+from clbl.bandlimit.transform import describe_fallback
 from clbl.metrics.bands import describe_loss
 from clbl.protocol import baseline_name
 from clbl.report import plots
@@ -93,9 +94,9 @@ def write_experiment_report(data: dict, result, out: Path, motion=None) -> Path:
               for m, losses in data.get(key, {}).items() if m in ("bl", "searched")]
     fallback = result.stats.get("fallback")
     if fallback:
+        what = describe_fallback(fallback.get("rule", "local"), fallback["samples"])
         parts.append(f"<p class='warn'><b>The searched result {html.escape(fallback['reason'])}"
-                     f", so clbl returns the shader sampled at {fallback['samples']} points of "
-                     "each pixel's footprint (the local sampling rule) instead.</b></p>")
+                     f", so clbl returns {html.escape(what)} instead.</b></p>")
     elif result.stats.get("rejected_for_contrast") and not data.get("chosen"):
         parts.append("<p class='warn'><b>Every fitted result lost contrast the fitting "
                      "reference keeps, so clbl returns the shader as it is (no node "

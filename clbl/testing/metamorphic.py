@@ -67,8 +67,9 @@ KNOWN_FAILING: frozenset[tuple[str, str]] = frozenset({
     ("circles2", "replace_all"),
     # the quick search at 32x32: every idiom whose spellings reach one candidate set searches
     # alike (brick since the search scores by footprint octave and its fitted widths have no
-    # floor); these still offer different candidate sets (each outlier's RMSE / the best's)
-    ("circles2", "search"),  # control flow, as for replace-all: b_disc_helper 1.38, rest 1.07
+    # floor), and circles2 since every spelling falls back to the same whole-shader rule
+    # (the cell rule beside the local one); these still offer different candidate sets (each
+    # outlier's RMSE / the best's)
     ("noise2", "search"),  # 1.08-1.13 (a ramp of an fBm: inexact, its inner nodes offered)
     ("zigzag", "search"),  # a_step..f_if_branches 1.054 of g_sign_sin (a sin's sign: other sites)
 })
