@@ -36,7 +36,8 @@ SHADERS = ("threejs/tinted_checker.frag", "function/blender_checker.glsl",
            "shadertoy/sdf_shapes.glsl", "function/blender_bricks_fac.glsl",
            "shadertoy/rotating_stripes.glsl", "threejs/wave_stripes.frag",
            "threejs/sine_plasma.frag", "glsl/bos_tiled_discs.frag",
-           "godot/floor_tiles_spatial.gdshader", "godot/warped_rings.gdshader")
+           "godot/floor_tiles_spatial.gdshader", "godot/warped_rings.gdshader",
+           "function/simplex_snoise.glsl", "shadertoy/gradient_fbm_ramp.glsl")
 
 
 def options(path: Path) -> list[str]:
