@@ -132,7 +132,8 @@ def run(path: Path, out: Path, size: int, preset: str, widths: str | None = None
             "contrast_loss": [where for where, key in (("training", "contrast_loss"),
                                                         ("held-out", "contrast_loss_heldout"))
                               if m.get(key, {}).get("bl")],
-            "local_samples": m.get("local_samples"), "chosen": m.get("chosen"),
+            "local_samples": m.get("local_samples"), "fallback_rule": m.get("fallback_rule"),
+            "chosen": m.get("chosen"),
             # the mean over camera paths of each method's flicker (--motion)
             "flicker_bl": m.get("flicker", {}).get("bl"),
             "flicker_16spp": m.get("flicker", {}).get("16spp"),
@@ -177,6 +178,13 @@ def contact_sheet(rows: list[dict], out: Path, target: Path) -> Path:
     return target
 
 
+def _fallback(row: dict) -> str:
+    """The fallback column: the local rule's points, "cells" (the cell rule) or "no"."""
+    if row.get("fallback_rule") == "cells":
+        return "cells"
+    return str(row["local_samples"] or "no")
+
+
 def markdown(rows: list[dict]) -> str:
     head = ("| shader | style | bl / 16 spp | held-out | bl cost (1-spp shades) | "
             "bl / equal-cost ss | held-out | FLIP bl / 16 spp | contrast lost | fallback |")
@@ -190,7 +198,7 @@ def markdown(rows: list[dict]) -> str:
                      f"{f(r['ratio_heldout'])} | {f(r['cost'], 1)} | {f(r['ratio_equal_cost'])} | "
                      f"{f(r['ratio_equal_cost_heldout'])} | {f(r['flip_ratio_16spp'])} | "
                      f"{', '.join(r['contrast_loss']) or 'no'} | "
-                     f"{r['local_samples'] or 'no'} |")
+                     f"{_fallback(r)} |")
     moving = [r for r in rows if r.get("flicker_bl") is not None]
     if moving:
         lines += ["", "Flicker (camera paths dolly, rotate and pan, 8 frames at 128²; 0 moves "
@@ -288,7 +296,8 @@ def write_docs(rows: list[dict], sheet: Path, args) -> None:
         f"{get_device().description}. The equal-cost supersampler takes that many samples, "
         "rounded up (docs/evaluation.md). Costs come from one run each, and they shift "
         "when the machine is busy. fallback: the number of points of the local sampling "
-        "rule, where the search returned the shader under that rule (docs/method.md §5).\n\n"
+        "rule, or cells for the cell rule, where the search returned the whole shader under "
+        "that rule (docs/method.md §4.6, §5).\n\n"
         + markdown(rows)
         + "\n![truth, 1 spp, 16 spp and bl of each shader's first training view]"
         f"(images/{name}.png)\n")
