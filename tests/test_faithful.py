@@ -127,7 +127,7 @@ def test_contrast_loss_tells_a_flat_image_from_a_smooth_one():
 
 
 def test_the_search_falls_back_to_local_sampling_when_every_fit_flattens(monkeypatch):
-    from clbl.bandlimit.transform import sampled_shader
+    from clbl.bandlimit.transform import fallback_shader
     from clbl.ga import population
     from clbl.ga.presets import preset
     from clbl.ga.search import run_search
@@ -139,8 +139,10 @@ def test_the_search_falls_back_to_local_sampling_when_every_fit_flattens(monkeyp
     result = run_search(shader, preset("quick"), 0, "tent", show_progress=False, size=32)
     assert result.chosen == [] and result.stats["rejected_for_contrast"]
     assert result.stats["fallback"]["reason"] == "lost the pattern where the shader shows it"
-    # not the shader at one sample: the shader averaged over its footprint (docs/method.md §4.5)
-    assert result.final_root == sampled_shader(shader.root, result.local_samples, "tent").root
+    # not the shader at one sample: the shader averaged over its footprint (docs/method.md
+    # §4.5, §4.6)
+    assert result.final_root == fallback_shader(shader.root, result.fallback_rule,
+                                                result.local_samples, "tent").root
     for ev in (result.training, result.heldout):
         assert ev.rmse["bl"] < ev.rmse["1spp"]
     points = _points(256) | {"sigma": np.zeros((256, 2), np.float32)}

@@ -230,3 +230,62 @@ def test_bandlimit_cells_writes_and_reloads_the_rule(tmp_path):
     rings.write_text("float shade(vec2 uv) { return sin(10.0 * length(uv)); }")
     bad = CliRunner().invoke(main, ["bandlimit", str(rings), "--cells", "-o", str(tmp_path / "x")])
     assert bad.exit_code == 2 and "--cells" in bad.output and "Traceback" not in bad.output
+
+
+def test_the_faded_local_rule_is_the_points_near_and_the_mean_far():
+    from clbl.bandlimit.local import sampled
+
+    shader = from_source(VALUE_NOISE)
+    rule = lattice.faded(shader.root, 8, "tent")
+    uv = _footprints(200, seed=7)
+    n = len(uv)
+    near = {"uv": uv, "sigma": np.full((n, 2), 1e-3, np.float32),
+            "sigma_st": np.zeros(n, np.float32)}
+    np.testing.assert_allclose(evaluate_ir(rule, near),
+                               evaluate_ir(sampled(shader.root, 8, "tent"), near), atol=1e-5)
+    zero = dict(near, sigma=np.zeros((n, 2), np.float32))
+    np.testing.assert_array_equal(evaluate_ir(rule, zero), evaluate_ir(shader.root, {"uv": uv}))
+    far = dict(near, sigma=np.full((n, 2), 50.0, np.float32))
+    np.testing.assert_allclose(evaluate_ir(rule, far), lattice.measured_mean(shader.root)[0],
+                               atol=2e-3)
+    rings = from_source("float shade(vec2 uv) { return sin(10.0 * length(uv)); }")
+    assert lattice.faded(rings.root, 8, "tent") is None
+
+
+def test_the_search_fallback_tries_the_cell_rules_and_its_result_reloads(monkeypatch, tmp_path):
+    import dataclasses
+
+    from clbl.bandlimit.transform import fallback_shader
+    from clbl.experiments.config import experiment_from_dict
+    from clbl.experiments.results import load_result
+    from clbl.experiments.run import run_experiment
+    from clbl.ga import population
+    from clbl.ga.presets import preset
+
+    # every fit loses the pattern: the search must fall back (docs/method.md §5, step 7)
+    monkeypatch.setattr(population.PopulationEvaluator, "contrast_losses",
+                        lambda self, row, against=None: [
+                            {"band": 0, "reference": 0.3, "image": 0.01}])
+    quick = dataclasses.replace(preset("quick"), fit_restarts=1, fit_evals=5)
+    monkeypatch.setattr("clbl.experiments.run.preset", lambda name: quick)
+    source = tmp_path / "noise.glsl"
+    source.write_text(VALUE_NOISE)
+    config = experiment_from_dict({"shader": str(source), "scene": {"size": 32},
+                                   "protocol": {"spp_truth": 128},
+                                   "output": {"export_glsl": False}})
+    data = run_experiment(config, tmp_path / "out", show_progress=False)
+    fallback = data["search"]["fallback"]
+    tried = list(fallback["replaced"]["sampled_errors"])
+    # cheapest first (the shader's evaluations), the faded points before the plain ones
+    order = ["faded 2", "2", "faded 4", "4", "faded 6", "6", "faded 8", "8", "cells"]
+    assert tried == order[:len(tried)] and len(tried) >= 2
+    rule = data["fallback_rule"]
+    assert rule == fallback["rule"] and rule in ("local", "faded", "cells")
+    chosen = {"cells": "cells", "faded": f"faded {data['local_samples']}",
+              "local": str(data["local_samples"])}[rule]
+    errors = fallback["replaced"]["sampled_errors"]
+    assert chosen == tried[-1] or errors[chosen] == min(errors.values())
+    assert data["rmse"]["bl"] < data["rmse"]["1spp"]
+    loaded = load_result(tmp_path / "out")
+    assert loaded.root == fallback_shader(loaded.shader.root, rule, data["local_samples"],
+                                          "tent").root

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from clbl.bandlimit.local import SAMPLE_COUNTS, can_sample, pattern, sampled
-from clbl.bandlimit.transform import bandlimit, sampled_shader
+from clbl.bandlimit.transform import bandlimit, fallback_shader, sampled_shader
 from clbl.ir.evaluate import evaluate_ir
 from clbl.ir import nodes as N
 from clbl.shader import from_source
@@ -139,8 +139,9 @@ def test_the_search_falls_back_to_the_rule_rather_than_return_a_worse_shader(mon
                                    "protocol": {"spp_truth": 128},
                                    "output": {"export_glsl": False}})
     data = run_experiment(config, tmp_path, show_progress=False)
-    k = data["local_samples"]
-    assert k in search_module.FALLBACK_SAMPLES and data["chosen"] == []
+    k, rule = data["local_samples"], data["fallback_rule"]
+    assert data["chosen"] == [] and rule in ("local", "faded", "cells")
+    assert k in search_module.FALLBACK_SAMPLES or rule == "cells"
     assert data["search"]["fallback"]["reason"] == "is worse (forced)"
     assert data["search"]["fallback"]["samples"] == k
     for key in ("rmse", "rmse_heldout"):  # the sampled shader is better than one sample
@@ -148,8 +149,9 @@ def test_the_search_falls_back_to_the_rule_rather_than_return_a_worse_shader(mon
     # the result directory reloads as the same sampled shader (clbl export)
     loaded = load_result(tmp_path)
     shader = loaded.shader
-    assert loaded.root == sampled_shader(shader.root, k, "tent").root
-    assert "local sampling rule" in (tmp_path / "index.html").read_text()
+    assert loaded.root == fallback_shader(shader.root, rule, k, "tent").root
+    assert ("local sampling rule" if rule != "cells" else "cell rule") in (
+        tmp_path / "index.html").read_text()
 
 
 def test_the_search_kernel_holds_each_nodes_sampled_copy_behind_a_switch():
@@ -314,6 +316,7 @@ def test_the_cli_says_when_the_result_is_the_sampled_shader(monkeypatch, tmp_pat
 
     from click.testing import CliRunner
 
+    from clbl.bandlimit.transform import describe_fallback
     from clbl.cli import main
     from clbl.ga import population
 
@@ -324,7 +327,7 @@ def test_the_cli_says_when_the_result_is_the_sampled_shader(monkeypatch, tmp_pat
     result = CliRunner().invoke(main, ["search", "shaders/checker.glsl", "--size", "32",
                                        "-o", str(out)])
     assert result.exit_code == 0, result.output
-    k = json.loads((out / "metrics.json").read_text())["local_samples"]
-    assert (f"the shader sampled at {k} points of each pixel's footprint (the local sampling "
-            f"rule); search") in result.output
+    data = json.loads((out / "metrics.json").read_text())
+    what = describe_fallback(data["fallback_rule"], data["local_samples"])
+    assert f"{what}; search" in result.output
     assert "note: the searched result lost the pattern" in result.output

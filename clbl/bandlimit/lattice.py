@@ -398,15 +398,9 @@ def cell_sampled(e: N.Expr, site_axes, kernel: str, mean: list[float] | None = N
     loop = loops.close(owner, [B.f(0.0), B.broadcast(B.ZERO, e.ty)], [step, B.add(acc, term)],
                        N.Const(False, "bool"), len(rest))
     total = B.add(B.mul(B.broadcast(w0, e.ty), first), N.LoopOut(loop, 1, e.ty))
-    mass = B.ONE  # the window's mass: the product of the per-axis sums
-    for w in windows:
-        axis_mass = B.ZERO
-        for entry in w.values():
-            axis_mass = B.add(axis_mass, entry[0])
-        mass = B.mul(mass, axis_mass)
+    mass = _window_mass(windows)
     if mean is not None and len(mean) == T.size(e.ty):
-        beyond = B.f(mean[0]) if e.ty == "float" else N.Construct(
-            e.ty, tuple(B.f(v) for v in mean))
+        beyond = _constant(mean, e.ty)
         tail = B.call("max", B.sub(B.ONE, mass), B.ZERO)
         total = B.add(total, B.mul(B.broadcast(tail, e.ty), beyond))
     else:  # the window's mean beyond it
@@ -414,6 +408,45 @@ def cell_sampled(e: N.Expr, site_axes, kernel: str, mean: list[float] | None = N
     s, t = B.sigma()
     sharp = B.cmp("le", B.call("max", s, t), B.f(0.0))
     return B.select(sharp, first, total)
+
+
+def _window_mass(windows) -> N.Expr:
+    """The kernel's mass on the window: the product of the per-axis sums."""
+    mass = B.ONE
+    for w in windows:
+        axis_mass = B.ZERO
+        for entry in w.values():
+            axis_mass = B.add(axis_mass, entry[0])
+        mass = B.mul(mass, axis_mass)
+    return mass
+
+
+def _constant(values: list[float], ty: str) -> N.Expr:
+    return B.f(values[0]) if ty == "float" else N.Construct(ty, tuple(B.f(v) for v in values))
+
+
+def faded(root: N.Expr, k: int, kernel: str) -> N.Expr | None:
+    """The local sampling rule at k points with the cell rule's far field: the k points'
+    mean weighted by the kernel's mass on the window of three cells of the shader's lattices
+    (the largest of its sites' masses, so the coarsest lattice decides), the rest at the
+    shader's measured mean:
+
+        f̂ = M · (1/k) Σᵢ f(uv + L zᵢ) + (1 − M) · mean(f)
+
+    Where the footprint covers many cells, k points are k samples of a pattern whose average
+    is its mean; the mean is the better estimate of what lies beyond the window.  M is 1 at a
+    zero footprint, where this is the shader itself.  None where the shader draws no lattice
+    or its mean cannot be measured."""
+    found = sites(root)
+    mean = measured_mean(root) if found else None
+    if mean is None or len(mean) != T.size(root.ty):
+        return None
+    mass = None
+    for _, site_axes in found:
+        m = _window_mass([_Axis(x, offset, kernel).window() for x, offset in site_axes])
+        mass = m if mass is None else B.call("max", mass, m)
+    return B.add(B.mul(B.broadcast(mass, root.ty), local.sampled(root, k, kernel)),
+                 B.mul(B.broadcast(B.sub(B.ONE, mass), root.ty), _constant(mean, root.ty)))
 
 
 def cell_shader(root: N.Expr, kernel: str) -> N.Expr | None:

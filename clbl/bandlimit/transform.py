@@ -350,9 +350,21 @@ def cell_shader(root: N.Expr, kernel: str) -> Transformed:
     return Transformed(intern(out), (), 0)
 
 
+def faded_shader(root: N.Expr, k: int, kernel: str) -> Transformed:
+    """The whole shader by the local sampling rule at k points, faded to its measured mean
+    beyond three cells of its lattice (clbl.bandlimit.lattice.faded)."""
+    if not local.can_sample(root):
+        raise ValueError("the shader reads a per-pixel input other than uv: the local sampling "
+                         "rule cannot move it")
+    out = lattice.faded(root, k, kernel)
+    if out is None:
+        raise ValueError("the shader draws no lattice of cells whose mean can be measured")
+    return Transformed(intern(out), (), 0)
+
+
 #: the whole-shader rules a search falls back to (clbl.ga.search): name → its shader
-FALLBACK_RULES = {"local": sampled_shader, "cells": lambda root, k, kernel: cell_shader(
-    root, kernel)}
+FALLBACK_RULES = {"local": sampled_shader, "faded": faded_shader,
+                  "cells": lambda root, k, kernel: cell_shader(root, kernel)}
 
 
 def fallback_shader(root: N.Expr, rule: str, k: int | None, kernel: str) -> Transformed:
@@ -367,6 +379,10 @@ def describe_fallback(rule: str, k: int | None) -> str:
     if rule == "cells":
         return ("the shader integrated cell by cell over each pixel's footprint on the "
                 "lattices it draws (the cell rule)")
+    if rule == "faded":
+        return (f"the shader sampled at {k} points of each pixel's footprint and faded to its "
+                "mean beyond three cells of its lattice (the local sampling rule with the cell "
+                "rule's far field)")
     return f"the shader sampled at {k} points of each pixel's footprint (the local sampling rule)"
 
 

@@ -22,7 +22,8 @@ from typing import Any
 from clbl.bandlimit.local import SAMPLE_COUNTS
 from clbl.bandlimit.primitives import FLT_MAX as FLOAT32_MAX, KERNELS
 from clbl.bandlimit.transform import (bandlimit, candidates, coefficient_count, fitted,
-                                      cell_shader, sampled_shader, scaled_models)
+                                      FALLBACK_RULES, cell_shader, fallback_shader,
+                                      scaled_models)
 from clbl.bandlimit.widths import CHOICES as NAMED_WIDTHS
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
 from clbl.report.outputs import write_bytes
@@ -93,21 +94,23 @@ def load_result(directory: Path) -> LoadedResult:
                           "(\"interrupted\": true, no genome); nothing to export")
     shader, notes = _shader(directory, check)
     kernel = check.one_of("kernel", KERNELS)
-    if metrics.get("fallback_rule") == "cells":  # a search's fallback to the cell rule
+    rule = metrics.get("fallback_rule")
+    if rule not in (None, *FALLBACK_RULES):
+        check.fail("fallback_rule", f"expected one of {', '.join(FALLBACK_RULES)} or null, got "
+                                    f"{_short(rule)}")
+    if rule == "cells":  # a search's fallback to the cell rule
         try:
             return LoadedResult(shader, cell_shader(shader.root, kernel).root, notes)
         except ValueError as exc:
             check.fail("fallback_rule", str(exc))
-    if metrics.get("fallback_rule") not in (None, "local", "cells"):
-        check.fail("fallback_rule", f"expected \"local\", \"cells\" or null, got "
-                                    f"{_short(metrics['fallback_rule'])}")
     if metrics.get("local_samples") is not None:  # a search's fallback (clbl.ga.search)
         k = metrics["local_samples"]
         if type(k) is not int or k not in SAMPLE_COUNTS:
             check.fail("local_samples", f"expected an integer from {SAMPLE_COUNTS[0]} to "
                                         f"{SAMPLE_COUNTS[-1]}, got {_short(k)}")
         try:
-            return LoadedResult(shader, sampled_shader(shader.root, k, kernel).root, notes)
+            return LoadedResult(shader, fallback_shader(shader.root, rule or "local", k,
+                                                        kernel).root, notes)
         except ValueError as exc:
             check.fail("local_samples", str(exc))
     if "coefficients" in metrics:  # search, run or sweep job: fitted linear widths

@@ -90,8 +90,13 @@ def _pareto(points: list[dict]) -> list[dict]:
 
 
 def _rule(choice) -> tuple[str, int | None]:
-    """(rule, points) of a fallback choice: a local sampling rule's k, or "cells"."""
-    return ("cells", None) if choice == "cells" else ("local", choice)
+    """(rule, points) of a fallback choice: a local sampling rule's k, "faded K" (the local
+    rule faded to the mean beyond the lattice's window), or "cells"."""
+    if choice == "cells":
+        return "cells", None
+    if isinstance(choice, str) and choice.startswith("faded "):
+        return "faded", int(choice.split()[1])
+    return "local", choice
 
 
 def _bits(genome) -> str:
@@ -378,14 +383,19 @@ class _Search:
     def _sample_count(self, target: float) -> tuple[int | str, dict]:
         """The fallback for the whole shader, and the fitting error of each one tried: the
         local sampling rule at each of FALLBACK_SAMPLES points and, where the shader draws a
-        lattice, the cell rule (``"cells"``), in order of their evaluations of the shader; the
-        first that scores ``target`` or better, else the one that scores best."""
+        lattice, the cell rule (``"cells"``) and the local rule faded to the shader's mean
+        beyond the lattice's window (``"faded K"``), in order of their evaluations of the
+        shader; the first that scores ``target`` or better, else the one that scores best."""
         root = self.shader.root
         tried = [(k, k) for k in FALLBACK_SAMPLES] if can_sample(root) else []
         found = lattice.sites(root)
         if found:
             tried.append(("cells", max(lattice.evaluations(len(a)) for _, a in found)))
-        tried.sort(key=lambda t: (t[1], t[0] != "cells"))
+            if can_sample(root) and lattice.measured_mean(root) is not None:
+                tried += [(f"faded {k}", k) for k in FALLBACK_SAMPLES]
+        # (at equal evaluations: the cell rule, then the faded points, then the plain ones)
+        tried.sort(key=lambda t: (t[1], 0 if t[0] == "cells" else 1 if isinstance(t[0], str)
+                                  else 2))
         errors = {}
         for choice, _ in tried:
             checkpoint("evaluate")
