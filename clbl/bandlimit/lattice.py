@@ -73,36 +73,68 @@ def evaluations(axes: int) -> int:
 
 # ---------------------------------------------------------------- the lattice and its sites
 
-def axes(root: N.Expr) -> dict[int, tuple[N.Expr, float]]:
-    """id(X) → (X, offset of its cells' bounds) for every axis of ``root`` (module docstring):
-    a float that a quantizer or fract reads, that reads uv continuously and whose derivative
-    is not statically 0."""
-    return {i: (x, offset) for i, (x, offset, _) in _axes(root).items()}
+def axes(root: N.Expr) -> dict[tuple, tuple[N.Expr, float]]:
+    """key → (X, offset of its cells' bounds) for every axis of ``root`` (module docstring): a
+    float that a quantizer, fract or mod by a frame value reads, that reads uv continuously and
+    whose derivative is not 0."""
+    return {k: (x, offset) for k, (x, offset, _) in _axes(root).items()}
 
 
-def _axes(root: N.Expr) -> dict[int, tuple[N.Expr, float, list[N.Expr]]]:
-    """:func:`axes`, each with the quantizers and fracts that read it."""
+def _readings(e: N.Expr) -> tuple[tuple, N.Expr, float] | None:
+    """(key, X, offset) where ``e`` reads X as cells: a quantizer of X, fract(X), or mod(x, c)
+    of a c the same at every pixel (X = x / c, cells of width c in x)."""
+    q = quantized(e)
+    if q is not None:
+        return (id(q[0]),), q[0], q[1]
+    if isinstance(e, N.Call) and e.ty == "float" and e.fn == "fract":
+        return (id(e.args[0]),), e.args[0], 0.0
+    if (isinstance(e, N.Call) and e.ty == "float" and e.fn == "mod" and len(e.args) == 2
+            and e.args[1].ty == "float" and not input_names(e.args[1]) & PER_PIXEL):
+        x, c = e.args
+        return (id(x), id(c)), x if isinstance(c, N.Const) and c.value == 1.0 else B.div(x, c), 0.0
+    return None
+
+
+def _axes(root: N.Expr) -> dict[tuple, tuple[N.Expr, float, list[N.Expr]]]:
+    """:func:`axes`, each with the quantizers, fracts and mods that read it.  An axis whose
+    derivative is 0 at every point of :func:`_points_of` is none (the hash of a cell's centre
+    p − (p − centre) varies with uv as the IR is written, but not in value)."""
     info = Analysis(root)
     varies = depending(root, lambda e: isinstance(e, N.Input) and e.name in PER_PIXEL)
     d = Derivative()
-    found: dict[int, tuple[N.Expr, float, list[N.Expr]]] = {}
-    refused: set[int] = set()
+    found: dict[tuple, tuple[N.Expr, float, list[N.Expr]]] = {}
+    refused: set[tuple] = set()
     for e in walk(root):
-        q = quantized(e)
-        if q is None and isinstance(e, N.Call) and e.fn == "fract" and e.ty == "float":
-            q = (e.args[0], 0.0)
-        if q is None:
+        reading = _readings(e)
+        if reading is None:
             continue
-        x, offset = q
-        if id(x) in found:
-            found[id(x)][2].append(e)
-        elif id(x) not in refused:
-            if (id(x) in varies and info.axes.get(id(x), {}) is None and "uv" in input_names(x)
-                    and not all(B.is_zero(g) for g in d(x))):
-                found[id(x)] = (x, offset, [e])  # (a hash of a chosen cell varies, not with uv)
+        key, x, offset = reading
+        if key in found:
+            found[key][2].append(e)
+        elif key not in refused:
+            base = e.args[0] if isinstance(e, N.Call) and e.fn == "mod" else x
+            if (id(base) in varies and info.axes.get(id(base), {}) is None
+                    and "uv" in input_names(x) and _moves(d(x))):
+                found[key] = (x, offset, [e])  # (a hash of a chosen cell varies, not with uv)
             else:
-                refused.add(id(x))
+                refused.add(key)
     return found
+
+
+def _moves(gradient: tuple[N.Expr, N.Expr]) -> bool:
+    """Whether a derivative (∂/∂s, ∂/∂t) is other than 0 at some point of uv."""
+    if all(B.is_zero(g) for g in gradient):
+        return False
+    from clbl.ir.evaluate import evaluate_ir
+
+    for g in gradient:
+        if B.is_zero(g):
+            continue
+        with np.errstate(all="ignore"):
+            values = np.asarray(evaluate_ir(g, _points_of(g)), np.float64)
+        if np.any(np.abs(values[np.isfinite(values)]) > 0.0):
+            return True
+    return False
 
 
 def dominators(root: N.Expr) -> tuple[dict[int, N.Expr | None], dict[int, int]]:
@@ -247,27 +279,34 @@ def _vec(e: N.Expr, i: int) -> N.Expr:
     return B.ZERO if B.is_zero(e) else B.component(e, i)
 
 
-def measured_mean(e: N.Expr) -> list[float] | None:
-    """The mean of ``e`` over MEAN_POINTS points of uv spread over a square of side
-    2·MEAN_SPAN (the frame's inputs at their defaults: time DEFAULT_TIME, a light from
-    above), per component; None where it is not finite."""
-    from clbl.ir.evaluate import evaluate_ir
-
+def _points_of(e: N.Expr) -> dict[str, np.ndarray]:
+    """The inputs ``e`` reads at MEAN_POINTS points of uv spread over a square of side
+    2·MEAN_SPAN (a fixed seed), the frame's at their defaults (time DEFAULT_TIME, a light from
+    above), the footprint 0."""
     rng = np.random.default_rng(0)
     n = MEAN_POINTS
-    inputs: dict[str, np.ndarray] = {}
-    for name in sorted(input_names(e)):
+    inputs: dict[str, np.ndarray] = {
+        "uv": rng.uniform(-MEAN_SPAN, MEAN_SPAN, (n, 2)).astype(np.float32)}
+    for name in sorted(input_names(e) - {"uv"}):
         size = T.size(TYPES.get(name, "float"))
-        if name == "uv":
-            inputs[name] = rng.uniform(-MEAN_SPAN, MEAN_SPAN, (n, 2)).astype(np.float32)
-        elif name == "time":
+        if name == "time":
             inputs[name] = np.full(n, DEFAULT_TIME, np.float32)
         elif name == "light_dir":
             inputs[name] = np.tile(np.float32([0.0, 0.0, 1.0]), (n, 1))
         else:
             inputs[name] = np.zeros((n, size) if size > 1 else n, np.float32)
-    if "uv" not in inputs:
+    return inputs
+
+
+def measured_mean(e: N.Expr) -> list[float] | None:
+    """The mean of ``e`` over the points of :func:`_points_of`, per component; None where it
+    is not finite or ``e`` does not read uv."""
+    from clbl.ir.evaluate import evaluate_ir
+
+    if "uv" not in input_names(e):
         return None
+    inputs = _points_of(e)
+    n = MEAN_POINTS
     with np.errstate(all="ignore"):
         values = np.asarray(evaluate_ir(e, inputs), np.float64).reshape(n, -1)
     finite = np.isfinite(values).all(axis=1)
