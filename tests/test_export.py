@@ -96,6 +96,36 @@ def test_gl_render_matches_opencl(gl, views, name):
     assert rmse(derived[quads], opencl[quads]) <= DERIVATIVE_BOUND
 
 
+def test_a_supersampled_fragment_shader_is_the_mean_of_its_offsets(gl, views):
+    """fragment_source(offsets=...), what bench/gl_cost.py times as the 16-spp supersampler:
+    one offset at the centre is the one-sample render, four are the mean of the four."""
+    shader = load(ROOT / "shaders" / "checker.glsl")
+    few = views[:2]
+    one = gl.render(shader.root, few, "analytic")
+    np.testing.assert_array_equal(gl.render(shader.root, few, "analytic", offsets=[(0.0, 0.0)]),
+                                  one)
+    grid = [(-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25), (0.25, 0.25)]
+    each = [gl.render(shader.root, few, "analytic", offsets=[o]) for o in grid]
+    np.testing.assert_allclose(gl.render(shader.root, few, "analytic", offsets=grid),
+                               np.mean(each, axis=0), atol=1e-5)
+    assert not np.array_equal(each[0], each[3])  # (the offsets move the samples)
+
+
+def test_bench_gl_cost_times_the_exports(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "gl.json"
+    run = subprocess.run([sys.executable, str(ROOT / "bench" / "gl_cost.py"), "--only", "step",
+                          "--size", "32", "--frames", "1", "--rounds", "1", "--json", str(out)],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    [row] = json.loads(out.read_text())["rows"]
+    assert row["shader"] == "step" and row["bl_from"] == "replace-all"
+    assert row["cost_16spp"] > 0 and row["cost_bl"] > 0 and "bl / 1 spp" in run.stdout
+
+
 def test_webgpu_runs_on_this_machine():
     assert adapter_name()  # lavapipe here and on CI: WebGPUError names the package otherwise
 

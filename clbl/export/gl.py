@@ -34,11 +34,13 @@ def _kernel_file(name: str) -> str:
 
 
 def fragment_source(root: N.Expr, sigma: str, coverage: bool = False,
-                    version: str = "330 core") -> str:
+                    version: str = "330 core", offsets=None) -> str:
     """``coverage``: integrate the horizon band over depth strata, blending with the
     background by the plane's coverage, as the OpenCL render of band-limited shaders
     does (kernels/glsl/coverage.glsl); needs ``sigma="analytic"``.  ``version`` "300 es"
-    gives the same shader for WebGL2 (clbl.export.viewer).  Uniforms take clbl's values."""
+    gives the same shader for WebGL2 (clbl.export.viewer).  Uniforms take clbl's values.
+    ``offsets``: the pixel is the mean of the shader at these offsets from its centre (in
+    pixels; a supersampler, for bench/gl_cost.py), each with the analytic footprint."""
     root = fold_uniforms(root)
     scene = _kernel_file("scene.glsl")
     if sigma == "analytic":
@@ -58,6 +60,21 @@ def fragment_source(root: N.Expr, sigma: str, coverage: bool = False,
     value = f"shade_bl({args})"
     color = f"vec3({value})" if T.size(root.ty) == 1 else f"{value}"
     extra = _kernel_file("coverage.glsl") if coverage else ""
+    if offsets is not None:
+        if coverage or sigma != "analytic":
+            raise ValueError("a supersampled fragment shader takes the analytic footprint and "
+                             "no coverage")
+        table = ", ".join(f"vec2({x!r}, {y!r})" for x, y in offsets)
+        body = (f"    const vec2 clbl_offsets[{len(offsets)}] = vec2[]({table});\n"
+                f"    vec3 color = vec3(0.0);\n"
+                f"    for (int i = 0; i < {len(offsets)}; ++i) {{\n"
+                f"        bool hit;\n"
+                f"        color += clbl_sample(p + clbl_offsets[i], 1.0, hit);\n"
+                f"    }}\n"
+                f"    color *= {1.0 / len(offsets)!r};\n")
+    else:
+        body = "    bool hit;\n    vec3 color = clbl_sample(p, 1.0, hit);\n" + (
+            _COVERAGE_MAIN if coverage else "")
     precision = "precision highp float;\nprecision highp int;\n" if version.endswith("es") else ""
     return f"""#version {version}
 {precision}out vec4 frag_color;
@@ -78,9 +95,7 @@ vec3 clbl_sample(vec2 p, float ky, out bool hit)
 void main()
 {{
     vec2 p = vec2(gl_FragCoord.x, clbl_cam[14] - gl_FragCoord.y);  // clbl pixels: y down
-    bool hit;
-    vec3 color = clbl_sample(p, 1.0, hit);
-{_COVERAGE_MAIN if coverage else ""}
+{body}
     frag_color = vec4(color, 1.0);  // the background is black
 }}
 """
@@ -108,10 +123,11 @@ class GLRenderer:
         self.ctx = moderngl.create_standalone_context(backend="egl")
 
     def render(self, root: N.Expr, views, sigma: str = "analytic", sigma_px: float = 0.5,
-               coverage: bool = False):
-        """Images (V, H, W, C) like ShaderProgram.render_1spp."""
-        prog = self.ctx.program(vertex_shader=_VERTEX,
-                                fragment_shader=fragment_source(root, sigma, coverage))
+               coverage: bool = False, offsets=None):
+        """Images (V, H, W, C) like ShaderProgram.render_1spp (``offsets``: the mean of the
+        shader at these offsets from each pixel's centre, fragment_source)."""
+        prog = self.ctx.program(vertex_shader=_VERTEX, fragment_shader=fragment_source(
+            root, sigma, coverage, offsets=offsets))
         tri = self.ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
         vao = self.ctx.vertex_array(prog, [(tri, "2f", "in_pos")])
         w, h = views[0].width, views[0].height
