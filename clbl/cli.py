@@ -662,9 +662,9 @@ def _result_shader(source: Path, replace, kernel, widths, options):
 def export(path, replace, kernel, widths, source, targets, out):
     """Export shaders from a result directory (clbl search/run/bandlimit) or SHADER.glsl:
     the band-limited shader in the convention its source came in, and shade_bl(uv, sigma, ...)
-    with an entry computing sigma from screen-space derivatives in GLSL, HLSL and WGSL (docs/architecture.md:
-    using the exports in an engine); every file is validated first (glslangValidator for GLSL and
-    HLSL, naga for WGSL) and nothing is written if one fails."""
+    with an entry computing sigma from screen-space derivatives in GLSL, HLSL and WGSL
+    (docs/architecture.md: using the exports in an engine); every file is validated first
+    (glslangValidator for GLSL and HLSL, naga for WGSL) and nothing is written if one fails."""
     from clbl.export.forms import export_all
     from clbl.export.validate import ExportError, check_all
     from clbl.report.outputs import write_text

@@ -25,8 +25,7 @@ from clbl.bandlimit.local import can_sample
 from clbl.bandlimit.widths import DEFAULT_SEARCH
 from clbl.bandlimit import lattice
 from clbl.bandlimit.transform import (bandlimit, describe_fallback, fallback_shader, live_sites,
-                                      sampled_sites,
-                                      specialize)
+                                      sampled_sites, specialize)
 from clbl.ga.algorithm import genetic_search
 from clbl.ga.fit import FitResult, fit_widths
 from clbl.ga.population import PopulationEvaluator
@@ -40,7 +39,8 @@ from clbl.scene import view_set
 
 FIT_TOP = 3  # genomes whose widths are fitted
 #: the point counts a search's fallback to the local sampling rule tries, fewest first
-#: (_Search._sample_count); beside them the cell rule, at its evaluations
+#: (_Search._sample_count); beside them, where the shader draws a lattice, the same counts faded
+#: to its mean and the cell rule (clbl.bandlimit.lattice)
 FALLBACK_SAMPLES = (2, 4, 6, 8)
 
 
@@ -65,7 +65,7 @@ class SearchResult:
     # k where the result is the whole shader by the local sampling rule (the search's
     # fallback, stats["fallback"] says why); then no node is chosen
     local_samples: int | None = None
-    # the fallback's rule ("local", or "cells": clbl.bandlimit.lattice), None where none
+    # the fallback's rule ("local"; "faded" or "cells": clbl.bandlimit.lattice), None where none
     fallback_rule: str | None = None
     # the chosen nodes that take the local sampling rule (site -> its points; search.widths
     # with "local")
@@ -306,7 +306,7 @@ class _Search:
 
     def _fall_back(self, reason: str, choice, figures: dict) -> None:
         rule, k = _rule(choice)
-        if "sampled_errors" in figures:  # (keys: each local k, or "cells")
+        if "sampled_errors" in figures:  # (keys: each local k, "faded K" or "cells")
             figures["sampled_errors"] = {str(c): e for c, e in figures["sampled_errors"].items()}
         self.fallback = {"reason": reason, "rule": rule, "samples": k, "replaced": {
             "chosen": self._chosen(), **figures}}
@@ -357,8 +357,9 @@ class _Search:
         reason = None if self.fallback else self._dishonest()
         if reason and self._can_fall_back():
             choice, errors = self._sample_count(self.ev.sixteen_error())
-            self._fall_back(reason, choice, {"rmse": self.training.rmse["bl"], "sampled_errors": errors,
-                                        "rmse_heldout": self.heldout.rmse["bl"]})
+            self._fall_back(reason, choice, {"rmse": self.training.rmse["bl"],
+                                             "sampled_errors": errors,
+                                             "rmse_heldout": self.heldout.rmse["bl"]})
             variants["bl"] = ShaderProgram(self.final.root)
             self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
             self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
