@@ -3,8 +3,9 @@ gradient noise, a shape or a line inside each cell, cells of a hash), integrated
 over the footprint instead of at k points that ignore the cells.
 
 An *axis* of the lattice is a scalar X that a quantizer (floor, ceil, trunc, round, a float
-to int conversion) or ``fract`` reads, and that varies with the pixel continuously: the cells
-are unit intervals of X (bounded at the integers, or at the half-integers for the roundings).
+to int conversion) or ``fract`` reads, or x / c where ``mod(x, c)`` reads x with c the same at
+every pixel, and that varies with the pixel continuously: the cells are unit intervals of X
+(bounded at the integers, or at the half-integers for the roundings).
 A *site* is a float node whose value depends on one or two axes and through which every use
 of them passes (it dominates them in the DAG): an octave of noise, a Voronoi colour.  Under
 the footprint, X's spread is σ_X² = J Σ Jᵀ (J = ∂X/∂uv, forward-mode, Σ the footprint's
