@@ -42,6 +42,10 @@ FIT_TOP = 3  # genomes whose widths are fitted
 #: (_Search._sample_count); beside them, where the shader draws a lattice, the same counts faded
 #: to its mean and the cell rule (clbl.bandlimit.lattice)
 FALLBACK_SAMPLES = (2, 4, 6, 8)
+#: a fallback costs several one-sample shades, so it replaces a searched result that still
+#: stands (one that kept the pattern) only where its fitting error is lower by this share: a
+#: tie within the fitting reference's noise keeps the cheaper closed form
+FALLBACK_MARGIN = 0.05
 
 
 @dataclass
@@ -288,7 +292,7 @@ class _Search:
         every fit lost the pattern (_faithful), or its fitting error is above what the fitting
         reference's own supersampler scores (PopulationEvaluator.sixteen_error).  The rule is
         the cheapest of _sample_count's that scores at or below that, else the best of them if
-        it beats the result; otherwise the result stays."""
+        it beats the result by FALLBACK_MARGIN; otherwise the result stays."""
         if not self._can_fall_back():
             return
         lost = bool(self.rejected) and not any(self.fit[1])
@@ -296,7 +300,7 @@ class _Search:
         if not lost and error <= target:
             return
         choice, errors = self._sample_count(target)
-        if not lost and errors[choice] >= error:
+        if not lost and errors[choice] >= error * (1.0 - FALLBACK_MARGIN):
             return
         reason = ("lost the pattern where the shader shows it" if lost else
                   f"is further from the fitting reference than its own supersampler "
