@@ -284,8 +284,44 @@ def test_the_search_fallback_tries_the_cell_rules_and_its_result_reloads(monkeyp
     chosen = {"cells": "cells", "faded": f"faded {data['local_samples']}",
               "local": str(data["local_samples"])}[rule]
     errors = fallback["replaced"]["sampled_errors"]
-    assert chosen == tried[-1] or errors[chosen] == min(errors.values())
+    kept = {c: e for c, e in errors.items() if c not in fallback["lost_the_pattern"]}
+    assert chosen in kept and (chosen == tried[-1] or errors[chosen] == min(kept.values()))
     assert data["rmse"]["bl"] < data["rmse"]["1spp"]
     loaded = load_result(tmp_path / "out")
     assert loaded.root == fallback_shader(loaded.shader.root, rule, data["local_samples"],
                                           "tent").root
+
+
+def test_a_fallback_that_loses_the_pattern_is_not_taken(monkeypatch, tmp_path):
+    """The faded and cell rules average towards a mean: where one loses the contrast the
+    fitting reference keeps, the search does not return it (the plain points instead)."""
+    import dataclasses
+
+    from clbl.experiments.config import experiment_from_dict
+    from clbl.experiments.run import run_experiment
+    from clbl.ga import population
+    from clbl.ga.presets import preset
+
+    monkeypatch.setattr(population.PopulationEvaluator, "contrast_losses",
+                        lambda self, row, against=None: [
+                            {"band": 0, "reference": 0.3, "image": 0.01}])
+    real = population.PopulationEvaluator.program_scores
+
+    def greyer(self, root, against=None):
+        error, _ = real(self, root, against)
+        lost = [{"band": 1, "reference": 0.2, "image": 0.05}] if against is not None else []
+        return error * 0.5 if lost else error, lost  # (better scored, but grey)
+
+    monkeypatch.setattr(population.PopulationEvaluator, "program_scores", greyer)
+    quick = dataclasses.replace(preset("quick"), fit_restarts=1, fit_evals=5)
+    monkeypatch.setattr("clbl.experiments.run.preset", lambda name: quick)
+    source = tmp_path / "noise.glsl"
+    source.write_text(VALUE_NOISE)
+    config = experiment_from_dict({"shader": str(source), "scene": {"size": 32},
+                                   "protocol": {"spp_truth": 128},
+                                   "output": {"export_glsl": False}})
+    data = run_experiment(config, tmp_path / "out", show_progress=False)
+    fallback = data["search"]["fallback"]
+    assert data["fallback_rule"] == "local"
+    assert {"faded 2", "cells"} & set(fallback["lost_the_pattern"])
+    assert all(not c.isdigit() for c in fallback["lost_the_pattern"])

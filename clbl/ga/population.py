@@ -259,10 +259,22 @@ class PopulationEvaluator:
     def program_error(self, root) -> float:
         """The fitting error (errors' banded RMSE against the fitting reference) of another
         program of the shader, rendered once per pixel on the training views."""
+        return self.program_scores(root)[0]
+
+    def program_scores(self, root, against=None) -> tuple[float, list[dict]]:
+        """(fitting error, contrast losses) of another program of the shader, rendered once
+        per pixel on the training views: the losses as :meth:`contrast_losses` finds them,
+        against the parameter row ``against`` (none where it is None)."""
         image = ShaderProgram(root).render_1spp(self.views, self.settings)
         v = len(self.views)
         values = image.reshape(v, -1, image.shape[-1])[:, self.pixels]
-        return float(_row_errors(values[None], self.reference, self.bands)[0])
+        error = float(_row_errors(values[None], self.reference, self.bands)[0])
+        if against is None:
+            return error, []
+        launch, read = self.program.launch_population(
+            self.views, np.asarray([against], np.float32), self.pixels, self.settings)
+        return error, contrast_losses(values, self.reference, self.bands, self.twin(),
+                                      read(launch())[0])
 
     def sixteen_error(self) -> float:
         """The fitting error that the baseline's own quality scores: that of the twin

@@ -151,6 +151,8 @@ class _Search:
         self.compared: dict = {}  # programs scored beside the result (run_search)
         # the local sampling rule in place of a result that must not be returned (_evaluate)
         self.fallback: dict | None = None
+        # the fallback rules not taken because they lost the pattern (choice -> its losses)
+        self.fallback_losses: dict[str, list] = {}
 
     def run(self, log_path, show_progress: bool) -> SearchResult:
         self.show_progress = show_progress
@@ -300,7 +302,7 @@ class _Search:
         if not lost and error <= target:
             return
         choice, errors = self._sample_count(target)
-        if not lost and errors[choice] >= error * (1.0 - FALLBACK_MARGIN):
+        if choice is None or not lost and errors[choice] >= error * (1.0 - FALLBACK_MARGIN):
             return
         reason = ("lost the pattern where the shader shows it" if lost else
                   f"is further from the fitting reference than its own supersampler "
@@ -313,7 +315,7 @@ class _Search:
         if "sampled_errors" in figures:  # (keys: each local k, "faded K" or "cells")
             figures["sampled_errors"] = {str(c): e for c, e in figures["sampled_errors"].items()}
         self.fallback = {"reason": reason, "rule": rule, "samples": k, "replaced": {
-            "chosen": self._chosen(), **figures}}
+            "chosen": self._chosen(), **figures}, "lost_the_pattern": self.fallback_losses}
         if self.show_progress:
             print(f"the searched result {reason}: it is replaced by "
                   f"{describe_fallback(rule, k)}", file=sys.stderr, flush=True)
@@ -359,8 +361,10 @@ class _Search:
         self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
                                 variants=variants)
         reason = None if self.fallback else self._dishonest()
+        choice = None
         if reason and self._can_fall_back():
             choice, errors = self._sample_count(self.ev.sixteen_error())
+        if choice is not None:
             self._fall_back(reason, choice, {"rmse": self.training.rmse["bl"],
                                              "sampled_errors": errors,
                                              "rmse_heldout": self.heldout.rmse["bl"]})
@@ -385,12 +389,13 @@ class _Search:
                         f"(RMSE {ev.rmse['bl']:.4f} against {ev.rmse['1spp']:.4f})")
         return None
 
-    def _sample_count(self, target: float) -> tuple[int | str, dict]:
+    def _sample_count(self, target: float) -> tuple[int | str | None, dict]:
         """The fallback for the whole shader, and the fitting error of each one tried: the
         local sampling rule at each of FALLBACK_SAMPLES points and, where the shader draws a
         lattice, the cell rule (``"cells"``) and the local rule faded to the shader's mean
         beyond the lattice's window (``"faded K"``), in order of their evaluations of the
-        shader; the first that scores ``target`` or better, else the one that scores best."""
+        shader; the first that scores ``target`` or better, else the one that scores best, of
+        those that keep the pattern (None if none does)."""
         root = self.shader.root
         tried = [(k, k) for k in FALLBACK_SAMPLES] if can_sample(root) else []
         found = lattice.sites(root)
@@ -401,15 +406,25 @@ class _Search:
         # (at equal evaluations: the cell rule, then the faded points, then the plain ones)
         tried.sort(key=lambda t: (t[1], 0 if t[0] == "cells" else 1 if isinstance(t[0], str)
                                   else 2))
-        errors = {}
+        errors, faithful = {}, []
+        none = tuple(False for _ in range(self.ev.genome_length))
+        itself = self.ev.row(none, self.ev.start(none))
         for choice, _ in tried:
             checkpoint("evaluate")
             rule, k = _rule(choice)
-            errors[choice] = self.ev.program_error(
-                fallback_shader(root, rule, k, self.kernel).root)
+            # a rule that averages to a mean (faded, cells) may lose the pattern where the
+            # fitting reference keeps it: such a rule is not taken (the plain points are an
+            # average of the shader itself, and lose nothing but by their noise)
+            errors[choice], losses = self.ev.program_scores(
+                fallback_shader(root, rule, k, self.kernel).root,
+                itself if rule != "local" else None)
+            if losses:
+                self.fallback_losses[str(choice)] = losses
+                continue
+            faithful.append(choice)
             if errors[choice] <= target:
                 return choice, errors
-        return min(errors, key=errors.get), errors
+        return (min(faithful, key=errors.get) if faithful else None), errors
 
     def _pareto(self) -> bool:
         if "cost" in self.objectives and self.final is not None:
