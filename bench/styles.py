@@ -179,9 +179,12 @@ def contact_sheet(rows: list[dict], out: Path, target: Path) -> Path:
 
 
 def _fallback(row: dict) -> str:
-    """The fallback column: the local rule's points, "cells" (the cell rule) or "no"."""
+    """The fallback column: the local rule's points ("faded 8": faded to the mean beyond the
+    lattice's window), "cells" (the cell rule) or "no"."""
     if row.get("fallback_rule") == "cells":
         return "cells"
+    if row.get("fallback_rule") == "faded":
+        return f"faded {row['local_samples']}"
     return str(row["local_samples"] or "no")
 
 
@@ -296,8 +299,9 @@ def write_docs(rows: list[dict], sheet: Path, args) -> None:
         f"{get_device().description}. The equal-cost supersampler takes that many samples, "
         "rounded up (docs/evaluation.md). Costs come from one run each, and they shift "
         "when the machine is busy. fallback: the number of points of the local sampling "
-        "rule, or cells for the cell rule, where the search returned the whole shader under "
-        "that rule (docs/method.md §4.6, §5).\n\n"
+        "rule (faded K: faded to the shader's mean beyond its lattice's window), or cells for "
+        "the cell rule, where the search returned the whole shader under that rule "
+        "(docs/method.md §4.5, §4.6, §5).\n\n"
         + markdown(rows)
         + "\n![truth, 1 spp, 16 spp and bl of each shader's first training view]"
         f"(images/{name}.png)\n")
