@@ -252,17 +252,16 @@ def test_the_faded_local_rule_is_the_points_near_and_the_mean_far():
     assert lattice.faded(rings.root, 8, "tent") is None
 
 
-def test_the_search_fallback_tries_the_cell_rules_and_its_result_reloads(monkeypatch, tmp_path):
+def _fallen_back(monkeypatch, tmp_path) -> dict:
+    """metrics.json of a quick search of VALUE_NOISE at 32² in which every fit loses the
+    pattern, so that the search must fall back (docs/method.md §5, step 7)."""
     import dataclasses
 
-    from clbl.bandlimit.transform import fallback_shader
     from clbl.experiments.config import experiment_from_dict
-    from clbl.experiments.results import load_result
     from clbl.experiments.run import run_experiment
     from clbl.ga import population
     from clbl.ga.presets import preset
 
-    # every fit loses the pattern: the search must fall back (docs/method.md §5, step 7)
     monkeypatch.setattr(population.PopulationEvaluator, "contrast_losses",
                         lambda self, row, against=None: [
                             {"band": 0, "reference": 0.3, "image": 0.01}])
@@ -273,7 +272,14 @@ def test_the_search_fallback_tries_the_cell_rules_and_its_result_reloads(monkeyp
     config = experiment_from_dict({"shader": str(source), "scene": {"size": 32},
                                    "protocol": {"spp_truth": 128},
                                    "output": {"export_glsl": False}})
-    data = run_experiment(config, tmp_path / "out", show_progress=False)
+    return run_experiment(config, tmp_path / "out", show_progress=False)
+
+
+def test_the_search_fallback_tries_the_cell_rules_and_its_result_reloads(monkeypatch, tmp_path):
+    from clbl.bandlimit.transform import fallback_shader
+    from clbl.experiments.results import load_result
+
+    data = _fallen_back(monkeypatch, tmp_path)
     fallback = data["search"]["fallback"]
     tried = list(fallback["replaced"]["sampled_errors"])
     # cheapest first (the shader's evaluations), the faded points before the plain ones
@@ -295,16 +301,8 @@ def test_the_search_fallback_tries_the_cell_rules_and_its_result_reloads(monkeyp
 def test_a_fallback_that_loses_the_pattern_is_not_taken(monkeypatch, tmp_path):
     """The faded and cell rules average towards a mean: where one loses the contrast the
     fitting reference keeps, the search does not return it (the plain points instead)."""
-    import dataclasses
-
-    from clbl.experiments.config import experiment_from_dict
-    from clbl.experiments.run import run_experiment
     from clbl.ga import population
-    from clbl.ga.presets import preset
 
-    monkeypatch.setattr(population.PopulationEvaluator, "contrast_losses",
-                        lambda self, row, against=None: [
-                            {"band": 0, "reference": 0.3, "image": 0.01}])
     real = population.PopulationEvaluator.program_scores
 
     def greyer(self, root, against=None):
@@ -313,14 +311,7 @@ def test_a_fallback_that_loses_the_pattern_is_not_taken(monkeypatch, tmp_path):
         return error * 0.5 if lost else error, lost  # (better scored, but grey)
 
     monkeypatch.setattr(population.PopulationEvaluator, "program_scores", greyer)
-    quick = dataclasses.replace(preset("quick"), fit_restarts=1, fit_evals=5)
-    monkeypatch.setattr("clbl.experiments.run.preset", lambda name: quick)
-    source = tmp_path / "noise.glsl"
-    source.write_text(VALUE_NOISE)
-    config = experiment_from_dict({"shader": str(source), "scene": {"size": 32},
-                                   "protocol": {"spp_truth": 128},
-                                   "output": {"export_glsl": False}})
-    data = run_experiment(config, tmp_path / "out", show_progress=False)
+    data = _fallen_back(monkeypatch, tmp_path)
     fallback = data["search"]["fallback"]
     assert data["fallback_rule"] == "local"
     assert {"faded 2", "cells"} & set(fallback["lost_the_pattern"])
