@@ -19,7 +19,7 @@ float gnoise( in vec2 p )
     return mix( mix(n00, n10, w.x), mix(n01, n11, w.x), w.y );
 }
 
-const mat2 ROT = mat2( 0.80, 0.60, -0.60, 0.80 );
+const mat2 ROT = mat2( 0.87, 0.50, -0.50, 0.87 );   // about 30 degrees a step
 
 void mainImage( out vec4 fragColor, in vec2 fragCoord )
 {
@@ -29,7 +29,7 @@ void mainImage( out vec4 fragColor, in vec2 fragCoord )
     for( int k=0; k<4; k++ )
     {
         h += amp*gnoise( p );
-        p = 2.02*ROT*p;
+        p = 2.03*ROT*p;
         amp *= 0.5;
     }
     h = 0.5 + 0.9*h;
