@@ -241,14 +241,14 @@ def test_a_sampled_loop_is_named_the_same_in_every_process():
     import subprocess
     import sys
 
-    from clbl.bandlimit.local import _digest
+    from clbl.bandlimit.local import digest
 
-    code = ("from clbl.shader import from_source; from clbl.bandlimit.local import _digest; "
-            f"print(_digest(from_source({QUADRATIC!r}).root))")
+    code = ("from clbl.shader import from_source; from clbl.bandlimit.local import digest; "
+            f"print(digest(from_source({QUADRATIC!r}).root))")
     other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                            check=True, env=dict(os.environ, PYTHONHASHSEED="123"))
-    assert other.stdout.strip() == _digest(from_source(QUADRATIC).root)
-    assert _digest(from_source(QUADRATIC).root) != _digest(from_source(
+    assert other.stdout.strip() == digest(from_source(QUADRATIC).root)
+    assert digest(from_source(QUADRATIC).root) != digest(from_source(
         QUADRATIC.replace("0.3", "0.4")).root)
 
 

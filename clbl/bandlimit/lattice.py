@@ -412,7 +412,7 @@ def cell_sampled(e: N.Expr, site_axes, kernel: str, mean: list[float] | None = N
     w0, first = _point(e, axes_, inverse, [windows[k][cell[k]] for k in range(n)],
                        [B.f(float(q)) for q in signs], B.f(share))
     rest = points[1:]
-    owner = ("cells", n, kernel, local._digest(e))
+    owner = ("cells", n, kernel, local.digest(e))
     i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, e.ty)
     step = B.add(i, B.f(1.0))
 

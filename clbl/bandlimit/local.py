@@ -140,7 +140,7 @@ def _moved(e: N.Expr, z: tuple[N.Expr, N.Expr]) -> N.Expr:
     return moved(e, N.Construct("vec2", (B.mul(a, zx), B.add(B.mul(c, zx), B.mul(d, zy)))))
 
 
-def _digest(e: N.Expr) -> str:
+def digest(e: N.Expr) -> str:
     """A structural fingerprint of ``e`` (the same for equal programs in every process): what
     tells one sampled loop from another in a shader, as its owner."""
     index: dict[int, int] = {}
@@ -206,7 +206,7 @@ def sampled(e: N.Expr, k: int, kernel: str) -> N.Expr:
     points = pattern(k, kernel)
     c, s = turn()
     first = _moved(e, _turned(B.f(points[0][0]), B.f(points[0][1]), c, s))
-    owner = ("local", k, kernel, _digest(e))
+    owner = ("local", k, kernel, digest(e))
     i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, e.ty)
     step = B.add(i, B.f(1.0))
     # (the first point is outside the loop: it is also the value at a zero footprint)
