@@ -52,6 +52,7 @@ from clbl.bandlimit.rules import Options, prim
 from clbl.ir import build as B
 from clbl.ir import loops
 from clbl.ir import nodes as N
+from clbl.ir.evaluate import evaluate_ir
 from clbl.ir.mapper import depending, input_names, walk
 from clbl.lang import types as T
 from clbl.scene.inputs import DEFAULT_TIME, PER_PIXEL, TYPES
@@ -126,8 +127,6 @@ def _moves(gradient: tuple[N.Expr, N.Expr]) -> bool:
     """Whether a derivative (∂/∂s, ∂/∂t) is other than 0 at some point of uv."""
     if all(B.is_zero(g) for g in gradient):
         return False
-    from clbl.ir.evaluate import evaluate_ir
-
     for g in gradient:
         if B.is_zero(g):
             continue
@@ -302,8 +301,6 @@ def _points_of(e: N.Expr) -> dict[str, np.ndarray]:
 def measured_mean(e: N.Expr) -> list[float] | None:
     """The mean of ``e`` over the points of :func:`_points_of`, per component; None where it
     is not finite or ``e`` does not read uv."""
-    from clbl.ir.evaluate import evaluate_ir
-
     if "uv" not in input_names(e):
         return None
     inputs = _points_of(e)
