@@ -10,8 +10,9 @@ the options its ``// clbl:`` line gives.  Per shader it records the RMSE ratio o
 on the training and held-out views, bl's cost in one-sample shades and its RMSE ratio to the
 supersampler of that cost, and the contrast-loss flags; it writes a strip of the first training
 view (truth | 1 spp | 16 spp | bl | bl's equal-cost supersampler) per shader, a Markdown table
-and JSON (``DIR/styles.json``, default out/bench/styles).  Ratios come from one run each; the
-times behind the equal-cost column are kernel times, and they shift if the machine is busy.
+and JSON (``DIR/styles.json``, default out/bench/styles, or out/bench/suite with --suite).
+Ratios come from one run each; the times behind the equal-cost column are kernel times, and
+they shift if the machine is busy.
 """
 
 from __future__ import annotations
@@ -229,7 +230,9 @@ def main() -> None:
     parser.add_argument("--geometry", default="plane", help="clbl search --geometry")
     parser.add_argument("--motion", action="store_true",
                         help="clbl run with camera paths, for the flicker table")
-    parser.add_argument("--out", type=Path, default=ROOT / "out" / "bench" / "styles")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="default out/bench/styles, out/bench/suite with --suite (so that "
+                             "the two runs' JSON stay apart)")
     parser.add_argument("--suite", action="store_true",
                         help="the paper's suite (shaders/*.glsl) instead of the styles")
     parser.add_argument("--docs", action="store_true",
@@ -238,6 +241,8 @@ def main() -> None:
     parser.add_argument("--tables-only", action="store_true",
                         help="no searches: the tables and pictures of DIR's last run")
     args = parser.parse_args()
+    if args.out is None:
+        args.out = ROOT / "out" / "bench" / ("suite" if args.suite else "styles")
     if args.tables_only:
         saved = json.loads((args.out / "styles.json").read_text())
         rows, args.size, args.preset, args.widths = (saved["rows"], saved["size"],
