@@ -413,11 +413,8 @@ def cell_sampled(e: N.Expr, site_axes, kernel: str, mean: list[float] | None = N
     i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, e.ty)
     step = B.add(i, B.f(1.0))
 
-    def table(values) -> N.Expr:  # value number ``step`` (1 .. len(rest)) of ``values``
-        out = B.f(float(values[-1]))
-        for j in range(len(values) - 2, -1, -1):
-            out = B.select(B.cmp("lt", step, B.f(j + 1.5)), B.f(float(values[j])), out)
-        return out
+    def table(values) -> N.Expr:  # at iteration i, the value of point rest[i]
+        return local.table(values, i)
 
     chosen = []
     for k in range(n):

@@ -185,12 +185,12 @@ def _turned(zx: N.Expr, zy: N.Expr, c: N.Expr, s: N.Expr) -> tuple[N.Expr, N.Exp
     return (B.sub(B.mul(c, zx), B.mul(s, zy)), B.add(B.mul(s, zx), B.mul(c, zy)))
 
 
-def _table(points, i: N.Expr, axis: int) -> N.Expr:
-    """Coordinate ``axis`` of point number ``i`` (a float counter) of ``points``: a chain of
-    selects on i, k − 1 of them."""
-    out = B.f(points[-1][axis])
-    for n in range(len(points) - 2, -1, -1):
-        out = B.select(B.cmp("lt", i, B.f(n + 0.5)), B.f(points[n][axis]), out)
+def table(values, i: N.Expr) -> N.Expr:
+    """Value number ``i`` (a float counter from 0) of the constants ``values``: a chain of
+    selects on i, one fewer than the values (a loop's per-iteration table)."""
+    out = B.f(float(values[-1]))
+    for n in range(len(values) - 2, -1, -1):
+        out = B.select(B.cmp("lt", i, B.f(n + 0.5)), B.f(float(values[n])), out)
     return out
 
 
@@ -210,7 +210,8 @@ def sampled(e: N.Expr, k: int, kernel: str) -> N.Expr:
     i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, e.ty)
     step = B.add(i, B.f(1.0))
     # (the first point is outside the loop: it is also the value at a zero footprint)
-    value = _moved(e, _turned(_table(points, step, 0), _table(points, step, 1), c, s))
+    value = _moved(e, _turned(*(table([p[axis] for p in points], step) for axis in (0, 1)),
+                              c, s))
     loop = loops.close(owner, [B.f(0.0), first], [step, B.add(acc, value)],
                        N.Const(False, "bool"), k - 1)
     total = N.LoopOut(loop, 1, e.ty)
