@@ -40,6 +40,7 @@ At a footprint of zero the rule is the site itself.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -65,6 +66,24 @@ INSIDE = 1e-3
 #: the points and area of uv the site's mean is measured on (numpy, a fixed seed)
 MEAN_POINTS = 4096
 MEAN_SPAN = 256.0
+
+
+def _per_node(fn):
+    """``fn`` of one IR node, remembered for the last few nodes by identity (a search asks for
+    a shader's sites and mean once per fallback it tries; each costs numpy evaluations at
+    MEAN_POINTS points).  The nodes are kept, so an id is never reused while remembered."""
+    last: list[tuple[N.Expr, object]] = []
+
+    @functools.wraps(fn)
+    def remembered(e: N.Expr):
+        for node, result in last:
+            if node is e:
+                return result
+        result = fn(e)
+        last.insert(0, (e, result))
+        del last[16:]
+        return result
+    return remembered
 
 
 def evaluations(axes: int) -> int:
@@ -160,6 +179,7 @@ def dominators(root: N.Expr) -> tuple[dict[int, N.Expr | None], dict[int, int]]:
     return idom, depth
 
 
+@_per_node
 def sites(root: N.Expr) -> list[tuple[N.Expr, tuple[tuple[N.Expr, float], ...]]]:
     """The sites of ``root`` the rule takes (module docstring), none inside another, each with
     its one or two axes: from each axis, the highest node up its dominators that dominates no
@@ -298,6 +318,7 @@ def _points_of(e: N.Expr) -> dict[str, np.ndarray]:
     return inputs
 
 
+@_per_node
 def measured_mean(e: N.Expr) -> list[float] | None:
     """The mean of ``e`` over the points of :func:`_points_of`, per component; None where it
     is not finite or ``e`` does not read uv."""

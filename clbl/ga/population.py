@@ -99,6 +99,7 @@ class PopulationEvaluator:
         self.reference = np.clip(reference.reshape(v, h * w, c)[:, self.pixels], 0, 1)
         self.bands = octaves(views, self.pixels, settings.sigma_px, settings.footprint)
         self._twin = None  # a second fitting reference, rendered when first needed
+        self._last_row = (None, None)  # (a parameter row's bytes, its image): _row_image
         self._shader_root, self._spp_fit = shader.root, spp_fit
         self.starts = {name: np.array(WIDTH_STARTS[name](shader.root, self.sw), np.float64)
                        for name in widths}
@@ -121,6 +122,7 @@ class PopulationEvaluator:
         other.bands = self.bands[:, keep]
         other._parent = self
         other.scores = {}
+        other._last_row = (None, None)  # (its image is on the other pixels)
         return other
 
     @property
@@ -271,10 +273,18 @@ class PopulationEvaluator:
         error = float(_row_errors(values[None], self.reference, self.bands)[0])
         if against is None:
             return error, []
-        launch, read = self.program.launch_population(
-            self.views, np.asarray([against], np.float32), self.pixels, self.settings)
         return error, contrast_losses(values, self.reference, self.bands, self.twin(),
-                                      read(launch())[0])
+                                      self._row_image(against))
+
+    def _row_image(self, row) -> np.ndarray:
+        """The image of one parameter row on the training pixels, the last one remembered (a
+        search's fallback compares every candidate with the same row: the shader itself)."""
+        key = np.asarray(row, np.float32).tobytes()
+        if self._last_row[0] != key:
+            launch, read = self.program.launch_population(
+                self.views, np.asarray([row], np.float32), self.pixels, self.settings)
+            self._last_row = (key, read(launch())[0])
+        return self._last_row[1]
 
     def sixteen_error(self) -> float:
         """The fitting error that the baseline's own quality scores: that of the twin
