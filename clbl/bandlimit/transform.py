@@ -333,10 +333,14 @@ def bandlimit(root: N.Expr, replace="all", kernel: str = "gauss",
 def sampled_shader(root: N.Expr, k: int, kernel: str) -> Transformed:
     """The whole shader by the local sampling rule at k points: the fallback of a search whose
     closed forms fall short of supersampling or of one sample (clbl.ga.search)."""
+    _check_samplable(root)
+    return Transformed(intern(local.sampled(root, k, kernel)), (), 0)
+
+
+def _check_samplable(root: N.Expr) -> None:
     if not local.can_sample(root):
         raise ValueError("the shader reads a per-pixel input other than uv: the local sampling "
                          "rule cannot move it")
-    return Transformed(intern(local.sampled(root, k, kernel)), (), 0)
 
 
 def cell_shader(root: N.Expr, kernel: str) -> Transformed:
@@ -353,9 +357,7 @@ def cell_shader(root: N.Expr, kernel: str) -> Transformed:
 def faded_shader(root: N.Expr, k: int, kernel: str) -> Transformed:
     """The whole shader by the local sampling rule at k points, faded to its measured mean
     beyond three cells of its lattice (clbl.bandlimit.lattice.faded)."""
-    if not local.can_sample(root):
-        raise ValueError("the shader reads a per-pixel input other than uv: the local sampling "
-                         "rule cannot move it")
+    _check_samplable(root)
     out = lattice.faded(root, k, kernel)
     if out is None:
         raise ValueError("the shader draws no lattice of cells whose mean can be measured")
