@@ -84,6 +84,12 @@ def _break(how: str, x: int, workdir: Path) -> None:
         os.kill(os.getpid(), signal.SIGSEGV)
     if how == "sigterm":  # the signal the pool itself sends: no telling who died first
         os.kill(os.getpid(), signal.SIGTERM)
+    if how == "die-mid-commit":  # what a worker killed inside the commit leaves: the job's
+        # earlier directory moved aside and half removed, and this run's never published
+        aside = workdir.parent / f".j{x:03d}.tmp-stale-0123abcd"
+        aside.mkdir()
+        (aside / "values.txt").write_text("from an earlier run\n")
+        os._exit(3)
     if how == "die-after-done":  # the worker dies after DONE, before the result is sent
         done = workdir.parent / f"j{x:03d}" / "DONE"
         threading.Thread(target=_die_after_done, args=(done,), daemon=True).start()

@@ -193,6 +193,19 @@ def test_done_job_whose_worker_died_is_not_run_again(tmp_path, job_env, monkeypa
     assert summary.results == collect(tmp_path) == expected
 
 
+def test_worker_killed_mid_commit_leaves_no_debris(tmp_path, job_env, monkeypatch, reference):
+    """The directory a commit moved aside goes with the run that moved it, even when its
+    worker dies before removing it (a pool crash SIGTERMs the workers that are committing)."""
+    monkeypatch.setenv(sweep_jobs.BREAK_ENV, "die-mid-commit")
+    summary = run_sweep(sweep_jobs.jobs(5, fail=(2,)), tmp_path, JOB, workers=2, progress=False)
+    assert (summary.done, summary.failed) == (4, 1)
+    tree = _tree(tmp_path)
+    assert not [name for name in tree if name.startswith(".")]
+    others = [i for i in ALL_IDS[:5] if i != "j002"]
+    assert {k: v for k, v in tree.items() if not k.startswith("j002/")} == \
+        _reference_for(reference, others)
+
+
 def test_blame_charges_the_worker_that_died_else_every_running_job():
     term = -signal.SIGTERM  # how the pool stops the other workers of a broken pool
     running, lost = {"a": {10}, "b": {11}}, ["a", "b", "c"]

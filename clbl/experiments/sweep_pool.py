@@ -33,6 +33,7 @@ from clbl.experiments.sweep_store import (
     commit_failure,
     error_record,
     execute_job,
+    set_aside,
     uncommitted_runs,
 )
 
@@ -212,6 +213,8 @@ class _LocalBackend:
         for job_id in (job for job in todo if job in lost):
             tmps = [tmp for tmp, _ in runs.get(job_id, [])]
             final = out / JOBS_DIR / job_id
+            for aside in set_aside(out / JOBS_DIR, job_id):  # its worker died mid-commit
+                _remove(aside)
             if job_id in blamed and not (final / DONE_FILE).exists():
                 charged.setdefault(job_id, []).append(
                     _crash_note(running.get(job_id, set()), exitcodes))

@@ -38,6 +38,8 @@ INTERRUPTED = "interrupted"
 # A run's temporary dir: ".<job_id>.tmp-<worker pid>-<mkdtemp's letters>". The suffix holds no
 # dot, so the last ".tmp-" is the tag even in a job id that contains one.
 _RUN_DIR = re.compile(r"\.(?P<job_id>.+)\.tmp-(?P<pid>[0-9]+)-\w+")
+STALE_TAG = "stale-"  # a job directory that a new commit moved aside, about to be removed
+_ASIDE_DIR = re.compile(r"\.(?P<job_id>.+)\.tmp-stale-\w+")
 
 
 # --- files ----------------------------------------------------------------------------------
@@ -138,7 +140,7 @@ def _commit(tmp: Path, final: Path) -> bool:
     if final.exists():
         # Moved aside under a debris name rather than deleted in place, so a crash here leaves
         # nothing that looks like a job directory.
-        aside = final.with_name(f".{final.name}{TMP_TAG}stale-{uuid.uuid4().hex[:8]}")
+        aside = final.with_name(f".{final.name}{TMP_TAG}{STALE_TAG}{uuid.uuid4().hex[:8]}")
         os.replace(final, aside)
         shutil.rmtree(aside, ignore_errors=True)
     os.replace(tmp, final)
@@ -222,3 +224,9 @@ def uncommitted_runs(jobs_dir: Path) -> dict[str, list[tuple[Path, int]]]:
         if match and entry.is_dir() and not entry.is_symlink():
             runs.setdefault(match["job_id"], []).append((entry, int(match["pid"])))
     return runs
+
+
+def set_aside(jobs_dir: Path, job_id: str) -> list[Path]:
+    """Directories a commit of ``job_id`` moved aside and was killed before it removed."""
+    return [entry for entry in sorted(jobs_dir.iterdir())
+            if (match := _ASIDE_DIR.fullmatch(entry.name)) and match["job_id"] == job_id]
