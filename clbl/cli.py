@@ -457,7 +457,7 @@ def bandlimit(shader, replace, kernel, widths, samples, cells, view_name, size, 
     from clbl.bandlimit.transform import bandlimit as transform, cell_shader
     from clbl.codegen.opencl import program_source
     from clbl.experiments.results import record_source
-    from clbl.ir.pretty import pretty
+    from clbl.codegen.pretty import pretty
     from clbl.protocol import Protocol, evaluate, evaluation_methods, image_channels, speedup_name
     from clbl.render import ShaderProgram
     from clbl.report.html import write_report

@@ -23,7 +23,7 @@ def test_every_table_keyed_by_input_agrees_with_the_registry():
     from clbl.codegen.opencl import INPUT_LAYOUT
     from clbl.export.forms import shadertoy_inputs
     from clbl.export.gl import _INPUTS as GL_INPUTS
-    from clbl.ir.pretty import _INPUT_TYPES
+    from clbl.codegen.pretty import _INPUT_TYPES
     from clbl.lang.typecheck import SCENE_INPUTS
 
     names = set(inputs.TYPES)

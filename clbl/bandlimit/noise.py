@@ -97,6 +97,7 @@ import numpy as np
 
 from clbl import noise as Z
 from clbl.bandlimit.primitives import Primitive
+from clbl.ir.evaluate import BL_PRIMITIVES
 from clbl.library.spec import (GABOR_MAX_CELLS, GABOR_VAR_CAP, KERNELS, PNOISE_CAP,  # noqa: F401
                                PNOISE_KAPPA, PNOISE_MOMENTS, PNOISE_SPLIT, SQRT3, SQRT6, TINY_W)
 
@@ -289,3 +290,4 @@ def _make(fn: str, kernel: str) -> Primitive:
 
 
 NOISE_PRIMITIVES = {f"{fn}_{k}": _make(fn, k) for fn in ("pnoise", "gabor") for k in KERNELS}
+BL_PRIMITIVES.update(NOISE_PRIMITIVES)  # what the IR evaluator computes a BLCall of them with

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clbl.ir.evaluate import BL_PRIMITIVES
 from clbl.library.spec import (DEFAULT_KERNEL, FNS, FRACT_SWITCH_W, FRACT_TERMS, KERNELS,  # noqa: F401
                                FLT_MAX, SQRT3, SQRT6, TINY_W, gauss_legendre01)
 
@@ -392,6 +393,7 @@ def _make(fn: str, kernel: str) -> Primitive:
 
 
 PRIMITIVES: dict[str, Primitive] = {f"{fn}_{k}": _make(fn, k) for fn in FNS for k in KERNELS}
+BL_PRIMITIVES.update(PRIMITIVES)  # what the IR evaluator computes a BLCall of them with
 
 
 def primitive(fn: str, kernel: str) -> Primitive:

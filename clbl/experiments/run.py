@@ -15,7 +15,7 @@ from clbl.experiments.results import record_source
 from clbl.ga.presets import preset
 from clbl.ga.search import SearchResult, run_search
 from clbl.interrupt import PHASES, checkpoint, sigint_ignored
-from clbl.ir.pretty import pretty
+from clbl.codegen.pretty import pretty
 from clbl.protocol import Protocol
 from clbl.report.outputs import write_images, write_json, write_text
 from clbl.scene import view_set

@@ -4,6 +4,8 @@ band-limited primitives use their numpy references."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from clbl import builtins as bi
@@ -20,6 +22,14 @@ _OPS = {"add": np.add, "sub": np.subtract, "mul": np.multiply, "div": np.divide,
         # the shift amount modulo 32, as OpenCL defines it (GLSL leaves 32 and more undefined)
         "shl": lambda a, b: np.left_shift(a, b.astype(a.dtype) & 31),
         "shr": lambda a, b: np.right_shift(a, b.astype(a.dtype) & 31)}
+
+
+#: the band-limited primitives a BLCall names, by name: objects with ``numpy``, their numpy
+#: reference, and ``vector_args``, whether it takes its arguments whole (the noises: p, w, then
+#: scalars) rather than as (x, w, int extras...) in float64.  The layer that makes BLCall nodes
+#: registers them when imported (clbl.bandlimit.primitives and clbl.bandlimit.noise): the IR
+#: itself knows none of them.
+BL_PRIMITIVES: dict[str, Any] = {}
 
 
 def _col(x):
@@ -94,17 +104,18 @@ def _eval(e, args, inputs, params, n):
     if isinstance(e, N.Piecewise):  # computes its body (the last child)
         return args[-1]
     if isinstance(e, N.BLCall):
-        from clbl.bandlimit.noise import NOISE_PRIMITIVES
-        from clbl.bandlimit.primitives import PRIMITIVES
-
-        if e.prim in NOISE_PRIMITIVES:  # (p, w, scalars...), vectors whole
-            return np.asarray(NOISE_PRIMITIVES[e.prim].numpy(*args), np.float32)
+        prim = BL_PRIMITIVES.get(e.prim)
+        if prim is None:
+            raise KeyError(f"no numpy reference of the band-limited primitive {e.prim!r} is "
+                           "registered (clbl.bandlimit registers its primitives when imported)")
+        if prim.vector_args:  # (p, w, scalars...), vectors whole
+            return np.asarray(prim.numpy(*args), np.float32)
         x, w = args[0], args[1]
         if x.ndim != w.ndim:
             x, w = _col(x), _col(w)
         extra = [int(a[0]) for a in args[2:]]
-        return np.asarray(PRIMITIVES[e.prim].numpy(x.astype(np.float64), w.astype(np.float64),
-                                                   *extra), np.float32)
+        return np.asarray(prim.numpy(x.astype(np.float64), w.astype(np.float64), *extra),
+                          np.float32)
     return _call(e, args)
 
 
