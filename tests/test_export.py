@@ -291,12 +291,12 @@ def test_a_validator_that_crashes_or_hangs_is_a_clear_error(tmp_path, monkeypatc
                                                              words):
     """glslang's HLSL front end died of SIGFPE on a constant INT_MIN / -1 and clbl printed an
     empty error; a validator that hangs held the export for ever."""
-    from clbl.export import validate
+    from clbl.export import glslang, validate
 
     fake = tmp_path / "glslangValidator"
     fake.write_text(f"#!/bin/sh\n{script}\n")
     fake.chmod(0o755)
-    monkeypatch.setattr(validate, "validator", lambda: str(fake))
-    monkeypatch.setattr(validate, "VALIDATOR_TIMEOUT_S", 1)
+    monkeypatch.setattr(glslang, "validator", lambda: str(fake))
+    monkeypatch.setattr(glslang, "VALIDATOR_TIMEOUT_S", 1)
     with pytest.raises(ExportError, match=words.replace("(", r"\(").replace(")", r"\)")):
         validate.check_hlsl("shade_bl.ps.hlsl", "float4 clbl_ps() : SV_Target { return 0; }")

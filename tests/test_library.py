@@ -176,14 +176,14 @@ def test_glslang_accepts_the_glsl_library(tmp_path, version, link):
 
 @pytest.fixture(scope="module")
 def hlsl_spirv():
-    from clbl.export.validate import compile_hlsl
+    from clbl.export.glslang import compile_hlsl
 
     require_tool("glslangValidator", "glslang-tools", "it compiles the HLSL export")
     return compile_hlsl(_hlsl_source(), "comp", "clbl_eval", "library.hlsl")
 
 
 def test_hlsl_library_compiles_for_pixel_shaders(tmp_path):
-    from clbl.export.validate import compile_hlsl
+    from clbl.export.glslang import compile_hlsl
 
     calls = " + ".join(_call(name).replace("(x", "(0.3").replace(", w)", ", 0.1)") for name in NAMES)
     text = library_source(NAMES, HLSLTarget()) + (
@@ -393,7 +393,7 @@ def test_noise_matches_numpy(target):
     from clbl import noise as Z
     from clbl.bandlimit import noise as BN
     from clbl.export import webgpu
-    from clbl.export.validate import compile_hlsl
+    from clbl.export.glslang import compile_hlsl
 
     code = _noise_source(target)
     if target == "hlsl":

@@ -16,6 +16,7 @@ from typing import Callable
 from clbl.bandlimit import forms as F
 from clbl.bandlimit import piecewise as pw
 from clbl.bandlimit import pwblur
+from clbl.bandlimit.widths import Dataflow
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.normal_forms import Keys
@@ -552,7 +553,6 @@ class _Reproduction:
         blur is exact for independent atoms, and an atom the algebra cannot see into may
         depend on another (a lattice hash of floor(p) beside fract(p)), which the separable
         blur then treats as unrelated, at worse than one sample."""
-        from clbl.bandlimit.widths import Dataflow
         from clbl.ir.evaluate import evaluate_ir
 
         np = self.np

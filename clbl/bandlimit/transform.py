@@ -25,7 +25,8 @@ from clbl.bandlimit.cells import is_cells
 from clbl.bandlimit.recognize import emit
 from clbl.bandlimit.primitives import FLT_MAX, TINY_W
 from clbl.bandlimit.rules import RULES, Options, prim
-from clbl.bandlimit.widths import Linear, width_model
+from clbl.bandlimit.models import width_model
+from clbl.bandlimit.widths import Linear
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.canonical import intern
@@ -436,8 +437,6 @@ def scaled_models(widths) -> tuple[str, ...]:
 
 def _linear(root: N.Expr, layout, kernel: str, scaled=(), offset: int = 0,
             values=None) -> Linear:
-    from clbl.bandlimit.widths import width_model
-
     return Linear(offset=offset, layout=layout, values=values,
                   scaled=[width_model(m, kernel) for m in scaled])
 

@@ -214,12 +214,6 @@ class Linear:
         return parts[0] if n == 1 else N.Construct(arg.ty, tuple(parts))
 
 
-def _models() -> dict:
-    from clbl.bandlimit.moments import Moments  # it builds on the rule table, which is above
-
-    return {"dataflow": Dataflow, "gradient": Gradient, "linear": Linear, "moments": Moments}
-
-
 #: the width models a user may name (``linear`` is the search's, with fitted coefficients)
 CHOICES = ("dataflow", "gradient", "moments")
 #: the models whose width the search's Linear widths may scale, in their term order (c3, c4...)
@@ -239,12 +233,3 @@ SEARCHABLE = ("dataflow", *SCALED, LOCAL)
 #: of it, and equivalent spellings of one shader then searched 8% apart (the metamorphic
 #: corpus's brick, whose HLSL spelling has other candidates), past the 5% they must agree within.
 DEFAULT_SEARCH = ("dataflow",)
-
-
-def width_model(name: str, kernel: str = "gauss"):
-    """A new width model by name; ``moments`` band-limits its own inner nodes with ``kernel``."""
-    models = _models()
-    if name not in models:
-        raise ValueError(f"unknown width model {name!r}; known: {', '.join(models)}")
-    cls = models[name]
-    return cls(kernel) if getattr(cls, "needs_kernel", False) else cls()

@@ -128,7 +128,7 @@ class ComputeRenderer:
         if target == "wgsl":
             self.module = shader_module(self.source, "clbl_cs.wgsl")
         elif target == "hlsl":
-            from clbl.export.validate import compile_hlsl
+            from clbl.export.glslang import compile_hlsl
 
             self.module = shader_module(compile_hlsl(self.source, "comp", "clbl_cs"), "clbl_cs.spv")
         else:

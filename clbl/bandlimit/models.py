@@ -1,0 +1,21 @@
+"""The width models by name (docs/method.md §4): what ``--widths``, the YAML's search.widths
+and :func:`clbl.bandlimit.transform.bandlimit` name.  Here rather than in clbl.bandlimit.widths
+because the ``moments`` model builds on the rule table and the recognizer, which build on the
+widths: this module is above all three."""
+
+from __future__ import annotations
+
+from clbl.bandlimit.moments import Moments
+from clbl.bandlimit.widths import CHOICES, Dataflow, Gradient, Linear
+
+#: name → model class (``linear`` is the search's, with fitted coefficients)
+MODELS = {"dataflow": Dataflow, "gradient": Gradient, "linear": Linear, "moments": Moments}
+assert set(CHOICES) <= set(MODELS)
+
+
+def width_model(name: str, kernel: str = "gauss"):
+    """A new width model by name; ``moments`` band-limits its own inner nodes with ``kernel``."""
+    if name not in MODELS:
+        raise ValueError(f"unknown width model {name!r}; known: {', '.join(MODELS)}")
+    cls = MODELS[name]
+    return cls(kernel) if getattr(cls, "needs_kernel", False) else cls()
