@@ -602,7 +602,7 @@ def _run_experiment(config, out: Path) -> None:
                    + (f"  held-out {flip_held[k]:.4f}" if k in flip_held else ""))
     spp = data.get("spp_baseline")
     speedup = data.get("time_ratio", {}).get(speedup_name(spp, "bl")) if spp else None
-    if speedup:
+    if speedup and spp:
         result = (describe_fallback(data["fallback_rule"] or "local", data["local_samples"])
                   if data.get("fallback_rule") or data.get("local_samples")
                   else f"chosen nodes {data['chosen']}")

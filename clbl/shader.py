@@ -79,7 +79,8 @@ class Shader:
         edge's smoothstep nearly the step it smooths, a line of one pixel a quarter wide),
         which clbl band-limits and the ground truth supersamples in its place."""
         root, sites, alpha, _ = prepare(self.checked, hand=False)
-        return Shader(self.name, self.checked, root, sites, replace(self.source, alpha=alpha))
+        source = None if self.source is None else replace(self.source, alpha=alpha)
+        return Shader(self.name, self.checked, root, sites, source)
 
 
 def colour(checked: CheckedShader, root: N.Expr) -> tuple[N.Expr, float | None]:
@@ -130,7 +131,7 @@ def read(file: SourceFile, options: SourceOptions = SourceOptions(),
     checked = check(merged, WRAPPER if text else choice.author_entry,
                     frozenset(map(id, provided)))
     elaborator = Elaborator(checked)
-    initial = {}
+    initial: dict[str, tuple | None] = {}  # (None: an initializer that is not a constant)
     for g in checked.uniforms:
         if g.init is not None:
             initial[g.name] = constant_value(elaborator.expr(g.init, [elaborator.globals]))

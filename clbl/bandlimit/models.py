@@ -5,11 +5,14 @@ widths: this module is above all three."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 from clbl.bandlimit.moments import Moments
 from clbl.bandlimit.widths import CHOICES, Dataflow, Gradient, Linear
 
 #: name → model class (``linear`` is the search's, with fitted coefficients)
-MODELS = {"dataflow": Dataflow, "gradient": Gradient, "linear": Linear, "moments": Moments}
+MODELS: dict[str, Callable[..., Any]] = {"dataflow": Dataflow, "gradient": Gradient, "linear": Linear, "moments": Moments}
 assert set(CHOICES) <= set(MODELS)
 
 

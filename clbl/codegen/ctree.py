@@ -47,7 +47,7 @@ def float_literal_text(value: float, nan: str, inf: str, neg_inf: str, suffix: s
         return nan
     if math.isinf(v):
         return inf if v > 0 else neg_inf
-    return float_text(v) + suffix
+    return float_text(float(v)) + suffix
 
 
 class CExpr:
@@ -188,6 +188,8 @@ def fmt(e: CExpr, strict: bool = False) -> str:
         p = PREC["?:"]
         return (f"{_wrap(e.cond, p + 1, strict)} ? {_wrap(e.then, p, strict)} : "
                 f"{_wrap(e.otherwise, p, strict)}")
+    if not isinstance(e, CBin):
+        raise TypeError(f"not a C expression: {e!r}")
     p = PREC[e.op]
     if strict and e.op in _STRICT_OPS:
         sides = [fmt(x, strict) if not isinstance(x, CBin) or x.op == e.op and x is e.left

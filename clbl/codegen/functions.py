@@ -83,7 +83,8 @@ def primitive_functions(root: N.Expr) -> list[str]:
     names = set()
     for e in walk_all(root):  # (a kept loop's body too)
         if isinstance(e, N.BLCall) and not vector_args(e.prim):
-            names.add(function_name(e.prim, *(a.value for a in e.args[2:])))
+            names.add(function_name(e.prim, *(int(a.value) for a in e.args[2:]
+                                              if isinstance(a, N.Const))))
     return sorted(names)
 
 

@@ -4,7 +4,7 @@ calls become temporaries; formatting goes through the C-family printer."""
 
 from __future__ import annotations
 
-from clbl.codegen.ctree import CBin, CCall, CCond, CLit, CName, CUn, fmt
+from clbl.codegen.ctree import CBin, CCall, CCond, CExpr, CLit, CName, CUn, fmt
 from clbl.codegen.glsl import GLSLTarget
 from clbl.ir import loops
 from clbl.ir import nodes as N
@@ -17,7 +17,8 @@ _INPUT_TYPES = inputs.TYPES
 
 
 def pretty(root: N.Expr, name: str = "shade_bl", header: str = "") -> str:
-    lines, text = [], {}
+    lines: list[str] = []
+    text: dict[int, CExpr] = {}
     inputs = sorted(input_names(root), key=list(_INPUT_TYPES).index)
     uses_params = any(isinstance(e, N.Param) for e in walk(root))
     _emit(walk(root), use_counts(root), text, lines, "    ", [0])

@@ -283,7 +283,7 @@ def export_all(root: N.Expr, header: str = "", targets=("glsl",), source=None) -
         raise ValueError(f"unknown export target {unknown[0]!r}; known: "
                          f"{', '.join(EXPORT_TARGETS)}")
     head = _head(header)
-    files = {}
+    files: dict[str, str] = {}
     if "source" in targets and source is not None:
         files |= convention_files(root, source, header)
     if "glsl" in targets:

@@ -80,7 +80,7 @@ class PopulationEvaluator:
     def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16,
                  stride: int = 1, widths=("dataflow",)):
         self.views, self.settings, self.stride = views, settings, stride
-        self._parent = None
+        self._parent: PopulationEvaluator | None = None
         self.pixels = training_pixels(views[0].width, views[0].height, stride)
         widths = tuple(widths)
         if set(widths) - set(WIDTH_STARTS) or not widths or len(set(widths)) != len(widths):
@@ -99,7 +99,7 @@ class PopulationEvaluator:
         self.reference = np.clip(reference.reshape(v, h * w, c)[:, self.pixels], 0, 1)
         self.bands = octaves(views, self.pixels, settings.sigma_px, settings.footprint)
         self._twin = None  # a second fitting reference, rendered when first needed
-        self._last_row = (None, None)  # (a parameter row's bytes, its image): _row_image
+        self._last_row: tuple = (None, None)  # (a parameter row's bytes, its image): _row_image
         self._shader_root, self._spp_fit = shader.root, spp_fit
         self.starts = {name: np.array(WIDTH_STARTS[name](shader.root, self.sw), np.float64)
                        for name in widths}
@@ -284,7 +284,7 @@ class PopulationEvaluator:
             launch, read = self.program.launch_population(
                 self.views, np.asarray([row], np.float32), self.pixels, self.settings)
             self._last_row = (key, read(launch())[0])
-        return self._last_row[1]
+        return np.asarray(self._last_row[1])
 
     def sixteen_error(self) -> float:
         """The fitting error that the baseline's own quality scores: that of the twin

@@ -364,7 +364,7 @@ class _Search:
         choice = None
         if reason and self._can_fall_back():
             choice, errors = self._sample_count(self.ev.sixteen_error())
-        if choice is not None:
+        if reason is not None and choice is not None:
             self._fall_back(reason, choice, {"rmse": self.training.rmse["bl"],
                                              "sampled_errors": errors,
                                              "rmse_heldout": self.heldout.rmse["bl"]})
@@ -397,7 +397,8 @@ class _Search:
         shader; the first that scores ``target`` or better, else the one that scores best, of
         those that keep the pattern (None if none does)."""
         root = self.shader.root
-        tried = [(k, k) for k in FALLBACK_SAMPLES] if can_sample(root) else []
+        tried: list[tuple[int | str, int]] = [(k, k) for k in FALLBACK_SAMPLES
+                                              ] if can_sample(root) else []
         found = lattice.sites(root)
         if found:
             tried.append(("cells", max(lattice.evaluations(len(a)) for _, a in found)))
@@ -424,7 +425,7 @@ class _Search:
             faithful.append(choice)
             if errors[choice] <= target:
                 return choice, errors
-        return (min(faithful, key=errors.get) if faithful else None), errors
+        return (min(faithful, key=lambda c: errors[c]) if faithful else None), errors
 
     def _pareto(self) -> bool:
         if "cost" in self.objectives and self.final is not None:

@@ -126,6 +126,7 @@ class Canonicalize(Mapper):
         for p, q in zip(components(args[0]), components(args[1])):
             term = op("mul", (p, q), "float", None, self.keys)
             total = term if total is None else op("add", (total, term), "float", None, self.keys)
+        assert total is not None, "a dot product of vectors without components"
         return total
 
     def map_Select(self, e):

@@ -51,6 +51,7 @@ def evaluate_ir(root: N.Expr, inputs: dict[str, np.ndarray], params=None,
     value = None
     for _, value, _ in node_values(root, inputs, n, params, known):
         pass
+    assert value is not None, "node_values yields the root last"
     return value
 
 

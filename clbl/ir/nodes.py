@@ -8,6 +8,7 @@ distinct nodes.
 from __future__ import annotations
 
 from dataclasses import field
+from typing import Any, ClassVar
 
 from clbl.lang.ast import node
 
@@ -16,6 +17,7 @@ class Expr:
     """Base of IR expressions; every node has a value type ``ty``."""
 
     ty: str
+    __dataclass_fields__: ClassVar[dict[str, Any]]  # every node type is a dataclass (@node)
 
     def children(self) -> tuple["Expr", ...]:
         return ()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from typing import Any, ClassVar, TypeVar, dataclass_transform
 
 from clbl.source.errors import Span
 
@@ -72,7 +73,11 @@ def _structural_eq(self, other) -> bool:
             _EQUAL = None
 
 
-def node(cls):
+_N = TypeVar("_N", bound=type)
+
+
+@dataclass_transform(frozen_default=True, eq_default=False, field_specifiers=(field,))
+def node(cls: _N) -> _N:
     """Decorator: a frozen dataclass node with a cached structural hash and equality."""
     cls = dataclass(frozen=True, eq=False)(cls)
     cls.__hash__ = _cached_hash
@@ -80,7 +85,7 @@ def node(cls):
     return cls
 
 
-def span_field():
+def span_field() -> Span:
     return field(default=NO_SPAN, compare=False, repr=False)
 
 
@@ -88,6 +93,7 @@ class Node:
     """Base of every source AST node."""
 
     span: Span
+    __dataclass_fields__: ClassVar[dict[str, Any]]  # every node type is a dataclass (@node)
 
     def replace(self, **changes):
         return dataclasses.replace(self, **changes)

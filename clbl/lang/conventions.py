@@ -509,7 +509,7 @@ class UniformValue:
 
 
 def uniform_values(choice: Choice, uniforms, options: SourceOptions,
-                   initial: Mapping[str, tuple], used=None) -> dict[str, UniformValue]:
+                   initial: Mapping[str, tuple | None], used=None) -> dict[str, UniformValue]:
     """Every non-sampler uniform's value.  ``uniforms``: the checked globals of storage
     uniform; ``initial``: the components of those with a constant initializer; ``used``: the
     names the program reads (a uniform it never reads needs no value: 0)."""

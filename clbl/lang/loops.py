@@ -62,6 +62,8 @@ def unroll_values(counter: ast.Declare, cond: ast.Expr, step: ast.Stmt,
     that form (a bound read from a uniform, a condition on more than the counter)."""
     name = counter.name
     try:
+        if counter.init is None:
+            raise NotCounted(f"the counter {name!r} has no initial value", span)
         start = const_scalar(counter.init, resolve)
         op, bound = _condition(cond, name, resolve)
         delta = _step(step, name, resolve)

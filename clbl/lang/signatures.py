@@ -55,7 +55,7 @@ def match_builtin(b: bi.Builtin, args, span):
             continue
         fargs = [convert(a, "float") if a.ty == "int" else a for a in args]
         gen = {a.ty for a, p in zip(fargs, params) if p == "G"}
-        if len(gen) > 1 or (gen and not T.is_float(next(iter(gen)))):
+        if len(gen) > 1 or (gen and not T.is_float(str(next(iter(gen))))):
             continue
         if all(p == "G" or letter_type[p] == a.ty for a, p in zip(fargs, params)):
             return tuple(fargs), letter_type.get(result) or next(iter(gen))

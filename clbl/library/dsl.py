@@ -94,7 +94,7 @@ class X:
     def __rshift__(self, o): return _op("shr", None, self, o)
     def __lshift__(self, o): return _op("shl", None, self, o)
     def __invert__(self): return _op("not", "bool", self)
-    __hash__ = None  # == is not overloaded: an X is no dict key
+    __hash__ = None  # type: ignore[assignment]  # == is not overloaded: an X is no dict key
 
 
 def eq(a, b) -> X:

@@ -131,5 +131,8 @@ def resolve(name: str, target: str) -> tuple[str, bool]:
         return name, False
     spelled = INTRINSICS[name].spellings.get(target)
     if spelled is None:
-        return INTRINSICS[name].fallback, False
+        fallback = INTRINSICS[name].fallback
+        if fallback is None:
+            raise KeyError(f"{target} spells no {name!r} and the intrinsic has no fallback")
+        return fallback, False
     return spelled, "{" in spelled

@@ -23,7 +23,7 @@ class NonFinite:
     channels: tuple[int, ...] = ()  # pixels not finite in each channel (r, g, b)
 
     def as_dict(self, view_names) -> dict:
-        out = {"pixels": self.pixels, "nan": self.nan, "inf": self.pixels - self.nan}
+        out: dict[str, object] = {"pixels": self.pixels, "nan": self.nan, "inf": self.pixels - self.nan}
         if self.channels:
             out["channels"] = list(self.channels)
         if self.first is not None:

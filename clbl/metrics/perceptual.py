@@ -21,7 +21,7 @@ import numpy as np
 from clbl.metrics.error import _prepare
 
 #: the settings both metrics use, recorded beside the figures
-SETTINGS = {"flip": {"dynamic_range": "LDR", "ppd": 67.0}, "ssim": {
+SETTINGS: dict[str, dict] = {"flip": {"dynamic_range": "LDR", "ppd": 67.0}, "ssim": {
     "gaussian_weights": True, "sigma": 1.5, "use_sample_covariance": False, "data_range": 1.0}}
 
 

@@ -15,7 +15,7 @@ launch's fastest round, since such interference only ever adds time.
 from __future__ import annotations
 
 import statistics
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass
 
 import pyopencl as cl
@@ -80,7 +80,8 @@ def time_kernel(launch: Launch, warmup: int = 2, repeats: int = 7) -> Timing:
     return Timing(median_s=statistics.median(samples), min_s=min(samples), samples=samples)
 
 
-def time_kernels(launches: dict[str, Launch], warmup: int = 1, rounds: int = 9) -> dict[str, Timing]:
+def time_kernels(launches: Mapping[Hashable, Launch], warmup: int = 1, rounds: int = 9
+                 ) -> dict[Hashable, Timing]:
     """Time every launch in ``launches`` round-robin: ``warmup`` discarded runs of each, then
     ``rounds`` rounds of one run of each.  Returns a Timing per name (median and minimum over
     the rounds)."""
@@ -89,7 +90,7 @@ def time_kernels(launches: dict[str, Launch], warmup: int = 1, rounds: int = 9) 
     for launch in launches.values():
         for _ in range(warmup):
             cl.wait_for_events(_events(launch()))
-    samples: dict[str, list[float]] = {name: [] for name in launches}
+    samples: dict[Hashable, list[float]] = {name: [] for name in launches}
     for _ in range(rounds):
         for name, launch in launches.items():
             samples[name].append(_device_seconds(_events(launch())))

@@ -43,7 +43,8 @@ def camera_path(name: str, frames: int, start: Camera = Camera()) -> tuple[Camer
                                     time=start.time + seconds * k)
         # the offset that shows the plane as seen from a camera moved by d over it
         shift = _to_uv(moved, np.array([[sideways * k, forward * k]]))[0]  # linear in d
-        offset = tuple(float(v) for v in np.asarray(start.offset) + shift)
+        sx, sy = (float(v) for v in np.asarray(start.offset) + shift)
+        offset = (sx, sy)
         out.append(dataclasses.replace(moved, offset=offset))
     return tuple(out)
 

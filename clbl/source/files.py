@@ -11,6 +11,7 @@ import bisect
 import contextlib
 import functools
 import sys
+import types
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -71,7 +72,8 @@ STACK_BUDGET = 900
 def stack_budget(frames: int = STACK_BUDGET):
     """Run with the recursion limit ``frames`` above the current depth: what nests too deeply
     for clbl is the same from every caller."""
-    depth, frame = 0, sys._getframe()
+    depth = 0
+    frame: types.FrameType | None = sys._getframe()
     while frame is not None:
         depth, frame = depth + 1, frame.f_back
     old = sys.getrecursionlimit()

@@ -192,7 +192,7 @@ class _GLSLPreprocessor(pcpp.Preprocessor):
 
     def __init__(self, main: SourceFile, key: str, options: PreprocessOptions):
         super().__init__()
-        self.rewrite_paths = []  # token sources stay the keys of self.lexed
+        self.rewrite_paths: list = []  # token sources stay the keys of self.lexed
         self.expand_filemacro = self.expand_countermacro = False
         self.auto_pragma_once_enabled = False  # GLSL has no #pragma once; guards work as in C
         for name in ("__DATE__", "__TIME__", "__PCPP__"):
@@ -422,7 +422,7 @@ class _Mapper:
         self.pp = pp
         self.last: tuple | None = None  # (lexed, line, end column) of the last placed token
         self.invocation: _Origin | None = None
-        self.invocation_key = None
+        self.invocation_key: tuple | None = None
 
     def origin(self, tok) -> _Origin:
         lexed = self.pp._file(tok.source)

@@ -164,7 +164,8 @@ def draw(fragment: str, version: str, varying: str, uniforms: dict, width: int, 
     at the bottom; ``varying`` is the canvas coordinate in [0, 1] it may read."""
     import moderngl
 
-    ctx = ctx or moderngl.create_standalone_context(backend="egl")
+    # (moderngl's stubs type backend as a dict; its documented value is the string)
+    ctx = ctx or moderngl.create_standalone_context(backend="egl")  # type: ignore[arg-type]
     try:
         prog = ctx.program(vertex_shader=_vertex(version, varying), fragment_shader=fragment)
     except moderngl.Error as exc:

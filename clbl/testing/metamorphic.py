@@ -267,6 +267,10 @@ def _search(spelled: Spelling, shader: Shader, settings: Settings) -> np.ndarray
     except Exception as exc:
         spelled.crashes["search"] = _crash(exc)
         return None
+    if result.training is None or result.heldout is None:
+        spelled.crashes["search"] = _crash(RuntimeError("the search ended without evaluating "
+                                                        "its result"))
+        return None
     spelled.searched = {name: (ev.rmse["bl"], ev.rmse["1spp"]) for name, ev in (
         ("training", result.training), ("held-out", result.heldout))}
     return result.training.images["bl"]

@@ -92,7 +92,7 @@ class LooseProgram:
         form = rng.choice(self.FORMS)
         if callable(form):
             return form(self, depth)
-        return fill(rng, form, lambda _: self.expr(depth + 1))
+        return fill(rng, str(form), lambda _: self.expr(depth + 1))
 
     def _decl(self, depth: int) -> str:
         name = self.rng.choice(["a", "b", "x", "t", "kernel", "select", "true_color"])
