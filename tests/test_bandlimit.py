@@ -151,10 +151,10 @@ def test_large_width_tends_to_the_mean():
 
 def test_replace_none_is_the_identity_and_unknown_ids_are_errors():
     shader = load("shaders/checker.glsl")
-    assert bandlimit(shader.root, "none").root is shader.root
+    assert bandlimit(shader.root, "none", "gauss").root is shader.root
     with pytest.raises(ValueError, match="candidates: 4 .piecewise."):
-        bandlimit(shader.root, [7])
-    assert bandlimit(shader.root, [0, 2]).replaced == (0, 2)  # inner nodes, by explicit ids
+        bandlimit(shader.root, [7], "gauss")
+    assert bandlimit(shader.root, [0, 2], "gauss").replaced == (0, 2)  # inner nodes, by explicit ids
 
 
 def test_kernel_and_replaced_sites_reach_the_primitives():
@@ -177,7 +177,7 @@ def test_candidates_include_squares_and_branch_comparisons():
     assert list(candidates(shader.root).values()) == ["piecewise"]
     assert sorted(candidates(shader.root, inner=True).values()) == ["cmp", "cmp", "piecewise",
                                                                     "sq"]
-    bl = bandlimit(shader.root, "all")
+    bl = bandlimit(shader.root, "all", "gauss")
     # blends, not branches: the blur keeps no select on one of the shader's comparisons (the
     # exact blur's own selects pick pieces by constant breakpoints); the shader as written is
     # what it falls back to where the footprint is 0 (transform.faithful)
@@ -192,7 +192,7 @@ def test_candidates_include_squares_and_branch_comparisons():
 
 def test_linear_widths_are_kernel_parameters():
     shader = load("shaders/circles1.glsl")
-    bl = bandlimit(shader.root, "all", widths="linear")
+    bl = bandlimit(shader.root, "all", "gauss", widths="linear")
     # ss² + tt², a piecewise subprogram of the two atoms uv.s and uv.t (its fracts and squares
     # are inside it), and the step: 3 coefficients per width
     assert candidates(shader.root) == {4: "cmp", 5: "piecewise"}
@@ -274,7 +274,7 @@ def test_sites_inside_a_replaced_piecewise_subprogram_are_subsumed():
     assert candidates(shader.root)[4] == "piecewise"
     assert live_sites(shader.root, [0, 2, 4]) == [4]
     assert live_sites(shader.root, [0, 2]) == [0, 2]
-    assert bandlimit(shader.root, [0, 2, 4]).root == bandlimit(shader.root, [4]).root
+    assert bandlimit(shader.root, [0, 2, 4], "gauss").root == bandlimit(shader.root, [4], "gauss").root
 
 
 ATOMIZED = {  # spellings of one univariate function of a sum of two noises (no single atom)

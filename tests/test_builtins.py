@@ -104,7 +104,7 @@ def test_draws_what_gl_draws_and_exports_everywhere(name, params, gl_context):
     interp = np.asarray(evaluate(shader.checked, inputs), np.float32).reshape(got.shape)
     assert_agrees(got, want, interp, f"{name}({params}): clbl's 1 spp against GL's")
     # the shader as it is (the builtin's own spelling) and band-limited (its rule's)
-    for root in (shader.root, bandlimit(shader.root, "all").root):
+    for root in (shader.root, bandlimit(shader.root, "all", "gauss").root):
         files = export_all(root, f"{name}: by clbl", ("source", "glsl", "hlsl", "wgsl"),
                            shader.source)
         checked = check_all(files, shader.source)

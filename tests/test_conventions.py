@@ -92,8 +92,8 @@ def test_spellings_of_one_program_band_limit_alike(name):
     folder = CORPUS / "function"
     a, b = (load(folder / n, options(folder / n)) for n in (name, SAME_PROGRAM[name]))
     inputs = _pixels(a) | {"sigma": np.tile(np.float32([0.01, 0.02]), (W * H, 1))}
-    for root_a, root_b in ((a.root, b.root), (bandlimit(a.root, "all").root,
-                                             bandlimit(b.root, "all").root)):
+    for root_a, root_b in ((a.root, b.root), (bandlimit(a.root, "all", "gauss").root,
+                                             bandlimit(b.root, "all", "gauss").root)):
         np.testing.assert_array_equal(ShaderProgram(root_a).evaluate(inputs),
                                       ShaderProgram(root_b).evaluate(inputs))
 
@@ -119,7 +119,7 @@ def test_exported_in_its_convention_draws_the_band_limited_shader(path, gl_conte
     drawn by GL (sigma from dFdx/dFdy of uv = pixel / canvas: 0.5 / canvas), is the shader
     clbl band-limited."""
     shader = load(path, options(path))
-    root = bandlimit(shader.root, "all").root
+    root = bandlimit(shader.root, "all", "gauss").root
     files = export_all(root, f"{path.name}: band-limited by clbl", ("source", "glsl"),
                        shader.source)
     name = file_name(shader.source)

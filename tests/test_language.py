@@ -729,7 +729,7 @@ def test_exports_of_the_new_constructs_validate_in_every_target(name):
     and HLSL, naga for WGSL): integers, bit operations and bitcasts print in every target."""
     text = HAND_ANTIALIASED if name == "hand-antialiased" else PROGRAMS[name]
     shader = from_source(HEAD + text, f"{name}.frag", SourceOptions(canvas=(W, H)))
-    for root in (shader.root, bandlimit(shader.root, "all").root):
+    for root in (shader.root, bandlimit(shader.root, "all", "gauss").root):
         files = export_all(root, f"{name}: by clbl", ("source", "glsl", "hlsl", "wgsl"),
                            shader.source)
         checked = check_all(files, shader.source)

@@ -67,7 +67,7 @@ def test_declarations():
 def test_lowering_passes_vectors_whole():
     text = shade_function(_shader().root)
     assert text.count("clbl_pnoise(") == 2 and text.count("clbl_gabor(") == 2
-    bl = shade_function(bandlimit(_shader().root, "all").root)
+    bl = shade_function(bandlimit(_shader().root, "all", "gauss").root)
     assert bl.count("clbl_bl_gabor(") == 2 and bl.count("clbl_bl_pnoise_gauss(") == 2
     call = bl[bl.index("clbl_bl_gabor("):]
     assert call[:call.index(";")].count(",") == 5  # (x, y, w_s, w_t, frequency, orientation)
@@ -153,7 +153,7 @@ def test_glsl_matches_numpy():
 def test_glsl_band_limited_matches_opencl():
     src = """vec3 shade(vec2 uv) { vec2 q = uv * vec2(0.1, 0.3);
         return vec3(pnoise(q * 20.0), gabor(q, 1.3, 0.6), gabor(q * 4.0, 2.0, 1.1)); }"""
-    root = bandlimit(from_source(src).root, "all").root
+    root = bandlimit(from_source(src).root, "all", "gauss").root
     got, uv = _gl_render(root)  # footprint σ = pixel index / 128, from 0 to 1 per axis
     sigma = (uv + np.float32(8)) * np.float32(0.0625)
     ref = ShaderProgram(root).evaluate({"uv": uv, "sigma": sigma})
@@ -282,7 +282,7 @@ def test_gabor_on_lanes_matches_numpy(lanes):
     root = from_source(GABOR_LANES).root
     got = ShaderProgram(root, lanes=lanes).evaluate({"uv": uv})
     assert np.abs(got - evaluate_ir(root, {"uv": uv})).max() <= 1e-5  # measured 1.3e-6
-    bl = bandlimit(root, "all").root
+    bl = bandlimit(root, "all", "gauss").root
     inputs = {"uv": uv, "sigma": sigma}
     got_bl = ShaderProgram(bl, lanes=lanes).evaluate(inputs)
     assert np.abs(got_bl - evaluate_ir(bl, inputs)).max() <= 1e-5  # measured 6e-7
@@ -474,7 +474,7 @@ def test_pnoise_rule_sources_are_included_only_when_used():
     bl = bandlimit(plain, "all", "tent").root
     # plain pnoise is the device library's on OpenCL too (bench/noise_library.py)
     assert noise_files(plain) == [] and "laneu clbl_perm_bytes_at(lanei i)" in program_source(plain, 1)
-    assert noise_files(bandlimit(gabor, "all").root) == ["noise.cl"]
+    assert noise_files(bandlimit(gabor, "all", "gauss").root) == ["noise.cl"]
     assert noise_files(bl) == ["noise.cl", "bl_pnoise.cl"]
     assert "CLBL_BL_PNOISE_CL" not in program_source(plain, lanes=1)
     assert program_source(bl, lanes=1).count("#define CLBL_BL_PNOISE_CL") == 1
@@ -517,13 +517,13 @@ def test_search_path_handles_vec2_widths():
     from clbl.bandlimit.transform import dataflow_coefficients, specialize, switchable
 
     root = _shader().root
-    sw = switchable(root)
+    sw = switchable(root, "gauss")
     assert len(sw.sites) == 4 and sw.param_count == 4 + 4 * 6  # 3 coefficients × 2 axes
     coefficients = dataflow_coefficients(root, sw)
     uv = _points(1024, 20.0, 8)
     inputs = {"uv": uv, "sigma": np.full_like(uv, 0.07)}
     genome = [1, 0, 1, 1]
-    want = evaluate_ir(bandlimit(root, [s for s, g in zip(sw.sites, genome) if g]).root, inputs)
+    want = evaluate_ir(bandlimit(root, [s for s, g in zip(sw.sites, genome) if g], "gauss").root, inputs)
     switched = evaluate_ir(sw.root, inputs, sw.params(genome, coefficients[len(sw.sites):]))
     assert np.abs(switched - want).max() <= 1e-5
     final = specialize(root, genome, sw, coefficients, "gauss")

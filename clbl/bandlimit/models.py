@@ -16,7 +16,7 @@ MODELS: dict[str, Callable[..., Any]] = {"dataflow": Dataflow, "gradient": Gradi
 assert set(CHOICES) <= set(MODELS)
 
 
-def width_model(name: str, kernel: str = "gauss"):
+def width_model(name: str, kernel: str):
     """A new width model by name; ``moments`` band-limits its own inner nodes with ``kernel``."""
     if name not in MODELS:
         raise ValueError(f"unknown width model {name!r}; known: {', '.join(MODELS)}")

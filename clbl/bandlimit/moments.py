@@ -206,7 +206,7 @@ class Moments(Mapper):
 
     needs_kernel = True
 
-    def __init__(self, kernel: str = "gauss"):
+    def __init__(self, kernel: str):
         super().__init__()
         self.options = Options(kernel)
 

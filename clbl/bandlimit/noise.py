@@ -196,7 +196,7 @@ def _lattice(c):
     return np.where(np.isnan(c), 0.0, np.clip(c, -1073741824.0, 1073741824.0)).astype(np.int64)
 
 
-def pnoise_bl(p, w, kernel: str = "gauss"):
+def pnoise_bl(p, w, kernel: str):
     """pnoise(p) convolved with the separable footprint of widths w = (σ_s, σ_t), p and w (..., 2):
     exact up to :data:`PNOISE_CAP` per axis, attenuated beyond it; pnoise(p) where both w ≤ 1e-7."""
     p, w = np.broadcast_arrays(np.asarray(p, np.float64), np.asarray(w, np.float64))

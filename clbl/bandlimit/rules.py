@@ -29,7 +29,7 @@ from clbl.ir import nodes as N
 
 @dataclass(frozen=True)
 class Options:
-    kernel: str = "gauss"
+    kernel: str  # the pixel filter: no default here (the one default is DEFAULT_KERNEL's)
 
     def __post_init__(self):
         if self.kernel not in KERNELS:

@@ -304,7 +304,7 @@ class Transformed:
     param_count: int  # number of ``params`` the linear width model reads
 
 
-def bandlimit(root: N.Expr, replace="all", kernel: str = "gauss",
+def bandlimit(root: N.Expr, replace, kernel: str,
               widths: str = "dataflow", samples: int | dict | None = None) -> Transformed:
     """Band-limit ``root``: ``replace`` is 'all', 'none' or an iterable of site ids.
     ``samples``: the replaced nodes that take the local sampling rule instead of their closed
@@ -473,7 +473,7 @@ def samplable_sites(root: N.Expr, sites) -> list[int]:
     return [s for s in ok if s in kept]
 
 
-def switchable(root: N.Expr, kernel: str = "gauss", scaled=(), sampled: bool = False
+def switchable(root: N.Expr, kernel: str, scaled=(), sampled: bool = False
                ) -> Switchable:
     """One shader holding every subset of replaced nodes, with linear widths (plus a scaled
     term per model in ``scaled``, scaled_models' order); with ``sampled``, each node the local

@@ -23,6 +23,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from clbl.bandlimit.cost import shader_cost
 from clbl.bandlimit.local import can_sample
 from clbl.bandlimit.widths import DEFAULT_SEARCH
+from clbl.library.spec import DEFAULT_KERNEL
 from clbl.bandlimit import lattice
 from clbl.bandlimit.transform import (bandlimit, describe_fallback, fallback_shader, live_sites,
                                       sampled_sites, specialize)
@@ -107,7 +108,7 @@ def _bits(genome) -> str:
     return "".join("1" if b else "0" for b in genome)
 
 
-def run_search(shader, preset: Preset, seed: int = 0, kernel: str = "tent",
+def run_search(shader, preset: Preset, seed: int = 0, kernel: str = DEFAULT_KERNEL,
                objectives=("error",), log_path: Path | None = None, show_progress: bool = True,
                protocol: Protocol = Protocol(), size: int = 256, train_views=None,
                heldout_views=None, widths=DEFAULT_SEARCH, compared=None) -> SearchResult:

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from clbl.bandlimit.transform import bandlimit
+from clbl.library.spec import DEFAULT_KERNEL
 from clbl.metrics import rmse
 from clbl.protocol import Protocol, evaluate
 from clbl.render import ShaderProgram
@@ -117,7 +118,7 @@ class Settings:
     view_count: int = 5  # the first views of the set
     spp_truth: int = 1024  # the idiom's ground truth (the reference spelling's)
     spp_check: int = 64  # every spelling's own filtered render, for the unfiltered check
-    kernel: str = "tent"
+    kernel: str = DEFAULT_KERNEL
     widths: str = "dataflow"
     search_size: int = 32
     search_preset: str = "quick"
