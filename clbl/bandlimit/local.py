@@ -210,8 +210,8 @@ def sampled(e: N.Expr, k: int, kernel: str) -> N.Expr:
     i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, e.ty)
     step = B.add(i, B.f(1.0))
     # (the first point is outside the loop: it is also the value at a zero footprint)
-    value = _moved(e, _turned(*(table([p[axis] for p in points], step) for axis in (0, 1)),
-                              c, s))
+    zx, zy = (table([p[axis] for p in points], step) for axis in (0, 1))
+    value = _moved(e, _turned(zx, zy, c, s))
     loop = loops.close(owner, [B.f(0.0), first], [step, B.add(acc, value)],
                        N.Const(False, "bool"), k - 1)
     total = N.LoopOut(loop, 1, e.ty)

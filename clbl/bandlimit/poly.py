@@ -77,7 +77,7 @@ def pshift(p: Poly, s: float) -> Poly:
 
 def pcompose(outer: Poly, inner: Poly) -> Poly:
     """outer(inner(t))."""
-    out = np.zeros(1)
+    out: np.ndarray = np.zeros(1)
     for c in reversed(outer):
         out = npoly.polyadd(npoly.polymul(out, inner), (c,))
         if len(out) - 1 > MAX_DEGREE:
@@ -91,9 +91,9 @@ def peval(p: Poly, t):
 
 def pequal(a: Poly, b: Poly) -> bool:
     n = max(len(a), len(b))
-    a, b = list(a) + [0.0] * (n - len(a)), list(b) + [0.0] * (n - len(b))
-    scale = max(1.0, *map(abs, a), *map(abs, b))
-    return all(abs(x - y) <= 1e-11 * scale for x, y in zip(a, b))
+    pa, pb = list(a) + [0.0] * (n - len(a)), list(b) + [0.0] * (n - len(b))
+    scale = max(1.0, *map(abs, pa), *map(abs, pb))
+    return all(abs(x - y) <= 1e-11 * scale for x, y in zip(pa, pb))
 
 
 def pintegral(p: Poly, lo: float, hi: float) -> float:
@@ -110,7 +110,7 @@ def roots_in(p: Poly, lo: float, hi: float) -> list[float]:
     else:
         cand = [r.real for r in npoly.polyroots(p) if abs(r.imag) <= 1e-7 * max(1.0, abs(r))]
     d = npoly.polyder(p)
-    out = []
+    out: list[float] = []
     for r in cand:
         for _ in range(3):
             slope = npoly.polyval(r, d)

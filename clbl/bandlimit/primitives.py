@@ -337,7 +337,7 @@ def smoothstep01(t):
     return c * c * (3.0 - 2.0 * c)
 
 
-EXACT = {
+EXACT: dict[str, Callable] = {
     "abs": np.abs,
     "sign": np.sign,
     "step0": lambda x: np.where(x >= 0.0, 1.0, 0.0),
@@ -349,7 +349,7 @@ EXACT = {
     "pown": lambda x, n: x ** n,
     "smooth": smoothstep01,
 }
-BLUR = {"abs": abs_blur, "sign": sign_blur, "step0": step0_blur, "sat": sat_blur,
+BLUR: dict[str, Callable] = {"abs": abs_blur, "sign": sign_blur, "step0": step0_blur, "sat": sat_blur,
         "fract": fract_blur, "sin": sin_blur, "cos": cos_blur, "exp": exp_blur,
         "pown": pown_blur, "smooth": smooth_blur}
 #: Where each bounded/periodic f̂ goes as w → ∞ (None: unbounded f, no mean).
@@ -364,7 +364,8 @@ def evaluate(fn: str, kernel: str, x, w, *extra):
     x, w = np.broadcast_arrays(x, w)
     tiny = w <= TINY_W
     blurred = BLUR[fn](x, np.where(tiny, 1.0, w), kernel, *extra)
-    return np.where(tiny, EXACT[fn](x, *extra), blurred)[()]
+    out: np.ndarray = np.where(tiny, EXACT[fn](x, *extra), blurred)
+    return out[()]
 
 
 def _pown_numpy(kernel):

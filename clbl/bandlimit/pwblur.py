@@ -273,7 +273,7 @@ def integrate(segs: list[pw.Seg], start: float = 0.0) -> tuple[list[pw.Seg], flo
 def _antiderivative_pieces(compact: list[pw.Seg], times: int) -> pw.Pieces:
     """∫ (times = 1) or ∫∫ (2) of the compact part, as aperiodic pieces over the line."""
     segs, total = integrate(compact)
-    last = (total,)
+    last: tuple[float, ...] = (total,)
     if times == 2:
         segs, total2 = integrate(segs)
         last = (total2, total)
@@ -352,6 +352,8 @@ def blur_aperiodic(a: pw.Pieces, x, w, kernel: str, ops):
 def unit_period(p: pw.Pieces) -> pw.Pieces:
     """p with x measured in periods (period 1)."""
     t = p.period
+    if t is None:
+        raise ValueError("an aperiodic part has no period to measure x in")
     polys = tuple(pw.clean([c * t ** j for j, c in enumerate(q)]) for q in p.polys)
     return pw.Pieces(tuple(b / t for b in p.breaks), polys, 1.0)
 

@@ -32,7 +32,7 @@ _UNSAFE = re.compile(r"[^A-Za-z0-9._+=-]+")
 
 def _job_id(config: ExperimentConfig, keys: list[str], combo: tuple) -> str:
     shorts = [k.rsplit(".", 1)[-1] for k in keys]
-    parts = [config.name]
+    parts = [str(config.name)]
     for key, short, value in zip(keys, shorts, combo):
         if key == "name" or (key == "shader" and config.name == config.shader.stem):
             continue  # already in the name

@@ -7,13 +7,15 @@ from __future__ import annotations
 import re
 
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import yaml
 from pydantic import BaseModel, ValidationError
 
 from clbl.experiments.schema import (ConfigError, ExperimentConfig, SweepConfig, _explain,
                                      _Nested)
+
+_Model = TypeVar("_Model", bound=BaseModel)  # the config model a source is validated as
 
 # ---------------------------------------------------------------- YAML with positions
 
@@ -224,7 +226,7 @@ class _Source:
         return ConfigError(self.path, _dotted(loc), line, message, column=column,
                            source=self._line(line))
 
-    def validate(self, model: type[BaseModel], context: dict) -> BaseModel:
+    def validate(self, model: type[_Model], context: dict) -> _Model:
         keys = ", ".join(model.model_fields)
         if self.data is None:
             raise ConfigError(self.path, "", 1 if isinstance(self.path, Path) else None,

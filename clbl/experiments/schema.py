@@ -9,6 +9,7 @@ dotted key and line as a :class:`ConfigError`.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -328,7 +329,8 @@ def _leaf_adapters(model: type[BaseModel], prefix: str = ""):
         if sub is not None:
             yield from _leaf_adapters(sub, f"{prefix}{name}.")
         else:
-            kind = Annotated[(field.annotation, *field.metadata)] if field.metadata else field.annotation
+            kind: Any = (Annotated[(field.annotation, *field.metadata)] if field.metadata
+                         else field.annotation)
             yield prefix + name, TypeAdapter(kind, config=ConfigDict(strict=True))
 
 
@@ -371,7 +373,7 @@ def _fields_at(model: type[BaseModel] | None, loc: tuple) -> list[str] | None:
     return list(model.model_fields) if model else None
 
 
-def _explain(err: dict, model: type[BaseModel] | None) -> tuple[tuple, str]:
+def _explain(err: Mapping[str, Any], model: type[BaseModel] | None) -> tuple[tuple, str]:
     """(extra location inside the value, message) for one pydantic error."""
     kind, loc, value = err["type"], tuple(err["loc"]), err.get("input")
     if kind == "value_error":

@@ -95,7 +95,7 @@ from clbl.interrupt import sigint_ignored
 try:
     import fcntl
 except ImportError:  # pragma: no cover - non-POSIX: no lock, the protocol still holds
-    fcntl = None
+    fcntl = None  # type: ignore[assignment]
 
 __all__ = [
     "CANCELLED", "CONFIG_FILE", "CONNECT_TIMEOUT_S", "DEFAULT_JOB_FN", "DONE", "DONE_FILE",
@@ -162,7 +162,8 @@ class SweepSummary:
     @property
     def results(self) -> dict[str, dict]:
         """Results of the finished jobs, whether computed now or before."""
-        return {job.job_id: job.result for job in self.jobs.values() if job.status in (DONE, SKIPPED)}
+        return {job.job_id: job.result for job in self.jobs.values()
+                if job.status in (DONE, SKIPPED) and job.result is not None}
 
     def to_json(self) -> dict:
         statuses = (DONE, SKIPPED, FAILED, INTERRUPTED, CANCELLED, PENDING)

@@ -41,10 +41,10 @@ def call(fn: str, args: list, ty: str, site: int | None = None):
         return result
     if fn in ("isnan", "isinf"):
         largest = const(float(np.finfo(np.float32).max), "float")
-        parts = tuple(make_op("ne", (x, x), "bool") if fn == "isnan" else
+        tests = tuple(make_op("ne", (x, x), "bool") if fn == "isnan" else
                       make_op("gt", (make_call("abs", (x,), "float"), largest), "bool")
                       for x in agg.components(args))
-        return parts[0] if len(parts) == 1 else agg.Agg(ty, parts)
+        return tests[0] if len(tests) == 1 else agg.Agg(ty, tests)
     if fn == "not":
         return agg.Agg(ty, tuple(make_op("not", (x,), "bool") for x in args[0].parts))
     if fn == "reflect":  # I − 2·dot(N, I)·N

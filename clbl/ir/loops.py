@@ -12,6 +12,8 @@ as a DAG of its own, with :func:`body_order`.
 
 from __future__ import annotations
 
+from collections.abc import Hashable
+
 from clbl.ir import nodes as N
 from clbl.ir.mapper import walk, with_children
 
@@ -70,7 +72,7 @@ def kept_loops(root: N.Expr) -> list[tuple]:
     return [found[k] for k in sorted(found)]
 
 
-def close(owner: int, init: list[N.Expr], next_: list[N.Expr], stop: N.Expr,
+def close(owner: Hashable, init: list[N.Expr], next_: list[N.Expr], stop: N.Expr,
           count: int, span=None) -> N.Loop:
     """The loop of ``count`` iterations whose state starts at ``init`` and whose body computes
     ``next_`` and ``stop`` from the placeholders ``LoopVar(owner, i)`` (i < len(init)) and

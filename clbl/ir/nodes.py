@@ -11,6 +11,7 @@ from dataclasses import field
 from typing import Any, ClassVar
 
 from clbl.lang.ast import node
+from clbl.source.errors import Span
 
 
 class Expr:
@@ -225,7 +226,7 @@ class Loop(Expr):
     stop: Expr
     count: int
     ty: str = "loop"
-    span: object = field(default=None, compare=False, repr=False)  # the source's for loop
+    span: Span | None = field(default=None, compare=False, repr=False)  # the source's for loop
 
     def children(self):
         return self.args

@@ -118,8 +118,8 @@ class Interpreter:
         for g in self.shader.variables:
             if g.storage == "uniform" and not T.is_sampler(g.ty):
                 kind, what = self.shader.bindings[g.name]
-                value = np.asarray(inputs[what] if kind == "input" else what,
-                                   _DTYPES.get(g.ty, np.float32))
+                value: np.ndarray = np.asarray(inputs[what] if kind == "input" else what,
+                                               _DTYPES.get(g.ty, np.float32))
                 env0[g.name] = np.broadcast_to(value, _zeros(self.n, g.ty).shape).copy()
             elif g.init is not None:
                 env0[g.name] = _copy(self.expr(g.init, [env0]), self.n, g.ty)
