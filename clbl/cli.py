@@ -454,10 +454,8 @@ def _replace_option(text: str):
 def bandlimit(shader, replace, kernel, widths, samples, cells, view_name, size, geometry,
               footprint, source, out):
     """Band-limit SHADER; write its source, OpenCL C, images and metrics.json."""
-    from clbl.bandlimit.transform import bandlimit as transform, cell_shader
-    from clbl.codegen.opencl import program_source
+    from clbl import api
     from clbl.experiments.results import record_source
-    from clbl.codegen.pretty import pretty
     from clbl.protocol import Protocol, evaluate, evaluation_methods, image_channels, speedup_name
     from clbl.render import ShaderProgram
     from clbl.report.html import write_report
@@ -474,19 +472,16 @@ def bandlimit(shader, replace, kernel, widths, samples, cells, view_name, size, 
         variants["hand"] = ShaderProgram(s.root)
         s = s.hand_removed()
     try:
-        bl = (cell_shader(s.root, kernel) if cells else
-              transform(s.root, _replace_option(replace), kernel, widths, samples))
+        bl = api.bandlimit(s, "all" if cells else _replace_option(replace), kernel, widths,
+                           samples, cells)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--cells" if cells else "--replace"
                                  ) from None
     views = _views(view_name, size, image_channels(s), methods=evaluation_methods(1 + len(variants)),
                    geometry=geometry)
     _output(out)
-    header = (f"{shader} band-limited by clbl: kernel={kernel} widths={widths} "
-              f"replaced={list(bl.replaced)}" + (f" samples={samples}" if samples else "")
-              + (" the cell rule" if cells else ""))
-    write_text(out / "bandlimited.glsl", pretty(bl.root, header=header))
-    write_text(out / "bandlimited.cl", program_source(bl.root))
+    write_text(out / "bandlimited.glsl", bl.glsl())
+    write_text(out / "bandlimited.cl", bl.opencl())
     protocol = Protocol(footprint=footprint)
     ev = evaluate(s, views, protocol, variants={"bl": ShaderProgram(bl.root)} | variants)
     _warn_nonfinite(ev)
@@ -619,24 +614,22 @@ def _run_experiment(config, out: Path) -> None:
 
 
 def _result_shader(source: Path, replace, kernel, widths, options):
-    """The band-limited IR of a result directory (see clbl.experiments.results) or of a
-    shader file band-limited by the options."""
-    from clbl.bandlimit.transform import bandlimit as transform
-    from clbl.experiments.results import ResultError, load_result
-    from clbl.shader import load
+    """The band-limited shader (clbl.api.BandLimited) of a result directory (see
+    clbl.experiments.results) or of a shader file band-limited by the options."""
+    from clbl import api
+    from clbl.experiments.results import ResultError
 
     if source.is_dir():
         try:
-            loaded = load_result(source)
+            loaded = api.load_result(source)
         except ResultError as exc:
             click.echo(f"error: {exc}", err=True)
             sys.exit(EXIT_CONFIG)
         for note in loaded.notes:
             click.echo(note, err=True)
-        return loaded.shader, loaded.root
-    s = load(source, options)
+        return loaded
     try:
-        return s, transform(s.root, _replace_option(replace), kernel, widths).root
+        return api.bandlimit(api.load(source, options), _replace_option(replace), kernel, widths)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--replace") from None
 
@@ -665,15 +658,15 @@ def export(path, replace, kernel, widths, source, targets, out):
     with an entry computing sigma from screen-space derivatives in GLSL, HLSL and WGSL
     (docs/architecture.md: using the exports in an engine); every file is validated first
     (glslangValidator for GLSL and HLSL, naga for WGSL) and nothing is written if one fails."""
-    from clbl.export.forms import export_all
+    from clbl import api
     from clbl.export.validate import ExportError, check_all
     from clbl.report.outputs import write_text
 
     chosen = EXPORT_TARGETS if "all" in targets else tuple(t for t in EXPORT_TARGETS if t in targets)
-    s, root = _result_shader(path, replace, kernel, widths, source)
+    bl = _result_shader(path, replace, kernel, widths, source)
     try:
-        files = export_all(root, f"{s.checked.filename}: band-limited by clbl", chosen, s.source)
-        checked = check_all(files, s.source)
+        files = api.export(bl, chosen, validate=False)
+        checked = check_all(files, bl.shader.source)
     except (ExportError, ValueError) as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(EXIT_BUILD)

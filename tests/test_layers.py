@@ -36,6 +36,7 @@ LAYERS = (
     ("report",),
     ("experiments",),
     ("testing",),
+    ("api",),  # the Python API over the layers (clbl.api)
     ("cli",),
 )
 RANK = {name: rank for rank, names in enumerate(LAYERS) for name in names}
