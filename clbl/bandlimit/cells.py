@@ -32,6 +32,7 @@ from __future__ import annotations
 import functools
 import itertools
 from dataclasses import dataclass
+from typing import cast
 
 from clbl.ir import build as B
 from clbl.ir import nodes as N
@@ -129,7 +130,7 @@ class Analysis:
 
     def cover(self, e: N.Expr) -> bool:
         """A scalar function of a few axes, each on one lattice."""
-        axes = self.axes.get(id(e))
+        axes = self.axes.get(id(e)) or {}  # (None: read continuously, no axes)
         return (e.ty in ("float", "int", "uint", "bool") and bool(axes)
                 and _CONFLICT not in axes.values() and radius_for(len(axes)) >= 1
                 and not any(a in self.continuous for a in axes))
@@ -163,6 +164,7 @@ def maximal(root: N.Expr, info: Analysis) -> list[N.Expr]:
 def axis_nodes(e: N.Expr, info: Analysis) -> tuple[tuple[N.Expr, float], ...]:
     """A candidate's axes in a stable order (first met walking its body)."""
     axes = info.axes[id(e)]
+    assert axes is not None, "a candidate is a cover: it has axes"
     return tuple((n, axes[id(n)]) for n in walk(e) if id(n) in axes)
 
 
@@ -186,7 +188,7 @@ def emit(e: N.Piecewise, axes, widths, step) -> N.Expr:
     """The blur of the cell function ``e`` (its form a :class:`CellForm`): ``axes`` its atoms
     as the band-limited shader computes them, ``widths`` theirs, ``step(g, w)`` the kernel's
     blurred step."""
-    form: CellForm = e.form
+    form = cast(CellForm, e.form)
     r = form.radius
     per_axis = []
     for x, w, offset in zip(axes, widths, form.offsets):
@@ -199,13 +201,14 @@ def emit(e: N.Piecewise, axes, widths, step) -> N.Expr:
         weights = [B.add(B.sub(s[o], s[o + 1]), spread) for o in range(-r, r + 1)]
         centres = [B.add(base, B.f(offset + 0.5 + o)) for o in range(-r, r + 1)]
         per_axis.append(list(zip(weights, centres)))
-    total = None
+    total: N.Expr | None = None
     for choice in itertools.product(*per_axis):
         table = {id(a): centre for a, (_, centre) in zip(e.atoms, choice)}
         value = Substitute(table)(e.body)
         weight = functools.reduce(B.mul, [w for w, _ in choice])
         term = B.mul(weight, value)
         total = term if total is None else B.add(total, term)
+    assert total is not None, "product() yields one choice at least"
     return total
 
 

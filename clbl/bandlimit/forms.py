@@ -68,7 +68,9 @@ class Form:
 
 def make_form(terms) -> Form:
     """The normal form of a list of (coef, factors) terms."""
-    const, singles, multi = 0.0, {}, {}
+    const = 0.0
+    singles: dict[int, pw.Uni] = {}
+    multi: dict[Factors, float] = {}
     for c, fs in terms:
         kept = []
         for atom, u in fs:
@@ -93,7 +95,7 @@ def make_form(terms) -> Form:
         atom, u = fs[0]
         u = pw.scale(u, multi.pop(fs))
         singles[atom] = u if atom not in singles else pw.add(singles[atom], u)
-    out = []
+    out: list[tuple[float, Factors]] = []
     if len(singles) == 1 and not multi:  # one atom: constants belong to its function
         (atom, u), = singles.items()
         u = pw.add(u, pw.constant(const))
@@ -240,16 +242,17 @@ def _parts(u: pw.Uni) -> pw.Pieces:
 def states(unis: list[pw.Uni]) -> tuple[list[tuple[float, ...]], list[pw.Uni]]:
     """The joint values of discrete functions of one atom and the indicator of each."""
     parts = [_parts(u) for u in unis]
-    periodic = [p for p in parts if p.period is not None]
-    if periodic and any(p.period is None and not p.is_const() for p in parts):
+    periods = [p.period for p in parts if p.period is not None]
+    if periods and any(p.period is None and not p.is_const() for p in parts):
         raise pw.Unsupported("an aperiodic and a periodic step of one atom")
-    period = None
-    if periodic:
-        period = periodic[0].period
-        for p in periodic[1:]:
-            period = pw.common_period(period, p.period)[0] * period
-        parts = [pw.repeat(p, round(period / p.period)) if p.period is not None else
-                 pw.Pieces((0.0,), p.polys, period) for p in parts]
+    period: float | None = None
+    if periods:
+        common = periods[0]
+        for t in periods[1:]:
+            common = pw.common_period(common, t)[0] * common
+        parts = [pw.repeat(p, round(common / p.period)) if p.period is not None else
+                 pw.Pieces((0.0,), p.polys, common) for p in parts]
+        period = common
     cuts = sorted({b for p in parts for b in (p.breaks if period is None else p.breaks[1:])})
     base = pw.Pieces(tuple(cuts), ((0.0,),) * (len(cuts) + 1)) if period is None else \
         pw.Pieces((0.0, *cuts), ((0.0,),) * (len(cuts) + 1), period)

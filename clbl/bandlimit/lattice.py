@@ -191,15 +191,16 @@ def sites(root: N.Expr) -> list[tuple[N.Expr, tuple[tuple[N.Expr, float], ...]]]
     if not found:
         return []
     idom, depth = dominators(root)
-    chains = {}
+    chains: dict[tuple, list[N.Expr]] = {}
     count: dict[int, int] = {}
     for i, (_, _, readers) in found.items():
         # from the lowest node over every read of the axis as cells (not over its uses in
         # other axes: an octave's p·2 is the next octave's axis)
-        d = readers[0]
+        low = readers[0]
         for r in readers[1:]:
-            d = _meet(d, r, idom, depth)
+            low = _meet(low, r, idom, depth)
         chain = []
+        d: N.Expr | None = low
         while d is not None:
             chain.append(d)
             count[id(d)] = count.get(id(d), 0) + 1
@@ -312,7 +313,7 @@ def _points_of(e: N.Expr) -> dict[str, np.ndarray]:
         if name == "time":
             inputs[name] = np.full(n, DEFAULT_TIME, np.float32)
         elif name == "light_dir":
-            inputs[name] = np.tile(np.float32([0.0, 0.0, 1.0]), (n, 1))
+            inputs[name] = np.tile(np.array([0.0, 0.0, 1.0], np.float32), (n, 1))
         else:
             inputs[name] = np.zeros((n, size) if size > 1 else n, np.float32)
     return inputs
@@ -355,7 +356,7 @@ class _Axis:
     def window(self) -> dict[int, tuple[N.Expr, ...]]:
         w = B.call("max", B.call("sqrt", B.call("max", self.covariance(self), B.ZERO)),
                    B.f(TINY_W))
-        per = {}
+        per: dict[int, tuple[N.Expr, ...]] = {}
         for o in range(-WINDOW, WINDOW + 1):
             lo = B.add(self.low, B.f(float(o)))
             hi = B.add(lo, B.ONE)
@@ -496,10 +497,11 @@ def faded(root: N.Expr, k: int, kernel: str) -> N.Expr | None:
     mean = measured_mean(root) if found else None
     if mean is None or len(mean) != T.size(root.ty):
         return None
-    mass = None
+    mass: N.Expr | None = None
     for _, site_axes in found:
         m = _window_mass([_Axis(x, offset, kernel).window() for x, offset in site_axes])
         mass = m if mass is None else B.call("max", mass, m)
+    assert mass is not None, "a measured mean: found is not empty"
     return B.add(B.mul(B.broadcast(mass, root.ty), local.sampled(root, k, kernel)),
                  B.mul(B.broadcast(B.sub(B.ONE, mass), root.ty), _constant(mean, root.ty)))
 

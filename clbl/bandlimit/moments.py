@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import functools
 import math
+from typing import Callable, cast
 
 from clbl.bandlimit import forms as F
 from clbl.bandlimit import piecewise as pw
@@ -150,9 +151,9 @@ SECOND = {
     "exp": lambda m, v, mean, w, o: prim("exp", B.mul(B.f(2.0), m[0]), B.mul(B.f(2.0), w), o),
 }
 #: smooth functions given a clamped-domain rule (Moments._clamped), with their value at a point
-POINT_VALUES = {"sin": math.sin, "cos": math.cos, "exp": math.exp, "sqrt": math.sqrt,
-                "log": math.log, "inversesqrt": lambda x: 1.0 / math.sqrt(x),
-                "pow": lambda x, c: math.pow(x, c)}
+POINT_VALUES: dict[str, Callable[..., float]] = {
+    "sin": math.sin, "cos": math.cos, "exp": math.exp, "sqrt": math.sqrt, "log": math.log,
+    "inversesqrt": lambda x: 1.0 / math.sqrt(x), "pow": lambda x, c: math.pow(x, c)}
 
 
 def _clamp_bounds(arg: N.Expr):
@@ -166,9 +167,11 @@ def _clamp_bounds(arg: N.Expr):
     if isinstance(arg, N.Call):
         if arg.fn == "saturate":
             return arg.args[0], (0.0, 1.0)
-        if arg.fn == "clamp" and all(isinstance(a, N.Const) for a in arg.args[1:]):
-            lo, hi = (float(a.value) for a in arg.args[1:])
-            return (arg.args[0], (lo, hi)) if hi > lo else None
+        if arg.fn == "clamp":
+            ends = [a.value for a in arg.args[1:] if isinstance(a, N.Const)]
+            if len(ends) == len(arg.args) - 1:  # constant bounds
+                lo, hi = (float(v) for v in ends)
+                return (arg.args[0], (lo, hi)) if hi > lo else None
         return None
     if not isinstance(arg, N.Op):
         return None
@@ -178,11 +181,13 @@ def _clamp_bounds(arg: N.Expr):
     if arg.op not in ("add", "sub", "mul", "div"):
         return None
     a, b = arg.args
-    k = 1 if isinstance(a, N.Const) and arg.op in ("add", "mul") else (
-        0 if isinstance(b, N.Const) else None)
-    if k is None:
+    if isinstance(a, N.Const) and arg.op in ("add", "mul"):
+        k, known = 1, a
+    elif isinstance(b, N.Const):
+        k, known = 0, b
+    else:
         return None
-    c, inner = float(arg.args[1 - k].value), _clamp_bounds(arg.args[k])
+    c, inner = float(known.value), _clamp_bounds(arg.args[k])
     if inner is None or (arg.op in ("mul", "div") and c == 0):
         return None
     x, (lo, hi) = inner
@@ -388,7 +393,7 @@ class Moments(Mapper):
         if bounds is None or (e.fn == "pow" and not isinstance(e.args[1], N.Const)):
             return None
         x, (lo, hi) = bounds
-        extra = [float(a.value) for a in e.args[1:]]
+        extra = [float(cast(N.Const, a).value) for a in e.args[1:]]  # pow's: checked above
         try:
             f_lo, f_hi = (POINT_VALUES[e.fn](c, *extra) for c in (lo, hi))
         except (ValueError, ZeroDivisionError, OverflowError):

@@ -26,7 +26,7 @@ import bisect
 import math
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 from numpy.polynomial import polynomial as npoly
@@ -101,6 +101,13 @@ class Pieces:
         return out
 
 
+def _period(p: Pieces) -> float:
+    """The period of a part known to be periodic."""
+    if p.period is None:
+        raise TypeError("an aperiodic part where a periodic one is needed")
+    return p.period
+
+
 def from_segs(segs: list[Seg], period: float | None) -> Pieces:
     """Pieces from consecutive segments, adjacent equal polynomials merged."""
     merged: list[Seg] = []
@@ -119,7 +126,7 @@ def from_segs(segs: list[Seg], period: float | None) -> Pieces:
             merged.pop()
     if period is None:
         breaks = tuple(_round(s.lo) for s in merged[1:])
-        origins = [breaks[0] if breaks else 0.0] + list(breaks)
+        origins: Sequence[float] = [breaks[0] if breaks else 0.0] + list(breaks)
     else:
         breaks = origins = tuple(_round(s.lo) for s in merged)
     polys = tuple(s.at(o) for s, o in zip(merged, origins))
@@ -162,9 +169,10 @@ def repeat(p: Pieces, n: int) -> Pieces:
     """A periodic part written over n of its periods (period n·T)."""
     if n == 1:
         return p
-    segs = [Seg(s.lo + k * p.period, s.hi + k * p.period, s.origin + k * p.period, s.poly)
+    t = _period(p)
+    segs = [Seg(s.lo + k * t, s.hi + k * t, s.origin + k * t, s.poly)
             for k in range(n) for s in p.segs()]
-    out = Pieces(tuple(s.lo for s in segs), tuple(s.poly for s in segs), n * p.period)
+    out = Pieces(tuple(s.lo for s in segs), tuple(s.poly for s in segs), n * t)
     if len(out.polys) > MAX_PIECES:
         raise Unsupported(f"more than {MAX_PIECES} pieces")
     return out
@@ -180,12 +188,12 @@ def common_period(t1: float, t2: float) -> tuple[int, int]:
 
 
 def mean(p: Pieces) -> float:
-    return sum(pintegral(s.poly, s.lo - s.origin, s.hi - s.origin) for s in p.segs()) / p.period
+    return sum(pintegral(s.poly, s.lo - s.origin, s.hi - s.origin) for s in p.segs()) / _period(p)
 
 
 def rotate(p: Pieces, shift: float) -> Pieces:
     """The periodic part x ↦ p(x + shift)."""
-    t = p.period
+    t = _period(p)
     shift = shift - t * math.floor(shift / t)
     segs = []
     for s in p.segs():
@@ -208,7 +216,7 @@ def restrict(p: Pieces, period: float) -> Pieces:
 def _genuine_breaks(p: Pieces) -> list[float]:
     """The breakpoints where a periodic part changes polynomial (0 only if it does there)."""
     segs = p.segs()
-    at_zero = len(segs) > 1 or not pequal(segs[-1].at(p.period), segs[0].poly)
+    at_zero = len(segs) > 1 or not pequal(segs[-1].at(_period(p)), segs[0].poly)
     return ([0.0] if at_zero else []) + list(p.breaks[1:])
 
 
@@ -225,12 +233,13 @@ def shortest_period(p: Pieces) -> Pieces:
     """p over its shortest period T/k (k ≤ 16): the genuine breakpoints must repeat every T/k
     (a cheap test) before the pieces are compared."""
     breaks = _genuine_breaks(p)
+    t = _period(p)
     for k in range(16, 1, -1):
-        if len(breaks) % k or not _shift_invariant(breaks, p.period / k, p.period):
+        if len(breaks) % k or not _shift_invariant(breaks, t / k, t):
             continue
-        diff = combine(p, rotate(p, p.period / k), psub)
+        diff = combine(p, rotate(p, t / k), psub)
         if all(pequal(q, (0.0,)) for q in diff.polys):
-            return restrict(p, p.period / k)
+            return restrict(p, t / k)
     return p
 
 
@@ -286,7 +295,7 @@ VARIABLE = Uni(Pieces((), ((0.0, 1.0),)))
 def _per_add(a: Pieces | None, b: Pieces | None) -> Pieces | None:
     if a is None or b is None:
         return b if a is None else a
-    n1, n2 = common_period(a.period, b.period)
+    n1, n2 = common_period(_period(a), _period(b))
     return combine(repeat(a, n1), repeat(b, n2), padd)
 
 
@@ -314,7 +323,7 @@ def mul(f: Uni, g: Uni) -> Uni:
     if g.per is not None:
         per = _per_add(per, _per_scaled(g.per, f.aper.polys[0][0]))
     if f.per is not None and g.per is not None:
-        n1, n2 = common_period(f.per.period, g.per.period)
+        n1, n2 = common_period(_period(f.per), _period(g.per))
         per = _per_add(per, combine(repeat(f.per, n1), repeat(g.per, n2), pmul))
     return normalize(aper, per)
 
@@ -397,10 +406,11 @@ def _trend_period(slope: float, per: Pieces | None, outer_period: float) -> floa
     """The period of φ(a·x + P(x)) for φ of ``outer_period``: n·T_P with a·n·T_P/Q integral."""
     if per is None:
         return outer_period / abs(slope)
+    t = _period(per)
     for n in range(1, MAX_PERIOD_RATIO + 1):
-        k = slope * n * per.period / outer_period
+        k = slope * n * t / outer_period
         if round(k) != 0 and abs(k - round(k)) <= 1e-9 * max(1.0, abs(k)):
-            return n * per.period
+            return n * t
     raise Unsupported("trend and period incommensurate")
 
 
@@ -408,7 +418,10 @@ def _bounded_crossings(phi: Outer, f: Uni) -> Uni:
     """φ(a·x + b + P(x)) for an aperiodic φ with constant outer pieces (a step, a clamp, sign
     of a staircase such as floor(x)): f crosses φ's breakpoints only over a bounded range of x,
     whole periods of which are composed piece by piece; beyond it φ sits on a tail."""
-    lin, per, t = f.aper.polys[0], f.per, f.per.period
+    per = f.per
+    if per is None:
+        raise TypeError("no periodic part")
+    lin, t = f.aper.polys[0], _period(per)
     a, b = lin[1], lin[0]
     lows, highs = zip(*(prange(g.poly, g.lo - g.origin, g.hi - g.origin) for g in per.segs()))
     lo_y, hi_y = phi.pieces.breaks[0], phi.pieces.breaks[-1]
@@ -431,16 +444,16 @@ def _bounded_crossings(phi: Outer, f: Uni) -> Uni:
 
 def compose(phi: Outer, f: Uni) -> Uni:
     """φ(f(x)) as a Uni, or Unsupported."""
-    periodic_outer = phi.pieces.period is not None
+    outer_period = phi.pieces.period
     ramp = not f.aper.breaks and f.aper.degree == 1
-    if periodic_outer and ramp:  # fract(a·x + b + P(x)): periodic
-        period = _trend_period(f.aper.polys[0][1], f.per, phi.pieces.period)
+    if outer_period is not None and ramp:  # fract(a·x + b + P(x)): periodic
+        period = _trend_period(f.aper.polys[0][1], f.per, outer_period)
         lin = f.aper.polys[0]
         if f.per is None:
             base = [Seg(0.0, period, 0.0, lin)]
         else:
             base = [Seg(g.lo, g.hi, g.origin, padd(g.poly, pshift(lin, g.origin)))
-                    for g in repeat(f.per, round(period / f.per.period)).segs()]
+                    for g in repeat(f.per, round(period / _period(f.per))).segs()]
         segs = [x for g in base for x in _compose_seg(g, phi)]
         return normalize(const_pieces(0.0), from_segs(segs, _round(period)))
     if f.per is None:  # aperiodic: finitely many roots (a periodic φ needs bounded tails)

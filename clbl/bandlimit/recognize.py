@@ -121,7 +121,8 @@ def _unary_position(forms) -> int | None:
 
 def linear_part(f: F.Form) -> tuple[dict[int, float], float] | None:
     """(coefficient of each atom, constant) of a form linear in its atoms, else None."""
-    vector, constant = {}, 0.0
+    vector: dict[int, float] = {}
+    constant = 0.0
     for c, fs in f.terms:
         if not fs:
             constant += c
@@ -184,6 +185,8 @@ class Forms:
         if on_line is not f:
             return on_line
         form = self._atom(node).form
+        if form is None:  # (callers pass float nodes, which have one)
+            raise TypeError(f"no atom form for a {node.ty} node")
         lin = linear_part(f)
         if lin is not None and len(lin[0]) >= 2:
             key, first = _direction(lin[0])
@@ -199,7 +202,7 @@ class Forms:
             self.atom_nodes.append(e)
         return _Info(F.make_form([(1.0, ((self.atoms[key], pw.VARIABLE),))]), False)
 
-    def _trig_atom(self, e: N.Expr) -> _Info:
+    def _trig_atom(self, e: N.Call) -> _Info:
         """sin or cos of a linear function of one atom: an atom, remembered with its phase
         (an argument of several atoms, such as s + t, is taken as one atom first)."""
         info = self._atom(e)
@@ -239,6 +242,13 @@ class Forms:
                 return self._atom(e)
         return out
 
+    def form(self, e: N.Expr) -> F.Form:
+        """The form of a node known to have one (a derived node, a float atom)."""
+        form = self.info[id(e)].form
+        if form is None:
+            raise TypeError(f"no form for a {type(e).__name__} node")
+        return form
+
     def _rule_info(self, e: N.Expr) -> _Info:
         if id(e) not in self.varies and not isinstance(e, N.Const):
             return self._atom(e)
@@ -252,14 +262,19 @@ class Forms:
             "select" if isinstance(e, N.Select) else None)
         if isinstance(e, N.Construct) and e.ty == "float" and e.args[0].ty == "bool":
             kind = "bool"
-        rule = RULES.get(kind) if kind != "bool" else (lambda x: x)
+        rule = (lambda x: x) if kind == "bool" else RULES.get(kind) if kind is not None else None
         if rule is None or e.ty not in ("float", "bool"):
             return self._atom(e)
-        args = e.args if not isinstance(e, N.Select) else (e.cond, e.then, e.otherwise)
-        forms = [self.info[id(a)].form for a in args]
-        if any(f is None for f in forms):
+        if isinstance(e, N.Select):
+            args: tuple[N.Expr, ...] = (e.cond, e.then, e.otherwise)
+        elif isinstance(e, (N.Op, N.Call, N.Construct)):
+            args = e.args
+        else:  # (no rule: kind is None)
+            raise TypeError(f"a rule for a {type(e).__name__} node")
+        given = [self.info[id(a)].form for a in args]
+        if any(f is None for f in given):
             return self._atom(e)
-        forms = [self._on_line(f) for f in forms]
+        forms = [self._on_line(f) for f in given if f is not None]  # (all are)
         try:
             return _Info(rule(*forms), True)
         except pw.Unsupported:
@@ -285,7 +300,7 @@ def _nonlinear(e: N.Expr, info: Forms) -> bool:
     if isinstance(e, N.Const) or (isinstance(e, N.Op) and e.op in _LINEAR):
         return False
     if isinstance(e, N.Op) and e.op in ("mul", "div"):
-        return all(info.info[id(a)].form.const_value() is None for a in e.args)
+        return all(info.form(a).const_value() is None for a in e.args)
     # a select's blend then·s + else·(1 − s) is its comparison's own rule: one step for both
     return not isinstance(e, (N.Construct, N.Select))
 
@@ -294,7 +309,7 @@ def region(node: N.Expr, info: Forms) -> tuple[tuple[int, ...], int]:
     """(candidate sites, non-linear operations) inside a recognized node's derived region
     (not inside its atoms)."""
     sites, count, stack, seen = set(), 0, [node], set()
-    used = set(info.info[id(node)].form.atoms)
+    used = set(info.form(node).atoms)
     while stack:
         e = stack.pop()
         if id(e) in seen:
@@ -302,12 +317,14 @@ def region(node: N.Expr, info: Forms) -> tuple[tuple[int, ...], int]:
         seen.add(id(e))
         i = info.info[id(e)]
         trig = info.atoms.get(info.keys(e)) if isinstance(e, N.Call) else None
-        if trig in info.trig and trig not in used:  # a sine absorbed into a step function
+        # a sine absorbed into a step function
+        if isinstance(e, N.Call) and trig in info.trig and trig not in used:
             sites.update([e.site] if e.site is not None else [])
             count += 1
         elif i.derived:
-            if getattr(e, "site", None) is not None:
-                sites.add(e.site)
+            site = getattr(e, "site", None)
+            if site is not None:
+                sites.add(site)
             count += _nonlinear(e, info)
             stack.extend(c for k, c in enumerate(_operands(e)) if k not in i.atomized)
     return tuple(sorted(sites)), count
@@ -476,7 +493,8 @@ class _Reproduction:
         self.sets = {"points": self.points, "base": self.base, "moved": self.moved}
         self.values: dict = {}  # point set -> id(node) -> values, the whole shader once
         self.widths: dict = {}  # id(atom) -> its dataflow width at the base points
-        self.dataflow = None  # one width model for every atom: their widths share nodes
+        # one width model for every atom: their widths share nodes
+        self.dataflow: Dataflow | None = None
         self.width_values: dict = {}  # id(width node) -> values at the base points
         self.cache: dict = {}
 
@@ -501,7 +519,7 @@ class _Reproduction:
         return bool(np.mean(ok | ~np.isfinite(want)) >= REPRODUCE_SHARE)
 
     def __call__(self, e: N.Expr) -> bool:
-        form = self.info.info[id(e)].form
+        form = self.info.form(e)
         key = (form, self.info.keys(e))  # loops and helpers repeat one subprogram
         if key not in self.cache:
             self.cache[key] = self._check(e, form)

@@ -151,6 +151,7 @@ def width_arguments(e: N.Expr) -> tuple[N.Expr, ...]:
         return e.atoms
     if isinstance(e, N.Call):
         return (RULES[e.fn].argument(e.args),)
+    assert isinstance(e, N.Op), "a candidate node is a Piecewise, a Call or an Op"
     if e.op == "mul":
         return (e.args[0],)
     found = pulse(e)  # a pulse train of a frame value: its sawtooths' argument
@@ -323,7 +324,10 @@ def bandlimit(root: N.Expr, replace, kernel: str,
                              + ", ".join(f"{i} ({n})" for i, n in sites.items()))
     if isinstance(samples, int) and not isinstance(samples, bool):
         samples = {site: samples for site in chosen}
-    for k in (samples or {}).values():
+    table = samples or {}
+    if not isinstance(table, dict):  # (samples=True: neither a count nor a table)
+        raise TypeError(f"samples: expected a count or site -> count, got {samples!r}")
+    for k in table.values():
         local.pattern(k, kernel)  # (a count out of range is refused here, by name)
     model = width_model(widths, kernel)
     out = _guarded(intern(BandLimit(chosen, model, Options(kernel), samples=samples)(root)), root)
@@ -454,12 +458,13 @@ def samplable_sites(root: N.Expr, sites) -> list[int]:
     nodes: dict[int, list] = {}
     for e in walk(root):
         site = getattr(e, "site", None)
-        if site in sites and (not isinstance(e, N.Op) or e.op == "mul"):
+        if site is not None and site in sites and (not isinstance(e, N.Op) or e.op == "mul"):
             nodes.setdefault(site, []).append(e)
     for e in walk(root):  # a comparison site's node is the select it decides
-        c = getattr(e, "cond", None)
-        if isinstance(e, N.Select) and getattr(c, "site", None) in sites:
-            nodes.setdefault(c.site, []).append(e)
+        if isinstance(e, N.Select):
+            site = getattr(e.cond, "site", None)
+            if site is not None and site in sites:
+                nodes.setdefault(site, []).append(e)
     ok = [s for s in sites if nodes.get(s) and all(local.can_sample(e) for e in nodes[s])]
     # each sampled copy adds its subprogram to the one search kernel, and nested sites add the
     # same nodes again: the smallest subprograms first, within SAMPLED_BUDGET times the shader

@@ -55,6 +55,8 @@ def record_source(out: Path, shader_path: Path, shader: Shader) -> dict:
     copy = Path(SOURCE_DIR) / shader_path.name
     write_bytes(Path(out) / copy, data)
     src = shader.source
+    if src is None:  # (a shader made by load or from_source has its source)
+        raise ValueError(f"{shader.name}: no source to record")
     fields = {"shader_copy": copy.as_posix(), "shader_sha256": sha256(data),
               "source_options": {
                   "convention": src.convention, "entry": src.choice.author_entry,
@@ -130,12 +132,12 @@ def load_result(directory: Path) -> LoadedResult:
     if "replaced" in metrics:  # clbl bandlimit
         replaced = check.sites("replaced", shader)
         widths = check.one_of("widths", NAMED_WIDTHS)
-        samples = metrics.get("samples")  # (clbl bandlimit --samples)
-        if samples is not None and (type(samples) is not int or samples not in SAMPLE_COUNTS):
+        points = metrics.get("samples")  # (clbl bandlimit --samples)
+        if points is not None and (type(points) is not int or points not in SAMPLE_COUNTS):
             check.fail("samples", f"expected an integer from {SAMPLE_COUNTS[0]} to "
-                                  f"{SAMPLE_COUNTS[-1]} or null, got {_short(samples)}")
+                                  f"{SAMPLE_COUNTS[-1]} or null, got {_short(points)}")
         return LoadedResult(shader, bandlimit(shader.root, replaced, kernel, widths,
-                                              samples).root, notes)
+                                              points).root, notes)
     raise ResultError(f"{check.path}: neither 'coefficients' (clbl search, run) nor 'replaced' "
                       "(clbl bandlimit): not a clbl result")
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -15,6 +16,7 @@ from clbl.experiments.results import record_source
 from clbl.ga.presets import preset
 from clbl.ga.search import SearchResult, run_search
 from clbl.interrupt import PHASES, checkpoint, sigint_ignored
+from clbl.ir import nodes as N
 from clbl.codegen.pretty import pretty
 from clbl.protocol import Protocol
 from clbl.report.outputs import write_images, write_json, write_text
@@ -32,7 +34,7 @@ def _views(name: str, scene) -> list:
 def summary(config, result: SearchResult) -> dict:
     """The JSON-able metrics of one experiment (what a sweep collects); after Ctrl-C,
     what was known (no ``rmse`` without the final evaluation)."""
-    data = {}
+    data: dict[str, Any] = {}
     if result.training is not None:
         data |= result.training.metrics()
     data |= {
@@ -99,8 +101,9 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
     incomplete final evaluation, the GLSL export and the report are left out."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    data = {"name": config.name or Path(config.shader).stem, "shader": str(config.shader),
-            "interrupted": True, "interrupted_in": []}
+    data: dict[str, Any] = {"name": config.name or Path(config.shader).stem,
+                            "shader": str(config.shader), "interrupted": True,
+                            "interrupted_in": []}
     phase = "start"
     try:
         shader = load(config.shader, source_options(config))
@@ -153,10 +156,12 @@ def _write_outputs(config, result: SearchResult, out: Path, data: dict,
     evaluation was complete."""
     if result.final_root is None:
         return False
+    root = result.final_root
+    assert isinstance(root, N.Expr)  # (the searched shader's IR)
     header = (f"{config.shader} searched by clbl: preset={config.search.preset} "
               f"seed={config.search.seed} kernel={config.search.kernel} replaced={result.chosen}")
-    write_text(out / "bandlimited.glsl", pretty(result.final_root, header=header))
-    write_text(out / "bandlimited.cl", program_source(result.final_root))
+    write_text(out / "bandlimited.glsl", pretty(root, header=header))
+    write_text(out / "bandlimited.cl", program_source(root))
     checkpoint("export")
     for ev, folder in ((result.training, "training"), (result.heldout, "heldout")):
         if config.output.images and ev is not None:
@@ -166,7 +171,7 @@ def _write_outputs(config, result: SearchResult, out: Path, data: dict,
         from clbl.export.forms import export_all
         from clbl.export.validate import check_all
 
-        files = export_all(result.final_root, header, ("source", "glsl"), shader.source)
+        files = export_all(root, header, ("source", "glsl"), shader.source)
         check_all(files, shader.source)  # never write GLSL that fails validation
         for name, text in files.items():
             write_text(out / "glsl" / name, text)
@@ -175,8 +180,9 @@ def _write_outputs(config, result: SearchResult, out: Path, data: dict,
 
         # the original and the band-limited shader side by side in WebGL2, camera under the mouse
         original = shader.root
+        assert result.training is not None  # (complete)
         # opening on the experiment's first training view: its surface and texture scale
-        write_text(out / "viewer.html", viewer_html(original, result.final_root,
+        write_text(out / "viewer.html", viewer_html(original, root,
                                                      f"{data['name']}: clbl",
                                                      result.training.views[0].camera))
     return complete
@@ -193,7 +199,9 @@ def _motion(config, result: SearchResult, protocol: Protocol, out: Path, data: d
 
     motion = config.scene.motion
     shader = load(config.shader, source_options(config))
-    bl = {"bl": ShaderProgram(result.final_root)}
+    root = result.final_root
+    assert isinstance(root, N.Expr)  # (after a complete evaluation)
+    bl = {"bl": ShaderProgram(root)}
     frames_protocol = dataclasses.replace(protocol, spp_truth=motion.spp_truth)
     found = {}
     for name in motion.paths:
@@ -233,8 +241,9 @@ def _render_gl(result: SearchResult, out: Path, data: dict, images: bool,
     from clbl.io import write_image
     from clbl.metrics import rmse
 
-    ev = result.training
-    gl = GLRenderer().render(result.final_root, ev.views, "analytic", protocol.sigma_px,
+    ev, root = result.training, result.final_root
+    assert ev is not None and isinstance(root, N.Expr)  # (after a complete evaluation)
+    gl = GLRenderer().render(root, ev.views, "analytic", protocol.sigma_px,
                              coverage=protocol.coverage)
     data["rmse"]["bl_gl"] = rmse(gl, ev.images["truth"])
     data["gl_vs_opencl_rmse"] = rmse(gl, ev.images["bl"])

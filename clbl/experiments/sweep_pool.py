@@ -20,7 +20,7 @@ import sys
 import threading
 import time
 import uuid
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Generator, Iterator, Mapping
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
@@ -192,8 +192,9 @@ class _LocalBackend:
 
     def _recover(self, todo: list[str], refused: list[str],
                  charged: dict[str, list[tuple[str, int | None]]],
-                 out: Path) -> Iterator[tuple[str, Record]]:
+                 out: Path) -> Generator[tuple[str, Record], None, list[str]]:
         """After a crash: yield what the lost jobs became; return those to run again."""
+        assert self._pool is not None  # (_start made it)
         processes = list((getattr(self._pool, "_processes", None) or {}).values())
         self._pool.shutdown(wait=True)  # no worker is left to touch OUT after this
         exitcodes = {p.pid: p.exitcode for p in processes}
@@ -209,7 +210,7 @@ class _LocalBackend:
         running = {job: {pid for _, pid in runs[job]} for job in lost if job in runs}
         blamed = blame(running, exitcodes, [job for job in todo if job in lost - set(refused)]
                        or [job for job in todo if job in lost])
-        again = []
+        again: list[str] = []
         for job_id in (job for job in todo if job in lost):
             tmps = [tmp for tmp, _ in runs.get(job_id, [])]
             final = out / JOBS_DIR / job_id

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import permutations
+from typing import cast
 
 from clbl.ir import nodes as N
 from clbl.ir.make import const, make_convert, make_op, make_select, make_swizzle
@@ -41,10 +42,10 @@ def zero(ty: str, scalar_zero) -> Value:
 
 
 def select(cond: N.Expr, then: Value, otherwise: Value) -> Value:
-    if isinstance(then, Agg):
-        return Agg(then.ty, tuple(select(cond, a, b) for a, b in zip(then.parts,
-                                                                       otherwise.parts)))
-    return make_select(cond, then, otherwise)
+    if isinstance(then, Agg):  # (otherwise too: the two are of one type)
+        other = cast(Agg, otherwise)
+        return Agg(then.ty, tuple(select(cond, a, b) for a, b in zip(then.parts, other.parts)))
+    return make_select(cond, then, cast(N.Expr, otherwise))
 
 
 def _parts(value: Value) -> list:
@@ -60,26 +61,27 @@ def _member(value: Agg, name: str) -> int:
 def index(value: Value, i) -> Value:
     """``value[i]``: a constant index picks its part, a computed one selects among them; a
     member's name (a str) picks the struct's field."""
-    if isinstance(i, str):
-        return value.parts[_member(value, i)]
+    if isinstance(i, str):  # (value a struct)
+        struct = cast(Agg, value)
+        return struct.parts[_member(struct, i)]
     parts = _parts(value)
-    if isinstance(i, N.Const):
-        return parts[min(max(i.value, 0), len(parts) - 1)]
+    if isinstance(i, N.Const):  # (an int index)
+        return parts[min(max(cast(int, i.value), 0), len(parts) - 1)]
     result = parts[-1]
     for k in reversed(range(len(parts) - 1)):
         result = select(make_op("le", (i, const(k, "int")), "bool"), parts[k], result)
     return result
 
 
-def replace(value: Value, i: N.Expr, new: Value) -> Value:
+def replace(value: Value, i: N.Expr | str, new: Value) -> Value:
     """``value`` with ``value[i]`` replaced by ``new`` (a computed index: each part is a select;
     a str: the struct's member)."""
     parts = _parts(value)
     if isinstance(i, str):
-        at = _member(value, i)
+        at = _member(cast(Agg, value), i)  # (value a struct)
         parts = [new if k == at else p for k, p in enumerate(parts)]
     elif isinstance(i, N.Const):
-        at = min(max(i.value, 0), len(parts) - 1)
+        at = min(max(cast(int, i.value), 0), len(parts) - 1)  # (an int index)
         parts = [new if k == at else p for k, p in enumerate(parts)]
     else:
         last = len(parts) - 1
@@ -170,6 +172,8 @@ def _dot(a: list, b: list) -> N.Expr:
     for x, y in zip(a, b):
         term = make_op("mul", (x, y), "float")
         total = term if total is None else make_op("add", (total, term), "float")
+    if total is None:
+        raise ValueError("a dot product of no components")
     return total
 
 
@@ -180,6 +184,8 @@ def _times_vector(m: Agg, v: N.Expr) -> N.Expr:
     for c, col in enumerate(m.parts):
         term = make_op("mul", (col, make_swizzle(v, (c,))), T.vec_of(n))
         total = term if total is None else make_op("add", (total, term), T.vec_of(n))
+    if total is None:
+        raise ValueError("a matrix of no columns")
     return total
 
 
@@ -187,13 +193,13 @@ def arith(op: str, a: Value, b: Value, ty: str) -> Value:
     """``a op b`` (op one of + - * /) where one side is a matrix; ``ty`` the result type."""
     if op == "*" and isinstance(a, Agg) and isinstance(b, Agg):
         return Agg(ty, tuple(_times_vector(a, col) for col in b.parts))
-    if op == "*" and isinstance(a, Agg) and T.is_vector(ty):
-        return _times_vector(a, b)
+    if op == "*" and isinstance(a, Agg) and T.is_vector(ty):  # (b a vector)
+        return _times_vector(a, cast(N.Expr, b))
     if op == "*" and isinstance(b, Agg) and T.is_vector(ty):  # (v·M)[c] = dot(v, M[c])
         return _column(len(b.parts), [_dot(_parts(a), _parts(col)) for col in b.parts])
     column = T.vec_of(T.columns(ty))
-    cols_a = a.parts if isinstance(a, Agg) else [a] * len(b.parts)
-    cols_b = b.parts if isinstance(b, Agg) else [b] * len(a.parts)
+    cols_a = a.parts if isinstance(a, Agg) else [a] * len(cast(Agg, b).parts)  # (b a matrix)
+    cols_b = b.parts if isinstance(b, Agg) else [b] * len(cast(Agg, a).parts)  # (a a matrix)
     return Agg(ty, tuple(make_op(_OPS[op], (x, y), column) for x, y in zip(cols_a, cols_b)))
 
 
@@ -212,6 +218,8 @@ def equal(a: Value, b: Value) -> N.Expr:
     for x, y in zip(pa, pb):
         same = make_op("eq", (x, y), "bool")
         result = same if result is None else make_op("and", (result, same), "bool")
+    if result is None:
+        raise ValueError("a comparison of values of no components")
     return result
 
 
@@ -228,6 +236,8 @@ def _det(e: list[list[N.Expr]]) -> N.Expr:
             total = term if inversions % 2 == 0 else make_op("neg", (term,), "float")
         else:
             total = make_op("sub" if inversions % 2 else "add", (total, term), "float")
+    if total is None:
+        raise ValueError("the determinant of an empty matrix")
     return total
 
 
@@ -239,13 +249,13 @@ def _minor(e, row: int, col: int):
 def call(fn: str, args: list[Value], ty: str) -> Value:
     """A matrix function of clbl.builtins.EXPANDED, written out."""
     if fn == "transpose":
-        e = _elements(args[0])
+        e = _elements(cast(Agg, args[0]))  # (the arguments of these: matrices)
         n = len(e)
         return Agg(ty, tuple(_column(n, [e[r][c] for r in range(n)]) for c in range(n)))
     if fn == "determinant":
-        return _det(_elements(args[0]))
+        return _det(_elements(cast(Agg, args[0])))
     if fn == "inverse":
-        e = _elements(args[0])
+        e = _elements(cast(Agg, args[0]))
         n = len(e)
         det = _det(e)
         # (M⁻¹)[c][r] = (M⁻¹) row r, column c = cofactor of M's row c, column r, over det
@@ -260,11 +270,11 @@ def call(fn: str, args: list[Value], ty: str) -> Value:
             cols.append(_column(n, values))
         return Agg(ty, tuple(cols))
     if fn == "matrixCompMult":
-        a, b = args
+        a, b = cast(list[Agg], args)
         return Agg(ty, tuple(make_op("mul", (x, y), x.ty) for x, y in zip(a.parts, b.parts)))
     if fn == "outerProduct":
-        c, r = args
-        return Agg(ty, tuple(make_op("mul", (c, rj), c.ty) for rj in _parts(r)))
+        column, row = args  # (two vectors)
+        return Agg(ty, tuple(make_op("mul", (column, rj), column.ty) for rj in _parts(row)))
     raise KeyError(fn)
 
 

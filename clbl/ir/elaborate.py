@@ -117,7 +117,7 @@ def constant_value(e: N.Expr) -> tuple | None:
         parts = [constant_value(a) for a in e.args]
         if any(p is None for p in parts):
             return None
-        flat = tuple(v for p in parts for v in p)
+        flat = tuple(v for p in parts if p is not None for v in p)  # (none is None here)
         n = T.size(e.ty)
         flat = flat * n if len(flat) == 1 else flat[:n]
         kind = "float" if T.is_float(e.ty) else e.ty
@@ -150,10 +150,10 @@ class Elaborator:
     def input(self, name: str, ty: str) -> N.Expr:
         return self.inputs[name] if self.inputs else N.Input(name, ty)
 
-    def initial_globals(self) -> dict[str, N.Expr]:
+    def initial_globals(self) -> dict[str, agg.Value]:
         """The outermost scope at the entry: constants, uniforms, and every variable's
         initial value, in declaration order."""
-        env0 = dict(self.globals)
+        env0: dict[str, agg.Value] = dict(self.globals)
         for g in self.shader.variables:
             if T.is_sampler(g.ty):
                 continue  # no use of one type-checks
@@ -199,6 +199,8 @@ class Elaborator:
         old = chain[-1]
         if fields:
             idx = T.swizzle_indices(fields)
+            if idx is None:  # (the type checker rejects it)
+                raise AssertionError(f"invalid swizzle .{fields}")
             target = agg.swizzle(old, idx)
             if op != "=":
                 value = self.arith(op[:-1], target, value)
@@ -308,7 +310,8 @@ class Elaborator:
         returns, ret_ty = False, None
         try:
             for _ in range(len(env) * 64 + 64):  # each run adds a variable, or it is the last
-                trial, fr, holders = [dict(d) for d in env], frame.copy(), []
+                trial, fr = [dict(d) for d in env], frame.copy()
+                holders: list[N.Expr] = []
                 for level, name in written:
                     trial[level][name] = _hold(trial[level][name], owner, holders)
                 if returns:
@@ -588,7 +591,7 @@ def _possible(e: N.Expr, memo: dict, cap: int = 64) -> frozenset | None:
     """The constants ``e`` can be (at most ``cap``), or None where it reads anything else."""
     if id(e) in memo:
         return memo[id(e)]
-    out = None
+    out: frozenset | None = None
     if is_const(e):
         out = frozenset([e])
     elif isinstance(e, N.Select):
@@ -596,9 +599,10 @@ def _possible(e: N.Expr, memo: dict, cap: int = 64) -> frozenset | None:
         out = None if a is None or b is None or len(a | b) > cap else a | b
     elif isinstance(e, N.Op) or isinstance(e, N.Construct) and not T.is_vector(e.ty):
         parts = [_possible(x, memo, cap) for x in e.children()]
-        if all(p is not None for p in parts) and np.prod([len(p) for p in parts]) <= cap:
+        known = [p for p in parts if p is not None]
+        if len(known) == len(parts) and np.prod([len(p) for p in known]) <= cap:
             made = [make_op(e.op, combo, e.ty) if isinstance(e, N.Op) else
-                    make_convert(combo[0], e.ty) for combo in itertools.product(*parts)]
+                    make_convert(combo[0], e.ty) for combo in itertools.product(*known)]
             out = frozenset(made) if all(map(is_const, made)) else None
     memo[id(e)] = out
     return out

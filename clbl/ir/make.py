@@ -4,6 +4,8 @@ conditions plain boolean algebra.  Elaboration and every pass that builds IR use
 
 from __future__ import annotations
 
+from typing import TypeGuard, cast
+
 import numpy as np
 
 from clbl import builtins as bi
@@ -29,7 +31,7 @@ def const(value, ty: str) -> N.Const:
         return N.Const(NP_TYPES[ty](value).item(), ty)
 
 
-def is_const(e: N.Expr) -> bool:
+def is_const(e: N.Expr) -> TypeGuard[N.Const]:
     return isinstance(e, N.Const)
 
 
@@ -94,7 +96,8 @@ def make_select(cond: N.Expr, then: N.Expr, otherwise: N.Expr) -> N.Expr:
         if is_const(then):
             return make_op("or", (cond, otherwise), "bool") if then.value else make_op(
                 "and", (make_op("not", (cond,), "bool"), otherwise), "bool")
-        return make_op("and", (cond, then), "bool") if not otherwise.value else make_op(
+        known = cast(N.Const, otherwise)  # (then is no constant here: otherwise is one)
+        return make_op("and", (cond, then), "bool") if not known.value else make_op(
             "or", (make_op("not", (cond,), "bool"), then), "bool")
     return N.Select(cond, then, otherwise, then.ty)
 

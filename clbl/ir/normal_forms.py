@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+from typing import TypeGuard, cast
 
 import numpy as np
 
@@ -26,7 +27,7 @@ REWRITTEN = frozenset({"step", "distance", "dot"})
 COMPARE = {"lt": ("gt", True), "le": ("ge", True), "gt": ("gt", False), "ge": ("ge", False)}
 
 
-def _fconst(e) -> bool:
+def _fconst(e: N.Expr) -> TypeGuard[N.Const]:
     return isinstance(e, N.Const) and e.ty == "float"
 
 
@@ -125,7 +126,7 @@ def difference(a: N.Expr, b: N.Expr, keys: Keys) -> N.Expr:
     return op("sub", (a, b), "float", None, keys)
 
 
-def _call_of(e: N.Expr, *names) -> bool:
+def _call_of(e: N.Expr, *names) -> TypeGuard[N.Call]:
     return isinstance(e, N.Call) and e.fn in names and e.ty == "float"
 
 
@@ -191,12 +192,13 @@ def compare(op: str, a: N.Expr, b: N.Expr, site, keys: Keys) -> N.Expr:
                      compare(op, other, x, site, keys) for x in side.args]
             return make_op(logic, tuple(parts), "bool")
     if _call_of(a, "abs") and _fconst(b) or _call_of(b, "abs") and _fconst(a):
-        x, c, flipped = (a.args[0], b, False) if _call_of(a, "abs") else (b.args[0], a, True)
+        x, c, flipped = (a.args[0], b, False) if _call_of(a, "abs") else (
+            cast(N.Call, b).args[0], a, True)  # (else b is the abs call)
         mirror = {"lt": "gt", "le": "ge", "gt": "lt", "ge": "le"}
         inner = mirror[op] if flipped else op  # |x| op' c
         near = inner in ("lt", "le")  # |x| < c ⟺ x < c && −x < c; |x| > c ⟺ x > c || −x > c
-        parts = (compare(inner, x, c, site, keys), compare(inner, neg(x), c, site, keys))
-        return make_op("and" if near else "or", parts, "bool")
+        both = (compare(inner, x, c, site, keys), compare(inner, neg(x), c, site, keys))
+        return make_op("and" if near else "or", both, "bool")
     for side, other, is_left in ((a, b, True), (b, a, False)):
         square = None
         if _call_of(side, "sqrt") and nonnegative(side.args[0]):
@@ -295,9 +297,11 @@ def _distribute(op: str, a: N.Expr, b: N.Expr, keys: Keys) -> N.Expr | None:
 
 def op(name: str, args: tuple, ty: str, site, keys: Keys) -> N.Expr:
     if name in COMPARE and args[0].ty == "float":
-        return compare(name, *args, site, keys)
+        a, b = args
+        return compare(name, a, b, site, keys)
     if ty == "bool" and name in (*COMPARE, "eq", "ne") and args[0].ty == "int":
-        lifted = int_compare(name, *args, site, keys)
+        a, b = args
+        lifted = int_compare(name, a, b, site, keys)
         if lifted is not None:
             return lifted
     if ty != "float" or name == "bits":  # (a float read from an int's bits)
@@ -340,7 +344,7 @@ def op(name: str, args: tuple, ty: str, site, keys: Keys) -> N.Expr:
 def _minus_floor(a: N.Expr, b: N.Expr):
     """(fract(a), c) where b is floor(a) + c (c None for b = floor(a)), else None: the
     difference's dataflow width would add those of a and floor(a), twice fract's."""
-    def floor_of(e):
+    def floor_of(e: N.Expr) -> TypeGuard[N.Call]:
         return isinstance(e, N.Call) and e.fn == "floor" and e.args[0] == a
 
     if floor_of(b):
@@ -476,6 +480,8 @@ def sum_of_squares(parts, keys: Keys) -> N.Expr:
     for p in parts:
         term = op("mul", (p, p), "float", None, keys)
         total = term if total is None else op("add", (total, term), "float", None, keys)
+    if total is None:
+        raise ValueError("a sum of no squares")
     return total
 
 

@@ -44,7 +44,7 @@ def _cached_hash(self) -> int:
     return self.__dict__["_hash"]
 
 
-_EQUAL: set | None = None  # pairs proven equal during the outermost comparison
+_EQUAL: set[tuple[int, int]] | None = None  # pairs proven equal during the outermost comparison
 
 
 def _structural_eq(self, other) -> bool:
@@ -57,31 +57,33 @@ def _structural_eq(self, other) -> bool:
     if type(self) is not type(other) or hash(self) != hash(other):
         return False
     outer = _EQUAL is None
-    if outer:
+    if _EQUAL is None:
         _EQUAL = set()
+    equal = _EQUAL  # the set the nested comparisons share
     try:
         key = (id(self), id(other))
-        if key in _EQUAL:
+        if key in equal:
             return True
         fields = [f.name for f in dataclasses.fields(self) if f.compare]
         same = all(getattr(self, n) == getattr(other, n) for n in fields)
         if same:
-            _EQUAL.add(key)
+            equal.add(key)
         return same
     finally:
         if outer:
             _EQUAL = None
 
 
-_N = TypeVar("_N", bound=type)
+_N = TypeVar("_N")
 
 
 @dataclass_transform(frozen_default=True, eq_default=False, field_specifiers=(field,))
-def node(cls: _N) -> _N:
+def node(cls: type[_N]) -> type[_N]:
     """Decorator: a frozen dataclass node with a cached structural hash and equality."""
     cls = dataclass(frozen=True, eq=False)(cls)
-    cls.__hash__ = _cached_hash
-    cls.__eq__ = _structural_eq
+    # (setattr: mypy forbids assigning a method on a class, which is the point here)
+    setattr(cls, "__hash__", _cached_hash)
+    setattr(cls, "__eq__", _structural_eq)
     return cls
 
 
@@ -465,7 +467,8 @@ def lvalue_parts(e: Expr) -> tuple[str, tuple, str] | None:
     part."""
     fields = ""
     if isinstance(e, Swizzle):
-        e, fields = e.base, e.fields
+        fields = e.fields
+        e = e.base
     path = []
     while isinstance(e, (Index, Member, Swizzle)):  # (an untyped member is a Swizzle)
         path.append(e.index if isinstance(e, Index) else e.name if isinstance(e, Member)

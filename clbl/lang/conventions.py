@@ -279,7 +279,7 @@ def provides(choice: Choice, program: ast.Program) -> tuple[Provided, ...]:
                               "(a fragment() computing a colour)", span)
         return _GODOT_CANVAS if kind == "canvas_item" else _GODOT_SPATIAL
     if conv is FUNCTION:
-        fn = program.entry_function(choice.author_entry)
+        fn = _author_function(choice, program)
         coord = coordinate(fn)
         return tuple(Provided(p.name, p.type_name, "uniform") for p in fn.params
                      if p is not coord and not p.writes)
@@ -327,19 +327,27 @@ def uses_canvas(conv: Convention) -> bool:
     return conv not in (CLBL, FUNCTION)
 
 
+def _author_function(choice: Choice, program: ast.Program) -> ast.Function:
+    """The definition the author's entry names; an error where the shader has none."""
+    fn = program.entry_function(choice.author_entry)
+    if fn is None:
+        conv = choice.convention
+        raise ShaderNameError(f"no {choice.author_entry}() in the shader, the entry of "
+                              f"{conv.title} ({conv.marks})", filename=program.filename)
+    return fn
+
+
 def wrapper_source(choice: Choice, program: ast.Program, options: SourceOptions) -> str:
     """The provided declarations and the entry wrapper ``vec4 clbl_main(vec2 uv)``, as GLSL:
     the canvas coordinate is uv / span, a pixel that times the canvas."""
-    conv, fn = choice.convention, program.entry_function(choice.author_entry)
+    conv = choice.convention
     w, h = (f"{float(c)!r}" for c in options.canvas)
     scale = f"{1.0 / options.span!r}"
     pixels = f"uv * {scale} * vec2({w}, {h})"
     decls = [p.declaration() for p in provides(choice, program)]
     if conv is CLBL:
         return ""
-    if fn is None:
-        raise ShaderNameError(f"no {choice.author_entry}() in the shader, the entry of "
-                              f"{conv.title} ({conv.marks})", filename=program.filename)
+    fn = _author_function(choice, program)
     if conv is SHADERTOY:
         _signature(fn, [("out", "vec4"), ("in", "vec2")], "void", conv)
         body = [f"mainImage(clbl_color, {pixels});", "return clbl_color;"]
@@ -471,7 +479,7 @@ def _chosen_output(choice: Choice, fn: ast.Function) -> tuple[str, str]:
 def colour_type(choice: Choice, program: ast.Program) -> str:
     """The type of the colour the author's entry computes (the wrapper returns it)."""
     if choice.convention is FUNCTION:
-        return _chosen_output(choice, program.entry_function(choice.author_entry))[1]
+        return _chosen_output(choice, _author_function(choice, program))[1]
     return "vec4"
 
 
@@ -587,7 +595,7 @@ def parse_uniform(text: str) -> tuple[str, tuple]:
     name = name.strip()
     if not sep or not name.isidentifier():
         raise ValueError(f"expected NAME=VALUE such as u_scale=4 or tint=1,0.5,0, got {text!r}")
-    parts = []
+    parts: list[bool | int | float] = []
     for word in value.split(","):
         word = word.strip().lower()
         if word in ("true", "false"):

@@ -12,6 +12,7 @@ import re
 from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import lark
 from lark import Lark, Token, Transformer, v_args
@@ -210,7 +211,7 @@ class _Build(Transformer):
             raise UnsupportedError("an array parameter's length must be a positive integer "
                                    "literal", length.span if length is not None else
                                    self._sp(meta))
-        return T.array_of(type_name, length.value)
+        return T.array_of(type_name, cast(int, length.value))  # (an "int" literal's value)
 
     def precision_decl(self, meta, children):
         _kw, qual, ty = children
@@ -465,7 +466,8 @@ def _declare(type_name, name, dim, init, const, span) -> ast.Declare:
     if isinstance(length, ast.Literal) and length.kind == "int":
         if length.value <= 0:
             raise ShaderSyntaxError(f"array {name!r} must have a positive length", length.span)
-        return ast.Declare(T.array_of(type_name, length.value), name, init, const, span)
+        value = cast(int, length.value)  # (an "int" literal's value)
+        return ast.Declare(T.array_of(type_name, value), name, init, const, span)
     return ast.Declare(type_name + "[]", name, init, const, span, length)
 
 
@@ -491,7 +493,8 @@ def _syntax_error(exc: lark.exceptions.LarkError, pre: Preprocessed) -> ShaderEr
     text = pre.text
     if isinstance(exc, lark.exceptions.UnexpectedCharacters):
         span = pre.span(exc.line, exc.column, exc.line, exc.column + 1)
-        char = text[exc.pos_in_stream] if 0 <= exc.pos_in_stream < len(text) else "?"
+        pos = cast(int, exc.pos_in_stream)  # (lark sets it to the lexer's position here)
+        char = text[pos] if 0 <= pos < len(text) else "?"
         if char in UNEXPECTED_CHARS:
             return UnsupportedError(UNEXPECTED_CHARS[char], span)
         return ShaderSyntaxError(f"unexpected character {char!r}", span)
@@ -563,7 +566,7 @@ def parse_file(path: str | Path, options: PreprocessOptions = PreprocessOptions(
 
 
 def _flatten_items(program: ast.Program) -> ast.Program:
-    items = []
+    items: list[ast.Node] = []
     for item in program.items:
         items.extend(item if isinstance(item, list) else [item])
     return program.replace(items=tuple(items))

@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -110,10 +111,11 @@ class _Symbol:
 
 class _Scope:
     def __init__(self, parent: "_Scope | None" = None):
-        self.parent, self.names = parent, {}
+        self.parent = parent
+        self.names: dict[str, _Symbol] = {}
 
     def lookup(self, name: str) -> _Symbol | None:
-        scope = self
+        scope: _Scope | None = self
         while scope is not None:
             if name in scope.names:
                 return scope.names[name]
@@ -325,6 +327,8 @@ class TypeChecker:
                 raise UnsupportedError(f"parameter {p.name!r}: {TEXTURE_ADVICE}", p.span)
             scope.names[p.name] = _Symbol(p.type_name, False, storage="param")
         self.effects[fn.name] = any(p.writes for p in fn.params)
+        if fn.body is None:  # (only definitions are checked: self.signatures holds no other)
+            raise ShaderNameError(f"{fn.name}() is declared but never defined", fn.span)
         body = self.block(fn.body, scope)
         if fn.return_type != "void" and not _always_returns(body):
             raise ShaderTypeError(f"function {fn.name!r} may end without returning a value",
@@ -386,7 +390,7 @@ class TypeChecker:
     def lvalue_path(self, ty: str, path, fields: str, span: Span, scope):
         """The typed accessors of an assignment's target and its swizzle: a member name of a
         struct stays in the path, one of a vector is the swizzle (and must come last)."""
-        typed = []
+        typed: list[ast.Expr | str] = []
         for k, accessor in enumerate(path):
             if isinstance(accessor, str) and not T.is_struct(ty):
                 if k != len(path) - 1 or fields:
@@ -521,7 +525,8 @@ class TypeChecker:
     def expr(self, e: ast.Expr, scope: _Scope, void: bool = False) -> ast.Expr:
         typed = getattr(self, "expr_" + type(e).__name__)(e, scope)
         if typed.ty == "void" and not void:
-            raise ShaderTypeError(f"{e.name}() returns void: it has no value to use", e.span)
+            name = cast(ast.Call, e).name  # (only a call has type void)
+            raise ShaderTypeError(f"{name}() returns void: it has no value to use", e.span)
         return typed
 
     def expr_Literal(self, e, scope):
@@ -569,13 +574,13 @@ class TypeChecker:
             self.no_effects(right, f"the right operand of '{op}'")
             return e.replace(left=left, right=right, ty="bool")
         if op in ("==", "!="):
-            if any(T.is_array(t) or T.is_struct(t) for t in (left.ty, right.ty)):
+            if any(T.is_array(t) or T.is_struct(t) for t in (_ty(left), _ty(right))):
                 if left.ty != right.ty:  # (GLSL: of the same type; every member equal)
                     raise ShaderTypeError(f"'{op}' compares values of one type, not {left.ty} "
                                           f"and {right.ty}", e.span)
                 return e.replace(left=left, right=right, ty="bool")
-            if T.size(left.ty) > 1 or T.size(right.ty) > 1 or T.is_matrix(left.ty) or \
-                    T.is_matrix(right.ty):  # every component equal (or not)
+            if T.size(_ty(left)) > 1 or T.size(_ty(right)) > 1 or T.is_matrix(_ty(left)) or \
+                    T.is_matrix(_ty(right)):  # every component equal (or not)
                 if left.ty != right.ty:
                     raise ShaderTypeError(f"'{op}' compares values of one type, not {left.ty} "
                                           f"and {right.ty}", e.span)
@@ -640,13 +645,13 @@ class TypeChecker:
         read = self.expr(e.target, scope)
         if e.post:  # x++ is x's value before: the new one less the step
             back = ast.Binary("-" if e.op == "+=" else "+", e.target, e.value, span=e.span)
-            read = self.assignable(self.expr(back, scope), read.ty, e.span)
+            read = self.assignable(self.expr(back, scope), _ty(read), e.span)
         return e.replace(stmt=stmt, read=read, ty=read.ty)
 
     def expr_Index(self, e: ast.Index, scope):
         base = self.expr(e.base, scope)
         index = self.index_value(e.index, scope)
-        return e.replace(base=base, index=index, ty=self.indexed_type(base.ty, index, e.span))
+        return e.replace(base=base, index=index, ty=self.indexed_type(_ty(base), index, e.span))
 
     def index_value(self, e: ast.Expr, scope) -> ast.Expr:
         index = self.expr(e, scope)
@@ -673,8 +678,8 @@ class TypeChecker:
         if not args:
             raise ShaderTypeError(f"{e.type_name}() needs arguments", e.span)
         if T.is_array(e.type_name):
-            part, _ = T.element(e.type_name)
-            args = tuple(self.assignable(a, part, a.span) for a in args)
+            elem, _ = T.element(e.type_name)
+            args = tuple(self.assignable(a, elem, a.span) for a in args)
             return e.replace(args=args, ty=e.type_name)
         if T.is_struct(e.type_name):
             fields = T.fields(e.type_name)
@@ -684,13 +689,13 @@ class TypeChecker:
             args = tuple(self.assignable(a, t, a.span) for a, (_, t) in zip(args, fields))
             return e.replace(args=args, ty=e.type_name)
         for a in args:
-            if T.is_array(a.ty):
+            if T.is_array(_ty(a)):
                 raise ShaderTypeError(f"{e.type_name}() cannot take an array", a.span)
         if T.is_matrix(e.type_name):
             return self.matrix_construct(e, args)
         if T.is_bvec(e.type_name) or T.is_ivec(e.type_name):
             return self.bvec_construct(e, args)
-        if any(T.is_matrix(a.ty) for a in args):
+        if any(T.is_matrix(_ty(a)) for a in args):
             raise UnsupportedError(f"{e.type_name}() of a matrix is not supported: take its "
                                    "columns (m[0]) or elements (m[0][1])", e.span)
         if any(a.ty == "bool" for a in args) and T.is_vector(e.type_name):
@@ -698,27 +703,27 @@ class TypeChecker:
         if e.type_name in T.SCALARS:
             if len(args) != 1:
                 raise ShaderTypeError(f"{e.type_name}() takes one argument", e.span)
-            if T.is_bvec(args[0].ty):
+            if T.is_bvec(_ty(args[0])):
                 raise ShaderTypeError(f"{e.type_name}() of a {args[0].ty}: take a component "
                                       "(b.x), or all() or any() of it", e.span)
             if args[0].ty == e.type_name:
                 return args[0]
-            if T.is_vectorlike(args[0].ty):  # float(v) takes the first component
-                kind = T.scalar_kind(args[0].ty)
+            if T.is_vectorlike(_ty(args[0])):  # float(v) takes the first component
+                kind = T.scalar_kind(_ty(args[0]))
                 args = (ast.Swizzle(args[0], "x", ty=kind, span=args[0].span),)
                 if kind == e.type_name:
                     return args[0]
             return e.replace(args=args, ty=e.type_name)
         n = T.size(e.type_name)
-        total = sum(T.size(a.ty) for a in args)
+        total = sum(T.size(_ty(a)) for a in args)
         single = len(args) == 1
-        if not (single and (T.size(args[0].ty) == 1 or total >= n)) and total != n:
+        if not (single and (T.size(_ty(args[0])) == 1 or total >= n)) and total != n:
             raise ShaderTypeError(f"{e.type_name}() needs {n} components, got {total}", e.span)
-        if single and T.is_vectorlike(args[0].ty) and total > n:
+        if single and T.is_vectorlike(_ty(args[0])) and total > n:
             part = ast.Swizzle(args[0], "xyzw"[:n], span=e.span)
-            if T.is_vector(args[0].ty):
+            if T.is_vector(_ty(args[0])):
                 return part.replace(ty=e.type_name)
-            args = (part.replace(ty=T.vector_of(T.scalar_kind(args[0].ty), n)),)
+            args = (part.replace(ty=T.vector_of(T.scalar_kind(_ty(args[0])), n)),)
         args = tuple(convert(a, "float") if a.ty in T.INTEGERS else a for a in args)
         return e.replace(args=args, ty=e.type_name)
 
@@ -736,8 +741,8 @@ class TypeChecker:
         args = tuple(self.expr(a, scope) for a in e.args)
         builtin = bi.lookup(e.name)
         if builtin is None and e.name in SCREEN_DERIVATIVES:
-            if len(args) != 1 or not T.is_float(args[0].ty if args[0].ty != "int" else "float"):
-                given = ", ".join(a.ty for a in args)
+            if len(args) != 1 or not T.is_float(_ty(args[0]) if args[0].ty != "int" else "float"):
+                given = ", ".join(_ty(a) for a in args)
                 raise ShaderTypeError(f"{e.name}() takes one float or float vector, not "
                                       f"({given})", e.span)
             arg = convert(args[0], "float") if args[0].ty == "int" else args[0]
@@ -754,7 +759,7 @@ class TypeChecker:
             site = self.new_site(builtin.name, e.span)
         return e.replace(name=builtin.name, args=args, ty=ty, site=site)
 
-    def bvec_construct(self, e: ast.Construct, args) -> ast.Construct:
+    def bvec_construct(self, e: ast.Construct, args) -> ast.Construct | ast.Swizzle:
         """``bvecN(...)``, ``ivecN(...)``, ``uvecN(...)``: one scalar for every component, or N
         components of scalars and vectors of any kind, each converted (a bool true where not 0,
         an int truncated)."""
@@ -805,11 +810,11 @@ class TypeChecker:
             kinds[p](a.ty) and len({b.ty for b, q in zip(args, fn.params) if q == p}) == 1
             for a, p in zip(args, fn.params))
         if not ok:
-            given = ", ".join(a.ty for a in args)
+            given = ", ".join(_ty(a) for a in args)
             expected = f"{fn.name}({', '.join(letters[p] for p in fn.params)})"
             raise ShaderTypeError(f"no form of {fn.name}() takes ({given}); expected {expected}"
                                   " (arguments of one letter of one type)", e.span)
-        first = args[0].ty
+        first = _ty(args[0])
         size = T.columns(first) if T.is_matrix(first) else T.size(first)
         ty = {"M": T.mat_of(size), "F": "float", "G": first, "B": T.bvec_of(size),
               "b": "bool", "I": T.vector_of("int", size), "U": T.vector_of("uint", size),
@@ -830,10 +835,10 @@ class TypeChecker:
                 raise ShaderTypeError(f"array {decl.name!r} needs a length or an initializer",
                                       decl.span)
             init = self.expr(decl.init, scope)
-            if not T.is_array(init.ty):
+            if not T.is_array(_ty(init)):
                 raise ShaderTypeError(f"array {decl.name!r} is initialized with a {init.ty}",
                                       decl.span)
-            length = T.element(init.ty)[1]
+            length = T.element(_ty(init))[1]
         else:
             value = const_scalar(decl.length, lambda n: _const_init(scope, n),
                                  "an array's length must be a constant int")
@@ -899,15 +904,15 @@ class TypeChecker:
     def assignable(self, value: ast.Expr, target: str, span: Span) -> ast.Expr:
         if value.ty == target:
             return value
-        kinds = (T.scalar_kind(value.ty), T.scalar_kind(target))
-        plain = all(not T.is_aggregate(t) or T.is_vectorlike(t) for t in (value.ty, target))
-        if plain and T.size(value.ty) == T.size(target) and set(kinds) <= set(_RANK) and \
+        kinds = (T.scalar_kind(_ty(value)), T.scalar_kind(target))
+        plain = all(not T.is_aggregate(t) or T.is_vectorlike(t) for t in (_ty(value), target))
+        if plain and T.size(_ty(value)) == T.size(target) and set(kinds) <= set(_RANK) and \
                 _RANK[kinds[0]] < _RANK[kinds[1]]:
             return convert(value, target)  # int → uint → float, componentwise
         if value.ty == "int" and T.is_float(target):
             return convert(convert(value, "float"), target) if target != "float" else convert(
                 value, "float")
-        raise ShaderTypeError(f"cannot use a {T.display(value.ty)} value as {T.display(target)}",
+        raise ShaderTypeError(f"cannot use a {T.display(_ty(value))} value as {T.display(target)}",
                               value.span or span)
 
     def arith_type(self, op, a, b, span) -> str:
@@ -948,6 +953,11 @@ class TypeChecker:
 
 
 
+def _ty(e: ast.Expr) -> str:
+    """A checked expression's type: every expression :meth:`TypeChecker.expr` returns has one."""
+    return cast(str, e.ty)
+
+
 # GLSL's implicit conversions (desktop GLSL; ES has none, so an ES shader never relies on them)
 _RANK = {"int": 0, "uint": 1, "float": 2}
 
@@ -957,9 +967,9 @@ def _widened(e: ast.Expr, ty: str) -> ast.Expr:
     kind = T.scalar_kind(ty)
     if T.is_matrix(ty):
         kind = "float"
-    if T.scalar_kind(e.ty) == kind or T.is_matrix(e.ty):
+    if T.scalar_kind(_ty(e)) == kind or T.is_matrix(_ty(e)):
         return e
-    return convert(e, T.vector_of(kind, T.size(e.ty)))
+    return convert(e, T.vector_of(kind, T.size(_ty(e))))
 
 
 def _number_type(op: str, a: str, b: str, span) -> str:
@@ -982,7 +992,7 @@ def _number_type(op: str, a: str, b: str, span) -> str:
         return a
     if n > 1 and m > 1 and n != m:
         raise ShaderTypeError(f"'{op}' cannot combine {a} and {b}", span)
-    return T.vector_of(max(ka, kb, key=_RANK.get), max(n, m))
+    return T.vector_of(max(ka, kb, key=_RANK.__getitem__), max(n, m))  # (both in _RANK)
 
 
 def _matrix_arith(op: str, a: str, b: str, span) -> str:
@@ -1071,7 +1081,7 @@ def _calls(e: ast.Expr):
             yield from _calls(child)
     for a in getattr(e, "args", ()):
         yield from _calls(a)
-    if isinstance(e, ast.AssignExpr) and e.stmt is not None:
+    if isinstance(e, ast.AssignExpr) and isinstance(e.stmt, ast.Assign):  # (else None)
         yield from _calls(e.stmt.value)
 
 
@@ -1106,12 +1116,13 @@ def lower_switch(s: ast.Switch, ty: str) -> ast.Stmt:
             out = test if out is None else ast.Binary("||", out, test, span=v.span)
         return out
 
-    body = [ast.Declare("bool", ran, ast.Literal(False, "bool", span=s.span), span=s.span)]
+    body: list[ast.Stmt] = [ast.Declare("bool", ran, ast.Literal(False, "bool", span=s.span),
+                                        span=s.span)]
     for clause in s.clauses:
         for stmt in clause.body:
             _no_continue(stmt)
         span = clause.span
-        cond = ast.Var(ran, span=span)
+        cond: ast.Expr = ast.Var(ran, span=span)
         mine = matches([v for kind, v in clause.labels if kind == "case"], span)
         if mine is not None:
             cond = ast.Binary("||", cond, mine, span=span)
