@@ -349,7 +349,10 @@ def program():
     dev = get_device()
     header = (f"#define CLBL_LANES {LANES}\ntypedef float{LANES} lanef;\ntypedef int{LANES} lanei;\n"
               f"#define convert_lanei convert_int{LANES}\n")
-    src = header + SCENE_CL.with_name("lanemath.cl").read_text() + SCENE_CL.read_text() + TEST_KERNELS
+    from clbl.scene import header as constants
+
+    src = (header + SCENE_CL.with_name("lanemath.cl").read_text() + constants.opencl() + "\n"
+           + SCENE_CL.read_text() + TEST_KERNELS)
     prg = cl.Program(dev.context, src).build()
     return dev, {k.function_name: k for k in prg.all_kernels()}
 

@@ -20,7 +20,7 @@ from clbl.codegen.ctree import (CCall, CCast, CExpr, CGuard, CLit, CLoop, CName,
 from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
 from clbl.lang import types as T
-from clbl.scene import inputs
+from clbl.scene import header, inputs
 
 CODEGEN_VERSION = 1
 DEFAULT_LANES = 16
@@ -312,6 +312,7 @@ def program_source(root: N.Expr, lanes: int = DEFAULT_LANES) -> str:
         prelude_source(),
         noise_source(root),
         primitive_source(root),
+        header.opencl(),
         kernel_file("scene.cl"),
         "/* ---- generated shader ---- */",
         shade_function(root),

@@ -17,7 +17,7 @@ from clbl.export.conventions import FOOTPRINT_FROM_DERIVATIVES
 from clbl.ir import nodes as N
 from clbl.ir.specialize import fold_uniforms
 from clbl.lang import types as T
-from clbl.scene import camera_params
+from clbl.scene import camera_params, header
 
 _VERTEX = """#version 330 core
 in vec2 in_pos;
@@ -26,7 +26,7 @@ void main() { gl_Position = vec4(in_pos, 0.0, 1.0); }
 
 _INPUTS = {"uv": "uv", "sigma": "sigma", "sigma_st": "sigma_st", "position": "position",
            "normal": "normal", "view_dir": "normalize(-clbl_ray(p))",
-           "light_dir": "vec3(clbl_cam[20], clbl_cam[21], clbl_cam[22])", "time": "clbl_cam[23]"}
+           "light_dir": "clbl_cam3(CLBL_CAM_LIGHT)", "time": "clbl_cam[CLBL_CAM_TIME]"}
 
 
 def _kernel_file(name: str) -> str:
@@ -42,7 +42,7 @@ def fragment_source(root: N.Expr, sigma: str, coverage: bool = False,
     ``offsets``: the pixel is the mean of the shader at these offsets from its centre (in
     pixels; a supersampler, for bench/gl_cost.py), each with the analytic footprint."""
     root = fold_uniforms(root)
-    scene = _kernel_file("scene.glsl")
+    scene = header.glsl() + "\n" + _kernel_file("scene.glsl")
     if sigma == "analytic":
         sig = ("vec2 sigma = clbl_footprint_y(p, CLBL_SIGMA_PX, ky);\n"
                "    float sigma_st = clbl_footprint_cross_y(p, CLBL_SIGMA_PX, ky);")
@@ -94,7 +94,7 @@ vec3 clbl_sample(vec2 p, float ky, out bool hit)
 
 void main()
 {{
-    vec2 p = vec2(gl_FragCoord.x, clbl_cam[14] - gl_FragCoord.y);  // clbl pixels: y down
+    vec2 p = vec2(gl_FragCoord.x, clbl_cam[CLBL_CAM_H] - gl_FragCoord.y);  // clbl pixels: y down
 {body}
     frag_color = vec4(color, 1.0);  // the background is black
 }}

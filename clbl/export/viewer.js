@@ -14,9 +14,11 @@ function report(message) {
 }
 window.addEventListener("error", (e) => report(String(e.message)));
 
-// clbl.scene.camera.camera_params, for the viewer's camera (32 floats, same layout)
+// clbl.scene.camera.camera_params, for the viewer's camera (same layout: the slots of
+// clbl.scene.camera.CAMERA_LAYOUT, as clbl.scene.header gives them)
+const S = CLBL_VIEWER.scene.slots;
 function cameraParams(c, width, height) {
-  const out = new Float32Array(32);
+  const out = new Float32Array(CLBL_VIEWER.scene.stride);
   const p = (c.pitch_deg * Math.PI) / 180;
   const f = [0, Math.cos(p), -Math.sin(p)];
   const u = [0, Math.sin(p), Math.cos(p)];
@@ -24,26 +26,26 @@ function cameraParams(c, width, height) {
   const rot = (c.rotation_deg * Math.PI) / 180;
   const light = c.light_dir;
   const norm = Math.hypot(light[0], light[1], light[2]);
-  out.set([0, 0, c.height], 0);
-  out.set(f, 3);
-  out.set([1, 0, 0], 6);
-  out.set(u, 9);
-  out[12] = k;
-  out[13] = width;
-  out[14] = height;
-  out[15] = c.texture_scale;
-  out[16] = Math.cos(rot);
-  out[17] = Math.sin(rot);
-  out.set(c.offset, 18);
-  out.set([light[0] / norm, light[1] / norm, light[2] / norm], 20);
-  out[23] = c.time;
-  out[24] = height / 2 + f[2] / (u[2] * k);
-  out[25] = -k * u[2];
+  out.set([0, 0, c.height], S.POS);
+  out.set(f, S.F);
+  out.set([1, 0, 0], S.R);
+  out.set(u, S.U);
+  out[S.K] = k;
+  out[S.W] = width;
+  out[S.H] = height;
+  out[S.SCALE] = c.texture_scale;
+  out[S.COS] = Math.cos(rot);
+  out[S.SIN] = Math.sin(rot);
+  out.set(c.offset, S.OFFSET);
+  out.set([light[0] / norm, light[1] / norm, light[2] / norm], S.LIGHT);
+  out[S.TIME] = c.time;
+  out[S.HORIZON] = height / 2 + f[2] / (u[2] * k);
+  out[S.DZDY] = -k * u[2];
   if (c.geometry !== "plane") quadric(c, f, k, width, height, out);
   return out;
 }
 
-// clbl.scene.camera.quadric: the sphere or hyperboloid filling the frame, into slots 26-31
+// clbl.scene.camera.quadric: the sphere or hyperboloid filling the frame, into its slots
 function quadric(c, f, k, width, height, out) {
   const reach = c.geometry === "sphere" ? Math.hypot(width / 2, height / 2) : height / 2;
   const alpha = Math.atan(k * reach);
@@ -54,10 +56,10 @@ function quadric(c, f, k, width, height, out) {
   }
   const r = (c.height * ratio) / (1 - ratio);
   const d = r + c.height;
-  out[26] = CLBL_VIEWER.geometries.indexOf(c.geometry);
-  out[27] = r;
-  out[28] = c.height * (2 * r + c.height);
-  out.set([d * f[0], d * f[1], c.height + d * f[2]], 29);
+  out[S.GEOMETRY] = CLBL_VIEWER.scene.geometries.indexOf(c.geometry);
+  out[S.RADIUS] = r;
+  out[S.C0] = c.height * (2 * r + c.height);
+  out.set([d * f[0], d * f[1], c.height + d * f[2]], S.CENTRE);
 }
 
 const VERTEX = `#version 300 es

@@ -20,7 +20,7 @@ from importlib import resources
 
 from clbl.export.gl import fragment_source
 from clbl.ir import nodes as N
-from clbl.scene import GEOMETRIES, Camera
+from clbl.scene import GEOMETRIES, Camera, header
 from clbl.scene.camera import CAMERA_LIMITS, GRAZING_DEG
 
 SIGMA_PX = 0.5
@@ -39,7 +39,7 @@ def viewer_html(original: N.Expr, bandlimited: N.Expr, title: str, camera: Camer
     ]
     config = {"camera": dataclasses.asdict(camera), "sigma_px": SIGMA_PX, "programs": programs,
               "geometries": list(GEOMETRIES), "grazing_deg": GRAZING_DEG,
-              "limits": CAMERA_LIMITS}
+              "limits": CAMERA_LIMITS, "scene": header.javascript()}
     script = resources.files("clbl.export").joinpath("viewer.js").read_text()
     data = json.dumps(config).replace("</", "<\\/")  # no "</script>" inside the script
     canvases = "".join(

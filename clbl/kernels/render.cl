@@ -7,7 +7,6 @@
  * Outputs are planar: out[((view * CLBL_CHANNELS) + c) * npad + pixel], with
  * npad the pixel count rounded up to a multiple of CLBL_LANES. */
 
-#define CLBL_CAM_STRIDE 32
 #define CLBL_BACKGROUND 0.0f
 
 /* Scene inputs and footprint for one lane group of continuous pixel positions;

@@ -8,35 +8,13 @@
  * (the coverage strata's Gaussian CDF); nothing here may name a fixed vector width,
  * so the lane count can change.
  *
- * cam is camera_params(): see its docstring for the layout (CLBL_CAM_* below).
+ * cam is camera_params(): see its docstring for the layout (the CLBL_CAM_* slots).
  */
 #ifndef CLBL_SCENE_CL
 #define CLBL_SCENE_CL
 
-#define CLBL_CAM_POS 0
-#define CLBL_CAM_F 3
-#define CLBL_CAM_R 6
-#define CLBL_CAM_U 9
-#define CLBL_CAM_K 12
-#define CLBL_CAM_W 13
-#define CLBL_CAM_H 14
-#define CLBL_CAM_SCALE 15
-#define CLBL_CAM_COS 16
-#define CLBL_CAM_SIN 17
-#define CLBL_CAM_OFFSET 18
-#define CLBL_CAM_LIGHT 20
-#define CLBL_CAM_TIME 23
-#define CLBL_CAM_HORIZON 24
-#define CLBL_CAM_DZDY 25
-#define CLBL_CAM_GEOMETRY 26
-#define CLBL_CAM_RADIUS 27
-#define CLBL_CAM_C0 28
-#define CLBL_CAM_CENTRE 29
-
-/* camera.GEOMETRIES */
-#define CLBL_GEO_PLANE 0
-#define CLBL_GEO_SPHERE 1
-#define CLBL_GEO_HYPERBOLOID 2
+/* CLBL_CAM_*, CLBL_GEO_*, CLBL_STRATA, CLBL_BAND_* and CLBL_STRATUM_BOUNDS come before this file
+ * (clbl/scene/header.py: declared once, for OpenCL and GLSL alike). */
 
 /* Smallest u1 fed to log in Box-Muller: 2^-24, the sample lattice spacing. */
 #define CLBL_U_TINY 5.9604644775390625e-08f
@@ -295,12 +273,8 @@ void clbl_footprint(__global const float *cam, lanef x, lanef y, float sigma_px,
  * filter sees the background.  Farther than CLBL_BAND_BELOW filter widths into
  * the plane a pixel is one sample at its centre, as without coverage; beyond
  * CLBL_BAND_ABOVE widths above the horizon it is background. */
-#define CLBL_STRATA 6
-#define CLBL_BAND_BELOW 3.0f
-#define CLBL_BAND_ABOVE 4.5f
-/* strata bounds on D / sigma_px; the last is "infinity" for Phi and phi */
-__constant float CLBL_STRATUM_BOUNDS[CLBL_STRATA + 1] = {0.0f, 0.125f, 0.25f, 0.5f, 1.0f, 2.0f,
-                                                          40.0f};
+/* (CLBL_STRATUM_BOUNDS: the strata bounds on D / sigma_px; the last is "infinity" for Phi
+ * and phi) */
 
 /* u = d / sigma_px per lane (d: signed depth of the row centre into the plane). */
 lanef clbl_horizon_depth(__global const float *cam, lanef y, float sigma_px)

@@ -42,13 +42,26 @@ import numpy as np
 
 from clbl.scene.inputs import DEFAULT_TIME
 
-#: Length of the float array from :func:`camera_params`.
+#: The float array :func:`camera_params` packs, declared once: (slot name, floats) in order.
+#: The OpenCL and GLSL scenes and the viewer's JavaScript read it by name (``CLBL_CAM_<NAME>``,
+#: written by clbl.scene.header); no slot is a bare number anywhere else.
+CAMERA_LAYOUT = (("POS", 3), ("F", 3), ("R", 3), ("U", 3), ("K", 1), ("W", 1), ("H", 1),
+                 ("SCALE", 1), ("COS", 1), ("SIN", 1), ("OFFSET", 2), ("LIGHT", 3), ("TIME", 1),
+                 ("HORIZON", 1), ("DZDY", 1), ("GEOMETRY", 1), ("RADIUS", 1), ("C0", 1),
+                 ("CENTRE", 3))
+#: slot name → its first index in :func:`camera_params`
+CAMERA_SLOTS = {name: sum(n for _, n in CAMERA_LAYOUT[:i])
+                for i, (name, _) in enumerate(CAMERA_LAYOUT)}
+#: Length of the float array from :func:`camera_params` (the slots, padded to 32 floats).
 CAMERA_PARAMS_LEN = 32
-#: Offsets into :func:`camera_params` (``scene.cl`` repeats them as ``CLBL_CAM_*``).
-CAM_POS, CAM_F, CAM_R, CAM_U = 0, 3, 6, 9
-CAM_K, CAM_W, CAM_H, CAM_SCALE, CAM_COS, CAM_SIN = 12, 13, 14, 15, 16, 17
-CAM_OFFSET, CAM_LIGHT, CAM_TIME, CAM_HORIZON, CAM_DZDY = 18, 20, 23, 24, 25
-CAM_GEOMETRY, CAM_RADIUS, CAM_C0, CAM_CENTRE = 26, 27, 28, 29
+assert sum(n for _, n in CAMERA_LAYOUT) <= CAMERA_PARAMS_LEN
+CAM_POS, CAM_F, CAM_R, CAM_U = (CAMERA_SLOTS[k] for k in ("POS", "F", "R", "U"))
+CAM_K, CAM_W, CAM_H, CAM_SCALE, CAM_COS, CAM_SIN = (
+    CAMERA_SLOTS[k] for k in ("K", "W", "H", "SCALE", "COS", "SIN"))
+CAM_OFFSET, CAM_LIGHT, CAM_TIME, CAM_HORIZON, CAM_DZDY = (
+    CAMERA_SLOTS[k] for k in ("OFFSET", "LIGHT", "TIME", "HORIZON", "DZDY"))
+CAM_GEOMETRY, CAM_RADIUS, CAM_C0, CAM_CENTRE = (
+    CAMERA_SLOTS[k] for k in ("GEOMETRY", "RADIUS", "C0", "CENTRE"))
 
 #: the surfaces a camera can look at, by their code in ``camera_params`` (scene.cl's
 #: CLBL_GEO_*): the plane, and the quadrics of Yang & Barnes 2018
@@ -350,22 +363,20 @@ def footprint_cross(camera: Camera, width: int, height: int, x, y, sigma_px: flo
 
 
 def camera_params(camera: Camera, width: int, height: int) -> np.ndarray:
-    """Pack the camera for ``scene.cl``: float32 array of length 32.
+    """Pack the camera for ``scene.cl``: float32 array of CAMERA_PARAMS_LEN, in the slots of
+    CAMERA_LAYOUT:
 
-    Layout (indices)::
+        POS    camera position C        K      k = 2 tan(fov/2) / H
+        F      forward F                W, H   image width and height, pixels
+        R      right R                  SCALE  texture_scale
+        U      up U                     COS, SIN  cos and sin of the rotation
+        OFFSET added to uv              LIGHT  light direction, normalized
+        TIME   time                     HORIZON  horizon row y_h = H/2 - tan(pitch)/k
+        DZDY   dD.z/dy = -k U.z         GEOMETRY  index in GEOMETRIES
+        RADIUS quadric radius r         C0     quadric c0 = q(C - centre) - r²
+        CENTRE quadric centre           (RADIUS, C0 and CENTRE are 0 for the plane)
 
-        0-2   camera position C        12  k = 2 tan(fov/2) / H
-        3-5   forward F                13  W (image width, pixels)
-        6-8   right R                  14  H (image height, pixels)
-        9-11  up U                     15  texture_scale
-        16    cos(rotation)            17  sin(rotation)
-        18-19 offset (added to uv)     20-22 light direction, normalized
-        23    time                     24  horizon row y_h = H/2 - tan(pitch)/k
-        25    dD.z/dy = -k U.z         26  geometry (index in GEOMETRIES)
-        27    quadric radius r         28  quadric c0 = q(C - centre) - r²
-        29-31 quadric centre           (27-31 are 0 for the plane)
-
-    Slots 24-25 let the kernel form D.z = (y - y_h)·dD.z/dy without the
+    HORIZON and DZDY let the kernel form D.z = (y - y_h)·dD.z/dy without the
     cancellation of F.z + b U.z near the horizon, where float32 would lose
     most digits of t = -height/D.z (valid because R.z = 0: the camera never rolls).
     """
