@@ -13,6 +13,7 @@ import pytest
 
 from clbl.scene import header
 from clbl.scene.camera import CAMERA_LAYOUT, CAMERA_PARAMS_LEN, CAMERA_SLOTS, GEOMETRIES
+from clbl.scene.sampling import MODES
 
 PACKAGE = Path(__file__).resolve().parents[1] / "clbl"
 #: the files that read the camera array: kernels, the GL harness, the viewer
@@ -32,7 +33,7 @@ def test_no_file_spells_a_slot_or_a_scene_constant_itself(path):
     text = path.read_text()
     assert not re.findall(r"cam\[\s*\d", text), "a camera slot by number: use CLBL_CAM_*"
     assert not re.findall(r"\bout\[\d+\]|out\.set\([^)]*,\s*\d+\)", text), "a slot by number"
-    assert not re.findall(r"#define\s+CLBL_(CAM|GEO|STRAT|BAND)", text), \
+    assert not re.findall(r"#define\s+CLBL_(CAM|GEO|STRAT|BAND|SS)_?", text), \
         "a scene constant defined by hand: clbl/scene/header.py writes it"
 
 
@@ -48,6 +49,8 @@ def test_each_target_gets_every_constant_from_the_declaration(spelled):
                                                  CAMERA_SLOTS.items()}
     assert {k: int(v) for k, v in got.items() if k.startswith("CLBL_GEO_")} == {
         f"CLBL_GEO_{g.upper()}": i for i, g in enumerate(GEOMETRIES)}
+    assert {k: int(v) for k, v in got.items() if k.startswith("CLBL_SS_")} == {
+        f"CLBL_SS_{m.upper()}": code for m, code in MODES.items()}
     assert int(got["CLBL_STRATA"]) == len(header.STRATUM_BOUNDS) - 1
     assert float(got["CLBL_BAND_BELOW"].rstrip("f")) == header.BAND_BELOW
     bounds = re.search(r"CLBL_STRATUM_BOUNDS\[[^]]*\] = [^(\{]*[\({]([^)}]*)", spelled).group(1)

@@ -105,11 +105,7 @@ __kernel void clbl_render_1spp(__global const float *cams, __global const float 
         CLBL_VSTORE(o[c], group, out + (view * CLBL_CHANNELS + c) * npad);
 }
 
-/* Sampling modes: the codes of clbl.scene.sampling.MODES. */
-#define CLBL_SS_SHIFT 0
-#define CLBL_SS_ROTATE 1
-#define CLBL_SS_FIXED 2
-#define CLBL_SS_RANDOM 3
+/* Sampling modes: CLBL_SS_*, the codes of clbl.scene.sampling.MODES (clbl/scene/header.py). */
 
 /* The random mode's uniforms of sample k of the lanes' pixels, whose hashes
  * are h (sampling.random_uniforms); the hash is scalar uint, so lanes are

@@ -1,6 +1,6 @@
 """The scene's constants as each target spells them, generated from their one declaration:
-the camera's slots (camera.CAMERA_LAYOUT), the geometry codes (camera.GEOMETRIES) and the
-horizon's depth strata (declared here).  ``clbl/kernels/scene.cl``, ``glsl/scene.glsl``,
+the camera's slots (camera.CAMERA_LAYOUT), the geometry codes (camera.GEOMETRIES), the
+sampling modes (sampling.MODES) and the horizon's depth strata (declared here).  ``clbl/kernels/scene.cl``, ``glsl/scene.glsl``,
 ``glsl/coverage.glsl`` and ``clbl/export/viewer.js`` read them by name; the programs that
 include those files put :func:`opencl` or :func:`glsl` before them, and the viewer gets
 :func:`javascript`'s table."""
@@ -8,6 +8,7 @@ include those files put :func:`opencl` or :func:`glsl` before them, and the view
 from __future__ import annotations
 
 from clbl.scene.camera import CAMERA_PARAMS_LEN, CAMERA_SLOTS, GEOMETRIES
+from clbl.scene.sampling import MODES
 
 #: the horizon band's depth strata (scene.cl's clbl_stratum explains them): bounds on the
 #: row's depth into the plane in filter widths, the last standing for infinity; rows deeper
@@ -21,6 +22,7 @@ def _defines(real: str) -> list[str]:
     lines = [f"#define CLBL_CAM_STRIDE {CAMERA_PARAMS_LEN}"]
     lines += [f"#define CLBL_CAM_{name} {first}" for name, first in CAMERA_SLOTS.items()]
     lines += [f"#define CLBL_GEO_{name.upper()} {code}" for code, name in enumerate(GEOMETRIES)]
+    lines += [f"#define CLBL_SS_{name.upper()} {code}" for name, code in MODES.items()]
     lines += [f"#define CLBL_STRATA {len(STRATUM_BOUNDS) - 1}",
               f"#define CLBL_BAND_BELOW {real.format(BAND_BELOW)}",
               f"#define CLBL_BAND_ABOVE {real.format(BAND_ABOVE)}"]
