@@ -7,7 +7,6 @@ which differ between spellings by construction)."""
 from __future__ import annotations
 
 import dataclasses
-import time
 
 import numpy as np
 import pytest
@@ -153,10 +152,16 @@ def test_canonical_ir_computes_the_shader(body):
 
 
 def test_nested_exclusive_ors_stay_polynomial():
-    terms = " != ".join(f"(fract(uv.s * {k}.0) < 0.5)" for k in range(1, 13))
-    start = time.perf_counter()
-    root = canon(f"return ({terms}) ? 1.0 : 0.0;")
-    assert time.perf_counter() - start < 10
+    """Twice the terms cost less than 2^5 times the work (Python calls): polynomial, where an
+    expansion into every combination of the terms would cost 2^6 times as much."""
+    from clbl.testing.tools import python_calls
+
+    def xor(n):
+        terms = " != ".join(f"(fract(uv.s * {k}.0) < 0.5)" for k in range(1, n + 1))
+        return python_calls(lambda: canon(f"return ({terms}) ? 1.0 : 0.0;"))
+    xor(2)  # (the caches, once)
+    (few, _), (many, root) = xor(6), xor(12)
+    assert many / few < 2 ** 5, (few, many)
     assert len(walk(root)) < 5000
 
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 import functools
 import os
 import re
-import time
 from pathlib import Path
 
 import numpy as np
@@ -686,24 +685,22 @@ def _deep_source(depth: int) -> str:
 def test_deep_shared_dag_stays_linear():
     """64 levels of ``x = a*x + b*x`` use x twice per level: as a tree it would have 2^64
     nodes. Depths grow step by step so that an exponential pass fails at a small depth
-    instead of hanging at 64."""
-    sizes, previous = {}, None
+    instead of hanging at 64. The work is counted in Python calls (front end and
+    elaboration, then printing), which must grow no faster than 1.5 times the depth."""
+    from clbl.testing.tools import python_calls
+
+    sizes, work, previous = {}, {}, None
+    from_source(_deep_source(4))  # (the grammar and the caches, once)
     for depth in (8, 16, 24, 32, 64):
-        start = time.perf_counter()
-        shader = from_source(_deep_source(depth))
-        elaborated = time.perf_counter()
-        hash(shader.root)
-        hashed = time.perf_counter()
-        text = shade_function(shader.root)
-        done = time.perf_counter()
-        assert elaborated - start < 2.0, f"elaboration of depth {depth}: {elaborated - start:.2f}s"
-        assert hashed - elaborated < 0.5, f"hash at depth {depth}: {hashed - elaborated:.2f}s"
-        assert done - hashed < 2.0, f"shade_function at depth {depth}: {done - hashed:.2f}s"
+        front, shader = python_calls(lambda: from_source(_deep_source(depth)))
+        printing, text = python_calls(lambda: shade_function(shader.root))
         nodes = len(walk(shader.root))
-        sizes[depth] = len(text)
+        sizes[depth], work[depth] = len(text), (front, printing)
         if previous is not None:
             assert nodes <= 3 * depth + 16, (depth, nodes)
             assert sizes[depth] / sizes[previous] < 1.2 * depth / previous, sizes
+            for phase, now, before in zip(("front end", "printing"), work[depth], work[previous]):
+                assert now / before < 1.5 * depth / previous, (phase, work)
         previous = depth
     assert 1.8 < sizes[64] / sizes[32] < 2.2, sizes
 

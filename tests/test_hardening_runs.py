@@ -28,7 +28,7 @@ from clbl.cli import EXIT_CONFIG, main
 from clbl.experiments.config import load_experiment
 from clbl.experiments.sweep import EVENTS_FILE, SweepSummary, run_sweep
 from clbl.interrupt import EXIT_INTERRUPTED, PAUSE_ENV
-from clbl.testing.tools import as_from_a_terminal
+from clbl.testing.tools import as_from_a_terminal, python_calls
 
 ROOT = Path(__file__).resolve().parent.parent
 TESTS = ROOT / "tests"
@@ -211,9 +211,10 @@ MERGES = "a: &a {" + ", ".join(f"x{i}: 1" for i in range(9)) + "}\n" + "".join(
 def test_alias_bombs_are_located_config_errors(tmp_path, text, line, words):
     path = tmp_path / "bomb.yaml"
     path.write_text(text)
-    started = time.monotonic()
-    result = CliRunner().invoke(main, ["run", str(path), "-o", str(tmp_path / "o")])
-    assert time.monotonic() - started < 10
+    # refused before the aliases expand: a few thousand calls (a billion laughs would be 10^9)
+    work, result = python_calls(
+        lambda: CliRunner().invoke(main, ["run", str(path), "-o", str(tmp_path / "o")]))
+    assert work < 1_000_000, work
     assert result.exit_code == EXIT_CONFIG, result.output
     assert result.output.startswith(f"error: {path}:{line}: ")
     assert all(word in result.output for word in words) and "Traceback" not in result.output
@@ -448,9 +449,10 @@ def test_absurd_grids_are_refused_with_their_count(tmp_path):
     sweep.write_text(f"name: big\nexperiments: [{_experiment(tmp_path)}, "
                      f"{_experiment(tmp_path, 'ridges')}]\ngrid:\n{grid}"
                      "  scene.size: [16, 32, 64, 128, 256]\n  search.kernel: [box, tent]\n")
-    started = time.monotonic()
-    result = CliRunner().invoke(main, ["sweep", str(sweep), "-o", str(tmp_path / "o")])
-    assert time.monotonic() - started < 10
+    # refused by its count, before any job is made
+    work, result = python_calls(
+        lambda: CliRunner().invoke(main, ["sweep", str(sweep), "-o", str(tmp_path / "o")]))
+    assert work < 1_000_000, work
     assert result.exit_code == EXIT_CONFIG, result.output
     assert f"error: {sweep}:3: grid: the sweep has 20000 jobs (2 experiment files x 10 " in (
         result.output)

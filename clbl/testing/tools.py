@@ -28,3 +28,18 @@ def as_from_a_terminal() -> None:
     inherited from somewhere in that worker, which these tests are not about."""
     signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def python_calls(fn) -> tuple[int, object]:
+    """(the Python function calls ``fn()`` makes, its result): the work a test bounds or
+    compares across sizes instead of seconds, the same on every machine and under any load."""
+    import cProfile
+    import pstats
+
+    profile = cProfile.Profile()
+    profile.enable()
+    try:
+        result = fn()
+    finally:
+        profile.disable()
+    return pstats.Stats(profile).total_calls, result
