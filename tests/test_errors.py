@@ -1,10 +1,8 @@
 """Front-end error reporting: every malformed or unsupported shader raises a located
 :class:`ShaderError` (``file:line:col: kind: message``, the source line, a caret line),
 never a bare Python exception; valid shaders load; user identifiers cannot leak into
-the generated OpenCL.
-
-The tests at the end pin front-end bugs these tests found (at 6afbbd1, most fixed in
-ca68f0d); each docstring names the defect.
+the generated OpenCL.  The edge cases at the end: out-of-range constants, huge literals,
+deep nesting, names that start with keywords, unused helpers, comments and line ends.
 """
 
 from __future__ import annotations
@@ -678,7 +676,7 @@ def test_identifiers_do_not_reach_generated_code(name, where):
     assert generated == reference
 
 
-# --- regressions: front-end bugs found by these tests ------------------------------------------
+# --- edge cases of the front end ---------------------------------------------------------------
 
 def _no_internal_error(source: str):
     """The front end either accepts ``source`` or raises a ShaderError; nothing else."""
@@ -696,14 +694,14 @@ def _no_internal_error(source: str):
 ], ids=["int-of-1e30", "int-of-inf", "int-of-nan", "int-of-3e9", "int-of-minus-3e9",
         "intmin-div-minus-one", "intmin-mod-minus-one"])
 def test_constant_folding_out_of_range_ints(expr):
-    """Constant folding of an out-of-range int used to raise OverflowError/ValueError from
-    elaborate.const()/make_convert()."""
+    """Constant folding of an out-of-range int (a conversion of 1e30, inf or NaN, INT_MIN / -1)
+    is a located error or a value, never Python's OverflowError or ValueError."""
     _no_internal_error(body(f"int k = {expr};", final="return float(k);"))
 
 
 def test_huge_integer_literal():
-    """A >4300-digit literal used to escape as lark VisitError(ValueError) (Python's int
-    string-conversion limit)."""
+    """A literal of over 4300 digits (past Python's int string-conversion limit) is a located
+    "does not fit in a 32-bit int"."""
     err = _no_internal_error(body("int k = 1" + "0" * 5000 + ";"))
     assert isinstance(err, UnsupportedError) and "does not fit in a 32-bit int" in err.message
 
@@ -716,16 +714,16 @@ def test_huge_integer_literal():
     body("if (uv.x > 0.0) " * 600 + "return 1.0;"),
 ], ids=["long-sum", "many-unary-minus", "nested-calls", "nested-blocks", "nested-ifs"])
 def test_deep_nesting(source):
-    """Deep nesting used to raise RecursionError from lark's Transformer in parse()."""
+    """Long chains and deep nesting (sums, unary minus, calls, blocks, ifs) load or are located
+    errors, never a RecursionError."""
     _no_internal_error(source)
 
 
 @pytest.mark.parametrize("name", ["true_color", "trueness", "falsehood", "constant", "voidness",
                                   "incase", "instruct", "indouble", "inside", "format"])
 def test_names_starting_with_keywords_are_ordinary(name):
-    """true/false/const/void/in (priority-2 string terminals) used to match inside longer
-    names (``true_color`` -> ``true`` ``_color``; ``incase`` -> ``in`` + unsupported
-    ``case``)."""
+    """A name that starts with a keyword (``true_color``, ``incase``) is one identifier, not the
+    keyword and a rest."""
     source = body(f"float {name} = uv.x;", f"{name} = {name} * 2.0;", final=f"return {name};")
     assert from_source(source, "names.glsl").checked.output == "float"
 
@@ -733,7 +731,7 @@ def test_names_starting_with_keywords_are_ordinary(name):
 @pytest.mark.parametrize("name", ["true", "false", "if", "else", "for", "return", "in", "const",
                                   "void"])
 def test_keywords_are_not_identifiers(name):
-    """The contextual lexer used to let keywords be declared as variables."""
+    """A keyword cannot be declared as a variable."""
     with pytest.raises(ShaderError):
         from_source(body(f"float {name} = 1.0;"), "kw.glsl")
 
@@ -745,13 +743,13 @@ def test_keywords_are_not_identifiers(name):
     "float unused(vec2 a)\n{\n    return a;\n}\n",
 ], ids=["undeclared", "missing-return", "void", "wrong-return-type"])
 def test_unused_functions_are_checked(helper):
-    """A helper the entry never calls used never to be type-checked."""
+    """A helper the entry never calls is type-checked all the same."""
     with pytest.raises(ShaderError):
         from_source(helper + body(), "unused.glsl")
 
 
 def test_function_and_const_with_the_same_name():
-    """A const and a function used to be allowed to share a name."""
+    """A const and a function cannot share a name."""
     with pytest.raises(ShaderNameError):
         from_source("const float K = 1.0;\nfloat K()\n{\n    return 2.0;\n}\n" + body(
             final="return K;"), "dup.glsl")
@@ -763,7 +761,7 @@ def test_function_and_const_with_the_same_name():
     "float a = 1.0 + uv.x /* never closed",
 ], ids=["after-statement", "after-expression", "after-operand"])
 def test_unterminated_block_comment_says_so(line):
-    """An unterminated /* used to report "unexpected '/'" (or "unexpected '*'")."""
+    """An unterminated /* is reported as an unterminated comment, at the comment."""
     source = body(line, "float b = 2.0;")
     with pytest.raises(ShaderSyntaxError) as info:
         from_source(source, FILENAME)
@@ -775,8 +773,8 @@ def test_unterminated_block_comment_says_so(line):
 @pytest.mark.parametrize("sep", ["\f", "\x0b", "\u2028", "\x1c", "\x85"],
                          ids=["form-feed", "vtab", "u2028", "fs", "nel"])
 def test_unusual_line_separators_keep_the_right_source_line(sep):
-    """Span.source_line() used str.splitlines(), which also splits at \\f, \\v, U+2028, ...;
-    lark counts lines at \\n only, so the caret showed the wrong line (or none)."""
+    """Lines are counted at \\n only, as the parser counts them: a form feed, a vertical tab or
+    U+2028 inside a line keeps the caret under the right source line."""
     source = f"float shade(vec2 uv)\n{{ // a{sep}b\n    return z;\n}}\n"
     err = _no_internal_error(source)
     assert err is not None and err.span.line == 3
@@ -789,9 +787,9 @@ class _Slow(Exception):
 
 
 def test_nested_loops_have_a_total_unroll_budget():
-    """Open bug: MAX_ITERATIONS bounds each loop, not their product, so three nested
-    4096-iteration loops (68.7e9 unrolled bodies) make the elaborator run for hours (and,
-    with a body that accumulates, exhaust memory) instead of raising a ShaderError."""
+    """Unrolling has a budget for the product of nested loops, not only for each loop: three
+    nested 4096-iteration loops (68.7e9 bodies) are refused at once (the alarm stops a
+    front end without the budget, which would run for hours)."""
     import signal
 
     def alarm(signum, frame):
@@ -812,8 +810,7 @@ def test_nested_loops_have_a_total_unroll_budget():
 
 
 def test_cr_only_line_endings():
-    """Open bug (minor): with classic-Mac CR-only line endings a // comment runs to the
-    next \\n, i.e. swallows the rest of the file, and everything is "line 1"."""
+    """Classic-Mac CR-only line endings end a // comment and count lines like \\n."""
     source = "// comment\rfloat shade(vec2 uv)\r{\r    return y;\r}\r"
     with pytest.raises(ShaderNameError) as info:
         from_source(source, FILENAME)

@@ -2,7 +2,8 @@
 user meets it (the CLI, through click's CliRunner), plus the pieces behind them.
 
 NaN/Inf pixels (the render completes and counts them), baselines other than 16 spp,
-options that used to end in a traceback (seed, device, output folder, size, sigma, replace),
+options a user can get wrong (seed, device, output folder, size, sigma, replace: each a
+message, never a traceback),
 constant integer division by zero, octal literals, oversized and non-UTF-8 shaders.
 """
 

@@ -1,4 +1,4 @@
-"""Motion (issue 15): camera paths, the flicker measure, their evaluation and what a run with
+"""Motion: camera paths, the flicker measure, their evaluation and what a run with
 scene.motion writes."""
 
 from __future__ import annotations
