@@ -11,6 +11,7 @@ import sys
 import time
 import warnings
 from pathlib import Path
+from typing import Any, cast
 
 import click
 
@@ -305,6 +306,7 @@ def check(shader, source):
 
     s = load(shader, source)
     info = s.source
+    assert info is not None  # load() keeps the source
     conv = info.choice.convention
     click.echo(f"{shader}: ok — {conv.name}: {conv.title}, entry {info.choice.author_entry}(); "
                f"{'RGB' if s.channels == 3 else 'grey'} output; {len(s.candidates)} candidate "
@@ -487,10 +489,10 @@ def bandlimit(shader, replace, kernel, widths, samples, cells, view_name, size, 
     _warn_nonfinite(ev)
     images = write_images(ev, out)
     write_report([ev], {ev.shader: images}, out, f"{shader}: band-limited by clbl")
-    metrics = ev.metrics() | {"shader": str(shader), "view_set": view_name,
-                              "geometry": geometry, "kernel": kernel,
-                              "widths": widths, "replaced": list(bl.replaced),
-                              "samples": samples, "fallback_rule": "cells" if cells else None}
+    metrics = cast("dict[str, Any]", ev.metrics() | {
+        "shader": str(shader), "view_set": view_name, "geometry": geometry, "kernel": kernel,
+        "widths": widths, "replaced": list(bl.replaced), "samples": samples,
+        "fallback_rule": "cells" if cells else None})  # a JSON object
     metrics |= record_source(out, shader, s)  # so that clbl export reloads this very shader
     write_json(out / "metrics.json", metrics)
     for k, v in ev.rmse.items():

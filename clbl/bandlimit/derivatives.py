@@ -13,6 +13,7 @@ its ``d`` formula) and compiled here to IR.
 from __future__ import annotations
 
 import ast as pyast
+from typing import cast
 
 from clbl import builtins as bi
 from clbl.ir import build as B
@@ -94,13 +95,13 @@ class _Formula:
         return self._ir(self.tree, env)
 
     def _ir(self, t, env):
-        if isinstance(t, pyast.Constant):
-            return B.f(float(t.value))
+        if isinstance(t, pyast.Constant):  # a formula's constants are numbers
+            return B.f(float(cast(float, t.value)))
         if isinstance(t, pyast.Name):
             return env[t.id]
         if isinstance(t, pyast.UnaryOp) and isinstance(t.op, pyast.USub):
             if isinstance(t.operand, pyast.Constant):
-                return B.f(-float(t.operand.value))
+                return B.f(-float(cast(float, t.operand.value)))
             return B.neg(self._ir(t.operand, env))
         if isinstance(t, pyast.BinOp):
             return _BIN[type(t.op)](self._ir(t.left, env), self._ir(t.right, env))
@@ -120,7 +121,8 @@ class _Formula:
                 return B.ZERO
             return B.select(self._ir(t.test, env), then, other)
         if isinstance(t, pyast.Call):
-            fn, args = t.func.id, [self._ir(a, env) for a in t.args]
+            # a formula calls builtins by name
+            fn, args = cast(pyast.Name, t.func).id, [self._ir(a, env) for a in t.args]
             if fn == "dot":
                 return _dot(*args)
             if fn == "cross" and any(map(B.is_zero, args)):
@@ -223,11 +225,11 @@ class Derivative(Mapper):
         return tuple(B.ZERO if B.is_zero(d) else make_swizzle(B.broadcast(d, e.base.ty), e.indices)
                      for d in self(e.base))
 
-    def map_Construct(self, e):
+    def map_Construct(self, e: N.Construct) -> tuple:
         if not T.is_vector(e.ty):
             return self(e.args[0]) if T.is_float(e.ty) and T.is_float(e.args[0].ty) else (
                 B.ZERO, B.ZERO)
-        out = []
+        out: list[N.Expr] = []
         for d in self._pairs(e.args):
             if all(map(B.is_zero, d)):
                 out.append(B.ZERO)

@@ -405,6 +405,7 @@ class _Wrap:
 
     def _wrap(self, e, body):
         form = self.info.info[id(e)].form
+        assert form is not None  # a chosen node is one of _maximal's, which have a form
         used = form.atoms
         renumber = {a: k for k, a in enumerate(used)}
         local = F.Form(tuple((c, tuple((renumber[a], u) for a, u in fs)) for c, fs in form.terms))

@@ -12,6 +12,7 @@ in the DAG size and has no recursion limit.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -114,7 +115,7 @@ class Lowering:
             return [self.call_lib(function_name(e.prim), flat, ["float"] * len(flat))]
         # a library function (clbl.library): (x, w) componentwise, constant int arguments
         # (pown's exponent) part of the function's name
-        consts = [a.value for a in e.args[2:] if isinstance(a, N.Const)]
+        consts = [cast(int, a.value) for a in e.args[2:] if isinstance(a, N.Const)]
         if len(consts) != len(e.args) - 2:
             raise ValueError(f"{e.prim}: its integer argument must be a constant")
         fn = function_name(e.prim, *consts)
@@ -177,16 +178,16 @@ class Lowering:
         order = loops.body_order(e)
         outer_decls, outer_counts = self.decls, self.counts
         self.decls, self.counts = [], {}
-        for x in order:
-            for c in x.children():
+        for node in order:
+            for c in node.children():
                 self.counts[id(c)] = self.counts.get(id(c), 0) + 1
         body: dict = {}
-        for x in order:
-            if isinstance(x, N.LoopVar) and x.owner == e.owner:
-                i = x.index
-                body[id(x)] = [CName(n) for n in names[i]] if i < e.states else args[i]
+        for node in order:
+            if isinstance(node, N.LoopVar) and node.owner == e.owner:
+                i = node.index
+                body[id(node)] = [CName(n) for n in names[i]] if i < e.states else args[i]
             else:
-                self._lower_node(x, body)
+                self._lower_node(node, body)
         mutable = {name for _, name, _, _ in state}
         nxt = []
         for x, (ty, _, _, scalar) in zip([c for x in e.next for c in body[id(x)]], state):

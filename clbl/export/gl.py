@@ -9,6 +9,7 @@ fragment shaders do.
 from __future__ import annotations
 
 from importlib import resources
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -18,6 +19,9 @@ from clbl.ir import nodes as N
 from clbl.ir.specialize import fold_uniforms
 from clbl.lang import types as T
 from clbl.scene import camera_params, header
+
+if TYPE_CHECKING:
+    import moderngl
 
 _VERTEX = """#version 330 core
 in vec2 in_pos;
@@ -116,11 +120,12 @@ _COVERAGE_MAIN = """    float u = clbl_horizon_depth(p.y, CLBL_SIGMA_PX);
 class GLRenderer:
     """One EGL context; renders a shader on views into float framebuffers."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         import moderngl
 
         self.moderngl = moderngl
-        self.ctx = moderngl.create_standalone_context(backend="egl")
+        self.ctx = moderngl.create_standalone_context(
+            backend="egl")  # type: ignore[arg-type]  # the stubs type each setting as a dict
 
     def render(self, root: N.Expr, views, sigma: str = "analytic", sigma_px: float = 0.5,
                coverage: bool = False, offsets=None):
@@ -134,10 +139,11 @@ class GLRenderer:
         fbo = self.ctx.framebuffer(color_attachments=[self.ctx.texture((w, h), 4, dtype="f4")])
         fbo.use()
         if "clbl_sigma_px" in prog:
-            prog["clbl_sigma_px"].value = sigma_px
+            cast("moderngl.Uniform", prog["clbl_sigma_px"]).value = sigma_px
         images = []
         for view in views:
-            cam = prog["clbl_cam"]  # the driver trims the array to the elements used
+            # the driver trims the array to the elements used
+            cam = cast("moderngl.Uniform", prog["clbl_cam"])
             cam.write(camera_params(view.camera, w, h)[: cam.array_length].tobytes())
             fbo.clear(0.0, 0.0, 0.0, 1.0)
             vao.render(self.moderngl.TRIANGLES)

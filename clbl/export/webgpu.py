@@ -35,10 +35,12 @@ class _Worker:
         atexit.register(self.close)
 
     def call(self, op: str, *args):
+        stdin, stdout = self.proc.stdin, self.proc.stdout
+        assert stdin is not None and stdout is not None  # both are pipes
         try:
-            pickle.dump((op, args), self.proc.stdin)
-            self.proc.stdin.flush()
-            ok, value = pickle.load(self.proc.stdout)
+            pickle.dump((op, args), stdin)
+            stdin.flush()
+            ok, value = pickle.load(stdout)
         except (BrokenPipeError, EOFError):
             self.proc.wait(timeout=5)
             self.log.seek(0)
@@ -51,6 +53,7 @@ class _Worker:
 
     def close(self):
         if self.proc.poll() is None:
+            assert self.proc.stdin is not None  # a pipe
             self.proc.stdin.close()
             try:
                 self.proc.wait(timeout=5)

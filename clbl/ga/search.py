@@ -18,6 +18,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from clbl.bandlimit.cost import shader_cost
@@ -25,10 +26,11 @@ from clbl.bandlimit.local import can_sample
 from clbl.bandlimit.widths import DEFAULT_SEARCH
 from clbl.library.spec import DEFAULT_KERNEL
 from clbl.bandlimit import lattice
-from clbl.bandlimit.transform import (bandlimit, describe_fallback, fallback_shader, live_sites,
-                                      sampled_sites, specialize)
-from clbl.ga.algorithm import genetic_search
+from clbl.bandlimit.transform import (Transformed, bandlimit, describe_fallback, fallback_shader,
+                                      live_sites, sampled_sites, specialize)
+from clbl.ga.algorithm import SearchState, genetic_search
 from clbl.ga.fit import FitResult, fit_widths
+from clbl.ga.operators import Genome
 from clbl.ga.population import PopulationEvaluator
 from clbl.ga.presets import Preset
 from clbl.interrupt import checkpoint
@@ -47,6 +49,9 @@ FALLBACK_SAMPLES = (2, 4, 6, 8)
 #: stands (one that kept the pattern) only where its fitting error is lower by this share: a
 #: tie within the fitting reference's noise keeps the cheaper closed form
 FALLBACK_MARGIN = 0.05
+
+#: a fit of one genome: (its fitting error, the genome, the fit)
+Fit = tuple[float, Genome, FitResult]
 
 
 @dataclass
@@ -108,6 +113,11 @@ def _bits(genome) -> str:
     return "".join("1" if b else "0" for b in genome)
 
 
+def _as_rows(rows: list[list[float]]) -> np.ndarray:
+    """Parameter rows as the array PopulationEvaluator.errors makes of them (float32)."""
+    return np.asarray(rows, np.float32)
+
+
 def run_search(shader, preset: Preset, seed: int = 0, kernel: str = DEFAULT_KERNEL,
                objectives=("error",), log_path: Path | None = None, show_progress: bool = True,
                protocol: Protocol = Protocol(), size: int = 256, train_views=None,
@@ -137,15 +147,24 @@ class _Search:
     SEARCHING = ("ga", "screen", "fit")
 
     def __init__(self, shader, preset, seed, kernel, objectives, protocol, train, heldout,
-                 widths=DEFAULT_SEARCH):
+                 widths=DEFAULT_SEARCH) -> None:
         self.shader, self.preset, self.seed, self.kernel = shader, preset, seed, kernel
         self.widths = widths
         self.objectives, self.protocol, self.train, self.heldout_views = (
             objectives, protocol, train, heldout)
         self.t0 = time.perf_counter()
-        self.ev = self.state = self.fit = self.final = None
-        self.training = self.heldout = None
-        self.ranked, self.screened, self.fits, self.pareto = [], {}, [], []
+        # filled in by the steps: ev (_reference), state (_ga), fit and final (_choose), training
+        # and heldout (_evaluate)
+        self.ev: PopulationEvaluator | None = None
+        self.state: SearchState | None = None
+        self.fit: Fit | None = None
+        self.final: Transformed | None = None
+        self.training: Evaluation | None = None
+        self.heldout: Evaluation | None = None
+        self.ranked: list[Genome] = []
+        self.screened: dict[Genome, float] = {}
+        self.fits: list[Fit] = []
+        self.pareto: list[dict] = []
         self.stopped: list[str] = []
         self.times: dict[str, float] = {}
         self.rejected: list[dict] = []  # fits refused for losing contrast (_faithful)
@@ -154,6 +173,27 @@ class _Search:
         self.fallback: dict | None = None
         # the fallback rules not taken because they lost the pattern (choice -> its losses)
         self.fallback_losses: dict[str, list] = {}
+
+    # ---- what an earlier step found, for the steps that run only after it
+
+    @property
+    def _evaluator(self) -> PopulationEvaluator:
+        if self.ev is None:
+            raise RuntimeError("the search has no evaluator yet: its reference step has not run")
+        return self.ev
+
+    @property
+    def _ga_state(self) -> SearchState:
+        if self.state is None:
+            raise RuntimeError("the search has no genetic search state yet: its ga step has not "
+                               "run")
+        return self.state
+
+    @property
+    def _best_fit(self) -> Fit:
+        if self.fit is None:
+            raise RuntimeError("the search has chosen no fit yet: its _choose step has not run")
+        return self.fit
 
     def run(self, log_path, show_progress: bool) -> SearchResult:
         self.show_progress = show_progress
@@ -186,7 +226,7 @@ class _Search:
         return True
 
     def _ga(self, log_path, show_progress: bool) -> bool:
-        ev, shader, preset = self.ev, self.shader, self.preset
+        ev, shader, preset = self._evaluator, self.shader, self.preset
         progress = Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
                             disable=not show_progress, transient=True)
         count, _ = space = ev.space()
@@ -207,12 +247,11 @@ class _Search:
                 checkpoint("ga")
 
             with progress:
-                self.state = genetic_search(ev.genome_length, ev.genome_errors, preset, self.seed,
-                                            record, space)
-        ranked = self._distinct(sorted(self.state.fitness,
-                                       key=lambda g: (self.state.fitness[g], sum(g), g)))
+                state = self.state = genetic_search(ev.genome_length, ev.genome_errors, preset,
+                                                    self.seed, record, space)
+        ranked = self._distinct(sorted(state.fitness, key=lambda g: (state.fitness[g], sum(g), g)))
         self.ranked = ranked[:max(preset.fit_screen, FIT_TOP)]
-        return not self.state.interrupted
+        return not state.interrupted
 
     def _distinct(self, genomes: list) -> list:
         """The genomes that give distinct shaders, in order: bits of sites subsumed by a
@@ -220,7 +259,7 @@ class _Search:
         three of the four screening places (circles1 spelled saturate(sign(...)))."""
         seen, out = set(), []
         for g in genomes:
-            models = self.ev.models(g)
+            models = self._evaluator.models(g)
             key = tuple((s, models[s]) for s in live_sites(self.shader.root, list(models)))
             if key not in seen:
                 seen.add(key)
@@ -232,13 +271,13 @@ class _Search:
         on the thinned pixels each.  A genome whose start widths are poor can fit well
         (noise2: pnoise with the colour-ramp smoothsteps ranks 4th unfitted, 1st fitted), so
         the full fits go to the best after screening."""
-        ev, genomes = self.ev, self.ranked
+        ev, genomes = self._evaluator, self.ranked
         if len(genomes) <= FIT_TOP:
             return True
         thin = ev.thinned(self.preset.fit_coarse)
         for i, genome in enumerate(genomes):
             x0 = ev.start(genome)
-            coarse = lambda x, g=genome: thin.errors([ev.row(g, x)])[0]  # noqa: E731
+            coarse = lambda x, g=genome: thin.errors(_as_rows([ev.row(g, x)]))[0]  # noqa: E731
             fit = fit_widths(coarse, x0, ev.free(genome), 1,
                              self.preset.fit_evals, self.seed + 1000 + i,
                              bounds=ev.bounds(genome, x0))
@@ -250,15 +289,16 @@ class _Search:
         return True
 
     def _fit(self) -> bool:
-        ev, preset = self.ev, self.preset
+        ev, preset = self._evaluator, self.preset
         thin = ev.thinned(preset.fit_coarse)
         for i, genome in enumerate(self.ranked[:FIT_TOP]):
             x0 = ev.start(genome)
             free = ev.free(genome)
-            objective = lambda x, g=genome: ev.errors([ev.row(g, x)])[0]  # noqa: E731
-            coarse = lambda x, g=genome: thin.errors([ev.row(g, x)])[0]  # noqa: E731
+            objective = lambda x, g=genome: ev.errors(_as_rows([ev.row(g, x)]))[0]  # noqa: E731
+            coarse = lambda x, g=genome: thin.errors(_as_rows([ev.row(g, x)]))[0]  # noqa: E731
             # the restarts' simplices share population launches (fit.py, lockstep waves)
-            rows = lambda X, g=genome: thin.errors([ev.row(g, x) for x in X])  # noqa: E731
+            rows = lambda X, g=genome: thin.errors(  # noqa: E731
+                _as_rows([ev.row(g, x) for x in X]))
             fit = fit_widths(objective, x0, free, preset.fit_restarts, preset.fit_evals,
                              self.seed + i, coarse if thin is not ev else None,
                              preset.fit_patience, rows=rows, parallel=preset.fit_parallel,
@@ -271,9 +311,10 @@ class _Search:
 
     def _choose(self) -> bool:
         """The best fit (or, with none, the best genome at its start widths) as a shader."""
-        ev, state = self.ev, self.state
+        state = self.state
         if state is None or not state.fitness:
             return True  # stopped before the first genome was scored: nothing to evaluate
+        ev = self._evaluator
         if self.stopped and self.show_progress:
             print("interrupted: evaluating the best found so far (Ctrl-C again to stop now)",
                   file=sys.stderr, flush=True)
@@ -282,11 +323,11 @@ class _Search:
         if not self.fits:
             genome = self.ranked[0]
             x0 = ev.start(genome)
-            e = self.state.fitness[genome]
+            e = state.fitness[genome]
             self.fits.append((e, genome, FitResult(x0, e, e, 0, True)))
-        self.fit = self._faithful(sorted(self.fits, key=lambda t: (t[0], t[1])))
-        self.final = specialize(self.shader.root, ev.replaced(self.fit[1]), ev.sw,
-                                self.fit[2].coefficients, self.kernel)
+        fit = self.fit = self._faithful(sorted(self.fits, key=lambda t: (t[0], t[1])))
+        self.final = specialize(self.shader.root, ev.replaced(fit[1]), ev.sw,
+                                fit[2].coefficients, self.kernel)
         self._sample_if_short()
         return True
 
@@ -298,8 +339,9 @@ class _Search:
         it beats the result by FALLBACK_MARGIN; otherwise the result stays."""
         if not self._can_fall_back():
             return
-        lost = bool(self.rejected) and not any(self.fit[1])
-        error, target = float(self.fit[0]), self.ev.sixteen_error()
+        fit = self._best_fit
+        lost = bool(self.rejected) and not any(fit[1])
+        error, target = float(fit[0]), self._evaluator.sixteen_error()
         if not lost and error <= target:
             return
         choice, errors = self._sample_count(target)
@@ -322,7 +364,7 @@ class _Search:
                   f"{describe_fallback(rule, k)}", file=sys.stderr, flush=True)
         self.final = fallback_shader(self.shader.root, rule, k, self.kernel)
 
-    def _faithful(self, fits: list) -> tuple:
+    def _faithful(self, fits: list[Fit]) -> Fit:
         """The best fit that loses the pattern in no footprint octave where the fitting
         reference shows it (clbl.metrics.bands.contrast_losses): keeping less than half its
         contrast there while further from the reference than the shader itself at one sample
@@ -330,7 +372,7 @@ class _Search:
         pattern where the shader would have shown it is never returned; one that is greyer than
         the truth where the shader aliases (a far field a footprint without its correlation
         blurs early) is returned, and every evaluation flags it."""
-        ev = self.ev
+        ev = self._evaluator
         self.rejected = []
         none = tuple(False for _ in range(ev.genome_length))
         x0 = ev.start(none)
@@ -340,7 +382,7 @@ class _Search:
             if not losses:
                 return fit
             self.rejected.append({"genome": _bits(fit[1]), "error": fit[0], "losses": losses})
-        e = float(ev.errors([itself])[0])
+        e = float(ev.errors(_as_rows([itself]))[0])
         if self.show_progress:
             print("every fitted result lost the pattern where the shader itself shows it: no "
                   "node is replaced" + ("" if can_sample(self.shader.root) else
@@ -364,7 +406,7 @@ class _Search:
         reason = None if self.fallback else self._dishonest()
         choice = None
         if reason and self._can_fall_back():
-            choice, errors = self._sample_count(self.ev.sixteen_error())
+            choice, errors = self._sample_count(self._evaluator.sixteen_error())
         if reason is not None and choice is not None:
             self._fall_back(reason, choice, {"rmse": self.training.rmse["bl"],
                                              "sampled_errors": errors,
@@ -385,6 +427,7 @@ class _Search:
         _sample_if_short, on the final evaluation): it is further from the ground truth than
         the shader at one sample on the training or the held-out views."""
         for label, ev in (("training", self.training), ("held-out", self.heldout)):
+            assert ev is not None, "called by _evaluate once both view sets are scored"
             if ev.rmse["bl"] > ev.rmse["1spp"]:
                 return (f"is further from the ground truth than one sample on the {label} views "
                         f"(RMSE {ev.rmse['bl']:.4f} against {ev.rmse['1spp']:.4f})")
@@ -408,16 +451,17 @@ class _Search:
         # (at equal evaluations: the cell rule, then the faded points, then the plain ones)
         tried.sort(key=lambda t: (t[1], 0 if t[0] == "cells" else 1 if isinstance(t[0], str)
                                   else 2))
+        ev = self._evaluator
         errors, faithful = {}, []
-        none = tuple(False for _ in range(self.ev.genome_length))
-        itself = self.ev.row(none, self.ev.start(none))
+        none = tuple(False for _ in range(ev.genome_length))
+        itself = ev.row(none, ev.start(none))
         for choice, _ in tried:
             checkpoint("evaluate")
             rule, k = _rule(choice)
             # a rule that averages to a mean (faded, cells) may lose the pattern where the
             # fitting reference keeps it: such a rule is not taken (the plain points are an
             # average of the shader itself, and lose nothing but by their noise)
-            errors[choice], losses = self.ev.program_scores(
+            errors[choice], losses = ev.program_scores(
                 fallback_shader(root, rule, k, self.kernel).root,
                 itself if rule != "local" else None)
             if losses:
@@ -430,8 +474,9 @@ class _Search:
 
     def _pareto(self) -> bool:
         if "cost" in self.objectives and self.final is not None:
-            scored = {self.ev.canonical(g): e for g, e in self.state.fitness.items()}
-            front = _pareto([{"genome": _bits(g), "error": e, "cost": _cost(self.ev, g, self.kernel)}
+            ev = self._evaluator  # (a final shader: _choose ran, after _reference and _ga)
+            scored = {ev.canonical(g): e for g, e in self._ga_state.fitness.items()}
+            front = _pareto([{"genome": _bits(g), "error": e, "cost": _cost(ev, g, self.kernel)}
                              for g, e in scored.items()])
             self.pareto = self._measured(front, scored)
         return True
@@ -443,7 +488,7 @@ class _Search:
         ground truth, the axes of the supersampler's cost curve (Evaluation.supersampled)."""
         if self.training is None:
             return front
-        ev, truth = self.ev, self.training.images["truth"]
+        ev, truth = self._evaluator, self.training.images["truth"]
         by_bits = {_bits(g): g for g in genomes}
         one = ShaderProgram(self.shader.root).launch_1spp(self.train, self.protocol.settings)
         launches = {}
@@ -466,27 +511,29 @@ class _Search:
     def _chosen(self) -> list[int]:
         """The genome's replaced sites that show in the shader (a site inside a chosen
         piecewise subprogram is subsumed by it: its bit does nothing)."""
-        return live_sites(self.shader.root, list(self.ev.models(self.fit[1])))
+        return live_sites(self.shader.root, list(self._evaluator.models(self._best_fit[1])))
 
     def _result(self) -> SearchResult:
         ev, state = self.ev, self.state
         wall = time.perf_counter() - self.t0
-        stats = {"wall_s": wall, "ga_s": self.times.get("ga", 0.0),
-                 "fit_s": self.times.get("screen", 0.0) + self.times.get("fit", 0.0),
+        ga_s = self.times.get("ga", 0.0)
+        fit_s = self.times.get("screen", 0.0) + self.times.get("fit", 0.0)
+        stats = {"wall_s": wall, "ga_s": ga_s, "fit_s": fit_s,
                  # where the wall time went: reference (16-spp fitting reference and the
                  # program's build), ga, screen, fit, evaluate (ground truth, baselines,
                  # timing rounds on training and held-out views)
                  "phase_s": dict(self.times)}
         if ev is not None:
-            stats |= {"device_s": ev.device_s, "compile_s": ev.compile_s, "compile_share": ev.compile_s / wall,
-                      "evaluations": ev.evaluations,
-                      "evaluations_per_s": ev.evaluations / max(stats["ga_s"] + stats["fit_s"],
-                                                                1e-9),
+            stats |= {"device_s": ev.device_s, "compile_s": ev.compile_s,
+                      "compile_share": ev.compile_s / wall, "evaluations": ev.evaluations,
+                      "evaluations_per_s": ev.evaluations / max(ga_s + fit_s, 1e-9),
                       "candidates": ev.size, "train_pixels_per_view": int(ev.pixels.size)}
         if state is not None:
             stats |= {"widths": list(self.widths),
                       # each replaced node's width model (the genome's model bits)
-                      "width_models": {str(s): m for s, m in ev.models(self.fit[1]).items()
+                      # (a search state: _reference ran before _ga)
+                      "width_models": {str(s): m for s, m
+                                       in self._evaluator.models(self.fit[1]).items()
                                        if s in self._chosen()} if self.fit is not None else None,
                       "distinct_genomes": len(state.fitness),
                       # fits refused because they lost contrast the fitting reference keeps
@@ -499,7 +546,9 @@ class _Search:
         if self.final is None:  # nothing to show but how far it got
             return SearchResult(None, [], {}, {}, None, None, None, state.log if state else [],
                                 stats, [], True, self.stopped)
-        error, genome, fit = self.fit
+        # a final shader: _choose ran, so every step before it did
+        ev, state = self._evaluator, self._ga_state
+        error, genome, fit = self._best_fit
         coefficients = {}
         chosen = [] if self.fallback else self._chosen()
         for s in chosen:

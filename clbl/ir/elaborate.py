@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -280,7 +281,8 @@ class Elaborator:
             loop.skipped = make_select(cond, a.skipped, b.skipped)
 
     def stmt_For(self, s, env, frame):
-        counter = s.init.body[0] if isinstance(s.init, ast.Block) else s.init
+        # (the type checker keeps only counted for loops: their init declares the counter)
+        counter = cast(ast.Declare, s.init.body[0] if isinstance(s.init, ast.Block) else s.init)
         if len(s.counter_values) > self.unroll and self.kept_loop(s, counter, env, frame):
             return
         stmt, done = self.loops.get(id(s), (s, 0))  # by identity: equal loops are distinct
@@ -474,7 +476,10 @@ class Elaborator:
         return agg.index(self.expr(e.base, env), e.name)
 
     def expr_Swizzle(self, e, env):
-        return agg.swizzle(self.expr(e.base, env), T.swizzle_indices(e.fields))
+        idx = T.swizzle_indices(e.fields)
+        if idx is None:  # (the type checker rejects it)
+            raise AssertionError(f"invalid swizzle .{e.fields}")
+        return agg.swizzle(self.expr(e.base, env), idx)
 
     def expr_Construct(self, e, env):
         args = tuple(self.expr(a, env) for a in e.args)
@@ -497,16 +502,16 @@ class Elaborator:
         if e.name in ("dFdx", "dFdy", "fwidth"):
             return _screen_derivative(e.name, self.expr(e.args[0], env))
         if fn is None:
-            args = tuple(self.expr(a, env) for a in e.args)
+            args: tuple[agg.Value, ...] = tuple(self.expr(a, env) for a in e.args)
             if e.name == "mix" and e.args[2].ty in ("bool", *map(T.bvec_of, (2, 3, 4))):
                 x, y, pick = (agg.components([a]) for a in args)
                 parts = [make_select(c, b, a) for a, b, c in zip(x, y, pick)]
                 return parts[0] if len(parts) == 1 else N.Construct(e.ty, tuple(parts))
             if T.is_integer(e.ty) and T.size(e.ty) > 1:  # abs(ivec2): componentwise
-                parts = [agg.components([a]) for a in args]
+                comps = [agg.components([a]) for a in args]
                 kind = T.scalar_kind(e.ty)
                 return agg.Agg(e.ty, tuple(
-                    make_call(e.name, tuple(p[i % len(p)] for p in parts), kind, e.site, e.span)
+                    make_call(e.name, tuple(p[i % len(p)] for p in comps), kind, e.site, e.span)
                     for i in range(T.size(e.ty))))
             return make_call(e.name, args, e.ty, e.site, e.span)
         args = tuple(agg.zero(p.type_name, _zero) if p.qualifier == "out" else self.expr(a, env)
@@ -515,7 +520,10 @@ class Elaborator:
         ret, finals = self.call(fn, args, env[0], caller.dead())
         for a, p in zip(e.args, fn.params):  # copy-back, left to right
             if p.writes:
-                name, path, fields = ast.lvalue_parts(a)
+                target = ast.lvalue_parts(a)
+                if target is None:  # (the type checker rejects it)
+                    raise AssertionError("an out argument that is no variable")
+                name, path, fields = target
                 self.assign(name, fields, finals[p.name], env, caller,
                             path=tuple(i if isinstance(i, str) else self.expr(i, env)
                                        for i in path))

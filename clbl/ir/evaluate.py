@@ -4,7 +4,7 @@ band-limited primitives use their numpy references."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -15,13 +15,14 @@ from clbl.ir.mapper import walk
 from clbl.lang import types as T
 
 _DT = {"float": np.float32, "int": np.int32, "uint": np.uint32, "bool": np.bool_}
-_OPS = {"add": np.add, "sub": np.subtract, "mul": np.multiply, "div": np.divide,
-        "lt": np.less, "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal,
-        "eq": np.equal, "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or,
-        "band": np.bitwise_and, "bor": np.bitwise_or, "bxor": np.bitwise_xor,
-        # the shift amount modulo 32, as OpenCL defines it (GLSL leaves 32 and more undefined)
-        "shl": lambda a, b: np.left_shift(a, b.astype(a.dtype) & 31),
-        "shr": lambda a, b: np.right_shift(a, b.astype(a.dtype) & 31)}
+_OPS: dict[str, Callable[..., Any]] = {
+    "add": np.add, "sub": np.subtract, "mul": np.multiply, "div": np.divide,
+    "lt": np.less, "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal,
+    "eq": np.equal, "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or,
+    "band": np.bitwise_and, "bor": np.bitwise_or, "bxor": np.bitwise_xor,
+    # the shift amount modulo 32, as OpenCL defines it (GLSL leaves 32 and more undefined)
+    "shl": lambda a, b: np.left_shift(a, b.astype(a.dtype) & 31),
+    "shr": lambda a, b: np.right_shift(a, b.astype(a.dtype) & 31)}
 
 
 #: the band-limited primitives a BLCall names, by name: objects with ``numpy``, their numpy

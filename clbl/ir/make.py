@@ -4,7 +4,7 @@ conditions plain boolean algebra.  Elaboration and every pass that builds IR use
 
 from __future__ import annotations
 
-from typing import TypeGuard, cast
+from typing import Any, Callable, TypeGuard, cast
 
 import numpy as np
 
@@ -13,11 +13,12 @@ from clbl.ir import nodes as N
 from clbl.lang import types as T
 from clbl.lang.types import to_int32
 
-_FOLD = {"add": np.add, "sub": np.subtract, "mul": np.multiply, "lt": np.less,
-         "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal, "eq": np.equal,
-         "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or,
-         "band": np.bitwise_and, "bor": np.bitwise_or, "bxor": np.bitwise_xor,
-         "shl": lambda a, b: np.left_shift(a, b & 31), "shr": lambda a, b: np.right_shift(a, b & 31)}
+_FOLD: dict[str, Callable[..., Any]] = {
+    "add": np.add, "sub": np.subtract, "mul": np.multiply, "lt": np.less,
+    "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal, "eq": np.equal,
+    "ne": np.not_equal, "and": np.logical_and, "or": np.logical_or,
+    "band": np.bitwise_and, "bor": np.bitwise_or, "bxor": np.bitwise_xor,
+    "shl": lambda a, b: np.left_shift(a, b & 31), "shr": lambda a, b: np.right_shift(a, b & 31)}
 NP_TYPES = {"float": np.float32, "int": np.int32, "uint": np.uint32, "bool": np.bool_}
 
 

@@ -9,6 +9,8 @@ float32 like the device.  Values: float (n,), vecK (n, K), matN (n, N, N) (colum
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from clbl import builtins as bi
@@ -180,7 +182,7 @@ class Interpreter:
             value = _arith(op[:-1], target, value)
         if fields:
             new = old.copy()
-            new[:, list(T.swizzle_indices(fields))] = _col(value) if value.ndim == 1 else value
+            new[:, list(_swizzle_indices(fields))] = _col(value) if value.ndim == 1 else value
             value = new
         value = _set(whole, clamped, value)
         scope[name] = _where(mask, value, whole)
@@ -197,11 +199,13 @@ class Interpreter:
             self.stmt(s.otherwise, env + [{}], mask & ~cond, frame)
 
     def stmt_For(self, s, env, mask, frame):
-        counter = s.init.body[0] if isinstance(s.init, ast.Block) else s.init
+        # (the type checker keeps only counted for loops: their init declares the counter)
+        counter = cast(ast.Declare, s.init.body[0] if isinstance(s.init, ast.Block) else s.init)
         frame.loops.append([np.zeros(self.n, bool), np.zeros(self.n, bool)])
         try:
             for value in s.counter_values:
-                scope = {counter.name: np.full(self.n, value, _DTYPES[counter.type_name])}
+                scope: dict[str, np.ndarray] = {
+                    counter.name: np.full(self.n, value, _DTYPES[counter.type_name])}
                 self.stmt(s.body, env + [scope], mask, frame)
                 frame.loops[-1][1] = np.zeros(self.n, bool)
         finally:
@@ -318,7 +322,10 @@ class Interpreter:
             ret, finals = self.call(fn, args, env[0], live)
             for a, p in zip(e.args, fn.params):
                 if p.writes:
-                    name, path, fields = ast.lvalue_parts(a)
+                    target = ast.lvalue_parts(a)
+                    if target is None:  # (the type checker rejects it)
+                        raise AssertionError("an out argument that is no variable")
+                    name, path, fields = target
                     self.assign(name, fields, finals[p.name], env, live,
                                 path=[i if isinstance(i, str) else self.expr(i, env)
                                       for i in path])
@@ -354,8 +361,15 @@ def _copy(value, n, ty):
     return np.broadcast_to(value, _zeros(n, ty).shape).copy()
 
 
+def _swizzle_indices(fields: str) -> tuple[int, ...]:
+    idx = T.swizzle_indices(fields)
+    if idx is None:  # (the type checker rejects it)
+        raise AssertionError(f"invalid swizzle .{fields}")
+    return idx
+
+
 def _swizzle(value, fields):
-    idx = list(T.swizzle_indices(fields))
+    idx = list(_swizzle_indices(fields))
     value = _col(value)  # a scalar's .x (GLSL 4.20 swizzles scalars)
     return value[:, idx[0]] if len(idx) == 1 else value[:, idx]
 

@@ -101,7 +101,7 @@ class _Build(Transformer):
         members = [c for c in rest if isinstance(c, list)]
         inits = [c for c in rest if isinstance(c, tuple)]
         fields = tuple(f for m in members for f in m)
-        out = [ast.StructDef(str(name), fields, self._sp(meta))]
+        out: list[ast.Node] = [ast.StructDef(str(name), fields, self._sp(meta))]
         for var, dim, hints, init, sp in inits:  # struct S {...} s;
             decl = _declare(str(name), var, dim, init, False, sp)
             out.append(ast.GlobalVar(decl, "", (), sp))
@@ -299,9 +299,8 @@ class _Build(Transformer):
         init, cond, step, body = children
         init = (_assignment(init, init.span) if isinstance(init, ast.AssignExpr) else
                 ast.ExprStmt(init, init.span) if isinstance(init, ast.Expr) else init)
-        return ast.For(_as_stmt(init) if init is not None else None, cond,
-                       _as_stmt(step) if step is not None else None, _as_stmt(body),
-                       self._sp(meta))
+        # (init and step None where the source leaves them out: _as_stmt(None) is None)
+        return ast.For(_as_stmt(init), cond, _as_stmt(step), _as_stmt(body), self._sp(meta))
 
     def while_stmt(self, meta, children):
         cond, body = children
@@ -346,7 +345,8 @@ class _Build(Transformer):
 
     # expressions
     def conditional(self, meta, children):
-        return ast.Conditional(*children, span=self._sp(meta))
+        cond, then, otherwise = children
+        return ast.Conditional(cond, then, otherwise, span=self._sp(meta))
 
     def binary(self, meta, children):
         left, op, right = children

@@ -558,9 +558,9 @@ class TypeChecker:
             if operand.ty != "bool":
                 raise ShaderTypeError(f"'!' needs a bool, not {operand.ty}", e.span)
         elif e.op == "~":
-            if not T.is_integer(operand.ty):
+            if not T.is_integer(_ty(operand)):
                 raise ShaderTypeError(f"'~' needs an int or uint, not {operand.ty}", e.span)
-        elif T.scalar_kind(operand.ty) == "bool" or T.is_array(operand.ty):
+        elif T.scalar_kind(_ty(operand)) == "bool" or T.is_array(_ty(operand)):
             raise ShaderTypeError(f"unary '{e.op}' needs a number, not {operand.ty}", e.span)
         return e.replace(operand=operand, ty=operand.ty)
 
@@ -620,11 +620,11 @@ class TypeChecker:
 
     def expr_Swizzle(self, e, scope):
         base = self.expr(e.base, scope)
-        if T.is_struct(base.ty):
-            return ast.Member(base, e.fields, ty=self.member_type(base.ty, e.fields, e.span),
+        if T.is_struct(_ty(base)):
+            return ast.Member(base, e.fields, ty=self.member_type(_ty(base), e.fields, e.span),
                               span=e.span)
         idx = self.swizzle_index(base.ty, e.fields, e.span)
-        return e.replace(base=base, ty=T.vector_of(T.scalar_kind(base.ty), len(idx)))
+        return e.replace(base=base, ty=T.vector_of(T.scalar_kind(_ty(base)), len(idx)))
 
     def member_type(self, ty: str, name: str, span: Span) -> str:
         for field_name, field_ty in T.fields(ty):
@@ -928,7 +928,7 @@ class TypeChecker:
         if left.ty == right.ty:
             return left, right
         if {left.ty, right.ty} <= set(_RANK):
-            ty = max(left.ty, right.ty, key=_RANK.get)
+            ty = max(left.ty, right.ty, key=_RANK.__getitem__)
             return _widened(left, ty), _widened(right, ty)
         raise ShaderTypeError(f"'{op}' cannot compare {left.ty} and {right.ty}", span)
 

@@ -18,6 +18,7 @@ import random
 import time
 import traceback
 from dataclasses import dataclass, field
+from typing import Any
 
 from clbl.source.errors import ShaderError
 from clbl.testing.programs import TypedProgram
@@ -77,7 +78,7 @@ def run_pipeline(source: str, size: int = 32, spp_truth: int = 256,
 
     out = Outcome(source)
     protocol = Protocol(spp_truth=spp_truth)
-    state = {}
+    state: dict[str, Any] = {}  # "shader": the Shader, "search": its SearchResult
 
     def load():
         state["shader"] = shader = from_source(source, "fuzz.glsl")

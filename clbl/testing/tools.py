@@ -42,4 +42,5 @@ def python_calls(fn) -> tuple[int, object]:
         result = fn()
     finally:
         profile.disable()
-    return pstats.Stats(profile).total_calls, result
+    stats = pstats.Stats(profile)
+    return stats.total_calls, result  # type: ignore[attr-defined]  # missing from typeshed
