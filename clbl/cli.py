@@ -16,6 +16,7 @@ from typing import Any, cast
 import click
 
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
+from clbl.library.spec import Filter
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.local import SAMPLE_COUNTS
 from clbl.bandlimit.transform import describe_fallback
@@ -31,12 +32,13 @@ from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN, DEFAULT_TIME
 from clbl.source.errors import ShaderError, ShaderWarning
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
-DEMO_KERNEL, DEMO_WIDTHS = DEFAULT_KERNEL, "dataflow"  # accurate, ~12x cheaper than 16 spp
+DEMO_KERNEL, DEMO_WIDTHS = DEFAULT_KERNEL.value, "dataflow"  # accurate, ~12x cheaper than 16 spp
 KERNEL_CHOICES = [*KERNELS, "gaussian"]  # "gaussian" is read as "gauss"
 
 
-def _kernel(ctx, param, value: str) -> str:
-    return "gauss" if value == "gaussian" else value
+def _kernel(ctx, param, value: str) -> Filter:
+    """The pixel filter an option names ("gaussian" too), parsed once here."""
+    return Filter.parse("gauss" if value == "gaussian" else value)
 
 
 def _guard(fn):
@@ -433,7 +435,7 @@ def _replace_option(text: str):
 @click.argument("shader", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--replace", default="all", show_default=True,
               help="Candidate nodes to band-limit: all, none or ids (see clbl check).")
-@click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL,
+@click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL.value,
               show_default=True, callback=_kernel, help="Band-limiting kernel (variance-matched).")
 @click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",
               show_default=True, help="How each replaced node's footprint width is estimated.")
@@ -529,7 +531,7 @@ def _search_widths(value: str) -> list[str]:
 @click.option("--preset", "preset_name", type=click.Choice(list(PRESETS)), default="quick",
               show_default=True, help="Search budget (paper: Dorn et al.'s).")
 @click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
-@click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL,
+@click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL.value,
               callback=_kernel,
               show_default=True)
 @click.option("--objectives", type=click.Choice(["error", "error,cost"]), default="error",
@@ -640,7 +642,7 @@ def _result_shader(source: Path, replace, kernel, widths, options):
 @click.argument("path", metavar="SOURCE", type=click.Path(exists=True, path_type=Path))
 @click.option("--replace", default="all", show_default=True,
               help="For a shader file: candidate nodes to band-limit.")
-@click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL,
+@click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL.value,
               callback=_kernel,
               show_default=True)
 @click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",

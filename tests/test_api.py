@@ -81,3 +81,4 @@ def test_load_result_reads_back_what_the_cli_wrote(shader, tmp_path):
     loaded = api.load_result(out)
     assert loaded.kernel == "box" and loaded.notes == ()
     assert loaded.root == api.bandlimit(shader, kernel="box").root
+

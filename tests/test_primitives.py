@@ -331,3 +331,24 @@ def test_lane_exp_and_cos_accuracy(device16):
     a = a[: a.size // 16 * 16]
     got = _lane_map(device16, "clbl_cos_lanes(v)", a)
     assert np.abs(got - np.cos(a.astype(np.float64))).max() <= 4e-7
+
+
+def test_the_pixel_filter_is_parsed_once_and_knows_its_own_facts():
+    """Filter: a name parsed once where it comes in, with the one message; its half-width and
+    moments are those of the unit-variance filter the rules sample and integrate."""
+    from clbl.bandlimit.local import _inverse_cdf
+    from clbl.bandlimit.rules import Options
+    from clbl.library.spec import DEFAULT_KERNEL, KERNELS, Filter
+
+    assert Options("tent").kernel is Filter.TENT and Filter.TENT == "tent"
+    assert KERNELS == tuple(f.value for f in Filter) and DEFAULT_KERNEL in KERNELS
+    with pytest.raises(ValueError, match="unknown kernel 'lanczos'; known: gauss, box, tent"):
+        Options("lanczos")
+    assert Filter.BOX.half_width ** 2 == pytest.approx(3.0)
+    assert Filter.TENT.half_width ** 2 == pytest.approx(6.0)
+    u = (np.arange(200_000) + 0.5) / 200_000
+    for f in Filter:
+        z = np.asarray([_inverse_cdf(f, x) for x in u])
+        assert np.abs(z).max() <= f.half_width
+        assert np.mean(z ** 2) == pytest.approx(1.0, rel=2e-3)
+        assert (np.mean(z ** 4), np.mean(z ** 6)) == pytest.approx(f.moments, rel=2e-2)

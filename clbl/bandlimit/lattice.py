@@ -56,6 +56,7 @@ from clbl.ir import nodes as N
 from clbl.ir.evaluate import evaluate_ir
 from clbl.ir.mapper import depending, input_names, walk
 from clbl.lang import types as T
+from clbl.library.spec import Filter
 from clbl.scene.inputs import DEFAULT_TIME, PER_PIXEL, TYPES
 
 #: the window's cells per side of the pixel's own
@@ -260,13 +261,13 @@ def _partial(kernel: str, z: N.Expr) -> tuple[N.Expr, N.Expr, N.Expr]:
         pdf = B.mul(B.f(1.0 / _SQRT2PI), B.call("exp", B.mul(B.f(-0.5), B.mul(z, z))))
         return cdf, B.neg(pdf), B.sub(cdf, B.mul(z, pdf))
     if kernel == "box":
-        a = math.sqrt(3.0)
+        a = Filter.BOX.half_width
         u = B.call("clamp", B.mul(z, B.f(1.0 / a)), B.f(-1.0), B.f(1.0))
         u2 = B.mul(u, u)
         return (B.mul(B.add(u, B.ONE), B.f(0.5)), B.mul(B.sub(u2, B.ONE), B.f(a / 4.0)),
                 B.mul(B.add(B.mul(u2, u), B.ONE), B.f(a * a / 6.0)))
     if kernel == "tent":
-        a = math.sqrt(6.0)
+        a = Filter.TENT.half_width
         u = B.call("clamp", B.mul(z, B.f(1.0 / a)), B.f(-1.0), B.f(1.0))
         n = B.neg(B.call("abs", u))  # the left half's formulas at −|u|; the right by symmetry
         n2 = B.mul(n, n)

@@ -38,6 +38,7 @@ from clbl.ir import nodes as N
 from clbl.ir.make import make_op
 from clbl.ir.mapper import IdentityMapper, input_names
 from clbl.lang import types as T
+from clbl.library.spec import Filter
 from clbl.scene.inputs import PER_PIXEL
 
 #: the sample counts the rule takes
@@ -51,9 +52,9 @@ def _inverse_cdf(kernel: str, u: float) -> float:
     """The kernel's unit-variance 1-D inverse distribution function (docs/method.md §3:
     box half-width √3, tent half-width √6, Gaussian σ 1)."""
     if kernel == "box":
-        return math.sqrt(3.0) * (2.0 * u - 1.0)
+        return Filter.BOX.half_width * (2.0 * u - 1.0)
     if kernel == "tent":
-        t = math.sqrt(6.0)
+        t = Filter.TENT.half_width
         return t * (math.sqrt(2.0 * u) - 1.0) if u < 0.5 else t * (1.0 - math.sqrt(2.0 - 2.0 * u))
     if kernel == "gauss":
         return NormalDist().inv_cdf(u)

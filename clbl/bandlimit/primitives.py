@@ -43,7 +43,7 @@ import numpy as np
 
 from clbl.ir.evaluate import BL_PRIMITIVES
 from clbl.library.spec import (DEFAULT_KERNEL, FNS, FRACT_SWITCH_W, FRACT_TERMS, KERNELS,  # noqa: F401
-                               FLT_MAX, SQRT3, SQRT6, TINY_W, gauss_legendre01)
+                               FLT_MAX, SQRT3, SQRT6, TINY_W, Filter, gauss_legendre01)
 
 FALLBACKS: dict[tuple[str, str], str] = {}  # every (fn, kernel) has an exact closed form
 
@@ -75,7 +75,9 @@ class Primitive:
 
 def half_width(w, kernel: str):
     """Support half-width of the variance-matched kernel: box √3·w, tent √6·w (gauss: none)."""
-    return {"box": SQRT3, "tent": SQRT6}[kernel] * w
+    if kernel == Filter.GAUSS:
+        raise KeyError(kernel)  # (unbounded)
+    return Filter(kernel).half_width * w
 
 
 # ---- ramps R_j(u) = E[(u − e)₊^j], the blur of the truncated power t₊^j -------------------

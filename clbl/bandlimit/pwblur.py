@@ -31,6 +31,7 @@ import numpy as np
 
 from clbl.bandlimit import piecewise as pw
 from clbl.bandlimit.primitives import SQRT3, SQRT6, TINY_W, _erfc, even_moment
+from clbl.library.spec import Filter
 
 # periodic switch, in periods: box and tent at a half-width of a quarter period (their wide form
 # is exact at every width; the spatial one loses (w/gap)^degree in float32 as w grows),
@@ -345,7 +346,7 @@ def blur_aperiodic(a: pw.Pieces, x, w, kernel: str, ops):
     span = a.breaks[-1] - a.breaks[0]
     wide = ops.add(_local_blur(tails, x, w, kernel, ops), _wide_compact(ops, compact, x,
                                                                          ops.max(w, ops.c(span / 4)), kernel))
-    scale = {"gauss": 1.0, "box": SQRT3, "tent": SQRT6}[kernel]
+    scale = 1.0 if kernel == Filter.GAUSS else Filter(kernel).half_width  # (in filter widths)
     return ops.select(ops.ge(ops.mul(w, ops.c(scale)), ops.c(span)), wide, narrow)
 
 

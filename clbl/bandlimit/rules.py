@@ -22,7 +22,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 from clbl.bandlimit.noise import NOISE_PRIMITIVES
-from clbl.bandlimit.primitives import KERNELS, PRIMITIVES
+from clbl.bandlimit.primitives import PRIMITIVES
+from clbl.library.spec import Filter
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 
@@ -32,8 +33,7 @@ class Options:
     kernel: str  # the pixel filter: no default here (the one default is DEFAULT_KERNEL's)
 
     def __post_init__(self):
-        if self.kernel not in KERNELS:
-            raise ValueError(f"unknown kernel {self.kernel!r}; known: {', '.join(KERNELS)}")
+        object.__setattr__(self, "kernel", Filter.parse(self.kernel))  # (parsed once, here)
 
 
 @dataclass(frozen=True)

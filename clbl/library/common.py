@@ -13,7 +13,7 @@ import math
 from clbl.library import dsl
 from clbl.library.dsl import call, exp, fabs, floor, fmax, fmin, horner, ipow, lift, sel, sin
 from clbl.library.registry import function, intrinsic
-from clbl.library.spec import SQRT3, SQRT6, TINY_W
+from clbl.library.spec import SQRT3, SQRT6, TINY_W, Filter
 
 INV_SQRT_2PI = 1.0 / math.sqrt(2.0 * math.pi)
 SQRT1_2 = math.sqrt(0.5)
@@ -60,8 +60,8 @@ def ramp_tent(u, w, j: int):
 
 
 RAMPS = {"gauss": ramp_gauss, "box": ramp_box, "tent": ramp_tent}
-#: the support half-width per unit w (the Gaussian's is unbounded)
-HALF_WIDTH = {"box": SQRT3, "tent": SQRT6}
+#: the support half-width per unit w of the bounded filters (the Gaussian's is unbounded)
+HALF_WIDTH = {f.value: f.half_width for f in (Filter.BOX, Filter.TENT)}
 
 
 def clip01(v, x, h):

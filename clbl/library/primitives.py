@@ -15,7 +15,7 @@ from clbl.library.common import HALF_WIDTH, RAMPS, clip01, pick, safe_w, sinc, s
 from clbl.library.dsl import cos, exp, fabs, floor, ipow, lift, sel, sign, sin, clamp
 from clbl.library.registry import FUNCTIONS, function
 from clbl.library.spec import (FNS, FRACT_SWITCH_W, FRACT_TERMS, KERNELS, NOISE_FNS, SQRT3, SQRT6,
-                               gauss_legendre01)
+                               Filter, gauss_legendre01)
 
 GL_T, GL_C = gauss_legendre01()
 
@@ -200,7 +200,7 @@ def _exp(x, w, kernel):
 # Σ_k C(n, 2k) x^(n−2k) m_2k with the even moments m_2k = s^2k μ_k: Gaussian s = w,
 # μ_k = (2k−1)!!; box s = √3 w, μ_k = 1/(2k+1); tent s = √6 w, μ_k = 2/((2k+1)(2k+2)).
 # Horner in y = x²; n = 2 gives x² + w² for all three.
-_S2_SCALE = {"gauss": 1.0, "box": 3.0, "tent": 6.0}
+_S2_SCALE = {f.value: 1.0 if f is Filter.GAUSS else float(round(f.half_width ** 2)) for f in Filter}
 
 
 def _moment_ratio(kernel: str, k: int) -> float:
