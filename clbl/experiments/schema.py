@@ -88,8 +88,11 @@ def _resolved(value: Path, info: ValidationInfo, exists) -> tuple[Path | None, l
     base = (info.context or {}).get("base_dir")
     dirs = [Path(d).resolve() for d in (base, Path.cwd()) if d and not value.is_absolute()]
     for candidate in [d / value for d in dirs] or [value]:
-        if exists(candidate):
-            return candidate.resolve(), dirs
+        try:
+            if exists(candidate):
+                return candidate.resolve(), dirs
+        except OSError as exc:  # a name the file system refuses (too long, a loop of links)
+            raise ValueError(f"cannot look up '{value}': {exc.strerror}") from None
     return None, dirs
 
 
