@@ -416,3 +416,55 @@ def test_a_server_that_is_no_dask_scheduler_is_an_error_not_a_hang(tmp_path, mon
                       scheduler=f"tcp://127.0.0.1:{server.server_port}", progress=False)
     finally:
         server.shutdown()
+
+
+GARBAGE_HOST = """
+import socket, sys, threading
+sys.path.insert(0, {tests!r})
+import sweep_jobs
+from clbl.experiments import sweep_pool
+from clbl.experiments.sweep import SweepError, run_sweep
+
+server = socket.socket()
+server.bind(("127.0.0.1", 0))
+server.listen(8)
+
+def answer():  # every connection gets bytes no Dask peer would send
+    while True:
+        peer, _ = server.accept()
+        peer.sendall(bytes(range(256)) * 16 + b"\\xff" * 4096)
+        peer.close()
+
+threading.Thread(target=answer, daemon=True).start()
+sweep_pool.CONNECT_TIMEOUT_S = 5.0
+try:
+    run_sweep(sweep_jobs.jobs(1), {out!r}, sweep_jobs.JOB_FN,
+              scheduler="tcp://127.0.0.1:%d" % server.getsockname()[1], progress=False)
+except SweepError as exc:
+    print("refused:", exc)
+"""
+
+
+def test_a_host_that_answers_garbage_is_refused_and_leaves_nothing_behind(tmp_path):
+    """Bytes that no Dask peer sends (Dask once tried to allocate 3 EiB from such a length
+    header) are refused with one line, and no half-made Dask client is left to hang the
+    process's exit and print a traceback."""
+    done = subprocess.run([sys.executable, "-c", GARBAGE_HOST.format(
+        tests=str(TESTS), out=str(tmp_path / "out"))], capture_output=True, text=True,
+        timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("refused: no Dask scheduler answered at tcp://127.0.0.1:"), (
+        done.stdout + done.stderr)
+    assert "Traceback" not in done.stderr and "Exception ignored" not in done.stderr, done.stderr
+
+
+def test_a_dask_worker_is_not_taken_for_the_scheduler(tmp_path, dask_cli, monkeypatch):
+    """A worker's address (a Dask peer, not a scheduler) is refused and says what it is."""
+    from distributed import Client
+
+    from clbl.experiments.sweep import SweepError
+
+    with Client(dask_cli, set_as_default=False) as client:
+        worker = next(iter(client.scheduler_info()["workers"]))
+    with pytest.raises(SweepError, match="the server there is a Dask Worker, not a scheduler"):
+        run_sweep(sweep_jobs.jobs(1), tmp_path / "out", JOB, scheduler=worker, progress=False)

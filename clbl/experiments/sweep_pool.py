@@ -287,6 +287,13 @@ def _connect(distributed, address: str):
 
     def attempt():
         try:
+            # what answers must say it is a scheduler before a Client is made: a Client that
+            # fails half-built (a host answering garbage) hangs for 10 s in its clean-up and
+            # prints a traceback when the process exits
+            kind = _identity(address.strip()).get("type")
+            if kind != "Scheduler":
+                raise ConnectionError(f"the server there is a Dask {kind or 'peer'}, not a "
+                                      "scheduler")
             outcome["client"] = distributed.Client(address.strip(), timeout=CONNECT_TIMEOUT_S,
                                                    set_as_default=False)
         except BaseException as exc:  # noqa: BLE001 - reported below, in the caller's thread
@@ -302,6 +309,24 @@ def _connect(distributed, address: str):
         if why is not None else " (is another kind of server listening there?)"
     raise SweepError(f"no Dask scheduler answered at {address} within "
                      f"{CONNECT_TIMEOUT_S:g} s{detail}")
+
+
+def _identity(address: str) -> dict:
+    """What the Dask server at ``address`` says it is (its ``identity`` handler), within
+    CONNECT_TIMEOUT_S; an exception if nothing there speaks Dask's protocol."""
+    import asyncio
+
+    from distributed.core import rpc
+
+    async def ask() -> dict:
+        peer = rpc(address, timeout=CONNECT_TIMEOUT_S)
+        try:
+            return await peer.identity()
+        finally:
+            await peer.close_rpc()
+
+    info = asyncio.run(asyncio.wait_for(ask(), CONNECT_TIMEOUT_S))
+    return info if isinstance(info, dict) else {}
 
 
 class _DaskBackend:
