@@ -301,7 +301,7 @@ def _connect(distributed, address: str):
 
     thread = threading.Thread(target=attempt, name="clbl-dask-connect", daemon=True)
     thread.start()
-    thread.join(CONNECT_TIMEOUT_S + 5.0)
+    thread.join(2 * CONNECT_TIMEOUT_S + 5.0)  # (the identity, then the Client: each bounded)
     if "client" in outcome:
         return outcome["client"]
     why = outcome.get("error")
