@@ -1,6 +1,7 @@
 """Error metrics against hand-computed values, and kernel timing on the real OpenCL device."""
 
 import math
+import time
 
 import numpy as np
 import pyopencl as cl
@@ -236,13 +237,17 @@ def test_time_kernel_real_opencl(tiny_kernel):
         calls.append(1)
         return tiny_kernel()
 
+    started = time.perf_counter()
     timing = time_kernel(launch, warmup=2, repeats=5)
+    host_s = time.perf_counter() - started
     assert isinstance(timing, Timing)
     assert len(calls) == 7
     assert len(timing.samples) == 5
     assert timing.median_s >= timing.min_s > 0.0
     assert timing.min_s == min(timing.samples)
-    assert timing.median_s < 10.0  # seconds, not nanoseconds
+    # in seconds, not nanoseconds: the device's time of the runs is within the host's time of
+    # the whole call (a busy machine only lengthens the host's)
+    assert sum(timing.samples) <= host_s
 
 
 def test_time_kernels_interleaves_rounds(tiny_kernel):
