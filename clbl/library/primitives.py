@@ -145,10 +145,17 @@ def _fract_bl(x, w, kernel):
     r = x - floor(x + 0.5)
     near = r + ramp(-r, s, 0) + ramp(-1.0 - r, s, 0) - ramp(r - 1.0, s, 0)
     if kernel == "gauss":
-        q = -2.0 * math.pi ** 2 * (s * s)
-        series = lift(0.5)
-        for n in range(1, FRACT_TERMS + 1):
-            series = series - exp(q * float(n * n)) * sin((2.0 * math.pi * n) * r) * (1.0 / (math.pi * n))
+        # ½ − Σₙ e^(qn²) sin(2πnr)/(πn): the n-th sine and e^(qn²) by recurrence from the
+        # first (sin and cos of (n+1)θ from nθ's; e^(q(n+1)²) = e^(qn²)·e^(q(2n+1))), so one
+        # exp, one sin and one cos make every term
+        e1 = exp(-2.0 * math.pi ** 2 * (s * s))
+        s1, c1 = sin((2.0 * math.pi) * r), cos((2.0 * math.pi) * r)
+        sn, cn, en, step = s1, c1, e1, e1 * e1 * e1
+        series = lift(0.5) - e1 * s1 * (1.0 / math.pi)
+        for n in range(2, FRACT_TERMS + 1):
+            sn, cn = sn * c1 + cn * s1, cn * c1 - sn * s1
+            en, step = en * step, step * e1 * e1
+            series = series - en * sn * (1.0 / (math.pi * n))
         blurred = sel(s < FRACT_SWITCH_W, near, series)
     elif kernel == "box":
         a = SQRT3 * s
