@@ -16,7 +16,6 @@ from typing import Any, cast
 import click
 
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
-from clbl.library.spec import Filter
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.local import SAMPLE_COUNTS
 from clbl.bandlimit.transform import describe_fallback
@@ -28,6 +27,7 @@ from clbl.scene import FOOTPRINT_CONVENTIONS, GEOMETRIES
 from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS
 from clbl.limits import (MAX_SIGMA_PX, MAX_SPP_BASELINE, MAX_SPP_TRUTH, MAX_WORKERS,
                          MIN_SIGMA_PX, MIN_SPP_TRUTH)
+from clbl.library.spec import Filter
 from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN, DEFAULT_TIME
 from clbl.source.errors import ShaderError, ShaderWarning
 

@@ -351,9 +351,10 @@ EXACT: dict[str, Callable] = {
     "pown": lambda x, n: x ** n,
     "smooth": smoothstep01,
 }
-BLUR: dict[str, Callable] = {"abs": abs_blur, "sign": sign_blur, "step0": step0_blur, "sat": sat_blur,
-        "fract": fract_blur, "sin": sin_blur, "cos": cos_blur, "exp": exp_blur,
-        "pown": pown_blur, "smooth": smooth_blur}
+BLUR: dict[str, Callable] = {
+    "abs": abs_blur, "sign": sign_blur, "step0": step0_blur, "sat": sat_blur,
+    "fract": fract_blur, "sin": sin_blur, "cos": cos_blur, "exp": exp_blur,
+    "pown": pown_blur, "smooth": smooth_blur}
 #: Where each bounded/periodic f̂ goes as w → ∞ (None: unbounded f, no mean).
 MEANS = {"abs": None, "sign": 0.0, "step0": 0.5, "sat": 0.5, "fract": 0.5, "sin": 0.0,
          "cos": 0.0, "exp": None, "pown": None, "smooth": 0.5}

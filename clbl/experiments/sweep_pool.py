@@ -279,7 +279,8 @@ def _connect(distributed, address: str):
     address of another form (Dask's own error was a traceback and a minute's hang in the
     client's clean-up), nothing answering as a scheduler there within CONNECT_TIMEOUT_S (a web
     server on the port kept Dask waiting for ever)."""
-    match = _ADDRESS.fullmatch(address.strip())
+    target = address.strip()
+    match = _ADDRESS.fullmatch(target)
     if match is None or not 0 < int(match[1]) < 65536:
         raise SweepError(f"--scheduler {address!r} is no Dask scheduler address: write "
                          "tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786")
@@ -290,11 +291,11 @@ def _connect(distributed, address: str):
             # what answers must say it is a scheduler before a Client is made: a Client that
             # fails half-built (a host answering garbage) hangs for 10 s in its clean-up and
             # prints a traceback when the process exits
-            kind = _identity(address.strip()).get("type")
+            kind = _identity(target).get("type")
             if kind != "Scheduler":
                 raise ConnectionError(f"the server there is a Dask {kind or 'peer'}, not a "
                                       "scheduler")
-            outcome["client"] = distributed.Client(address.strip(), timeout=CONNECT_TIMEOUT_S,
+            outcome["client"] = distributed.Client(target, timeout=CONNECT_TIMEOUT_S,
                                                    set_as_default=False)
         except BaseException as exc:  # noqa: BLE001 - reported below, in the caller's thread
             outcome["error"] = exc

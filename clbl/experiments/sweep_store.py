@@ -39,7 +39,7 @@ INTERRUPTED = "interrupted"
 # dot, so the last ".tmp-" is the tag even in a job id that contains one.
 _RUN_DIR = re.compile(r"\.(?P<job_id>.+)\.tmp-(?P<pid>[0-9]+)-\w+")
 STALE_TAG = "stale-"  # a job directory that a new commit moved aside, about to be removed
-_ASIDE_DIR = re.compile(r"\.(?P<job_id>.+)\.tmp-stale-\w+")
+_ASIDE_DIR = re.compile(rf"\.(?P<job_id>.+){re.escape(TMP_TAG)}{STALE_TAG}\w+")
 
 
 # --- files ----------------------------------------------------------------------------------

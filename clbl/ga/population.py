@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from clbl.bandlimit.transform import (Switchable, dataflow_coefficients, scaled_coefficients,
                                       scaled_models, switchable)
@@ -229,7 +230,7 @@ class PopulationEvaluator:
 
     # ---- scoring
 
-    def errors(self, rows: np.ndarray) -> np.ndarray:
+    def errors(self, rows: ArrayLike) -> np.ndarray:
         """RMSE of each parameter row against the fitting reference."""
         rows = np.atleast_2d(np.asarray(rows, np.float32))
         counts = self._parent or self  # a thinned evaluator counts in its parent

@@ -18,7 +18,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from clbl.bandlimit.cost import shader_cost
@@ -111,11 +110,6 @@ def _rule(choice) -> tuple[str, int | None]:
 
 def _bits(genome) -> str:
     return "".join("1" if b else "0" for b in genome)
-
-
-def _as_rows(rows: list[list[float]]) -> np.ndarray:
-    """Parameter rows as the array PopulationEvaluator.errors makes of them (float32)."""
-    return np.asarray(rows, np.float32)
 
 
 def run_search(shader, preset: Preset, seed: int = 0, kernel: str = DEFAULT_KERNEL,
@@ -277,7 +271,7 @@ class _Search:
         thin = ev.thinned(self.preset.fit_coarse)
         for i, genome in enumerate(genomes):
             x0 = ev.start(genome)
-            coarse = lambda x, g=genome: thin.errors(_as_rows([ev.row(g, x)]))[0]  # noqa: E731
+            coarse = lambda x, g=genome: thin.errors([ev.row(g, x)])[0]  # noqa: E731
             fit = fit_widths(coarse, x0, ev.free(genome), 1,
                              self.preset.fit_evals, self.seed + 1000 + i,
                              bounds=ev.bounds(genome, x0))
@@ -294,11 +288,10 @@ class _Search:
         for i, genome in enumerate(self.ranked[:FIT_TOP]):
             x0 = ev.start(genome)
             free = ev.free(genome)
-            objective = lambda x, g=genome: ev.errors(_as_rows([ev.row(g, x)]))[0]  # noqa: E731
-            coarse = lambda x, g=genome: thin.errors(_as_rows([ev.row(g, x)]))[0]  # noqa: E731
+            objective = lambda x, g=genome: ev.errors([ev.row(g, x)])[0]  # noqa: E731
+            coarse = lambda x, g=genome: thin.errors([ev.row(g, x)])[0]  # noqa: E731
             # the restarts' simplices share population launches (fit.py, lockstep waves)
-            rows = lambda X, g=genome: thin.errors(  # noqa: E731
-                _as_rows([ev.row(g, x) for x in X]))
+            rows = lambda X, g=genome: thin.errors([ev.row(g, x) for x in X])  # noqa: E731
             fit = fit_widths(objective, x0, free, preset.fit_restarts, preset.fit_evals,
                              self.seed + i, coarse if thin is not ev else None,
                              preset.fit_patience, rows=rows, parallel=preset.fit_parallel,
@@ -382,7 +375,7 @@ class _Search:
             if not losses:
                 return fit
             self.rejected.append({"genome": _bits(fit[1]), "error": fit[0], "losses": losses})
-        e = float(ev.errors(_as_rows([itself]))[0])
+        e = float(ev.errors([itself])[0])
         if self.show_progress:
             print("every fitted result lost the pattern where the shader itself shows it: no "
                   "node is replaced" + ("" if can_sample(self.shader.root) else
