@@ -26,6 +26,7 @@ from clbl.ir import nodes as N
 from clbl.lang import types as T
 from clbl.scene import CAMERA_PARAMS_LEN, MODES, camera_params, host_offsets, inputs, sample_pattern
 from clbl.scene.sampling import HOST_OFFSETS
+from clbl.source.files import on_deep_stack
 
 NIN = inputs.SLOT_COUNT  # floats per lane in the harness's input array
 BUILD_OPTIONS = ["-cl-std=CL1.2"]
@@ -115,8 +116,8 @@ class ShaderProgram:
         if program is None:
             program = cl.Program(self.device.context, self.source)
             try:
-                with _compiler_quiet():
-                    program.build(options=BUILD_OPTIONS)
+                with _compiler_quiet():  # (LLVM recurses along a chain of selects)
+                    on_deep_stack(program.build, options=BUILD_OPTIONS)
             except cl.RuntimeError as exc:
                 log = program.get_build_info(self.device.device, cl.program_build_info.LOG)
                 raise _build_error(self.source, log or str(exc)) from None

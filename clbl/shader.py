@@ -29,7 +29,7 @@ from clbl.lang.conventions import (WRAPPER, Choice, SourceOptions, UniformValue,
 from clbl.lang.parser import parse, parse_preprocessed
 from clbl.lang.typecheck import CheckedShader, Site, check
 from clbl.source import PreprocessOptions, Preprocessed, SourceFile, Version, preprocess
-from clbl.source.files import from_text, read_source, stack_budget
+from clbl.source.files import deep_stack, from_text, read_source
 
 __all__ = ["Shader", "SourceOptions", "from_source", "load"]
 
@@ -150,21 +150,21 @@ def _shader(name: str, checked: CheckedShader, source: Source) -> Shader:
     return Shader(name, checked, root, sites, replace(source, alpha=alpha), hand)
 
 
+@deep_stack  # (the same depth from every caller: clbl.source.files)
 def from_source(text: str, filename: str = "<string>",
                 options: SourceOptions | str | None = None) -> Shader:
     """A shader from source text (``options`` as a string: the entry, for short)."""
     options = _options(options)
-    with stack_budget():  # (the same depth from every caller: clbl.source.files)
-        checked, source = read(from_text(text, filename), options)
-        return _shader(Path(filename).stem, checked, source)
+    checked, source = read(from_text(text, filename), options)
+    return _shader(Path(filename).stem, checked, source)
 
 
+@deep_stack
 def load(path: str | Path, options: SourceOptions | str | None = None) -> Shader:
     """Load a shader file; raises :class:`clbl.lang.ShaderError` on any problem in it."""
     options = _options(options)
-    with stack_budget():
-        checked, source = read(read_source(path), options, path)
-        return _shader(Path(path).stem, checked, source)
+    checked, source = read(read_source(path), options, path)
+    return _shader(Path(path).stem, checked, source)
 
 
 def _options(options: SourceOptions | str | None) -> SourceOptions:

@@ -846,3 +846,27 @@ def test_a_kernel_build_prints_nothing(capfd, recwarn):
     ShaderProgram(shader.root).evaluate({"uv": np.full((64, 2), 0.7, np.float32)})
     assert "warning" not in capfd.readouterr().err
     assert not [w for w in recwarn if type(w.message).__name__ == "CompilerWarning"]
+
+
+def test_a_long_chain_of_selects_prints_shallow_and_builds():
+    """A 2,500-arm ?: ladder band-limited: the readable GLSL printer recursed through the
+    blends' operator chain (a RecursionError), and PoCL's LLVM overflowed the main thread's
+    stack building the chain of dependent selects (a segfault)."""
+    from clbl.bandlimit.transform import bandlimit
+    from clbl.codegen.ctree import MAX_INLINE_DEPTH
+    from clbl.codegen.pretty import pretty
+
+    n = 2500
+    shader = from_source("float shade(vec2 uv) {\n    return " + "".join(
+        f"uv.x > {i / n:.5f} ? {i}.0 : " for i in range(n)) + "0.0;\n}\n")
+    bl = bandlimit(shader.root, "all", "tent").root
+    text = pretty(bl)
+    statements = [line for line in text.splitlines() if line.strip().endswith(";")]
+    assert len(statements) > n
+    assert max(line.count("(") for line in statements) <= 2 * MAX_INLINE_DEPTH + 8
+    uv = np.linspace(-0.1, 1.1, 4096, dtype=np.float32)
+    points = {"uv": np.stack([uv, uv], 1)}
+    got = np.asarray(ShaderProgram(shader.root).evaluate(points))
+    want = np.select([uv > np.float32(i / n) for i in range(n)],
+                     [float(i) for i in range(n)], 0.0)
+    np.testing.assert_array_equal(got.ravel(), want)

@@ -467,26 +467,71 @@ def test_a_float_literal_past_float32_is_a_located_warning(tmp_path):
     assert "RuntimeWarning" not in run.stderr and ":3:24" not in run.stderr  # (3.0e38 fits)
 
 
-def test_an_expression_too_deep_is_located_and_its_limit_is_the_same_from_every_caller(
-        tmp_path):
-    """"nested too deeply" was always at 1:1, and the limit was the Python stack's: a 161-deep
-    file passed in-process and failed under the CLI, whose click frames came first."""
+DEEP = {  # shapes people write long: a sum of terms, a ?: ladder, an if-else ladder
+    "sum": lambda n: "return " + " + ".join(f"uv.x * {i}.0" for i in range(n)) + ";",
+    "ternaries": lambda n: "return " + "".join(f"uv.x > {i}.0 ? {i}.0 : " for i in range(n))
+                           + "0.0;",
+    "if-else": lambda n: "".join(f"if (uv.x > {i}.0) return {i}.0; else " for i in range(n))
+                         + "return 0.0;",
+}
+
+
+def _deep(shape: str, n: int) -> str:
+    return "float shade(vec2 uv) {\n    " + DEEP[shape](n) + "\n}\n"
+
+
+@pytest.mark.parametrize("shape, n", [("sum", 5000), ("ternaries", 600), ("if-else", 600)])
+def test_long_chains_load_whoever_calls(shape, n):
+    """A 5,000-term sum and a 600-arm ?: chain were refused as "nested too deeply", and the
+    limit was the Python stack's (a 161-deep file passed in-process and failed under the CLI,
+    whose click frames came first): the passes run on a stack of their own."""
+    def from_deep_in_a_stack(frames: int):
+        return from_deep_in_a_stack(frames - 1) if frames else from_source(_deep(shape, n))
+
+    import sys
+
+    assert from_source(_deep(shape, n)).root is not None
+    assert from_deep_in_a_stack(sys.getrecursionlimit() - 100).root is not None
+
+
+def test_syntax_past_the_limit_is_refused_located_with_the_limit_in_the_cli_too(tmp_path):
     import subprocess
     import sys
 
-    def chain(n):
-        return "float shade(vec2 uv) {\n    return " + " + ".join(["uv.x"] * n) + ";\n}\n"
+    from clbl.source.files import MAX_SYNTAX_DEPTH
 
-    with pytest.raises(ShaderError, match=r"nests too deeply for clbl here \(a chain of 4999 "
-                                          r"operators\): split the expression") as info:
-        from_source(chain(5000), "flat.glsl")
+    source = "float shade(vec2 uv) {\n    return " + "- " * MAX_SYNTAX_DEPTH + "uv.x;\n}\n"
+    want = f"levels deep here, deeper than clbl takes ({MAX_SYNTAX_DEPTH} levels"
+    with pytest.raises(UnsupportedError, match=re.escape(want)) as info:
+        from_source(source, "deep.glsl")
     assert info.value.span.line == 2 and info.value.span.column > 1
-    path = tmp_path / "chain.glsl"
-    path.write_text(chain(400))  # within the budget (clbl.source.files.STACK_BUDGET) from both
-    from_source(chain(400))
+    path = tmp_path / "deep.glsl"
+    path.write_text(source)
     run = subprocess.run([sys.executable, "-m", "clbl.cli", "check", str(path)],
-                         capture_output=True, text=True, cwd=Path(__file__).parent.parent)
+                         capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode != 0 and "Traceback" not in run.stderr
+    assert f"{path}:2:{info.value.span.column}: not supported: " in run.stderr and want in run.stderr
+    ok = tmp_path / "sum.glsl"
+    ok.write_text(_deep("sum", 5000))
+    run = subprocess.run([sys.executable, "-m", "clbl.cli", "check", str(ok)],
+                         capture_output=True, text=True, cwd=ROOT)
     assert run.returncode == 0, run.stderr
+
+
+@pytest.mark.parametrize("shape", ["ternaries", "if-else", "calls"])
+def test_front_end_work_grows_linearly_with_a_chain(shape):
+    """Each ?: branch was walked again for effects at every level above it, and each nested
+    call for constancy: a 600-arm chain took seconds, 3,000 arms minutes."""
+    from clbl.testing.tools import python_calls
+
+    def source(n):
+        if shape == "calls":
+            return "float shade(vec2 uv) {\n    return " + "sin(" * n + "uv.x" + ")" * n + ";\n}\n"
+        return _deep(shape, n)
+
+    small, _ = python_calls(lambda: from_source(source(150)))
+    large, _ = python_calls(lambda: from_source(source(600)))
+    assert large < 6 * small  # linear: 4x, quadratic: 16x
 
 
 def test_crlf_line_endings_are_located():

@@ -165,6 +165,22 @@ def precedence(e: CExpr) -> int:
     return ATOM_PREC
 
 
+#: the deepest expression a printer inlines: deeper ones become temporaries (the printers
+#: recurse, and so do the target compilers)
+MAX_INLINE_DEPTH = 8
+
+
+def nesting(e: CExpr, known: dict[int, int]) -> int:
+    """The depth of ``e`` (a name or literal: 0), its operands' depths read from ``known``
+    (built operand first, as the printers build it) and its own written there."""
+    kids = [getattr(e, a) for a in ("left", "right", "operand", "cond", "then", "otherwise",
+                                     "index") if hasattr(e, a)]
+    kids += list(getattr(e, "args", ()))
+    depth = 1 + max((known.get(id(k), 0) for k in kids), default=-1)
+    known[id(e)] = depth
+    return depth
+
+
 #: operators WGSL will not mix with another binary operator without parentheses
 _STRICT_OPS = {"&&", "||", "&", "|", "^", "<<", ">>"}
 

@@ -17,8 +17,8 @@ from typing import cast
 import numpy as np
 
 from clbl.builtins import BUILTINS
-from clbl.codegen.ctree import (CBin, CCall, CDecl, CExpr, CGuard, CIndex, CLit, CLoop, CName,
-                                 CStateLoop, CUn, fmt)
+from clbl.codegen.ctree import (MAX_INLINE_DEPTH, CBin, CCall, CDecl, CExpr, CGuard, CIndex,
+                                 CLit, CLoop, CName, CStateLoop, CUn, fmt, nesting)
 from clbl.ir import loops
 from clbl.ir import nodes as N
 from clbl.ir.mapper import use_counts, walk
@@ -30,7 +30,6 @@ _C_OPS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "mod": "%", "lt": "<",
           "gt": ">", "ge": ">=", "eq": "==", "ne": "!=", "and": "&", "or": "|",
           # integer bit operations
           "band": "&", "bor": "|", "bxor": "^", "shl": "<<", "shr": ">>"}
-MAX_INLINE_DEPTH = 8
 
 
 @dataclass
@@ -85,11 +84,7 @@ class Lowering:
         return CName(name)
 
     def _deep(self, expr: CExpr) -> bool:
-        kids = [getattr(expr, a) for a in ("left", "right", "operand") if hasattr(expr, a)]
-        kids += list(getattr(expr, "args", ()))
-        d = 1 + max((self.depth.get(id(k), 0) for k in kids), default=-1)
-        self.depth[id(expr)] = d
-        return d > MAX_INLINE_DEPTH
+        return nesting(expr, self.depth) > MAX_INLINE_DEPTH
 
     @staticmethod
     def _scalar_ty(ty: str) -> str:

@@ -4,7 +4,8 @@ calls become temporaries; formatting goes through the C-family printer."""
 
 from __future__ import annotations
 
-from clbl.codegen.ctree import CBin, CCall, CCond, CExpr, CLit, CName, CUn, fmt
+from clbl.codegen.ctree import (MAX_INLINE_DEPTH, CBin, CCall, CCond, CExpr, CLit, CName, CUn, fmt,
+                                 nesting)
 from clbl.codegen.glsl import GLSLTarget
 from clbl.ir import loops
 from clbl.ir import nodes as N
@@ -39,6 +40,7 @@ def _temp(temps: list) -> str:
 def _emit(order, counts, text, lines, indent: str, temps: list) -> None:
     """The text of each node of ``order`` (children first) into ``text``, temporaries into
     ``lines``; a loop's state variables, and the loop itself, too."""
+    depths: dict[int, int] = {}
     for e in order:
         if id(e) in text:
             continue
@@ -55,7 +57,8 @@ def _emit(order, counts, text, lines, indent: str, temps: list) -> None:
             continue
         expr = _node(e, [text[id(c)] for c in e.children()])
         if not isinstance(expr, (CName, CLit)) and (
-                counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.BLCall, N.Select))):
+                counts.get(id(e), 0) > 1 or isinstance(e, (N.Call, N.BLCall, N.Select))
+                or nesting(expr, depths) > MAX_INLINE_DEPTH):
             tmp = _temp(temps)
             lines.append(f"{indent}{e.ty} {tmp} = {fmt(expr)};")
             expr = CName(tmp)

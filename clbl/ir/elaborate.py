@@ -40,7 +40,7 @@ from clbl.lang import types as T
 from clbl.source.errors import UnsupportedError
 from clbl.lang.typecheck import CheckedShader
 from clbl.ir.mapper import walk
-from clbl.source.files import stack_budget, too_deep
+from clbl.source.files import deep_stack, too_deep
 
 _BINOPS = {"+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod", "<": "lt", "<=": "le",
            ">": "gt", ">=": "ge", "==": "eq", "!=": "ne", "&&": "and", "||": "or",
@@ -696,6 +696,7 @@ def _merge_ret(cond, fr_a: _Frame, fr_b: _Frame):
     return agg.select(cond, fr_a.ret, fr_b.ret)
 
 
+@deep_stack
 def elaborate(shader: CheckedShader, inputs: dict[str, N.Expr] | None = None) -> N.Expr:
     """The IR expression computing ``shader``'s output from its scene inputs: loops over
     UNROLL_LIMITS[0] iterations stay loops, and where the rest unrolls to more than MAX_NODES
@@ -704,8 +705,7 @@ def elaborate(shader: CheckedShader, inputs: dict[str, N.Expr] | None = None) ->
         last = attempt == len(UNROLL_LIMITS) - 1
         elaborator = Elaborator(shader, inputs, limit)
         try:
-            with stack_budget():
-                root = elaborator.run()
+            root = elaborator.run()
         except RecursionError:
             raise too_deep(shader.filename, shader.program.source) from None
         except _TooManySteps:

@@ -21,7 +21,7 @@ from clbl.lang import ast
 from clbl.lang import types as T
 from clbl.source import Preprocessed, PreprocessOptions, preprocess, read_source
 from clbl.source.errors import ShaderError, ShaderSyntaxError, Span, UnsupportedError
-from clbl.source.files import from_text, stack_budget, too_deep
+from clbl.source.files import MAX_SYNTAX_DEPTH, deep_stack, from_text, too_deep
 
 GRAMMAR = Path(__file__).with_name("shader.lark")
 
@@ -517,10 +517,10 @@ def _syntax_error(exc: lark.exceptions.LarkError, pre: Preprocessed) -> ShaderEr
     return ShaderSyntaxError(str(exc).splitlines()[0])
 
 
+@deep_stack
 def parse_preprocessed(pre: Preprocessed) -> ast.Program:
     """Parse what the preprocessor made; raises :class:`ShaderError` subclasses only."""
-    with stack_budget():
-        return _parse(pre)
+    return _parse(pre)
 
 
 def _parse(pre: Preprocessed) -> ast.Program:
@@ -541,6 +541,7 @@ def _parse(pre: Preprocessed) -> ast.Program:
         raise too_deep(pre.main.name, pre.main.text) from None
     except lark.exceptions.LarkError as exc:
         raise _syntax_error(exc, pre) from None
+    _check_depth(tree, pre)
     try:
         program = _Build(pre).transform(tree)
     except lark.exceptions.VisitError as exc:
@@ -552,6 +553,26 @@ def _parse(pre: Preprocessed) -> ast.Program:
     except RecursionError:
         raise too_deep(pre.main.name, pre.main.text) from None
     return _flatten_items(program)
+
+
+def _check_depth(tree: lark.Tree, pre: Preprocessed) -> None:
+    """Refuses a parse tree deeper than MAX_SYNTAX_DEPTH, located at its deepest point (found
+    without recursion: this is what keeps the recursive passes after it within their stack)."""
+    deepest, at = 0, tree
+    stack = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > deepest:
+            deepest, at = depth, node
+        stack.extend((c, depth + 1) for c in node.children if isinstance(c, lark.Tree))
+    if deepest <= MAX_SYNTAX_DEPTH:
+        return
+    meta = at.meta
+    span = (pre.span(meta.line, meta.column, meta.end_line, meta.end_column)
+            if not getattr(meta, "empty", True) else None)
+    raise UnsupportedError(f"the shader nests {deepest} levels deep here, deeper than clbl "
+                           f"takes ({MAX_SYNTAX_DEPTH} levels of brackets, operators in one "
+                           "chain or if-else branches): split it into statements", span)
 
 
 def parse(source: str, filename: str = "<string>",

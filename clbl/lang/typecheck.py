@@ -25,7 +25,7 @@ import numpy as np
 from clbl import builtins as bi
 from clbl.lang import ast
 from clbl.lang import types as T
-from clbl.source.files import stack_budget, too_deep
+from clbl.source.files import deep_stack, too_deep
 from clbl.source.errors import (ShaderError, ShaderNameError, ShaderTypeError, ShaderWarning, Span,
                                 UnsupportedError)
 from clbl.lang.conventions import provider_note
@@ -158,6 +158,8 @@ class TypeChecker:
         self.unrolled = 1  # product of the trip counts of the enclosing loops
         self.loop_depth = 0  # loops around the statement being checked, in this function
         self.effects: dict[str, bool] = {}  # function -> writes globals or out parameters
+        self.pure: dict[int, ast.Expr] = {}  # id -> expression without effects (no_effects)
+        self.constant_memo: dict[int, tuple[ast.Expr, bool]] = {}  # (constant)
         self.warnings: list[ShaderWarning] = []
 
     # --- top level ---------------------------------------------------------
@@ -602,7 +604,7 @@ class TypeChecker:
         if op not in ("<<", ">>"):  # the implicit conversions: int → uint → float
             left, right = _widened(left, ty), _widened(right, ty)
         site = None
-        if op == "*" and T.is_float(ty) and left == right and not _is_constant_syntax(left):
+        if op == "*" and T.is_float(ty) and left == right and not self.constant(left):
             site = self.new_site("sq", e.span)
         return e.replace(left=left, right=right, ty=ty, site=site)
 
@@ -755,7 +757,7 @@ class TypeChecker:
         args, ty = match_builtin(builtin, args, e.span)
         site = None
         if (builtin.candidate or builtin.becomes_candidate) and T.is_float(ty) and not all(
-                map(_is_constant_syntax, args)):
+                map(self.constant, args)):
             site = self.new_site(builtin.name, e.span)
         return e.replace(name=builtin.name, args=args, ty=ty, site=site)
 
@@ -820,7 +822,7 @@ class TypeChecker:
               "b": "bool", "I": T.vector_of("int", size), "U": T.vector_of("uint", size),
               "f": T.vec_of(size)}[fn.result]
         site = None
-        if fn.compares and T.is_float(first) and not all(map(_is_constant_syntax, args)):
+        if fn.compares and T.is_float(first) and not all(map(self.constant, args)):
             site = self.new_site("cmp", e.span)
         return e.replace(args=args, ty=ty, site=site)
 
@@ -884,16 +886,18 @@ class TypeChecker:
     def no_effects(self, e: ast.Expr, where: str, assignments: bool = False):
         """Refuses calls that write variables in ``e`` (and, unless ``assignments``,
         assignments: a while condition's ``++i`` runs each time it is tested, a ?: branch's
-        would run only where the branch is taken)."""
-        for node in _walk_expr(e):
+        would run only where the branch is taken).  A subexpression found free of both is
+        not walked again: a chain of ``?:`` or ``&&`` checks each node once."""
+        for node in _walk_expr(e, self.pure):
             if isinstance(node, ast.AssignExpr) and not assignments:
                 raise UnsupportedError(f"an assignment in {where} is not supported: assign in a "
                                        "statement of its own", node.span)
-        for call in _calls(e):
-            if self.effects.get(call.name):
-                raise UnsupportedError(f"{call.name}() writes to variables (out parameters or "
+            if isinstance(node, ast.Call) and self.effects.get(node.name):
+                raise UnsupportedError(f"{node.name}() writes to variables (out parameters or "
                                        f"globals); calling it in {where} is not supported: call "
-                                       "it in a statement of its own", call.span)
+                                       "it in a statement of its own", node.span)
+        if not assignments:
+            self.pure[id(e)] = e  # (kept alive, so the id is not reused)
 
     def condition(self, e, scope):
         cond = self.expr(e, scope)
@@ -946,6 +950,10 @@ class TypeChecker:
         site = len(self.sites)
         self.sites[site] = Site(site, name, span)
         return site
+
+    def constant(self, e: ast.Expr) -> bool:
+        """Built only from literals (:func:`_is_constant_syntax` without a scope), memoized."""
+        return _is_constant_syntax(e, None, self.constant_memo)
 
     def require_constant(self, e: ast.Expr, scope: _Scope):
         if not _is_constant_syntax(e, scope):
@@ -1071,33 +1079,24 @@ def _mangled(fn: ast.Function) -> str:
     return f"{fn.name}__{'_'.join(p.type_name for p in fn.params) or 'void'}"
 
 
-def _calls(e: ast.Expr):
-    """Calls of helper functions in a typed expression."""
-    if isinstance(e, ast.Call):
-        yield e
-    for name in ("operand", "left", "right", "cond", "then", "otherwise", "base", "index"):
-        child = getattr(e, name, None)
-        if isinstance(child, ast.Expr):
-            yield from _calls(child)
-    for a in getattr(e, "args", ()):
-        yield from _calls(a)
-    if isinstance(e, ast.AssignExpr) and isinstance(e.stmt, ast.Assign):  # (else None)
-        yield from _calls(e.stmt.value)
+def _walk_expr(e: ast.Expr, skip: dict | None = None):
+    """Every expression node below ``e`` (itself first, then its operands in order), without
+    recursion, leaving out the subtrees whose ids are in ``skip``."""
+    stack = [e]
+    while stack:
+        node = stack.pop()
+        if skip is not None and id(node) in skip:
+            continue
+        yield node
+        kids = [getattr(node, name, None) for name in _OPERANDS]
+        kids += getattr(node, "args", ())
+        stmt = getattr(node, "stmt", None)
+        if isinstance(stmt, ast.Assign):
+            kids.append(stmt.value)
+        stack.extend(k for k in reversed(kids) if isinstance(k, ast.Expr))
 
 
-def _walk_expr(e):
-    """Every expression node below ``e`` (itself first)."""
-    yield e
-    for name in ("operand", "left", "right", "cond", "then", "otherwise", "base", "index",
-                 "read"):
-        child = getattr(e, name, None)
-        if isinstance(child, ast.Expr):
-            yield from _walk_expr(child)
-    for a in getattr(e, "args", ()):
-        yield from _walk_expr(a)
-    stmt = getattr(e, "stmt", None)
-    if isinstance(stmt, ast.Assign):
-        yield from _walk_expr(stmt.value)
+_OPERANDS = ("operand", "left", "right", "cond", "then", "otherwise", "base", "index", "read")
 
 
 def lower_switch(s: ast.Switch, ty: str) -> ast.Stmt:
@@ -1193,27 +1192,36 @@ def _always_returns(s: ast.Stmt) -> bool:
     return False
 
 
-def _is_constant_syntax(e: ast.Expr, scope: _Scope | None = None) -> bool:
-    """True for expressions built only from literals and consts."""
+def _is_constant_syntax(e: ast.Expr, scope: _Scope | None = None,
+                        memo: dict[int, tuple[ast.Expr, bool]] | None = None) -> bool:
+    """True for expressions built only from literals and consts; ``memo`` (for no scope: the
+    answer is then the expression's own) keeps each subexpression's, so that a call nested in
+    a call nested in ... is walked once."""
+    if memo is not None and id(e) in memo:
+        return memo[id(e)][1]
     if isinstance(e, ast.Literal):
-        return True
-    if isinstance(e, ast.Var):
+        answer = True
+    elif isinstance(e, ast.Var):
         sym = scope.lookup(e.name) if scope is not None else None
-        return bool(sym and sym.const)
-    children = [getattr(e, n) for n in ("operand", "left", "right", "cond", "then", "otherwise",
-                                         "base", "index") if hasattr(e, n)]
-    children += list(getattr(e, "args", ()))
-    if isinstance(e, ast.Call) and bi.lookup(e.name) is None:
-        return False
-    return all(_is_constant_syntax(c, scope) for c in children)
+        answer = bool(sym and sym.const)
+    elif isinstance(e, ast.Call) and bi.lookup(e.name) is None:
+        answer = False
+    else:
+        children = [getattr(e, n) for n in ("operand", "left", "right", "cond", "then",
+                                             "otherwise", "base", "index") if hasattr(e, n)]
+        children += list(getattr(e, "args", ()))
+        answer = all(_is_constant_syntax(c, scope, memo) for c in children)
+    if memo is not None:
+        memo[id(e)] = (e, answer)  # (kept alive, so the id is not reused)
+    return answer
 
 
+@deep_stack
 def check(program: ast.Program, entry: str = "shade",
           provided: frozenset[int] = frozenset()) -> CheckedShader:
     """Type-check ``program``; raises :class:`ShaderError` subclasses only."""
     try:
-        with stack_budget():
-            return TypeChecker(resolve_structs(program), entry, provided).check()
+        return TypeChecker(resolve_structs(program), entry, provided).check()
     except RecursionError:
         raise too_deep(program.filename, program.source) from None
 

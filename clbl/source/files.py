@@ -8,18 +8,23 @@ byte-order mark removed.
 from __future__ import annotations
 
 import bisect
-import contextlib
+import contextvars
 import functools
 import sys
-import types
+import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, ParamSpec, TypeVar
 
 from clbl.source.errors import ShaderError, ShaderSyntaxError, Span, UnsupportedError
 
 # The front end takes about 1 s per 100 KiB of statements (and the OpenCL compiler more):
 # a larger file is not a shader someone wrote, and would cost minutes and gigabytes.
 MAX_SOURCE_BYTES = 256 << 10
+
+P = ParamSpec("P")
+R = TypeVar("R")
 
 
 def normalize(text: str) -> str:
@@ -63,25 +68,74 @@ def too_large(filename: str, size: int | None = None) -> UnsupportedError:
                             "the most clbl reads", filename=filename)
 
 
-#: Python frames the front end may use below its caller, whatever the caller's own depth (the
-#: CLI's click frames made a 161-deep expression fail there that passed in-process)
-STACK_BUDGET = 900
+#: The deepest a shader's syntax may nest, counted on its parse tree: calls in calls, or
+#: the operators of one chain (a sum of 5,000 terms, a ladder of 600 ``?:``), the branches of
+#: an ``else if`` ladder.  Deeper is refused, located at the deepest point.
+MAX_SYNTAX_DEPTH = 12000
+
+#: Python frames a recursive pass of clbl may use per level of syntax (the parser's tree
+#: builder, the type checker and the elaborator each take a few), and the stack of the thread
+#: those passes, and the OpenCL compiler, run on: within MAX_SYNTAX_DEPTH neither runs out,
+#: whoever the caller and however deep its own stack (PoCL's LLVM overflowed the main
+#: thread's 8 MiB on a chain of 2,000 dependent selects).
+FRAMES_PER_LEVEL = 12
+DEEP_STACK_BYTES = 1 << 30
+
+_on_deep_stack = threading.local()
+_deep_calls = [0]  # how many run now: the recursion limit is the interpreter's, not a thread's
+_deep_lock = threading.Lock()
+_DEEP_LIMIT = FRAMES_PER_LEVEL * MAX_SYNTAX_DEPTH + 1000
 
 
-@contextlib.contextmanager
-def stack_budget(frames: int = STACK_BUDGET):
-    """Run with the recursion limit ``frames`` above the current depth: what nests too deeply
-    for clbl is the same from every caller."""
-    depth = 0
-    frame: types.FrameType | None = sys._getframe()
-    while frame is not None:
-        depth, frame = depth + 1, frame.f_back
-    old = sys.getrecursionlimit()
-    sys.setrecursionlimit(depth + frames)
+def on_deep_stack(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
+    """``fn(*args, **kwargs)`` on a thread with DEEP_STACK_BYTES of stack and a recursion limit
+    of FRAMES_PER_LEVEL per level of MAX_SYNTAX_DEPTH (directly where already on one).  The
+    caller waits for it where Ctrl-C can reach it; the context variables go along."""
+    if getattr(_on_deep_stack, "active", False):
+        return fn(*args, **kwargs)
+    outcome: dict[str, Any] = {}
+    context = contextvars.copy_context()
+
+    def run() -> None:
+        _on_deep_stack.active = True
+        try:
+            outcome["value"] = context.run(fn, *args, **kwargs)
+        except BaseException as exc:  # (raised again on the caller's thread)
+            outcome["error"] = exc
+
+    with _deep_lock:
+        size = threading.stack_size(DEEP_STACK_BYTES)
+        try:
+            thread = threading.Thread(target=run, name="clbl-deep-stack", daemon=True)
+            _deep_calls[0] += 1
+            if _deep_calls[0] == 1:
+                _deep_calls.append(sys.getrecursionlimit())
+                sys.setrecursionlimit(max(_deep_calls[1], _DEEP_LIMIT))
+            thread.start()
+        except RuntimeError:  # (no address space for such a stack: run on this one)
+            thread = None
+        finally:
+            threading.stack_size(size)
     try:
-        yield
+        if thread is None:
+            return fn(*args, **kwargs)
+        thread.join()  # (a KeyboardInterrupt lands here; the thread is a daemon)
     finally:
-        sys.setrecursionlimit(old)
+        with _deep_lock:
+            _deep_calls[0] -= 1
+            if _deep_calls[0] == 0:
+                sys.setrecursionlimit(_deep_calls.pop())
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["value"]
+
+
+def deep_stack(fn: Callable[P, R]) -> Callable[P, R]:
+    """``fn`` run by :func:`on_deep_stack`."""
+    @functools.wraps(fn)
+    def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
+        return on_deep_stack(fn, *args, **kwargs)
+    return wrapper
 
 
 _OPEN, _CLOSE = "([{", ")]}"

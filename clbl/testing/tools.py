@@ -36,11 +36,17 @@ def python_calls(fn) -> tuple[int, object]:
     import cProfile
     import pstats
 
+    from clbl.source.files import on_deep_stack
+
     profile = cProfile.Profile()
-    profile.enable()
-    try:
-        result = fn()
-    finally:
-        profile.disable()
+
+    def measured():  # (on the thread the front end runs on, which a profile follows)
+        profile.enable()
+        try:
+            return fn()
+        finally:
+            profile.disable()
+
+    result = on_deep_stack(measured)
     stats = pstats.Stats(profile)
     return stats.total_calls, result  # type: ignore[attr-defined]  # missing from typeshed
