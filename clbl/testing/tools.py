@@ -32,21 +32,27 @@ def as_from_a_terminal() -> None:
 
 def python_calls(fn) -> tuple[int, object]:
     """(the Python function calls ``fn()`` makes, its result): the work a test bounds or
-    compares across sizes instead of seconds, the same on every machine and under any load."""
+    compares across sizes instead of seconds, the same on every machine and under any load.
+    Threads ``fn`` starts are counted too (the front end runs on one of its own:
+    clbl.source.files.on_deep_stack)."""
     import cProfile
     import pstats
+    import sys
+    import threading
 
-    from clbl.source.files import on_deep_stack
+    profiles = [cProfile.Profile()]
 
-    profile = cProfile.Profile()
+    def in_a_new_thread(*_):  # (its first event: from then on, a profile of its own)
+        sys.setprofile(None)
+        profiles.append(cProfile.Profile())
+        profiles[-1].enable()
 
-    def measured():  # (on the thread the front end runs on, which a profile follows)
-        profile.enable()
-        try:
-            return fn()
-        finally:
-            profile.disable()
-
-    result = on_deep_stack(measured)
-    stats = pstats.Stats(profile)
+    threading.setprofile(in_a_new_thread)
+    profiles[0].enable()
+    try:
+        result = fn()
+    finally:
+        profiles[0].disable()
+        threading.setprofile(None)  # (None clears it)
+    stats = pstats.Stats(*profiles)
     return stats.total_calls, result  # type: ignore[attr-defined]  # missing from typeshed
