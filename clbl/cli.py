@@ -3,6 +3,7 @@ call the library.  Shader errors print their located message, never a traceback.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 import os
@@ -47,6 +48,7 @@ def _guard(fn):
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         from clbl.device import DeviceError
+        from clbl.interrupt import checkpoint
         from clbl.io import ImageError
         from clbl.protocol import ProtocolError
         from clbl.io.outdir import record_outputs
@@ -56,6 +58,7 @@ def _guard(fn):
         warnings.showwarning = _show_warning
         warnings.filterwarnings("default", category=ShaderWarning)  # (once per location)
         try:
+            checkpoint("start")
             return fn(*args, **kwargs)
         except KeyboardInterrupt:
             _interrupted(fn.__name__, kwargs.get("out"), started)
@@ -99,26 +102,30 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 def _interrupted(command: str, out, started: float) -> None:
     """Ctrl-C in a command that does not mark its own result (search, run and sweep do): its
     metrics.json marked "interrupted" (the one it wrote in this run, or a new one saying what
-    stopped), one line, exit 130."""
+    stopped, in a folder made for it if need be), one line, exit 130.  A folder this command had
+    not begun to write keeps the previous command's results as they were."""
     import json
 
-    from clbl.interrupt import EXIT_INTERRUPTED, sigint_ignored
     from clbl import jsontext
+    from clbl.interrupt import EXIT_INTERRUPTED, sigint_ignored
+    from clbl.io.outdir import prepared
 
     where = ""
-    if isinstance(out, Path) and out.is_dir():
+    if isinstance(out, Path):
         path = out / "metrics.json"
         with sigint_ignored():
             try:
-                data = json.loads(path.read_text()) if path.exists() and \
-                    path.stat().st_mtime >= started else {"command": command}
+                ours = prepared(out) or not path.exists()
+                if ours:
+                    out.mkdir(parents=True, exist_ok=True)
+                    data = json.loads(path.read_text()) if path.exists() and \
+                        path.stat().st_mtime >= started else {"command": command}
+                    data["interrupted"] = True
+                    path.write_text(jsontext.dumps(data, indent=2))
+                    where = f"; {path} is marked interrupted"
+                else:
+                    where = f" before it wrote anything; {out} holds the previous results"
             except (OSError, ValueError):
-                data = {"command": command}
-            data["interrupted"] = True
-            try:
-                path.write_text(jsontext.dumps(data, indent=2))
-                where = f"; {path} is marked interrupted"
-            except OSError:
                 pass
     click.echo(f"interrupted: clbl {command} stopped{where}", err=True)
     sys.exit(EXIT_INTERRUPTED)
@@ -819,5 +826,23 @@ def demo(shader_dir, size, kernel, widths, out):
     click.echo(f"report: {report.resolve()}")
 
 
+def entry() -> None:
+    """The ``clbl`` command.  Once Ctrl-C has stopped it (its result written and marked), the
+    process ends without running native destructors: PoCL's and Mesa's worker threads may
+    still be inside a kernel or a build, and LLVM's static destructors under them made the exit
+    abort or segfault (1 Ctrl-C in 12 in ``clbl demo``)."""
+    from clbl.interrupt import EXIT_INTERRUPTED
+
+    try:
+        main()
+    except SystemExit as exc:
+        if exc.code == EXIT_INTERRUPTED:
+            for stream in (sys.stdout, sys.stderr):
+                with contextlib.suppress(Exception):
+                    stream.flush()
+            os._exit(EXIT_INTERRUPTED)
+        raise
+
+
 if __name__ == "__main__":
-    main()
+    entry()

@@ -176,6 +176,72 @@ def test_ctrl_c_while_opencl_renders_stops_the_command(clbl, tmp_path):
     assert json.loads((out / "metrics.json").read_text())["interrupted"] is True
 
 
+# command -> its arguments, and the seconds after OpenCL is up within which Ctrl-C comes (each
+# runs a few seconds past that here, longer on CI)
+SIGNAL_RUNS = {
+    "render": (["render", "shaders/noise1.glsl", "--size", "96x96", "--truth-spp", "2048"], 4.0),
+    "bandlimit": (["bandlimit", "shaders/circles1.glsl", "--size", "160x160"], 1.5),
+    "search": (["search", "shaders/circles1.glsl", "--size", "32"], 1.2),
+    "run": (["run", "EXPERIMENT"], 2.5),
+    "demo": (["demo", "--shaders", "SHADERS", "--size", "96x96"], 2.0),
+}
+
+
+@pytest.mark.parametrize("draw", range(3))
+@pytest.mark.parametrize("command", SIGNAL_RUNS)
+def test_ctrl_c_at_a_random_moment_after_opencl_is_up(clbl, tmp_path, command, draw):
+    """Ctrl-C at a seeded random moment once PoCL is up (its threads started), in whatever
+    the command is doing then: exit 130, one line saying so, a metrics.json marked
+    "interrupted", never a traceback, an abort or a segfault (the exit ran LLVM's static
+    destructors under PoCL's and Mesa's threads: 1 in 12 of these in demo)."""
+    import random
+
+    args, span = SIGNAL_RUNS[command]
+    shaders = tmp_path / "shaders"
+    shaders.mkdir()
+    for name in ("pulse", "checker"):
+        shutil.copy(ROOT / "shaders" / f"{name}.glsl", shaders)
+    fill = {"EXPERIMENT": str(_experiment(tmp_path, "circles1")), "SHADERS": str(shaders)}
+    out = tmp_path / "out"
+    proc = clbl(*[fill.get(a, a) for a in args], "-o", out)
+    _wait(lambda: _threads(proc.pid) > 2 or proc.poll() is not None, 120, "OpenCL to start")
+    time.sleep(random.Random(f"{command}:{draw}").uniform(0.0, span))
+    if proc.poll() is not None:  # (done before the moment came: nothing to interrupt)
+        assert proc.returncode == 0, proc.communicate()[1].decode()
+        return
+    os.killpg(proc.pid, signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)
+    stderr = stderr.decode()
+    assert proc.returncode == EXIT_INTERRUPTED, stderr
+    assert "Traceback" not in stderr and "interrupted" in stderr.splitlines()[-1], stderr
+    assert json.loads((out / "metrics.json").read_text())["interrupted"] is True
+
+
+def test_ctrl_c_before_a_command_writes_keeps_the_previous_results_or_marks_a_new_folder(
+        clbl, tmp_path):
+    """Ctrl-C before the command began writing: a folder holding an earlier result keeps it
+    (its metrics.json was overwritten with a bare "interrupted" one); a new folder gets a
+    marked metrics.json."""
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "metrics.json").write_text('{"rmse": {"bl": 0.01}}')
+    for out, keeps in ((old, True), (tmp_path / "new" / "out", False)):
+        marker = tmp_path / "paused"
+        marker.unlink(missing_ok=True)
+        proc = clbl("render", "shaders/pulse.glsl", "--size", "32x32", "-o", out,
+                    env={PAUSE_ENV: f"start:{marker}"})
+        _wait(lambda: marker.exists() or proc.poll() is not None, 120, "the start")
+        os.killpg(proc.pid, signal.SIGINT)
+        _, stderr = proc.communicate(timeout=60)
+        assert proc.returncode == EXIT_INTERRUPTED and "Traceback" not in stderr.decode()
+        metrics = json.loads((out / "metrics.json").read_text())
+        if keeps:
+            assert metrics == {"rmse": {"bl": 0.01}}
+            assert "holds the previous results" in stderr.decode()
+        else:
+            assert metrics == {"command": "render", "interrupted": True}
+
+
 def test_a_run_into_the_folder_of_another_shows_none_of_its_files(clbl, tmp_path):
     """``clbl run a.yaml -o R`` (with the GLSL export) then ``clbl run b.yaml -o R`` (another
     shader, no export): b's report linked a's live viewer and showed a's exported image."""

@@ -63,6 +63,11 @@ def _remove_previous(path: Path) -> None:
     (path / MANIFEST).unlink(missing_ok=True)
 
 
+def prepared(path) -> bool:
+    """Whether this command has prepared ``path`` fresh (and so owns what is in it now)."""
+    return Path(path) in _begun
+
+
 def record_outputs() -> None:
     """Write each fresh folder's MANIFEST: the entries added since it was prepared (at the end
     of a command, also one interrupted or failed)."""

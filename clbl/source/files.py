@@ -90,7 +90,9 @@ _DEEP_LIMIT = FRAMES_PER_LEVEL * MAX_SYNTAX_DEPTH + 1000
 def on_deep_stack(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
     """``fn(*args, **kwargs)`` on a thread with DEEP_STACK_BYTES of stack and a recursion limit
     of FRAMES_PER_LEVEL per level of MAX_SYNTAX_DEPTH (directly where already on one).  The
-    caller waits for it where Ctrl-C can reach it; the context variables go along."""
+    caller waits for it where Ctrl-C can reach it (the thread, a daemon, is left to end on its
+    own: the CLI then exits without native destructors, clbl.cli.entry); the context variables
+    go along."""
     if getattr(_on_deep_stack, "active", False):
         return fn(*args, **kwargs)
     outcome: dict[str, Any] = {}
@@ -119,7 +121,7 @@ def on_deep_stack(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
     try:
         if thread is None:
             return fn(*args, **kwargs)
-        thread.join()  # (a KeyboardInterrupt lands here; the thread is a daemon)
+        thread.join()  # (a KeyboardInterrupt lands here)
     finally:
         with _deep_lock:
             _deep_calls[0] -= 1
