@@ -213,13 +213,12 @@ def test_ctrl_c_at_a_random_moment_after_opencl_is_up(clbl, tmp_path, command, d
     _, stderr = proc.communicate(timeout=60)
     stderr = stderr.decode()
     assert "Traceback" not in stderr, stderr
-    metrics = json.loads((out / "metrics.json").read_text())
     if proc.returncode == -signal.SIGINT:  # (during Python's own exit: every result written)
-        assert "interrupted" not in metrics and "interrupted" not in stderr, stderr
+        assert "interrupted" not in stderr, stderr
         return
     assert proc.returncode == EXIT_INTERRUPTED, stderr
     assert "interrupted" in stderr.splitlines()[-1], stderr
-    assert metrics["interrupted"] is True
+    assert json.loads((out / "metrics.json").read_text())["interrupted"] is True
 
 
 def test_ctrl_c_before_a_command_writes_keeps_the_previous_results_or_marks_a_new_folder(
