@@ -27,7 +27,7 @@ from pathlib import Path
 
 from clbl.bandlimit.transform import bandlimit as _transform
 from clbl.bandlimit.transform import cell_shader
-from clbl.bandlimit.widths import DEFAULT_SEARCH
+from clbl.bandlimit.widths import DEFAULT_SEARCH, DEFAULT_WIDTHS
 from clbl.codegen.opencl import program_source
 from clbl.codegen.pretty import pretty
 from clbl.experiments.results import METRICS_FILE
@@ -93,7 +93,7 @@ def load(path: str | Path, options: SourceOptions | None = None) -> Shader:
 
 
 def bandlimit(shader: Shader | str | Path, replace: str | Iterable[int] = "all",
-              kernel: str = DEFAULT_KERNEL, widths: str = "dataflow",
+              kernel: str = DEFAULT_KERNEL, widths: str = DEFAULT_WIDTHS,
               samples: int | dict[int, int] | None = None, cells: bool = False) -> BandLimited:
     """The shader with candidate nodes replaced by their band-limited forms (``replace``:
     "all", "none" or site ids, as ``clbl check`` lists them), the replaced nodes' widths from

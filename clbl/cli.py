@@ -20,7 +20,8 @@ from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.local import SAMPLE_COUNTS
 from clbl.bandlimit.transform import describe_fallback
-from clbl.bandlimit.widths import DEFAULT_SEARCH, SEARCHABLE as SEARCH_WIDTHS
+from clbl.bandlimit.widths import DEFAULT_SEARCH, DEFAULT_WIDTHS, Width
+from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
 from clbl.export.forms import EXPORT_TARGETS
 from clbl.ga.presets import PRESETS
 from clbl.scene.sampling import BASELINES
@@ -33,8 +34,10 @@ from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN, DEFAULT_TIME
 from clbl.source.errors import ShaderError, ShaderWarning
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
-DEMO_KERNEL, DEMO_WIDTHS = DEFAULT_KERNEL.value, "dataflow"  # accurate, ~12x cheaper than 16 spp
+DEMO_KERNEL, DEMO_WIDTHS = DEFAULT_KERNEL.value, DEFAULT_WIDTHS.value  # accurate, ~12x cheaper than 16 spp
 KERNEL_CHOICES = [*KERNELS, "gaussian"]  # "gaussian" is read as "gauss"
+WIDTH_NAMES = [w.value for w in WIDTH_CHOICES]
+TARGET_NAMES = [t.value for t in EXPORT_TARGETS]
 
 
 def _kernel(ctx, param, value: str) -> Filter:
@@ -444,7 +447,8 @@ def _replace_option(text: str):
               help="Candidate nodes to band-limit: all, none or ids (see clbl check).")
 @click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL.value,
               show_default=True, callback=_kernel, help="Band-limiting kernel (variance-matched).")
-@click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",
+@click.option("--widths", type=click.Choice(WIDTH_NAMES), default=DEFAULT_WIDTHS.value,
+              callback=lambda ctx, param, value: Width.parse(value),
               show_default=True, help="How each replaced node's footprint width is estimated.")
 @click.option("--samples", type=click.IntRange(SAMPLE_COUNTS[0], SAMPLE_COUNTS[-1]),
               default=None, help="Replaced nodes take the local sampling rule at this many "
@@ -524,13 +528,13 @@ def _echo_equal_cost(entries: dict, where: str = "") -> None:
                    f"{m} {e['rmse']:.5f} ({e['rmse_ratio']:.2f}x{flip})")
 
 
-def _search_widths(value: str) -> list[str]:
+def _search_widths(value: str) -> list[Width]:
     names = [v.strip() for v in value.split(",")]
     unknown = [n for n in names if n not in SEARCH_WIDTHS]
     if unknown or len(set(names)) != len(names):
         raise click.BadParameter(f"{value!r}: give distinct names among "
                                  f"{', '.join(SEARCH_WIDTHS)}, comma-separated")
-    return names
+    return [Width(n) for n in names]
 
 
 @main.command()
@@ -652,10 +656,11 @@ def _result_shader(source: Path, replace, kernel, widths, options):
 @click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEFAULT_KERNEL.value,
               callback=_kernel,
               show_default=True)
-@click.option("--widths", type=click.Choice(WIDTH_CHOICES), default="dataflow",
+@click.option("--widths", type=click.Choice(WIDTH_NAMES), default=DEFAULT_WIDTHS.value,
+              callback=lambda ctx, param, value: Width.parse(value),
               show_default=True)
 @_source_options
-@click.option("--target", "targets", type=click.Choice([*EXPORT_TARGETS, "all"]), default=("all",),
+@click.option("--target", "targets", type=click.Choice([*TARGET_NAMES, "all"]), default=("all",),
               multiple=True, show_default=True,
               help="What to write (repeatable): source (the shader's own convention: a "
                    "Shadertoy Image tab, a fragment shader with its uniforms, a .gdshader, ...), "
@@ -673,7 +678,8 @@ def export(path, replace, kernel, widths, source, targets, out):
     from clbl.export.validate import ExportError, check_all
     from clbl.report.outputs import write_text
 
-    chosen = EXPORT_TARGETS if "all" in targets else tuple(t for t in EXPORT_TARGETS if t in targets)
+    chosen = EXPORT_TARGETS if "all" in targets else tuple(t for t in EXPORT_TARGETS
+                                                           if t.value in targets)
     bl = _result_shader(path, replace, kernel, widths, source)
     try:
         files = api.export(bl, chosen, validate=False)
@@ -771,7 +777,8 @@ def sweep(config, scheduler, workers, out, rerun_changed):
 @click.option("--kernel", type=click.Choice(KERNEL_CHOICES), default=DEMO_KERNEL,
               callback=_kernel,
               show_default=True, help="Kernel of the band-limited shaders shown.")
-@click.option("--widths", type=click.Choice(WIDTH_CHOICES), default=DEMO_WIDTHS,
+@click.option("--widths", type=click.Choice(WIDTH_NAMES), default=DEMO_WIDTHS,
+              callback=lambda ctx, param, value: Width.parse(value),
               show_default=True)
 @click.option("-o", "--out", default="out/demo", show_default=True,
               type=click.Path(file_okay=False, path_type=Path))

@@ -21,6 +21,7 @@ from clbl.ir import nodes as N
 from clbl.ir.loops import body_order
 from clbl.ir.mapper import walk
 from clbl.lang import types as T
+from clbl.library.spec import primitive_parts
 
 TABLE = "costs.json"
 #: primitive fn -> the builtin it band-limits where the two names differ (the rest coincide)
@@ -52,7 +53,7 @@ def plain_counterpart(entry: str) -> str | None:
     """``bl/step0_tent`` -> ``plain/step``: the builtin a primitive replaces (None for plain)."""
     if not entry.startswith("bl/"):
         return None
-    fn = entry[3:].rsplit("_", 1)[0]
+    fn = primitive_parts(entry[3:])[0]
     return f"plain/{_BUILTIN_OF.get(fn, fn)}"
 
 

@@ -9,16 +9,15 @@ from collections.abc import Callable
 from typing import Any
 
 from clbl.bandlimit.moments import Moments
-from clbl.bandlimit.widths import CHOICES, Dataflow, Gradient, Linear
+from clbl.bandlimit.widths import CHOICES, Dataflow, Gradient, Linear, Width
 
 #: name → model class (``linear`` is the search's, with fitted coefficients)
-MODELS: dict[str, Callable[..., Any]] = {"dataflow": Dataflow, "gradient": Gradient, "linear": Linear, "moments": Moments}
+MODELS: dict[Width, Callable[..., Any]] = {Width.DATAFLOW: Dataflow, Width.GRADIENT: Gradient,
+                                           Width.LINEAR: Linear, Width.MOMENTS: Moments}
 assert set(CHOICES) <= set(MODELS)
 
 
 def width_model(name: str, kernel: str):
     """A new width model by name; ``moments`` band-limits its own inner nodes with ``kernel``."""
-    if name not in MODELS:
-        raise ValueError(f"unknown width model {name!r}; known: {', '.join(MODELS)}")
-    cls = MODELS[name]
+    cls = MODELS[Width.parse(name, tuple(MODELS))]
     return cls(kernel) if getattr(cls, "needs_kernel", False) else cls()

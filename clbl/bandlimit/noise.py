@@ -99,7 +99,8 @@ from clbl import noise as Z
 from clbl.bandlimit.primitives import Primitive
 from clbl.ir.evaluate import BL_PRIMITIVES
 from clbl.library.spec import (GABOR_MAX_CELLS, GABOR_VAR_CAP, KERNELS, PNOISE_CAP,  # noqa: F401
-                               PNOISE_KAPPA, PNOISE_MOMENTS, PNOISE_SPLIT, SQRT3, SQRT6, TINY_W)
+                               NOISE_FNS, PNOISE_KAPPA, PNOISE_MOMENTS, PNOISE_SPLIT, SQRT3,
+                               SQRT6, TINY_W, primitive_name)
 
 S0_SQ = 1.0 / (2.0 * math.pi * Z.BANDWIDTH ** 2)
 
@@ -285,9 +286,9 @@ def _make(fn: str, kernel: str) -> Primitive:
     (:meth:`Primitive.device_name`) is clbl/library/noise.py's."""
     note = _NOTES[fn] + (f"; {FALLBACKS[(fn, kernel)]}" if (fn, kernel) in FALLBACKS else "")
     numpy = _pnoise_numpy(kernel) if fn == "pnoise" else gabor_bl
-    return Primitive(f"{fn}_{kernel}", fn, kernel, numpy, vector_args=True, tolerance=1e-3,
+    return Primitive(primitive_name(fn, kernel), fn, kernel, numpy, vector_args=True, tolerance=1e-3,
                      note=note)
 
 
-NOISE_PRIMITIVES = {f"{fn}_{k}": _make(fn, k) for fn in ("pnoise", "gabor") for k in KERNELS}
+NOISE_PRIMITIVES = {primitive_name(fn, k): _make(fn, k) for fn in NOISE_FNS for k in KERNELS}
 BL_PRIMITIVES.update(NOISE_PRIMITIVES)  # what the IR evaluator computes a BLCall of them with

@@ -43,7 +43,8 @@ import numpy as np
 
 from clbl.ir.evaluate import BL_PRIMITIVES
 from clbl.library.spec import (DEFAULT_KERNEL, FNS, FRACT_SWITCH_W, FRACT_TERMS, KERNELS,  # noqa: F401
-                               FLT_MAX, SQRT3, SQRT6, TINY_W, Filter, gauss_legendre01)
+                               FLT_MAX, SQRT3, SQRT6, TINY_W, Filter, gauss_legendre01,
+                               primitive_name)
 
 FALLBACKS: dict[tuple[str, str], str] = {}  # every (fn, kernel) has an exact closed form
 
@@ -389,21 +390,22 @@ _NOTES = {
 
 
 def _make(fn: str, kernel: str) -> Primitive:
-    name = f"{fn}_{kernel}"
+    name = primitive_name(fn, kernel)
     numpy = _pown_numpy(kernel) if fn == "pown" else functools.partial(evaluate, fn, kernel)
     return Primitive(name=name, fn=fn, kernel=kernel, numpy=numpy,
                      extra_int_arg=fn == "pown", note=_NOTES.get(fn, ""),
                      relative=fn in ("exp", "pown"))
 
 
-PRIMITIVES: dict[str, Primitive] = {f"{fn}_{k}": _make(fn, k) for fn in FNS for k in KERNELS}
+PRIMITIVES: dict[str, Primitive] = {primitive_name(fn, k): _make(fn, k) for fn in FNS
+                                    for k in KERNELS}
 BL_PRIMITIVES.update(PRIMITIVES)  # what the IR evaluator computes a BLCall of them with
 
 
 def primitive(fn: str, kernel: str) -> Primitive:
     """The registered primitive for ``fn`` under ``kernel``; ValueError lists the known ones."""
     try:
-        return PRIMITIVES[f"{fn}_{kernel}"]
+        return PRIMITIVES[primitive_name(fn, kernel)]
     except KeyError:
         raise ValueError(f"no band-limited primitive {fn!r} for kernel {kernel!r}; "
                          f"functions: {', '.join(FNS)}; kernels: {', '.join(KERNELS)}") from None

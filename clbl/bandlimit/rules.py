@@ -23,7 +23,7 @@ from typing import Callable
 
 from clbl.bandlimit.noise import NOISE_PRIMITIVES
 from clbl.bandlimit.primitives import PRIMITIVES
-from clbl.library.spec import Filter
+from clbl.library.spec import Filter, primitive_name
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 
@@ -45,7 +45,7 @@ class Rule:
 
 def prim(fn: str, x: N.Expr, w: N.Expr, options: Options, *extra) -> N.Expr:
     """The band-limited primitive ``fn`` for the options' kernel, componentwise."""
-    name = f"{fn}_{options.kernel}"
+    name = primitive_name(fn, options.kernel)
     if name not in PRIMITIVES:
         raise KeyError(f"no band-limited primitive {name!r}")
     return N.BLCall(name, (x, B.broadcast(w, x.ty), *extra), x.ty)
@@ -194,7 +194,7 @@ def _sq(a, w, o):
 
 def noise_prim(fn: str, args: tuple, w: N.Expr, options: Options) -> N.Expr:
     """The band-limited noise ``fn`` on (p, w_vec2, scalars...): one scalar call, not componentwise."""
-    name = f"{fn}_{options.kernel}"
+    name = primitive_name(fn, options.kernel)
     if name not in NOISE_PRIMITIVES:
         raise KeyError(f"no band-limited primitive {name!r}")
     p, *rest = args

@@ -26,7 +26,7 @@ from clbl.bandlimit.recognize import emit
 from clbl.bandlimit.primitives import FLT_MAX, TINY_W
 from clbl.bandlimit.rules import RULES, Options, prim
 from clbl.bandlimit.models import width_model
-from clbl.bandlimit.widths import Linear
+from clbl.bandlimit.widths import DEFAULT_WIDTHS, Linear
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.canonical import intern
@@ -306,7 +306,7 @@ class Transformed:
 
 
 def bandlimit(root: N.Expr, replace, kernel: str,
-              widths: str = "dataflow", samples: int | dict | None = None) -> Transformed:
+              widths: str = DEFAULT_WIDTHS, samples: int | dict | None = None) -> Transformed:
     """Band-limit ``root``: ``replace`` is 'all', 'none' or an iterable of site ids.
     ``samples``: the replaced nodes that take the local sampling rule instead of their closed
     form (clbl.bandlimit.local), as site -> k, or k for every replaced node; a node that reads

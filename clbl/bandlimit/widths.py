@@ -21,6 +21,8 @@ Widths are always computed on the *original* shader's expressions.
 
 from __future__ import annotations
 
+from enum import StrEnum
+
 from clbl.bandlimit.derivatives import Derivative
 from clbl.bandlimit.primitives import FLT_MAX, TINY_W
 from clbl.ir import build as B
@@ -214,15 +216,36 @@ class Linear:
         return parts[0] if n == 1 else N.Construct(arg.ty, tuple(parts))
 
 
+class Width(StrEnum):
+    """How a replaced node's filter width is found (docs/method.md §4), or the per-node choice
+    that is not a width (``local``: the node's subprogram averaged over its footprint at
+    clbl.bandlimit.local.SEARCH_SAMPLES points, docs/method.md §4.5).  A str whose value is its
+    name in the CLI, the YAML and metrics.json; :meth:`parse` reads one at the edge."""
+
+    DATAFLOW = "dataflow"
+    GRADIENT = "gradient"
+    MOMENTS = "moments"
+    LINEAR = "linear"  # the search's: dataflow's terms with fitted coefficients
+    LOCAL = "local"
+
+    @classmethod
+    def parse(cls, name: str, among: tuple[Width, ...] | None = None) -> Width:
+        known = among or tuple(cls)
+        if name not in known:
+            raise ValueError(f"unknown width model {name!r}; known: "
+                             f"{', '.join(w.value for w in known)}")
+        return cls(name)
+
+
 #: the width models a user may name (``linear`` is the search's, with fitted coefficients)
-CHOICES = ("dataflow", "gradient", "moments")
+CHOICES = (Width.DATAFLOW, Width.GRADIENT, Width.MOMENTS)
 #: the models whose width the search's Linear widths may scale, in their term order (c3, c4...)
-SCALED = ("moments", "gradient")
-#: the per-node choice that is not a width: the node's subprogram averaged over its footprint
-#: at clbl.bandlimit.local.SEARCH_SAMPLES points (the local sampling rule, docs/method.md §4.5)
-LOCAL = "local"
+SCALED = (Width.MOMENTS, Width.GRADIENT)
+LOCAL = Width.LOCAL
 #: what a search may give a replaced node (``search.widths``): a width model, or the local rule
-SEARCHABLE = ("dataflow", *SCALED, LOCAL)
+SEARCHABLE = (Width.DATAFLOW, *SCALED, LOCAL)
+#: the width model of a band-limiting without a search (clbl bandlimit, clbl demo, the API)
+DEFAULT_WIDTHS = Width.DATAFLOW
 #: what a search gives them unless told (``clbl search --widths``, the YAML's search.widths):
 #: the paper's dataflow widths.  ``dataflow,gradient`` does better on patterns of rotated or
 #: bent coordinates, because gradient widths keep the footprint's cross term (docs/method.md
@@ -232,4 +255,4 @@ SEARCHABLE = ("dataflow", *SCALED, LOCAL)
 #: model takes the space from 2^n genomes to 3^n: the quick budget's genetic search covers less
 #: of it, and equivalent spellings of one shader then searched 8% apart (the metamorphic
 #: corpus's brick, whose HLSL spelling has other candidates), past the 5% they must agree within.
-DEFAULT_SEARCH = ("dataflow",)
+DEFAULT_SEARCH = (Width.DATAFLOW,)

@@ -25,6 +25,7 @@ from clbl.bandlimit.transform import (bandlimit, candidates, coefficient_count, 
                                       FALLBACK_RULES, cell_shader, fallback_shader,
                                       scaled_models)
 from clbl.bandlimit.widths import CHOICES as NAMED_WIDTHS
+from clbl.bandlimit.widths import DEFAULT_WIDTHS
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
 from clbl.report.outputs import write_bytes
 from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS, SourceOptions
@@ -118,7 +119,7 @@ def load_result(directory: Path) -> LoadedResult:
     if "coefficients" in metrics:  # search, run or sweep job: fitted linear widths
         chosen = check.sites("chosen", shader)
         # every width has a scaled term per model among the search's widths but dataflow
-        widths = metrics.get("search_widths", ["dataflow"])
+        widths = metrics.get("search_widths", [DEFAULT_WIDTHS.value])
         if not isinstance(widths, list) or not widths or not all(
                 w in SEARCH_WIDTHS for w in widths):
             check.fail("search_widths", f"expected a list of {', '.join(SEARCH_WIDTHS)}, got "

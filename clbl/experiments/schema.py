@@ -17,7 +17,9 @@ from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, Strict, Type
                       ValidationError, ValidationInfo, field_validator, model_validator)
 
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
+from clbl.library.spec import Filter
 from clbl.bandlimit.widths import DEFAULT_SEARCH, SEARCHABLE as SEARCH_WIDTHS  # the search's
+from clbl.bandlimit.widths import Width
 from clbl.ga.presets import PRESETS
 from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS, SourceOptions
 from clbl.limits import (MAX_SIGMA_PX, MAX_SPP_BASELINE, MAX_SPP_TRUTH, MAX_WORKERS,
@@ -176,7 +178,8 @@ Name = Annotated[str, Field(min_length=1), AfterValidator(_inside)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]  # .inf passes gt=0
 Objectives = Annotated[list[Annotated[str, _one_of("objective", OBJECTIVES)]],
                        AfterValidator(_with_error)]
-SearchWidths = Annotated[list[Annotated[str, _one_of("width model", SEARCH_WIDTHS)]],
+SearchWidths = Annotated[list[Annotated[str, _one_of("width model", SEARCH_WIDTHS),
+                                   AfterValidator(Width)]],
                          _distinct("widths", SEARCH_WIDTHS)]
 
 
@@ -240,7 +243,7 @@ class ProtocolConfig(_Frozen):
 class SearchConfig(_Frozen):
     preset: Annotated[str, _one_of("preset", PRESETS)] = "quick"
     seed: Annotated[int, Field(ge=0)] = 0
-    kernel: Annotated[str, _one_of("kernel", KERNELS)] = DEFAULT_KERNEL
+    kernel: Annotated[str, _one_of("kernel", KERNELS), AfterValidator(Filter)] = DEFAULT_KERNEL
     objectives: Objectives = ["error"]
     # the width models the search may give each replaced node (a gene per node picks one;
     # Nelder-Mead fits dataflow's affine terms or the others' scale: docs/moments.md)

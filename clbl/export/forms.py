@@ -23,6 +23,7 @@ uniform initializers, and a uniform left unset would silently disable filtering.
 from __future__ import annotations
 
 import math
+from enum import StrEnum
 
 from clbl.codegen.glsl import (INPUT_TYPES, GLSLTarget, entry_inputs, entry_params, float_literal,
                                inputs_of, library)
@@ -36,8 +37,26 @@ from clbl.lang import types as T
 from clbl.scene import Camera, camera_basis
 from clbl.scene.inputs import ENTRY_TYPES, SLOT_COUNT, SLOTS
 
-#: export target -> its printer
-TARGETS = {"glsl": GLSLTarget, "hlsl": HLSLTarget, "wgsl": WGSLTarget}
+class Target(StrEnum):
+    """What ``clbl export --target`` names: the band-limited shader in the convention its source
+    came in, or in a language of its own (a str whose value is that name)."""
+
+    SOURCE = "source"
+    GLSL = "glsl"
+    HLSL = "hlsl"
+    WGSL = "wgsl"
+
+    @classmethod
+    def parse(cls, name: str) -> Target:
+        try:
+            return cls(name)
+        except ValueError:
+            raise ValueError(f"unknown export target {name!r}; known: "
+                             f"{', '.join(t.value for t in cls)}") from None
+
+
+#: export language -> its printer
+TARGETS = {Target.GLSL: GLSLTarget, Target.HLSL: HLSLTarget, Target.WGSL: WGSLTarget}
 
 SIGMA_PX = 0.5
 
@@ -228,7 +247,7 @@ def compute_source(root: N.Expr, target: str) -> str:
     binding 0 holds SLOT_COUNT floats per point at the harness's slots (clbl.scene.inputs),
     binding 1 receives the shader's channels per point.  Uniforms take clbl's values."""
     root = fold_uniforms(root)
-    printer = TARGETS[target]()
+    printer = TARGETS[Target.parse(target)]()
     channels = T.size(root.ty)
     inputs = entry_inputs(root)
 
@@ -271,32 +290,29 @@ def compute_source(root: N.Expr, target: str) -> str:
     return "\n".join(lines) + "\n}\n"
 
 
-#: what ``clbl export --target`` names: the source's own convention, then each language
-EXPORT_TARGETS = ("source", *TARGETS)
+#: what ``clbl export`` writes unless told: the source's own convention, then each language
+EXPORT_TARGETS = tuple(Target)
 
 
 def export_all(root: N.Expr, header: str = "", targets=("glsl",), source=None) -> dict[str, str]:
     """File name → text of every export form of ``targets`` (of :data:`EXPORT_TARGETS`;
     "source" is the form of ``source``'s convention, clbl.export.conventions)."""
-    unknown = [t for t in targets if t not in EXPORT_TARGETS]
-    if unknown:
-        raise ValueError(f"unknown export target {unknown[0]!r}; known: "
-                         f"{', '.join(EXPORT_TARGETS)}")
+    targets = {Target.parse(t) for t in targets}
     head = _head(header)
     files: dict[str, str] = {}
-    if "source" in targets and source is not None:
+    if Target.SOURCE in targets and source is not None:
         files |= convention_files(root, source, header)
-    if "glsl" in targets:
+    if Target.GLSL in targets:
         files |= {
             "shade_bl.glsl": head + library(root),
             "shade_bl.330.frag": fragment(root, "330 core", header),
             "shade_bl.300es.frag": fragment(root, "300 es", header),
             "shadertoy.glsl": shadertoy(root, header=header),
         }
-    if "hlsl" in targets:
+    if Target.HLSL in targets:
         files |= {"shade_bl.hlsl": head + library(root, target=HLSLTarget()),
                   "shade_bl.ps.hlsl": hlsl_pixel_shader(root, header)}
-    if "wgsl" in targets:
+    if Target.WGSL in targets:
         files |= {"shade_bl.wgsl": head + library(root, target=WGSLTarget()),
                   "shade_bl.frag.wgsl": wgsl_fragment(root, header)}
     return files

@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike
 
 from clbl.bandlimit.transform import (Switchable, dataflow_coefficients, scaled_coefficients,
                                       scaled_models, switchable)
-from clbl.bandlimit.widths import LOCAL, SCALED
+from clbl.bandlimit.widths import DEFAULT_SEARCH, LOCAL, SCALED, SEARCHABLE, Width
 from clbl.ga.operators import all_genomes
 from clbl.metrics.bands import banded_rmse, contrast_losses, octaves
 from clbl.render import RenderSettings, ShaderProgram
@@ -23,7 +23,7 @@ MAX_BATCH_BYTES = 96 << 20  # device output per launch
 #: the width models a search may give a replaced node (``search.widths``), each a function of
 #: (root, switchable) giving every node's start coefficients under it: the dataflow widths as
 #: affine terms in σ, or a scale of 1 on a scaled model's width (widths.Linear)
-WIDTH_STARTS = {"dataflow": dataflow_coefficients} | {
+WIDTH_STARTS = {Width.DATAFLOW: dataflow_coefficients} | {
     name: (lambda root, sw, name=name: scaled_coefficients(root, sw, name)) for name in SCALED}
 # the local sampling rule has no width: its block keeps the dataflow start, unfitted, and the
 # node's local switch (Switchable.local) is what start() turns on
@@ -43,7 +43,7 @@ def fitted_terms(model: str, scaled) -> tuple[int, ...]:
     budget had 0.161 of 16 spp with a floor, 0.193 without)."""
     if model == LOCAL:
         return ()
-    return (1, 2) if model == "dataflow" else (3 + tuple(scaled).index(model),)
+    return (1, 2) if model == Width.DATAFLOW else (3 + tuple(scaled).index(model),)
 
 
 
@@ -79,11 +79,11 @@ class PopulationEvaluator:
     distinct one once."""
 
     def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16,
-                 stride: int = 1, widths=("dataflow",)):
+                 stride: int = 1, widths=DEFAULT_SEARCH):
         self.views, self.settings, self.stride = views, settings, stride
         self._parent: PopulationEvaluator | None = None
         self.pixels = training_pixels(views[0].width, views[0].height, stride)
-        widths = tuple(widths)
+        widths = tuple(Width.parse(w, SEARCHABLE) if w in SEARCHABLE else w for w in widths)
         if set(widths) - set(WIDTH_STARTS) or not widths or len(set(widths)) != len(widths):
             raise ValueError(f"search widths must be distinct names among "
                              f"{', '.join(WIDTH_STARTS)}; got {list(widths)}")

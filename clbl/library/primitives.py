@@ -15,13 +15,13 @@ from clbl.library.common import HALF_WIDTH, RAMPS, clip01, pick, safe_w, sinc, s
 from clbl.library.dsl import cos, exp, fabs, floor, ipow, lift, sel, sign, sin, clamp
 from clbl.library.registry import FUNCTIONS, function
 from clbl.library.spec import (FNS, FRACT_SWITCH_W, FRACT_TERMS, KERNELS, NOISE_FNS, SQRT3, SQRT6,
-                               Filter, gauss_legendre01)
+                               Filter, gauss_legendre01, primitive_name, primitive_parts)
 
 GL_T, GL_C = gauss_legendre01()
 
 
 def _register(fn: str, kernel: str, build) -> None:
-    function(f"clbl_bl_{fn}_{kernel}", "x", "w")(build)
+    function(f"clbl_bl_{primitive_name(fn, kernel)}", "x", "w")(build)
 
 
 def _each_kernel(fn: str):
@@ -237,14 +237,14 @@ MAX_POWN = 64
 def vector_args(prim: str) -> bool:
     """Whether primitive ``<fn>_<kernel>`` takes vec2 arguments, called once on all their
     components (the noise: clbl/library/noise.py), rather than componentwise."""
-    return prim.rsplit("_", 1)[0] in NOISE_FNS
+    return primitive_parts(prim)[0] in NOISE_FNS
 
 
 def function_name(prim: str, n: int | None = None) -> str:
     """The library function of primitive ``<fn>_<kernel>`` (pown: of the constant n, registered
     on first use; gabor: one Gaussian form for every kernel, clbl/bandlimit/noise.py FALLBACKS)."""
-    fn, kernel = prim.rsplit("_", 1) if "_" in prim else (prim, "")
-    if fn not in FNS + NOISE_FNS or kernel not in KERNELS:
+    fn, kernel = primitive_parts(prim)
+    if fn not in FNS + NOISE_FNS or kernel is None:
         raise ValueError(f"no band-limited primitive {prim!r}")
     if fn == "gabor":
         return "clbl_bl_gabor"
@@ -252,7 +252,7 @@ def function_name(prim: str, n: int | None = None) -> str:
         return f"clbl_bl_{prim}"
     if n is None or not 0 <= int(n) <= MAX_POWN:
         raise ValueError(f"pown needs a constant exponent 0..{MAX_POWN}, not {n!r}")
-    name = f"clbl_bl_pown{int(n)}_{kernel}"
+    name = f"clbl_bl_{primitive_name(f'pown{int(n)}', kernel)}"
     if name not in FUNCTIONS:
         function(name, "x", "w")(lambda x, w, k=kernel, m=int(n): _pown(x, w, k, m))
     return name

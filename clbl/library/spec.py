@@ -49,6 +49,19 @@ DEFAULT_KERNEL = Filter.TENT
 FNS = ("abs", "sign", "step0", "sat", "fract", "sin", "cos", "exp", "pown", "smooth")
 #: the band-limited noise functions (vec2 arguments, clbl.bandlimit.noise)
 NOISE_FNS = ("pnoise", "gabor")
+
+
+def primitive_name(fn: str, kernel: str) -> str:
+    """The band-limited primitive of ``fn`` under the pixel filter ``kernel``, ``step0_tent``:
+    its name in the IR (N.BLCall.prim), in the library (``clbl_bl_step0_tent``) and in the cost
+    table (``bl/step0_tent``); :func:`primitive_parts` reads one back."""
+    return f"{fn}_{Filter.parse(kernel).value}"
+
+
+def primitive_parts(name: str) -> tuple[str, Filter | None]:
+    """(fn, filter) of a primitive's name; (name, None) for a name without a filter."""
+    fn, _, kernel = name.rpartition("_")
+    return (fn, Filter(kernel)) if fn and kernel in KERNELS else (name, None)
 #: w at or below this (float32's 1e-7) gives f(x) exactly, on the device as in numpy
 TINY_W = float(np.float32(1e-7))
 #: the largest float32: a value above it is no number (band-limited nodes keep the original's)

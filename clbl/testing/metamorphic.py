@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from clbl.bandlimit.transform import bandlimit
+from clbl.bandlimit.widths import DEFAULT_WIDTHS
 from clbl.library.spec import DEFAULT_KERNEL
 from clbl.metrics import rmse
 from clbl.protocol import Protocol, evaluate
@@ -119,7 +120,7 @@ class Settings:
     spp_truth: int = 1024  # the idiom's ground truth (the reference spelling's)
     spp_check: int = 64  # every spelling's own filtered render, for the unfiltered check
     kernel: str = DEFAULT_KERNEL
-    widths: str = "dataflow"
+    widths: str = DEFAULT_WIDTHS
     search_size: int = 32
     search_preset: str = "quick"
     seed: int = 0

@@ -20,6 +20,7 @@ import traceback
 from dataclasses import dataclass, field
 from typing import Any
 
+from clbl.bandlimit.widths import Width
 from clbl.source.errors import ShaderError
 from clbl.testing.programs import TypedProgram
 
@@ -63,7 +64,7 @@ def _nonfinite(evaluation) -> int:
 
 
 def run_pipeline(source: str, size: int = 32, spp_truth: int = 256,
-                 widths: tuple[str, ...] = ("dataflow", "gradient")) -> Outcome:
+                 widths: tuple[str, ...] = (Width.DATAFLOW, Width.GRADIENT)) -> Outcome:
     """Every stage on one valid shader; the first exception is recorded as the failure.
     ``widths``: the width models of the replace-all stage (the search fits dataflow widths)."""
     from clbl.bandlimit.transform import bandlimit, candidates
