@@ -29,7 +29,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from clbl.interrupt import EXIT_INTERRUPTED  # noqa: E402
-from clbl.testing.tools import as_from_a_terminal  # noqa: E402
+from clbl.testing.tools import as_from_a_terminal, thread_count  # noqa: E402
 
 COMMANDS = {
     "render": ["render", "shaders/noise1.glsl", "--size", "96x96", "--truth-spp", "2048"],
@@ -42,21 +42,13 @@ EXPERIMENT = ("shader: {root}/shaders/circles1.glsl\nscene:\n  size: 32\nprotoco
               "  spp_truth: 256\nsearch:\n  preset: quick\n  kernel: box\n")
 
 
-def _threads(pid: int) -> int:
-    try:
-        status = Path(f"/proc/{pid}/status").read_text()
-    except OSError:
-        return 0
-    return int(next(line.split()[1] for line in status.splitlines() if line.startswith("Threads")))
-
-
 def _start(args: list[str], out: Path) -> tuple[subprocess.Popen, float]:
     """The command started; the seconds until its OpenCL threads were up."""
     start = time.monotonic()
     proc = subprocess.Popen([sys.executable, "-m", "clbl.cli", *args, "-o", str(out)], cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             start_new_session=True, preexec_fn=as_from_a_terminal)
-    while _threads(proc.pid) <= 2 and proc.poll() is None:
+    while thread_count(proc.pid) <= 2 and proc.poll() is None:
         time.sleep(0.005)
     return proc, time.monotonic() - start
 

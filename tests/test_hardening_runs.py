@@ -28,31 +28,12 @@ from clbl.cli import EXIT_CONFIG, main
 from clbl.experiments.config import load_experiment
 from clbl.experiments.sweep import EVENTS_FILE, SweepSummary, run_sweep
 from clbl.interrupt import EXIT_INTERRUPTED, PAUSE_ENV
-from clbl.testing.tools import as_from_a_terminal, python_calls
+from clbl.testing.tools import (as_from_a_terminal, group_alive, python_calls, thread_count,
+                                wait_for)
 
 ROOT = Path(__file__).resolve().parent.parent
 TESTS = ROOT / "tests"
 TINY = "scene:\n  size: 32\nprotocol:\n  spp_truth: 256\nsearch:\n  preset: quick\n  kernel: box\n"
-
-
-def _wait(predicate, timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise TimeoutError(f"timed out after {timeout} s waiting for {what}")
-        time.sleep(0.02)
-
-
-def _group_alive(pgid: int) -> bool:
-    """Whether a non-zombie process is left in the process group."""
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except (OSError, IndexError):
-            continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
-            return True
-    return False
 
 
 @pytest.fixture
@@ -74,7 +55,7 @@ def clbl(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
         with contextlib.suppress(subprocess.TimeoutExpired):
             proc.communicate(timeout=10)
-        _wait(lambda: not _group_alive(proc.pid), 15, "the test's processes to exit")
+        wait_for(lambda: not group_alive(proc.pid), 15, "the test's processes to exit")
 
 
 def _experiment(directory: Path, shader: str = "pulse", extra: str = "") -> Path:
@@ -90,7 +71,7 @@ def _interrupt_at(start, phases: list[str], args, tmp_path) -> tuple[int, str, d
     marker = tmp_path / "paused"
     proc = start(*args, env={PAUSE_ENV: f"{','.join(phases)}:{marker}"})
     for phase in phases:
-        _wait(lambda: marker.exists() and marker.read_text() == phase or proc.poll() is not None,
+        wait_for(lambda: marker.exists() and marker.read_text() == phase or proc.poll() is not None,
               120, f"the run to reach {phase}")
         assert proc.poll() is None, proc.communicate()[1].decode()
         os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
@@ -150,14 +131,6 @@ def test_ctrl_c_while_run_writes_its_outputs(clbl, tmp_path, phase):
     assert not (out / "index.html").exists()
 
 
-def _threads(pid: int) -> int:
-    try:
-        status = Path(f"/proc/{pid}/status").read_text()
-    except OSError:
-        return 0
-    return int(next(line.split()[1] for line in status.splitlines() if line.startswith("Threads")))
-
-
 def test_ctrl_c_while_opencl_renders_stops_the_command(clbl, tmp_path):
     """Once PoCL is up (its worker threads started) Ctrl-C still stops the command, in the
     middle of a long kernel: PoCL's LLVM took SIGINT over (Ctrl-C was ignored to the end) and
@@ -165,7 +138,7 @@ def test_ctrl_c_while_opencl_renders_stops_the_command(clbl, tmp_path):
     out = tmp_path / "out"
     proc = clbl("render", "shaders/noise1.glsl", "--size", "256x256", "--truth-spp", "16384",
                 "-o", out)
-    _wait(lambda: _threads(proc.pid) > 2 or proc.poll() is not None, 120, "OpenCL to start")
+    wait_for(lambda: thread_count(proc.pid) > 2 or proc.poll() is not None, 120, "OpenCL to start")
     time.sleep(2.0)  # (building the kernels, then rendering)
     assert proc.poll() is None
     os.killpg(proc.pid, signal.SIGINT)
@@ -204,7 +177,7 @@ def test_ctrl_c_at_a_random_moment_after_opencl_is_up(clbl, tmp_path, command, d
     fill = {"EXPERIMENT": str(_experiment(tmp_path, "circles1")), "SHADERS": str(shaders)}
     out = tmp_path / "out"
     proc = clbl(*[fill.get(a, a) for a in args], "-o", out)
-    _wait(lambda: _threads(proc.pid) > 2 or proc.poll() is not None, 120, "OpenCL to start")
+    wait_for(lambda: thread_count(proc.pid) > 2 or proc.poll() is not None, 120, "OpenCL to start")
     time.sleep(random.Random(f"{command}:{draw}").uniform(0.0, span))
     if proc.poll() is not None:  # (done before the moment came: nothing to interrupt)
         assert proc.returncode == 0, proc.communicate()[1].decode()
@@ -234,7 +207,7 @@ def test_ctrl_c_before_a_command_writes_keeps_the_previous_results_or_marks_a_ne
         marker.unlink(missing_ok=True)
         proc = clbl("render", "shaders/pulse.glsl", "--size", "32x32", "-o", out,
                     env={PAUSE_ENV: f"start:{marker}"})
-        _wait(lambda: marker.exists() or proc.poll() is not None, 120, "the start")
+        wait_for(lambda: marker.exists() or proc.poll() is not None, 120, "the start")
         os.killpg(proc.pid, signal.SIGINT)
         _, stderr = proc.communicate(timeout=60)
         assert proc.returncode == EXIT_INTERRUPTED and "Traceback" not in stderr.decode()
@@ -467,18 +440,18 @@ def _running(out: Path) -> list[str]:
 def test_sigkill_of_a_sweep_leaves_no_process_behind(clbl, tmp_path):
     out = tmp_path / "out"
     proc = clbl("sweep", _sweep_file(tmp_path, ["pulse", "ridges"], workers=2), "-o", out)
-    _wait(lambda: _running(out), 60, "a job to start")
+    wait_for(lambda: _running(out), 60, "a job to start")
     os.kill(proc.pid, signal.SIGKILL)  # the sweep alone, as the OOM killer would
     proc.communicate(timeout=10)
     # its pool workers and multiprocessing's resource tracker must go with it
-    _wait(lambda: not _group_alive(proc.pid), 15, "the sweep's workers to die with it")
+    wait_for(lambda: not group_alive(proc.pid), 15, "the sweep's workers to die with it")
 
 
 def test_ctrl_c_of_a_sweep_keeps_finished_jobs_and_marks_the_running_one(clbl, tmp_path):
     out = tmp_path / "out"
     proc = clbl("sweep", _sweep_file(tmp_path, ["pulse", "ridges", "checker", "step"]),
                 "-o", out)
-    _wait(lambda: (out / "jobs" / "pulse" / "DONE").exists() and _running(out), 120,
+    wait_for(lambda: (out / "jobs" / "pulse" / "DONE").exists() and _running(out), 120,
           "one finished job and a running one")
     os.killpg(proc.pid, signal.SIGINT)
     _, stderr = proc.communicate(timeout=60)
@@ -491,7 +464,7 @@ def test_ctrl_c_of_a_sweep_keeps_finished_jobs_and_marks_the_running_one(clbl, t
     assert statuses == {"pulse": "done", "ridges": "interrupted", "checker": "cancelled",
                         "step": "cancelled"}
     assert (out / "jobs" / "pulse" / "DONE").exists()
-    _wait(lambda: not _group_alive(proc.pid), 15, "the sweep's workers to exit")
+    wait_for(lambda: not group_alive(proc.pid), 15, "the sweep's workers to exit")
 
 
 def test_sweep_json_is_written_at_start_and_end_with_an_event_per_job(tmp_path, monkeypatch):

@@ -13,7 +13,6 @@ import signal
 import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -21,7 +20,7 @@ import sweep_jobs
 
 from clbl.experiments.sweep import MAX_WORKER_CRASHES, collect, run_sweep
 from clbl.experiments.sweep_pool import blame
-from clbl.testing.tools import as_from_a_terminal
+from clbl.testing.tools import as_from_a_terminal, group_alive, wait_for
 
 TESTS = Path(__file__).resolve().parent
 JOB = sweep_jobs.JOB_FN
@@ -42,28 +41,8 @@ def _tree(out: Path) -> dict[str, bytes]:
     return {str(p.relative_to(jobs)): p.read_bytes() for p in sorted(jobs.rglob("*")) if p.is_file()}
 
 
-def _wait(predicate, timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise TimeoutError(f"timed out after {timeout} s waiting for {what}")
-        time.sleep(0.02)
-
-
 def _done_ids(out: Path) -> set[str]:
     return {p.parent.name for p in (out / "jobs").glob("*/DONE")}
-
-
-def _group_alive(pgid: int) -> bool:
-    """Whether any non-zombie process is left in the group (PID 1 here may not reap)."""
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except (OSError, IndexError):
-            continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
-            return True
-    return False
 
 
 @pytest.fixture
@@ -266,20 +245,20 @@ def _kill_group(proc: subprocess.Popen) -> None:
     with contextlib.suppress(ProcessLookupError):
         os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(timeout=10)
-    _wait(lambda: not _group_alive(proc.pid), 10, "killed processes to exit")
+    wait_for(lambda: not group_alive(proc.pid), 10, "killed processes to exit")
 
 
 def _interrupt(out: Path, sig: int) -> tuple[set[str], int, bytes]:
     """Run the sweep in its own process group, send ``sig`` to the group partway."""
     proc = _start_sweep(out, sleep=0.4)
     try:
-        _wait(lambda: len(_done_ids(out)) >= 2, 60, "two finished jobs")
+        wait_for(lambda: len(_done_ids(out)) >= 2, 60, "two finished jobs")
         assert proc.poll() is None
         os.killpg(proc.pid, sig)
         _, stderr = proc.communicate(timeout=30)
-        _wait(lambda: not _group_alive(proc.pid), 30, "the sweep's processes to exit")
+        wait_for(lambda: not group_alive(proc.pid), 30, "the sweep's processes to exit")
     finally:
-        if proc.poll() is None or _group_alive(proc.pid):
+        if proc.poll() is None or group_alive(proc.pid):
             _kill_group(proc)
         proc.stderr.close()
     done = _done_ids(out)
@@ -346,7 +325,7 @@ def _stop(proc: subprocess.Popen) -> None:
         os.killpg(proc.pid, signal.SIGTERM)
     try:
         proc.wait(timeout=15)
-        _wait(lambda: not _group_alive(proc.pid), 15, "the group to exit")
+        wait_for(lambda: not group_alive(proc.pid), 15, "the group to exit")
     except (subprocess.TimeoutExpired, TimeoutError):
         _kill_group(proc)
 
@@ -372,7 +351,7 @@ def dask_cli(tmp_path, job_env):
                 procs.append(subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
                                               start_new_session=True))
             if len(procs) == 1:
-                _wait(lambda: _port_open(port) or procs[0].poll() is not None, 60, "the scheduler")
+                wait_for(lambda: _port_open(port) or procs[0].poll() is not None, 60, "the scheduler")
                 assert procs[0].poll() is None, (tmp_path / "scheduler.log").read_text()
         with distributed.Client(address, timeout=30, set_as_default=False) as client:
             client.wait_for_workers(1, timeout=60)

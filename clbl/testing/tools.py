@@ -56,3 +56,42 @@ def python_calls(fn) -> tuple[int, object]:
         threading.setprofile(None)  # (None clears it)
     stats = pstats.Stats(*profiles)
     return stats.total_calls, result  # type: ignore[attr-defined]  # missing from typeshed
+
+
+def thread_count(pid: int) -> int:
+    """The threads of process ``pid`` (0 once it is gone): a clbl command's go past two once
+    PoCL is up."""
+    from pathlib import Path
+
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return 0
+    return int(next(line.split()[1] for line in status.splitlines() if line.startswith("Threads")))
+
+
+def group_alive(pgid: int) -> bool:
+    """Whether any non-zombie process is left in the process group ``pgid`` (PID 1 here may
+    not reap)."""
+    from pathlib import Path
+
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            return True
+    return False
+
+
+def wait_for(predicate, timeout: float, what: str) -> None:
+    """Poll ``predicate`` until it holds; TimeoutError naming ``what`` after ``timeout`` s (a
+    bound on a hang, not a measure of speed)."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(0.02)
