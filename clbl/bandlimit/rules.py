@@ -18,6 +18,8 @@ The primitives themselves (``abs_gauss``, ``fract_box``, ...) live in
 
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 from typing import Callable
 
@@ -72,22 +74,21 @@ def _is_const(e) -> bool:
     return isinstance(e, N.Const)
 
 
-@rule("abs")
-def _abs(a, w, o):
-    """|x| ↦ abs_K(x, w)"""
-    return prim("abs", a[0], w, o)
+def _direct(fn: str, a, w, o):
+    return prim(fn, a[0], w, o)
 
 
-@rule("sign")
-def _sign(a, w, o):
-    """sign x ↦ sign_K(x, w)  (Gaussian: erf(x / w√2))"""
-    return prim("sign", a[0], w, o)
-
-
-@rule("fract")
-def _fract(a, w, o):
-    """fract x ↦ fract_K(x, w)"""
-    return prim("fract", a[0], w, o)
+#: the builtins whose rule is the band-limited primitive of the same name, and what it computes
+DIRECT = {
+    "abs": "|x| ↦ abs_K(x, w)",
+    "sign": "sign x ↦ sign_K(x, w)  (Gaussian: erf(x / w√2))",
+    "fract": "fract x ↦ fract_K(x, w)",
+    "sin": "sin x ↦ sin x · ĝ(1)  (Gaussian: e^(−w²/2))",
+    "cos": "cos x ↦ cos x · ĝ(1)",
+    "exp": "exp x ↦ exp x · M(1), the kernel's moment generating function (Gaussian e^(w²/2))",
+}
+for _fn, _doc in DIRECT.items():
+    RULES[_fn] = Rule(first, functools.partial(_direct, _fn), _doc)
 
 
 @rule("floor")
@@ -166,24 +167,6 @@ def _smoothstep(a, w, o):
     ↦ smooth_K(t, w_t)"""
     e0, e1, x = a
     return prim("smooth", B.div(B.sub(x, e0), B.sub(e1, e0)), w, o)
-
-
-@rule("sin")
-def _sin(a, w, o):
-    """sin x ↦ sin x · ĝ(1)  (Gaussian: e^(−w²/2))"""
-    return prim("sin", a[0], w, o)
-
-
-@rule("cos")
-def _cos(a, w, o):
-    """cos x ↦ cos x · ĝ(1)"""
-    return prim("cos", a[0], w, o)
-
-
-@rule("exp")
-def _exp(a, w, o):
-    """exp x ↦ exp x · M(1), the kernel's moment generating function (Gaussian e^(w²/2))"""
-    return prim("exp", a[0], w, o)
 
 
 @rule("sq")
