@@ -42,12 +42,12 @@ from clbl.library.spec import DEFAULT_KERNEL
 from clbl.protocol import Evaluation, Protocol
 from clbl.protocol import evaluate as _evaluate
 from clbl.render import ShaderProgram
-from clbl.scene import view_set
+from clbl.scene import View, view_set
 from clbl.shader import Shader
 from clbl.shader import load as _load
 
-__all__ = ["BandLimited", "Searched", "load", "bandlimit", "search", "export", "evaluate",
-           "load_result", "DEFAULT_KERNEL", "EXPORT_TARGETS"]
+__all__ = ["BandLimited", "Searched", "load", "bandlimit", "search", "export", "render",
+           "evaluate", "load_result", "DEFAULT_KERNEL", "EXPORT_TARGETS"]
 
 
 @dataclass(frozen=True)
@@ -157,8 +157,20 @@ def export(bl: BandLimited, targets: Iterable[str] = EXPORT_TARGETS,
     return files
 
 
-def evaluate(bl: BandLimited, views: str = "paper", size: int = 256,
+def render(shader: Shader | str | Path, views: str | Sequence[View] = "paper", size: int = 256,
+           protocol: Protocol = Protocol()) -> Evaluation:
+    """The shader itself at 1 and n samples against the ground truth on a view set at
+    ``size``² (or on ``views`` as given): images, errors, FLIP, times (docs/evaluation.md)."""
+    return _evaluate(_shader(shader), _views(views, size), protocol)
+
+
+def evaluate(bl: BandLimited, views: str | Sequence[View] = "paper", size: int = 256,
              protocol: Protocol = Protocol()) -> Evaluation:
-    """The band-limited shader and the shader itself at 1 and n samples against the ground
-    truth on a view set at ``size``² (errors, FLIP, times: docs/evaluation.md)."""
-    return _evaluate(bl.shader, list(view_set(views, size, size)), protocol, variants={"bl": ShaderProgram(bl.root)})
+    """The band-limited shader beside what :func:`render` gives (errors, FLIP, times:
+    docs/evaluation.md)."""
+    return _evaluate(bl.shader, _views(views, size), protocol,
+                     variants={"bl": ShaderProgram(bl.root)})
+
+
+def _views(views: str | Sequence[View], size: int) -> list[View]:
+    return list(view_set(views, size, size)) if isinstance(views, str) else list(views)

@@ -406,16 +406,16 @@ def _note_nonfinite(s) -> None:
 def render(shader, spp, view_name, size, geometry, truth_spp, sigma_px, footprint, baseline,
            source, out):
     """Render SHADER at 1 spp, --spp and the ground truth; write images and metrics.json."""
-    from clbl.protocol import Protocol, evaluate, image_channels
+    from clbl import api
+    from clbl.protocol import Protocol, image_channels
     from clbl.report.outputs import write_images, write_json
-    from clbl.shader import load
 
-    s = load(shader, source)
+    s = api.load(shader, source)
     views = _views(view_name, size, image_channels(s), geometry=geometry)
     protocol = Protocol(spp_truth=truth_spp, spp_baseline=spp, sigma_px=sigma_px,
                         footprint=footprint, baseline_kind=baseline)
     _output(out)
-    ev = evaluate(s, views, protocol)
+    ev = api.render(s, views, protocol=protocol)
     _warn_nonfinite(ev)
     if "truth" in ev.nonfinite:
         _note_nonfinite(s)

@@ -51,6 +51,19 @@ def test_evaluate_scores_the_band_limited_shader_against_supersampling(shader):
     assert ev.rmse["bl"] < ev.rmse["1spp"]
 
 
+def test_render_scores_the_shader_itself_on_a_view_set_or_given_views(shader):
+    from clbl.protocol import Protocol
+    from clbl.scene import view_set
+
+    protocol = Protocol(spp_truth=256)
+    ev = api.render(shader, size=32, protocol=protocol)
+    assert "bl" not in ev.rmse and ev.rmse["16spp"] < ev.rmse["1spp"]
+    views = list(view_set("paper", 32, 32))[:2]
+    again = api.render(shader, views, protocol=protocol)
+    assert len(again.views) == 2
+    assert again.rmse_per_view["1spp"] == ev.rmse_per_view["1spp"][:2]
+
+
 def test_search_returns_its_result_and_the_shader_it_makes(shader):
     from clbl.protocol import Protocol
 
