@@ -29,7 +29,7 @@ from clbl.lang.conventions import (WRAPPER, Choice, SourceOptions, UniformValue,
 from clbl.lang.parser import parse, parse_preprocessed
 from clbl.lang.typecheck import CheckedShader, Site, check
 from clbl.source import PreprocessOptions, Preprocessed, SourceFile, Version, preprocess
-from clbl.source.files import deep_stack, from_text, read_source
+from clbl.source.files import from_text, on_deep_stack, read_source
 
 __all__ = ["Shader", "SourceOptions", "from_source", "load"]
 
@@ -144,26 +144,26 @@ def read(file: SourceFile, options: SourceOptions = SourceOptions(),
 
 
 def _shader(name: str, checked: CheckedShader, source: Source) -> Shader:
+    """The recursive passes run on a deep stack of their own (the same depth from every
+    caller: clbl.source.files); the warnings are the caller's, located at its call."""
     for warning in checked.warnings:  # (the CLI shows them located: clbl.cli._guard)
         warnings.warn(warning, stacklevel=3)
-    root, sites, alpha, hand = prepare(checked)
+    root, sites, alpha, hand = on_deep_stack(prepare, checked)
     return Shader(name, checked, root, sites, replace(source, alpha=alpha), hand)
 
 
-@deep_stack  # (the same depth from every caller: clbl.source.files)
 def from_source(text: str, filename: str = "<string>",
                 options: SourceOptions | str | None = None) -> Shader:
     """A shader from source text (``options`` as a string: the entry, for short)."""
     options = _options(options)
-    checked, source = read(from_text(text, filename), options)
+    checked, source = on_deep_stack(read, from_text(text, filename), options)
     return _shader(Path(filename).stem, checked, source)
 
 
-@deep_stack
 def load(path: str | Path, options: SourceOptions | str | None = None) -> Shader:
     """Load a shader file; raises :class:`clbl.lang.ShaderError` on any problem in it."""
     options = _options(options)
-    checked, source = read(read_source(path), options, path)
+    checked, source = on_deep_stack(read, read_source(path), options, path)
     return _shader(Path(path).stem, checked, source)
 
 
