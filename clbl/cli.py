@@ -374,6 +374,8 @@ def _note_nonfinite(s) -> None:
         span = getattr(node, "span", None)
         at = f" at {span} ({span.shown_line().strip()})" if span is not None else ""
         what = f", the first from {name}{at}"
+        if type(node).__name__ == "Const":  # (constants carry no span: the literal's warning)
+            what = ", the first from a constant out of float's range (see the warnings above)"
     click.echo(f"note: the shader itself computes NaN or infinity on {share:.1%} of the paper "
                f"views' surface pixels{what}; clbl's metrics count each such value as an error "
                "of 1", err=True)

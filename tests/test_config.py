@@ -164,6 +164,8 @@ BAD = [
     ("seed-negative", "exp", S + "search:\n  seed: -1\n", "search.seed", 3, ["0"]),
     ("name-dot", "exp", "name: .\n" + S, "name", 1, ["not the directory itself"]),
     ("name-newline", "exp", 'name: "a\\nb"\n' + S, "name", 1, ["printable"]),
+    ("name-blank", "exp", "name: ' '\n" + S, "name", 1, ["with a space"]),
+    ("name-trailing-space", "exp", "name: 'a/b '\n" + S, "name", 1, ["with a space"]),
     ("sigma-zero", "exp", S + "scene:\n  sigma_px: 0\n", "scene.sigma_px", 3, ["0.01"]),
     ("texture-scale-negative", "exp", S + "scene:\n  texture_scale: -2.0\n",
      "scene.texture_scale", 3, ["greater than 0"]),

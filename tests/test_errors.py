@@ -458,13 +458,18 @@ def test_a_float_literal_past_float32_is_a_located_warning(tmp_path):
 
     path = tmp_path / "lit.glsl"
     path.write_text("float shade(vec2 uv) {\n    float x = 1e39 * uv.x;\n"
-                    "    return x + 1e-50 + 3.0e38;\n}\n")
+                    "    return x + 1e-50 + 3.0e38 + 1e400 * 1e-400 + 0e9;\n}\n")
     run = subprocess.run([sys.executable, "-m", "clbl.cli", "check", str(path)],
                          capture_output=True, text=True, cwd=Path(__file__).parent.parent)
     assert run.returncode == 0, run.stderr
     assert f"{path}:2:15: warning: this float literal is infinite as a float" in run.stderr
     assert f"{path}:3:16: warning: this float literal is zero as a float" in run.stderr
     assert "RuntimeWarning" not in run.stderr and ":3:24" not in run.stderr  # (3.0e38 fits)
+    # past a double's range too: 1e400 is already inf, 1e-400 already 0 (0e9 is a zero)
+    assert f"{path}:3:33: warning: this float literal is infinite as a float" in run.stderr
+    assert f"{path}:3:41: warning: this float literal is zero as a float" in run.stderr
+    assert ":3:50" not in run.stderr
+    assert "the first from a constant out of float's range" in run.stderr
 
 
 DEEP = {  # shapes people write long: a sum of terms, a ?: ladder, an if-else ladder

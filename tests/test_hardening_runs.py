@@ -263,6 +263,15 @@ def test_alias_bombs_are_located_config_errors(tmp_path, text, line, words):
     assert all(word in result.output for word in words) and "Traceback" not in result.output
 
 
+def test_a_long_list_without_aliases_is_refused_as_long_not_as_a_bomb(tmp_path):
+    path = tmp_path / "long.yaml"
+    path.write_text("shader: x\nscene:\n  list: [" + ", ".join(["1"] * 100_001) + "]\n")
+    result = CliRunner().invoke(main, ["run", str(path), "-o", str(tmp_path / "o")])
+    assert result.exit_code == EXIT_CONFIG
+    assert result.output.startswith(f"error: {path}:3: scene.list: this holds more than 100000 "
+                                    "values") and "alias bomb" not in result.output
+
+
 def test_aliases_and_merge_keys_still_work(tmp_path):
     path = tmp_path / "ok.yaml"
     path.write_text(f"shader: {ROOT}/shaders/pulse.glsl\n"

@@ -99,6 +99,9 @@ class _LineLoader(yaml.SafeLoader):
                 break
             path, node = path + (str(big[0].value),), big[1]
             self._place(path, big[0])
+        if len(self._sizes) > MAX_VALUES:  # (every node counted once: the file's own values)
+            raise _Nested(path, f"this holds more than {MAX_VALUES} values, more than an "
+                          "experiment or a sweep needs", at_key=True)
         raise _Nested(path, f"YAML aliases here expand to more than {MAX_VALUES} values "
                       "(an alias bomb?); write the values out", at_key=True)
 

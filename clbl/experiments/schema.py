@@ -114,6 +114,9 @@ def _inside(name: str) -> str:
     if not Path(name).parts or any(not c.isprintable() for c in name):
         raise ValueError("name must name a directory under the output directory, not the "
                          f"directory itself, in printable characters; got {name!r}")
+    if any(part != part.strip() or not part.strip() for part in Path(name).parts):
+        raise ValueError("name must not begin or end a directory name with a space (a folder "
+                         f"named ' ' is one nobody finds); got {name!r}")
     return name
 
 

@@ -532,10 +532,10 @@ class TypeChecker:
         return typed
 
     def expr_Literal(self, e, scope):
-        if e.kind == "float" and e.value != 0 and math.isfinite(e.value):
+        if e.kind == "float" and (e.value != 0 or _written_nonzero(e.span)):
             with np.errstate(over="ignore", under="ignore"):
                 stored = np.float32(e.value)
-            if not np.isfinite(stored) or stored == 0:
+            if not np.isfinite(stored) or stored == 0:  # (1e400 is inf, 1e-400 zero, already)
                 self.warnings.append(ShaderWarning(
                     f"this float literal is {'infinite' if stored else 'zero'} as a float "
                     "(32 bits: up to 3.4e38, down to 1.4e-45)", e.span))
@@ -959,6 +959,15 @@ class TypeChecker:
         if not _is_constant_syntax(e, scope):
             raise UnsupportedError("a const initializer must be a constant expression", e.span)
 
+
+
+def _written_nonzero(span) -> bool:
+    """Whether a float literal's text has a nonzero digit before its exponent (1e-400, which
+    even a double holds as 0)."""
+    if span is None or span.line != span.end_line:
+        return False
+    text = span.source_line()[span.column - 1:span.end_column - 1].lower()
+    return any(c in "123456789" for c in text.split("e")[0])
 
 
 def _ty(e: ast.Expr) -> str:
