@@ -16,7 +16,6 @@ code may read them and write only what GLSL lets a fragment shader write.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from typing import cast
 
