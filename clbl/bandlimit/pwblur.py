@@ -32,6 +32,8 @@ import numpy as np
 from clbl.bandlimit import piecewise as pw
 from clbl.bandlimit.primitives import SQRT3, SQRT6, TINY_W, _erfc, even_moment
 from clbl.library.spec import Filter
+from clbl.ir import build
+from clbl.bandlimit.rules import Options, prim
 
 # periodic switch, in periods: box and tent at a half-width of a quarter period (their wide form
 # is exact at every width; the spatial one loses (w/gap)^degree in float32 as w grows),
@@ -80,8 +82,6 @@ class IROps:
     """IR backend: float scalar expressions through clbl.ir.build (constants fold)."""
 
     def __init__(self):
-        from clbl.ir import build
-
         self.B = build
 
     def c(self, v):
@@ -136,8 +136,6 @@ class IROps:
         return self.B.select(cond, a, b)
 
     def gauss_cdf(self, v, w):
-        from clbl.bandlimit.rules import Options, prim
-
         return prim("step0", v, w, Options("gauss"))
 
 

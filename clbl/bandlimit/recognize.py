@@ -22,6 +22,8 @@ from clbl.ir import nodes as N
 from clbl.ir.normal_forms import Keys
 from clbl.ir.mapper import depending, walk, with_children
 from clbl.scene.inputs import PER_PIXEL
+from clbl.scene import inputs as registry
+from clbl.ir.evaluate import evaluate_ir, node_values
 
 
 def _const(f: F.Form) -> float:
@@ -469,8 +471,6 @@ class _Reproduction:
     def __init__(self, root: N.Expr, info: Forms):
         import numpy as np
 
-        from clbl.scene import inputs as registry
-
         self.np, self.info = np, info
         rng = np.random.default_rng(0)
         n = REPRODUCE_POINTS
@@ -501,7 +501,6 @@ class _Reproduction:
 
     def at(self, points: str, e: N.Expr):
         """e's values at one of the point sets, from one evaluation of the whole shader."""
-        from clbl.ir.evaluate import evaluate_ir, node_values
 
         inputs = self.sets[points]
         if points not in self.values:
@@ -541,8 +540,6 @@ class _Reproduction:
         return holds and self.blurs_like_its_truth(e, form)
 
     def _blur_holds(self, form: F.Form, atoms: dict) -> bool:
-        from clbl.ir.evaluate import evaluate_ir
-
         np = self.np
         rng = np.random.default_rng(1)
         n = REPRODUCE_POINTS
@@ -572,7 +569,6 @@ class _Reproduction:
         blur is exact for independent atoms, and an atom the algebra cannot see into may
         depend on another (a lattice hash of floor(p) beside fract(p)), which the separable
         blur then treats as unrelated, at worse than one sample."""
-        from clbl.ir.evaluate import evaluate_ir
 
         np = self.np
         at = self.base | {"sigma": self.sigma}

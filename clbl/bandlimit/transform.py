@@ -26,7 +26,7 @@ from clbl.bandlimit.recognize import emit
 from clbl.bandlimit.primitives import FLT_MAX, TINY_W
 from clbl.bandlimit.rules import RULES, Options, prim
 from clbl.bandlimit.models import width_model
-from clbl.bandlimit.widths import DEFAULT_WIDTHS, Linear
+from clbl.bandlimit.widths import Dataflow, DEFAULT_WIDTHS, Linear, SCALED
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.canonical import intern
@@ -35,6 +35,8 @@ from clbl.ir.normal_forms import Keys
 from clbl.ir.mapper import IdentityMapper, depending, input_names, reachable, walk
 from clbl.lang import types as T
 from clbl.scene.inputs import PER_PIXEL
+from clbl.ir.evaluate import evaluate_ir
+from clbl.scene import inputs as registry
 
 
 
@@ -434,7 +436,6 @@ def search_order(root: N.Expr, sites) -> tuple[int, ...]:
 
 def scaled_models(widths) -> tuple[str, ...]:
     """The models among ``widths`` that the search's Linear widths scale, in term order."""
-    from clbl.bandlimit.widths import SCALED
 
     return tuple(m for m in SCALED if m in widths)
 
@@ -552,10 +553,6 @@ def dataflow_coefficients(root: N.Expr, sw: Switchable) -> list[float]:
     that reproduce the paper's dataflow widths, read off by evaluating them at σ = 0, (1, 0),
     (0, 1)."""
     import numpy as np
-
-    from clbl.bandlimit.widths import Dataflow
-    from clbl.ir.evaluate import evaluate_ir
-    from clbl.scene import inputs as registry
 
     values = [0.0] * sw.param_count
     model = Dataflow()

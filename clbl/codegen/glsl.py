@@ -19,6 +19,8 @@ from clbl.ir import nodes as N
 from clbl.ir.mapper import input_names, uniforms_of
 from clbl.lang import types as T
 from clbl.scene import inputs
+from clbl.codegen.functions import (function_source, library_source, noise_functions,
+                                    primitive_functions)
 
 
 
@@ -162,7 +164,6 @@ def entry_inputs(root: N.Expr) -> list[str]:
 
 def shade_function(root: N.Expr, target=None, name: str = "shade_bl") -> str:
     """The shader as one function of its inputs on a shading-language target."""
-    from clbl.codegen.functions import function_source
 
     target = target or GLSLTarget()
     return function_source(name, entry_params(root), root, target)
@@ -175,7 +176,6 @@ def glsl_function(root: N.Expr, name: str = "shade_bl") -> str:
 def library(root: N.Expr, name: str = "shade_bl", target=None, needs=()) -> str:
     """The function plus the library functions it uses (and nothing else); ``needs``: more
     library functions the caller's own code calls (each is emitted once)."""
-    from clbl.codegen.functions import library_source, noise_functions, primitive_functions
 
     target = target or GLSLTarget()
     names = primitive_functions(root) + noise_functions(root) + list(needs)

@@ -21,6 +21,9 @@ from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
 from clbl.lang import types as T
 from clbl.scene import header, inputs
+from clbl.codegen.functions import library_source, noise_functions, primitive_functions
+from clbl.noise import opencl_table
+from clbl.ir.mapper import walk
 
 CODEGEN_VERSION = 1
 DEFAULT_LANES = 16
@@ -235,7 +238,6 @@ def kernel_file(name: str) -> str:
 def primitive_source(root: N.Expr) -> str:
     """The device-library functions (clbl.library) of the primitives and the library noise
     ``root`` uses, on lanes."""
-    from clbl.codegen.functions import library_source, primitive_functions
 
     return library_source(primitive_functions(root) + library_noise(root), OpenCLTarget())
 
@@ -243,7 +245,6 @@ def primitive_source(root: N.Expr) -> str:
 def library_program(names) -> str:
     """The lane runtime and the device-library functions ``names`` (after a lane header): what
     tests and benches call primitives from."""
-    from clbl.codegen.functions import library_source
 
     return prelude_source() + "\n" + library_source(names, OpenCLTarget())
 
@@ -260,7 +261,6 @@ def noise_files(root: N.Expr | None = None) -> list[str]:
     """The hand-written noise files ``root`` needs: noise.cl (Gabor, and the lattice helper
     bl_pnoise.cl shares), then bl_pnoise.cl where the pnoise rule was applied; none for a
     shader whose only noise is pnoise (the library's)."""
-    from clbl.codegen.functions import noise_functions
 
     if root is None:
         return ["noise.cl"]
@@ -271,7 +271,6 @@ def noise_files(root: N.Expr | None = None) -> list[str]:
 def noise_source(root: N.Expr | None = None) -> str:
     """The permutation table (from clbl.noise, its one definition) and the hand-written noise
     files ``root`` needs (all of noise.cl for ``None``)."""
-    from clbl.noise import opencl_table
 
     files = noise_files(root)
     return (opencl_table() + "\n".join(kernel_file(f) for f in files)) if files else ""
@@ -279,7 +278,6 @@ def noise_source(root: N.Expr | None = None) -> str:
 
 def library_noise(root: N.Expr) -> list[str]:
     """The noise functions ``root`` takes from the device library on OpenCL."""
-    from clbl.codegen.functions import noise_functions
 
     return [n for n in noise_functions(root) if n not in HAND_WRITTEN_NOISE]
 
@@ -296,7 +294,6 @@ FOOTPRINT_INPUTS = ("sigma", "sigma_st")
 def uses_footprint(root: N.Expr) -> bool:
     """Whether ``root`` reads the footprint (the ``sigma`` and ``sigma_st`` inputs
     band-limiting adds)."""
-    from clbl.ir.mapper import walk
 
     return any(isinstance(e, N.Input) and e.name in FOOTPRINT_INPUTS for e in walk(root))
 

@@ -18,13 +18,23 @@ from clbl.ga.search import SearchResult, run_search
 from clbl.interrupt import PHASES, checkpoint, sigint_ignored
 from clbl.ir import nodes as N
 from clbl.codegen.pretty import pretty
-from clbl.protocol import Protocol
-from clbl.report.outputs import write_images, write_json, write_text
+from clbl.protocol import evaluate_motion, Protocol
+from clbl.report.outputs import write_images, write_json, write_motion_preview, write_text
 from clbl.scene import view_set
 from clbl.scene.views import with_scene
 from clbl.experiments.schema import source_options
 from clbl.lang.conventions import SourceOptions
 from clbl.shader import load
+from clbl.experiments.config import experiment_from_dict
+from clbl.render import ShaderProgram
+from clbl.report.experiment import write_experiment_report
+from clbl.export.forms import export_all
+from clbl.export.validate import check_all
+from clbl.export.viewer import viewer_html
+from clbl.scene.paths import path_views
+from clbl.export.gl import GLRenderer
+from clbl.io import write_image
+from clbl.metrics import rmse
 
 
 def _views(name: str, scene) -> list:
@@ -82,7 +92,6 @@ def search_config(shader, source: SourceOptions, preset_name: str, seed: int, ke
                   objectives, size: int, widths=DEFAULT_SEARCH, geometry: str = "plane"):
     """The experiment ``clbl search`` runs: its options on clbl's protocol, with the images
     but without the GLSL export and the report."""
-    from clbl.experiments.config import experiment_from_dict
 
     return experiment_from_dict({
         "shader": str(shader), **source_dict(source),
@@ -111,7 +120,6 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
         data |= source
         compared = {}
         if shader.hand_antialiased:  # scored as written ("hand") beside clbl's of its pattern
-            from clbl.render import ShaderProgram
 
             compared["hand"] = ShaderProgram(shader.root)
             shader = shader.hand_removed()
@@ -137,8 +145,6 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
             phase = "motion"
             motion = _motion(config, result, protocol, out, data)
         if config.output.report and complete:
-            from clbl.report.experiment import write_experiment_report
-
             phase = "report"
             checkpoint("report")
             write_experiment_report(data, result, out, motion)
@@ -168,15 +174,11 @@ def _write_outputs(config, result: SearchResult, out: Path, data: dict,
             write_images(ev, out / folder)
     complete = result.training is not None and result.heldout is not None
     if config.output.export_glsl and complete:
-        from clbl.export.forms import export_all
-        from clbl.export.validate import check_all
-
         files = export_all(root, header, ("source", "glsl"), shader.source)
         check_all(files, shader.source)  # never write GLSL that fails validation
         for name, text in files.items():
             write_text(out / "glsl" / name, text)
         _render_gl(result, out, data, config.output.images, protocol)
-        from clbl.export.viewer import viewer_html
 
         # the original and the band-limited shader side by side in WebGL2, camera under the mouse
         original = shader.root
@@ -192,10 +194,6 @@ def _motion(config, result: SearchResult, protocol: Protocol, out: Path, data: d
     """The final shader along the configured camera paths: flicker and RMSE per method in
     ``data["motion"]`` (and their mean over paths in ``data["flicker"]``), an animated preview
     per path under ``out/motion/``."""
-    from clbl.protocol import evaluate_motion
-    from clbl.render import ShaderProgram
-    from clbl.report.outputs import write_motion_preview
-    from clbl.scene.paths import path_views
 
     motion = config.scene.motion
     shader = load(config.shader, source_options(config))
@@ -237,9 +235,6 @@ def _render_gl(result: SearchResult, out: Path, data: dict, images: bool,
                protocol: Protocol) -> None:
     """The exported GLSL rendered by OpenGL (Mesa, EGL) on the training views, scored
     like the OpenCL render it should reproduce."""
-    from clbl.export.gl import GLRenderer
-    from clbl.io import write_image
-    from clbl.metrics import rmse
 
     ev, root = result.training, result.final_root
     assert ev is not None and isinstance(root, N.Expr)  # (after a complete evaluation)
@@ -254,7 +249,6 @@ def _render_gl(result: SearchResult, out: Path, data: dict, images: bool,
 
 def run_job(config: dict, workdir: Path) -> dict:
     """Sweep job entry point: a plain-dict experiment config, run in ``workdir``."""
-    from clbl.experiments.config import experiment_from_dict
 
     data = run_experiment(experiment_from_dict(config), Path(workdir), show_progress=False)
     if data["interrupted"]:  # (local workers ignore Ctrl-C; a Dask worker may not)

@@ -18,6 +18,12 @@ import sys
 import tempfile
 
 import numpy as np
+from clbl.scene import pixel_centers, scene_inputs
+from clbl.scene.camera import footprint, footprint_cross
+from clbl.scene.inputs import INPUTS, SLOT_COUNT
+from clbl.export.forms import compute_source
+from clbl.lang import types as T
+from clbl.export.glslang import compile_hlsl
 
 
 class WebGPUError(RuntimeError):
@@ -101,9 +107,6 @@ def run_compute(module: ShaderModule, entry: str, inputs: np.ndarray, n_out: int
 def scene_points(view, sigma_px: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
     """Per pixel centre of ``view``: the inputs at the harness's slots (n, SLOT_COUNT), from
     clbl's numpy scene with the analytic footprint as sigma, and the hit mask (n,)."""
-    from clbl.scene import pixel_centers, scene_inputs
-    from clbl.scene.camera import footprint, footprint_cross
-    from clbl.scene.inputs import INPUTS, SLOT_COUNT
 
     cam, w, h = view.camera, view.width, view.height
     x, y = pixel_centers(w, h)
@@ -123,16 +126,11 @@ class ComputeRenderer:
     ``ShaderProgram.render_1spp`` (background 0 where the ray misses)."""
 
     def __init__(self, root, target: str):
-        from clbl.export.forms import compute_source
-        from clbl.lang import types as T
-
         self.channels = T.size(root.ty)
         self.source = compute_source(root, target)
         if target == "wgsl":
             self.module = shader_module(self.source, "clbl_cs.wgsl")
         elif target == "hlsl":
-            from clbl.export.glslang import compile_hlsl
-
             self.module = shader_module(compile_hlsl(self.source, "comp", "clbl_cs"), "clbl_cs.spv")
         else:
             raise ValueError(f"no WebGPU compute path for target {target!r}")
