@@ -553,12 +553,14 @@ def test_names_cannot_leave_the_output_directory(tmp_path, kind, name):
 def test_ctrl_c_in_render_and_bandlimit_marks_the_result(tmp_path, monkeypatch, command):
     # these commands write their result at the end: a Ctrl-C before then leaves a
     # metrics.json marked interrupted, one line, exit 130 (it was click's "Aborted!", exit 1)
+    import clbl.api
     import clbl.protocol
 
     def stop(*args, **kwargs):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(clbl.protocol, "evaluate", stop)
+    monkeypatch.setattr(clbl.api, "_evaluate", stop)  # (clbl render's, through the API)
     out = tmp_path / "out"
     result = CliRunner().invoke(
         main, [command, "shaders/pulse.glsl", "--size", "16x16", "-o", str(out)])
