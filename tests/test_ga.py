@@ -237,8 +237,8 @@ def test_interrupt_during_the_ga_still_gives_a_result(monkeypatch):
     quick = dataclasses.replace(preset("quick"), fit_restarts=1, fit_evals=5)
     r = run_search(load("shaders/pulse.glsl"), quick, seed=0, kernel="box",
                    show_progress=False, size=32)
-    assert r.interrupted and r.chosen is not None
-    assert r.training.rmse["bl"] == pytest.approx(r.training.rmse["searched"], rel=1e-3)
+    assert r.interrupted and r.chosen is not None and r.final_root is not None
+    assert r.training is None and r.heldout is None  # (returned at once: not evaluated)
 
 
 def _bowl(x):

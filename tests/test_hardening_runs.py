@@ -83,9 +83,9 @@ def _interrupt_at(start, phases: list[str], args, tmp_path) -> tuple[int, str, d
 # phase -> what metrics.json then holds: a genome, training and held-out errors
 SEARCH_PHASES = {
     "reference": (False, False, False),
-    "ga": (True, True, True),  # the best so far is still evaluated
-    "screen": (True, True, True),
-    "fit": (True, True, True),
+    "ga": (True, False, False),  # the best so far, not evaluated: the command stops at once
+    "screen": (True, False, False),
+    "fit": (True, False, False),
     "evaluate": (True, False, False),
     "export": (True, True, True),
 }
@@ -109,15 +109,18 @@ def test_ctrl_c_in_any_phase_of_search_writes_a_marked_result(clbl, tmp_path, ph
     assert (out / "source" / "circles1.glsl").exists()
 
 
-def test_second_ctrl_c_stops_the_evaluation_of_the_best_so_far(clbl, tmp_path):
+def test_ctrl_c_in_the_search_keeps_the_best_without_the_final_evaluation(clbl, tmp_path):
+    """The first Ctrl-C in the search proper went on to evaluate the best so far on the full
+    views (8-11 s at 64², minutes at 256²); it now stops there, with the best kept, checked
+    at the fitting resolution and marked not evaluated."""
     out = tmp_path / "out"
     code, stderr, metrics = _interrupt_at(
-        clbl, ["fit", "evaluate"], ["search", "shaders/pulse.glsl", "--size", "32", "-o", out],
-        tmp_path)
+        clbl, ["fit"], ["search", "shaders/pulse.glsl", "--size", "32", "-o", out], tmp_path)
     assert code == EXIT_INTERRUPTED and "Traceback" not in stderr
-    assert "Ctrl-C again" in stderr
-    assert metrics["interrupted_in"] == ["fit", "evaluate"]
+    assert "not evaluated" in stderr and "Ctrl-C again" not in stderr
+    assert metrics["interrupted_in"] == ["fit"]
     assert metrics["genome"] and metrics["coefficients"] and "rmse" not in metrics
+    assert (out / "bandlimited.glsl").exists()
 
 
 @pytest.mark.parametrize("phase", ["export", "report"])

@@ -122,9 +122,10 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = DEFAULT_KERN
     ``compared``: other programs of the shader the final evaluation scores beside the result
     (the shader as written, where it antialiases by hand: clbl.shader.Shader.hand_removed).
 
-    Ctrl-C in the genetic search, screening or fitting keeps the best found so far and
-    goes on to its final evaluation; Ctrl-C there (or while the fitting reference is
-    rendered) returns at once.  Either way the result says ``interrupted``."""
+    Ctrl-C in the genetic search, screening or fitting keeps the best found so far (checked,
+    as every result is, not to lose the pattern at the fitting resolution) and returns it
+    without its final evaluation, which at full size and truth takes from seconds to minutes;
+    Ctrl-C anywhere else returns at once too.  Either way the result says ``interrupted``."""
     run = _Search(shader, preset, seed, kernel, objectives, protocol,
                   list(train_views or view_set("paper", size, size)),
                   list(heldout_views or view_set("heldout", size, size)), tuple(widths))
@@ -136,8 +137,8 @@ class _Search:
     """One search's steps and what they found so far, so that Ctrl-C in any step
     leaves the rest known."""
 
-    # Steps of the search proper; after Ctrl-C in one of them the rest are skipped and
-    # the best so far is evaluated.  A Ctrl-C in any other step ends the run.
+    # Steps of the search proper; after Ctrl-C in one of them the rest are skipped and the
+    # best so far is chosen (_choose), not evaluated.  A Ctrl-C in any other step ends the run.
     SEARCHING = ("ga", "screen", "fit")
 
     def __init__(self, shader, preset, seed, kernel, objectives, protocol, train, heldout,
@@ -195,7 +196,7 @@ class _Search:
                  ("screen", self._screen), ("fit", self._fit), ("evaluate", self._choose),
                  ("evaluate", self._evaluate), ("evaluate", self._pareto)]
         for phase, step in steps:
-            if self.stopped and phase in self.SEARCHING:
+            if self.stopped and (phase in self.SEARCHING or step != self._choose):
                 continue
             started = time.perf_counter()
             try:
@@ -309,8 +310,8 @@ class _Search:
             return True  # stopped before the first genome was scored: nothing to evaluate
         ev = self._evaluator
         if self.stopped and self.show_progress:
-            print("interrupted: evaluating the best found so far (Ctrl-C again to stop now)",
-                  file=sys.stderr, flush=True)
+            print("interrupted: keeping the best found so far, not evaluated", file=sys.stderr,
+                  flush=True)
         self.ranked = self.ranked or self._distinct(
             sorted(state.fitness, key=lambda g: (state.fitness[g], sum(g), g)))
         if not self.fits:
