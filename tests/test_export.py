@@ -300,3 +300,21 @@ def test_a_validator_that_crashes_or_hangs_is_a_clear_error(tmp_path, monkeypatc
     monkeypatch.setattr(glslang, "VALIDATOR_TIMEOUT_S", 1)
     with pytest.raises(ExportError, match=words.replace("(", r"\(").replace(")", r"\)")):
         validate.check_hlsl("shade_bl.ps.hlsl", "float4 clbl_ps() : SV_Target { return 0; }")
+
+
+def test_a_webgpu_worker_that_never_answers_is_stopped_with_a_message(monkeypatch):
+    """The worker's answer was read with no time limit: a hung driver hung the export."""
+    import subprocess
+    import sys
+
+    from clbl.export import webgpu
+
+    monkeypatch.setattr(webgpu, "WORKER_TIMEOUT_S", 0.5)
+    worker = webgpu._Worker()
+    worker.close()
+    worker.proc = subprocess.Popen(  # reads its request, then says nothing
+        [sys.executable, "-c", "import sys, time; sys.stdin.buffer.read(1); time.sleep(60)"],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    with pytest.raises(webgpu.WebGPUError, match="did not answer validate within 0.5 s"):
+        worker.call("validate", "fn main() {}", "x.wgsl")
+    assert worker.proc.wait(timeout=10) != 0  # killed

@@ -31,9 +31,9 @@ import numpy as np
 
 from clbl.bandlimit import piecewise as pw
 from clbl.bandlimit.primitives import SQRT3, SQRT6, TINY_W, _erfc, even_moment
-from clbl.library.spec import Filter
-from clbl.ir import build
 from clbl.bandlimit.rules import Options, prim
+from clbl.ir import build
+from clbl.library.spec import Filter
 
 # periodic switch, in periods: box and tent at a half-width of a quarter period (their wide form
 # is exact at every width; the spatial one loses (w/gap)^degree in float32 as w grows),

@@ -19,11 +19,11 @@ from clbl.bandlimit import pwblur
 from clbl.bandlimit.widths import Dataflow
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.normal_forms import Keys
-from clbl.ir.mapper import depending, walk, with_children
-from clbl.scene.inputs import PER_PIXEL
-from clbl.scene import inputs as registry
 from clbl.ir.evaluate import evaluate_ir, node_values
+from clbl.ir.mapper import depending, walk, with_children
+from clbl.ir.normal_forms import Keys
+from clbl.scene import inputs as registry
+from clbl.scene.inputs import PER_PIXEL
 
 
 def _const(f: F.Form) -> float:
@@ -501,7 +501,6 @@ class _Reproduction:
 
     def at(self, points: str, e: N.Expr):
         """e's values at one of the point sets, from one evaluation of the whole shader."""
-
         inputs = self.sets[points]
         if points not in self.values:
             self.values[points] = {id(v): out for v, out, _ in
@@ -569,7 +568,6 @@ class _Reproduction:
         blur is exact for independent atoms, and an atom the algebra cannot see into may
         depend on another (a lattice hash of floor(p) beside fract(p)), which the separable
         blur then treats as unrelated, at worse than one sample."""
-
         np = self.np
         at = self.base | {"sigma": self.sigma}
         with np.errstate(all="ignore"):

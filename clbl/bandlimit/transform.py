@@ -22,21 +22,21 @@ from dataclasses import dataclass, field
 
 from clbl.bandlimit import cells, lattice, local
 from clbl.bandlimit.cells import is_cells
-from clbl.bandlimit.recognize import emit
-from clbl.bandlimit.primitives import FLT_MAX, TINY_W
-from clbl.bandlimit.rules import RULES, Options, prim
 from clbl.bandlimit.models import width_model
+from clbl.bandlimit.primitives import FLT_MAX, TINY_W
+from clbl.bandlimit.recognize import emit
+from clbl.bandlimit.rules import RULES, Options, prim
 from clbl.bandlimit.widths import Dataflow, DEFAULT_WIDTHS, Linear, SCALED
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.canonical import intern
-from clbl.ir.make import make_op
-from clbl.ir.normal_forms import Keys
-from clbl.ir.mapper import IdentityMapper, depending, input_names, reachable, walk
-from clbl.lang import types as T
-from clbl.scene.inputs import PER_PIXEL
 from clbl.ir.evaluate import evaluate_ir
+from clbl.ir.make import make_op
+from clbl.ir.mapper import IdentityMapper, depending, input_names, reachable, walk
+from clbl.ir.normal_forms import Keys
+from clbl.lang import types as T
 from clbl.scene import inputs as registry
+from clbl.scene.inputs import PER_PIXEL
 
 
 
@@ -436,7 +436,6 @@ def search_order(root: N.Expr, sites) -> tuple[int, ...]:
 
 def scaled_models(widths) -> tuple[str, ...]:
     """The models among ``widths`` that the search's Linear widths scale, in term order."""
-
     return tuple(m for m in SCALED if m in widths)
 
 

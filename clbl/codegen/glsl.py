@@ -9,20 +9,16 @@ suffixes, real ``bool`` with ``&&``/``||``, and temporaries without ``const``
 
 from __future__ import annotations
 
-
-
 from clbl.builtins import helper_source, spell
 from clbl.codegen.ctree import (CBin, CCall, CCond, CExpr, CGuard, CLit, CLoop, CName, CStateLoop,
                                  float_literal_text, fmt, fmt_decl, int_text)
+from clbl.codegen.functions import (function_source, library_source, noise_functions,
+                                    primitive_functions)
 from clbl.codegen.lower import _C_OPS
 from clbl.ir import nodes as N
 from clbl.ir.mapper import input_names, uniforms_of
 from clbl.lang import types as T
 from clbl.scene import inputs
-from clbl.codegen.functions import (function_source, library_source, noise_functions,
-                                    primitive_functions)
-
-
 
 INPUT_TYPES = inputs.TYPES  # in the canonical parameter order (clbl.scene.inputs)
 
@@ -164,7 +160,6 @@ def entry_inputs(root: N.Expr) -> list[str]:
 
 def shade_function(root: N.Expr, target=None, name: str = "shade_bl") -> str:
     """The shader as one function of its inputs on a shading-language target."""
-
     target = target or GLSLTarget()
     return function_source(name, entry_params(root), root, target)
 
@@ -176,7 +171,6 @@ def glsl_function(root: N.Expr, name: str = "shade_bl") -> str:
 def library(root: N.Expr, name: str = "shade_bl", target=None, needs=()) -> str:
     """The function plus the library functions it uses (and nothing else); ``needs``: more
     library functions the caller's own code calls (each is emitted once)."""
-
     target = target or GLSLTarget()
     names = primitive_functions(root) + noise_functions(root) + list(needs)
     parts = [target.prelude]

@@ -13,17 +13,16 @@ from __future__ import annotations
 import hashlib
 from importlib import resources
 
-
 from clbl.builtins import spell
 from clbl.codegen.ctree import (CCall, CCast, CExpr, CGuard, CLit, CLoop, CName, CStateLoop,
                                  float_literal_text, fmt, fmt_decl, int_text)
+from clbl.codegen.functions import library_source, noise_functions, primitive_functions
 from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
-from clbl.lang import types as T
-from clbl.scene import header, inputs
-from clbl.codegen.functions import library_source, noise_functions, primitive_functions
-from clbl.noise import opencl_table
 from clbl.ir.mapper import walk
+from clbl.lang import types as T
+from clbl.noise import opencl_table
+from clbl.scene import header, inputs
 
 CODEGEN_VERSION = 1
 DEFAULT_LANES = 16
@@ -238,14 +237,12 @@ def kernel_file(name: str) -> str:
 def primitive_source(root: N.Expr) -> str:
     """The device-library functions (clbl.library) of the primitives and the library noise
     ``root`` uses, on lanes."""
-
     return library_source(primitive_functions(root) + library_noise(root), OpenCLTarget())
 
 
 def library_program(names) -> str:
     """The lane runtime and the device-library functions ``names`` (after a lane header): what
     tests and benches call primitives from."""
-
     return prelude_source() + "\n" + library_source(names, OpenCLTarget())
 
 
@@ -261,7 +258,6 @@ def noise_files(root: N.Expr | None = None) -> list[str]:
     """The hand-written noise files ``root`` needs: noise.cl (Gabor, and the lattice helper
     bl_pnoise.cl shares), then bl_pnoise.cl where the pnoise rule was applied; none for a
     shader whose only noise is pnoise (the library's)."""
-
     if root is None:
         return ["noise.cl"]
     files = {HAND_WRITTEN_NOISE[n] for n in noise_functions(root) if n in HAND_WRITTEN_NOISE}
@@ -271,14 +267,12 @@ def noise_files(root: N.Expr | None = None) -> list[str]:
 def noise_source(root: N.Expr | None = None) -> str:
     """The permutation table (from clbl.noise, its one definition) and the hand-written noise
     files ``root`` needs (all of noise.cl for ``None``)."""
-
     files = noise_files(root)
     return (opencl_table() + "\n".join(kernel_file(f) for f in files)) if files else ""
 
 
 def library_noise(root: N.Expr) -> list[str]:
     """The noise functions ``root`` takes from the device library on OpenCL."""
-
     return [n for n in noise_functions(root) if n not in HAND_WRITTEN_NOISE]
 
 
@@ -294,7 +288,6 @@ FOOTPRINT_INPUTS = ("sigma", "sigma_st")
 def uses_footprint(root: N.Expr) -> bool:
     """Whether ``root`` reads the footprint (the ``sigma`` and ``sigma_st`` inputs
     band-limiting adds)."""
-
     return any(isinstance(e, N.Input) and e.name in FOOTPRINT_INPUTS for e in walk(root))
 
 

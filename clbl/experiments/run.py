@@ -10,31 +10,31 @@ from typing import Any
 
 import numpy as np
 
-from clbl.codegen.opencl import program_source
 from clbl.bandlimit.widths import DEFAULT_SEARCH
+from clbl.codegen.opencl import program_source
+from clbl.codegen.pretty import pretty
+from clbl.experiments.config import experiment_from_dict
 from clbl.experiments.results import record_source
+from clbl.experiments.schema import source_options
+from clbl.export.forms import export_all
+from clbl.export.gl import GLRenderer
+from clbl.export.validate import check_all
+from clbl.export.viewer import viewer_html
 from clbl.ga.presets import preset
 from clbl.ga.search import SearchResult, run_search
 from clbl.interrupt import PHASES, checkpoint, sigint_ignored
+from clbl.io import write_image
 from clbl.ir import nodes as N
-from clbl.codegen.pretty import pretty
-from clbl.protocol import evaluate_motion, Protocol
-from clbl.report.outputs import write_images, write_json, write_motion_preview, write_text
-from clbl.scene import view_set
-from clbl.scene.views import with_scene
-from clbl.experiments.schema import source_options
 from clbl.lang.conventions import SourceOptions
-from clbl.shader import load
-from clbl.experiments.config import experiment_from_dict
+from clbl.metrics import rmse
+from clbl.protocol import evaluate_motion, Protocol
 from clbl.render import ShaderProgram
 from clbl.report.experiment import write_experiment_report
-from clbl.export.forms import export_all
-from clbl.export.validate import check_all
-from clbl.export.viewer import viewer_html
+from clbl.report.outputs import write_images, write_json, write_motion_preview, write_text
+from clbl.scene import view_set
 from clbl.scene.paths import path_views
-from clbl.export.gl import GLRenderer
-from clbl.io import write_image
-from clbl.metrics import rmse
+from clbl.scene.views import with_scene
+from clbl.shader import load
 
 
 def _views(name: str, scene) -> list:
@@ -92,7 +92,6 @@ def search_config(shader, source: SourceOptions, preset_name: str, seed: int, ke
                   objectives, size: int, widths=DEFAULT_SEARCH, geometry: str = "plane"):
     """The experiment ``clbl search`` runs: its options on clbl's protocol, with the images
     but without the GLSL export and the report."""
-
     return experiment_from_dict({
         "shader": str(shader), **source_dict(source),
         "scene": {"size": size, "geometry": geometry},
@@ -194,7 +193,6 @@ def _motion(config, result: SearchResult, protocol: Protocol, out: Path, data: d
     """The final shader along the configured camera paths: flicker and RMSE per method in
     ``data["motion"]`` (and their mean over paths in ``data["flicker"]``), an animated preview
     per path under ``out/motion/``."""
-
     motion = config.scene.motion
     shader = load(config.shader, source_options(config))
     root = result.final_root
@@ -235,7 +233,6 @@ def _render_gl(result: SearchResult, out: Path, data: dict, images: bool,
                protocol: Protocol) -> None:
     """The exported GLSL rendered by OpenGL (Mesa, EGL) on the training views, scored
     like the OpenCL render it should reproduce."""
-
     ev, root = result.training, result.final_root
     assert ev is not None and isinstance(root, N.Expr)  # (after a complete evaluation)
     gl = GLRenderer().render(root, ev.views, "analytic", protocol.sigma_px,
@@ -249,7 +246,6 @@ def _render_gl(result: SearchResult, out: Path, data: dict, images: bool,
 
 def run_job(config: dict, workdir: Path) -> dict:
     """Sweep job entry point: a plain-dict experiment config, run in ``workdir``."""
-
     data = run_experiment(experiment_from_dict(config), Path(workdir), show_progress=False)
     if data["interrupted"]:  # (local workers ignore Ctrl-C; a Dask worker may not)
         # never committed as done: the job fails, keeps its partial outputs, and reruns

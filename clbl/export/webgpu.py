@@ -13,17 +13,23 @@ from __future__ import annotations
 import atexit
 import functools
 import pickle
+import select
 import subprocess
 import sys
 import tempfile
 
 import numpy as np
+
+from clbl.export.forms import compute_source
+from clbl.export.glslang import compile_hlsl
+from clbl.lang import types as T
 from clbl.scene import pixel_centers, scene_inputs
 from clbl.scene.camera import footprint, footprint_cross
 from clbl.scene.inputs import INPUTS, SLOT_COUNT
-from clbl.export.forms import compute_source
-from clbl.lang import types as T
-from clbl.export.glslang import compile_hlsl
+
+#: seconds a call may wait for the worker's answer (a validation takes milliseconds, a compute
+#: render of a view seconds); past it the worker is killed and the call fails
+WORKER_TIMEOUT_S = 300
 
 
 class WebGPUError(RuntimeError):
@@ -46,6 +52,11 @@ class _Worker:
         try:
             pickle.dump((op, args), stdin)
             stdin.flush()
+            if not select.select([stdout], [], [], WORKER_TIMEOUT_S)[0]:
+                self.proc.kill()
+                _worker.cache_clear()  # (the next call starts another)
+                raise WebGPUError(f"the WebGPU worker did not answer {op} within "
+                                  f"{WORKER_TIMEOUT_S} s; it was stopped")
             ok, value = pickle.load(stdout)
         except (BrokenPipeError, EOFError):
             self.proc.wait(timeout=5)

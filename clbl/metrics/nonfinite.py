@@ -11,9 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from clbl.ir.evaluate import evaluate_ir, node_values
 from clbl.bandlimit.screen import resolve_screen_derivatives
 from clbl.ir.elaborate import elaborate
+from clbl.ir.evaluate import evaluate_ir, node_values
 from clbl.scene import footprint, footprint_cross, pixel_centers, scene_inputs, view_set
 
 
@@ -66,7 +66,6 @@ def first_nonfinite_node(root, inputs: dict, n: int):
     """The first node (children before parents) of the IR ``root`` that makes a NaN or an
     infinity of finite arguments on the per-point ``inputs``, with the share of points where it
     does; None when every value is finite."""
-
     for node, value, args in node_values(root, inputs, n):
         if value.dtype.kind != "f":
             continue
@@ -87,7 +86,6 @@ def scene_nonfinite(shader, size: int = 48):
     """Where ``shader`` itself computes NaN or infinity on the paper views (numpy, at
     ``size``² pixels, no device): (share of surface pixels, the node that makes the first
     one, its share) or None."""
-
     # before canonical forms: its nodes keep their spans
     source = resolve_screen_derivatives(elaborate(shader.checked))
     xs, ys = pixel_centers(size, size, np.float64)
