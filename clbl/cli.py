@@ -711,11 +711,14 @@ def _load_config(path: Path):
 def _sweep(config, out: Path, scheduler, workers, rerun_changed: bool = False):
     from clbl.experiments.config import expand
     from clbl.experiments.sweep import SweepError, collect, interrupted_message, run_sweep
+    from clbl.experiments.sweep_pool import scheduler_address
     from clbl.interrupt import EXIT_INTERRUPTED
     from clbl.report.suite import write_suite_report
 
     try:
         jobs = expand(config)
+        if scheduler is not None:  # (a bad address makes no folder)
+            scheduler_address(scheduler)
         _output(out, fresh=False)
         summary = run_sweep(jobs, out, workers=workers or config.workers, scheduler=scheduler,
                             rerun_changed=rerun_changed)

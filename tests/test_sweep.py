@@ -377,6 +377,22 @@ def test_a_scheduler_address_of_another_form_is_refused_at_once(tmp_path, addres
         run_sweep(sweep_jobs.jobs(1), tmp_path / "out", JOB, scheduler=address, progress=False)
 
 
+def test_the_cli_refuses_a_bad_scheduler_address_before_it_makes_the_folder(tmp_path):
+    from click.testing import CliRunner
+
+    from clbl.cli import EXIT_CONFIG, main
+
+    sweep = tmp_path / "s.yaml"
+    experiment = tmp_path / "e.yaml"
+    experiment.write_text(f"shader: {TESTS.parent}/shaders/pulse.glsl\n")
+    sweep.write_text(f"name: s\nexperiments: [{experiment}]\n")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["sweep", str(sweep), "--scheduler", "notaurl",
+                                       "-o", str(out)])
+    assert result.exit_code == EXIT_CONFIG, result.output
+    assert "is no Dask scheduler address" in result.output and not out.exists()
+
+
 def test_a_server_that_is_no_dask_scheduler_is_an_error_not_a_hang(tmp_path, monkeypatch):
     """A web server on the port kept the sweep waiting for ever (over 100 s, no error)."""
     import http.server
@@ -390,7 +406,7 @@ def test_a_server_that_is_no_dask_scheduler_is_an_error_not_a_hang(tmp_path, mon
     server.daemon_threads = True  # (Dask's connection stays open, waiting)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     try:
-        with pytest.raises(SweepError, match="no Dask scheduler answered at"):
+        with pytest.raises(SweepError, match="no Dask scheduler (answered )?at"):
             run_sweep(sweep_jobs.jobs(1), tmp_path / "out", JOB,
                       scheduler=f"tcp://127.0.0.1:{server.server_port}", progress=False)
     finally:
@@ -432,8 +448,8 @@ def test_a_host_that_answers_garbage_is_refused_and_leaves_nothing_behind(tmp_pa
         tests=str(TESTS), out=str(tmp_path / "out"))], capture_output=True, text=True,
         timeout=120)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.startswith("refused: no Dask scheduler answered at tcp://127.0.0.1:"), (
-        done.stdout + done.stderr)
+    assert done.stdout.startswith("refused: no Dask scheduler at tcp://127.0.0.1:"), (
+        done.stdout + done.stderr)  # (it failed at once: no "within 30 s")
     assert "Traceback" not in done.stderr and "Exception ignored" not in done.stderr, done.stderr
 
 

@@ -274,16 +274,24 @@ def _worker_died(job_id: str, notes: list[tuple[str, int | None]]) -> dict:
             "exitcodes": [code for _, code in notes]}
 
 
-def _connect(distributed, address: str):
-    """A client of the Dask scheduler at ``address``, or a SweepError saying why not: an
-    address of another form (Dask's own error was a traceback and a minute's hang in the
-    client's clean-up), nothing answering as a scheduler there within CONNECT_TIMEOUT_S (a web
-    server on the port kept Dask waiting for ever)."""
+def scheduler_address(address: str) -> str:
+    """``address`` as Dask takes it, or a SweepError: an address of another form (Dask's own
+    error was a traceback and a minute's hang in the client's clean-up).  The CLI asks before
+    it makes the sweep's folder."""
     target = address.strip()
     match = _ADDRESS.fullmatch(target)
     if match is None or not 0 < int(match[1]) < 65536:
         raise SweepError(f"--scheduler {address!r} is no Dask scheduler address: write "
                          "tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786")
+    return target
+
+
+def _connect(distributed, address: str):
+    """A client of the Dask scheduler at ``address``, or a SweepError saying why not: a bad
+    address (:func:`scheduler_address`), something there that is no Dask scheduler, nothing
+    answering at all within the connection's bounds (a web server on the port kept Dask waiting
+    for ever)."""
+    target = scheduler_address(address)
     outcome: dict = {}
 
     def attempt():
@@ -306,10 +314,12 @@ def _connect(distributed, address: str):
     if "client" in outcome:
         return outcome["client"]
     why = outcome.get("error")
-    detail = f": {type(why).__name__}: {str(why).splitlines()[0] if str(why) else ''}" \
-        if why is not None else " (is another kind of server listening there?)"
-    raise SweepError(f"no Dask scheduler answered at {address} within "
-                     f"{CONNECT_TIMEOUT_S:g} s{detail}")
+    if why is None:
+        raise SweepError(f"no Dask scheduler answered at {address} within "
+                         f"{2 * CONNECT_TIMEOUT_S + 5.0:g} s (is another kind of server "
+                         "listening there?)")
+    text = str(why).splitlines()[0] if str(why) else "(no message)"
+    raise SweepError(f"no Dask scheduler at {address}: {type(why).__name__}: {text}")
 
 
 def _identity(address: str) -> dict:
