@@ -572,3 +572,16 @@ def test_ctrl_c_in_render_and_bandlimit_marks_the_result(tmp_path, monkeypatch, 
     assert result.stderr.strip().startswith("interrupted: clbl " + command)
     marked = json.loads((out / "metrics.json").read_text())
     assert marked["interrupted"] is True and marked["command"] == command
+
+
+def test_a_final_evaluation_too_large_for_memory_is_refused_before_the_search(tmp_path):
+    """size 4096 with a 2^20-spp truth (both in range) searched for 30-45 s before the final
+    evaluation was refused for memory, leaving source/ and log.jsonl behind."""
+    path = tmp_path / "big.yaml"
+    path.write_text(f"shader: {ROOT}/shaders/pulse.glsl\nscene:\n  size: 4096\nprotocol:\n"
+                    "  spp_truth: 1048576\nsearch:\n  preset: quick\n")
+    out = tmp_path / "o"
+    result = CliRunner().invoke(main, ["run", str(path), "-o", str(out)])
+    assert result.exit_code == EXIT_CONFIG, result.output
+    assert "would need about" in result.output and "the limit is" in result.output
+    assert not (out / "log.jsonl").exists() and not (out / "source").exists()

@@ -27,7 +27,8 @@ from clbl.io import write_image
 from clbl.ir import nodes as N
 from clbl.lang.conventions import SourceOptions
 from clbl.metrics import rmse
-from clbl.protocol import evaluate_motion, Protocol
+from clbl.protocol import (Protocol, check_memory, evaluate_motion, evaluation_methods,
+                           image_channels)
 from clbl.render import ShaderProgram
 from clbl.report.experiment import write_experiment_report
 from clbl.report.outputs import write_images, write_json, write_motion_preview, write_text
@@ -115,11 +116,15 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
     phase = "start"
     try:
         shader = load(config.shader, source_options(config))
+        train = _views(config.scene.train_views, config.scene)
+        heldout = _views(config.scene.heldout_views, config.scene)
+        for views in (train, heldout):  # the final evaluation's images, before any work
+            check_memory(views, image_channels(shader),
+                         evaluation_methods(3 + bool(shader.hand_antialiased)))
         source = record_source(out, config.shader, shader)
         data |= source
         compared = {}
         if shader.hand_antialiased:  # scored as written ("hand") beside clbl's of its pattern
-
             compared["hand"] = ShaderProgram(shader.root)
             shader = shader.hand_removed()
         protocol = Protocol(spp_truth=config.protocol.spp_truth,
@@ -132,8 +137,7 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
                             config.search.kernel, tuple(config.search.objectives),
                             log_path=out / "log.jsonl", show_progress=show_progress,
                             protocol=protocol, size=config.scene.size,
-                            train_views=_views(config.scene.train_views, config.scene),
-                            heldout_views=_views(config.scene.heldout_views, config.scene),
+                            train_views=train, heldout_views=heldout,
                             widths=tuple(config.search.widths), compared=compared)
         data = summary(config, result) | source | (
             {"hand_antialiased": True} if compared else {})
