@@ -255,18 +255,18 @@ _SQRT2PI = math.sqrt(2.0 * math.pi)
 
 def _partial(kernel: str, z: N.Expr) -> tuple[N.Expr, N.Expr, N.Expr]:
     """(∫ k, ∫ x k, ∫ x² k) of the unit-variance kernel from −∞ to z."""
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         z = B.call("clamp", z, B.f(-40.0), B.f(40.0))
         cdf = prim("step0", z, B.ONE, Options("gauss"))  # Φ(z)
         pdf = B.mul(B.f(1.0 / _SQRT2PI), B.call("exp", B.mul(B.f(-0.5), B.mul(z, z))))
         return cdf, B.neg(pdf), B.sub(cdf, B.mul(z, pdf))
-    if kernel == "box":
+    if kernel == Filter.BOX:
         a = Filter.BOX.half_width
         u = B.call("clamp", B.mul(z, B.f(1.0 / a)), B.f(-1.0), B.f(1.0))
         u2 = B.mul(u, u)
         return (B.mul(B.add(u, B.ONE), B.f(0.5)), B.mul(B.sub(u2, B.ONE), B.f(a / 4.0)),
                 B.mul(B.add(B.mul(u2, u), B.ONE), B.f(a * a / 6.0)))
-    if kernel == "tent":
+    if kernel == Filter.TENT:
         a = Filter.TENT.half_width
         u = B.call("clamp", B.mul(z, B.f(1.0 / a)), B.f(-1.0), B.f(1.0))
         n = B.neg(B.call("abs", u))  # the left half's formulas at −|u|; the right by symmetry

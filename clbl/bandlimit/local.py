@@ -51,12 +51,12 @@ SEARCH_SAMPLES = 4
 def _inverse_cdf(kernel: str, u: float) -> float:
     """The kernel's unit-variance 1-D inverse distribution function (docs/method.md §3:
     box half-width √3, tent half-width √6, Gaussian σ 1)."""
-    if kernel == "box":
+    if kernel == Filter.BOX:
         return Filter.BOX.half_width * (2.0 * u - 1.0)
-    if kernel == "tent":
+    if kernel == Filter.TENT:
         t = Filter.TENT.half_width
         return t * (math.sqrt(2.0 * u) - 1.0) if u < 0.5 else t * (1.0 - math.sqrt(2.0 - 2.0 * u))
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         return NormalDist().inv_cdf(u)
     raise ValueError(f"unknown kernel {kernel!r}")
 

@@ -100,7 +100,7 @@ from clbl.bandlimit.primitives import Primitive
 from clbl.ir.evaluate import BL_PRIMITIVES
 from clbl.library.spec import (GABOR_MAX_CELLS, GABOR_VAR_CAP, KERNELS, PNOISE_CAP,  # noqa: F401
                                NOISE_FNS, PNOISE_KAPPA, PNOISE_MOMENTS, PNOISE_SPLIT, SQRT3,
-                               SQRT6, TINY_W, primitive_name)
+                               SQRT6, TINY_W, Filter, primitive_name)
 
 S0_SQ = 1.0 / (2.0 * math.pi * Z.BANDWIDTH ** 2)
 
@@ -131,14 +131,14 @@ def pnoise_moments(w, kernel: str):
 
 def pnoise_ramps(u, w, kernel: str):
     """[R_3, R_4, R_5, R_6](u), R_j(u) = E[(u − e)₊^j], for w > 0 (any u)."""
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         z = u / w
         r = [0.5 * _erfc(-z / math.sqrt(2.0))]
         r.append(u * r[0] + w * np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi))
         for j in range(2, 7):
             r.append(u * r[j - 1] + (j - 1) * w * w * r[j - 2])
         return r[3:]
-    h = (SQRT3 if kernel == "box" else SQRT6) * w
+    h = (SQRT3 if kernel == Filter.BOX else SQRT6) * w
     m2, m4, m6 = pnoise_moments(w, kernel)
     u2 = u * u
     beyond = (u2 * u + 3.0 * u * m2, u2 * u2 + 6.0 * u2 * m2 + m4,
@@ -146,7 +146,7 @@ def pnoise_ramps(u, w, kernel: str):
               u2 * u2 * u2 + 15.0 * u2 * u2 * m2 + 15.0 * u2 * m4 + m6)  # E[(u − e)^j]
     out = []
     for j, poly in zip(range(3, 7), beyond):
-        if kernel == "box":
+        if kernel == Filter.BOX:
             inside = (u + h) ** (j + 1) / (2.0 * (j + 1) * h)
         else:
             inside = ((u + h) ** (j + 2) - 2.0 * np.maximum(u, 0.0) ** (j + 2)) / ((j + 1) * (j + 2) * h * h)

@@ -163,7 +163,7 @@ def smooth_s2(t):
 def _heckbert_01(x, w, kernel, f1, f2):
     """Heckbert form for f = 0 left of 0 and 1 right of 1, exact outside the support."""
     h = half_width(w, kernel)
-    v = box_filter(f1, x, w) if kernel == "box" else tent_filter(f2, x, w)
+    v = box_filter(f1, x, w) if kernel == Filter.BOX else tent_filter(f2, x, w)
     return np.where(x + h <= 0.0, 0.0, np.where(x - h >= 1.0, 1.0, v))
 
 
@@ -195,7 +195,7 @@ def sat_blur(x, w, kernel):
     """clamp(t, 0, 1) = t₊ − (t − 1)₊ = (|t| − |t − 1| + 1)/2  ⇒  R₁(x) − R₁(x − 1)."""
     ramp = RAMPS[kernel]
     narrow = ramp(x, w, 1) - ramp(x - 1.0, w, 1)
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         wide = _gauss_quad_01(x, w, 5, np.ones_like)
         return np.where(w < 1.0, narrow, wide)
     return np.where(half_width(w, kernel) < 1.0, narrow, _heckbert_01(x, w, kernel, sat_f1, sat_f2))
@@ -207,7 +207,7 @@ def smooth_blur(x, w, kernel):
     y = np.where(x > 0.5, 1.0 - x, x)  # s(t) = 1 − s(1 − t): keep the ramps small
     v = 3.0 * ramp(y, w, 2) - 2.0 * ramp(y, w, 3) + 3.0 * ramp(y - 1.0, w, 2) + 2.0 * ramp(y - 1.0, w, 3)
     narrow = np.where(x > 0.5, 1.0 - v, v)
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         wide = _gauss_quad_01(x, w, 5, lambda t: 6.0 * t * (1.0 - t))
         return np.where(w < 1.0, narrow, wide)
     wide = _heckbert_01(x, w, kernel, smooth_s1, smooth_s2)
@@ -241,7 +241,7 @@ def fract_wide(r, w, kernel):
     box ½ + [h(fract(r+a)) − h(fract(r−a))]/4a, h(f) = f(f − 1);
     tent ½ + [g(fract(r+T)) − 2g(fract r) + g(fract(r−T))]/12T², g(f) = f(2f − 1)(f − 1)."""
     h = half_width(w, kernel)
-    if kernel == "box":
+    if kernel == Filter.BOX:
         return 0.5 + (_fract_h(_fract(r + h)) - _fract_h(_fract(r - h))) / (4.0 * h)
     g = _fract_g(_fract(r + h)) - 2.0 * _fract_g(_fract(r)) + _fract_g(_fract(r - h))
     return 0.5 + g / (12.0 * h * h)
@@ -271,7 +271,7 @@ def fract_blur(x, w, kernel):
     1; the wide Heckbert form is exact everywhere and well conditioned there.
     """
     r = x - np.rint(x)
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         return np.where(w < FRACT_SWITCH_W, fract_near(r, w, kernel), fract_series(r, w))
     return np.where(half_width(w, kernel) <= 1.0, fract_near(r, w, kernel), fract_wide(r, w, kernel))
 
@@ -290,16 +290,16 @@ def sinhc(u):
 
 def char_fn(w, kernel):
     """k̂(1) = E[cos e]: Gaussian e^(−w²/2), box sinc(a), tent sinc(T/2)²."""
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         return np.exp(-0.5 * w * w)
-    return sinc(SQRT3 * w) if kernel == "box" else sinc(0.5 * SQRT6 * w) ** 2
+    return sinc(SQRT3 * w) if kernel == Filter.BOX else sinc(0.5 * SQRT6 * w) ** 2
 
 
 def mgf(w, kernel):
     """E[e^e]: Gaussian e^(w²/2), box sinh(a)/a, tent (sinh(T/2)/(T/2))²."""
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         return np.exp(0.5 * w * w)
-    return sinhc(SQRT3 * w) if kernel == "box" else sinhc(0.5 * SQRT6 * w) ** 2
+    return sinhc(SQRT3 * w) if kernel == Filter.BOX else sinhc(0.5 * SQRT6 * w) ** 2
 
 
 def sin_blur(x, w, kernel):
@@ -314,16 +314,16 @@ def cos_blur(x, w, kernel):
 
 def exp_blur(x, w, kernel):
     """e^x · E[e^e]  (Gaussian: exp(x + w²/2))."""
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         return np.exp(x + 0.5 * w * w)
     return np.exp(x) * mgf(w, kernel)
 
 
 def even_moment(w, k: int, kernel: str):
     """m_2k = E[e^2k]: Gaussian w^2k (2k−1)!!, box a^2k/(2k+1), tent 2T^2k/((2k+1)(2k+2))."""
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         return w ** (2 * k) * math.prod(range(1, 2 * k, 2))
-    if kernel == "box":
+    if kernel == Filter.BOX:
         return (SQRT3 * w) ** (2 * k) / (2 * k + 1)
     return 2.0 * (SQRT6 * w) ** (2 * k) / ((2 * k + 1) * (2 * k + 2))
 

@@ -175,7 +175,7 @@ def _moment_blur(ops, coefs, u, w, kernel):
 
 def ramps(ops, v, w, d: int, kernel: str) -> list:
     """R_0..R_d at v ≤ 0 (w > 0): the kernel's partial moments E[(v − e)^j; e < v]."""
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         big = ops.gauss_cdf(v, w)
         z = ops.div(v, w)
         small = ops.mul(ops.exp(ops.mul(ops.c(-0.5), ops.mul(z, z))), ops.c(INV_SQRT_2PI))
@@ -184,13 +184,13 @@ def ramps(ops, v, w, d: int, kernel: str) -> list:
         for j in range(2, d + 1):  # M_j = v M_{j−1} + (j − 1) w² M_{j−2}
             out.append(ops.add(ops.mul(v, out[j - 1]), ops.mul(ops.mul(ops.c(j - 1), w2), out[j - 2])))
         return out[:d + 1]
-    half = ops.mul(w, ops.c(SQRT3 if kernel == "box" else SQRT6))
+    half = ops.mul(w, ops.c(SQRT3 if kernel == Filter.BOX else SQRT6))
     y = ops.max(ops.add(v, half), ops.c(0.0))
-    extra = 1 if kernel == "box" else 2  # box: y^(j+1)/(2a(j+1)); tent: y^(j+2)/((j+1)(j+2)T²)
-    denom = ops.mul(half, ops.c(2.0)) if kernel == "box" else ops.mul(half, half)
+    extra = 1 if kernel == Filter.BOX else 2  # box: y^(j+1)/(2a(j+1)); tent: y^(j+2)/((j+1)(j+2)T²)
+    denom = ops.mul(half, ops.c(2.0)) if kernel == Filter.BOX else ops.mul(half, half)
     out, power = [], y if extra == 1 else ops.mul(y, y)
     for j in range(d + 1):
-        scale = (j + 1) if kernel == "box" else (j + 1) * (j + 2)
+        scale = (j + 1) if kernel == Filter.BOX else (j + 1) * (j + 2)
         out.append(ops.div(power, ops.mul(denom, ops.c(scale))))
         power = ops.mul(power, y)
     return out
@@ -315,9 +315,9 @@ def _multipole(ops, compact: list[pw.Seg], x, w):
 
 
 def _wide_compact(ops, compact, x, w, kernel: str):
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         return _multipole(ops, compact, x, w)
-    if kernel == "box":
+    if kernel == Filter.BOX:
         first = _antiderivative_pieces(compact, 1)
         a = ops.mul(w, ops.c(SQRT3))
         diff = ops.sub(eval_aperiodic(ops, first, ops.add(x, a)),
@@ -421,7 +421,7 @@ def _wide_heckbert(ops, unit: pw.Pieces, xn, wf, kernel: str):
     """Box [F(x+a) − F(x−a)]/2a, tent [G(x+T) − 2G(x) + G(x−T)]/T² with the periodic
     antiderivatives: exact at every width, well conditioned once a, T ≥ 1 period."""
     first = antiderivative(unit)
-    if kernel == "box":
+    if kernel == Filter.BOX:
         a = ops.mul(wf, ops.c(SQRT3))
         diff = ops.sub(eval_periodic(ops, first, ops.add(xn, a)),
                        eval_periodic(ops, first, ops.sub(xn, a)))
@@ -463,7 +463,7 @@ def blur_periodic(p: pw.Pieces, x, w, kernel: str, ops):
         spatial = ops.add(spatial, ops.mul(_jump_terms(ops, jumps, r, ws, kernel), keep))
     wf = ops.max(wn, ops.c(cap))
     # the wide forms take r = fract(x): x ± a in periods would round at the scale of x
-    wide = _wide_fourier(ops, unit, r, wf) if kernel == "gauss" else _wide_heckbert(
+    wide = _wide_fourier(ops, unit, r, wf) if kernel == Filter.GAUSS else _wide_heckbert(
         ops, unit, r, wf, kernel)
     return ops.select(ops.gt(wn, ops.c(cap)), wide, spatial)
 

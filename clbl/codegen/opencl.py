@@ -21,6 +21,7 @@ from clbl.codegen.lower import lower
 from clbl.ir import nodes as N
 from clbl.ir.mapper import walk
 from clbl.lang import types as T
+from clbl.library.spec import KERNELS, primitive_name
 from clbl.noise import opencl_table
 from clbl.scene import header, inputs
 
@@ -251,7 +252,8 @@ def library_program(names) -> str:
 #: hand-written code, PoCL, 16 lanes): bl_pnoise 1.24 (Gaussian) to 1.44 (box, tent), gabor
 #: 1.16, bl_gabor 2.09.  The plain pnoise comes from the library (0.55).
 HAND_WRITTEN_NOISE = {"clbl_gabor": "noise.cl", "clbl_bl_gabor": "noise.cl",
-                      **{f"clbl_bl_pnoise_{k}": "bl_pnoise.cl" for k in ("gauss", "box", "tent")}}
+                      **{f"clbl_bl_{primitive_name('pnoise', k)}": "bl_pnoise.cl"
+                         for k in KERNELS}}
 
 
 def noise_files(root: N.Expr | None = None) -> list[str]:

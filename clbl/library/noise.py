@@ -18,7 +18,7 @@ from clbl.library.dsl import (call, ceil, clamp, cos, exp, floor, fmax, fmin, li
                               ne, sel, sin, sqrt, table, to_float, to_int, to_uint)
 from clbl.library.registry import function, intrinsic, table as register_table
 from clbl.library.spec import (GABOR_VAR_CAP, KERNELS, PNOISE_CAP, PNOISE_KAPPA,
-                               PNOISE_MOMENTS, PNOISE_SPLIT, SQRT3, SQRT6, TINY_W)
+                               PNOISE_MOMENTS, PNOISE_SPLIT, SQRT3, SQRT6, TINY_W, Filter)
 
 # The permutation, four entries to a word: 64 uint32 instead of 512 ints.  A private array
 # indexed at run time is what WGSL and HLSL offer, and Mesa's Vulkan driver compiles one of 512
@@ -194,7 +194,7 @@ def _ramps(u, s, kernel):
     polynomial inside, the moments right of it."""
     c4, c6 = PNOISE_MOMENTS[kernel]
     s2 = s * s
-    h = (SQRT3 if kernel == "box" else SQRT6) * s
+    h = (SQRT3 if kernel == Filter.BOX else SQRT6) * s
     m2, m4, m6 = s2, c4 * (s2 * s2), c6 * (s2 * s2 * s2)
     u2 = u * u
     beyond = [u2 * u + 3.0 * u * m2, u2 * u2 + 6.0 * u2 * m2 + m4,
@@ -204,11 +204,11 @@ def _ramps(u, s, kernel):
     dn = d * d * d * d
     up = fmax(u, 0.0)
     un = up * up * up * up * up
-    if kernel == "tent":
+    if kernel == Filter.TENT:
         dn = dn * d
     out = []
     for j in range(3, 7):
-        if kernel == "box":
+        if kernel == Filter.BOX:
             inside = dn / (float(2 * (j + 1)) * h)
         else:
             inside = (dn - 2.0 * un) / (float((j + 1) * (j + 2)) * (h * h))
@@ -243,7 +243,7 @@ def _inner(tau, own, other, mid, right, kernel, m2, m4, m6):
     far1 = -10.0 * mid[0] + 25.0 * mid[1] - 21.0 * mid[2] + 6.0 * mid[3]
     p0 = sel(near, left0, far0) - (20.0 * own[0] + 12.0 * own[2])
     p1 = sel(near, left1, far1) - (20.0 * own[1] + 12.0 * own[3])
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         p0 = p0 + (10.0 * right[0] + 15.0 * right[1] + 6.0 * right[2])
         p1 = p1 + (10.0 * right[0] + 25.0 * right[1] + 21.0 * right[2] + 6.0 * right[3])
     return p0, p1
@@ -262,7 +262,7 @@ def _axis(g, w, kernel):
     s = sel(tiny, 1.0, w)
     gc = 1.0 - g
     m = fmin(g, gc)
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         pg, eg = _tail(g, s)
         pc, ec = _tail(gc, s)
         po, eo = _tail(1.0 + g, s)

@@ -76,7 +76,7 @@ def _heckbert01(x, s, kernel, f1, f2):
     """Wide box or tent on f = 0 left of 0, 1 right of 1, from its antiderivatives F₁ or F₂
     (well conditioned where the half-width is >= 1), exact outside the support."""
     h = HALF_WIDTH[kernel] * s
-    if kernel == "box":
+    if kernel == Filter.BOX:
         v = (f1(x + h) - f1(x - h)) / (2.0 * h)
     else:
         v = (f2(x + h) - 2.0 * f2(x) + f2(x - h)) / (h * h)
@@ -98,7 +98,7 @@ def _sat(x, w, kernel):
     s = safe_w(w)
     ramp = RAMPS[kernel]
     narrow = ramp(x, s, 1) - ramp(x - 1.0, s, 1)
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         wide, reach = _gauss_quad01(x, s, lambda t: 1.0), s
     else:
         wide, reach = _heckbert01(x, s, kernel, _sat_f1, _sat_f2)
@@ -116,7 +116,7 @@ def _smooth(x, w, kernel):
         return 3.0 * ramp(y, s, 2) - 2.0 * ramp(y, s, 3) + 3.0 * ramp(y - 1.0, s, 2) + 2.0 * ramp(y - 1.0, s, 3)
 
     narrow = sel(x > 0.5, 1.0 - ramps(1.0 - x), ramps(x))
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         wide, reach = _gauss_quad01(x, s, lambda t: 6.0 * t * (1.0 - t)), s
     else:
         wide, reach = _heckbert01(x, s, kernel, _smooth_s1, _smooth_s2)
@@ -144,7 +144,7 @@ def _fract_bl(x, w, kernel):
     ramp = RAMPS[kernel]
     r = x - floor(x + 0.5)
     near = r + ramp(-r, s, 0) + ramp(-1.0 - r, s, 0) - ramp(r - 1.0, s, 0)
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         # ½ − Σₙ e^(qn²) sin(2πnr)/(πn): the n-th sine and e^(qn²) by recurrence from the
         # first (sin and cos of (n+1)θ from nθ's; e^(q(n+1)²) = e^(qn²)·e^(q(2n+1))), so one
         # exp, one sin and one cos make every term
@@ -157,7 +157,7 @@ def _fract_bl(x, w, kernel):
             en, step = en * step, step * e1 * e1
             series = series - en * sn * (1.0 / (math.pi * n))
         blurred = sel(s < FRACT_SWITCH_W, near, series)
-    elif kernel == "box":
+    elif kernel == Filter.BOX:
         a = SQRT3 * s
         fp, fm = _fract(r + a), _fract(r - a)
         blurred = sel(a <= 1.0, near, 0.5 + (fp * (fp - 1.0) - fm * (fm - 1.0)) / (4.0 * a))
@@ -172,9 +172,9 @@ def _fract_bl(x, w, kernel):
 
 def _char(w, kernel):
     """E[e^(ie)]: Gaussian exp(−w²/2), box sinc(√3 w), tent sinc(√6 w / 2)²."""
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         return exp(-0.5 * w * w)
-    if kernel == "box":
+    if kernel == Filter.BOX:
         return sinc(SQRT3 * w)
     k = sinc(0.5 * SQRT6 * w)
     return k * k
@@ -193,9 +193,9 @@ def _cos(x, w, kernel):
 @_each_kernel("exp")
 def _exp(x, w, kernel):
     """exp x times E[e^e]: Gaussian exp(x + w²/2), box sinhc(√3 w), tent sinhc(√6 w / 2)²."""
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         return pick(exp(x), exp(x + 0.5 * w * w), w)
-    if kernel == "box":
+    if kernel == Filter.BOX:
         k = sinhc(SQRT3 * w)
     else:
         half = sinhc(0.5 * SQRT6 * w)
@@ -213,9 +213,9 @@ _S2_SCALE = {f.value: 1.0 if f is Filter.GAUSS else float(round(f.half_width ** 
 def _moment_ratio(kernel: str, k: int) -> float:
     """μ_(k+1) / μ_k."""
     k1 = 2.0 * k + 1.0
-    if kernel == "gauss":
+    if kernel == Filter.GAUSS:
         return k1
-    if kernel == "box":
+    if kernel == Filter.BOX:
         return k1 / (k1 + 2.0)
     return k1 * (k1 + 1.0) / ((k1 + 2.0) * (k1 + 3.0))
 
