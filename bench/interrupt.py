@@ -3,7 +3,7 @@
     python bench/interrupt.py [--moments 8] [--json PATH]
 
 Starts ``clbl render``, ``bandlimit``, ``search``, ``run`` and ``demo`` (the settings of
-tests/test_hardening_runs.py's Ctrl-C fuzzer), sends SIGINT to the process group at
+tests/test_hardening_runs.py's Ctrl-C fuzzer: clbl.testing.tools.INTERRUPTED_COMMANDS), sends SIGINT to the process group at
 ``--moments`` evenly spaced moments after PoCL's threads have started, and records per moment
 the exit status (130; or -SIGINT where the signal came during Python's exit, once every result
 was written) and the seconds from the signal to the exit (the latency), against the time the
@@ -29,18 +29,8 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from clbl.interrupt import EXIT_INTERRUPTED  # noqa: E402
-from clbl.testing.tools import as_from_a_terminal, thread_count  # noqa: E402
-
-COMMANDS = {
-    "render": ["render", "shaders/noise1.glsl", "--size", "96x96", "--truth-spp", "2048"],
-    "bandlimit": ["bandlimit", "shaders/circles1.glsl", "--size", "160x160"],
-    "search": ["search", "shaders/circles1.glsl", "--size", "32"],
-    "run": ["run", "EXPERIMENT"],
-    "demo": ["demo", "--shaders", "SHADERS", "--size", "96x96"],
-}
-EXPERIMENT = ("shader: {root}/shaders/circles1.glsl\nscene:\n  size: 32\nprotocol:\n"
-              "  spp_truth: 256\nsearch:\n  preset: quick\n  kernel: box\n")
-
+from clbl.testing.tools import (INTERRUPTED_COMMANDS, as_from_a_terminal,  # noqa: E402
+                                interrupt_arguments, thread_count)
 
 def _start(args: list[str], out: Path) -> tuple[subprocess.Popen, float]:
     """The command started; the seconds until its OpenCL threads were up."""
@@ -87,16 +77,10 @@ def main() -> None:
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="clbl-interrupt-"))
     try:
-        shaders = work / "shaders"
-        shaders.mkdir()
-        for name in ("pulse", "checker"):
-            shutil.copy(ROOT / "shaders" / f"{name}.glsl", shaders)
-        experiment = work / "circles1.yaml"
-        experiment.write_text(EXPERIMENT.format(root=ROOT))
-        fill = {"EXPERIMENT": str(experiment), "SHADERS": str(shaders)}
         results = {}
-        for name, command in COMMANDS.items():
-            results[name] = measure(name, [fill.get(a, a) for a in command], args.moments, work)
+        for name in INTERRUPTED_COMMANDS:
+            results[name] = measure(name, interrupt_arguments(name, ROOT, work), args.moments,
+                                    work)
             r = results[name]
             print(f"{name:<10} {r['seconds_after_opencl']:6.2f} s to its end; Ctrl-C: "
                   f"max {r['max_latency_s']} s to exit, all stopped: {r['all_stopped']}", flush=True)

@@ -28,12 +28,12 @@ from clbl.cli import EXIT_CONFIG, main
 from clbl.experiments.config import load_experiment
 from clbl.experiments.sweep import EVENTS_FILE, SweepSummary, run_sweep
 from clbl.interrupt import EXIT_INTERRUPTED, PAUSE_ENV
-from clbl.testing.tools import (as_from_a_terminal, group_alive, python_calls, thread_count,
+from clbl.testing.tools import (INTERRUPTED_COMMANDS, TINY_EXPERIMENT, as_from_a_terminal,
+                                group_alive, interrupt_arguments, python_calls, thread_count,
                                 wait_for)
 
 ROOT = Path(__file__).resolve().parent.parent
 TESTS = ROOT / "tests"
-TINY = "scene:\n  size: 32\nprotocol:\n  spp_truth: 256\nsearch:\n  preset: quick\n  kernel: box\n"
 
 
 @pytest.fixture
@@ -60,7 +60,7 @@ def clbl(tmp_path):
 
 def _experiment(directory: Path, shader: str = "pulse", extra: str = "") -> Path:
     path = directory / f"{shader}.yaml"
-    path.write_text(f"shader: {ROOT}/shaders/{shader}.glsl\n{TINY}{extra}")
+    path.write_text(f"shader: {ROOT}/shaders/{shader}.glsl\n{TINY_EXPERIMENT}{extra}")
     return path
 
 
@@ -152,19 +152,8 @@ def test_ctrl_c_while_opencl_renders_stops_the_command(clbl, tmp_path):
     assert json.loads((out / "metrics.json").read_text())["interrupted"] is True
 
 
-# command -> its arguments, and the seconds after OpenCL is up within which Ctrl-C comes (each
-# runs a few seconds past that here, longer on CI)
-SIGNAL_RUNS = {
-    "render": (["render", "shaders/noise1.glsl", "--size", "96x96", "--truth-spp", "2048"], 4.0),
-    "bandlimit": (["bandlimit", "shaders/circles1.glsl", "--size", "160x160"], 1.5),
-    "search": (["search", "shaders/circles1.glsl", "--size", "32"], 1.2),
-    "run": (["run", "EXPERIMENT"], 2.5),
-    "demo": (["demo", "--shaders", "SHADERS", "--size", "96x96"], 2.0),
-}
-
-
 @pytest.mark.parametrize("draw", range(3))
-@pytest.mark.parametrize("command", SIGNAL_RUNS)
+@pytest.mark.parametrize("command", INTERRUPTED_COMMANDS)
 def test_ctrl_c_at_a_random_moment_after_opencl_is_up(clbl, tmp_path, command, draw):
     """Ctrl-C at a seeded random moment once PoCL is up (its threads started), in whatever
     the command is doing then: exit 130, one line saying so, a metrics.json marked
@@ -172,14 +161,9 @@ def test_ctrl_c_at_a_random_moment_after_opencl_is_up(clbl, tmp_path, command, d
     destructors under PoCL's and Mesa's threads: 1 in 12 of these in demo)."""
     import random
 
-    args, span = SIGNAL_RUNS[command]
-    shaders = tmp_path / "shaders"
-    shaders.mkdir()
-    for name in ("pulse", "checker"):
-        shutil.copy(ROOT / "shaders" / f"{name}.glsl", shaders)
-    fill = {"EXPERIMENT": str(_experiment(tmp_path, "circles1")), "SHADERS": str(shaders)}
+    span = INTERRUPTED_COMMANDS[command][1]
     out = tmp_path / "out"
-    proc = clbl(*[fill.get(a, a) for a in args], "-o", out)
+    proc = clbl(*interrupt_arguments(command, ROOT, tmp_path), "-o", out)
     wait_for(lambda: thread_count(proc.pid) > 2 or proc.poll() is not None, 120, "OpenCL to start")
     time.sleep(random.Random(f"{command}:{draw}").uniform(0.0, span))
     if proc.poll() is not None:  # (done before the moment came: nothing to interrupt)

@@ -571,7 +571,7 @@ def _check_depth(tree: lark.Tree, pre: Preprocessed) -> None:
     span = (pre.span(meta.line, meta.column, meta.end_line, meta.end_column)
             if not getattr(meta, "empty", True) else None)
     raise UnsupportedError(f"the shader nests {deepest} levels deep here, deeper than clbl "
-                           f"takes ({MAX_SYNTAX_DEPTH} levels of brackets, operators in one "
+                           f"takes ({MAX_SYNTAX_DEPTH} levels of nested calls, operators in one "
                            "chain or if-else branches): split it into statements", span)
 
 

@@ -82,9 +82,30 @@ FRAMES_PER_LEVEL = 12
 DEEP_STACK_BYTES = 1 << 30
 
 _on_deep_stack = threading.local()
-_deep_calls = [0]  # how many run now: the recursion limit is the interpreter's, not a thread's
-_deep_lock = threading.Lock()
 _DEEP_LIMIT = FRAMES_PER_LEVEL * MAX_SYNTAX_DEPTH + 1000
+
+
+class _RaisedLimit:
+    """The recursion limit raised to _DEEP_LIMIT while any deep call runs, and restored after
+    the last: the limit is the interpreter's, not a thread's."""
+
+    def __init__(self) -> None:
+        self.lock, self.running, self.saved = threading.Lock(), 0, 0
+
+    def enter(self) -> None:  # (under self.lock)
+        self.running += 1
+        if self.running == 1:
+            self.saved = sys.getrecursionlimit()
+            sys.setrecursionlimit(max(self.saved, _DEEP_LIMIT))
+
+    def leave(self) -> None:
+        with self.lock:
+            self.running -= 1
+            if self.running == 0:
+                sys.setrecursionlimit(self.saved)
+
+
+_raised = _RaisedLimit()
 
 
 def on_deep_stack(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
@@ -105,14 +126,11 @@ def on_deep_stack(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
         except BaseException as exc:  # (raised again on the caller's thread)
             outcome["error"] = exc
 
-    with _deep_lock:
+    with _raised.lock:
         size = threading.stack_size(DEEP_STACK_BYTES)
         try:
             thread = threading.Thread(target=run, name="clbl-deep-stack", daemon=True)
-            _deep_calls[0] += 1
-            if _deep_calls[0] == 1:
-                _deep_calls.append(sys.getrecursionlimit())
-                sys.setrecursionlimit(max(_deep_calls[1], _DEEP_LIMIT))
+            _raised.enter()
             thread.start()
         except RuntimeError:  # (no address space for such a stack: run on this one)
             thread = None
@@ -123,10 +141,7 @@ def on_deep_stack(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
             return fn(*args, **kwargs)
         thread.join()  # (a KeyboardInterrupt lands here)
     finally:
-        with _deep_lock:
-            _deep_calls[0] -= 1
-            if _deep_calls[0] == 0:
-                sys.setrecursionlimit(_deep_calls.pop())
+        _raised.leave()
     if "error" in outcome:
         raise outcome["error"]
     return outcome["value"]

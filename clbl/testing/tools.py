@@ -95,3 +95,36 @@ def wait_for(predicate, timeout: float, what: str) -> None:
         if time.monotonic() > deadline:
             raise TimeoutError(f"timed out after {timeout} s waiting for {what}")
         time.sleep(0.02)
+
+
+#: the long commands Ctrl-C is sent to once OpenCL is up (tests/test_hardening_runs.py's
+#: fuzzer, bench/interrupt.py): command -> its arguments (EXPERIMENT and SHADERS stand for
+#: what :func:`interrupt_arguments` writes) and the seconds after OpenCL is up within which the
+#: fuzzer's Ctrl-C comes (each runs a few seconds past that here, longer on CI)
+INTERRUPTED_COMMANDS = {
+    "render": (["render", "shaders/noise1.glsl", "--size", "96x96", "--truth-spp", "2048"], 4.0),
+    "bandlimit": (["bandlimit", "shaders/circles1.glsl", "--size", "160x160"], 1.5),
+    "search": (["search", "shaders/circles1.glsl", "--size", "32"], 1.2),
+    "run": (["run", "EXPERIMENT"], 2.5),
+    "demo": (["demo", "--shaders", "SHADERS", "--size", "96x96"], 2.0),
+}
+#: a small experiment: what ``run`` runs, and the tests' runs of circles1
+TINY_EXPERIMENT = ("scene:\n  size: 32\nprotocol:\n  spp_truth: 256\nsearch:\n  preset: quick\n"
+                   "  kernel: box\n")
+
+
+def interrupt_arguments(command: str, root, directory) -> list[str]:
+    """The arguments of ``INTERRUPTED_COMMANDS[command]``, with an experiment of circles1 and a
+    folder of two example shaders written under ``directory`` (``root``: the repository)."""
+    import shutil
+    from pathlib import Path
+
+    root, directory = Path(root), Path(directory)
+    shaders = directory / "shaders"
+    shaders.mkdir(exist_ok=True)
+    for name in ("pulse", "checker"):
+        shutil.copy(root / "shaders" / f"{name}.glsl", shaders)
+    experiment = directory / "circles1.yaml"
+    experiment.write_text(f"shader: {root}/shaders/circles1.glsl\n{TINY_EXPERIMENT}")
+    fill = {"EXPERIMENT": str(experiment), "SHADERS": str(shaders)}
+    return [fill.get(a, a) for a in INTERRUPTED_COMMANDS[command][0]]
