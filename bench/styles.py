@@ -181,11 +181,12 @@ def contact_sheet(rows: list[dict], out: Path, target: Path) -> Path:
 
 def _fallback(row: dict) -> str:
     """The fallback column: the local rule's points ("faded 8": faded to the mean beyond the
-    lattice's window), "cells" (the cell rule) or "no"."""
+    lattice's window; "split 4": the searched result split between points and its closed
+    forms), "cells" (the cell rule) or "no"."""
     if row.get("fallback_rule") == "cells":
         return "cells"
-    if row.get("fallback_rule") == "faded":
-        return f"faded {row['local_samples']}"
+    if row.get("fallback_rule") in ("faded", "split"):
+        return f"{row['fallback_rule']} {row['local_samples']}"
     return str(row["local_samples"] or "no")
 
 
@@ -304,8 +305,9 @@ def write_docs(rows: list[dict], sheet: Path, args) -> None:
         f"{get_device().description}. The equal-cost supersampler takes that many samples, "
         "rounded up (docs/evaluation.md). Costs come from one run each, and they shift "
         "when the machine is busy. fallback: the number of points of the local sampling "
-        "rule (faded K: faded to the shader's mean beyond its lattice's window), or cells for "
-        "the cell rule, where the search returned the whole shader under that rule "
+        "rule (faded K: faded to the shader's mean beyond its lattice's window; split K: the "
+        "searched result at K points, its closed forms under the rest of the footprint), or "
+        "cells for the cell rule, where the search returned the whole shader under that rule "
         "(docs/method.md §4.5, §4.6, §5).\n\n"
         + markdown(rows)
         + "\n![truth, 1 spp, 16 spp and bl of each shader's first training view]"

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from clbl.bandlimit.transform import bandlimit as _transform
-from clbl.bandlimit.transform import cell_shader
+from clbl.bandlimit.transform import cell_shader, split_shader
 from clbl.bandlimit.widths import DEFAULT_SEARCH, DEFAULT_WIDTHS
 from clbl.codegen.opencl import program_source
 from clbl.codegen.pretty import pretty
@@ -94,11 +94,13 @@ def load(path: str | Path, options: SourceOptions | None = None) -> Shader:
 
 def bandlimit(shader: Shader | str | Path, replace: str | Iterable[int] = "all",
               kernel: str = DEFAULT_KERNEL, widths: str = DEFAULT_WIDTHS,
-              samples: int | dict[int, int] | None = None, cells: bool = False) -> BandLimited:
+              samples: int | dict[int, int] | None = None, cells: bool = False,
+              split: int | None = None) -> BandLimited:
     """The shader with candidate nodes replaced by their band-limited forms (``replace``:
     "all", "none" or site ids, as ``clbl check`` lists them), the replaced nodes' widths from
     the model ``widths``; ``samples`` gives them the local sampling rule at k points instead;
-    ``cells``: the whole shader by the cell rule (docs/method.md §4)."""
+    ``cells``: the whole shader by the cell rule; ``split``: the result at that many points of
+    the footprint, each band-limited under the rest of it (docs/method.md §4)."""
     s = _shader(shader)
     if cells:
         bl = cell_shader(s.root, kernel)
@@ -108,7 +110,11 @@ def bandlimit(shader: Shader | str | Path, replace: str | Iterable[int] = "all",
                         kernel, widths, samples)
         how = (f"widths={widths} replaced={list(bl.replaced)}"
                + (f" samples={samples}" if samples else ""))
-    return BandLimited(s, bl.root, kernel, bl.replaced,
+    root = bl.root
+    if split is not None:
+        root = split_shader(root, split, kernel).root
+        how += f" split={split}"
+    return BandLimited(s, root, kernel, bl.replaced,
                        f"{s.checked.filename} band-limited by clbl: kernel={kernel} {how}")
 
 

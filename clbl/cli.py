@@ -466,6 +466,10 @@ def _replace_option(text: str):
                                             "of cells it draws (value and gradient noise, a "
                                             "shape per cell: docs/method.md §4.6) instead of "
                                             "--replace.")
+@click.option("--split", type=click.IntRange(SAMPLE_COUNTS[0], SAMPLE_COUNTS[-1]),
+              default=None, help="The band-limited shader at this many points of the "
+                                 "footprint, each point's closed forms under the rest of it "
+                                 "(the split rule, docs/method.md §4.5).")
 @click.option("--views", "view_name", default="paper", show_default=True)
 @click.option("--size", default="256x256", show_default=True, help=SIZE_HELP)
 @_geometry_option
@@ -474,7 +478,7 @@ def _replace_option(text: str):
 @_source_options
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def bandlimit(shader, replace, kernel, widths, samples, cells, view_name, size, geometry,
+def bandlimit(shader, replace, kernel, widths, samples, cells, split, view_name, size, geometry,
               footprint, source, out):
     """Band-limit SHADER; write its source, OpenCL C, images and metrics.json."""
     from clbl import api
@@ -496,10 +500,10 @@ def bandlimit(shader, replace, kernel, widths, samples, cells, view_name, size, 
         s = s.hand_removed()
     try:
         bl = api.bandlimit(s, "all" if cells else _replace_option(replace), kernel, widths,
-                           samples, cells)
+                           samples, cells, split)
     except ValueError as exc:
-        raise click.BadParameter(str(exc), param_hint="--cells" if cells else "--replace"
-                                 ) from None
+        raise click.BadParameter(str(exc), param_hint="--cells" if cells else "--split" if split
+                                 else "--replace") from None
     views = _views(view_name, size, image_channels(s), methods=evaluation_methods(1 + len(variants)),
                    geometry=geometry)
     _output(out)
@@ -512,7 +516,7 @@ def bandlimit(shader, replace, kernel, widths, samples, cells, view_name, size, 
     write_report([ev], {ev.shader: images}, out, f"{shader}: band-limited by clbl")
     metrics = cast("dict[str, Any]", ev.metrics() | {
         "shader": str(shader), "view_set": view_name, "geometry": geometry, "kernel": kernel,
-        "widths": widths, "replaced": list(bl.replaced), "samples": samples,
+        "widths": widths, "replaced": list(bl.replaced), "samples": samples, "split": split,
         "fallback_rule": "cells" if cells else None})  # a JSON object
     metrics |= record_source(out, shader, s)  # so that clbl export reloads this very shader
     write_json(out / "metrics.json", metrics)

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from clbl.bandlimit.transform import bandlimit
+from clbl.bandlimit.transform import bandlimit, can_split, split_shader
 from clbl.bandlimit.widths import CHOICES
 from clbl.ga.population import WIDTH_RANGE, PopulationEvaluator, fitted_terms
 from clbl.metrics.bands import MAX_OCTAVES, banded_rmse, contrast_losses, octaves
@@ -69,6 +69,25 @@ def test_no_rule_makes_nan_where_the_shader_computes_a_number(shader):
         bl = bandlimit(shader.root, "all", "tent", model).root
         got = np.asarray(ShaderProgram(bl).evaluate(points | {"sigma": sigma}))
         assert not (~np.isfinite(got) & np.isfinite(want)).any(), model
+
+
+def test_the_split_is_the_shader_at_zero_and_makes_no_nan(shader):
+    """The search's split fallback (3 points, the default model's closed forms under the rest
+    of the footprint) on every shader it takes: the shader itself at σ = 0, and no NaN or
+    infinity where the shader computes a number."""
+    bl = bandlimit(shader.root, "all", "tent").root
+    if not can_split(bl):
+        with pytest.raises(ValueError):
+            split_shader(bl, 3, "tent")
+        return
+    rule = ShaderProgram(split_shader(bl, 3, "tent").root)
+    points = _points(800, seed=3)
+    want = np.asarray(ShaderProgram(shader.root).evaluate(points))
+    zero = np.asarray(rule.evaluate(points | {"sigma": np.zeros((800, 2), np.float32)}))
+    np.testing.assert_allclose(zero, want, atol=1e-5)
+    sigma = (10.0 ** np.random.default_rng(4).uniform(-6, 1, (800, 2))).astype(np.float32)
+    got = np.asarray(rule.evaluate(points | {"sigma": sigma}))
+    assert not (~np.isfinite(got) & np.isfinite(want)).any()
 
 
 def test_fitted_widths_vanish_with_the_footprint_and_stay_in_range():

@@ -9,8 +9,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from clbl.bandlimit.local import SAMPLE_COUNTS, can_sample, pattern, sampled
-from clbl.bandlimit.transform import bandlimit, fallback_shader, sampled_shader
+from clbl.bandlimit.local import (SAMPLE_COUNTS, can_sample, pattern, residual, sampled, split,
+                                  split_share)
+from clbl.bandlimit.transform import bandlimit, fallback_shader, sampled_shader, split_shader
+from clbl.codegen.opencl import program_source
 from clbl.ir.evaluate import evaluate_ir
 from clbl.ir import nodes as N
 from clbl.shader import from_source
@@ -140,7 +142,9 @@ def test_the_search_falls_back_to_the_rule_rather_than_return_a_worse_shader(mon
                                    "output": {"export_glsl": False}})
     data = run_experiment(config, tmp_path, show_progress=False)
     k, rule = data["local_samples"], data["fallback_rule"]
-    assert data["chosen"] == [] and rule in ("local", "faded", "cells")
+    assert rule in ("local", "faded", "cells", "split")
+    # (a split keeps the searched nodes inside its points; the other rules replace them)
+    assert (data["chosen"] != []) == (rule == "split")
     assert k in search_module.FALLBACK_SAMPLES or rule == "cells"
     assert data["search"]["fallback"]["reason"] == "is worse (forced)"
     assert data["search"]["fallback"]["samples"] == k
@@ -148,10 +152,134 @@ def test_the_search_falls_back_to_the_rule_rather_than_return_a_worse_shader(mon
         assert data[key]["bl"] < data[key]["1spp"]
     # the result directory reloads as the same sampled shader (clbl export)
     loaded = load_result(tmp_path)
-    shader = loaded.shader
-    assert loaded.root == fallback_shader(shader.root, rule, k, "tent").root
-    assert ("local sampling rule" if rule != "cells" else "cell rule") in (
+    assert program_source(loaded.root) == (tmp_path / "bandlimited.cl").read_text()
+    assert {"cells": "cell rule", "split": "split rule"}.get(rule, "local sampling rule") in (
         tmp_path / "index.html").read_text()
+
+
+SINE = "float shade(vec2 uv) { return sin(7.0 * uv.x + 4.0 * uv.y); }"
+
+
+def test_the_residual_is_the_program_under_the_rest_of_the_footprint():
+    bl = bandlimit(from_source(SINE).root, "all", "tent", "gradient").root
+    x = _inputs(seed=4)
+    rest = x | {"sigma": x["sigma"] * np.float32(0.5 ** 0.5), "sigma_st": x["sigma_st"] * 0.5}
+    np.testing.assert_allclose(evaluate_ir(residual(bl, 0.5), x), evaluate_ir(bl, rest),
+                               atol=1e-6)
+
+
+@pytest.mark.parametrize("k", SAMPLE_COUNTS)
+def test_the_split_of_an_exact_closed_form_beats_the_points(k):
+    """Under the Gaussian, sin(a·uv) has an exact closed form, sin(a·μ)·e^(−aᵀΣa/2); split
+    between k points and that closed form, the error is the k-point quadrature's of a function
+    already blurred by the rest of the footprint, below the points' own at every k."""
+    shader = from_source(SINE)
+    x = _inputs(400, seed=3)
+    u, v = x["uv"].astype(np.float64).T
+    s, t = x["sigma"].astype(np.float64).T
+    exact = np.sin(7 * u + 4 * v) * np.exp(-(49 * s * s + 56 * x["sigma_st"] + 16 * t * t) / 2)
+    bl = bandlimit(shader.root, "all", "gauss", "gradient").root
+    np.testing.assert_allclose(evaluate_ir(bl, x), exact, atol=1e-5)  # (the premise)
+
+    def rms(e):
+        return float(np.sqrt(np.mean((evaluate_ir(e, x) - exact) ** 2)))
+    points, splits = rms(sampled(shader.root, k, "gauss")), rms(split(bl, k, "gauss"))
+    assert splits < (0.5 if k <= 4 else 0.8) * points
+
+
+@pytest.mark.parametrize("kernel", ["box", "tent", "gauss"])
+def test_a_split_keeps_a_share_of_the_closed_forms_error_and_the_shader_at_zero(kernel):
+    """A quadratic's closed forms miss what is linear in Σ (its unreplaced products); the
+    split's points carry α² = 1 − 1/k of Σ exactly (from 3 points), so its error is the closed
+    forms' over k.  At a zero footprint it is the shader."""
+    shader = from_source(QUADRATIC)
+    bl = bandlimit(shader.root, "all", kernel).root
+    x = _inputs()
+    u, v = x["uv"].astype(np.float64).T
+    s, t = x["sigma"].astype(np.float64).T
+    st = x["sigma_st"].astype(np.float64)
+    want = 0.3 + u * u + s * s - 0.7 * (u * v + st) + 2.0 * (v * v + t * t) + 0.4 * v
+    closed = evaluate_ir(bl, x) - want
+    assert np.abs(closed).max() > 1e-2
+    for k in range(3, 9):
+        assert split_share(k) == 1 - 1 / k
+        np.testing.assert_allclose(evaluate_ir(split(bl, k, kernel), x) - want, closed / k,
+                                   atol=2e-5)
+    zero = x | {"sigma": np.zeros_like(x["sigma"]), "sigma_st": np.zeros_like(x["sigma_st"])}
+    np.testing.assert_array_equal(evaluate_ir(split(bl, 4, kernel), zero),
+                                  evaluate_ir(shader.root, zero))
+
+
+def test_a_split_takes_a_band_limited_result():
+    shader = from_source(SINE)
+    with pytest.raises(ValueError, match="replaces no node"):
+        split_shader(shader.root, 4, "tent")
+    with pytest.raises(ValueError, match="takes a band-limited result"):
+        fallback_shader(shader.root, "split", 4, "tent")
+
+
+def test_bandlimit_split_writes_the_split_shader_and_reloads(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from clbl.cli import main
+    from clbl.experiments.results import load_result
+    from clbl.shader import load
+
+    out = tmp_path / "bl"
+    result = CliRunner().invoke(main, ["bandlimit", "shaders/ridges.glsl", "--split", "4",
+                                       "--widths", "gradient", "--size", "32", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["split"] == 4 and metrics["rmse"]["bl"] < metrics["rmse"]["1spp"]
+    root = load("shaders/ridges.glsl").root
+    want = split_shader(bandlimit(root, "all", "tent", "gradient").root, 4, "tent").root
+    assert load_result(out).root == want
+    bad = CliRunner().invoke(main, ["bandlimit", "shaders/ridges.glsl", "--split", "4",
+                                    "--replace", "none", "-o", str(tmp_path / "x")])
+    assert bad.exit_code == 2 and "--split" in bad.output and "Traceback" not in bad.output
+
+
+def test_the_search_falls_back_to_its_result_split_where_its_closed_forms_are_good(
+        monkeypatch, tmp_path):
+    """A nested sine whose gradient widths are good but short: forced to fall back, the search
+    takes its own result split between points and closed forms (cheaper and closer than the
+    points alone), keeps its nodes and fitted widths in metrics.json, and reloads to the same
+    shader."""
+    from clbl.experiments.config import experiment_from_dict
+    from clbl.experiments.results import load_result
+    from clbl.experiments.run import run_experiment
+    from clbl.ga import search as search_module
+    from clbl.ga.presets import preset
+
+    real = search_module._Search._dishonest
+    calls = []
+
+    def worse_once(self):
+        calls.append(1)
+        return "is worse (forced)" if len(calls) == 1 else real(self)
+
+    monkeypatch.setattr(search_module._Search, "_dishonest", worse_once)
+    quick = dataclasses.replace(preset("quick"), fit_restarts=1, fit_evals=5)
+    monkeypatch.setattr("clbl.experiments.run.preset", lambda name: quick)
+    source = tmp_path / "waves.glsl"
+    source.write_text("float shade(vec2 uv) {\n"
+                      "    float v = sin(uv.x * 3.0) + sin(uv.y * 2.0 + sin(uv.x * 1.3));\n"
+                      "    return 0.5 + 0.5 * sin(3.0 * v);\n}\n")
+    config = experiment_from_dict({"shader": str(source), "scene": {"size": 32},
+                                   "search": {"widths": ["gradient"]},
+                                   "protocol": {"spp_truth": 128},
+                                   "output": {"export_glsl": False}})
+    out = tmp_path / "out"
+    data = run_experiment(config, out, show_progress=False)
+    fallback = data["search"]["fallback"]
+    errors = fallback["replaced"]["sampled_errors"]
+    assert data["fallback_rule"] == "split" and data["chosen"] and data["coefficients"]
+    k = data["local_samples"]
+    assert errors[f"split {k}"] < min(e for c, e in errors.items() if c.isdigit())
+    assert data["rmse"]["bl"] < data["rmse"]["searched"]
+    assert program_source(load_result(out).root) == (out / "bandlimited.cl").read_text()
 
 
 def test_the_search_kernel_holds_each_nodes_sampled_copy_behind_a_switch():

@@ -195,19 +195,20 @@ def table(values, i: N.Expr) -> N.Expr:
     return out
 
 
-def sampled(e: N.Expr, k: int, kernel: str) -> N.Expr:
-    """``e`` by the local sampling rule: the mean of ``e`` at the k points of the footprint.
-    The points are a loop that stays a loop (clbl.ir.loops), so the printed code holds ``e``
-    once rather than k times (unrolled k copies of a large subprogram cost about 1.6 one-sample
-    shades a point on PoCL; as a loop, about 1.2, what the supersampler's loop costs).  Screen
-    derivatives are resolved before (clbl.bandlimit.screen): at each point they take the
-    pixel's own footprint."""
+def sampled(e: N.Expr, k: int, kernel: str, spread: float = 1.0) -> N.Expr:
+    """``e`` by the local sampling rule: the mean of ``e`` at the k points of the footprint
+    (at ``spread`` times their distance from the pixel: :func:`split`'s points carry a share of
+    the footprint, not all of it).  The points are a loop that stays a loop (clbl.ir.loops), so
+    the printed code holds ``e`` once rather than k times (unrolled k copies of a large
+    subprogram cost about 1.6 one-sample shades a point on PoCL; as a loop, about 1.2, what the
+    supersampler's loop costs).  Screen derivatives are resolved before
+    (clbl.bandlimit.screen): at each point they take the pixel's own footprint."""
     if not T.is_float(e.ty):
         raise ValueError(f"the local sampling rule averages float values, not {e.ty}")
-    points = pattern(k, kernel)
+    points = [(spread * x, spread * y) for x, y in pattern(k, kernel)]
     c, s = turn()
     first = _moved(e, _turned(B.f(points[0][0]), B.f(points[0][1]), c, s))
-    owner = ("local", k, kernel, digest(e))
+    owner = ("local", k, kernel, spread, digest(e))
     i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, e.ty)
     step = B.add(i, B.f(1.0))
     # (the first point is outside the loop: it is also the value at a zero footprint)
@@ -221,3 +222,39 @@ def sampled(e: N.Expr, k: int, kernel: str) -> N.Expr:
     s, t = B.sigma()
     sharp = B.cmp("le", B.call("max", s, t), B.f(0.0))
     return B.select(sharp, first, B.mul(total, B.f(1.0 / k)))
+
+
+def split_share(k: int) -> float:
+    """The share α² of the footprint's covariance that :func:`split`'s k points carry:
+    1 − 1/k, so the closed forms keep Σ/k (measured: docs/method.md §4.5)."""
+    return 1.0 - 1.0 / k
+
+
+class _Residual(IdentityMapper):
+    def __init__(self, share: float):
+        super().__init__()
+        self.scale = math.sqrt(1.0 - share)
+
+    def map_Input(self, e):
+        if e.name == "sigma":  # (σ_s, σ_t) scale by β, Σ_st by β²
+            return make_op("mul", (e, B.f(self.scale)), e.ty)
+        if e.name == "sigma_st":
+            return B.mul(e, B.f(self.scale * self.scale))
+        return e
+
+
+def residual(e: N.Expr, share: float) -> N.Expr:
+    """``e`` band-limited under the footprint (1 − ``share``)·Σ in place of Σ: every read of
+    the footprint scaled (σ by β = √(1 − share), Σ_st by β²)."""
+    return _Residual(share)(e)
+
+
+def split(e: N.Expr, k: int, kernel: str) -> N.Expr:
+    """A band-limited program ``e`` (one that reads the footprint) split between points and
+    closed forms: its mean at k points carrying α² = :func:`split_share` of the footprint,
+    each point's ``e`` band-limited under the rest, (1 − α²)·Σ.  Under a Gaussian the split is
+    exact, G_Σ = G_{α²Σ} * G_{(1−α²)Σ}; the closed forms then work at a smaller footprint, where
+    their error is smaller, and the points average a smoother function than the shader, whose
+    detail beyond the points is already blurred away (docs/method.md §4.5)."""
+    share = split_share(k)
+    return sampled(residual(e, share), k, kernel, math.sqrt(share))

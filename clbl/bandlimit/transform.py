@@ -392,15 +392,40 @@ def faded_shader(root: N.Expr, k: int, kernel: str) -> Transformed:
     return Transformed(intern(out), (), 0)
 
 
-#: the whole-shader rules a search falls back to (clbl.ga.search): name → its shader
+def can_split(result: N.Expr) -> bool:
+    """Whether :func:`split_shader` takes ``result``: it moves through uv alone and reads the
+    footprint (a result that reads none, split, would be the local sampling rule)."""
+    return local.can_sample(result) and "sigma" in input_names(result)
+
+
+def split_shader(result: N.Expr, k: int, kernel: str) -> Transformed:
+    """A band-limited shader ``result`` split between k points of each pixel's footprint and
+    its own closed forms under the rest of it (clbl.bandlimit.local.split)."""
+    _check_samplable(result)
+    if not can_split(result):
+        raise ValueError("the result replaces no node (it does not read the footprint): "
+                         "splitting it is the local sampling rule")
+    return Transformed(intern(local.split(result, k, kernel)), (), 0)
+
+
+#: the whole-shader rules a search falls back to (clbl.ga.search): name → its shader, of the
+#: shader itself, or for those in OF_RESULT, of the searched result
 FALLBACK_RULES = {"local": sampled_shader, "faded": faded_shader,
-                  "cells": lambda root, k, kernel: cell_shader(root, kernel)}
+                  "cells": lambda root, k, kernel: cell_shader(root, kernel),
+                  "split": split_shader}
+OF_RESULT = frozenset({"split"})
 
 
-def fallback_shader(root: N.Expr, rule: str, k: int | None, kernel: str) -> Transformed:
-    """The shader under fallback ``rule`` (``k``: the local rule's points)."""
+def fallback_shader(root: N.Expr, rule: str, k: int | None, kernel: str,
+                    result: N.Expr | None = None) -> Transformed:
+    """The shader ``root`` under fallback ``rule`` (``k``: the local rule's points); a rule of
+    OF_RESULT takes the band-limited ``result`` instead."""
     if rule not in FALLBACK_RULES:
         raise ValueError(f"unknown fallback rule {rule!r}; known: {', '.join(FALLBACK_RULES)}")
+    if rule in OF_RESULT:
+        if result is None:
+            raise ValueError(f"the {rule} rule takes a band-limited result, and none was given")
+        root = result
     return FALLBACK_RULES[rule](root, k, kernel)
 
 
@@ -413,6 +438,10 @@ def describe_fallback(rule: str, k: int | None) -> str:
         return (f"the shader sampled at {k} points of each pixel's footprint and faded to its "
                 "mean beyond three cells of its lattice (the local sampling rule with the cell "
                 "rule's far field)")
+    if rule == "split":
+        return (f"the searched result at {k} points of each pixel's footprint, each band-limited "
+                f"under the rest of it (the split rule: the points carry "
+                f"{local.split_share(k or 2):.0%} of the footprint's variance)")
     return f"the shader sampled at {k} points of each pixel's footprint (the local sampling rule)"
 
 

@@ -21,9 +21,9 @@ from typing import Any
 
 from clbl.bandlimit.local import SAMPLE_COUNTS
 from clbl.bandlimit.primitives import FLT_MAX as FLOAT32_MAX, KERNELS
-from clbl.bandlimit.transform import (bandlimit, candidates, coefficient_count, fitted,
-                                      FALLBACK_RULES, cell_shader, fallback_shader,
-                                      scaled_models)
+from clbl.bandlimit.transform import (OF_RESULT, bandlimit, candidates, coefficient_count,
+                                      fitted, FALLBACK_RULES, cell_shader, fallback_shader,
+                                      scaled_models, split_shader)
 from clbl.bandlimit.widths import CHOICES as NAMED_WIDTHS
 from clbl.bandlimit.widths import DEFAULT_WIDTHS
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
@@ -103,14 +103,16 @@ def load_result(directory: Path) -> LoadedResult:
                                     f"{_short(rule)}")
     if rule == "cells":  # a search's fallback to the cell rule
         try:
-            return LoadedResult(shader, cell_shader(shader.root, kernel).root, notes)
+            root = cell_shader(shader.root, kernel).root
         except ValueError as exc:
             check.fail("fallback_rule", str(exc))
-    if metrics.get("local_samples") is not None:  # a search's fallback (clbl.ga.search)
-        k = metrics["local_samples"]
-        if type(k) is not int or k not in SAMPLE_COUNTS:
-            check.fail("local_samples", f"expected an integer from {SAMPLE_COUNTS[0]} to "
-                                        f"{SAMPLE_COUNTS[-1]}, got {_short(k)}")
+        return LoadedResult(shader, _split(check, root, None, metrics.get("split"), kernel),
+                            notes)
+    k = metrics.get("local_samples")
+    if k is not None and (type(k) is not int or k not in SAMPLE_COUNTS):
+        check.fail("local_samples", f"expected an integer from {SAMPLE_COUNTS[0]} to "
+                                    f"{SAMPLE_COUNTS[-1]}, got {_short(k)}")
+    if k is not None and rule not in OF_RESULT:  # a search's fallback (clbl.ga.search)
         try:
             return LoadedResult(shader, fallback_shader(shader.root, rule or "local", k,
                                                         kernel).root, notes)
@@ -129,7 +131,7 @@ def load_result(directory: Path) -> LoadedResult:
         samples = _sampled(check, metrics.get("sampled", {}), chosen)
         root = fitted(shader.root, chosen, kernel, coefficients, scaled=scaled,
                       samples=samples).root
-        return LoadedResult(shader, root, notes)
+        return LoadedResult(shader, _split(check, root, rule, k, kernel), notes)
     if "replaced" in metrics:  # clbl bandlimit
         replaced = check.sites("replaced", shader)
         widths = check.one_of("widths", NAMED_WIDTHS)
@@ -137,10 +139,26 @@ def load_result(directory: Path) -> LoadedResult:
         if points is not None and (type(points) is not int or points not in SAMPLE_COUNTS):
             check.fail("samples", f"expected an integer from {SAMPLE_COUNTS[0]} to "
                                   f"{SAMPLE_COUNTS[-1]} or null, got {_short(points)}")
-        return LoadedResult(shader, bandlimit(shader.root, replaced, kernel, widths,
-                                              points).root, notes)
+        root = bandlimit(shader.root, replaced, kernel, widths, points).root
+        return LoadedResult(shader, _split(check, root, None, metrics.get("split"), kernel),
+                            notes)
     raise ResultError(f"{check.path}: neither 'coefficients' (clbl search, run) nor 'replaced' "
                       "(clbl bandlimit): not a clbl result")
+
+
+def _split(check, root, rule, k, kernel):
+    """``root`` split between k points and its closed forms where ``rule`` (a search's
+    fallback_rule) is a rule of the result, or where ``clbl bandlimit --split`` recorded k."""
+    if rule not in OF_RESULT and k is None:
+        return root
+    key = "local_samples" if rule in OF_RESULT else "split"
+    if type(k) is not int or k not in SAMPLE_COUNTS:
+        check.fail(key, f"expected an integer from {SAMPLE_COUNTS[0]} to {SAMPLE_COUNTS[-1]}, "
+                        f"got {_short(k)}")
+    try:
+        return split_shader(root, k, kernel).root
+    except ValueError as exc:
+        check.fail(key, str(exc))
 
 
 def _sampled(check, value, chosen) -> dict[int, int]:

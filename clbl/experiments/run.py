@@ -60,8 +60,9 @@ def summary(config, result: SearchResult) -> dict:
         # the whole shader by the local sampling rule at this many points (the search's
         # fallback from a result worse than one sample; search.fallback says why), or null
         "local_samples": result.local_samples,
-        # the fallback's rule: "local" (at local_samples points) or "cells" (the cell rule,
-        # clbl.bandlimit.lattice), or null
+        # the fallback's rule: "local" or "faded" (at local_samples points), "split" (the
+        # chosen nodes' result at local_samples points, clbl.bandlimit.local.split), "cells"
+        # (the cell rule, clbl.bandlimit.lattice), or null
         "fallback_rule": result.fallback_rule,
         # chosen nodes under the local sampling rule instead of a closed form: site -> points
         "sampled": {str(k): v for k, v in result.sampled.items()},

@@ -287,6 +287,11 @@ class PopulationEvaluator:
             self._last_row = (key, read(launch())[0])
         return np.asarray(self._last_row[1])
 
+    @property
+    def spp_fit(self) -> int:
+        """The fitting reference's samples per pixel."""
+        return self._spp_fit
+
     def sixteen_error(self) -> float:
         """The fitting error that the baseline's own quality scores: that of the twin
         reference, the same supersampler with other samples (so a genome at or below it is as

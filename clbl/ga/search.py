@@ -25,8 +25,9 @@ from clbl.bandlimit.local import can_sample
 from clbl.bandlimit.widths import DEFAULT_SEARCH
 from clbl.library.spec import DEFAULT_KERNEL
 from clbl.bandlimit import lattice
-from clbl.bandlimit.transform import (Transformed, bandlimit, describe_fallback, fallback_shader,
-                                      live_sites, sampled_sites, specialize)
+from clbl.bandlimit.transform import (OF_RESULT, Transformed, bandlimit, can_split,
+                                      describe_fallback, fallback_shader, live_sites,
+                                      sampled_sites, specialize)
 from clbl.ga.algorithm import SearchState, genetic_search
 from clbl.ga.fit import FitResult, fit_widths
 from clbl.ga.operators import Genome
@@ -42,7 +43,8 @@ from clbl.scene import view_set
 FIT_TOP = 3  # genomes whose widths are fitted
 #: the point counts a search's fallback to the local sampling rule tries, fewest first
 #: (_Search._sample_count); beside them, where the shader draws a lattice, the same counts faded
-#: to its mean and the cell rule (clbl.bandlimit.lattice)
+#: to its mean and the cell rule (clbl.bandlimit.lattice), and where the result replaced nodes,
+#: the same counts splitting the footprint between points and its closed forms (local.split)
 FALLBACK_SAMPLES = (2, 4, 6, 8)
 #: a fallback costs several one-sample shades, so it replaces a searched result that still
 #: stands (one that kept the pattern) only where its fitting error is lower by this share: a
@@ -100,11 +102,13 @@ def _pareto(points: list[dict]) -> list[dict]:
 
 def _rule(choice) -> tuple[str, int | None]:
     """(rule, points) of a fallback choice: a local sampling rule's k, "faded K" (the local
-    rule faded to the mean beyond the lattice's window), or "cells"."""
+    rule faded to the mean beyond the lattice's window), "split K" (the searched result at K
+    points carrying part of the footprint), or "cells"."""
     if choice == "cells":
         return "cells", None
-    if isinstance(choice, str) and choice.startswith("faded "):
-        return "faded", int(choice.split()[1])
+    if isinstance(choice, str):
+        rule, k = choice.split()
+        return rule, int(k)
     return "local", choice
 
 
@@ -356,7 +360,9 @@ class _Search:
         if self.show_progress:
             print(f"the searched result {reason}: it is replaced by "
                   f"{describe_fallback(rule, k)}", file=sys.stderr, flush=True)
-        self.final = fallback_shader(self.shader.root, rule, k, self.kernel)
+        assert self.final is not None, "a fallback replaces a result"
+        self.final = fallback_shader(self.shader.root, rule, k, self.kernel,
+                                     result=self.final.root)
 
     def _faithful(self, fits: list[Fit]) -> Fit:
         """The best fit that loses the pattern in no footprint octave where the fitting
@@ -431,17 +437,26 @@ class _Search:
         """The fallback for the whole shader, and the fitting error of each one tried: the
         local sampling rule at each of FALLBACK_SAMPLES points and, where the shader draws a
         lattice, the cell rule (``"cells"``) and the local rule faded to the shader's mean
-        beyond the lattice's window (``"faded K"``), in order of their evaluations of the
-        shader; the first that scores ``target`` or better, else the one that scores best, of
-        those that keep the pattern (None if none does)."""
+        beyond the lattice's window (``"faded K"``) and, where the result replaced nodes, the
+        result split between K points and its closed forms (``"split K"``), in order of their
+        evaluations of the shader (a split's scaled by what the result costs beside the
+        shader, clbl.bandlimit.cost); the first that scores ``target`` or better, else the one
+        that scores best, of those that keep the pattern (None if none does)."""
         root = self.shader.root
-        tried: list[tuple[int | str, int]] = [(k, k) for k in FALLBACK_SAMPLES
-                                              ] if can_sample(root) else []
+        tried: list[tuple[int | str, float]] = [(k, k) for k in FALLBACK_SAMPLES
+                                                ] if can_sample(root) else []
         found = lattice.sites(root)
         if found:
             tried.append(("cells", max(lattice.evaluations(len(a)) for _, a in found)))
             if can_sample(root) and lattice.measured_mean(root) is not None:
                 tried += [(f"faded {k}", k) for k in FALLBACK_SAMPLES]
+        result = self.final.root if self.final is not None and self._chosen() else None
+        if result is not None and can_split(result) and can_sample(root):
+            # (a split that would cost more than the fitting reference's supersampler is not
+            # offered: that supersampler is the baseline it has to beat at its cost)
+            ratio = max(1.0, shader_cost(result) / max(shader_cost(root), 1e-9))
+            tried += [(f"split {k}", k * ratio) for k in FALLBACK_SAMPLES
+                      if k * ratio <= self._evaluator.spp_fit]
         # (at equal evaluations: the cell rule, then the faded points, then the plain ones)
         tried.sort(key=lambda t: (t[1], 0 if t[0] == "cells" else 1 if isinstance(t[0], str)
                                   else 2))
@@ -456,7 +471,7 @@ class _Search:
             # fitting reference keeps it: such a rule is not taken (the plain points are an
             # average of the shader itself, and lose nothing but by their noise)
             errors[choice], losses = ev.program_scores(
-                fallback_shader(root, rule, k, self.kernel).root,
+                fallback_shader(root, rule, k, self.kernel, result=result).root,
                 itself if rule != "local" else None)
             if losses:
                 self.fallback_losses[str(choice)] = losses
@@ -544,15 +559,16 @@ class _Search:
         ev, state = self._evaluator, self._ga_state
         error, genome, fit = self._best_fit
         coefficients = {}
-        chosen = [] if self.fallback else self._chosen()
+        # (a fallback of the shader itself replaces the result; a split keeps it inside)
+        kept = not self.fallback or self.fallback["rule"] in OF_RESULT
+        chosen = self._chosen() if kept else []
         for s in chosen:
             base = ev.sw.slots[s]
             block = fit.coefficients[base: base + ev.sw.sizes[s]]
             coefficients[s] = [float(v) for v in block]
         train_error = {"searched": state.fitness.get(genome, error), "fitted": error,
                        "start_of_fit": fit.start_error}
-        sampled = {} if self.fallback else sampled_sites(ev.replaced(genome), ev.sw,
-                                                          fit.coefficients)
+        sampled = sampled_sites(ev.replaced(genome), ev.sw, fit.coefficients) if kept else {}
         return SearchResult(genome, chosen, coefficients, train_error, self.training,
                             self.heldout, self.final.root, state.log, stats, self.pareto,
                             bool(self.stopped), self.stopped,

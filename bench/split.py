@@ -1,0 +1,92 @@
+"""The split rule against its parts: closed forms alone, points alone, and the closed forms
+under part of the footprint at points carrying the rest (clbl.bandlimit.local.split).
+
+    python bench/split.py [--shaders step,...] [--files a.glsl,...] [--widths gradient]
+                          [--counts 2,4,8] [--kernel tent] [--size 128] [--json PATH]
+
+Per shader (the suite by name, or corpus files with their ``// clbl:`` options), every
+candidate replaced with the width model ``--widths`` (replace-all, no search), the shader by
+the local sampling rule at each of ``--counts`` points, and the replace-all shader split at the
+same counts, all evaluated by the protocol on the paper views against a 2048-spp truth.  Prints
+each one's RMSE over the 16-spp error and its kernel time over the 1-spp render (one run each,
+the times shift if the machine is busy), and writes JSON (default ``out/bench/split.json``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+for folder in (ROOT, ROOT / "tests"):
+    if str(folder) not in sys.path:
+        sys.path.insert(0, str(folder))
+
+from clbl.bandlimit.transform import bandlimit, sampled_shader, split_shader  # noqa: E402
+from clbl.protocol import Protocol, evaluate  # noqa: E402
+from clbl.render import ShaderProgram  # noqa: E402
+from clbl.scene import view_set  # noqa: E402
+from clbl.scene.inputs import DEFAULT_CANVAS  # noqa: E402
+from clbl.shader import load  # noqa: E402
+
+from _table import table, write_json  # noqa: E402  (bench/, beside this script)
+from test_conventions import options  # noqa: E402  (the corpus's // clbl: lines)
+
+SUITE = ("step", "ridges", "pulse", "noise1", "checker", "circles1", "wood", "brick", "noise2",
+         "circles2", "perlin")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--shaders", default=",".join(SUITE), help="suite shaders by name")
+    ap.add_argument("--files", default="", help="other shader files (corpus options read)")
+    ap.add_argument("--widths", default="gradient")
+    ap.add_argument("--counts", default="2,4,8")
+    ap.add_argument("--kernel", default="tent")
+    ap.add_argument("--size", type=int, default=128)
+    ap.add_argument("--json", type=Path, default=ROOT / "out" / "bench" / "split.json")
+    args = ap.parse_args(argv)
+    counts = [int(k) for k in args.counts.split(",")]
+    paths = [ROOT / "shaders" / f"{n}.glsl" for n in args.shaders.split(",") if n]
+    paths += [Path(f) for f in args.files.split(",") if f]
+    views = view_set("paper", args.size, args.size)
+    protocol = dataclasses.replace(Protocol(), compare_baselines=False)
+    methods = ["closed"] + [f"{rule} {k}" for rule in ("points", "split") for k in counts]
+    rows, records = [], []
+    for path in paths:
+        started = time.perf_counter()
+        shader = load(path, options(path, DEFAULT_CANVAS) if "conventions" in path.parts
+                      else None)
+        closed = bandlimit(shader.root, "all", args.kernel, args.widths).root
+        programs = {"closed": closed}
+        for k in counts:
+            programs[f"points {k}"] = sampled_shader(shader.root, k, args.kernel).root
+            programs[f"split {k}"] = split_shader(closed, k, args.kernel).root
+        names = {m: m.replace(" ", "_") for m in methods}  # (image names: no spaces)
+        ev = evaluate(shader, views, protocol,
+                      variants={names[m]: ShaderProgram(r) for m, r in programs.items()})
+        ratio = ev.metrics()["time_ratio"]
+        base = ev.rmse[protocol.baseline]
+        record = {"shader": path.stem, "baseline_rmse": base,
+                  "over_baseline": {m: ev.rmse[names[m]] / base for m in methods},
+                  "over_1spp_time": {m: ratio[f"{names[m]}_over_1spp"] for m in methods},
+                  "seconds": time.perf_counter() - started}
+        records.append(record)
+        best = min(methods, key=lambda m: record["over_baseline"][m])
+        rows.append([path.stem] + [f"{record['over_baseline'][m]:.2f} "
+                                   f"({record['over_1spp_time'][m]:.1f})" for m in methods]
+                    + [best])
+        print(f"# {path.stem}: {record['seconds']:.0f} s", file=sys.stderr, flush=True)
+    print(f"RMSE / 16 spp (t / 1 spp); {args.widths} widths, {args.kernel}, paper views at "
+          f"{args.size}²")
+    print(table(["shader"] + methods + ["best"], rows))
+    write_json(args.json, {"kernel": args.kernel, "widths": args.widths, "size": args.size,
+                           "counts": counts, "rows": records})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
