@@ -27,7 +27,7 @@ from pathlib import Path
 
 from clbl.bandlimit.transform import bandlimit as _transform
 from clbl.bandlimit.transform import cell_shader, split_shader
-from clbl.bandlimit.widths import DEFAULT_SEARCH, DEFAULT_WIDTHS
+from clbl.bandlimit.widths import DEFAULT_MODEL_CHOICE, DEFAULT_SEARCH, DEFAULT_WIDTHS
 from clbl.codegen.opencl import program_source
 from clbl.codegen.pretty import pretty
 from clbl.experiments.results import METRICS_FILE
@@ -121,13 +121,15 @@ def bandlimit(shader: Shader | str | Path, replace: str | Iterable[int] = "all",
 def search(shader: Shader | str | Path, preset: str = "quick", seed: int = 0,
            kernel: str = DEFAULT_KERNEL, widths: Sequence[str] = DEFAULT_SEARCH,
            size: int = 256, protocol: Protocol = Protocol(),
-           show_progress: bool = False) -> Searched:
+           show_progress: bool = False, width_choice: str = DEFAULT_MODEL_CHOICE) -> Searched:
     """Search which nodes to band-limit and fit their widths against a supersampled reference,
     then evaluate the result on clbl's training and held-out views at ``size``² (``preset``:
-    the budget, "quick" or "paper"; docs/method.md §5)."""
+    the budget, "quick" or "paper"; ``width_choice``: "node" or "shader", how the models of
+    several ``widths`` are chosen; docs/method.md §5)."""
     s = _shader(shader)
     result = run_search(s, _preset(preset), seed=seed, kernel=kernel, protocol=protocol,
-                        size=size, widths=tuple(widths), show_progress=show_progress)
+                        size=size, widths=tuple(widths), show_progress=show_progress,
+                        width_choice=width_choice)
     if result.final_root is None:
         raise RuntimeError("the search was interrupted before it evaluated any shader")
     how = (f"the search's fallback ({result.fallback_rule or 'local'}, "

@@ -20,7 +20,8 @@ from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.bandlimit.local import SAMPLE_COUNTS
 from clbl.bandlimit.transform import describe_fallback
-from clbl.bandlimit.widths import DEFAULT_SEARCH, DEFAULT_WIDTHS, Width
+from clbl.bandlimit.widths import (DEFAULT_MODEL_CHOICE, DEFAULT_SEARCH, DEFAULT_WIDTHS,
+                                   MODEL_CHOICES, Width)
 from clbl.bandlimit.widths import SEARCHABLE as SEARCH_WIDTHS
 from clbl.export.forms import EXPORT_TARGETS
 from clbl.ga.presets import PRESETS
@@ -570,14 +571,19 @@ def _search_widths(value: str) -> list[Width]:
               help="Comma-separated choices the search may give each replaced node: width "
                    f"models and the local sampling rule, of {', '.join(SEARCH_WIDTHS)} "
                    "(docs/moments.md, docs/method.md §4.5).")
+@click.option("--width-choice", type=click.Choice(MODEL_CHOICES), default=DEFAULT_MODEL_CHOICE,
+              show_default=True,
+              help="With several --widths: a model per replaced node, or one for the whole "
+                   "shader (docs/moments.md).")
 @_geometry_option
 @_source_options
 @click.option("-o", "--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @_guard
-def search(shader, preset_name, seed, kernel, objectives, size, search_widths, geometry, source,
-           out):
+def search(shader, preset_name, seed, kernel, objectives, size, search_widths, width_choice,
+           geometry, source, out):
     """Search which nodes of SHADER to band-limit and fit their widths.  Ctrl-C keeps
     the best found so far (metrics.json says "interrupted": true; exit status 130)."""
+    from clbl.experiments.config import ConfigError
     from clbl.experiments.run import search_config
     from clbl.protocol import evaluation_methods, image_channels
     from clbl.shader import load
@@ -586,9 +592,14 @@ def search(shader, preset_name, seed, kernel, objectives, size, search_widths, g
     for views in ("paper", "heldout"):  # the final evaluation's
         _views(views, f"{size}x{size}", image_channels(s), geometry=geometry,
                methods=evaluation_methods(3 + bool(s.hand_antialiased)))
+    try:
+        config = search_config(shader, source, preset_name, seed, kernel, objectives.split(","),
+                               size, search_widths, geometry, width_choice)
+    except ConfigError as exc:  # options that each pass but not together
+        option = "--" + exc.key.rsplit(".", 1)[-1].replace("_", "-")
+        raise click.BadParameter(exc.message, param_hint=option) from None
     _output(out)
-    _run_experiment(search_config(shader, source, preset_name, seed, kernel,
-                                  objectives.split(","), size, search_widths, geometry), out)
+    _run_experiment(config, out)
 
 
 def _run_experiment(config, out: Path) -> None:

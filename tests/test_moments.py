@@ -334,3 +334,63 @@ def test_every_searchable_model_has_a_start_and_one_term_order():
     assert SCALED == ("moments", "gradient", "curvature")  # (saved coefficients keep this order)
     # the local rule has no width to fit
     assert [fitted_terms(m, SCALED) for m in SEARCHABLE] == [(1, 2), (3,), (4,), (5,), ()]
+
+
+def test_one_model_for_the_whole_shader_takes_one_gene():
+    """search.width_choice "shader": the replace bits and one model code; every replaced node
+    takes that model, the space is the shader alone plus each non-empty subset under each model
+    (1 + k(2^n − 1) genomes, all canonical), and a genome scores as the shader it specializes
+    to, as a per-node genome of the same models does."""
+    from clbl.ga.population import PopulationEvaluator
+    from clbl.scene import view_set
+    from clbl.shader import load
+
+    shader = load("shaders/circles1.glsl")
+    views = list(view_set("paper", 16, 16))
+    ev = PopulationEvaluator(shader, views, "tent", stride=2, widths=("dataflow", "moments",
+                                                                      "gradient"),
+                             choice="shader")
+    per_node = PopulationEvaluator(shader, views, "tent", stride=2,
+                                   widths=("dataflow", "moments", "gradient"))
+    n = ev.size
+    assert ev.genome_length == n + 2
+    count, every = ev.space()
+    genomes = every()
+    assert count == 1 + 3 * (2 ** n - 1) == len(set(genomes))
+    assert all(ev.canonical(g) == g for g in genomes)
+    assert {frozenset(ev.models(g).values()) for g in genomes} == {
+        frozenset(), frozenset({"dataflow"}), frozenset({"moments"}), frozenset({"gradient"})}
+    g = (True,) * n + (False, True)  # code 2: gradient, every node
+    assert set(ev.models(g).values()) == {"gradient"} and len(ev.models(g)) == n
+    assert ev.canonical((False,) * n + (True, True)) == (False,) * (n + 2)
+    assert ev.canonical((True,) * n + (True, True)) == (True,) * n + (False, False)  # code 3
+    same = (True,) * n + (False, True) * n  # every node gradient, per node
+    assert per_node.models(same) == ev.models(g)
+    assert ev.genome_errors([g])[0] == pytest.approx(per_node.genome_errors([same])[0],
+                                                     rel=1e-6)
+    with pytest.raises(ValueError, match="per node"):
+        PopulationEvaluator(shader, views, "tent", widths=("dataflow", "local"), choice="shader")
+
+
+def test_a_search_with_one_model_per_shader_records_it_and_reloads(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from clbl.cli import main
+    from clbl.codegen.opencl import program_source
+    from clbl.experiments.results import load_result
+
+    out = tmp_path / "s"
+    result = CliRunner().invoke(main, ["search", "shaders/circles1.glsl", "--size", "32",
+                                       "--widths", "dataflow,gradient", "--width-choice",
+                                       "shader", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    data = json.loads((out / "metrics.json").read_text())
+    assert data["search_width_choice"] == "shader" and data["search"]["width_choice"] == "shader"
+    assert len(set(data["search"]["width_models"].values())) <= 1
+    assert program_source(load_result(out).root) == (out / "bandlimited.cl").read_text()
+    bad = CliRunner().invoke(main, ["search", "shaders/circles1.glsl", "--widths",
+                                    "dataflow,local", "--width-choice", "shader", "-o",
+                                    str(tmp_path / "x")])
+    assert bad.exit_code == 2 and "--width-choice" in bad.output and "Traceback" not in bad.output

@@ -480,3 +480,8 @@ DEFAULT_WIDTHS = Width.DATAFLOW
 #: of it, and equivalent spellings of one shader then searched 8% apart (the metamorphic
 #: corpus's brick, whose HLSL spelling has other candidates), past the 5% they must agree within.
 DEFAULT_SEARCH = (Width.DATAFLOW,)
+#: how the search gives replaced nodes their width models (``search.width_choice``): each node
+#: its own (model genes per node), or one for the whole shader (one gene: 1 + k(2^n − 1)
+#: genomes instead of (k + 1)^n, enumerated where 2^n is)
+MODEL_CHOICES = ("node", "shader")
+DEFAULT_MODEL_CHOICE = "node"

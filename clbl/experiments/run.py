@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from clbl.bandlimit.widths import DEFAULT_SEARCH
+from clbl.bandlimit.widths import DEFAULT_MODEL_CHOICE, DEFAULT_SEARCH
 from clbl.codegen.opencl import program_source
 from clbl.codegen.pretty import pretty
 from clbl.experiments.config import experiment_from_dict
@@ -52,6 +52,7 @@ def summary(config, result: SearchResult) -> dict:
         "name": config.name or Path(config.shader).stem, "shader": str(config.shader),
         "entry": config.entry, "kernel": config.search.kernel, "preset": config.search.preset,
         "seed": config.search.seed, "search_widths": list(config.search.widths),
+        "search_width_choice": config.search.width_choice,
         "geometry": config.scene.geometry, "texture_scale": config.scene.texture_scale,
         "chosen": result.chosen,
         "genome": None if result.genome is None else "".join("1" if b else "0"
@@ -91,14 +92,16 @@ def source_dict(source: SourceOptions) -> dict:
 
 
 def search_config(shader, source: SourceOptions, preset_name: str, seed: int, kernel: str,
-                  objectives, size: int, widths=DEFAULT_SEARCH, geometry: str = "plane"):
+                  objectives, size: int, widths=DEFAULT_SEARCH, geometry: str = "plane",
+                  width_choice: str = DEFAULT_MODEL_CHOICE):
     """The experiment ``clbl search`` runs: its options on clbl's protocol, with the images
     but without the GLSL export and the report."""
     return experiment_from_dict({
         "shader": str(shader), **source_dict(source),
         "scene": {"size": size, "geometry": geometry},
         "search": {"preset": preset_name, "seed": seed, "kernel": kernel,
-                   "objectives": list(objectives), "widths": list(widths)},
+                   "objectives": list(objectives), "widths": list(widths),
+                   "width_choice": width_choice},
         "output": {"images": True, "export_glsl": False, "report": False}})
 
 
@@ -139,7 +142,8 @@ def run_experiment(config, out: Path, show_progress: bool = True) -> dict:
                             log_path=out / "log.jsonl", show_progress=show_progress,
                             protocol=protocol, size=config.scene.size,
                             train_views=train, heldout_views=heldout,
-                            widths=tuple(config.search.widths), compared=compared)
+                            widths=tuple(config.search.widths), compared=compared,
+                            width_choice=config.search.width_choice)
         data = summary(config, result) | source | (
             {"hand_antialiased": True} if compared else {})
         phase = "export"

@@ -19,7 +19,7 @@ from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, Strict, Type
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.library.spec import Filter
 from clbl.bandlimit.widths import DEFAULT_SEARCH, SEARCHABLE as SEARCH_WIDTHS  # the search's
-from clbl.bandlimit.widths import Width
+from clbl.bandlimit.widths import DEFAULT_MODEL_CHOICE, LOCAL, MODEL_CHOICES, Width
 from clbl.ga.presets import PRESETS
 from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS, SourceOptions
 from clbl.limits import (MAX_SIGMA_PX, MAX_SPP_BASELINE, MAX_SPP_TRUTH, MAX_WORKERS,
@@ -251,6 +251,15 @@ class SearchConfig(_Frozen):
     # the width models the search may give each replaced node (a gene per node picks one;
     # Nelder-Mead fits dataflow's affine terms or the others' scale: docs/moments.md)
     widths: SearchWidths = list(DEFAULT_SEARCH)
+    # with several widths: a model per replaced node, or one for the whole shader
+    width_choice: Annotated[str, _one_of("width choice", MODEL_CHOICES)] = DEFAULT_MODEL_CHOICE
+
+    @model_validator(mode="after")
+    def _local_per_node(self) -> SearchConfig:
+        if self.width_choice == "shader" and LOCAL in self.widths:
+            raise _Nested(("width_choice",), f"'{LOCAL}' (the local sampling rule) is chosen "
+                          "per node: with it among the widths, width_choice must be 'node'")
+        return self
 
 
 class OutputConfig(_Frozen):

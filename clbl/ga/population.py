@@ -13,7 +13,8 @@ from numpy.typing import ArrayLike
 
 from clbl.bandlimit.transform import (Switchable, dataflow_coefficients, scaled_coefficients,
                                       scaled_models, switchable)
-from clbl.bandlimit.widths import DEFAULT_SEARCH, LOCAL, SCALED, SEARCHABLE, Width
+from clbl.bandlimit.widths import (DEFAULT_MODEL_CHOICE, DEFAULT_SEARCH, LOCAL, MODEL_CHOICES,
+                                   SCALED, SEARCHABLE, Width)
 from clbl.ga.operators import all_genomes
 from clbl.metrics.bands import banded_rmse, contrast_losses, octaves
 from clbl.render import RenderSettings, ShaderProgram
@@ -79,7 +80,7 @@ class PopulationEvaluator:
     distinct one once."""
 
     def __init__(self, shader, views, kernel: str, settings=RenderSettings(), spp_fit: int = 16,
-                 stride: int = 1, widths=DEFAULT_SEARCH):
+                 stride: int = 1, widths=DEFAULT_SEARCH, choice: str = DEFAULT_MODEL_CHOICE):
         self.views, self.settings, self.stride = views, settings, stride
         self._parent: PopulationEvaluator | None = None
         self.pixels = training_pixels(views[0].width, views[0].height, stride)
@@ -87,7 +88,13 @@ class PopulationEvaluator:
         if set(widths) - set(WIDTH_STARTS) or not widths or len(set(widths)) != len(widths):
             raise ValueError(f"search widths must be distinct names among "
                              f"{', '.join(WIDTH_STARTS)}; got {list(widths)}")
-        self.widths, self.root = widths, shader.root
+        if choice not in MODEL_CHOICES:
+            raise ValueError(f"the width model is chosen per {' or per '.join(MODEL_CHOICES)}, "
+                             f"not per {choice!r}")
+        if choice == "shader" and LOCAL in widths:
+            raise ValueError("the local sampling rule is a choice per node: with "
+                             f"'{LOCAL}' among the widths, the models are chosen per node")
+        self.widths, self.root, self.choice = widths, shader.root, choice
         self.model_bits = (len(widths) - 1).bit_length()
         self.sw: Switchable = switchable(shader.root, kernel, scaled_models(widths),
                                          sampled=LOCAL in widths)
@@ -135,7 +142,8 @@ class PopulationEvaluator:
 
     @property
     def genome_length(self) -> int:
-        return self.size * (1 + self.model_bits)
+        """A replace bit per node, then model bits per node, or once (``choice`` "shader")."""
+        return self.size + self.model_bits * (self.size if self.choice == "node" else 1)
 
     def replaced(self, genome) -> tuple[bool, ...]:
         """The replace bits."""
@@ -145,6 +153,9 @@ class PopulationEvaluator:
         """Each candidate's model index (0 for a code past the last model)."""
         n, k = self.size, len(self.widths)
         codes = []
+        if self.choice == "shader":  # one code, every node's
+            code = sum(int(bool(b)) << j for j, b in enumerate(genome[n:n + self.model_bits]))
+            return [code if code < k else 0] * n
         for i in range(n):
             bits = genome[n + i * self.model_bits: n + (i + 1) * self.model_bits]
             code = sum(int(bool(b)) << j for j, b in enumerate(bits))
@@ -158,6 +169,8 @@ class PopulationEvaluator:
                 zip(self.sw.sites, self.replaced(genome), codes) if b}
 
     def _genome(self, bits, codes) -> tuple[bool, ...]:
+        if self.choice == "shader":  # (codes: every node's the same, or 0 where none is set)
+            codes = [max(codes, default=0)]
         return tuple(bits) + tuple(bool(c >> j & 1) for c in codes for j in range(self.model_bits))
 
     def canonical(self, genome) -> tuple[bool, ...]:
@@ -174,6 +187,12 @@ class PopulationEvaluator:
         n, k = self.size, len(self.widths)
         if k == 1:
             return 2 ** n, lambda: all_genomes(n)
+        if self.choice == "shader":  # the shader alone, or a non-empty subset under each model
+            def each():
+                subsets = [g for g in all_genomes(n) if any(g)]
+                return [self._genome([False] * n, [0])] + [
+                    self._genome(g, [j] * n) for j in range(k) for g in subsets]
+            return 1 + k * (2 ** n - 1), each
 
         def every():
             out = []

@@ -22,7 +22,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from clbl.bandlimit.cost import shader_cost
 from clbl.bandlimit.local import can_sample
-from clbl.bandlimit.widths import DEFAULT_SEARCH
+from clbl.bandlimit.widths import DEFAULT_MODEL_CHOICE, DEFAULT_SEARCH
 from clbl.library.spec import DEFAULT_KERNEL
 from clbl.bandlimit import lattice
 from clbl.bandlimit.transform import (OF_RESULT, Transformed, bandlimit, can_split,
@@ -119,10 +119,12 @@ def _bits(genome) -> str:
 def run_search(shader, preset: Preset, seed: int = 0, kernel: str = DEFAULT_KERNEL,
                objectives=("error",), log_path: Path | None = None, show_progress: bool = True,
                protocol: Protocol = Protocol(), size: int = 256, train_views=None,
-               heldout_views=None, widths=DEFAULT_SEARCH, compared=None) -> SearchResult:
+               heldout_views=None, widths=DEFAULT_SEARCH, compared=None,
+               width_choice: str = DEFAULT_MODEL_CHOICE) -> SearchResult:
     """Search, fit and evaluate; views default to the ``paper`` and ``heldout`` sets.
     ``widths``: the width models the search may give each replaced node (widths.SEARCHABLE;
-    with more than one, genes per node choose: clbl.ga.population, docs/moments.md).
+    with more than one, genes per node choose, or one gene for the whole shader where
+    ``width_choice`` is "shader": clbl.ga.population, docs/moments.md).
     ``compared``: other programs of the shader the final evaluation scores beside the result
     (the shader as written, where it antialiases by hand: clbl.shader.Shader.hand_removed).
 
@@ -132,7 +134,8 @@ def run_search(shader, preset: Preset, seed: int = 0, kernel: str = DEFAULT_KERN
     Ctrl-C anywhere else returns at once too.  Either way the result says ``interrupted``."""
     run = _Search(shader, preset, seed, kernel, objectives, protocol,
                   list(train_views or view_set("paper", size, size)),
-                  list(heldout_views or view_set("heldout", size, size)), tuple(widths))
+                  list(heldout_views or view_set("heldout", size, size)), tuple(widths),
+                  width_choice)
     run.compared = dict(compared or {})
     return run.run(log_path, show_progress)
 
@@ -146,9 +149,9 @@ class _Search:
     SEARCHING = ("ga", "screen", "fit")
 
     def __init__(self, shader, preset, seed, kernel, objectives, protocol, train, heldout,
-                 widths=DEFAULT_SEARCH) -> None:
+                 widths=DEFAULT_SEARCH, width_choice: str = DEFAULT_MODEL_CHOICE) -> None:
         self.shader, self.preset, self.seed, self.kernel = shader, preset, seed, kernel
-        self.widths = widths
+        self.widths, self.width_choice = widths, width_choice
         self.objectives, self.protocol, self.train, self.heldout_views = (
             objectives, protocol, train, heldout)
         self.t0 = time.perf_counter()
@@ -221,7 +224,7 @@ class _Search:
         checkpoint("reference")
         self.ev = PopulationEvaluator(self.shader, self.train, self.kernel,
                                       self.protocol.bl_settings, self.protocol.spp_baseline,
-                                      self.preset.train_stride, self.widths)
+                                      self.preset.train_stride, self.widths, self.width_choice)
         return True
 
     def _ga(self, log_path, show_progress: bool) -> bool:
@@ -538,7 +541,7 @@ class _Search:
                       "evaluations_per_s": ev.evaluations / max(ga_s + fit_s, 1e-9),
                       "candidates": ev.size, "train_pixels_per_view": int(ev.pixels.size)}
         if state is not None:
-            stats |= {"widths": list(self.widths),
+            stats |= {"widths": list(self.widths), "width_choice": self.width_choice,
                       # each replaced node's width model (the genome's model bits)
                       # (a search state: _reference ran before _ga)
                       "width_models": {str(s): m for s, m
