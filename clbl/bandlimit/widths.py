@@ -471,17 +471,18 @@ SEARCHABLE = (Width.DATAFLOW, *SCALED, LOCAL)
 #: the width model of a band-limiting without a search (clbl bandlimit, clbl demo, the API)
 DEFAULT_WIDTHS = Width.DATAFLOW
 #: what a search gives them unless told (``clbl search --widths``, the YAML's search.widths):
-#: the paper's dataflow widths.  ``dataflow,gradient`` does better on patterns of rotated or
-#: bent coordinates, because gradient widths keep the footprint's cross term (docs/method.md
-#: §2). On the styles corpus at the quick search (bench/styles.py, 256²): rotated stripes
-#: 0.67x -> 0.35x the 16-spp error, wavy stripes 0.81x -> 0.29x, warped rings 0.36x -> 0.13x,
-#: SDF shapes 0.38x -> 0.15x, wood 1.22x -> 0.54x. It is not the default because a second
-#: model takes the space from 2^n genomes to 3^n: the quick budget's genetic search covers less
-#: of it, and equivalent spellings of one shader then searched 8% apart (the metamorphic
-#: corpus's brick, whose HLSL spelling has other candidates), past the 5% they must agree within.
-DEFAULT_SEARCH = (Width.DATAFLOW,)
+#: the paper's dataflow widths or gradient widths, which keep the footprint's cross term on
+#: patterns of rotated or bent coordinates (docs/method.md §2), one of the two for the whole
+#: shader (DEFAULT_MODEL_CHOICE).  On the styles corpus at the quick search (bench/styles.py,
+#: 256²), against dataflow alone: rotated stripes 0.67x -> 0.35x the 16-spp error, wavy
+#: stripes 0.81x -> 0.29x, warped rings 0.36x -> 0.13x, SDF shapes 0.38x -> 0.15x, the sine
+#: plasma 1.38x -> 0.74x, the Truchet 1.16x -> 1.02x, no shader worse (docs/moments.md).
+DEFAULT_SEARCH = (Width.DATAFLOW, Width.GRADIENT)
 #: how the search gives replaced nodes their width models (``search.width_choice``): each node
 #: its own (model genes per node), or one for the whole shader (one gene: 1 + k(2^n − 1)
-#: genomes instead of (k + 1)^n, enumerated where 2^n is)
+#: genomes instead of (k + 1)^n, enumerated where k·2^n fits the budget).  The default is per
+#: shader: per node, the quick budget's genetic search covers less of (k + 1)^n, and equivalent
+#: spellings of one shader then searched up to 8% apart (the metamorphic corpus's brick), past
+#: the 5% they must agree within; per shader, every idiom's spellings agree.
 MODEL_CHOICES = ("node", "shader")
-DEFAULT_MODEL_CHOICE = "node"
+DEFAULT_MODEL_CHOICE = "shader"

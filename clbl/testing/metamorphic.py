@@ -74,7 +74,6 @@ KNOWN_FAILING: frozenset[tuple[str, str]] = frozenset({
     # (the cell rule beside the local one); these still offer different candidate sets (each
     # outlier's RMSE / the best's)
     ("noise2", "search"),  # 1.08-1.13 (a ramp of an fBm: inexact, its inner nodes offered)
-    ("zigzag", "search"),  # a_step..f_if_branches 1.054 of g_sign_sin (a sin's sign: other sites)
 })
 
 
