@@ -160,7 +160,7 @@ def test_unrolled_copies_of_a_site_get_their_own_widths():
     # dataflow coefficients must render exactly the dataflow band-limited shader.
     shader = load("shaders/perlin.glsl")
     views = list(view_set("paper", 48, 48))
-    ev = PopulationEvaluator(shader, views, "tent", stride=2)
+    ev = PopulationEvaluator(shader, views, "tent", stride=2, widths=("dataflow",))
     kinds = candidates(shader.root)
     noise = next(s for s in ev.sw.sites if kinds[s] == "pnoise")
     assert ev.sw.sizes[noise] == 4 * 2 * 3  # 4 copies x vec2 x (c0, c1, c2)

@@ -158,7 +158,8 @@ def test_search_chooses_the_width_model_per_node():
     from clbl.shader import load
 
     shader = load("shaders/circles1.glsl")
-    runs = {w: run_search(shader, preset("quick"), widths=w, size=32, show_progress=False)
+    runs = {w: run_search(shader, preset("quick"), widths=w, size=32, show_progress=False,
+                          width_choice="node")
             for w in (("dataflow",), ("dataflow", "moments"))}
     both, alone = runs[("dataflow", "moments")], runs[("dataflow",)]
     assert both.train_error["searched"] <= alone.train_error["searched"] + 1e-9
@@ -187,7 +188,7 @@ def mixed():
     shader = load("shaders/circles1.glsl")
     views = list(view_set("paper", 32, 32))
     return shader, views, PopulationEvaluator(shader, views, "tent", stride=2,
-                                              widths=("dataflow", "moments"))
+                                              widths=("dataflow", "moments"), choice="node")
 
 
 def test_model_bits_and_their_canonical_genomes(mixed):
@@ -304,7 +305,7 @@ def test_three_width_models_take_two_bits_per_node():
 
     shader = load("shaders/circles1.glsl")
     ev = PopulationEvaluator(shader, list(view_set("paper", 16, 16)), "tent", stride=2,
-                             widths=("dataflow", "moments", "gradient"))
+                             widths=("dataflow", "moments", "gradient"), choice="node")
     n = ev.size
     assert ev.genome_length == 3 * n and ev.sw.scaled == ("moments", "gradient")
     count, every = ev.space()
@@ -351,7 +352,7 @@ def test_one_model_for_the_whole_shader_takes_one_gene():
                                                                       "gradient"),
                              choice="shader")
     per_node = PopulationEvaluator(shader, views, "tent", stride=2,
-                                   widths=("dataflow", "moments", "gradient"))
+                                   widths=("dataflow", "moments", "gradient"), choice="node")
     n = ev.size
     assert ev.genome_length == n + 2
     count, every = ev.space()
