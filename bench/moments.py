@@ -37,11 +37,9 @@ from clbl.protocol import Protocol, baseline_name, evaluate  # noqa: E402
 from clbl.render import ShaderProgram  # noqa: E402
 from clbl.scene import view_set  # noqa: E402
 from clbl.shader import load  # noqa: E402
+from clbl.testing.metamorphic import SUITE  # noqa: E402  (the paper's eleven)
 
 from _table import table, write_json  # noqa: E402  (bench/, beside this script)
-
-SUITE = ("step", "ridges", "pulse", "noise1", "checker", "circles1", "wood", "brick", "noise2",
-         "circles2", "perlin")
 
 
 def main(argv=None) -> int:

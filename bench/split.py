@@ -31,12 +31,10 @@ from clbl.render import ShaderProgram  # noqa: E402
 from clbl.scene import view_set  # noqa: E402
 from clbl.scene.inputs import DEFAULT_CANVAS  # noqa: E402
 from clbl.shader import load  # noqa: E402
+from clbl.testing.metamorphic import SUITE  # noqa: E402  (the paper's eleven)
 
 from _table import table, write_json  # noqa: E402  (bench/, beside this script)
 from test_conventions import options  # noqa: E402  (the corpus's // clbl: lines)
-
-SUITE = ("step", "ridges", "pulse", "noise1", "checker", "circles1", "wood", "brick", "noise2",
-         "circles2", "perlin")
 
 
 def main(argv=None) -> int:

@@ -119,10 +119,10 @@ def test_replaced_nodes_can_take_the_rule_in_place_of_their_closed_form():
     np.testing.assert_allclose(evaluate_ir(local, x), evaluate_ir(shader.root, x), atol=1e-6)
 
 
-def test_the_search_falls_back_to_the_rule_rather_than_return_a_worse_shader(monkeypatch,
-                                                                             tmp_path):
+def _forced_to_fall_back(monkeypatch, config: dict, out) -> dict:
+    """metrics.json of a quick search (one short fit) of ``config`` at 32² whose first final
+    evaluation is made to say the result is worse than one sample, so that it falls back."""
     from clbl.experiments.config import experiment_from_dict
-    from clbl.experiments.results import load_result
     from clbl.experiments.run import run_experiment
     from clbl.ga import search as search_module
     from clbl.ga.presets import preset
@@ -137,10 +137,17 @@ def test_the_search_falls_back_to_the_rule_rather_than_return_a_worse_shader(mon
     monkeypatch.setattr(search_module._Search, "_dishonest", worse_once)
     quick = dataclasses.replace(preset("quick"), fit_restarts=1, fit_evals=5)
     monkeypatch.setattr("clbl.experiments.run.preset", lambda name: quick)
-    config = experiment_from_dict({"shader": "shaders/checker.glsl", "scene": {"size": 32},
-                                   "protocol": {"spp_truth": 128},
-                                   "output": {"export_glsl": False}})
-    data = run_experiment(config, tmp_path, show_progress=False)
+    config = experiment_from_dict({"scene": {"size": 32}, "protocol": {"spp_truth": 128},
+                                   "output": {"export_glsl": False}} | config)
+    return run_experiment(config, out, show_progress=False)
+
+
+def test_the_search_falls_back_to_the_rule_rather_than_return_a_worse_shader(monkeypatch,
+                                                                             tmp_path):
+    from clbl.experiments.results import load_result
+    from clbl.ga import search as search_module
+
+    data = _forced_to_fall_back(monkeypatch, {"shader": "shaders/checker.glsl"}, tmp_path)
     k, rule = data["local_samples"], data["fallback_rule"]
     assert rule in ("local", "faded", "cells", "split")
     # (a split keeps the searched nodes inside its points; the other rules replace them)
@@ -247,32 +254,15 @@ def test_the_search_falls_back_to_its_result_split_where_its_closed_forms_are_go
     takes its own result split between points and closed forms (cheaper and closer than the
     points alone), keeps its nodes and fitted widths in metrics.json, and reloads to the same
     shader."""
-    from clbl.experiments.config import experiment_from_dict
     from clbl.experiments.results import load_result
-    from clbl.experiments.run import run_experiment
-    from clbl.ga import search as search_module
-    from clbl.ga.presets import preset
 
-    real = search_module._Search._dishonest
-    calls = []
-
-    def worse_once(self):
-        calls.append(1)
-        return "is worse (forced)" if len(calls) == 1 else real(self)
-
-    monkeypatch.setattr(search_module._Search, "_dishonest", worse_once)
-    quick = dataclasses.replace(preset("quick"), fit_restarts=1, fit_evals=5)
-    monkeypatch.setattr("clbl.experiments.run.preset", lambda name: quick)
     source = tmp_path / "waves.glsl"
     source.write_text("float shade(vec2 uv) {\n"
                       "    float v = sin(uv.x * 3.0) + sin(uv.y * 2.0 + sin(uv.x * 1.3));\n"
                       "    return 0.5 + 0.5 * sin(3.0 * v);\n}\n")
-    config = experiment_from_dict({"shader": str(source), "scene": {"size": 32},
-                                   "search": {"widths": ["gradient"]},
-                                   "protocol": {"spp_truth": 128},
-                                   "output": {"export_glsl": False}})
     out = tmp_path / "out"
-    data = run_experiment(config, out, show_progress=False)
+    data = _forced_to_fall_back(monkeypatch, {"shader": str(source),
+                                              "search": {"widths": ["gradient"]}}, out)
     fallback = data["search"]["fallback"]
     errors = fallback["replaced"]["sampled_errors"]
     assert data["fallback_rule"] == "split" and data["chosen"] and data["coefficients"]
