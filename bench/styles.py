@@ -283,12 +283,12 @@ def write_docs(rows: list[dict], sheet: Path, args) -> None:
     """docs/styles.md (or docs/suite.md) and its picture."""
     import shutil
 
-    from clbl.bandlimit.widths import DEFAULT_SEARCH
+    from clbl.bandlimit.widths import DEFAULT_MODEL_CHOICE, DEFAULT_SEARCH
     from clbl.device import get_device
 
     name = "suite" if args.suite else "styles"
     if args.widths and args.widths.split(",") != list(DEFAULT_SEARCH):
-        name += "-" + args.widths.replace(",", "-")  # docs/styles-dataflow-gradient.md
+        name += "-" + args.widths.replace(",", "-")  # docs/styles-dataflow-moments.md
     if args.geometry != "plane":
         name += "-" + args.geometry  # docs/suite-sphere.md
     if getattr(args, "motion", False):
@@ -300,7 +300,8 @@ def write_docs(rows: list[dict], sheet: Path, args) -> None:
         + f"Written by `python bench/styles.py --docs{' --suite' if args.suite else ''}` ("
         + ("shaders/*.glsl" if args.suite else "the pattern shaders of tests/conventions")
         + f", `clbl search --preset {args.preset}`, seed 0, tent, on the {args.geometry}, "
-        f"{args.size}², widths {args.widths or ','.join(DEFAULT_SEARCH)}). Ratios are RMSE against "
+        f"{args.size}², widths {args.widths or ','.join(DEFAULT_SEARCH)}, one model per "
+        f"{DEFAULT_MODEL_CHOICE}). Ratios are RMSE against "
         "the 2048-spp ground truth. The cost is bl's kernel time in one-sample shades, on "
         f"{get_device().description}. The equal-cost supersampler takes that many samples, "
         "rounded up (docs/evaluation.md). Costs come from one run each, and they shift "
