@@ -483,6 +483,17 @@ DEFAULT_SEARCH = (Width.DATAFLOW, Width.GRADIENT)
 #: genomes instead of (k + 1)^n, enumerated where k·2^n fits the budget).  The default is per
 #: shader: per node, the quick budget's genetic search covers less of (k + 1)^n, and equivalent
 #: spellings of one shader then searched up to 8% apart (the metamorphic corpus's brick), past
-#: the 5% they must agree within; per shader, every idiom's spellings agree.
+#: the 5% they must agree within; per shader, every idiom's spellings but noise2's agree.
 MODEL_CHOICES = ("node", "shader")
 DEFAULT_MODEL_CHOICE = "shader"
+
+
+def check_choice(widths, choice: str) -> None:
+    """Raise ValueError where ``choice`` (of MODEL_CHOICES) cannot give models to ``widths``:
+    the local sampling rule is a choice per node."""
+    if choice not in MODEL_CHOICES:
+        raise ValueError(f"the width model is chosen per {' or per '.join(MODEL_CHOICES)}, "
+                         f"not per {choice!r}")
+    if choice == "shader" and LOCAL in widths:
+        raise ValueError(f"'{LOCAL}' (the local sampling rule) is chosen per node: with it "
+                         "among the widths, width_choice must be 'node'")

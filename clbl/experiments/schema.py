@@ -19,7 +19,7 @@ from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, Strict, Type
 from clbl.bandlimit.primitives import DEFAULT_KERNEL, KERNELS
 from clbl.library.spec import Filter
 from clbl.bandlimit.widths import DEFAULT_SEARCH, SEARCHABLE as SEARCH_WIDTHS  # the search's
-from clbl.bandlimit.widths import DEFAULT_MODEL_CHOICE, LOCAL, MODEL_CHOICES, Width
+from clbl.bandlimit.widths import DEFAULT_MODEL_CHOICE, MODEL_CHOICES, Width, check_choice
 from clbl.ga.presets import PRESETS
 from clbl.lang.conventions import CONVENTIONS, MAX_CANVAS, SourceOptions
 from clbl.limits import (MAX_SIGMA_PX, MAX_SPP_BASELINE, MAX_SPP_TRUTH, MAX_WORKERS,
@@ -255,10 +255,11 @@ class SearchConfig(_Frozen):
     width_choice: Annotated[str, _one_of("width choice", MODEL_CHOICES)] = DEFAULT_MODEL_CHOICE
 
     @model_validator(mode="after")
-    def _local_per_node(self) -> SearchConfig:
-        if self.width_choice == "shader" and LOCAL in self.widths:
-            raise _Nested(("width_choice",), f"'{LOCAL}' (the local sampling rule) is chosen "
-                          "per node: with it among the widths, width_choice must be 'node'")
+    def _choice_fits_the_widths(self) -> SearchConfig:
+        try:
+            check_choice(self.widths, self.width_choice)
+        except ValueError as exc:
+            raise _Nested(("width_choice",), str(exc)) from None
         return self
 
 

@@ -13,8 +13,8 @@ from numpy.typing import ArrayLike
 
 from clbl.bandlimit.transform import (Switchable, dataflow_coefficients, scaled_coefficients,
                                       scaled_models, switchable)
-from clbl.bandlimit.widths import (DEFAULT_MODEL_CHOICE, DEFAULT_SEARCH, LOCAL, MODEL_CHOICES,
-                                   SCALED, SEARCHABLE, Width)
+from clbl.bandlimit.widths import (DEFAULT_MODEL_CHOICE, DEFAULT_SEARCH, LOCAL, SCALED,
+                                   SEARCHABLE, Width, check_choice)
 from clbl.ga.operators import all_genomes
 from clbl.metrics.bands import banded_rmse, contrast_losses, octaves
 from clbl.render import RenderSettings, ShaderProgram
@@ -88,12 +88,7 @@ class PopulationEvaluator:
         if set(widths) - set(WIDTH_STARTS) or not widths or len(set(widths)) != len(widths):
             raise ValueError(f"search widths must be distinct names among "
                              f"{', '.join(WIDTH_STARTS)}; got {list(widths)}")
-        if choice not in MODEL_CHOICES:
-            raise ValueError(f"the width model is chosen per {' or per '.join(MODEL_CHOICES)}, "
-                             f"not per {choice!r}")
-        if choice == "shader" and LOCAL in widths:
-            raise ValueError("the local sampling rule is a choice per node: with "
-                             f"'{LOCAL}' among the widths, the models are chosen per node")
+        check_choice(widths, choice)
         self.widths, self.root, self.choice = widths, shader.root, choice
         self.model_bits = (len(widths) - 1).bit_length()
         self.sw: Switchable = switchable(shader.root, kernel, scaled_models(widths),
