@@ -53,6 +53,22 @@ def test_a_frame_duty_blurs_as_the_same_constant_does(expr, const, d, kernel):
                                evaluate_ir(shader.root, x), atol=1e-5)
 
 
+@pytest.mark.parametrize("d", [0.3, 0.75])
+@pytest.mark.parametrize("kernel", ["box", "tent", "gauss"])
+def test_a_frame_duty_beside_a_piecewise_factor_keeps_its_own_blur(d, kernel):
+    """A pulse train times a piecewise factor of the other axis: the piecewise subprogram does
+    not take fract(g) − d in as one atom (it is no smooth function over the footprint), so the
+    pulse keeps its exact blur, as the constant duty's product does."""
+    factor = "(0.7 + 0.3 * step(0.5, fract(p.y * 2.0)))"
+    shader = from_source(BODY.format(expr=f"step(duty, fract(p.x * 3.0)) * {factor}"), "u.glsl",
+                         SourceOptions(uniforms={"duty": (d,)}))
+    fixed = from_source(BODY.format(expr=f"step({d}, fract(p.x * 3.0)) * {factor}"), "c.glsl")
+    x = _inputs(seed=1)
+    want = evaluate_ir(bandlimit(fixed.root, "all", kernel, "gradient").root, x)
+    got = evaluate_ir(bandlimit(shader.root, "all", kernel, "gradient").root, x)
+    np.testing.assert_allclose(got, want, atol=2e-4)
+
+
 def test_the_duty_stays_a_uniform_of_the_band_limited_shader():
     from clbl.ir import nodes as N
     from clbl.ir.loops import walk_all

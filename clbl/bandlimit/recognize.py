@@ -287,11 +287,18 @@ class Forms:
         k = _unary_position(forms) if kind not in ("select", "bool") else None
         if k is None or args[k].ty != "float" or not self.info[id(args[k])].derived:
             return self._atom(e)
+        if not _smooth(forms[k]):  # (an atom is blurred as smooth over the footprint: a
+            return self._atom(e)   # sawtooth minus a uniform duty, taken as one, is not)
         forms[k] = self._as_atom(args[k], forms[k])
         try:
             return _Info(rule(*forms), True, (k,))
         except pw.Unsupported:
             return self._atom(e)
+
+
+def _smooth(f: F.Form) -> bool:
+    """Whether ``f`` is a polynomial in its atoms: no breakpoint, no periodic part."""
+    return all(u.per is None and not u.aper.breaks for _, fs in f.terms for _, u in fs)
 
 
 _LINEAR = {"add", "sub", "neg"}
