@@ -13,6 +13,7 @@ import warnings
 from dataclasses import dataclass
 from typing import Callable
 
+from clbl.bandlimit.pulses import pulse
 from clbl.bandlimit import forms as F
 from clbl.bandlimit import piecewise as pw
 from clbl.bandlimit import pwblur
@@ -287,8 +288,8 @@ class Forms:
         k = _unary_position(forms) if kind not in ("select", "bool") else None
         if k is None or args[k].ty != "float" or not self.info[id(args[k])].derived:
             return self._atom(e)
-        if not _smooth(forms[k]):  # (an atom is blurred as smooth over the footprint: a
-            return self._atom(e)   # sawtooth minus a uniform duty, taken as one, is not)
+        if isinstance(e, N.Op) and e.op in _COMPARISONS and pulse(e):
+            return self._atom(e)  # (fract(g) − d is no smooth atom: the pulse rule's, exact)
         forms[k] = self._as_atom(args[k], forms[k])
         try:
             return _Info(rule(*forms), True, (k,))
@@ -296,12 +297,8 @@ class Forms:
             return self._atom(e)
 
 
-def _smooth(f: F.Form) -> bool:
-    """Whether ``f`` is a polynomial in its atoms: no breakpoint, no periodic part."""
-    return all(u.per is None and not u.aper.breaks for _, fs in f.terms for _, u in fs)
-
-
 _LINEAR = {"add", "sub", "neg"}
+_COMPARISONS = {"lt", "le", "gt", "ge"}
 
 
 def _nonlinear(e: N.Expr, info: Forms) -> bool:
