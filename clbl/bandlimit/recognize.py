@@ -22,7 +22,7 @@ from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.evaluate import evaluate_ir, node_values
 from clbl.ir.mapper import depending, walk, with_children
-from clbl.ir.normal_forms import Keys
+from clbl.ir.normal_forms import COMPARE, Keys
 from clbl.scene import inputs as registry
 from clbl.scene.inputs import PER_PIXEL
 
@@ -288,7 +288,7 @@ class Forms:
         k = _unary_position(forms) if kind not in ("select", "bool") else None
         if k is None or args[k].ty != "float" or not self.info[id(args[k])].derived:
             return self._atom(e)
-        if isinstance(e, N.Op) and e.op in _COMPARISONS and pulse(e):
+        if isinstance(e, N.Op) and e.op in COMPARE and pulse(e):
             return self._atom(e)  # (fract(g) − d is no smooth atom: the pulse rule's, exact)
         forms[k] = self._as_atom(args[k], forms[k])
         try:
@@ -298,7 +298,6 @@ class Forms:
 
 
 _LINEAR = {"add", "sub", "neg"}
-_COMPARISONS = {"lt", "le", "gt", "ge"}
 
 
 def _nonlinear(e: N.Expr, info: Forms) -> bool:

@@ -380,7 +380,7 @@ def split_shader(result: N.Expr, k: int, kernel: str) -> Transformed:
     """A band-limited shader ``result`` split between k points of each pixel's footprint and
     its own closed forms under the rest of it (clbl.bandlimit.local.split)."""
     _check_samplable(result)
-    if not can_split(result):
+    if "sigma" not in input_names(result):
         raise ValueError("the result replaces no node (it does not read the footprint): "
                          "splitting it is the local sampling rule")
     return Transformed(intern(local.split(result, k, kernel)), (), 0)

@@ -108,10 +108,7 @@ def load_result(directory: Path) -> LoadedResult:
             check.fail("fallback_rule", str(exc))
         return LoadedResult(shader, _split(check, root, None, metrics.get("split"), kernel),
                             notes)
-    k = metrics.get("local_samples")
-    if k is not None and (type(k) is not int or k not in SAMPLE_COUNTS):
-        check.fail("local_samples", f"expected an integer from {SAMPLE_COUNTS[0]} to "
-                                    f"{SAMPLE_COUNTS[-1]}, got {_short(k)}")
+    k = _points(check, "local_samples", metrics.get("local_samples"))
     if k is not None and rule not in OF_RESULT:  # a search's fallback (clbl.ga.search)
         try:
             return LoadedResult(shader, fallback_shader(shader.root, rule or "local", k,
@@ -135,10 +132,7 @@ def load_result(directory: Path) -> LoadedResult:
     if "replaced" in metrics:  # clbl bandlimit
         replaced = check.sites("replaced", shader)
         widths = check.one_of("widths", NAMED_WIDTHS)
-        points = metrics.get("samples")  # (clbl bandlimit --samples)
-        if points is not None and (type(points) is not int or points not in SAMPLE_COUNTS):
-            check.fail("samples", f"expected an integer from {SAMPLE_COUNTS[0]} to "
-                                  f"{SAMPLE_COUNTS[-1]} or null, got {_short(points)}")
+        points = _points(check, "samples", metrics.get("samples"))  # (bandlimit --samples)
         root = bandlimit(shader.root, replaced, kernel, widths, points).root
         return LoadedResult(shader, _split(check, root, None, metrics.get("split"), kernel),
                             notes)
@@ -152,9 +146,7 @@ def _split(check, root, rule, k, kernel):
     if rule not in OF_RESULT and k is None:
         return root
     key = "local_samples" if rule in OF_RESULT else "split"
-    if type(k) is not int or k not in SAMPLE_COUNTS:
-        check.fail(key, f"expected an integer from {SAMPLE_COUNTS[0]} to {SAMPLE_COUNTS[-1]}, "
-                        f"got {_short(k)}")
+    k = _points(check, key, k, optional=False)
     try:
         return split_shader(root, k, kernel).root
     except ValueError as exc:
@@ -170,11 +162,20 @@ def _sampled(check, value, chosen) -> dict[int, int]:
     for key, k in value.items():
         if not (isinstance(key, str) and key.isdigit() and int(key) in chosen):
             check.fail("sampled", f"{_short(key)} is not a chosen site")
-        if type(k) is not int or k not in SAMPLE_COUNTS:
-            check.fail("sampled", f"site {key}: expected an integer from {SAMPLE_COUNTS[0]} to "
-                                  f"{SAMPLE_COUNTS[-1]}, got {_short(k)}")
-        out[int(key)] = k
+        out[int(key)] = _points(check, "sampled", k, optional=False, site=key)
     return out
+
+
+def _points(check, key: str, value, optional: bool = True, site: str | None = None):
+    """A recorded point count of the local sampling rule (SAMPLE_COUNTS), or None where the
+    key may be null and is."""
+    if value is None and optional:
+        return None
+    if type(value) is not int or value not in SAMPLE_COUNTS:
+        check.fail(key, f"{f'site {site}: ' if site else ''}expected an integer from "
+                        f"{SAMPLE_COUNTS[0]} to {SAMPLE_COUNTS[-1]}{' or null' if optional else ''}"
+                        f", got {_short(value)}")
+    return value
 
 
 def _metrics(directory: Path) -> dict:

@@ -454,7 +454,7 @@ class _Search:
             if can_sample(root) and lattice.measured_mean(root) is not None:
                 tried += [(f"faded {k}", k) for k in FALLBACK_SAMPLES]
         result = self.final.root if self.final is not None and self._chosen() else None
-        if result is not None and can_split(result) and can_sample(root):
+        if result is not None and can_split(result):  # (so the shader samples too)
             # (a split that would cost more than the fitting reference's supersampler is not
             # offered: that supersampler is the baseline it has to beat at its cost)
             ratio = max(1.0, shader_cost(result) / max(shader_cost(root), 1e-9))
