@@ -75,6 +75,11 @@ SAME = {  # rule: spellings whose canonical IR is one
                                "vec2 d = uv - vec2(0.5); return dot(d, d) < 0.09 ? 1.0 : 0.0;"],
     "int parity": ["int k = int(floor(uv.s)) + int(floor(uv.t)); return k % 2 == 0 ? 1.0 : 0.0;",
                    "return mod(trunc(floor(uv.s)) + trunc(floor(uv.t)), 2.0) == 0.0 ? 1.0 : 0.0;"],
+    # (a step of the sawtooth would be blurred, and 1 is what the shader is at every pixel)
+    "a comparison the bounds decide": ["return step(-0.2, fract(uv.s)) * uv.t;",
+                                       "return fract(uv.s) >= 0.0 ? uv.t : 0.0;",
+                                       "return sin(uv.s) > 1.5 ? 0.0 : uv.t;",
+                                       "return uv.t;"],
     "vectors scalarized": ["vec2 q = step(0.5, fract(uv * 0.5)); return q.x + q.y;",
                            "return step(0.5, fract(uv.x * 0.5)) + step(0.5, fract(uv.y * 0.5));"],
 }

@@ -208,7 +208,12 @@ _SPREAD = {("min", True): "or", ("max", True): "and", ("min", False): "and",
 def compare(op: str, a: N.Expr, b: N.Expr, site, keys: Keys) -> N.Expr:
     """``a op b`` for float scalars as ``g > 0`` or ``g ≥ 0``: comparisons of min/max become
     conditions on their arguments, of abs(x) with a constant two comparisons of x, of sqrt(x)
-    (x ≥ 0) with a constant c ≥ 0 one of x with c² (all exact)."""
+    (x ≥ 0) with a constant c ≥ 0 one of x with c² (all exact); a comparison the interval
+    bounds decide is that constant (``step(-0.2, fract(x))`` is 1 at every pixel, and a blurred
+    comparison of it would not be)."""
+    decided = _decided(op, a, b, keys.bounds)
+    if decided is not None:
+        return N.Const(decided, "bool")
     below = op in ("lt", "le")  # a below b
     chosen = _compare_select(op, a, b, site, keys)
     if chosen is not None:
