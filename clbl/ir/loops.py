@@ -12,24 +12,26 @@ as a DAG of its own, with :func:`body_order`.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Hashable
 
 from clbl.ir import nodes as N
-from clbl.ir.mapper import walk, with_children
+from clbl.ir.mapper import every_guard, walk, with_children
 
 
 def body_roots(loop: N.Loop) -> tuple[N.Expr, ...]:
     return loop.next + (loop.stop,)
 
 
-def walk_many(roots) -> list[N.Expr]:
-    """Every distinct node below ``roots`` once, children before parents."""
+def walk_many(roots, fallbacks=None) -> list[N.Expr]:
+    """Every distinct node below ``roots`` once, children before parents (``fallbacks``: as
+    for :func:`clbl.ir.mapper.walk`)."""
     order: list[N.Expr] = []
     seen: set[int] = set()
     for root in roots:
         if id(root) in seen:
             continue
-        part = walk(root, seen)
+        part = walk(root, seen, fallbacks)
         order.extend(part)
         seen.update(id(x) for x in part)
     return order
@@ -79,11 +81,14 @@ def close(owner: Hashable, init: list[N.Expr], next_: list[N.Expr], stop: N.Expr
     from values of the enclosing program, which become its invariant arguments."""
     states = len(init)
     roots = list(next_) + [stop]
-    order = walk_many(roots)
+    # (a guard's fallback is no child, but a lazy side that reads the state is the body's:
+    # the guard then belongs to the body, and so does that side)
+    order = walk_many(roots, fallbacks=every_guard)
     dep: set[int] = set()
     for e in order:
         if isinstance(e, N.LoopVar) and e.owner == owner or any(
-                id(c) in dep for c in e.children()):
+                id(c) in dep for c in e.children()) or (
+                isinstance(e, N.Guard) and id(e.fallback) in dep):
             dep.add(id(e))
     extra: list[N.Expr] = []
     invariant: dict[int, N.Expr] = {}
@@ -101,6 +106,8 @@ def close(owner: Hashable, init: list[N.Expr], next_: list[N.Expr], stop: N.Expr
         if id(e) in dep and not isinstance(e, N.LoopVar):
             memo[id(e)] = with_children(e, [memo[id(c)] if id(c) in dep else outside(c)
                                             for c in e.children()])
+            if isinstance(e, N.Guard) and id(e.fallback) in dep:
+                memo[id(e)] = dataclasses.replace(memo[id(e)], fallback=memo[id(e.fallback)])
         elif id(e) in dep:
             memo[id(e)] = e
     body = [memo[id(r)] if id(r) in dep else outside(r) for r in roots]
