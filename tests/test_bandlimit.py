@@ -145,8 +145,10 @@ def test_large_width_tends_to_the_mean():
     shader = load("shaders/checker.glsl")
     bl = bandlimit(shader.root, "all", "gauss")
     uv = np.random.default_rng(2).uniform(-3, 3, (500, 2)).astype(np.float32)
-    got = evaluate_ir(bl.root, {"uv": uv, "sigma": np.full((500, 2), 10.0, np.float32)})
-    np.testing.assert_allclose(got, 0.5, atol=1e-3)
+    for cross_term in (0.0, 90.0):  # (axis-aligned, and an ellipse along a diagonal)
+        got = evaluate_ir(bl.root, {"uv": uv, "sigma": np.full((500, 2), 10.0, np.float32),
+                                    "sigma_st": np.full(500, cross_term, np.float32)})
+        np.testing.assert_allclose(got, 0.5, atol=1e-3)
 
 
 def test_replace_none_is_the_identity_and_unknown_ids_are_errors():

@@ -244,7 +244,9 @@ def test_a_checkers_gaussian_blur_does_each_axis_work_once_and_each_form_where_i
     break's nearest copy (2 CDFs per axis: 2 breaks), one Fourier series per axis shared by
     the products 0.5 ± P (2 exps), its zero coefficients dropped (a square wave's sines of odd
     harmonics only), and the near and far forms each behind a lazy select (a Guard with a
-    condition) whose OpenCL print runs it where a lane needs it."""
+    condition) whose OpenCL print runs it where a lane needs it; the footprint's cross term
+    (clbl.bandlimit.cross) is one correction for both products, three exps for each pair of
+    the odd harmonics it takes, behind a lazy select of its own, its waves the far form's."""
     from clbl.bandlimit.transform import bandlimit
     from clbl.ir.loops import walk_all
     from clbl.render import ShaderProgram
@@ -256,7 +258,9 @@ def test_a_checkers_gaussian_blur_does_each_axis_work_once_and_each_form_where_i
     exps = [e for e in nodes if isinstance(e, N.Call) and e.fn == "exp"]
     sines = [e for e in nodes if isinstance(e, N.Call) and e.fn in ("sin", "cos")]
     lazy = [e for e in nodes if isinstance(e, N.Guard) and e.cond is not None]
-    assert (len(steps), len(exps), len(sines)) == (4, 2, 4)
-    assert len(lazy) == 4  # (two Guards a lazy select, one select per axis)
+    pairs = 4  # (the checker's bilinear part keeps four harmonics: cross.spectrum)
+    # (its waves: a cosine and a sine of each frequency kept on each axis)
+    assert (len(steps), len(exps), len(sines)) == (4, 2 + 3 * pairs, 4 + 2 * 2 * 2)
+    assert len(lazy) == 4 + 2  # (two Guards a lazy select, one select per axis, one for Δ)
     assert ShaderProgram(root).source.count("if (CLBL_ANY(") >= 4
 

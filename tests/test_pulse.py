@@ -58,12 +58,16 @@ def test_a_frame_duty_blurs_as_the_same_constant_does(expr, const, d, kernel):
 def test_a_frame_duty_beside_a_piecewise_factor_keeps_its_own_blur(d, kernel):
     """A pulse train times a piecewise factor of the other axis: the piecewise subprogram does
     not take fract(g) − d in as one atom (it is no smooth function over the footprint), so the
-    pulse keeps its exact blur, as the constant duty's product does."""
+    pulse keeps its exact blur, as the constant duty's product does.  (On a footprint that
+    correlates the two factors' atoms the constant duty's product also takes the cross term,
+    clbl.bandlimit.cross, which a product of two rules does not: compared where it is 0.)"""
     factor = "(0.7 + 0.3 * step(0.5, fract(p.y * 2.0)))"
     shader = from_source(BODY.format(expr=f"step(duty, fract(p.x * 3.0)) * {factor}"), "u.glsl",
                          SourceOptions(uniforms={"duty": (d,)}))
     fixed = from_source(BODY.format(expr=f"step({d}, fract(p.x * 3.0)) * {factor}"), "c.glsl")
     x = _inputs(seed=1)
+    x["sigma"][:, 1] = x["sigma"][:, 0]  # (isotropic: the rotated atoms are independent)
+    x["sigma_st"][:] = 0.0
     want = evaluate_ir(bandlimit(fixed.root, "all", kernel, "gradient").root, x)
     got = evaluate_ir(bandlimit(shader.root, "all", kernel, "gradient").root, x)
     np.testing.assert_allclose(got, want, atol=2e-4)

@@ -187,6 +187,15 @@ def common_period(t1: float, t2: float) -> tuple[int, int]:
     return n1, n2
 
 
+def shape(p: Pieces) -> tuple[float, Pieces]:
+    """(k, q) with p = k·q and q's coefficient of largest magnitude 1 (the first of them);
+    (1, p) for a zero p: the parts of one shape share their blur (a checker's factors ½ ± P)."""
+    k = max((c for poly in p.polys for c in poly), key=abs, default=0.0)
+    if k == 0.0 or k == 1.0:
+        return 1.0, p
+    return k, Pieces(p.breaks, tuple(tuple(c / k for c in poly) for poly in p.polys), p.period)
+
+
 def mean(p: Pieces) -> float:
     return sum(pintegral(s.poly, s.lo - s.origin, s.hi - s.origin) for s in p.segs()) / _period(p)
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from clbl.bandlimit.pulses import pulse
+from clbl.bandlimit import cross
 from clbl.bandlimit import forms as F
 from clbl.bandlimit import piecewise as pw
 from clbl.bandlimit import pwblur
@@ -599,15 +600,17 @@ class _Reproduction:
         return bool(worse <= unfiltered + MC_TOLERANCE)
 
 
-def emit(form: F.Form, atoms, widths, kernel: str) -> N.Expr:
-    """Σ coef · Π blur(U)(atom, w_atom): the exact blur of each factor (separable)."""
+def emit(form: F.Form, atoms, widths, kernel: str, gradients_of=None) -> N.Expr:
+    """Σ coef · Π blur(U)(atom, w_atom): the exact blur of each factor (separable); with
+    ``gradients_of`` (the shader's own atoms), plus the footprint's cross term in each product
+    of two periodic factors (clbl.bandlimit.cross)."""
     ops = pwblur.IROps()
     cache: dict = {}
 
     def part(a, blur, p):
         """blur(p) of atom a, one per shape: p = k·q with q's largest coefficient 1, so the
         factors 0.5 + P and 0.5 − P of a checker's two products share P's blur."""
-        k, q = _shape(p)
+        k, q = pw.shape(p)
         key = (a, blur, q)
         if key not in cache:
             cache[key] = blur(q, atoms[a], widths[a], kernel, ops)
@@ -623,16 +626,10 @@ def emit(form: F.Form, atoms, widths, kernel: str) -> N.Expr:
         for a, u in fs:
             term = B.mul(term, factor(a, u))
         total = term if total is None else B.add(total, term)
-    return total if total is not None else B.ZERO
-
-
-def _shape(p: pw.Pieces) -> tuple[float, pw.Pieces]:
-    """(k, q) with p = k·q and q's coefficient of largest magnitude 1 (the first of them);
-    (1, p) for a zero p."""
-    k = max((c for poly in p.polys for c in poly), key=abs, default=0.0)
-    if k == 0.0 or k == 1.0:
-        return 1.0, p
-    return k, pw.Pieces(p.breaks, tuple(tuple(c / k for c in poly) for poly in p.polys), p.period)
+    if total is None:
+        return B.ZERO
+    return total if gradients_of is None else cross.corrected(form, total, atoms, gradients_of,
+                                                              factor)
 
 
 def evaluate(form: F.Form, atom_values) -> "object":

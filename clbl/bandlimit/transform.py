@@ -287,7 +287,8 @@ class BandLimit(IdentityMapper):
             return self._switched(e.site, faithful(blurred, e.body, widths), kept, e)
         # (where sharp, the subprogram as written: the sites inside it do nothing once it is
         # replaced, the band-limited shader the same with them or without)
-        blurred = faithful(emit(e.form, atoms, widths, self.options.kernel), e.body, widths)
+        blurred = faithful(emit(e.form, atoms, widths, self.options.kernel, e.atoms), e.body,
+                           widths)
         return self._switched(e.site, blurred, kept, e)
 
 
