@@ -106,9 +106,9 @@ def prepare(checked: CheckedShader, hand: bool = True
         first = checked.sites[inside[0]]
         sites[site] = replace(first, id=site, builtin="piecewise", covers=inside)
     root, cells = recognize_cells(root, first_site=len(sites))
-    for site, (inside, span) in cells.items():
+    for site, (inside, span, kind) in cells.items():
         shown = sites[inside[0]].span if inside else span or checked.entry.span
-        sites[site] = Site(site, "cells", shown, inside)
+        sites[site] = Site(site, kind, shown, inside)
     return root, sites, alpha, derivatives
 
 

@@ -67,6 +67,11 @@ float shade(vec2 uv)
 }
 
 
+#: the cases that repeat every few cells: the periodic form of their cells, not a window
+#: (clbl.bandlimit.cells.periodic_form)
+PERIODIC = {"Blender's integer checker"}
+
+
 def _cdf(kernel: str, z: np.ndarray) -> np.ndarray:
     """The kernel's CDF at z standard deviations (variance-matched box and tent)."""
     if kernel == "gauss":
@@ -113,8 +118,9 @@ def _points(n=48, seed=3):
 def test_recognized_as_one_cell_function(name):
     source, axes = CASES[name]
     shader = from_source(source, f"{name}.glsl")
-    assert list(candidates(shader.root).values()) == ["cells"], shader.candidates
-    (site,) = [s for s in shader.candidates if s.builtin == "cells"]
+    kind = "piecewise" if name in PERIODIC else "cells"
+    assert list(candidates(shader.root).values()) == [kind], shader.candidates
+    (site,) = [s for s in shader.candidates if s.builtin == kind]
     assert site.span.line >= 1
 
 
@@ -150,24 +156,30 @@ def test_blur_matches_the_exact_reference(name, kernel):
     uv = _points()
     top = _spanned(kernel, radius_for(len(axes))) / max(abs(a) for a, *_ in axes)
     for sigma in (0.02 * top, 0.3 * top, top):
-        got = evaluate_ir(root, {"uv": uv, "sigma": np.full((len(uv), 2), sigma, np.float32)})
+        got = evaluate_ir(root, {"uv": uv, "sigma": np.full((len(uv), 2), sigma, np.float32),
+                                 "sigma_st": np.zeros(len(uv), np.float32)})
         want = _reference(shader, axes, uv, sigma, kernel)
         np.testing.assert_allclose(got, want, atol=2e-4, err_msg=f"{name} {kernel} {sigma}")
 
 
 @pytest.mark.parametrize("name", CASES)
 def test_limits(name):
-    """w -> 0: the shader's own value; w -> oo: the mean over the window's cells."""
+    """w -> 0: the shader's own value; w -> oo: the mean over the window's cells (a periodic
+    one's, over its period: 4 cells per axis hold every period it is looked for with)."""
     source, axes = CASES[name]
     shader = from_source(source, f"{name}.glsl")
     root = bandlimit(shader.root, "all", "gauss").root
     uv = _points()
-    sharp = evaluate_ir(root, {"uv": uv, "sigma": np.zeros((len(uv), 2), np.float32)})
+    zero = np.zeros(len(uv), np.float32)
+    sharp = evaluate_ir(root, {"uv": uv, "sigma": np.zeros((len(uv), 2), np.float32),
+                               "sigma_st": zero})
     np.testing.assert_array_equal(sharp, evaluate_ir(shader.root, {"uv": uv}))
     r = radius_for(len(axes))
-    wide = evaluate_ir(root, {"uv": uv, "sigma": np.full((len(uv), 2), 1e4, np.float32)})
+    wide = evaluate_ir(root, {"uv": uv, "sigma": np.full((len(uv), 2), 1e4, np.float32),
+                              "sigma_st": zero})
     mean = np.zeros(len(uv))
-    offsets = list(itertools.product(range(-r, r + 1), repeat=len(axes)))
+    window = range(0, 4) if name in PERIODIC else range(-r, r + 1)
+    offsets = list(itertools.product(window, repeat=len(axes)))
     for choice in offsets:
         point = uv.astype(np.float64).copy()
         for (a, b, offset, coord), o in zip(axes, choice):
@@ -179,14 +191,16 @@ def test_limits(name):
 
 def test_equal_programs_give_equal_blurs():
     """The checker spelled with floats (an exact piecewise form) and with integers (a cell
-    function) blur alike within the window."""
+    function, periodic, so the same form: clbl.bandlimit.cells.periodic_form) blur alike, on
+    an axis-aligned footprint and on one along a diagonal."""
     floats = from_source("float shade(vec2 uv) {\n    return mod(floor(3.0 * uv.s) + "
                          "floor(3.0 * uv.t), 2.0) < 0.5 ? 0.9 : 0.1;\n}", "float.glsl")
     ints = from_source(CASES["Blender's integer checker"][0], "int.glsl")
     assert "piecewise" in candidates(floats.root).values()
     uv = _points(256)
-    for sigma in (0.01, 0.05, 0.15):
-        inputs = {"uv": uv, "sigma": np.full((len(uv), 2), sigma, np.float32)}
+    for sigma, rho in itertools.product((0.01, 0.05, 0.15), (0.0, 0.8)):
+        inputs = {"uv": uv, "sigma": np.full((len(uv), 2), sigma, np.float32),
+                  "sigma_st": np.full(len(uv), rho * sigma * sigma, np.float32)}
         a = evaluate_ir(bandlimit(floats.root, "all", "gauss").root, inputs)
         b = evaluate_ir(bandlimit(ints.root, "all", "gauss").root, inputs)
         np.testing.assert_allclose(a, b, atol=1e-3)

@@ -31,12 +31,19 @@ from __future__ import annotations
 
 import functools
 import itertools
+import math
 from dataclasses import dataclass
 from typing import cast
 
+import numpy as np
+
+from clbl.bandlimit import forms as F
+from clbl.bandlimit import piecewise as pw
 from clbl.ir import build as B
 from clbl.ir import nodes as N
-from clbl.ir.mapper import IdentityMapper, depending, reachable, walk, with_children
+from clbl.ir.evaluate import evaluate_ir
+from clbl.ir.mapper import (IdentityMapper, depending, input_names, reachable, walk,
+                            with_children)
 from clbl.scene.inputs import PER_PIXEL
 
 #: quantizing builtins and where their cells are bounded (integers + offset)
@@ -219,7 +226,8 @@ def is_cells(e: N.Expr) -> bool:
 def recognize_cells(root: N.Expr, first_site: int):
     """``root`` with its maximal cell functions wrapped (after the forms' recognition, whose
     subprograms are left as they are); also new site → (the candidate sites inside it, a span
-    to show it at where it has none, or None: int() conversions alone carry no span)."""
+    to show it at where it has none, or None: int() conversions alone carry no span, and its
+    kind: "cells", or "piecewise" for a periodic one, :func:`periodic_form`)."""
     info = Analysis(root)
     chosen = {id(e): e for e in maximal(root, info)}
     if not chosen:
@@ -235,9 +243,79 @@ def recognize_cells(root: N.Expr, first_site: int):
             sites = tuple(sorted({n.site for n in body if getattr(n, "site", None) is not None}))
             span = next((n.span for n in body if getattr(n, "span", None) is not None), None)
             axes = axis_nodes(e, info)
-            form = CellForm(tuple(offset for _, offset in axes), radius_for(len(axes)))
+            form = periodic_form(rebuilt, [(outer[id(a)], o) for a, o in axes]) or CellForm(
+                tuple(offset for _, offset in axes), radius_for(len(axes)))
             outer[id(e)] = N.Piecewise(rebuilt, tuple(outer[id(a)] for a, _ in axes), form,
                                        "float", site)
-            shown[site] = (sites, span)
+            shown[site] = (sites, span, "cells" if isinstance(form, CellForm) else "piecewise")
             site += 1
     return outer[id(root)], shown
+
+
+#: the longest period, in cells per axis, a cell function is looked for as periodic with, and
+#: the cells per axis the period is checked on (centred on the origin)
+MAX_PERIOD, PERIOD_WINDOW = 4, 24
+
+
+def periodic_form(body: N.Expr, axes) -> F.Form | None:
+    """A cell function of one or two axes that repeats every p ≤ MAX_PERIOD cells on each
+    (Blender's ``int(abs(floor(x))) % 2`` checker, ``(i ^ j) & 1``, a parity of an integer sum)
+    as the piecewise-constant periodic function it is: Σ f(a, b) · [cell ≡ a mod p]·[cell ≡ b
+    mod q] over one period (docs/piecewise.md, "Cell functions").  Its blur is then the forms'
+    exact periodic one, with the footprint's cross term (clbl.bandlimit.cross), whatever
+    integers spell it, rather than the window of cells.  The period is checked on the
+    PERIOD_WINDOW cells per axis around the origin, with the function evaluated by numpy at each
+    cell's centre; None where it does not repeat there, reads another input than its axes
+    (a uniform can change the period), or has more than two axes."""
+    if not 1 <= len(axes) <= 2:
+        return None
+    names = [f"clbl_cell_axis{k}" for k in range(len(axes))]
+    table: dict[int, N.Expr] = {id(a): N.Input(name, "float") for (a, _), name in zip(axes, names)}
+    probe = Substitute(table)(body)
+    if input_names(probe) - set(names):
+        return None
+    half = PERIOD_WINDOW // 2
+    cells = np.arange(-half, half, dtype=np.float64)
+    grid = np.meshgrid(*([cells] * len(axes)), indexing="ij")
+    values = {name: (g.ravel() + offset + 0.5).astype(np.float32)
+              for name, g, (_, offset) in zip(names, grid, axes)}
+    try:
+        with np.errstate(all="ignore"):
+            f = np.asarray(evaluate_ir(probe, values), np.float64).reshape(grid[0].shape)
+    except (ValueError, ArithmeticError):
+        return None
+    if not np.all(np.isfinite(f)):
+        return None
+    periods = []
+    for k in range(len(axes)):
+        found = next((p for p in range(1, MAX_PERIOD + 1)
+                      if np.array_equal(np.roll(f, -p, axis=k)[_inner(f.ndim, k, p)],
+                                        f[_inner(f.ndim, k, p)])), None)
+        if found is None:
+            return None
+        periods.append(found)
+    form = F.constant(0.0)
+    origin = tuple(half for _ in axes)  # (the cell 0 of each axis in f's indices)
+    for residues in itertools.product(*(range(p) for p in periods)):
+        value = float(f[tuple(o + r for o, r in zip(origin, residues))])
+        if value == 0.0:
+            continue
+        term = F.constant(value)
+        for k, (r, p, (_, offset)) in enumerate(zip(residues, periods, axes)):
+            term = F.mul(term, F.of_atom(k, _residue(r, p, offset)))
+        form = F.add(form, term)
+    return form
+
+
+def _inner(ndim: int, axis: int, p: int) -> tuple:
+    """The cells whose p-th neighbour along ``axis`` is inside the window (np.roll wraps)."""
+    return tuple(slice(0, -p) if k == axis else slice(None) for k in range(ndim))
+
+
+def _residue(r: int, p: int, offset: float) -> pw.Uni:
+    """[floor(X − offset) ≡ r mod p] as a periodic function of X (period p)."""
+    cuts = sorted({(k + offset) % p for k in range(p)} | {0.0})
+    edges = cuts + [float(p)]
+    segs = [pw.Seg(lo, hi, lo, (1.0 if math.floor((lo + hi) / 2 - offset) % p == r else 0.0,))
+            for lo, hi in zip(edges[:-1], edges[1:]) if hi > lo]
+    return pw.normalize(pw.const_pieces(0.0), pw.from_segs(segs, float(p)))

@@ -192,7 +192,8 @@ def clamp_outer(lo: float, hi: float) -> pw.Outer:
     return _outer("clamp", [lo, hi], [(lo,), (lo, 1.0), (hi,)], lambda v: min(max(v, lo), hi))
 
 
-def _of(atom: int, g: pw.Uni) -> Form:
+def of_atom(atom: int, g: pw.Uni) -> Form:
+    """The form g(atom)."""
     return make_form([(1.0, ((atom, g),))])
 
 
@@ -204,7 +205,7 @@ def apply(phi: pw.Outer, x: Form) -> Form:
     one = x.uni()
     if one is not None:
         atom, u = one
-        return _of(atom, pw.compose(phi, u))
+        return of_atom(atom, pw.compose(phi, u))
     return lattice(phi, x)
 
 
