@@ -259,8 +259,9 @@ def test_a_checkers_gaussian_blur_does_each_axis_work_once_and_each_form_where_i
     sines = [e for e in nodes if isinstance(e, N.Call) and e.fn in ("sin", "cos")]
     lazy = [e for e in nodes if isinstance(e, N.Guard) and e.cond is not None]
     pairs = 4  # (the checker's bilinear part keeps four harmonics: cross.spectrum)
-    # (its waves: a cosine and a sine of each frequency kept on each axis)
-    assert (len(steps), len(exps), len(sines)) == (4, 2 + 3 * pairs, 4 + 2 * 2 * 2)
+    # (its waves: a cosine and a sine on each axis, the third harmonic's by the addition
+    # theorem)
+    assert (len(steps), len(exps), len(sines)) == (4, 2 + 3 * pairs, 4 + 2 * 2)
     assert len(lazy) == 4 + 2  # (two Guards a lazy select, one select per axis, one for Δ)
     assert ShaderProgram(root).source.count("if (CLBL_ANY(") >= 4
 

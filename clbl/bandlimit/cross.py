@@ -143,19 +143,16 @@ def correction(ops, kept: tuple[Spectrum, tuple[float, float]], x1, x2, v1, v2, 
     terms, left = kept
     if not terms:
         return ops.c(0.0)
-    waves: dict = {}
+    waves = [_waves(ops, sorted({t[0] for t in terms}), x1),
+             _waves(ops, sorted({t[1] for t in terms}), x2)]
 
-    def wave(n: float, x):  # (cos, sin) of 2π ν x, the phase reduced first
-        key = (n, id(x))
-        if key not in waves:
-            r = ops.mul(ops.fract(ops.mul(x, ops.c(n))), ops.c(pwblur.TWO_PI))
-            waves[key] = (ops.cos(r), ops.sin(r), x)
-        return waves[key][:2]
+    def wave(n: float, axis: int):
+        return waves[axis][n]
 
     k = ops.c(-2.0 * math.pi ** 2)
     parts = []
     for n1, n2, c_plus, c_minus in terms:
-        (ca, sa), (cb, sb) = wave(n1, x1), wave(n2, x2)
+        (ca, sa), (cb, sb) = wave(n1, 0), wave(n2, 1)
         # Re[C e^{i(α ± β)}] = Re C cos(α ± β) − Im C sin(α ± β)
         cos_p, sin_p = ops.sub(ops.mul(ca, cb), ops.mul(sa, sb)), ops.add(ops.mul(sa, cb),
                                                                           ops.mul(ca, sb))
@@ -175,6 +172,30 @@ def correction(ops, kept: tuple[Spectrum, tuple[float, float]], x1, x2, v1, v2, 
         ops.sub(narrow(ops, left, v1, v2), ops.c(NARROW * NARROW)),
         ops.c(WIDE * WIDE - NARROW * NARROW))))
     return ops.mul(fade, delta)
+
+
+def _waves(ops, frequencies: list[float], x) -> dict[float, tuple]:
+    """(cos, sin) of 2π ν x for each frequency: where every one is a whole multiple of the
+    lowest, ν₀, from one cosine and sine of 2π fract(ν₀ x) by the addition theorem; else each
+    from its own phase (reduced by fract first, so that a large x keeps its digits)."""
+    low = frequencies[0]
+    multiples = [n / low for n in frequencies]
+    if all(abs(m - round(m)) < 1e-9 for m in multiples):
+        theta = ops.mul(ops.fract(ops.mul(x, ops.c(low))), ops.c(pwblur.TWO_PI))
+        c1, s1 = ops.cos(theta), ops.sin(theta)
+        wanted = {round(m): n for m, n in zip(multiples, frequencies)}
+        out, c, s = {}, c1, s1
+        for m in range(1, max(wanted) + 1):
+            if m in wanted:
+                out[wanted[m]] = (c, s)
+            c, s = ops.sub(ops.mul(c, c1), ops.mul(s, s1)), ops.add(ops.mul(s, c1),
+                                                                    ops.mul(c, s1))
+        return out
+    out = {}
+    for n in frequencies:
+        r = ops.mul(ops.fract(ops.mul(x, ops.c(n))), ops.c(pwblur.TWO_PI))
+        out[n] = (ops.cos(r), ops.sin(r))
+    return out
 
 
 def narrow(ops, left: tuple[float, float], v1, v2):
