@@ -1,5 +1,6 @@
 """What every bench script shares: the plain-text table it prints (first column left-aligned,
-the rest right) and the JSON record it writes."""
+the rest right), the JSON record it writes, and the shaders it is given (the suite by name,
+other files with their corpus options)."""
 
 from __future__ import annotations
 
@@ -23,3 +24,32 @@ def write_json(path: str | Path, record: dict) -> Path:
     path.write_text(json.dumps(record, indent=2) + "\n")
     print(f"wrote {path}", file=sys.stderr)
     return path
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def add_shader_arguments(parser, default: str) -> None:
+    """``--shaders`` (suite shaders by name, ``default``) and ``--files`` (other shader files)."""
+    parser.add_argument("--shaders", default=default, help="suite shaders by name")
+    parser.add_argument("--files", default="", help="other shader files (corpus options read)")
+
+
+def shader_paths(args) -> list[Path]:
+    return ([ROOT / "shaders" / f"{n}.glsl" for n in args.shaders.split(",") if n]
+            + [Path(f) for f in args.files.split(",") if f])
+
+
+def load_shader(path: Path):
+    """The shader at ``path``; a file of the convention corpus with its ``// clbl:`` options
+    (tests/test_conventions.py reads them, on the default canvas)."""
+    from clbl.scene.inputs import DEFAULT_CANVAS
+    from clbl.shader import load
+
+    if "conventions" not in path.parts:
+        return load(path)
+    if str(ROOT / "tests") not in sys.path:
+        sys.path.insert(0, str(ROOT / "tests"))
+    from test_conventions import options
+
+    return load(path, options(path, DEFAULT_CANVAS))

@@ -22,26 +22,22 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-for folder in (ROOT, ROOT / "tests"):
-    if str(folder) not in sys.path:
-        sys.path.insert(0, str(folder))
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
 
 from clbl.bandlimit import cross  # noqa: E402
 from clbl.bandlimit.transform import bandlimit  # noqa: E402
 from clbl.protocol import Protocol, evaluate  # noqa: E402
 from clbl.render import ShaderProgram  # noqa: E402
 from clbl.scene import view_set  # noqa: E402
-from clbl.scene.inputs import DEFAULT_CANVAS  # noqa: E402
-from clbl.shader import load  # noqa: E402
 
-from _table import table, write_json  # noqa: E402  (bench/, beside this script)
-from test_conventions import options  # noqa: E402  (the corpus's // clbl: lines)
+from _table import (add_shader_arguments, load_shader, shader_paths, table,  # noqa: E402
+                    write_json)  # (bench/, beside this script)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--shaders", default="checker,brick", help="suite shaders by name")
-    ap.add_argument("--files", default="", help="other shader files (corpus options read)")
+    add_shader_arguments(ap, "checker,brick")
     ap.add_argument("--kept", default=f"0,{cross.KEPT},5")
     ap.add_argument("--kernel", default="tent")
     ap.add_argument("--widths", default="gradient")
@@ -49,16 +45,14 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, default=ROOT / "out" / "bench" / "cross.json")
     args = ap.parse_args(argv)
     counts = [int(h) for h in args.kept.split(",")]
-    paths = [ROOT / "shaders" / f"{n}.glsl" for n in args.shaders.split(",") if n]
-    paths += [Path(f) for f in args.files.split(",") if f]
+    paths = shader_paths(args)
     sets = {"paper": view_set("paper", args.size, args.size),
             "heldout": view_set("heldout", args.size, args.size)}
     protocol = dataclasses.replace(Protocol(), compare_baselines=False)
     rows, records, default = [], [], cross.KEPT
     for path in paths:
         started = time.perf_counter()
-        shader = load(path, options(path, DEFAULT_CANVAS) if "conventions" in path.parts
-                      else None)
+        shader = load_shader(path)
         programs = {}
         try:
             for h in counts:

@@ -131,7 +131,9 @@ def test_exported_in_its_convention_draws_the_band_limited_shader(path, gl_conte
     else:  # run as the original ran (its uniforms, inputs and outputs are the export's)
         got = gl_pixels(shader, files[name], W, H, ctx=gl_context)
     span = canvas_uv(shader, np.ones(1), np.ones(1))[0]  # uv units per canvas
-    inputs = _pixels(shader) | {"sigma": np.tile(np.float32(0.5 * span / [W, H]), (W * H, 1))}
+    # (dFdx and dFdy of uv = pixel / canvas: an axis-aligned footprint, no cross term)
+    inputs = _pixels(shader) | {"sigma": np.tile(np.float32(0.5 * span / [W, H]), (W * H, 1)),
+                                "sigma_st": np.zeros(W * H, np.float32)}
     want = np.asarray(ShaderProgram(root).evaluate(inputs), np.float32).reshape(got.shape)
     numpy = np.asarray(evaluate_ir(root, inputs), np.float32).reshape(got.shape)
     assert_agrees(want, got, numpy, "the export drawn by GL against clbl's band-limited shader")
@@ -145,6 +147,8 @@ def function_environment(text: str, shader):
     coord = C.coordinate(fn)
     args = ["clbl_uv" if coord.type_name == "vec2" else "vec3(clbl_uv, 0.0)",
             f"vec2({0.5 / W!r}, {0.5 / H!r})"]
+    if "sigma_st" in text.split(f"{fn.name}_bl(", 1)[1].split(")", 1)[0]:
+        args.append("0.0")  # (the footprint's cross term, where the export reads it)
     args += [p.name for p in fn.params if p is not coord and not p.writes]
     decls = "".join(f"uniform {p.type_name} {p.name};\n" for p in fn.params
                     if p is not coord and not p.writes)

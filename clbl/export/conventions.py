@@ -248,7 +248,8 @@ def _function(root: N.Expr, source) -> str:
     the colour it computed.  A vec3 coordinate is read as (uv, 0): clbl's surfaces are 2-D."""
     fn = source.program.entry_function(source.choice.author_entry)
     coord = C.coordinate(fn)
-    cross = ["float sigma_st"] if "sigma_st" in inputs_of(root) else []  # (gradient widths)
+    # (read by gradient widths and by the cross term of products)
+    cross = ["float sigma_st"] if "sigma_st" in inputs_of(root) else []
     params = [f"{coord.type_name} {coord.name}", "vec2 sigma", *cross] + [
         f"{p.type_name} {p.name}" for p in fn.params if p is not coord and not p.writes]
     ty = source.choice.convention and C.colour_type(source.choice, source.program)
