@@ -212,3 +212,17 @@ def test_exports_validate(name):
     root = bandlimit(shader.root, "all", "tent").root
     checked = check_all(export_all(root, header="cells", targets=tuple(TARGETS)))
     assert len(checked) == 10
+
+
+@pytest.mark.parametrize("body, kind", [
+    ("return float((xi ^ yi) & 1);", "piecewise"),  # a parity: every second cell
+    ("return float((xi + yi) % 3) * 0.5;", "cells"),  # C's % of a negative sum: no period
+    ("return float((xi + yi) % int(n)) * 0.5;", "cells"),  # a uniform period: not fixed
+])
+def test_only_a_fixed_period_makes_a_cell_function_periodic(body, kind):
+    from clbl.lang.conventions import SourceOptions
+
+    source = ("uniform float n;\nfloat shade(vec2 uv) {\n    int xi = int(floor(3.0 * uv.s));\n"
+              f"    int yi = int(floor(3.0 * uv.t));\n    {body}\n}}")
+    shader = from_source(source, "p.glsl", SourceOptions(uniforms={"n": (2.0,)}))
+    assert list(candidates(shader.root).values()) == [kind]

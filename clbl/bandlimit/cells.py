@@ -265,14 +265,16 @@ def periodic_form(body: N.Expr, axes) -> F.Form | None:
     exact periodic one, with the footprint's cross term (clbl.bandlimit.cross), whatever
     integers spell it, rather than the window of cells.  The period is checked on the
     PERIOD_WINDOW cells per axis around the origin, with the function evaluated by numpy at each
-    cell's centre; None where it does not repeat there, reads another input than its axes
-    (a uniform can change the period), or has more than two axes."""
+    cell's centre; None where it does not repeat there, reads another input than its axes or
+    a uniform (which an engine can change, and the period with it), or has more than two
+    axes."""
     if not 1 <= len(axes) <= 2:
         return None
     names = [f"clbl_cell_axis{k}" for k in range(len(axes))]
-    table: dict[int, N.Expr] = {id(a): N.Input(name, "float") for (a, _), name in zip(axes, names)}
+    table: dict[int, N.Expr] = {id(a): N.Input(name, "float")
+                                for (a, _), name in zip(axes, names)}
     probe = Substitute(table)(body)
-    if input_names(probe) - set(names):
+    if input_names(probe) - set(names) or any(isinstance(e, N.Uniform) for e in walk(probe)):
         return None
     half = PERIOD_WINDOW // 2
     cells = np.arange(-half, half, dtype=np.float64)

@@ -81,7 +81,8 @@ NARROW, WIDE = 0.1, 0.2
 Spectrum = list[tuple[float, float, complex, complex]]
 
 
-def periodic_pairs(form: F.Form, frame: frozenset[int] | set[int] = frozenset()) -> list[tuple[int, int, int]]:
+def periodic_pairs(form: F.Form, frame: frozenset[int] | set[int] = frozenset()
+                   ) -> list[tuple[int, int, int]]:
     """(term, factor i, factor j) of each term with two factors that have a periodic part, on
     two different atoms, and no other factor but of the atoms in ``frame`` (values of the
     frame: a uniform colour scales the pattern; a third factor that varies over the footprint
@@ -199,9 +200,10 @@ def _waves(ops, frequencies: list[float], x) -> dict[float, tuple]:
 
 
 def narrow(ops, left: tuple[float, float], v1, v2):
-    """The narrower atom's squared width in periods of the first frequency left out on it (in
-    periods of its fundamental where nothing is: a correction of every harmonic is whole)."""
-    n1, n2 = (n if math.isfinite(n) else 1.0 / WIDE for n in left)
+    """The narrower atom's squared width in periods of the first frequency left out on it
+    (where none is, the correction is whole at any footprint: a frequency so high that the
+    fade is 1 wherever the width is not 0)."""
+    n1, n2 = (n if math.isfinite(n) else 1e6 for n in left)
     return ops.min(ops.mul(v1, ops.c(n1 * n1)), ops.mul(v2, ops.c(n2 * n2)))
 
 
