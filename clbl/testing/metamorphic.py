@@ -75,10 +75,10 @@ KNOWN_FAILING: frozenset[tuple[str, str]] = frozenset({
     # outlier's RMSE / the best's)
     ("noise2", "search"),  # 1.08-1.13 (a ramp of an fBm: inexact, its inner nodes offered)
     # every spelling chooses the same nodes (the floor, an octave and both piecewise forms,
-    # dataflow widths) and replace-all agrees within 0.1%, but the fitted widths land apart
+    # dataflow widths) and replace-all agrees within 0.1%, but the fitted results land apart
     # since the footprint's cross term (clbl.bandlimit.cross) took the forms' error down:
     # 1.07-1.12 (the suite's spelling, c_fract_offset, d_abs_window, e_vec2), the others
-    # within 1.01
+    # within 1.01 (the fit's parameters follow each spelling's site order)
     ("brick", "search"),
 })
 
