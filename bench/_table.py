@@ -29,10 +29,20 @@ def write_json(path: str | Path, record: dict) -> Path:
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def add_shader_arguments(parser, default: str) -> None:
-    """``--shaders`` (suite shaders by name, ``default``) and ``--files`` (other shader files)."""
-    parser.add_argument("--shaders", default=default, help="suite shaders by name")
+def replace_all_parser(doc: str, shaders: str, name: str):
+    """The arguments of a bench that band-limits shaders replace-all and evaluates them:
+    ``--shaders`` (suite shaders by name, default ``shaders``), ``--files`` (other shader
+    files), ``--widths``, ``--kernel``, ``--size`` and ``--json`` (out/bench/NAME.json)."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--shaders", default=shaders, help="suite shaders by name")
     parser.add_argument("--files", default="", help="other shader files (corpus options read)")
+    parser.add_argument("--widths", default="gradient")
+    parser.add_argument("--kernel", default="tent")
+    parser.add_argument("--size", type=int, default=128)
+    parser.add_argument("--json", type=Path, default=ROOT / "out" / "bench" / f"{name}.json")
+    return parser
 
 
 def shader_paths(args) -> list[Path]:

@@ -15,7 +15,6 @@ the 1-spp render (one run: the times shift if the machine is busy), and writes J
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import sys
 import time
@@ -31,18 +30,13 @@ from clbl.protocol import Protocol, evaluate  # noqa: E402
 from clbl.render import ShaderProgram  # noqa: E402
 from clbl.scene import view_set  # noqa: E402
 
-from _table import (add_shader_arguments, load_shader, shader_paths, table,  # noqa: E402
+from _table import (load_shader, replace_all_parser, shader_paths, table,  # noqa: E402
                     write_json)  # (bench/, beside this script)
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    add_shader_arguments(ap, "checker,brick")
+    ap = replace_all_parser(__doc__, "checker,brick", "cross")
     ap.add_argument("--kept", default=f"0,{cross.KEPT},5")
-    ap.add_argument("--kernel", default="tent")
-    ap.add_argument("--widths", default="gradient")
-    ap.add_argument("--size", type=int, default=128)
-    ap.add_argument("--json", type=Path, default=ROOT / "out" / "bench" / "cross.json")
     args = ap.parse_args(argv)
     counts = [int(h) for h in args.kept.split(",")]
     paths = shader_paths(args)

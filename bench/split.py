@@ -14,7 +14,6 @@ the times shift if the machine is busy), and writes JSON (default ``out/bench/sp
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import sys
 import time
@@ -30,18 +29,13 @@ from clbl.render import ShaderProgram  # noqa: E402
 from clbl.scene import view_set  # noqa: E402
 from clbl.testing.metamorphic import SUITE  # noqa: E402  (the paper's eleven)
 
-from _table import (add_shader_arguments, load_shader, shader_paths, table,  # noqa: E402
+from _table import (load_shader, replace_all_parser, shader_paths, table,  # noqa: E402
                     write_json)  # (bench/, beside this script)
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    add_shader_arguments(ap, ",".join(SUITE))
-    ap.add_argument("--widths", default="gradient")
+    ap = replace_all_parser(__doc__, ",".join(SUITE), "split")
     ap.add_argument("--counts", default="2,4,8")
-    ap.add_argument("--kernel", default="tent")
-    ap.add_argument("--size", type=int, default=128)
-    ap.add_argument("--json", type=Path, default=ROOT / "out" / "bench" / "split.json")
     args = ap.parse_args(argv)
     counts = [int(k) for k in args.counts.split(",")]
     paths = shader_paths(args)
