@@ -144,3 +144,23 @@ def test_the_checkers_two_products_share_one_lazy_correction():
     # (½ + P)(½ + Q) and (½ − P)(½ − Q): one correction, of the four harmonics a checker
     # keeps, three exponentials each
     assert exps == 3 * 4
+
+
+@pytest.mark.parametrize("kernel", ["gauss", "tent"])
+def test_a_split_keeps_its_lazy_sides_inside_the_loop(kernel):
+    """The split rule's points are a kept loop; the cross term (and the Gaussian's forms) are
+    lazy selects inside it that read the moved point: numpy and OpenCL compute them alike."""
+    from clbl.bandlimit.transform import split_shader
+    from clbl.render import ShaderProgram
+
+    closed = bandlimit(from_source(CHECKER).root, "all", kernel, "gradient").root
+    root = split_shader(closed, 3, kernel).root
+    n = 256
+    rng = np.random.default_rng(0)
+    inputs = {"uv": rng.uniform(-3, 3, (n, 2)).astype(np.float32),
+              "sigma": np.full((n, 2), 0.2, np.float32),
+              "sigma_st": np.full(n, 0.03, np.float32)}
+    numpy = np.asarray(evaluate_ir(root, inputs))
+    device = np.asarray(ShaderProgram(root).evaluate(inputs)).reshape(numpy.shape)
+    assert np.isfinite(numpy).all()
+    np.testing.assert_allclose(device, numpy, atol=1e-5)

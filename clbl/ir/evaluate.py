@@ -11,7 +11,7 @@ import numpy as np
 from clbl import builtins as bi
 from clbl.ir import loops
 from clbl.ir import nodes as N
-from clbl.ir.mapper import walk
+from clbl.ir.mapper import every_guard, walk
 from clbl.lang import types as T
 
 _DT = {"float": np.float32, "int": np.int32, "uint": np.uint32, "bool": np.bool_}
@@ -65,13 +65,16 @@ def node_values(root: N.Expr, inputs: dict[str, np.ndarray], n: int, params=None
     with np.errstate(all="ignore"):
         for e in walk(root, values if known is not None else ()):
             args = [values[id(c)] for c in e.children()]
-            values[id(e)] = _eval(e, args, inputs, params, n)
+            values[id(e)] = _eval(e, args, inputs, params, n, values)
             if isinstance(e, N.Loop):
                 continue  # its value: the tuple of its final state, which LoopOut reads
             yield e, values[id(e)], ([] if isinstance(e, N.LoopOut) else args)
 
 
-def _eval(e, args, inputs, params, n):
+def _eval(e, args, inputs, params, n, values=None):
+    """``e``'s values from its arguments'; ``values``: the nodes computed so far (a guard's
+    fallback, no child, is computed from them: inside a loop's body it reads the body's
+    placeholders)."""
     if isinstance(e, N.Const):
         return np.full(n, e.value, _DT[e.ty])
     if isinstance(e, N.Input):
@@ -102,7 +105,8 @@ def _eval(e, args, inputs, params, n):
                else ~np.isfinite(value.reshape(n, -1)).all(axis=1))
         if not bad.any():
             return value
-        fallback = np.asarray(evaluate_ir(e.fallback, inputs, params), value.dtype)
+        fallback = np.asarray(evaluate_ir(e.fallback, inputs, params, known=values),
+                              value.dtype)
         return np.where(_col(bad) if value.ndim == 2 else bad, fallback, value)
     if isinstance(e, N.Piecewise):  # computes its body (the last child)
         return args[-1]
@@ -125,6 +129,9 @@ def _eval(e, args, inputs, params, n):
 def _run_loop(loop: N.Loop, args, inputs, params, n) -> tuple:
     """The final state of ``loop`` (clbl.ir.nodes.Loop): a pixel that stopped keeps its own."""
     order = loops.body_order(loop)
+    # (the placeholders a lazy side reads too: a guard's fallback is no child)
+    placeholders = [e for e in loops.walk_many(loops.body_roots(loop), fallbacks=every_guard)
+                    if isinstance(e, N.LoopVar) and e.owner == loop.owner]
     state = [np.array(a) for a in args[:loop.states]]
     invariant = args[loop.states:]
     running = np.ones(n, bool)
@@ -132,13 +139,13 @@ def _run_loop(loop: N.Loop, args, inputs, params, n) -> tuple:
         if not running.any():
             break
         values: dict[int, np.ndarray] = {}
+        for var in placeholders:
+            i = var.index
+            values[id(var)] = state[i] if i < loop.states else invariant[i - loop.states]
         for e in order:
-            if isinstance(e, N.LoopVar) and e.owner == loop.owner:
-                i = e.index
-                values[id(e)] = state[i] if i < loop.states else invariant[i - loop.states]
-            else:
+            if id(e) not in values:
                 values[id(e)] = _eval(e, [values[id(c)] for c in e.children()], inputs,
-                                      params, n)
+                                      params, n, values)
         for i, x in enumerate(loop.next):
             new = np.asarray(values[id(x)], state[i].dtype)
             state[i] = np.where(_col(running) if state[i].ndim == 2 else running, new, state[i])
