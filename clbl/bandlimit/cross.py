@@ -207,29 +207,37 @@ def narrow(ops, left: tuple[float, float], v1, v2):
     return ops.min(ops.mul(v1, ops.c(n1 * n1)), ops.mul(v2, ops.c(n2 * n2)))
 
 
-def covariances(atoms: tuple[N.Expr, ...]) -> tuple[list, dict]:
-    """The atoms' gradients under the footprint: each one's variance ∇aᵀ Σ ∇a and each pair's
-    covariance ∇a_iᵀ Σ ∇a_j (IR, B.ZERO where statically zero), from forward-mode
-    derivatives (clbl.bandlimit.derivatives)."""
-    derivative = Derivative()
-    grads = [derivative(a) for a in atoms]
-    ss, st = B.sigma()
-    cross = B.sigma_st()
+class _Footprint:
+    """The atoms' variances ∇aᵀ Σ ∇a and covariances ∇a_iᵀ Σ ∇a_j under the footprint (IR,
+    B.ZERO where statically zero), from forward-mode derivatives (clbl.bandlimit.derivatives),
+    each atom's gradient taken once and only for the atoms asked about."""
 
-    def quadratic(g1, g2) -> N.Expr:
-        (ds1, dt1), (ds2, dt2) = g1, g2
+    def __init__(self, atoms: tuple[N.Expr, ...]):
+        self.atoms, self.derivative = atoms, Derivative()
+        self.grads: dict[int, tuple[N.Expr, N.Expr]] = {}
+        self.covs: dict[tuple[int, int], N.Expr] = {}
+
+    def _grad(self, i: int) -> tuple[N.Expr, N.Expr]:
+        if i not in self.grads:
+            self.grads[i] = self.derivative(self.atoms[i])
+        return self.grads[i]
+
+    def cov(self, i: int, j: int) -> N.Expr:
+        """∇a_iᵀ Σ ∇a_j (i = j: a_i's variance)."""
+        if (i, j) not in self.covs:
+            self.covs[(i, j)] = self._cov(i, j)
+        return self.covs[(i, j)]
+
+    def _cov(self, i: int, j: int) -> N.Expr:
+        (ds1, dt1), (ds2, dt2) = self._grad(i), self._grad(j)
+        ss, st = B.sigma()
         terms = [B.mul(B.mul(ds1, ds2), B.mul(ss, ss)), B.mul(B.mul(dt1, dt2), B.mul(st, st)),
-                 B.mul(B.add(B.mul(ds1, dt2), B.mul(dt1, ds2)), cross)]
-        live = [t for t in terms if not B.is_zero(t)]
+                 B.mul(B.add(B.mul(ds1, dt2), B.mul(dt1, ds2)), B.sigma_st())]
         total = B.ZERO
-        for t in live:
-            total = t if B.is_zero(total) else B.add(total, t)
+        for t in terms:
+            if not B.is_zero(t):
+                total = t if B.is_zero(total) else B.add(total, t)
         return total
-
-    variances = [quadratic(g, g) for g in grads]
-    pairs = {(i, j): quadratic(grads[i], grads[j]) for i in range(len(atoms))
-             for j in range(i + 1, len(atoms))}
-    return variances, pairs
 
 
 def corrected(form: F.Form, separable: N.Expr, atoms, original_atoms, factor) -> N.Expr:
@@ -243,13 +251,13 @@ def corrected(form: F.Form, separable: N.Expr, atoms, original_atoms, factor) ->
     found = periodic_pairs(form, frame) if KEPT > 0 else []
     if not found:
         return separable
-    variances, covs = covariances(original_atoms)
+    footprint = _Footprint(tuple(original_atoms))
     groups: dict[tuple, list] = {}
     for t, i, j in found:
         c, fs = form.terms[t]
         (a1, u1), (a2, u2) = sorted((fs[i], fs[j]), key=lambda f: f[0])
         scale = tuple(f for m, f in enumerate(fs) if m not in (i, j))
-        if not B.is_zero(covs[(a1, a2)]):
+        if not B.is_zero(footprint.cov(a1, a2)):
             groups.setdefault((a1, a2, scale), []).append((c, u1.per, u2.per))
     ops = pwblur.IROps()
     total = separable
@@ -257,7 +265,7 @@ def corrected(form: F.Form, separable: N.Expr, atoms, original_atoms, factor) ->
         kept = spectrum(products)
         if not kept[0]:
             continue
-        v1, v2, cov = variances[a1], variances[a2], covs[(a1, a2)]
+        v1, v2, cov = footprint.cov(a1, a1), footprint.cov(a2, a2), footprint.cov(a1, a2)
         delta = correction(ops, kept, atoms[a1], atoms[a2], v1, v2, cov)
         for a, u in scale:
             delta = B.mul(delta, factor(a, u))

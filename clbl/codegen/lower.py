@@ -21,7 +21,7 @@ from clbl.codegen.ctree import (MAX_INLINE_DEPTH, CBin, CCall, CDecl, CExpr, CGu
                                  CLit, CLoop, CName, CStateLoop, CUn, fmt, nesting)
 from clbl.ir import loops
 from clbl.ir import nodes as N
-from clbl.ir.mapper import every_guard, lazy_sides, use_counts, walk
+from clbl.ir.mapper import lazy_sides, use_counts, walk
 from clbl.lang import types as T
 from clbl.library import resolve
 from clbl.library.primitives import function_name, vector_args
@@ -178,12 +178,11 @@ class Lowering:
             for c in node.children():
                 self.counts[id(c)] = self.counts.get(id(c), 0) + 1
         body: dict = {}
-        # (the state and invariant placeholders first, those a lazy side reads among them:
-        # a guard lowers its fallback from what is lowered already)
-        for node in loops.walk_many(loops.body_roots(e), fallbacks=every_guard):
-            if isinstance(node, N.LoopVar) and node.owner == e.owner:
-                i = node.index
-                body[id(node)] = [CName(n) for n in names[i]] if i < e.states else args[i]
+        # (the placeholders first, those a lazy side reads among them: a guard lowers its
+        # fallback from what is lowered already)
+        for var in loops.placeholders(e):
+            i = var.index
+            body[id(var)] = [CName(n) for n in names[i]] if i < e.states else args[i]
         for node in order:
             if id(node) not in body:
                 self._lower_node(node, body)

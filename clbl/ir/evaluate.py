@@ -11,7 +11,7 @@ import numpy as np
 from clbl import builtins as bi
 from clbl.ir import loops
 from clbl.ir import nodes as N
-from clbl.ir.mapper import every_guard, walk
+from clbl.ir.mapper import walk
 from clbl.lang import types as T
 
 _DT = {"float": np.float32, "int": np.int32, "uint": np.uint32, "bool": np.bool_}
@@ -129,9 +129,7 @@ def _eval(e, args, inputs, params, n, values=None):
 def _run_loop(loop: N.Loop, args, inputs, params, n) -> tuple:
     """The final state of ``loop`` (clbl.ir.nodes.Loop): a pixel that stopped keeps its own."""
     order = loops.body_order(loop)
-    # (the placeholders a lazy side reads too: a guard's fallback is no child)
-    placeholders = [e for e in loops.walk_many(loops.body_roots(loop), fallbacks=every_guard)
-                    if isinstance(e, N.LoopVar) and e.owner == loop.owner]
+    placeholders = loops.placeholders(loop)
     state = [np.array(a) for a in args[:loop.states]]
     invariant = args[loop.states:]
     running = np.ones(n, bool)

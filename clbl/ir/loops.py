@@ -42,6 +42,13 @@ def body_order(loop: N.Loop) -> list[N.Expr]:
     return walk_many(body_roots(loop))
 
 
+def placeholders(loop: N.Loop) -> list[N.LoopVar]:
+    """The placeholders of ``loop``'s state and invariants its body reads, those of the lazy
+    sides of its guards too (a guard's fallback is no child, and body_order leaves it out)."""
+    return [e for e in walk_many(body_roots(loop), fallbacks=every_guard)
+            if isinstance(e, N.LoopVar) and e.owner == loop.owner]
+
+
 def walk_all(root: N.Expr) -> list[N.Expr]:
     """Every node of ``root``, of the bodies of its loops (nested ones too) and of the
     fallbacks of its guards: for the passes that collect what the printed code needs (library
