@@ -45,6 +45,27 @@ def replace_all_parser(doc: str, shaders: str, name: str):
     return parser
 
 
+def add_lane_arguments(parser, lanes: str) -> None:
+    """``--lanes`` (lane counts to sweep, default ``lanes``) and ``--rounds`` (interleaved
+    timing rounds, the fastest kept): the arguments of the benches that time lane widths."""
+    from clbl.codegen.opencl import LANE_CHOICES
+
+    parser.add_argument("--lanes", default=lanes,
+                        help=f"comma-separated lane counts to sweep (of {LANE_CHOICES})")
+    parser.add_argument("--rounds", type=int, default=3,
+                        help="interleaved timing rounds; the fastest is kept")
+
+
+def lane_counts(parser, args) -> list[int]:
+    """``--lanes`` parsed, the default lane count always among them (the comparisons' base)."""
+    from clbl.codegen.opencl import DEFAULT_LANES, LANE_CHOICES
+
+    counts = sorted({int(x) for x in args.lanes.split(",")} | {DEFAULT_LANES})
+    if any(n not in LANE_CHOICES for n in counts):
+        parser.error(f"--lanes must be among {LANE_CHOICES}")
+    return counts
+
+
 def shader_paths(args) -> list[Path]:
     return ([ROOT / "shaders" / f"{n}.glsl" for n in args.shaders.split(",") if n]
             + [Path(f) for f in args.files.split(",") if f])

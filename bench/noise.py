@@ -52,7 +52,7 @@ if str(ROOT) not in sys.path:
 
 import clbl.render  # noqa: E402
 from clbl.codegen.opencl import (  # noqa: E402
-    DEFAULT_LANES, LANE_CHOICES, lane_header, noise_source, program_source,
+    DEFAULT_LANES, lane_header, noise_source, program_source,
 )
 from clbl.device import get_device  # noqa: E402
 from clbl.metrics.timing import time_kernel  # noqa: E402
@@ -61,27 +61,30 @@ from clbl.render import GROUP, ShaderProgram  # noqa: E402
 from clbl.scene import SEEDS, view_set  # noqa: E402
 from clbl.shader import from_source  # noqa: E402
 
-from _table import table, write_json  # noqa: E402  (bench/, beside this script)
+from _table import (  # noqa: E402  (bench/, beside this script)
+    add_lane_arguments, lane_counts as parse_lane_counts, table, write_json,
+)
+
+
+def serial_hashes() -> str:
+    """noise.cl's cell hash, LCG and unit float on one value instead of a lane: the lane
+    code with scalar types (one place for the hash constants)."""
+    source = noise_source()
+    lane = source[source.index("laneu clbl_cell_hash("):source.index("lanef clbl_gabor_norm(")]
+    for old, new in (("laneu", "uint"), ("lanei", "int"), ("lanef", "float"),
+                     ("convert_float_u(", "convert_float(")):  # as_laneu is as_uint now
+        lane = lane.replace(old, new)
+    return re.sub(r"\bclbl_", "clbl_serial_", lane)
+
 
 # The lane-serial Gabor builtins as they were before the vector rewrite (commit f344b61),
 # renamed; they use noise.cl's constants.
-SERIAL_SOURCE = r"""
+SERIAL_SOURCE = serial_hashes() + r"""
 int clbl_serial_lattice(float f)
 {
     f = isnan(f) ? 0.0f : clamp(f, -1073741824.0f, 1073741824.0f);
     return (int)f;
 }
-uint clbl_serial_cell_hash(int ci, int cj)
-{
-    uint h = ((uint)ci * 73856093u) ^ ((uint)cj * 19349663u);
-    h ^= h >> 16;
-    h *= 0x7feb352du;
-    h ^= h >> 15;
-    h *= 0x846ca68bu;
-    return h ^ (h >> 16);
-}
-uint clbl_serial_lcg(uint s) { return s * 1664525u + 1013904223u; }
-float clbl_serial_unit(uint s) { return (float)(s >> 8) * 5.9604644775390625e-08f; }
 float clbl_serial_norm(float f)
 {
     float e = exp(-CLBL_TWO_PI * f * f / CLBL_A2);
@@ -296,18 +299,13 @@ def ground_truth(device, size: int, spp: int, calls_per_s: dict, rounds: int) ->
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--n", type=int, default=32768, help="points per builtin launch")
-    parser.add_argument("--lanes", default="1,16",
-                        help=f"comma-separated lane counts (of {LANE_CHOICES})")
-    parser.add_argument("--rounds", type=int, default=3,
-                        help="interleaved timing rounds; the fastest is kept")
+    add_lane_arguments(parser, "1,16")
     parser.add_argument("--gt-size", type=int, default=128, help="ground-truth view size")
     parser.add_argument("--gt-spp", type=int, default=16,
                         help="ground-truth samples measured (multiple of 16)")
     parser.add_argument("--json", type=Path, default=ROOT / "out" / "bench" / "noise.json")
     args = parser.parse_args(argv)
-    lane_counts = sorted({int(x) for x in args.lanes.split(",")} | {DEFAULT_LANES})
-    if any(n not in LANE_CHOICES for n in lane_counts):
-        parser.error(f"--lanes must be among {LANE_CHOICES}")
+    lane_counts = parse_lane_counts(parser, args)
     step = max(lane_counts) * GROUP
     if args.n % step:
         parser.error(f"--n must be a multiple of {step}")

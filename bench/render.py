@@ -41,7 +41,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from clbl.codegen.opencl import DEFAULT_LANES, LANE_CHOICES  # noqa: E402
+from clbl.codegen.opencl import DEFAULT_LANES  # noqa: E402
 from clbl.device import get_device  # noqa: E402
 from clbl.lang.interp import evaluate  # noqa: E402
 from clbl.metrics.timing import time_kernel  # noqa: E402
@@ -51,7 +51,9 @@ from clbl.scene import (  # noqa: E402
 )
 from clbl.shader import load  # noqa: E402
 
-from _table import table, write_json  # noqa: E402  (bench/, beside this script)
+from _table import (  # noqa: E402  (bench/, beside this script)
+    add_lane_arguments, lane_counts as parse_lane_counts, table, write_json,
+)
 
 SEED = SEEDS["baseline"]
 SIGMA_PX = 0.5  # RenderSettings' default
@@ -117,15 +119,10 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--size", type=int, default=256, help="view width and height (pixels)")
     parser.add_argument("--spp", type=int, default=16, help="samples per pixel")
-    parser.add_argument("--lanes", default="1,4,8,16",
-                        help=f"comma-separated lane counts to sweep (of {LANE_CHOICES})")
-    parser.add_argument("--rounds", type=int, default=3,
-                        help="interleaved timing rounds; the fastest is kept")
+    add_lane_arguments(parser, "1,4,8,16")
     parser.add_argument("--json", type=Path, default=ROOT / "out" / "bench" / "render.json")
     args = parser.parse_args(argv)
-    lane_counts = sorted({int(x) for x in args.lanes.split(",")} | {DEFAULT_LANES})
-    if any(n not in LANE_CHOICES for n in lane_counts):
-        parser.error(f"--lanes must be among {LANE_CHOICES}")
+    lane_counts = parse_lane_counts(parser, args)
 
     device = get_device()
     views = view_set("paper", args.size, args.size)
