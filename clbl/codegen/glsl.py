@@ -49,6 +49,17 @@ class GLSLTarget:
     def type_name(self, ty: str) -> str:
         return self.vector_types.get(ty) or self.scalar_type(ty)
 
+    #: the screen-space derivatives of a value interpolated over the primitive
+    derivatives = ("dFdx", "dFdy")
+
+    def local(self, name: str, ty: str, value: str) -> str:
+        """The statement declaring the local ``name`` of IR type ``ty`` at ``value``."""
+        return f"{self.type_name(ty)} {name} = {value};"
+
+    def constant(self, name: str, ty: str, value: str) -> str:
+        """The declaration of a module-scope constant."""
+        return f"const {self.type_name(ty)} {name} = {value};"
+
     def literal(self, value, ty: str) -> CExpr:
         if ty == "float":
             return CLit(self.float_literal(float(value)))

@@ -37,3 +37,9 @@ class HLSLTarget(GLSLTarget):
     def call(self, fn: str, args: list[CExpr], ty: str) -> CExpr:
         value = super().call(fn, args, ty)
         return CCall("float", (value,)) if fn == "sign" and ty == "float" else value
+
+    #: the screen-space derivatives (GLSL's dFdx, dFdy)
+    derivatives = ("ddx", "ddy")
+
+    def constant(self, name: str, ty: str, value: str) -> str:
+        return f"static const {self.type_name(ty)} {name} = {value};"

@@ -81,3 +81,12 @@ class WGSLTarget(GLSLTarget):
         body = [self.decl(d) for d in decls] + [f"    return {fmt(result, strict=True)};"]
         return (f"fn {name}({sig}) -> {self.type_name(ret_ty)} {{\n" + "\n".join(body)
                 + "\n}\n")
+
+    #: the screen-space derivatives (GLSL's dFdx, dFdy)
+    derivatives = ("dpdx", "dpdy")
+
+    def local(self, name: str, ty: str, value: str) -> str:
+        return f"let {name}: {self.type_name(ty)} = {value};"
+
+    def constant(self, name: str, ty: str, value: str) -> str:
+        return f"const {name}: {self.type_name(ty)} = {value};"

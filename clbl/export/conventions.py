@@ -71,10 +71,14 @@ FOOTPRINT_FROM_DERIVATIVES = (
     "CLBL_SIGMA_PX * CLBL_SIGMA_PX * (clbl_dx.x * clbl_dx.y + clbl_dy.x * clbl_dy.y)")
 
 
-def _sigma(uv: str) -> list[str]:
+def footprint_statements(uv: str, target=_TARGET) -> list[str]:
+    """The statements of ``target``'s language that compute the footprint ``sigma`` and
+    ``sigma_st`` from the screen derivatives of the varying ``uv``."""
+    dx, dy = target.derivatives
     sigma, cross = FOOTPRINT_FROM_DERIVATIVES
-    return [f"vec2 clbl_dx = dFdx({uv}), clbl_dy = dFdy({uv});", f"vec2 sigma = {sigma};",
-            f"float sigma_st = {cross};"]
+    return [target.local("clbl_dx", "vec2", f"{dx}({uv})"),
+            target.local("clbl_dy", "vec2", f"{dy}({uv})"),
+            target.local("sigma", "vec2", sigma), target.local("sigma_st", "float", cross)]
 
 
 def _constants(source, canvas: bool = True) -> list[str]:
@@ -157,7 +161,7 @@ def _shadertoy(root: N.Expr, source) -> str:
     own = set(C.SHADERTOY.roles)
     consts = [f"const {u.ty} {u.name} = {_value(u.ty, u.value)};"
               for u in uniforms_of(root) if u.name not in own]
-    body = ["vec2 uv = fragCoord / CLBL_CANVAS * CLBL_SPAN;", *_sigma("uv"),
+    body = ["vec2 uv = fragCoord / CLBL_CANVAS * CLBL_SPAN;", *footprint_statements("uv"),
             f"fragColor = {_colour(root, source, _call(root, source, 'uv', {'time': 'iTime'}))};"]
     lines = (_constants(source) + consts + _alpha_note(source) + ["", library(root)]
              + _main(body, "void mainImage(out vec4 fragColor, in vec2 fragCoord)"))
@@ -205,7 +209,7 @@ def _glsl(root: N.Expr, source) -> str:
     else:
         lines += inputs + ([f"out {out.decl.type_name} {out.decl.name};"] if out else [])
         target, ty = (out.decl.name, out.decl.type_name) if out else ("gl_FragColor", "vec4")
-    body = [f"vec2 uv = {uv};", *_sigma("uv"),
+    body = [f"vec2 uv = {uv};", *footprint_statements("uv"),
             f"{target} = {_colour(root, source, _call(root, source, 'uv'), ty)};"]
     lines += _constants(source) + _alpha_note(source) + ["", library(root)] + _main(body)
     return "\n".join(lines) + "\n"
@@ -216,7 +220,7 @@ def _threejs(root: N.Expr, source) -> str:
     output; the uniforms are the material's (its ``uniforms`` object sets them)."""
     lines = [_uniform_line(g, source, initializer=False) for g in _author_uniforms(source)]
     inputs, uv = _glsl_inputs(source, "varying")
-    body = [f"vec2 uv = {uv};", *_sigma("uv"),
+    body = [f"vec2 uv = {uv};", *footprint_statements("uv"),
             f"gl_FragColor = {_colour(root, source, _call(root, source, 'uv'))};"]
     lines += inputs + _constants(source) + _alpha_note(source) + ["", library(root)] + _main(body)
     return "\n".join(lines) + "\n"
@@ -238,7 +242,7 @@ def _godot(root: N.Expr, source) -> str:
         out = [f"ALBEDO = {_colour(root, source, call, 'vec3')};"]
         if alpha is not None and alpha != 1.0:
             out.append(f"ALPHA = {_TARGET.literal_text(alpha, 'float')};")
-    body = ["vec2 uv = UV * CLBL_SPAN;", *_sigma("uv"), *out]
+    body = ["vec2 uv = UV * CLBL_SPAN;", *footprint_statements("uv"), *out]
     lines += _constants(source, canvas=False) + _alpha_note(source) + ["", library(root)]
     return "\n".join(lines + _main(body, "void fragment()")) + "\n"
 

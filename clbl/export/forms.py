@@ -29,7 +29,7 @@ from clbl.codegen.glsl import (INPUT_TYPES, GLSLTarget, entry_inputs, entry_para
                                inputs_of, library)
 from clbl.codegen.hlsl import HLSLTarget
 from clbl.codegen.wgsl import WGSLTarget
-from clbl.export.conventions import FOOTPRINT_FROM_DERIVATIVES, convention_files
+from clbl.export.conventions import convention_files, footprint_statements
 from clbl.ir import nodes as N
 from clbl.ir.mapper import uniforms_of
 from clbl.ir.specialize import fold_uniforms
@@ -74,9 +74,7 @@ def _call(root: N.Expr, uv: str, sigma: str, names: dict[str, str]) -> str:
 
 
 def _sigma_from_derivatives(uv: str) -> str:
-    sigma, cross = FOOTPRINT_FROM_DERIVATIVES
-    return (f"    vec2 clbl_dx = dFdx({uv}), clbl_dy = dFdy({uv});\n"
-            f"    vec2 sigma = {sigma};\n    float sigma_st = {cross};\n")
+    return "".join(f"    {line}\n" for line in footprint_statements(uv))
 
 
 def fragment(root: N.Expr, version: str, header: str = "") -> str:
@@ -171,62 +169,67 @@ def _components(value: str, root: N.Expr) -> list[str]:
     return [value] * 3 if n == 1 else [f"{value}.{'xyz'[i]}" for i in range(3)]
 
 
+def _stage_entry(root: N.Expr, target, header: str, globals_: str, struct: str, param: str,
+                 entry: str, field, reads: dict[str, str]) -> str:
+    """A fragment entry of ``target``'s language taking the vertex stage's interpolated inputs
+    and computing the footprint from the derivatives of their uv, after the module-scope
+    ``globals_`` and the library.  ``struct``: the inputs' struct, ``param`` the name of the
+    ``entry``'s parameter of that type; ``field(location, name, type)``: a member's
+    declaration (location -1: the position); ``reads``: how the entry reads the other inputs
+    (time, uniforms)."""
+    varyings = _varyings(root)
+    members = [field(-1, "clbl_position", "vec4"), field(0, "uv", "vec2")] + [
+        field(i + 1, v, INPUT_TYPES[v]) for i, v in enumerate(varyings)]
+    names = {v: f"{param}.{v}" for v in ["uv", *varyings]} | reads
+    args = ", ".join([names["uv"], "sigma"] + [names.get(v, v) for v in entry_inputs(root)[2:]])
+    r, g, b = _components("c", root)
+    body = footprint_statements(names["uv"], target) + [
+        target.local("c", _ret(root), f"shade_bl({args})"),
+        f"return {target.type_name('vec4')}({r}, {g}, {b}, 1.0);"]
+    sigma_px = target.constant("CLBL_SIGMA_PX", "float", f"{SIGMA_PX:.1f}")
+    return (_head(header) + f"{sigma_px}  // std. dev. of the pixel filter, px\n" + globals_
+            + "\n" + library(root, target=target) + "\n"
+            + f"struct {struct} {{\n" + "".join(f"    {m}\n" for m in members) + "};\n\n"
+            + entry + " {\n" + "".join(f"    {line}\n" for line in body) + "}\n")
+
+
 def hlsl_pixel_shader(root: N.Expr, header: str = "") -> str:
     """``clbl_ps``: the pixel shader an engine binds, inputs from the vertex stage."""
     target = HLSLTarget()
-    varyings = _varyings(root)
-    fields = ["    float4 clbl_position : SV_Position;", "    float2 uv : TEXCOORD0;"]
-    fields += [f"    {target.type_name(INPUT_TYPES[v])} {v} : TEXCOORD{i + 1};"
-               for i, v in enumerate(varyings)]
-    names = {v: f"i.{v}" for v in varyings} | {"time": "clbl_time"}
-    args = ", ".join(["i.uv", "sigma"] + [names.get(v, v) for v in entry_inputs(root)[2:]])
-    r, g, b = _components("c", root)
+
+    def field(location, name, ty):
+        semantic = "SV_Position" if location < 0 else f"TEXCOORD{location}"
+        return f"{target.type_name(ty)} {name} : {semantic};"
+
     time = "float clbl_time;  // seconds, set by the engine (a $Globals constant)\n" \
         if "time" in inputs_of(root) else ""
     time += "".join(f"{target.type_name(u.ty)} {u.name};  // set by the engine; clbl rendered "
                     f"it at {_value_text(target, u)}\n" for u in uniforms_of(root))
-    return (_head(header)
-            + f"static const float CLBL_SIGMA_PX = {SIGMA_PX:.1f};  // std. dev. of the pixel filter, px\n"
-            + time + "\n" + library(root, target=target) + "\n"
-            + "struct ClblPixelIn\n{\n" + "\n".join(fields) + "\n};\n\n"
-            + "float4 clbl_ps(ClblPixelIn i) : SV_Target\n{\n"
-            + "    float2 clbl_dx = ddx(i.uv), clbl_dy = ddy(i.uv);\n"
-            + f"    float2 sigma = {FOOTPRINT_FROM_DERIVATIVES[0]};\n"
-            + f"    float sigma_st = {FOOTPRINT_FROM_DERIVATIVES[1]};\n"
-            + f"    {target.type_name(_ret(root))} c = shade_bl({args});\n"
-            + f"    return float4({r}, {g}, {b}, 1.0);\n}}\n")
+    return _stage_entry(root, target, header, time, "ClblPixelIn", "i",
+                        "float4 clbl_ps(ClblPixelIn i) : SV_Target", field, {"time": "clbl_time"})
 
 
 def wgsl_fragment(root: N.Expr, header: str = "") -> str:
     """``clbl_fs``: the fragment entry a WebGPU pipeline binds, inputs from the vertex stage."""
     target = WGSLTarget()
-    varyings = _varyings(root)
-    fields = ["    @builtin(position) clbl_position: vec4<f32>,", "    @location(0) uv: vec2<f32>,"]
-    fields += [f"    @location({i + 1}) {v}: {target.type_name(INPUT_TYPES[v])},"
-               for i, v in enumerate(varyings)]
+
+    def field(location, name, ty):
+        where = "@builtin(position)" if location < 0 else f"@location({location})"
+        return f"{where} {name}: {target.type_name(ty)},"
+
     uniforms = uniforms_of(root)
-    names = {v: f"v.{v}" for v in varyings} | {"time": "clbl_u.time", "sigma_st": "sigma_st"} | {
-        u.name: _wgsl_read(target, u) for u in uniforms}
-    args = ", ".join(["v.uv", "sigma"] + [names[v] for v in entry_inputs(root)[2:]])
-    r, g, b = _components("c", root)
     members = ([("time", "f32", "seconds")] if "time" in inputs_of(root) else []) + [
         (u.name, _wgsl_stored(target, u), f"clbl rendered it at {_value_text(target, u)}")
         for u in uniforms]
-    time = ""
+    buffer = ""
     if members:  # one uniform buffer, set by the engine
-        time = ("struct ClblUniforms {\n" + "".join(f"    {n}: {t},  // {doc}\n"
-                                                   for n, t, doc in members) + "};\n"
-                "@group(0) @binding(0) var<uniform> clbl_u: ClblUniforms;\n")
-    return (_head(header)
-            + f"const CLBL_SIGMA_PX: f32 = {SIGMA_PX:.1f};  // std. dev. of the pixel filter, px\n"
-            + time + "\n" + library(root, target=target) + "\n"
-            + "struct ClblVaryings {\n" + "\n".join(fields) + "\n};\n\n"
-            + "@fragment\nfn clbl_fs(v: ClblVaryings) -> @location(0) vec4<f32> {\n"
-            + "    let clbl_dx = dpdx(v.uv);\n    let clbl_dy = dpdy(v.uv);\n"
-            + f"    let sigma = {FOOTPRINT_FROM_DERIVATIVES[0]};\n"
-            + f"    let sigma_st = {FOOTPRINT_FROM_DERIVATIVES[1]};\n"
-            + f"    let c = shade_bl({args});\n"
-            + f"    return vec4<f32>({r}, {g}, {b}, 1.0);\n}}\n")
+        buffer = ("struct ClblUniforms {\n" + "".join(f"    {n}: {t},  // {doc}\n"
+                                                     for n, t, doc in members) + "};\n"
+                  "@group(0) @binding(0) var<uniform> clbl_u: ClblUniforms;\n")
+    reads = {"time": "clbl_u.time"} | {u.name: _wgsl_read(target, u) for u in uniforms}
+    return _stage_entry(root, target, header, buffer, "ClblVaryings", "v",
+                        "@fragment\nfn clbl_fs(v: ClblVaryings) -> @location(0) vec4<f32>",
+                        field, reads)
 
 
 def _wgsl_stored(target, u: N.Uniform) -> str:
@@ -260,34 +263,32 @@ def compute_source(root: N.Expr, target: str) -> str:
         return read(name, 0) if n == 1 else f"{printer.type_name(INPUT_TYPES[name])}({parts})"
 
     outs = ["c"] if channels == 1 else [f"c.{'xyz'[i]}" for i in range(channels)]
+    u = "u" if target == "wgsl" else ""  # WGSL indexes with u32
+    body = [printer.local(v, INPUT_TYPES[v], value(v)) for v in inputs]
+    body += [printer.local("c", _ret(root), f"shade_bl({', '.join(inputs)})")]
+    body += [f"clbl_out[i * {channels}{u} + {k}{u}] = {o};" for k, o in enumerate(outs)]
     if target == "wgsl":
-        lines = ["@group(0) @binding(0) var<storage, read> clbl_in: array<f32>;",
-                 "@group(0) @binding(1) var<storage, read_write> clbl_out: array<f32>;",
-                 library(root, target=printer),
-                 "@compute @workgroup_size(64)",
-                 "fn clbl_cs(@builtin(global_invocation_id) id: vec3<u32>) {",
-                 "    let i = id.x;",
-                 f"    if (i >= arrayLength(&clbl_out) / {channels}u) {{ return; }}",
-                 f"    let b = i * {SLOT_COUNT}u;"]
-        lines += [f"    let {v} = {value(v)};" for v in inputs]
-        lines += [f"    let c = shade_bl({', '.join(inputs)});"]
-        lines += [f"    clbl_out[i * {channels}u + {k}u] = {o};" for k, o in enumerate(outs)]
-        return "\n".join(lines) + "\n}\n"
-    lines = ["[[vk::binding(0, 0)]] StructuredBuffer<float> clbl_in;",
-             "[[vk::binding(1, 0)]] RWStructuredBuffer<float> clbl_out;",
-             library(root, target=printer),
-             "[numthreads(64, 1, 1)]",
-             "void clbl_cs(uint3 id : SV_DispatchThreadID)",
-             "{",
-             "    uint n, stride;",
-             "    clbl_out.GetDimensions(n, stride);",
-             "    uint i = id.x;",
-             f"    if (i >= n / {channels}) return;",
-             f"    uint b = i * {SLOT_COUNT};"]
-    lines += [f"    {printer.type_name(INPUT_TYPES[v])} {v} = {value(v)};" for v in inputs]
-    lines += [f"    {printer.type_name(_ret(root))} c = shade_bl({', '.join(inputs)});"]
-    lines += [f"    clbl_out[i * {channels} + {k}] = {o};" for k, o in enumerate(outs)]
-    return "\n".join(lines) + "\n}\n"
+        head = ["@group(0) @binding(0) var<storage, read> clbl_in: array<f32>;",
+                "@group(0) @binding(1) var<storage, read_write> clbl_out: array<f32>;",
+                library(root, target=printer),
+                "@compute @workgroup_size(64)",
+                "fn clbl_cs(@builtin(global_invocation_id) id: vec3<u32>) {",
+                "    let i = id.x;",
+                f"    if (i >= arrayLength(&clbl_out) / {channels}u) {{ return; }}",
+                f"    let b = i * {SLOT_COUNT}u;"]
+    else:
+        head = ["[[vk::binding(0, 0)]] StructuredBuffer<float> clbl_in;",
+                "[[vk::binding(1, 0)]] RWStructuredBuffer<float> clbl_out;",
+                library(root, target=printer),
+                "[numthreads(64, 1, 1)]",
+                "void clbl_cs(uint3 id : SV_DispatchThreadID)",
+                "{",
+                "    uint n, stride;",
+                "    clbl_out.GetDimensions(n, stride);",
+                "    uint i = id.x;",
+                f"    if (i >= n / {channels}) return;",
+                f"    uint b = i * {SLOT_COUNT};"]
+    return "\n".join(head + [f"    {line}" for line in body]) + "\n}\n"
 
 
 #: what ``clbl export`` writes unless told: the source's own convention, then each language

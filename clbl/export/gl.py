@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 
 from clbl.codegen.glsl import inputs_of, library
-from clbl.export.conventions import FOOTPRINT_FROM_DERIVATIVES
+from clbl.export.conventions import footprint_statements
 from clbl.ir import nodes as N
 from clbl.ir.specialize import fold_uniforms
 from clbl.lang import types as T
@@ -54,9 +54,7 @@ def fragment_source(root: N.Expr, sigma: str, coverage: bool = False,
         if coverage:
             raise ValueError("horizon coverage needs sigma='analytic' (derivatives of uv "
                              "are undefined inside the strata loop)")
-        sig = ("vec2 clbl_dx = dFdx(uv), clbl_dy = dFdy(uv);\n"
-               f"    vec2 sigma = {FOOTPRINT_FROM_DERIVATIVES[0]};\n"
-               f"    float sigma_st = {FOOTPRINT_FROM_DERIVATIVES[1]};")
+        sig = "\n    ".join(footprint_statements("uv"))
     else:
         raise ValueError(f"sigma must be 'analytic' or 'derivatives', not {sigma!r}")
     args = ", ".join(_INPUTS[i] for i in ["uv", "sigma"] + [
