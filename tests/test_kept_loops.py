@@ -19,13 +19,13 @@ from clbl.shader import from_source
 
 PROGRAMS = {
     "escape-with-break": """
+vec2 csqr(vec2 a) { return vec2(a.x * a.x - a.y * a.y, 2.0 * a.x * a.y); }
 float shade(vec2 uv) {
-    vec2 c = uv * 0.4 - vec2(2.2, 1.6);
-    vec2 z = vec2(0.0);
+    vec2 c = uv * 0.4 - vec2(2.2, 1.6), z = vec2(0.0);
     float n = 0.0;
     for (int i = 0; i < 120; i++) {
-        z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
-        if (dot(z, z) > 64.0) break;
+        z = csqr(z) + c;
+        if (length(z) > 8.0) break;
         n += 1.0;
     }
     return n / 120.0 + 0.01 * log(dot(z, z) + 1.0);
@@ -131,11 +131,12 @@ float shade(vec2 uv) {
     for (int m = 0; m < 2; m++)
     for (int n = 0; n < 2; n++) {
         vec2 c = uv * 0.3 - vec2(2.0, 1.2) + vec2(float(m), float(n)) * 0.01;
-        vec2 z = vec2(0.0);
-        float l = 0.0;
+        float x = 0.0, y = 0.0, l = 0.0;  // the state as two floats
         for (int i = 0; i < 256; i++) {
-            z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
-            if (dot(z, z) > 65536.0) break;
+            float xn = x * x - y * y + c.x;
+            y = 2.0 * x * y + c.y;
+            x = xn;
+            if (x * x + y * y > 65536.0) break;
             l += 1.0;
         }
         total += 0.5 + 0.5 * cos(3.0 + l * 0.15);

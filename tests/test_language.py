@@ -287,7 +287,7 @@ void main()
     vec2 z = vec2(0.0);
     float n = 0.0;
     for (int i = 0; i < 24; i++) {
-        z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
+        z = mat2(z, -z.y, z.x) * z + c;  // the complex square as a matrix
         if (dot(z, z) > 4.0)
             break;
         n += 1.0;
