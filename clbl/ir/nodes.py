@@ -24,6 +24,15 @@ class Expr:
         return ()
 
 
+class Applied(Expr):
+    """A node whose children are its ``args`` (an operator, a call, a constructor)."""
+
+    args: tuple[Expr, ...]
+
+    def children(self) -> tuple[Expr, ...]:
+        return self.args
+
+
 @node
 class Const(Expr):
     value: float | int | bool
@@ -51,7 +60,7 @@ class Uniform(Expr):
 
 
 @node
-class Op(Expr):
+class Op(Applied):
     """Operators: add sub mul div mod neg lt le gt ge eq ne and or not."""
 
     op: str
@@ -61,12 +70,9 @@ class Op(Expr):
     # where the source wrote it (elaboration sets it; no part of identity)
     span: object = field(default=None, compare=False, repr=False)
 
-    def children(self):
-        return self.args
-
 
 @node
-class Call(Expr):
+class Call(Applied):
     """A builtin call; ``fn`` is a key of :data:`clbl.builtins.BUILTINS`."""
 
     fn: str
@@ -74,9 +80,6 @@ class Call(Expr):
     ty: str
     site: int | None = None
     span: object = field(default=None, compare=False, repr=False)
-
-    def children(self):
-        return self.args
 
 
 @node
@@ -103,18 +106,15 @@ class Swizzle(Expr):
 
 
 @node
-class Construct(Expr):
+class Construct(Applied):
     """A vector from parts, or a scalar conversion (one argument, scalar ``ty``)."""
 
     ty: str
     args: tuple[Expr, ...]
 
-    def children(self):
-        return self.args
-
 
 @node
-class BLCall(Expr):
+class BLCall(Applied):
     """A band-limited primitive (key of clbl.bandlimit.primitives.PRIMITIVES),
     componentwise over its arguments ``(x, w[, n])``."""
 
@@ -122,21 +122,15 @@ class BLCall(Expr):
     args: tuple[Expr, ...]
     ty: str
 
-    def children(self):
-        return self.args
-
 
 @node
-class LibCall(Expr):
+class LibCall(Applied):
     """A call of a device-library function (a key of clbl.library.FUNCTIONS), or of an
     intrinsic each target spells its own way; only library bodies contain these."""
 
     fn: str
     args: tuple[Expr, ...]
     ty: str
-
-    def children(self):
-        return self.args
 
 
 @node
