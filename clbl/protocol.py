@@ -71,11 +71,16 @@ def shades_name(spp: int, method: str) -> str:
     return f"{spp}x1spp_over_{method}"
 
 
+def other_kind(kind: str) -> str:
+    """The kind of baseline not chosen (``random`` when it is ``stratified``)."""
+    (other,) = set(BASELINES) - {kind}
+    return other
+
+
 def other_baseline(spp: int, kind: str) -> str:
     """The method name of the kind of baseline not chosen, rendered beside it:
     ``16spp_random`` when the baseline is stratified."""
-    (other,) = set(BASELINES) - {kind}
-    return f"{baseline_name(spp)}_{other}"
+    return f"{baseline_name(spp)}_{other_kind(kind)}"
 
 
 def baseline_spp(methods) -> int:
@@ -358,7 +363,7 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
     if protocol.compare_baselines:
         other = other_baseline(n, kind)
         launches[other] = program.launch_ss(views, n, protocol.seeds["baseline"], s,
-                                            BASELINES[other.rsplit("_", 1)[1]])
+                                            BASELINES[other_kind(kind)])
     for name, variant in (variants or {}).items():
         launches[name] = variant.launch_1spp(views, protocol.bl_settings)
     images = {name: read(launch()) for name, (launch, read) in launches.items()}
