@@ -37,10 +37,8 @@ void clbl_inputs(__global const float *cam, lanef x, lanef y, float sigma_px, in
 /* Whether any lane's row lies in the horizon band. */
 int clbl_in_band(lanef u)
 {
-    /* (any() would test sign bits, which scalar comparisons do not set) */
-    lanef in = select((lanef)(0.0f), (lanef)(1.0f),
-                      isless(u, (lanef)(CLBL_BAND_BELOW)) & isgreater(u, (lanef)(-CLBL_BAND_ABOVE)));
-    return CLBL_HSUM(in) != 0.0f;
+    /* (CLBL_ANY: any() on vector lanes, != 0 on one) */
+    return CLBL_ANY(isless(u, (lanef)(CLBL_BAND_BELOW)) & isgreater(u, (lanef)(-CLBL_BAND_ABOVE)));
 }
 
 /* One shading sample at pixel centres (x, y) into o, background where the
