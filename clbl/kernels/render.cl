@@ -34,11 +34,16 @@ void clbl_inputs(__global const float *cam, lanef x, lanef y, float sigma_px, in
     clbl_inputs_y(cam, x, y, sigma_px, (lanef)(1.0f), l1, in, hit);
 }
 
-/* Whether any lane's row lies in the horizon band. */
-int clbl_in_band(lanef u)
+/* Whether any lane's row lies in the horizon band, from the depths of the lane group's first
+ * and last rows (scalar: the rows of one group are consecutive, and the depth is monotonic
+ * in the row).  Where more than two rows fall between, the test may answer yes for a group
+ * none of whose rows is in the band; the strata are exact at every depth, so that costs
+ * time, never a wrong pixel. */
+int clbl_in_band(float2 h, lanef y)
 {
-    /* (CLBL_ANY: any() on vector lanes, != 0 on one) */
-    return CLBL_ANY(isless(u, (lanef)(CLBL_BAND_BELOW)) & isgreater(u, (lanef)(-CLBL_BAND_ABOVE)));
+    const float *rows = (const float *)&y;
+    float a = (rows[0] - h.x) * h.y, b = (rows[CLBL_LANES - 1] - h.x) * h.y;
+    return fmax(a, b) > -CLBL_BAND_ABOVE && fmin(a, b) < CLBL_BAND_BELOW;
 }
 
 /* One shading sample at pixel centres (x, y) into o, background where the
@@ -50,14 +55,15 @@ void clbl_pixel(__global const float *cam, __global const float *params, lanef x
 {
     lanef in[CLBL_NIN];
     lanei hit;
-    lanef u = coverage ? clbl_horizon_depth(cam, y, sigma_px) : (lanef)(0.0f);
-    if (!coverage || !clbl_in_band(u)) {
+    float2 h = clbl_horizon(cam, sigma_px);
+    if (!coverage || !clbl_in_band(h, y)) {
         clbl_inputs(cam, x, y, sigma_px, l1, in, &hit);
         clbl_shade(in, params, o);
         for (int c = 0; c < CLBL_CHANNELS; ++c)
             o[c] = select((lanef)(CLBL_BACKGROUND), o[c], hit);
         return;
     }
+    lanef u = (y - h.x) * h.y;
     lanef mass = (lanef)(0.0f), ok[CLBL_CHANNELS];
     for (int c = 0; c < CLBL_CHANNELS; ++c)
         o[c] = (lanef)(0.0f);

@@ -276,13 +276,15 @@ void clbl_footprint(__global const float *cam, lanef x, lanef y, float sigma_px,
 /* (CLBL_STRATUM_BOUNDS: the strata bounds on D / sigma_px; the last is "infinity" for Phi
  * and phi) */
 
-/* u = d / sigma_px per lane (d: signed depth of the row centre into the plane). */
-lanef clbl_horizon_depth(__global const float *cam, lanef y, float sigma_px)
+/* The depth of row y into the plane in filter widths (d / sigma_px, d: the signed depth of
+ * the row's centre) is u = (y - h.x) * h.y for h = clbl_horizon(...): the horizon's row and
+ * side / sigma_px, scalars of the view.  A quadric fills the frame: no horizon, u = 1e30. */
+float2 clbl_horizon(__global const float *cam, float sigma_px)
 {
-    if (clbl_geometry(cam) != CLBL_GEO_PLANE)  /* a quadric fills the frame: no horizon */
-        return (lanef)(1e30f);
+    if (clbl_geometry(cam) != CLBL_GEO_PLANE)
+        return (float2)(-1e30f, 1.0f);
     float side = cam[CLBL_CAM_DZDY] < 0.0f ? 1.0f : -1.0f;
-    return side * (y - cam[CLBL_CAM_HORIZON]) / sigma_px;
+    return (float2)(cam[CLBL_CAM_HORIZON], side / sigma_px);
 }
 
 /* Stratum k at depths u (in filter widths): mass, row to shade at, and the sd of
