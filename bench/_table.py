@@ -66,21 +66,6 @@ def lane_counts(parser, args) -> list[int]:
     return counts
 
 
-def fastest(launches: dict, rounds: int, warmup: int = 1, repeats: int = 5) -> dict:
-    """The fastest :class:`clbl.metrics.timing.Timing` of each launch (a callable that
-    enqueues one kernel), over ``rounds`` rounds that interleave the launches so that a busy
-    moment of the machine falls on all of them alike."""
-    from clbl.metrics.timing import time_kernel
-
-    best: dict = {}
-    for _ in range(rounds):
-        for key, launch in launches.items():
-            t = time_kernel(launch, warmup=warmup, repeats=repeats)
-            if key not in best or t.median_s < best[key].median_s:
-                best[key] = t
-    return best
-
-
 def shader_paths(args) -> list[Path]:
     return ([ROOT / "shaders" / f"{n}.glsl" for n in args.shaders.split(",") if n]
             + [Path(f) for f in args.files.split(",") if f])

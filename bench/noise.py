@@ -55,13 +55,14 @@ from clbl.codegen.opencl import (  # noqa: E402
     DEFAULT_LANES, lane_header, noise_source, program_source,
 )
 from clbl.device import get_device  # noqa: E402
+from clbl.metrics.timing import fastest_round  # noqa: E402
 from clbl.protocol import Protocol  # noqa: E402
 from clbl.render import GROUP, ShaderProgram  # noqa: E402
 from clbl.scene import SEEDS, view_set  # noqa: E402
 from clbl.shader import from_source  # noqa: E402
 
 from _table import (  # noqa: E402  (bench/, beside this script)
-    add_lane_arguments, fastest, lane_counts as parse_lane_counts, table, write_json,
+    add_lane_arguments, lane_counts as parse_lane_counts, table, write_json,
 )
 
 
@@ -238,7 +239,7 @@ def builtin_rates(device, n: int, lane_counts, rounds: int) -> dict:
                     lambda k=kernel, size=n // lanes: cl.enqueue_nd_range_kernel(
                         queue, k, (size,), (GROUP,)))
                 outputs[lanes, builtin, case, code] = out
-    best = fastest(launches, rounds)
+    best = fastest_round(launches, rounds)
     host = {}
     for key, buf in outputs.items():
         host[key] = np.empty(n, np.float32)
@@ -276,8 +277,8 @@ def ground_truth(device, size: int, spp: int, calls_per_s: dict, rounds: int) ->
     launches = {code: program.launch_ss(views, spp, seed)
                 for code, program in (("vector", vector), ("serial", serial))}
     images = {code: read(launch()) for code, (launch, read) in launches.items()}  # + warm-up
-    timings = fastest({code: launch for code, (launch, _) in launches.items()}, rounds,
-                      warmup=0, repeats=3)  # interleaved, the fastest kept (as the builtins)
+    timings = fastest_round({code: launch for code, (launch, _) in launches.items()}, rounds,
+                            warmup=0, repeats=3)  # interleaved, the fastest kept (as the builtins)
     best = {code: t.median_s for code, t in timings.items()}
     calls = GT_CALLS * 256 * 256 * len(views) * truth_spp
     for code, t in best.items():

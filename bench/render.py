@@ -43,6 +43,7 @@ if str(ROOT) not in sys.path:
 
 from clbl.codegen.opencl import DEFAULT_LANES  # noqa: E402
 from clbl.device import get_device  # noqa: E402
+from clbl.metrics.timing import fastest_round  # noqa: E402
 from clbl.lang.interp import evaluate  # noqa: E402
 from clbl.render import ShaderProgram  # noqa: E402
 from clbl.scene import (  # noqa: E402
@@ -51,7 +52,7 @@ from clbl.scene import (  # noqa: E402
 from clbl.shader import load  # noqa: E402
 
 from _table import (  # noqa: E402  (bench/, beside this script)
-    add_lane_arguments, fastest, lane_counts as parse_lane_counts, table, write_json,
+    add_lane_arguments, lane_counts as parse_lane_counts, table, write_json,
 )
 
 SEED = SEEDS["baseline"]
@@ -68,7 +69,7 @@ def kernel_rates(shaders: dict, views, spp: int, lane_counts, rounds: int) -> di
             program = ShaderProgram(shader.root, lanes=lanes)
             launches[name, lanes] = program.launch_ss(views, spp, SEED)[0]
     samples = len(views) * views[0].width * views[0].height * spp
-    best = fastest(launches, rounds)
+    best = fastest_round(launches, rounds)
     return {key: {"lanes": key[1], "samples": samples, "median_s": t.median_s, "min_s": t.min_s,
                   "msamples_per_s": samples / t.median_s / 1e6} for key, t in best.items()}
 

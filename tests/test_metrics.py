@@ -10,6 +10,7 @@ import pytest
 from clbl.device import get_device
 from clbl.metrics import (Timing, count_nonfinite, error_heatmap, psnr, rmse, rmse_per_view,
                           time_kernel, time_kernels)
+from clbl.metrics.timing import fastest_round
 
 # ---------------------------------------------------------------------------------------- rmse
 
@@ -266,6 +267,24 @@ def test_time_kernels_interleaves_rounds(tiny_kernel):
         assert len(t.samples) == 3 and t.min_s == min(t.samples) > 0.0
     with pytest.raises(ValueError):
         time_kernels({"a": launch("a")}, rounds=0)
+
+
+def test_fastest_round_keeps_each_launch_s_fastest_median_over_interleaved_rounds(tiny_kernel):
+    order = []
+
+    def launch(name):
+        def run():
+            order.append(name)
+            return tiny_kernel()
+        return run
+
+    best = fastest_round({"a": launch("a"), "b": launch("b")}, rounds=2, warmup=1, repeats=3)
+    # per round, each launch's warm-up and repeats, then the next launch's
+    assert order == (["a"] * 4 + ["b"] * 4) * 2
+    for t in best.values():
+        assert len(t.samples) == 3 and t.median_s >= t.min_s > 0.0
+    with pytest.raises(ValueError):
+        fastest_round({"a": launch("a")}, rounds=0)
 
 
 def test_time_kernel_sums_list_of_events(tiny_kernel):

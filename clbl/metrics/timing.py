@@ -96,3 +96,18 @@ def time_kernels(launches: Mapping[Hashable, Launch], warmup: int = 1, rounds: i
             samples[name].append(_device_seconds(_events(launch())))
     return {name: Timing(median_s=statistics.median(v), min_s=min(v), samples=tuple(v))
             for name, v in samples.items()}
+
+
+def fastest_round(launches: Mapping[Hashable, Launch], rounds: int, warmup: int = 1,
+                  repeats: int = 5) -> dict[Hashable, Timing]:
+    """Each launch's fastest :func:`time_kernel` (``warmup`` then the median of ``repeats``)
+    over ``rounds`` rounds that interleave the launches, so that a busy moment of the machine
+    falls on all of them alike (the benches' throughput tables)."""
+    _check_count("rounds", rounds, 1)
+    best: dict[Hashable, Timing] = {}
+    for _ in range(rounds):
+        for key, launch in launches.items():
+            t = time_kernel(launch, warmup=warmup, repeats=repeats)
+            if key not in best or t.median_s < best[key].median_s:
+                best[key] = t
+    return best
