@@ -251,15 +251,19 @@ def test_time_kernel_real_opencl(tiny_kernel):
     assert sum(timing.samples) <= host_s
 
 
-def test_time_kernels_interleaves_rounds(tiny_kernel):
-    order = []
-
+def _recorded(kernel, order: list):
+    """launch(name): a launch of ``kernel`` that appends ``name`` to ``order`` when it runs."""
     def launch(name):
         def run():
             order.append(name)
-            return tiny_kernel()
+            return kernel()
         return run
+    return launch
 
+
+def test_time_kernels_interleaves_rounds(tiny_kernel):
+    order: list = []
+    launch = _recorded(tiny_kernel, order)
     timings = time_kernels({"a": launch("a"), "b": launch("b")}, warmup=1, rounds=3)
     # warm-up of each, then rounds that alternate: a slow spell hits both alike
     assert order == ["a", "b"] + ["a", "b"] * 3
@@ -270,14 +274,8 @@ def test_time_kernels_interleaves_rounds(tiny_kernel):
 
 
 def test_fastest_round_keeps_each_launch_s_fastest_median_over_interleaved_rounds(tiny_kernel):
-    order = []
-
-    def launch(name):
-        def run():
-            order.append(name)
-            return tiny_kernel()
-        return run
-
+    order: list = []
+    launch = _recorded(tiny_kernel, order)
     best = fastest_round({"a": launch("a"), "b": launch("b")}, rounds=2, warmup=1, repeats=3)
     # per round, each launch's warm-up and repeats, then the next launch's
     assert order == (["a"] * 4 + ["b"] * 4) * 2
