@@ -528,8 +528,7 @@ void main()
     "while-and-do-loops": """
 void main()
 {
-    vec2 c = (gl_FragCoord.xy / u_resolution - vec2(0.7, 0.5)) * 2.5;
-    vec2 z = vec2(0.0);
+    vec2 c = 2.5 * gl_FragCoord.xy / u_resolution - vec2(1.75, 1.25), z = vec2(0.0);
     int n = 0;
     while (dot(z, z) < 4.0 && n < 6) {
         z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
