@@ -134,6 +134,7 @@ def run(path: Path, out: Path, size: int, preset: str, widths: str | None = None
                                                         ("held-out", "contrast_loss_heldout"))
                               if m.get(key, {}).get("bl")],
             "local_samples": m.get("local_samples"), "fallback_rule": m.get("fallback_rule"),
+            "fade_scale": m.get("fade_scale"),
             "chosen": m.get("chosen"),
             # the mean over camera paths of each method's flicker (--motion)
             "flicker_bl": m.get("flicker", {}).get("bl"),
@@ -181,12 +182,15 @@ def contact_sheet(rows: list[dict], out: Path, target: Path) -> Path:
 
 def _fallback(row: dict) -> str:
     """The fallback column: the local rule's points ("faded 8": faded to the mean beyond the
-    lattice's window; "split 4": the searched result split between points and its closed
-    forms), "cells" (the cell rule) or "no"."""
+    lattice's window, "faded 8 x2" under the footprint taken twice as wide; "split 4": the
+    searched result split between points and its closed forms), "cells" (the cell rule) or
+    "no"."""
     if row.get("fallback_rule") == "cells":
         return "cells"
     if row.get("fallback_rule") in ("faded", "split"):
-        return f"{row['fallback_rule']} {row['local_samples']}"
+        fade = row.get("fade_scale") or 1.0
+        return f"{row['fallback_rule']} {row['local_samples']}" + (
+            f" x{fade:g}" if fade != 1.0 else "")
     return str(row["local_samples"] or "no")
 
 
@@ -306,7 +310,8 @@ def write_docs(rows: list[dict], sheet: Path, args) -> None:
         f"{get_device().description}. The equal-cost supersampler takes that many samples, "
         "rounded up (docs/evaluation.md). Costs come from one run each, and they shift "
         "when the machine is busy. fallback: the number of points of the local sampling "
-        "rule (faded K: faded to the shader's mean beyond its lattice's window; split K: the "
+        "rule (faded K: faded to the shader's mean beyond its lattice's window, xC: under the "
+        "footprint taken C times as wide; split K: the "
         "searched result at K points, its closed forms under the rest of the footprint), or "
         "cells for the cell rule, where the search returned the whole shader under that rule "
         "(docs/method.md §4.5, §4.6, §5).\n\n"

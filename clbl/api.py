@@ -132,8 +132,9 @@ def search(shader: Shader | str | Path, preset: str = "quick", seed: int = 0,
                         width_choice=width_choice)
     if result.final_root is None:
         raise RuntimeError("the search was interrupted before it evaluated any shader")
+    fade = f", fade scale {result.fade_scale:g}" if result.fade_scale not in (None, 1.0) else ""
     how = (f"the search's fallback ({result.fallback_rule or 'local'}, "
-           f"{result.local_samples} points)" if result.fallback_rule or result.local_samples
+           f"{result.local_samples} points{fade})" if result.fallback_rule or result.local_samples
            else f"searched nodes {result.chosen}")
     root = result.final_root
     assert isinstance(root, N.Expr)

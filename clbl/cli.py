@@ -639,7 +639,8 @@ def _run_experiment(config, out: Path) -> None:
     spp = data.get("spp_baseline")
     speedup = data.get("time_ratio", {}).get(speedup_name(spp, "bl")) if spp else None
     if speedup and spp:
-        result = (describe_fallback(data["fallback_rule"] or "local", data["local_samples"])
+        result = (describe_fallback(data["fallback_rule"] or "local", data["local_samples"],
+                                    data.get("fade_scale") or 1.0)
                   if data.get("fallback_rule") or data.get("local_samples")
                   else f"chosen nodes {data['chosen']}")
         click.echo(f"{result}; search {data['search']['wall_s']:.1f} s; "

@@ -5,6 +5,8 @@ footprint, and the search's fallback to it."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -252,6 +254,26 @@ def test_the_faded_local_rule_is_the_points_near_and_the_mean_far():
     assert lattice.faded(rings.root, 8, "tent") is None
 
 
+def test_the_fade_scale_takes_the_far_field_under_a_wider_footprint():
+    """fade C: the window's mass under the footprint C²Σ, the points under Σ: the shader at a
+    zero footprint, the mean sooner as C grows, the plain rule at C = 1."""
+    shader = from_source(VALUE_NOISE)
+    uv = _footprints(200, seed=3)
+    n = len(uv)
+    mean = lattice.measured_mean(shader.root)[0]
+    zero = {"uv": uv, "sigma": np.zeros((n, 2), np.float32), "sigma_st": np.zeros(n, np.float32)}
+    assert lattice.faded(shader.root, 8, "tent", 1.0) == lattice.faded(shader.root, 8, "tent")
+    for fade in (2.0, 4.0):
+        np.testing.assert_array_equal(evaluate_ir(lattice.faded(shader.root, 8, "tent", fade),
+                                                  zero), evaluate_ir(shader.root, {"uv": uv}))
+    mid = dict(zero, sigma=np.full((n, 2), 0.3, np.float32))  # a third of a cell
+    off = [np.abs(evaluate_ir(lattice.faded(shader.root, 8, "tent", fade), mid) - mean).mean()
+           for fade in (1.0, 2.0, 4.0, 64.0)]
+    assert off[0] > off[1] > off[2] > off[3] and off[3] < 2e-3  # nearer the mean each time
+    with pytest.raises(ValueError, match="fade scale must be a positive number"):
+        lattice.faded(shader.root, 8, "tent", 0.0)
+
+
 def _fallen_back(monkeypatch, tmp_path) -> dict:
     """metrics.json of a quick search of VALUE_NOISE at 32² in which every fit loses the
     pattern, so that the search must fall back (docs/method.md §5, step 7)."""
@@ -277,25 +299,36 @@ def _fallen_back(monkeypatch, tmp_path) -> dict:
 
 def test_the_search_fallback_tries_the_cell_rules_and_its_result_reloads(monkeypatch, tmp_path):
     from clbl.bandlimit.transform import fallback_shader
-    from clbl.experiments.results import load_result
+    from clbl.experiments.results import ResultError, load_result
 
     data = _fallen_back(monkeypatch, tmp_path)
     fallback = data["search"]["fallback"]
     tried = list(fallback["replaced"]["sampled_errors"])
-    # cheapest first (the shader's evaluations), the faded points before the plain ones
-    order = ["faded 2", "2", "faded 4", "4", "faded 6", "6", "faded 8", "8", "cells"]
+    # cheapest first (the shader's evaluations), the faded points (at each fade scale) before
+    # the plain ones
+    order = [c for k in (2, 4, 6, 8) for c in (f"faded {k}", f"faded {k} x2", f"faded {k} x4",
+                                                str(k))] + ["cells"]
     assert tried == order[:len(tried)] and len(tried) >= 2
-    rule = data["fallback_rule"]
+    rule, fade = data["fallback_rule"], data["fade_scale"]
     assert rule == fallback["rule"] and rule in ("local", "faded", "cells")
-    chosen = {"cells": "cells", "faded": f"faded {data['local_samples']}",
-              "local": str(data["local_samples"])}[rule]
+    assert (fade in (1.0, 2.0, 4.0)) == (rule == "faded") and fade == fallback.get("fade")
+    chosen = {"cells": "cells", "local": str(data["local_samples"]),
+              "faded": f"faded {data['local_samples']}" + (f" x{fade:g}" if fade != 1.0 else "")
+              if fade else None}[rule]
     errors = fallback["replaced"]["sampled_errors"]
     kept = {c: e for c, e in errors.items() if c not in fallback["lost_the_pattern"]}
     assert chosen in kept and (chosen == tried[-1] or errors[chosen] == min(kept.values()))
     assert data["rmse"]["bl"] < data["rmse"]["1spp"]
     loaded = load_result(tmp_path / "out")
     assert loaded.root == fallback_shader(loaded.shader.root, rule, data["local_samples"],
-                                          "tent").root
+                                          "tent", fade=fade or 1.0).root
+    # a fade scale is a positive number, and only the faded rule's
+    metrics = tmp_path / "out" / "metrics.json"
+    for bad in ({"fallback_rule": "faded", "local_samples": 4, "fade_scale": -2.0},
+                {"fallback_rule": "local", "local_samples": 4, "fade_scale": 2.0}):
+        metrics.write_text(json.dumps(data | bad))
+        with pytest.raises(ResultError, match="fade_scale"):
+            load_result(tmp_path / "out")
 
 
 def test_a_fallback_that_loses_the_pattern_is_not_taken(monkeypatch, tmp_path):

@@ -482,7 +482,7 @@ def _constant(values: list[float], ty: str) -> N.Expr:
     return B.f(values[0]) if ty == "float" else N.Construct(ty, tuple(B.f(v) for v in values))
 
 
-def faded(root: N.Expr, k: int, kernel: str) -> N.Expr | None:
+def faded(root: N.Expr, k: int, kernel: str, fade: float = 1.0) -> N.Expr | None:
     """The local sampling rule at k points with the cell rule's far field: the k points'
     mean weighted by the kernel's mass on the window of three cells of the shader's lattices
     (the largest of its sites' masses, so the coarsest lattice decides), the rest at the
@@ -491,9 +491,14 @@ def faded(root: N.Expr, k: int, kernel: str) -> N.Expr | None:
         f̂ = M · (1/k) Σᵢ f(uv + L zᵢ) + (1 − M) · mean(f)
 
     Where the footprint covers many cells, k points are k samples of a pattern whose average
-    is its mean; the mean is the better estimate of what lies beyond the window.  M is 1 at a
-    zero footprint, where this is the shader itself.  None where the shader draws no lattice
-    or its mean cannot be measured."""
+    is its mean; the mean is the better estimate of what lies beyond the window.  ``fade``
+    scales the footprint M is taken under (the points keep the pixel's own): at 2 the mean
+    takes over where the footprint is half as wide, which suits a pattern whose cells average
+    out sooner (the search picks it by measurement, docs/method.md §4.6).  M is 1 at a zero
+    footprint, where this is the shader itself.  None where the shader draws no lattice or its
+    mean cannot be measured."""
+    if not (fade > 0.0 and math.isfinite(fade)):
+        raise ValueError(f"the fade scale must be a positive number, not {fade!r}")
     found = sites(root)
     mean = measured_mean(root) if found else None
     if mean is None or len(mean) != T.size(root.ty):
@@ -503,6 +508,8 @@ def faded(root: N.Expr, k: int, kernel: str) -> N.Expr | None:
         m = _window_mass([_Axis(x, offset, kernel).window() for x, offset in site_axes])
         mass = m if mass is None else B.call("max", mass, m)
     assert mass is not None, "a measured mean: found is not empty"
+    if fade != 1.0:  # M under the footprint fade²·Σ: every footprint read scaled
+        mass = local.residual(mass, 1.0 - fade * fade)
     return B.add(B.mul(B.broadcast(mass, root.ty), local.sampled(root, k, kernel)),
                  B.mul(B.broadcast(B.sub(B.ONE, mass), root.ty), _constant(mean, root.ty)))
 

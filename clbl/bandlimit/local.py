@@ -245,7 +245,9 @@ class _Residual(IdentityMapper):
 
 def residual(e: N.Expr, share: float) -> N.Expr:
     """``e`` band-limited under the footprint (1 − ``share``)·Σ in place of Σ: every read of
-    the footprint scaled (σ by β = √(1 − share), Σ_st by β²)."""
+    the footprint scaled (σ by β = √(1 − share), Σ_st by β²; a negative share widens it)."""
+    if not share < 1.0:
+        raise ValueError(f"the footprint's share must be below 1, not {share!r}")
     return _Residual(share)(e)
 
 

@@ -361,11 +361,12 @@ def cell_shader(root: N.Expr, kernel: str) -> Transformed:
     return Transformed(intern(out), (), 0)
 
 
-def faded_shader(root: N.Expr, k: int, kernel: str) -> Transformed:
+def faded_shader(root: N.Expr, k: int, kernel: str, fade: float = 1.0) -> Transformed:
     """The whole shader by the local sampling rule at k points, faded to its measured mean
-    beyond three cells of its lattice (clbl.bandlimit.lattice.faded)."""
+    beyond three cells of its lattice under the footprint scaled by ``fade``
+    (clbl.bandlimit.lattice.faded)."""
     _check_samplable(root)
-    out = lattice.faded(root, k, kernel)
+    out = lattice.faded(root, k, kernel, fade)
     if out is None:
         raise ValueError("the shader draws no lattice of cells whose mean can be measured")
     return Transformed(intern(out), (), 0)
@@ -396,11 +397,18 @@ OF_RESULT = frozenset({"split"})
 
 
 def fallback_shader(root: N.Expr, rule: str, k: int | None, kernel: str,
-                    result: N.Expr | None = None) -> Transformed:
-    """The shader ``root`` under fallback ``rule`` (``k``: the local rule's points); a rule of
+                    result: N.Expr | None = None, fade: float = 1.0) -> Transformed:
+    """The shader ``root`` under fallback ``rule`` (``k``: the local rule's points; ``fade``:
+    the faded rule's scale of the footprint its far field is taken under); a rule of
     OF_RESULT takes the band-limited ``result`` instead."""
     if rule not in FALLBACK_RULES:
         raise ValueError(f"unknown fallback rule {rule!r}; known: {', '.join(FALLBACK_RULES)}")
+    if rule == "faded":
+        if k is None:
+            raise ValueError("the faded rule takes a number of points")
+        return faded_shader(root, k, kernel, fade)
+    if fade != 1.0:
+        raise ValueError(f"only the faded rule takes a fade scale, not the {rule} rule")
     if rule in OF_RESULT:
         if result is None:
             raise ValueError(f"the {rule} rule takes a band-limited result, and none was given")
@@ -408,15 +416,16 @@ def fallback_shader(root: N.Expr, rule: str, k: int | None, kernel: str,
     return FALLBACK_RULES[rule](root, k, kernel)
 
 
-def describe_fallback(rule: str, k: int | None) -> str:
+def describe_fallback(rule: str, k: int | None, fade: float = 1.0) -> str:
     """What the shader under a fallback rule is, in words."""
     if rule == "cells":
         return ("the shader integrated cell by cell over each pixel's footprint on the "
                 "lattices it draws (the cell rule)")
     if rule == "faded":
+        scaled = "" if fade == 1.0 else f" taken {fade:g} times as wide"
         return (f"the shader sampled at {k} points of each pixel's footprint and faded to its "
-                "mean beyond three cells of its lattice (the local sampling rule with the cell "
-                "rule's far field)")
+                f"mean beyond three cells of its lattice under the footprint{scaled} (the local "
+                "sampling rule with the cell rule's far field)")
     if rule == "split":
         return (f"the searched result at {k} points of each pixel's footprint, each band-limited "
                 f"under the rest of it (the split rule: the points carry "

@@ -101,6 +101,11 @@ def load_result(directory: Path) -> LoadedResult:
     if rule not in (None, *FALLBACK_RULES):
         check.fail("fallback_rule", f"expected one of {', '.join(FALLBACK_RULES)} or null, got "
                                     f"{_short(rule)}")
+    fade = metrics.get("fade_scale")
+    if fade is not None and (rule != "faded" or type(fade) not in (int, float)
+                             or not 0.0 < fade < math.inf):
+        check.fail("fade_scale", "expected a positive number with fallback_rule \"faded\", "
+                                 f"or null, got {_short(fade)}")
     if rule == "cells":  # a search's fallback to the cell rule
         try:
             root = cell_shader(shader.root, kernel).root
@@ -112,7 +117,8 @@ def load_result(directory: Path) -> LoadedResult:
     if k is not None and rule not in OF_RESULT:  # a search's fallback (clbl.ga.search)
         try:
             return LoadedResult(shader, fallback_shader(shader.root, rule or "local", k,
-                                                        kernel).root, notes)
+                                                        kernel, fade=float(fade or 1.0)).root,
+                                notes)
         except ValueError as exc:
             check.fail("local_samples", str(exc))
     if "coefficients" in metrics:  # search, run or sweep job: fitted linear widths

@@ -65,6 +65,8 @@ def summary(config, result: SearchResult) -> dict:
         # chosen nodes' result at local_samples points, clbl.bandlimit.local.split), "cells"
         # (the cell rule, clbl.bandlimit.lattice), or null
         "fallback_rule": result.fallback_rule,
+        # the faded rule's scale of the footprint its far field is taken under, or null
+        "fade_scale": result.fade_scale,
         # chosen nodes under the local sampling rule instead of a closed form: site -> points
         "sampled": {str(k): v for k, v in result.sampled.items()},
         "fit": result.train_error, "search": result.stats, "pareto": result.pareto,

@@ -46,6 +46,11 @@ FIT_TOP = 3  # genomes whose widths are fitted
 #: to its mean and the cell rule (clbl.bandlimit.lattice), and where the result replaced nodes,
 #: the same counts splitting the footprint between points and its closed forms (local.split)
 FALLBACK_SAMPLES = (2, 4, 6, 8)
+#: the scales of the footprint under which the faded rule's far field is taken, tried at each
+#: count: how soon a pattern's cells average to its mean differs from shader to shader (a
+#: Truchet's arcs sooner than Voronoi cells), and the fitting reference picks (docs/method.md
+#: §4.6)
+FADE_SCALES = (1.0, 2.0, 4.0)
 #: a fallback costs several one-sample shades, so it replaces a searched result that still
 #: stands (one that kept the pattern) only where its fitting error is lower by this share: a
 #: tie within the fitting reference's noise keeps the cheaper closed form
@@ -81,6 +86,9 @@ class SearchResult:
     # the chosen nodes that take the local sampling rule (site -> its points; search.widths
     # with "local")
     sampled: dict[int, int] = field(default_factory=dict)
+    # the faded rule's scale of the footprint its far field is taken under (FADE_SCALES),
+    # None unless the fallback is that rule
+    fade_scale: float | None = None
 
 
 def _cost(ev: PopulationEvaluator, genome, kernel) -> float:
@@ -100,16 +108,21 @@ def _pareto(points: list[dict]) -> list[dict]:
     return front
 
 
-def _rule(choice) -> tuple[str, int | None]:
-    """(rule, points) of a fallback choice: a local sampling rule's k, "faded K" (the local
-    rule faded to the mean beyond the lattice's window), "split K" (the searched result at K
-    points carrying part of the footprint), or "cells"."""
+def _rule(choice) -> tuple[str, int | None, float]:
+    """(rule, points, fade scale) of a fallback choice: a local sampling rule's k, "faded K"
+    or "faded K xC" (the local rule faded to the mean beyond the lattice's window, under the
+    footprint scaled by C), "split K" (the searched result at K points carrying part of the
+    footprint), or "cells"."""
     if choice == "cells":
-        return "cells", None
+        return "cells", None, 1.0
     if isinstance(choice, str):
-        rule, k = choice.split()
-        return rule, int(k)
-    return "local", choice
+        rule, k, *scale = choice.split()
+        return rule, int(k), float(scale[0][1:]) if scale else 1.0
+    return "local", choice, 1.0
+
+
+def _faded(k: int, fade: float) -> str:
+    return f"faded {k}" if fade == 1.0 else f"faded {k} x{fade:g}"
 
 
 def _bits(genome) -> str:
@@ -355,17 +368,19 @@ class _Search:
                                          "target": target})
 
     def _fall_back(self, reason: str, choice, figures: dict) -> None:
-        rule, k = _rule(choice)
-        if "sampled_errors" in figures:  # (keys: each local k, "faded K" or "cells")
+        rule, k, fade = _rule(choice)
+        if "sampled_errors" in figures:  # (keys: each local k, "faded K [xC]" or "cells")
             figures["sampled_errors"] = {str(c): e for c, e in figures["sampled_errors"].items()}
         self.fallback = {"reason": reason, "rule": rule, "samples": k, "replaced": {
             "chosen": self._chosen(), **figures}, "lost_the_pattern": self.fallback_losses}
+        if rule == "faded":
+            self.fallback["fade"] = fade
         if self.show_progress:
             print(f"the searched result {reason}: it is replaced by "
-                  f"{describe_fallback(rule, k)}", file=sys.stderr, flush=True)
+                  f"{describe_fallback(rule, k, fade)}", file=sys.stderr, flush=True)
         assert self.final is not None, "a fallback replaces a result"
         self.final = fallback_shader(self.shader.root, rule, k, self.kernel,
-                                     result=self.final.root)
+                                     result=self.final.root, fade=fade)
 
     def _faithful(self, fits: list[Fit]) -> Fit:
         """The best fit that loses the pattern in no footprint octave where the fitting
@@ -452,7 +467,7 @@ class _Search:
         if found:
             tried.append(("cells", max(lattice.evaluations(len(a)) for _, a in found)))
             if can_sample(root) and lattice.measured_mean(root) is not None:
-                tried += [(f"faded {k}", k) for k in FALLBACK_SAMPLES]
+                tried += [(_faded(k, c), k) for k in FALLBACK_SAMPLES for c in FADE_SCALES]
         result = self.final.root if self.final is not None and self._chosen() else None
         if result is not None and can_split(result):  # (so the shader samples too)
             # (a split that would cost more than the fitting reference's supersampler is not
@@ -469,12 +484,12 @@ class _Search:
         itself = ev.row(none, ev.start(none))
         for choice, _ in tried:
             checkpoint("evaluate")
-            rule, k = _rule(choice)
+            rule, k, fade = _rule(choice)
             # a rule that averages to a mean (faded, cells) may lose the pattern where the
             # fitting reference keeps it: such a rule is not taken (the plain points are an
             # average of the shader itself, and lose nothing but by their noise)
             errors[choice], losses = ev.program_scores(
-                fallback_shader(root, rule, k, self.kernel, result=result).root,
+                fallback_shader(root, rule, k, self.kernel, result=result, fade=fade).root,
                 itself if rule != "local" else None)
             if losses:
                 self.fallback_losses[str(choice)] = losses
@@ -576,4 +591,5 @@ class _Search:
                             self.heldout, self.final.root, state.log, stats, self.pareto,
                             bool(self.stopped), self.stopped,
                             self.fallback["samples"] if self.fallback else None,
-                            self.fallback["rule"] if self.fallback else None, sampled)
+                            self.fallback["rule"] if self.fallback else None, sampled,
+                            self.fallback.get("fade") if self.fallback else None)
