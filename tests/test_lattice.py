@@ -274,6 +274,19 @@ def test_the_fade_scale_takes_the_far_field_under_a_wider_footprint():
         lattice.faded(shader.root, 8, "tent", 0.0)
 
 
+def test_a_wider_fade_is_taken_only_where_it_scores_clearly_better():
+    """A fade scale above 1 shrinks more towards the mean: it must beat the same points at
+    scale 1 by FADE_MARGIN, more than the fitting reference's noise."""
+    from clbl.ga.search import FADE_MARGIN, _rule, _shrinks_for_nothing
+
+    assert _rule("faded 8 x4") == ("faded", 8, 4.0) and _rule("faded 8") == ("faded", 8, 1.0)
+    errors = {"faded 8": 0.100, "faded 8 x2": 0.100 * (1 - FADE_MARGIN / 3),
+              "faded 8 x4": 0.100 * (1 - 2 * FADE_MARGIN), 8: 0.2}
+    assert _shrinks_for_nothing("faded 8 x2", errors)
+    assert not _shrinks_for_nothing("faded 8 x4", errors)
+    assert not any(_shrinks_for_nothing(c, errors) for c in ("faded 8", 8, "cells"))
+
+
 def _fallen_back(monkeypatch, tmp_path) -> dict:
     """metrics.json of a quick search of VALUE_NOISE at 32² in which every fit loses the
     pattern, so that the search must fall back (docs/method.md §5, step 7)."""
@@ -300,18 +313,19 @@ def _fallen_back(monkeypatch, tmp_path) -> dict:
 def test_the_search_fallback_tries_the_cell_rules_and_its_result_reloads(monkeypatch, tmp_path):
     from clbl.bandlimit.transform import fallback_shader
     from clbl.experiments.results import ResultError, load_result
+    from clbl.ga.search import FADE_SCALES
 
     data = _fallen_back(monkeypatch, tmp_path)
     fallback = data["search"]["fallback"]
     tried = list(fallback["replaced"]["sampled_errors"])
     # cheapest first (the shader's evaluations), the faded points (at each fade scale) before
     # the plain ones
-    order = [c for k in (2, 4, 6, 8) for c in (f"faded {k}", f"faded {k} x2", f"faded {k} x4",
-                                                str(k))] + ["cells"]
+    order = [c for k in (2, 4, 6, 8) for c in [f"faded {k}"] + [
+        f"faded {k} x{f:g}" for f in FADE_SCALES[1:]] + [str(k)]] + ["cells"]
     assert tried == order[:len(tried)] and len(tried) >= 2
     rule, fade = data["fallback_rule"], data["fade_scale"]
     assert rule == fallback["rule"] and rule in ("local", "faded", "cells")
-    assert (fade in (1.0, 2.0, 4.0)) == (rule == "faded") and fade == fallback.get("fade")
+    assert (fade in FADE_SCALES) == (rule == "faded") and fade == fallback.get("fade")
     chosen = {"cells": "cells", "local": str(data["local_samples"]),
               "faded": f"faded {data['local_samples']}" + (f" x{fade:g}" if fade != 1.0 else "")
               if fade else None}[rule]

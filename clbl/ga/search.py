@@ -50,7 +50,11 @@ FALLBACK_SAMPLES = (2, 4, 6, 8)
 #: count: how soon a pattern's cells average to its mean differs from shader to shader (a
 #: Truchet's arcs sooner than Voronoi cells), and the fitting reference picks (docs/method.md
 #: §4.6)
-FADE_SCALES = (1.0, 2.0, 4.0)
+FADE_SCALES = (1.0, 2.0, 4.0, 8.0)
+#: a scale above 1 fades sooner, which is more shrinkage towards the mean (and what can lose
+#: contrast the truth keeps): it is taken only where it scores this share better than the same
+#: points at scale 1, more than the fitting reference's noise between close candidates
+FADE_MARGIN = 0.03
 #: a fallback costs several one-sample shades, so it replaces a searched result that still
 #: stands (one that kept the pattern) only where its fitting error is lower by this share: a
 #: tie within the fitting reference's noise keeps the cheaper closed form
@@ -123,6 +127,16 @@ def _rule(choice) -> tuple[str, int | None, float]:
 
 def _faded(k: int, fade: float) -> str:
     return f"faded {k}" if fade == 1.0 else f"faded {k} x{fade:g}"
+
+
+def _shrinks_for_nothing(choice, errors: dict) -> bool:
+    """Whether ``choice`` is the faded rule at a scale above 1 that scores no better than
+    FADE_MARGIN below the same points at scale 1 (scored before it, in ``errors``)."""
+    rule, k, fade = _rule(choice)
+    if rule != "faded" or fade == 1.0 or k is None:
+        return False
+    plain = errors.get(_faded(k, 1.0))
+    return plain is not None and errors[choice] > plain * (1.0 - FADE_MARGIN)
 
 
 def _bits(genome) -> str:
@@ -493,6 +507,8 @@ class _Search:
                 itself if rule != "local" else None)
             if losses:
                 self.fallback_losses[str(choice)] = losses
+                continue
+            if _shrinks_for_nothing(choice, errors):
                 continue
             faithful.append(choice)
             if errors[choice] <= target:
