@@ -482,6 +482,11 @@ def _constant(values: list[float], ty: str) -> N.Expr:
     return B.f(values[0]) if ty == "float" else N.Construct(ty, tuple(B.f(v) for v in values))
 
 
+#: the window's mass below which the faded rule is its mean alone (its points are not
+#: evaluated: the far field of a view costs next to nothing)
+FAR_MASS = 1e-3
+
+
 def faded(root: N.Expr, k: int, kernel: str, fade: float = 1.0) -> N.Expr | None:
     """The local sampling rule at k points with the cell rule's far field: the k points'
     mean weighted by the kernel's mass on the window of three cells of the shader's lattices
@@ -510,8 +515,12 @@ def faded(root: N.Expr, k: int, kernel: str, fade: float = 1.0) -> N.Expr | None
     assert mass is not None, "a measured mean: found is not empty"
     if fade != 1.0:  # M under the footprint fade²·Σ: every footprint read scaled
         mass = local.residual(mass, 1.0 - fade * fade)
-    return B.add(B.mul(B.broadcast(mass, root.ty), local.sampled(root, k, kernel)),
-                 B.mul(B.broadcast(B.sub(B.ONE, mass), root.ty), _constant(mean, root.ty)))
+    far = _constant(mean, root.ty)
+    near = B.add(B.mul(B.broadcast(mass, root.ty), local.sampled(root, k, kernel)),
+                 B.mul(B.broadcast(B.sub(B.ONE, mass), root.ty), far))
+    # the points only where their weight shows: below FAR_MASS the mean alone is within
+    # FAR_MASS times the pattern's range of the rule
+    return B.lazy(B.cmp("gt", mass, B.f(FAR_MASS)), near, far)
 
 
 def cell_shader(root: N.Expr, kernel: str) -> N.Expr | None:
