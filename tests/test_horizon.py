@@ -58,6 +58,23 @@ def test_coverage_is_the_same_on_any_lane_count(views, lanes):
     np.testing.assert_allclose(got, ref, atol=2e-6)
 
 
+def test_a_scattered_subset_of_pixels_takes_the_same_coverage(views):
+    """The population kernel shades pixels in any order, so a lane group mixes rows far from
+    the horizon with rows in its band: each pixel is what the full render gives it."""
+    root = bandlimit(load("shaders/checker.glsl").root, "all", "tent").root
+    program = ShaderProgram(root)
+    full = program.render_1spp(views, COVER)
+    w, h = views[0].width, views[0].height
+    rows = _horizon_rows(views)[0]
+    band = (rows[:, None] * w + np.arange(w)).ravel()
+    rng = np.random.default_rng(5)
+    pixels = rng.permutation(np.concatenate([band[::3], rng.choice(w * h, 400, replace=False)]))
+    launch, read = program.launch_population(views, np.zeros((1, 1), np.float32), pixels, COVER)
+    got = read(launch())[0]  # (V, n, C)
+    want = full.reshape(len(views), w * h, -1)[:, pixels]
+    np.testing.assert_allclose(got, want, atol=2e-6)
+
+
 def test_strata_fix_the_horizon_row_of_step(views):
     # step's edge runs to the vanishing point: along a column s keeps its sign up to the
     # horizon, but a footprint linearized there spans s = 0 and blurs it to grey. The

@@ -34,36 +34,43 @@ void clbl_inputs(__global const float *cam, lanef x, lanef y, float sigma_px, in
     clbl_inputs_y(cam, x, y, sigma_px, (lanef)(1.0f), l1, in, hit);
 }
 
-/* Whether any lane's row lies in the horizon band, from the depths of the lane group's first
- * and last rows (scalar: the rows of one group are consecutive, and the depth is monotonic
- * in the row).  Where more than two rows fall between, the test may answer yes for a group
- * none of whose rows is in the band; the strata are exact at every depth, so that costs
- * time, never a wrong pixel. */
-int clbl_in_band(float2 h, lanef y)
+/* The lanes whose row lies in the horizon band, given their depths u. */
+lanei clbl_band(lanef u)
 {
-    const float *rows = (const float *)&y;
-    float a = (rows[0] - h.x) * h.y, b = (rows[CLBL_LANES - 1] - h.x) * h.y;
-    return fmax(a, b) > -CLBL_BAND_ABOVE && fmin(a, b) < CLBL_BAND_BELOW;
+    return isless(u, (lanef)(CLBL_BAND_BELOW)) & isgreater(u, (lanef)(-CLBL_BAND_ABOVE));
 }
 
-/* One shading sample at pixel centres (x, y) into o, background where the
- * centre misses the plane.  With coverage, rows in the horizon band are
- * integrated over depth strata instead (scene.cl explains): for band-limited
- * shaders, whose one sample is meant to stand for the whole pixel filter. */
-void clbl_pixel(__global const float *cam, __global const float *params, lanef x, lanef y,
-                float sigma_px, int l1, int coverage, lanef *o)
+/* One shading sample at (x, y) into o, background where it misses the plane. */
+void clbl_sample(__global const float *cam, __global const float *params, lanef x, lanef y,
+                 float sigma_px, int l1, lanef *o)
 {
     lanef in[CLBL_NIN];
     lanei hit;
+    clbl_inputs(cam, x, y, sigma_px, l1, in, &hit);
+    clbl_shade(in, params, o);
+    for (int c = 0; c < CLBL_CHANNELS; ++c)
+        o[c] = select((lanef)(CLBL_BACKGROUND), o[c], hit);
+}
+
+/* One shading sample at pixel centres (x, y) into o, background where the centre misses the
+ * plane.  With coverage, pixels in the horizon band are integrated over depth strata
+ * instead (scene.cl explains): for band-limited shaders, whose one sample is meant to stand
+ * for the whole pixel filter.  A lane group may mix pixels in the band with others (the
+ * population kernel shades a scattered subset of pixels; a row's end wraps to the next):
+ * those others take the one sample, as where no lane is in the band, since the strata stop
+ * some 40 filter widths into the plane. */
+void clbl_pixel(__global const float *cam, __global const float *params, lanef x, lanef y,
+                float sigma_px, int l1, int coverage, lanef *o)
+{
     float2 h = clbl_horizon(cam, sigma_px);
-    if (!coverage || !clbl_in_band(h, y)) {
-        clbl_inputs(cam, x, y, sigma_px, l1, in, &hit);
-        clbl_shade(in, params, o);
-        for (int c = 0; c < CLBL_CHANNELS; ++c)
-            o[c] = select((lanef)(CLBL_BACKGROUND), o[c], hit);
+    lanef u = (y - h.x) * h.y;
+    lanei band = clbl_band(u);
+    if (!coverage || !CLBL_ANY(band)) {
+        clbl_sample(cam, params, x, y, sigma_px, l1, o);
         return;
     }
-    lanef u = (y - h.x) * h.y;
+    lanef in[CLBL_NIN];
+    lanei hit;
     lanef mass = (lanef)(0.0f), ok[CLBL_CHANNELS];
     for (int c = 0; c < CLBL_CHANNELS; ++c)
         o[c] = (lanef)(0.0f);
@@ -78,6 +85,12 @@ void clbl_pixel(__global const float *cam, __global const float *params, lanef x
     }
     for (int c = 0; c < CLBL_CHANNELS; ++c)
         o[c] += (1.0f - mass) * CLBL_BACKGROUND;
+    if (CLBL_ANY(!band)) {
+        lanef one[CLBL_CHANNELS];
+        clbl_sample(cam, params, x, y, sigma_px, l1, one);
+        for (int c = 0; c < CLBL_CHANNELS; ++c)
+            o[c] = select(one[c], o[c], band);
+    }
 }
 
 /* Pixel centres of the lane group ``group`` (consecutive pixels, row-major). */
