@@ -511,7 +511,10 @@ class _Search:
             if _shrinks_for_nothing(choice, errors):
                 continue
             faithful.append(choice)
-            if errors[choice] <= target:
+            # (a wider fade never ends the search early: against a noisy reference a smooth
+            # mean scores as well as the truth, so its fitting error flatters it most; it
+            # competes on the best score)
+            if errors[choice] <= target and fade == 1.0:
                 return choice, errors
         return (min(faithful, key=lambda c: errors[c]) if faithful else None), errors
 
