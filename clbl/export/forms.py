@@ -263,10 +263,11 @@ def compute_source(root: N.Expr, target: str) -> str:
         return read(name, 0) if n == 1 else f"{printer.type_name(INPUT_TYPES[name])}({parts})"
 
     outs = ["c"] if channels == 1 else [f"c.{'xyz'[i]}" for i in range(channels)]
-    u = "u" if target == "wgsl" else ""  # WGSL indexes with u32
+    unsigned = "u" if target == "wgsl" else ""  # WGSL indexes with u32
     body = [printer.local(v, INPUT_TYPES[v], value(v)) for v in inputs]
     body += [printer.local("c", _ret(root), f"shade_bl({', '.join(inputs)})")]
-    body += [f"clbl_out[i * {channels}{u} + {k}{u}] = {o};" for k, o in enumerate(outs)]
+    body += [f"clbl_out[i * {channels}{unsigned} + {k}{unsigned}] = {o};"
+             for k, o in enumerate(outs)]
     if target == "wgsl":
         head = ["@group(0) @binding(0) var<storage, read> clbl_in: array<f32>;",
                 "@group(0) @binding(1) var<storage, read_write> clbl_out: array<f32>;",
