@@ -287,6 +287,17 @@ def test_a_wider_fade_is_taken_only_where_it_scores_clearly_better():
     assert not any(_shrinks_for_nothing(c, errors) for c in ("faded 8", 8, "cells"))
 
 
+def test_a_wider_fade_never_ends_the_fallback_early():
+    """A fade above 1 that reaches the target still waits for the costlier rules: the noisy
+    fitting reference flatters a smooth mean most."""
+    from clbl.ga.search import _ends_early
+
+    assert _ends_early("faded 2", 0.01, 0.02) and _ends_early(2, 0.01, 0.02)
+    assert _ends_early("cells", 0.01, 0.02) and _ends_early("split 4", 0.01, 0.02)
+    assert not _ends_early("faded 2 x8", 0.01, 0.02)
+    assert not _ends_early("faded 2", 0.03, 0.02)
+
+
 def _fallen_back(monkeypatch, tmp_path) -> dict:
     """metrics.json of a quick search of VALUE_NOISE at 32² in which every fit loses the
     pattern, so that the search must fall back (docs/method.md §5, step 7)."""

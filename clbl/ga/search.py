@@ -139,6 +139,15 @@ def _shrinks_for_nothing(choice, errors: dict) -> bool:
     return plain is not None and errors[choice] > plain * (1.0 - FADE_MARGIN)
 
 
+def _ends_early(choice, error: float, target: float) -> bool:
+    """Whether a faithful fallback ``choice`` scoring ``error`` is taken before the costlier
+    ones are tried: it reaches ``target``, and it is not the faded rule at a scale above 1.
+    Against a noisy fitting reference a smooth mean scores as well as the truth, so a wider
+    fade's error flatters it most; it competes on the best score alone."""
+    rule, _, fade = _rule(choice)
+    return error <= target and not (rule == "faded" and fade != 1.0)
+
+
 def _bits(genome) -> str:
     return "".join("1" if b else "0" for b in genome)
 
@@ -511,10 +520,7 @@ class _Search:
             if _shrinks_for_nothing(choice, errors):
                 continue
             faithful.append(choice)
-            # (a wider fade never ends the search early: against a noisy reference a smooth
-            # mean scores as well as the truth, so its fitting error flatters it most; it
-            # competes on the best score)
-            if errors[choice] <= target and fade == 1.0:
+            if _ends_early(choice, errors[choice], target):
                 return choice, errors
         return (min(faithful, key=lambda c: errors[c]) if faithful else None), errors
 
