@@ -183,7 +183,6 @@ def lane_header(lanes: int, channels: int) -> str:
         raise ValueError(f"lanes must be one of {LANE_CHOICES}, not {lanes}")
     v = "" if lanes == 1 else str(lanes)
     ids = "0" if lanes == 1 else "(lanei)(" + ", ".join(map(str, range(lanes))) + ")"
-    comps = [f"(v).s{'0123456789abcdef'[i]}" for i in range(lanes)] if lanes > 1 else ["(v)"]
     lines = [
         "#pragma OPENCL FP_CONTRACT OFF",
         f"#define CLBL_LANES {lanes}",
@@ -199,7 +198,6 @@ def lane_header(lanes: int, channels: int) -> str:
         f"#define CLBL_LANE_IDS {ids}",
         f"#define convert_lanef convert_float{v}",
         f"#define convert_lanei convert_int{v}",
-        f"#define CLBL_HSUM(v) ({' + '.join(comps)})",
         # scalar comparisons give 1, vector ones -1; select needs the vector form
         "#define CLBL_NONZERO(x) ((x) != 0)" if lanes > 1 else
         "#define CLBL_NONZERO(x) ((x) != 0 ? -1 : 0)",

@@ -1,6 +1,6 @@
 /* clbl render harness.  Before this file the program defines the lane types
  * (lanef, lanei, CLBL_LANES, CLBL_LANE_IDS, CLBL_VLOAD, CLBL_VSTORE,
- * CLBL_HSUM, convert_lanef), CLBL_CHANNELS, the prelude, scene.cl and
+ * CLBL_ANY, convert_lanef), CLBL_CHANNELS, the prelude, scene.cl and
  *     void clbl_shade(const lanef *in, __global const float *params, lanef *out);
  * Inputs ``in`` follow clbl.codegen.opencl.INPUT_LAYOUT.
  *
