@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import sys
 import time
 from dataclasses import dataclass, field
@@ -59,6 +60,12 @@ FADE_MARGIN = 0.03
 #: stands (one that kept the pattern) only where its fitting error is lower by this share: a
 #: tie within the fitting reference's noise keeps the cheaper closed form
 FALLBACK_MARGIN = 0.05
+#: the share of the baseline's error against the ground truth that a result aims at: one whose
+#: fitting error estimates more than this (:func:`_short`) is offered the fallbacks, and a
+#: fallback reaching it ends their search.  At 1.0 a result that only ties the baseline on the
+#: noisy fitting reference passes, and comes out at about 1.0x the 16-spp error on the truth
+#: (the Truchet's closed form: 1.02x, where the faded points score 0.87x)
+AIM = 0.8
 
 #: a fit of one genome: (its fitting error, the genome, the fit)
 Fit = tuple[float, Genome, FitResult]
@@ -139,13 +146,27 @@ def _shrinks_for_nothing(choice, errors: dict) -> bool:
     return plain is not None and errors[choice] > plain * (1.0 - FADE_MARGIN)
 
 
+def _short(error: float, target: float) -> bool:
+    """Whether a fitting ``error`` estimates a ground-truth error above AIM times the
+    baseline's, ``target`` being the baseline's own fitting error (the twin reference's).
+    Each error is an RMS over octaves of MSEs against a reference of 16 samples, so with
+    independent sampling noise the squared fitting error is the squared truth error plus the
+    reference's noise, and the twin's is twice that noise:
+
+        error² ≈ e² + target²/2,   e16² ≈ target²/2,   so e / e16 ≈ √(2 error² / target² − 1)
+
+    and e ≤ AIM · e16 is error ≤ target · √((1 + AIM²) / 2)."""
+    return error > target * math.sqrt((1.0 + AIM * AIM) / 2.0)
+
+
 def _ends_early(choice, error: float, target: float) -> bool:
     """Whether a faithful fallback ``choice`` scoring ``error`` is taken before the costlier
-    ones are tried: it reaches ``target``, and it is not the faded rule at a scale above 1.
+    ones are tried: it reaches the aim (not :func:`_short` of ``target``), and it is not the
+    faded rule at a scale above 1.
     Against a noisy fitting reference a smooth mean scores as well as the truth, so a wider
     fade's error flatters it most; it competes on the best score alone."""
     rule, _, fade = _rule(choice)
-    return error <= target and not (rule == "faded" and fade != 1.0)
+    return not _short(error, target) and not (rule == "faded" and fade != 1.0)
 
 
 def _bits(genome) -> str:
@@ -370,23 +391,24 @@ class _Search:
 
     def _sample_if_short(self) -> None:
         """Replace the result by the whole shader under a fallback rule where it falls short:
-        every fit lost the pattern (_faithful), or its fitting error is above what the fitting
-        reference's own supersampler scores (PopulationEvaluator.sixteen_error).  The rule is
-        the cheapest of _sample_count's that scores at or below that, else the best of them if
-        it beats the result by FALLBACK_MARGIN; otherwise the result stays."""
+        every fit lost the pattern (_faithful), or its fitting error estimates a truth error
+        above AIM times the baseline's (_short of PopulationEvaluator.sixteen_error, the
+        fitting reference's own supersampler).  The rule is the cheapest of _sample_count's
+        that reaches the aim, else the best of them if it beats the result by FALLBACK_MARGIN;
+        otherwise the result stays."""
         if not self._can_fall_back():
             return
         fit = self._best_fit
         lost = bool(self.rejected) and not any(fit[1])
         error, target = float(fit[0]), self._evaluator.sixteen_error()
-        if not lost and error <= target:
+        if not lost and not _short(error, target):
             return
         choice, errors = self._sample_count(target)
         if choice is None or not lost and errors[choice] >= error * (1.0 - FALLBACK_MARGIN):
             return
         reason = ("lost the pattern where the shader shows it" if lost else
-                  f"is further from the fitting reference than its own supersampler "
-                  f"({error:.4f} against {target:.4f})")
+                  f"falls short of {AIM:g}x its own supersampler's error on the fitting "
+                  f"reference (fitting error {error:.4f}, the supersampler's {target:.4f})")
         self._fall_back(reason, choice, {"fitting_error": error, "sampled_errors": errors,
                                          "target": target})
 
@@ -481,8 +503,9 @@ class _Search:
         beyond the lattice's window (``"faded K"``) and, where the result replaced nodes, the
         result split between K points and its closed forms (``"split K"``), in order of their
         evaluations of the shader (a split's scaled by what the result costs beside the
-        shader, clbl.bandlimit.cost); the first that scores ``target`` or better, else the one
-        that scores best, of those that keep the pattern (None if none does)."""
+        shader, clbl.bandlimit.cost); the first that reaches the aim against ``target``
+        (_ends_early), else the one that scores best, of those that keep the pattern (None if
+        none does)."""
         root = self.shader.root
         tried: list[tuple[int | str, float]] = [(k, k) for k in FALLBACK_SAMPLES
                                                 ] if can_sample(root) else []
