@@ -324,15 +324,15 @@ def _fallen_back(monkeypatch, tmp_path) -> dict:
 def test_the_search_fallback_tries_the_cell_rules_and_its_result_reloads(monkeypatch, tmp_path):
     from clbl.bandlimit.transform import fallback_shader
     from clbl.experiments.results import ResultError, load_result
-    from clbl.ga.search import FADE_SCALES
+    from clbl.ga.search import FADE_SCALES, FALLBACK_SAMPLES
 
     data = _fallen_back(monkeypatch, tmp_path)
     fallback = data["search"]["fallback"]
     tried = list(fallback["replaced"]["sampled_errors"])
     # cheapest first (the shader's evaluations), the faded points (at each fade scale) before
-    # the plain ones
-    order = [c for k in (2, 4, 6, 8) for c in [f"faded {k}"] + [
-        f"faded {k} x{f:g}" for f in FADE_SCALES[1:]] + [str(k)]] + ["cells"]
+    # the plain ones, the cell rule (12 evaluations in 2-D) before the points at 12
+    order = [c for k in FALLBACK_SAMPLES for c in ["cells"] * (k == 12) + [f"faded {k}"] + [
+        f"faded {k} x{f:g}" for f in FADE_SCALES[1:]] + [str(k)]]
     assert tried == order[:len(tried)] and len(tried) >= 2
     rule, fade = data["fallback_rule"], data["fade_scale"]
     assert rule == fallback["rule"] and rule in ("local", "faded", "cells")

@@ -36,9 +36,9 @@ def test_the_pattern_has_the_kernels_mean_and_unit_covariance(k, kernel):
         assert np.abs(z).max() < {"box": 3 ** 0.5, "tent": 6 ** 0.5}[kernel] * 1.5
 
 
-def test_a_count_outside_two_to_eight_is_refused():
-    for k in (0, 1, 9):
-        with pytest.raises(ValueError, match="2 to 8 points"):
+def test_a_count_outside_two_to_sixteen_is_refused():
+    for k in (0, 1, 17):
+        with pytest.raises(ValueError, match="2 to 16 points"):
             pattern(k, "tent")
 
 
@@ -111,8 +111,8 @@ def test_replaced_nodes_can_take_the_rule_in_place_of_their_closed_form():
     closed = bandlimit(shader.root, "all", "tent").root
     local = bandlimit(shader.root, "all", "tent", samples=5).root
     assert local != closed
-    with pytest.raises(ValueError, match="2 to 8 points"):
-        bandlimit(shader.root, "all", "tent", samples=12)
+    with pytest.raises(ValueError, match="2 to 16 points"):
+        bandlimit(shader.root, "all", "tent", samples=17)
     # at a footprint of zero every version is the shader
     x["sigma"][:] = 0.0
     x["sigma_st"][:] = 0.0
@@ -191,7 +191,8 @@ def test_the_split_of_an_exact_closed_form_beats_the_points(k):
     def rms(e):
         return float(np.sqrt(np.mean((evaluate_ir(e, x) - exact) ** 2)))
     points, splits = rms(sampled(shader.root, k, "gauss")), rms(split(bl, k, "gauss"))
-    assert splits < (0.5 if k <= 4 else 0.8) * points
+    # (the points carry 1 − 1/k of the footprint, so as k grows the split nears the points)
+    assert splits < (0.5 if k <= 4 else 0.8 if k <= 8 else 0.9) * points
 
 
 @pytest.mark.parametrize("kernel", ["box", "tent", "gauss"])
@@ -319,7 +320,7 @@ def test_a_result_with_sampled_nodes_reloads_as_the_same_shader(tmp_path):
     (tmp_path / "metrics.json").write_text(json.dumps(metrics))
     want = fitted(shader.root, [site], "tent", coefficients, samples={site: SEARCH_SAMPLES})
     assert load_result(tmp_path).root == want.root
-    for bad in ({str(site): 12}, {"99": 4}, [4]):
+    for bad in ({str(site): 17}, {"99": 4}, [4]):
         (tmp_path / "metrics.json").write_text(json.dumps(metrics | {"sampled": bad}))
         with pytest.raises(ResultError, match="sampled"):
             load_result(tmp_path)
@@ -424,7 +425,7 @@ def test_bandlimit_samples_gives_replaced_nodes_the_rule_and_reloads(tmp_path):
     assert metrics["samples"] == 5 and metrics["rmse"]["bl"] < metrics["rmse"]["1spp"]
     shader = load("shaders/checker.glsl")
     assert load_result(out).root == bandlimit(shader.root, "all", "tent", samples=5).root
-    bad = CliRunner().invoke(main, ["bandlimit", "shaders/checker.glsl", "--samples", "9",
+    bad = CliRunner().invoke(main, ["bandlimit", "shaders/checker.glsl", "--samples", "17",
                                     "-o", str(tmp_path / "x")])
     assert bad.exit_code == 2 and "--samples" in bad.output
 

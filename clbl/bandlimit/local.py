@@ -42,7 +42,7 @@ from clbl.library.spec import Filter
 from clbl.scene.inputs import PER_PIXEL
 
 #: the sample counts the rule takes
-SAMPLE_COUNTS = tuple(range(2, 9))
+SAMPLE_COUNTS = tuple(range(2, 17))
 #: the points a search's per-node choice of the rule takes (``search.widths`` with ``local``):
 #: one count, so that the one kernel holding every genome holds one sampled copy per node
 SEARCH_SAMPLES = 4

@@ -45,8 +45,12 @@ FIT_TOP = 3  # genomes whose widths are fitted
 #: the point counts a search's fallback to the local sampling rule tries, fewest first
 #: (_Search._sample_count); beside them, where the shader draws a lattice, the same counts faded
 #: to its mean and the cell rule (clbl.bandlimit.lattice), and where the result replaced nodes,
-#: the same counts splitting the footprint between points and its closed forms (local.split)
-FALLBACK_SAMPLES = (2, 4, 6, 8)
+#: the same counts splitting the footprint between points and its closed forms (local.split).
+#: 12 and 16 are tried only where nothing cheaper reaches the aim: edges inside cells (Voronoi,
+#: hexagons, discs) are sampled, not blurred, so in the near field 8 points lose to 16
+#: samples, and the faded far field does not make it up (1.07–1.30x the 16-spp error at 8
+#: points, 0.73–0.89x at 16: docs/method.md §4.6)
+FALLBACK_SAMPLES = (2, 4, 6, 8, 12, 16)
 #: the scales of the footprint under which the faded rule's far field is taken, tried at each
 #: count: how soon a pattern's cells average to its mean differs from shader to shader (a
 #: Truchet's arcs sooner than Voronoi cells), and the fitting reference picks (docs/method.md
