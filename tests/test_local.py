@@ -119,22 +119,23 @@ def test_replaced_nodes_can_take_the_rule_in_place_of_their_closed_form():
     np.testing.assert_allclose(evaluate_ir(local, x), evaluate_ir(shader.root, x), atol=1e-6)
 
 
-def _forced_to_fall_back(monkeypatch, config: dict, out) -> dict:
+def _forced_to_fall_back(monkeypatch, config: dict, out, check: str = "_dishonest") -> dict:
     """metrics.json of a quick search (one short fit) of ``config`` at 32² whose first final
-    evaluation is made to say the result is worse than one sample, so that it falls back."""
+    evaluation is made to say, by ``check``, that the result is worse than one sample
+    (``_dishonest``) or than 16 samples (``_behind_baseline``), so that it falls back."""
     from clbl.experiments.config import experiment_from_dict
     from clbl.experiments.run import run_experiment
     from clbl.ga import search as search_module
     from clbl.ga.presets import preset
 
-    real = search_module._Search._dishonest
+    real = getattr(search_module._Search, check)
     calls = []
 
     def worse_once(self):
         calls.append(1)
         return "is worse (forced)" if len(calls) == 1 else real(self)
 
-    monkeypatch.setattr(search_module._Search, "_dishonest", worse_once)
+    monkeypatch.setattr(search_module._Search, check, worse_once)
     quick = dataclasses.replace(preset("quick"), fit_restarts=1, fit_evals=5)
     monkeypatch.setattr("clbl.experiments.run.preset", lambda name: quick)
     config = experiment_from_dict({"scene": {"size": 32}, "protocol": {"spp_truth": 128},
@@ -162,6 +163,33 @@ def test_the_search_falls_back_to_the_rule_rather_than_return_a_worse_shader(mon
     assert program_source(loaded.root) == (tmp_path / "bandlimited.cl").read_text()
     assert {"cells": "cell rule", "split": "split rule"}.get(rule, "local sampling rule") in (
         tmp_path / "index.html").read_text()
+
+
+@pytest.mark.parametrize("pays", [True, False])
+def test_a_result_behind_16_spp_on_the_truth_falls_back_only_where_that_pays(monkeypatch,
+                                                                            tmp_path, pays):
+    """On the final evaluation a result further from the ground truth than 16 spp on the
+    training views is offered the fallbacks again; the fallback is kept only where its own
+    training RMSE is FALLBACK_MARGIN below the result's (_pays), else the result and its
+    evaluations come back and ``fallback_declined`` says what was tried."""
+    from clbl.ga import search as search_module
+
+    monkeypatch.setattr(search_module, "_pays", lambda fallback, result: pays)
+    data = _forced_to_fall_back(monkeypatch, {"shader": "shaders/checker.glsl"}, tmp_path,
+                                "_behind_baseline")
+    search = data["search"]
+    tried = search["fallback"] if pays else search["fallback_declined"]
+    assert tried["reason"] == "is worse (forced)"
+    before = tried["replaced"]["rmse"]  # the result's training RMSE when it was tried
+    if pays:
+        assert data["fallback_rule"] == tried["rule"] and search["fallback_declined"] is None
+        assert data["rmse"]["bl"] != before
+    else:
+        # the searched result, its closed forms and its figures, as they were
+        assert data["fallback_rule"] is None and search["fallback"] is None
+        assert data["chosen"] != [] and data["rmse"]["bl"] == before
+        assert data["rmse_heldout"]["bl"] == tried["replaced"]["rmse_heldout"]
+        assert tried["rmse_fallback"] != before
 
 
 SINE = "float shade(vec2 uv) { return sin(7.0 * uv.x + 4.0 * uv.y); }"

@@ -37,7 +37,7 @@ from clbl.ga.presets import Preset
 from clbl.interrupt import checkpoint
 from clbl.metrics import rmse
 from clbl.metrics.timing import time_kernels
-from clbl.protocol import Evaluation, Protocol, evaluate
+from clbl.protocol import Evaluation, Protocol, baseline_name, evaluate
 from clbl.render import ShaderProgram
 from clbl.scene import view_set
 
@@ -163,6 +163,13 @@ def _short(error: float, target: float) -> bool:
     return error > target * math.sqrt((1.0 + AIM * AIM) / 2.0)
 
 
+def _pays(fallback: float, result: float) -> bool:
+    """Whether a fallback's error (a fitting error, or an RMSE against the ground truth) is
+    FALLBACK_MARGIN below the result's: it costs several one-sample shades, so a tie keeps the
+    closed forms."""
+    return fallback < result * (1.0 - FALLBACK_MARGIN)
+
+
 def _ends_early(choice, error: float, target: float) -> bool:
     """Whether a faithful fallback ``choice`` scoring ``error`` is taken before the costlier
     ones are tried: it reaches the aim (not :func:`_short` of ``target``), and it is not the
@@ -236,6 +243,8 @@ class _Search:
         self.fallback: dict | None = None
         # the fallback rules not taken because they lost the pattern (choice -> its losses)
         self.fallback_losses: dict[str, list] = {}
+        # a fallback the final evaluation tried and undid (_keep)
+        self.declined: dict | None = None
 
     # ---- what an earlier step found, for the steps that run only after it
 
@@ -408,7 +417,7 @@ class _Search:
         if not lost and not _short(error, target):
             return
         choice, errors = self._sample_count(target)
-        if choice is None or not lost and errors[choice] >= error * (1.0 - FALLBACK_MARGIN):
+        if choice is None or not lost and not _pays(errors[choice], error):
             return
         reason = ("lost the pattern where the shader shows it" if lost else
                   f"falls short of {AIM:g}x its own supersampler's error on the fitting "
@@ -470,11 +479,13 @@ class _Search:
         self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
         self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
                                 variants=variants)
-        reason = None if self.fallback else self._dishonest()
+        floor = None if self.fallback else self._dishonest()
+        reason = floor or (None if self.fallback else self._behind_baseline())
         choice = None
         if reason and self._can_fall_back():
             choice, errors = self._sample_count(self._evaluator.sixteen_error())
         if reason is not None and choice is not None:
+            before = self.final, self.training, self.heldout
             self._fall_back(reason, choice, {"rmse": self.training.rmse["bl"],
                                              "sampled_errors": errors,
                                              "rmse_heldout": self.heldout.rmse["bl"]})
@@ -482,7 +493,34 @@ class _Search:
             self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
             self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
                                     variants=variants)
+            if floor is None and not _pays(self.training.rmse["bl"], before[1].rmse["bl"]):
+                self._keep(before)
         return True
+
+    def _behind_baseline(self) -> str | None:
+        """Why the result is offered the fallbacks once more on the final evaluation, if it is:
+        its RMSE against the ground truth on the training views (the views it was fitted on;
+        the held-out ones are never consulted) exceeds the baseline supersampler's.  The
+        fitting error's estimate (_short) missed it: the fit can lean on the fitting
+        reference's own noise."""
+        ev = self.training
+        assert ev is not None, "called by _evaluate once the training views are scored"
+        base = baseline_name(self.protocol.spp_baseline)
+        if ev.rmse["bl"] > ev.rmse[base]:
+            return (f"is further from the ground truth than {base} on the training views "
+                    f"(RMSE {ev.rmse['bl']:.4f} against {ev.rmse[base]:.4f})")
+        return None
+
+    def _keep(self, before) -> None:
+        """Undo a fallback that did not pay on the training views (_pays): the result and its
+        evaluations come back, and ``fallback_declined`` says what was tried."""
+        assert self.fallback is not None and self.training is not None
+        self.declined = self.fallback | {"rmse_fallback": self.training.rmse["bl"]}
+        self.fallback = None
+        self.final, self.training, self.heldout = before
+        if self.show_progress:
+            print("the fallback was no nearer the ground truth on the training views: the "
+                  "searched result stays", file=sys.stderr, flush=True)
 
     def _can_fall_back(self) -> bool:
         """Whether a fallback rule takes the shader: it reads no per-pixel input but uv (the
@@ -620,6 +658,8 @@ class _Search:
                       # why the result was replaced by the local sampling rule, at how many
                       # points, and what it replaced (None: it was not)
                       "fallback": self.fallback,
+                      # a fallback tried on the final evaluation and undone (_keep), or None
+                      "fallback_declined": self.declined,
                       "mode": state.log[0]["mode"] if state.log else "none",
                       "screened": {_bits(g): e for g, e in self.screened.items()}}
         if self.final is None:  # nothing to show but how far it got
