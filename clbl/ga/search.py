@@ -485,16 +485,21 @@ class _Search:
         if reason and self._can_fall_back():
             choice, errors = self._sample_count(self._evaluator.sixteen_error())
         if reason is not None and choice is not None:
-            before = self.final, self.training, self.heldout
+            before = self.final, self.training, self.heldout, self.fallback
             self._fall_back(reason, choice, {"rmse": self.training.rmse["bl"],
                                              "sampled_errors": errors,
                                              "rmse_heldout": self.heldout.rmse["bl"]})
             variants["bl"] = ShaderProgram(self.final.root)
-            self.training = evaluate(self.shader, self.train, self.protocol, variants=variants)
-            self.heldout = evaluate(self.shader, self.heldout_views, self.protocol,
-                                    variants=variants)
-            if floor is None and not _pays(self.training.rmse["bl"], before[1].rmse["bl"]):
-                self._keep(before)
+            try:  # (both view sets, or neither: Ctrl-C keeps the result as it was evaluated)
+                training = evaluate(self.shader, self.train, self.protocol, variants=variants)
+                heldout = evaluate(self.shader, self.heldout_views, self.protocol,
+                                   variants=variants)
+            except KeyboardInterrupt:
+                self.final, self.training, self.heldout, self.fallback = before
+                raise
+            self.training, self.heldout = training, heldout
+            if floor is None and not _pays(training.rmse["bl"], before[1].rmse["bl"]):
+                self._keep(before[:3])
         return True
 
     def _behind_baseline(self) -> str | None:
