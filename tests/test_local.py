@@ -192,6 +192,28 @@ def test_a_result_behind_16_spp_on_the_truth_falls_back_only_where_that_pays(mon
         assert tried["rmse_fallback"] != before
 
 
+def test_ctrl_c_in_a_fallbacks_evaluation_keeps_the_result_as_it_was_evaluated(monkeypatch,
+                                                                              tmp_path):
+    """Ctrl-C while the fallback is rendered leaves the searched result with its own
+    figures, marked interrupted: never the fallback's shader beside the result's RMSE."""
+    from clbl.ga import search as search_module
+
+    real, calls = search_module.evaluate, []
+
+    def cut_at_the_third(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:  # (training and held-out of the result came first)
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(search_module, "evaluate", cut_at_the_third)
+    data = _forced_to_fall_back(monkeypatch, {"shader": "shaders/checker.glsl"}, tmp_path,
+                                "_behind_baseline")
+    assert len(calls) == 3 and data["interrupted"]
+    assert data["fallback_rule"] is None and data["search"]["fallback"] is None
+    assert data["chosen"] != []
+
+
 SINE = "float shade(vec2 uv) { return sin(7.0 * uv.x + 4.0 * uv.y); }"
 
 
