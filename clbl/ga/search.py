@@ -243,7 +243,7 @@ class _Search:
         self.fallback: dict | None = None
         # the fallback rules not taken because they lost the pattern (choice -> its losses)
         self.fallback_losses: dict[str, list] = {}
-        # a fallback the final evaluation tried and undid (_keep)
+        # a fallback the final evaluation tried and undid (_evaluate)
         self.declined: dict | None = None
 
     # ---- what an earlier step found, for the steps that run only after it
@@ -485,7 +485,7 @@ class _Search:
         if reason and self._can_fall_back():
             choice, errors = self._sample_count(self._evaluator.sixteen_error())
         if reason is not None and choice is not None:
-            before = self.final, self.training, self.heldout, self.fallback
+            before = self.final, self.training, self.heldout
             self._fall_back(reason, choice, {"rmse": self.training.rmse["bl"],
                                              "sampled_errors": errors,
                                              "rmse_heldout": self.heldout.rmse["bl"]})
@@ -495,12 +495,24 @@ class _Search:
                 heldout = evaluate(self.shader, self.heldout_views, self.protocol,
                                    variants=variants)
             except KeyboardInterrupt:
-                self.final, self.training, self.heldout, self.fallback = before
+                self._undo(before)
                 raise
-            self.training, self.heldout = training, heldout
             if floor is None and not _pays(training.rmse["bl"], before[1].rmse["bl"]):
-                self._keep(before[:3])
+                # (a fallback that does not pay on the training views: fallback_declined)
+                assert self.fallback is not None, "set by _fall_back"
+                self.declined = self.fallback | {"rmse_fallback": training.rmse["bl"]}
+                self._undo(before)
+                if self.show_progress:
+                    print("the fallback was no nearer the ground truth on the training views: "
+                          "the searched result stays", file=sys.stderr, flush=True)
+            else:
+                self.training, self.heldout = training, heldout
         return True
+
+    def _undo(self, before) -> None:
+        """The result and its evaluations back, as they were before a fallback replaced them."""
+        self.final, self.training, self.heldout = before
+        self.fallback = None
 
     def _behind_baseline(self) -> str | None:
         """Why the result is offered the fallbacks once more on the final evaluation, if it is:
@@ -508,24 +520,8 @@ class _Search:
         the held-out ones are never consulted) exceeds the baseline supersampler's.  The
         fitting error's estimate (_short) missed it: the fit can lean on the fitting
         reference's own noise."""
-        ev = self.training
-        assert ev is not None, "called by _evaluate once the training views are scored"
-        base = baseline_name(self.protocol.spp_baseline)
-        if ev.rmse["bl"] > ev.rmse[base]:
-            return (f"is further from the ground truth than {base} on the training views "
-                    f"(RMSE {ev.rmse['bl']:.4f} against {ev.rmse[base]:.4f})")
-        return None
-
-    def _keep(self, before) -> None:
-        """Undo a fallback that did not pay on the training views (_pays): the result and its
-        evaluations come back, and ``fallback_declined`` says what was tried."""
-        assert self.fallback is not None and self.training is not None
-        self.declined = self.fallback | {"rmse_fallback": self.training.rmse["bl"]}
-        self.fallback = None
-        self.final, self.training, self.heldout = before
-        if self.show_progress:
-            print("the fallback was no nearer the ground truth on the training views: the "
-                  "searched result stays", file=sys.stderr, flush=True)
+        return self._further_than(baseline_name(self.protocol.spp_baseline),
+                                  {"training": self.training})
 
     def _can_fall_back(self) -> bool:
         """Whether a fallback rule takes the shader: it reads no per-pixel input but uv (the
@@ -536,11 +532,18 @@ class _Search:
         """Why the result must not be returned, if it must not (the floor under
         _sample_if_short, on the final evaluation): it is further from the ground truth than
         the shader at one sample on the training or the held-out views."""
-        for label, ev in (("training", self.training), ("held-out", self.heldout)):
-            assert ev is not None, "called by _evaluate once both view sets are scored"
-            if ev.rmse["bl"] > ev.rmse["1spp"]:
-                return (f"is further from the ground truth than one sample on the {label} views "
-                        f"(RMSE {ev.rmse['bl']:.4f} against {ev.rmse['1spp']:.4f})")
+        return self._further_than("1spp", {"training": self.training,
+                                           "held-out": self.heldout})
+
+    @staticmethod
+    def _further_than(method: str, evaluations: dict) -> str | None:
+        """Why bl is further from the ground truth than ``method`` on the first of the
+        labelled ``evaluations`` where it is, or None."""
+        for label, ev in evaluations.items():
+            assert ev is not None, "called by _evaluate once the view sets are scored"
+            if ev.rmse["bl"] > ev.rmse[method]:
+                return (f"is further from the ground truth than {method} on the {label} views "
+                        f"(RMSE {ev.rmse['bl']:.4f} against {ev.rmse[method]:.4f})")
         return None
 
     def _sample_count(self, target: float) -> tuple[int | str | None, dict]:
