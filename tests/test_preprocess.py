@@ -73,6 +73,9 @@ CASES = {
     "comments": "#define A 1.0 // a comment\n#define B /* in */ 2.0\n/* #define C 3.0 */\n"
                 "float f = A + B; // B\n",
     "disabled-garbage": "#if 0\n#error never\n@@@ not GLSL $$$\n#unknown\n#endif\nfloat f = 1.0;\n",
+    # a skipped group's #define is not carried out, so it redefines nothing
+    "define-in-each-branch": "#define HQ 1\n#if HQ\n#define K 8.0\n#else\n#define K 2.0\n#endif\n"
+                             "#ifdef K\n#else\n#define K 3.0\n#undef GL_ES\n#endif\nfloat f = K;\n",
 }
 
 
@@ -89,6 +92,16 @@ def test_defines_from_the_command_line_as_glslang_takes_them(tmp_path):
     path.write_text("#version 330\n#ifdef FAST\nfloat q = Q;\n#else\nfloat q = 0.0;\n#endif\n")
     assert ours(path, ["FAST", "Q=4.5"]) == glslang_tokens(path, ["FAST", "Q=4.5"]) == [
         "float", "q", "=", "4.5", ";"]
+
+
+def test_a_default_under_ifndef_yields_to_the_command_line(tmp_path):
+    """lygia's way of taking options: ``#ifndef K`` / ``#define K default`` / ``#endif``,
+    with -D K=... (the skipped #define is no redefinition)."""
+    path = tmp_path / "o.frag"
+    path.write_text("#version 330\n#ifndef K\n#define K 4.0\n#endif\nfloat k = K;\n")
+    assert ours(path, ["K=8.0"]) == glslang_tokens(path, ["K=8.0"]) == [
+        "float", "k", "=", "8.0", ";"]
+    assert ours(path) == glslang_tokens(path) == ["float", "k", "=", "4.0", ";"]
 
 
 def test_includes_as_glslang_resolves_them(tmp_path):

@@ -291,19 +291,11 @@ class _GLSLPreprocessor(pcpp.Preprocessor):
         yield from super().include(tokens, original_line)
 
     def on_directive_handle(self, directive, toks, ifpassthru, precedingtoks):
+        # (pcpp calls this for every directive, those of skipped groups too; a #define or #undef
+        # is checked where pcpp carries it out, define() and undef(), as the C and GLSL
+        # preprocessors check a skipped group's directives for nothing but their names)
         super().on_directive_handle(directive, toks, ifpassthru, precedingtoks)
-        if directive.value in ("define", "undef"):
-            if not toks or toks[0].type != self.t_ID:
-                raise self.at_token(directive, f"#{directive.value} needs a macro name")
-            name = toks[0].value
-            if name.startswith("GL_"):
-                raise self.at_token(directive, f"#{directive.value} {name}: names starting with "
-                                               "'GL_' are reserved by GLSL")
-            if name in ("defined", "__LINE__", "__FILE__", "__VERSION__"):
-                raise self.at_token(directive, f"#{directive.value} {name}: {name!r} is "
-                                               "predefined and cannot be changed")
-            if directive.value == "define" and name in self.macros:
-                self._redefinition(directive, toks)
+        self._directive = directive
         if directive.value in ("ifdef", "ifndef") and (not toks or toks[0].type != self.t_ID):
             raise self.at_token(directive, f"#{directive.value} needs a macro name")
         if directive.value in ("if", "elif") and not toks:
@@ -311,6 +303,32 @@ class _GLSLPreprocessor(pcpp.Preprocessor):
         if directive.value == "include" and not toks:
             raise self.at_token(directive, '#include needs a file: #include "file"')
         return True
+
+    def define(self, tokens):
+        if isinstance(tokens, str):  # (the predefined macros and -D: checked where given)
+            return super().define(tokens)
+        self._check_macro(self._directive, tokens)
+        if self._directive.value == "define" and tokens[0].value in self.macros:
+            self._redefinition(self._directive, tokens)
+        return super().define(tokens)
+
+    def undef(self, tokens):
+        if isinstance(tokens, str):
+            return super().undef(tokens)
+        self._check_macro(self._directive, tokens)
+        return super().undef(tokens)
+
+    def _check_macro(self, directive, toks) -> None:
+        """A #define or #undef (``directive``) names a macro GLSL lets a shader change."""
+        if not toks or toks[0].type != self.t_ID:
+            raise self.at_token(directive, f"#{directive.value} needs a macro name")
+        name = toks[0].value
+        if name.startswith("GL_"):
+            raise self.at_token(directive, f"#{directive.value} {name}: names starting with "
+                                           "'GL_' are reserved by GLSL")
+        if name in ("defined", "__LINE__", "__FILE__", "__VERSION__"):
+            raise self.at_token(directive, f"#{directive.value} {name}: {name!r} is "
+                                           "predefined and cannot be changed")
 
     def _redefinition(self, directive, toks):
         """GLSL (as C) allows a macro's #define again only with the same replacement."""
