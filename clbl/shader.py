@@ -25,7 +25,7 @@ from clbl.ir.elaborate import Elaborator, constant_value, elaborate
 from clbl.ir.make import make_swizzle
 from clbl.lang import ast
 from clbl.lang.conventions import (WRAPPER, Choice, SourceOptions, UniformValue, choose,
-                                   uniform_values, wrapper_source)
+                                   uniform_values, unset_warning, wrapper_source)
 from clbl.lang.parser import parse, parse_preprocessed
 from clbl.lang.typecheck import CheckedShader, Site, check
 from clbl.source import PreprocessOptions, Preprocessed, SourceFile, Version, preprocess
@@ -139,7 +139,9 @@ def read(file: SourceFile, options: SourceOptions = SourceOptions(),
                             used=ast.referenced(merged))
     bindings = {v.name: ("input", v.input) if v.value is None else ("value", v.value)
                 for v in values.values()}
-    checked = replace(checked, bindings=bindings)
+    unset = tuple(unset_warning(g) for g in checked.uniforms
+                  if g.name in values and values[g.name].source == "unset")
+    checked = replace(checked, bindings=bindings, warnings=checked.warnings + unset)
     return checked, Source(choice, program, pre, values, options)
 
 

@@ -7,6 +7,7 @@ clbl's band-limited shader."""
 from __future__ import annotations
 
 import shlex
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -251,14 +252,42 @@ def test_a_name_another_convention_provides_says_which(runner, tmp_path):
 
 def test_a_uniform_the_shader_never_reads_needs_no_value():
     """Authors leave uniforms they stopped using (a colour overwritten below): it reads 0 and
-    asks for nothing; one the shader reads still must have a value."""
+    asks for nothing."""
     from clbl.shader import from_source
-    from clbl.source.errors import ShaderError
 
     text = ("#version 300 es\nprecision highp float;\nuniform vec3 u_tint;\nuniform float time;\n"
             "in vec2 vUv;\nout vec4 outColor;\nvoid main() {\n"
             "    outColor = vec4(vec3(fract(vUv.x * 4.0 - time)), 1.0);\n}\n")
-    shader = from_source(text, "stripes.frag")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        shader = from_source(text, "stripes.frag")
     assert shader.source.uniforms["u_tint"].source == "unused"
-    with pytest.raises(ShaderError, match="uniform 'u_tint' has no value"):
-        from_source(text.replace("vec3(fract(", "u_tint * vec3(fract("), "stripes.frag")
+
+
+def test_a_uniform_read_but_never_set_is_gl_s_zero_with_a_located_warning():
+    """three.js leaves a ShaderMaterial's uniforms that JavaScript never sets at GL's 0, and
+    authors test for it: such a shader runs as found, as it does there, and the warning at
+    the declaration says how to give a value."""
+    from clbl.render import ShaderProgram
+    from clbl.scene import view_set
+    from clbl.shader import from_source
+    from clbl.source.errors import ShaderWarning
+
+    text = ("uniform float uFrequency;\nuniform vec3 uColor;\nvarying vec2 vUv;\n"
+            "void main() {\n    float f = uFrequency > 0.0 ? uFrequency : 10.0;\n"
+            "    vec3 c = length(uColor) > 0.0 ? uColor : vec3(1.0, 0.5, 0.0);\n"
+            "    gl_FragColor = vec4(c * step(0.5, fract(vUv.x * f)), 1.0);\n}\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        unset = from_source(text, "bands.frag")
+    shown = [w.message for w in caught if isinstance(w.message, ShaderWarning)]
+    assert [(w.span.line, w.span.column) for w in shown] == [(1, 15), (2, 14)]
+    assert "uniform 'uFrequency' has no value: it reads 0" in shown[0].message
+    assert "--uniform uFrequency=VALUE" in shown[0].message
+    assert unset.source.uniforms["uColor"].source == "unset"
+    spelled = from_source(text.replace("uniform float uFrequency;", "uniform float uFrequency = 0.0;")
+                          .replace("uniform vec3 uColor;", "uniform vec3 uColor = vec3(0.0);"),
+                          "bands.frag")
+    views = view_set("paper", 32, 32)[:1]
+    a, b = (ShaderProgram(s.root).render_1spp(views) for s in (unset, spelled))
+    assert np.array_equal(a, b) and a.max() > 0.5  # the author's fallbacks: orange bands

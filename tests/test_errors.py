@@ -103,8 +103,6 @@ BAD = [
        "    p = VERTEX;\n}\nvoid fragment() {\n    ALBEDO = vec3(fract(p.x));\n}\n",
        "unsupported", "vertex() sets the varying 'p': clbl runs a Godot shader's fragment() "
        "alone", at="void vertex"),
-    _t("uniform-without-value", "uniform float gain;\n" + body("float k = gain;"), "error",
-       "uniform 'gain' has no value: give it one in the source", at="gain"),
     _t("sampler2D", "float shade(vec2 uv, sampler2D tex)\n{\n    return 1.0;\n}\n",
        "unsupported", "textures are not supported", at="sampler2D"),
     _t("texture-call", body("vec4 c = texture(uv, uv);"), "unsupported",

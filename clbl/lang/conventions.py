@@ -30,7 +30,7 @@ from clbl.lang import ast
 from clbl.lang import types as T
 from clbl.scene.inputs import (DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN, ENTRY_TYPES, frame_value)
 from clbl.source import Version
-from clbl.source.errors import (ShaderError, ShaderNameError, ShaderTypeError, Span,
+from clbl.source.errors import (ShaderError, ShaderNameError, ShaderTypeError, ShaderWarning, Span,
                                 UnsupportedError)
 
 WRAPPER = "clbl_main"
@@ -511,7 +511,7 @@ class UniformValue:
     name: str
     ty: str
     value: tuple | None  # None: the scene input ``input``
-    source: str  # "role", "given", "source", "zero", "unused"
+    source: str  # "role", "given", "source", "zero", "unused", "unset" (GL's 0)
     role: str = ""
     input: str = ""
 
@@ -557,11 +557,20 @@ def uniform_values(choice: Choice, uniforms, options: SourceOptions,
             out[g.name] = UniformValue(g.name, g.ty, _typed((0,) * T.size(g.ty), g.ty),
                                        "unused")
         else:
-            raise ShaderError(
-                f"uniform {g.name!r} has no value: give it one in the source "
-                f"('uniform {g.ty} {g.name} = ...;'), with --uniform {g.name}=VALUE, or in "
-                "the YAML's source.uniforms", g.span)
+            # GL's own value for a uniform the application never sets: three.js leaves a
+            # ShaderMaterial's undeclared uniforms so, and authors test for it
+            # (`uFrequency > 0.0 ? uFrequency : 10.0`)
+            # (unset_warning says so where the shader is read)
+            out[g.name] = UniformValue(g.name, g.ty, _typed((0,) * T.size(g.ty), g.ty), "unset")
     return out
+
+
+def unset_warning(g) -> ShaderWarning:
+    """The warning at the declaration of a uniform ``g`` that reads GL's 0 (uniform_values)."""
+    return ShaderWarning(
+        f"uniform {g.name!r} has no value: it reads 0, as GL leaves a uniform the application "
+        f"never sets; give it one in the source ('uniform {g.ty} {g.name} = ...;'), with "
+        f"--uniform {g.name}=VALUE, or in the YAML's source.uniforms", g.span)
 
 
 def _typed(values, ty: str) -> tuple:
