@@ -283,3 +283,33 @@ def test_batched_restarts_keep_the_best_on_ctrl_c():
     assert fit.interrupted and threading.active_count() == before  # no thread left behind
     assert fit.error <= min(seen) + 1e-12 and fit.error < _bowl(x0)
     assert fit.error == pytest.approx(_bowl(fit.coefficients), abs=1e-12)
+
+
+@pytest.mark.parametrize("factor", [1, 2])
+def test_a_coarse_genetic_search_ranks_its_best_by_every_training_pixel(monkeypatch, factor):
+    """Preset.ga_coarse: the genetic search scores genomes on every factor-th training pixel in
+    x and y, and the ga_rescore best are ranked by their errors on all of them."""
+    from clbl.ga.search import _Search
+    from clbl.protocol import Protocol
+
+    scored = []  # the pixel count of each genome_errors call
+    real = PopulationEvaluator.genome_errors
+
+    def spy(self, genomes):
+        scored.append(self.pixels.size)
+        return real(self, genomes)
+
+    monkeypatch.setattr(PopulationEvaluator, "genome_errors", spy)
+    budget = dataclasses.replace(preset("quick"), ga_coarse=factor, ga_rescore=6)
+    run = _Search(load("shaders/circles1.glsl"), budget, 0, "box", ("error",), Protocol(),
+                  view_set("paper", 48, 48), view_set("heldout", 48, 48))
+    assert run._reference() and run._ga(None, False)
+    ev, full = run.ev, run.ev.pixels.size
+    if factor == 1:
+        assert set(scored) == {full}
+        return
+    assert scored[0] < full / 3 and scored[-1] == full and len(scored) >= 2
+    head = run.ranked[:6]
+    errors = [ev.scores[ev.canonical(g)] for g in head]
+    assert errors == sorted(errors)
+    assert len(run.ranked) == max(budget.fit_screen, 3)

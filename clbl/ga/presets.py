@@ -19,14 +19,23 @@ class Preset:
     train_stride: int = 2  # the search trains on every train_stride-th pixel in x and y
     # Nelder–Mead restarts explore on every fit_coarse-th training pixel in x and y, then the
     # best is polished on all of them; restarts stop after fit_patience without improvement
+    # (one lockstep wave of fit_parallel: at the paper's budget noise1's fits ran four waves
+    # after the first restart, 2-3 minutes a genome, and none bettered the first restart's best by
+    # the relative 1e-4 that counts, clbl/ga/fit.py)
     fit_coarse: int = 2
-    fit_patience: int | None = 30
+    fit_patience: int | None = 8
     # the fit_screen best genomes at dataflow widths are re-ranked by one cheap Nelder–Mead
     # run each before the best three get full fits
     fit_screen: int = 8
     # Nelder–Mead restarts run in lockstep waves of fit_parallel simplices, each round one
     # population launch (clbl/ga/fit.py); 1 runs them one after another
     fit_parallel: int = 8
+    # the genetic search scores genomes on every ga_coarse-th training pixel in x and y, and the
+    # ga_rescore best distinct genomes are scored again on all of them before screening: where
+    # the space is enumerated (circles2's 32,767 genomes at the paper budget) the coarse pixels
+    # are where its time goes
+    ga_coarse: int = 1
+    ga_rescore: int = 32
 
     @property
     def budget(self) -> int:
@@ -35,7 +44,8 @@ class Preset:
 
 
 PRESETS = {
-    "paper": Preset(population=200, generations=20, restarts=10, fit_restarts=100, fit_evals=200),
+    "paper": Preset(population=200, generations=20, restarts=10, fit_restarts=100, fit_evals=200,
+                    ga_coarse=2),
     "quick": Preset(population=24, generations=6, restarts=2, fit_restarts=4, fit_evals=80,
                     train_stride=3, fit_screen=4),
 }

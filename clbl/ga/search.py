@@ -299,6 +299,7 @@ class _Search:
 
     def _ga(self, log_path, show_progress: bool) -> bool:
         ev, shader, preset = self._evaluator, self.shader, self.preset
+        coarse = ev.thinned(preset.ga_coarse)
         progress = Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
                             disable=not show_progress, transient=True)
         count, _ = space = ev.space()
@@ -319,11 +320,22 @@ class _Search:
                 checkpoint("ga")
 
             with progress:
-                state = self.state = genetic_search(ev.genome_length, ev.genome_errors, preset,
-                                                    self.seed, record, space)
-        ranked = self._distinct(sorted(state.fitness, key=lambda g: (state.fitness[g], sum(g), g)))
-        self.ranked = ranked[:max(preset.fit_screen, FIT_TOP)]
+                state = self.state = genetic_search(ev.genome_length, coarse.genome_errors,
+                                                    preset, self.seed, record, space)
+        self.ranked = self._rescored(state)[:max(preset.fit_screen, FIT_TOP)]
         return not state.interrupted
+
+    def _rescored(self, state: SearchState) -> list:
+        """The searched genomes, distinct, best first: where the genetic search scored them on
+        coarse pixels (Preset.ga_coarse), the ga_rescore best of them in the order of their
+        errors on every training pixel (ev.scores), the rest after them."""
+        ev = self._evaluator
+        ranked = self._distinct(sorted(state.fitness, key=lambda g: (state.fitness[g], sum(g), g)))
+        if self.preset.ga_coarse <= 1 or state.interrupted:
+            return ranked
+        head, tail = ranked[:self.preset.ga_rescore], ranked[self.preset.ga_rescore:]
+        full = dict(zip(head, ev.genome_errors(head)))
+        return sorted(head, key=lambda g: (full[g], sum(g), g)) + tail
 
     def _distinct(self, genomes: list) -> list:
         """The genomes that give distinct shaders, in order: bits of sites subsumed by a
@@ -394,7 +406,8 @@ class _Search:
         if not self.fits:
             genome = self.ranked[0]
             x0 = ev.start(genome)
-            e = state.fitness[genome]
+            # (on every training pixel where the genetic search's coarse pixels were rescored)
+            e = ev.scores.get(ev.canonical(genome), state.fitness[genome])
             self.fits.append((e, genome, FitResult(x0, e, e, 0, True)))
         fit = self.fit = self._faithful(sorted(self.fits, key=lambda t: (t[0], t[1])))
         self.final = specialize(self.shader.root, ev.replaced(fit[1]), ev.sw,
