@@ -321,7 +321,7 @@ def check(shader, source):
     candidate nodes."""
     from clbl.codegen.glsl import inputs_of
     from clbl.ir.mapper import uniforms_of
-    from clbl.shader import load
+    from clbl.shader import HAND_NOTE, load
 
     s = load(shader, source)
     info = s.source
@@ -336,6 +336,8 @@ def check(shader, source):
         f"{u.name} = {_shown(u)}" for u in info.uniforms.values()
         if u.name in read or (u.value is None and u.input in read and u.name in written)]
     click.echo(f"inputs: {', '.join(inputs) or 'none'}")
+    if s.hand_antialiased:
+        click.echo(f"note: {HAND_NOTE}")
     if conv.name not in ("clbl", "function"):
         w, h = source.canvas
         click.echo(f"canvas {w}x{h} over {source.span:g} texture units: pixel coordinates are "
@@ -488,15 +490,12 @@ def bandlimit(shader, replace, kernel, widths, samples, cells, split, view_name,
     from clbl.render import ShaderProgram
     from clbl.report.html import write_report
     from clbl.report.outputs import write_images, write_json, write_text
-    from clbl.shader import load
+    from clbl.shader import HAND_NOTE, load
 
     s = load(shader, source)
     variants = {}
     if s.hand_antialiased:  # compared as written ("hand") with clbl's of the pattern it smooths
-        click.echo("the shader antialiases by hand (dFdx, dFdy or fwidth): clbl band-limits, "
-                   "and the ground truth supersamples, the shader as 16x supersampling draws it "
-                   "(its derivatives over a quarter pixel); 'hand' is the shader as written at "
-                   "1 spp", err=True)
+        click.echo(HAND_NOTE, err=True)
         variants["hand"] = ShaderProgram(s.root)
         s = s.hand_removed()
     try:

@@ -62,7 +62,7 @@ class Shader:
     root: N.Expr
     sites: dict[int, Site] = field(default_factory=dict)  # source sites and piecewise ones
     source: Source | None = None
-    hand_antialiased: bool = False  # reads dFdx, dFdy or fwidth (see hand_removed)
+    hand_antialiased: bool = False  # reads dFdx, dFdy or fwidth (see hand_removed, HAND_NOTE)
 
     @property
     def candidates(self) -> list[Site]:
@@ -81,6 +81,12 @@ class Shader:
         root, sites, alpha, _ = prepare(self.checked, hand=False)
         source = None if self.source is None else replace(self.source, alpha=alpha)
         return Shader(self.name, self.checked, root, sites, source)
+
+
+#: what the CLI says of a shader that antialiases by hand (Shader.hand_antialiased)
+HAND_NOTE = ("the shader antialiases by hand (dFdx, dFdy or fwidth): clbl band-limits, and the "
+             "ground truth supersamples, the shader as 16x supersampling draws it (its "
+             "derivatives over a quarter pixel); 'hand' is the shader as written at 1 spp")
 
 
 def colour(checked: CheckedShader, root: N.Expr) -> tuple[N.Expr, float | None]:

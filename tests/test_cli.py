@@ -153,6 +153,7 @@ def test_a_hand_antialiased_shader_is_compared_with_clbls(runner, tmp_path):
     shader.write_text(HAND)
     result = runner.invoke(main, ["check", str(shader)])
     assert result.exit_code == 0, result.output
+    assert "note: the shader antialiases by hand" in result.output
     out = tmp_path / "bl"
     result = runner.invoke(main, ["bandlimit", str(shader), "--size", "48x48", "-o", str(out)])
     assert result.exit_code == 0, result.output
