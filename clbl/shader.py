@@ -29,6 +29,7 @@ from clbl.lang.conventions import (WRAPPER, Choice, SourceOptions, UniformValue,
 from clbl.lang.parser import parse, parse_preprocessed
 from clbl.lang.typecheck import CheckedShader, Site, check
 from clbl.source import PreprocessOptions, Preprocessed, SourceFile, Version, preprocess
+from clbl.source.errors import ShaderError
 from clbl.source.files import from_text, on_deep_stack, read_source
 
 __all__ = ["Shader", "SourceOptions", "from_source", "load"]
@@ -154,10 +155,54 @@ def read(file: SourceFile, options: SourceOptions = SourceOptions(),
 def _shader(name: str, checked: CheckedShader, source: Source) -> Shader:
     """The recursive passes run on a deep stack of their own (the same depth from every
     caller: clbl.source.files); the warnings are the caller's, located at its call."""
+    root, sites, alpha, hand = on_deep_stack(prepare, checked)
+    _check_unset(checked, source, root)
     for warning in checked.warnings:  # (the CLI shows them located: clbl.cli._guard)
         warnings.warn(warning, stacklevel=3)
-    root, sites, alpha, hand = on_deep_stack(prepare, checked)
     return Shader(name, checked, root, sites, replace(source, alpha=alpha), hand)
+
+
+#: the points over a canvas (its span of texture units in each axis) where _check_unset looks
+#: for a pattern: a grid a little off the canvas's own, so that no point sits on a cell's edge
+PROBES = 24
+
+
+def _check_unset(checked: CheckedShader, source: Source, root: N.Expr) -> None:
+    """A shader that draws one value everywhere with its unset uniforms at GL's 0 (a colour
+    uniform times the pattern: black) has nothing to band-limit: an error at the first of
+    them, naming them all, rather than a black result."""
+    import numpy as np
+
+    from clbl.ir.evaluate import evaluate_ir
+    from clbl.ir.mapper import input_names
+    from clbl.scene.inputs import DEFAULT_TIME
+
+    unset = [g for g in checked.uniforms
+             if g.name in source.uniforms and source.uniforms[g.name].source == "unset"]
+    if not unset:
+        return
+    grid = (np.arange(PROBES, dtype=np.float32) + 0.37) / PROBES * np.float32(source.options.span)
+    s, t = (a.ravel() for a in np.meshgrid(grid, grid))
+    n = s.size
+    along = {"uv": np.stack([s, t], -1), "position": np.stack([s, np.zeros(n), t], -1),
+             "normal": np.tile([0.0, 1.0, 0.0], (n, 1)), "light_dir": np.tile(
+                 [0.48, 0.8, 0.36], (n, 1)), "view_dir": np.tile([0.0, 0.6, 0.8], (n, 1)),
+             "time": np.full(n, DEFAULT_TIME), "sigma": np.full((n, 2), 1e-3),
+             "sigma_st": np.zeros(n)}
+    inputs = {name: np.asarray(along[name], np.float32) for name in input_names(root)}
+    if not inputs:
+        return  # (no per-pixel input at all: the author's own constant)
+    values = np.asarray(evaluate_ir(root, inputs), np.float64).reshape(n, -1)
+    values = values[np.isfinite(values).all(axis=1)]
+    if len(values) and np.ptp(values, axis=0).max() == 0.0:
+        names = ", ".join(repr(g.name) for g in unset)
+        first = unset[0]
+        raise ShaderError(
+            f"with {names} at 0, as GL leaves a uniform the application never sets, the shader "
+            "draws one colour everywhere: nothing to band-limit. Give "
+            f"{'it a value' if len(unset) == 1 else 'them values'} in the source ('uniform {first.ty} "
+            f"{first.name} = ...;'), with --uniform {first.name}=VALUE, or in the YAML's "
+            "source.uniforms", first.span)
 
 
 def from_source(text: str, filename: str = "<string>",

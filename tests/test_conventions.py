@@ -291,3 +291,22 @@ def test_a_uniform_read_but_never_set_is_gl_s_zero_with_a_located_warning():
     views = view_set("paper", 32, 32)[:1]
     a, b = (ShaderProgram(s.root).render_1spp(views) for s in (unset, spelled))
     assert np.array_equal(a, b) and a.max() > 0.5  # the author's fallbacks: orange bands
+
+
+def test_unset_uniforms_that_leave_one_colour_are_an_error_at_the_first():
+    """A colour uniform times the pattern, at GL's 0, is black everywhere: nothing to
+    band-limit, so an error at the first unset uniform naming them all, not a black result."""
+    from clbl.shader import from_source
+    from clbl.source.errors import ShaderError
+
+    text = ("uniform vec3 color;\nuniform float gain;\nvarying vec2 vUv;\nvoid main() {\n"
+            "    float rings = fract(length(vUv - 0.5) * 12.0);\n"
+            "    gl_FragColor = vec4(color * rings * gain, 1.0);\n}\n")
+    with pytest.raises(ShaderError) as info:
+        from_source(text, "wood.frag")
+    err = info.value
+    assert (err.span.line, err.span.column) == (1, 14)
+    assert "with 'color', 'gain' at 0" in str(err) and "--uniform color=VALUE" in str(err)
+    given = from_source(text, "wood.frag", SourceOptions(uniforms={"color": (1.0, 0.5, 0.2),
+                                                                   "gain": (1.0,)}))
+    assert given.source.uniforms["color"].source == "given"

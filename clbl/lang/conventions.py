@@ -81,7 +81,7 @@ class Convention:
     version: Version = Version(100, "es")  # a source without #version is read as this
     roles: Mapping[str, str] = field(default_factory=dict)  # uniform name -> frame input
     provides: tuple[Provided, ...] = ()
-    zero_uniforms: bool = False  # a uniform without a value is 0 (Godot), else an error
+    zero_uniforms: bool = False  # a uniform without a value is 0 (Godot), else 0 with a warning
     predefined: Mapping[str, str] = field(default_factory=dict)
 
     def provided(self, name: str) -> Provided | None:
