@@ -901,3 +901,18 @@ def test_a_lazy_select_runs_each_side_in_a_branch_and_what_both_read_once_outsid
         xs = np.sin(7.0 * u[:, 0])
         want = np.where(u[:, 1] < 0, np.exp(xs * u[:, 1]), np.cos(xs + u[:, 1]))
         np.testing.assert_allclose(got, want, atol=2e-6)
+
+
+def test_the_readable_print_writes_bit_casts_and_complements():
+    """floatBitsToUint and ~ (an integer hash's, lygia's and PCG's): the readable GLSL of
+    bandlimited.glsl took every operator but neg and not for a binary one (a KeyError after a
+    finished search)."""
+    from clbl.codegen.pretty import pretty
+
+    shader = from_source(
+        "float h(vec2 p) { uvec2 q = floatBitsToUint(p * 3.1); q = ~q ^ (q >> 3u);\n"
+        "    return float((q.x + q.y) & 255u) / 255.0; }\n"
+        "vec3 shade(vec2 uv) { return vec3(h(floor(uv * 4.0)), step(0.5, fract(uv.x)),\n"
+        "    uintBitsToFloat(floatBitsToUint(uv.y) ^ 1u)); }\n")
+    text = pretty(shader.root)
+    assert "floatBitsToUint(" in text and "uintBitsToFloat(" in text and "~" in text

@@ -9,6 +9,7 @@ from clbl.codegen.ctree import (MAX_INLINE_DEPTH, CBin, CCall, CCond, CExpr, CLi
 from clbl.codegen.glsl import GLSLTarget
 from clbl.ir import loops
 from clbl.ir import nodes as N
+from clbl.lang import types as T
 from clbl.ir.mapper import input_names, uniforms_of, use_counts, walk
 from clbl.scene import inputs
 
@@ -112,6 +113,10 @@ def _node(e, kids):
             return CUn("-", kids[0])
         if e.op == "not":
             return CUn("!", kids[0])
+        if e.op == "bnot":
+            return CUn("~", kids[0])
+        if e.op == "bits":  # (floatBitsToUint and its kin, of a scalar or a vector)
+            return _TARGET.bitcast(kids[0], T.scalar_kind(e.args[0].ty), T.scalar_kind(e.ty))
         return CBin(_TARGET.ops[e.op], kids[0], kids[1])
     if isinstance(e, N.Select):
         return CCond(*kids)
