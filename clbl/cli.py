@@ -35,6 +35,7 @@ from clbl.scene.inputs import DEFAULT_CANVAS, DEFAULT_CANVAS_SPAN, DEFAULT_TIME
 from clbl.source.errors import ShaderError, ShaderWarning
 
 EXIT_SHADER, EXIT_DEVICE, EXIT_BUILD, EXIT_CONFIG, EXIT_OUTPUT = 2, 3, 4, 5, 6
+EXIT_INTERNAL = 70  # (sysexits' EX_SOFTWARE) a bug in clbl: _internal_error
 DEMO_KERNEL, DEMO_WIDTHS = DEFAULT_KERNEL.value, DEFAULT_WIDTHS.value  # accurate, ~12x cheaper than 16 spp
 KERNEL_CHOICES = [*KERNELS, "gaussian"]  # "gaussian" is read as "gauss"
 WIDTH_NAMES = [w.value for w in WIDTH_CHOICES]
@@ -86,6 +87,11 @@ def _guard(fn):
             # up or the folder vanishing meanwhile
             click.echo(f"error: {exc}", err=True)
             sys.exit(EXIT_OUTPUT)
+        except (click.ClickException, click.exceptions.Exit, click.exceptions.Abort):
+            raise  # (click's own: a usage error, an exit code)
+        except Exception as exc:  # noqa: BLE001 (a bug: said so, its traceback kept)
+            _internal_error(fn.__name__, exc, kwargs.get("out"))
+            sys.exit(EXIT_INTERNAL)
         finally:  # (also on the sys.exit above: what this command wrote, for the next one)
             record_outputs()
 
@@ -101,6 +107,26 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
         click.echo(str(message), err=True)
     else:
         _default_showwarning(message, category, filename, lineno, file, line)
+
+
+def _internal_error(command: str, exc: Exception, out) -> None:
+    """A failure that is clbl's, not the input's: one line saying so, and the traceback in
+    OUT/traceback.txt (beside what the command had written), else in the temporary folder."""
+    import tempfile
+    import traceback
+
+    text = "".join(traceback.format_exception(exc))
+    folder = Path(out) if out is not None and Path(out).is_dir() else Path(tempfile.gettempdir())
+    target = folder / ("traceback.txt" if folder != Path(tempfile.gettempdir())
+                       else f"clbl-{command}-{os.getpid()}-traceback.txt")
+    try:
+        target.write_text(text)
+        kept = f"; its traceback is in {target}"
+    except OSError:
+        kept = ""
+    click.echo(f"internal error: clbl {command} failed ({type(exc).__name__}: {exc}). This is a "
+               f"bug in clbl, not in the input{kept}; please report it with the input",
+               err=True)
 
 
 def _interrupted(command: str, out, started: float) -> None:

@@ -5,7 +5,7 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from clbl.cli import EXIT_DEVICE, EXIT_SHADER, main
+from clbl.cli import EXIT_DEVICE, EXIT_INTERNAL, EXIT_SHADER, main
 from clbl.device import DeviceError, select_device
 
 
@@ -266,3 +266,23 @@ def test_check_says_where_the_shader_itself_computes_nan(runner, tmp_path):
     good = tmp_path / "ok.glsl"
     good.write_text("float shade(vec2 uv) {\n    return fract(uv.x);\n}\n")
     assert "NaN" not in runner.invoke(main, ["check", str(good)]).output
+
+
+def test_a_bug_in_clbl_is_said_as_one_with_its_traceback_kept(runner, tmp_path, monkeypatch):
+    """No traceback on the terminal even for clbl's own failures: one line saying it is a bug
+    in clbl, exit status 70, and the traceback written beside the command's results."""
+    import clbl.shader
+
+    def broken(*args, **kwargs):
+        raise KeyError("bits")
+
+    monkeypatch.setattr(clbl.shader, "load", broken)
+    shader = tmp_path / "s.glsl"
+    shader.write_text("float shade(vec2 uv) { return fract(uv.x); }\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    result = runner.invoke(main, ["render", str(shader), "--size", "16", "-o", str(out)])
+    assert result.exit_code == EXIT_INTERNAL and "Traceback" not in result.output
+    assert "internal error: clbl render failed (KeyError: 'bits')" in result.output
+    assert "This is a bug in clbl" in result.output
+    assert "KeyError" in (out / "traceback.txt").read_text()

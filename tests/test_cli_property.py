@@ -35,7 +35,7 @@ from hypothesis import strategies as st
 
 import clbl.protocol
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
-from clbl.cli import main
+from clbl.cli import EXIT_INTERNAL, main
 from clbl.source.errors import ShaderError
 from clbl.source import MAX_SOURCE_BYTES
 from clbl.shader import from_source
@@ -368,6 +368,7 @@ def check_result(result, located_key: str | None = None, config: Path | None = N
     assert "Traceback" not in result.output, result.output
     assert result.exception is None or isinstance(result.exception, SystemExit), (
         f"{type(result.exception).__name__}: {result.exception}")
+    assert result.exit_code != EXIT_INTERNAL, result.output  # (a bug in clbl, said as one)
     assert result.exit_code != 0, result.output
     problem = short_error(result.stderr)
     assert problem is None, f"{problem}:\n{result.stderr}"

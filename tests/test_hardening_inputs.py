@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from clbl.cli import EXIT_SHADER, main
+from clbl.cli import EXIT_INTERNAL, EXIT_SHADER, main
 from clbl.ga.population import _row_errors
 from clbl.ir import nodes as N
 from clbl.source.errors import ShaderError
@@ -45,6 +45,7 @@ def _shader(tmp_path, body: str, name: str = "s.glsl"):
 def _no_traceback(result):
     assert "Traceback" not in result.output
     assert result.exception is None or isinstance(result.exception, SystemExit), result.exception
+    assert result.exit_code != EXIT_INTERNAL, result.output  # (a bug in clbl, said as one)
 
 
 def _forbid_rendering(monkeypatch):
