@@ -271,12 +271,12 @@ def test_check_says_where_the_shader_itself_computes_nan(runner, tmp_path):
 def test_a_bug_in_clbl_is_said_as_one_with_its_traceback_kept(runner, tmp_path, monkeypatch):
     """No traceback on the terminal even for clbl's own failures: one line saying it is a bug
     in clbl, exit status 70, and the traceback written beside the command's results."""
-    import clbl.shader
+    import clbl.api
 
     def broken(*args, **kwargs):
         raise KeyError("bits")
 
-    monkeypatch.setattr(clbl.shader, "load", broken)
+    monkeypatch.setattr(clbl.api, "load", broken)  # (render's)
     shader = tmp_path / "s.glsl"
     shader.write_text("float shade(vec2 uv) { return fract(uv.x); }\n")
     out = tmp_path / "out"
