@@ -154,6 +154,21 @@ def test_population_launch_matches_single_renders(circles):
         assert want == pytest.approx(error, rel=1e-4, abs=1e-6)
 
 
+@pytest.mark.parametrize("rule, k", [("local", 6), ("faded", 4)])
+def test_another_program_is_scored_on_the_training_pixels_as_a_whole_render_is(circles, rule,
+                                                                               k):
+    """program_error (a fallback's fitting error) renders the training pixels alone: the
+    same score as the whole views rendered and those pixels taken."""
+    from clbl.bandlimit.transform import fallback_shader
+
+    shader, views, ev = circles
+    root = fallback_shader(shader.root, rule, k, "box").root
+    image = ShaderProgram(root).render_1spp(views, ev.settings)
+    sub = image.reshape(len(views), -1, image.shape[-1])[:, ev.pixels]
+    want = _row_errors(sub[None], ev.reference, ev.bands)[0]
+    assert ev.program_error(root) == pytest.approx(want, rel=1e-5, abs=1e-7)
+
+
 def test_unrolled_copies_of_a_site_get_their_own_widths():
     # perlin's pnoise is one source site repeated by a 4-octave loop; each octave's width
     # doubles, so one shared width would misfit three of them: the population kernel at the

@@ -282,9 +282,11 @@ class PopulationEvaluator:
         """(fitting error, contrast losses) of another program of the shader, rendered once
         per pixel on the training views: the losses as :meth:`contrast_losses` finds them,
         against the parameter row ``against`` (none where it is None)."""
-        image = ShaderProgram(root).render_1spp(self.views, self.settings)
-        v = len(self.views)
-        values = image.reshape(v, -1, image.shape[-1])[:, self.pixels]
+        # (on the training pixels alone: a fallback's points cost a 16-point shader each, and
+        # the rest of the views' pixels are 8 in 9 at the quick preset's stride)
+        launch, read = ShaderProgram(root).launch_population(
+            self.views, np.zeros((1, 1), np.float32), self.pixels, self.settings)
+        values = read(launch())[0]
         error = float(_row_errors(values[None], self.reference, self.bands)[0])
         if against is None:
             return error, []
