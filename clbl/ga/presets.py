@@ -45,7 +45,7 @@ class Preset:
 
 PRESETS = {
     "paper": Preset(population=200, generations=20, restarts=10, fit_restarts=100, fit_evals=200,
-                    ga_coarse=2),
+                    ga_coarse=3),
     "quick": Preset(population=24, generations=6, restarts=2, fit_restarts=4, fit_evals=80,
                     train_stride=3, fit_screen=4),
 }
