@@ -33,7 +33,6 @@ from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import clbl.protocol
 from clbl.bandlimit.widths import CHOICES as WIDTH_CHOICES
 from clbl.cli import EXIT_INTERNAL, main
 from clbl.source.errors import ShaderError
@@ -339,13 +338,22 @@ def work():
 def no_rendering():
     """Every spoiled input must be refused before the renders start."""
 
+    import importlib
+
     def evaluate(*args, **kwargs):
         raise AssertionError("a bad input was not refused before rendering")
 
-    original = clbl.protocol.evaluate
-    clbl.protocol.evaluate = evaluate
+    # (the modules that import it by name first, and patched too: one first imported while
+    # the patch is on would keep the fake for every later test in this process)
+    users = [(importlib.import_module(m), name) for m, name in (
+        ("clbl.protocol", "evaluate"), ("clbl.api", "_evaluate"), ("clbl.ga.search", "evaluate"),
+        ("clbl.testing.metamorphic", "evaluate"))]
+    originals = [getattr(module, name) for module, name in users]
+    for module, name in users:
+        setattr(module, name, evaluate)
     yield
-    clbl.protocol.evaluate = original
+    for (module, name), original in zip(users, originals):
+        setattr(module, name, original)
 
 
 def invoke(work: Path, command: str, args: list[str], files: dict[str, bytes],

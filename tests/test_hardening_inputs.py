@@ -62,6 +62,7 @@ def _forbid_rendering(monkeypatch):
     users = [importlib.import_module(n) for n in ("clbl.ga.search", "clbl.testing.metamorphic")]
     for module in (clbl.protocol, *users):
         monkeypatch.setattr(module, "evaluate", evaluate)
+    monkeypatch.setattr(importlib.import_module("clbl.api"), "_evaluate", evaluate)
 
 
 # ---------------------------------------------------------------- case 2: NaN and Inf pixels
