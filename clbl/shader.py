@@ -146,10 +146,14 @@ def read(file: SourceFile, options: SourceOptions = SourceOptions(),
                             used=ast.referenced(merged))
     bindings = {v.name: ("input", v.input) if v.value is None else ("value", v.value)
                 for v in values.values()}
-    unset = tuple(unset_warning(g) for g in checked.uniforms
-                  if g.name in values and values[g.name].source == "unset")
+    unset = tuple(unset_warning(g) for g in _unset(checked, values))
     checked = replace(checked, bindings=bindings, warnings=checked.warnings + unset)
     return checked, Source(choice, program, pre, values, options)
+
+
+def _unset(checked: CheckedShader, values: Mapping[str, UniformValue]) -> list:
+    """The declarations of the uniforms that read GL's 0 because nothing sets them."""
+    return [g for g in checked.uniforms if g.name in values and values[g.name].source == "unset"]
 
 
 def _shader(name: str, checked: CheckedShader, source: Source) -> Shader:
@@ -177,8 +181,7 @@ def _check_unset(checked: CheckedShader, source: Source, root: N.Expr) -> None:
     from clbl.ir.mapper import input_names
     from clbl.scene.inputs import DEFAULT_TIME
 
-    unset = [g for g in checked.uniforms
-             if g.name in source.uniforms and source.uniforms[g.name].source == "unset"]
+    unset = _unset(checked, source.uniforms)
     if not unset:
         return
     grid = (np.arange(PROBES, dtype=np.float32) + 0.37) / PROBES * np.float32(source.options.span)

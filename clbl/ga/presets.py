@@ -32,8 +32,8 @@ class Preset:
     fit_parallel: int = 8
     # the genetic search scores genomes on every ga_coarse-th training pixel in x and y, and the
     # ga_rescore best distinct genomes are scored again on all of them before screening: where
-    # the space is enumerated (circles2's 32,767 genomes at the paper budget) the coarse pixels
-    # are where its time goes
+    # the space is enumerated (circles2's 32,767 genomes at the paper budget) scoring them is
+    # most of the search's time
     ga_coarse: int = 1
     ga_rescore: int = 32
 
