@@ -537,6 +537,24 @@ def test_front_end_work_grows_linearly_with_a_chain(shape):
     assert large < 6 * small  # linear: 4x, quadratic: 16x
 
 
+def test_a_while_loop_refused_after_its_iterations_costs_work_linear_in_them(monkeypatch):
+    """Each iteration tested its condition from scratch through all the iterations before it:
+    the refusal of a loop no pixel provably leaves took 24 s at 1,024 iterations."""
+    from clbl.ir import elaborate
+    from clbl.testing.tools import python_calls
+
+    source = body("float x = uv.x;", "while (x < 10.0) x = x * 1.5 + 0.1;")
+
+    def refused(n):
+        monkeypatch.setattr(elaborate, "MAX_ITERATIONS", n)
+        with pytest.raises(UnsupportedError, match=f"not over after {n} iterations"):
+            from_source(source, FILENAME)
+
+    small, _ = python_calls(lambda: refused(150))
+    large, _ = python_calls(lambda: refused(600))
+    assert large < 6 * small  # linear: 4x, quadratic: 16x
+
+
 def test_crlf_line_endings_are_located():
     source = body("float y = z;").replace("\n", "\r\n")
     with pytest.raises(ShaderNameError) as info:

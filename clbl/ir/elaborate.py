@@ -67,6 +67,10 @@ class _Loop:
     skipped: N.Expr = N.FALSE
     # the conditions writes inside it were made under (a write is select(mask, old, new))
     masks: set = dataclasses.field(default_factory=set)
+    # what the test of its condition found of each node, kept across its iterations: each
+    # iteration's condition reaches back through all of them, and from scratch the unrolling
+    # of N iterations was quadratic in N (a while loop refused after 1024: 24 s)
+    seen: "_Seen" = dataclasses.field(default_factory=lambda: _Seen())
 
     def stopped(self) -> N.Expr:
         return make_op("or", (self.broken, self.skipped), "bool")
@@ -390,8 +394,10 @@ class Elaborator:
                                           "bool")
                     # where the loop still runs, its writes took their new values: the
                     # condition there (a counter's, once it folds) may be false everywhere
-                    running = _frame_value(_assuming_running(cond, loop.masks, {}))
-                    if is_const(running) and not running.value or _never(running):
+                    seen = loop.seen.under(loop.masks)
+                    running = _frame_value(_assuming_running(cond, loop.masks, seen.running, seen.keep),
+                                           seen)
+                    if is_const(running) and not running.value or _never(running, seen):
                         break
                 if is_const(loop.broken) and loop.broken.value or is_const(
                         frame.done) and frame.done.value:
@@ -565,14 +571,60 @@ def _loop_word(s: ast.While) -> str:
     return "for" if s.step is not None else "do-while" if s.do else "while"
 
 
-def _frame_value(e: N.Expr) -> N.Expr:
+@dataclasses.dataclass
+class _Seen:
+    """A loop's memos of the test of its condition, by node id (the nodes kept, so no id is
+    reused while remembered): ``running``, :func:`_assuming_running`'s (valid while no node it
+    entered became a mask); ``possible``, :func:`_possible`'s; ``reads``, :func:`_reads`'."""
+
+    running: dict = dataclasses.field(default_factory=dict)
+    possible: dict = dataclasses.field(default_factory=dict)
+    reads: dict = dataclasses.field(default_factory=dict)
+    masks: frozenset = frozenset()
+    keep: list = dataclasses.field(default_factory=list)
+
+    def under(self, masks: set) -> "_Seen":
+        """These memos for the loop's masks now: ``running`` is forgotten where a new mask is
+        a node it entered as a condition of a select (it took that select as a plain one)."""
+        new = masks - self.masks
+        if any(m in self.running for m in new):
+            self.running = {}
+        self.masks = frozenset(masks)
+        return self
+
+
+def _reads(e: N.Expr, memo: dict, keep: list) -> int:
+    """What ``e`` reads: READS_PIXEL (a scene input, a parameter, a loop's placeholder) and
+    READS_UNIFORM bits, remembered in ``memo`` by id (``keep`` holds the nodes)."""
+    stack = [(e, False)]
+    while stack:
+        x, ready = stack.pop()
+        if id(x) in memo:
+            continue
+        kids = x.children()
+        if not ready and kids:
+            stack.append((x, True))
+            stack.extend((k, False) for k in kids if id(k) not in memo)
+            continue
+        bits = (READS_PIXEL if isinstance(x, (N.Input, N.Param, N.LoopVar)) else
+                READS_UNIFORM if isinstance(x, N.Uniform) else 0)
+        for k in kids:
+            bits |= memo[id(k)]
+        memo[id(x)] = bits
+        keep.append(x)
+    return memo[id(e)]
+
+
+READS_PIXEL, READS_UNIFORM = 1, 2
+
+
+def _frame_value(e: N.Expr, seen: _Seen | None = None) -> N.Expr:
     """``e`` as a constant where it reads uniforms and constants alone (a loop bound a uniform
-    gives: the loop unrolls at the uniform's value), else ``e``."""
+    gives: the loop unrolls at the uniform's value), else ``e`` (``seen``: a loop's memos)."""
     if is_const(e) or T.size(e.ty) != 1:
         return e
-    nodes = walk(e)
-    if any(isinstance(n, (N.Input, N.Param, N.LoopVar)) for n in nodes) or not any(
-            isinstance(n, N.Uniform) for n in nodes):
+    seen = seen or _Seen()
+    if _reads(e, seen.reads, seen.keep) != READS_UNIFORM:
         return e
     from clbl.ir.evaluate import evaluate_ir
 
@@ -580,33 +632,38 @@ def _frame_value(e: N.Expr) -> N.Expr:
     return const(value.reshape(-1)[0].item(), e.ty)
 
 
-def _never(e: N.Expr) -> bool:
+def _never(e: N.Expr, seen: _Seen | None = None) -> bool:
     """Whether the bool ``e`` is false for every pixel although it is no constant: each value
     it can take, over the constants its selects choose among, is false (a counter the body
     steps on some pixels only, ``if (..) i++``, is one of a few constants, each past the
     bound)."""
-    values = _possible(e, {})
+    seen = seen or _Seen()
+    values = _possible(e, seen.possible, keep=seen.keep)
     return values is not None and not any(v.value for v in values)
 
 
-def _possible(e: N.Expr, memo: dict, cap: int = 64) -> frozenset | None:
-    """The constants ``e`` can be (at most ``cap``), or None where it reads anything else."""
+def _possible(e: N.Expr, memo: dict, cap: int = 64, keep: list | None = None
+              ) -> frozenset | None:
+    """The constants ``e`` can be (at most ``cap``), or None where it reads anything else
+    (``memo`` by id; ``keep``, where given, holds the nodes it remembers)."""
     if id(e) in memo:
         return memo[id(e)]
     out: frozenset | None = None
     if is_const(e):
         out = frozenset([e])
     elif isinstance(e, N.Select):
-        a, b = _possible(e.then, memo, cap), _possible(e.otherwise, memo, cap)
+        a, b = _possible(e.then, memo, cap, keep), _possible(e.otherwise, memo, cap, keep)
         out = None if a is None or b is None or len(a | b) > cap else a | b
     elif isinstance(e, N.Op) or isinstance(e, N.Construct) and not T.is_vector(e.ty):
-        parts = [_possible(x, memo, cap) for x in e.children()]
+        parts = [_possible(x, memo, cap, keep) for x in e.children()]
         known = [p for p in parts if p is not None]
         if len(known) == len(parts) and np.prod([len(p) for p in known]) <= cap:
             made = [make_op(e.op, combo, e.ty) if isinstance(e, N.Op) else
                     make_convert(combo[0], e.ty) for combo in itertools.product(*known)]
             out = frozenset(made) if all(map(is_const, made)) else None
     memo[id(e)] = out
+    if keep is not None:
+        keep.append(e)
     return out
 
 
@@ -636,10 +693,11 @@ def _assign_components(old, idx, value):
     return N.Construct(old.ty, tuple(parts))
 
 
-def _assuming_running(e: N.Expr, masks: set, memo: dict) -> N.Expr:
+def _assuming_running(e: N.Expr, masks: set, memo: dict, keep: list | None = None) -> N.Expr:
     """``e`` on the pixels where a loop still runs: a write's select on one of its ``masks``
     (ids) is its new value there; folded again, as elaboration folds.  Iterative: the
-    condition of a loop's 300th iteration reaches back through all of them."""
+    condition of a loop's 300th iteration reaches back through all of them (``memo`` by id,
+    kept across a loop's iterations; ``keep``, where given, holds the nodes it remembers)."""
 
     def kids(x):
         if isinstance(x, N.Select):
@@ -671,6 +729,8 @@ def _assuming_running(e: N.Expr, masks: set, memo: dict) -> N.Expr:
         else:
             out = x
         memo[id(x)] = out
+        if keep is not None:
+            keep.append(x)
     return memo[id(e)]
 
 
