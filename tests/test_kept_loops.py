@@ -15,6 +15,7 @@ from clbl.ir import nodes as N
 from clbl.ir.evaluate import evaluate_ir
 from clbl.ir.loops import walk_all
 from clbl.render import ShaderProgram
+from clbl import shader as shader_module
 from clbl.shader import from_source
 
 PROGRAMS = {
@@ -94,9 +95,12 @@ def _loops(root):
 
 
 def _unrolled(text, monkeypatch):
+    """The program unrolled, as the reference of its kept loops: without the recognizer of
+    piecewise subprograms (the same values; on 4,620 unrolled comparisons it took 20 s)."""
     with monkeypatch.context() as m:
         m.setattr(E, "UNROLL_LIMITS", (10**6,))
         m.setattr(E, "MAX_NODES", 10**7)
+        m.setattr(shader_module, "recognize", lambda root, first_site: (root, {}))
         return from_source(text)
 
 
