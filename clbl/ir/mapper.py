@@ -114,21 +114,26 @@ def walk(root: N.Expr, done=(), fallbacks=None):
     id is in ``done`` (a mapper's memo) are neither listed nor entered.  ``fallbacks``: a
     predicate on a Guard, whether its fallback (no child) is entered too."""
     seen: set[int] = set()
-    order = []
+    order: list[N.Expr] = []
     stack = [(root, False)]
+    push, pop, add, out = stack.append, stack.pop, seen.add, order.append  # (a hot loop)
     while stack:
-        e, expanded = stack.pop()
+        e, expanded = pop()
         if expanded:
-            order.append(e)
+            out(e)
             continue
-        if id(e) in seen:
+        key = id(e)
+        if key in seen:
             continue
-        seen.add(id(e))
-        stack.append((e, True))
+        add(key)
+        push((e, True))
         kids = e.children()
         if fallbacks is not None and isinstance(e, N.Guard) and fallbacks(e):
             kids = (*kids, e.fallback)
-        stack.extend((c, False) for c in reversed(kids) if id(c) not in seen and id(c) not in done)
+        for c in reversed(kids):
+            key = id(c)
+            if key not in seen and key not in done:
+                push((c, False))
     return order
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, TypeVar, dataclass_transform
+from typing import Any, ClassVar, TypeVar, cast, dataclass_transform
 
 from clbl.source.errors import Span
 
@@ -29,7 +29,7 @@ def _cached_hash(self) -> int:
         n, ready = stack.pop()
         if "_hash" in n.__dict__:
             continue
-        values = [getattr(n, f.name) for f in dataclasses.fields(n) if f.compare]
+        values = [getattr(n, name) for name in n._compared]
         if not ready:
             stack.append((n, True))
             parts = list(values)
@@ -64,8 +64,7 @@ def _structural_eq(self, other) -> bool:
         key = (id(self), id(other))
         if key in equal:
             return True
-        fields = [f.name for f in dataclasses.fields(self) if f.compare]
-        same = all(getattr(self, n) == getattr(other, n) for n in fields)
+        same = all(getattr(self, n) == getattr(other, n) for n in self._compared)
         if same:
             equal.add(key)
         return same
@@ -81,6 +80,10 @@ _N = TypeVar("_N")
 def node(cls: type[_N]) -> type[_N]:
     """Decorator: a frozen dataclass node with a cached structural hash and equality."""
     cls = dataclass(frozen=True, eq=False)(cls)
+    # the fields equality and the hash compare, once per class (dataclasses.fields() at each
+    # node hashed was a tenth of a search's time)
+    setattr(cls, "_compared", tuple(f.name for f in dataclasses.fields(cast(Any, cls))
+                                    if f.compare))
     # (setattr: mypy forbids assigning a method on a class, which is the point here)
     setattr(cls, "__hash__", _cached_hash)
     setattr(cls, "__eq__", _structural_eq)
