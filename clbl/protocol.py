@@ -342,13 +342,21 @@ def _over(a: float, b: float) -> float:
 
 def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: bool = True,
              program: ShaderProgram | None = None,
-             variants: dict[str, ShaderProgram] | None = None) -> Evaluation:
+             variants: dict[str, ShaderProgram] | None = None,
+             reuse: Evaluation | None = None, changed: frozenset[str] = frozenset()
+             ) -> Evaluation:
     """Render ``shader`` on ``views`` (a list of View or a view-set name) and score it.
 
     ``variants`` are other programs of the same shader (band-limited ones) rendered
-    at one sample per pixel, scored and timed in the same run."""
+    at one sample per pixel, scored and timed in the same run.  ``reuse``: an evaluation of
+    the same shader, views and protocol whose images are taken for every method but those
+    in ``changed`` instead of rendered again (the ground truth above all: a search that
+    replaces its result after evaluating it renders the replacement alone); every method is
+    still timed, in this run's rounds."""
     if isinstance(views, str):
         views = list(view_set(views))
+    if reuse is not None and [v.name for v in reuse.views] != [v.name for v in views]:
+        raise ValueError("an evaluation is reused on the views it was made on")
     check_memory(views, image_channels(shader),
                  evaluation_methods(len(variants or {}), timing, protocol.compare_baselines))
     program = program or ShaderProgram(shader.root)
@@ -366,7 +374,10 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
                                             BASELINES[other_kind(kind)])
     for name, variant in (variants or {}).items():
         launches[name] = variant.launch_1spp(views, protocol.bl_settings)
-    images = {name: read(launch()) for name, (launch, read) in launches.items()}
+    kept = {} if reuse is None else {name: image for name, image in reuse.images.items()
+                                     if name in launches and name not in changed}
+    images = {name: kept[name] if name in kept else read(launch())
+              for name, (launch, read) in launches.items()}
     names = [v.name for v in views]
     nonfinite = {name: count.as_dict(names) for name, count in
                  ((name, count_nonfinite(image)) for name, image in images.items())

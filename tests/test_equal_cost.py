@@ -128,3 +128,40 @@ def test_a_supersampler_that_is_exact_leaves_the_ratio_undefined(capsys):
     out = capsys.readouterr().out
     assert "(undefined, FLIP undefined)" in out and "inf" not in out
     assert '"rmse_ratio": null' in dumps(entry)
+
+
+def test_a_reused_evaluation_renders_only_what_changed(evaluation, monkeypatch):
+    """A search that replaces its result after evaluating it re-scores the replacement
+    alone: the ground truth (2048 samples a pixel) and the other methods are not rendered
+    again, and every figure of an unchanged method is what it was."""
+    from clbl.bandlimit.transform import bandlimit
+    from clbl.protocol import evaluate
+    from clbl.render import ShaderProgram
+    from clbl.shader import load
+
+    first, program, protocol = evaluation
+    shader = load("shaders/checker.glsl")
+    other = ShaderProgram(bandlimit(shader.root, "all", "box").root)
+    truths = []
+    launch_ss = ShaderProgram.launch_ss
+
+    def counted(self, views, spp, *args, **kwargs):
+        launch, read = launch_ss(self, views, spp, *args, **kwargs)
+        if spp != protocol.spp_truth:
+            return launch, read
+        truths.append(spp)
+        return launch, lambda event: (truths.append("read"), read(event))[1]
+
+    monkeypatch.setattr(ShaderProgram, "launch_ss", counted)
+    again = evaluate(shader, first.views, protocol, program=program, variants={"bl": other},
+                     reuse=first, changed=frozenset({"bl"}))
+    assert truths == [protocol.spp_truth]  # (its launch is made, never read)
+    np.testing.assert_array_equal(again.images["truth"], first.images["truth"])
+    for m in ("1spp", first.baseline):
+        assert again.rmse[m] == first.rmse[m]
+    assert again.rmse["bl"] != first.rmse["bl"]
+    want = rmse(ShaderProgram(bandlimit(shader.root, "all", "box").root).render_1spp(
+        first.views, protocol.bl_settings), first.images["truth"])
+    assert math.isclose(again.rmse["bl"], want, rel_tol=1e-6)
+    with pytest.raises(ValueError, match="views it was made on"):
+        evaluate(shader, first.views[:1], protocol, program=program, reuse=first)

@@ -504,9 +504,13 @@ class _Search:
                                              "rmse_heldout": self.heldout.rmse["bl"]})
             variants["bl"] = ShaderProgram(self.final.root)
             try:  # (both view sets, or neither: Ctrl-C keeps the result as it was evaluated)
-                training = evaluate(self.shader, self.train, self.protocol, variants=variants)
+                # (the replacement alone is rendered: the ground truth and the other
+                # methods' images are those just made)
+                training = evaluate(self.shader, self.train, self.protocol, variants=variants,
+                                    reuse=before[1], changed=frozenset({"bl"}))
                 heldout = evaluate(self.shader, self.heldout_views, self.protocol,
-                                   variants=variants)
+                                   variants=variants, reuse=before[2],
+                                   changed=frozenset({"bl"}))
             except KeyboardInterrupt:
                 self._undo(before)
                 raise
