@@ -16,6 +16,7 @@ from clbl.bandlimit.transform import cell_shader
 from clbl.ir import build as B
 from clbl.ir import nodes as N
 from clbl.ir.evaluate import evaluate_ir
+from clbl.render import ShaderProgram
 from clbl.shader import from_source
 
 # value noise with a sin hash and a cubic fade, in the usual Shadertoy manner
@@ -274,6 +275,32 @@ def test_the_fade_scale_takes_the_far_field_under_a_wider_footprint():
         lattice.faded(shader.root, 8, "tent", 0.0)
 
 
+def test_the_fade_scale_as_a_kernel_parameter_is_the_rule_at_each_scale():
+    """The search scores every fade scale of K points with one kernel, its scale a parameter
+    (clbl.ga.search._Search._sample_count): each row is the rule at that scale."""
+    from clbl.ga.search import FADE_SCALES
+    from clbl.scene import view_set
+
+    shader = from_source(VALUE_NOISE)
+    uv = _footprints(200, seed=5)
+    n = len(uv)
+    inputs = {"uv": uv, "sigma": np.full((n, 2), 0.2, np.float32),
+              "sigma_st": np.full(n, 0.01, np.float32)}
+    param = lattice.faded(shader.root, 4, "tent", N.Param(0))
+    for fade in FADE_SCALES:
+        np.testing.assert_allclose(evaluate_ir(param, inputs, params=np.array([fade])),
+                                   evaluate_ir(lattice.faded(shader.root, 4, "tent", fade),
+                                               inputs), rtol=1e-6, atol=1e-7)
+    views = list(view_set("paper", 24, 24))[:2]
+    launch, read = ShaderProgram(param).launch_population(
+        views, np.array([[c] for c in FADE_SCALES], np.float32))
+    rows = read(launch())
+    for fade, row in zip(FADE_SCALES, rows):
+        one = ShaderProgram(lattice.faded(shader.root, 4, "tent", fade))
+        launch, read = one.launch_population(views, np.zeros((1, 1), np.float32))
+        np.testing.assert_allclose(row, read(launch())[0], atol=2e-6)
+
+
 def test_a_wider_fade_is_taken_only_where_it_scores_clearly_better():
     """A fade scale above 1 shrinks more towards the mean: it must beat the same points at
     scale 1 by FADE_MARGIN, more than the fitting reference's noise."""
@@ -361,14 +388,15 @@ def test_a_fallback_that_loses_the_pattern_is_not_taken(monkeypatch, tmp_path):
     fitting reference keeps, the search does not return it (the plain points instead)."""
     from clbl.ga import population
 
-    real = population.PopulationEvaluator.program_scores
+    real = population.PopulationEvaluator.program_rows_scores
 
-    def greyer(self, root, against=None):
-        error, _ = real(self, root, against)
+    def greyer(self, root, rows, against=None):
         lost = [{"band": 1, "reference": 0.2, "image": 0.05}] if against is not None else []
-        return error * 0.5 if lost else error, lost  # (better scored, but grey)
+        # (better scored, but grey)
+        return [(error * 0.5 if lost else error, lost)
+                for error, _ in real(self, root, rows, against)]
 
-    monkeypatch.setattr(population.PopulationEvaluator, "program_scores", greyer)
+    monkeypatch.setattr(population.PopulationEvaluator, "program_rows_scores", greyer)
     data = _fallen_back(monkeypatch, tmp_path)
     fallback = data["search"]["fallback"]
     assert data["fallback_rule"] == "local"

@@ -487,7 +487,7 @@ def _constant(values: list[float], ty: str) -> N.Expr:
 FAR_MASS = 1e-3
 
 
-def faded(root: N.Expr, k: int, kernel: str, fade: float = 1.0) -> N.Expr | None:
+def faded(root: N.Expr, k: int, kernel: str, fade: float | N.Expr = 1.0) -> N.Expr | None:
     """The local sampling rule at k points with the cell rule's far field: the k points'
     mean weighted by the kernel's mass on the window of three cells of the shader's lattices
     (the largest of its sites' masses, so the coarsest lattice decides), the rest at the
@@ -501,8 +501,9 @@ def faded(root: N.Expr, k: int, kernel: str, fade: float = 1.0) -> N.Expr | None
     takes over where the footprint is half as wide, which suits a pattern whose cells average
     out sooner (the search picks it by measurement, docs/method.md §4.6).  M is 1 at a zero
     footprint, where this is the shader itself.  None where the shader draws no lattice or its
-    mean cannot be measured."""
-    if not (fade > 0.0 and math.isfinite(fade)):
+    mean cannot be measured.  ``fade`` may be a float of the program (a kernel parameter), which
+    then must be positive where it runs."""
+    if not isinstance(fade, N.Expr) and not (fade > 0.0 and math.isfinite(fade)):
         raise ValueError(f"the fade scale must be a positive number, not {fade!r}")
     found = sites(root)
     mean = measured_mean(root) if found else None
@@ -513,7 +514,9 @@ def faded(root: N.Expr, k: int, kernel: str, fade: float = 1.0) -> N.Expr | None
         m = _window_mass([_Axis(x, offset, kernel).window() for x, offset in site_axes])
         mass = m if mass is None else B.call("max", mass, m)
     assert mass is not None, "a measured mean: found is not empty"
-    if fade != 1.0:  # M under the footprint fade²·Σ: every footprint read scaled
+    if isinstance(fade, N.Expr):  # M under the footprint fade²·Σ: every footprint read scaled
+        mass = local.scaled(mass, fade)
+    elif fade != 1.0:
         mass = local.residual(mass, 1.0 - fade * fade)
     far = _constant(mean, root.ty)
     near = B.add(B.mul(B.broadcast(mass, root.ty), local.sampled(root, k, kernel)),

@@ -230,16 +230,18 @@ def split_share(k: int) -> float:
     return 1.0 - 1.0 / k
 
 
-class _Residual(IdentityMapper):
-    def __init__(self, share: float):
+class _Scaled(IdentityMapper):
+    """Every read of the footprint scaled: σ by ``scale`` (an IR float), Σ_st by its square."""
+
+    def __init__(self, scale: N.Expr):
         super().__init__()
-        self.scale = math.sqrt(1.0 - share)
+        self.scale = scale
 
     def map_Input(self, e):
         if e.name == "sigma":  # (σ_s, σ_t) scale by β, Σ_st by β²
-            return make_op("mul", (e, B.f(self.scale)), e.ty)
+            return make_op("mul", (e, self.scale), e.ty)
         if e.name == "sigma_st":
-            return B.mul(e, B.f(self.scale * self.scale))
+            return B.mul(e, B.mul(self.scale, self.scale))
         return e
 
 
@@ -248,7 +250,13 @@ def residual(e: N.Expr, share: float) -> N.Expr:
     the footprint scaled (σ by β = √(1 − share), Σ_st by β²; a negative share widens it)."""
     if not share < 1.0:
         raise ValueError(f"the footprint's share must be below 1, not {share!r}")
-    return _Residual(share)(e)
+    return _Scaled(B.f(math.sqrt(1.0 - share)))(e)
+
+
+def scaled(e: N.Expr, scale: N.Expr) -> N.Expr:
+    """``e`` band-limited under the footprint scale²·Σ, ``scale`` a float of the program (a
+    kernel parameter: one program for several scales, clbl.ga.search's faded fallbacks)."""
+    return _Scaled(scale)(e)
 
 
 def split(e: N.Expr, k: int, kernel: str) -> N.Expr:

@@ -361,10 +361,11 @@ def cell_shader(root: N.Expr, kernel: str) -> Transformed:
     return Transformed(intern(out), (), 0)
 
 
-def faded_shader(root: N.Expr, k: int, kernel: str, fade: float = 1.0) -> Transformed:
+def faded_shader(root: N.Expr, k: int, kernel: str, fade: float | N.Expr = 1.0
+                 ) -> Transformed:
     """The whole shader by the local sampling rule at k points, faded to its measured mean
-    beyond three cells of its lattice under the footprint scaled by ``fade``
-    (clbl.bandlimit.lattice.faded)."""
+    beyond three cells of its lattice under the footprint scaled by ``fade`` (a float of the
+    program where it is an IR node: clbl.bandlimit.lattice.faded)."""
     _check_samplable(root)
     out = lattice.faded(root, k, kernel, fade)
     if out is None:
@@ -397,7 +398,7 @@ OF_RESULT = frozenset({"split"})
 
 
 def fallback_shader(root: N.Expr, rule: str, k: int | None, kernel: str,
-                    result: N.Expr | None = None, fade: float = 1.0) -> Transformed:
+                    result: N.Expr | None = None, fade: float | N.Expr = 1.0) -> Transformed:
     """The shader ``root`` under fallback ``rule`` (``k``: the local rule's points; ``fade``:
     the faded rule's scale of the footprint its far field is taken under); a rule of
     OF_RESULT takes the band-limited ``result`` instead."""
@@ -407,7 +408,7 @@ def fallback_shader(root: N.Expr, rule: str, k: int | None, kernel: str,
         if k is None:
             raise ValueError("the faded rule takes a number of points")
         return faded_shader(root, k, kernel, fade)
-    if fade != 1.0:
+    if isinstance(fade, N.Expr) or fade != 1.0:
         raise ValueError(f"only the faded rule takes a fade scale, not the {rule} rule")
     if rule in OF_RESULT:
         if result is None:

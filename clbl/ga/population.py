@@ -282,16 +282,22 @@ class PopulationEvaluator:
         """(fitting error, contrast losses) of another program of the shader, rendered once
         per pixel on the training views: the losses as :meth:`contrast_losses` finds them,
         against the parameter row ``against`` (none where it is None)."""
+        return self.program_rows_scores(root, np.zeros((1, 1), np.float32), against)[0]
+
+    def program_rows_scores(self, root, rows, against=None) -> list[tuple[float, list[dict]]]:
+        """:meth:`program_scores` of ``root`` at each of its parameter ``rows`` (its Param
+        nodes' values), in one launch of one kernel."""
         # (on the training pixels alone: a fallback's points cost a 16-point shader each, and
         # the rest of the views' pixels are 8 in 9 at the quick preset's stride)
         launch, read = ShaderProgram(root).launch_population(
-            self.views, np.zeros((1, 1), np.float32), self.pixels, self.settings)
-        values = read(launch())[0]
-        error = float(_row_errors(values[None], self.reference, self.bands)[0])
+            self.views, np.asarray(rows, np.float32), self.pixels, self.settings)
+        images = read(launch())
+        errors = _row_errors(images, self.reference, self.bands)
         if against is None:
-            return error, []
-        return error, contrast_losses(values, self.reference, self.bands, self.twin(),
-                                      self._row_image(against))
+            return [(float(e), []) for e in errors]
+        shader = self._row_image(against)
+        return [(float(e), contrast_losses(values, self.reference, self.bands, self.twin(),
+                                           shader)) for e, values in zip(errors, images)]
 
     def _row_image(self, row) -> np.ndarray:
         """The image of one parameter row on the training pixels, the last one remembered (a

@@ -34,6 +34,7 @@ from clbl.ga.fit import FitResult, fit_widths
 from clbl.ga.operators import Genome
 from clbl.ga.population import PopulationEvaluator
 from clbl.ga.presets import Preset
+from clbl.ir import nodes as N
 from clbl.interrupt import checkpoint
 from clbl.metrics import rmse
 from clbl.metrics.timing import time_kernels
@@ -595,15 +596,24 @@ class _Search:
         errors, faithful = {}, []
         none = tuple(False for _ in range(ev.genome_length))
         itself = ev.row(none, ev.start(none))
+        faded: dict[int, dict[float, tuple]] = {}  # k -> fade scale -> scores
         for choice, _ in tried:
             checkpoint("evaluate")
             rule, k, fade = _rule(choice)
             # a rule that averages to a mean (faded, cells) may lose the pattern where the
             # fitting reference keeps it: such a rule is not taken (the plain points are an
             # average of the shader itself, and lose nothing but by their noise)
-            errors[choice], losses = ev.program_scores(
-                fallback_shader(root, rule, k, self.kernel, result=result, fade=fade).root,
-                itself if rule != "local" else None)
+            if rule == "faded":
+                assert k is not None, "the faded rule takes a number of points"
+                if k not in faded:  # (every scale at once: one kernel, its scale a parameter)
+                    program = fallback_shader(root, rule, k, self.kernel, fade=N.Param(0)).root
+                    faded[k] = dict(zip(FADE_SCALES, ev.program_rows_scores(
+                        program, [[c] for c in FADE_SCALES], itself)))
+                errors[choice], losses = faded[k][fade]
+            else:
+                errors[choice], losses = ev.program_scores(
+                    fallback_shader(root, rule, k, self.kernel, result=result).root,
+                    itself if rule != "local" else None)
             if losses:
                 self.fallback_losses[str(choice)] = losses
                 continue
