@@ -23,9 +23,9 @@ demo: setup
 	$(VENV)/bin/clbl run configs/demo.yaml -o out/demo
 
 # one worker per core; a file's tests stay on one worker (the metamorphic corpus caches its
-# renders per idiom within its file)
+# renders per idiom within its file), the longest files first (tests/conftest.py LONGEST_FIRST)
 test: setup
-	$(PY) -m pytest -q -n auto --dist loadfile
+	$(PY) -m pytest -q -n auto --dist loadfile --no-loadscope-reorder
 
 bench: setup
 	$(PY) bench/render.py
