@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from clbl.bandlimit.transform import bandlimit, can_split, split_shader
-from clbl.bandlimit.widths import CHOICES
+from clbl.bandlimit.widths import CHOICES, DEFAULT_WIDTHS
 from clbl.ga.population import WIDTH_RANGE, PopulationEvaluator, fitted_terms
 from clbl.metrics.bands import MAX_OCTAVES, banded_rmse, contrast_losses, octaves
 from clbl.render import ShaderProgram
@@ -47,16 +47,44 @@ def shader(request):
     return _load(request.param)
 
 
+_LAST: dict = {}  # the last shader's programs: its own, and replace-all by width model
+
+
+def _kept(shader) -> dict:
+    """The programs of ``shader`` built so far, for its other tests (pytest runs a module
+    fixture's tests together, so one shader's are kept at a time): each test band-limited
+    and compiled them again."""
+    if _LAST.get("shader") is not shader:
+        _LAST.clear()
+        _LAST["shader"] = shader
+    return _LAST
+
+
+def _replace_all(shader, model: str = DEFAULT_WIDTHS) -> tuple:
+    """(root, program) of ``shader`` with every node replaced under ``model``."""
+    kept = _kept(shader)
+    if model not in kept:
+        root = bandlimit(shader.root, "all", "tent", model).root
+        kept[model] = root, ShaderProgram(root)
+    return kept[model]
+
+
+def _itself(shader) -> ShaderProgram:
+    kept = _kept(shader)
+    if "itself" not in kept:
+        kept["itself"] = ShaderProgram(shader.root)
+    return kept["itself"]
+
+
 def test_band_limited_is_the_shader_where_the_footprint_is_zero(shader):
     """Every rule of every width model, every node replaced: at σ = 0 the same values, to
     the bit where the shader's own arithmetic is (a hash's polynomial rearranged would round
     otherwise; the nodes keep the original there)."""
     points = _points(1500)
-    want = np.asarray(ShaderProgram(shader.root).evaluate(points))
+    want = np.asarray(_itself(shader).evaluate(points))
     for model in MODELS:
-        bl = bandlimit(shader.root, "all", "tent", model).root
-        got = np.asarray(ShaderProgram(bl).evaluate(points | {"sigma": np.zeros((1500, 2),
-                                                                                  np.float32)}))
+        got = np.asarray(_replace_all(shader, model)[1].evaluate(
+            points | {"sigma": np.zeros((1500, 2), np.float32)}))
         np.testing.assert_allclose(got, want, atol=1e-5, err_msg=model)
 
 
@@ -64,10 +92,9 @@ def test_no_rule_makes_nan_where_the_shader_computes_a_number(shader):
     points = _points(1500, seed=1)
     rng = np.random.default_rng(2)
     sigma = (10.0 ** rng.uniform(-6, 1, (1500, 2))).astype(np.float32)
-    want = np.asarray(ShaderProgram(shader.root).evaluate(points))
+    want = np.asarray(_itself(shader).evaluate(points))
     for model in MODELS:
-        bl = bandlimit(shader.root, "all", "tent", model).root
-        got = np.asarray(ShaderProgram(bl).evaluate(points | {"sigma": sigma}))
+        got = np.asarray(_replace_all(shader, model)[1].evaluate(points | {"sigma": sigma}))
         assert not (~np.isfinite(got) & np.isfinite(want)).any(), model
 
 
@@ -75,14 +102,14 @@ def test_the_split_is_the_shader_at_zero_and_makes_no_nan(shader):
     """The search's split fallback (3 points, the default model's closed forms under the rest
     of the footprint) on every shader it takes: the shader itself at σ = 0, and no NaN or
     infinity where the shader computes a number."""
-    bl = bandlimit(shader.root, "all", "tent").root
+    bl = _replace_all(shader)[0]
     if not can_split(bl):
         with pytest.raises(ValueError):
             split_shader(bl, 3, "tent")
         return
     rule = ShaderProgram(split_shader(bl, 3, "tent").root)
     points = _points(800, seed=3)
-    want = np.asarray(ShaderProgram(shader.root).evaluate(points))
+    want = np.asarray(_itself(shader).evaluate(points))
     zero = np.asarray(rule.evaluate(points | {"sigma": np.zeros((800, 2), np.float32)}))
     np.testing.assert_allclose(zero, want, atol=1e-5)
     sigma = (10.0 ** np.random.default_rng(4).uniform(-6, 1, (800, 2))).astype(np.float32)

@@ -15,8 +15,9 @@ from clbl.testing import metamorphic as M
 @pytest.mark.metamorphic
 @pytest.mark.parametrize("idiom", agreement_cases("search"))
 def test_spellings_search_alike(idiom):
-    """The quick search at SETTINGS.search_size: within TOLERANCE of the best spelling."""
-    result = M.measure_idiom(idiom, SETTINGS, search=True)
+    """The quick search at SETTINGS.search_size: within TOLERANCE of the best spelling (the
+    unfiltered renders are tests/test_metamorphic.py's)."""
+    result = M.measure_idiom(idiom, SETTINGS, search=True, unfiltered=False)
     _assert_agree(result, "search")
     # and no spelling's result is further from the truth than one sample of it
     worse = {(s.name, views): errors for s in result.spellings

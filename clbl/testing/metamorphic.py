@@ -285,23 +285,26 @@ def _search(spelled: Spelling, shader: Shader, settings: Settings) -> np.ndarray
 
 
 def measure_idiom(idiom: str, settings: Settings = Settings(), search: bool = False,
-                  root: Path = CORPUS) -> IdiomResult:
-    """Render and score every spelling of ``idiom``; with ``search`` also run the quick
-    search on each (at ``settings.search_size``)."""
+                  root: Path = CORPUS, unfiltered: bool = True) -> IdiomResult:
+    """Render and score every spelling of ``idiom`` (1 spp, 16 spp, the check render and
+    replace-all; not with ``unfiltered`` False); with ``search`` also run the quick search on
+    each (at ``settings.search_size``)."""
     views = settings.view_list()
     spellings, shaders = [], []
     for path in idioms(root)[idiom]:
         s = Spelling(idiom, spelling(path), path)
         shader = load_spelling(path)
-        _replace_all(s, shader, views, settings)
+        if unfiltered:
+            _replace_all(s, shader, views, settings)
         spellings.append(s)
         shaders.append(shader)
-    truth = _truth(shaders[0], views, settings)
-    spellings[0].images["truth"] = truth
-    for s in spellings:
-        for method in ("1spp", "16spp", "replace_all"):
-            if method in s.images:
-                s.rmse[method] = rmse(s.images[method], truth)
+    if unfiltered:
+        truth = _truth(shaders[0], views, settings)
+        spellings[0].images["truth"] = truth
+        for s in spellings:
+            for method in ("1spp", "16spp", "replace_all"):
+                if method in s.images:
+                    s.rmse[method] = rmse(s.images[method], truth)
     if search:
         search_views = settings.view_list(settings.search_size)
         search_truth = _truth(shaders[0], search_views, settings)
