@@ -192,6 +192,29 @@ def test_a_result_behind_16_spp_on_the_truth_falls_back_only_where_that_pays(mon
         assert tried["rmse_fallback"] != before
 
 
+def test_the_ladder_a_result_was_offered_is_scored_once(monkeypatch, tmp_path):
+    """A result the fitting reference finds short, whose fallbacks did not pay, is offered
+    them again where the truth finds it behind 16 spp: the same ladder on the same reference,
+    remembered, not compiled and scored again."""
+    from clbl.ga import search as search_module
+
+    monkeypatch.setattr(search_module, "_short", lambda error, target: True)
+    monkeypatch.setattr(search_module, "_ends_early", lambda choice, error, target: True)
+    monkeypatch.setattr(search_module, "_pays", lambda fallback, result: False)
+    real, calls = search_module._Search._ladder_of, []
+
+    def counted(self, target):
+        calls.append(target)
+        return real(self, target)
+
+    monkeypatch.setattr(search_module._Search, "_ladder_of", counted)
+    data = _forced_to_fall_back(monkeypatch, {"shader": "shaders/checker.glsl"}, tmp_path,
+                                "_behind_baseline")
+    declined = data["search"]["fallback_declined"]
+    assert declined["reason"] == "is worse (forced)" and len(calls) == 1
+    assert declined["replaced"]["sampled_errors"]  # (what the one ladder scored)
+
+
 def test_ctrl_c_in_a_fallbacks_evaluation_keeps_the_result_as_it_was_evaluated(monkeypatch,
                                                                               tmp_path):
     """Ctrl-C while the fallback is rendered leaves the searched result with its own

@@ -246,6 +246,9 @@ class _Search:
         self.fallback_losses: dict[str, list] = {}
         # a fallback the final evaluation tried and undid (_evaluate)
         self.declined: dict | None = None
+        # the last fallback ladder's (target, result it split, its choice and errors): the
+        # final evaluation asks again for the one _sample_if_short declined
+        self._ladder: tuple | None = None
 
     # ---- what an earlier step found, for the steps that run only after it
 
@@ -565,6 +568,18 @@ class _Search:
         return None
 
     def _sample_count(self, target: float) -> tuple[int | str | None, dict]:
+        """:meth:`_ladder_of` the result, remembered: a result the fitting reference found
+        short and no fallback paid for is offered them again where the ground truth finds it
+        behind the baseline, and the same ladder on the same reference scores the same (it
+        compiled its thirty-odd programs twice)."""
+        result = self.final.root if self.final is not None else None
+        if self._ladder is not None and self._ladder[0] == target and self._ladder[1] is result:
+            return self._ladder[2]
+        found = self._ladder_of(target)
+        self._ladder = (target, result, found)
+        return found
+
+    def _ladder_of(self, target: float) -> tuple[int | str | None, dict]:
         """The fallback for the whole shader, and the fitting error of each one tried: the
         local sampling rule at each of FALLBACK_SAMPLES points and, where the shader draws a
         lattice, the cell rule (``"cells"``) and the local rule faded to the shader's mean
