@@ -129,8 +129,9 @@ def read(file: SourceFile, options: SourceOptions = SourceOptions(),
     conv = choice.convention
     # the convention decides the version (GL_ES, __VERSION__) of a source without #version
     pp = replace(pp, lenient=False, version=conv.version, predefined=dict(conv.predefined))
-    pre = preprocess(file, pp, path)
-    program = parse_preprocessed(pre)
+    first, pre = pre, preprocess(file, pp, path)
+    if not pre.same_output(first):  # (most sources read no macro the convention predefines)
+        program = parse_preprocessed(pre)
     choice = choose(program, conv.name, choice.author_entry, options.output)
     text = wrapper_source(choice, program, options)
     provided = parse(text, f"<{conv.name}>").items if text else ()

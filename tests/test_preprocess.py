@@ -8,6 +8,7 @@ import re
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -283,3 +284,34 @@ def test_directive_soup_raises_only_located_shader_errors(lines):
         assert exc.span is not None or exc.filename, str(exc)
         if exc.span is not None:
             assert 1 <= exc.span.line <= text.count("\n") + 1, str(exc)
+
+
+def test_the_source_is_parsed_again_only_where_the_conventions_macros_change_it(monkeypatch,
+                                                                                tmp_path):
+    """The convention is chosen from a lenient first pass; the second, with the convention's
+    version and macros, is parsed only where its text differs (a 5,000-term sum parsed twice
+    took 8 of its 17 s to load)."""
+    from clbl import shader as shader_module
+    from clbl.ir.evaluate import evaluate_ir
+    from clbl.shader import load
+
+    parsed = []
+    real = shader_module.parse_preprocessed
+    monkeypatch.setattr(shader_module, "parse_preprocessed",
+                        lambda pre: parsed.append(pre.text) or real(pre))
+    body = ("shader_type canvas_item;\nvoid fragment() {\n"
+            "#if CURRENT_RENDERER == RENDERER_MOBILE\n    COLOR.rgb = vec3(UV.x);\n#else\n"
+            "    COLOR.rgb = vec3(UV.y);\n#endif\n}\n")
+    plain = tmp_path / "plain.gdshader"
+    plain.write_text(body.replace("CURRENT_RENDERER == RENDERER_MOBILE", "1"))
+    load(plain)
+    assert len(parsed) == 1
+    switched = tmp_path / "switched.gdshader"
+    switched.write_text(body)
+    shader = load(switched)  # (lenient, the renderer macros are 0 == 0; Godot's: 2 == 1)
+    assert len(parsed) == 3 and parsed[1] != parsed[2]
+    branch = tmp_path / "branch.gdshader"  # (what Godot's own macros choose)
+    branch.write_text(body.replace("CURRENT_RENDERER == RENDERER_MOBILE", "0"))
+    uv = np.random.default_rng(0).uniform(0, 1, (64, 2)).astype(np.float32)
+    np.testing.assert_array_equal(evaluate_ir(shader.root, {"uv": uv}),
+                                  evaluate_ir(load(branch).root, {"uv": uv}))

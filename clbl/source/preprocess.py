@@ -123,6 +123,12 @@ class Preprocessed:
     def __post_init__(self):
         self._out = SourceFile("<preprocessed>", self.text)
 
+    def same_output(self, other: "Preprocessed") -> bool:
+        """Whether the parser reads the same from both: the same text from the same places
+        (the parse, its spans included, depends on nothing else)."""
+        return (self.text == other.text and self.main is other.main
+                and self._starts == other._starts and self._origins == other._origins)
+
     def origin(self, line: int, column: int, end: bool = False) -> _Origin | None:
         """Where the character at output (line, column) came from; ``end``: the character
         before it (an exclusive end)."""
