@@ -295,9 +295,9 @@ class PopulationEvaluator:
         errors = _row_errors(images, self.reference, self.bands)
         if against is None:
             return [(float(e), []) for e in errors]
-        shader = self._row_image(against)
+        itself = self._row_image(against)
         return [(float(e), contrast_losses(values, self.reference, self.bands, self.twin(),
-                                           shader)) for e, values in zip(errors, images)]
+                                           itself)) for e, values in zip(errors, images)]
 
     def _row_image(self, row) -> np.ndarray:
         """The image of one parameter row on the training pixels, the last one remembered (a

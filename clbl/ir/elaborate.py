@@ -395,8 +395,8 @@ class Elaborator:
                     # where the loop still runs, its writes took their new values: the
                     # condition there (a counter's, once it folds) may be false everywhere
                     seen = loop.seen.under(loop.masks)
-                    running = _frame_value(_assuming_running(cond, loop.masks, seen.running, seen.keep),
-                                           seen)
+                    running = _frame_value(
+                        _assuming_running(cond, loop.masks, seen.running, seen.keep), seen)
                     if is_const(running) and not running.value or _never(running, seen):
                         break
                 if is_const(loop.broken) and loop.broken.value or is_const(
@@ -596,19 +596,12 @@ class _Seen:
 def _reads(e: N.Expr, memo: dict, keep: list) -> int:
     """What ``e`` reads: READS_PIXEL (a scene input, a parameter, a loop's placeholder) and
     READS_UNIFORM bits, remembered in ``memo`` by id (``keep`` holds the nodes)."""
-    stack = [(e, False)]
-    while stack:
-        x, ready = stack.pop()
-        if id(x) in memo:
-            continue
-        kids = x.children()
-        if not ready and kids:
-            stack.append((x, True))
-            stack.extend((k, False) for k in kids if id(k) not in memo)
-            continue
+    if id(e) in memo:
+        return memo[id(e)]
+    for x in walk(e, memo):  # (children first; what memo holds is not entered)
         bits = (READS_PIXEL if isinstance(x, (N.Input, N.Param, N.LoopVar)) else
                 READS_UNIFORM if isinstance(x, N.Uniform) else 0)
-        for k in kids:
+        for k in x.children():
             bits |= memo[id(k)]
         memo[id(x)] = bits
         keep.append(x)
