@@ -355,8 +355,10 @@ def evaluate(shader: Shader, views, protocol: Protocol = Protocol(), timing: boo
     still timed, in this run's rounds."""
     if isinstance(views, str):
         views = list(view_set(views))
-    if reuse is not None and [v.name for v in reuse.views] != [v.name for v in views]:
-        raise ValueError("an evaluation is reused on the views it was made on")
+    if reuse is not None and (list(reuse.views) != list(views) or reuse.shader != shader.name
+                              or reuse.spp_baseline != protocol.spp_baseline):
+        raise ValueError("an evaluation is reused on the shader, views and protocol it was "
+                         "made on")
     check_memory(views, image_channels(shader),
                  evaluation_methods(len(variants or {}), timing, protocol.compare_baselines))
     program = program or ShaderProgram(shader.root)

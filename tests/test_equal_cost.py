@@ -137,6 +137,7 @@ def test_a_reused_evaluation_renders_only_what_changed(evaluation, monkeypatch):
     from clbl.bandlimit.transform import bandlimit
     from clbl.protocol import evaluate
     from clbl.render import ShaderProgram
+    from clbl.scene import view_set
     from clbl.shader import load
 
     first, program, protocol = evaluation
@@ -163,5 +164,6 @@ def test_a_reused_evaluation_renders_only_what_changed(evaluation, monkeypatch):
     want = rmse(ShaderProgram(bandlimit(shader.root, "all", "box").root).render_1spp(
         first.views, protocol.bl_settings), first.images["truth"])
     assert math.isclose(again.rmse["bl"], want, rel_tol=1e-6)
-    with pytest.raises(ValueError, match="views it was made on"):
-        evaluate(shader, first.views[:1], protocol, program=program, reuse=first)
+    for views in (first.views[:1], list(view_set("paper", 24, 24))[:2]):  # (fewer, smaller)
+        with pytest.raises(ValueError, match="views and protocol it was made on"):
+            evaluate(shader, views, protocol, program=program, reuse=first)
