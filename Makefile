@@ -23,7 +23,8 @@ demo: setup
 	$(VENV)/bin/clbl run configs/demo.yaml -o out/demo
 
 # one worker per core; a file's tests stay on one worker (the metamorphic corpus caches its
-# renders per idiom within its file), the longest files first (tests/conftest.py LONGEST_FIRST)
+# renders per idiom within its file), the longest files first (tests/conftest.py LONGEST_FIRST;
+# --no-loadscope-reorder needs pytest-xdist 3.8, setup.cfg)
 test: setup
 	$(PY) -m pytest -q -n auto --dist loadfile --no-loadscope-reorder
 
