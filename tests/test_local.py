@@ -52,7 +52,7 @@ def _inputs(n=64, seed=0):
             "sigma_st": (rho * s * t).astype(np.float32)}
 
 
-@pytest.mark.parametrize("k", range(3, 9))
+@pytest.mark.parametrize("k", SAMPLE_COUNTS[1:])
 @pytest.mark.parametrize("kernel", ["box", "tent", "gauss"])
 def test_a_quadratic_is_exact_under_the_full_covariance(k, kernel):
     shader = from_source(QUADRATIC)

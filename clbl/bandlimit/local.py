@@ -61,13 +61,12 @@ def _inverse_cdf(kernel: str, u: float) -> float:
     raise ValueError(f"unknown kernel {kernel!r}")
 
 
-def _lattice(k: int) -> list[tuple[float, float]]:
-    """k points ((i + ½)/k, ((i·g mod k) + ½)/k), one in each row and each column of a k × k
-    grid: of the generators g coprime to k, the one whose points are least correlated between
-    the axes, then farthest apart on the torus (for k = 2 the one there is, a diagonal pair)."""
-    def points(g):
-        return [((i + 0.5) / k, ((i * g) % k + 0.5) / k) for i in range(k)]
-
+@lru_cache(maxsize=None)
+def _generator(k: int) -> int:
+    """The generator g of the rank-1 lattice of k points ((i + ½)/k, ((i·g mod k) + ½)/k), one
+    in each row and each column of a k × k grid: of the g coprime to k, the one whose points are
+    least correlated between the axes, then farthest apart on the torus (for k = 2 the one there
+    is, a diagonal pair)."""
     def correlation(ps):
         return abs(sum((p[0] - 0.5) * (p[1] - 0.5) for p in ps))
 
@@ -76,8 +75,39 @@ def _lattice(k: int) -> list[tuple[float, float]]:
         return min(math.hypot(d(p[0], q[0]), d(p[1], q[1])) for i, p in enumerate(ps)
                    for q in ps[i + 1:])
     gens = [g for g in range(1, k) if math.gcd(g, k) == 1]
-    return points(min(gens, key=lambda g: (round(correlation(points(g)), 9),
-                                           -round(spread(points(g)), 9), g)))
+    return min(gens, key=lambda g: (round(correlation(_lattice(k, g)), 9),
+                                    -round(spread(_lattice(k, g)), 9), g))
+
+
+def _lattice(k: int, g: int) -> list[tuple[float, float]]:
+    return [((i + 0.5) / k, ((i * g) % k + 0.5) / k) for i in range(k)]
+
+
+@dataclasses.dataclass(frozen=True)
+class _Whitening:
+    """z = W (p − m) for the raw points p = (F⁻¹(u), F⁻¹(v)) of the lattice: m their mean, W
+    the lower-triangular inverse Cholesky factor of their covariance, [[w00, 0], [w10, w11]]."""
+    mean: tuple[float, float]
+    w00: float
+    w10: float
+    w11: float
+
+
+@lru_cache(maxsize=None)
+def _whitening(k: int, kernel: str) -> _Whitening:
+    raw = _uncentred(k, kernel)
+    mx, my = (sum(p[i] for p in raw) / k for i in range(2))
+    xs, ys = [p[0] - mx for p in raw], [p[1] - my for p in raw]
+    sxx = sum(x * x for x in xs) / k
+    sxy = sum(x * y for x, y in zip(xs, ys)) / k
+    syy = sum(y * y for y in ys) / k
+    a = math.sqrt(sxx)
+    c = sxy / a
+    d2 = syy - c * c
+    if d2 <= 1e-12 * syy:  # two points are always on a line: unit variance per axis only
+        return _Whitening((mx, my), 1.0 / a, 0.0, 1.0 / math.sqrt(syy))
+    d = math.sqrt(d2)
+    return _Whitening((mx, my), 1.0 / a, -c / (a * d), 1.0 / d)
 
 
 @lru_cache(maxsize=None)
@@ -86,20 +116,8 @@ def pattern(k: int, kernel: str) -> tuple[tuple[float, float], ...]:
     if k not in SAMPLE_COUNTS:
         raise ValueError(f"the local sampling rule takes {SAMPLE_COUNTS[0]} to "
                          f"{SAMPLE_COUNTS[-1]} points, not {k}")
-    raw = [(_inverse_cdf(kernel, u), _inverse_cdf(kernel, v)) for u, v in _lattice(k)]
-    mx, my = (sum(p[i] for p in raw) / k for i in range(2))
-    xs, ys = [p[0] - mx for p in raw], [p[1] - my for p in raw]
-    sxx = sum(x * x for x in xs) / k
-    sxy = sum(x * y for x, y in zip(xs, ys)) / k
-    syy = sum(y * y for y in ys) / k
-    # whiten by the inverse Cholesky factor of the points' own covariance: mean 0, covariance I
-    a = math.sqrt(sxx)
-    c = sxy / a
-    d2 = syy - c * c
-    if d2 <= 1e-12 * syy:  # two points are always on a line: unit variance per axis only
-        return tuple((x / a, y / math.sqrt(syy)) for x, y in zip(xs, ys))
-    d = math.sqrt(d2)
-    return tuple((x / a, (y - c * x / a) / d) for x, y in zip(xs, ys))
+    w = _whitening(k, kernel)
+    return tuple((w.w00 * x, w.w10 * x + w.w11 * y) for x, y in _raw_points(k, kernel))
 
 
 def can_sample(e: N.Expr) -> bool:
@@ -132,13 +150,6 @@ class _Moved(IdentityMapper):
 def moved(e: N.Expr, offset: N.Expr) -> N.Expr:
     """``e`` with uv moved to uv + ``offset`` (a vec2)."""
     return _Moved(make_op("add", (N.Input("uv", "vec2"), offset), "vec2"))(e)
-
-
-def _moved(e: N.Expr, z: tuple[N.Expr, N.Expr]) -> N.Expr:
-    """``e`` with uv moved to uv + L z."""
-    a, c, d = footprint_factor()
-    zx, zy = z
-    return moved(e, N.Construct("vec2", (B.mul(a, zx), B.add(B.mul(c, zx), B.mul(d, zy)))))
 
 
 def digest(e: N.Expr) -> str:
@@ -182,8 +193,39 @@ def turn() -> tuple[N.Expr, N.Expr]:
     return B.call("cos", angle), B.call("sin", angle)
 
 
-def _turned(zx: N.Expr, zy: N.Expr, c: N.Expr, s: N.Expr) -> tuple[N.Expr, N.Expr]:
-    return (B.sub(B.mul(c, zx), B.mul(s, zy)), B.add(B.mul(s, zx), B.mul(c, zy)))
+def _offset_map(k: int, kernel: str, spread: float) -> tuple[N.Expr, N.Expr, N.Expr, N.Expr]:
+    """P = spread · L · R(θ) · W, the pixel's map from a point's centred raw coordinates
+    p − m to its offset in uv (L the footprint's Cholesky factor, R the pixel's turn, W the
+    pattern's whitening): (P00, P01, P10, P11).  It reads no point, so a loop over the points
+    computes it once, before its first iteration (clbl.ir.loops), and moves each point by two
+    multiply-adds an axis."""
+    w = _whitening(k, kernel)
+    w00, w10, w11 = (B.f(spread * v) for v in (w.w00, w.w10, w.w11))
+    c, s = turn()
+    rw00, rw01 = B.sub(B.mul(c, w00), B.mul(s, w10)), B.neg(B.mul(s, w11))
+    rw10, rw11 = B.add(B.mul(s, w00), B.mul(c, w10)), B.mul(c, w11)
+    a, lc, d = footprint_factor()
+    return (B.mul(a, rw00), B.mul(a, rw01),
+            B.add(B.mul(lc, rw00), B.mul(d, rw10)), B.add(B.mul(lc, rw01), B.mul(d, rw11)))
+
+
+def _at(e: N.Expr, p: tuple[N.Expr, N.Expr, N.Expr, N.Expr], x: N.Expr, y: N.Expr) -> N.Expr:
+    """``e`` at uv + P (x, y)."""
+    p00, p01, p10, p11 = p
+    return moved(e, N.Construct("vec2", (B.add(B.mul(p00, x), B.mul(p01, y)),
+                                         B.add(B.mul(p10, x), B.mul(p11, y)))))
+
+
+def _uncentred(k: int, kernel: str) -> list[tuple[float, float]]:
+    """The raw points p = (F⁻¹(u), F⁻¹(v)) of the lattice."""
+    return [(_inverse_cdf(kernel, u), _inverse_cdf(kernel, v))
+            for u, v in _lattice(k, _generator(k))]
+
+
+def _raw_points(k: int, kernel: str) -> list[tuple[float, float]]:
+    """The centred raw coordinates p − m of the pattern's points (W (p − m) is :func:`pattern`)."""
+    mx, my = _whitening(k, kernel).mean
+    return [(x - mx, y - my) for x, y in _uncentred(k, kernel)]
 
 
 def table(values, i: N.Expr) -> N.Expr:
@@ -201,19 +243,23 @@ def sampled(e: N.Expr, k: int, kernel: str, spread: float = 1.0) -> N.Expr:
     the footprint, not all of it).  The points are a loop that stays a loop (clbl.ir.loops), so
     the printed code holds ``e`` once rather than k times (unrolled k copies of a large
     subprogram cost about 1.6 one-sample shades a point on PoCL; as a loop, about 1.2, what the
-    supersampler's loop costs).  Screen derivatives are resolved before
+    supersampler's loop costs).  Each iteration looks its point up by its number and moves it
+    by the pixel's map (:func:`_offset_map`).  Screen derivatives are resolved before
     (clbl.bandlimit.screen): at each point they take the pixel's own footprint."""
     if not T.is_float(e.ty):
         raise ValueError(f"the local sampling rule averages float values, not {e.ty}")
-    points = [(spread * x, spread * y) for x, y in pattern(k, kernel)]
-    c, s = turn()
-    first = _moved(e, _turned(B.f(points[0][0]), B.f(points[0][1]), c, s))
+    pattern(k, kernel)  # (a count out of range is refused here, by name)
+    raw = _raw_points(k, kernel)
+    p = _offset_map(k, kernel, spread)
+    first = _at(e, p, B.f(raw[0][0]), B.f(raw[0][1]))
     owner = ("local", k, kernel, spread, digest(e))
     i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, e.ty)
     step = B.add(i, B.f(1.0))
-    # (the first point is outside the loop: it is also the value at a zero footprint)
-    zx, zy = (table([p[axis] for p in points], step) for axis in (0, 1))
-    value = _moved(e, _turned(zx, zy, c, s))
+    # (the first point is outside the loop: it is also the value at a zero footprint.  The
+    # table is a chain of selects; computing the box's and tent's points from their number
+    # instead, by F⁻¹ of the lattice, was slower at 8 points and no faster at 16 on PoCL)
+    x, y = (table([q[axis] for q in raw], step) for axis in (0, 1))
+    value = _at(e, p, x, y)
     loop = loops.close(owner, [B.f(0.0), first], [step, B.add(acc, value)],
                        N.Const(False, "bool"), k - 1)
     total = N.LoopOut(loop, 1, e.ty)
