@@ -120,6 +120,9 @@ class Builtin:
     ints: bool = False  # also defined on int scalars, returning int
     geometric: bool = False  # reduces over vector components (length, dot, ...)
     vector_args: bool = False  # one scalar call on all components (noise), not componentwise
+    # drawn on the unit cells of its first argument's components (gradient noise: a lattice
+    # whose cells clbl.bandlimit.lattice fades and integrates, as it does a shader's own floor)
+    lattice: bool = False
     becomes_candidate: bool = False  # canonical forms may make it one (pow(x, 2) is a square)
     # how far its argument may move before its second-order expansion stops holding (the
     # curvature width model's trust, clbl.bandlimit.widths.Curvature): "unit" (a unit of the
@@ -238,7 +241,7 @@ _DECLS = [
        curvature="relative"),
     _b("cross", "VV->V", _cross, "cross(da, b) + cross(a, db)", geometric=True),
     _b("pnoise", "P->F", noise.pnoise, "numeric", candidate=True, vector_args=True,
-       opencl="clbl_pnoise", glsl="clbl_pnoise",
+       lattice=True, opencl="clbl_pnoise", glsl="clbl_pnoise",
        doc="improved Perlin noise (2002) in 2-D, about [-1, 1], mean 0"),
     _b("gabor", "PFF->F", noise.gabor, "numeric", candidate=True, vector_args=True,
        opencl="clbl_gabor", glsl="clbl_gabor",

@@ -402,3 +402,54 @@ def test_a_fallback_that_loses_the_pattern_is_not_taken(monkeypatch, tmp_path):
     assert data["fallback_rule"] == "local"
     assert {"faded 2", "cells"} & set(fallback["lost_the_pattern"])
     assert all(not c.isdigit() for c in fallback["lost_the_pattern"])
+
+
+# clbl's own gradient noise, in octaves, spelled two ways: a builtin drawn on the unit cells of
+# its argument is a lattice as much as a hand-written hash of floor(p) is
+PNOISE_FBM = """
+float shade(vec2 uv) {
+    vec2 p = 2.0 * uv;
+    float n = 0.0, amp = 0.5;
+    for (int i = 0; i < 3; i++) { n += amp * pnoise(p); p = 2.0 * p + vec2(17.0, 31.0); amp *= 0.5; }
+    return saturate(0.5 + n);
+}"""
+PNOISE_FBM_RESPELLED = """
+float octave(vec2 q, float a) { return pnoise(vec2(q.x, q.y)) * a; }
+float shade(vec2 uv) {
+    float n = octave(uv * 2.0, 0.5) + octave(uv * 4.0 + vec2(17.0, 31.0), 0.25)
+            + octave(uv * 8.0 + vec2(51.0, 93.0), 0.125);
+    return clamp(n + 0.5, 0.0, 1.0);
+}"""
+
+
+def test_a_builtin_noise_is_a_lattice_one_site_an_octave():
+    for source in (PNOISE_FBM, PNOISE_FBM_RESPELLED):
+        shader = from_source(source)
+        found = lattice.sites(shader.root)
+        assert len(found) == 3 and all(len(a) == 2 for _, a in found), source
+        assert all(site is not shader.root for site, _ in found)  # each octave, not their sum
+    a = lattice.faded(from_source(PNOISE_FBM).root, 8, "tent")
+    b = lattice.faded(from_source(PNOISE_FBM_RESPELLED).root, 8, "tent")
+    uv = _footprints(300, seed=8)
+    n = len(uv)
+    for s in (0.0, 0.05, 0.3, 2.0, 50.0):
+        x = {"uv": uv, "sigma": np.full((n, 2), s, np.float32), "sigma_st": np.zeros(n, np.float32)}
+        np.testing.assert_allclose(evaluate_ir(a, x), evaluate_ir(b, x), atol=2e-4)
+    far = {"uv": uv, "sigma": np.full((n, 2), 50.0, np.float32), "sigma_st": np.zeros(n, np.float32)}
+    mean = lattice.measured_mean(from_source(PNOISE_FBM).root)[0]
+    assert abs(mean - 0.5) < 0.02  # gradient noise has mean 0
+    np.testing.assert_allclose(evaluate_ir(a, far), mean, atol=2e-3)
+
+
+@pytest.mark.parametrize("cells", [0.1, 0.4, 1.0])
+def test_a_builtin_noise_by_the_cell_rule_is_closer_to_its_average_than_16_spp(cells):
+    shader = from_source("float shade(vec2 uv) { return 0.5 + 0.5 * pnoise(uv * 5.0); }")
+    rule = cell_shader(shader.root, "tent").root
+    uv = _footprints()
+    s = cells / 5.0
+    truth = _average(shader.root, uv, s, "tent")
+    x = {"uv": uv, "sigma": np.full((len(uv), 2), s, np.float32),
+         "sigma_st": np.zeros(len(uv), np.float32)}
+    error = np.sqrt(np.mean((evaluate_ir(rule, x) - truth) ** 2))
+    sixteen = np.sqrt(np.mean((_stratified(shader.root, uv, s, "tent") - truth) ** 2))
+    assert error < 0.8 * sixteen, (error, sixteen)

@@ -4,8 +4,10 @@ over the footprint instead of at k points that ignore the cells.
 
 An *axis* of the lattice is a scalar X that a quantizer (floor, ceil, trunc, round, a float
 to int conversion) or ``fract`` reads, or x / c where ``mod(x, c)`` reads x with c the same at
-every pixel, and that varies with the pixel continuously: the cells are unit intervals of X
-(bounded at the integers, or at the half-integers for the roundings).
+every pixel, or a component of the argument of a builtin drawn on the unit lattice (pnoise: a
+shader's octaves of clbl's own noise are lattices as much as its hand-written hashes are), and
+that varies with the pixel continuously: the cells are unit intervals of X (bounded at the
+integers, or at the half-integers for the roundings).
 A *site* is a float node whose value depends on one or two axes and through which every use
 of them passes (it dominates them in the DAG): an octave of noise, a Voronoi colour.  Under
 the footprint, X's spread is σ_X² = J Σ Jᵀ (J = ∂X/∂uv, forward-mode, Σ the footprint's
@@ -46,6 +48,7 @@ import math
 import numpy as np
 
 from clbl.bandlimit import local
+from clbl.builtins import BUILTINS
 from clbl.bandlimit.cells import Analysis, Substitute, quantized
 from clbl.bandlimit.derivatives import Derivative
 from clbl.bandlimit.primitives import TINY_W
@@ -102,19 +105,28 @@ def axes(root: N.Expr) -> dict[tuple, tuple[N.Expr, float]]:
     return {k: (x, offset) for k, (x, offset, _) in _axes(root).items()}
 
 
-def _readings(e: N.Expr) -> tuple[tuple, N.Expr, float] | None:
-    """(key, X, offset) where ``e`` reads X as cells: a quantizer of X, fract(X), or mod(x, c)
-    of a c the same at every pixel (X = x / c, cells of width c in x)."""
+def _readings(e: N.Expr) -> list[tuple[tuple, N.Expr, float, N.Expr]]:
+    """(key, X, offset, base) for each X that ``e`` reads as cells (base: the value of the
+    shader X is computed from): a quantizer of X, fract(X), mod(x, c) of a c the same at every
+    pixel (X = x / c, cells of width c in x), or each component of the argument of a builtin
+    drawn on its unit lattice (``Builtin.lattice``: pnoise(p) reads p.x and p.y as cells)."""
     q = quantized(e)
     if q is not None:
-        return (id(q[0]),), q[0], q[1]
-    if isinstance(e, N.Call) and e.ty == "float" and e.fn == "fract":
-        return (id(e.args[0]),), e.args[0], 0.0
-    if (isinstance(e, N.Call) and e.ty == "float" and e.fn == "mod" and len(e.args) == 2
+        return [((id(q[0]),), q[0], q[1], q[0])]
+    if not isinstance(e, N.Call):
+        return []
+    if e.ty == "float" and e.fn == "fract":
+        return [((id(e.args[0]),), e.args[0], 0.0, e.args[0])]
+    if (e.ty == "float" and e.fn == "mod" and len(e.args) == 2
             and e.args[1].ty == "float" and not input_names(e.args[1]) & PER_PIXEL):
         x, c = e.args
-        return (id(x), id(c)), x if isinstance(c, N.Const) and c.value == 1.0 else B.div(x, c), 0.0
-    return None
+        over = x if isinstance(c, N.Const) and c.value == 1.0 else B.div(x, c)
+        return [((id(x), id(c)), over, 0.0, x)]
+    if e.fn in BUILTINS and BUILTINS[e.fn].lattice:
+        p = e.args[0]
+        return [((id(p), "component", i), B.component(p, i) if T.size(p.ty) > 1 else p, 0.0, p)
+                for i in range(T.size(p.ty))]
+    return []
 
 
 def _axes(root: N.Expr) -> dict[tuple, tuple[N.Expr, float, list[N.Expr]]]:
@@ -127,19 +139,15 @@ def _axes(root: N.Expr) -> dict[tuple, tuple[N.Expr, float, list[N.Expr]]]:
     found: dict[tuple, tuple[N.Expr, float, list[N.Expr]]] = {}
     refused: set[tuple] = set()
     for e in walk(root):
-        reading = _readings(e)
-        if reading is None:
-            continue
-        key, x, offset = reading
-        if key in found:
-            found[key][2].append(e)
-        elif key not in refused:
-            base = e.args[0] if isinstance(e, N.Call) and e.fn == "mod" else x
-            if (id(base) in varies and info.axes.get(id(base), {}) is None
-                    and "uv" in input_names(x) and _moves(d(x))):
-                found[key] = (x, offset, [e])  # (a hash of a chosen cell varies, not with uv)
-            else:
-                refused.add(key)
+        for key, x, offset, base in _readings(e):
+            if key in found:
+                found[key][2].append(e)
+            elif key not in refused:
+                if (id(base) in varies and info.axes.get(id(base), {}) is None
+                        and "uv" in input_names(x) and _moves(d(x))):
+                    found[key] = (x, offset, [e])  # (a hash of a chosen cell varies, not with uv)
+                else:
+                    refused.add(key)
     return found
 
 
