@@ -328,3 +328,23 @@ def test_a_coarse_genetic_search_ranks_its_best_by_every_training_pixel(monkeypa
     errors = [ev.scores[ev.canonical(g)] for g in head]
     assert errors == sorted(errors)
     assert len(run.ranked) == max(budget.fit_screen, 3)
+
+
+def test_fits_tied_within_the_noise_are_offered_cheapest_first(monkeypatch):
+    """A fit within NOISE_MARGIN of the best is a tie on the noisy fitting reference: the
+    cheapest of the ties is offered first (a gradient width 0.5% better and 60% costlier than
+    the dataflow width of the same node is not taken), and a fit clearly better wins whatever
+    it costs."""
+    from clbl.ga import search as search_module
+    from clbl.ga.search import NOISE_MARGIN
+
+    costs = {(True, False): 11.0, (True, True): 18.0, (False, False): 1.0}
+    monkeypatch.setattr(search_module, "_cost", lambda ev, genome, kernel: costs[genome])
+    s = object.__new__(search_module._Search)
+    s.ev, s.kernel = object(), "tent"
+    fit = lambda e, g: (e, g, None)  # noqa: E731
+    dataflow, gradient, none = (True, False), (True, True), (False, False)
+    tied = [fit(0.01976, gradient), fit(0.01987, dataflow), fit(0.05, none)]
+    assert [f[1] for f in s._cheapest_ties(tied)] == [dataflow, gradient, none]
+    better = [fit(0.019 * (1 - 2 * NOISE_MARGIN), gradient), fit(0.019, dataflow)]
+    assert [f[1] for f in s._cheapest_ties(better)] == [gradient, dataflow]

@@ -57,10 +57,13 @@ FALLBACK_SAMPLES = (2, 4, 6, 8, 12, 16)
 #: Truchet's arcs sooner than Voronoi cells), and the fitting reference picks (docs/method.md
 #: §4.6)
 FADE_SCALES = (1.0, 2.0, 4.0, 8.0)
+#: the share of a fitting error by which two close candidates' errors differ by the fitting
+#: reference's noise alone: a difference below it is a tie
+NOISE_MARGIN = 0.03
 #: a scale above 1 fades sooner, which is more shrinkage towards the mean (and what can lose
 #: contrast the truth keeps): it is taken only where it scores this share better than the same
-#: points at scale 1, more than the fitting reference's noise between close candidates
-FADE_MARGIN = 0.03
+#: points at scale 1, more than the noise between close candidates
+FADE_MARGIN = NOISE_MARGIN
 #: a fallback costs several one-sample shades, so it replaces a searched result that still
 #: stands (one that kept the pattern) only where its fitting error is lower by this share: a
 #: tie within the fitting reference's noise keeps the cheaper closed form
@@ -413,11 +416,24 @@ class _Search:
             # (on every training pixel where the genetic search's coarse pixels were rescored)
             e = ev.scores.get(ev.canonical(genome), state.fitness[genome])
             self.fits.append((e, genome, FitResult(x0, e, e, 0, True)))
-        fit = self.fit = self._faithful(sorted(self.fits, key=lambda t: (t[0], t[1])))
+        fit = self.fit = self._faithful(self._cheapest_ties(self.fits))
         self.final = specialize(self.shader.root, ev.replaced(fit[1]), ev.sw,
                                 fit[2].coefficients, self.kernel)
         self._sample_if_short()
         return True
+
+    def _cheapest_ties(self, fits: list[Fit]) -> list[Fit]:
+        """The fits in the order they are offered (_faithful takes the first that keeps the
+        pattern): those whose error is within NOISE_MARGIN of the best, cheapest first by
+        modelled cost (_cost), then the rest by error.  A costlier width model whose fit scores
+        0.5% better is a tie on the noisy fitting reference, and it cost 18 one-sample shades
+        where the dataflow widths of the same node cost 11 (a graph paper's step lines)."""
+        ranked = sorted(fits, key=lambda t: (t[0], t[1]))
+        best = ranked[0][0]
+        near = [f for f in ranked if f[0] <= best * (1.0 + NOISE_MARGIN)]
+        cost = {f[1]: _cost(self._evaluator, f[1], self.kernel) for f in near}
+        near.sort(key=lambda f: (cost[f[1]], f[0], f[1]))
+        return near + ranked[len(near):]
 
     def _sample_if_short(self) -> None:
         """Replace the result by the whole shader under a fallback rule where it falls short:
