@@ -35,12 +35,12 @@ IDS = list(PRIMITIVES)
 TARGETS = {"opencl": OpenCLTarget, "glsl": GLSLTarget, "hlsl": HLSLTarget, "wgsl": WGSLTarget}
 X_FRACT = np.concatenate([X, np.linspace(-200, 200, 2001), np.arange(-200.0, 201.0, 0.5)])
 W_GRID = np.array([0.0] + WIDTHS + SWITCHES)
-ERF = ["clbl_erf", "clbl_erfc"]
+ERF = ["clbl_cdf", "clbl_erf", "clbl_erfc"]  # (one argument each; erf and erfc last)
 
 
 def _cases():
     """(function name, primitive, n) of every function evaluated: each primitive (pown at every
-    exponent of POWERS), then erf and erfc."""
+    exponent of POWERS), then Φ alone, erf and erfc."""
     cases = [(p.device_name(n), p, n) for p in ALL for n in (POWERS if p.extra_int_arg else [None])]
     return cases + [(name, None, None) for name in ERF]
 
@@ -90,16 +90,16 @@ def test_closure_puts_callees_first(target):
 
 @pytest.mark.parametrize("target", list(TARGETS))
 def test_a_lazy_select_computes_each_side_in_a_branch_of_its_own(target):
-    """The Gaussian fract's two forms (near: three erfc ramps; far: the Fourier series, one
+    """The Gaussian fract's two forms (near: three steps' CDFs; far: the Fourier series, one
     exp, sin and cos) each run only where a pixel takes it: two branches, the series' sine in
-    the first and the ramps' CDF in the second, none outside them."""
+    the first and the steps' CDF in the second, none outside them."""
     text = library_source(["clbl_bl_fract_gauss"], TARGETS[target]())
     body = text[text.rindex("clbl_bl_fract_gauss("):]
     branches = [m.start() for m in re.finditer(r"\bif \(|\bif\(", body)]
     assert len(branches) == 2, body
     first, second = body[branches[0]:branches[1]], body[branches[1]:]
     assert "sin(" in first and "sin(" not in body[:branches[0]] + second
-    assert "phi" in second and "phi" not in body[:branches[0]] + first
+    assert "clbl_cdf(" in second and "clbl_cdf(" not in body[:branches[0]] + first
 
 
 def test_a_lazy_select_evaluates_as_a_select():
@@ -357,6 +357,21 @@ def test_erf_erfc(evaluator):
     assert np.all(np.isfinite(erf)) and np.all(np.isfinite(erfc))
     assert e_erf.max() <= 2e-7 and e_erfc.max() <= 2e-7
     assert rel.max() <= 2e-6
+
+
+def test_cdf(evaluator):
+    """Φ alone (clbl_cdf, what a Gaussian step takes): <= 3e-7 absolute for every z on every
+    target, within [0, 1], and Φ(−z) = 1 − Φ(z) to rounding."""
+    target, ev = evaluator
+    z = np.unique(np.concatenate([np.linspace(-12.0, 12.0, 48001), np.linspace(-5.1, -4.9, 2001),
+                                  [0.0, 1e-30, -1e-30, 30.0, -30.0, 1e6, -1e6]])).astype(np.float32)
+    got = ev(NAMES.index("clbl_cdf"), z, np.zeros_like(z)).astype(np.float64)
+    want = 0.5 * _erfc(-z.astype(np.float64) / math.sqrt(2.0))
+    print(f"{target}: Φ abs {np.abs(got - want).max():.2e}")
+    assert np.all(np.isfinite(got)) and got.min() >= 0.0 and got.max() <= 1.0
+    assert np.abs(got - want).max() <= 3e-7
+    mirrored = ev(NAMES.index("clbl_cdf"), -z, np.zeros_like(z)).astype(np.float64)
+    assert np.abs(got + mirrored - 1.0).max() <= 2e-7
 
 
 # ---- noise -----------------------------------------------------------------------------

@@ -35,8 +35,11 @@ def ramp_poly(u, w, j: int):
 
 
 def ramp_gauss(u, w, j: int):
-    """Partial moments of N(u, w²): Φ and φ at z = u / w (one exp serves both)."""
+    """Partial moments of N(u, w²): Φ and φ at z = u / w (one exp serves both); Φ alone, by
+    its polynomial (``clbl_cdf``), where no density is wanted (j = 0: a step)."""
     z = u / w
+    if j == 0:
+        return call("clbl_cdf", z)
     e = exp(-0.5 * z * z)
     big_p = call("phi", z, e)
     p = INV_SQRT_2PI * e
@@ -144,6 +147,27 @@ def _erf(x):
     """erf(x), float32 to 2e-7 absolute."""
     tail = 1.0 - call("clbl_erfc", fabs(x))
     return sel(fabs(x) < ERF_SPLIT, _erf_series(x), sel(x < 0.0, -tail, tail))
+
+
+# Φ alone, for a Gaussian step, which wants no density: Φ(z) = ½ + z R(2z²/c² − 1) on z clamped
+# to [−c, c], c = 5, R of degree 12 fitted by bench/phi_fit.py for equal ripple in the absolute
+# error: 1.6e-7 in float64, 2.5e-7 in float32 over every z (Φ(−5) = 2.9e-7).  Thirteen
+# multiply-adds, no exp, no division, no select: the lane erfc's form costs an exp and a
+# division, the other targets' two exps (docs/primitives.md, "Φ alone").
+CDF_CLIP = 5.0
+_CDF_R = (6.087256283e-04, -1.613266432e-03, 1.722805366e-03, -2.685572224e-03,
+          6.410502814e-03, -1.116434146e-02, 1.640217878e-02, -2.326865201e-02,
+          3.144217126e-02, -4.044260745e-02, 5.152052241e-02, -7.029628062e-02,
+          1.413637876e-01)
+
+
+@function("clbl_cdf", "z")
+def _cdf(z):
+    """Φ(z), the standard normal CDF, float32 to 2.5e-7 absolute (not relative in the tails:
+    a ramp, which needs them, takes :func:`_phi`)."""
+    c = fmin(fmax(z, -CDF_CLIP), CDF_CLIP)
+    t = c * c * (2.0 / (CDF_CLIP * CDF_CLIP)) - 1.0
+    return fmin(fmax(0.5 + c * horner(t, _CDF_R), 0.0), 1.0)
 
 
 @function("clbl_phi", "z", "e")
