@@ -6,8 +6,8 @@
 A Gaussian-blurred step needs Φ(z) and nothing else.  Through erfc it costs an exp and a
 division (the lane form) or two exps (the other targets) where the density is not wanted.
 Φ(z) − ½ is odd, so on z clamped to [−c, c] it is z·R(t) with t = 2z²/c² − 1 in [−1, 1] and R
-a polynomial: no exp, no division, no select, and odd by construction.  Beyond c = 5, Φ is
-within 2.9e-7 of 0 or 1.  R is fitted by iteratively reweighted least squares on the absolute
+a polynomial: no exp, no division, and odd by construction.  Beyond c = 5, Φ is within
+2.9e-7 of 0 or 1, and the device gives 0 and 1 exactly there (two selects).  R is fitted by iteratively reweighted least squares on the absolute
 error over z in [0, c] (the weights grow where the error peaks, towards equal ripple).  In
 the power basis of t the coefficients stay below 0.2, so Horner's rule in float32 adds
 rounding of about 1e-7.
@@ -53,7 +53,8 @@ def cdf32(coef: np.ndarray, clip: float, z: np.ndarray) -> np.ndarray:
     r = np.full_like(t, c[-1])
     for k in c[-2::-1]:
         r = (r * t + k).astype(np.float32)
-    return np.clip(np.float32(0.5) + zc * r, np.float32(0.0), np.float32(1.0))
+    near = np.clip(np.float32(0.5) + zc * r, np.float32(0.0), np.float32(1.0))
+    return np.where(z >= clip, 1.0, np.where(z <= -clip, 0.0, near)).astype(np.float32)
 
 
 def main(argv=None) -> int:

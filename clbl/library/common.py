@@ -151,8 +151,8 @@ def _erf(x):
 
 # Φ alone, for a Gaussian step, which wants no density: Φ(z) = ½ + z R(2z²/c² − 1) on z clamped
 # to [−c, c], c = 5, R of degree 12 fitted by bench/phi_fit.py for equal ripple in the absolute
-# error: 1.6e-7 in float64, 2.5e-7 in float32 over every z (Φ(−5) = 2.9e-7).  Thirteen
-# multiply-adds, no exp, no division, no select: the lane erfc's form costs an exp and a
+# error: 1.6e-7 in float64, 2.5e-7 in float32 inside the clip, and exactly 0 and 1 beyond it
+# (so 2.9e-7 = Φ(−5) at the clip itself).  Thirteen multiply-adds and two selects, no exp, no division: the lane erfc's form costs an exp and a
 # division, the other targets' two exps (docs/primitives.md, "Φ alone").
 CDF_CLIP = 5.0
 _CDF_R = (6.087256283e-04, -1.613266432e-03, 1.722805366e-03, -2.685572224e-03,
@@ -163,11 +163,14 @@ _CDF_R = (6.087256283e-04, -1.613266432e-03, 1.722805366e-03, -2.685572224e-03,
 
 @function("clbl_cdf", "z")
 def _cdf(z):
-    """Φ(z), the standard normal CDF, float32 to 2.5e-7 absolute (not relative in the tails:
+    """Φ(z), the standard normal CDF, float32 to 2.9e-7 absolute (not relative in the tails:
     a ramp, which needs them, takes :func:`_phi`)."""
     c = fmin(fmax(z, -CDF_CLIP), CDF_CLIP)
     t = c * c * (2.0 / (CDF_CLIP * CDF_CLIP)) - 1.0
-    return fmin(fmax(0.5 + c * horner(t, _CDF_R), 0.0), 1.0)
+    near = fmin(fmax(0.5 + c * horner(t, _CDF_R), 0.0), 1.0)
+    # exactly 0 and 1 beyond the clip (the polynomial ends 2.9e-7 short): a small footprint's
+    # steps are the shader's own, and the moments' variances, which cancel, see no rounding
+    return sel(z >= CDF_CLIP, 1.0, sel(z <= -CDF_CLIP, 0.0, near))
 
 
 @function("clbl_phi", "z", "e")
