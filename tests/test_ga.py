@@ -331,20 +331,35 @@ def test_a_coarse_genetic_search_ranks_its_best_by_every_training_pixel(monkeypa
 
 
 def test_fits_tied_within_the_noise_are_offered_cheapest_first(monkeypatch):
-    """A fit within NOISE_MARGIN of the best is a tie on the noisy fitting reference: the
-    cheapest of the ties is offered first (a gradient width 0.5% better and 60% costlier than
-    the dataflow width of the same node is not taken), and a fit clearly better wins whatever
-    it costs."""
+    """Fits of the best fit's nodes under other width models whose estimated truth error is
+    within NOISE_MARGIN of its are a tie: the cheapest is offered first (a gradient width 0.5%
+    better and 60% costlier than the dataflow width of the same node is not taken); a fit
+    clearly better wins whatever it costs, and fits of other nodes keep their order by error."""
+    from types import SimpleNamespace
+
     from clbl.ga import search as search_module
     from clbl.ga.search import NOISE_MARGIN
 
-    costs = {(True, False): 11.0, (True, True): 18.0, (False, False): 1.0}
+    # genomes (node 1, node 2, model bit): the model bit 1 is the gradient width, costlier
+    costs = {(True, False, False): 11.0, (True, False, True): 18.0, (False, True, False): 5.0,
+             (False, False, False): 1.0}
     monkeypatch.setattr(search_module, "_cost", lambda ev, genome, kernel: costs[genome])
     s = object.__new__(search_module._Search)
-    s.ev, s.kernel = object(), "tent"
+    noise = {"target": 0.0}  # the baseline's own fitting error: the reference's noise
+    s.ev = SimpleNamespace(sixteen_error=lambda: noise["target"], replaced=lambda g: g[:2])
+    s.kernel = "tent"
     fit = lambda e, g: (e, g, None)  # noqa: E731
-    dataflow, gradient, none = (True, False), (True, True), (False, False)
+    dataflow, gradient = (True, False, False), (True, False, True)
+    other, none = (False, True, False), (False, False, False)
     tied = [fit(0.01976, gradient), fit(0.01987, dataflow), fit(0.05, none)]
     assert [f[1] for f in s._cheapest_ties(tied)] == [dataflow, gradient, none]
     better = [fit(0.019 * (1 - 2 * NOISE_MARGIN), gradient), fit(0.019, dataflow)]
     assert [f[1] for f in s._cheapest_ties(better)] == [gradient, dataflow]
+    # a cheaper fit of other nodes, as close: the fitting reference's order stands
+    assert [f[1] for f in s._cheapest_ties([fit(0.01976, gradient), fit(0.01977, other)])] == [
+        gradient, other]
+    # where the reference's noise dwarfs the truth error, fitting errors 0.1% apart estimate
+    # truth errors 4% apart (a zig-zag at 32²): no tie
+    noise["target"] = 0.1464
+    close = [fit(0.10444, gradient), fit(0.10453, dataflow)]
+    assert [f[1] for f in s._cheapest_ties(close)] == [gradient, dataflow]

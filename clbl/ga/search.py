@@ -167,6 +167,13 @@ def _short(error: float, target: float) -> bool:
     return error > target * math.sqrt((1.0 + AIM * AIM) / 2.0)
 
 
+def _estimate(error: float, target: float) -> float:
+    """The truth error a fitting ``error`` estimates (:func:`_short`'s model: error² ≈ e² +
+    target²/2, ``target`` the baseline's own fitting error), 0 where the error is within the
+    reference's noise."""
+    return math.sqrt(max(error * error - 0.5 * target * target, 0.0))
+
+
 def _pays(fallback: float, result: float) -> bool:
     """Whether a fallback's error (a fitting error, or an RMSE against the ground truth) is
     FALLBACK_MARGIN below the result's: it costs several one-sample shades, so a tie keeps the
@@ -424,16 +431,26 @@ class _Search:
 
     def _cheapest_ties(self, fits: list[Fit]) -> list[Fit]:
         """The fits in the order they are offered (_faithful takes the first that keeps the
-        pattern): those whose error is within NOISE_MARGIN of the best, cheapest first by
-        modelled cost (_cost), then the rest by error.  A costlier width model whose fit scores
-        0.5% better is a tie on the noisy fitting reference, and it cost 18 one-sample shades
-        where the dataflow widths of the same node cost 11 (a graph paper's step lines)."""
+        pattern): the best by error with the fits that replace the same nodes under other
+        width models and whose estimated truth error (_estimate) is within NOISE_MARGIN of
+        its, cheapest first by modelled cost (_cost), then the rest by error.  A costlier
+        width model whose fit scores 0.5% better is a tie, and it cost 18 one-sample shades
+        where the dataflow widths of the same node cost 11 (a graph paper's step lines).
+        Fits of other node sets are not reordered: where the reference's noise dwarfs the
+        truth error, which set wins is the fitting reference's call alone (on a zig-zag at
+        32², fits 0.1% apart on it estimate 4% apart and were 22% apart on the truth, and
+        reordering them by cost made equal spellings search apart)."""
+        ev = self._evaluator
         ranked = sorted(fits, key=lambda t: (t[0], t[1]))
-        best = ranked[0][0]
-        near = [f for f in ranked if f[0] <= best * (1.0 + NOISE_MARGIN)]
-        cost = {f[1]: _cost(self._evaluator, f[1], self.kernel) for f in near}
+        target = ev.sixteen_error()
+        nodes = ev.replaced(ranked[0][1])
+        best = _estimate(ranked[0][0], target)
+        near = [f for f in ranked if ev.replaced(f[1]) == nodes
+                and _estimate(f[0], target) <= best * (1.0 + NOISE_MARGIN)]
+        cost = {f[1]: _cost(ev, f[1], self.kernel) for f in near}
         near.sort(key=lambda f: (cost[f[1]], f[0], f[1]))
-        return near + ranked[len(near):]
+        offered = {id(f) for f in near}
+        return near + [f for f in ranked if id(f) not in offered]
 
     def _sample_if_short(self) -> None:
         """Replace the result by the whole shader under a fallback rule where it falls short:
