@@ -523,3 +523,65 @@ def test_the_cli_says_when_the_result_is_the_sampled_shader(monkeypatch, tmp_pat
     what = describe_fallback(data["fallback_rule"], data["local_samples"])
     assert f"{what}; search" in result.output
     assert "note: the searched result lost the pattern" in result.output
+
+
+# a colour ramp of octaves of noise: each channel is a candidate of its own
+COLOUR_NOISE = """vec3 shade(vec2 uv) {
+    float n = 0.5 + 0.5 * pnoise(3.0 * uv) + 0.25 * pnoise(7.0 * uv + vec2(3.0, 1.0));
+    vec3 c = mix(vec3(0.1, 0.2, 0.5), vec3(0.9, 0.8, 0.3), smoothstep(0.3, 0.5, n));
+    return mix(c, vec3(0.7, 0.2, 0.1), smoothstep(0.55, 0.7, n));
+}"""
+
+
+def test_the_rule_at_several_nodes_is_one_loop_their_shared_subprogram_once(monkeypatch):
+    """Replaced nodes that each take the rule at the same points (a colour's channels) are one
+    loop (clbl.ir.loops.fuse): the noise they share is evaluated once a point, not once a
+    channel, and the values are those of the loops apart."""
+    from clbl.bandlimit import local
+    from clbl.ir.loops import walk_all
+
+    shader = from_source(COLOUR_NOISE)
+    fused = bandlimit(shader.root, "all", "tent", samples=8).root
+    monkeypatch.setattr(local, "sampled_together", lambda root: root)
+    apart = bandlimit(shader.root, "all", "tent", samples=8).root
+
+    def count(root, kind):
+        return sum(1 for e in walk_all(root) if kind(e))
+    is_loop = lambda e: isinstance(e, N.Loop)  # noqa: E731
+    is_noise = lambda e: isinstance(e, N.Call) and e.fn == "pnoise"  # noqa: E731
+    separate = [e for e in walk_all(apart) if is_loop(e)]
+    assert len(separate) >= 2 and count(fused, is_loop) == 1
+    [loop] = [e for e in walk_all(fused) if is_loop(e)]
+    # one counter, and the accumulators of every loop apart
+    assert loop.states == sum(m.states - 1 for m in separate) + 1
+    # the two octaves once in the loop's body, not once a loop
+    assert count(apart, is_noise) - count(fused, is_noise) == 2 * (len(separate) - 1)
+    x = _inputs(128, seed=3)
+    np.testing.assert_array_equal(evaluate_ir(fused, x), evaluate_ir(apart, x))
+    assert len(program_source(fused)) < len(program_source(apart))
+
+
+def test_loops_that_read_one_another_are_not_fused():
+    from clbl.ir import build as B
+    from clbl.ir import loops
+
+    def counted(tag, init, scale):
+        owner = ("local", 4, "tent", 1.0, tag)
+        i, acc = N.LoopVar(owner, 0, "float"), N.LoopVar(owner, 1, "float")
+        step = B.add(i, B.f(1.0))
+        uv = B.component(N.Input("uv", "vec2"), 0)
+        loop = loops.close(owner, [B.f(0.0), init], [step, B.add(acc, B.mul(B.mul(step, uv),
+                                                                              B.f(scale)))],
+                           N.Const(False, "bool"), 3)
+        return N.LoopOut(loop, 1, "float")
+
+    from clbl.bandlimit.local import same_points
+    a = counted("a", B.f(1.0), 1.0)
+    b = counted("b", a, 2.0)  # starts where a ends
+    c = counted("c", B.f(0.0), 3.0)
+    root = B.add(B.add(a, b), c)
+    fused = loops.fuse(root, same_points)
+    found = [e for e in loops.walk_all(fused) if isinstance(e, N.Loop)]
+    assert len(found) == 2  # a with c; b reads a
+    x = {"uv": np.float32([[0.5, 0.0], [2.0, 1.0], [-1.0, 3.0]])}
+    np.testing.assert_allclose(evaluate_ir(fused, x), evaluate_ir(root, x), rtol=1e-6)

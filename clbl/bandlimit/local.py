@@ -35,6 +35,7 @@ from statistics import NormalDist
 from clbl.ir import build as B
 from clbl.ir import loops
 from clbl.ir import nodes as N
+from clbl.ir.canonical import intern
 from clbl.ir.make import make_op
 from clbl.ir.mapper import IdentityMapper, input_names
 from clbl.lang import types as T
@@ -268,6 +269,21 @@ def sampled(e: N.Expr, k: int, kernel: str, spread: float = 1.0) -> N.Expr:
     s, t = B.sigma()
     sharp = B.cmp("le", B.call("max", s, t), B.f(0.0))
     return B.select(sharp, first, B.mul(total, B.f(1.0 / k)))
+
+
+def same_points(loop: N.Loop):
+    """What the loops of :func:`sampled` that visit the same points share (their count, kernel
+    and spread; None for other loops): the key by which clbl.ir.loops.fuse makes the rule at
+    several nodes one loop, their common subprogram evaluated once a point."""
+    owner = loop.owner
+    return owner[:4] if isinstance(owner, tuple) and owner and owner[0] == "local" else None
+
+
+def sampled_together(root: N.Expr) -> N.Expr:
+    """``root`` (interned) with the loops of the local sampling rule that visit the same points
+    fused, interned again: a colour's channels sampled one node each evaluate the subprogram
+    they share once a point, not once a channel."""
+    return intern(loops.fuse(root, same_points))
 
 
 def split_share(k: int) -> float:

@@ -332,7 +332,8 @@ def bandlimit(root: N.Expr, replace, kernel: str,
     for k in table.values():
         local.pattern(k, kernel)  # (a count out of range is refused here, by name)
     model = width_model(widths, kernel)
-    out = _guarded(intern(BandLimit(chosen, model, Options(kernel), samples=samples)(root)), root)
+    out = intern(BandLimit(chosen, model, Options(kernel), samples=samples)(root))
+    out = _guarded(local.sampled_together(out) if table else out, root)
     count = model.count if isinstance(model, Linear) else 0
     return Transformed(out, tuple(sorted(chosen)), count)
 
@@ -573,8 +574,10 @@ def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float
             raise ValueError(f"site {site} takes {count} width coefficients, not {len(block)}")
         values[first: first + count] = block
     model = _linear(root, layout, kernel, scaled, values=values)
-    out = BandLimit(set(chosen), model, Options(kernel), samples=samples)(root)
-    return Transformed(_guarded(intern(out), root), tuple(chosen), 0)
+    out = intern(BandLimit(set(chosen), model, Options(kernel), samples=samples)(root))
+    if samples:
+        out = local.sampled_together(out)
+    return Transformed(_guarded(out, root), tuple(chosen), 0)
 
 
 def coefficient_count(root: N.Expr, site: int, stride: int = 3) -> int:
