@@ -176,6 +176,10 @@ def test_ctrl_c_at_a_random_moment_after_opencl_is_up(clbl, tmp_path, command, d
     if proc.returncode == -signal.SIGINT:  # (during Python's own exit: every result written)
         assert "interrupted" not in stderr, stderr
         return
+    if proc.returncode == 0:  # (the signal came after the last work, between poll and kill:
+        # the whole result is written, and not marked)
+        assert json.loads((out / "metrics.json").read_text())["interrupted"] is False, stderr
+        return
     assert proc.returncode == EXIT_INTERRUPTED, stderr
     assert "interrupted" in stderr.splitlines()[-1], stderr
     assert json.loads((out / "metrics.json").read_text())["interrupted"] is True

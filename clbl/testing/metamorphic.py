@@ -70,14 +70,13 @@ KNOWN_FAILING: frozenset[tuple[str, str]] = frozenset({
     ("circles2", "replace_all"),
     # the quick search at 32x32: every idiom whose spellings reach one candidate set searches
     # alike (brick since the search scores by footprint octave and its fitted widths have no
-    # floor), and circles2 since every spelling falls back to the same whole-shader rule
-    # (the cell rule beside the local one); these still offer different candidate sets (each
-    # outlier's RMSE / the best's)
-    ("noise2", "search"),  # 1.08-1.13 (a ramp of an fBm: inexact, its inner nodes offered)
-    # every spelling chooses the same nodes (the floor, an octave and both piecewise forms,
-    # dataflow widths) and replace-all agrees within 0.1%, but the fitted results land apart
-    # since the footprint's cross term (clbl.bandlimit.cross) took the forms' error down:
-    # 1.07-1.12 (the suite's spelling, c_fract_offset, d_abs_window, e_vec2), the others
+    # floor), circles2 since every spelling falls back to the same whole-shader rule (the
+    # cell rule beside the local one), noise2 since clbl's own pnoise is a lattice
+    # (Builtin.lattice) and every spelling falls back to the same faded rule.
+    # brick: every spelling chooses the same nodes (the floor, an octave and both piecewise
+    # forms, dataflow widths) and replace-all agrees within 0.1%, but the fitted results land
+    # apart since the footprint's cross term (clbl.bandlimit.cross) took the forms' error
+    # down: 1.07-1.12 (the suite's spelling, c_fract_offset, d_abs_window, e_vec2), the others
     # within 1.01 (the fit's parameters follow each spelling's site order)
     ("brick", "search"),
 })
