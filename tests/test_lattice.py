@@ -128,20 +128,26 @@ def _stratified(root, uv, s, kernel, seed=1):
     return total / 16
 
 
-@pytest.mark.parametrize("cells", [0.1, 0.4, 1.0, 3.0])
-def test_value_noise_is_closer_to_its_average_than_16_spp(cells):
-    """Value noise (5 cells a unit) under footprints of 0.1 to 3 cells: the cell rule's error
-    against the footprint's average is below a stratified 16-point supersampler's."""
-    shader = from_source(VALUE_NOISE)
+def _cell_rule_against_16_spp(source: str, cells: float) -> tuple[float, float]:
+    """(the cell rule's RMSE, a stratified 16-point supersampler's) against the footprint's
+    average, for a shader of 5 cells a unit under a footprint of ``cells`` cells."""
+    shader = from_source(source)
     rule = cell_shader(shader.root, "tent").root
     uv = _footprints()
     s = cells / 5.0
     truth = _average(shader.root, uv, s, "tent")
     x = {"uv": uv, "sigma": np.full((len(uv), 2), s, np.float32),
          "sigma_st": np.zeros(len(uv), np.float32)}
-    got = evaluate_ir(rule, x)
-    error = np.sqrt(np.mean((got - truth) ** 2))
+    error = np.sqrt(np.mean((evaluate_ir(rule, x) - truth) ** 2))
     sixteen = np.sqrt(np.mean((_stratified(shader.root, uv, s, "tent") - truth) ** 2))
+    return error, sixteen
+
+
+@pytest.mark.parametrize("cells", [0.1, 0.4, 1.0, 3.0])
+def test_value_noise_is_closer_to_its_average_than_16_spp(cells):
+    """Value noise (5 cells a unit) under footprints of 0.1 to 3 cells: the cell rule's error
+    against the footprint's average is below a stratified 16-point supersampler's."""
+    error, sixteen = _cell_rule_against_16_spp(VALUE_NOISE, cells)
     assert error < 0.8 * sixteen, (error, sixteen)
 
 
@@ -443,13 +449,6 @@ def test_a_builtin_noise_is_a_lattice_one_site_an_octave():
 
 @pytest.mark.parametrize("cells", [0.1, 0.4, 1.0])
 def test_a_builtin_noise_by_the_cell_rule_is_closer_to_its_average_than_16_spp(cells):
-    shader = from_source("float shade(vec2 uv) { return 0.5 + 0.5 * pnoise(uv * 5.0); }")
-    rule = cell_shader(shader.root, "tent").root
-    uv = _footprints()
-    s = cells / 5.0
-    truth = _average(shader.root, uv, s, "tent")
-    x = {"uv": uv, "sigma": np.full((len(uv), 2), s, np.float32),
-         "sigma_st": np.zeros(len(uv), np.float32)}
-    error = np.sqrt(np.mean((evaluate_ir(rule, x) - truth) ** 2))
-    sixteen = np.sqrt(np.mean((_stratified(shader.root, uv, s, "tent") - truth) ** 2))
+    error, sixteen = _cell_rule_against_16_spp(
+        "float shade(vec2 uv) { return 0.5 + 0.5 * pnoise(uv * 5.0); }", cells)
     assert error < 0.8 * sixteen, (error, sixteen)
