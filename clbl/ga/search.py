@@ -57,8 +57,8 @@ FALLBACK_SAMPLES = (2, 4, 6, 8, 12, 16)
 #: Truchet's arcs sooner than Voronoi cells), and the fitting reference picks (docs/method.md
 #: §4.6)
 FADE_SCALES = (1.0, 2.0, 4.0, 8.0)
-#: the share of a fitting error by which two close candidates' errors differ by the fitting
-#: reference's noise alone: a difference below it is a tie
+#: the share by which two close candidates' errors (fitting errors, or the truth errors they
+#: estimate: _estimate) differ by the fitting reference's noise alone: less is a tie
 NOISE_MARGIN = 0.03
 #: a scale above 1 fades sooner, which is more shrinkage towards the mean (and what can lose
 #: contrast the truth keeps): it is taken only where it scores this share better than the same

@@ -134,7 +134,6 @@ def renumber(exprs, owner: int, new_owner, index) -> list[N.Expr]:
     return [memo[id(e)] for e in exprs]
 
 
-
 def _reaches(roots, targets: set[int]) -> bool:
     """Whether a node of ``targets`` (ids) is below ``roots``."""
     return any(id(e) in targets for e in walk_many(roots))
