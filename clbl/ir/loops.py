@@ -122,7 +122,7 @@ def close(owner: Hashable, init: list[N.Expr], next_: list[N.Expr], stop: N.Expr
                   span=span)
 
 
-def renumber(exprs, owner: int, new_owner, index) -> list[N.Expr]:
+def renumber(exprs, owner: Hashable, new_owner, index) -> list[N.Expr]:
     """``exprs`` (a loop body) with each ``LoopVar(owner, i)`` replaced by
     ``LoopVar(new_owner, index(i))``."""
     memo: dict[int, N.Expr] = {}
@@ -154,15 +154,16 @@ def _fused(members: list[N.Loop]) -> tuple[N.Loop, list[list[int]]]:
     far = 1 << 30  # provisional indices: states as they come, invariants from far
     provisional, base = [], 0
     for m in members:
-        for a in m.args[m.states:]:
-            if id(a) not in slots:
-                slots[id(a)] = len(outer)
-                outer.append(a)
+        for arg in m.args[m.states:]:
+            if id(arg) not in slots:
+                slots[id(arg)] = len(outer)
+                outer.append(arg)
         index = {i: base + i for i in range(m.states)}
-        index.update({m.states + j: far + slots[id(a)] for j, a in enumerate(m.args[m.states:])})
+        index.update({m.states + j: far + slots[id(arg)]
+                      for j, arg in enumerate(m.args[m.states:])})
         provisional.append(renumber(m.next, m.owner, owner, index.__getitem__))
         base += m.states
-    inits = [a for m in members for a in m.args[:m.states]]
+    inits = [arg for m in members for arg in m.args[:m.states]]
     nexts = [e for body in provisional for e in body]
     same: dict[int, int] = {}  # provisional state -> the earlier state it is
     for b in range(len(inits)):
