@@ -535,7 +535,7 @@ COLOUR_NOISE = """vec3 shade(vec2 uv) {
 
 def test_the_rule_at_several_nodes_is_one_loop_their_shared_subprogram_once(monkeypatch):
     """Replaced nodes that each take the rule at the same points (a colour's channels) are one
-    loop (clbl.ir.loops.fuse): the noise they share is evaluated once a point, not once a
+    loop (clbl.ir.fusion.fuse): the noise they share is evaluated once a point, not once a
     channel, and the values are those of the loops apart."""
     from clbl.bandlimit import local
     from clbl.ir.loops import walk_all
@@ -576,11 +576,13 @@ def test_loops_that_read_one_another_are_not_fused():
         return N.LoopOut(loop, 1, "float")
 
     from clbl.bandlimit.local import same_points
+    from clbl.ir.fusion import fuse
+
     a = counted("a", B.f(1.0), 1.0)
     b = counted("b", a, 2.0)  # starts where a ends
     c = counted("c", B.f(0.0), 3.0)
     root = B.add(B.add(a, b), c)
-    fused = loops.fuse(root, same_points)
+    fused = fuse(root, same_points)
     found = [e for e in loops.walk_all(fused) if isinstance(e, N.Loop)]
     assert len(found) == 2  # a with c; b reads a
     x = {"uv": np.float32([[0.5, 0.0], [2.0, 1.0], [-1.0, 3.0]])}

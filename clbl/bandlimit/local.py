@@ -36,6 +36,7 @@ from clbl.ir import build as B
 from clbl.ir import loops
 from clbl.ir import nodes as N
 from clbl.ir.canonical import intern
+from clbl.ir.fusion import fuse
 from clbl.ir.make import make_op
 from clbl.ir.mapper import IdentityMapper, input_names
 from clbl.lang import types as T
@@ -273,7 +274,7 @@ def sampled(e: N.Expr, k: int, kernel: str, spread: float = 1.0) -> N.Expr:
 
 def same_points(loop: N.Loop):
     """What the loops of :func:`sampled` that visit the same points share (their count, kernel
-    and spread; None for other loops): the key by which clbl.ir.loops.fuse makes the rule at
+    and spread; None for other loops): the key by which clbl.ir.fusion.fuse makes the rule at
     several nodes one loop, their common subprogram evaluated once a point."""
     owner = loop.owner
     return owner[:4] if isinstance(owner, tuple) and owner and owner[0] == "local" else None
@@ -283,7 +284,7 @@ def sampled_together(root: N.Expr) -> N.Expr:
     """``root`` (interned) with the loops of the local sampling rule that visit the same points
     fused, interned again: a colour's channels sampled one node each evaluate the subprogram
     they share once a point, not once a channel."""
-    return intern(loops.fuse(root, same_points))
+    return intern(fuse(root, same_points))
 
 
 def split_share(k: int) -> float:
