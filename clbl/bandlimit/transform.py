@@ -300,6 +300,13 @@ def _guarded(out: N.Expr, root: N.Expr) -> N.Expr:
     return out if out is root else N.Guard(out, root, out.ty)
 
 
+def _finished(out: N.Expr, root: N.Expr, sampled: bool) -> N.Expr:
+    """A band-limited ``out`` of ``root`` interned, its nodes under the local rule at the same
+    points one loop where some are (``sampled``), and guarded by ``root``."""
+    out = intern(out)
+    return _guarded(local.sampled_together(out) if sampled else out, root)
+
+
 @dataclass(frozen=True)
 class Transformed:
     root: N.Expr
@@ -332,8 +339,8 @@ def bandlimit(root: N.Expr, replace, kernel: str,
     for k in table.values():
         local.pattern(k, kernel)  # (a count out of range is refused here, by name)
     model = width_model(widths, kernel)
-    out = intern(BandLimit(chosen, model, Options(kernel), samples=samples)(root))
-    out = _guarded(local.sampled_together(out) if table else out, root)
+    out = _finished(BandLimit(chosen, model, Options(kernel), samples=samples)(root), root,
+                    bool(table))
     count = model.count if isinstance(model, Linear) else 0
     return Transformed(out, tuple(sorted(chosen)), count)
 
@@ -532,8 +539,9 @@ def switchable(root: N.Expr, kernel: str, scaled=(), sampled: bool = False
     count = model.offset + model.count
     flags = {site: count + i for i, site in enumerate(samplable_sites(root, list(sites)))
              } if sampled else {}
-    out = _guarded(intern(BandLimit(set(sites), model, Options(kernel), switches,
-                                    local_switches=flags)(root)), root)
+    # (a population's sampled nodes stay apart: each behind its own switch)
+    out = _finished(BandLimit(set(sites), model, Options(kernel), switches,
+                              local_switches=flags)(root), root, False)
     spans = _site_spans(layout, stride)
     slots = {site: model.offset + first for site, (first, _) in spans.items()}
     sizes = {site: count for site, (_, count) in spans.items()}
@@ -574,10 +582,8 @@ def fitted(root: N.Expr, chosen, kernel: str, coefficients: dict[int, list[float
             raise ValueError(f"site {site} takes {count} width coefficients, not {len(block)}")
         values[first: first + count] = block
     model = _linear(root, layout, kernel, scaled, values=values)
-    out = intern(BandLimit(set(chosen), model, Options(kernel), samples=samples)(root))
-    if samples:
-        out = local.sampled_together(out)
-    return Transformed(_guarded(out, root), tuple(chosen), 0)
+    out = BandLimit(set(chosen), model, Options(kernel), samples=samples)(root)
+    return Transformed(_finished(out, root, bool(samples)), tuple(chosen), 0)
 
 
 def coefficient_count(root: N.Expr, site: int, stride: int = 3) -> int:

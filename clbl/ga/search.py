@@ -163,8 +163,9 @@ def _short(error: float, target: float) -> bool:
 
         error² ≈ e² + target²/2,   e16² ≈ target²/2,   so e / e16 ≈ √(2 error² / target² − 1)
 
-    and e ≤ AIM · e16 is error ≤ target · √((1 + AIM²) / 2)."""
-    return error > target * math.sqrt((1.0 + AIM * AIM) / 2.0)
+    and e ≤ AIM · e16 is error ≤ target · √((1 + AIM²) / 2), that is :func:`_estimate`'s
+    e ≤ AIM · target/√2."""
+    return _estimate(error, target) > AIM * target * math.sqrt(0.5)
 
 
 def _estimate(error: float, target: float) -> float:
